@@ -12,6 +12,18 @@ option(LAZO_BUILD_BENCH "Build Google Benchmark programs" ON)
 option(LAZO_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; preset fuzz)" OFF)
 set(LAZO_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Extended-tier test data (optional)")
 
+# ccache when installed (scripts/bootstrap installs it): paths below the checkout are hashed
+# relative to it, so a clone at another path reuses the same objects. Off: -DLAZO_CCACHE=OFF.
+option(LAZO_CCACHE "Compile through ccache when it is installed" ON)
+find_program(LAZO_CCACHE_PROGRAM ccache)
+if(LAZO_CCACHE AND LAZO_CCACHE_PROGRAM)
+  foreach(lang C CXX)
+    set(CMAKE_${lang}_COMPILER_LAUNCHER
+        ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} CCACHE_NOHASHDIR=1
+        ${LAZO_CCACHE_PROGRAM})
+  endforeach()
+endif()
+
 add_library(lazo_warnings INTERFACE)
 target_compile_options(lazo_warnings INTERFACE
   -Wall -Wextra -Wshadow -Wconversion -Wsign-conversion -Wdouble-promotion -Wpedantic
