@@ -1,13 +1,13 @@
 # lazo — the two commands of the README:
 #   make run    installs what is needed, builds, and runs the main job on bundled data
 #   make test   installs what is needed, builds, and runs every test (what CI runs)
-# Other targets: build, test-release, test-sanitize, cross, bench, clean.
+# Other targets: build, test-release, test-sanitize, cross, bench, fuzz, fuzz-merge, clean.
 
 JOBS ?= $(shell nproc)
 BUILD := build/release
 LAZO := $(BUILD)/bin/lazo
 
-.PHONY: run test bootstrap build test-release test-sanitize cross bench clean
+.PHONY: run test bootstrap build test-release test-sanitize cross bench fuzz fuzz-merge clean
 
 bootstrap:
 	@scripts/bootstrap
@@ -36,6 +36,19 @@ cross: bootstrap
 
 bench: build
 	@bench/run_peers.sh
+
+# Exploratory fuzzing (not a gate: what it tries depends on the machine, the path and the time):
+# every target, or FUZZ_TARGETS, for FUZZ_TIME seconds each, FUZZ_JOBS at once. Findings are
+# kept in build/fuzz/fuzz-artifacts; `make fuzz-merge` folds the new coverage into
+# tests/fuzz/corpus/, which `make test` replays (docs/reliability.md).
+FUZZ_TIME ?= 600
+FUZZ_JOBS ?= 2
+FUZZ_TARGETS ?=
+fuzz: bootstrap
+	@tests/fuzz/run_fuzz.sh --keep-going --time $(FUZZ_TIME) -j $(FUZZ_JOBS) $(FUZZ_TARGETS)
+
+fuzz-merge: bootstrap
+	@tests/fuzz/run_fuzz.sh --merge $(FUZZ_TARGETS)
 
 clean:
 	rm -rf build
