@@ -75,7 +75,7 @@ const char* to_string(LinkStatus s) {
     case LinkStatus::kOk: return "ok";
     case LinkStatus::kBadRequest: return "bad request";
     case LinkStatus::kUnknownType: return "unknown request type";
-    case LinkStatus::kBusy: return "busy executing a pass (abort it first)";
+    case LinkStatus::kBusy: return "busy";
     case LinkStatus::kTooLarge: return "plan larger than a storage slot";
     case LinkStatus::kBadOffset: return "data not at the expected offset";
     case LinkStatus::kNoTransfer: return "no plan transfer in progress";
@@ -92,6 +92,21 @@ const char* to_string(LinkStatus s) {
     case LinkStatus::kPlanFailed: return "the on-board planner cannot plan this pass";
   }
   return "unknown status";
+}
+
+const char* link_busy_text(std::uint8_t state) {
+  switch (state) {
+    case 2: return "the board is homing for its pass (ABORT stops it)";
+    case 3: return "the board is tracking its pass (ABORT stops it)";
+    case 5: return "the board is parking (ABORT stops it)";
+    case 8: return "the board is slewing to a set point (ABORT stops it)";
+    default: return "the board is busy";
+  }
+}
+
+int link_busy_state(LinkType request, const std::uint8_t* body, std::size_t n) {
+  const std::size_t want = request == LinkType::kPlanData ? 5 : 1;
+  return n == want ? body[n - 1] : -1;
 }
 
 void link_encode_hello(const LinkHello& h, std::uint8_t* out) {

@@ -16,6 +16,12 @@
 
 namespace lazo::host {
 
+std::string refusal_text(LinkType request, const BoardResponse& r) {
+  if (r.status != LinkStatus::kBusy) return to_string(r.status);
+  const int state = link_busy_state(request, r.body.data(), r.body.size());
+  return state < 0 ? std::string("busy") : fmt::format("busy: {}", link_busy_text(static_cast<std::uint8_t>(state)));
+}
+
 BoardSession::BoardSession(Transport& t, LinkClientConfig cfg) : t_(t), client_(cfg) {
   t_.discard_input();
 }
@@ -49,7 +55,7 @@ BoardResponse BoardSession::request(LinkType type, const std::vector<std::uint8_
 BoardResponse BoardSession::request_ok(LinkType type, const std::vector<std::uint8_t>& payload) {
   BoardResponse r = request(type, payload);
   if (r.status != LinkStatus::kOk)
-    throw RuntimeError(fmt::format("{}: board refused {}: {}", t_.name(), to_string(type), to_string(r.status)));
+    throw RuntimeError(fmt::format("{}: board refused {}: {}", t_.name(), to_string(type), refusal_text(type, r)));
   return r;
 }
 
@@ -154,7 +160,7 @@ UploadResult BoardSession::upload(const std::vector<std::uint8_t>& plan, PlanKin
       continue;
     }
     if (r.status != LinkStatus::kOk)
-      throw RuntimeError(fmt::format("{}: board refused plan data at byte {}: {}", t_.name(), off, to_string(r.status)));
+      throw RuntimeError(fmt::format("{}: board refused plan data at byte {}: {}", t_.name(), off, refusal_text(LinkType::kPlanData, r)));
     // The board acknowledges exactly the chunk it stored (docs/protocol.md 2.3): anything else
     // would make the host skip or repeat data it believes stored.
     if (next != off + n)
@@ -165,7 +171,7 @@ UploadResult BoardSession::upload(const std::vector<std::uint8_t>& plan, PlanKin
   }
   const BoardResponse c = request(LinkType::kPlanCommit, {});
   if (c.status != LinkStatus::kOk)
-    throw RuntimeError(fmt::format("{}: board did not store the plan: {}", t_.name(), to_string(c.status)));
+    throw RuntimeError(fmt::format("{}: board did not store the plan: {}", t_.name(), refusal_text(LinkType::kPlanCommit, c)));
   if (c.body.size() < 8) throw RuntimeError(t_.name() + ": short PLAN_COMMIT answer");
   res.plan_id = link_get_u32(c.body.data());
   res.seq = link_get_u32(c.body.data() + 4);

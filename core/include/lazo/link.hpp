@@ -55,7 +55,7 @@ enum class LinkStatus : std::uint8_t {
   kOk = 0,
   kBadRequest = 1,      // payload length or a field out of range
   kUnknownType = 2,
-  kBusy = 3,            // the board is executing a pass (abort first)
+  kBusy = 3,            // the board moves (body: u8 its state; PLAN_DATA: after the offset)
   kTooLarge = 4,        // the plan does not fit a storage slot
   kBadOffset = 5,       // PLAN_DATA not at the next expected offset
   kNoTransfer = 6,      // PLAN_DATA / COMMIT without a PLAN_BEGIN
@@ -72,6 +72,12 @@ enum class LinkStatus : std::uint8_t {
   kPlanFailed = 17,     // PLAN_ELEMENTS: the on-board planner refused (body: OnboardErrorCode)
 };
 const char* to_string(LinkStatus s);
+// What a board in STATUS state `state` is doing, for a status-3 (busy) answer: "the board is
+// parking", ... (docs/protocol.md 2.4). Unknown values: "the board is busy".
+const char* link_busy_text(std::uint8_t state);
+// The state a status-3 answer names (its body: u8 state; PLAN_DATA: u32 offset, u8 state), or
+// -1 when the body carries none (a board before issue 14, or busy with a plan transfer).
+int link_busy_state(LinkType request, const std::uint8_t* body, std::size_t n);
 
 enum class PlanKind : std::uint8_t {
   kNone = 0,

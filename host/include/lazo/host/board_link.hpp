@@ -23,6 +23,10 @@ struct BoardResponse {
   std::int64_t rtt_us;
 };
 
+// A refusal in words: the status, and for busy what the board is doing ("busy: the board is
+// parking (ABORT stops it)").
+std::string refusal_text(LinkType request, const BoardResponse& r);
+
 struct ClockSync {
   std::int64_t offset_before_us;  // board - host before the correction
   std::int64_t offset_after_us;   // board - host measured after it

@@ -11,6 +11,13 @@
 // previous plan stays the valid one, so a power cut at any moment leaves one consistent plan
 // (or none, if there was none).
 //
+// The abort mark: 8 bytes, "LZD1" + u32 seq, at offset 32 of the OTHER slot's header page: the
+// plan of that sequence number was aborted and is not armed at boot (docs/board.md "State
+// machine"). Never in the active slot's header page, so that a power cut in the mark's write
+// can damage at worst the previous plan's header (the fallback), never the stored plan's; a
+// new plan (seq + 1) is not marked; a half-written mark does not match (the plan is armed, as
+// before the abort). Needs pages of >= 40 bytes (AT24C256: 64).
+//
 // Freestanding: no heap, no exceptions, no I/O besides the Board.
 #pragma once
 
@@ -69,6 +76,30 @@ class PlanStore {
     if (active_ < 0 || off + n > active_hdr_.length) return false;
     return b_.eeprom_read(data_addr(active_) + off, out, n);
   }
+
+  // The abort mark of the active plan: starts its write (disarmed: the active seq; else a
+  // cleared mark), false if it cannot start; read_mark(): the active plan is marked aborted.
+  bool write_mark(bool disarmed) {
+    if (active_ < 0 || page_ < kMarkOffset + kMarkBytes || b_.eeprom_write_busy()) return false;
+    std::uint8_t m[kMarkBytes] = {};
+    if (disarmed) {
+      for (int i = 0; i < 4; ++i) m[i] = kMarkMagic[i];
+      link_put_u32(m + 4, active_hdr_.seq);
+    }
+    return b_.eeprom_write(slot_addr(1 - active_) + kMarkOffset, m, kMarkBytes);
+  }
+  bool read_mark() {
+    std::uint8_t m[kMarkBytes];
+    if (active_ < 0 || page_ < kMarkOffset + kMarkBytes || !b_.eeprom_read(slot_addr(1 - active_) + kMarkOffset, m, kMarkBytes))
+      return false;
+    for (int i = 0; i < 4; ++i) {
+      if (m[i] != kMarkMagic[i]) return false;
+    }
+    return link_get_u32(m + 4) == active_hdr_.seq;
+  }
+  static constexpr std::uint32_t kMarkOffset = 32;
+  static constexpr std::uint32_t kMarkBytes = 8;
+  static constexpr std::uint8_t kMarkMagic[4] = {'L', 'Z', 'D', '1'};
 
   // ---- Writing a new plan (non-blocking: call poll() until it reports done) ---------------
   // Starts a new plan of `length` bytes with CRC `crc` in the inactive slot.

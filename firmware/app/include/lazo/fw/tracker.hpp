@@ -40,7 +40,8 @@ enum class TrackerState : std::uint8_t {
   kDone = 4,      // the pass was executed; drivers off
   kParking = 5,
   kError = 6,     // see last_error; drivers off
-  kAborted = 7,   // stopped by the host; START re-arms
+  kAborted = 7,   // stopped by the host: the stored plan is disarmed (kept across a move and a
+                  // reboot) until START or a new plan (docs/board.md "State machine")
   kSlewing = 8,   // an Easycomm set-point move (executor), not a pass
 };
 const char* to_string(TrackerState s);
@@ -107,6 +108,13 @@ class Tracker {
   void boot() {
     store_.scan();
     load_active();
+    // An aborted plan stays disarmed across a reset or power cycle (the abort mark, plan_store.hpp).
+    disarmed_ = kind_ != PlanKind::kNone && store_.read_mark();
+    if (disarmed_) {
+      b_.rtc_clear_alarm();  // a latched alarm flag (STM32: ALRF survives a reset) is not a wake-up
+      state_ = TrackerState::kAborted;
+      return;
+    }
     arm();
   }
 
@@ -322,6 +330,30 @@ class Tracker {
     link_put_u32(b, v);
     reply(st, b, 4);
   }
+  // Status 3 names what the board is doing: body u8 state (PLAN_DATA: after its u32 offset).
+  void reply_busy() {
+    const std::uint8_t b[1] = {static_cast<std::uint8_t>(state_)};
+    reply(LinkStatus::kBusy, b, 1);
+  }
+  // The abort mark (plan_store.hpp) follows disarmed_; the request is answered after its write
+  // cycle, so an acknowledged ABORT survives a power cut. A mark that cannot be written: error
+  // "storage" (the abort itself holds until the next reboot).
+  void persist_disarmed() {
+    if (store_.active() < 0) return;
+    const std::int64_t until = b_.micros() + 50'000;
+    while (b_.eeprom_write_busy() && b_.micros() < until) b_.idle(until);
+    bool ok = store_.write_mark(disarmed_);
+    while (ok && b_.eeprom_write_busy() && b_.micros() < until) b_.idle(until);
+    ok = ok && !b_.eeprom_write_busy() && !b_.eeprom_write_failed() && store_.read_mark() == disarmed_;
+    if (!ok) error_ = TrackerError::kStorage;
+  }
+  // A stop (ABORT, Easycomm SA/SE): the stored plan, if any, is disarmed.
+  void disarm() {
+    const bool was = disarmed_;
+    disarmed_ = kind_ != PlanKind::kNone;
+    state_ = TrackerState::kAborted;
+    if (disarmed_ && !was) persist_disarmed();
+  }
   // A native plan is being executed from the EEPROM (the bus must stay free for its reads).
   [[nodiscard]] bool streaming() const {
     return kind_ == PlanKind::kNative && (state_ == TrackerState::kHoming || state_ == TrackerState::kTracking);
@@ -344,7 +376,7 @@ class Tracker {
     if ((r.stop_az || r.stop_el) && (state_ == TrackerState::kSlewing || state_ == TrackerState::kParking)) {
       // Immediate stop (like ABORT, no deceleration ramp).
       stop_motion();
-      state_ = TrackerState::kAborted;
+      disarm();
     }
     if (r.park && !pass) start_park();
     if ((r.set_az || r.set_el) && !pass) start_slew(r);
@@ -398,6 +430,7 @@ class Tracker {
     slew_plan_.window_count = 0;
     const std::int32_t start[2] = {pos_[0], pos_[1]};
     if (!exec_.reset(slew_plan_, start, 0)) return;  // start outside the soft limits: no move
+    if (state_ != TrackerState::kSlewing && state_ != TrackerState::kParking) before_move_ = state_;
     b_.drivers_on(true);
     offset_ = b_.micros() + kDriverWakeUs;
     b_.rtc_clear_alarm();
@@ -410,15 +443,25 @@ class Tracker {
     if (exec_.done() && b_.step_queue_empty()) end_move();
   }
   // A slew or a park reached its target: start the set-point that arrived meanwhile, if it
-  // moves anything; otherwise drivers off and the stored pass re-armed. (A deferred set that
-  // needs no move, e.g. the same target again, used to leave the drivers on: fuzz_board_stream.)
+  // moves anything; otherwise drivers off and back to the state before the move: a pass that
+  // was armed is re-armed (it still runs at its time); an aborted plan stays aborted and an
+  // error stays (a move never arms a plan: issue 14). (A deferred set that needs no move, e.g.
+  // the same target again, used to leave the drivers on: fuzz_board_stream.)
   void end_move() {
     b_.drivers_on(false);
     if (ec_deferred_) {
       ec_deferred_ = false;
-      state_ = TrackerState::kDone;
+      state_ = before_move_;
       start_slew(ec_defer_);
       if (state_ == TrackerState::kSlewing) return;
+    }
+    if (disarmed_ || before_move_ == TrackerState::kAborted) {
+      state_ = TrackerState::kAborted;
+      return;
+    }
+    if (before_move_ == TrackerState::kError) {
+      state_ = TrackerState::kError;
+      return;
     }
     arm();  // a stored pass still runs at its time
     if (state_ == TrackerState::kNoPlan && kind_ != PlanKind::kNone) state_ = TrackerState::kDone;
@@ -449,7 +492,7 @@ class Tracker {
       }
       case LinkType::kTimeSet: {
         if (f.size != 8) return reply(LinkStatus::kBadRequest);
-        if (moving()) return reply(LinkStatus::kBusy);
+        if (moving()) return reply_busy();
         b_.rtc_set(Instant{link_get_i64(p)});
         if constexpr (GpsBoard<B>) gps_.d.rtc_changed();
         if (state_ == TrackerState::kArmed || state_ == TrackerState::kNoPlan) arm();
@@ -465,14 +508,14 @@ class Tracker {
         if (f.size != 4) return reply(LinkStatus::kBadRequest);
         const std::uint32_t lead = link_get_u32(p);
         if (lead < 5 || lead > 3600) return reply(LinkStatus::kBadRequest);
-        if (moving()) return reply(LinkStatus::kBusy);
+        if (moving()) return reply_busy();
         cfg_.lead_s = lead;
         if (state_ == TrackerState::kArmed) arm();
         return reply(LinkStatus::kOk);
       }
       case LinkType::kPlanBegin: {
         if (f.size != 9) return reply(LinkStatus::kBadRequest);
-        if (moving()) return reply(LinkStatus::kBusy);
+        if (moving()) return reply_busy();
         const std::uint32_t len = link_get_u32(p), crc = link_get_u32(p + 4);
         const auto kind = static_cast<PlanKind>(p[8]);
         if (kind != PlanKind::kNative && kind != PlanKind::kLabosat) return reply(LinkStatus::kBadRequest);
@@ -491,7 +534,12 @@ class Tracker {
         if (!transfer_) return reply(LinkStatus::kNoTransfer);
         if (f.size < 5) return reply(LinkStatus::kBadRequest);
         // The running plan is read from the EEPROM: no page writes while it executes.
-        if (streaming()) return reply_u32(LinkStatus::kBusy, acked_);
+        if (streaming()) {
+          std::uint8_t b[5];
+          link_put_u32(b, acked_);
+          b[4] = static_cast<std::uint8_t>(state_);
+          return reply(LinkStatus::kBusy, b, sizeof b);
+        }
         const std::uint32_t off = link_get_u32(p);
         const std::size_t n = f.size - 4;
         if (off != acked_ || off + n > store_.length()) return reply_u32(LinkStatus::kBadOffset, acked_);
@@ -505,28 +553,32 @@ class Tracker {
         if (!transfer_) return reply(LinkStatus::kNoTransfer);
         // Loading the new plan replaces the one in RAM: never while it is being executed (the
         // bytes stay in the other slot; commit again after the pass or an abort).
-        if (moving()) return reply(LinkStatus::kBusy);
+        if (moving()) return reply_busy();
         if (acked_ != store_.length()) return reply_u32(LinkStatus::kIncomplete, acked_);
         commit_stage_ = 1;
         service_commit();
         return;
       }
       case LinkType::kStart: {
-        if (moving()) return reply(LinkStatus::kBusy);
+        if (moving()) return reply_busy();
         if (kind_ == PlanKind::kNone) return reply(LinkStatus::kNoPlan);
         if (!b_.rtc_valid()) return reply(LinkStatus::kClockNotSet);
         if (b_.rtc_now() >= pass_end_) return reply(LinkStatus::kPlanInPast);
+        if (disarmed_) {
+          disarmed_ = false;
+          persist_disarmed();
+        }
         arm();
         return reply(LinkStatus::kOk);
       }
       case LinkType::kAbort: {
         stop_motion();
         b_.rtc_clear_alarm();
-        state_ = TrackerState::kAborted;
+        disarm();
         return reply(LinkStatus::kOk);
       }
       case LinkType::kPark: {
-        if (state_ == TrackerState::kTracking || state_ == TrackerState::kHoming) return reply(LinkStatus::kBusy);
+        if (state_ == TrackerState::kTracking || state_ == TrackerState::kHoming) return reply_busy();
         start_park();
         return reply(LinkStatus::kOk);
       }
@@ -588,6 +640,7 @@ class Tracker {
     }
     error_ = TrackerError::kNone;
     load_active();
+    disarmed_ = false;  // a new plan (its own sequence number: the old abort mark does not apply)
     arm();
     std::uint8_t body[8 + sizeof commit_tail_];
     link_put_u32(body, store_.active_header().crc);
@@ -862,6 +915,7 @@ class Tracker {
     if (kind_ == PlanKind::kNone && !b_.rtc_valid()) {
       // Parking only needs positions; no plan is fine (labosat step size assumed).
     }
+    if (state_ != TrackerState::kSlewing && state_ != TrackerState::kParking) before_move_ = state_;
     b_.drivers_on(true);
     target_[0] = 0;
     target_[1] = home_usteps();
@@ -878,7 +932,7 @@ class Tracker {
     const std::uint8_t* p = f.payload;
     if (f.type == static_cast<std::uint8_t>(LinkType::kRecord)) {
       if (f.size < kRecordFrameBytes) return reply(LinkStatus::kBadRequest), true;
-      if (moving()) return reply(LinkStatus::kBusy), true;
+      if (moving()) return reply_busy(), true;
       Result<std::size_t, RecordError> r = fail(RecordError{RecordErrorCode::kWrongKind});
       std::uint8_t bit = 0;
       if (p[3] == kRecordKindElements) {
@@ -904,7 +958,8 @@ class Tracker {
     }
     if (f.type != static_cast<std::uint8_t>(LinkType::kPlanElements)) return false;
     if (f.size != 0) return reply(LinkStatus::kBadRequest), true;
-    if (moving() || transfer_ || commit_stage_ != 0) return reply(LinkStatus::kBusy), true;
+    if (moving()) return reply_busy(), true;
+    if (transfer_ || commit_stage_ != 0) return reply(LinkStatus::kBusy), true;
     if (have_records_ != 7) return reply(LinkStatus::kNoRecords), true;
     if (!b_.rtc_valid()) return reply(LinkStatus::kClockNotSet), true;
     // The planner streams the plan into the inactive slot, page by page (plan_onboard_stream:
@@ -1110,6 +1165,7 @@ class Tracker {
     load_active();
     if (d > 0) {
       error_ = TrackerError::kNone;
+      disarmed_ = false;  // a new plan
       arm();
     } else {
       error_ = TrackerError::kStorage;
@@ -1182,6 +1238,8 @@ class Tracker {
 
   // motion
   TrackerState state_ = TrackerState::kNoPlan;
+  TrackerState before_move_ = TrackerState::kNoPlan;  // the state a park / slew returns to
+  bool disarmed_ = false;  // the stored plan was aborted: armed only by START or a new plan
   TrackerError error_ = TrackerError::kNone;
   Executor exec_{};
   std::int64_t offset_ = 0;
