@@ -57,6 +57,11 @@ void apply_token(const char* t, std::size_t n, Request* r) {
   if (token_is(t, n, "SA")) r->stop_az = true;
   else if (token_is(t, n, "SE")) r->stop_el = true;
   else if (token_is(t, n, "PARK")) r->park = true;
+  else if (token_is(t, n, "MU")) r->move_up = true;
+  else if (token_is(t, n, "MD")) r->move_down = true;
+  else if (token_is(t, n, "ML")) r->move_left = true;
+  else if (token_is(t, n, "MR")) r->move_right = true;
+  else if (token_is(t, n, "RESET")) r->reset = true;
   else if (token_is(t, n, "VE")) r->version = true;
   else if (r->ignored_tokens < 255) ++r->ignored_tokens;
 }

@@ -91,6 +91,23 @@ TEST(Easycomm, StopParkVersion) {
   EXPECT_FALSE(rs[3].stop_el);
 }
 
+
+// Hamlib 4.5.4, rotctl -m 202 (observed on a pty): `M 2 50` -> "MU\n", `M 4 50` -> "MD\n",
+// `M 8 50` -> "ML\n", `M 16 50` -> "MR\n" (the speed is not sent), `R 1` -> "RESET\n". No reply.
+TEST(Easycomm, HamlibMovesAndResetAreRequestsWithNoReply) {
+  const auto rs = feed_all("MU\nMD\nML\nMR\nRESET\nmu mr\nMX\n");
+  ASSERT_EQ(rs.size(), 7u);
+  EXPECT_TRUE(rs[0].move_up && !rs[0].move_down && !rs[0].move_left && !rs[0].move_right);
+  EXPECT_TRUE(rs[1].move_down && !rs[1].move_up);
+  EXPECT_TRUE(rs[2].move_left && !rs[2].move_right);
+  EXPECT_TRUE(rs[3].move_right && !rs[3].move_left);
+  EXPECT_TRUE(rs[4].reset && !rs[4].park);
+  EXPECT_TRUE(rs[5].move_up && rs[5].move_right);
+  EXPECT_FALSE(rs[6].any_action());  // an unknown token is counted, nothing else
+  EXPECT_EQ(rs[6].ignored_tokens, 1);
+  for (const Request& r : rs) EXPECT_EQ(reply(r), "");
+}
+
 TEST(Easycomm, EasycommOneLineAndPredictCrLfAreSetsWithFieldsIgnored) {
   // Hamlib's Easycomm I (model 201) line and PREDICT's "AZ%3.1f EL%3.1f \r\n".
   const auto rs = feed_all("AZ200.5 EL30.2 UP000 XXX DN000 XXX\nAZ 12.0\r\nAZ359.9 EL0.1 \r\n");

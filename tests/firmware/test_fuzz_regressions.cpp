@@ -60,16 +60,18 @@ TEST(FuzzRegression, ASetNeedingNoMoveAfterASlewLeavesTheDriversOff) {
   EXPECT_NE(r.tracker->state(), fw::TrackerState::kSlewing);
   EXPECT_FALSE(r.board->drivers());
   EXPECT_EQ(r.board->steps_while_off(), 0u);
-  // The same with a kept set outside the soft limits (+-270 deg): ignored, no move.
+  // The same with a kept set outside the soft limits (el 0..90 of the default mount; an azimuth
+  // has an equivalent inside since issue 14): ignored, no move.
   say(r, "AZ20\n");
   ASSERT_EQ(r.tracker->state(), fw::TrackerState::kSlewing);
   until_steps_queued(r);
-  const std::string outside = "AZ400\n";
+  const std::string outside = "EL95\n";
   r.board->feed_input(reinterpret_cast<const std::uint8_t*>(outside.data()), outside.size());
   r.tracker->poll();
   settle(r);
   EXPECT_FALSE(r.board->drivers());
   EXPECT_EQ(r.tracker->position()[0], 356);  // 20 / 0.05625 = 355.6
+  EXPECT_EQ(r.tracker->position()[1], 89);   // 5 / 0.05625 = 88.9, from the first move
   // A kept set that does move still runs after the first move.
   say(r, "AZ25\n");
   until_steps_queued(r);

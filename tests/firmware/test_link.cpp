@@ -60,7 +60,7 @@ TEST(Link, HelloStatusAndUpload) {
   const LinkHello h = link_decode_hello(body.data());
   EXPECT_EQ(h.protocol_version, kLinkProtocolVersion);
   EXPECT_EQ(h.board_id, r.opts.board_id);
-  EXPECT_EQ(h.storage_bytes, 65536u - 64u);
+  EXPECT_EQ(h.storage_bytes, 65536u - 64u - 2u * 192u);  // a slot less its header page and the mount area
   EXPECT_EQ(h.firmware_version, fw::kFirmwareVersion);
   const auto plan = make_plan(kBoot + 3600 * kMicrosPerSecond, 300, 0);
   ASSERT_GT(plan.size(), 1000u);
@@ -224,7 +224,7 @@ TEST(Tracker, EasycommQueriesMovesAndYieldsToANativeFrame) {
   };
   EXPECT_EQ(say("AZ EL \n"), "AZ0.0 EL0.0\n");
   EXPECT_EQ(say("VE\n"), std::string("VE") + fw::kFirmwareVersionText + "\n");
-  EXPECT_EQ(say("AZ10.0 EL-5.0\n"), "");
+  EXPECT_EQ(say("AZ10.0 EL-5.0\n"), "");  // el -5 is outside the default mount's 0..90: az only
   EXPECT_EQ(r.tracker->state(), fw::TrackerState::kSlewing);
   for (int i = 0; i < 5000 && r.tracker->state() == fw::TrackerState::kSlewing; ++i) {
     r.tracker->poll();
@@ -232,10 +232,11 @@ TEST(Tracker, EasycommQueriesMovesAndYieldsToANativeFrame) {
   }
   EXPECT_NE(r.tracker->state(), fw::TrackerState::kSlewing);
   EXPECT_EQ(r.tracker->position()[0], 178);   // 10 / 0.05625 = 177.8
-  EXPECT_EQ(r.tracker->position()[1], -89);   // -5 / 0.05625 = -88.9
+  EXPECT_EQ(r.tracker->position()[1], 0);
   EXPECT_EQ(say("AZ\n"), "AZ10.0\n");
-  EXPECT_EQ(say("EL\n"), "EL-5.0\n");
-  EXPECT_EQ(say("AZ400\n"), "");             // outside the soft limits (+-270): ignored
+  EXPECT_EQ(say("EL\n"), "EL0.0\n");
+  EXPECT_EQ(say("AZ-350\n"), "");            // = 10 deg: already there, no move
+  EXPECT_EQ(r.tracker->state(), fw::TrackerState::kNoPlan);
   EXPECT_EQ(r.tracker->position()[0], 178);
   (void)say("AZ12 EL");                       // a partial line, then a native request at once
   LinkClient c;

@@ -27,7 +27,9 @@ namespace {
 bool same(const Request& a, const Request& b) {
   return a.set_az == b.set_az && a.set_el == b.set_el && fuzz::same_bits(a.az_deg, b.az_deg) &&
          fuzz::same_bits(a.el_deg, b.el_deg) && a.query_az == b.query_az && a.query_el == b.query_el &&
-         a.stop_az == b.stop_az && a.stop_el == b.stop_el && a.park == b.park && a.version == b.version &&
+         a.stop_az == b.stop_az && a.stop_el == b.stop_el && a.park == b.park &&
+         a.move_up == b.move_up && a.move_down == b.move_down &&
+         a.move_left == b.move_left && a.move_right == b.move_right && a.reset == b.reset && a.version == b.version &&
          a.ignored_tokens == b.ignored_tokens && a.bad_values == b.bad_values && a.too_long == b.too_long;
 }
 

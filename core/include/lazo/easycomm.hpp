@@ -11,6 +11,9 @@
 //                  split queries of Hamlib >= 4.6, answered "AZa\n" / "ELe\n"
 //   SA / SE        stop azimuth / elevation ("SA SE" stops both)
 //   PARK           park
+//   MU MD ML MR    jog up / down / left (CCW) / right (CW) until stopped (Hamlib `M 2|4|8|16 s`
+//                  writes "MU\n", "MD\n", "ML\n", "MR\n": no speed on Easycomm II)
+//   RESET          reset (Hamlib `R n` writes "RESET\n"; what it does is the firmware's choice)
 //   VE             version, answered "VE<version>\n"
 //   UP DN UM DM UR DR AO LO OP ...   accepted and ignored (radio fields of Easycomm I/II lines
 //                  and the "XXX" placeholders Hamlib's Easycomm I writes), counted
@@ -40,12 +43,18 @@ struct Request {
   bool stop_az = false;
   bool stop_el = false;
   bool park = false;
+  bool move_up = false;     // MU
+  bool move_down = false;   // MD
+  bool move_left = false;   // ML (azimuth decreasing, CCW)
+  bool move_right = false;  // MR (azimuth increasing, CW)
+  bool reset = false;       // RESET
   bool version = false;
   std::uint8_t ignored_tokens = 0;  // known radio/IO tokens and unknown ones
   std::uint8_t bad_values = 0;      // "AZ12x": a set with an unreadable value (not applied)
   bool too_long = false;            // the line exceeded kMaxLineBytes and was discarded
   [[nodiscard]] bool any_action() const {
-    return set_az || set_el || query_az || query_el || stop_az || stop_el || park || version;
+    return set_az || set_el || query_az || query_el || stop_az || stop_el || park || move_up || move_down ||
+           move_left || move_right || reset || version;
   }
 };
 

@@ -11,6 +11,14 @@
 // previous plan stays the valid one, so a power cut at any moment leaves one consistent plan
 // (or none, if there was none).
 //
+// Layout version 2 (issue 14): the board's mount. The last 2 x ceil(192 / page) pages of the
+// second slot's region hold two copies (A, then B) of the board's mount as a mount record
+// (docs/element-record.md 'M', 192 bytes, self-checking: magic, version, length, CRC); a slot
+// holds that much less data (slot_data_capacity()). The copies are written A first, then B, so a
+// power cut leaves one of them valid; the reader takes A if valid, else B. Layout 1 (no mount
+// area) boards stay readable: a slot whose plan is longer than the new capacity (up to the old
+// one) is still loaded, and while such a plan occupies the mount area the area is not written.
+//
 // Freestanding: no heap, no exceptions, no I/O besides the Board.
 #pragma once
 
@@ -18,6 +26,7 @@
 #include <cstdint>
 
 #include "lazo/crc32.hpp"
+#include "lazo/element_record.hpp"
 #include "lazo/fw/board.hpp"
 #include "lazo/link.hpp"
 
@@ -44,6 +53,8 @@ class PlanStore {
     page_ = board.eeprom_page_bytes();
     if (page_ > kMaxPageBytes) page_ = 0;  // unusable: every operation fails
     slot_bytes_ = page_ == 0 ? 0 : (board.eeprom_capacity() / 2) / page_ * page_;
+    mount_copy_ = page_ == 0 ? 0 : (static_cast<std::uint32_t>(kMountRecordBytes) + page_ - 1) / page_ * page_;
+    if (slot_bytes_ < page_ + 2 * mount_copy_ + page_) page_ = slot_bytes_ = mount_copy_ = 0;  // too small
   }
 
   // Scans both slots (reads everything back: CRC of the data). Returns the active slot or -1.
@@ -61,8 +72,49 @@ class PlanStore {
   }
   [[nodiscard]] int active() const { return active_; }
   [[nodiscard]] const SlotHeader& active_header() const { return active_hdr_; }
+  // The largest plan a new upload may store (layout 2: the slot less the mount area).
   [[nodiscard]] std::uint32_t slot_data_capacity() const {
-    return slot_bytes_ > page_ ? slot_bytes_ - page_ : 0;
+    return slot_bytes_ > page_ + 2 * mount_copy_ ? slot_bytes_ - page_ - 2 * mount_copy_ : 0;
+  }
+
+  // ---- The board's mount (layout 2) --------------------------------------------------------
+  // Reads the stored mount (copy A, else copy B); false when neither is a valid mount record
+  // (a fresh or layout-1 EEPROM, or a layout-1 plan's bytes in the area).
+  bool read_mount(MountConfig* m) {
+    if (page_ == 0) return false;
+    std::uint8_t rec[kMountRecordBytes];
+    for (std::uint32_t c = 0; c < 2; ++c) {
+      if (!b_.eeprom_read(mount_addr(c), rec, sizeof rec)) continue;
+      const auto r = decode_mount_record(rec, sizeof rec, m);
+      if (r && *r == sizeof rec) return true;
+    }
+    return false;
+  }
+  // The area may be written: no stored plan of layout 1 occupies it.
+  [[nodiscard]] bool mount_area_free() const {
+    return page_ != 0 && !(active_ == 1 && active_hdr_.length > slot_data_capacity());
+  }
+  // Stores m as the board's mount unless both copies already hold it: copy A, then copy B,
+  // page by page; blocks (Board::idle) for the write cycles, ~6 x 5 ms. Call only when no other
+  // EEPROM write is in progress. false: not stored (area in use by a layout-1 plan, bus error).
+  bool write_mount(const MountConfig& m) {
+    std::uint8_t rec[kMountRecordBytes];
+    const auto e = encode_mount_record(m, rec, sizeof rec);
+    if (!e || !mount_area_free()) return false;
+    for (std::uint32_t c = 0; c < 2; ++c) {
+      bool same = true;
+      std::uint8_t have[kMountRecordBytes];
+      if (!b_.eeprom_read(mount_addr(c), have, sizeof have)) return false;
+      for (std::size_t i = 0; i < sizeof rec; ++i) same = same && have[i] == rec[i];
+      if (same) continue;
+      for (std::uint32_t off = 0; off < sizeof rec; off += page_) {
+        const std::uint32_t n = static_cast<std::uint32_t>(sizeof rec) - off < page_ ? static_cast<std::uint32_t>(sizeof rec) - off : page_;
+        if (!b_.eeprom_write(mount_addr(c) + off, rec + off, n)) return false;
+        while (b_.eeprom_write_busy()) b_.idle(b_.micros() + 1000);
+        if (b_.eeprom_write_failed()) return false;
+      }
+    }
+    return true;
   }
   // Reads n bytes of the active plan from offset off.
   bool read_active(std::uint32_t off, std::uint8_t* out, std::size_t n) {
@@ -180,11 +232,16 @@ class PlanStore {
  private:
   [[nodiscard]] std::uint32_t slot_addr(int s) const { return static_cast<std::uint32_t>(s) * slot_bytes_; }
   [[nodiscard]] std::uint32_t data_addr(int s) const { return slot_addr(s) + page_; }
+  [[nodiscard]] std::uint32_t mount_addr(std::uint32_t copy) const {
+    return 2 * slot_bytes_ - (2 - copy) * mount_copy_;  // A, then B: the region's last pages
+  }
+  // A stored plan may be as long as layout 1 allowed (the whole slot but its header page).
+  [[nodiscard]] std::uint32_t readable_capacity() const { return slot_bytes_ > page_ ? slot_bytes_ - page_ : 0; }
   bool read_valid(int s, SlotHeader* h) {
     if (page_ == 0) return false;
     std::uint8_t raw[kSlotHeaderBytes];
     if (!b_.eeprom_read(slot_addr(s), raw, sizeof raw) || !decode_slot_header(raw, h)) return false;
-    if (h->length == 0 || h->length > slot_data_capacity()) return false;
+    if (h->length == 0 || h->length > readable_capacity()) return false;
     std::uint32_t st = crc32_init();
     std::uint8_t buf[64];
     for (std::uint32_t off = 0; off < h->length; off += sizeof buf) {
@@ -198,6 +255,7 @@ class PlanStore {
   B& b_;
   std::uint32_t page_ = 0;
   std::uint32_t slot_bytes_ = 0;
+  std::uint32_t mount_copy_ = 0;  // bytes of one mount copy (whole pages)
   int active_ = -1;
   SlotHeader active_hdr_{};
   int target_ = 0;

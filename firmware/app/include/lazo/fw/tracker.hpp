@@ -107,6 +107,7 @@ class Tracker {
   void boot() {
     store_.scan();
     load_active();
+    load_mount();
     arm();
   }
 
@@ -141,8 +142,10 @@ class Tracker {
     switch (state_) {
       case TrackerState::kHoming:
       case TrackerState::kParking: return next_step_us_ > now ? next_step_us_ : now + 1000;
-      case TrackerState::kTracking:
-      case TrackerState::kSlewing: return now + cfg_.lookahead_us / 2;
+      case TrackerState::kSlewing:
+        if (jog_) return next_step_us_ > now ? next_step_us_ : now + 1000;  // constant-rate steps
+        return now + cfg_.lookahead_us / 2;
+      case TrackerState::kTracking: return now + cfg_.lookahead_us / 2;
       case TrackerState::kArmed: {
         const std::int64_t until = alarm_utc_ - b_.rtc_now();
         return now + (until < 1000 ? 1000 : (until > 1'000'000 ? 1'000'000 : until));
@@ -160,6 +163,9 @@ class Tracker {
   [[nodiscard]] Instant alarm_time() const { return alarm_utc_; }
   [[nodiscard]] const std::int32_t* position() const { return pos_; }
   [[nodiscard]] const ExecutorStatus& executor_status() const { return exec_.status(); }
+  // The board's mount (docs/board.md "The board's mount"): the one Easycomm, parking and the
+  // labosat-v1 replay move in, and whose soft limits bound every move but a native pass's.
+  [[nodiscard]] const MountConfig& mount() const { return kind_ == PlanKind::kNative ? plan_.header.mount : mount_; }
   // The GPS block of STATUS (a board without GPS: state none, nothing measured).
   LinkGpsStatus gps_status() const {
     LinkGpsStatus g;
@@ -239,6 +245,13 @@ class Tracker {
             if (legacy_.waiting_for_app()) return;
           }
           continue;
+        }
+        // The silence is measured when a byte arrives, not only when poll() next looks: an armed
+        // board wakes once a second, so a byte 2.5 s after a native session used to go to the
+        // native decoder (and restart its timeout) before the timeout was seen (issue 14).
+        if (port_ != Port::kIdle && b_.micros() - port_last_us_ > cfg_.port_idle_timeout_us) {
+          port_ = Port::kIdle;
+          ec_parser_.reset();
         }
         port_last_us_ = b_.micros();
         // No Easycomm line holds a control byte (but blanks and line ends) or an 8-bit byte: one
@@ -341,22 +354,99 @@ class Tracker {
     if (!ready) return;
     ++ec_lines_;
     const bool pass = state_ == TrackerState::kTracking || state_ == TrackerState::kHoming;
-    if ((r.stop_az || r.stop_el) && (state_ == TrackerState::kSlewing || state_ == TrackerState::kParking)) {
-      // Immediate stop (like ABORT, no deceleration ramp).
-      stop_motion();
-      state_ = TrackerState::kAborted;
+    const bool jog = r.move_up || r.move_down || r.move_left || r.move_right;
+    if ((r.stop_az || r.stop_el || r.reset) && (state_ == TrackerState::kSlewing || state_ == TrackerState::kParking)) {
+      if (jog_ && !r.reset && r.stop_az != r.stop_el) {
+        // One axis of a jog stops; the other goes on (run_slew ends the move when neither moves).
+        target_[r.stop_az ? 0 : 1] = pos_[r.stop_az ? 0 : 1];
+      } else {
+        // Immediate stop (like ABORT, no deceleration ramp). RESET stops too (docs).
+        stop_motion();
+        jog_ = false;
+        ec_deferred_ = false;
+        state_ = TrackerState::kAborted;
+      }
     }
-    if (r.park && !pass) start_park();
-    if ((r.set_az || r.set_el) && !pass) start_slew(r);
+    if (r.park && !pass) {
+      jog_ = false;
+      start_park();
+    }
+    if ((r.set_az || r.set_el) && !pass) {
+      if (jog_) {  // a set point ends a jog: from where it stopped
+        stop_motion();
+        jog_ = false;
+        state_ = TrackerState::kDone;
+      }
+      start_slew(r);
+    }
+    if (jog && !pass && !r.park && !r.set_az && !r.set_el) start_jog(r);
     char out[easycomm::kMaxReplyBytes];
     const std::size_t k = easycomm::format_reply(r, position_deg(), kFirmwareVersionText, out, sizeof out);
     for (std::size_t i = 0; i < k; ++i) ec_tx_[i] = static_cast<std::uint8_t>(out[i]);
     ec_tx_n_ = k;
   }
-  // The axis angles from the step counts.
+  // The axis angles from the step counts; the azimuth as Easycomm clients expect it, 0..360
+  // (a cable-wrap position -90 or 270 is written 270.0; one that rounds to 360.0 is 0.0).
   [[nodiscard]] easycomm::Position position_deg() const {
-    return easycomm::Position{static_cast<double>(pos_[0]) * axis_cfg(0).deg_per_microstep(),
-                              static_cast<double>(pos_[1]) * axis_cfg(1).deg_per_microstep()};
+    double az = static_cast<double>(pos_[0]) * axis_cfg(0).deg_per_microstep();
+    az -= 360.0 * static_cast<double>(static_cast<std::int64_t>(az / 360.0));
+    if (az < 0) az += 360.0;
+    if (az >= 359.95) az -= 360.0;
+    return easycomm::Position{az, static_cast<double>(pos_[1]) * axis_cfg(1).deg_per_microstep()};
+  }
+  // The equivalent of an Easycomm azimuth (any turn) inside the soft limits nearest the present
+  // position: the shorter way round when both ways are inside, never more than one turn. false:
+  // no equivalent inside the limits.
+  bool azimuth_target(double deg, double* out) const {
+    const AxisConfig& a = axis_cfg(0);
+    if (!(deg > -1e6 && deg < 1e6)) return false;
+    const double now = static_cast<double>(pos_[0]) * a.deg_per_microstep();
+    double t = deg - 360.0 * static_cast<double>(static_cast<std::int64_t>((deg - now) / 360.0));
+    while (t - now > 180.0) t -= 360.0;
+    while (t - now < -180.0) t += 360.0;
+    // t is the nearest equivalent (|t - now| <= 180); if it is outside, the other way round.
+    if (t >= a.min_deg && t <= a.max_deg) return *out = t, true;
+    const double other = t > now ? t - 360.0 : t + 360.0;
+    if (other >= a.min_deg && other <= a.max_deg) return *out = other, true;
+    return false;
+  }
+  // The last microstep inside the soft limit of axis i (max: hi, min: !hi).
+  [[nodiscard]] std::int32_t limit_usteps(int i, bool hi) const {
+    const AxisConfig& a = axis_cfg(i);
+    const double u = (hi ? a.max_deg : a.min_deg) / a.deg_per_microstep();
+    const double lim = 2147483647.0;
+    const double c = u > lim ? lim : (u < -lim ? -lim : u);
+    auto k = static_cast<std::int32_t>(c);  // toward zero
+    if (hi && static_cast<double>(k) > c + 1e-9) --k;
+    if (!hi && static_cast<double>(k) < c - 1e-9) ++k;
+    return k;
+  }
+  // A jog (Hamlib M: MU/MD/ML/MR): constant rate (the park rate, home_rate_deg_s) towards the
+  // axis's soft limit, until SA/SE/RESET, a set point, PARK or the limit. A second jog while one
+  // runs adds or turns that axis; one during a set-point move or a park stops it first.
+  void start_jog(const easycomm::Request& r) {
+    const bool cont = state_ == TrackerState::kSlewing && jog_;
+    const bool was_moving = state_ == TrackerState::kSlewing || state_ == TrackerState::kParking;
+    if (!cont && was_moving) {
+      stop_motion();
+      ec_deferred_ = false;
+    }
+    if (!cont) {
+      target_[0] = pos_[0];
+      target_[1] = pos_[1];
+    }
+    if (r.move_left != r.move_right) target_[0] = limit_usteps(0, r.move_right);
+    if (r.move_up != r.move_down) target_[1] = limit_usteps(1, r.move_up);
+    if (cont) return;
+    if (target_[0] == pos_[0] && target_[1] == pos_[1]) {
+      if (was_moving) end_move();  // at the limit already: the stopped move ends here
+      return;
+    }
+    b_.drivers_on(true);
+    next_step_us_ = b_.micros() + kDriverWakeUs;
+    b_.rtc_clear_alarm();
+    jog_ = true;
+    state_ = TrackerState::kSlewing;
   }
   // A set-point move: the executor's pre-positioning (trapezoidal, 80 % of the axis limits) to a
   // one-keyframe plan at the target, inside the soft limits; a set outside them is ignored.
@@ -375,12 +465,16 @@ class Tracker {
     for (int i = 0; i < 2; ++i) {
       if (!set[i]) continue;
       const AxisConfig& a = axis_cfg(i);
-      if (!(deg[i] >= a.min_deg && deg[i] <= a.max_deg)) continue;
-      const double u = deg[i] / a.deg_per_microstep();
+      double want = deg[i];
+      if (i == 0 && !azimuth_target(deg[i], &want)) continue;  // any turn: the nearest inside
+      if (!(want >= a.min_deg && want <= a.max_deg)) continue;
+      const double u = want / a.deg_per_microstep();
       target[i] = static_cast<std::int32_t>(u < 0 ? u - 0.5 : u + 0.5);
+      if (target[i] > limit_usteps(i, true)) target[i] = limit_usteps(i, true);
+      if (target[i] < limit_usteps(i, false)) target[i] = limit_usteps(i, false);
       // time of the trapezoid at 80 % rate / accel, bounded above: d / v + v / a
       const double v = 0.8 * a.max_rate_deg_s, acc = 0.8 * a.max_accel_deg_s2;
-      const double d = (deg[i] - static_cast<double>(pos_[i]) * a.deg_per_microstep());
+      const double d = (want - static_cast<double>(pos_[i]) * a.deg_per_microstep());
       const double t = (d < 0 ? -d : d) / v + v / acc;
       if (t > t_s) t_s = t;
     }
@@ -391,6 +485,7 @@ class Tracker {
     slew_kf_.rate_usteps_s[0] = slew_kf_.rate_usteps_s[1] = 0.0f;
     slew_plan_ = PlanView{};
     if (kind_ == PlanKind::kNative) slew_plan_.header = plan_.header;
+    else slew_plan_.header.mount = mount_;  // the board's mount: its limits, rates, steps
     slew_plan_.header.time_bias_s = 0;
     slew_plan_.keyframes = &slew_kf_;
     slew_plan_.keyframe_count = 1;
@@ -401,9 +496,17 @@ class Tracker {
     b_.drivers_on(true);
     offset_ = b_.micros() + kDriverWakeUs;
     b_.rtc_clear_alarm();
+    jog_ = false;
     state_ = TrackerState::kSlewing;
   }
   void run_slew() {
+    if (jog_) {
+      if (move_towards_target() && b_.step_queue_empty()) {
+        jog_ = false;
+        end_move();
+      }
+      return;
+    }
     const std::int64_t horizon = b_.micros() - offset_ + cfg_.lookahead_us;
     StepEvent ev{};
     while (b_.step_queue_free() > 0 && exec_.next(horizon, &ev)) push_step(ev.axis, ev.dir, ev.t_us + offset_);
@@ -588,6 +691,7 @@ class Tracker {
     }
     error_ = TrackerError::kNone;
     load_active();
+    load_mount();  // a native plan carries the mount: it becomes the board's (EEPROM)
     arm();
     std::uint8_t body[8 + sizeof commit_tail_];
     link_put_u32(body, store_.active_header().crc);
@@ -601,6 +705,29 @@ class Tracker {
     commit_tail_n_ = 0;
     transfer_ = false;
     reply(st);
+  }
+
+  // ---- the board's mount (docs/board.md "The board's mount") ---------------------------------
+  // The reference design's mount: 400 full steps x 1/16, direct drive, 30 deg/s, 20 deg/s^2,
+  // az -270..270, el 0..90, homes 0 (= lazo::reference_mount_config(); test
+  // EasycommBoard.DefaultMountIsTheReferenceMount).
+  static MountConfig default_mount() {
+    MountConfig m;  // AxisConfig's defaults are the reference axis but for the limits
+    m.axis[1].min_deg = 0;
+    m.axis[1].max_deg = 90;
+    return m;
+  }
+  // The active native plan's mount is the last one given (every later one came with a later
+  // plan); it is kept in the EEPROM's mount area for when a labosat-v1 plan, or none, is active.
+  // Otherwise the stored mount, else the default.
+  void load_mount() {
+    if (kind_ == PlanKind::kNative) {
+      mount_ = plan_.header.mount;
+      if (store_.mount_area_free()) store_.write_mount(mount_);  // no write when it is there already
+      return;
+    }
+    MountConfig m;
+    mount_ = store_.read_mount(&m) ? m : default_mount();
   }
 
   // ---- the stored plan ------------------------------------------------------------------------
@@ -700,23 +827,29 @@ class Tracker {
     state_ = TrackerState::kHoming;
   }
 
+  // The native plan's mount while one is loaded, else the board's (labosat-v1 words are driver
+  // steps of that mount: the default one has 0.05625 deg steps and direction +1, as before).
   [[nodiscard]] const AxisConfig& axis_cfg(int i) const {
-    static constexpr AxisConfig kLegacyAxis{};  // labosat: steps are driver steps, dir +1
-    return kind_ == PlanKind::kNative ? plan_.header.mount.axis[i] : kLegacyAxis;
+    return kind_ == PlanKind::kNative ? plan_.header.mount.axis[i] : mount_.axis[i];
   }
   [[nodiscard]] std::int64_t step_interval_us(int axis) const {
-    const double per = kind_ == PlanKind::kNative ? axis_cfg(axis).deg_per_microstep()
-                                                  : kLabosatDefaultDegPerStep;
+    const double per = axis_cfg(axis).deg_per_microstep();
     const double us = per / cfg_.home_rate_deg_s * 1e6;
     return us < 50.0 ? 50 : static_cast<std::int64_t>(us);
   }
   [[nodiscard]] std::int32_t home_usteps() const {
-    if (kind_ != PlanKind::kNative) return 0;
     const AxisConfig& a = axis_cfg(1);
     const double s = a.home_deg / a.deg_per_microstep();
     return static_cast<std::int32_t>(s < 0 ? s - 0.5 : s + 0.5);
   }
   bool push_step(int axis, int dir, std::int64_t t_us) {
+    // The mount's soft limits bound every move (a step towards the inside is always allowed),
+    // but homing (the elevation is unknown until the switch) and a native pass (its executor
+    // keeps the plan's limits, which are this mount's).
+    if (state_ != TrackerState::kHoming && !(state_ == TrackerState::kTracking && kind_ == PlanKind::kNative)) {
+      const std::int32_t to = pos_[axis] + dir;
+      if ((dir > 0 && to > limit_usteps(axis, true)) || (dir < 0 && to < limit_usteps(axis, false))) return false;
+    }
     const int mdir = motor_direction(axis_cfg(axis), dir);
     if (!b_.step_push(BoardStep{t_us, static_cast<std::uint8_t>(axis), static_cast<std::int8_t>(mdir)})) return false;
     pos_[axis] += dir;
@@ -794,7 +927,10 @@ class Tracker {
     bool moved = false;
     for (int i = 0; i < 2; ++i) {
       if (pos_[i] == target_[i] || b_.step_queue_free() == 0) continue;
-      push_step(i, target_[i] > pos_[i] ? 1 : -1, now);
+      if (!push_step(i, target_[i] > pos_[i] ? 1 : -1, now)) {
+        target_[i] = pos_[i];  // the soft limit: no further
+        continue;
+      }
       moved = true;
     }
     if (!moved) return pos_[0] == target_[0] && pos_[1] == target_[1];
@@ -863,6 +999,7 @@ class Tracker {
       // Parking only needs positions; no plan is fine (labosat step size assumed).
     }
     b_.drivers_on(true);
+    jog_ = false;
     target_[0] = 0;
     target_[1] = home_usteps();
     next_step_us_ = b_.micros() + kDriverWakeUs;
@@ -1139,6 +1276,8 @@ class Tracker {
   std::uint32_t ec_lines_ = 0;
   easycomm::Request ec_defer_{};
   bool ec_deferred_ = false;
+  bool jog_ = false;            // the kSlewing move is a jog (constant rate to target_)
+  MountConfig mount_ = default_mount();  // the board's mount (load_mount)
   Keyframe slew_kf_{};
   PlanView slew_plan_{};
   std::uint8_t legacy_tx_[16] = {};
