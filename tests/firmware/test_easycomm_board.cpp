@@ -22,6 +22,7 @@
 #include "board_runner.hpp"
 #include "lazo/plan_format.hpp"
 #include "tools/cli_runner.hpp"
+#include "tools/rotctld_process.hpp"
 
 namespace lazo {
 namespace {
@@ -179,6 +180,174 @@ TEST(EasycommBoard, RotctldSetAndReadBackThenNativeUploadOnTheSamePort) {
   std::printf("[ easycomm ] step log: %zu steps, net az %lld el %lld usteps, min step gap az %lld el %lld us\n", n,
               static_cast<long long>(pos[0]), static_cast<long long>(pos[1]), static_cast<long long>(min_gap[0]),
               static_cast<long long>(min_gap[1]));
+}
+
+// Issue 14, section 5: Hamlib's own client against the board, through `rotctld -m 202` (Easycomm
+// II) on lazo-board's pty, as Gpredict/SatNOGS use it. Hamlib 4.5.4 writes (observed on a pty):
+// P a e -> "AZa EL e\n" (1 decimal), p -> "AZ EL \n", S -> "SA SE \n", K -> "PARK\n",
+// M 16|8|2|4 s -> "MR\n" / "ML\n" / "MU\n" / "MD\n", R -> "RESET\n". The four quadrants in
+// Hamlib's 0..360 convention (the north-west one was unreachable: 270..360 was ignored), an
+// elevation outside the mount (ignored), stop mid-move, park, jog; then -180..180 (rotctld -C
+// min_az=-180,max_az=180 sends negative azimuths). The step log is the truth: the net steps
+// are what the board reported, never outside the mount, never faster than its rate.
+struct Pos {
+  double az = NAN, el = NAN;
+};
+Pos hamlib_p(const test::Rotctld& d) {
+  const auto [rc, out] = d.rotctl("p");
+  Pos p;
+  if (rc != 0) return p;
+  std::istringstream ss(out);
+  ss >> p.az >> p.el;
+  return p;
+}
+// Polls `p` until three readings agree (the move ended).
+Pos hamlib_settle(const test::Rotctld& d) {
+  Pos last, p;
+  int stable = 0;
+  for (int i = 0; i < 200 && stable < 2; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(150));
+    p = hamlib_p(d);
+    stable = (p.az == last.az && p.el == last.el) ? stable + 1 : 0;
+    last = p;
+  }
+  return p;
+}
+double wrap360(double a) {
+  a = std::fmod(a, 360.0);
+  return a < 0 ? a + 360.0 : a;
+}
+
+TEST(EasycommBoard, HamlibRotctlAllQuadrantsBothConventionsStopParkJog) {
+  if (!have("rotctld") || !have("rotctl")) GTEST_SKIP() << "rotctld / rotctl (hamlib-utils) not installed";
+  const std::string dir = ::testing::TempDir();
+  const std::string tag = std::to_string(::getpid());
+  const std::string eeprom = dir + "lazo_ecq_" + tag + ".eeprom", steps = dir + "lazo_ecq_" + tag + ".steps";
+  std::remove(eeprom.c_str());
+  std::remove(steps.c_str());
+  std::int64_t board_az = 0, board_el = 0;  // the last position Hamlib read, in microsteps
+  std::string log;
+  {
+    // A fresh board (no plan: the default mount, az -270..270, el 0..90), 4x faster than real time.
+    BoardProcess board({"--eeprom", eeprom, "--step-log", steps, "--speed", "4"}, "easycomm_q");
+    ASSERT_EQ(board.endpoint().rfind("/dev/pts/", 0), 0u) << board.endpoint() << board.log();
+    auto quadrants = [&](const std::string& conf, const std::vector<std::pair<double, double>>& sets) {
+      test::Rotctld d(conf, 202, board.endpoint());
+      ASSERT_TRUE(d.up()) << "rotctld -m 202 did not start";
+      for (const auto& [az, el] : sets) {
+        char cmd[64];
+        std::snprintf(cmd, sizeof cmd, "P %.2f %.2f", az, el);
+        const auto [rc, out] = d.rotctl(cmd);
+        ASSERT_EQ(rc, 0) << cmd << ": " << out;
+        const Pos p = hamlib_settle(d);
+        std::printf("[ easycomm ] rotctld %s: %s -> p %.2f %.2f\n", conf.empty() ? "0..360" : conf.c_str(), cmd, p.az, p.el);
+        EXPECT_NEAR(p.az, wrap360(az), 0.1) << cmd;  // the board answers 0..360; Hamlib passes it on
+        EXPECT_NEAR(p.el, el, 0.1) << cmd;
+        EXPECT_GE(p.az, 0.0);
+        EXPECT_LT(p.az, 360.0);
+      }
+    };
+    // Hamlib's 0..360: north-west first (from 0: -45 the short way), then the others.
+    quadrants("", {{315, 40}, {45, 10}, {135, 20}, {225, 30}, {300.5, 45.25}});
+    {
+      test::Rotctld d("", 202, board.endpoint());
+      ASSERT_TRUE(d.up());
+      // An elevation outside the mount: rotctld -m 202 allows 0..180 and sends EL95.0; ignored.
+      ASSERT_EQ(d.rotctl("P 300.5 95").first, 0);
+      Pos p = hamlib_settle(d);
+      EXPECT_NEAR(p.el, 45.2, 0.1);  // Hamlib sent EL45.2 (truncation) before
+      EXPECT_NEAR(p.az, 300.5, 0.1);
+      // Stop mid-move: S ("SA SE") stops it where it is, and it stays there.
+      ASSERT_EQ(d.rotctl("P 100 10").first, 0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));  // 2 s of board time
+      ASSERT_EQ(d.rotctl("S").first, 0);
+      const Pos a = hamlib_settle(d);
+      std::printf("[ easycomm ] stopped at %.2f %.2f\n", a.az, a.el);
+      EXPECT_GT(std::fabs(wrap360(a.az - 100.0 + 180.0) - 180.0), 1.0);  // not at the target
+      EXPECT_GT(std::fabs(a.el - 10.0), 1.0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      const Pos b = hamlib_p(d);
+      EXPECT_EQ(a.az, b.az);
+      EXPECT_EQ(a.el, b.el);
+      // Park (K -> "PARK"): az 0, el 0 (the default mount's home).
+      ASSERT_EQ(d.rotctl("K").first, 0);
+      p = hamlib_settle(d);
+      EXPECT_NEAR(p.az, 0.0, 0.1);
+      EXPECT_NEAR(p.el, 0.0, 0.1);
+      // Jog (M 16 50 -> "MR", M 2 50 -> "MU") until S; the rate is the park rate (5 deg/s).
+      ASSERT_EQ(d.rotctl("M 16 50").first, 0);
+      ASSERT_EQ(d.rotctl("M 2 50").first, 0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(600));
+      ASSERT_EQ(d.rotctl("S").first, 0);
+      p = hamlib_settle(d);
+      std::printf("[ easycomm ] after M 16 50, M 2 50, S: p %.2f %.2f\n", p.az, p.el);
+      EXPECT_GT(p.az, 1.0);
+      EXPECT_LT(p.az, 90.0);
+      EXPECT_GT(p.el, 1.0);
+      EXPECT_LT(p.el, 90.0);
+      // Left, past 0: the azimuth turns negative on the axis and is reported 0..360.
+      ASSERT_EQ(d.rotctl("M 8 50").first, 0);
+      const Pos before = p;
+      Pos q;
+      for (int i = 0; i < 100; ++i) {  // until it is 10 deg past north
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        q = hamlib_p(d);
+        if (q.az > 300 && q.az < 350) break;
+      }
+      ASSERT_EQ(d.rotctl("S").first, 0);
+      q = hamlib_settle(d);
+      EXPECT_GT(q.az, 300.0) << "from " << before.az;
+      EXPECT_NEAR(q.el, before.el, 0.1);
+      // R (RESET) is answered (rotctl rc 0) and stops a jog like S.
+      ASSERT_EQ(d.rotctl("M 4 50").first, 0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      ASSERT_EQ(d.rotctl("R 1").first, 0);
+      const Pos r1 = hamlib_settle(d);
+      std::this_thread::sleep_for(std::chrono::milliseconds(400));
+      const Pos r2 = hamlib_p(d);
+      EXPECT_EQ(r1.el, r2.el);
+      EXPECT_LT(r2.el, q.el);
+    }
+    // -180..180 (SatNOGS-style configurations): negative azimuths arrive as AZ-90.0 etc.
+    quadrants("min_az=-180,max_az=180", {{-90, 10}, {-170, 20}, {170, 30}, {-10, 5}, {80, 60}});
+    test::Rotctld d("", 202, board.endpoint());
+    const Pos last = hamlib_p(d);
+    board_az = std::lround(80.0 / kDegPerUstep);
+    board_el = std::lround(60.0 / kDegPerUstep);
+    EXPECT_NEAR(last.az, 80.0, 0.1);
+    log = board.log();
+  }
+  // The step log: net steps = the last position; never outside the mount; never faster than 30
+  // deg/s (1875 us per microstep).
+  std::ifstream f(steps);
+  std::string line;
+  std::int64_t pos[2] = {0, 0}, last_t[2] = {-1, -1}, min_gap[2] = {INT64_MAX, INT64_MAX}, lo[2] = {0, 0}, hi[2] = {0, 0};
+  while (std::getline(f, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ss(line);
+    std::int64_t t = 0;
+    int axis = 0, step_dir = 0;
+    ss >> t >> axis >> step_dir;
+    ASSERT_TRUE(axis == 0 || axis == 1) << line;
+    pos[axis] += step_dir;
+    lo[axis] = std::min(lo[axis], pos[axis]);
+    hi[axis] = std::max(hi[axis], pos[axis]);
+    if (last_t[axis] >= 0) min_gap[axis] = std::min(min_gap[axis], t - last_t[axis]);
+    last_t[axis] = t;
+  }
+  std::printf("[ easycomm ] step log: az %lld..%lld el %lld..%lld usteps, min gap az %lld el %lld us\n",
+              static_cast<long long>(lo[0]), static_cast<long long>(hi[0]), static_cast<long long>(lo[1]),
+              static_cast<long long>(hi[1]), static_cast<long long>(min_gap[0]), static_cast<long long>(min_gap[1]));
+  EXPECT_EQ(pos[0], board_az);
+  EXPECT_EQ(pos[1], board_el);
+  EXPECT_GE(lo[0], -4800);  // -270 deg
+  EXPECT_LE(hi[0], 4800);
+  EXPECT_GE(lo[1], 0);      // el 0..90
+  EXPECT_LE(hi[1], 1600);
+  EXPECT_LT(lo[0], -500);   // the north-west quadrant was reached on the negative side of the wrap
+  for (int a = 0; a < 2; ++a) EXPECT_GE(min_gap[a], 1875) << "axis " << a;
+  std::remove(eeprom.c_str());
+  std::remove(steps.c_str());
 }
 
 }  // namespace

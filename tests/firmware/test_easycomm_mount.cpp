@@ -104,15 +104,18 @@ bool same_mount(const MountConfig& a, const MountConfig& b) {
 }
 
 // Writes a labosat-v1 plan (kind labosat, the tracker's slot format) as the newest plan of an
-// EEPROM image, in slot s: a few zero-step words starting an hour after boot.
-void put_labosat_slot(std::vector<std::uint8_t>& mem, int s, std::uint32_t seq) {
-  LabosatHeader h{};
-  h.reference_time_s = static_cast<std::uint32_t>(test::kBoot.utc_us / kMicrosPerSecond + 3600);
-  h.word_count = 3;
-  h.az_direction = 1;
+// EEPROM image, in slot s: by default a few zero-step words starting an hour after boot.
+void put_labosat_slot(std::vector<std::uint8_t>& mem, int s, std::uint32_t seq, LabosatHeader h = {},
+                      std::vector<std::uint32_t> words = {}) {
+  if (h.reference_time_s == 0) {
+    h.reference_time_s = static_cast<std::uint32_t>(test::kBoot.utc_us / kMicrosPerSecond + 3600);
+    h.az_direction = 1;
+  }
+  if (words.empty()) words = {labosat_pack(0, 0, 0), labosat_pack(1000, 0, 0), labosat_pack(2000, 0, 0)};
+  h.word_count = static_cast<std::uint32_t>(words.size());
   std::vector<std::uint8_t> data(fw::kLabosatSlotHeaderBytes + 4 * h.word_count, 0);
   fw::encode_labosat_slot_header(h, data.data());
-  for (std::uint32_t i = 0; i < h.word_count; ++i) put_u32_be((1000u * i) << 8, data.data() + fw::kLabosatSlotHeaderBytes + 4 * i);
+  for (std::uint32_t i = 0; i < h.word_count; ++i) put_u32_be(words[i], data.data() + fw::kLabosatSlotHeaderBytes + 4 * i);
   const std::uint32_t slot = static_cast<std::uint32_t>(mem.size() / 2) / 64 * 64;
   fw::SlotHeader sh{seq, static_cast<std::uint32_t>(data.size()), crc32(data.data(), data.size()), PlanKind::kLabosat};
   const std::size_t at = static_cast<std::size_t>(s) * slot;
@@ -241,6 +244,46 @@ TEST(EasycommMount, MountAreaCopyAOrBSurvivesACutInTheOther) {
   o2.eeprom_initial = mem;
   Rig r3(o2);
   EXPECT_TRUE(same_mount(r3.tracker->mount(), reference_mount_config()));
+}
+
+// A labosat-v1 plan carries no limits: its words are driver steps. The board's mount bounds
+// them too: a plan that asks for the elevation below 0 (steps down from the start, at el 0)
+// and the azimuth past +270 deg (5000 steps from a start at 4700) stops at the limits.
+TEST(EasycommMount, LabosatReplayStaysInsideTheBoardsMount) {
+  LabosatHeader h{};
+  h.reference_time_s = static_cast<std::uint32_t>(test::kBoot.utc_us / kMicrosPerSecond + 120);
+  h.az_direction = 1;
+  h.start_el_steps = 0;
+  h.start_az_steps = 4700;  // 264.4 deg: inside -270..270 (4800)
+  h.culmination_ms = 0;     // every elevation step goes down
+  std::vector<std::uint32_t> words;
+  for (std::uint32_t i = 0; i < 20; ++i) words.push_back(labosat_pack(100 * i, 15, 15));
+  std::vector<std::uint8_t> mem(4 * 32768, 0xFF);
+  put_labosat_slot(mem, 0, 1, h, words);
+  VirtualBoardOptions o;
+  o.eeprom_initial = mem;
+  Rig r(o);
+  ASSERT_EQ(r.tracker->plan_kind(), PlanKind::kLabosat);
+  ASSERT_EQ(r.tracker->state(), fw::TrackerState::kArmed);
+  const std::int32_t el0 = r.board->motor_position(1);
+  std::int32_t el_min = 0, az_max = 0;
+  for (int i = 0; i < 400000 && r.tracker->passes_done() == 0; ++i) {
+    r.tracker->poll();
+    el_min = std::min(el_min, r.board->motor_position(1));  // homing comes down to the switch, 0
+    az_max = std::max(az_max, r.board->motor_position(0));
+    std::int64_t next = r.tracker->next_deadline_us();
+    if (next > r.board->micros() + 1000) next = r.board->micros() + 1000;
+    r.board->advance_to(next <= r.board->micros() ? r.board->micros() + 1 : next);
+  }
+  ASSERT_EQ(r.tracker->passes_done(), 1u);
+  el_min = std::min(el_min, r.board->motor_position(1));
+  az_max = std::max(az_max, r.board->motor_position(0));
+  EXPECT_GT(el0, 0);  // the motor started above the switch
+  EXPECT_EQ(el_min, 0);       // the switch (el 0) is the floor: 300 steps down were asked
+  EXPECT_EQ(az_max, 4800);    // 270 deg, not 4700 + 300
+  EXPECT_EQ(r.tracker->position()[0], 4800);
+  EXPECT_EQ(r.tracker->position()[1], 0);
+  EXPECT_EQ(r.board->steps_while_off(), 0u);
 }
 
 // ---- jog (Hamlib M) and RESET -------------------------------------------------------------
