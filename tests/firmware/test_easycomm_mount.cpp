@@ -382,7 +382,10 @@ TEST(EasycommMount, EasycommAnswersTwoSecondsAfterANativeSessionOnAnArmedBoard) 
   ASSERT_EQ(r.request(c, LinkType::kStatus, {}), LinkStatus::kOk);
   const std::int64_t last = r.board->micros();
   // The board's main loop: sleep until its next deadline (an armed board: a second) or a byte.
-  const std::int64_t at = last + 2'100'000;  // 2.1 s of silence, then rotctld's "AZ EL"
+  // Its wake-ups fall 0.5 s, 1.5 s, 2.5 s after the session; rotctld's "AZ EL" comes after 2.3 s
+  // of silence, between the last wake-up that saw the session open and the next one.
+  r.board->advance_to(last + 500'000);
+  const std::int64_t at = last + 2'300'000;
   while (r.board->micros() < at) {
     r.tracker->poll();
     (void)r.board->take_output();
