@@ -470,6 +470,11 @@ Result<std::size_t, RecordError> encode_mount_record(const MountConfig& m, std::
   if (out == nullptr || cap < kMountRecordBytes) {
     return fail(error(RecordErrorCode::kBufferTooSmall, RecordField::kNone, 0, kMountRecordBytes));
   }
+  encode_mount_record_bytes(m, out);
+  return kMountRecordBytes;
+}
+
+void encode_mount_record_bytes(const MountConfig& m, std::uint8_t* out) {
   Out o{out};
   write_frame(o, kRecordKindMount, kMountRecordBytes);
   o.u8(static_cast<std::uint8_t>(m.type));
@@ -492,25 +497,26 @@ Result<std::size_t, RecordError> encode_mount_record(const MountConfig& m, std::
     o.zeros(3);
   }
   write_crc(out, kMountRecordBytes);
-  return kMountRecordBytes;
 }
 
-Result<std::size_t, RecordError> decode_mount_record(const std::uint8_t* data, std::size_t size,
-                                                     MountConfig* out) {
-  RecordError err{};
-  if (!check_frame(data, size, kRecordKindMount, kMountRecordBytes, &err)) return fail(err);
-  if (!check_reserved(data, kRecordFrameBytes + kMtType + 1, 7, &err)) return fail(err);
+namespace {
+// The frame, the reserved bytes, the type and the fields; the caller checks the values.
+bool decode_mount_fields(const std::uint8_t* data, std::size_t size, MountConfig* out, RecordError* e) {
+  RecordError& err = *e;
+  if (!check_frame(data, size, kRecordKindMount, kMountRecordBytes, &err)) return false;
+  if (!check_reserved(data, kRecordFrameBytes + kMtType + 1, 7, &err)) return false;
   for (std::size_t a = 0; a < 2; ++a) {
     if (!check_reserved(data, kRecordFrameBytes + kMtAxes + kMtAxisBytes * a + 65, 3, &err)) {
-      return fail(err);
+      return false;
     }
   }
   In in{data, kRecordFrameBytes};
-  MountConfig m{};
+  MountConfig& m = *out;
+  m = MountConfig{};
   const std::uint8_t type = in.u8();
   if (type > static_cast<std::uint8_t>(MountType::kXyEastWest)) {
-    return fail(error(RecordErrorCode::kInvalidField, RecordField::kMountType,
-                      kRecordFrameBytes + kMtType, type));
+    err = error(RecordErrorCode::kInvalidField, RecordField::kMountType, kRecordFrameBytes + kMtType, type);
+    return false;
   }
   m.type = static_cast<MountType>(type);
   in.pos += 7;
@@ -531,9 +537,28 @@ Result<std::size_t, RecordError> decode_mount_record(const std::uint8_t* data, s
     a.direction = static_cast<std::int8_t>(in.u8());
     in.pos += 3;
   }
-  if (!check_mount(m, &err)) return fail(err);
+  return true;
+}
+}  // namespace
+
+Result<std::size_t, RecordError> decode_mount_record(const std::uint8_t* data, std::size_t size,
+                                                     MountConfig* out) {
+  RecordError err{};
+  MountConfig m{};
+  if (!decode_mount_fields(data, size, &m, &err) || !check_mount(m, &err)) return fail(err);
   *out = m;
   return kMountRecordBytes;
+}
+
+bool decode_mount_record_plan_rules(const std::uint8_t* data, std::size_t size, MountConfig* out) {
+  RecordError err{};
+  MountConfig m{};
+  if (!decode_mount_fields(data, size, &m, &err)) return false;
+  PlanHeader h{};
+  h.mount = m;
+  if (!validate_plan_header(h)) return false;
+  *out = m;
+  return true;
 }
 
 // ---- Text --------------------------------------------------------------------------------------

@@ -332,5 +332,35 @@ TEST(MountRecord, SameBytesAsThePlanHeadAndFieldErrors) {
   EXPECT_EQ(r.error().plan_field, static_cast<std::uint8_t>(PlanField::kHome));
 }
 
+// The board's EEPROM copy of its mount (firmware plan_store.hpp, issue 14): the unchecked
+// encoder writes the same bytes as the checked one, and the plan-rules decoder reads them back,
+// refusing a bad CRC, a bad frame and a mount the plan header refuses (min >= max).
+TEST(MountRecord, BoardCopyCodecIsTheRecordWithThePlanRules) {
+  MountConfig m = reference_mount_config();
+  m.axis[0].min_deg = -200;
+  m.axis[1].max_deg = 80;
+  m.axis[1].direction = -1;
+  std::uint8_t a[kMountRecordBytes], b[kMountRecordBytes];
+  ASSERT_TRUE(encode_mount_record(m, a, sizeof a));
+  encode_mount_record_bytes(m, b);
+  EXPECT_TRUE(std::equal(a, a + sizeof a, b));
+  MountConfig back{};
+  ASSERT_TRUE(decode_mount_record_plan_rules(b, sizeof b, &back));
+  EXPECT_EQ(back.axis[0].min_deg, -200);
+  EXPECT_EQ(back.axis[1].max_deg, 80);
+  EXPECT_EQ(back.axis[1].direction, -1);
+  b[100] ^= 1;  // CRC
+  EXPECT_FALSE(decode_mount_record_plan_rules(b, sizeof b, &back));
+  EXPECT_FALSE(decode_mount_record_plan_rules(a, sizeof a - 1, &back));
+  std::uint8_t ff[kMountRecordBytes];
+  std::fill(ff, ff + sizeof ff, 0xFF);  // an erased EEPROM
+  EXPECT_FALSE(decode_mount_record_plan_rules(ff, sizeof ff, &back));
+  MountConfig bad = m;
+  bad.axis[1].min_deg = 90;
+  bad.axis[1].max_deg = 10;
+  encode_mount_record_bytes(bad, b);
+  EXPECT_FALSE(decode_mount_record_plan_rules(b, sizeof b, &back));
+}
+
 }  // namespace
 }  // namespace lazo

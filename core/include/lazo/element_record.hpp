@@ -130,4 +130,12 @@ Result<std::size_t, RecordError> decode_station_record(const std::uint8_t* data,
 Result<std::size_t, RecordError> decode_mount_record(const std::uint8_t* data, std::size_t size,
                                                      MountConfig* out);
 
+// The mount record without the kinematic model's check (MountModel::create: trigonometry, ~13 kB
+// of Thumb-2 code the STM32 C8 image has no room for). For the board's EEPROM copy of a mount it
+// already accepted in a native plan (firmware plan_store.hpp): the encoder writes
+// kMountRecordBytes into out unchecked; the decoder checks the frame, CRC, reserved bytes, the
+// type and the plan header's rules (validate_plan_header), as the board checks a plan's mount.
+void encode_mount_record_bytes(const MountConfig& m, std::uint8_t* out);
+bool decode_mount_record_plan_rules(const std::uint8_t* data, std::size_t size, MountConfig* out);
+
 }  // namespace lazo

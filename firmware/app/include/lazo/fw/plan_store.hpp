@@ -85,8 +85,7 @@ class PlanStore {
     std::uint8_t rec[kMountRecordBytes];
     for (std::uint32_t c = 0; c < 2; ++c) {
       if (!b_.eeprom_read(mount_addr(c), rec, sizeof rec)) continue;
-      const auto r = decode_mount_record(rec, sizeof rec, m);
-      if (r && *r == sizeof rec) return true;
+      if (decode_mount_record_plan_rules(rec, sizeof rec, m)) return true;
     }
     return false;
   }
@@ -99,8 +98,8 @@ class PlanStore {
   // EEPROM write is in progress. false: not stored (area in use by a layout-1 plan, bus error).
   bool write_mount(const MountConfig& m) {
     std::uint8_t rec[kMountRecordBytes];
-    const auto e = encode_mount_record(m, rec, sizeof rec);
-    if (!e || !mount_area_free()) return false;
+    if (!mount_area_free()) return false;
+    encode_mount_record_bytes(m, rec);
     for (std::uint32_t c = 0; c < 2; ++c) {
       bool same = true;
       std::uint8_t have[kMountRecordBytes];
@@ -109,6 +108,7 @@ class PlanStore {
       if (same) continue;
       for (std::uint32_t off = 0; off < sizeof rec; off += page_) {
         const std::uint32_t n = static_cast<std::uint32_t>(sizeof rec) - off < page_ ? static_cast<std::uint32_t>(sizeof rec) - off : page_;
+        while (b_.eeprom_write_busy()) b_.idle(b_.micros() + 1000);  // a plan page in flight
         if (!b_.eeprom_write(mount_addr(c) + off, rec + off, n)) return false;
         while (b_.eeprom_write_busy()) b_.idle(b_.micros() + 1000);
         if (b_.eeprom_write_failed()) return false;

@@ -107,7 +107,6 @@ class Tracker {
   void boot() {
     store_.scan();
     load_active();
-    load_mount();
     arm();
   }
 
@@ -165,7 +164,7 @@ class Tracker {
   [[nodiscard]] const ExecutorStatus& executor_status() const { return exec_.status(); }
   // The board's mount (docs/board.md "The board's mount"): the one Easycomm, parking and the
   // labosat-v1 replay move in, and whose soft limits bound every move but a native pass's.
-  [[nodiscard]] const MountConfig& mount() const { return kind_ == PlanKind::kNative ? plan_.header.mount : mount_; }
+  [[nodiscard]] const MountConfig& mount() const { return plan_.header.mount; }
   // The GPS block of STATUS (a board without GPS: state none, nothing measured).
   LinkGpsStatus gps_status() const {
     LinkGpsStatus g;
@@ -485,7 +484,7 @@ class Tracker {
     slew_kf_.rate_usteps_s[0] = slew_kf_.rate_usteps_s[1] = 0.0f;
     slew_plan_ = PlanView{};
     if (kind_ == PlanKind::kNative) slew_plan_.header = plan_.header;
-    else slew_plan_.header.mount = mount_;  // the board's mount: its limits, rates, steps
+    else slew_plan_.header.mount = plan_.header.mount;  // the board's mount (load_mount)
     slew_plan_.header.time_bias_s = 0;
     slew_plan_.keyframes = &slew_kf_;
     slew_plan_.keyframe_count = 1;
@@ -690,8 +689,7 @@ class Tracker {
       return reply(LinkStatus::kStorageFailed);
     }
     error_ = TrackerError::kNone;
-    load_active();
-    load_mount();  // a native plan carries the mount: it becomes the board's (EEPROM)
+    load_active();  // a native plan carries the mount: it becomes the board's (EEPROM)
     arm();
     std::uint8_t body[8 + sizeof commit_tail_];
     link_put_u32(body, store_.active_header().crc);
@@ -719,25 +717,27 @@ class Tracker {
   }
   // The active native plan's mount is the last one given (every later one came with a later
   // plan); it is kept in the EEPROM's mount area for when a labosat-v1 plan, or none, is active.
-  // Otherwise the stored mount, else the default.
+  // Otherwise the stored mount, else the default. It lives in plan_.header.mount (no native plan
+  // is loaded then: the STM32 CB image has no RAM for a second MountConfig); called at the end
+  // of every load_active().
   void load_mount() {
     if (kind_ == PlanKind::kNative) {
-      mount_ = plan_.header.mount;
-      if (store_.mount_area_free()) store_.write_mount(mount_);  // no write when it is there already
+      // No write while the mount moves (the running plan's reads); none when it is there already.
+      if (!moving() && store_.mount_area_free()) store_.write_mount(plan_.header.mount);
       return;
     }
     MountConfig m;
-    mount_ = store_.read_mount(&m) ? m : default_mount();
+    plan_.header.mount = store_.read_mount(&m) ? m : default_mount();
   }
 
   // ---- the stored plan ------------------------------------------------------------------------
   void load_active() {
     kind_ = PlanKind::kNone;
-    if (store_.active() < 0) return;
-    if (!load_from(true)) {
+    if (store_.active() >= 0 && !load_from(true)) {
       kind_ = PlanKind::kNone;
       error_ = TrackerError::kBadStoredPlan;
     }
+    load_mount();
   }
   // Checks the active (true) or the newly written (false) plan. Both kinds stay in EEPROM: a
   // native plan is opened as a stream (every CRC, the header, every keyframe and the windows
@@ -829,9 +829,7 @@ class Tracker {
 
   // The native plan's mount while one is loaded, else the board's (labosat-v1 words are driver
   // steps of that mount: the default one has 0.05625 deg steps and direction +1, as before).
-  [[nodiscard]] const AxisConfig& axis_cfg(int i) const {
-    return kind_ == PlanKind::kNative ? plan_.header.mount.axis[i] : mount_.axis[i];
-  }
+  [[nodiscard]] const AxisConfig& axis_cfg(int i) const { return plan_.header.mount.axis[i]; }
   [[nodiscard]] std::int64_t step_interval_us(int axis) const {
     const double per = axis_cfg(axis).deg_per_microstep();
     const double us = per / cfg_.home_rate_deg_s * 1e6;
@@ -1277,7 +1275,6 @@ class Tracker {
   easycomm::Request ec_defer_{};
   bool ec_deferred_ = false;
   bool jog_ = false;            // the kSlewing move is a jog (constant rate to target_)
-  MountConfig mount_ = default_mount();  // the board's mount (load_mount)
   Keyframe slew_kf_{};
   PlanView slew_plan_{};
   std::uint8_t legacy_tx_[16] = {};
@@ -1302,7 +1299,8 @@ class Tracker {
   // the plan in RAM
   std::uint8_t bytes_[Mem::plan_bytes] = {};
   EmissionWindow win_[Mem::windows] = {};
-  PlanStream plan_{};        // the native plan, streamed from the EEPROM
+  PlanStream plan_{};        // the native plan, streamed from the EEPROM; its header's mount is
+                             // the board's mount when no native plan is loaded (load_mount)
   bool stream_active_ = true;  // plan_ reads the active slot (false: the new one, at commit)
   PlanKind kind_ = PlanKind::kNone;
   PlanKind source_kind_ = PlanKind::kNone;  // kElements: planned on the board (STATUS)
