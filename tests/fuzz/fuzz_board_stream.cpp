@@ -1,13 +1,14 @@
 // The board's serial port as a raw byte stream: the firmware app (tracker.hpp) classifies each
 // message by its first byte and runs the lazo native protocol, the labosat-v1 upload (board
 // side, legacy.hpp, as the state machine it is: stages 1-7, 1000-word blocks, the 5 s idle
-// timeout) or Easycomm II (core easycomm.hpp through the app: queries, set-point moves, stop,
-// park). Board booted with a stored plan O (board_rig.hpp).
+// timeout) or Easycomm II (core easycomm.hpp through the app: queries, set-point moves, jogs
+// MU/MD/ML/MR, stop, RESET, park). Board booted with a stored plan O (board_rig.hpp).
 // Input: byte 0 bit 0 set = the RTC is not valid at boot. Then chunks: a control byte c, then
 // (c & 63) + 1 bytes fed to the port, then the board runs for 1 ms / 50 ms / 1.2 s / 6 s
 // (c >> 6).
 // Properties: those of board_rig.hpp (stored plan O or an acknowledged one, RAM = EEPROM, no
-// step with the drivers off, drivers off at rest), and: a stream of Easycomm text only (no 00,
+// step with the drivers off, drivers off at rest), the axes inside the board's mount but in a
+// pass (issue 14), and: a stream of Easycomm text only (no 00,
 // 01 or 8-bit byte) gets only Easycomm reply lines back: "AZa EL e", "AZa", "ELe" with one
 // decimal, or "VElazo-0.1.0", each ended by LF.
 #include <string>
@@ -59,6 +60,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     i += n;
     static const std::int64_t kRun[4] = {1'000, 50'000, 1'200'000, 6'000'000};
     rig.run(kRun[c >> 6], c >> 6 >= 2 ? 10'000 : 1'000);
+    // The board's mount bounds every move but homing (issue 14): Easycomm sets, jogs, parks and
+    // a labosat-v1 replay never take an axis outside its soft limits (a native pass's executor
+    // keeps the plan's, which are the mount's).
+    const fw::TrackerState st = rig.tracker->state();
+    if (st != fw::TrackerState::kHoming && st != fw::TrackerState::kTracking) {
+      for (int a = 0; a < 2; ++a) {
+        const AxisConfig& ax = rig.tracker->mount().axis[a];
+        const double deg = static_cast<double>(rig.tracker->position()[a]) * ax.deg_per_microstep();
+        FUZZ_CHECK(deg >= ax.min_deg - ax.deg_per_microstep() && deg <= ax.max_deg + ax.deg_per_microstep());
+      }
+    }
   }
   rig.run(100'000);
   if (text_only) {
