@@ -193,6 +193,7 @@ TEST(ElementsStream, PowerCutAtEveryPageWriteOfTheGenerationKeepsThePreviousPlan
   }
   // An uncut generation from each starting EEPROM: its page writes and its plan.
   std::int64_t writes[2] = {0, 0};
+  std::int64_t mount_writes[2] = {0, 0};  // pages of the mount area written after the header
   std::uint32_t crc_new[2] = {0, 0};
   for (int from_empty = 0; from_empty < 2; ++from_empty) {
     VirtualBoardOptions o;
@@ -204,11 +205,22 @@ TEST(ElementsStream, PowerCutAtEveryPageWriteOfTheGenerationKeepsThePreviousPlan
     ASSERT_EQ(*st, LinkStatus::kOk);
     writes[from_empty] = r.board->page_writes();
     crc_new[from_empty] = r.tracker->store().active_header().crc;
+    // EEPROM layout 2 (issue 14): after the header, the board's mount goes to the mount area
+    // (two 192-byte copies at the end, 3 pages each, a copy only if it changed).
+    const std::vector<std::uint8_t> before = o.eeprom_initial;
+    const std::vector<std::uint8_t>& now = r.board->eeprom();
+    for (std::size_t copy = 0; copy < 2; ++copy) {
+      const std::size_t at = now.size() - 384 + 192 * copy;
+      if (!std::equal(now.begin() + static_cast<std::ptrdiff_t>(at), now.begin() + static_cast<std::ptrdiff_t>(at + 192),
+                      before.begin() + static_cast<std::ptrdiff_t>(at)))
+        mount_writes[from_empty] += 3;
+    }
     ASSERT_GT(writes[from_empty], 60);  // ~4.9 KB in 64-byte pages, 2 patches, the header
   }
   for (const bool from_empty : {false, true}) {
     int saw_prev = 0, saw_none = 0, saw_new = 0;
     const std::int64_t writes_gen = writes[from_empty ? 1 : 0];
+    const std::int64_t writes_mount = mount_writes[from_empty ? 1 : 0];
     for (std::int64_t cut = 0; cut <= writes_gen; ++cut) {
       VirtualBoardOptions o;
       o.eeprom_initial = from_empty ? empty : base;
@@ -237,9 +249,10 @@ TEST(ElementsStream, PowerCutAtEveryPageWriteOfTheGenerationKeepsThePreviousPlan
       (crc == crc_new[from_empty ? 1 : 0] ? saw_new : saw_prev)++;
     }
     // Every cut before the header write completes keeps what was there; the header is the
-    // last write (cut in half it is not valid either). After it: the new plan.
-    EXPECT_EQ(from_empty ? saw_none : saw_prev, writes_gen) << (from_empty ? "empty" : "previous");
-    EXPECT_EQ(saw_new, 1);
+    // plan's last write (cut in half it is not valid either). After it: the new plan, also
+    // when the cut falls in the mount area's writes that follow the header.
+    EXPECT_EQ(from_empty ? saw_none : saw_prev, writes_gen - writes_mount) << (from_empty ? "empty" : "previous");
+    EXPECT_EQ(saw_new, 1 + writes_mount);
     std::printf("[ elements ] power cut at each of %lld page writes (%s): %d kept, %d new\n",
                 static_cast<long long>(writes_gen), from_empty ? "empty EEPROM" : "previous plan",
                 from_empty ? saw_none : saw_prev, saw_new);
