@@ -406,3 +406,49 @@ TEST(EasycommMount, EasycommAnswersTwoSecondsAfterANativeSessionOnAnArmedBoard) 
 
 }  // namespace
 }  // namespace lazo
+
+namespace lazo {
+namespace {
+
+// EEPROM layout 1 (no mount area) allowed a plan of 65,472 bytes per slot; layout 2 stores at
+// most 65,088. A layout-1 board whose active plan, in the second slot, is longer than that
+// (its tail is where the mount area now is) still boots into it, and the board does not write
+// the mount area over it: it boots into it again. A new upload then goes to the first slot.
+TEST(EasycommMount, LayoutOneLongPlanInTheSecondSlotStaysReadable) {
+  const Instant start = test::kBoot + 7200 * kMicrosPerSecond;
+  const std::size_t s1 = make_plan(start, 1000, 0).size(), s2 = make_plan(start, 2000, 0).size();
+  const std::size_t per = (s2 - s1) / 1000;  // bytes per keyframe (a steady ramp)
+  std::vector<std::uint8_t> plan = make_plan(start, 1000 + (65280 - s1) / per, 0);  // ~65,280 B
+  ASSERT_GT(plan.size(), 65088u);
+  ASSERT_LE(plan.size(), 65472u);
+  std::vector<std::uint8_t> mem(4 * 32768, 0xFF);
+  fw::SlotHeader h{1, static_cast<std::uint32_t>(plan.size()), crc32(plan.data(), plan.size()), PlanKind::kNative};
+  fw::encode_slot_header(h, mem.data() + 65536);
+  std::copy(plan.begin(), plan.end(), mem.begin() + 65536 + 64);
+  VirtualBoardOptions o;
+  o.eeprom_initial = mem;
+  Rig r(o);
+  ASSERT_EQ(r.tracker->store().active(), 1);
+  EXPECT_EQ(r.tracker->plan_kind(), PlanKind::kNative);
+  EXPECT_EQ(r.tracker->state(), fw::TrackerState::kArmed);
+  EXPECT_EQ(r.board->eeprom(), mem);  // nothing written: the area holds the plan's tail
+  VirtualBoardOptions o2;
+  o2.eeprom_initial = r.board->eeprom();
+  Rig again(o2);
+  EXPECT_EQ(again.tracker->store().active(), 1);
+  EXPECT_EQ(again.tracker->plan_kind(), PlanKind::kNative);
+  // A new upload: slot 0, within the new capacity; then the mount area is the mount's.
+  LinkClient c;
+  ASSERT_TRUE(again.upload(c, plan_with_mount(test::kBoot + 3600 * kMicrosPerSecond, odd_mount())));
+  EXPECT_EQ(again.tracker->store().active(), 0);
+  std::vector<std::uint8_t> now = again.board->eeprom();
+  put_labosat_slot(now, 1, 9);  // a labosat plan after it: the board's mount is the area's
+  VirtualBoardOptions o3;
+  o3.eeprom_initial = now;
+  Rig third(o3);
+  ASSERT_EQ(third.tracker->plan_kind(), PlanKind::kLabosat);
+  EXPECT_TRUE(same_mount(third.tracker->mount(), odd_mount()));
+}
+
+}  // namespace
+}  // namespace lazo
