@@ -246,7 +246,7 @@ class Tracker {
           continue;
         }
         // The silence is measured when a byte arrives, not only when poll() next looks: an armed
-        // board wakes once a second, so a byte 2.5 s after a native session used to go to the
+        // board wakes once a second, so a byte 2.3 s after a native session used to go to the
         // native decoder (and restart its timeout) before the timeout was seen (issue 14).
         if (port_ != Port::kIdle && b_.micros() - port_last_us_ > cfg_.port_idle_timeout_us) {
           port_ = Port::kIdle;
@@ -708,7 +708,7 @@ class Tracker {
   // ---- the board's mount (docs/board.md "The board's mount") ---------------------------------
   // The reference design's mount: 400 full steps x 1/16, direct drive, 30 deg/s, 20 deg/s^2,
   // az -270..270, el 0..90, homes 0 (= lazo::reference_mount_config(); test
-  // EasycommBoard.DefaultMountIsTheReferenceMount).
+  // EasycommMount.DefaultMountIsTheReferenceMount).
   static MountConfig default_mount() {
     MountConfig m;  // AxisConfig's defaults are the reference axis but for the limits
     m.axis[1].min_deg = 0;
