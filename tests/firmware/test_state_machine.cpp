@@ -469,6 +469,8 @@ std::map<std::string, EventFn> events() {
   e["Easycomm SA SE"] = line("SA SE\n");
   e["Easycomm PARK"] = line("PARK\n");
   e["Easycomm VE"] = line("VE\n");
+  e["Easycomm MU"] = line("MU\n");
+  e["Easycomm RESET"] = line("RESET\n");
   e["labosat-v1 session"] = [](TrackerState from) -> std::optional<Outcome> {
     Sm m = reach(from);
     const std::string a = labosat_session(m);
@@ -682,6 +684,11 @@ TEST(StateMachine, AMoveEndsInTheStateItBeganIn) {
       EXPECT_EQ(m.state(), TrackerState::kSlewing);
       ASSERT_TRUE(m.run_until([&] { return m.state() != TrackerState::kSlewing; }, 30 * kS));
       EXPECT_EQ(m.state(), from) << "after the slew";
+      // a jog (Hamlib M) that runs to the elevation's soft limit ends there, in the same state
+      m.say("MU\n");
+      EXPECT_EQ(m.state(), TrackerState::kSlewing);
+      ASSERT_TRUE(m.run_until([&] { return m.state() != TrackerState::kSlewing; }, 60 * kS));
+      EXPECT_EQ(m.state(), from) << "after the jog";
     }
     ASSERT_EQ(m.must(LinkType::kPark), LinkStatus::kOk);
     EXPECT_EQ(m.state(), TrackerState::kParking);

@@ -457,6 +457,10 @@ class Tracker {
   // axis's soft limit, until SA/SE/RESET, a set point, PARK or the limit. A second jog while one
   // runs adds or turns that axis; one during a set-point move or a park stops it first.
   void start_jog(const easycomm::Request& r) {
+    // Like a set point, no jog from outside the soft limits (error: the elevation is lost
+    // after a homing timeout; PARK brings it back).
+    for (int i = 0; i < 2; ++i)
+      if (pos_[i] < limit_usteps(i, false) || pos_[i] > limit_usteps(i, true)) return;
     const bool cont = state_ == TrackerState::kSlewing && jog_;
     const bool was_moving = state_ == TrackerState::kSlewing || state_ == TrackerState::kParking;
     if (!cont && was_moving) {
