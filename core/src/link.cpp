@@ -185,6 +185,22 @@ LinkGpsStatus link_decode_status_gps(const std::uint8_t* in) {
   return g;
 }
 
+void link_encode_status_motion(const LinkMotionStatus& m, std::uint8_t* out) {
+  for (int i = 0; i < 2; ++i) {
+    link_put_u32(out + 4 * i, static_cast<std::uint32_t>(m.position_udeg[i]));
+    link_put_u32(out + 8 + 4 * i, static_cast<std::uint32_t>(m.target_udeg[i]));
+  }
+}
+
+LinkMotionStatus link_decode_status_motion(const std::uint8_t* in) {
+  LinkMotionStatus m;
+  for (int i = 0; i < 2; ++i) {
+    m.position_udeg[i] = static_cast<std::int32_t>(link_get_u32(in + 4 * i));
+    m.target_udeg[i] = static_cast<std::int32_t>(link_get_u32(in + 8 + 4 * i));
+  }
+  return m;
+}
+
 std::size_t link_build_frame(std::uint8_t type, std::uint8_t seq, const std::uint8_t* payload,
                              std::size_t n, std::uint8_t* out) {
   if (n > kLinkMaxPayload) return 0;

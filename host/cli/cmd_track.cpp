@@ -49,6 +49,8 @@ struct TrackArgs {
   bool no_park = false;
   int timeout_ms = 3000;
   bool no_checksum = false;
+  bool force = false;
+  bool verbose = false;
   ObserverArgs observer;
 };
 
@@ -123,6 +125,29 @@ class Log {
 
 double round_to(double v, double q) { return std::round(v / q) * q; }
 
+std::string human_span(double s) {
+  s = std::fabs(s);
+  if (s < 120.0) return fmt::format("{:.0f} s", s);
+  if (s < 7200.0) return fmt::format("{:.0f} min", s / 60.0);
+  if (s < 2 * 86400.0) return fmt::format("{:.1f} h", s / 3600.0);
+  return fmt::format("{:.0f} days", s / 86400.0);
+}
+
+// How to get the next pass, for a refusal: its AOS after --from when one is found.
+std::string next_pass_hint(const TrackArgs& a, const sgp4::Propagator& prop, const ElementSet& e, const Observer& obs, Instant from) {
+  try {
+    PassSettings s;
+    s.refraction = obs.refraction();
+    s.compute_lighting = false;
+    const Pass next = select_pass(prop, e, obs, s, PassChoice{std::string(), true, iso(from, 3), a.min_el.value_or(0.0)});
+    const double age_days = static_cast<double>(from - e.epoch) * 1e-6 / 86400.0;
+    return fmt::format("the next pass rises {} (drop --pass-at to track it, or --pass-at {}){}", iso(next.aos.t, 0), iso(next.tca.t, 0),
+                       age_days > 14 ? fmt::format(", but the elements are {:.0f} days old at --from: fetch new ones", age_days) : "");
+  } catch (const host::Error&) {
+    return "drop --pass-at to track the next pass after --from";
+  }
+}
+
 int run_track(const TrackArgs& a) {
   if (a.min_el && (!std::isfinite(*a.min_el) || *a.min_el < -89.0 || *a.min_el > 89.9))
     throw host::InputError(fmt::format("--min-el: {} is outside -89..89.9 deg", *a.min_el));
@@ -149,9 +174,17 @@ int run_track(const TrackArgs& a) {
     if (!(pass.aos.t + 2 * kMicrosPerSecond < to)) throw host::InputError(fmt::format("--to: {} is not after the pass's AOS {}", iso(to, 3), iso(pass.aos.t, 3)));
     t_end = std::min(t_end, to);
   }
+  // A pass over at --from (default now) cannot be tracked: refused before the rotator is opened.
+  if (!(from < t_end)) {
+    const std::string why = fmt::format("the pass of --pass-at ({} .. {}) ended {} before --from ({}): {}", iso(pass.aos.t, 0), iso(t_end, 0),
+                                        human_span(static_cast<double>(from - t_end) * 1e-6), iso(from, 0),
+                                        next_pass_hint(a, *prop, e, obs, from));
+    if (!a.force) throw host::InputError(why + "; --force runs it anyway");
+    std::fprintf(stderr, "lazo: warning (--force): %s\n", why.c_str());
+  }
 
   Log log(a.log);
-  std::unique_ptr<host::Rotator> rot = host::open_rotator(a.rotator, std::chrono::milliseconds(a.timeout_ms));
+  std::unique_ptr<host::Rotator> rot = host::open_rotator(a.rotator, std::chrono::milliseconds(a.timeout_ms), a.verbose);
   const host::RotatorLimits lim = rot->limits();
   if (lim.south_zero) throw host::InputError(fmt::format("{}: south_zero rotators are not supported (azimuth from north is planned)", rot->describe()));
   const host::RotatorPosition start_pos = rot->position();
@@ -207,6 +240,57 @@ int run_track(const TrackArgs& a) {
     return keyframe_axis_deg(mm, kf.data(), plan.keyframe_count, tp);
   };
 
+  std::string late_line;
+  // A pass in progress at --from (or one whose start the rotator cannot reach in time): the
+  // rotator is commanded to the satellite's current point and chases it at its slew limits;
+  // `join` is when it gets onto the plan (the first instant the plan's point is within a
+  // slew from where the rotator stands at --from). One that ends first is refused.
+  const auto slew_s = [&](const AxisAngles& to) {
+    double worst = 0;
+    for (int ax = 0; ax < 2; ++ax) {
+      const double d = std::fabs(to.deg[ax] - rq.current_axis_deg[ax]);
+      const double v = rq.mount.axis[ax].max_rate_deg_s, acc = rq.mount.axis[ax].max_accel_deg_s2;
+      worst = std::max(worst, d <= v * v / acc ? 2.0 * std::sqrt(d / acc) : d / v + v / acc);
+    }
+    return worst;
+  };
+  std::optional<Instant> join;
+  for (Instant t = std::max(from, plan.start); t <= plan.track_end; t = t + kMicrosPerSecond) {
+    if (from + static_cast<std::int64_t>(std::llround(slew_s(axes_at(t)) * 1e6)) <= t) {
+      join = t;
+      break;
+    }
+  }
+  if (!join && from < t_end) {
+    const std::string why = fmt::format("the pass ends {}, {} after --from ({}), before {} can reach it at {:g} deg/s{}: {}",
+                                        iso(plan.track_end, 0), human_span(static_cast<double>(plan.track_end - from) * 1e-6), iso(from, 0),
+                                        rot->describe(), a.rate_deg_s,
+                                        a.time_scale != 1.0 ? fmt::format(" (time scale {:g})", a.time_scale) : std::string(),
+                                        next_pass_hint(a, *prop, e, obs, from));
+    if (!a.force) throw host::InputError(why + "; --force runs it anyway");
+    std::fprintf(stderr, "lazo: warning (--force): %s\n", why.c_str());
+  } else if (join && *join > plan.start) {
+    const AxisAngles at_join = axes_at(*join);
+    if (from >= plan.track_start) {
+      Vec3 now_enu{};
+      double now_az = NAN, now_el = NAN;
+      if (sky.enu(from, &now_enu)) {
+        now_az = std::atan2(now_enu.x, now_enu.y) * kRadToDeg;
+        if (now_az < 0) now_az += 360.0;
+        now_el = std::atan2(now_enu.z, std::hypot(now_enu.x, now_enu.y)) * kRadToDeg;
+      }
+      late_line = fmt::format("late        the pass is in progress (AOS {}, {} before --from): tracking starts at the current point, az {:.2f} el {:.2f};"
+                              " on the track from ~{} (az {:.2f} el {:.2f})",
+                              iso(pass.aos.t, 0), human_span(static_cast<double>(from - pass.aos.t) * 1e-6), now_az, now_el,
+                              iso(*join, 0), at_join.deg[0], at_join.deg[1]);
+    } else {
+      late_line = fmt::format("late        pre-positioning needs ~{:.0f} s but the plan starts {:.0f} s after --from: tracking starts at the current point;"
+                              " on the track from ~{} ({:.0f} s after the plan start)",
+                              plan.preposition_slew_s, static_cast<double>(plan.start - from) * 1e-6, iso(*join, 0),
+                              static_cast<double>(*join - plan.start) * 1e-6);
+    }
+  }
+
   // ---- Command latency: round trips of read-backs ----
   std::vector<double> rtt;
   for (int i = 0; i < 5; ++i) {
@@ -232,10 +316,7 @@ int run_track(const TrackArgs& a) {
               plan.start_solution != plan.end_solution ? ", flips over the top" : "");
   std::printf("timing      latency %.1f ms (median of 5 read-backs), lead %.3f s (%s), interval %.2f s, time scale %g from %s\n",
               latency_s * 1e3, lead_wall(), a.lead_s ? "--lead-s" : "latency + interval/2", a.interval_s, a.time_scale, iso(from, 3).c_str());
-  const double available_s = static_cast<double>(plan.start - from) * 1e-6;
-  if (plan.preposition_slew_s > available_s)
-    std::fprintf(stderr, "lazo: warning: pre-positioning needs ~%.0f s but the plan starts %.0f s after --from: the start will be late\n",
-                 plan.preposition_slew_s, available_s);
+  if (!late_line.empty()) std::printf("%s\n", late_line.c_str());
   std::fflush(stdout);
   {
     nlohmann::ordered_json j;
@@ -436,6 +517,8 @@ Command add_track(CLI::App& app) {
   sub->add_flag("--no-park", a->no_park, "Leave the rotator at the end position");
   sub->add_option("--timeout-ms", a->timeout_ms, "Per-exchange rotator timeout (default 3000)");
   sub->add_flag("--no-checksum", a->no_checksum, "Accept TLE lines with wrong checksums");
+  sub->add_flag("--force", a->force, "Run even when the pass is over or ends before the rotator can reach it");
+  sub->add_flag("--verbose", a->verbose, "hamlib: rotator backend's debug trace on stderr");
   add_observer_options(sub, a->observer, true);
   return {sub, [a] { return run_track(*a); }};
 }

@@ -1,15 +1,21 @@
 // lazo upload PLAN (--port DEV [--baud 115200] | --tcp HOST:PORT) [--protocol lazo|labosat-v1]
-//                  [--no-time-sync] [--lead-s S] [--battery-mah C]
+//                  [--no-time-sync] [--lead-s S] [--battery-mah C] [--force]
 // lazo board (status|sync|abort|park|start) (--port DEV [--baud B] | --tcp HOST:PORT) [--format table|json]
+//            [--watch [--count N] [--interval-s S]] (status)
 // docs/protocol.md specifies both protocols; docs/board.md the board and its states.
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <thread>
 
 #include "cli.hpp"
 #include "lazo/element_record.hpp"
@@ -97,6 +103,81 @@ void check_battery(double charge_mah, double capacity_mah) {
     std::fprintf(stderr, "lazo: warning: the pass needs %.0f mAh, more than the battery's %.0f mAh\n", charge_mah, capacity_mah);
 }
 
+// A span of time as a person reads it: "3.2 ms", "45 s", "12 min", "3.5 h", "1586 days".
+std::string human_span(double s) {
+  s = std::fabs(s);
+  if (s < 1.0) return fmt::format("{:.1f} ms", s * 1e3);
+  if (s < 120.0) return fmt::format("{:.1f} s", s);
+  if (s < 7200.0) return fmt::format("{:.0f} min", s / 60.0);
+  if (s < 2 * 86400.0) return fmt::format("{:.1f} h", s / 3600.0);
+  return fmt::format("{:.0f} days", s / 86400.0);
+}
+
+// ---- can the board make the pass? ---------------------------------------------------------------
+// From its alarm the board homes the elevation down to the switch at the firmware's homing rate
+// (TrackerConfig::home_rate_deg_s), then its executor moves both axes to the plan's first point
+// at 80 % of the mount's rate and acceleration (ExecutorConfig); a labosat-v1 plan moves there at
+// the homing rate. An upper bound of that time: the board cannot know its elevation before it
+// homes (it counts from its boot), so the homing is taken from the top of the elevation range.
+constexpr double kBoardHomeRateDegS = 5.0;
+constexpr double kPrepositionFraction = 0.8;
+
+double trapezoid_s(double dist_deg, double rate, double accel) {
+  const double d = std::fabs(dist_deg);
+  if (!(rate > 0)) return 0.0;
+  if (!(accel > 0)) return d / rate;
+  return d <= rate * rate / accel ? 2.0 * std::sqrt(d / accel) : d / rate + rate / accel;
+}
+
+double board_ready_s(const host::PlanFile& pf, const LinkBoardStatus& st) {
+  if (pf.mount) {
+    // The board counts its position in the stored plan's microsteps; the new plan reads them as its own.
+    const AxisConfig& az = pf.mount->axis[0];
+    const AxisConfig& el = pf.mount->axis[1];
+    const double az_now = deg_from_usteps(az, st.position_usteps[0]);
+    const double homing = std::max(0.0, el.max_deg - el.home_deg) / kBoardHomeRateDegS;
+    return homing + std::max(trapezoid_s(pf.first_deg[0] - az_now, kPrepositionFraction * az.max_rate_deg_s,
+                                         kPrepositionFraction * az.max_accel_deg_s2),
+                             trapezoid_s(pf.first_deg[1] - el.home_deg, kPrepositionFraction * el.max_rate_deg_s,
+                                         kPrepositionFraction * el.max_accel_deg_s2));
+  }
+  const double az_now = st.position_usteps[0] * kLabosatDefaultDegPerStep;
+  return (90.0 + std::max(std::fabs(pf.first_deg[0] - az_now), std::fabs(pf.first_deg[1]))) / kBoardHomeRateDegS;
+}
+
+// A pass that is over, or that ends before the board can wake, home and get to it, is refused
+// (InputError: exit 2) unless `force`; one the board reaches after its start is played from there,
+// and this says so. `now`: the clock the board will run on; `lead_s`: its alarm before the start.
+void check_pass_timing(const std::string& what, Instant start, Instant end, Instant now, double lead_s, double ready_s, bool force) {
+  const std::string hint =
+      "plan the next pass (lazo plan --next; lazo passes lists them) and upload that, or give --force to store this one anyway";
+  std::string refuse;
+  const Instant wake = std::max(now, start - static_cast<std::int64_t>(std::llround(lead_s * 1e6)));
+  const Instant ready = wake + static_cast<std::int64_t>(std::llround(ready_s * 1e6));
+  if (!(now < end)) {
+    refuse = fmt::format("{}: the pass ended {}, {} before the board's clock ({}): {}", what, iso(end, 0), human_span(static_cast<double>(now - end) * 1e-6),
+                         iso(now, 0), hint);
+  } else if (!(ready < end)) {
+    refuse = fmt::format("{}: the pass ends {}, {} after the board's clock ({}), before the board can home and reach it (~{:.0f} s): {}", what,
+                         iso(end, 0), human_span(static_cast<double>(end - now) * 1e-6), iso(now, 0), ready_s, hint);
+  }
+  if (!refuse.empty()) {
+    if (!force) throw host::InputError(refuse);
+    std::fprintf(stderr, "lazo: warning (--force): %s\n", refuse.substr(0, refuse.find(": plan the next")).c_str());
+    return;
+  }
+  if (!(ready > start)) return;
+  if (now >= start)
+    std::printf("late        the pass is in progress (it began %s, %s ago by the board's clock): the board plays it from now, on the track"
+                " within ~%.0f s (homing and reaching it)\n",
+                iso(start, 0).c_str(), human_span(static_cast<double>(now - start) * 1e-6).c_str(), ready_s);
+  else
+    std::printf("late        the pass starts in %s but the board may need ~%.0f s to home and reach its first point%s: it may join up to"
+                " %.0f s into the pass and plays it from there\n",
+                human_span(static_cast<double>(start - now) * 1e-6).c_str(), ready_s,
+                now < start - static_cast<std::int64_t>(std::llround(lead_s * 1e6)) ? " (raise --lead-s)" : "", static_cast<double>(ready - start) * 1e-6);
+}
+
 // ---- upload -----------------------------------------------------------------------------------
 
 struct UploadArgs {
@@ -113,6 +194,7 @@ struct UploadArgs {
   ObserverArgs observer;
   double min_el_deg = 0.0;
   double sun_exclusion_deg = 30.0;
+  bool force = false;
 };
 
 // lazo upload --elements F --sat SEL --station S --mount M: the element, station and mount
@@ -186,6 +268,20 @@ int run_upload_elements(const UploadArgs& a) {
   std::printf("pass        AOS %s, TCA %s, LOS %s, max el %.3f deg\n", iso(aos, 3).c_str(), iso(tca, 3).c_str(), iso(los, 3).c_str(), max_el);
   const LinkBoardStatus bs = s.status();
   std::printf("board       %s, alarm %s\n", state_name(bs.state), bs.alarm_utc_us != 0 ? iso(Instant{bs.alarm_utc_us}, 0).c_str() : "none");
+  if (bs.clock_valid != 0 && bs.state != 0 && bs.state != 6 && bs.plan_kind == static_cast<std::uint8_t>(PlanKind::kElements)) {
+    // The board planned the next pass after its clock: it cannot be over, but it may start
+    // sooner than the board can home and reach its first point.
+    const Instant start{bs.pass_start_utc_us}, now{bs.clock_utc_us};
+    const double lead_s = bs.lead_s;
+    const double home_s = std::max(0.0, mount.config.axis[1].max_deg - mount.config.axis[1].home_deg) / kBoardHomeRateDegS;
+    const Instant wake = std::max(now, start - static_cast<std::int64_t>(lead_s * 1e6));
+    if (wake + static_cast<std::int64_t>(home_s * 1e6) > start)
+      std::printf("late        the pass starts in %s, the board may need ~%.0f s to home: it may join the pass late and plays it from there\n",
+                  human_span(static_cast<double>(start - now) * 1e-6).c_str(), home_s);
+  }
+  if (bs.state == 0 || bs.state == 6)
+    throw host::RuntimeError(fmt::format("the board planned the pass but will not run it: state {}, last error {}", state_name(bs.state),
+                                         error_name(bs.last_error)));
   return 0;
 }
 
@@ -199,6 +295,9 @@ int run_upload(const UploadArgs& a) {
   const EnergyEstimate e = estimate_pass_energy(static_cast<double>(pf.pass_end - pf.pass_start) * 1e-6, lead);
   if (a.protocol == "labosat-v1") {
     if (pf.kind != PlanKind::kLabosat) throw host::InputError(a.plan + ": --protocol labosat-v1 sends labosat-v1 plans only (lazo plan --format labosat-v1)");
+    // The upload sets the board clock from this host; labosat-v1 reports no position (az 0 assumed).
+    check_pass_timing(a.plan, pf.pass_start, pf.pass_end, Instant{host::host_utc_us()}, kDefaultLeadS, board_ready_s(pf, LinkBoardStatus{}),
+                      a.force);
     const auto t = open_link(a.link);
     Progress bar("upload", pf.words.size());
     std::size_t shown = 0;
@@ -227,6 +326,15 @@ int run_upload(const UploadArgs& a) {
                 static_cast<double>(c.offset_after_us) * 1e-3, static_cast<double>(c.rtt_us) * 1e-3);
   }
   if (a.lead_s != 0) s.set_lead(a.lead_s);
+  const LinkBoardStatus before = s.status();
+  if (before.clock_valid == 0) {
+    const std::string why = "the board clock is not set, so it cannot arm the pass: leave out --no-time-sync (or run lazo board sync)";
+    if (!a.force) throw host::InputError(fmt::format("{}: {}, or give --force to store it anyway", a.plan, why));
+    std::fprintf(stderr, "lazo: warning (--force): %s\n", why.c_str());
+  } else {
+    check_pass_timing(a.plan, pf.pass_start, pf.pass_end, Instant{before.clock_utc_us}, a.lead_s != 0 ? a.lead_s : before.lead_s,
+                      board_ready_s(pf, before), a.force);
+  }
   Progress bar("upload", pf.bytes.size());
   std::size_t shown = 0;
   const host::UploadResult r = s.upload(pf.bytes, pf.kind, [&](std::size_t done, std::size_t) {
@@ -243,6 +351,10 @@ int run_upload(const UploadArgs& a) {
   std::printf("energy      motors on %.0f s, %.0f mAh at %d x %.1f A\n", st.motor_on_ms * 1e-3,
               st.motor_on_ms * 1e-3 / 3600.0 * kMotorCount * kMotorCurrentA * 1000.0, kMotorCount, kMotorCurrentA);
   check_battery(st.motor_on_ms * 1e-3 / 3600.0 * kMotorCount * kMotorCurrentA * 1000.0, a.battery_mah);
+  // Stored but not going to run (a clock the board reads differently, a refusal): never a quiet 0.
+  if (!a.force && (st.state == 0 || st.state == 6))
+    throw host::RuntimeError(fmt::format("the board stored the plan but will not run it: state {}, last error {}", state_name(st.state),
+                                         error_name(st.last_error)));
   return 0;
 }
 
@@ -253,10 +365,53 @@ struct BoardArgs {
   LinkArgs link;
   std::string format = "table";
   double battery_mah = 0;
+  bool watch = false;
+  int count = 0;          // --watch: this many lines, then exit (0: until Ctrl-C)
+  double interval_s = 1.0;
 };
+
+volatile std::sig_atomic_t g_watch_stop = 0;
+void on_watch_signal(int) { g_watch_stop = 1; }
+
+// The board clock against this host's, as a person reads it (STATUS is taken between t0 and t1).
+std::string clock_text(const LinkBoardStatus& st, double offset_ms) {
+  if (st.clock_valid == 0) return "board clock not set";
+  if (std::fabs(offset_ms) < 0.05) return "board clock within 0.1 ms of this host";
+  return fmt::format("board clock {} {} this host", human_span(offset_ms * 1e-3), offset_ms < 0 ? "behind" : "ahead of");
+}
+std::optional<double> udeg(std::int32_t v) {
+  if (v == kLinkNoAngle) return std::nullopt;
+  return v * 1e-6;
+}
+
+// One STATUS as the --watch line: time, state, position (deg and microsteps), target when tracking.
+std::string watch_line(const LinkBoardStatus& st, const std::optional<LinkMotionStatus>& m, double offset_ms) {
+  std::string line = fmt::format("{} {:<9}", iso(Instant{st.clock_utc_us}, 1).substr(11), state_name(st.state));
+  for (int i = 0; i < 2; ++i) {
+    const char* name = i == 0 ? "az" : "el";
+    if (m) line += fmt::format("  {} {:8.3f} deg ({})", name, m->position_udeg[i] * 1e-6, st.position_usteps[i]);
+    else line += fmt::format("  {} ({} usteps)", name, st.position_usteps[i]);
+  }
+  if (m && udeg(m->target_udeg[0]) && udeg(m->target_udeg[1]))
+    line += fmt::format("  target {:8.3f} {:7.3f}  error {:+.3f} {:+.3f} deg", *udeg(m->target_udeg[0]), *udeg(m->target_udeg[1]),
+                        m->position_udeg[0] * 1e-6 - *udeg(m->target_udeg[0]), m->position_udeg[1] * 1e-6 - *udeg(m->target_udeg[1]));
+  line += "  " + clock_text(st, offset_ms);
+  return line;
+}
+
+nlohmann::ordered_json motion_json(const std::optional<LinkMotionStatus>& m) {
+  if (!m) return nullptr;
+  const auto pair = [](const std::int32_t (&v)[2]) {
+    return udeg(v[0]) && udeg(v[1]) ? nlohmann::ordered_json{*udeg(v[0]), *udeg(v[1])} : nlohmann::ordered_json(nullptr);
+  };
+  return nlohmann::ordered_json{{"position_deg", pair(m->position_udeg)}, {"target_deg", pair(m->target_udeg)}};
+}
 
 int run_board(const BoardArgs& a) {
   if (a.battery_mah < 0 || !std::isfinite(a.battery_mah)) throw host::InputError("--battery-mah: a capacity >= 0");
+  if (a.action != "status" && a.watch) throw host::InputError("--watch goes with lazo board status");
+  if (a.count < 0) throw host::InputError(fmt::format("--count: {} is not >= 0", a.count));
+  if (!(a.interval_s >= 0.05) || a.interval_s > 3600) throw host::InputError(fmt::format("--interval-s: {} is outside 0.05..3600", a.interval_s));
   const auto t = open_link(a.link);
   host::BoardSession s(*t);
   const LinkHello h = s.hello();
@@ -280,10 +435,60 @@ int run_board(const BoardArgs& a) {
     std::printf("%s: ok\n", a.action.c_str());
     return 0;
   }
-  const std::int64_t t0 = host::host_utc_us();
-  const LinkBoardStatus st = s.status();
-  const std::int64_t t1 = host::host_utc_us();
-  const double offset_ms = static_cast<double>(st.clock_utc_us - (t0 + t1) / 2) * 1e-3;
+  const auto take_status = [&s](double* offset_ms) {
+    const std::int64_t t0 = host::host_utc_us();
+    const LinkBoardStatus st = s.status();
+    const std::int64_t t1 = host::host_utc_us();
+    *offset_ms = static_cast<double>(st.clock_utc_us - (t0 + t1) / 2) * 1e-3;
+    return st;
+  };
+  if (a.watch) {
+    // A live line: one STATUS every --interval-s until Ctrl-C (or --count lines). On a terminal
+    // the line is rewritten in place; otherwise (a pipe, a log) one line per status.
+    struct sigaction sa{};
+    sa.sa_handler = on_watch_signal;
+    sigemptyset(&sa.sa_mask);
+    struct sigaction old_int{}, old_term{};
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+    const bool tty = ::isatty(STDOUT_FILENO) != 0 && a.format != "json";
+    auto next = std::chrono::steady_clock::now();
+    const auto interval = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(a.interval_s));
+    for (int n = 0; !g_watch_stop && (a.count == 0 || n < a.count); ++n) {
+      if (n > 0) {
+        next += interval;
+        while (!g_watch_stop && std::chrono::steady_clock::now() < next)
+          std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(next - std::chrono::steady_clock::now(),
+                                                                                    std::chrono::milliseconds(50)));
+        if (g_watch_stop) break;
+      }
+      double offset_ms = 0;
+      const LinkBoardStatus st = take_status(&offset_ms);
+      if (a.format == "json") {
+        nlohmann::ordered_json j;
+        j["clock_utc"] = iso(Instant{st.clock_utc_us}, 3);
+        j["clock_offset_ms"] = st.clock_valid != 0 ? nlohmann::ordered_json(offset_ms) : nlohmann::ordered_json(nullptr);
+        j["state"] = state_name(st.state);
+        j["position_usteps"] = {st.position_usteps[0], st.position_usteps[1]};
+        const nlohmann::ordered_json mj = motion_json(s.last_motion_status());
+        j["position_deg"] = mj.is_null() ? nlohmann::ordered_json(nullptr) : mj["position_deg"];
+        j["target_deg"] = mj.is_null() ? nlohmann::ordered_json(nullptr) : mj["target_deg"];
+        std::printf("%s\n", j.dump().c_str());
+      } else if (tty) {
+        std::printf("\r%s\x1b[K", watch_line(st, s.last_motion_status(), offset_ms).c_str());
+      } else {
+        std::printf("%s\n", watch_line(st, s.last_motion_status(), offset_ms).c_str());
+      }
+      std::fflush(stdout);
+    }
+    if (tty) std::printf("\n");
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+    return 0;
+  }
+  double offset_ms = 0;
+  const LinkBoardStatus st = take_status(&offset_ms);
+  const std::optional<LinkMotionStatus>& motion = s.last_motion_status();
   const double on_s = st.motor_on_ms * 1e-3;
   const double mah = on_s / 3600.0 * kMotorCount * kMotorCurrentA * 1000.0;
   const bool plan = st.plan_kind != 0;
@@ -295,7 +500,7 @@ int run_board(const BoardArgs& a) {
     j["storage_bytes"] = st.storage_bytes;
     j["clock_utc"] = iso(Instant{st.clock_utc_us}, 3);
     j["clock_valid"] = st.clock_valid != 0;
-    j["clock_offset_ms"] = offset_ms;
+    j["clock_offset_ms"] = st.clock_valid != 0 ? nlohmann::ordered_json(offset_ms) : nlohmann::ordered_json(nullptr);
     j["state"] = state_name(st.state);
     j["last_error"] = error_name(st.last_error);
     j["plan"] = plan ? nlohmann::ordered_json{{"kind", st.plan_kind == 1 ? "lazo" : st.plan_kind == 3 ? "elements" : "labosat-v1"},
@@ -309,13 +514,18 @@ int run_board(const BoardArgs& a) {
     j["motor_on_s"] = on_s;
     j["charge_mah"] = mah;
     j["position_usteps"] = {st.position_usteps[0], st.position_usteps[1]};
+    const nlohmann::ordered_json mj = motion_json(motion);
+    j["position_deg"] = mj.is_null() ? nlohmann::ordered_json(nullptr) : mj["position_deg"];
+    j["target_deg"] = mj.is_null() ? nlohmann::ordered_json(nullptr) : mj["target_deg"];
     j["gps"] = gps_json(s.last_gps_status());
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf("board       id %08X, firmware %s, protocol %u, storage %u bytes per slot\n", st.board_id,
                 fw_version(st.firmware_version).c_str(), h.protocol_version, st.storage_bytes);
-    std::printf("clock       %s (%s), %+.3f ms from this host\n", iso(Instant{st.clock_utc_us}, 3).c_str(),
-                st.clock_valid != 0 ? "set" : "NOT SET", offset_ms);
+    if (st.clock_valid != 0)
+      std::printf("clock       %s, %s\n", iso(Instant{st.clock_utc_us}, 3).c_str(), clock_text(st, offset_ms).c_str());
+    else
+      std::printf("clock       board clock not set (lazo board sync, or an upload without --no-time-sync, sets it)\n");
     std::printf("state       %s, last error %s\n", state_name(st.state), error_name(st.last_error));
     if (plan) {
       std::printf("plan        %08X (%s), sequence %u, pass %s .. %s\n", st.plan_id, st.plan_kind == 1 ? "lazo native" : st.plan_kind == 3 ? "planned on the board from elements" : "labosat-v1",
@@ -325,7 +535,16 @@ int run_board(const BoardArgs& a) {
     } else {
       std::printf("plan        none\n");
     }
-    std::printf("position    %d, %d microsteps\n", st.position_usteps[0], st.position_usteps[1]);
+    if (motion) {
+      std::printf("position    az %.3f deg (%d microsteps), el %.3f deg (%d microsteps)\n", motion->position_udeg[0] * 1e-6,
+                  st.position_usteps[0], motion->position_udeg[1] * 1e-6, st.position_usteps[1]);
+      if (udeg(motion->target_udeg[0]) && udeg(motion->target_udeg[1]))
+        std::printf("target      az %.3f deg, el %.3f deg (the plan now); actual - target %+.3f, %+.3f deg\n", *udeg(motion->target_udeg[0]),
+                    *udeg(motion->target_udeg[1]), motion->position_udeg[0] * 1e-6 - *udeg(motion->target_udeg[0]),
+                    motion->position_udeg[1] * 1e-6 - *udeg(motion->target_udeg[1]));
+    } else {
+      std::printf("position    %d, %d microsteps (the board does not report degrees)\n", st.position_usteps[0], st.position_usteps[1]);
+    }
     print_gps(s.last_gps_status());
   }
   if (plan) check_battery(mah, a.battery_mah);
@@ -356,6 +575,7 @@ Command add_upload(CLI::App& app) {
   sub->add_flag("--no-time-sync", args->no_sync, "lazo protocol: do not set the board clock from this host");
   sub->add_option("--lead-s", args->lead_s, "lazo protocol: wake-up lead before the pass, s (board default 60)");
   sub->add_option("--battery-mah", args->battery_mah, "Warn when the pass needs more charge than this");
+  sub->add_flag("--force", args->force, "Store a plan whose pass is over or cannot be reached in time (refused otherwise)");
   return {sub, [args] { return run_upload(*args); }};
 }
 
@@ -368,6 +588,9 @@ Command add_board(CLI::App& app) {
   add_link_options(sub, args->link);
   sub->add_option("--format", args->format, "table or json")->check(CLI::IsMember({"table", "json"}));
   sub->add_option("--battery-mah", args->battery_mah, "Warn when the stored pass needs more charge than this");
+  sub->add_flag("--watch", args->watch, "status: a live line, one status every --interval-s until Ctrl-C");
+  sub->add_option("--count", args->count, "--watch: stop after this many lines (default: until Ctrl-C)");
+  sub->add_option("--interval-s", args->interval_s, "--watch: seconds between lines (default 1)");
   return {sub, [args] { return run_board(*args); }};
 }
 

@@ -117,6 +117,9 @@ LinkBoardStatus BoardSession::status() {
   gps_.reset();
   if (r.body.size() >= kLinkStatusGpsOffset + kLinkStatusGpsBytes)
     gps_ = link_decode_status_gps(r.body.data() + kLinkStatusGpsOffset);
+  motion_.reset();
+  if (r.body.size() >= kLinkStatusMotionOffset + kLinkStatusMotionBytes)
+    motion_ = link_decode_status_motion(r.body.data() + kLinkStatusMotionOffset);
   LinkBoardStatus s = link_decode_status(r.body.data());
   s.clock_utc_us = board_clock(t_.name(), s.clock_utc_us);  // lazo board status computes the offset
   return s;
@@ -200,6 +203,8 @@ PlanFile read_plan_file(const std::string& path) {
     pf.bytes.assign(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(info->total_bytes));
     pf.pass_start = v->header.start + kf.front().t_us;
     pf.pass_end = v->header.start + kf.back().t_us;
+    pf.mount = v->header.mount;
+    for (int i = 0; i < 2; ++i) pf.first_deg[i] = deg_from_usteps(v->header.mount.axis[i], kf.front().pos_usteps[i]);
     return pf;
   }
   if (d.size() >= 8 && std::memcmp(d.data(), kLabosatFileMagic, 8) == 0) {
@@ -219,6 +224,8 @@ PlanFile read_plan_file(const std::string& path) {
     std::memcpy(pf.bytes.data() + 24, d.data() + kLabosatFileHeaderBytes, 4 * pf.words.size());
     pf.pass_start = Instant::from_unix_s(h.reference_time_s);
     pf.pass_end = pf.pass_start + (pf.words.empty() ? 0 : static_cast<std::int64_t>(pf.words.back() >> 8) * 1000);
+    pf.first_deg[0] = h.start_az_steps * kLabosatDefaultDegPerStep;  // the board's labosat step size
+    pf.first_deg[1] = h.start_el_steps * kLabosatDefaultDegPerStep;
     return pf;
   }
   throw InputError(path + ": neither a lazo plan (magic 89 4C 5A 50) nor a labosat-v1 file (magic LABOSAT1)");

@@ -2,8 +2,12 @@
 #include <fmt/format.h>
 #include <hamlib/rotator.h>
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <charconv>
 #include <chrono>
+#include <cstring>
 #include <string>
 
 #include "lazo/host/errors.hpp"
@@ -16,7 +20,6 @@ namespace {
 // libhamlib, loaded the first time a hamlib: rotator is opened (shared_library.hpp says why).
 struct Hamlib {
   decltype(&rig_set_debug) set_debug = nullptr;
-  decltype(&rigerror) error = nullptr;
   decltype(&rot_init) init = nullptr;
   decltype(&rot_open) open = nullptr;
   decltype(&rot_close) close = nullptr;
@@ -34,7 +37,6 @@ const Hamlib& hamlib() {
     static const SharedLibrary lib(LAZO_HAMLIB_SONAME, "--rotator hamlib:MODEL");
     Hamlib h;
     lib.bind(h.set_debug, "rig_set_debug");
-    lib.bind(h.error, "rigerror");
     lib.bind(h.init, "rot_init");
     lib.bind(h.open, "rot_open");
     lib.bind(h.close, "rot_close");
@@ -49,6 +51,20 @@ const Hamlib& hamlib() {
     return h;
   }();
   return api;
+}
+
+// The text of a Hamlib error code. Not rigerror(): Hamlib 4.5 appends to it the debug messages
+// it saved since the last call (rot_init, rot_register (201) ...), whatever the debug level.
+std::string error_text(int rc) {
+  static constexpr const char* kText[] = {
+      "OK", "invalid parameter", "invalid configuration", "out of memory", "not implemented by the backend",
+      "communication timed out", "IO error", "internal Hamlib error", "protocol error", "command rejected by the rotator",
+      "argument truncated", "not available", "target not available", "bus error", "bus collision",
+      "invalid handle or argument", "invalid VFO", "argument out of domain", "deprecated", "security error",
+      "not powered on", "limit exceeded", "access denied"};
+  const int i = rc < 0 ? -rc : rc;
+  if (i >= static_cast<int>(sizeof kText / sizeof kText[0])) return fmt::format("Hamlib error {}", rc);
+  return fmt::format("{} (Hamlib {})", kText[i], rc);
 }
 
 bool parse_int(std::string_view s, int* out) {
@@ -68,8 +84,12 @@ class HamlibRotator final : public Rotator {
     if (const int rc = hamlib().open(rot_); rc != RIG_OK) {
       hamlib().cleanup(rot_);
       rot_ = nullptr;
-      throw RuntimeError(fmt::format("hamlib model {} ({}){}: cannot open: {}", model, name_,
-                                     device.empty() ? "" : " on " + device, hamlib().error(rc)));
+      // The cause Hamlib only puts in its debug trace: a serial device that does not open.
+      std::string cause;
+      if (device.starts_with("/") && ::access(device.c_str(), R_OK | W_OK) != 0)
+        cause = fmt::format(" ({}: {})", device, std::strerror(errno));
+      throw RuntimeError(fmt::format("hamlib model {} ({}){}: cannot open: {}{}", model, name_,
+                                     device.empty() ? "" : " on " + device, error_text(rc), cause));
     }
     limits_.min_az_deg = static_cast<double>(rot_->state.min_az);
     limits_.max_az_deg = static_cast<double>(rot_->state.max_az);
@@ -107,7 +127,7 @@ class HamlibRotator final : public Rotator {
       throw InputError(fmt::format("--rotator: hamlib model {} ({}) does not accept {}={}", model_, name_, token, value));
   }
   void check(int rc, const char* what) const {
-    if (rc != RIG_OK) throw RuntimeError(fmt::format("{}: {}: {}", describe(), what, hamlib().error(rc)));
+    if (rc != RIG_OK) throw RuntimeError(fmt::format("{}: {}: {}", describe(), what, error_text(rc)));
   }
 
   int model_;
@@ -118,7 +138,7 @@ class HamlibRotator final : public Rotator {
 
 }  // namespace
 
-std::unique_ptr<Rotator> open_hamlib_rotator(std::string_view spec, std::chrono::milliseconds timeout) {
+std::unique_ptr<Rotator> open_hamlib_rotator(std::string_view spec, std::chrono::milliseconds timeout, bool verbose) {
   const std::size_t c1 = spec.find(':');
   const std::string_view model_s = spec.substr(0, c1);
   std::string device;
@@ -138,6 +158,7 @@ std::unique_ptr<Rotator> open_hamlib_rotator(std::string_view spec, std::chrono:
   int model = 0;
   if (!parse_int(model_s, &model) || model <= 0)
     throw InputError(fmt::format("--rotator: \"hamlib:{}\": MODEL must be a Hamlib rotator model number (rotctl -l)", spec));
+  hamlib().set_debug(verbose ? RIG_DEBUG_TRACE : RIG_DEBUG_NONE);
   return std::make_unique<HamlibRotator>(model, device, speed, timeout);
 }
 

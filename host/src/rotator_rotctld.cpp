@@ -243,7 +243,7 @@ const char* hamlib_error_name(int rprt) {
   return kNames[i];
 }
 
-std::unique_ptr<Rotator> open_rotator(std::string_view spec, std::chrono::milliseconds timeout) {
+std::unique_ptr<Rotator> open_rotator(std::string_view spec, std::chrono::milliseconds timeout, bool verbose) {
   if (spec.starts_with("rotctld:")) {
     const std::string_view rest = spec.substr(8);
     const std::size_t c = rest.rfind(':');
@@ -258,7 +258,7 @@ std::unique_ptr<Rotator> open_rotator(std::string_view spec, std::chrono::millis
       throw InputError(fmt::format("--rotator: \"{}\": port \"{}\" is not 1..65535", spec, port));
     return std::make_unique<RotctldRotator>(host, port, timeout);
   }
-  if (spec.starts_with("hamlib:")) return detail::open_hamlib_rotator(spec.substr(7), timeout);
+  if (spec.starts_with("hamlib:")) return detail::open_hamlib_rotator(spec.substr(7), timeout, verbose);
   throw InputError(fmt::format("--rotator: \"{}\": expected hamlib:MODEL[:DEVICE[:SPEED]] or rotctld:HOST:PORT", spec));
 }
 

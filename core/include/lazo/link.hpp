@@ -179,6 +179,20 @@ inline constexpr std::size_t kLinkStatusGpsBytes = 32;
 void link_encode_status_gps(const LinkGpsStatus& g, std::uint8_t* out);  // kLinkStatusGpsBytes
 LinkGpsStatus link_decode_status_gps(const std::uint8_t* in);
 
+// STATUS, bytes 104..119: the axes in degrees (docs/protocol.md 2.5), from boards that send
+// it; a shorter STATUS body is a board without it. Degrees are the stored mount's (its scale
+// and direction): the host cannot convert microsteps without the plan.
+struct LinkMotionStatus {
+  std::int32_t position_udeg[2] = {0, 0};  // position_usteps as axis angles, 1e-6 deg
+  // While tracking a native plan: the plan's commanded axis angles now; kLinkNoAngle otherwise.
+  std::int32_t target_udeg[2] = {INT32_MIN, INT32_MIN};
+};
+inline constexpr std::int32_t kLinkNoAngle = INT32_MIN;
+inline constexpr std::size_t kLinkStatusMotionOffset = kLinkStatusGpsOffset + kLinkStatusGpsBytes;
+inline constexpr std::size_t kLinkStatusMotionBytes = 16;
+void link_encode_status_motion(const LinkMotionStatus& m, std::uint8_t* out);  // kLinkStatusMotionBytes
+LinkMotionStatus link_decode_status_motion(const std::uint8_t* in);
+
 // ---- Frame assembly (both ends) --------------------------------------------------------------
 // Builds the wire bytes of one frame (COBS + 00) into out (>= kLinkMaxEncoded); returns the
 // length, 0 if n > kLinkMaxPayload.

@@ -13,6 +13,7 @@
 #include "lazo/labosat.hpp"
 #include "lazo/instant.hpp"
 #include "lazo/link.hpp"
+#include "lazo/mount.hpp"
 #include "lazo/host/transport.hpp"
 
 namespace lazo::host {
@@ -54,6 +55,8 @@ class BoardSession {
   LinkBoardStatus status();
   // The GPS block of the last status() answer (boards with GPS support; none from older ones).
   [[nodiscard]] const std::optional<LinkGpsStatus>& last_gps_status() const { return gps_; }
+  // The axes in degrees of the last status() answer (boards that send them; none from older ones).
+  [[nodiscard]] const std::optional<LinkMotionStatus>& last_motion_status() const { return motion_; }
   void set_lead(std::uint32_t lead_s);
   UploadResult upload(const std::vector<std::uint8_t>& plan, PlanKind kind,
                       const std::function<void(std::size_t done, std::size_t total)>& progress);
@@ -65,6 +68,7 @@ class BoardSession {
   Transport& t_;
   LinkClient client_;
   std::optional<LinkGpsStatus> gps_;
+  std::optional<LinkMotionStatus> motion_;
 };
 
 // ---- Plan files ---------------------------------------------------------------------------------
@@ -75,6 +79,11 @@ struct PlanFile {
   std::vector<std::uint32_t> words;   // kind == kLabosat
   Instant pass_start{};
   Instant pass_end{};
+  // Where the board must be at pass_start (lazo upload's "can it get there in time" check):
+  // axis angles of the first keyframe / the labosat start position, deg; and for a native
+  // plan the mount it was planned for (its rates, accelerations and home).
+  double first_deg[2] = {0, 0};
+  std::optional<MountConfig> mount;
 };
 // Reads a lazo native plan or a LABOSAT1 file (docs/cli-plan.md); InputError if neither.
 PlanFile read_plan_file(const std::string& path);

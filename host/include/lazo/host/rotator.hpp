@@ -48,9 +48,11 @@ class Rotator {
   virtual void park() = 0;
 };
 
-// Opens a rotator from its specification (above). timeout applies to every exchange.
+// Opens a rotator from its specification (above). timeout applies to every exchange. verbose:
+// an in-process Hamlib backend writes its debug trace to stderr (off otherwise: a failure is
+// one line).
 std::unique_ptr<Rotator> open_rotator(std::string_view spec,
-                                      std::chrono::milliseconds timeout = std::chrono::milliseconds(3000));
+                                      std::chrono::milliseconds timeout = std::chrono::milliseconds(3000), bool verbose = false);
 
 // ---- rotctld client, exposed for tests --------------------------------------------------------
 

@@ -161,6 +161,22 @@ class Tracker {
   [[nodiscard]] const std::int32_t* position() const { return pos_; }
   [[nodiscard]] const ExecutorStatus& executor_status() const { return exec_.status(); }
   // The GPS block of STATUS (a board without GPS: state none, nothing measured).
+  // The axes in degrees (STATUS bytes 104..119): the position, and while a native plan runs,
+  // the executor's reference now (where the plan wants the axes).
+  LinkMotionStatus motion_status() const {
+    LinkMotionStatus m;
+    const auto udeg = [](double deg) {
+      const double u = deg * 1e6;
+      return u > 2.1e9 || u < -2.1e9 ? kLinkNoAngle : static_cast<std::int32_t>(u < 0 ? u - 0.5 : u + 0.5);
+    };
+    const bool plan_running = state_ == TrackerState::kTracking && kind_ == PlanKind::kNative;
+    const std::int64_t now_plan = b_.micros() - offset_;
+    for (int i = 0; i < 2; ++i) {
+      m.position_udeg[i] = udeg(deg_from_usteps(axis_cfg(i), static_cast<double>(pos_[i])));
+      if (plan_running) m.target_udeg[i] = udeg(deg_from_usteps(axis_cfg(i), exec_.reference(i, now_plan).pos_usteps));
+    }
+    return m;
+  }
   LinkGpsStatus gps_status() const {
     LinkGpsStatus g;
     if constexpr (GpsBoard<B>) {
@@ -456,9 +472,10 @@ class Tracker {
         return reply(LinkStatus::kOk);
       }
       case LinkType::kStatus: {
-        std::uint8_t body[kLinkStatusBytes + kLinkStatusGpsBytes];
+        std::uint8_t body[kLinkStatusMotionOffset + kLinkStatusMotionBytes];
         link_encode_status(status(), body);
         link_encode_status_gps(gps_status(), body + kLinkStatusGpsOffset);
+        link_encode_status_motion(motion_status(), body + kLinkStatusMotionOffset);
         return reply(LinkStatus::kOk, body, sizeof body);
       }
       case LinkType::kConfig: {
