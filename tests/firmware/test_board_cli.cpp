@@ -12,7 +12,9 @@
 
 #include <atomic>
 #include <cmath>
+#include <chrono>
 #include <functional>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -97,6 +99,164 @@ TEST(BoardCli, UploadStatusAbortStartParkAndEnergy) {
   const auto table = run_lazo("board status" + link);
   EXPECT_EQ(table.rc, 0);
   EXPECT_NE(table.out.find("energy      motors on"), std::string::npos) << table.out;
+}
+
+// Issue 14: a pass that is over is refused before anything is sent (exit 2, one line naming
+// its end and how to get the next one), by the board's clock (--no-time-sync) and by this
+// host's (after the sync, and over labosat-v1, which sets the board clock from this host);
+// --force stores it anyway, and says so.
+TEST(BoardCli, UploadOfAPassThatIsOverIsRefused) {
+  const std::string plan = temp("over.lzp"), lab = temp("over.labosat");
+  ASSERT_EQ(run_lazo(kPlanArgs + " -o " + plan).rc, 0);
+  ASSERT_EQ(run_lazo(kPlanArgs + " --format labosat-v1 -o " + lab).rc, 0);
+  BoardProcess board({"--tcp", "0", "--start-time", "2022-08-22T20:00:00Z"}, "over");
+  ASSERT_FALSE(board.endpoint().empty()) << board.log();
+  const std::string link = " --tcp 127.0.0.1:" + board.endpoint();
+  const auto stored = [&] { return nlohmann::json::parse(run_lazo("board status" + link + " --format json").out)["plan"]; };
+  // By the board's clock (2022-08-22T20:00:00Z, ten minutes after LOS).
+  auto r = run_lazo("upload " + plan + link + " --no-time-sync");
+  EXPECT_EQ(r.rc, 2) << r.out << r.err;
+  EXPECT_EQ(test::count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("the pass ended 2022-08-22T19:50:24Z, 10 min before the board's clock (2022-08-22T20:00:0"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("lazo plan --next"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("stored"), std::string::npos) << r.out;
+  EXPECT_TRUE(stored().is_null());
+  // Over labosat-v1 (the board clock becomes this host's: the 2022 pass is years over).
+  r = run_lazo("upload " + lab + " --protocol labosat-v1" + link);
+  EXPECT_EQ(r.rc, 2) << r.out << r.err;
+  EXPECT_EQ(test::count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("the pass ended 2022-08-22T19:50:2"), std::string::npos) << r.err;
+  EXPECT_TRUE(stored().is_null());
+  // --force: stored, the warning on stderr, exit 0.
+  r = run_lazo("upload " + plan + link + " --no-time-sync --force");
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("warning (--force): "), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("board no-plan"), std::string::npos) << r.out;
+  EXPECT_FALSE(stored().is_null());
+  // With the sync (the default) the board runs on this host's clock: over as well.
+  r = run_lazo("upload " + plan + link);
+  EXPECT_EQ(r.rc, 2) << r.out << r.err;
+  EXPECT_EQ(test::count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("days before the board's clock"), std::string::npos) << r.err;
+}
+
+// The board's clock not set and --no-time-sync: it could not arm the pass; refused.
+TEST(BoardCli, UploadToABoardWithoutAClockIsRefused) {
+  const std::string plan = temp("noclock.lzp");
+  ASSERT_EQ(run_lazo(kPlanArgs + " -o " + plan).rc, 0);
+  BoardProcess board({"--tcp", "0", "--rtc-invalid"}, "noclock");
+  ASSERT_FALSE(board.endpoint().empty()) << board.log();
+  const std::string link = " --tcp 127.0.0.1:" + board.endpoint();
+  const auto r = run_lazo("upload " + plan + link + " --no-time-sync");
+  EXPECT_EQ(r.rc, 2) << r.out << r.err;
+  EXPECT_EQ(test::count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("the board clock is not set"), std::string::npos) << r.err;
+  const auto st = run_lazo("board status" + link);
+  EXPECT_NE(st.out.find("clock       board clock not set"), std::string::npos) << st.out;
+  EXPECT_EQ(st.out.find(" ms from this host"), std::string::npos) << st.out;
+  EXPECT_TRUE(nlohmann::json::parse(run_lazo("board status" + link + " --format json").out)["clock_offset_ms"].is_null());
+}
+
+// A pass in progress by the board's clock: stored, the board plays it from now, and the upload
+// says so; `lazo board status` then shows the axes in degrees and the plan's target beside them.
+TEST(BoardCli, UploadOfAPassInProgressPlaysFromNowAndStatusShowsDegrees) {
+  const std::string plan = temp("inprogress.lzp");
+  ASSERT_EQ(run_lazo(kPlanArgs + " -o " + plan).rc, 0);
+  BoardProcess board({"--tcp", "0", "--start-time", "2022-08-22T19:42:00Z", "--el-above-switch-steps", "20"}, "inprogress");
+  ASSERT_FALSE(board.endpoint().empty()) << board.log();
+  const std::string link = " --tcp 127.0.0.1:" + board.endpoint();
+  const auto r = run_lazo("upload " + plan + link + " --no-time-sync");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_NE(r.out.find("late        the pass is in progress (it began 2022-08-22T19:39:56Z, 2 min ago by the board's clock): "
+                       "the board plays it from now"),
+            std::string::npos)
+      << r.out;
+  // Homing (20 steps) and the slew to the pass take a few seconds: poll until it tracks.
+  nlohmann::json st;
+  for (int i = 0; i < 100; ++i) {
+    st = nlohmann::json::parse(run_lazo("board status" + link + " --format json").out);
+    if (st["state"] == "tracking" && !st["target_deg"].is_null() &&
+        std::fabs(st["position_deg"][0].get<double>() - st["target_deg"][0].get<double>()) < 0.5)
+      break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  ASSERT_EQ(st["state"], "tracking") << st.dump();
+  ASSERT_TRUE(st["target_deg"].is_array()) << st.dump();
+  // Degrees are the microsteps of the labosat mount (0.05625 deg each), and the axes follow
+  // the target (the plan's point now) within a few microsteps.
+  for (std::size_t ax = 0; ax < 2; ++ax) {
+    EXPECT_NEAR(st["position_deg"][ax].get<double>(), st["position_usteps"][ax].get<int>() * 0.05625, 1e-5) << st.dump();
+    EXPECT_NEAR(st["position_deg"][ax].get<double>(), st["target_deg"][ax].get<double>(), 0.5) << st.dump();
+  }
+  // The target is the satellite at the board's clock (lazo look; the plan holds it to 0.02 deg,
+  // the clock is read a few ms apart from the target): az unwrapped below north (-23.7 .. 122).
+  const std::string at = st["clock_utc"];
+  const auto look = run_lazo("look --elements " + kSrc + "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 --dut1 -0.0214"
+                             " --step-ms 1000 --format json --from " + at + " --to " + at);
+  ASSERT_EQ(look.rc, 0) << look.err;
+  const auto sat = nlohmann::json::parse(look.out)[0];
+  EXPECT_NEAR(std::fmod(st["target_deg"][0].get<double>() + 360.0, 360.0), sat["az_deg"].get<double>(), 0.1) << st.dump() << sat;
+  EXPECT_NEAR(st["target_deg"][1].get<double>(), sat["el_geometric_deg"].get<double>(), 0.1) << st.dump() << sat;
+  const auto table = run_lazo("board status" + link);
+  EXPECT_NE(table.out.find(" deg ("), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find(" microsteps), el "), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("target      az "), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("board clock 15"), std::string::npos) << table.out;  // "1585 days behind this host"
+  EXPECT_NE(table.out.find(" days behind this host"), std::string::npos) << table.out;
+}
+
+// A pass that starts before the board can home and reach it (6 s after the upload; homing from
+// the top of the elevation range alone takes 18 s): stored, played from there, and said.
+TEST(BoardCli, UploadOfAPassStartingTooSoonSaysItJoinsLate) {
+  const std::string plan = temp("soon.lzp");
+  ASSERT_EQ(run_lazo(kPlanArgs + " -o " + plan).rc, 0);
+  BoardProcess board({"--tcp", "0", "--start-time", "2022-08-22T19:39:50Z"}, "soon");
+  ASSERT_FALSE(board.endpoint().empty()) << board.log();
+  const auto r = run_lazo("upload " + plan + " --tcp 127.0.0.1:" + board.endpoint() + " --no-time-sync");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("late        the pass starts in 6."), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("plays it from there"), std::string::npos) << r.out;
+  // ... and a pass ending sooner than that is refused.
+  BoardProcess end({"--tcp", "0", "--start-time", "2022-08-22T19:50:10Z"}, "ending");
+  ASSERT_FALSE(end.endpoint().empty()) << end.log();
+  const auto e = run_lazo("upload " + plan + " --tcp 127.0.0.1:" + end.endpoint() + " --no-time-sync");
+  EXPECT_EQ(e.rc, 2) << e.out << e.err;
+  EXPECT_EQ(test::count_lines(e.err), 1) << e.err;
+  EXPECT_NE(e.err.find("the pass ends 2022-08-22T19:50:24Z, 14."), std::string::npos) << e.err;
+  EXPECT_NE(e.err.find("before the board can home and reach it"), std::string::npos) << e.err;
+}
+
+// `lazo board status --watch`: one line per status (not a terminal), --count of them; the clock
+// offset in human units; JSON lines with --format json.
+TEST(BoardCli, StatusWatchGivesLiveLines) {
+  BoardProcess board({"--tcp", "0", "--start-time", "2020-01-01T00:00:00Z"}, "watch");
+  ASSERT_FALSE(board.endpoint().empty()) << board.log();
+  const std::string link = " --tcp 127.0.0.1:" + board.endpoint();
+  ASSERT_EQ(run_lazo("board sync" + link).rc, 0);
+  const auto r = run_lazo("board status" + link + " --watch --count 3 --interval-s 0.1");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(test::count_lines(r.out), 3) << r.out;
+  EXPECT_EQ(r.out.find('\r'), std::string::npos);
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);) {
+    EXPECT_NE(line.find("no-plan"), std::string::npos) << line;
+    EXPECT_NE(line.find("az    0.000 deg (0)"), std::string::npos) << line;
+    EXPECT_NE(line.find("board clock "), std::string::npos) << line;
+    EXPECT_NE(line.find(" ms "), std::string::npos) << line;  // synced: within milliseconds, said in ms
+  }
+  const auto j = run_lazo("board status" + link + " --watch --count 2 --interval-s 0.1 --format json");
+  ASSERT_EQ(j.rc, 0) << j.err;
+  ASSERT_EQ(test::count_lines(j.out), 2) << j.out;
+  const auto first = nlohmann::json::parse(j.out.substr(0, j.out.find('\n')));
+  EXPECT_EQ(first["state"], "no-plan");
+  EXPECT_LT(std::fabs(first["clock_offset_ms"].get<double>()), 50.0);
+  EXPECT_EQ(first["position_deg"][1].get<double>(), 0.0);
+  EXPECT_TRUE(first["target_deg"].is_null());
+  const auto bad = run_lazo("board park --watch" + link);
+  EXPECT_EQ(bad.rc, 2);
+  EXPECT_NE(bad.err.find("--watch goes with lazo board status"), std::string::npos) << bad.err;
 }
 
 // A TCP man in the middle between `lazo upload` and the board: forwards both ways, and lets

@@ -381,7 +381,9 @@ std::vector<Command> commands() {
                 {"--tcp", Kind::kChoice, {{"no_port", "127.0.0.1"}, {"port_99999", "127.0.0.1:99999"}}},
                 {"--baud", Kind::kInt, {{"unsupported", "12345"}}},
                 {"--battery-mah", Kind::kDouble, {{"negative", "-1"}}},
-                {"--format", Kind::kChoice}},
+                {"--format", Kind::kChoice},
+                {"--count", Kind::kInt, {{"negative", "-1"}}},
+                {"--interval-s", Kind::kDouble, {{"zero", "0"}, {"negative", "-1"}, {"above_an_hour", "3601"}}}},
                kClosed});
   c.push_back({"track",
                {{"--elements", kTle}, {"--sat", "iss"}, {"--station", kGoodStation}, {"--from", "2022-08-22T19:40:00Z"},
@@ -401,6 +403,14 @@ std::vector<Command> commands() {
                      {"--timeout-ms", Kind::kInt, {{"zero", "0"}, {"negative", "-1"}}},
                      refraction},
                     observer),
+               kClosed});
+  // The pass of --pass-at with the run's clock (--from) elsewhere: one that is over at --from is
+  // refused before the rotator is tried (issue 14).
+  c.push_back({"track_pass_at",
+               {{"--elements", kTle}, {"--sat", "iss"}, {"--station", kGoodStation}, {"--pass-at", pass_at},
+                {"--from", "2022-08-22T19:40:00Z"}, {"--rotator", "rotctld:" + kClosed}},
+               {{"--from", Kind::kOnly, {{"after_the_pass", "2022-08-22T20:30:00Z", "ended 40 min before --from"},
+                                         {"years_after_the_pass", "2026-01-01T00:00:00Z", "days old at --from: fetch new ones"}}}},
                kClosed});
   c.push_back({"fetch",
                {{"--url", "http://" + kClosed + "/gp.php"}, {"--cache", "{OUT}/a_directory"}, {"--timeout", "5"}},
@@ -498,6 +508,10 @@ std::vector<Case> cases() {
   out.push_back({"tle_stdout_full", "tle " + kTle, 1, "stdout", "> /dev/full"});
   out.push_back({"plan_info_stdout_full", "plan-info " + f.plan, 1, "stdout", "> /dev/full"});
   out.push_back({"unknown_command", "bogus", 2, "bogus"});
+  // Issue 14: a labosat-v1 upload of a pass that is over (by this host's clock, which the
+  // upload gives the board) is refused before the connection; --watch only with status.
+  out.push_back({"upload_labosat_v1_pass_over", "upload " + f.labosat + " --protocol labosat-v1 --tcp " + kClosed, 2, "the pass ended"});
+  out.push_back({"board_watch_without_status", "board park --watch --tcp " + kClosed, 2, "--watch"});
   out.push_back({"no_command", "", 2, "lazo"});
   return out;
 }

@@ -210,7 +210,11 @@ TEST(CliTrack, BadRotatorsGiveOneLine) {
                                    {"rotctld:127.0.0.1:99999", 2, "is not 1..65535"},
                                    {"rotctld:127.0.0.1:" + std::to_string(free_port()), 1, "cannot connect"},
                                    {"hamlib:x", 2, "MODEL must be"},
-                                   {"hamlib:999999", 2, "unknown"}};
+                                   {"hamlib:999999", 2, "unknown"},
+                                   // Hamlib's debug trace stays off (issue 14): one line, with the cause.
+                                   {"hamlib:202:/dev/nonexistent-lazo-rotator", 1,
+                                    "hamlib model 202 (EasycommII) on /dev/nonexistent-lazo-rotator: cannot open: IO error (Hamlib -6) "
+                                    "(/dev/nonexistent-lazo-rotator: No such file or directory)"}};
   for (const Case& c : cases) {
     const auto r = run_lazo("track" + where() + " --rotator " + c.rotator + " --from 2022-08-23T07:23:30Z");
     EXPECT_EQ(r.rc, c.rc) << c.rotator << ": " << r.err;
@@ -238,4 +242,75 @@ TEST(CliTrack, RotatorLostMidRunIsOneErrorAndLogged) {
   EXPECT_EQ(entries.back()["event"], "error");
   const std::string msg = entries.back()["message"];
   EXPECT_NE(msg.find("rotctld 127.0.0.1:"), std::string::npos) << msg;
+}
+
+// --verbose: Hamlib's own debug trace on stderr, and still one "lazo:" line at the end.
+TEST(CliTrack, HamlibVerboseShowsItsTrace) {
+  const auto r = run_lazo("track" + where() + " --rotator hamlib:202:/dev/nonexistent-lazo-rotator --from 2022-08-23T07:23:30Z --verbose");
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_GT(count_lines(r.err), 3) << r.err;
+  EXPECT_NE(r.err.find("rot_open"), std::string::npos) << r.err;
+  const std::string last = r.err.substr(r.err.rfind('\n', r.err.size() - 2) + 1);
+  EXPECT_EQ(last.rfind("lazo: hamlib model 202 (EasycommII)", 0), 0u) << r.err;
+}
+
+// Issue 14: a pass that is over at --from is refused before the rotator is opened, in one line
+// that says when it ended and when the next one rises; --force runs it (0 commands).
+TEST(CliTrack, PassOverAtFromIsRefusedWithTheNextOne) {
+  const std::string at = " --pass-at 2022-08-23T07:30:00Z";
+  auto r = run_lazo("track" + where() + at + " --from 2022-08-23T08:00:00Z --rotator hamlib:1");
+  EXPECT_EQ(r.rc, 2) << r.out << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("the pass of --pass-at (2022-08-23T07:26:4"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("ended 24 min before --from (2022-08-23T08:00:00Z)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the next pass rises 2022-08-23T"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("days old"), std::string::npos) << r.err;  // elements of 2022-08-22: fresh
+  // --from now (the default): years later; the elements' age is said too.
+  r = run_lazo("track" + where() + at + " --rotator hamlib:1");
+  EXPECT_EQ(r.rc, 2) << r.out << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(" days before --from ("), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("days old at --from: fetch new ones"), std::string::npos) << r.err;
+  // The refusal comes before the rotator: a rotator that does not exist is not reached.
+  r = run_lazo("track" + where() + at + " --from 2022-08-23T08:00:00Z --rotator rotctld:127.0.0.1:" + std::to_string(free_port()));
+  EXPECT_EQ(r.rc, 2) << r.err;
+  EXPECT_NE(r.err.find("ended"), std::string::npos) << r.err;
+  r = run_lazo("track" + where() + at + " --from 2022-08-23T08:00:00Z --rotator hamlib:1 --force");
+  EXPECT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("warning (--force)"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("done        0 commands"), std::string::npos) << r.out;
+}
+
+// A pass in progress at --from: the track starts at the satellite's current point (the first
+// command is the satellite at the instant commanded for, in the track phase) and says so.
+TEST(CliTrack, PassInProgressStartsAtTheCurrentPoint) {
+  const std::string log = ::testing::TempDir() + "track_late_" + std::to_string(::getpid()) + ".jsonl";
+  const auto r = run_lazo("track" + where() +
+                          " --pass-at 2022-08-23T07:30:00Z --from 2022-08-23T07:31:00Z --to 2022-08-23T07:32:00Z --time-scale 6"
+                          " --interval-s 0.5 --rotator hamlib:1 --log '" + log + "'");
+  ASSERT_EQ(r.rc, 0) << r.err << r.out;
+  EXPECT_NE(r.out.find("late        the pass is in progress (AOS 2022-08-23T07:26:4"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("before --from): tracking starts at the current point, az "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("; on the track from ~2022-08-23T07:31:"), std::string::npos) << r.out;
+  const auto entries = read_log(log);
+  ASSERT_GE(entries.size(), 3u);
+  const auto& first = entries[1];
+  ASSERT_EQ(first["event"], "sample");
+  EXPECT_EQ(first["phase"], "track");
+  EXPECT_LT(sep_deg(first["cmd_az_deg"], first["cmd_el_deg"], first["target_az_deg"], first["target_el_deg"]), 0.02) << first.dump();
+  // The rotator catches up: the last read-backs are on the satellite (the dummy, 6 deg/s x 1/6).
+  EXPECT_LT(static_cast<double>(entries[entries.size() - 2]["error_deg"]), 1.0) << entries[entries.size() - 2].dump();
+}
+
+// One that ends before the rotator can get to it (16 s before LOS at 1 deg/s) is refused.
+TEST(CliTrack, PassEndingBeforeTheRotatorGetsThereIsRefused) {
+  const auto r = run_lazo("track" + where() + " --pass-at 2022-08-23T07:30:00Z --from 2022-08-23T07:36:00Z --rate-deg-s 1 --rotator hamlib:1");
+  EXPECT_EQ(r.rc, 2) << r.out << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("the pass ends 2022-08-23T07:36:15Z, 16 s after --from (2022-08-23T07:36:00Z), before hamlib model 1 (Dummy) can "
+                       "reach it at 1 deg/s"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("the next pass rises"), std::string::npos) << r.err;
 }
