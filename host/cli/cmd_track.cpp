@@ -280,7 +280,7 @@ int run_track(const TrackArgs& a) {
         now_el = std::atan2(now_enu.z, std::hypot(now_enu.x, now_enu.y)) * kRadToDeg;
       }
       late_line = fmt::format("late        the pass is in progress (AOS {}, {} before --from): tracking starts at the current point, az {:.2f} el {:.2f};"
-                              " on the track from ~{} (az {:.2f} el {:.2f})",
+                              " on the track from ~{} (rotator az {:.2f} el {:.2f})",
                               iso(pass.aos.t, 0), human_span(static_cast<double>(from - pass.aos.t) * 1e-6), now_az, now_el,
                               iso(*join, 0), at_join.deg[0], at_join.deg[1]);
     } else {

@@ -386,7 +386,7 @@ std::optional<double> udeg(std::int32_t v) {
 
 // One STATUS as the --watch line: time, state, position (deg and microsteps), target when tracking.
 std::string watch_line(const LinkBoardStatus& st, const std::optional<LinkMotionStatus>& m, double offset_ms) {
-  std::string line = fmt::format("{} {:<9}", iso(Instant{st.clock_utc_us}, 1).substr(11), state_name(st.state));
+  std::string line = fmt::format("{} {:<9}", iso(Instant{st.clock_utc_us}, 3).substr(11), state_name(st.state));
   for (int i = 0; i < 2; ++i) {
     const char* name = i == 0 ? "az" : "el";
     if (m) line += fmt::format("  {} {:8.3f} deg ({})", name, m->position_udeg[i] * 1e-6, st.position_usteps[i]);
