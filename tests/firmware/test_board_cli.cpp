@@ -228,6 +228,19 @@ TEST(BoardCli, UploadOfAPassStartingTooSoonSaysItJoinsLate) {
   EXPECT_NE(e.err.find("before the board can home and reach it"), std::string::npos) << e.err;
 }
 
+// --elements: the board plans the next pass after its clock (7 s before the reference pass's
+// AOS); it cannot be over, but it starts before the board can home: said, exit 0.
+TEST(BoardCli, UploadElementsOfAPassStartingTooSoonSaysSo) {
+  BoardProcess board({"--tcp", "0", "--start-time", "2022-08-22T19:39:50Z"}, "elements_soon");
+  ASSERT_FALSE(board.endpoint().empty()) << board.log();
+  const auto r = run_lazo("upload --elements " + kSrc + "/data/reference.tle --sat iss --station unsam --config " + kSrc +
+                          "/data/lazo.toml --mount " + kSrc + "/data/mounts.toml --tcp 127.0.0.1:" + board.endpoint() + " --no-time-sync");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("pass        AOS 2022-08-22T19:39:57"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("late        the pass starts in 7."), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("plays it from there"), std::string::npos) << r.out;
+}
+
 // `lazo board status --watch`: one line per status (not a terminal), --count of them; the clock
 // offset in human units; JSON lines with --format json.
 TEST(BoardCli, StatusWatchGivesLiveLines) {

@@ -71,6 +71,8 @@ File read_file(const std::string& path) {
   return f;
 }
 
+// The 2022 reference pass. A labosat-v1 upload gives the board this host's clock, by which that
+// pass is over: `lazo upload` refuses it (issue 14) unless --force, which these protocol tests give.
 std::string make_plan(const std::string& tag) {
   const std::string out = ::testing::TempDir() + "lazo_legacy_" + std::to_string(::getpid()) + "_" + tag + ".bin";
   const auto r = run_lazo(kPlan + " -o " + out);
@@ -111,7 +113,7 @@ TEST(Legacy, OurHostAgainstAnIndependentBoardPeer) {
   ::fcntl(m, F_SETFL, ::fcntl(m, F_GETFL) | O_NONBLOCK);
 
   test::CliResult host;
-  std::thread th([&] { host = run_lazo("upload " + plan + " --protocol labosat-v1 --port " + slave); });
+  std::thread th([&] { host = run_lazo("upload " + plan + " --protocol labosat-v1 --force --port " + slave); });
 
   std::uint8_t b[16];
   // 1. 01 -> 01
@@ -180,7 +182,7 @@ TEST(Legacy, OurHostReportsAnEepromFailure) {
   ::tcsetattr(keep, TCSANOW, &t);
   ::fcntl(m, F_SETFL, ::fcntl(m, F_GETFL) | O_NONBLOCK);
   test::CliResult host;
-  std::thread th([&] { host = run_lazo("upload " + plan + " --protocol labosat-v1 --port " + slave); });
+  std::thread th([&] { host = run_lazo("upload " + plan + " --protocol labosat-v1 --force --port " + slave); });
   std::vector<std::uint8_t> buf(4 * f.count + 64);
   const std::size_t stage[] = {1, 4, 4, 12, 11};
   for (std::size_t n : stage) {
@@ -217,7 +219,7 @@ TEST(Legacy, OurHostAgainstOurBoard) {
   const File f = read_file(plan);
   BoardProcess board({"--rtc-invalid"}, "legacy");
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
-  const auto up = run_lazo("upload " + plan + " --protocol labosat-v1 --port " + board.endpoint());
+  const auto up = run_lazo("upload " + plan + " --protocol labosat-v1 --force --port " + board.endpoint());
   ASSERT_EQ(up.rc, 0) << up.err << board.log();
   // The same board also answers the native protocol: what did it store?
   const auto st = run_lazo("board status --port " + board.endpoint() + " --format json");
