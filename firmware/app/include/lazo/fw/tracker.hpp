@@ -160,7 +160,6 @@ class Tracker {
   [[nodiscard]] Instant alarm_time() const { return alarm_utc_; }
   [[nodiscard]] const std::int32_t* position() const { return pos_; }
   [[nodiscard]] const ExecutorStatus& executor_status() const { return exec_.status(); }
-  // The GPS block of STATUS (a board without GPS: state none, nothing measured).
   // The axes in degrees (STATUS bytes 104..119): the position, and while a native plan runs,
   // the executor's reference now (where the plan wants the axes).
   LinkMotionStatus motion_status() const {
@@ -177,6 +176,7 @@ class Tracker {
     }
     return m;
   }
+  // The GPS block of STATUS (a board without GPS: state none, nothing measured).
   LinkGpsStatus gps_status() const {
     LinkGpsStatus g;
     if constexpr (GpsBoard<B>) {
