@@ -23,7 +23,7 @@ find_program(LAZO_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 # The programs whose tests run for many seconds of wall time (real-time rotator runs, board
 # processes paced against the clock): ctest -j starts the highest COST first, so they overlap
 # the short ones instead of forming a tail (a fresh clone has no timing history).
-set(LAZO_LONG_TEST_PROGRAMS tools_test_cli_track firmware_test_board_e2e firmware_test_legacy
+set(LAZO_LONG_TEST_PROGRAMS tools_test_cli_track firmware_test_board_e2e firmware_test_legacy firmware_test_labosat_boundary
   firmware_test_board_elements firmware_test_easycomm_board firmware_test_board_cli firmware_test_board_gps
   tools_test_cli_simulate)
 

@@ -278,12 +278,14 @@ void labosat_upload(Transport& t, const LabosatHeader& h, const std::vector<std:
   }
   t.write_all(buf, *tp);
   wait_ack(t, o, "stage 5 (direction, start azimuth)");
-  // 6. the words in blocks of 1000; 01 before every block after the first
+  // 6. the words, pausing where the reference host pauses (labosat_host_waits_before: its
+  // counter is incremented before each word and it waits for 01 when the counter is a multiple
+  // of 1000): 999 words, 01, 1000 words, 01, ... The board writes each block to EEPROM meanwhile.
   std::vector<std::uint8_t> block(4 * kLabosatWordsPerBlock);
   const std::size_t blocks = labosat_block_count(words.size());
   for (std::size_t k = 0; k < blocks; ++k) {
-    if (k > 0) wait_ack(t, o, fmt::format("block {} of the points", k).c_str());
     const std::size_t first = labosat_block_first(k), n = labosat_block_size(words.size(), k);
+    if (k > 0) wait_ack(t, o, fmt::format("{} of the {} words", first, words.size()).c_str());
     const auto wp = labosat_words_payload(words.data(), first, n, block.data(), block.size());
     t.write_all(block.data(), *wp);
     if (progress) progress(first + n, words.size());

@@ -657,16 +657,48 @@ TEST(labosat, UploadPayloads) {
   EXPECT_EQ(labosat_params_payload(h, b, 12).error().code, LabosatErrorCode::kElevationBelowHome);
 }
 
+// The blocks between the host's pauses, against the reference host's own loop (reference-
+// design.md "Upload" step 6): counter = 0; for each point: counter += 1; if counter % 1000 == 0,
+// wait for 01; send the point.
+TEST(labosat, UploadBlocksPauseWhereTheReferenceHostWaits) {
+  for (std::size_t n : {0u, 1u, 998u, 999u, 1000u, 1001u, 1998u, 1999u, 2000u, 2474u, 32768u}) {
+    std::vector<std::size_t> pauses;  // 0-based index of the word the reference host waits before
+    std::size_t counter = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      counter += 1;
+      if (counter % 1000 == 0) pauses.push_back(i);
+    }
+    std::vector<std::size_t> ours;
+    std::size_t covered = 0;
+    for (std::size_t b = 0; b < labosat_block_count(n); ++b) {
+      ASSERT_EQ(labosat_block_first(b), covered) << n << " block " << b;
+      if (b > 0) ours.push_back(labosat_block_first(b));
+      ASSERT_GT(labosat_block_size(n, b), 0u) << n << " block " << b;
+      covered += labosat_block_size(n, b);
+    }
+    EXPECT_EQ(covered, n);
+    EXPECT_EQ(labosat_block_size(n, labosat_block_count(n)), 0u);
+    EXPECT_EQ(ours, pauses) << n;
+    for (std::size_t i = 0; i < n; ++i) {
+      ASSERT_EQ(labosat_host_waits_before(i), std::find(pauses.begin(), pauses.end(), i) != pauses.end()) << i;
+    }
+  }
+  EXPECT_EQ(labosat_block_size(1000, 0), 999u);  // 999 words, then the first pause
+  EXPECT_EQ(labosat_block_size(1000, 1), 1u);
+  EXPECT_EQ(labosat_block_size(2500, 1), 1000u);
+}
+
 TEST(labosat, UploadWordsInBlocksOfThousand) {
   std::vector<std::uint32_t> words(2500);
   for (std::size_t i = 0; i < words.size(); ++i) {
     words[i] = labosat_pack(static_cast<std::uint32_t>(100 * i + 1), i % 16, (i / 16) % 16);
   }
   EXPECT_EQ(labosat_block_count(0), 0u);
-  EXPECT_EQ(labosat_block_count(1000), 1u);
+  EXPECT_EQ(labosat_block_count(999), 1u);
+  EXPECT_EQ(labosat_block_count(1000), 2u);
   EXPECT_EQ(labosat_block_count(2500), 3u);
-  EXPECT_EQ(labosat_block_size(2500, 0), 1000u);
-  EXPECT_EQ(labosat_block_size(2500, 2), 500u);
+  EXPECT_EQ(labosat_block_size(2500, 0), 999u);
+  EXPECT_EQ(labosat_block_size(2500, 2), 501u);
   EXPECT_EQ(labosat_block_size(2500, 3), 0u);
   std::vector<std::uint8_t> bytes;
   for (std::size_t b = 0; b < labosat_block_count(words.size()); ++b) {

@@ -145,11 +145,12 @@ TEST(Legacy, OurHostAgainstAnIndependentBoardPeer) {
   for (std::size_t i = std::strlen(dir_text); i < 4; ++i) EXPECT_EQ(b[i], 0);
   for (std::size_t i = 4 + std::strlen(az_text); i < 11; ++i) EXPECT_EQ(b[i], 0);
   write_byte(m, 0x01);
-  // 6. points; 01 before the 1000th, 2000th, ... (0-based 1000, 2000, ...): nothing may arrive
-  // early, so after each 1000 the line must be silent until we acknowledge.
+  // 6. points; the reference host waits for 01 before its 1000th, 2000th, ... point counted
+  // from 1 (0-based 999, 1999, ...: 999 words, then every 1000): nothing may arrive early, so
+  // at each pause the line must be silent until we acknowledge.
   std::vector<std::uint8_t> w(4);
   for (std::uint32_t i = 0; i < f.count; ++i) {
-    if (i > 0 && i % 1000 == 0) {
+    if ((i + 1) % 1000 == 0) {
       pollfd p{m, POLLIN, 0};
       EXPECT_EQ(::poll(&p, 1, 100), 0) << "host sent word " << i << " before the block acknowledgement";
       write_byte(m, 0x01);
@@ -188,7 +189,7 @@ TEST(Legacy, OurHostReportsAnEepromFailure) {
     write_byte(m, 0x01);
   }
   for (std::uint32_t i = 0; i < f.count; ++i) {
-    if (i > 0 && i % 1000 == 0) write_byte(m, 0x01);
+    if ((i + 1) % 1000 == 0) write_byte(m, 0x01);
     ASSERT_TRUE(read_exact(m, buf.data(), 4));
   }
   write_byte(m, 0x02);
@@ -250,8 +251,10 @@ TEST(Legacy, LabosatPlanOverTheNativeProtocol) {
   EXPECT_NE(st.out.find("\"alarm_utc\": \"2022-08-22T19:38:57Z\""), std::string::npos) << st.out;
 }
 
-// An independent host from the reference's description against our board: stage replies,
-// block pacing, the final 0x01; and the board then executes it (clock set to before the pass).
+// An independent host that sends full 1000-word blocks (it waits for 01 before the 0-based
+// word 1000, 2000, ...; the reference host's own pauses are tested in test_labosat_boundary.cpp)
+// against our board: stage replies, block pacing, the final 0x01; and the board then executes
+// it (clock set to before the pass).
 TEST(Legacy, IndependentHostAgainstOurBoardThenExecutes) {
   const std::string plan = make_plan("exec");
   const File f = read_file(plan);

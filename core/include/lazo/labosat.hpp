@@ -252,18 +252,26 @@ Result<std::size_t, LabosatError> labosat_text_payload(const LabosatHeader& h,
 Result<std::size_t, LabosatError> labosat_words_payload(const std::uint32_t* words,
                                                         std::size_t first, std::size_t count,
                                                         std::uint8_t* out, std::size_t cap);
-// Stage 6 is sent in blocks of 1000 words; the host waits for 0x01 before block b >= 1.
-constexpr std::size_t labosat_block_count(std::size_t word_count) {
-  return (word_count + kLabosatWordsPerBlock - 1) / kLabosatWordsPerBlock;
+// Stage 6 pauses, counted as the reference host counts (reference-design.md "Upload" step 6):
+// a counter starts at 0 and is incremented before each point is sent; when it is a multiple of
+// 1000 the host first waits for 0x01. So it waits before the word of 0-based index 999, 1999,
+// 2999, ... (after 999 words, then after every 1000 further words): the first block on the
+// wire is 999 words, every later one 1000 (the last one may be shorter).
+constexpr bool labosat_host_waits_before(std::size_t word_index) {
+  return (word_index + 1) % kLabosatWordsPerBlock == 0;
 }
+// Blocks between those pauses: block 0 = words [0, 999), block b >= 1 = [1000 b - 1, 1000 b + 999).
 constexpr std::size_t labosat_block_first(std::size_t block) {
-  return block * kLabosatWordsPerBlock;
+  return block == 0 ? 0 : block * kLabosatWordsPerBlock - 1;
+}
+constexpr std::size_t labosat_block_count(std::size_t word_count) {
+  return word_count == 0 ? 0 : (word_count + 1 + kLabosatWordsPerBlock - 1) / kLabosatWordsPerBlock;
 }
 constexpr std::size_t labosat_block_size(std::size_t word_count, std::size_t block) {
   const std::size_t first = labosat_block_first(block);
+  const std::size_t end = labosat_block_first(block + 1);
   if (first >= word_count) return 0;
-  const std::size_t left = word_count - first;
-  return left < kLabosatWordsPerBlock ? left : kLabosatWordsPerBlock;
+  return (end < word_count ? end : word_count) - first;
 }
 
 // The board side of stages 4 and 5 (for the simulator and for round-trip tests).

@@ -99,6 +99,8 @@ void LegacyBoard::start() {
   failed_ = false;
   words_ = 0;
   block_n_ = 0;
+  early_ = false;
+  early_words_ = 0;
   need_ = Need::kNothing;
   reply_ = kLabosatAck;
   expect(Stage::kClock, kLabosatU32Bytes);
@@ -106,11 +108,25 @@ void LegacyBoard::start() {
 
 void LegacyBoard::on_byte(std::uint8_t b) {
   if (need_ != Need::kNothing || stage_ == Stage::kOff || block_ == nullptr) return;
+  if (stage_ == Stage::kHold) {
+    // A byte before our 01: this host did not wait for it (it sends full 1000-word blocks).
+    // The byte starts its 1000th word; the 01 follows that word.
+    stage_ = Stage::kWords;
+    early_ = true;
+    ++early_words_;
+  }
   if (stage_ == Stage::kWords) {
     block_[block_n_++] = b;
     if (block_n_ % 4 == 0) {
       ++words_;
-      if (words_ == h_.word_count || block_n_ == kBlockBytes) need_ = Need::kWords;
+      if (words_ == h_.word_count) {
+        need_ = Need::kWords;  // the last block (then kFinish: the final byte, no 01 before it)
+      } else if (early_) {
+        early_ = false;
+        reply_ = kLabosatAck;  // that host's boundary (the word is in RAM, stored with its block)
+      } else if (labosat_host_waits_before(words_) || block_n_ == kBlockBytes) {
+        need_ = Need::kWords;  // the reference host waits before the next word: store, then hold
+      }
     }
     return;
   }
@@ -145,6 +161,12 @@ void LegacyBoard::on_byte(std::uint8_t b) {
   }
 }
 
+void LegacyBoard::hold_over() {
+  if (stage_ != Stage::kHold) return;
+  stage_ = Stage::kWords;
+  reply_ = kLabosatAck;  // the host waits for it before the next word
+}
+
 void LegacyBoard::done(bool ok) {
   const Need was = need_;
   need_ = Need::kNothing;
@@ -154,24 +176,22 @@ void LegacyBoard::done(bool ok) {
       expect(Stage::kAlarm, kLabosatU32Bytes);
       break;
     case Need::kBegin:
+      // A plan this board cannot store (too large, a bad header, the board moving) is still
+      // received to its end: the reference host waits for 01 at every stage and learns of a
+      // failure only from its final byte. So 01 now, the words are dropped, 02 at stage 7.
       failed_ = failed_ || !ok;
-      if (failed_) {
-        reply_ = kLabosatStoreFailed;
-        stage_ = Stage::kOff;
-        break;
-      }
       reply_ = kLabosatAck;
       stage_ = Stage::kWords;
       block_n_ = 0;
       if (h_.word_count == 0) need_ = Need::kFinish;
       break;
     case Need::kWords:
-      failed_ = failed_ || !ok;
+      failed_ = failed_ || !ok;  // the session goes on (the host is told at the end: 02)
       block_n_ = 0;
       if (words_ == h_.word_count) {
         need_ = Need::kFinish;
       } else {
-        reply_ = kLabosatAck;  // the host waits for it before the next 1000 words
+        stage_ = Stage::kHold;  // the 01 comes from hold_over(), or after the next word
       }
       break;
     case Need::kFinish:

@@ -7,9 +7,26 @@
 //   host u32 now       -> [kSetClock] board 01
 //   host u32 reference -> board 01
 //   host 3 x u32       -> board 01                       (points, start el, culmination)
-//   host 4 + 7 text    -> [kBegin] board 01 (02: cannot store this plan)
-//   host 1000 words    -> [kWords] board 01              (one 4000-byte RAM block, like the original)
-//   ... last block     -> [kWords] [kFinish] board 01 stored / 02 EEPROM failure
+//   host 4 + 7 text    -> [kBegin] board 01 (also when it cannot store the plan: 02 at the end)
+//   host 999 words     -> [kWords] hold, board 01        (the reference host waits here)
+//   host 1000 words    -> [kWords] hold, board 01        (and after every 1000 further words)
+//   ... last word      -> [kWords] [kFinish] board 01 stored / 02 EEPROM failure
+//
+// The block boundary, for both kinds of host (docs/protocol.md section 3): the reference host
+// counts its points from 1 and waits for 01 before its 1000th, 2000th, ... point, i.e. after
+// 999 words and then after every 1000 (labosat_host_waits_before()). A host that sends full
+// 1000-word blocks sends the 1000th word without waiting. So after word 999 (0-based index
+// 998, then 1998, ...; any boundary that is not the last word) the board stores the block and
+// HOLDS: it sends the 01 only when the block is in EEPROM, at least the hold time
+// (TrackerConfig::legacy_hold_us) after that word, and only if no byte came meanwhile. A byte
+// before that 01 cannot come from a host that waits for it: it is the first byte of the
+// other host's 1000th word; the board takes that word as well and answers the 01 after it
+// (that host's own boundary), or, when it was the plan's last word, only the final byte. The
+// next boundary is counted the same way (words 1999, 2999, ... of the plan). Either host's
+// words are stored exactly once, in order; the block buffer never holds more than 1000 words.
+// A session that cannot go on answers 02, never silence: at the end when the plan cannot be
+// stored (refused at stage 5, or a store failure on the way: the words are received and
+// dropped), and when the host goes silent mid-session (time_out()).
 //
 // All u32 big-endian. Freestanding: no heap, no exceptions, no I/O.
 #pragma once
@@ -30,7 +47,13 @@ class LegacyBoard {
 
   void start();                        // a lone 0x01 arrived: the session begins
   void on_byte(std::uint8_t b);        // the next byte from the host
-  void abort() { stage_ = Stage::kOff; need_ = Need::kNothing; reply_ = -1; }  // host went silent
+  // The host went silent mid-session: the session ends with a 02 (the original had no timeout
+  // and hung; a host waiting for a byte learns that the upload failed).
+  void time_out() { stage_ = Stage::kOff; need_ = Need::kNothing; reply_ = kLabosatStoreFailed; }
+  // At a block boundary: the block is stored and no byte has come since; the app calls
+  // hold_over() once the hold time has passed, and the board answers 01.
+  [[nodiscard]] bool holding() const { return stage_ == Stage::kHold; }
+  void hold_over();
   [[nodiscard]] bool active() const { return stage_ != Stage::kOff; }
   [[nodiscard]] bool waiting_for_app() const { return need_ != Need::kNothing; }
   [[nodiscard]] Need need() const { return need_; }
@@ -46,9 +69,11 @@ class LegacyBoard {
   [[nodiscard]] std::size_t words_size() const { return block_n_; }
   [[nodiscard]] std::uint32_t words_received() const { return words_; }
   [[nodiscard]] bool failed() const { return failed_; }
+  // Words of this session that came during a boundary's hold (a host of full 1000-word blocks).
+  [[nodiscard]] std::uint32_t early_words() const { return early_words_; }
 
  private:
-  enum class Stage : std::uint8_t { kOff, kClock, kAlarm, kParams, kText, kWords, kFinal };
+  enum class Stage : std::uint8_t { kOff, kClock, kAlarm, kParams, kText, kWords, kHold, kFinal };
   void expect(Stage s, std::size_t n);
   Stage stage_ = Stage::kOff;
   Need need_ = Need::kNothing;
@@ -62,6 +87,8 @@ class LegacyBoard {
   std::uint8_t* block_ = nullptr;
   std::size_t block_n_ = 0;
   std::uint32_t words_ = 0;
+  bool early_ = false;  // a word came during the hold: the 01 follows that word
+  std::uint32_t early_words_ = 0;
 };
 
 }  // namespace lazo::fw

@@ -63,7 +63,11 @@ struct TrackerConfig {
   std::int64_t home_timeout_us = 60'000'000;
   std::int64_t lookahead_us = 20'000;   // steps queued this far ahead of their time
   std::uint32_t legacy_step_gap_us = 200;  // spacing of the steps of one labosat word
-  std::int64_t legacy_idle_timeout_us = 5'000'000;  // a silent labosat-v1 host: back to native
+  std::int64_t legacy_idle_timeout_us = 5'000'000;  // a silent labosat-v1 host: 02, back to native
+  // labosat-v1 block boundary (legacy.hpp): the 01 after word 999, 1999, ... goes out no
+  // earlier than this after that word (and after the block is in EEPROM); a byte before it
+  // marks a host that sends full 1000-word blocks.
+  std::int64_t legacy_hold_us = 100'000;
   // A native (COBS) session or a partial Easycomm line that went silent this long: the port is
   // idle again and the next byte is classified anew (docs/protocol-easycomm.md).
   std::int64_t port_idle_timeout_us = 2'000'000;
@@ -113,11 +117,19 @@ class Tracker {
   void poll() {
     service_serial();
     if (transfer_writing_) service_transfer();
+    // A block boundary's hold ends after the input that came meanwhile was read (above).
+    if (legacy_.holding() && b_.micros() - legacy_last_us_ >= cfg_.legacy_hold_us) {
+      legacy_.hold_over();
+      emit_legacy();
+    }
     if (legacy_.active() && legacy_.waiting_for_app()) service_legacy();
-    // The original protocol has no timeout; ours ends a session whose host went silent, so that
-    // line noise that looked like a labosat-v1 start never locks the native protocol out.
-    if (legacy_.active() && !legacy_.waiting_for_app() && b_.micros() - legacy_last_us_ > cfg_.legacy_idle_timeout_us)
-      legacy_.abort();
+    // The original protocol has no timeout; ours ends a session whose host went silent (with a
+    // 02, so that a host waiting for a byte learns it failed), so that line noise that looked
+    // like a labosat-v1 start never locks the native protocol out.
+    if (legacy_.active() && !legacy_.waiting_for_app() && b_.micros() - legacy_last_us_ > cfg_.legacy_idle_timeout_us) {
+      legacy_.time_out();
+      emit_legacy();
+    }
     if (port_ != Port::kIdle && !legacy_.active() && b_.micros() - port_last_us_ > cfg_.port_idle_timeout_us) {
       port_ = Port::kIdle;
       ec_parser_.reset();
@@ -137,6 +149,12 @@ class Tracker {
 
   // The next time poll() has something to do without a new event (for Board::idle()).
   [[nodiscard]] std::int64_t next_deadline_us() const {
+    const std::int64_t d = state_deadline_us();
+    if (!legacy_.holding()) return d;
+    const std::int64_t hold_end = legacy_last_us_ + cfg_.legacy_hold_us;  // labosat-v1 boundary
+    return hold_end < d ? hold_end : d;
+  }
+  [[nodiscard]] std::int64_t state_deadline_us() const {
     const std::int64_t now = b_.micros();
     switch (state_) {
       case TrackerState::kHoming:
@@ -155,6 +173,7 @@ class Tracker {
   [[nodiscard]] TrackerError last_error() const { return error_; }
   [[nodiscard]] std::uint32_t passes_done() const { return passes_done_; }
   [[nodiscard]] const PlanStore<B>& store() const { return store_; }
+  [[nodiscard]] const LegacyBoard& legacy() const { return legacy_; }
   [[nodiscard]] PlanKind plan_kind() const { return kind_; }
   [[nodiscard]] Instant pass_start() const { return pass_start_; }
   [[nodiscard]] Instant alarm_time() const { return alarm_utc_; }
@@ -825,6 +844,7 @@ class Tracker {
         lab_pending_[0] = s.az;
         lab_pending_[1] = s.el;
         lab_next_t_ = static_cast<std::int64_t>(s.time_ms) * 1000;
+        if (s.az == 0 && s.el == 0) continue;  // a word without steps: the next one (it held the replay a poll)
       }
       if (lab_next_t_ > now_plan + cfg_.lookahead_us) return;
       bool pushed = false;
