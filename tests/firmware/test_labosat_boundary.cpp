@@ -422,7 +422,7 @@ void check_session(HostDouble& host, const Session& s, std::size_t pauses, const
   EXPECT_TRUE(s.ended) << what;
   // The wire was paced: 11 + 4 n host bytes at 115200 baud, and the holds at the pauses.
   EXPECT_GE(s.sim_us, kByteUs * static_cast<std::int64_t>(21 + 4 * p.words.size()) +
-                          static_cast<std::int64_t>(pauses) * fw::TrackerConfig{}.legacy_hold_us) << what;
+                          static_cast<std::int64_t>(pauses) * fw::kLegacyHoldUs) << what;
   VirtualBoardOptions o;
   o.speed = 0;
   o.eeprom_bytes = static_cast<std::uint32_t>(s.eeprom.size());

@@ -113,7 +113,7 @@ void LegacyBoard::on_byte(std::uint8_t b) {
     // The byte starts its 1000th word; the 01 follows that word.
     stage_ = Stage::kWords;
     early_ = true;
-    ++early_words_;
+    early_words_ = static_cast<std::uint16_t>(early_words_ + 1);
   }
   if (stage_ == Stage::kWords) {
     block_[block_n_++] = b;

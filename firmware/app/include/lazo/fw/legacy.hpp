@@ -18,7 +18,7 @@
 // 1000-word blocks sends the 1000th word without waiting. So after word 999 (0-based index
 // 998, then 1998, ...; any boundary that is not the last word) the board stores the block and
 // HOLDS: it sends the 01 only when the block is in EEPROM, at least the hold time
-// (TrackerConfig::legacy_hold_us) after that word, and only if no byte came meanwhile. A byte
+// (kLegacyHoldUs) after that word, and only if no byte came meanwhile. A byte
 // before that 01 cannot come from a host that waits for it: it is the first byte of the
 // other host's 1000th word; the board takes that word as well and answers the 01 after it
 // (that host's own boundary), or, when it was the plan's last word, only the final byte. The
@@ -37,6 +37,12 @@
 #include "lazo/labosat.hpp"
 
 namespace lazo::fw {
+
+// The hold at a block boundary: the 01 after word 999, 1999, ... goes out no earlier than this
+// after that word (and only once the block is in EEPROM); a byte before it marks a host of full
+// 1000-word blocks. 100 ms: far beyond a host's pause between two words of one write, and shorter
+// than the reference board's own EEPROM write of a block (about 63 page writes of 5 ms).
+inline constexpr std::int64_t kLegacyHoldUs = 100'000;
 
 class LegacyBoard {
  public:
@@ -79,7 +85,9 @@ class LegacyBoard {
   Need need_ = Need::kNothing;
   int reply_ = -1;
   bool failed_ = false;
+  bool early_ = false;  // a word came during the hold: the 01 follows that word
   std::uint8_t field_[16] = {};
+  std::uint16_t early_words_ = 0;  // (in padding: the CB image has 12 bytes of RAM to spare)
   std::size_t field_n_ = 0;
   std::size_t field_want_ = 0;
   std::uint32_t clock_s_ = 0;
@@ -87,8 +95,6 @@ class LegacyBoard {
   std::uint8_t* block_ = nullptr;
   std::size_t block_n_ = 0;
   std::uint32_t words_ = 0;
-  bool early_ = false;  // a word came during the hold: the 01 follows that word
-  std::uint32_t early_words_ = 0;
 };
 
 }  // namespace lazo::fw

@@ -64,10 +64,6 @@ struct TrackerConfig {
   std::int64_t lookahead_us = 20'000;   // steps queued this far ahead of their time
   std::uint32_t legacy_step_gap_us = 200;  // spacing of the steps of one labosat word
   std::int64_t legacy_idle_timeout_us = 5'000'000;  // a silent labosat-v1 host: 02, back to native
-  // labosat-v1 block boundary (legacy.hpp): the 01 after word 999, 1999, ... goes out no
-  // earlier than this after that word (and after the block is in EEPROM); a byte before it
-  // marks a host that sends full 1000-word blocks.
-  std::int64_t legacy_hold_us = 100'000;
   // A native (COBS) session or a partial Easycomm line that went silent this long: the port is
   // idle again and the next byte is classified anew (docs/protocol-easycomm.md).
   std::int64_t port_idle_timeout_us = 2'000'000;
@@ -118,7 +114,7 @@ class Tracker {
     service_serial();
     if (transfer_writing_) service_transfer();
     // A block boundary's hold ends after the input that came meanwhile was read (above).
-    if (legacy_.holding() && b_.micros() - legacy_last_us_ >= cfg_.legacy_hold_us) {
+    if (legacy_.holding() && b_.micros() - legacy_last_us_ >= kLegacyHoldUs) {
       legacy_.hold_over();
       emit_legacy();
     }
@@ -151,7 +147,7 @@ class Tracker {
   [[nodiscard]] std::int64_t next_deadline_us() const {
     const std::int64_t d = state_deadline_us();
     if (!legacy_.holding()) return d;
-    const std::int64_t hold_end = legacy_last_us_ + cfg_.legacy_hold_us;  // labosat-v1 boundary
+    const std::int64_t hold_end = legacy_last_us_ + kLegacyHoldUs;  // labosat-v1 boundary
     return hold_end < d ? hold_end : d;
   }
   [[nodiscard]] std::int64_t state_deadline_us() const {
