@@ -1,6 +1,8 @@
 // Firmware regressions of bugs found by the fuzz targets (tests/fuzz, docs/reliability.md).
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
 #include <optional>
 #include <string>
 #include <vector>
@@ -180,7 +182,8 @@ TEST(FuzzRegression, ANativeAnswerAfterLabosatOrEasycommRepliesIsReadable) {
     std::vector<std::uint8_t> other;
     if (labosat) {
       // 01 after a 00: a labosat-v1 session opens (the board answers 01), then a clock (01),
-      // then silence: the board ends the session after its idle timeout (5 s).
+      // then silence: the board ends the session after its idle timeout (5 s), with a 02
+      // (issue 14: it used to end it without a word).
       const std::uint8_t open[2] = {0x00, kLabosatAck};
       r.board->feed_input(open, sizeof open);
       run_for(r, 50'000, &other);
@@ -189,7 +192,7 @@ TEST(FuzzRegression, ANativeAnswerAfterLabosatOrEasycommRepliesIsReadable) {
                                      static_cast<std::uint8_t>(now_s >> 8), static_cast<std::uint8_t>(now_s)};
       r.board->feed_input(clock, sizeof clock);
       run_for(r, 6'000'000, &other);
-      ASSERT_EQ(other, (std::vector<std::uint8_t>{kLabosatAck, kLabosatAck}));
+      ASSERT_EQ(other, (std::vector<std::uint8_t>{kLabosatAck, kLabosatAck, kLabosatStoreFailed}));
     } else {
       run_for(r, 2'500'000, &other);  // the native session idle (2 s): a letter starts a line
       const std::string q = "AZ EL\n";
@@ -247,6 +250,59 @@ TEST(FuzzRegression, AStopWithMoreInputWaitingEnds) {
   EXPECT_EQ(r.tracker->state(), fw::TrackerState::kAborted);
   EXPECT_FALSE(r.board->drivers());
   EXPECT_EQ(r.board->steps_while_off(), 0u);
+}
+
+// The labosat-v1 seeds of fuzz_board_stream (tests/fuzz/seeds/board_stream/labosat_*, issue 14),
+// replayed the way that target feeds them (a control byte c, (c & 63) + 1 bytes, then 1 ms /
+// 50 ms / 1.2 s / 6 s of board time), on a board of the target's EEPROM size: what the board
+// answers. The reference host's pauses (after 999 words, then 1999) get one 01 each and the
+// plan is stored; a host of full 1000-word blocks gets one 01 at its block end; a plan larger
+// than a slot is received and answered 02 when the host goes silent (before issue 14 the board
+// waited for a 1000th word at the first and answered nothing at the last).
+struct SeedRun {
+  std::vector<std::uint8_t> out;
+  fw::TrackerState state;
+  PlanKind kind;
+};
+SeedRun replay_board_stream_seed(const std::string& name) {
+  std::ifstream f(std::string(LAZO_SOURCE_DIR) + "/tests/fuzz/seeds/board_stream/" + name, std::ios::binary);
+  const std::vector<std::uint8_t> d((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_GT(d.size(), 1u) << name;
+  VirtualBoardOptions o;
+  o.eeprom_bytes = 16384;  // tests/fuzz/board_rig.hpp kBoardEeprom
+  Rig r(o);
+  SeedRun s{};
+  static const std::int64_t kRun[4] = {1'000, 50'000, 1'200'000, 6'000'000};
+  for (std::size_t i = 1; i < d.size();) {
+    const std::uint8_t c = d[i++];
+    const std::size_t n = std::min<std::size_t>((c & 63u) + 1u, d.size() - i);
+    r.board->feed_input(d.data() + i, n);
+    i += n;
+    const std::int64_t end = r.board->micros() + kRun[c >> 6];
+    do {
+      r.tracker->poll();
+      const std::vector<std::uint8_t> b = r.board->take_output();
+      s.out.insert(s.out.end(), b.begin(), b.end());
+      r.board->advance_to(std::min(end, std::max(r.board->micros() + 1, std::min(r.tracker->next_deadline_us(), r.board->micros() + 1000))));
+    } while (r.board->micros() < end);
+  }
+  s.state = r.tracker->state();
+  s.kind = r.tracker->plan_kind();
+  return s;
+}
+
+TEST(FuzzRegression, LabosatSeedsCrossTheBlockBoundary) {
+  const SeedRun ref = replay_board_stream_seed("labosat_reference_pauses");
+  EXPECT_EQ(ref.out, std::vector<std::uint8_t>(5 + 2 + 1, 0x01));  // 5 stages, 2 pauses, stored
+  EXPECT_EQ(ref.kind, PlanKind::kLabosat);
+  const SeedRun blocks = replay_board_stream_seed("labosat_full_blocks");
+  EXPECT_EQ(blocks.out, std::vector<std::uint8_t>(5 + 1 + 1, 0x01));  // 5 stages, 1 block end, stored
+  EXPECT_EQ(blocks.kind, PlanKind::kLabosat);
+  const SeedRun big = replay_board_stream_seed("labosat_too_large_then_silent");
+  std::vector<std::uint8_t> want(5 + 1, 0x01);  // 5 stages, the pause after 999 words
+  want.push_back(0x02);                          // then the host went silent: 02
+  EXPECT_EQ(big.out, want);
+  EXPECT_EQ(big.kind, PlanKind::kNone);
 }
 
 }  // namespace

@@ -549,6 +549,21 @@ TEST(BoundaryHost, AHostThatGoesSilentGets02) {
   EXPECT_TRUE(s.ended);
 }
 
+// Stages 4-5 that do not parse (here: 40000 words, more than the format has) are no plan: 02
+// right after stage 5 and the session is over (the port takes native frames again at once).
+TEST(BoundaryHost, AHeaderThatDoesNotParseGets02AtStage5) {
+  Plan p = make_plan(10, static_cast<std::uint32_t>(kHostEpochUs / 1'000'000 + 120));
+  p.count = 40000;
+  std::vector<Op> ops = stages_1_to_5(p);
+  ops.back() = Op{Op::kReadFinal, {}, "the answer to stage 5"};
+  HostDouble host(ops);
+  const Session s = run_session(host, "bad header", 4 * 32768);
+  EXPECT_TRUE(host.done());
+  EXPECT_EQ(host.final_byte(), 0x02);
+  EXPECT_EQ(s.board_bytes, 5u);
+  EXPECT_TRUE(s.ended);
+}
+
 // ---- (b) `lazo upload --protocol labosat-v1` into the firmware app on a pty -------------------
 // The board runs in this process (real time, as lazo-board does), so the test can read what its
 // labosat-v1 session saw: lazo's host must send no word before the board's 01 (the board counts

@@ -5,8 +5,10 @@
 //   * our host against our board (lazo-board over a pty): the board stores exactly the plan
 //     (its CRC, as reported by `lazo board status`, equals the file's words in the stored form)
 //     and set its clock from stage 2.
-//   * an independent host written here against our board: the board acknowledges each stage,
-//     each 1000-word block, and answers 0x01 at the end; then a plan executes from it.
+//   * an independent host of full 1000-word blocks written here against our board: the board
+//     acknowledges each stage, each 1000-word block, and answers 0x01 at the end; then a plan
+//     executes from it. (The reference host's own pauses, after 999 words and then every 1000,
+//     and every plan size around them: test_labosat_boundary.cpp.)
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <poll.h>

@@ -176,10 +176,17 @@ void LegacyBoard::done(bool ok) {
       expect(Stage::kAlarm, kLabosatU32Bytes);
       break;
     case Need::kBegin:
-      // A plan this board cannot store (too large, a bad header, the board moving) is still
-      // received to its end: the reference host waits for 01 at every stage and learns of a
-      // failure only from its final byte. So 01 now, the words are dropped, 02 at stage 7.
-      failed_ = failed_ || !ok;
+      if (failed_) {
+        // Stages 4-5 do not parse (more than 32768 words, a bad text field): not a plan but
+        // line noise or a broken host. 02 now and the port is native again at once.
+        reply_ = kLabosatStoreFailed;
+        stage_ = Stage::kOff;
+        break;
+      }
+      // A well-formed plan this board cannot store (larger than a slot, the board moving) is
+      // still received to its end: the reference host waits for 01 at every stage and learns of
+      // a failure only from its final byte. So 01 now, the words are dropped, 02 at stage 7.
+      failed_ = !ok;
       reply_ = kLabosatAck;
       stage_ = Stage::kWords;
       block_n_ = 0;

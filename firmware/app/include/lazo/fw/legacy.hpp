@@ -7,7 +7,8 @@
 //   host u32 now       -> [kSetClock] board 01
 //   host u32 reference -> board 01
 //   host 3 x u32       -> board 01                       (points, start el, culmination)
-//   host 4 + 7 text    -> [kBegin] board 01 (also when it cannot store the plan: 02 at the end)
+//   host 4 + 7 text    -> [kBegin] board 01 (also when it cannot store the plan: 02 at the end;
+//                         02 now if stages 4-5 do not parse: > 32768 words, a bad text field)
 //   host 999 words     -> [kWords] hold, board 01        (the reference host waits here)
 //   host 1000 words    -> [kWords] hold, board 01        (and after every 1000 further words)
 //   ... last word      -> [kWords] [kFinish] board 01 stored / 02 EEPROM failure
@@ -24,9 +25,10 @@
 // (that host's own boundary), or, when it was the plan's last word, only the final byte. The
 // next boundary is counted the same way (words 1999, 2999, ... of the plan). Either host's
 // words are stored exactly once, in order; the block buffer never holds more than 1000 words.
-// A session that cannot go on answers 02, never silence: at the end when the plan cannot be
-// stored (refused at stage 5, or a store failure on the way: the words are received and
-// dropped), and when the host goes silent mid-session (time_out()).
+// A session that cannot go on answers 02, never silence: at stage 5 when stages 4-5 do not
+// parse; at the end when a well-formed plan cannot be stored (refused at stage 5, or a store
+// failure on the way: the words are received and dropped); when the host goes silent
+// mid-session (time_out()).
 //
 // All u32 big-endian. Freestanding: no heap, no exceptions, no I/O.
 #pragma once
