@@ -395,7 +395,10 @@ Session run_session(HostDouble& host, const std::string& what, std::uint32_t eep
     std::int64_t until = t.next_deadline_us();
     if (!wire.empty()) until = std::min(until, wire.front().first);
     if (host.wake_us() >= 0) until = std::min(until, host.wake_us());
-    b.idle(until);
+    // At most 200 us at a time (the app polls the EEPROM and the port that often at least):
+    // VirtualBoard::idle moves 1 us a call while input waits unread, as the host's word does
+    // during a block write.
+    b.advance_to(std::max(b.micros() + 1, std::min(until, b.micros() + 200)));
   }
   // The board must send nothing after the final byte (a byte more would be read as the answer
   // to whatever the host does next).
