@@ -1,7 +1,7 @@
 // The board's serial port as a raw byte stream: the firmware app (tracker.hpp) classifies each
 // message by its first byte and runs the lazo native protocol, the labosat-v1 upload (board
-// side, legacy.hpp, as the state machine it is: stages 1-7, 1000-word blocks, the 5 s idle
-// timeout) or Easycomm II (core easycomm.hpp through the app: queries, set-point moves, stop,
+// side, legacy.hpp, as the state machine it is: stages 1-7, the block boundary after 999 words
+// and every 1000 with its hold, the 5 s idle timeout) or Easycomm II (core easycomm.hpp through the app: queries, set-point moves, stop,
 // park). Board booted with a stored plan O (board_rig.hpp).
 // Input: byte 0 bit 0 set = the RTC is not valid at boot. Then chunks: a control byte c, then
 // (c & 63) + 1 bytes fed to the port, then the board runs for 1 ms / 50 ms / 1.2 s / 6 s
