@@ -274,12 +274,23 @@ std::int32_t tai_minus_utc_s(Instant t) {
 double tt_minus_utc_s(Instant t) { return static_cast<double>(tai_minus_utc_s(t)) + kTtMinusTaiS; }
 
 namespace {
-JulianDate jd_from_us(std::int64_t us) {
-  // Whole days since the Unix epoch, then the fraction of the day: both exact in integers.
-  const std::int64_t days = floor_div(us, kMicrosPerDay);
-  const std::int64_t rem_us = us - days * kMicrosPerDay;
+// Whole days since the Unix epoch and the microseconds into the day (0 .. 1 day), both
+// exact in integers. The remainder from %, not us - days * day: that product overflows int64
+// in the first day above INT64_MIN (as in to_civil).
+void split_days(std::int64_t us, std::int64_t* days, std::int64_t* rem_us) {
+  *days = floor_div(us, kMicrosPerDay);
+  *rem_us = us % kMicrosPerDay;
+  if (*rem_us < 0) *rem_us += kMicrosPerDay;
+}
+JulianDate jd_from_days(std::int64_t days, std::int64_t rem_us) {
   return JulianDate{kJulianDateUnixEpoch + static_cast<double>(days),
                     static_cast<double>(rem_us) / static_cast<double>(kMicrosPerDay)};
+}
+JulianDate jd_from_us(std::int64_t us) {
+  std::int64_t days = 0;
+  std::int64_t rem_us = 0;
+  split_days(us, &days, &rem_us);
+  return jd_from_days(days, rem_us);
 }
 }  // namespace
 
@@ -294,9 +305,19 @@ JulianDate julian_date_ut1(Instant t, double dut1_s) {
 }
 
 JulianDate julian_date_tt(Instant t) {
-  // TT - UTC = 32.184 + leap seconds; 32.184 s = 32,184,000 us exactly.
-  const std::int64_t tt_us = t.utc_us + static_cast<std::int64_t>(tai_minus_utc_s(t)) * kMicrosPerSecond + 32'184'000;
-  return jd_from_us(tt_us);
+  // TT - UTC = 32.184 + leap seconds; 32.184 s = 32,184,000 us exactly. Added to the time of
+  // day, not to utc_us (which overflows int64 in the last minute before INT64_MAX): the same
+  // days and remainder as jd_from_us(utc_us + offset) wherever that sum exists.
+  const std::int64_t offset_us = static_cast<std::int64_t>(tai_minus_utc_s(t)) * kMicrosPerSecond + 32'184'000;
+  std::int64_t days = 0;
+  std::int64_t rem_us = 0;
+  split_days(t.utc_us, &days, &rem_us);
+  rem_us += offset_us;  // 0 .. 1 day + 70 s
+  if (rem_us >= kMicrosPerDay) {
+    rem_us -= kMicrosPerDay;
+    ++days;
+  }
+  return jd_from_days(days, rem_us);
 }
 
 }  // namespace lazo

@@ -27,8 +27,10 @@ double quantise(double angle_deg, double deg_per_step) {
   return std::floor(angle_deg / deg_per_step + 0.5);
 }
 
+// floor(v / 1000) for every int64 (no negation: -INT64_MIN overflows).
 std::int64_t floor_div_1000(std::int64_t v) {
-  return v >= 0 ? v / 1000 : -((-v + 999) / 1000);
+  const std::int64_t q = v / 1000;
+  return v % 1000 < 0 ? q - 1 : q;
 }
 
 bool good_step(double s) { return std::isfinite(s) && s >= kMinDegPerStep && s <= kMaxDegPerStep; }

@@ -601,11 +601,15 @@ bool decode_keyframe(PlanByteReader& r, std::size_t k, AxisPredictor (&pred)[2],
       at = r.pos;
       if (!r.varint(&u)) return varint_error(e, r, at);
       v[q] = unzigzag(u);
-      const std::int64_t value = q == 0 ? (k == 0 ? v[0] : pred[a].rate(h) + v[0]) : 0;
-      if (v[q] > kMaxResidual || v[q] < -kMaxResidual ||
-          (q == 0 && (value > kPlanMaxRateUnits || value < -kPlanMaxRateUnits))) {
+      // The residual's range first: only then is the sum with the prediction (|rate| <= 2^30)
+      // inside int64 (a decoded residual can be any int64).
+      if (v[q] > kMaxResidual || v[q] < -kMaxResidual) {
         return set_error(e, C::kValueRange, at,
                          q == 0 ? PlanField::kKeyframeRate : PlanField::kKeyframePosition, k, a);
+      }
+      const std::int64_t value = q == 0 ? (k == 0 ? v[0] : pred[a].rate(h) + v[0]) : 0;
+      if (q == 0 && (value > kPlanMaxRateUnits || value < -kPlanMaxRateUnits)) {
+        return set_error(e, C::kValueRange, at, PlanField::kKeyframeRate, k, a);
       }
       // A rate the float Keyframe::rate_usteps_s cannot hold would decode to the rate of
       // another R, which is the one the encoder writes for it.

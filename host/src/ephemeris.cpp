@@ -467,7 +467,15 @@ bool EphemerisInterpolator::state(Instant t, StateVector* out) const {
     if (first + n > s.t.size()) first = s.t.size() - n;
     double ts[16];
     const Instant origin = t;
-    for (std::size_t i = 0; i < n; ++i) ts[i] = static_cast<double>(s.t[first + i] - origin) * 1e-6;
+    for (std::size_t i = 0; i < n; ++i) {
+      // Node time minus t: exact in int64 when it fits, else in doubles. The readers accept
+      // epochs of years -200000..200000 (parse_iso8601), whose differences reach 1.3e19 us,
+      // beyond int64: the integer difference of such a segment's nodes overflowed.
+      std::int64_t d = 0;
+      ts[i] = __builtin_sub_overflow(s.t[first + i].utc_us, origin.utc_us, &d)
+                  ? (static_cast<double>(s.t[first + i].utc_us) - static_cast<double>(origin.utc_us)) * 1e-6
+                  : static_cast<double>(d) * 1e-6;
+    }
     interpolate_nodes(ts, &s.state[first], static_cast<int>(n), method_ == InterpolationMethod::kHermite, 0.0, out);
     return true;
   }

@@ -105,6 +105,11 @@ AxisConfig parse_axis(const toml::node& node, const std::string& file, const std
       a.gear_ratio = n / (static_cast<double>(a.full_steps_per_rev) * static_cast<double>(a.microsteps));
     } else if (!have_full) {
       const double full = n / (static_cast<double>(a.microsteps) * a.gear_ratio);
+      // Range first: a tiny gear_ratio makes `full` huge or infinite, and converting a double
+      // beyond uint32 (or inf) to uint32 is undefined behaviour.
+      if (!(full < static_cast<double>(std::numeric_limits<std::uint32_t>::max())))
+        throw InputError(fmt::format("{}: {} / (microsteps {} * gear_ratio {}) = {} full steps is beyond 4294967295", w,
+                                     *per_rev, a.microsteps, a.gear_ratio, full));
       if (std::fabs(full - std::nearbyint(full)) > 1e-9 * full || std::nearbyint(full) < 1)
         throw InputError(fmt::format("{}: {} / (microsteps {} * gear_ratio {}) is not a whole number of full steps", w,
                                      *per_rev, a.microsteps, a.gear_ratio));

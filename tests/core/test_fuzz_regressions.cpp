@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include <limits>
 #include <string>
 
 #include "lazo/instant.hpp"
@@ -167,4 +168,34 @@ TEST(FuzzRegression, AYearOutOf9999ByAZoneShiftReadsBackAsWritten) {
   const auto lo = parse_iso8601(low.data(), low.size());
   ASSERT_TRUE(lo.has_value());
   EXPECT_EQ(to_civil(*lo).year, -200000);
+}
+
+// Decoder audit (issue 13): labosat_encode took the reference second as -((-t + 999) / 1000)
+// for a negative first sample time, and -INT64_MIN overflows (undefined behaviour). The floor
+// division no longer negates; every time before 1970 is refused as kReferenceTimeRange, as
+// before, and the floor is unchanged for the times around 0.
+TEST(FuzzRegression, LabosatEncodeFloorsEveryFirstSampleTime) {
+  LabosatSettings s{};
+  s.az_deg_per_step = 0.1125;
+  s.el_deg_per_step = 0.1125;
+  const double az[2] = {10.0, 10.5};
+  const double el[2] = {5.0, 5.5};
+  for (const std::int64_t t0 : {std::numeric_limits<std::int64_t>::min(), std::int64_t{-1'000'000'000'000}, std::int64_t{-1001},
+                                std::int64_t{-1000}, std::int64_t{-1}, std::int64_t{0}, std::int64_t{999}, std::int64_t{1000}}) {
+    const std::int64_t t[2] = {t0, t0 + 100};
+    LabosatTrack tr{};
+    tr.unix_ms = t;
+    tr.az_deg = az;
+    tr.el_deg = el;
+    tr.count = 2;
+    std::uint32_t words[4];
+    const auto r = labosat_encode(tr, s, words, 4);
+    if (t0 < 0) {
+      ASSERT_FALSE(r.has_value()) << t0;
+      EXPECT_EQ(r.error().code, LabosatErrorCode::kReferenceTimeRange) << t0;
+    } else {
+      ASSERT_TRUE(r.has_value()) << t0 << " " << to_string(r.error().code);
+      EXPECT_EQ(r->reference_time_s, static_cast<std::uint32_t>(t0 / 1000)) << t0;
+    }
+  }
 }

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <limits>
 #include <string>
 
 #include "lazo/instant.hpp"
@@ -108,6 +109,39 @@ TEST(Instant, JulianDatesAreSplitAndExact) {
   const JulianDate ut1 = julian_date_ut1(parse("2000-01-01T00:00:00.2"), -0.3);
   EXPECT_EQ(ut1.whole, 2451543.5);
   EXPECT_NEAR(ut1.fraction, 1.0 - 0.1 / 86400.0, 1e-12);
+}
+
+// Decoder audit (issue 13): julian_date_utc took the day's remainder as us - days * 1 day,
+// which overflows int64 in the first day above INT64_MIN (the bug to_civil had), and
+// julian_date_tt added TT - UTC (69.184 s) to utc_us, which overflows in the last 69 s before
+// INT64_MAX (plan and element headers carry any int64 time). Both are now exact at the ends.
+TEST(Instant, JulianDatesAtTheEndsOfInt64) {
+  __extension__ typedef __int128 i128;  // exact, independent of lazo's int64 arithmetic
+  auto expect_split = [](const JulianDate& jd, i128 us) {
+    const i128 d = static_cast<i128>(kMicrosPerDay);
+    i128 days = us / d;
+    if (us % d < 0) --days;
+    const i128 rem = us - days * d;
+    EXPECT_EQ(jd.whole, kJulianDateUnixEpoch + static_cast<double>(static_cast<std::int64_t>(days)));
+    EXPECT_EQ(jd.fraction, static_cast<double>(static_cast<std::int64_t>(rem)) / static_cast<double>(kMicrosPerDay));
+  };
+  constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min();
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  for (std::int64_t us : {kMin, kMin + 1, kMin + kMicrosPerDay - 1, kMax, std::int64_t{-1}}) {
+    expect_split(julian_date_utc(Instant{us}), us);
+  }
+  const i128 tt_offset = 37 * i128{1'000'000} + 32'184'000;  // after 2017: 37 s + 32.184 s
+  for (std::int64_t us : {kMax, kMax - 69'183'999, kMax - 69'184'000, kMax - kMicrosPerDay}) {
+    expect_split(julian_date_tt(Instant{us}), i128{us} + tt_offset);
+  }
+  // Unchanged in range: TT is UTC + the offset, across midnight too.
+  for (const char* s : {"2000-01-01T11:58:55.816", "2024-12-31T23:59:00", "2024-12-31T23:58:50.816001"}) {
+    const Instant t = parse(s);
+    const JulianDate a = julian_date_tt(t);
+    const JulianDate b = julian_date_utc(Instant{t.utc_us + tai_minus_utc_s(t) * kMicrosPerSecond + 32'184'000});
+    EXPECT_EQ(a.whole, b.whole) << s;
+    EXPECT_EQ(a.fraction, b.fraction) << s;
+  }
 }
 
 TEST(Instant, MinutesSinceUsesIntegerMicroseconds) {

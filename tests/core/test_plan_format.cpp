@@ -1038,6 +1038,81 @@ TEST(plan_format, DecoderRefusesEncodingsTheEncoderNeverWrites) {
   }
 }
 
+// Found by fuzz_plan_native (tests/fuzz/seeds/plan_native/regress-rate-residual-overflow,
+// issue 13): the decoder added a keyframe's decoded rate residual to the predicted rate before
+// checking the residual's range, and a residual can be any int64: -2624485 +
+// -9223372036854775805 overflowed (undefined behaviour, UBSan: plan_format.cpp "signed integer
+// overflow"). The residual is now checked first; every such residual is refused as kValueRange
+// naming the keyframe rate, keyframe, axis and the varint's offset, by decode_plan and
+// open_plan alike; a residual that brings the rate back into range still decodes.
+TEST(plan_format, DecoderChecksTheRateResidualBeforeAddingIt) {
+  const Bytes base = encode(random_plan(31, 3, 1));
+  const std::size_t keys = kKeysPayload;
+  constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min();
+  constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+  constexpr std::int64_t kBound = std::int64_t{1} << 42;  // the decoder's residual bound
+  // Keyframe 0 with rates (0, r0); keyframe 1, 5 ms later, with rate residuals (0, res): the
+  // prediction of keyframe 1's rate is R_0.
+  auto plan = [&](std::int64_t r0, std::int64_t res, std::size_t* at) {
+    KeysWriter w;
+    w.var(2);
+    w.svar(0);
+    w.svar(0);
+    w.svar(0);
+    w.svar(r0);
+    w.svar(0);
+    w.var(10);
+    w.svar(0);
+    w.svar(0);
+    *at = w.mark();
+    w.svar(res);
+    w.svar(0);
+    return with_keys(base, w.b);
+  };
+  struct Case {
+    std::int64_t r0;
+    std::int64_t res;
+  };
+  const Case refused[] = {
+      {-2'624'485, -9'223'372'036'854'775'805},  // the fuzz finding
+      {-2'624'485, kMin},
+      {std::int64_t{1} << 30, kMax},
+      {-(std::int64_t{1} << 30), kMin},
+      {std::int64_t{1} << 30, kMax - (std::int64_t{1} << 30) + 1},  // sum = 2^63 exactly
+      {0, kBound + 1},
+      {0, -kBound - 1},
+      {-2'624'485, kBound},  // inside the residual bound, the sum beyond the rate bound
+  };
+  char msg[200];
+  for (const Case& c : refused) {
+    std::size_t at = 0;
+    const Bytes b = plan(c.r0, c.res, &at);
+    const auto e = decode_err(b);
+    EXPECT_EQ(e.code, PlanFormatErrorCode::kValueRange) << c.r0 << " + " << c.res << ": " << to_string(e.code);
+    EXPECT_EQ(e.field, PlanField::kKeyframeRate);
+    EXPECT_EQ(e.item, 1u);
+    EXPECT_EQ(e.axis, 1u);
+    EXPECT_EQ(e.offset, keys + at);
+    EXPECT_EQ(e.block_type, kPlanBlockKeyframes);
+    describe(e, msg, sizeof msg);
+    EXPECT_EQ(std::string(msg), "value outside the format's range: keyframe rate of keyframe 1, axis 1 at offset " +
+                                    std::to_string(keys + at));
+    EmissionWindow wb[4];
+    const auto o = open_plan(plan_source_memory(b.data(), b.size()), wb, 4);
+    ASSERT_FALSE(o.has_value());
+    EXPECT_EQ(o.error().code, PlanFormatErrorCode::kValueRange);
+    EXPECT_EQ(o.error().field, PlanField::kKeyframeRate);
+    EXPECT_EQ(o.error().offset, keys + at);
+  }
+  // A residual that brings a far prediction back into range: decodes, to R_1 = 256 (1 ustep/s).
+  std::size_t at = 0;
+  const Bytes ok = plan(-2'624'485, 2'624'485 + 256, &at);
+  Decoded d;
+  const auto v = decode(ok, &d);
+  ASSERT_TRUE(v.has_value()) << to_string(v.error().code);
+  EXPECT_EQ(v->keyframes[1].rate_usteps_s[1], 1.0f);
+}
+
 TEST(plan_format, EncoderRefusesBadPlans) {
   const Plan good = random_plan(4, 20, 2);
   auto enc_err = [](const Plan& p) {

@@ -321,3 +321,36 @@ TEST(ephemeris, XmlSourceLinesFollowXmlLineEndsAndEncodings) {
     EXPECT_STREQ(e.what(), "f.xml:1: epoch 2025-02-26T12:01:00.000Z is not after the previous state's");
   }
 }
+
+// Decoder audit (issue 13): the readers accept epochs of years -200000..200000
+// (parse_iso8601), and the interpolator took each node's time minus t as an int64 difference,
+// which overflows for a segment spanning more than 292,000 years (undefined behaviour, UBSan
+// "signed integer overflow" in EphemerisInterpolator::state). Such differences are now taken
+// in doubles; the state is finite, and at a node's own epoch still the record exactly.
+TEST(ephemeris, InterpolatorOnASegmentSpanningMoreThanInt64Microseconds) {
+  std::string text = format_oem_kvn(synthetic(240, 2));
+  const std::string_view a = "2025-02-26T12:00:00.000", b = "2025-02-26T12:04:00.000";
+  ASSERT_NE(text.find(a), std::string::npos) << text;
+  ASSERT_NE(text.find(b), std::string::npos) << text;
+  for (std::size_t at = text.find(a); at != std::string::npos; at = text.find(a)) text.replace(at, a.size(), "-199999-01-01T00:00:00.000");
+  for (std::size_t at = text.find(b); at != std::string::npos; at = text.find(b)) text.replace(at, b.size(), "+199999-01-01T00:00:00.000");
+  const Ephemeris e = parse_ephemeris_text(text, "wide.oem");
+  ASSERT_EQ(e.segments.size(), 1u);
+  const EphemerisSegment& s = e.segments.front();
+  ASSERT_EQ(s.t.size(), 2u);
+  ASSERT_LT(s.t[0].utc_us, -6'000'000'000'000'000'000);
+  ASSERT_GT(s.t[1].utc_us, 6'000'000'000'000'000'000);
+  for (InterpolationMethod m : {InterpolationMethod::kHermite, InterpolationMethod::kLagrange}) {
+    const EphemerisInterpolator ip(e, m, 2);
+    // t near either end: the far node is more than INT64_MAX microseconds away
+    for (const Instant t : {s.t[1] - kMicrosPerDay, s.t[0] + kMicrosPerDay, Instant{0}}) {
+      StateVector out{};
+      ASSERT_TRUE(ip.state(t, &out));
+      EXPECT_TRUE(std::isfinite(out.r_km.x) && std::isfinite(out.r_km.y) && std::isfinite(out.r_km.z));
+      EXPECT_TRUE(std::isfinite(out.v_km_s.x) && std::isfinite(out.v_km_s.y) && std::isfinite(out.v_km_s.z));
+    }
+    StateVector at_node{};
+    ASSERT_TRUE(ip.state(s.t[1], &at_node));
+    EXPECT_EQ(at_node.r_km.x, s.state[1].r_km.x);
+  }
+}

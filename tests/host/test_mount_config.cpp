@@ -130,3 +130,23 @@ TEST(MountConfig, ResolveByNameOrFile) {
 
 }  // namespace
 }  // namespace lazo::host
+
+namespace lazo::host {
+namespace {
+// Decoder audit (issue 13): microsteps_per_rev with microsteps and a gear_ratio (no
+// full_steps_per_rev) derives full steps = n / (microsteps * gear_ratio) and converted it to
+// uint32 after checking only that it is whole: a tiny gear ratio made it 1e300 or inf, and
+// that conversion is undefined behaviour (UBSan "outside the range of representable values").
+// It is now refused, naming file, line and key; the largest uint32 below the bound still reads.
+TEST(MountConfig, DerivedFullStepsBeyondUint32AreRefused) {
+  const std::string head = "[mount.m]\ntype = \"az-el\"\n";
+  const std::string el = "el = { min_deg = 0, max_deg = 90 }\n";
+  for (const char* gear : {"1e-300", "5e-324", "1e-9"}) {
+    const std::string msg =
+        error_of(head + "az = { microsteps_per_rev = 6400, microsteps = 16, gear_ratio = " + gear + " }\n" + el);
+    EXPECT_EQ(msg.rfind("m.toml:3: mount.m.az.microsteps_per_rev: 6400 / (microsteps 16 * gear_ratio ", 0), 0u) << msg;
+    EXPECT_NE(msg.find("full steps is beyond 4294967295"), std::string::npos) << msg;
+  }
+}
+}  // namespace
+}  // namespace lazo::host
