@@ -114,7 +114,7 @@ TEST(Instant, JulianDatesAreSplitAndExact) {
 // Decoder audit (issue 13): julian_date_utc took the day's remainder as us - days * 1 day,
 // which overflows int64 in the first day above INT64_MIN (the bug to_civil had), and
 // julian_date_tt added TT - UTC (69.184 s) to utc_us, which overflows in the last 69 s before
-// INT64_MAX (plan and element headers carry any int64 time). Both are now exact at the ends.
+// INT64_MAX (a plan header's times are any int64). Both are now exact at the ends.
 TEST(Instant, JulianDatesAtTheEndsOfInt64) {
   __extension__ typedef __int128 i128;  // exact, independent of lazo's int64 arithmetic
   auto expect_split = [](const JulianDate& jd, i128 us) {
