@@ -271,7 +271,7 @@ SeedRun replay_board_stream_seed(const std::string& name) {
   const std::vector<std::uint8_t> d((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   EXPECT_GT(d.size(), 1u) << name;
   VirtualBoardOptions o;
-  o.eeprom_bytes = 16384;  // tests/fuzz/board_rig.hpp kBoardEeprom
+  o.eeprom_bytes = 32768;  // tests/fuzz/board_rig.hpp kBoardEeprom
   Rig r(o);
   SeedRun s{};
   static const std::int64_t kRun[4] = {1'000, 50'000, 1'200'000, 6'000'000};

@@ -28,7 +28,9 @@ namespace lazo::fuzz {
 using BoardMem = fw::TrackerMemory<4096, 256, 8>;
 using BoardTracker = fw::Tracker<vboard::VirtualBoard, BoardMem>;
 inline const Instant kBoardBoot = Instant::from_unix_s(1'700'000'000);
-inline constexpr std::uint32_t kBoardEeprom = 16384;
+// One AT24C256: two slots of 16 KiB, the second less the board's mount area (two 192-byte copies),
+// so the labosat-v1 seeds of ~2000 words (which cross the 999 + 1000 boundaries) fit a slot.
+inline constexpr std::uint32_t kBoardEeprom = 32768;
 
 // A valid native plan of n keyframes 1 s apart starting at `start` (a slow ramp on both axes).
 inline std::vector<std::uint8_t> board_plan(Instant start, std::size_t n, double salt) {
