@@ -12,6 +12,14 @@ pkg_check_modules(HAMLIB REQUIRED IMPORTED_TARGET hamlib)
 file(GLOB LAZO_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(lazo_host STATIC ${LAZO_HOST_SOURCES})
 add_library(lazo::host ALIAS lazo_host)
+# data/dp-age.csv compiled in (builtin_dp_age_csv, dp_age.hpp): the element-age warnings of
+# every command quote its dP(age) model without a data directory to find.
+set(LAZO_DP_AGE_CSV ${PROJECT_SOURCE_DIR}/data/dp-age.csv)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${LAZO_DP_AGE_CSV})
+file(READ ${LAZO_DP_AGE_CSV} LAZO_DP_AGE_TEXT)
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/dp_age_builtin.cpp CONTENT
+  "// Generated from data/dp-age.csv by host/CMakeLists.txt.\n#include \"lazo/host/dp_age.hpp\"\nnamespace lazo::host {\nstd::string_view builtin_dp_age_csv() {\n  return R\"lazo_csv(@LAZO_DP_AGE_TEXT@)lazo_csv\";\n}\n}  // namespace lazo::host\n" @ONLY)
+target_sources(lazo_host PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/dp_age_builtin.cpp)
 target_include_directories(lazo_host PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)

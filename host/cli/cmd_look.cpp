@@ -42,6 +42,7 @@ int run(const LookArgs& a) {
   const Observer obs(a.observer);
   const Satellite sat = load_satellite(a.elements, a.sat, a.no_checksum);
   const ElementSet& e = sat.elements;
+  obs.check_elements(e, from, to);
 
   const bool apparent = obs.refraction().model != RefractionModel::kNone;
   std::fprintf(stderr, "lazo: %s (%u), elevation %s; %s\n", e.name, e.norad_id,

@@ -167,6 +167,7 @@ int run_passes(const PassesArgs& a) {
   } else {
     chosen.push_back(&host::select(sets, a.sat));
   }
+  chosen = check_element_ages(chosen, window.from, window.to, obs.element_age_policy());
   const StationFrame frame = obs.frame_at(window.from);
   const Search s = search_passes(chosen, frame, window, settings, a.threads, a.all);
   const bool apparent = settings.refraction.model != RefractionModel::kNone;
@@ -206,17 +207,21 @@ int run_next(const NextArgs& a) {
   const PassSettings settings = make_pass_settings(a.filter, obs.refraction(), obs.dut1_at(window.from));
   const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum);
   const StationFrame frame = obs.frame_at(window.from);
+  std::vector<const ElementSet*> usable;
+  usable.reserve(sets.size());
+  for (const ElementSet& e : sets) usable.push_back(&e);
+  usable = check_element_ages(usable, window.from, window.to, obs.element_age_policy());
 
   // Propagators (objects SGP4 cannot initialise are skipped with a count).
   std::vector<sgp4::Propagator> props;
   std::vector<const ElementSet*> owners;
-  props.reserve(sets.size());
+  props.reserve(usable.size());
   std::size_t bad = 0;
-  for (const ElementSet& e : sets) {
-    auto p = sgp4::Propagator::create(e);
+  for (const ElementSet* e : usable) {
+    auto p = sgp4::Propagator::create(*e);
     if (p) {
       props.push_back(*p);
-      owners.push_back(&e);
+      owners.push_back(e);
     } else {
       ++bad;
     }
@@ -270,7 +275,7 @@ int run_next(const NextArgs& a) {
   const bool apparent = settings.refraction.model != RefractionModel::kNone;
   std::string footer;
   if (a.format == "table") {
-    footer = fmt::format("soonest of {} objects; {}", sets.size(), footer_for(obs, window, settings));
+    footer = fmt::format("soonest of {} objects; {}", usable.size(), footer_for(obs, window, settings));
     if (failed > 0) footer += fmt::format("\n{} objects skipped (SGP4 failed)", failed);
   }
   print_passes(rows, a.format, apparent, footer);

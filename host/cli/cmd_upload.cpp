@@ -132,6 +132,7 @@ int run_upload_elements(const UploadArgs& a) {
       a.mount, a.observer.config.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.observer.config));
   const std::vector<ElementSet> sets = host::read_elements(a.elements, {});
   const ElementSet& e = host::select(sets, a.sat);
+  obs.check_elements(e, Instant{host::host_utc_us()}, Instant{host::host_utc_us()});
   StationRecord sr;
   sr.station = obs.station().geodetic;
   sr.dut1_s = obs.dut1_at(Instant{host::host_utc_us()});
@@ -350,6 +351,7 @@ Command add_upload(CLI::App& app) {
   auto* eop = sub->add_option("--eop", args->observer.eop, "Elements mode: IERS finals2000A file for UT1-UTC");
   dut1->excludes(eop);
   sub->add_option("--refraction", args->observer.refraction, "Elements mode: none, standard, station or P_HPA,T_C");
+  sub->add_flag("--allow-old-elements", args->observer.allow_old_elements, "Elements mode: send elements past the age limit");
   add_link_options(sub, args->link);
   sub->add_option("--protocol", args->protocol, "lazo (default) or labosat-v1 (the reference design's upload)")
       ->check(CLI::IsMember({"lazo", "labosat-v1"}));

@@ -16,6 +16,8 @@ void add_observer_options(CLI::App* sub, ObserverArgs& a, bool with_refraction) 
   auto* dut1 = sub->add_option("--dut1", a.dut1_s, "UT1-UTC in seconds (|dUT1| < 0.9 s)");
   auto* eop = sub->add_option("--eop", a.eop, "IERS finals2000A file for UT1-UTC and polar motion");
   dut1->excludes(eop);
+  sub->add_flag("--allow-old-elements", a.allow_old_elements,
+                "Compute from elements past the age limit (config [elements]; default 30 d LEO, 90 d deep space)");
   if (with_refraction) {
     sub->add_option("--refraction", a.refraction,
                     "none (geometric), standard (1010 hPa, 10 C), station (the config's pressure/temperature) or P_HPA,T_C");
@@ -54,6 +56,7 @@ Observer::Observer(const ObserverArgs& a) {
   const host::Config config = host::load_config(a.config.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.config));
   station_ = host::resolve_station(a.station, config);
   refraction_ = parse_refraction(a.refraction, station_);
+  age_policy_ = ElementAgePolicy{config.element_age, a.allow_old_elements};
   if (a.dut1_s) {
     if (!std::isfinite(*a.dut1_s) || std::fabs(*a.dut1_s) > 0.9)
       throw host::InputError(fmt::format("--dut1: {} s is outside -0.9..0.9 s", *a.dut1_s));

@@ -11,6 +11,7 @@
 #include "lazo/host/config.hpp"
 #include "lazo/host/eop.hpp"
 #include "lazo/refraction.hpp"
+#include "satellite.hpp"
 
 namespace lazo::cli {
 
@@ -20,9 +21,10 @@ struct ObserverArgs {
   std::optional<double> dut1_s;
   std::string eop;
   std::string refraction = "none";
+  bool allow_old_elements = false;
 };
 
-// --station, --config, --dut1, --eop (and --refraction when asked).
+// --station, --config, --dut1, --eop, --allow-old-elements (and --refraction when asked).
 void add_observer_options(CLI::App* sub, ObserverArgs& args, bool with_refraction);
 
 class Observer {
@@ -39,12 +41,17 @@ class Observer {
   [[nodiscard]] StationFrame frame_at(Instant t) const;
   // One line describing where UT1 came from (a warning when it was not given).
   [[nodiscard]] std::string ut1_note() const;
+  // The element-age limits (config [elements]) and --allow-old-elements.
+  [[nodiscard]] const ElementAgePolicy& element_age_policy() const { return age_policy_; }
+  // check_element_age of e over [from, to] with that policy (satellite.hpp).
+  void check_elements(const ElementSet& e, Instant from, Instant to) const { check_element_age(e, from, to, age_policy_); }
 
  private:
   host::StationConfig station_;
   RefractionSettings refraction_{};
   std::optional<double> dut1_s_;
   std::optional<host::EopTable> eop_;
+  ElementAgePolicy age_policy_;
 };
 
 }  // namespace lazo::cli

@@ -7,6 +7,7 @@
 
 #include "cli.hpp"
 #include "lazo/host/errors.hpp"
+#include "satellite.hpp"
 
 namespace lazo::cli {
 namespace {
@@ -30,6 +31,8 @@ const char* sunlit_text(const Pass& p) {
   return "";
 }
 
+double age_days(const PassRow& r) { return element_age_days(*r.sat, r.pass.aos.t); }
+
 double shown_el(const PassEvent& e, bool apparent) { return apparent ? e.el_apparent_deg : e.el_geometric_deg; }
 
 }  // namespace
@@ -51,9 +54,9 @@ void print_passes(const std::vector<PassRow>& rows, const std::string& format, b
     fmt::print("{}\n", kPassCsvHeader);
     for (const PassRow& r : rows) {
       const Pass& p = r.pass;
-      fmt::print("{},{},{},{:.3f},{},{:.4f},{:.3f},{},{:.3f},{:.3f},{},{:.3f},{}\n", r.sat->norad_id, csv_field(r.sat->name),
+      fmt::print("{},{},{},{:.3f},{},{:.4f},{:.3f},{},{:.3f},{:.3f},{},{:.3f},{},{:.3f}\n", r.sat->norad_id, csv_field(r.sat->name),
                  iso(p.aos.t, 3), p.aos.az_deg, iso(p.tca.t, 3), shown_el(p.tca, apparent), p.tca.az_deg, iso(p.los.t, 3),
-                 p.los.az_deg, p.duration_s, sunlit_text(p), p.sun_elevation_at_tca_deg, pass_flags(r, apparent));
+                 p.los.az_deg, p.duration_s, sunlit_text(p), p.sun_elevation_at_tca_deg, pass_flags(r, apparent), age_days(r));
     }
     return;
   }
@@ -96,19 +99,20 @@ void print_passes(const std::vector<PassRow>& rows, const std::string& format, b
       }
       j["shadow"] = sh;
       j["flags"] = pass_flags(r, apparent);
+      j["elements_age_days"] = age_days(r);
       out.push_back(std::move(j));
     }
     fmt::print("{}\n", out.dump(2));
     return;
   }
-  fmt::print("{:>9}  {:<20}  {:<24} {:>6}  {:<24} {:>7} {:>6}  {:<24} {:>6}  {:>7}  {:<7} {:>7}  {}\n", "norad", "name", "aos_utc",
-             "az", "tca_utc", apparent ? "max_el*" : "max_el", "az", "los_utc", "az", "dur_s", "sunlit", "sun_el", "flags");
+  fmt::print("{:>9}  {:<20}  {:<24} {:>6}  {:<24} {:>7} {:>6}  {:<24} {:>6}  {:>7}  {:<7} {:>7} {:>7}  {}\n", "norad", "name", "aos_utc",
+             "az", "tca_utc", apparent ? "max_el*" : "max_el", "az", "los_utc", "az", "dur_s", "sunlit", "sun_el", "age_d", "flags");
   for (const PassRow& r : rows) {
     const Pass& p = r.pass;
-    fmt::print("{:>9}  {:<20}  {:<24} {:>6.1f}  {:<24} {:>7.2f} {:>6.1f}  {:<24} {:>6.1f}  {:>7.1f}  {:<7} {:>7.1f}  {}\n",
+    fmt::print("{:>9}  {:<20}  {:<24} {:>6.1f}  {:<24} {:>7.2f} {:>6.1f}  {:<24} {:>6.1f}  {:>7.1f}  {:<7} {:>7.1f} {:>7.2f}  {}\n",
                r.sat->norad_id, std::string(r.sat->name).substr(0, 20), iso(p.aos.t, 3), p.aos.az_deg, iso(p.tca.t, 3),
                shown_el(p.tca, apparent), p.tca.az_deg, iso(p.los.t, 3), p.los.az_deg, p.duration_s, sunlit_text(p),
-               p.sun_elevation_at_tca_deg, pass_flags(r, apparent));
+               p.sun_elevation_at_tca_deg, age_days(r), pass_flags(r, apparent));
   }
   if (rows.empty()) fmt::print("(no passes)\n");
   if (!footer.empty()) fmt::print("{}\n", footer);

@@ -19,10 +19,11 @@ struct PassRow {
   bool always_above;
 };
 
-// CSV header, exactly as documented.
+// CSV header, exactly as documented. elements_age_days: AOS - epoch in days (negative: a pass
+// before the epoch), as the table's age_d and JSON's elements_age_days.
 inline constexpr const char* kPassCsvHeader =
     "norad,name,aos_utc,aos_az_deg,tca_utc,max_el_deg,tca_az_deg,los_utc,los_az_deg,duration_s,"
-    "sunlit_at_tca,station_sun_el_deg_at_tca,flags";
+    "sunlit_at_tca,station_sun_el_deg_at_tca,flags,elements_age_days";
 
 // Semicolon-separated flags: in_progress_at_start, in_progress_at_end, always_above,
 // culmination_outside_window, shadow (enters Earth's shadow during the pass), apparent_el.

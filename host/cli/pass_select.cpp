@@ -45,6 +45,7 @@ Pass select_pass(const sgp4::Propagator& sat, const ElementSet& e, const Observe
   if (chosen->starts_before_window || chosen->ends_after_window)
     throw host::InputError(fmt::format("{}: {} ({}) stays above {} deg for hours around {}: not a pass (not a LEO?)", opt, e.name,
                                        e.norad_id, c.min_el_deg, iso(chosen->starts_before_window ? t0 : chosen->aos.t, 0)));
+  obs.check_elements(e, chosen->aos.t, chosen->los.t);
   return *chosen;
 }
 

@@ -2,6 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "cli.hpp"
+#include "lazo/host/dp_age.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
 
@@ -32,6 +38,121 @@ Satellite load_satellite(const std::string& path, const std::string& selector, b
   const std::vector<ElementSet> sets = read_element_file(path, no_checksum);
   const ElementSet& e = host::select(sets, selector);
   return Satellite{e, make_propagator(e)};
+}
+
+namespace {
+
+constexpr double kDeepSpacePeriodMin = 225.0;
+// The fits of data/dp-age.csv use element-set pairs up to 720 h apart (--max-age-h 720).
+constexpr double kDpAgeModelMaxH = 720.0;
+
+std::string km(double v) { return v < 10 ? fmt::format("{:.1f} km", v) : fmt::format("{:.0f} km", v); }
+
+std::string days(double d) { return std::fabs(d) < 10 ? fmt::format("{:.2f} d", d) : fmt::format("{:.1f} d", d); }
+
+std::string who(const ElementSet& e) { return fmt::format("{} ({})", e.name, e.norad_id); }
+
+// What the dP(age) model expects at this age.
+std::string expected_error(const ElementSet& e, double age_days) {
+  if (is_deep_space(e)) return "no dP(age) model for deep space (data/dp-age.csv fits LEO bands)";
+  bool outside = false;
+  const host::DpAgeBand& b = host::dp_age_band(host::builtin_dp_age_bands(), derive_orbit(e).apogee_alt_km, &outside);
+  const std::string band = fmt::format("dP(age), {} band{}", b.name, outside ? ", the nearest to its apogee" : "");
+  const double age_h = std::fabs(age_days) * 24.0;
+  if (age_h > kDpAgeModelMaxH)
+    return fmt::format("expected position error > {} ({}, already at the end of its 30 d range)", km(b.dp0_km + b.growth_km(kDpAgeModelMaxH)), band);
+  return fmt::format("expected position error ~{} ({})", km(b.dp0_km + b.growth_km(age_h)), band);
+}
+
+struct AgeAt {
+  double age_days;  // signed, at `at`
+  Instant at;
+};
+
+AgeAt worst_age(const ElementSet& e, Instant from, Instant to) {
+  const double a = element_age_days(e, from), b = element_age_days(e, to);
+  return std::fabs(a) >= std::fabs(b) ? AgeAt{a, from} : AgeAt{b, to};
+}
+
+double soft_limit(const ElementSet& e, const host::ElementAgeLimits& l) { return is_deep_space(e) ? l.soft_deep_days : l.soft_leo_days; }
+double hard_limit(const ElementSet& e, const host::ElementAgeLimits& l) { return is_deep_space(e) ? l.hard_deep_days : l.hard_leo_days; }
+
+[[noreturn]] void refuse(const ElementSet& e, const AgeAt& w, const host::ElementAgeLimits& l) {
+  throw host::InputError(fmt::format(
+      "{}: elements {} old at {}, past the {} d limit for {}; {}: refresh them (lazo fetch --catnr {}, or --elements FILE "
+      "with newer sets) or pass --allow-old-elements",
+      who(e), days(w.age_days), iso(w.at, 0), hard_limit(e, l), is_deep_space(e) ? "deep space" : "LEO", expected_error(e, w.age_days),
+      e.norad_id));
+}
+
+void warn(const ElementSet& e, const AgeAt& w, const host::ElementAgeLimits& l) {
+  const double age = std::fabs(w.age_days);
+  const char* regime = is_deep_space(e) ? "deep space" : "LEO";
+  const std::string limit = age > hard_limit(e, l) ? fmt::format("past the {} d limit for {}, allowed by --allow-old-elements", hard_limit(e, l), regime)
+                                                   : fmt::format("soft limit {} d for {}", soft_limit(e, l), regime);
+  std::fprintf(stderr, "lazo: warning: %s: elements %s old at %s (%s): %s\n", who(e).c_str(), days(w.age_days).c_str(),
+               iso(w.at, 0).c_str(), limit.c_str(), expected_error(e, w.age_days).c_str());
+}
+
+}  // namespace
+
+bool is_deep_space(const ElementSet& e) { return derive_orbit(e).period_min >= kDeepSpacePeriodMin; }
+
+double element_age_days(const ElementSet& e, Instant t) { return static_cast<double>(t - e.epoch) / static_cast<double>(kMicrosPerDay); }
+
+void check_element_age(const ElementSet& e, Instant from, Instant to, const ElementAgePolicy& p) {
+  const AgeAt w = worst_age(e, from, to);
+  const double age = std::fabs(w.age_days);
+  if (age > hard_limit(e, p.limits) && !p.allow_old) refuse(e, w, p.limits);
+  if (age > soft_limit(e, p.limits)) warn(e, w, p.limits);
+}
+
+std::vector<const ElementSet*> check_element_ages(const std::vector<const ElementSet*>& sets, Instant from, Instant to,
+                                                  const ElementAgePolicy& p) {
+  if (sets.size() == 1) {
+    check_element_age(*sets.front(), from, to, p);
+    return sets;
+  }
+  std::vector<const ElementSet*> kept;
+  kept.reserve(sets.size());
+  std::size_t too_old = 0, old = 0;
+  const ElementSet* oldest = nullptr;
+  AgeAt oldest_age{0, from};
+  const ElementSet* oldest_kept = nullptr;
+  AgeAt oldest_kept_age{0, from};
+  for (const ElementSet* e : sets) {
+    const AgeAt w = worst_age(*e, from, to);
+    const double age = std::fabs(w.age_days);
+    if (oldest == nullptr || age > std::fabs(oldest_age.age_days)) {
+      oldest = e;
+      oldest_age = w;
+    }
+    if (age > hard_limit(*e, p.limits) && !p.allow_old) {
+      ++too_old;
+      continue;
+    }
+    kept.push_back(e);
+    if (age > soft_limit(*e, p.limits)) {
+      ++old;
+      if (oldest_kept == nullptr || age > std::fabs(oldest_kept_age.age_days)) {
+        oldest_kept = e;
+        oldest_kept_age = w;
+      }
+    }
+  }
+  if (kept.empty() && oldest != nullptr) refuse(*oldest, oldest_age, p.limits);
+  if (too_old > 0)
+    std::fprintf(stderr, "lazo: warning: %zu of %zu element sets skipped: past the age limit (%g d LEO, %g d deep space) at the requested times, oldest %s %s old; --allow-old-elements keeps them\n",
+                 too_old, sets.size(), p.limits.hard_leo_days, p.limits.hard_deep_days, who(*oldest).c_str(), days(oldest_age.age_days).c_str());
+  if (old == 1) {
+    warn(*oldest_kept, oldest_kept_age, p.limits);
+  } else if (old > 1) {
+    std::fprintf(stderr, "lazo: warning: %zu of %zu element sets are past the soft age limit (%g d LEO, %g d deep space); oldest %s %s old at %s: %s\n",
+                 old, sets.size(), p.limits.soft_leo_days, p.limits.soft_deep_days, who(*oldest_kept).c_str(),
+                 days(oldest_kept_age.age_days).c_str(), iso(oldest_kept_age.at, 0).c_str(),
+                 expected_error(*oldest_kept, oldest_kept_age.age_days).c_str());
+  }
+  return kept;
 }
 
 }  // namespace lazo::cli

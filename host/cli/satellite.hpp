@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "lazo/elements.hpp"
+#include "lazo/host/config.hpp"
+#include "lazo/instant.hpp"
 #include "lazo/sgp4.hpp"
 
 namespace lazo::cli {
@@ -30,5 +32,31 @@ struct Satellite {
 
 // read_element_file + host::select(sets, selector) + make_propagator.
 Satellite load_satellite(const std::string& path, const std::string& selector, bool no_checksum);
+
+// ---- Element age ----------------------------------------------------------------------------
+// Every command that computes from elements checks their age at the times it computes, here:
+// past the soft limit one warning line on stderr with the age and the expected position error
+// from the dP(age) model (data/dp-age.csv, compiled in); past the hard limit an InputError
+// (exit 2) naming --allow-old-elements and how to refresh, unless allow_old. Limits: the
+// config's [elements] table (docs/passes.md "Element age").
+struct ElementAgePolicy {
+  host::ElementAgeLimits limits;
+  bool allow_old = false;  // --allow-old-elements
+};
+
+// Deep space as SGP4 means it: period >= 225 min.
+bool is_deep_space(const ElementSet& e);
+// Signed age of e at t in days (positive: t after the epoch).
+double element_age_days(const ElementSet& e, Instant t);
+
+// The age of e over [from, to] (the larger |t - epoch| of the two ends) against the limits.
+// Prints the warning (once per call) or throws as described above.
+void check_element_age(const ElementSet& e, Instant from, Instant to, const ElementAgePolicy& policy);
+
+// The same for a catalog: sets past the hard limit are dropped (unless allow_old) with one
+// warning naming the count and the oldest; one warning for those past the soft limit. When
+// every set is past the hard limit, the refusal of check_element_age for the oldest.
+std::vector<const ElementSet*> check_element_ages(const std::vector<const ElementSet*>& sets, Instant from, Instant to,
+                                                  const ElementAgePolicy& policy);
 
 }  // namespace lazo::cli

@@ -74,6 +74,27 @@ Config parse_config(std::string_view text, const std::string& display_name) {
       c.stations.emplace(name, s);
     }
   }
+  if (const toml::node* el = root.get("elements")) {
+    const toml::table* t = el->as_table();
+    if (t == nullptr) throw InputError(at(display_name, el->source(), "elements") + ": expected a table");
+    ElementAgeLimits& l = c.element_age;
+    for (const auto& [k, v] : *t) {
+      const std::string field(k.str());
+      const std::string w = at(display_name, v.source(), "elements." + field);
+      double* dst = field == "soft_age_days_leo"    ? &l.soft_leo_days
+                    : field == "soft_age_days_deep" ? &l.soft_deep_days
+                    : field == "hard_age_days_leo"  ? &l.hard_leo_days
+                    : field == "hard_age_days_deep" ? &l.hard_deep_days
+                                                    : nullptr;
+      if (dst == nullptr)
+        throw InputError(w + ": unknown key (soft_age_days_leo, soft_age_days_deep, hard_age_days_leo, hard_age_days_deep)");
+      *dst = number_of(v, w);
+      if (!std::isfinite(*dst) || *dst <= 0 || *dst > 36600) throw InputError(fmt::format("{}: {} is outside (0, 36600] days", w, *dst));
+    }
+    const std::string w = at(display_name, el->source(), "elements");
+    if (l.soft_leo_days > l.hard_leo_days) throw InputError(w + ": soft_age_days_leo is above hard_age_days_leo");
+    if (l.soft_deep_days > l.hard_deep_days) throw InputError(w + ": soft_age_days_deep is above hard_age_days_deep");
+  }
   return c;
 }
 

@@ -80,6 +80,11 @@ std::vector<DpAgeBand> load_dp_age_csv(const std::filesystem::path& path) {
   return parse_dp_age_csv(text, path.string());
 }
 
+const std::vector<DpAgeBand>& builtin_dp_age_bands() {
+  static const std::vector<DpAgeBand> bands = parse_dp_age_csv(builtin_dp_age_csv(), "data/dp-age.csv");
+  return bands;
+}
+
 const DpAgeBand& dp_age_band(const std::vector<DpAgeBand>& bands, double apogee_alt_km, bool* outside) {
   const DpAgeBand* best = &bands.front();
   double best_d = HUGE_VAL;

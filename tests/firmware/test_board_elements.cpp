@@ -100,7 +100,7 @@ TEST(BoardElements, ElementsInPassFoundStoredTrackedWithinOneMicrostep) {
                       "--el-above-switch-steps", std::to_string(kElAboveSwitch), "--exit-after-passes", "1"},
                      "elements");
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
-  const auto up = run_lazo("upload --elements " + kSrc + "/data/reference.tle --sat iss --station unsam --config " + kSrc +
+  const auto up = run_lazo("upload --allow-old-elements --elements " + kSrc + "/data/reference.tle --sat iss --station unsam --config " + kSrc +
                            "/data/lazo.toml --dut1 -0.0214 --min-el 5 --mount " + kSrc + "/data/mounts.toml --port " +
                            board.endpoint() + " --no-time-sync");
   ASSERT_EQ(up.rc, 0) << up.err << up.out;
@@ -220,7 +220,7 @@ TEST(BoardElements, NoPassInSearchWindowIsReported) {
   std::remove(eeprom.c_str());
   BoardProcess board({"--eeprom", eeprom, "--start-time", "2022-08-22T19:30:00Z"}, "nopass");
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
-  const auto up = run_lazo("upload --elements " + kSrc + "/data/reference.tle --sat iss --station unsam --config " + kSrc +
+  const auto up = run_lazo("upload --allow-old-elements --elements " + kSrc + "/data/reference.tle --sat iss --station unsam --config " + kSrc +
                            "/data/lazo.toml --min-el 89 --mount " + kSrc + "/data/mounts.toml --port " + board.endpoint() +
                            " --no-time-sync");
   EXPECT_EQ(up.rc, 1) << up.out;

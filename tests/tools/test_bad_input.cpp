@@ -78,6 +78,9 @@ struct Files {
   std::string labosat_flipped = path("flipped.labosat");
   std::string eop_bad_row = path("bad_row.finals");
   std::string toml_bad_value = path("bad_value.toml");
+  std::string toml_bad_age = path("bad_age.toml");          // [elements] limit not a positive number
+  std::string toml_soft_above_hard = path("soft_above_hard.toml");
+  std::string toml_no_age_limit = path("no_age_limit.toml");  // 2022 elements used "now" (upload) say nothing
   std::string history = path("history.csv");          // 6 ISS element sets 6 h apart (tle-age)
   std::string plot_directory = path("plot_dir.png");  // a directory with a plot's name
   // outputs, per process
@@ -121,6 +124,8 @@ std::vector<Bad> bad_values(Kind k) {
       auto v = file_values(kTle);
       v.erase(v.begin() + 2);  // an empty TOML file is a valid config without stations
       v.push_back({"bad_value", files().toml_bad_value, files().toml_bad_value});
+      v.push_back({"bad_element_age", files().toml_bad_age, "elements.hard_age_days_leo"});
+      v.push_back({"soft_age_above_hard", files().toml_soft_above_hard, "soft_age_days_deep is above hard_age_days_deep"});
       return v;
     }
     case Kind::kMountFile: return file_values(kTle);
@@ -248,16 +253,18 @@ std::vector<Command> commands() {
   c.push_back({"look",
                {{"--elements", kTle}, {"--sat", "iss"}, {"--from", "2022-08-22T19:40:00Z"}, {"--to", "2022-08-22T19:41:00Z"},
                 {"--step-ms", "10000"}, {"--station", kGoodStation}},
-               with({{"--elements", Kind::kElementFile}, {"--sat", Kind::kSelector}, {"--from", Kind::kTime},
-                     {"--to", Kind::kTime, {{"before_from", "2022-08-22T19:00:00Z"}}},
+               with({{"--elements", Kind::kElementFile}, {"--sat", Kind::kSelector},
+                     {"--from", Kind::kTime, {{"elements_too_old", "2022-06-01T00:00:00Z", "--allow-old-elements"}}},
+                     {"--to", Kind::kTime, {{"before_from", "2022-08-22T19:00:00Z"}, {"elements_too_old", "2022-10-01T00:00:00Z", "--allow-old-elements"}}},
                      {"--step-ms", Kind::kInt, {{"zero", "0"}, {"negative", "-1000"}, {"above_a_year", "40000000000"}}},
                      {"--format", Kind::kChoice}, refraction},
                     observer)});
   c.push_back({"passes",
                {{"--elements", kTle}, {"--sat", "iss"}, {"--station", kGoodStation}, {"--from", "2022-08-22T00:00:00Z"},
                 {"--hours", "12"}},
-               with({{"--elements", Kind::kElementFile}, {"--sat", Kind::kSelector}, {"--from", Kind::kTime},
-                     {"--hours", Kind::kDouble, {{"zero", "0"}, {"negative", "-1"}, {"over_a_year", "9000"}}},
+               with({{"--elements", Kind::kElementFile}, {"--sat", Kind::kSelector},
+                     {"--from", Kind::kTime, {{"elements_too_old", "2023-01-01T00:00:00Z", "--allow-old-elements"}}},
+                     {"--hours", Kind::kDouble, {{"zero", "0"}, {"negative", "-1"}, {"over_a_year", "9000"}, {"elements_too_old_by_the_end", "1000", "--allow-old-elements"}}},
                      {"--min-el", Kind::kDouble, {{"above_90", "95"}, {"below_minus_90", "-95"}}},
                      {"--dark", Kind::kDouble, {{"above_90", "91"}}},
                      {"--threads", Kind::kInt},
@@ -269,7 +276,8 @@ std::vector<Command> commands() {
                 {"--to", Kind::kTime, {{"with_days", "2022-08-23T00:00:00Z"}}}}});
   c.push_back({"next",
                {{"--elements", kTle}, {"--station", kGoodStation}, {"--from", "2022-08-22T00:00:00Z"}, {"--within", "12"}},
-               with({{"--elements", Kind::kElementFile}, {"--from", Kind::kTime},
+               with({{"--elements", Kind::kElementFile},
+                     {"--from", Kind::kTime, {{"elements_too_old", "2026-01-01T00:00:00Z", "--allow-old-elements"}}},
                      {"--within", Kind::kDouble, {{"zero", "0"}, {"negative", "-1"}, {"over_a_year", "1e6"}}},
                      {"--min-el", Kind::kDouble, {{"above_90", "95"}}},
                      {"--hours", Kind::kDouble, {{"not_for_next", "3"}}},
@@ -281,7 +289,8 @@ std::vector<Command> commands() {
   c.push_back({"plan",
                plan_good,
                with({{"--elements", Kind::kElementFile}, {"--sat", Kind::kSelector},
-                     {"--pass-at", Kind::kTime, {{"elements_decayed_by_then", "2042-08-22T12:00:00Z"}}},
+                     {"--pass-at", Kind::kTime, {{"elements_decayed_by_then", "2042-08-22T12:00:00Z"},
+                                                 {"elements_too_old", "2022-10-15T12:00:00Z", "--allow-old-elements"}}},
                      {"--mount", Kind::kMount},
                      {"--format", Kind::kChoice},
                      {"--dt-ms", Kind::kInt, {{"zero", "0"}, {"negative", "-5"}, {"above_limit", "3000000"}}},
@@ -304,7 +313,7 @@ std::vector<Command> commands() {
   c.push_back({"budget",
                {{"--elements", kTle}, {"--sat", "iss"}, {"--station", kGoodStation}, {"--pass-at", pass_at}, {"--dut1", "-0.0214"}},
                with({{"--elements", Kind::kElementFile}, {"--sat", Kind::kSelector},
-                     {"--pass-at", Kind::kTime},
+                     {"--pass-at", Kind::kTime, {{"elements_too_old", "2022-10-15T12:00:00Z", "--allow-old-elements"}}},
                      {"--from", Kind::kTime, {{"with_pass_at", "2022-08-22T19:00:00Z"}}},
                      {"--min-el", Kind::kDouble, {{"above_89", "90"}, {"below_minus_5", "-6"}}},
                      {"--dp-km", Kind::kDouble, {{"negative", "-1"}, {"huge", "1e5"}}},
@@ -367,7 +376,8 @@ std::vector<Command> commands() {
                 {"--port", Kind::kOnly, {{"with_tcp", "/dev/ttyUSB0", "--port"}, {"empty", "''"}}}},
                kClosed});
   c.push_back({"upload_elements",
-               {{"--elements", kTle}, {"--sat", "iss"}, {"--station", kGoodStation}, {"--mount", kMounts}, {"--tcp", kClosed}},
+               {{"--elements", kTle}, {"--sat", "iss"}, {"--station", kGoodStation}, {"--mount", kMounts}, {"--tcp", kClosed},
+                {"--config", files().toml_no_age_limit}},
                with({{"--elements", Kind::kElementFile}, {"--sat", Kind::kSelector}, {"--mount", Kind::kMount},
                      {"--min-el", Kind::kDouble, {{"above_90", "95"}, {"below_minus_90", "-95"}}},
                      {"--sun-exclusion-deg", Kind::kDouble, {{"negative", "-1"}, {"above_180", "181"}}},
@@ -390,7 +400,7 @@ std::vector<Command> commands() {
                      {"--rotator", Kind::kChoice, {{"no_port", "rotctld:127.0.0.1"}, {"hamlib_model_words", "hamlib:abc"},
                                                    {"port_99999", "rotctld:127.0.0.1:99999"}}},
                      {"--pass-at", Kind::kTime},
-                     {"--from", Kind::kTime},
+                     {"--from", Kind::kTime, {{"elements_too_old", "2022-10-15T12:00:00Z", "--allow-old-elements"}}},
                      {"--to", Kind::kTime, {{"before_from", "2022-08-22T19:00:00Z"}}},
                      {"--time-scale", Kind::kDouble, {{"zero", "0"}, {"negative", "-1"}}},
                      {"--min-el", Kind::kDouble, {{"above_90", "95"}}},
@@ -545,6 +555,9 @@ void ensure_fixture() {
   }
   write(at(f.eop_bad_row), std::string(7, ' ') + "59813.00 I  0.2xx000\n");
   write(at(f.toml_bad_value), "[station.unsam]\nlatitude = \"south\"\nlongitude = 0\n");
+  write(at(f.toml_bad_age), "[elements]\nhard_age_days_leo = -1\n");
+  write(at(f.toml_soft_above_hard), "[elements]\nsoft_age_days_deep = 100\n");
+  write(at(f.toml_no_age_limit), "[elements]\nsoft_age_days_leo = 36600\nhard_age_days_leo = 36600\n");
   write(at(f.history), lazo::test::iss_history_csv(6, 6.0));
   fs::create_directories(at(f.plot_directory));
   const std::string plan = plan_args();

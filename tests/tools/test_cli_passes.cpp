@@ -37,9 +37,11 @@ TEST(CliPasses, CsvColumnsAndTheReferencePass) {
   ASSERT_GE(lines.size(), 5u);
   EXPECT_EQ(lines[0],
             "norad,name,aos_utc,aos_az_deg,tca_utc,max_el_deg,tca_az_deg,los_utc,los_az_deg,duration_s,sunlit_at_tca,"
-            "station_sun_el_deg_at_tca,flags");
+            "station_sun_el_deg_at_tca,flags,elements_age_days");
   const auto f = split(lines[1], ',');
-  ASSERT_EQ(f.size(), 13u) << lines[1];
+  ASSERT_EQ(f.size(), 14u) << lines[1];
+  // AOS 19:39:57.5 - epoch 2022-08-22T19:19:25.6 (day 234.80516302) = 0.0143 d.
+  EXPECT_EQ(f[13], "0.014");
   EXPECT_EQ(f[0], "25544");
   EXPECT_EQ(f[1], "ISS (ZARYA)");
   // The first pass after the epoch: AOS 19:39:57.5 UTC from the NW, max 28.5 deg, 10.4 min.

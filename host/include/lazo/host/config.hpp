@@ -5,6 +5,11 @@
 //   height_m = 25             # above the WGS-84 ellipsoid
 //   pressure_hpa = 1013       # optional, for --refraction station
 //   temperature_c = 15        # optional
+//   [elements]                # element age limits at the requested times (docs/passes.md)
+//   soft_age_days_leo = 3     # past it: a warning with the expected error
+//   soft_age_days_deep = 14   # deep space: period >= 225 min
+//   hard_age_days_leo = 30    # past it: refused unless --allow-old-elements
+//   hard_age_days_deep = 90
 // Default file: $XDG_CONFIG_HOME/lazo/lazo.toml, else $HOME/.config/lazo/lazo.toml.
 #pragma once
 
@@ -24,9 +29,18 @@ struct StationConfig {
   std::optional<double> temperature_c;
 };
 
+// How old elements may be at the times a command computes (|t - epoch|), in days.
+struct ElementAgeLimits {
+  double soft_leo_days = 3;
+  double soft_deep_days = 14;
+  double hard_leo_days = 30;
+  double hard_deep_days = 90;
+};
+
 struct Config {
   std::filesystem::path source;  // empty when no file was read
   std::map<std::string, StationConfig> stations;
+  ElementAgeLimits element_age;
 };
 
 // The default path (which need not exist).

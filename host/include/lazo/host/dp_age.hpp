@@ -25,6 +25,9 @@ struct DpAgeBand {
 // file:line on a malformed row.
 std::vector<DpAgeBand> parse_dp_age_csv(std::string_view text, const std::string& display_name);
 std::vector<DpAgeBand> load_dp_age_csv(const std::filesystem::path& path);
+// data/dp-age.csv as compiled in, and its bands (parsed once).
+std::string_view builtin_dp_age_csv();
+const std::vector<DpAgeBand>& builtin_dp_age_bands();
 // The band holding the apogee altitude, else the nearest band (and *outside = true).
 const DpAgeBand& dp_age_band(const std::vector<DpAgeBand>& bands, double apogee_alt_km, bool* outside = nullptr);
 
