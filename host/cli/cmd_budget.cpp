@@ -55,6 +55,7 @@ struct BudgetArgs {
   std::string format = "table";
   std::string plot;
   bool no_checksum = false;
+  bool strict = false;
   ObserverArgs observer;
   std::optional<double> dp_age_h;  // --dp-age-h with --dp-age-model (data/dp-age.csv)
   std::string dp_age_model;
@@ -142,7 +143,7 @@ int run(const BudgetArgs& a) {
   if (a.step_ms < 1 || a.step_ms > 60'000) throw host::InputError("--step-ms must be a whole number of milliseconds in 1..60000");
 
   const Observer obs(a.observer);
-  const Satellite sat = load_satellite(a.elements, a.sat, a.no_checksum);
+  const Satellite sat = load_satellite(a.elements, a.sat, a.no_checksum, a.strict);
   const ElementSet& e = sat.elements;
   const DerivedOrbit orbit = derive_orbit(e);
 
@@ -309,6 +310,7 @@ Command add_budget(CLI::App& app) {
   sub->add_option("--format", a->format, "table or json")->check(CLI::IsMember({"table", "json"}));
   sub->add_option("--plot", a->plot, "Also draw the budget vs elevation (reference figure 2.6 style; .png, .svg or .pdf)");
   sub->add_flag("--no-checksum", a->no_checksum, "Accept TLE lines with wrong checksums");
+  sub->add_flag("--strict", a->strict, "Refuse the whole element file when one set in it is malformed (default: skip it with a warning)");
   sub->add_option("--dp-age-h", a->dp_age_h, "Element age at the pass, hours: adds the band's dP(age) growth k|age|^p to dP");
   sub->add_option("--dp-age-model", a->dp_age_model, "dP(age) bands (data/dp-age.csv, from make accuracy)");
   add_observer_options(sub, a->observer, false);

@@ -28,6 +28,7 @@ struct LookArgs {
   std::int64_t step_ms = 0;
   std::string format = "csv";
   bool no_checksum = false;
+  bool strict = false;
   ObserverArgs observer;
 };
 
@@ -40,7 +41,7 @@ int run(const LookArgs& a) {
   if (a.step_ms < 1 || a.step_ms > 366LL * 86'400'000)
     throw host::InputError(fmt::format("--step-ms must be a whole number of milliseconds in 1..{}", 366LL * 86'400'000));
   const Observer obs(a.observer);
-  const Satellite sat = load_satellite(a.elements, a.sat, a.no_checksum);
+  const Satellite sat = load_satellite(a.elements, a.sat, a.no_checksum, a.strict);
   const ElementSet& e = sat.elements;
   obs.check_elements(e, from, to);
 
@@ -113,6 +114,7 @@ Command add_look(CLI::App& app) {
   sub->add_option("--step-ms", args->step_ms, "Step in whole milliseconds")->required();
   sub->add_option("--format", args->format, "csv or json")->check(CLI::IsMember({"csv", "json"}));
   sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
+  sub->add_flag("--strict", args->strict, "Refuse the whole element file when one set in it is malformed (default: skip it with a warning)");
   add_observer_options(sub, args->observer, true);
   return {sub, [args] { return run(*args); }};
 }

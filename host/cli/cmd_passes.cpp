@@ -145,6 +145,7 @@ struct PassesArgs {
   WindowArgs window;
   std::string format = "table";
   bool no_checksum = false;
+  bool strict = false;
   int threads = 0;
   FilterArgs filter;
   ObserverArgs observer;
@@ -160,12 +161,14 @@ int run_passes(const PassesArgs& a) {
   const PassWindow window = make_window(a.window, "", std::nullopt);
   const Observer obs(a.observer);
   const PassSettings settings = make_pass_settings(a.filter, obs.refraction(), obs.dut1_at(window.from));
-  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum);
+  std::vector<host::SkippedSet> skipped;
+  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum, a.strict, &skipped);
   std::vector<const ElementSet*> chosen;
   if (a.all) {
     for (const ElementSet& e : sets) chosen.push_back(&e);
+    warn_skipped(skipped, sets.size());
   } else {
-    chosen.push_back(&host::select(sets, a.sat));
+    chosen.push_back(&select_satellite(sets, skipped, a.sat));
   }
   chosen = check_element_ages(chosen, window.from, window.to, obs.element_age_policy());
   const StationFrame frame = obs.frame_at(window.from);
@@ -193,6 +196,7 @@ struct NextArgs {
   double within_h = 24.0;
   std::string format = "table";
   bool no_checksum = false;
+  bool strict = false;
   int threads = 0;
   FilterArgs filter;
   ObserverArgs observer;
@@ -205,7 +209,7 @@ int run_next(const NextArgs& a) {
   const PassWindow window = make_window(w, "now", a.within_h);
   const Observer obs(a.observer);
   const PassSettings settings = make_pass_settings(a.filter, obs.refraction(), obs.dut1_at(window.from));
-  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum);
+  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum, a.strict);
   const StationFrame frame = obs.frame_at(window.from);
   std::vector<const ElementSet*> usable;
   usable.reserve(sets.size());
@@ -296,6 +300,7 @@ Command add_passes(CLI::App& app) {
   sub->add_option("--format", args->format, "table, csv or json")->check(CLI::IsMember({"table", "csv", "json"}));
   sub->add_option("--threads", args->threads, "Worker threads (default: all cores)");
   sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
+  sub->add_flag("--strict", args->strict, "Refuse the whole element file when one set in it is malformed (default: skip it with a warning)");
   return {sub, [args] { return run_passes(*args); }};
 }
 
@@ -310,6 +315,7 @@ Command add_next(CLI::App& app) {
   sub->add_option("--format", args->format, "table, csv or json")->check(CLI::IsMember({"table", "csv", "json"}));
   sub->add_option("--threads", args->threads, "Worker threads (default: all cores)");
   sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
+  sub->add_flag("--strict", args->strict, "Refuse the whole element file when one set in it is malformed (default: skip it with a warning)");
   return {sub, [args] { return run_next(*args); }};
 }
 

@@ -88,6 +88,7 @@ struct PlanArgs {
   std::string csv;
   std::string plot;
   bool no_checksum = false;
+  bool strict = false;
   ObserverArgs observer;
 };
 
@@ -375,7 +376,7 @@ int run_plan(const PlanArgs& a) {
   const Observer obs(a.observer);
   const host::NamedMount mount = host::resolve_mount(
       a.mount, a.observer.config.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.observer.config));
-  const Satellite sat = load_satellite(a.elements, a.sat, a.no_checksum);
+  const Satellite sat = load_satellite(a.elements, a.sat, a.no_checksum, a.strict);
   const ElementSet& e = sat.elements;
 
   PassSettings ps;
@@ -634,6 +635,7 @@ Command add_plan(CLI::App& app) {
   sub->add_option("--csv", args->csv, "Also write a CSV: labosat-v1 words, or the native keyframes");
   sub->add_option("--plot", args->plot, "Also draw the sky plot and the axes vs their limits (.png, .svg or .pdf; --format lazo)");
   sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
+  sub->add_flag("--strict", args->strict, "Refuse the whole element file when one set in it is malformed (default: skip it with a warning)");
   add_observer_options(sub, args->observer, true);
   return {sub, [args] { return run_plan(*args); }};
 }

@@ -19,12 +19,60 @@ void add_satellite_options(CLI::App* sub, std::string& elements, std::string& sa
   if (sat_required) o->required();
 }
 
-std::vector<ElementSet> read_element_file(const std::string& path, bool no_checksum) {
+std::vector<ElementSet> read_element_file(const std::string& path, bool no_checksum, bool strict,
+                                          std::vector<host::SkippedSet>* skipped) {
   host::ReadOptions ro;
   ro.verify_checksum = !no_checksum;
+  std::vector<host::SkippedSet> bad;
+  if (!strict) ro.skipped = &bad;
   std::vector<ElementSet> sets = host::read_elements(path, ro);
   if (sets.empty()) throw host::InputError(path + ": no element sets");
+  if (skipped != nullptr) *skipped = std::move(bad);
+  else warn_skipped(bad, sets.size());
   return sets;
+}
+
+void warn_skipped(const std::vector<host::SkippedSet>& skipped, std::size_t good) {
+  if (skipped.empty()) return;
+  std::fprintf(stderr, "lazo: warning: %zu of %zu element sets skipped as unreadable (--strict refuses the file), %s%s\n", skipped.size(),
+               skipped.size() + good, skipped.size() == 1 ? "" : "first ", skipped.front().message.c_str());
+}
+
+const ElementSet& select_satellite(const std::vector<ElementSet>& sets, const std::vector<host::SkippedSet>& skipped,
+                                   const std::string& selector) {
+  // The skipped sets as element sets carrying only what a selector matches (id and name).
+  std::vector<ElementSet> ghosts;
+  for (const host::SkippedSet& s : skipped) {
+    ElementSet g{};
+    g.norad_id = s.norad_id;
+    const std::size_t n = std::min(s.name.size(), sizeof g.name - 1);
+    std::copy_n(s.name.data(), n, g.name);
+    g.name[n] = '\0';
+    ghosts.push_back(g);
+  }
+  std::vector<const ElementSet*> bad;
+  if (!ghosts.empty()) {
+    try {
+      bad = host::select_all(ghosts, selector);
+    } catch (const host::InputError&) {
+      bad.clear();  // the selector names no skipped set
+    }
+  }
+  const auto refuse_bad = [&]() -> const ElementSet& {
+    const host::SkippedSet& s = skipped[static_cast<std::size_t>(bad.front() - ghosts.data())];
+    throw host::InputError(fmt::format("\"{}\": its element set was skipped as unreadable: {}", selector, s.message));
+  };
+  const ElementSet* good = nullptr;
+  try {
+    good = &host::select(sets, selector);
+  } catch (const host::InputError&) {
+    if (!bad.empty()) refuse_bad();
+    throw;
+  }
+  for (const ElementSet* b : bad)
+    if (b->norad_id != good->norad_id) refuse_bad();  // a different object than the one found
+  warn_skipped(skipped, sets.size());
+  return *good;
 }
 
 sgp4::Propagator make_propagator(const ElementSet& e) {
@@ -34,9 +82,10 @@ sgp4::Propagator make_propagator(const ElementSet& e) {
   return *prop;
 }
 
-Satellite load_satellite(const std::string& path, const std::string& selector, bool no_checksum) {
-  const std::vector<ElementSet> sets = read_element_file(path, no_checksum);
-  const ElementSet& e = host::select(sets, selector);
+Satellite load_satellite(const std::string& path, const std::string& selector, bool no_checksum, bool strict) {
+  std::vector<host::SkippedSet> skipped;
+  const std::vector<ElementSet> sets = read_element_file(path, no_checksum, strict, &skipped);
+  const ElementSet& e = select_satellite(sets, skipped, selector);
   return Satellite{e, make_propagator(e)};
 }
 

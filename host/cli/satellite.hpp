@@ -10,6 +10,7 @@
 
 #include "lazo/elements.hpp"
 #include "lazo/host/config.hpp"
+#include "lazo/host/elements_io.hpp"
 #include "lazo/instant.hpp"
 #include "lazo/sgp4.hpp"
 
@@ -19,8 +20,18 @@ namespace lazo::cli {
 void add_satellite_options(CLI::App* sub, std::string& elements, std::string& sat, bool sat_required);
 
 // Every set of the file (TLE/3LE, OMM CSV/JSON/XML), TLE checksums verified unless no_checksum;
-// InputError "PATH: no element sets" when it holds none.
-std::vector<ElementSet> read_element_file(const std::string& path, bool no_checksum);
+// InputError "PATH: no element sets" when it holds none. Unless strict, a malformed TLE set is
+// skipped: recorded in *skipped when given (select_satellite warns), else warned about here
+// (warn_skipped: one line, the count and the first FILE:LINE:COLS: reason); strict
+// (--strict): the first one is the error.
+std::vector<ElementSet> read_element_file(const std::string& path, bool no_checksum, bool strict = true,
+                                          std::vector<host::SkippedSet>* skipped = nullptr);
+// The one warning line for skipped sets (nothing when there are none); good: the sets read.
+void warn_skipped(const std::vector<host::SkippedSet>& skipped, std::size_t good);
+// host::select (then warn_skipped), except that a selector matching a skipped set (and no good set of the same
+// object) is an InputError quoting why that set was skipped: asking for the bad one is an error.
+const ElementSet& select_satellite(const std::vector<ElementSet>& sets, const std::vector<host::SkippedSet>& skipped,
+                                   const std::string& selector);
 
 // The propagator of e, or InputError "NAME (ID): cannot initialise SGP4: CODE" (exit 2).
 sgp4::Propagator make_propagator(const ElementSet& e);
@@ -31,7 +42,7 @@ struct Satellite {
 };
 
 // read_element_file + host::select(sets, selector) + make_propagator.
-Satellite load_satellite(const std::string& path, const std::string& selector, bool no_checksum);
+Satellite load_satellite(const std::string& path, const std::string& selector, bool no_checksum, bool strict = true);
 
 // ---- Element age ----------------------------------------------------------------------------
 // Every command that computes from elements checks their age at the times it computes, here:

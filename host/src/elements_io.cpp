@@ -143,6 +143,44 @@ std::optional<ElementFormat> detect_element_format(std::string_view text) {
   return std::nullopt;
 }
 
+namespace {
+// Line n (1-based) of text, without its line end.
+std::string_view line_of(std::string_view text, std::uint32_t n) {
+  std::size_t p = 0;
+  for (std::uint32_t i = 1; i < n && p < text.size(); ++i) {
+    const std::size_t e = text.find('\n', p);
+    if (e == std::string_view::npos) return {};
+    p = e + 1;
+  }
+  std::size_t e = text.find('\n', p);
+  if (e == std::string_view::npos) e = text.size();
+  std::string_view l = text.substr(p, e - p);
+  if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+  return l;
+}
+
+// Who the bad set at `line` is: the catalog number of its line 1/2 and the name line before.
+void identify(std::string_view text, std::uint32_t line, SkippedSet* s) {
+  std::uint32_t first = line;  // line 1 of the set
+  std::string_view l = line_of(text, line);
+  if (starts_tle_line(l, '2') && line > 1 && starts_tle_line(line_of(text, line - 1), '1')) first = line - 1;
+  const std::string_view l1 = line_of(text, first);
+  if ((starts_tle_line(l1, '1') || starts_tle_line(l1, '2')) && l1.size() >= 7) {
+    char five[5];
+    for (std::size_t i = 0; i < 5; ++i) five[i] = l1[2 + i] == ' ' ? '0' : l1[2 + i];
+    std::uint32_t id = 0;
+    if (parse_alpha5(five, &id)) s->norad_id = id;
+  }
+  if (first > 1) {
+    std::string_view n = trim(line_of(text, first - 1));
+    if (!n.empty() && !starts_tle_line(n, '1') && !starts_tle_line(n, '2')) {
+      if (n.size() >= 2 && n[0] == '0' && n[1] == ' ') n.remove_prefix(2);
+      s->name = std::string(trim(n));
+    }
+  }
+}
+}  // namespace
+
 std::vector<ElementSet> parse_tle_text(std::string_view text, std::string_view display_name,
                                        const ReadOptions& options) {
   text = strip_bom(text);
@@ -161,8 +199,13 @@ std::vector<ElementSet> parse_tle_text(std::string_view text, std::string_view d
       case TleReader::Step::kError: {
         char buf[160];
         const std::size_t n = describe(err, buf, sizeof buf);
-        throw InputError(fmt::format("{}:{}:{}", display_name, line,
-                                     without_tle_line_prefix(std::string_view(buf, n))));
+        std::string message = fmt::format("{}:{}:{}", display_name, line, without_tle_line_prefix(std::string_view(buf, n)));
+        if (options.skipped == nullptr) throw InputError(message);
+        SkippedSet s;
+        s.message = std::move(message);
+        identify(text, line, &s);
+        options.skipped->push_back(std::move(s));
+        break;
       }
       case TleReader::Step::kEnd: return out;
     }
@@ -195,6 +238,7 @@ std::vector<ElementSet> read_elements_text(std::string_view text, std::string_vi
     case ElementFormat::kOmmJson: sets = parse_omm_json(text, display_name); break;
     case ElementFormat::kOmmXml: sets = parse_omm_xml(text, display_name); break;
   }
+  if (sets.empty() && options.skipped != nullptr && !options.skipped->empty()) throw InputError(options.skipped->front().message);
   if (sets.empty())
     throw InputError(fmt::format("{}: no element sets in this {} file", display_name, to_string(*format)));
   return sets;

@@ -80,7 +80,8 @@ struct Files {
   std::string toml_bad_value = path("bad_value.toml");
   std::string toml_bad_age = path("bad_age.toml");          // [elements] limit not a positive number
   std::string toml_soft_above_hard = path("soft_above_hard.toml");
-  std::string toml_no_age_limit = path("no_age_limit.toml");  // 2022 elements used "now" (upload) say nothing
+  std::string toml_no_age_limit = path("no_age_limit.toml");
+  std::string iss_unreadable = path("iss_unreadable.tle");  // reference.tle with the ISS's line 1 checksum wrong  // 2022 elements used "now" (upload) say nothing
   std::string history = path("history.csv");          // 6 ISS element sets 6 h apart (tle-age)
   std::string plot_directory = path("plot_dir.png");  // a directory with a plot's name
   // outputs, per process
@@ -96,7 +97,7 @@ const std::string kExistingContent = "previous plan, must stay\n";
 
 // ---- Kinds of option and their bad values -------------------------------------------------------
 enum class Kind {
-  kElementFile, kConfigFile, kMountFile, kEopFile, kPlanFile,
+  kElementFile, kCatalogFile, kConfigFile, kMountFile, kEopFile, kPlanFile,
   kTime, kDouble, kInt, kStation, kSelector, kChoice, kRefraction, kTsince, kRsw, kMount,
   kOutputFile, kPlotFile,  // outputs that cannot be written; a plot also by its extension
   kOnly,  // no generic bad values: only the option's own (Opt::extra)
@@ -120,6 +121,14 @@ std::vector<Bad> file_values(const std::string& wrong_format) {
 std::vector<Bad> bad_values(Kind k) {
   switch (k) {
     case Kind::kElementFile: return file_values(kToml);
+    case Kind::kCatalogFile: {
+      // An element file whose malformed TLE sets are skipped with a warning (issue 15): the
+      // huge file's one bad set at its end is an error only with --strict.
+      auto v = file_values(kToml);
+      for (Bad& b : v)
+        if (b.label == "huge") b = {"huge_strict", files().huge + " --strict", files().huge + ":"};
+      return v;
+    }
     case Kind::kConfigFile: {
       auto v = file_values(kTle);
       v.erase(v.begin() + 2);  // an empty TOML file is a valid config without stations
@@ -253,7 +262,8 @@ std::vector<Command> commands() {
   c.push_back({"look",
                {{"--elements", kTle}, {"--sat", "iss"}, {"--from", "2022-08-22T19:40:00Z"}, {"--to", "2022-08-22T19:41:00Z"},
                 {"--step-ms", "10000"}, {"--station", kGoodStation}},
-               with({{"--elements", Kind::kElementFile}, {"--sat", Kind::kSelector},
+               with({{"--elements", Kind::kCatalogFile, {{"selected_set_unreadable", files().iss_unreadable, "its element set was skipped"}}},
+                     {"--sat", Kind::kSelector},
                      {"--from", Kind::kTime, {{"elements_too_old", "2022-06-01T00:00:00Z", "--allow-old-elements"}}},
                      {"--to", Kind::kTime, {{"before_from", "2022-08-22T19:00:00Z"}, {"elements_too_old", "2022-10-01T00:00:00Z", "--allow-old-elements"}}},
                      {"--step-ms", Kind::kInt, {{"zero", "0"}, {"negative", "-1000"}, {"above_a_year", "40000000000"}}},
@@ -262,7 +272,8 @@ std::vector<Command> commands() {
   c.push_back({"passes",
                {{"--elements", kTle}, {"--sat", "iss"}, {"--station", kGoodStation}, {"--from", "2022-08-22T00:00:00Z"},
                 {"--hours", "12"}},
-               with({{"--elements", Kind::kElementFile}, {"--sat", Kind::kSelector},
+               with({{"--elements", Kind::kCatalogFile, {{"selected_set_unreadable", files().iss_unreadable, "its element set was skipped"}}},
+                     {"--sat", Kind::kSelector},
                      {"--from", Kind::kTime, {{"elements_too_old", "2023-01-01T00:00:00Z", "--allow-old-elements"}}},
                      {"--hours", Kind::kDouble, {{"zero", "0"}, {"negative", "-1"}, {"over_a_year", "9000"}, {"elements_too_old_by_the_end", "1000", "--allow-old-elements"}}},
                      {"--min-el", Kind::kDouble, {{"above_90", "95"}, {"below_minus_90", "-95"}}},
@@ -276,7 +287,7 @@ std::vector<Command> commands() {
                 {"--to", Kind::kTime, {{"with_days", "2022-08-23T00:00:00Z"}}}}});
   c.push_back({"next",
                {{"--elements", kTle}, {"--station", kGoodStation}, {"--from", "2022-08-22T00:00:00Z"}, {"--within", "12"}},
-               with({{"--elements", Kind::kElementFile},
+               with({{"--elements", Kind::kCatalogFile},
                      {"--from", Kind::kTime, {{"elements_too_old", "2026-01-01T00:00:00Z", "--allow-old-elements"}}},
                      {"--within", Kind::kDouble, {{"zero", "0"}, {"negative", "-1"}, {"over_a_year", "1e6"}}},
                      {"--min-el", Kind::kDouble, {{"above_90", "95"}}},
@@ -288,7 +299,8 @@ std::vector<Command> commands() {
       {"--mount", kMounts}, {"--dut1", "-0.0214"}, {"-o", files().out}};
   c.push_back({"plan",
                plan_good,
-               with({{"--elements", Kind::kElementFile}, {"--sat", Kind::kSelector},
+               with({{"--elements", Kind::kCatalogFile, {{"selected_set_unreadable", files().iss_unreadable, "its element set was skipped"}}},
+                     {"--sat", Kind::kSelector},
                      {"--pass-at", Kind::kTime, {{"elements_decayed_by_then", "2042-08-22T12:00:00Z"},
                                                  {"elements_too_old", "2022-10-15T12:00:00Z", "--allow-old-elements"}}},
                      {"--mount", Kind::kMount},
@@ -312,7 +324,8 @@ std::vector<Command> commands() {
   c.push_back({"plan_info", {{"", files().plan}}, {{"", Kind::kPlanFile}, {"--format", Kind::kChoice}}});
   c.push_back({"budget",
                {{"--elements", kTle}, {"--sat", "iss"}, {"--station", kGoodStation}, {"--pass-at", pass_at}, {"--dut1", "-0.0214"}},
-               with({{"--elements", Kind::kElementFile}, {"--sat", Kind::kSelector},
+               with({{"--elements", Kind::kCatalogFile, {{"selected_set_unreadable", files().iss_unreadable, "its element set was skipped"}}},
+                     {"--sat", Kind::kSelector},
                      {"--pass-at", Kind::kTime, {{"elements_too_old", "2022-10-15T12:00:00Z", "--allow-old-elements"}}},
                      {"--from", Kind::kTime, {{"with_pass_at", "2022-08-22T19:00:00Z"}}},
                      {"--min-el", Kind::kDouble, {{"above_89", "90"}, {"below_minus_5", "-6"}}},
@@ -557,6 +570,12 @@ void ensure_fixture() {
   write(at(f.toml_bad_value), "[station.unsam]\nlatitude = \"south\"\nlongitude = 0\n");
   write(at(f.toml_bad_age), "[elements]\nhard_age_days_leo = -1\n");
   write(at(f.toml_soft_above_hard), "[elements]\nsoft_age_days_deep = 100\n");
+  {
+    std::string t = slurp(kTle);
+    const std::size_t p = t.find(" 0  9999\n");
+    t[p + 7] = '0';
+    write(at(f.iss_unreadable), t);
+  }
   write(at(f.toml_no_age_limit), "[elements]\nsoft_age_days_leo = 36600\nhard_age_days_leo = 36600\n");
   write(at(f.history), lazo::test::iss_history_csv(6, 6.0));
   fs::create_directories(at(f.plot_directory));

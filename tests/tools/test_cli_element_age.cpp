@@ -116,3 +116,59 @@ TEST(CliElementAge, OutputsCarryTheAge) {
   ASSERT_EQ(t.rc, 0) << t.err;
   EXPECT_TRUE(has(t.out, "  age_d  flags")) << t.out;
 }
+
+// ---- One bad set in a catalog (issue 15 section 1, second item) ------------------------------
+
+namespace {
+// reference.tle with ARSAT-2's line 1 checksum wrong (line 5, column 69).
+std::string one_bad_file() {
+  std::string t = lazo::test::slurp(kRef);
+  const std::size_t p = t.find(" 0  9998\n");
+  EXPECT_NE(p, std::string::npos);
+  t[p + 7] = '0';
+  return write_temp("onebad.tle", t);
+}
+}  // namespace
+
+TEST(CliOneBadSet, SkippedWithOneWarningTheOthersWork) {
+  const std::string f = one_bad_file();
+  const std::string st = " --station -34.6,-58.5 --from 2022-08-22T19:19:26Z --hours 3 --format csv";
+  const auto r = run_lazo("passes --elements " + f + " --sat iss" + st);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(has(r.err, "lazo: warning: 1 of 2 element sets skipped as unreadable (--strict refuses the file), " + f +
+                             ":5:69: checksum: expected 8, got 0\n"))
+      << r.err;
+  EXPECT_TRUE(has(r.out, "25544,ISS (ZARYA)")) << r.out;
+  const auto all = run_lazo("passes --elements " + f + " --all" + st);
+  ASSERT_EQ(all.rc, 0) << all.err;
+  EXPECT_TRUE(has(all.out, "25544")) << all.out;
+  EXPECT_FALSE(has(all.out, "40941")) << all.out;
+  const auto next = run_lazo("next --elements " + f + " --station -34.6,-58.5 --from 2022-08-22T19:19:26Z --format csv");
+  ASSERT_EQ(next.rc, 0) << next.err;
+  EXPECT_TRUE(has(next.err, "1 of 2 element sets skipped")) << next.err;
+  for (const std::string& cmd : {"look --elements " + f + " --sat iss --station -34.6,-58.5 --from 2022-08-22T19:40:00Z --to "
+                                 "2022-08-22T19:41:00Z --step-ms 10000",
+                                 "budget --elements " + f + " --sat iss --station -34.6,-58.5 --pass-at 2022-08-22T19:45:00Z"}) {
+    const auto c = run_lazo(cmd);
+    EXPECT_EQ(c.rc, 0) << cmd << "\n" << c.err;
+    EXPECT_TRUE(has(c.err, "1 of 2 element sets skipped")) << cmd << "\n" << c.err;
+  }
+}
+
+TEST(CliOneBadSet, StrictRefusesTheFile) {
+  const std::string f = one_bad_file();
+  const auto r = run_lazo("passes --strict --elements " + f + " --sat iss --station -34.6,-58.5 --from 2022-08-22T19:19:26Z --hours 3");
+  EXPECT_EQ(r.rc, 2);
+  EXPECT_EQ(r.err, "lazo: " + f + ":5:69: checksum: expected 8, got 0\n");
+}
+
+TEST(CliOneBadSet, AskingForTheBadOneIsAnError) {
+  const std::string f = one_bad_file();
+  for (const std::string sel : {"40941", "arsat", "ARSAT-2"}) {
+    const auto r = run_lazo("passes --elements " + f + " --sat " + sel + " --station -34.6,-58.5 --from 2022-08-22T19:19:26Z --hours 3");
+    EXPECT_EQ(r.rc, 2) << sel;
+    EXPECT_TRUE(has(r.err, "lazo: \"" + sel + "\": its element set was skipped as unreadable: " + f + ":5:69: checksum: expected 8, got 0"))
+        << sel << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+}

@@ -41,10 +41,21 @@ std::optional<ElementFormat> element_format_from_name(std::string_view name);
 // or "0 ", or a second line starting "1 " -> TLE. nullopt when none applies.
 std::optional<ElementFormat> detect_element_format(std::string_view text);
 
+// A TLE set that could not be read and was skipped (ReadOptions::skipped).
+struct SkippedSet {
+  std::string message;         // "file:line:cols: reason", as the error would have been
+  std::uint32_t norad_id = 0;  // from the set's line 1/2 when readable, else 0
+  std::string name;            // the 3LE name line before it, when there is one
+};
+
 struct ReadOptions {
   bool verify_checksum = true;          // TLE: reject a line whose mod-10 checksum is wrong
   bool allow_trailing_text = false;     // TLE: accept text after column 69 (SGP4-VER.TLE)
   std::optional<ElementFormat> format;  // force a format instead of detecting it
+  // TLE: when set, a malformed set is recorded here and reading goes on with the next set
+  // (a file whose every set is bad still throws the first error). OMM: unchanged, the first
+  // malformed record throws.
+  std::vector<SkippedSet>* skipped = nullptr;
 };
 
 // Reads a whole element file. Throws InputError for a missing, unreadable or empty file, a
