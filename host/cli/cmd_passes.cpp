@@ -107,9 +107,20 @@ Search search_passes(const std::vector<const ElementSet*>& sats, const StationFr
         });
         if (!r) {
           const PassError& err = r.error();
-          failures.push_back({e, err.code == PassErrorCode::kPropagation
-                                     ? fmt::format("SGP4 fails at {}: {}", iso(err.at, 0), sgp4::to_string(err.status))
-                                     : std::string(to_string(err.code))});
+          if (err.code == PassErrorCode::kPropagation) {
+            // The sampling point where the search saw it is up to minutes late: the first failing
+            // instant to 1 ms (satellite.hpp).
+            const auto f = first_sgp4_failure(*p, window.from, err.at);
+            // Only the passes over before it (the search may have stepped over an earlier failure).
+            const Instant cut = f ? f->at : err.at;
+            rows.erase(std::remove_if(rows.begin() + static_cast<std::ptrdiff_t>(first), rows.end(),
+                                      [&](const PassRow& row) { return !(row.pass.los.t < cut); }),
+                       rows.end());
+            failures.push_back({e, fmt::format("SGP4 fails from {}: {}", iso(f ? f->at : err.at, 3),
+                                               sgp4::to_string(f ? f->status : err.status))});
+          } else {
+            failures.push_back({e, std::string(to_string(err.code))});
+          }
         } else {
           if (r->kind == WindowKind::kAlwaysAbove)
             for (std::size_t k = first; k < rows.size(); ++k) rows[k].always_above = true;
@@ -174,18 +185,23 @@ int run_passes(const PassesArgs& a) {
   const StationFrame frame = obs.frame_at(window.from);
   const Search s = search_passes(chosen, frame, window, settings, a.threads, a.all);
   const bool apparent = settings.refraction.model != RefractionModel::kNone;
-  if (!a.all && !s.failures.empty())
-    throw host::InputError(fmt::format("{} ({}): {}", s.failures[0].sat->name, s.failures[0].sat->norad_id, s.failures[0].what));
   std::string footer = a.format == "table" ? footer_for(obs, window, settings) : std::string();
-  if (!a.all && s.rows.empty() && a.format == "table") {
+  if (!a.all && s.rows.empty() && a.format == "table" && s.failures.empty()) {
     footer += s.excluded_by_geometry ? "\nits orbit can never reach that elevation from this station"
                                      : "\nnever above that elevation in the window";
   }
   print_passes(s.rows, a.format, apparent, footer);
   if (a.format != "table") std::fprintf(stderr, "lazo: %s\n", obs.ut1_note().c_str());
+  // One satellite: the passes before its failure are printed, then the failure (a runtime
+  // failure, exit 1); a catalog goes on without it.
+  if (!a.all && !s.failures.empty()) {
+    std::fprintf(stderr, "lazo: %s (%u): %s; no passes searched after it\n", s.failures[0].sat->name, s.failures[0].sat->norad_id,
+                 s.failures[0].what.c_str());
+    return 1;
+  }
   if (!s.failures.empty()) {
-    std::fprintf(stderr, "lazo: warning: %zu of %zu objects skipped; first: %s (%u): %s\n", s.failures.size(), chosen.size(),
-                 s.failures[0].sat->name, s.failures[0].sat->norad_id, s.failures[0].what.c_str());
+    std::fprintf(stderr, "lazo: warning: %zu of %zu objects skipped from their SGP4 failure on; first: %s (%u): %s\n", s.failures.size(),
+                 chosen.size(), s.failures[0].sat->name, s.failures[0].sat->norad_id, s.failures[0].what.c_str());
   }
   return 0;
 }

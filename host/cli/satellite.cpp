@@ -145,6 +145,38 @@ void warn(const ElementSet& e, const AgeAt& w, const host::ElementAgeLimits& l) 
 
 }  // namespace
 
+std::optional<Sgp4Failure> first_sgp4_failure(const sgp4::Propagator& p, Instant from, Instant to) {
+  constexpr std::int64_t kScanUs = 60 * kMicrosPerSecond;
+  constexpr std::int64_t kResolutionUs = 1000;
+  const auto fails = [&](Instant t, sgp4::Status* s) {
+    sgp4::StateTeme st{};
+    *s = p.propagate_at(t, &st);
+    return *s != sgp4::Status::kOk;
+  };
+  sgp4::Status s = sgp4::Status::kOk;
+  if (fails(from, &s)) return Sgp4Failure{from, s};
+  Instant good = from;
+  for (;;) {
+    const Instant next = (to - good > kScanUs) ? good + kScanUs : to;
+    if (fails(next, &s)) {
+      Instant bad = next;
+      sgp4::Status bad_status = s;
+      while (bad - good > kResolutionUs) {
+        const Instant mid = good + (bad - good) / (2 * kResolutionUs) * kResolutionUs;  // on from's 1 ms grid
+        if (fails(mid, &s)) {
+          bad = mid;
+          bad_status = s;
+        } else {
+          good = mid;
+        }
+      }
+      return Sgp4Failure{bad, bad_status};
+    }
+    if (!(next < to)) return std::nullopt;
+    good = next;
+  }
+}
+
 bool is_deep_space(const ElementSet& e) { return derive_orbit(e).period_min >= kDeepSpacePeriodMin; }
 
 double element_age_days(const ElementSet& e, Instant t) { return static_cast<double>(t - e.epoch) / static_cast<double>(kMicrosPerDay); }

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,17 @@ struct Satellite {
 
 // read_element_file + host::select(sets, selector) + make_propagator.
 Satellite load_satellite(const std::string& path, const std::string& selector, bool no_checksum, bool strict = true);
+
+// The first instant in [from, to] at which SGP4 fails (any status but kOk, decay included), to
+// 1 ms: a scan at 1 min steps finds the first failing sample, bisection the transition before
+// it on the 1 ms grid of `from`: the instant returned fails and the one 1 ms earlier does not (or
+// it is `from`); a failure shorter than 1 min between two good samples can be missed. nullopt
+// when no sample fails.
+struct Sgp4Failure {
+  Instant at;
+  sgp4::Status status;
+};
+std::optional<Sgp4Failure> first_sgp4_failure(const sgp4::Propagator& p, Instant from, Instant to);
 
 // ---- Element age ----------------------------------------------------------------------------
 // Every command that computes from elements checks their age at the times it computes, here:

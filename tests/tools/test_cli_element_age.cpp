@@ -172,3 +172,38 @@ TEST(CliOneBadSet, AskingForTheBadOneIsAnError) {
     EXPECT_TRUE(r.out.empty()) << r.out;
   }
 }
+
+// ---- An SGP4 failure inside the pass search window (issue 15 section 1, third item) ----------
+// The 2022 ISS elements decay in SGP4 on 2029-09-29; the pass search samples minutes apart.
+
+TEST(CliSgp4Failure, PassesBeforeItThenTheFirstFailingMillisecond) {
+  const std::string st = " --station -34.6,-58.5 --from 2029-09-28T00:00:00Z --days 3 --allow-old-elements --format csv";
+  const auto r = run_lazo("passes --elements " + kRef + " --sat iss" + st);
+  EXPECT_EQ(r.rc, 1) << r.err;  // a runtime failure, not bad input
+  EXPECT_TRUE(has(r.out, "25544,ISS (ZARYA),2029-09-28T05:46:47.598Z")) << r.out;  // the pass before it
+  EXPECT_TRUE(has(r.err, "lazo: ISS (ZARYA) (25544): SGP4 fails from 2029-09-29T04:57:09.457Z: decayed (radius below 1 earth "
+                         "radius); no passes searched after it\n"))
+      << r.err;
+  // Independently: SGP4 is fine 1 ms before and fails at the instant named.
+  const auto p = run_lazo("propagate --elements " + kRef +
+                          " --sat iss --from 2029-09-29T04:57:09.456Z --to 2029-09-29T04:57:09.457Z --step 0.001");
+  ASSERT_EQ(p.rc, 0) << p.err;
+  EXPECT_TRUE(has(p.out, "2029-09-29T04:57:09.456000Z")) << p.out;
+  const std::size_t before = p.out.find("2029-09-29T04:57:09.456000Z");
+  const std::size_t at = p.out.find("2029-09-29T04:57:09.457000Z");
+  ASSERT_NE(at, std::string::npos) << p.out;
+  const std::string row_before = p.out.substr(before, p.out.find('\n', before) - before);
+  const std::string row_at = p.out.substr(at, p.out.find('\n', at) - at);
+  EXPECT_EQ(row_before.substr(row_before.rfind(',')), ",0") << row_before;
+  EXPECT_NE(row_at.substr(row_at.rfind(',')), ",0") << row_at;
+}
+
+TEST(CliSgp4Failure, ACatalogGoesOnWithoutIt) {
+  const auto r = run_lazo("passes --elements " + kRef +
+                          " --all --station -34.6,-58.5 --from 2029-09-28T00:00:00Z --days 3 --allow-old-elements --format csv");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "40941,ARSAT-2")) << r.out;
+  EXPECT_TRUE(has(r.err, "lazo: warning: 1 of 2 objects skipped from their SGP4 failure on; first: ISS (ZARYA) (25544): SGP4 fails "
+                         "from 2029-09-29T04:57:09.457Z"))
+      << r.err;
+}
