@@ -339,7 +339,8 @@ def main():
         cat["sample_path"] = sample_path
         cat["sample_n"] = len(idx)
         base = [LAZO_BIN, "passes", "--all", "--station", STATION, "--from", CATALOG_FROM,
-                "--days", str(CATALOG_DAYS), "--format", "csv"]
+                "--days", str(CATALOG_DAYS), "--format", "csv",
+                "--allow-old-elements"]  # every set, as Skyfield gets them (issue 15 age check)
         runs = 2 if a.quick else a.runs
         cat["lazo_all"] = ph.run("lazo passes --all", lambda: time_command(
             base + ["--elements", catalog], runs, [], "all threads"))
