@@ -107,9 +107,20 @@ Search search_passes(const std::vector<const ElementSet*>& sats, const StationFr
         });
         if (!r) {
           const PassError& err = r.error();
-          failures.push_back({e, err.code == PassErrorCode::kPropagation
-                                     ? fmt::format("SGP4 fails at {}: {}", iso(err.at, 0), sgp4::to_string(err.status))
-                                     : std::string(to_string(err.code))});
+          if (err.code == PassErrorCode::kPropagation) {
+            // The sampling point where the search saw it is up to minutes late: the first failing
+            // instant to 1 ms (satellite.hpp).
+            const auto f = first_sgp4_failure(*p, window.from, err.at);
+            // Only the passes over before it (the search may have stepped over an earlier failure).
+            const Instant cut = f ? f->at : err.at;
+            rows.erase(std::remove_if(rows.begin() + static_cast<std::ptrdiff_t>(first), rows.end(),
+                                      [&](const PassRow& row) { return !(row.pass.los.t < cut); }),
+                       rows.end());
+            failures.push_back({e, fmt::format("SGP4 fails from {}: {}", iso(f ? f->at : err.at, 3),
+                                               sgp4::to_string(f ? f->status : err.status))});
+          } else {
+            failures.push_back({e, std::string(to_string(err.code))});
+          }
         } else {
           if (r->kind == WindowKind::kAlwaysAbove)
             for (std::size_t k = first; k < rows.size(); ++k) rows[k].always_above = true;
@@ -145,6 +156,7 @@ struct PassesArgs {
   WindowArgs window;
   std::string format = "table";
   bool no_checksum = false;
+  bool strict = false;
   int threads = 0;
   FilterArgs filter;
   ObserverArgs observer;
@@ -160,28 +172,36 @@ int run_passes(const PassesArgs& a) {
   const PassWindow window = make_window(a.window, "", std::nullopt);
   const Observer obs(a.observer);
   const PassSettings settings = make_pass_settings(a.filter, obs.refraction(), obs.dut1_at(window.from));
-  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum);
+  std::vector<host::SkippedSet> skipped;
+  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum, a.strict, &skipped);
   std::vector<const ElementSet*> chosen;
   if (a.all) {
     for (const ElementSet& e : sets) chosen.push_back(&e);
+    warn_skipped(skipped, sets.size());
   } else {
-    chosen.push_back(&host::select(sets, a.sat));
+    chosen.push_back(&select_satellite(sets, skipped, a.sat));
   }
+  chosen = check_element_ages(chosen, window.from, window.to, obs.element_age_policy());
   const StationFrame frame = obs.frame_at(window.from);
   const Search s = search_passes(chosen, frame, window, settings, a.threads, a.all);
   const bool apparent = settings.refraction.model != RefractionModel::kNone;
-  if (!a.all && !s.failures.empty())
-    throw host::InputError(fmt::format("{} ({}): {}", s.failures[0].sat->name, s.failures[0].sat->norad_id, s.failures[0].what));
   std::string footer = a.format == "table" ? footer_for(obs, window, settings) : std::string();
-  if (!a.all && s.rows.empty() && a.format == "table") {
+  if (!a.all && s.rows.empty() && a.format == "table" && s.failures.empty()) {
     footer += s.excluded_by_geometry ? "\nits orbit can never reach that elevation from this station"
                                      : "\nnever above that elevation in the window";
   }
   print_passes(s.rows, a.format, apparent, footer);
   if (a.format != "table") std::fprintf(stderr, "lazo: %s\n", obs.ut1_note().c_str());
+  // One satellite: the passes before its failure are printed, then the failure (a runtime
+  // failure, exit 1); a catalog goes on without it.
+  if (!a.all && !s.failures.empty()) {
+    std::fprintf(stderr, "lazo: %s (%u): %s; no passes searched after it\n", s.failures[0].sat->name, s.failures[0].sat->norad_id,
+                 s.failures[0].what.c_str());
+    return 1;
+  }
   if (!s.failures.empty()) {
-    std::fprintf(stderr, "lazo: warning: %zu of %zu objects skipped; first: %s (%u): %s\n", s.failures.size(), chosen.size(),
-                 s.failures[0].sat->name, s.failures[0].sat->norad_id, s.failures[0].what.c_str());
+    std::fprintf(stderr, "lazo: warning: %zu of %zu objects skipped from their SGP4 failure on; first: %s (%u): %s\n", s.failures.size(),
+                 chosen.size(), s.failures[0].sat->name, s.failures[0].sat->norad_id, s.failures[0].what.c_str());
   }
   return 0;
 }
@@ -192,6 +212,7 @@ struct NextArgs {
   double within_h = 24.0;
   std::string format = "table";
   bool no_checksum = false;
+  bool strict = false;
   int threads = 0;
   FilterArgs filter;
   ObserverArgs observer;
@@ -204,19 +225,23 @@ int run_next(const NextArgs& a) {
   const PassWindow window = make_window(w, "now", a.within_h);
   const Observer obs(a.observer);
   const PassSettings settings = make_pass_settings(a.filter, obs.refraction(), obs.dut1_at(window.from));
-  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum);
+  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum, a.strict);
   const StationFrame frame = obs.frame_at(window.from);
+  std::vector<const ElementSet*> usable;
+  usable.reserve(sets.size());
+  for (const ElementSet& e : sets) usable.push_back(&e);
+  usable = check_element_ages(usable, window.from, window.to, obs.element_age_policy());
 
   // Propagators (objects SGP4 cannot initialise are skipped with a count).
   std::vector<sgp4::Propagator> props;
   std::vector<const ElementSet*> owners;
-  props.reserve(sets.size());
+  props.reserve(usable.size());
   std::size_t bad = 0;
-  for (const ElementSet& e : sets) {
-    auto p = sgp4::Propagator::create(e);
+  for (const ElementSet* e : usable) {
+    auto p = sgp4::Propagator::create(*e);
     if (p) {
       props.push_back(*p);
-      owners.push_back(&e);
+      owners.push_back(e);
     } else {
       ++bad;
     }
@@ -270,7 +295,7 @@ int run_next(const NextArgs& a) {
   const bool apparent = settings.refraction.model != RefractionModel::kNone;
   std::string footer;
   if (a.format == "table") {
-    footer = fmt::format("soonest of {} objects; {}", sets.size(), footer_for(obs, window, settings));
+    footer = fmt::format("soonest of {} objects; {}", usable.size(), footer_for(obs, window, settings));
     if (failed > 0) footer += fmt::format("\n{} objects skipped (SGP4 failed)", failed);
   }
   print_passes(rows, a.format, apparent, footer);
@@ -291,6 +316,7 @@ Command add_passes(CLI::App& app) {
   sub->add_option("--format", args->format, "table, csv or json")->check(CLI::IsMember({"table", "csv", "json"}));
   sub->add_option("--threads", args->threads, "Worker threads (default: all cores)");
   sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
+  sub->add_flag("--strict", args->strict, "Refuse the whole element file when one set in it is malformed (default: skip it with a warning)");
   return {sub, [args] { return run_passes(*args); }};
 }
 
@@ -305,6 +331,7 @@ Command add_next(CLI::App& app) {
   sub->add_option("--format", args->format, "table, csv or json")->check(CLI::IsMember({"table", "csv", "json"}));
   sub->add_option("--threads", args->threads, "Worker threads (default: all cores)");
   sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
+  sub->add_flag("--strict", args->strict, "Refuse the whole element file when one set in it is malformed (default: skip it with a warning)");
   return {sub, [args] { return run_next(*args); }};
 }
 
