@@ -135,15 +135,18 @@ std::string human_span(double s) {
 
 // How to get the next pass, for a refusal: its AOS after --from when one is found.
 std::string next_pass_hint(const TrackArgs& a, const sgp4::Propagator& prop, const ElementSet& e, const Observer& obs, Instant from) {
+  const double age_days = static_cast<double>(from - e.epoch) * 1e-6 / 86400.0;
   try {
     PassSettings s;
     s.refraction = obs.refraction();
     s.compute_lighting = false;
     const Pass next = select_pass(prop, e, obs, s, PassChoice{std::string(), true, iso(from, 3), a.min_el.value_or(0.0)});
-    const double age_days = static_cast<double>(from - e.epoch) * 1e-6 / 86400.0;
     return fmt::format("the next pass rises {} (drop --pass-at to track it, or --pass-at {}){}", iso(next.aos.t, 0), iso(next.tca.t, 0),
                        age_days > 14 ? fmt::format(", but the elements are {:.0f} days old at --from: fetch new ones", age_days) : "");
   } catch (const host::Error&) {
+    // No next pass to name: none found, or the elements are too old to search with (the age
+    // check of select_pass); say which.
+    if (age_days > 14) return fmt::format("the elements are {:.0f} days old at --from: fetch new ones to track a later pass", age_days);
     return "drop --pass-at to track the next pass after --from";
   }
 }

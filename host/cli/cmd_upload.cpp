@@ -214,7 +214,6 @@ int run_upload_elements(const UploadArgs& a) {
       a.mount, a.observer.config.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.observer.config));
   const std::vector<ElementSet> sets = host::read_elements(a.elements, {});
   const ElementSet& e = host::select(sets, a.sat);
-  obs.check_elements(e, Instant{host::host_utc_us()}, Instant{host::host_utc_us()});
   StationRecord sr;
   sr.station = obs.station().geodetic;
   sr.dut1_s = obs.dut1_at(Instant{host::host_utc_us()});
@@ -244,6 +243,13 @@ int run_upload_elements(const UploadArgs& a) {
     const host::ClockSync c = s.sync_clock();
     std::printf("clock       offset %+.3f ms -> %+.3f ms after sync (RTT %.3f ms)\n", static_cast<double>(c.offset_before_us) * 1e-3,
                 static_cast<double>(c.offset_after_us) * 1e-3, static_cast<double>(c.rtt_us) * 1e-3);
+  }
+  // The elements' age where the board will plan: at its clock (this host's after a sync, its
+  // own with --no-time-sync; this host's when it has none), before anything is stored.
+  {
+    const LinkBoardStatus clock = s.status();
+    const Instant board_now{clock.clock_valid != 0 ? clock.clock_utc_us : host::host_utc_us()};
+    obs.check_elements(e, board_now, board_now);
   }
   if (a.lead_s != 0) s.set_lead(a.lead_s);
   for (const std::vector<std::uint8_t>* rec : {&er, &st, &mr}) {

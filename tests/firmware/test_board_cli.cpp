@@ -241,6 +241,24 @@ TEST(BoardCli, UploadElementsOfAPassStartingTooSoonSaysSo) {
   EXPECT_NE(r.out.find("plays it from there"), std::string::npos) << r.out;
 }
 
+// --elements: the elements' age is checked at the board's clock (where the board plans), before
+// any record is stored: elements of 2022 on a board whose clock says 2026 are refused (exit 2,
+// naming --allow-old-elements), and the board keeps no plan; with the flag they go.
+TEST(BoardCli, UploadElementsTooOldAtTheBoardsClockIsRefused) {
+  BoardProcess board({"--tcp", "0", "--start-time", "2026-12-01T00:00:00Z"}, "elements_old");
+  ASSERT_FALSE(board.endpoint().empty()) << board.log();
+  const std::string cmd = "upload --elements " + kSrc + "/data/reference.tle --sat iss --station unsam --config " + kSrc +
+                          "/data/lazo.toml --mount " + kSrc + "/data/mounts.toml --tcp 127.0.0.1:" + board.endpoint() + " --no-time-sync";
+  const auto r = run_lazo(cmd);
+  EXPECT_EQ(r.rc, 2) << r.out << r.err;
+  EXPECT_EQ(test::count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("old at 2026-12-01T"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--allow-old-elements"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("records "), std::string::npos) << r.out;  // nothing sent
+  const auto forced = run_lazo(cmd + " --allow-old-elements");
+  EXPECT_NE(forced.out.find("records "), std::string::npos) << forced.out << forced.err;
+}
+
 // `lazo board status --watch`: one line per status (not a terminal), --count of them; the clock
 // offset in human units; JSON lines with --format json.
 TEST(BoardCli, StatusWatchGivesLiveLines) {
