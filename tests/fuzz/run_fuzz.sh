@@ -87,7 +87,7 @@ replay_one() {
   # What was replayed, independent of the checkout's path: the sorted contents' hashes.
   digest=$(tr '\n' '\0' <"$list" | xargs -0 sha256sum | cut -d' ' -f1 | sort | sha256sum | cut -c1-16)
   : >"$log"
-  tr '\n' '\0' <"$list" | nice -n 19 xargs -0 -n 200 sh -c '"$0" "$@" >>"'"$log"'" 2>&1' \
+  tr '\n' '\0' <"$list" | LOG="$log" nice -n 19 xargs -0 -n 200 sh -c '"$0" "$@" >>"$LOG" 2>&1' \
     "$exe" "${common[@]}" || rc=$?
   if [ "$rc" != 0 ] || grep -qE '^==[0-9]+==ERROR|runtime error:|property failed|^SUMMARY:' "$log"; then
     printf '%-14s %6s %9s  %s  %s\n' "$t" "$n" "$bytes" "$digest" "FINDING" >"$sum"
