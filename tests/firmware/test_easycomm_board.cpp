@@ -14,7 +14,6 @@
 #include <cstdint>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -156,20 +155,13 @@ TEST(EasycommBoard, RotctldSetAndReadBackThenNativeUploadOnTheSamePort) {
   }  // board stopped: the step log is complete
   EXPECT_NE(log.find("state slewing"), std::string::npos) << log;
 
-  std::ifstream f(steps);
-  std::string line;
   std::int64_t pos[2] = {0, 0}, last_t[2] = {-1, -1}, min_gap[2] = {INT64_MAX, INT64_MAX};
   std::size_t n = 0;
-  while (std::getline(f, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ss(line);
-    std::int64_t t = 0;
-    int axis = 0, d = 0;
-    ss >> t >> axis >> d;
-    ASSERT_TRUE(axis == 0 || axis == 1) << line;
-    pos[axis] += d;
-    if (last_t[axis] >= 0) min_gap[axis] = std::min(min_gap[axis], t - last_t[axis]);
-    last_t[axis] = t;
+  for (const test::LoggedStep& s : test::read_step_log(steps)) {
+    ASSERT_TRUE(s.axis == 0 || s.axis == 1) << "step at " << s.utc_us;
+    pos[s.axis] += s.dir;
+    if (last_t[s.axis] >= 0) min_gap[s.axis] = std::min(min_gap[s.axis], s.utc_us - last_t[s.axis]);
+    last_t[s.axis] = s.utc_us;
     ++n;
   }
   // Both moves in the log (default axis: direction +1), ending on the requested microstep.
@@ -319,21 +311,14 @@ TEST(EasycommBoard, HamlibRotctlAllQuadrantsBothConventionsStopParkJog) {
   }
   // The step log: net steps = the last position; never outside the mount; never faster than 30
   // deg/s (1875 us per microstep).
-  std::ifstream f(steps);
-  std::string line;
   std::int64_t pos[2] = {0, 0}, last_t[2] = {-1, -1}, min_gap[2] = {INT64_MAX, INT64_MAX}, lo[2] = {0, 0}, hi[2] = {0, 0};
-  while (std::getline(f, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ss(line);
-    std::int64_t t = 0;
-    int axis = 0, step_dir = 0;
-    ss >> t >> axis >> step_dir;
-    ASSERT_TRUE(axis == 0 || axis == 1) << line;
-    pos[axis] += step_dir;
-    lo[axis] = std::min(lo[axis], pos[axis]);
-    hi[axis] = std::max(hi[axis], pos[axis]);
-    if (last_t[axis] >= 0) min_gap[axis] = std::min(min_gap[axis], t - last_t[axis]);
-    last_t[axis] = t;
+  for (const test::LoggedStep& s : test::read_step_log(steps)) {
+    ASSERT_TRUE(s.axis == 0 || s.axis == 1) << "step at " << s.utc_us;
+    pos[s.axis] += s.dir;
+    lo[s.axis] = std::min(lo[s.axis], pos[s.axis]);
+    hi[s.axis] = std::max(hi[s.axis], pos[s.axis]);
+    if (last_t[s.axis] >= 0) min_gap[s.axis] = std::min(min_gap[s.axis], s.utc_us - last_t[s.axis]);
+    last_t[s.axis] = s.utc_us;
   }
   std::printf("[ easycomm ] step log: az %lld..%lld el %lld..%lld usteps, min gap az %lld el %lld us\n",
               static_cast<long long>(lo[0]), static_cast<long long>(hi[0]), static_cast<long long>(lo[1]),

@@ -7,13 +7,13 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "lazo/element_record.hpp"
 #include "lazo/mount.hpp"
+#include "board_runner.hpp"
 #include "link_rig.hpp"
 
 namespace lazo {
@@ -352,20 +352,14 @@ TEST(EasycommMount, MovesJogAtTheParkRateUntilStopLimitOrSetPoint) {
     EXPECT_EQ(r.board->steps_while_off(), 0u);
   }
   // Jog steps never faster than the park rate (5 deg/s: 11,250 us per microstep).
-  std::ifstream f(log);
-  std::string line;
   std::int64_t last[2] = {-1, -1}, min_gap[2] = {INT64_MAX, INT64_MAX};
   std::int64_t first_t = -1;
-  while (std::getline(f, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ss(line);
-    std::int64_t t = 0;
-    int axis = 0, d = 0;
-    ss >> t >> axis >> d;
-    if (first_t < 0) first_t = t;
-    if (t - first_t > 4'000'000) break;  // the jog part (the set-point slew is faster)
-    if (last[axis] >= 0) min_gap[axis] = std::min(min_gap[axis], t - last[axis]);
-    last[axis] = t;
+  for (const test::LoggedStep& s : test::read_step_log(log)) {
+    ASSERT_TRUE(s.axis == 0 || s.axis == 1) << "step at " << s.utc_us;
+    if (first_t < 0) first_t = s.utc_us;
+    if (s.utc_us - first_t > 4'000'000) break;  // the jog part (the set-point slew is faster)
+    if (last[s.axis] >= 0) min_gap[s.axis] = std::min(min_gap[s.axis], s.utc_us - last[s.axis]);
+    last[s.axis] = s.utc_us;
   }
   std::remove(log.c_str());
   EXPECT_GE(min_gap[0], 11'250);
