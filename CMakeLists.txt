@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(lazo VERSION 0.1.0 LANGUAGES C CXX)
 
-set(CMAKE_CXX_STANDARD 23)          # GCC 12: -std=c++2b (std::expected available; core does not need it)
+set(CMAKE_CXX_STANDARD 23)          # the host (GCC 12: -std=c++2b); core and firmware set C++20
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)

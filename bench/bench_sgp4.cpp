@@ -31,10 +31,10 @@
 #include <string>
 #include <vector>
 
-#include "lazo/elements.hpp"
-#include "lazo/instant.hpp"
-#include "lazo/sgp4.hpp"
-#include "lazo/tle.hpp"
+#include "lazo/elements/elements.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/sgp4/sgp4.hpp"
+#include "lazo/elements/tle.hpp"
 
 namespace {
 

@@ -42,12 +42,12 @@
 #include <string>
 #include <vector>
 
-#include "lazo/elements.hpp"
-#include "lazo/frames.hpp"
-#include "lazo/instant.hpp"
-#include "lazo/passes.hpp"
-#include "lazo/sgp4.hpp"
-#include "lazo/tle.hpp"
+#include "lazo/elements/elements.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/passes/passes.hpp"
+#include "lazo/sgp4/sgp4.hpp"
+#include "lazo/elements/tle.hpp"
 
 namespace {
 

@@ -1,6 +1,6 @@
 # Installation and the CMake/pkg-config package of lazo (docs/install.md):
 #   cmake --install build/release --prefix /opt/lazo
-# installs the headers (include/lazo, include/lazo/host), the static libraries lazo::core and
+# installs the headers (include/lazo/<core module>, include/lazo/host), the static libraries lazo::core and
 # lazo::host, the `lazo` and `lazo-board` binaries, share/lazo (data/), the man page, the bash
 # completion, lib/cmake/lazo/{lazoConfig,lazoConfigVersion,lazoTargets}.cmake
 # and lib/pkgconfig/lazo.pc. lazo::host's private dependencies (fmt, nlohmann_json, pugixml,
@@ -24,8 +24,10 @@ endif()
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lazo COMPONENT lazo_cli)
 install(FILES ${LAZO_MAN_PAGE} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT lazo_cli)
 install(FILES ${LAZO_BASH_COMPLETION} DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions COMPONENT lazo_cli)
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/lazo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-  FILES_MATCHING PATTERN "*.hpp")
+foreach(m IN LISTS LAZO_CORE_MODULES)  # include/lazo/<module>/*.hpp, as in the source tree
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/${m}/include/lazo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+    FILES_MATCHING PATTERN "*.hpp")
+endforeach()
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/host/include/lazo/host DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lazo
   FILES_MATCHING PATTERN "*.hpp")
 

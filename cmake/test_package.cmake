@@ -13,7 +13,7 @@ function(run what)
 endfunction()
 
 run("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
-foreach(f include/lazo/sgp4.hpp include/lazo/host/elements_io.hpp bin/lazo)
+foreach(f include/lazo/sgp4/sgp4.hpp include/lazo/base/math.hpp include/lazo/host/elements_io.hpp bin/lazo)
   if(NOT EXISTS ${prefix}/${f})
     message(FATAL_ERROR "not installed: ${f}")
   endif()

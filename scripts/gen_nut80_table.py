@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Regenerates the IAU 1980 nutation series table of core/src/precession.cpp.
+"""Regenerates the IAU 1980 nutation series table of core/sky/src/precession.cpp.
 
 The 106 terms of the IAU 1980 theory (Seidelmann 1982; Explanatory Supplement 1992 table 3.222.1)
 are recovered here by least squares from ERFA's eraNut80 (python3-erfa, an oracle only): the
@@ -7,7 +7,7 @@ argument multipliers are searched among the 678 luni-solar arguments of IAU 2000
 nals_t), the fundamental arguments are the IAU 1980 ones, and dpsi = sum (A + B T) sin(arg),
 deps = sum (C + D T) cos(arg) in units of 0.0001 arcsec. The fit residual is ~1e-8 units and
 exactly 106 non-zero terms come out; printed rounded (A, C to 1 unit, B, D to 0.1 unit) as C++
-rows {l, l', F, D, Om, A, B, C, D}. tests/core/test_precession.cpp then checks the C++ series
+rows {l, l', F, D, Om, A, B, C, D}. tests/core/sky/test_precession.cpp then checks the C++ series
 against ERFA to 1e-12 rad. Run with /usr/bin/python3 (needs python3-erfa, python3-skyfield).
 """
 import numpy as np

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Oracle for tests/core/test_precession.cpp: the TEME -> J2000 rotation at given UTC instants.
+"""Oracle for tests/core/sky/test_precession.cpp: the TEME -> J2000 rotation at given UTC instants.
 
 Usage: teme_j2000_oracle.py UNIX_US...   For each instant one line of 18 numbers: the matrix M
 (row-major, r_j2000 = M r_teme) from ERFA's IAU 1976/1980 routines (pmat76, nut80, obl80,

@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Every tests/<dir>/test_*.cpp is one GoogleTest program. The extended tier (tests/extended)
+# Every tests/<dir>/test_*.cpp and tests/<dir>/<module>/test_*.cpp is one GoogleTest program. The extended tier (tests/extended)
 # needs the real data in LAZO_DATA_DIR and is registered only when that folder exists.
 if(DEFINED ENV{LAZO_DATA_DIR})
   set(LAZO_DATA_DIR "$ENV{LAZO_DATA_DIR}")
@@ -34,7 +34,8 @@ set(LAZO_LONG_TEST_PROGRAMS tools_test_cli_track firmware_test_board_e2e firmwar
 add_custom_target(lazo_reference_tests)
 add_dependencies(lazo_reference_tests lazo)
 foreach(dir ${LAZO_TEST_DIRS})
-  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
+  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*/test_*.cpp)  # tests/core/<module>/
   foreach(src ${tests})
     get_filename_component(name ${src} NAME_WE)
     set(target ${dir}_${name})
@@ -86,6 +87,21 @@ add_dependencies(lazo_reference_tests lazo_generated_docs)
 if(TARGET lazo-board)
   add_dependencies(lazo_reference_tests lazo-board)
 endif()
+
+# Layering (docs/architecture.md): the module table agrees with core/CMakeLists.txt and with
+# every #include of the core; the checker refuses each kind of violation; and a target that
+# links only the `time` module cannot include a header further down the flow.
+add_test(NAME core.layering COMMAND ${LAZO_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-layering)
+add_test(NAME core.layering_checker_refuses_violations
+  COMMAND ${LAZO_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-layering --self-test)
+add_library(lazo_layering_probe OBJECT EXCLUDE_FROM_ALL core/layering/probe.cpp)
+target_link_libraries(lazo_layering_probe PRIVATE lazo_core_time)
+lazo_core_options(lazo_layering_probe)
+add_test(NAME core.layering_upward_include_fails_to_compile
+  COMMAND ${LAZO_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-layering
+          --probe ${CMAKE_BINARY_DIR}/compile_commands.json)
+set_tests_properties(core.layering core.layering_checker_refuses_violations
+  core.layering_upward_include_fails_to_compile PROPERTIES LABELS core)
 
 # Freestanding proof: lazo::core must reference no heap, exception, RTTI or stdio symbol.
 add_test(NAME core.freestanding_symbols

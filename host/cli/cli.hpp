@@ -11,7 +11,7 @@
 #include <string>
 
 #include "lazo/host/time_text.hpp"
-#include "lazo/instant.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo::cli {
 

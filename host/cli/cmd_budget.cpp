@@ -3,7 +3,7 @@
 //             [--res-az-deg R --res-el-deg R] [--refraction-residual F] [--interp-deg B]
 //             [--hold-ms MS] [--margin K] [--step-ms MS] [--format table|json] [--table]
 //             [--dut1 S | --eop F] [--config F] [--plot FILE]
-// The pointing error budget of one pass, sampled over it (lazo/budget.hpp,
+// The pointing error budget of one pass, sampled over it (lazo/executor/budget.hpp,
 // docs/error-budget.md): the summary; with --table, first a row of every term per sample.
 // JSON always carries the samples (a program reads the whole budget), so --table goes with the
 // text format only.
@@ -19,15 +19,15 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "lazo/budget.hpp"
-#include "lazo/elements.hpp"
+#include "lazo/executor/budget.hpp"
+#include "lazo/elements/elements.hpp"
 #include "lazo/host/dp_age.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/host/plot.hpp"
 #include "lazo/host/plot_figures.hpp"
-#include "lazo/passes.hpp"
-#include "lazo/sgp4.hpp"
+#include "lazo/passes/passes.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 #include "observer.hpp"
 #include "satellite.hpp"
 #include "pass_select.hpp"

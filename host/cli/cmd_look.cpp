@@ -17,7 +17,7 @@
 #include "lazo/host/decimal_format.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
-#include "lazo/sgp4.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 #include "observer.hpp"
 #include "satellite.hpp"
 

@@ -21,7 +21,7 @@
 #include "config_defaults.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
-#include "lazo/sgp4.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 #include "observer.hpp"
 #include "pass_output.hpp"
 #include "pass_select.hpp"

@@ -20,8 +20,8 @@
 
 #include "atomic_outputs.hpp"
 #include "cli.hpp"
-#include "lazo/crc32.hpp"
-#include "lazo/energy.hpp"
+#include "lazo/base/crc32.hpp"
+#include "lazo/executor/energy.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/host/labosat_file.hpp"
@@ -29,12 +29,12 @@
 #include "lazo/host/plot.hpp"
 #include "lazo/host/plot_figures.hpp"
 #include "lazo/host/read_file.hpp"
-#include "lazo/labosat.hpp"
-#include "lazo/mount.hpp"
-#include "lazo/passes.hpp"
-#include "lazo/plan_format.hpp"
-#include "lazo/planner.hpp"
-#include "lazo/sgp4.hpp"
+#include "lazo/wire/labosat.hpp"
+#include "lazo/mount/mount.hpp"
+#include "lazo/passes/passes.hpp"
+#include "lazo/wire/plan_format.hpp"
+#include "lazo/plan/planner.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 #include "observer.hpp"
 #include "pass_select.hpp"
 #include "satellite.hpp"
@@ -426,7 +426,7 @@ struct InfoArgs {
   double lead_s = kDefaultLeadS;
 };
 
-// Board energy of a pass (lazo/energy.hpp): JSON fields, or one table line, and the warning.
+// Board energy of a pass (lazo/executor/energy.hpp): JSON fields, or one table line, and the warning.
 void print_energy(const InfoArgs& a, double pass_s, nlohmann::ordered_json* j) {
   const EnergyEstimate e = estimate_pass_energy(pass_s, a.lead_s);
   if (j != nullptr) {

@@ -22,7 +22,7 @@
 #include "lazo/host/config.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
-#include "lazo/sgp4.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 #include "satellite.hpp"
 
 namespace lazo::cli {

@@ -18,7 +18,7 @@
 
 #include "cli.hpp"
 #include "config_defaults.hpp"
-#include "lazo/budget.hpp"
+#include "lazo/executor/budget.hpp"
 #include "lazo/host/config.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/ephemeris.hpp"
@@ -27,8 +27,8 @@
 #include "lazo/host/plot_figures.hpp"
 #include "lazo/host/read_file.hpp"
 #include "lazo/host/simulate.hpp"
-#include "lazo/plan_format.hpp"
-#include "lazo/sgp4.hpp"
+#include "lazo/wire/plan_format.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 #include "satellite.hpp"
 
 namespace lazo::cli {

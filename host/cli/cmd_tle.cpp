@@ -11,7 +11,7 @@
 #include "cli.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
-#include "lazo/sgp4.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 #include "satellite.hpp"
 
 namespace lazo::cli {

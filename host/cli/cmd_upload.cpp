@@ -18,9 +18,9 @@
 #include <thread>
 
 #include "cli.hpp"
-#include "lazo/element_record.hpp"
-#include "lazo/energy.hpp"
-#include "lazo/onboard.hpp"
+#include "lazo/wire/element_record.hpp"
+#include "lazo/executor/energy.hpp"
+#include "lazo/onboard/onboard.hpp"
 #include "lazo/host/board_link.hpp"
 #include "lazo/host/element_record_io.hpp"
 #include "lazo/host/elements_io.hpp"

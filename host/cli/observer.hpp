@@ -9,10 +9,10 @@
 #include <optional>
 #include <string>
 
-#include "lazo/frames.hpp"
+#include "lazo/sky/frames.hpp"
 #include "lazo/host/config.hpp"
 #include "lazo/host/eop.hpp"
-#include "lazo/refraction.hpp"
+#include "lazo/sky/refraction.hpp"
 #include "satellite.hpp"
 
 namespace lazo::cli {

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "lazo/elements.hpp"
-#include "lazo/passes.hpp"
+#include "lazo/elements/elements.hpp"
+#include "lazo/passes/passes.hpp"
 #include "pass_select.hpp"
 
 namespace lazo::cli {

@@ -10,7 +10,7 @@
 
 #include "cli.hpp"
 #include "lazo/host/errors.hpp"
-#include "lazo/sun.hpp"
+#include "lazo/sky/sun.hpp"
 
 namespace lazo::cli {
 

@@ -27,9 +27,9 @@
 #include <string>
 #include <vector>
 
-#include "lazo/elements.hpp"
-#include "lazo/passes.hpp"
-#include "lazo/sgp4.hpp"
+#include "lazo/elements/elements.hpp"
+#include "lazo/passes/passes.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 #include "observer.hpp"
 
 namespace lazo::cli {

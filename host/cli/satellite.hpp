@@ -11,11 +11,11 @@
 #include <vector>
 
 #include "config_defaults.hpp"
-#include "lazo/elements.hpp"
+#include "lazo/elements/elements.hpp"
 #include "lazo/host/config.hpp"
 #include "lazo/host/elements_io.hpp"
-#include "lazo/instant.hpp"
-#include "lazo/sgp4.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 
 namespace lazo::cli {
 

@@ -7,11 +7,11 @@
 #include <functional>
 #include <vector>
 
-#include "lazo/frames.hpp"
-#include "lazo/instant.hpp"
-#include "lazo/planner.hpp"
-#include "lazo/refraction.hpp"
-#include "lazo/sgp4.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/plan/planner.hpp"
+#include "lazo/sky/refraction.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 
 namespace lazo::cli {
 

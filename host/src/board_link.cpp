@@ -8,11 +8,11 @@
 #include <cstring>
 #include <thread>
 
-#include "lazo/crc32.hpp"
+#include "lazo/base/crc32.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/host/labosat_file.hpp"
 #include "lazo/host/read_file.hpp"
-#include "lazo/plan_format.hpp"
+#include "lazo/wire/plan_format.hpp"
 
 namespace lazo::host {
 

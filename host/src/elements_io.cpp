@@ -17,7 +17,7 @@
 #include "lazo/host/celestrak.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/host/read_file.hpp"
-#include "lazo/tle.hpp"
+#include "lazo/elements/tle.hpp"
 
 namespace lazo::host {
 namespace {

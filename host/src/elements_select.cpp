@@ -11,7 +11,7 @@
 
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
-#include "lazo/tle.hpp"
+#include "lazo/elements/tle.hpp"
 
 namespace lazo::host {
 namespace {

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "lazo/frames.hpp"
+#include "lazo/sky/frames.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/host/read_file.hpp"
 

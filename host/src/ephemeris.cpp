@@ -12,7 +12,7 @@
 
 #include "lazo/host/errors.hpp"
 #include "lazo/host/read_file.hpp"
-#include "lazo/precession.hpp"
+#include "lazo/sky/precession.hpp"
 
 namespace lazo::host {
 namespace {

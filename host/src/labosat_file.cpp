@@ -8,7 +8,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "lazo/crc32.hpp"
+#include "lazo/base/crc32.hpp"
 #include "lazo/host/errors.hpp"
 
 namespace lazo::host {

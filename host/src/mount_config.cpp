@@ -13,7 +13,7 @@
 #include "lazo/host/config.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/host/read_file.hpp"
-#include "lazo/mount.hpp"
+#include "lazo/mount/mount.hpp"
 
 namespace lazo::host {
 namespace {

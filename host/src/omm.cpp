@@ -23,7 +23,7 @@
 
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
-#include "lazo/instant.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo::host {
 namespace {

@@ -12,8 +12,8 @@
 
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
-#include "lazo/instant.hpp"
-#include "lazo/tle.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/elements/tle.hpp"
 
 namespace lazo::host {
 namespace {

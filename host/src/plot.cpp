@@ -1,7 +1,7 @@
 // Plotting on cairo (lazo/host/plot.hpp): page layout, x-y panels, sky panels, legends, text.
 #include "lazo/host/plot.hpp"
 
-#include "lazo/instant.hpp"
+#include "lazo/time/instant.hpp"
 
 #include <cairo-pdf.h>
 #include <cairo-svg.h>

@@ -7,10 +7,10 @@
 #include <cmath>
 #include <limits>
 
-#include "lazo/budget.hpp"
-#include "lazo/executor.hpp"
-#include "lazo/frames.hpp"
-#include "lazo/sun.hpp"
+#include "lazo/executor/budget.hpp"
+#include "lazo/executor/executor.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/sky/sun.hpp"
 
 namespace lazo::host {
 

@@ -7,9 +7,9 @@
 #include <cmath>
 
 #include "lazo/host/errors.hpp"
-#include "lazo/mount.hpp"
-#include "lazo/plan_format.hpp"
-#include "lazo/refraction.hpp"
+#include "lazo/mount/mount.hpp"
+#include "lazo/wire/plan_format.hpp"
+#include "lazo/sky/refraction.hpp"
 
 namespace lazo::host {
 namespace {

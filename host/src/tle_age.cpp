@@ -5,9 +5,9 @@
 #include <cmath>
 #include <optional>
 
-#include "lazo/frames.hpp"
+#include "lazo/sky/frames.hpp"
 #include "lazo/host/ephemeris.hpp"
-#include "lazo/sgp4.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 
 namespace lazo::host {
 namespace {

@@ -3,11 +3,11 @@
 #include <cstdio>
 #include <vector>
 
-#include "lazo/frames.hpp"
+#include "lazo/sky/frames.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/version.hpp"
-#include "lazo/passes.hpp"
-#include "lazo/sgp4.hpp"
+#include "lazo/passes/passes.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 
 int main() {
   const char* tle =

@@ -6,10 +6,10 @@
 
 #include <cstring>
 
-#include "lazo/frames.hpp"
-#include "lazo/instant.hpp"
-#include "lazo/sgp4.hpp"
-#include "lazo/tle.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/sgp4/sgp4.hpp"
+#include "lazo/elements/tle.hpp"
 
 namespace lazo::test {
 

@@ -7,9 +7,9 @@
 #include <limits>
 #include <string>
 
-#include "lazo/instant.hpp"
-#include "lazo/labosat.hpp"
-#include "lazo/tle.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/wire/labosat.hpp"
+#include "lazo/elements/tle.hpp"
 
 using namespace lazo;
 

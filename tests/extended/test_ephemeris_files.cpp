@@ -11,8 +11,8 @@
 
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/ephemeris.hpp"
-#include "lazo/precession.hpp"
-#include "lazo/sgp4.hpp"
+#include "lazo/sky/precession.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 
 using namespace lazo;
 using namespace lazo::host;

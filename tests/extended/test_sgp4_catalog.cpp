@@ -25,8 +25,8 @@
 #include <unistd.h>
 
 #include "lazo/host/elements_io.hpp"
-#include "lazo/instant.hpp"
-#include "lazo/sgp4.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 
 namespace {
 

@@ -10,10 +10,10 @@
 #include <optional>
 #include <vector>
 
-#include "lazo/crc32.hpp"
+#include "lazo/base/crc32.hpp"
 #include "lazo/fw/tracker.hpp"
-#include "lazo/link.hpp"
-#include "lazo/plan_format.hpp"
+#include "lazo/link/link.hpp"
+#include "lazo/wire/plan_format.hpp"
 #include "virtual_board.hpp"
 
 namespace lazo::test {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "lazo/instant.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo::test {
 

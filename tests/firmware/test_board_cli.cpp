@@ -19,8 +19,8 @@
 #include <thread>
 
 #include "board_runner.hpp"
-#include "lazo/crc32.hpp"
-#include "lazo/instant.hpp"
+#include "lazo/base/crc32.hpp"
+#include "lazo/time/instant.hpp"
 #include "tools/cli_runner.hpp"
 
 namespace lazo {

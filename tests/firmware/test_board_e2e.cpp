@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "board_runner.hpp"
-#include "lazo/plan_format.hpp"
+#include "lazo/wire/plan_format.hpp"
 #include "tools/cli_runner.hpp"
 
 namespace lazo {

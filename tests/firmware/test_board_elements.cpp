@@ -7,7 +7,7 @@
 //    records and clock (plan id = CRC-32 of the plan bytes), its AOS within 0.1 s of find_passes;
 //  - the step log replayed gives each axis within one microstep of that plan at every keyframe;
 //  - the same pass from `lazo plan --dt-ms 1000` (the host planner) within one microstep at every
-//    on-board keyframe of the track (docs/board-stm32f103.md, tests/core/test_onboard.cpp).
+//    on-board keyframe of the track (docs/board-stm32f103.md, tests/core/onboard/test_onboard.cpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,14 +20,14 @@
 #include <fmt/format.h>
 
 #include "board_runner.hpp"
-#include "lazo/crc32.hpp"
-#include "lazo/link.hpp"
+#include "lazo/base/crc32.hpp"
+#include "lazo/link/link.hpp"
 #include "lazo/host/element_record_io.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/mount_config.hpp"
-#include "lazo/onboard.hpp"
-#include "lazo/passes.hpp"
-#include "lazo/plan_format.hpp"
+#include "lazo/onboard/onboard.hpp"
+#include "lazo/passes/passes.hpp"
+#include "lazo/wire/plan_format.hpp"
 #include "tools/cli_runner.hpp"
 
 namespace lazo {

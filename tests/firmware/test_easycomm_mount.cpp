@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "lazo/element_record.hpp"
-#include "lazo/mount.hpp"
+#include "lazo/wire/element_record.hpp"
+#include "lazo/mount/mount.hpp"
 #include "board_runner.hpp"
 #include "link_rig.hpp"
 

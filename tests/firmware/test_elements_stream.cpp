@@ -12,15 +12,15 @@
 #include <optional>
 #include <vector>
 
-#include "lazo/crc32.hpp"
-#include "lazo/element_record.hpp"
+#include "lazo/base/crc32.hpp"
+#include "lazo/wire/element_record.hpp"
 #include "lazo/fw/memory_configs.hpp"
 #include "lazo/fw/tracker.hpp"
-#include "lazo/link.hpp"
-#include "lazo/mount.hpp"
-#include "lazo/onboard.hpp"
-#include "lazo/plan_format.hpp"
-#include "lazo/tle.hpp"
+#include "lazo/link/link.hpp"
+#include "lazo/mount/mount.hpp"
+#include "lazo/onboard/onboard.hpp"
+#include "lazo/wire/plan_format.hpp"
+#include "lazo/elements/tle.hpp"
 #include "virtual_board.hpp"
 
 namespace lazo {

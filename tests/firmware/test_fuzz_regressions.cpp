@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "lazo/labosat.hpp"
+#include "lazo/wire/labosat.hpp"
 #include "link_rig.hpp"
 
 namespace lazo {

@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "lazo/fw/tracker.hpp"
-#include "lazo/link.hpp"
-#include "lazo/nmea.hpp"
+#include "lazo/link/link.hpp"
+#include "lazo/link/nmea.hpp"
 #include "nmea_file.hpp"
 #include "virtual_board.hpp"
 

@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "board_runner.hpp"
-#include "lazo/crc32.hpp"
+#include "lazo/base/crc32.hpp"
 #include "tools/cli_runner.hpp"
 
 namespace lazo {

@@ -27,11 +27,11 @@
 #include <vector>
 
 #include "board_runner.hpp"
-#include "lazo/crc32.hpp"
-#include "lazo/element_record.hpp"
+#include "lazo/base/crc32.hpp"
+#include "lazo/wire/element_record.hpp"
 #include "lazo/fw/tracker.hpp"
 #include "lazo/host/board_link.hpp"
-#include "lazo/link.hpp"
+#include "lazo/link/link.hpp"
 #include "link_rig.hpp"
 #include "tools/cli_runner.hpp"
 #include "virtual_board.hpp"

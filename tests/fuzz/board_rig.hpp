@@ -17,10 +17,10 @@
 #include <vector>
 
 #include "fuzz.hpp"
-#include "lazo/crc32.hpp"
+#include "lazo/base/crc32.hpp"
 #include "lazo/fw/tracker.hpp"
-#include "lazo/link.hpp"
-#include "lazo/plan_format.hpp"
+#include "lazo/link/link.hpp"
+#include "lazo/wire/plan_format.hpp"
 #include "virtual_board.hpp"
 
 namespace lazo::fuzz {

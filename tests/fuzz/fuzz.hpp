@@ -12,7 +12,7 @@
 #include <string>
 #include <string_view>
 
-#include "lazo/elements.hpp"
+#include "lazo/elements/elements.hpp"
 #include "lazo/host/errors.hpp"
 
 #define FUZZ_CHECK(cond)                                                                    \

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "fuzz.hpp"
-#include "lazo/text.hpp"
+#include "lazo/base/text.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0 || size > 256) return 0;

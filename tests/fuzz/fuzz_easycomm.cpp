@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "fuzz.hpp"
-#include "lazo/easycomm.hpp"
-#include "lazo/text.hpp"
+#include "lazo/link/easycomm.hpp"
+#include "lazo/base/text.hpp"
 
 using namespace lazo;
 using easycomm::Request;

@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "fuzz.hpp"
-#include "lazo/crc32.hpp"
+#include "lazo/base/crc32.hpp"
 #include "lazo/host/board_link.hpp"
 #include "lazo/host/transport.hpp"
 #include "link_stream.hpp"

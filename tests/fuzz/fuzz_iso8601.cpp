@@ -3,7 +3,7 @@
 //   from_civil(to_civil(t)) == t
 // and error columns inside the text (or one past its end).
 #include "fuzz.hpp"
-#include "lazo/instant.hpp"
+#include "lazo/time/instant.hpp"
 
 using namespace lazo;
 

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "fuzz.hpp"
-#include "lazo/labosat.hpp"
+#include "lazo/wire/labosat.hpp"
 
 using namespace lazo;
 

@@ -1,4 +1,4 @@
-// core NMEA 0183 (lazo/nmea.hpp): the input is a byte stream through the sentence assembler.
+// core NMEA 0183 (lazo/link/nmea.hpp): the input is a byte stream through the sentence assembler.
 // Properties, for every sentence it reports:
 //   * an error names a code and a field, and describe() gives one line;
 //   * an accepted body is <= 76 characters and its checksum is the XOR the assembler verified;
@@ -9,7 +9,7 @@
 #include <cstring>
 
 #include "fuzz.hpp"
-#include "lazo/nmea.hpp"
+#include "lazo/link/nmea.hpp"
 
 using namespace lazo;
 using namespace lazo::nmea;

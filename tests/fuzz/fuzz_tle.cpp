@@ -10,7 +10,7 @@
 #include <cstring>
 
 #include "fuzz.hpp"
-#include "lazo/tle.hpp"
+#include "lazo/elements/tle.hpp"
 
 using namespace lazo;
 

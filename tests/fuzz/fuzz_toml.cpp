@@ -9,7 +9,7 @@
 #include "fuzz.hpp"
 #include "lazo/host/config.hpp"
 #include "lazo/host/mount_config.hpp"
-#include "lazo/plan_format.hpp"
+#include "lazo/wire/plan_format.hpp"
 
 using namespace lazo;
 using namespace lazo::host;

@@ -14,7 +14,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "lazo/link.hpp"
+#include "lazo/link/link.hpp"
 
 namespace lazo::fuzz {
 

@@ -16,13 +16,13 @@
 #include <string>
 #include <vector>
 
-#include "lazo/crc32.hpp"
+#include "lazo/base/crc32.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/ephemeris.hpp"
 #include "lazo/host/errors.hpp"
-#include "lazo/link.hpp"
-#include "lazo/precession.hpp"
-#include "lazo/tle.hpp"
+#include "lazo/link/link.hpp"
+#include "lazo/sky/precession.hpp"
+#include "lazo/elements/tle.hpp"
 
 namespace fs = std::filesystem;
 using namespace lazo;

@@ -8,8 +8,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "lazo/crc32.hpp"
-#include "lazo/plan_format.hpp"
+#include "lazo/base/crc32.hpp"
+#include "lazo/wire/plan_format.hpp"
 
 namespace lazo::fuzz {
 

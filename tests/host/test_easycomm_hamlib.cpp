@@ -17,7 +17,7 @@
 #include <thread>
 #include <vector>
 
-#include "lazo/easycomm.hpp"
+#include "lazo/link/easycomm.hpp"
 
 namespace {
 

@@ -11,7 +11,7 @@
 
 #include <unistd.h>
 
-#include "lazo/element_record.hpp"
+#include "lazo/wire/element_record.hpp"
 #include "lazo/host/element_record_io.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"

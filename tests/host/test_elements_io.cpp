@@ -16,7 +16,7 @@
 
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
-#include "lazo/tle.hpp"
+#include "lazo/elements/tle.hpp"
 
 using namespace lazo;
 using namespace lazo::host;

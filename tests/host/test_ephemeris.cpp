@@ -10,7 +10,7 @@
 
 #include "lazo/host/ephemeris.hpp"
 #include "lazo/host/errors.hpp"
-#include "lazo/precession.hpp"
+#include "lazo/sky/precession.hpp"
 
 using namespace lazo;
 using namespace lazo::host;

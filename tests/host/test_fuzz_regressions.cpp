@@ -11,7 +11,7 @@
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/host/transport.hpp"
-#include "lazo/link.hpp"
+#include "lazo/link/link.hpp"
 
 using namespace lazo;
 using namespace lazo::host;

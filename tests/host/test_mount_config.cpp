@@ -7,7 +7,7 @@
 
 #include "lazo/host/errors.hpp"
 #include "lazo/host/mount_config.hpp"
-#include "lazo/mount.hpp"
+#include "lazo/mount/mount.hpp"
 
 namespace lazo::host {
 namespace {

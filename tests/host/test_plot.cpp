@@ -19,15 +19,15 @@
 #include <variant>
 #include <vector>
 
-#include "lazo/budget.hpp"
-#include "lazo/frames.hpp"
+#include "lazo/executor/budget.hpp"
+#include "lazo/sky/frames.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/host/plot.hpp"
 #include "lazo/host/plot_figures.hpp"
 #include "lazo/host/tle_age.hpp"
-#include "lazo/planner.hpp"
-#include "lazo/sgp4.hpp"
-#include "lazo/tle.hpp"
+#include "lazo/plan/planner.hpp"
+#include "lazo/sgp4/sgp4.hpp"
+#include "lazo/elements/tle.hpp"
 #include "core/reference_iss.hpp"
 #include "tools/png_check.hpp"
 

@@ -28,16 +28,16 @@
 #include <cstring>
 
 #include "io.hpp"
-#include "lazo/element_record.hpp"
-#include "lazo/executor.hpp"
-#include "lazo/frames.hpp"
-#include "lazo/instant.hpp"
-#include "lazo/mount.hpp"
-#include "lazo/onboard.hpp"
-#include "lazo/plan_format.hpp"
-#include "lazo/sgp4.hpp"
-#include "lazo/text.hpp"
-#include "lazo/tle.hpp"
+#include "lazo/wire/element_record.hpp"
+#include "lazo/executor/executor.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/mount/mount.hpp"
+#include "lazo/onboard/onboard.hpp"
+#include "lazo/wire/plan_format.hpp"
+#include "lazo/sgp4/sgp4.hpp"
+#include "lazo/base/text.hpp"
+#include "lazo/elements/tle.hpp"
 
 namespace {
 

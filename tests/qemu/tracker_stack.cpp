@@ -30,14 +30,14 @@
 #include <cstring>
 
 #include "io.hpp"
-#include "lazo/element_record.hpp"
+#include "lazo/wire/element_record.hpp"
 #include "lazo/fw/memory_configs.hpp"
 #include "lazo/fw/tracker.hpp"
-#include "lazo/instant.hpp"
-#include "lazo/link.hpp"
-#include "lazo/mount.hpp"
-#include "lazo/refraction.hpp"
-#include "lazo/tle.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/link/link.hpp"
+#include "lazo/mount/mount.hpp"
+#include "lazo/sky/refraction.hpp"
+#include "lazo/elements/tle.hpp"
 
 namespace {
 

@@ -28,9 +28,9 @@
 #include <utility>
 #include <vector>
 
-#include "lazo/crc32.hpp"
-#include "lazo/labosat.hpp"
-#include "lazo/plan_format.hpp"
+#include "lazo/base/crc32.hpp"
+#include "lazo/wire/labosat.hpp"
+#include "lazo/wire/plan_format.hpp"
 #include "tools/cli_runner.hpp"
 #include "tools/tle_history.hpp"
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "lazo/instant.hpp"
+#include "lazo/time/instant.hpp"
 #include "tools/cli_runner.hpp"
 
 using lazo::test::run_lazo;

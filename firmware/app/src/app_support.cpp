@@ -1,6 +1,6 @@
 // Non-template parts of the firmware app: slot headers, the stored labosat header, the legacy
 // upload state machine, names.
-#include "lazo/crc32.hpp"
+#include "lazo/base/crc32.hpp"
 #include "lazo/fw/legacy.hpp"
 #include "lazo/fw/plan_store.hpp"
 #include "lazo/fw/tracker.hpp"

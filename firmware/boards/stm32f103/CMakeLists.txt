@@ -3,6 +3,7 @@
 # Part of the cortex-m3 preset build (arm-none-eabi). Each image is an ELF, a .bin for
 # st-flash / dfu-util and a map; the link fails when it does not fit 64 KiB flash / 20 KiB
 # RAM with the stack reserve, and prints flash/RAM use and the per-module table.
+set(CMAKE_CXX_STANDARD 20)  # the firmware, like the core, is C++20
 set(LAZO_FW_APP_INCLUDE "${CMAKE_SOURCE_DIR}/firmware/app/include" CACHE PATH
     "Where lazo/fw/board.hpp (the Board concept) is")
 if(NOT EXISTS "${LAZO_FW_APP_INCLUDE}/lazo/fw/board.hpp")
@@ -83,7 +84,7 @@ if(LAZO_STM32_FOOTPRINT_BOTH)
   target_compile_definitions(lazo_stm32_footprint_both PRIVATE LAZO_FOOTPRINT_ELEMENTS)
 endif()
 
-# Plan mode + the on-board elements mode (issue 8, core/include/lazo/onboard.hpp): 107 KiB,
+# Plan mode + the on-board elements mode (issue 8, core/onboard/include/lazo/onboard/onboard.hpp): 107 KiB,
 # linked for the 128 KiB CB (it does not fit the C8: docs/board-stm32f103.md).
 option(LAZO_STM32_FOOTPRINT_ONBOARD "Also link the plan + on-board elements probe" ON)
 set(LAZO_STM32_FOOTPRINT_ONBOARD_VARIANT cb CACHE STRING "cb (128 KiB; the 64 KiB c8 overflows, docs/board-stm32f103.md)")

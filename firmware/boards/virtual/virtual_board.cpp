@@ -14,7 +14,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "lazo/nmea.hpp"
+#include "lazo/link/nmea.hpp"
 
 namespace lazo::vboard {
 

@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "lazo/fw/board.hpp"
-#include "lazo/instant.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo::vboard {
 

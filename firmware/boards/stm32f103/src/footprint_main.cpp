@@ -13,17 +13,17 @@
 // the pass search and the host planner: lazo_stm32_footprint_onboard.
 #include <cstdint>
 
-#include "lazo/crc32.hpp"
-#include "lazo/element_record.hpp"
-#include "lazo/executor.hpp"
-#include "lazo/frames.hpp"
+#include "lazo/base/crc32.hpp"
+#include "lazo/wire/element_record.hpp"
+#include "lazo/executor/executor.hpp"
+#include "lazo/sky/frames.hpp"
 #include "lazo/fw/stm32f103/stm32_board.hpp"
-#include "lazo/labosat.hpp"
-#include "lazo/onboard.hpp"
-#include "lazo/passes.hpp"
-#include "lazo/plan_format.hpp"
-#include "lazo/planner.hpp"
-#include "lazo/sgp4.hpp"
+#include "lazo/wire/labosat.hpp"
+#include "lazo/onboard/onboard.hpp"
+#include "lazo/passes/passes.hpp"
+#include "lazo/wire/plan_format.hpp"
+#include "lazo/plan/planner.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 
 namespace {
 using Fn = void (*)();

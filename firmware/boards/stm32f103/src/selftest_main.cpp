@@ -8,9 +8,9 @@
 
 #include "lazo/fw/stm32f103/regs.hpp"
 #include "lazo/fw/stm32f103/stm32_board.hpp"
-#include "lazo/sgp4.hpp"
-#include "lazo/text.hpp"
-#include "lazo/tle.hpp"
+#include "lazo/sgp4/sgp4.hpp"
+#include "lazo/base/text.hpp"
+#include "lazo/elements/tle.hpp"
 
 namespace {
 using lazo::fw::stm32::Stm32Board;

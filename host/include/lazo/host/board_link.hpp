@@ -1,5 +1,5 @@
 // The host side of the board protocols over a Transport (docs/protocol.md):
-//   BoardSession   the lazo native protocol (core/include/lazo/link.hpp's LinkClient, blocking)
+//   BoardSession   the lazo native protocol (core/link/include/lazo/link/link.hpp's LinkClient, blocking)
 //   labosat_upload the reference design's labosat-v1 upload, byte for byte
 // and the plan files `lazo upload` sends (lazo native, or labosat-v1 "LABOSAT1" files).
 #pragma once
@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "lazo/labosat.hpp"
-#include "lazo/instant.hpp"
-#include "lazo/link.hpp"
-#include "lazo/mount.hpp"
+#include "lazo/wire/labosat.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/link/link.hpp"
+#include "lazo/mount/mount.hpp"
 #include "lazo/host/transport.hpp"
 
 namespace lazo::host {

@@ -29,9 +29,9 @@
 #include <string_view>
 #include <vector>
 
-#include "lazo/elements.hpp"
+#include "lazo/elements/elements.hpp"
 #include "lazo/host/elements_io.hpp"
-#include "lazo/instant.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo::host {
 

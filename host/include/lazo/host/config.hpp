@@ -28,7 +28,7 @@
 #include <string>
 #include <vector>
 
-#include "lazo/frames.hpp"
+#include "lazo/sky/frames.hpp"
 
 namespace lazo::host {
 

@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-#include "lazo/instant.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo::host {
 

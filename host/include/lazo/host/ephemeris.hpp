@@ -29,8 +29,8 @@
 #include <string_view>
 #include <vector>
 
-#include "lazo/frames.hpp"
-#include "lazo/instant.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo::host {
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "lazo/labosat.hpp"
+#include "lazo/wire/labosat.hpp"
 
 namespace lazo::host {
 

@@ -27,7 +27,7 @@
 #include <string>
 #include <string_view>
 
-#include "lazo/plan.hpp"
+#include "lazo/plan/plan.hpp"
 
 namespace lazo::host {
 

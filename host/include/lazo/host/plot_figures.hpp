@@ -23,11 +23,11 @@
 #include <string>
 #include <vector>
 
-#include "lazo/budget.hpp"
+#include "lazo/executor/budget.hpp"
 #include "lazo/host/plot.hpp"
 #include "lazo/host/simulate.hpp"
 #include "lazo/host/tle_age.hpp"
-#include "lazo/planner.hpp"
+#include "lazo/plan/planner.hpp"
 
 namespace lazo::host {
 

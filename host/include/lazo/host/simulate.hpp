@@ -1,5 +1,5 @@
 // Whole-chain simulation of a native plan (docs/simulate.md): the plan runs through the core
-// executor (lazo/executor.hpp, the firmware's code) in simulated time; each step event moves a
+// executor (lazo/executor/executor.hpp, the firmware's code) in simulated time; each step event moves a
 // motor; the motor drives its axis through a backlash dead band; the axis angles go through the
 // physical mount model (the plan's mount with its alignment plus any alignment error) to a beam
 // direction, which is compared every `step_us` (1 ms) with the true direction of the satellite.
@@ -30,12 +30,12 @@
 #include <string>
 #include <vector>
 
-#include "lazo/budget.hpp"
-#include "lazo/executor.hpp"
-#include "lazo/frames.hpp"
-#include "lazo/instant.hpp"
-#include "lazo/plan.hpp"
-#include "lazo/sgp4.hpp"
+#include "lazo/executor/budget.hpp"
+#include "lazo/executor/executor.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/plan/plan.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 
 namespace lazo::host {
 

@@ -14,7 +14,7 @@
 #include <string>
 #include <string_view>
 
-#include "lazo/instant.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo::host {
 

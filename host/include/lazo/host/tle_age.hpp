@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
-#include "lazo/elements.hpp"
-#include "lazo/instant.hpp"
+#include "lazo/elements/elements.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo::host {
 

@@ -14,7 +14,7 @@
 //     interrupt handlers (USART RX, step timer, RTC alarm) communicate with these calls
 //     through ring buffers / flags the board owns.
 //   * Times: `micros()` is a monotonic microsecond counter from boot (int64, never wraps in
-//     practice); UTC is lazo::Instant (int64 us, core/include/lazo/instant.hpp).
+//     practice); UTC is lazo::Instant (int64 us, core/time/include/lazo/time/instant.hpp).
 //
 // ---- Serial ---------------------------------------------------------------------------------
 //   serial_read(buf, cap)   copies up to cap received bytes (from the RX ring) into buf and
@@ -94,7 +94,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "lazo/instant.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo::fw {
 

@@ -35,9 +35,9 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "lazo/frames.hpp"
-#include "lazo/instant.hpp"
-#include "lazo/nmea.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/link/nmea.hpp"
 
 namespace lazo::fw {
 

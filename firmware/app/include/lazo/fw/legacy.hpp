@@ -36,7 +36,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "lazo/labosat.hpp"
+#include "lazo/wire/labosat.hpp"
 
 namespace lazo::fw {
 

@@ -32,10 +32,10 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "lazo/crc32.hpp"
-#include "lazo/element_record.hpp"
+#include "lazo/base/crc32.hpp"
+#include "lazo/wire/element_record.hpp"
 #include "lazo/fw/board.hpp"
-#include "lazo/link.hpp"
+#include "lazo/link/link.hpp"
 
 namespace lazo::fw {
 

@@ -2,7 +2,7 @@
 //
 //   boot: scan the two EEPROM slots, load the newest consistent plan, arm the RTC alarm
 //         `lead_s` before its first keyframe.
-//   link: answer the lazo native protocol (core/include/lazo/link.hpp) and, when a host opens
+//   link: answer the lazo native protocol (core/link/include/lazo/link/link.hpp) and, when a host opens
 //         with the labosat-v1 byte 0x01, the reference design's upload (legacy.hpp).
 //   pass: at the alarm - drivers on, home elevation on the switch (timeout: error, motors
 //         off), then the core executor pre-positions both axes, waits for the start instant
@@ -16,17 +16,17 @@
 #include <cstdint>
 #include <type_traits>
 
-#include "lazo/easycomm.hpp"
-#include "lazo/energy.hpp"
-#include "lazo/executor.hpp"
+#include "lazo/link/easycomm.hpp"
+#include "lazo/executor/energy.hpp"
+#include "lazo/executor/executor.hpp"
 #include "lazo/fw/board.hpp"
 #include "lazo/fw/gps.hpp"
 #include "lazo/fw/legacy.hpp"
 #include "lazo/fw/plan_store.hpp"
-#include "lazo/labosat.hpp"
-#include "lazo/link.hpp"
-#include "lazo/onboard.hpp"
-#include "lazo/plan_format.hpp"
+#include "lazo/wire/labosat.hpp"
+#include "lazo/link/link.hpp"
+#include "lazo/onboard/onboard.hpp"
+#include "lazo/wire/plan_format.hpp"
 
 namespace lazo::fw {
 
@@ -406,7 +406,7 @@ class Tracker {
            state_ == TrackerState::kParking || state_ == TrackerState::kSlewing;
   }
 
-  // ---- Easycomm II (core/include/lazo/easycomm.hpp) -----------------------------------------------
+  // ---- Easycomm II (core/link/include/lazo/link/easycomm.hpp) -----------------------------------------------
   void on_easycomm_byte(std::uint8_t byte) {
     const char c = static_cast<char>(byte);
     easycomm::Request r;

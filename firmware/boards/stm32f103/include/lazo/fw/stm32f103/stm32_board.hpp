@@ -24,7 +24,7 @@
 
 #include "lazo/fw/board.hpp"
 #include "lazo/fw/stm32f103/board_data.hpp"
-#include "lazo/instant.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo::fw::stm32 {
 

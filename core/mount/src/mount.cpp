@@ -1,0 +1,316 @@
+// Axis model and mount kinematics. See mount.hpp and docs/mounts.md.
+#include "lazo/mount/mount.hpp"
+
+#include <cmath>
+#include <cstdint>
+
+namespace lazo {
+
+namespace {
+
+inline bool finite(double x) { return std::isfinite(x); }
+
+constexpr double kInt32Max = 2147483647.0;
+constexpr double kInt32Min = -2147483648.0;
+
+Mat3 product(const Mat3& a, const Mat3& b) {
+  Mat3 r{};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      double s = 0;
+      for (int k = 0; k < 3; ++k) s += a.m[i][k] * b.m[k][j];
+      r.m[i][j] = s;
+    }
+  }
+  return r;
+}
+
+// Active right-handed rotations about the ENU axes.
+Mat3 rot_east(double deg) {  // about x (east)
+  const double c = std::cos(deg * kDegToRad);
+  const double s = std::sin(deg * kDegToRad);
+  return Mat3{{{1, 0, 0}, {0, c, -s}, {0, s, c}}};
+}
+Mat3 rot_north(double deg) {  // about y (north)
+  const double c = std::cos(deg * kDegToRad);
+  const double s = std::sin(deg * kDegToRad);
+  return Mat3{{{c, 0, s}, {0, 1, 0}, {-s, 0, c}}};
+}
+Mat3 rot_up(double deg) {  // about z (up)
+  const double c = std::cos(deg * kDegToRad);
+  const double s = std::sin(deg * kDegToRad);
+  return Mat3{{{c, -s, 0}, {s, c, 0}, {0, 0, 1}}};
+}
+
+}  // namespace
+
+// ---- Axis model -------------------------------------------------------------------------------
+
+const char* to_string(AxisErrorCode c) {
+  switch (c) {
+    case AxisErrorCode::kSteps: return "full steps per revolution and microsteps must be > 0";
+    case AxisErrorCode::kGearRatio: return "gear ratio must be a finite number > 0";
+    case AxisErrorCode::kDirection: return "direction must be +1 or -1";
+    case AxisErrorCode::kLimits: return "soft limits must be finite with min < max";
+    case AxisErrorCode::kRate: return "rate limit must be a finite number > 0";
+    case AxisErrorCode::kAccel: return "acceleration limit must be a finite number > 0";
+    case AxisErrorCode::kBacklash: return "backlash must be finite, 0..5 deg";
+    case AxisErrorCode::kHome: return "home position must lie within the soft limits";
+    case AxisErrorCode::kMicrostepRange: return "soft limit beyond the int32 microstep range";
+  }
+  return "unknown axis error";
+}
+
+Result<bool, AxisError> validate_axis(const AxisConfig& a, std::uint8_t axis) {
+  if (a.full_steps_per_rev == 0 || a.microsteps == 0) {
+    return fail(AxisError{AxisErrorCode::kSteps, axis,
+                          static_cast<double>(a.full_steps_per_rev == 0 ? a.full_steps_per_rev
+                                                                        : a.microsteps)});
+  }
+  if (!finite(a.gear_ratio) || a.gear_ratio <= 0) {
+    return fail(AxisError{AxisErrorCode::kGearRatio, axis, a.gear_ratio});
+  }
+  if (a.direction != 1 && a.direction != -1) {
+    return fail(AxisError{AxisErrorCode::kDirection, axis, static_cast<double>(a.direction)});
+  }
+  if (!finite(a.min_deg) || !finite(a.max_deg) || !(a.min_deg < a.max_deg)) {
+    return fail(AxisError{AxisErrorCode::kLimits, axis, finite(a.min_deg) ? a.max_deg : a.min_deg});
+  }
+  if (!finite(a.max_rate_deg_s) || a.max_rate_deg_s <= 0) {
+    return fail(AxisError{AxisErrorCode::kRate, axis, a.max_rate_deg_s});
+  }
+  if (!finite(a.max_accel_deg_s2) || a.max_accel_deg_s2 <= 0) {
+    return fail(AxisError{AxisErrorCode::kAccel, axis, a.max_accel_deg_s2});
+  }
+  if (!finite(a.backlash_deg) || a.backlash_deg < 0 || a.backlash_deg > kMaxBacklashDeg) {
+    return fail(AxisError{AxisErrorCode::kBacklash, axis, a.backlash_deg});
+  }
+  if (!finite(a.home_deg) || a.home_deg < a.min_deg || a.home_deg > a.max_deg) {
+    return fail(AxisError{AxisErrorCode::kHome, axis, a.home_deg});
+  }
+  // Leave room for the backlash offset and rounding: |limit| + 10 deg must fit in int32.
+  const double k = usteps_per_deg(a);
+  const double reach = (std::fmax(std::fabs(a.min_deg), std::fabs(a.max_deg)) + 10.0) * k;
+  if (!(reach < kInt32Max)) {
+    return fail(AxisError{AxisErrorCode::kMicrostepRange, axis,
+                          std::fabs(a.min_deg) > std::fabs(a.max_deg) ? a.min_deg : a.max_deg});
+  }
+  return true;
+}
+
+std::int32_t round_usteps(double usteps) {
+  const double r = std::nearbyint(usteps);
+  if (!(r > kInt32Min)) return INT32_MIN;  // also NaN
+  if (!(r < kInt32Max)) return INT32_MAX;
+  return static_cast<std::int32_t>(r);
+}
+
+const char* to_string(LimitKind k) {
+  switch (k) {
+    case LimitKind::kNone: return "within limits";
+    case LimitKind::kBelowMin: return "below the soft limit";
+    case LimitKind::kAboveMax: return "above the soft limit";
+    case LimitKind::kRate: return "over the rate limit";
+    case LimitKind::kAccel: return "over the acceleration limit";
+  }
+  return "unknown limit";
+}
+
+LimitCheck check_axis_position(const AxisConfig& a, double deg) {
+  LimitCheck c;
+  if (!(deg >= a.min_deg)) {  // NaN counts as below
+    c.kind = LimitKind::kBelowMin;
+    c.value = deg;
+    c.limit = a.min_deg;
+    c.excess = a.min_deg - deg;
+  } else if (deg > a.max_deg) {
+    c.kind = LimitKind::kAboveMax;
+    c.value = deg;
+    c.limit = a.max_deg;
+    c.excess = deg - a.max_deg;
+  }
+  return c;
+}
+
+LimitCheck check_axis_motion(const AxisConfig& a, double rate_deg_s, double accel_deg_s2) {
+  LimitCheck c;
+  const double r = std::fabs(rate_deg_s);
+  const double acc = std::fabs(accel_deg_s2);
+  if (!(r <= a.max_rate_deg_s)) {
+    c.kind = LimitKind::kRate;
+    c.value = r;
+    c.limit = a.max_rate_deg_s;
+    c.excess = r - a.max_rate_deg_s;
+  } else if (!(acc <= a.max_accel_deg_s2)) {
+    c.kind = LimitKind::kAccel;
+    c.value = acc;
+    c.limit = a.max_accel_deg_s2;
+    c.excess = acc - a.max_accel_deg_s2;
+  }
+  return c;
+}
+
+MountConfig reference_mount_config() {
+  MountConfig m;
+  m.type = MountType::kAzEl;
+  for (AxisConfig& a : m.axis) {
+    a.full_steps_per_rev = 400;
+    a.microsteps = 16;
+    a.gear_ratio = 1.0;
+    a.direction = 1;
+    a.max_rate_deg_s = 30.0;
+    a.max_accel_deg_s2 = 20.0;
+    a.backlash_deg = 0.0;
+    a.home_deg = 0.0;
+  }
+  m.axis[0].min_deg = -270.0;
+  m.axis[0].max_deg = 270.0;
+  m.axis[1].min_deg = 0.0;
+  m.axis[1].max_deg = 90.0;
+  m.alignment = Alignment{};
+  return m;
+}
+
+// ---- Kinematics ---------------------------------------------------------------------------------
+
+const char* to_string(MountType t) {
+  switch (t) {
+    case MountType::kAzEl: return "az-el";
+    case MountType::kAzElFlip: return "az-el-flip";
+    case MountType::kEquatorial: return "equatorial";
+    case MountType::kXyNorthSouth: return "xy-ns";
+    case MountType::kXyEastWest: return "xy-ew";
+  }
+  return "unknown";
+}
+
+const char* to_string(MountErrorCode c) {
+  switch (c) {
+    case MountErrorCode::kAxis: return "invalid axis";
+    case MountErrorCode::kType: return "unknown mount type";
+    case MountErrorCode::kAlignment: return "alignment terms must be finite, tilt/index <= 10 deg";
+    case MountErrorCode::kLatitude: return "equatorial mount needs a latitude in -90..90 deg";
+  }
+  return "unknown mount error";
+}
+
+double wrap180_deg(double deg) {
+  double d = std::fmod(deg, 360.0);
+  if (d > 180.0) d -= 360.0;
+  if (d <= -180.0) d += 360.0;
+  return d;
+}
+
+Mat3 alignment_rotation(const Alignment& al) {
+  return product(rot_north(al.tilt_east_deg),
+                 product(rot_east(-al.tilt_north_deg), rot_up(-al.az_offset_deg)));
+}
+
+Result<MountModel, MountError> MountModel::create(const MountConfig& config,
+                                                  double station_lat_deg) {
+  for (std::uint8_t i = 0; i < 2; ++i) {
+    const auto ok = validate_axis(config.axis[i], i);
+    if (!ok) return fail(MountError{MountErrorCode::kAxis, ok.error(), config.axis[i].min_deg});
+  }
+  const Alignment& al = config.alignment;
+  const double terms[4] = {al.az_offset_deg, al.el_index_deg, al.tilt_north_deg,
+                           al.tilt_east_deg};
+  for (double t : terms) {
+    if (!finite(t)) return fail(MountError{MountErrorCode::kAlignment, {}, t});
+  }
+  if (std::fabs(al.el_index_deg) > kMaxTiltDeg) {
+    return fail(MountError{MountErrorCode::kAlignment, {}, al.el_index_deg});
+  }
+  if (std::fabs(al.tilt_north_deg) > kMaxTiltDeg) {
+    return fail(MountError{MountErrorCode::kAlignment, {}, al.tilt_north_deg});
+  }
+  if (std::fabs(al.tilt_east_deg) > kMaxTiltDeg) {
+    return fail(MountError{MountErrorCode::kAlignment, {}, al.tilt_east_deg});
+  }
+
+  // The triad in the base frame (ENU of a perfectly aligned base).
+  Vec3 p{}, u0{}, u90{};
+  switch (config.type) {
+    case MountType::kAzEl:
+    case MountType::kAzElFlip:
+      p = {0, 0, 1};
+      u0 = {0, 1, 0};
+      u90 = {1, 0, 0};
+      break;
+    case MountType::kEquatorial: {
+      if (!finite(station_lat_deg) || station_lat_deg < -90.0 || station_lat_deg > 90.0) {
+        return fail(MountError{MountErrorCode::kLatitude, {}, station_lat_deg});
+      }
+      const double sl = std::sin(station_lat_deg * kDegToRad);
+      const double cl = std::cos(station_lat_deg * kDegToRad);
+      p = {0, cl, sl};     // north celestial pole
+      u0 = {0, -sl, cl};   // the celestial equator on the upper meridian
+      u90 = {-1, 0, 0};    // west: hour angle grows westwards
+      break;
+    }
+    case MountType::kXyNorthSouth:
+      p = {0, 1, 0};
+      u0 = {0, 0, 1};
+      u90 = {1, 0, 0};
+      break;
+    case MountType::kXyEastWest:
+      p = {1, 0, 0};
+      u0 = {0, 0, 1};
+      u90 = {0, 1, 0};
+      break;
+    default:
+      return fail(MountError{MountErrorCode::kType, {}, static_cast<double>(config.type)});
+  }
+  const Mat3 r = alignment_rotation(al);
+  MountModel m;
+  m.cfg_ = config;
+  m.p_ = mul(r, p);
+  m.u0_ = mul(r, u0);
+  m.u90_ = mul(r, u90);
+  m.index_deg_ = al.el_index_deg;
+  return m;
+}
+
+Vec3 MountModel::forward(double a0_deg, double a1_deg) const {
+  const double a0 = a0_deg * kDegToRad;
+  const double a1 = (a1_deg + index_deg_) * kDegToRad;
+  const double c0 = std::cos(a0);
+  const double s0 = std::sin(a0);
+  const double c1 = std::cos(a1);
+  const double s1 = std::sin(a1);
+  return {c1 * (c0 * u0_.x + s0 * u90_.x) + s1 * p_.x,
+          c1 * (c0 * u0_.y + s0 * u90_.y) + s1 * p_.y,
+          c1 * (c0 * u0_.z + s0 * u90_.z) + s1 * p_.z};
+}
+
+AxisAngles MountModel::inverse(Vec3 enu, int branch) const {
+  const double du0 = dot(enu, u0_);
+  const double du90 = dot(enu, u90_);
+  const double dp = dot(enu, p_);
+  const double a0 = std::atan2(du90, du0) * kRadToDeg;
+  const double a1_true = std::atan2(dp, std::sqrt(du0 * du0 + du90 * du90)) * kRadToDeg;
+  if (branch == 0) return AxisAngles{{a0, a1_true - index_deg_}};
+  return AxisAngles{{wrap180_deg(a0 + 180.0), 180.0 - a1_true - index_deg_}};
+}
+
+double MountModel::best_secondary_deg(double a0_deg, Vec3 enu, double* residual_deg) const {
+  const double a0 = a0_deg * kDegToRad;
+  const double c0 = std::cos(a0);
+  const double s0 = std::sin(a0);
+  const Vec3 u = c0 * u0_ + s0 * u90_;
+  const Vec3 n = (-s0) * u0_ + c0 * u90_;  // the secondary axis: normal of the swept circle
+  const double du = dot(enu, u);
+  const double dp = dot(enu, p_);
+  if (residual_deg != nullptr) {
+    *residual_deg = std::atan2(std::fabs(dot(enu, n)), std::sqrt(du * du + dp * dp)) * kRadToDeg;
+  }
+  return std::atan2(dp, du) * kRadToDeg - index_deg_;
+}
+
+double MountModel::singularity_distance_deg(Vec3 enu) const {
+  return std::atan2(norm(cross(enu, p_)), std::fabs(dot(enu, p_))) * kRadToDeg;
+}
+
+bool MountModel::second_branch_allowed() const { return cfg_.type != MountType::kAzEl; }
+
+}  // namespace lazo

@@ -1,0 +1,925 @@
+// On-board pass search and plan generation (onboard.hpp).
+#include "lazo/onboard/onboard.hpp"
+
+#include <cmath>
+
+#include "lazo/mount/mount.hpp"
+#include "lazo/sky/refraction.hpp"
+#include "lazo/sky/sun.hpp"
+#include "lazo/base/text.hpp"
+
+namespace lazo {
+
+namespace {
+
+constexpr double kGrazingMarginDeg = 10.0;  // refine coarse local maxima this close under the threshold
+constexpr double kGolden = 0.38196601125010515;  // 2 - phi
+
+OnboardError make_error(OnboardErrorCode c) {
+  OnboardError e{};
+  e.code = c;
+  return e;
+}
+
+// The satellite as the station sees it: SGP4 + TEME->PEF + ENU (+ refraction), as the host's
+// `lazo plan` track does.
+struct Sky {
+  const sgp4::Propagator* sat;
+  const StationFrame* frame;
+  double dut1_s;
+  RefractionSettings refraction;
+  std::uint32_t evaluations = 0;
+  sgp4::Status status = sgp4::Status::kOk;
+  Instant failed_at{};
+
+  // Unit ENU direction and elevation (apparent when refraction is on), deg.
+  bool look(Instant t, Vec3* enu_unit, double* el_deg) {
+    sgp4::StateTeme st{};
+    ++evaluations;
+    const sgp4::Status s = sat->propagate_at(t, &st);
+    if (s != sgp4::Status::kOk) {
+      status = s;
+      failed_at = t;
+      return false;
+    }
+    const Vec3 v = enu_km(*frame, earth_rotation_at(t, dut1_s), vec3_from(st.r_km));
+    const double horiz = std::sqrt(v.x * v.x + v.y * v.y);
+    double el = std::atan2(v.z, horiz) * kRadToDeg;
+    if (refraction.model != RefractionModel::kNone) {
+      el = apparent_from_geometric_deg(el, refraction);
+      const double e = el * kDegToRad;
+      const double c = std::cos(e) / horiz;
+      *enu_unit = Vec3{c * v.x, c * v.y, std::sin(e)};
+    } else {
+      *enu_unit = (1.0 / norm(v)) * v;
+    }
+    *el_deg = el;
+    return true;
+  }
+  bool elevation(Instant t, double* el_deg) {
+    Vec3 u{};
+    return look(t, &u, el_deg);
+  }
+};
+
+OnboardError propagation_error(const Sky& sky) {
+  OnboardError e = make_error(OnboardErrorCode::kPropagation);
+  e.status = sky.status;
+  e.at = sky.failed_at;
+  return e;
+}
+
+// Out-of-line failure returns: the error is built in the callee, so the many error exits of the
+// planner do not each reserve an OnboardError (~150 B) in its stack frame.
+template <class T>
+[[gnu::noinline]] Result<T, OnboardError> failure(const OnboardError& e) {
+  return fail(e);
+}
+template <class T>
+[[gnu::noinline]] Result<T, OnboardError> prop_failure(const Sky& sky) {
+  return fail(propagation_error(sky));
+}
+template <class T>
+[[gnu::noinline]] Result<T, OnboardError> code_failure(OnboardErrorCode c) {
+  return fail(make_error(c));
+}
+
+// The crossing of the threshold in (lo, hi]: lo on one side, hi on the other; returns the first
+// instant on hi's side to within tol.
+bool bisect(Sky& sky, Instant lo, Instant hi, double thr, std::int64_t tol_us, Instant* out) {
+  double el_lo = 0;
+  if (!sky.elevation(lo, &el_lo)) return false;
+  const bool lo_above = el_lo >= thr;
+  while (hi - lo > tol_us) {
+    const Instant mid = lo + (hi - lo) / 2;
+    double el = 0;
+    if (!sky.elevation(mid, &el)) return false;
+    if ((el >= thr) == lo_above) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  *out = hi;
+  return true;
+}
+
+// Golden-section maximum of the elevation in [a, b] to within tol.
+bool golden_max(Sky& sky, Instant a, Instant b, std::int64_t tol_us, Instant* t_max, double* el_max) {
+  Instant c = a + static_cast<std::int64_t>(kGolden * static_cast<double>(b - a));
+  Instant d = b - (c - a);
+  double fc = 0, fd = 0;
+  if (!sky.elevation(c, &fc) || !sky.elevation(d, &fd)) return false;
+  while (b - a > tol_us) {
+    if (fc >= fd) {
+      b = d;
+      d = c;
+      fd = fc;
+      c = a + (b - d);
+      if (!sky.elevation(c, &fc)) return false;
+    } else {
+      a = c;
+      c = d;
+      fc = fd;
+      d = b - (c - a);
+      if (!sky.elevation(d, &fd)) return false;
+    }
+    if (c > d) {  // integer rounding of a tiny bracket
+      const Instant t = c;
+      c = d;
+      d = t;
+      const double f = fc;
+      fc = fd;
+      fd = f;
+    }
+  }
+  *t_max = fc >= fd ? c : d;
+  *el_max = fc >= fd ? fc : fd;
+  return true;
+}
+
+std::int64_t coarse_step(const sgp4::Propagator& sat, const OnboardSettings& s) {
+  if (s.coarse_step_us > 0) return s.coarse_step_us;
+  const double step_s = sat.period_min() * 60.0 / 100.0;
+  const double clamped = step_s < 10.0 ? 10.0 : (step_s > 300.0 ? 300.0 : step_s);
+  return static_cast<std::int64_t>(clamped * 1e6);
+}
+
+bool settings_ok(const OnboardSettings& s, double* bad) {
+  const auto out = [&](double v) {
+    *bad = v;
+    return false;
+  };
+  if (s.keyframe_step_us < 100'000 || s.keyframe_step_us > 1'000'000) {
+    return out(static_cast<double>(s.keyframe_step_us));
+  }
+  if (s.coarse_step_us < 0 || s.coarse_step_us > 600'000'000) return out(static_cast<double>(s.coarse_step_us));
+  if (s.edge_tolerance_us < 1'000 || s.edge_tolerance_us > 100'000) {
+    return out(static_cast<double>(s.edge_tolerance_us));
+  }
+  if (s.search_span_us <= 0 || s.search_span_us > 30 * 86'400'000'000LL) {
+    return out(static_cast<double>(s.search_span_us));
+  }
+  if (!(s.rate_margin >= 0.5 && s.rate_margin <= 1.0)) return out(s.rate_margin);
+  if (!(s.accel_margin >= 0.5 && s.accel_margin <= 1.0)) return out(s.accel_margin);
+  if (s.min_lead_in_us < 0 || s.min_lead_in_us > 60'000'000) return out(static_cast<double>(s.min_lead_in_us));
+  for (double v : s.current_axis_deg) {
+    if (!std::isfinite(v)) return out(v);
+  }
+  return true;
+}
+
+Result<OnboardPass, OnboardError> next_pass(Sky& sky, const StationRecord& station, Instant now,
+                                            const OnboardSettings& s) {
+  const double thr = station.min_elevation_deg;
+  const std::int64_t step = coarse_step(*sky.sat, s);
+  const Instant end = now + s.search_span_us;
+  // Coarse samples: the last three (t0 < t1 < t2) for the local-maximum test.
+  Instant t1 = now;
+  double e1 = 0;
+  if (!sky.elevation(t1, &e1)) return prop_failure<OnboardPass>(sky);
+  bool above = e1 >= thr;  // in progress at now: skipped until it sets
+  Instant t0 = t1;
+  double e0 = e1;
+  while (t1 < end) {
+    const Instant t2 = t1 + step;
+    double e2 = 0;
+    if (!sky.elevation(t2, &e2)) return prop_failure<OnboardPass>(sky);
+    Instant aos{};
+    bool rises = false;
+    Instant search_from = t1;
+    if (!above && e2 >= thr) {
+      if (!bisect(sky, t1, t2, thr, s.edge_tolerance_us, &aos)) return prop_failure<OnboardPass>(sky);
+      rises = true;
+    } else if (!above && t0 < t1 && e1 > e0 && e1 > e2 && e1 >= thr - kGrazingMarginDeg) {
+      // A maximum under the threshold between t0 and t2: is the true maximum above it?
+      Instant tm{};
+      double em = 0;
+      if (!golden_max(sky, t0, t2, s.edge_tolerance_us, &tm, &em)) return prop_failure<OnboardPass>(sky);
+      if (em >= thr) {
+        if (!bisect(sky, t0, tm, thr, s.edge_tolerance_us, &aos)) return prop_failure<OnboardPass>(sky);
+        rises = true;
+        search_from = tm;
+      }
+    }
+    if (rises) {
+      // Step from the rise until it sets, then bisect the set.
+      Instant a = search_from < aos ? aos : search_from;
+      for (;;) {
+        const Instant b = a + step;
+        double eb = 0;
+        if (!sky.elevation(b, &eb)) return prop_failure<OnboardPass>(sky);
+        if (eb < thr) {
+          Instant los{};
+          if (!bisect(sky, a, b, thr, s.edge_tolerance_us, &los)) return prop_failure<OnboardPass>(sky);
+          // The last instant above is los - tolerance at worst; LOS = first instant below.
+          OnboardPass p{aos, aos, los, 0.0};
+          if (!golden_max(sky, aos, los, s.edge_tolerance_us, &p.tca, &p.max_elevation_deg)) {
+            return prop_failure<OnboardPass>(sky);
+          }
+          return p;
+        }
+        a = b;
+        if (a - aos > s.search_span_us) return code_failure<OnboardPass>(OnboardErrorCode::kNoPass);
+      }
+    }
+    if (above && e2 < thr) above = false;
+    t0 = t1;
+    e0 = e1;
+    t1 = t2;
+    e1 = e2;
+  }
+  return code_failure<OnboardPass>(OnboardErrorCode::kNoPass);
+}
+
+// ---- Track generation --------------------------------------------------------------------------
+
+struct Track {
+  Sky* sky;
+  const MountModel* mount;
+  Instant aos;
+  Instant los;
+  std::int64_t step_us;
+  std::size_t n;  // keyframes on the track: aos, aos + h, ..., los
+  [[nodiscard]] Instant at(std::ptrdiff_t k) const {
+    if (k >= static_cast<std::ptrdiff_t>(n) - 1) {
+      return los + (k - (static_cast<std::ptrdiff_t>(n) - 1)) * step_us;
+    }
+    return aos + k * step_us;
+  }
+};
+
+struct Generated {
+  double min_deg[2];
+  double max_deg[2];
+  double first_deg[2];     // axis angles at AOS (primary unwrapped, before the shift)
+  double first_rate[2];    // deg/s at AOS
+  double last_deg[2];
+  double last_rate[2];
+  double peak_rate[2];
+  double peak_accel[2];
+  bool violates;           // rate or accel over the planning limits
+  OnboardError violation;  // the first one
+};
+
+// Axis angles at keyframe k of solution `branch`, primary continued from *prev_primary.
+bool angles(const Track& tr, std::ptrdiff_t k, int branch, double* prev_primary, bool first,
+            double out[2]) {
+  Vec3 u{};
+  double el = 0;
+  if (!tr.sky->look(tr.at(k), &u, &el)) return false;
+  const AxisAngles a = tr.mount->inverse(u, branch);
+  out[0] = first ? a.deg[0] : *prev_primary + wrap180_deg(a.deg[0] - *prev_primary);
+  out[1] = a.deg[1];
+  *prev_primary = out[0];
+  return true;
+}
+
+// Receives track keyframe k (1..n; t_us not set) as it is generated (null: ranges only).
+struct KeyframeOut {
+  void (*fn)(void* ctx, std::size_t k, const Keyframe& kf) = nullptr;
+  void* ctx = nullptr;
+};
+
+// Generates keyframes 1..n of the track (index 0 is the lead-in keyframe) with the primary
+// shifted by shift_deg (plus shift_usteps whole microsteps), in order, into `out`; collects
+// ranges, end states and limit violations.
+bool generate(const Track& tr, int branch, double shift_deg, std::int32_t shift_usteps,
+              const OnboardSettings& s, const KeyframeOut& emit, Generated* g) {
+  const MountConfig& cfg = tr.mount->config();
+  double prev = 0;
+  double a_prev[2], a_cur[2], a_next[2];
+  double rate_prev[2] = {0, 0};
+  if (!angles(tr, -1, branch, &prev, true, a_prev) || !angles(tr, 0, branch, &prev, false, a_cur)) {
+    return false;
+  }
+  g->violates = false;
+  for (int i = 0; i < 2; ++i) {
+    g->min_deg[i] = a_cur[i];
+    g->max_deg[i] = a_cur[i];
+    g->peak_rate[i] = 0;
+    g->peak_accel[i] = 0;
+  }
+  for (std::size_t k = 0; k < tr.n; ++k) {
+    const auto ks = static_cast<std::ptrdiff_t>(k);
+    if (!angles(tr, ks + 1, branch, &prev, false, a_next)) return false;
+    const double h1 = static_cast<double>(tr.at(ks) - tr.at(ks - 1)) * 1e-6;
+    const double h2 = static_cast<double>(tr.at(ks + 1) - tr.at(ks)) * 1e-6;
+    Keyframe out{};  // t_us: set by the caller (plan time)
+    for (int i = 0; i < 2; ++i) {
+      // Derivative at the middle node of the parabola through three (non-uniform) samples.
+      const double rate = (a_next[i] - a_cur[i]) * h1 / (h2 * (h1 + h2)) +
+                          (a_cur[i] - a_prev[i]) * h2 / (h1 * (h1 + h2));
+      const double deg = a_cur[i] + (i == 0 ? shift_deg : 0.0);
+      const AxisConfig& ax = cfg.axis[i];
+      out.pos_usteps[i] = round_usteps(usteps_from_deg(ax, deg)) + (i == 0 ? shift_usteps : 0);
+      out.rate_usteps_s[i] = plan_quantise_rate(static_cast<float>(usteps_from_deg(ax, rate)));
+      if (deg < g->min_deg[i]) g->min_deg[i] = deg;
+      if (deg > g->max_deg[i]) g->max_deg[i] = deg;
+      if (k == 0) {
+        g->min_deg[i] = g->max_deg[i] = deg;
+        g->first_deg[i] = deg;
+        g->first_rate[i] = rate;
+      }
+      g->last_deg[i] = deg;
+      g->last_rate[i] = rate;
+      const double accel = k == 0 ? 0.0 : (rate - rate_prev[i]) / h1;
+      rate_prev[i] = rate;
+      if (std::fabs(rate) > g->peak_rate[i]) g->peak_rate[i] = std::fabs(rate);
+      if (std::fabs(accel) > g->peak_accel[i]) g->peak_accel[i] = std::fabs(accel);
+      const double rate_lim = s.rate_margin * ax.max_rate_deg_s;
+      const double accel_lim = s.accel_margin * ax.max_accel_deg_s2;
+      if (!g->violates && (std::fabs(rate) > rate_lim || std::fabs(accel) > accel_lim)) {
+        g->violates = true;
+        OnboardError e = make_error(OnboardErrorCode::kKeyhole);
+        e.axis = static_cast<std::uint8_t>(i);
+        e.at = tr.at(ks);
+        e.accel = std::fabs(rate) <= rate_lim;
+        e.value = e.accel ? std::fabs(accel) : std::fabs(rate);
+        e.limit = e.accel ? accel_lim : rate_lim;
+        g->violation = e;
+      }
+      a_prev[i] = a_cur[i];
+      a_cur[i] = a_next[i];
+    }
+    if (emit.fn != nullptr) emit.fn(emit.ctx, k + 1, out);
+  }
+  return true;
+}
+
+// The k*360 shift of the primary range [lo, hi] inside [min, max] closest to park; false: none.
+bool choose_shift(double lo, double hi, double first, double min_deg, double max_deg, double park,
+                  std::int32_t* turns) {
+  const double k_min = std::ceil((min_deg - lo) / 360.0);
+  const double k_max = std::floor((max_deg - hi) / 360.0);
+  if (k_min > k_max) return false;
+  double k = std::nearbyint((park - first) / 360.0);
+  if (k < k_min) k = k_min;
+  if (k > k_max) k = k_max;
+  // Nearest-of-two check around the clamped value (the range may cut the nearest).
+  for (double c = k - 1; c <= k + 1; c += 1) {
+    if (c >= k_min && c <= k_max &&
+        std::fabs(first + 360.0 * c - park) < std::fabs(first + 360.0 * k - park)) {
+      k = c;
+    }
+  }
+  *turns = static_cast<std::int32_t>(k);
+  return true;
+}
+
+// Lead-in/out duration (whole ms) for keyframe rates: max(min_lead_in, |rate| / (margin * accel)).
+std::int64_t lead_us(const MountConfig& cfg, const Keyframe& k, const OnboardSettings& s) {
+  double t_s = static_cast<double>(s.min_lead_in_us) * 1e-6;
+  for (int i = 0; i < 2; ++i) {
+    const double accel = usteps_per_deg(cfg.axis[i]) * cfg.axis[i].max_accel_deg_s2;
+    const double need = std::fabs(static_cast<double>(k.rate_usteps_s[i])) / (s.accel_margin * accel);
+    if (need > t_s) t_s = need;
+  }
+  return static_cast<std::int64_t>(std::ceil(t_s * 1e3)) * 1000;
+}
+
+// Soft limits of an axis in microsteps (ordered), rounded as positions are.
+void limits_usteps(const AxisConfig& ax, double* lo, double* hi) {
+  const double a = std::nearbyint(usteps_from_deg(ax, ax.min_deg));
+  const double b = std::nearbyint(usteps_from_deg(ax, ax.max_deg));
+  *lo = a < b ? a : b;
+  *hi = a < b ? b : a;
+}
+
+// The rest keyframe reached from/to keyframe k with constant acceleration over dt_us (negative:
+// a lead-in before k): position p + r dt / 2, rate 0. false when it leaves a soft limit.
+bool rest_keyframe(const MountConfig& cfg, const Keyframe& k, std::int64_t dt_us, Keyframe* out) {
+  Keyframe r{};
+  r.t_us = k.t_us + dt_us;
+  for (int i = 0; i < 2; ++i) {
+    const double p = static_cast<double>(k.pos_usteps[i]) +
+                     static_cast<double>(k.rate_usteps_s[i]) * static_cast<double>(dt_us) * 0.5e-6;
+    double lo = 0, hi = 0;
+    limits_usteps(cfg.axis[i], &lo, &hi);
+    const double q = std::nearbyint(p);
+    if (q < lo || q > hi) return false;
+    r.pos_usteps[i] = static_cast<std::int32_t>(q);
+    r.rate_usteps_s[i] = 0.0f;
+  }
+  *out = r;
+  return true;
+}
+
+// Emission allowed at t: target at or above the minimum elevation, outside the Sun cone.
+// guard_deg widens both limits, as the host planner does (planner.cpp block_at).
+bool emission_ok(Sky& sky, const StationRecord& st, double guard_deg, Instant t, bool* ok) {
+  Vec3 u{};
+  double el = 0;
+  if (!sky.look(t, &u, &el)) return false;
+  bool allowed = el >= st.min_elevation_deg + guard_deg;
+  if (allowed && st.sun_exclusion_deg > 0.0) {
+    const SunPosition sun = sun_position_at(t);
+    const Vec3 s = enu_km(*sky.frame, earth_rotation_at(t, sky.dut1_s), sun_teme_km(sun));
+    allowed = angle_between_rad(u, s) * kRadToDeg >= st.sun_exclusion_deg + guard_deg;
+  }
+  *ok = allowed;
+  return true;
+}
+
+// Edge between a (state sa) and b (the other state), to within tol: first instant of b's state.
+bool emission_edge(Sky& sky, const StationRecord& st, double guard_deg, Instant a, Instant b, bool sa,
+                   std::int64_t tol_us, Instant* out) {
+  while (b - a > tol_us) {
+    const Instant mid = a + (b - a) / 2;
+    bool m = false;
+    if (!emission_ok(sky, st, guard_deg, mid, &m)) return false;
+    if (m == sa) {
+      a = mid;
+    } else {
+      b = mid;
+    }
+  }
+  *out = b;
+  return true;
+}
+
+// Out of line: the header (~250 B) is not in the frame that is live while SGP4 runs.
+[[gnu::noinline]] Result<bool, PlanFormatError> begin_onboard_plan(
+    PlanEncoder* enc, const ElementSet& elements, const StationRecord& station, const MountConfig& mount,
+    Instant start, std::size_t keyframe_count, const PlanSink& sink) {
+  PlanHeader h{};
+  h.start = start;
+  h.norad_id = elements.norad_id;
+  h.elements_epoch = elements.epoch;
+  h.station = station.station;
+  h.mount = mount;
+  h.refraction = station.refraction;
+  h.dut1_s = station.dut1_s;
+  h.time_bias_s = 0.0;
+  return enc->begin(h, keyframe_count, sink);
+}
+
+// Pass 2 of the track: where the track can start and end (a lead-in from rest / a lead-out to
+// rest inside the soft limits) and the first keyframe after the start outside them.
+struct EndScan {
+  const MountConfig* mount;
+  const OnboardSettings* settings;
+  const Track* tr;
+  std::size_t k0 = 0;  // 0: none yet
+  std::size_t k1 = 0;
+  Keyframe rest_in{};
+  Keyframe rest_out{};
+  bool outside = false;
+  std::size_t outside_k = 0;
+  std::uint8_t outside_axis = 0;
+  double outside_usteps = 0;
+  std::int64_t outside_t_us = 0;
+  static void on_keyframe(void* ctx, std::size_t k, const Keyframe& kf) {
+    auto* sc = static_cast<EndScan*>(ctx);
+    Keyframe f = kf;
+    f.t_us = sc->tr->at(static_cast<std::ptrdiff_t>(k) - 1) - sc->tr->aos;
+    if (sc->k0 == 0) {
+      if (!rest_keyframe(*sc->mount, f, -lead_us(*sc->mount, f, *sc->settings), &sc->rest_in)) return;
+      sc->k0 = k;
+    }
+    for (int i = 0; i < 2 && !sc->outside; ++i) {
+      double lo = 0, hi = 0;
+      limits_usteps(sc->mount->axis[i], &lo, &hi);
+      const auto p = static_cast<double>(f.pos_usteps[i]);
+      if (p < lo || p > hi) {
+        sc->outside = true;
+        sc->outside_k = k;
+        sc->outside_axis = static_cast<std::uint8_t>(i);
+        sc->outside_usteps = p;
+        sc->outside_t_us = f.t_us;
+      }
+    }
+    Keyframe out{};
+    if (k > sc->k0 && rest_keyframe(*sc->mount, f, lead_us(*sc->mount, f, *sc->settings), &out)) {
+      sc->k1 = k;
+      sc->rest_out = out;
+    }
+  }
+};
+
+// The stored keyframes verified as the host planner verifies its own: the cubic's acceleration
+// is linear in each segment, so its extrema are at the ends; rates peak at the ends or the
+// vertex. At a high cadence the rounding of positions to whole microsteps alone gives
+// accelerations of order 6 * 0.5 usteps / h^2 (at 10 Hz: 300 usteps/s^2 = 17 deg/s^2 on the
+// reference mount). false: *e is set.
+bool verify_segment(const MountConfig& mount, const Keyframe& a, const Keyframe& b, Instant plan_start,
+                    OnboardError* e) {
+  for (int i = 0; i < 2; ++i) {
+    const HermiteSegment seg = hermite_segment(a, b, i);
+    const double h2 = seg.inv_h_s * seg.inv_h_s;
+    const double a0 = 2.0 * seg.c2 * h2;
+    const double a1 = (2.0 * seg.c2 + 6.0 * seg.c3) * h2;
+    const double amax = usteps_per_deg(mount.axis[i]) * mount.axis[i].max_accel_deg_s2;
+    const double worst = std::fabs(a0) > std::fabs(a1) ? std::fabs(a0) : std::fabs(a1);
+    double rmax = std::fabs(seg.r1);
+    if (std::fabs(seg.r1 + seg.r2 + seg.r3) > rmax) rmax = std::fabs(seg.r1 + seg.r2 + seg.r3);
+    if (seg.r3 != 0.0) {
+      const double sv = -seg.r2 / (2.0 * seg.r3);
+      if (sv > 0.0 && sv < 1.0) {
+        const double rv = std::fabs(seg.r1 + sv * (seg.r2 + sv * seg.r3));
+        if (rv > rmax) rmax = rv;
+      }
+    }
+    const double vmax = usteps_per_deg(mount.axis[i]) * mount.axis[i].max_rate_deg_s;
+    if (worst > amax || rmax > vmax) {
+      *e = make_error(OnboardErrorCode::kStoredLimit);
+      e->axis = static_cast<std::uint8_t>(i);
+      e->accel = worst > amax;
+      e->at = plan_start + a.t_us;
+      e->value = (e->accel ? worst : rmax) / usteps_per_deg(mount.axis[i]);
+      e->limit = e->accel ? mount.axis[i].max_accel_deg_s2 : mount.axis[i].max_rate_deg_s;
+      return false;
+    }
+  }
+  return true;
+}
+
+// Pass 3: the stored keyframes in order -- verified, encoded, and copied to the caller's array
+// when there is one.
+struct PlanWriter {
+  const MountConfig* mount;
+  const Track* tr;
+  PlanEncoder* enc;
+  Keyframe* kf_out;        // optional
+  Instant plan_start;
+  Instant track_start;
+  std::int64_t lead_in = 0;
+  std::size_t k0 = 0;
+  std::size_t k1 = 0;
+  std::size_t index = 0;   // keyframes written
+  Keyframe prev{};
+  bool failed = false;
+  OnboardError error{};
+
+  void put(const Keyframe& f) {
+    if (failed) return;
+    if (index > 0 && !verify_segment(*mount, prev, f, plan_start, &error)) {
+      failed = true;
+      return;
+    }
+    const auto r = enc->add(f);
+    if (!r) {
+      failed = true;
+      error = make_error(OnboardErrorCode::kEncode);
+      error.format_error = r.error();
+      return;
+    }
+    if (kf_out != nullptr) kf_out[index] = f;
+    ++index;
+    prev = f;
+  }
+  static void on_keyframe(void* ctx, std::size_t k, const Keyframe& kf) {
+    auto* w = static_cast<PlanWriter*>(ctx);
+    if (k < w->k0 || k > w->k1) return;
+    Keyframe f = kf;
+    f.t_us = w->lead_in + (w->tr->at(static_cast<std::ptrdiff_t>(k) - 1) - w->track_start);
+    w->put(f);
+  }
+};
+
+struct MemorySink {
+  std::uint8_t* out;
+  std::size_t cap;
+  std::size_t pos = 0;
+  static bool write(void* ctx, const std::uint8_t* d, std::size_t n) {
+    auto* m = static_cast<MemorySink*>(ctx);
+    if (m->out == nullptr || n > m->cap - m->pos) return false;
+    for (std::size_t i = 0; i < n; ++i) m->out[m->pos + i] = d[i];
+    m->pos += n;
+    return true;
+  }
+};
+
+struct PlanTarget {
+  Keyframe* keyframes;          // optional copy of the stored keyframes
+  std::size_t keyframe_capacity;
+  bool keyframes_required;
+  EmissionWindow* windows;
+  std::size_t window_capacity;
+  const PlanSink* sink;
+  PlanPatch (*patches)[2];
+};
+
+Result<OnboardResult, OnboardError> plan_impl(const ElementSet& elements, const StationRecord& station,
+                                              const MountConfig& mount, Instant now,
+                                              const OnboardSettings& settings, const PlanTarget& out);
+
+}  // namespace
+
+Result<OnboardPass, OnboardError> onboard_next_pass(const sgp4::Propagator& sat,
+                                                    const StationFrame& frame,
+                                                    const StationRecord& station, Instant now,
+                                                    const OnboardSettings& settings,
+                                                    std::uint32_t* evaluations) {
+  double bad = 0;
+  if (!settings_ok(settings, &bad)) {
+    OnboardError e = make_error(OnboardErrorCode::kSettings);
+    e.value = bad;
+    return fail(e);
+  }
+  Sky sky{&sat, &frame, station.dut1_s, station.refraction};
+  auto r = next_pass(sky, station, now, settings);
+  if (evaluations != nullptr) *evaluations = sky.evaluations;
+  return r;
+}
+
+namespace {
+Result<OnboardResult, OnboardError> plan_impl(const ElementSet& elements, const StationRecord& station,
+                                              const MountConfig& mount, Instant now,
+                                              const OnboardSettings& settings, const PlanTarget& out) {
+  OnboardError e{};
+  double bad = 0;
+  if (!settings_ok(settings, &bad)) {
+    e = make_error(OnboardErrorCode::kSettings);
+    e.value = bad;
+    return failure<OnboardResult>(e);
+  }
+  const auto sat = sgp4::Propagator::create(elements);
+  if (!sat) {
+    e = make_error(OnboardErrorCode::kElements);
+    e.init_error = sat.error();
+    return failure<OnboardResult>(e);
+  }
+  const auto frame = make_station_frame(station.station);
+  if (!frame) {
+    e = make_error(OnboardErrorCode::kStation);
+    e.station_error = frame.error();
+    return failure<OnboardResult>(e);
+  }
+  const auto model = MountModel::create(mount, station.station.lat_deg);
+  if (!model) {
+    e = make_error(OnboardErrorCode::kMount);
+    e.mount_error = model.error();
+    return failure<OnboardResult>(e);
+  }
+  Sky sky{&*sat, &*frame, station.dut1_s, station.refraction};
+  const auto pass = next_pass(sky, station, now, settings);
+  if (!pass) return failure<OnboardResult>(pass.error());
+
+  OnboardResult res{};
+  res.pass = *pass;
+  const std::int64_t h = settings.keyframe_step_us;
+  const std::int64_t span = pass->los - pass->aos;
+  Track tr{&sky, &*model, pass->aos, pass->los, h,
+           static_cast<std::size_t>((span + h - 1) / h) + 1};
+  const std::size_t needed = tr.n + 2;
+  if (out.keyframes_required && (out.keyframes == nullptr || out.keyframe_capacity < needed)) {
+    e = make_error(OnboardErrorCode::kKeyframeCapacity);
+    e.needed = needed;
+    return failure<OnboardResult>(e);
+  }
+
+  // Pass 1 (ranges only). The direct (first) solution. A keyhole (rate or acceleration over the
+  // planning limits) is refused on every mount: the second solution has the same primary rate
+  // at the culmination, and the host planner's corner cut / flip transition is not on the board.
+  Generated g{};
+  int branch = 0;
+  if (!generate(tr, 0, 0.0, 0, settings, KeyframeOut{}, &g)) return prop_failure<OnboardResult>(sky);
+  if (g.violates) return failure<OnboardResult>(g.violation);
+  const double park = settings.has_current_position ? settings.current_axis_deg[0]
+                                                    : mount.axis[0].home_deg;
+  std::int32_t turns = 0;
+  bool fits = choose_shift(g.min_deg[0], g.max_deg[0], g.first_deg[0], mount.axis[0].min_deg,
+                           mount.axis[0].max_deg, park, &turns);
+  if (!fits && settings.allow_flip && model->second_branch_allowed()) {
+    // The primary range fits no k*360 (a cable-wrap limit narrower than the pass): the second
+    // solution (primary + 180, secondary mirrored over the top) may.
+    const Generated direct = g;
+    if (!generate(tr, 1, 0.0, 0, settings, KeyframeOut{}, &g)) return prop_failure<OnboardResult>(sky);
+    if (g.violates) return failure<OnboardResult>(g.violation);
+    fits = choose_shift(g.min_deg[0], g.max_deg[0], g.first_deg[0], mount.axis[0].min_deg,
+                        mount.axis[0].max_deg, park, &turns);
+    branch = 1;
+    if (!fits) g = direct;
+  }
+  if (!fits) {
+    e = make_error(OnboardErrorCode::kNoShiftFits);
+    e.value = g.min_deg[0];
+    e.value2 = g.max_deg[0];
+    e.limit = mount.axis[0].min_deg;
+    e.limit2 = mount.axis[0].max_deg;
+    return failure<OnboardResult>(e);
+  }
+  double shift_deg = 0.0;
+  std::int32_t shift_n = 0;
+  if (turns != 0) {
+    const double shift = 360.0 * turns;
+    const double shift_usteps = usteps_from_deg(mount.axis[0], shift);
+    if (shift_usteps == std::nearbyint(shift_usteps) && std::fabs(shift_usteps) < 1e9) {
+      // A whole number of microsteps: round(x + N) == round(x) + N.
+      shift_n = static_cast<std::int32_t>(shift_usteps);
+    } else {
+      shift_deg = shift;
+    }
+  }
+
+  // Pass 2. Track keyframes k = 1..n are at tr.at(k - 1). Where a lead-in from rest (or a
+  // lead-out to rest) would leave a soft limit -- an elevation axis at a 0 deg threshold -- the
+  // track starts (ends) at the first (last) keyframe from which it does not.
+  EndScan scan{&mount, &settings, &tr};
+  if (!generate(tr, branch, shift_deg, shift_n, settings, KeyframeOut{&EndScan::on_keyframe, &scan}, &g)) {
+    return prop_failure<OnboardResult>(sky);
+  }
+  if (scan.k0 == 0 || scan.k1 == 0) {
+    e = make_error(OnboardErrorCode::kPositionLimit);
+    e.axis = 1;
+    e.at = pass->tca;
+    e.value = g.min_deg[1];
+    e.limit = mount.axis[1].min_deg;
+    e.limit2 = mount.axis[1].max_deg;
+    return failure<OnboardResult>(e);
+  }
+  if (scan.outside && scan.outside_k <= scan.k1) {
+    const std::uint8_t i = scan.outside_axis;
+    e = make_error(OnboardErrorCode::kPositionLimit);
+    e.axis = i;
+    e.at = pass->aos + scan.outside_t_us;
+    e.value = deg_from_usteps(mount.axis[i], scan.outside_usteps);
+    e.limit = mount.axis[i].min_deg;
+    e.limit2 = mount.axis[i].max_deg;
+    return failure<OnboardResult>(e);
+  }
+  const std::size_t k0 = scan.k0, k1 = scan.k1;
+  const Instant track_start = tr.at(static_cast<std::ptrdiff_t>(k0) - 1);
+  const Instant track_end = tr.at(static_cast<std::ptrdiff_t>(k1) - 1);
+  const std::int64_t lead_in = (track_start - pass->aos) - scan.rest_in.t_us;
+  const std::int64_t lead_out = scan.rest_out.t_us - (track_end - pass->aos);
+  const std::size_t m = k1 - k0 + 1;
+  const Instant plan_start = track_start - lead_in;
+  const std::int64_t track_end_us = lead_in + (track_end - track_start);
+
+  // Pass 3: the stored keyframes -- rest, track k0..k1, rest -- verified and encoded in order.
+  PlanEncoder enc;
+  if (const auto b = begin_onboard_plan(&enc, elements, station, mount, plan_start, m + 2, *out.sink); !b) {
+    e = make_error(OnboardErrorCode::kEncode);
+    e.format_error = b.error();
+    return failure<OnboardResult>(e);
+  }
+  PlanWriter w{&mount, &tr, &enc, out.keyframes, plan_start, track_start};
+  w.lead_in = lead_in;
+  w.k0 = k0;
+  w.k1 = k1;
+  Keyframe rest = scan.rest_in;
+  rest.t_us = 0;
+  w.put(rest);
+  if (!generate(tr, branch, shift_deg, shift_n, settings, KeyframeOut{&PlanWriter::on_keyframe, &w}, &g)) {
+    return prop_failure<OnboardResult>(sky);
+  }
+  rest = scan.rest_out;
+  rest.t_us = track_end_us + lead_out;
+  w.put(rest);
+  if (w.failed) return failure<OnboardResult>(w.error);
+
+  // Emission windows over the track, edges bisected. Guard: how far the beam can move within the
+  // edge tolerance (the faster axis at its full rate) -- the host planner's rule with its grid.
+  const double guard_deg =
+      (mount.axis[0].max_rate_deg_s > mount.axis[1].max_rate_deg_s ? mount.axis[0].max_rate_deg_s
+                                                                   : mount.axis[1].max_rate_deg_s) *
+      static_cast<double>(settings.edge_tolerance_us) * 1e-6;
+  std::size_t nw = 0;
+  bool open = false;
+  Instant win_start{};
+  bool prev_ok = false;
+  Instant prev_t{};
+  for (std::size_t j = 0; j < m; ++j) {
+    const Instant t = tr.at(static_cast<std::ptrdiff_t>(k0 + j) - 1);
+    const std::size_t k = j;
+    bool ok = false;
+    if (!emission_ok(sky, station, guard_deg, t, &ok)) return prop_failure<OnboardResult>(sky);
+    if (k > 0 && ok != prev_ok) {
+      Instant edge{};
+      if (!emission_edge(sky, station, guard_deg, prev_t, t, prev_ok, settings.edge_tolerance_us, &edge)) {
+        return prop_failure<OnboardResult>(sky);
+      }
+      if (ok) {
+        open = true;
+        win_start = edge;
+      } else if (open) {
+        if (nw >= out.window_capacity || out.windows == nullptr) {
+          e = make_error(OnboardErrorCode::kWindowCapacity);
+          e.needed = out.window_capacity;
+          return failure<OnboardResult>(e);
+        }
+        out.windows[nw++] = EmissionWindow{win_start - plan_start, edge - plan_start};
+        open = false;
+      }
+    } else if (k == 0 && ok) {
+      open = true;
+      win_start = t;
+    }
+    prev_ok = ok;
+    prev_t = t;
+  }
+  if (open && track_end > win_start) {
+    if (nw >= out.window_capacity || out.windows == nullptr) {
+      e = make_error(OnboardErrorCode::kWindowCapacity);
+      e.needed = out.window_capacity;
+      return failure<OnboardResult>(e);
+    }
+    out.windows[nw++] = EmissionWindow{win_start - plan_start, track_end_us};
+  }
+
+  // The end of the native plan (WIND, CRCs, trailer); the caller applies the two patches.
+  const auto bytes = enc.finish(out.windows, nw, *out.patches);
+  if (!bytes) {
+    e = make_error(OnboardErrorCode::kEncode);
+    e.format_error = bytes.error();
+    return failure<OnboardResult>(e);
+  }
+  res.start = plan_start;
+  res.track_start_us = lead_in;
+  res.track_end_us = track_end_us;
+  res.end_us = track_end_us + lead_out;
+  res.keyframe_count = m + 2;
+  res.window_count = nw;
+  res.solution = branch;
+  res.turns = turns;
+  for (int i = 0; i < 2; ++i) {
+    res.peak_rate_deg_s[i] = g.peak_rate[i];
+    res.peak_accel_deg_s2[i] = g.peak_accel[i];
+  }
+  res.plan_bytes = *bytes;
+  res.evaluations = sky.evaluations;
+  return res;
+}
+}  // namespace
+
+Result<OnboardResult, OnboardError> plan_onboard(const ElementSet& elements,
+                                                 const StationRecord& station,
+                                                 const MountConfig& mount, Instant now,
+                                                 const OnboardSettings& settings,
+                                                 const OnboardBuffers& buffers) {
+  MemorySink mem{buffers.plan, buffers.plan == nullptr ? 0 : buffers.plan_capacity};
+  PlanSink sink;
+  sink.write = &MemorySink::write;
+  sink.ctx = &mem;
+  PlanPatch patches[2];
+  const PlanTarget t{buffers.keyframes, buffers.keyframe_capacity, true, buffers.windows, buffers.window_capacity,
+                     &sink, &patches};
+  auto r = plan_impl(elements, station, mount, now, settings, t);
+  if (!r) return r;
+  for (const PlanPatch& p : patches) {
+    for (std::size_t i = 0; i < 4; ++i) buffers.plan[p.offset + i] = p.bytes[i];
+  }
+  return r;
+}
+
+Result<OnboardResult, OnboardError> plan_onboard_stream(const ElementSet& elements,
+                                                        const StationRecord& station,
+                                                        const MountConfig& mount, Instant now,
+                                                        const OnboardSettings& settings,
+                                                        OnboardStreamOutput* out) {
+  const PlanTarget t{nullptr, 0, false, out->windows, out->window_capacity, &out->sink, &out->patches};
+  return plan_impl(elements, station, mount, now, settings, t);
+}
+
+const char* to_string(OnboardErrorCode c) {
+  switch (c) {
+    case OnboardErrorCode::kElements: return "elements: SGP4 cannot initialise";
+    case OnboardErrorCode::kStation: return "station invalid";
+    case OnboardErrorCode::kMount: return "mount invalid";
+    case OnboardErrorCode::kSettings: return "setting out of range";
+    case OnboardErrorCode::kPropagation: return "SGP4 failed";
+    case OnboardErrorCode::kNoPass: return "no pass above the minimum elevation in the search span";
+    case OnboardErrorCode::kKeyhole: return "keyhole: the track exceeds an axis limit";
+    case OnboardErrorCode::kPositionLimit: return "axis position outside its soft limits";
+    case OnboardErrorCode::kNoShiftFits: return "no k*360 shift of the primary fits its limits";
+    case OnboardErrorCode::kStoredLimit: return "stored keyframes exceed an axis limit";
+    case OnboardErrorCode::kKeyframeCapacity: return "keyframe buffer too small";
+    case OnboardErrorCode::kWindowCapacity: return "window buffer too small";
+    case OnboardErrorCode::kEncode: return "plan encoder refused";
+  }
+  return "?";
+}
+
+std::size_t describe(const OnboardError& e, char* out, std::size_t cap) {
+  TextWriter w{out, cap};
+  w.put(to_string(e.code));
+  switch (e.code) {
+    case OnboardErrorCode::kKeyhole:
+    case OnboardErrorCode::kStoredLimit:
+      w.put(": axis ").put_uint(e.axis).put(e.accel ? " needs accel " : " needs rate ");
+      w.put_int(static_cast<std::int64_t>(std::nearbyint(e.value * 1000.0))).put(" mdeg/s");
+      w.put(e.accel ? "^2 > " : " > ").put_int(static_cast<std::int64_t>(std::nearbyint(e.limit * 1000.0)));
+      w.put(" at utc_us ").put_int(e.at.utc_us);
+      break;
+    case OnboardErrorCode::kPositionLimit:
+    case OnboardErrorCode::kNoShiftFits:
+      w.put(": axis ").put_uint(e.axis).put(" mdeg ").put_int(static_cast<std::int64_t>(std::nearbyint(e.value * 1000.0)));
+      break;
+    case OnboardErrorCode::kKeyframeCapacity:
+      w.put(": needs ").put_uint(e.needed);
+      break;
+    case OnboardErrorCode::kPropagation:
+      w.put(": ").put(sgp4::to_string(e.status)).put(" at utc_us ").put_int(e.at.utc_us);
+      break;
+    case OnboardErrorCode::kEncode:
+      w.put(": ").put(to_string(e.format_error.code));
+      break;
+    default:
+      break;
+  }
+  return w.size();
+}
+
+}  // namespace lazo

@@ -1,0 +1,1335 @@
+// lazo native plan format v2 (docs/formats.md section 2) and cubic Hermite interpolation.
+#include "lazo/wire/plan_format.hpp"
+
+#include <bit>
+#include <cmath>
+
+#include "lazo/base/crc32.hpp"
+#include "lazo/base/text.hpp"
+
+namespace lazo {
+
+namespace {
+
+// ---- Exact integer helpers ------------------------------------------------------------------
+
+// round(n / d) with halves away from zero, exact; d > 0, |n| < 2^63 - 2^32.
+std::int64_t round_div(std::int64_t n, std::int64_t d) {
+  const std::uint64_t ud = static_cast<std::uint64_t>(d);
+  if (n >= 0) {
+    const std::uint64_t un = static_cast<std::uint64_t>(n);
+    return static_cast<std::int64_t>((2u * un + ud) / (2u * ud));
+  }
+  const std::uint64_t un = static_cast<std::uint64_t>(-(n + 1)) + 1u;
+  return -static_cast<std::int64_t>((2u * un + ud) / (2u * ud));
+}
+
+std::int64_t clamp_i64(std::int64_t v, std::int64_t lo, std::int64_t hi) {
+  return v < lo ? lo : (v > hi ? hi : v);
+}
+
+constexpr std::uint64_t zigzag(std::int64_t v) {
+  return (static_cast<std::uint64_t>(v) << 1) ^ static_cast<std::uint64_t>(v >> 63);
+}
+constexpr std::int64_t unzigzag(std::uint64_t u) {
+  return static_cast<std::int64_t>(u >> 1) ^ -static_cast<std::int64_t>(u & 1u);
+}
+
+// Position prediction divisor, positions and rates both in 1/256 units:
+// (R_a + R_b) / 2 [1/256 ustep/s] * h [us] / 1e6 = position step [1/256 ustep].
+static_assert(kPlanRateUnitsPerUstepS == kPlanPosUnitsPerUstep);
+constexpr std::int64_t kPosDivisor = 2 * 1'000'000;
+// Any valid residual is far below this; larger decoded residuals are rejected before adding.
+constexpr std::int64_t kMaxResidual = std::int64_t{1} << 42;
+
+using AxisPredictor = PlanAxisPredictor;
+
+// True when R / 256 is exactly a float (at most 24 significant bits: every |R| <= 2^24 and,
+// above, multiples of a power of two): the rates the encoder writes (R = round(float * 256)),
+// and so the rates the decoder accepts (docs/formats.md 2.4). Integer-only (no FPU on the M3).
+bool rate_fits_float(std::int64_t units) {
+  const std::uint64_t u = units < 0 ? static_cast<std::uint64_t>(-(units + 1)) + 1u : static_cast<std::uint64_t>(units);
+  return u == 0 || (u >> std::countr_zero(u)) < (std::uint64_t{1} << 24);
+}
+
+// ---- Byte sink with running CRCs (counts past the capacity for size queries) -----------------
+// Over a PlanSinkState: in memory (encode_plan) or staged and drained into a PlanSink
+// (PlanEncoder).
+struct Sink {
+  Sink(std::uint8_t* o, std::size_t c) : st(own) {
+    own.out = o;
+    own.cap = c;
+  }
+  explicit Sink(PlanSinkState& state) : st(state) {}
+  Sink(const Sink&) = delete;
+  Sink& operator=(const Sink&) = delete;
+  PlanSinkState own{};
+  PlanSinkState& st;
+
+  void emit(std::uint8_t b) {
+    if (st.sink != nullptr) {
+      st.out[st.pos - st.base] = b;
+      ++st.pos;
+      if (st.pos - st.base == st.cap) drain();
+      return;
+    }
+    if (st.pos < st.cap) st.out[st.pos] = b;
+    ++st.pos;
+  }
+  void drain() {
+    if (st.sink == nullptr || st.pos == st.base) return;
+    if (!st.failed && !st.sink->write(st.sink->ctx, st.out, st.pos - st.base)) st.failed = true;
+    st.base = st.pos;
+  }
+  void put(std::uint8_t b) {
+    emit(b);
+    st.block = kCrc32Table.v[(st.block ^ b) & 0xFFu] ^ (st.block >> 8);
+    st.file = kCrc32Table.v[(st.file ^ b) & 0xFFu] ^ (st.file >> 8);
+    ++st.file_n;
+  }
+  // A block's own CRC: outside both running CRCs (see docs/formats.md 2.2 on why the plan CRC
+  // skips them).
+  void put_block_crc(std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) emit(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
+  void u16(std::uint16_t v) {
+    put(static_cast<std::uint8_t>(v));
+    put(static_cast<std::uint8_t>(v >> 8));
+  }
+  void u32(std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) put(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
+  void u64(std::uint64_t v) {
+    for (int i = 0; i < 8; ++i) put(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
+  void i64(std::int64_t v) { u64(static_cast<std::uint64_t>(v)); }
+  void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
+  void varint(std::uint64_t v) {
+    while (v >= 0x80u) {
+      put(static_cast<std::uint8_t>(v | 0x80u));
+      v >>= 7;
+    }
+    put(static_cast<std::uint8_t>(v));
+  }
+  void svarint(std::int64_t v) { varint(zigzag(v)); }
+};
+
+// CRC-32 is linear over GF(2): update(s, x ^ y) = update(s, x) ^ update(0, y). The register
+// change caused by 4 bytes `v` (LE) that were fed as zeros and then followed by `after` bytes.
+std::uint32_t crc_patch_delta(std::uint32_t v, std::size_t after) {
+  std::uint32_t d = 0;
+  for (int i = 0; i < 4; ++i) {
+    d = kCrc32Table.v[(d ^ (v >> (8 * i))) & 0xFFu] ^ (d >> 8);
+  }
+  for (std::size_t i = 0; i < after; ++i) d = kCrc32Table.v[d & 0xFFu] ^ (d >> 8);
+  return d;
+}
+
+// ---- Bounded reader --------------------------------------------------------------------------
+struct Reader {
+  const std::uint8_t* data;
+  std::size_t pos;
+  std::size_t end;
+
+  [[nodiscard]] bool has(std::size_t n) const { return n <= end - pos; }
+  std::uint8_t u8() { return data[pos++]; }
+  std::uint16_t u16() {
+    const std::uint16_t v = static_cast<std::uint16_t>(data[pos] | (data[pos + 1] << 8));
+    pos += 2;
+    return v;
+  }
+  std::uint32_t u32() {
+    std::uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(data[pos + static_cast<std::size_t>(i)]) << (8 * i);
+    pos += 4;
+    return v;
+  }
+  std::uint64_t u64() {
+    std::uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(data[pos + static_cast<std::size_t>(i)]) << (8 * i);
+    pos += 8;
+    return v;
+  }
+  std::int64_t i64() { return static_cast<std::int64_t>(u64()); }
+  double f64() { return std::bit_cast<double>(u64()); }
+};
+
+// Every error goes through this one out-of-line function: keeps the decoder small on the
+// Cortex-M3 (no PlanFormatError / Result copy inlined at each of the ~40 error sites).
+[[gnu::noinline]] bool set_error(PlanFormatError* e, PlanFormatErrorCode c, std::size_t offset,
+                                 PlanField f = PlanField::kNone, std::size_t item = 0,
+                                 std::uint8_t axis = 0, std::uint64_t value = 0) {
+  *e = PlanFormatError{c};
+  e->offset = offset;
+  e->field = f;
+  e->item = item;
+  e->axis = axis;
+  e->value = value;
+  return false;
+}
+
+bool finite(double v) { return std::isfinite(v); }
+
+// ---- HEAD payload layout (docs/formats.md 2.3) -----------------------------------------------
+constexpr std::size_t kAxisBytes = 68;
+constexpr std::size_t kAxisOffset = 112;
+
+std::size_t head_field_offset(PlanField f, std::uint8_t axis) {
+  const std::size_t a = kAxisOffset + kAxisBytes * axis;
+  switch (f) {
+    case PlanField::kStart: return 0;
+    case PlanField::kElementsEpoch: return 8;
+    case PlanField::kMountType: return 20;
+    case PlanField::kRefraction: return 21;
+    case PlanField::kStation: return 24;
+    case PlanField::kDut1: return 64;
+    case PlanField::kTimeBias: return 72;
+    case PlanField::kAlignment: return 80;
+    case PlanField::kFullStepsPerRev: return a;
+    case PlanField::kMicrosteps: return a + 4;
+    case PlanField::kGearRatio: return a + 8;
+    case PlanField::kSoftLimits: return a + 16;
+    case PlanField::kMaxRate: return a + 32;
+    case PlanField::kMaxAccel: return a + 40;
+    case PlanField::kBacklash: return a + 48;
+    case PlanField::kHome: return a + 56;
+    case PlanField::kDirection: return a + 64;
+    default: return 0;
+  }
+}
+
+void write_head(Sink& s, const PlanHeader& h) {
+  s.i64(h.start.utc_us);
+  s.i64(h.elements_epoch.utc_us);
+  s.u32(h.norad_id);
+  s.put(static_cast<std::uint8_t>(h.mount.type));
+  s.put(static_cast<std::uint8_t>(h.refraction.model));
+  s.u16(0);
+  s.f64(h.station.lat_deg);
+  s.f64(h.station.lon_deg);
+  s.f64(h.station.height_m);
+  s.f64(h.refraction.pressure_hpa);
+  s.f64(h.refraction.temperature_c);
+  s.f64(h.dut1_s);
+  s.f64(h.time_bias_s);
+  s.f64(h.mount.alignment.az_offset_deg);
+  s.f64(h.mount.alignment.el_index_deg);
+  s.f64(h.mount.alignment.tilt_north_deg);
+  s.f64(h.mount.alignment.tilt_east_deg);
+  for (const AxisConfig& a : h.mount.axis) {
+    s.u32(a.full_steps_per_rev);
+    s.u32(a.microsteps);
+    s.f64(a.gear_ratio);
+    s.f64(a.min_deg);
+    s.f64(a.max_deg);
+    s.f64(a.max_rate_deg_s);
+    s.f64(a.max_accel_deg_s2);
+    s.f64(a.backlash_deg);
+    s.f64(a.home_deg);
+    s.put(static_cast<std::uint8_t>(a.direction));
+    s.put(0);
+    s.u16(0);
+  }
+}
+
+// The header rules; kNone when valid (else the field, and *axis for per-axis fields).
+PlanField check_header(const PlanHeader& h, std::uint8_t* axis);
+
+// Reads a HEAD payload of exactly kPlanHeadPayloadBytes at r.pos; reserved bytes must be 0.
+bool read_head(Reader& r, PlanHeader* out, PlanFormatError* e) {
+  const std::size_t base = r.pos;
+  PlanHeader h{};
+  h.start = Instant{r.i64()};
+  h.elements_epoch = Instant{r.i64()};
+  h.norad_id = r.u32();
+  const std::uint8_t mount_type = r.u8();
+  const std::uint8_t refraction_model = r.u8();
+  if (r.u16() != 0) return set_error(e, PlanFormatErrorCode::kReservedNotZero, base + 22);
+  h.station.lat_deg = r.f64();
+  h.station.lon_deg = r.f64();
+  h.station.height_m = r.f64();
+  h.refraction.pressure_hpa = r.f64();
+  h.refraction.temperature_c = r.f64();
+  h.dut1_s = r.f64();
+  h.time_bias_s = r.f64();
+  h.mount.alignment.az_offset_deg = r.f64();
+  h.mount.alignment.el_index_deg = r.f64();
+  h.mount.alignment.tilt_north_deg = r.f64();
+  h.mount.alignment.tilt_east_deg = r.f64();
+  if (mount_type > static_cast<std::uint8_t>(MountType::kXyEastWest)) {
+    return set_error(e, PlanFormatErrorCode::kInvalidField, base + 20, PlanField::kMountType);
+  }
+  if (refraction_model > static_cast<std::uint8_t>(RefractionModel::kCustom)) {
+    return set_error(e, PlanFormatErrorCode::kInvalidField, base + 21, PlanField::kRefraction);
+  }
+  h.mount.type = static_cast<MountType>(mount_type);
+  h.refraction.model = static_cast<RefractionModel>(refraction_model);
+  for (AxisConfig& a : h.mount.axis) {
+    a.full_steps_per_rev = r.u32();
+    a.microsteps = r.u32();
+    a.gear_ratio = r.f64();
+    a.min_deg = r.f64();
+    a.max_deg = r.f64();
+    a.max_rate_deg_s = r.f64();
+    a.max_accel_deg_s2 = r.f64();
+    a.backlash_deg = r.f64();
+    a.home_deg = r.f64();
+    a.direction = static_cast<std::int8_t>(r.u8());
+    const std::size_t reserved_at = r.pos;
+    if (r.u8() != 0 || r.u16() != 0) {
+      return set_error(e, PlanFormatErrorCode::kReservedNotZero, reserved_at);
+    }
+  }
+  std::uint8_t axis = 0;
+  const PlanField bad = check_header(h, &axis);
+  if (bad != PlanField::kNone) {
+    return set_error(e, PlanFormatErrorCode::kInvalidField, base + head_field_offset(bad, axis),
+                     bad, 0, axis);
+  }
+  *out = h;
+  return true;
+}
+
+// ---- Keyframe and window checks shared by the encoder ----------------------------------------
+// Keyframe k (prev: keyframe k - 1 when k > 0).
+bool validate_keyframe(std::size_t k, const Keyframe& kf, const Keyframe& prev, PlanFormatError* e) {
+  using C = PlanFormatErrorCode;
+  if (kf.t_us > kPlanMaxAbsTimeUs || kf.t_us < -kPlanMaxAbsTimeUs) {
+    return set_error(e, C::kValueRange, 0, PlanField::kKeyframeTime, k);
+  }
+  if (k > 0) {
+    if (kf.t_us <= prev.t_us) return set_error(e, C::kNonMonotonicTime, 0, PlanField::kKeyframeTime, k);
+    if (kf.t_us - prev.t_us > kPlanMaxKeyframeStepUs) {
+      return set_error(e, C::kValueRange, 0, PlanField::kKeyframeTime, k);
+    }
+  }
+  for (std::uint8_t a = 0; a < 2; ++a) {
+    std::int64_t units = 0;
+    if (!plan_rate_units(kf.rate_usteps_s[a], &units)) {
+      return set_error(e, C::kValueRange, 0, PlanField::kKeyframeRate, k, a);
+    }
+    if (!plan_pos_units(kf.pos_usteps[a], &units)) {
+      return set_error(e, C::kValueRange, 0, PlanField::kKeyframePosition, k, a);
+    }
+  }
+  return true;
+}
+
+bool validate_windows(const EmissionWindow* windows, std::size_t count, PlanFormatError* e) {
+  using C = PlanFormatErrorCode;
+  if (count > 0 && windows == nullptr) {
+    return set_error(e, C::kWindowOrder, 0, PlanField::kWindowTime, 0);
+  }
+  for (std::size_t j = 0; j < count; ++j) {
+    const EmissionWindow& w = windows[j];
+    if (w.start_us < -kPlanMaxAbsTimeUs || w.end_us > kPlanMaxAbsTimeUs) {
+      return set_error(e, C::kValueRange, 0, PlanField::kWindowTime, j);
+    }
+    if (w.end_us <= w.start_us || (j > 0 && w.start_us < windows[j - 1].end_us)) {
+      return set_error(e, C::kWindowOrder, 0, PlanField::kWindowTime, j);
+    }
+  }
+  return true;
+}
+
+bool validate_items(const PlanView& plan, PlanFormatError* e) {
+  if (plan.keyframe_count == 0 || plan.keyframes == nullptr) {
+    return set_error(e, PlanFormatErrorCode::kNoKeyframes, 0);
+  }
+  for (std::size_t k = 0; k < plan.keyframe_count; ++k) {
+    if (!validate_keyframe(k, plan.keyframes[k], plan.keyframes[k == 0 ? 0 : k - 1], e)) return false;
+  }
+  return validate_windows(plan.windows, plan.window_count, e);
+}
+
+// Keyframe k of a plan (prev: keyframe k - 1, unused for k = 0).
+void write_keyframe(Sink& s, AxisPredictor (&pred)[2], std::size_t k, const Keyframe& kf, const Keyframe& prev) {
+  if (k == 0) {
+    s.svarint(kf.t_us);
+    for (int a = 0; a < 2; ++a) {
+      std::int64_t r = 0;
+      plan_rate_units(kf.rate_usteps_s[a], &r);
+      s.svarint(r);
+      std::int64_t p = 0;
+      plan_pos_units(kf.pos_usteps[a], &p);
+      s.svarint(p);
+      pred[a].push(0, p, r);
+    }
+    return;
+  }
+  const std::int64_t h = kf.t_us - prev.t_us;
+  const std::uint64_t uh = static_cast<std::uint64_t>(h);
+  s.varint(h % 1000 == 0 ? (uh / 1000u) << 1 : (uh << 1) | 1u);
+  for (int a = 0; a < 2; ++a) {
+    std::int64_t r = 0;
+    plan_rate_units(kf.rate_usteps_s[a], &r);
+    std::int64_t p = 0;
+    plan_pos_units(kf.pos_usteps[a], &p);
+    s.svarint(r - pred[a].rate(h));
+    s.svarint(p - pred[a].position(h, r));
+    pred[a].push(h, p, r);
+  }
+}
+
+void write_keys(Sink& s, const PlanView& plan) {
+  const Keyframe* kf = plan.keyframes;
+  s.varint(plan.keyframe_count);
+  AxisPredictor pred[2];
+  for (std::size_t k = 0; k < plan.keyframe_count; ++k) write_keyframe(s, pred, k, kf[k], kf[k == 0 ? 0 : k - 1]);
+}
+
+void write_windows(Sink& s, const EmissionWindow* windows, std::size_t count) {
+  s.varint(count);
+  std::int64_t prev_end = 0;
+  for (std::size_t j = 0; j < count; ++j) {
+    const EmissionWindow& w = windows[j];
+    s.svarint(w.start_us - prev_end);
+    s.varint(static_cast<std::uint64_t>(w.end_us - w.start_us));
+    prev_end = w.end_us;
+  }
+}
+
+template <class Payload>
+void write_block(Sink& s, std::uint16_t type, Payload&& payload) {
+  Sink counter{nullptr, 0};
+  payload(counter);
+  s.st.block = crc32_init();
+  s.u16(type);
+  s.u32(static_cast<std::uint32_t>(counter.st.pos));
+  payload(s);
+  s.put_block_crc(crc32_final(s.st.block));
+}
+
+// ---- Frame walk shared by inspect_plan, decode_plan and open_plan ----------------------------
+struct BlockRef {
+  std::size_t payload;  // offset of the payload
+  std::size_t length;
+  std::uint32_t index;
+};
+struct Frame {
+  std::size_t total;
+  BlockRef head;
+  BlockRef keys;
+  BlockRef windows;
+};
+
+std::uint32_t read_u32_le(const std::uint8_t* p) {
+  return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
+         (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+}
+
+bool src_read(const PlanSource& s, std::size_t off, std::uint8_t* out, std::size_t n) {
+  return s.read != nullptr && off <= s.size && n <= s.size - off && s.read(s.ctx, off, out, n);
+}
+
+// Both CRC states over [off, off + n) of the source, in chunks.
+bool src_crc(const PlanSource& s, std::size_t off, std::size_t n, std::uint32_t* a, std::uint32_t* b) {
+  std::uint8_t buf[kPlanReaderCacheBytes];
+  while (n > 0) {
+    const std::size_t k = n < sizeof buf ? n : sizeof buf;
+    if (!src_read(s, off, buf, k)) return false;
+    *a = crc32_update(*a, buf, k);
+    *b = crc32_update(*b, buf, k);
+    off += k;
+    n -= k;
+  }
+  return true;
+}
+
+// Preamble, block frames and every CRC; on success *f locates the three mandatory blocks.
+bool walk_frame(const PlanSource& src, Frame* f, PlanFormatError* e) {
+  using C = PlanFormatErrorCode;
+  const std::size_t size = src.read == nullptr ? 0 : src.size;
+  if (size < kPlanPreambleBytes) {
+    return set_error(e, C::kTruncated, size, PlanField::kNone, 0, 0, kPlanPreambleBytes - size);
+  }
+  std::uint8_t pre[kPlanPreambleBytes];
+  if (!src_read(src, 0, pre, sizeof pre)) return set_error(e, C::kReadFailed, 0);
+  for (std::size_t i = 0; i < 8; ++i) {
+    if (pre[i] != kPlanMagic[i]) return set_error(e, C::kBadMagic, i);
+  }
+  const std::uint16_t version = static_cast<std::uint16_t>(pre[8] | (pre[9] << 8));
+  if (version != kPlanFormatVersion) {
+    return set_error(e, C::kUnsupportedVersion, 8, PlanField::kNone, 0, 0, version);
+  }
+  if (pre[10] != 0 || pre[11] != 0) return set_error(e, C::kReservedNotZero, pre[10] != 0 ? 10 : 11);
+  const std::size_t total = read_u32_le(pre + 12);
+  if (total < kPlanPreambleBytes + kPlanTrailerBytes) {
+    return set_error(e, C::kLengthMismatch, 12, PlanField::kNone, 0, 0, total);
+  }
+  if (total > size) return set_error(e, C::kTruncated, size, PlanField::kNone, 0, 0, total - size);
+  const std::size_t blocks_end = total - kPlanTrailerBytes;
+  f->total = total;
+  int next_mandatory = kPlanBlockHead;  // 1, 2, 3, then 4 = all seen
+  std::size_t off = kPlanPreambleBytes;
+  std::uint32_t index = 0;
+  std::uint16_t type = 0;
+  // The plan CRC: the preamble and every block without its CRC field.
+  std::uint32_t plan_crc = crc32_update(crc32_init(), pre, kPlanPreambleBytes);
+  bool ok = true;
+  while (ok && off < blocks_end) {
+    type = 0;
+    if (blocks_end - off < kPlanBlockFrameBytes) {
+      ok = set_error(e, C::kLengthMismatch, off, PlanField::kNone, 0, 0, total);
+      break;
+    }
+    std::uint8_t fr[6];
+    if (!src_read(src, off, fr, sizeof fr)) {
+      ok = set_error(e, C::kReadFailed, off);
+      break;
+    }
+    type = static_cast<std::uint16_t>(fr[0] | (fr[1] << 8));
+    const std::size_t len = read_u32_le(fr + 2);
+    if (len > blocks_end - off - kPlanBlockFrameBytes) {
+      ok = set_error(e, C::kLengthMismatch, off + 2, PlanField::kNone, 0, 0, total);
+      break;
+    }
+    std::uint32_t block_crc = crc32_init();
+    std::uint8_t stored[4];
+    if (!src_crc(src, off, 6 + len, &plan_crc, &block_crc) || !src_read(src, off + 6 + len, stored, 4)) {
+      ok = set_error(e, C::kReadFailed, off);
+      break;
+    }
+    if (crc32_final(block_crc) != read_u32_le(stored)) {
+      ok = set_error(e, C::kBlockCrc, off);
+      break;
+    }
+    const BlockRef ref{off + 6, len, index};
+    if (type < kPlanBlockOptionalFirst) {  // optional blocks are skipped
+      if (type < kPlanBlockHead || type > kPlanBlockWindows) {
+        ok = set_error(e, C::kUnknownBlock, off);
+      } else if (type != next_mandatory) {
+        ok = set_error(e, C::kBlockOrder, off);
+      } else if (type == kPlanBlockHead && len != kPlanHeadPayloadBytes) {
+        ok = set_error(e, C::kBlockLength, off + 2, PlanField::kNone, 0, 0, len);
+      } else {
+        (type == kPlanBlockHead ? f->head : type == kPlanBlockKeyframes ? f->keys : f->windows) = ref;
+        ++next_mandatory;
+      }
+    }
+    if (ok) {
+      off += kPlanBlockFrameBytes + len;
+      ++index;
+    }
+  }
+  if (ok && next_mandatory != kPlanBlockWindows + 1) {
+    type = static_cast<std::uint16_t>(next_mandatory);  // the missing one
+    ok = set_error(e, C::kBlockOrder, off);
+  }
+  if (!ok) {
+    e->block_index = index;
+    e->block_type = type;
+    return false;
+  }
+  std::uint8_t trailer[4];
+  if (!src_read(src, blocks_end, trailer, 4)) return set_error(e, C::kReadFailed, blocks_end);
+  if (crc32_final(plan_crc) != read_u32_le(trailer)) {
+    return set_error(e, C::kFileCrc, blocks_end);
+  }
+  return true;
+}
+
+bool varint_error(PlanFormatError* e, const PlanByteReader& r, std::size_t at) {
+  return set_error(e, r.io_failed ? PlanFormatErrorCode::kReadFailed : PlanFormatErrorCode::kBadVarint, at);
+}
+
+// Reads a count varint at the start of a block; it must fit the payload at min_item_bytes
+// per item.
+bool read_count(PlanByteReader& r, std::size_t min_item_bytes, std::size_t* n, PlanFormatError* e) {
+  const std::size_t at = r.pos;
+  std::uint64_t v = 0;
+  if (!r.varint(&v)) return varint_error(e, r, at);
+  if (v > (r.end - r.pos) / min_item_bytes) {
+    return set_error(e, PlanFormatErrorCode::kBlockLength, at, PlanField::kCount, 0, 0, v);
+  }
+  *n = static_cast<std::size_t>(v);
+  return true;
+}
+
+// Keyframe k (k = 0 first) at r.pos; the one keyframe step of every decoder.
+bool decode_keyframe(PlanByteReader& r, std::size_t k, AxisPredictor (&pred)[2], std::int64_t* t_prev,
+                     Keyframe* out, PlanFormatError* e) {
+  using C = PlanFormatErrorCode;
+  Keyframe kf{};
+  std::size_t at = r.pos;
+  std::uint64_t u = 0;
+  std::int64_t h = 0;
+  if (!r.varint(&u)) return varint_error(e, r, at);
+  if (k == 0) {
+    kf.t_us = unzigzag(u);
+  } else {
+    const bool in_us = (u & 1u) != 0;
+    const std::uint64_t units = u >> 1;
+    if (units == 0) return set_error(e, C::kNonMonotonicTime, at, PlanField::kKeyframeTime, k);
+    if (units > static_cast<std::uint64_t>(in_us ? kPlanMaxKeyframeStepUs : kPlanMaxKeyframeStepUs / 1000)) {
+      return set_error(e, C::kValueRange, at, PlanField::kKeyframeTime, k);
+    }
+    // A whole number of milliseconds has one encoding, the even (millisecond) code.
+    if (in_us && units % 1000u == 0) return set_error(e, C::kNonCanonical, at, PlanField::kKeyframeTime, k);
+    h = static_cast<std::int64_t>(in_us ? units : units * 1000u);
+    kf.t_us = *t_prev + h;
+  }
+  if (kf.t_us > kPlanMaxAbsTimeUs || kf.t_us < -kPlanMaxAbsTimeUs) {
+    return set_error(e, C::kValueRange, at, PlanField::kKeyframeTime, k);
+  }
+  for (std::uint8_t a = 0; a < 2; ++a) {
+    std::int64_t v[2];  // rate, position residuals
+    for (int q = 0; q < 2; ++q) {
+      at = r.pos;
+      if (!r.varint(&u)) return varint_error(e, r, at);
+      v[q] = unzigzag(u);
+      // The residual's range first: only then is the sum with the prediction (|rate| <= 2^30)
+      // inside int64 (a decoded residual can be any int64).
+      if (v[q] > kMaxResidual || v[q] < -kMaxResidual) {
+        return set_error(e, C::kValueRange, at,
+                         q == 0 ? PlanField::kKeyframeRate : PlanField::kKeyframePosition, k, a);
+      }
+      const std::int64_t value = q == 0 ? (k == 0 ? v[0] : pred[a].rate(h) + v[0]) : 0;
+      if (q == 0 && (value > kPlanMaxRateUnits || value < -kPlanMaxRateUnits)) {
+        return set_error(e, C::kValueRange, at, PlanField::kKeyframeRate, k, a);
+      }
+      // A rate the float Keyframe::rate_usteps_s cannot hold would decode to the rate of
+      // another R, which is the one the encoder writes for it.
+      if (q == 0 && !rate_fits_float(value)) {
+        return set_error(e, C::kNonCanonical, at, PlanField::kKeyframeRate, k, a);
+      }
+      if (q == 0) v[0] = value;
+    }
+    const std::int64_t pos = k == 0 ? v[1] : pred[a].position(h, v[0]) + v[1];
+    if (pos > kPlanMaxPosUnits || pos < -kPlanMaxPosUnits) {
+      return set_error(e, C::kValueRange, at, PlanField::kKeyframePosition, k, a);
+    }
+    kf.pos_usteps[a] = plan_pos_from_units(pos);
+    kf.rate_usteps_s[a] = plan_rate_from_units(v[0]);
+    pred[a].push(h, pos, v[0]);
+  }
+  *t_prev = kf.t_us;
+  *out = kf;
+  return true;
+}
+
+// The whole KEYS block: every keyframe checked; out[0 .. cap) receives them when out is not
+// null (else only the first and last are kept, for open_plan).
+bool decode_keys(const PlanSource& src, const BlockRef& b, Keyframe* out, std::size_t cap,
+                 std::size_t* count, std::size_t* first_at, Keyframe* first, Keyframe* last,
+                 PlanFormatError* e) {
+  using C = PlanFormatErrorCode;
+  PlanByteReader r{src, b.payload, b.payload + b.length};
+  std::size_t n = 0;
+  if (!read_count(r, 5, &n, e)) return false;  // every keyframe takes >= 5 bytes
+  if (n == 0) return set_error(e, C::kNoKeyframes, b.payload);
+  if (first == nullptr && (n > cap || out == nullptr)) {
+    return set_error(e, C::kCapacity, b.payload, PlanField::kKeyframeTime, 0, 0, n);
+  }
+  *first_at = r.pos;
+  AxisPredictor pred[2];
+  std::int64_t t_prev = 0;
+  Keyframe kf{};
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!decode_keyframe(r, k, pred, &t_prev, &kf, e)) return false;
+    if (out != nullptr) out[k] = kf;
+    if (k == 0 && first != nullptr) *first = kf;
+  }
+  if (last != nullptr) *last = kf;
+  if (r.pos != r.end) return set_error(e, C::kBlockLength, r.pos, PlanField::kNone, 0, 0, r.end - r.pos);
+  *count = n;
+  return true;
+}
+
+bool decode_windows(const PlanSource& src, const BlockRef& b, EmissionWindow* out,
+                    std::size_t cap, std::size_t* count, PlanFormatError* e) {
+  using C = PlanFormatErrorCode;
+  PlanByteReader r{src, b.payload, b.payload + b.length};
+  std::size_t n = 0;
+  if (!read_count(r, 2, &n, e)) return false;  // every window takes >= 2 bytes
+  if (n > cap || (n > 0 && out == nullptr)) {
+    return set_error(e, C::kCapacity, b.payload, PlanField::kWindowTime, 0, 0, n);
+  }
+  std::int64_t prev_end = 0;
+  constexpr std::uint64_t kLim = static_cast<std::uint64_t>(kPlanMaxAbsTimeUs) * 2u;
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::size_t at = r.pos;
+    std::uint64_t gap_u = 0;
+    std::uint64_t len_u = 0;
+    if (!r.varint(&gap_u) || !r.varint(&len_u)) return varint_error(e, r, at);
+    const std::int64_t gap = unzigzag(gap_u);
+    if (gap > static_cast<std::int64_t>(kLim) || gap < -static_cast<std::int64_t>(kLim) || len_u > kLim) {
+      return set_error(e, C::kValueRange, at, PlanField::kWindowTime, j);
+    }
+    const EmissionWindow w{prev_end + gap, prev_end + gap + static_cast<std::int64_t>(len_u)};
+    if (w.start_us < -kPlanMaxAbsTimeUs || w.end_us > kPlanMaxAbsTimeUs) {
+      return set_error(e, C::kValueRange, at, PlanField::kWindowTime, j);
+    }
+    if (len_u == 0 || (j > 0 && gap < 0)) return set_error(e, C::kWindowOrder, at, PlanField::kWindowTime, j);
+    out[j] = w;
+    prev_end = w.end_us;
+  }
+  if (r.pos != r.end) return set_error(e, C::kBlockLength, r.pos, PlanField::kNone, 0, 0, r.end - r.pos);
+  *count = n;
+  return true;
+}
+
+bool tag_block(PlanFormatError* e, const BlockRef& b, std::uint16_t type) {
+  e->block_index = b.index;
+  e->block_type = type;
+  return false;
+}
+
+bool memory_read(const void* ctx, std::size_t offset, std::uint8_t* out, std::size_t n) {
+  const auto* d = static_cast<const std::uint8_t*>(ctx);
+  for (std::size_t i = 0; i < n; ++i) out[i] = d[offset + i];
+  return true;
+}
+
+// HEAD: the 248 payload bytes read into a buffer, decoded by read_head.
+bool decode_head(const PlanSource& src, const BlockRef& b, PlanHeader* h, PlanFormatError* e) {
+  std::uint8_t buf[kPlanHeadPayloadBytes];
+  if (!src_read(src, b.payload, buf, sizeof buf)) {
+    return set_error(e, PlanFormatErrorCode::kReadFailed, b.payload) || tag_block(e, b, kPlanBlockHead);
+  }
+  Reader r{buf, 0, sizeof buf};
+  if (read_head(r, h, e)) return true;
+  e->offset += b.payload;
+  return tag_block(e, b, kPlanBlockHead);
+}
+
+}  // namespace
+
+// ---- Names ---------------------------------------------------------------------------------
+
+const char* to_string(PlanFormatErrorCode c) {
+  switch (c) {
+    case PlanFormatErrorCode::kBufferTooSmall: return "output buffer too small";
+    case PlanFormatErrorCode::kTruncated: return "truncated";
+    case PlanFormatErrorCode::kBadMagic: return "not a lazo plan (bad magic)";
+    case PlanFormatErrorCode::kUnsupportedVersion: return "unsupported format version";
+    case PlanFormatErrorCode::kReservedNotZero: return "reserved field not zero";
+    case PlanFormatErrorCode::kLengthMismatch: return "length fields inconsistent";
+    case PlanFormatErrorCode::kBlockCrc: return "CRC mismatch in block";  // + " K (type T, NAME)"
+    case PlanFormatErrorCode::kFileCrc: return "CRC mismatch of the whole plan";
+    case PlanFormatErrorCode::kUnknownBlock: return "unknown mandatory block type";
+    case PlanFormatErrorCode::kBlockOrder: return "blocks missing, repeated or out of order";
+    case PlanFormatErrorCode::kBlockLength: return "block length wrong for its content";
+    case PlanFormatErrorCode::kBadVarint: return "malformed varint";
+    case PlanFormatErrorCode::kNonMonotonicTime: return "keyframe times not strictly increasing";
+    case PlanFormatErrorCode::kValueRange: return "value outside the format's range";
+    case PlanFormatErrorCode::kInvalidField: return "invalid header field";
+    case PlanFormatErrorCode::kCapacity: return "caller arrays too small";
+    case PlanFormatErrorCode::kNoKeyframes: return "plan has no keyframe";
+    case PlanFormatErrorCode::kWindowOrder: return "emission windows empty, unsorted or overlapping";
+    case PlanFormatErrorCode::kReadFailed: return "plan bytes could not be read";
+    case PlanFormatErrorCode::kNonCanonical: return "non-canonical encoding";
+  }
+  return "unknown plan format error";
+}
+
+const char* to_string(PlanField f) {
+  switch (f) {
+    case PlanField::kNone: return "-";
+    case PlanField::kStart: return "start";
+    case PlanField::kElementsEpoch: return "elements epoch";
+    case PlanField::kMountType: return "mount type";
+    case PlanField::kAlignment: return "alignment";
+    case PlanField::kRefraction: return "refraction";
+    case PlanField::kStation: return "station";
+    case PlanField::kDut1: return "dUT1";
+    case PlanField::kTimeBias: return "time bias";
+    case PlanField::kFullStepsPerRev: return "full steps per revolution";
+    case PlanField::kMicrosteps: return "microsteps";
+    case PlanField::kGearRatio: return "gear ratio";
+    case PlanField::kDirection: return "direction";
+    case PlanField::kSoftLimits: return "soft limits";
+    case PlanField::kMaxRate: return "max rate";
+    case PlanField::kMaxAccel: return "max acceleration";
+    case PlanField::kBacklash: return "backlash";
+    case PlanField::kHome: return "home";
+    case PlanField::kKeyframeTime: return "keyframe time";
+    case PlanField::kKeyframePosition: return "keyframe position";
+    case PlanField::kKeyframeRate: return "keyframe rate";
+    case PlanField::kWindowTime: return "window time";
+    case PlanField::kCount: return "count";
+  }
+  return "?";
+}
+
+namespace {
+const char* block_name(std::uint16_t type) {
+  switch (type) {
+    case kPlanBlockHead: return "HEAD";
+    case kPlanBlockKeyframes: return "KEYS";
+    case kPlanBlockWindows: return "WIND";
+    default: return type >= kPlanBlockOptionalFirst ? "optional" : "unknown";
+  }
+}
+}  // namespace
+
+std::size_t describe(const PlanFormatError& e, char* out, std::size_t cap) {
+  TextWriter w(out, cap);
+  w.put(to_string(e.code));
+  switch (e.code) {
+    case PlanFormatErrorCode::kBlockCrc:
+    case PlanFormatErrorCode::kUnknownBlock:
+    case PlanFormatErrorCode::kBlockOrder:
+    case PlanFormatErrorCode::kBlockLength:
+      w.put(e.code == PlanFormatErrorCode::kBlockCrc ? " " : ": block ").put_uint(e.block_index);
+      w.put(" (type ").put_uint(e.block_type).put(", ").put(block_name(e.block_type)).put(')');
+      break;
+    case PlanFormatErrorCode::kUnsupportedVersion:
+      w.put(' ').put_uint(e.value).put(" (this reader knows ").put_uint(kPlanFormatVersion).put(')');
+      break;
+    case PlanFormatErrorCode::kBufferTooSmall:
+    case PlanFormatErrorCode::kCapacity:
+      w.put(": ").put_uint(e.value).put(" needed");
+      break;
+    case PlanFormatErrorCode::kNonMonotonicTime:
+    case PlanFormatErrorCode::kValueRange:
+    case PlanFormatErrorCode::kWindowOrder:
+    case PlanFormatErrorCode::kNonCanonical:
+      w.put(": ").put(to_string(e.field));
+      if (e.field == PlanField::kWindowTime) {
+        w.put(" of window ").put_uint(e.item);
+      } else if (e.field >= PlanField::kKeyframeTime && e.field <= PlanField::kKeyframeRate) {
+        w.put(" of keyframe ").put_uint(e.item);
+        if (e.field != PlanField::kKeyframeTime) w.put(", axis ").put_uint(e.axis);
+      }
+      break;
+    case PlanFormatErrorCode::kInvalidField:
+      w.put(": ").put(to_string(e.field));
+      if (e.field >= PlanField::kFullStepsPerRev && e.field <= PlanField::kHome) {
+        w.put(" of axis ").put_uint(e.axis);
+      }
+      break;
+    case PlanFormatErrorCode::kTruncated:
+      w.put(" at offset ").put_uint(e.offset).put(" (").put_uint(e.value).put(" more bytes needed)");
+      return w.size();
+    default:
+      break;
+  }
+  if (e.code != PlanFormatErrorCode::kBufferTooSmall && e.code != PlanFormatErrorCode::kNoKeyframes) {
+    w.put(" at offset ").put_uint(e.offset);
+  }
+  return w.size();
+}
+
+// ---- Header validation ----------------------------------------------------------------------
+
+namespace {
+PlanField check_header(const PlanHeader& h, std::uint8_t* axis) {
+  *axis = 0;
+  if (static_cast<std::uint8_t>(h.mount.type) > static_cast<std::uint8_t>(MountType::kXyEastWest)) {
+    return PlanField::kMountType;
+  }
+  const Alignment& al = h.mount.alignment;
+  if (!finite(al.az_offset_deg) || !finite(al.el_index_deg) || !finite(al.tilt_north_deg) ||
+      !finite(al.tilt_east_deg)) {
+    return PlanField::kAlignment;
+  }
+  const RefractionSettings& rf = h.refraction;
+  if (static_cast<std::uint8_t>(rf.model) > static_cast<std::uint8_t>(RefractionModel::kCustom) ||
+      !finite(rf.pressure_hpa) || !finite(rf.temperature_c) ||
+      (rf.model == RefractionModel::kCustom &&
+       (rf.pressure_hpa < 0.0 || rf.pressure_hpa > 1200.0 || rf.temperature_c < -90.0 ||
+        rf.temperature_c > 60.0))) {
+    return PlanField::kRefraction;
+  }
+  const Geodetic& g = h.station;
+  if (!finite(g.lat_deg) || !finite(g.lon_deg) || !finite(g.height_m) || std::fabs(g.lat_deg) > 90.0 ||
+      std::fabs(g.lon_deg) > 360.0 || g.height_m < kMinStationHeightM || g.height_m > kMaxStationHeightM) {
+    return PlanField::kStation;
+  }
+  if (!finite(h.dut1_s) || std::fabs(h.dut1_s) > 1.0) return PlanField::kDut1;
+  if (!finite(h.time_bias_s) || std::fabs(h.time_bias_s) > 86400.0) return PlanField::kTimeBias;
+  for (std::uint8_t i = 0; i < 2; ++i) {
+    *axis = i;
+    const AxisConfig& a = h.mount.axis[i];
+    if (a.full_steps_per_rev == 0) return PlanField::kFullStepsPerRev;
+    if (a.microsteps == 0) return PlanField::kMicrosteps;
+    if (!finite(a.gear_ratio) || a.gear_ratio <= 0.0) return PlanField::kGearRatio;
+    if (a.direction != 1 && a.direction != -1) return PlanField::kDirection;
+    if (!finite(a.min_deg) || !finite(a.max_deg) || !(a.min_deg < a.max_deg)) return PlanField::kSoftLimits;
+    if (!finite(a.max_rate_deg_s) || a.max_rate_deg_s <= 0.0) return PlanField::kMaxRate;
+    if (!finite(a.max_accel_deg_s2) || a.max_accel_deg_s2 <= 0.0) return PlanField::kMaxAccel;
+    if (!finite(a.backlash_deg) || a.backlash_deg < 0.0) return PlanField::kBacklash;
+    if (!finite(a.home_deg)) return PlanField::kHome;
+  }
+  *axis = 0;
+  return PlanField::kNone;
+}
+}  // namespace
+
+Result<bool, PlanFormatError> validate_plan_header(const PlanHeader& h) {
+  std::uint8_t axis = 0;
+  const PlanField bad = check_header(h, &axis);
+  if (bad == PlanField::kNone) return true;
+  PlanFormatError e{PlanFormatErrorCode::kInvalidField};
+  e.field = bad;
+  e.axis = axis;
+  return fail(e);
+}
+
+// ---- Encoder --------------------------------------------------------------------------------
+
+Result<std::size_t, PlanFormatError> encode_plan(const PlanView& plan, std::uint8_t* out,
+                                                 std::size_t cap) {
+  PlanFormatError e{PlanFormatErrorCode::kInvalidField};
+  std::uint8_t axis = 0;
+  const PlanField bad = check_header(plan.header, &axis);
+  if (bad != PlanField::kNone) {
+    set_error(&e, PlanFormatErrorCode::kInvalidField, 0, bad, 0, axis);
+    return fail(e);
+  }
+  if (!validate_items(plan, &e)) return fail(e);
+
+  // Size first (so that the preamble can carry it), then the real pass.
+  Sink s{out, out == nullptr ? 0 : cap};
+  auto body = [&plan](Sink& k) {
+    write_block(k, kPlanBlockHead, [&plan](Sink& p) { write_head(p, plan.header); });
+    write_block(k, kPlanBlockKeyframes, [&plan](Sink& p) { write_keys(p, plan); });
+    write_block(k, kPlanBlockWindows, [&plan](Sink& p) { write_windows(p, plan.windows, plan.window_count); });
+  };
+  Sink counter{nullptr, 0};
+  counter.st.pos = kPlanPreambleBytes;
+  body(counter);
+  const std::size_t total = counter.st.pos + kPlanTrailerBytes;
+  if (total > 0xFFFFFFFFu) {
+    set_error(&e, PlanFormatErrorCode::kValueRange, 0, PlanField::kCount, 0, 0, total);
+    return fail(e);
+  }
+  if (total > s.st.cap) {
+    set_error(&e, PlanFormatErrorCode::kBufferTooSmall, 0, PlanField::kNone, 0, 0, total);
+    return fail(e);
+  }
+  for (std::uint8_t b : kPlanMagic) s.put(b);
+  s.u16(kPlanFormatVersion);
+  s.u16(0);
+  s.u32(static_cast<std::uint32_t>(total));
+  body(s);
+  const std::uint32_t file_crc = crc32_final(s.st.file);
+  s.u32(file_crc);
+  return s.st.pos;
+}
+
+Result<std::size_t, PlanFormatError> encoded_plan_size(const PlanView& plan) {
+  auto r = encode_plan(plan, nullptr, 0);
+  if (r) return *r;
+  if (r.error().code == PlanFormatErrorCode::kBufferTooSmall) {
+    return static_cast<std::size_t>(r.error().value);
+  }
+  return fail(r.error());
+}
+
+// ---- Incremental encoder ----------------------------------------------------------------------
+
+Result<bool, PlanFormatError> PlanEncoder::begin(const PlanHeader& header, std::size_t keyframe_count,
+                                                 const PlanSink& sink) {
+  *this = PlanEncoder{};
+  PlanFormatError e{PlanFormatErrorCode::kInvalidField};
+  std::uint8_t axis = 0;
+  const PlanField bad = check_header(header, &axis);
+  if (bad != PlanField::kNone) {
+    set_error(&e, PlanFormatErrorCode::kInvalidField, 0, bad, 0, axis);
+    return fail(e);
+  }
+  if (keyframe_count == 0) {
+    set_error(&e, PlanFormatErrorCode::kNoKeyframes, 0);
+    return fail(e);
+  }
+  if (sink.write == nullptr) {
+    set_error(&e, PlanFormatErrorCode::kBufferTooSmall, 0);
+    return fail(e);
+  }
+  sink_ = sink;
+  st_.out = stage_;
+  st_.cap = sizeof stage_;
+  st_.sink = &sink_;
+  n_ = keyframe_count;
+  Sink s{st_};
+  for (std::uint8_t b : kPlanMagic) s.put(b);
+  s.u16(kPlanFormatVersion);
+  s.u16(0);
+  s.u32(0);  // total length: patches[0]
+  write_block(s, kPlanBlockHead, [&header](Sink& p) { write_head(p, header); });
+  st_.block = crc32_init();
+  s.u16(kPlanBlockKeyframes);
+  keys_len_at_ = st_.pos;
+  keys_len_crc_n_ = st_.file_n;
+  s.u32(0);  // KEYS length: patches[1]
+  keys_payload_at_ = st_.pos;
+  s.varint(n_);
+  open_ = true;
+  if (st_.failed) {
+    set_error(&e, PlanFormatErrorCode::kBufferTooSmall, st_.pos);
+    return fail(e);
+  }
+  return true;
+}
+
+Result<bool, PlanFormatError> PlanEncoder::add(const Keyframe& k) {
+  PlanFormatError e{PlanFormatErrorCode::kCapacity};
+  if (!open_ || k_ >= n_) {
+    set_error(&e, PlanFormatErrorCode::kCapacity, st_.pos, PlanField::kKeyframeTime, k_, 0, n_);
+    return fail(e);
+  }
+  if (!validate_keyframe(k_, k, prev_, &e)) return fail(e);
+  Sink s{st_};
+  write_keyframe(s, pred_, k_, k, prev_);
+  prev_ = k;
+  ++k_;
+  if (st_.failed) {
+    set_error(&e, PlanFormatErrorCode::kBufferTooSmall, st_.pos);
+    return fail(e);
+  }
+  return true;
+}
+
+Result<std::size_t, PlanFormatError> PlanEncoder::finish(const EmissionWindow* windows, std::size_t window_count,
+                                                         PlanPatch (&patches)[2]) {
+  PlanFormatError e{PlanFormatErrorCode::kCapacity};
+  if (!open_ || k_ != n_) {
+    set_error(&e, PlanFormatErrorCode::kCapacity, st_.pos, PlanField::kKeyframeTime, k_, 0, n_);
+    return fail(e);
+  }
+  if (!validate_windows(windows, window_count, &e)) return fail(e);
+  Sink s{st_};
+  const std::size_t keys_len = st_.pos - keys_payload_at_;
+  if (keys_len > 0xFFFFFFF0u) {
+    set_error(&e, PlanFormatErrorCode::kValueRange, 0, PlanField::kCount, 0, 0, keys_len);
+    return fail(e);
+  }
+  const auto klen = static_cast<std::uint32_t>(keys_len);
+  st_.block ^= crc_patch_delta(klen, keys_len);  // the KEYS length, fed as zeros
+  s.put_block_crc(crc32_final(st_.block));
+  write_block(s, kPlanBlockWindows, [windows, window_count](Sink& p) { write_windows(p, windows, window_count); });
+  const std::size_t total = st_.pos + kPlanTrailerBytes;
+  if (total > 0xFFFFFFFFu) {
+    set_error(&e, PlanFormatErrorCode::kValueRange, 0, PlanField::kCount, 0, 0, total);
+    return fail(e);
+  }
+  const auto tlen = static_cast<std::uint32_t>(total);
+  st_.file ^= crc_patch_delta(tlen, st_.file_n - 16) ^ crc_patch_delta(klen, st_.file_n - keys_len_crc_n_ - 4);
+  s.u32(crc32_final(st_.file));
+  s.drain();
+  open_ = false;
+  if (st_.failed) {
+    set_error(&e, PlanFormatErrorCode::kBufferTooSmall, st_.pos);
+    return fail(e);
+  }
+  patches[0].offset = 12;
+  patches[1].offset = keys_len_at_;
+  for (int i = 0; i < 4; ++i) {
+    patches[0].bytes[i] = static_cast<std::uint8_t>(tlen >> (8 * i));
+    patches[1].bytes[i] = static_cast<std::uint8_t>(klen >> (8 * i));
+  }
+  return total;
+}
+
+// ---- Decoder --------------------------------------------------------------------------------
+
+Result<PlanInfo, PlanFormatError> inspect_plan(const std::uint8_t* data, std::size_t size) {
+  PlanFormatError e{PlanFormatErrorCode::kTruncated};
+  const PlanSource src = plan_source_memory(data, size);
+  Frame f{};
+  if (!walk_frame(src, &f, &e)) return fail(e);
+  PlanInfo info{kPlanFormatVersion, f.total, 0, 0};
+  PlanByteReader rk{src, f.keys.payload, f.keys.payload + f.keys.length};
+  if (!read_count(rk, 5, &info.keyframe_count, &e)) {
+    tag_block(&e, f.keys, kPlanBlockKeyframes);
+    return fail(e);
+  }
+  PlanByteReader rw{src, f.windows.payload, f.windows.payload + f.windows.length};
+  if (!read_count(rw, 2, &info.window_count, &e)) {
+    tag_block(&e, f.windows, kPlanBlockWindows);
+    return fail(e);
+  }
+  return info;
+}
+
+Result<PlanView, PlanFormatError> decode_plan(const std::uint8_t* data, std::size_t size,
+                                              Keyframe* keyframes, std::size_t keyframe_cap,
+                                              EmissionWindow* windows, std::size_t window_cap) {
+  PlanFormatError e{PlanFormatErrorCode::kTruncated};
+  const PlanSource src = plan_source_memory(data, size);
+  Frame f{};
+  PlanView view{};
+  std::size_t first_at = 0;
+  bool ok = walk_frame(src, &f, &e) && decode_head(src, f.head, &view.header, &e);
+  if (ok) {
+    ok = decode_keys(src, f.keys, keyframes, keyframe_cap, &view.keyframe_count, &first_at, nullptr,
+                     nullptr, &e) ||
+         tag_block(&e, f.keys, kPlanBlockKeyframes);
+  }
+  if (ok) {
+    ok = decode_windows(src, f.windows, windows, window_cap, &view.window_count, &e) ||
+         tag_block(&e, f.windows, kPlanBlockWindows);
+  }
+  if (!ok) return fail(e);
+  view.keyframes = keyframes;
+  view.windows = view.window_count > 0 ? windows : nullptr;
+  return view;
+}
+
+// ---- Streaming decoder ----------------------------------------------------------------------
+
+PlanSource plan_source_memory(const std::uint8_t* data, std::size_t size) {
+  PlanSource s;
+  s.read = data == nullptr ? nullptr : &memory_read;
+  s.ctx = data;
+  s.size = data == nullptr ? 0 : size;
+  return s;
+}
+
+bool PlanByteReader::byte(std::uint8_t* b) {
+  if (pos >= end) return false;
+  if (pos < cache_off_ || pos >= cache_off_ + cache_n_) {
+    const std::size_t n = end - pos < kPlanReaderCacheBytes ? end - pos : kPlanReaderCacheBytes;
+    if (!src_read(src_, pos, cache_, n)) {
+      io_failed = true;
+      cache_n_ = 0;
+      return false;
+    }
+    cache_off_ = pos;
+    cache_n_ = n;
+  }
+  *b = cache_[pos - cache_off_];
+  ++pos;
+  return true;
+}
+
+bool PlanByteReader::varint(std::uint64_t* out) {
+  std::uint64_t v = 0;
+  for (int i = 0; i < 10; ++i) {
+    std::uint8_t b = 0;
+    if (!byte(&b)) return false;
+    if (i == 9 && b > 0x01u) return false;
+    v |= static_cast<std::uint64_t>(b & 0x7Fu) << (7 * i);
+    if ((b & 0x80u) == 0) {
+      if (b == 0 && i > 0) return false;  // non-minimal
+      *out = v;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::int64_t PlanAxisPredictor::rate(std::int64_t h) const {
+  if (h_prev == 0) return r;
+  return clamp_i64(r + round_div((r - r_prev) * h, h_prev), -kPlanMaxRateUnits, kPlanMaxRateUnits);
+}
+std::int64_t PlanAxisPredictor::position(std::int64_t h, std::int64_t r_now) const {
+  return p + round_div((r + r_now) * h, kPosDivisor);
+}
+void PlanAxisPredictor::push(std::int64_t h, std::int64_t p_now, std::int64_t r_now) {
+  r_prev = r;
+  r = r_now;
+  p = p_now;
+  h_prev = h;
+}
+
+struct KeyframeReaderAccess {
+  static void init(KeyframeReader* k, const PlanSource& src, std::size_t first_at, std::size_t end,
+                   std::size_t n) {
+    k->r_ = PlanByteReader{src, first_at, end};
+    k->first_ = first_at;
+    k->n_ = n;
+    k->rewind();
+  }
+};
+
+void KeyframeReader::rewind() {
+  r_.seek(first_);
+  r_.io_failed = false;
+  k_ = 0;
+  pred_[0] = pred_[1] = PlanAxisPredictor{};
+  t_prev_ = 0;
+  failed_ = false;
+}
+
+bool KeyframeReader::next(Keyframe* out) {
+  if (failed_ || k_ >= n_) return false;
+  if (!decode_keyframe(r_, k_, pred_, &t_prev_, out, &err_)) {
+    failed_ = true;
+    return false;
+  }
+  ++k_;
+  return true;
+}
+
+Result<PlanStream, PlanFormatError> open_plan(const PlanSource& src, EmissionWindow* windows,
+                                              std::size_t window_cap) {
+  PlanFormatError e{PlanFormatErrorCode::kTruncated};
+  Frame f{};
+  PlanStream ps{};
+  std::size_t first_at = 0;
+  bool ok = walk_frame(src, &f, &e) && decode_head(src, f.head, &ps.header, &e);
+  if (ok) {
+    ok = decode_keys(src, f.keys, nullptr, 0, &ps.keyframe_count, &first_at, &ps.first, &ps.last, &e) ||
+         tag_block(&e, f.keys, kPlanBlockKeyframes);
+  }
+  if (ok) {
+    ok = decode_windows(src, f.windows, windows, window_cap, &ps.window_count, &e) ||
+         tag_block(&e, f.windows, kPlanBlockWindows);
+  }
+  if (!ok) return fail(e);
+  ps.total_bytes = f.total;
+  KeyframeReaderAccess::init(&ps.keys, src, first_at, f.keys.payload + f.keys.length, ps.keyframe_count);
+  ps.windows = ps.window_count > 0 ? windows : nullptr;
+  return ps;
+}
+
+// ---- Cubic Hermite ----------------------------------------------------------------------------
+
+HermiteSegment hermite_segment(const Keyframe& a, const Keyframe& b, int axis) {
+  HermiteSegment s{};
+  s.t0_us = a.t_us;
+  s.t1_us = b.t_us;
+  const std::int64_t h_us = b.t_us - a.t_us;
+  s.inv_h_us = 1.0 / static_cast<double>(h_us);
+  s.inv_h_s = 1e6 * s.inv_h_us;
+  const double h_s = static_cast<double>(h_us) * 1e-6;
+  const double dp = b.pos_usteps[axis] - a.pos_usteps[axis];
+  const double ha = h_s * static_cast<double>(a.rate_usteps_s[axis]);
+  const double hb = h_s * static_cast<double>(b.rate_usteps_s[axis]);
+  s.p0 = a.pos_usteps[axis];
+  s.c1 = ha;
+  s.c2 = 3.0 * dp - 2.0 * ha - hb;
+  s.c3 = -2.0 * dp + ha + hb;
+  s.r1 = static_cast<double>(a.rate_usteps_s[axis]);
+  s.r2 = 2.0 * s.c2 * s.inv_h_s;
+  s.r3 = 3.0 * s.c3 * s.inv_h_s;
+  return s;
+}
+
+HermiteSegment hermite_hold(double pos_usteps) {
+  HermiteSegment s{};
+  s.t0_us = INT64_MIN;
+  s.t1_us = INT64_MAX;
+  s.p0 = pos_usteps;
+  return s;
+}
+
+// ~15 multiply/adds and no division (the Cortex-M3 cost is in docs/formats.md section 3).
+AxisSample hermite_eval(const HermiteSegment& seg, std::int64_t t_us) {
+  if (seg.inv_h_us == 0.0) return AxisSample{seg.p0, 0.0, 0.0};
+  const double s = static_cast<double>(t_us - seg.t0_us) * seg.inv_h_us;
+  AxisSample out{};
+  out.pos_usteps = seg.p0 + s * (seg.c1 + s * (seg.c2 + s * seg.c3));
+  out.rate_usteps_s = seg.r1 + s * (seg.r2 + s * seg.r3);
+  out.accel_usteps_s2 = (seg.r2 + 2.0 * s * seg.r3) * seg.inv_h_s;
+  return out;
+}
+
+std::size_t find_keyframe_segment(const Keyframe* kf, std::size_t n, std::int64_t t_us) {
+  if (n == 0 || t_us < kf[0].t_us) return 0;
+  // Last k with t_k <= t.
+  std::size_t lo = 0;
+  std::size_t hi = n;
+  while (hi - lo > 1) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    if (kf[mid].t_us <= t_us) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return lo;
+}
+
+namespace {
+// t outside (t_first, t_last): the held or exact end values; false when t is inside.
+bool end_sample(const Keyframe* kf, std::size_t n, int axis, std::int64_t t_us, AxisSample* out) {
+  const Keyframe& first = kf[0];
+  const Keyframe& last = kf[n - 1];
+  if (t_us < first.t_us) {
+    *out = AxisSample{first.pos_usteps[axis], 0.0, 0.0};
+    return true;
+  }
+  if (t_us > last.t_us) {
+    *out = AxisSample{last.pos_usteps[axis], 0.0, 0.0};
+    return true;
+  }
+  if (t_us == last.t_us) {
+    double accel = 0.0;
+    if (n >= 2) accel = hermite_eval(hermite_segment(kf[n - 2], last, axis), t_us).accel_usteps_s2;
+    *out = AxisSample{last.pos_usteps[axis],
+                      static_cast<double>(last.rate_usteps_s[axis]), accel};
+    return true;
+  }
+  return false;  // first.t_us <= t < last.t_us: n >= 2
+}
+}  // namespace
+
+AxisSample interpolate_axis(const Keyframe* kf, std::size_t n, int axis, std::int64_t t_us) {
+  if (n == 0 || kf == nullptr) return AxisSample{0.0, 0.0, 0.0};
+  AxisSample out{};
+  if (end_sample(kf, n, axis, t_us, &out)) return out;
+  const std::size_t k = find_keyframe_segment(kf, n, t_us);
+  return hermite_eval(hermite_segment(kf[k], kf[k + 1], axis), t_us);
+}
+
+HermiteCursor::HermiteCursor(const Keyframe* kf, std::size_t n, int axis)
+    : kf_(kf), n_(n), axis_(axis) {
+  if (n_ >= 2) load(0);
+}
+
+void HermiteCursor::load(std::size_t k) {
+  k_ = k;
+  seg_ = hermite_segment(kf_[k], kf_[k + 1], axis_);
+}
+
+HermiteCursor::HermiteCursor(const PlanStream& plan, int axis)
+    : n_(plan.keyframe_count), axis_(axis), stream_(true), keys_(plan.keys), first_(plan.first),
+      last_(plan.last) {
+  if (n_ >= 2) restart();
+}
+
+// Streaming: back to the first segment (keyframes 0 and 1).
+bool HermiteCursor::restart() {
+  keys_.rewind();
+  if (!keys_.next(&a_) || !keys_.next(&b_)) {
+    failed_ = true;
+    return false;
+  }
+  k_ = 0;
+  seg_ = hermite_segment(a_, b_, axis_);
+  return true;
+}
+
+AxisSample HermiteCursor::at(std::int64_t t_us) {
+  if (stream_) {
+    // The same segment choice and arithmetic as the array path below.
+    if (n_ == 0) return AxisSample{0.0, 0.0, 0.0};
+    if (t_us < first_.t_us) return AxisSample{first_.pos_usteps[axis_], 0.0, 0.0};
+    if (t_us > last_.t_us) return AxisSample{last_.pos_usteps[axis_], 0.0, 0.0};
+    if (n_ < 2) return AxisSample{last_.pos_usteps[axis_], static_cast<double>(last_.rate_usteps_s[axis_]), 0.0};
+    if (failed_) return hermite_eval(seg_, t_us);
+    if (t_us < seg_.t0_us && !restart()) return hermite_eval(seg_, t_us);
+    const std::size_t k0 = k_;
+    while (b_.t_us <= t_us && b_.t_us < last_.t_us) {
+      a_ = b_;
+      if (!keys_.next(&b_)) {
+        failed_ = true;
+        break;
+      }
+      ++k_;
+    }
+    if (k_ != k0 && !failed_) seg_ = hermite_segment(a_, b_, axis_);
+    if (t_us == last_.t_us) {
+      return AxisSample{last_.pos_usteps[axis_], static_cast<double>(last_.rate_usteps_s[axis_]),
+                        hermite_eval(seg_, t_us).accel_usteps_s2};
+    }
+    return hermite_eval(seg_, t_us);
+  }
+  if (n_ == 0 || kf_ == nullptr) return AxisSample{0.0, 0.0, 0.0};
+  AxisSample out{};
+  if (end_sample(kf_, n_, axis_, t_us, &out)) return out;
+  if (t_us < seg_.t0_us) {
+    load(find_keyframe_segment(kf_, n_, t_us));
+  } else {
+    std::size_t k = k_;
+    while (kf_[k + 1].t_us <= t_us) ++k;  // t < t_last: stops with k + 1 <= n - 1
+    if (k != k_) load(k);
+  }
+  return hermite_eval(seg_, t_us);
+}
+
+}  // namespace lazo
