@@ -8,7 +8,7 @@ target_link_libraries(lazo_bench_sgp4 PRIVATE lazo::core benchmark::benchmark
   $<BUILD_INTERFACE:lazo_warnings>)
 set_target_properties(lazo_bench_sgp4 PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
-# Issue 3: the 1 ms az/el track of a LEO pass and the pass search per satellite-day
+# The 1 ms az/el track of a LEO pass and the pass search per satellite-day
 # (bench/run_track_peers.sh times satellite.js and Skyfield on the same cases in the same run).
 add_executable(lazo_bench_track bench_track.cpp)
 target_link_libraries(lazo_bench_track PRIVATE lazo::core benchmark::benchmark

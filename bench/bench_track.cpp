@@ -1,4 +1,4 @@
-// lazo_bench_track: issue 3's benchmarks -- the 1 ms az/el track of a LEO pass and the pass
+// lazo_bench_track: the track benchmarks -- the 1 ms az/el track of a LEO pass and the pass
 // search per satellite-day -- for bench/run_track_peers.sh, which times the peers (satellite.js,
 // Skyfield) on the same cases in the same run and prints the ratios.
 //

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Issue 15: the whole `lazo look` process (start, elements, SGP4, look angles, the CSV written
+# The whole `lazo look` process (start, elements, SGP4, look angles, the CSV written
 # to /dev/null, exit) against satellite.js's computation alone on the same samples, in ONE
 # invocation: the 1 ms az/el track of the ISS pass of lazo_bench_track's case file (900,001
 # samples). Prints the ratio, the machine line, the load and the method (text, then Markdown).
@@ -40,7 +40,7 @@ from bench_env import busy_percent, cpu_times, loadavg  # noqa: E402
 BUILD = os.path.join(ROOT, "build", "release")
 BENCH_BIN = os.path.join(BUILD, "bench", "lazo_bench_track")
 LAZO_BIN = os.path.join(BUILD, "bin", "lazo")
-GOAL = 2.0           # issue 15: the whole lazo look process >= 2x faster than satellite.js's loop
+GOAL = 2.0           # the goal: the whole lazo look process >= 2x faster than satellite.js's loop
 TOL_CHECK_DEG = 2e-6  # the CSV's 6 decimals against lazo_bench_track's doubles
 
 ENV = bench_env.Env("run_look_peers", ROOT)

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Issue 3's benchmarks against peers, in ONE invocation (see bench/README.md, "Tracks and pass
+# The track benchmarks against peers, in ONE invocation (see bench/README.md, "Tracks and pass
 # search"): the 1 ms az/el track of an ISS pass (lazo vs satellite.js and Skyfield), the pass
 # search per satellite-day (lazo vs Skyfield find_events) and `lazo passes --all` over the
 # 16,400-object catalog for 7 days (vs Skyfield on a random sample, extrapolated). Prints a
@@ -340,7 +340,7 @@ def main():
         cat["sample_n"] = len(idx)
         base = [LAZO_BIN, "passes", "--all", "--station", STATION, "--from", CATALOG_FROM,
                 "--days", str(CATALOG_DAYS), "--format", "csv",
-                "--allow-old-elements"]  # every set, as Skyfield gets them (issue 15 age check)
+                "--allow-old-elements"]  # every set, as Skyfield gets them (no element-age check)
         runs = 2 if a.quick else a.runs
         cat["lazo_all"] = ph.run("lazo passes --all", lambda: time_command(
             base + ["--elements", catalog], runs, [], "all threads"))

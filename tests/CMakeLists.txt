@@ -69,7 +69,7 @@ foreach(dir ${LAZO_TEST_DIRS})
   endforeach()
 endforeach()
 
-# The command-line install (issue 15): tests/tools/test_install.cpp installs component lazo_cli
+# The command-line install: tests/tools/test_install.cpp installs component lazo_cli
 # into a scratch prefix, so the virtual board and the generated man page and completion must be
 # built first.
 if(TARGET tools_test_install)

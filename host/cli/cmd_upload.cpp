@@ -179,7 +179,7 @@ struct UploadArgs {
   bool no_sync = false;
   std::uint32_t lead_s = 0;
   double battery_mah = 0;
-  // elements mode (issue 8): the board plans the pass itself
+  // elements mode: the board plans the pass itself
   std::string elements;
   std::string sat;
   std::string mount;

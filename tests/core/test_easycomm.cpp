@@ -123,7 +123,7 @@ TEST(Easycomm, EasycommOneLineAndPredictCrLfAreSetsWithFieldsIgnored) {
 }
 
 TEST(Easycomm, CommaDecimalsAndLowerCaseAreAccepted) {
-  const auto rs = feed_all("AZ174,4 EL46,0\naz10.5 el20\n");  // cf. Gpredict #383
+  const auto rs = feed_all("AZ174,4 EL46,0\naz10.5 el20\n");  // Gpredict's comma-locale form
   ASSERT_EQ(rs.size(), 2u);
   EXPECT_DOUBLE_EQ(rs[0].az_deg, 174.4);
   EXPECT_DOUBLE_EQ(rs[0].el_deg, 46.0);

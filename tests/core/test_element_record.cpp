@@ -332,7 +332,7 @@ TEST(MountRecord, SameBytesAsThePlanHeadAndFieldErrors) {
   EXPECT_EQ(r.error().plan_field, static_cast<std::uint8_t>(PlanField::kHome));
 }
 
-// The board's EEPROM copy of its mount (firmware plan_store.hpp, issue 14): the unchecked
+// The board's EEPROM copy of its mount (firmware plan_store.hpp): the unchecked
 // encoder writes the same bytes as the checked one, and the plan-rules decoder reads them back,
 // refusing a bad CRC, a bad frame and a mount the plan header refuses (min >= max).
 TEST(MountRecord, BoardCopyCodecIsTheRecordWithThePlanRules) {

@@ -119,7 +119,7 @@ TEST(FuzzRegression, TleNameLineWithANulIsRefusedAndACutNameIsTrimmed) {
   EXPECT_EQ(std::string(e.name), std::string(62, 'N'));
 }
 
-// fuzz_cli_plan_info (CI smoke of 2026-12-13 23:40 UTC): `plan-info` printed the start time of a
+// fuzz_cli_plan_info (found by the CI fuzz smoke): `plan-info` printed the start time of a
 // plan whose time field decodes near INT64_MIN, and to_civil computed t - days * 86400e6 with a
 // floored day count, which overflows int64 for those Instants (UBSan). Every int64 Instant now
 // converts and formats; the extremes are years -290308 and +294247.
@@ -147,7 +147,7 @@ TEST(FuzzRegression, EveryInstantConvertsToCivilTime) {
   EXPECT_EQ(to_civil(Instant{-1}).year, 1969);
 }
 
-// fuzz_iso8601 (smoke of 2026-12-13 23:50 UTC): "9999-12-31T23:59-1000" was accepted (its UTC
+// fuzz_iso8601 (found by the CI fuzz smoke): "9999-12-31T23:59-1000" was accepted (its UTC
 // is 10000-01-01T09:59Z) and format_iso8601 wrote "+10000-01-01T09:59:00Z", which the parser
 // refused (a signed year had exactly 4 digits). A signed year now has 4 to 6 digits.
 TEST(FuzzRegression, AYearOutOf9999ByAZoneShiftReadsBackAsWritten) {
@@ -170,7 +170,7 @@ TEST(FuzzRegression, AYearOutOf9999ByAZoneShiftReadsBackAsWritten) {
   EXPECT_EQ(to_civil(*lo).year, -200000);
 }
 
-// Decoder audit (issue 13): labosat_encode took the reference second as -((-t + 999) / 1000)
+// Decoder audit: labosat_encode took the reference second as -((-t + 999) / 1000)
 // for a negative first sample time, and -INT64_MIN overflows (undefined behaviour). The floor
 // division no longer negates; every time before 1970 is refused as kReferenceTimeRange, as
 // before, and the floor is unchanged for the times around 0.

@@ -111,7 +111,7 @@ TEST(Instant, JulianDatesAreSplitAndExact) {
   EXPECT_NEAR(ut1.fraction, 1.0 - 0.1 / 86400.0, 1e-12);
 }
 
-// Decoder audit (issue 13): julian_date_utc took the day's remainder as us - days * 1 day,
+// Decoder audit: julian_date_utc took the day's remainder as us - days * 1 day,
 // which overflows int64 in the first day above INT64_MIN (the bug to_civil had), and
 // julian_date_tt added TT - UTC (69.184 s) to utc_us, which overflows in the last 69 s before
 // INT64_MAX (a plan header's times are any int64). Both are now exact at the ends.

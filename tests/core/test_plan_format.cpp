@@ -1038,8 +1038,8 @@ TEST(plan_format, DecoderRefusesEncodingsTheEncoderNeverWrites) {
   }
 }
 
-// Found by fuzz_plan_native (tests/fuzz/seeds/plan_native/regress-rate-residual-overflow,
-// issue 13): the decoder added a keyframe's decoded rate residual to the predicted rate before
+// Found by fuzz_plan_native (tests/fuzz/seeds/plan_native/regress-rate-residual-overflow):
+// the decoder added a keyframe's decoded rate residual to the predicted rate before
 // checking the residual's range, and a residual can be any int64: -2624485 +
 // -9223372036854775805 overflowed (undefined behaviour, UBSan: plan_format.cpp "signed integer
 // overflow"). The residual is now checked first; every such residual is refused as kValueRange

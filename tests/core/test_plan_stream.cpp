@@ -1,4 +1,4 @@
-// Streaming plans (issue 8): open_plan + KeyframeReader decode a native plan from its bytes one
+// Streaming plans: open_plan + KeyframeReader decode a native plan from its bytes one
 // keyframe at a time, and the executor over such a stream must behave exactly as over the
 // decode_plan() array. If streaming broke (a wrong predictor state after a cache refill, a
 // segment picked one keyframe late, a rewind that lost the state), these tests fail.

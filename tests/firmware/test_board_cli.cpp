@@ -101,7 +101,7 @@ TEST(BoardCli, UploadStatusAbortStartParkAndEnergy) {
   EXPECT_NE(table.out.find("energy      motors on"), std::string::npos) << table.out;
 }
 
-// Issue 14: a pass that is over is refused before anything is sent (exit 2, one line naming
+// A pass that is over is refused before anything is sent (exit 2, one line naming
 // its end and how to get the next one), by the board's clock (--no-time-sync) and by this
 // host's (after the sync, and over labosat-v1, which sets the board clock from this host);
 // --force stores it anyway, and says so.

@@ -1,4 +1,4 @@
-// Acceptance of issue 5, end to end through the built programs: `lazo plan` -> `lazo upload`
+// Plan mode end to end through the built programs: `lazo plan` -> `lazo upload`
 // over a real pseudo-terminal -> lazo-board (the firmware app on the virtual board) stores the
 // plan, wakes at the RTC alarm on an accelerated clock, homes elevation on the simulated switch,
 // pre-positions and executes; its step log, replayed here, must give each axis within one
@@ -156,7 +156,7 @@ TEST(BoardE2E, PlanUploadOverPtyWakeHomeExecuteWithinOneMicrostep) {
   EXPECT_LE(std::fabs(median), 1.0);
 }
 
-// Issue 8: a fixed-step plan of the whole reference pass (1 Hz: 629 keyframes, ~4.1 KB; the C8
+// A fixed-step plan of the whole reference pass (1 Hz: 629 keyframes, ~4.1 KB; the C8
 // image decoded plans into a 144-keyframe array before and refused it) on the virtual board
 // with the C8 image's memory configuration (--memory c8: the plan is executed from the EEPROM,
 // streamed). Stored, armed, executed, every keyframe within one microstep.

@@ -1,4 +1,4 @@
-// Acceptance of issue 8 end to end: `lazo upload --elements` sends the element, station and
+// Elements mode end to end: `lazo upload --elements` sends the element, station and
 // mount records over a real pseudo-terminal to lazo-board (the firmware app on the virtual board,
 // elements mode), whose accelerated clock starts before the reference ISS pass. The board finds
 // the next pass, plans it with the core on-board planner, stores it through the two-slot commit,

@@ -1,4 +1,4 @@
-// Issue 7, the board part: the virtual board (the firmware app) speaks Easycomm II on its serial
+// Easycomm on the board: the virtual board (the firmware app) speaks Easycomm II on its serial
 // port. Debian's rotctld (Hamlib model 202, Easycomm II) sits on the board's pty and rotctl
 // talks to it over TCP: `P 120 30` moves both axes through the executor (the step log shows
 // the moves, never faster than the axis's max rate), `p` reads back the position within one
@@ -174,7 +174,7 @@ TEST(EasycommBoard, RotctldSetAndReadBackThenNativeUploadOnTheSamePort) {
               static_cast<long long>(min_gap[1]));
 }
 
-// Issue 14, section 5: Hamlib's own client against the board, through `rotctld -m 202` (Easycomm
+// Hamlib's own client against the board, through `rotctld -m 202` (Easycomm
 // II) on lazo-board's pty, as Gpredict/SatNOGS use it. Hamlib 4.5.4 writes (observed on a pty):
 // P a e -> "AZa EL e\n" (1 decimal), p -> "AZ EL \n", S -> "SA SE \n", K -> "PARK\n",
 // M 16|8|2|4 s -> "MR\n" / "ML\n" / "MU\n" / "MD\n", R -> "RESET\n". The four quadrants in

@@ -1,4 +1,4 @@
-// Issue 14, section 2, in process (virtual board, simulated clock): Easycomm reaches the whole
+// The mount over Easycomm, in process (virtual board, simulated clock): Easycomm reaches the whole
 // sky (an azimuth of any turn goes to its equivalent inside the soft limits nearest the
 // present position, replies in 0..360), the board always has a mount (the last one given, kept
 // in the EEPROM, or the reference mount) and never leaves its limits, Hamlib's moves (MU MD ML

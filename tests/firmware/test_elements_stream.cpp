@@ -1,4 +1,4 @@
-// Elements mode with the streamed on-board plan (issue 8), in process: the core LinkClient sends
+// Elements mode with the streamed on-board plan, in process: the core LinkClient sends
 // the element, station and mount records and PLAN_ELEMENTS to the firmware Tracker with the
 // STM32F103CB image's memory configuration (StmCbMemory: no keyframe array, no plan buffer) on a
 // VirtualBoard. The board streams its plan into the inactive EEPROM slot page by page, patches
@@ -205,7 +205,7 @@ TEST(ElementsStream, PowerCutAtEveryPageWriteOfTheGenerationKeepsThePreviousPlan
     ASSERT_EQ(*st, LinkStatus::kOk);
     writes[from_empty] = r.board->page_writes();
     crc_new[from_empty] = r.tracker->store().active_header().crc;
-    // EEPROM layout 2 (issue 14): after the header, the board's mount goes to the mount area
+    // EEPROM layout 2: after the header, the board's mount goes to the mount area
     // (two 192-byte copies at the end, 3 pages each, a copy only if it changed).
     const std::vector<std::uint8_t> before = o.eeprom_initial;
     const std::vector<std::uint8_t>& now = r.board->eeprom();

@@ -1,4 +1,4 @@
-// Fault injection on the virtual board (issue 9), in process (link_rig.hpp):
+// Fault injection on the virtual board, in process (link_rig.hpp):
 //   - an upload with one frame duplicated, dropped or reordered at EVERY transmission index,
 //     alone and followed by a cut of the link: the board ends with the previous plan or the
 //     complete new one, never a mix (checked in RAM, over the link and after a reboot from the

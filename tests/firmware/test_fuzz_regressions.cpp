@@ -63,7 +63,7 @@ TEST(FuzzRegression, ASetNeedingNoMoveAfterASlewLeavesTheDriversOff) {
   EXPECT_FALSE(r.board->drivers());
   EXPECT_EQ(r.board->steps_while_off(), 0u);
   // The same with a kept set outside the soft limits (el 0..90 of the default mount; an azimuth
-  // has an equivalent inside since issue 14): ignored, no move.
+  // has an equivalent inside): ignored, no move.
   say(r, "AZ20\n");
   ASSERT_EQ(r.tracker->state(), fw::TrackerState::kSlewing);
   until_steps_queued(r);
@@ -185,7 +185,7 @@ TEST(FuzzRegression, ANativeAnswerAfterLabosatOrEasycommRepliesIsReadable) {
     if (labosat) {
       // 01 after a 00: a labosat-v1 session opens (the board answers 01), then a clock (01),
       // then silence: the board ends the session after its idle timeout (5 s), with a 02
-      // (issue 14: it used to end it without a word).
+      // (not silently: the host must learn the upload failed).
       const std::uint8_t open[2] = {0x00, kLabosatAck};
       r.board->feed_input(open, sizeof open);
       run_for(r, 50'000, &other);
@@ -254,13 +254,13 @@ TEST(FuzzRegression, AStopWithMoreInputWaitingEnds) {
   EXPECT_EQ(r.board->steps_while_off(), 0u);
 }
 
-// The labosat-v1 seeds of fuzz_board_stream (tests/fuzz/seeds/board_stream/labosat_*, issue 14),
+// The labosat-v1 seeds of fuzz_board_stream (tests/fuzz/seeds/board_stream/labosat_*),
 // replayed the way that target feeds them (a control byte c, (c & 63) + 1 bytes, then 1 ms /
 // 50 ms / 1.2 s / 6 s of board time), on a board of the target's EEPROM size: what the board
 // answers. The reference host's pauses (after 999 words, then 1999) get one 01 each and the
 // plan is stored; a host of full 1000-word blocks gets one 01 at its block end; a plan larger
-// than a slot is received and answered 02 when the host goes silent (before issue 14 the board
-// waited for a 1000th word at the first and answered nothing at the last).
+// than a slot is received and answered 02 when the host goes silent (the board must not
+// wait for a 1000th word at the first, nor answer nothing at the last).
 struct SeedRun {
   std::vector<std::uint8_t> out;
   fw::TrackerState state;

@@ -1,4 +1,4 @@
-// labosat-v1 stage 6, the block boundary, against the PEER's behaviour (issue 14 section 1).
+// labosat-v1 stage 6, the block boundary, against the PEER's behaviour.
 //
 // The reference host (docs/protocol.md section 3, stages 1-7) counts its points with a counter
 // that starts at 0 and is incremented BEFORE each point is sent; when the counter is a multiple
@@ -7,7 +7,7 @@
 // test double written from that description alone (its own byte encoding, no lazo protocol
 // code): the whole session, byte for byte, paced at 115200 baud on a simulated clock. BlockHost
 // is the other kind of host the board must accept: full 1000-word blocks (it waits for 0x01
-// before the 0-based word 1000, 2000, ...), as lazo's own host did before issue 14.
+// before the 0-based word 1000, 2000, ...), as older lazo hosts do.
 //
 // Each plan of 1, 998, 999, 1000, 1001, 1999, 2000, 2474 and 32768 words goes
 //   (a) through RefHost and through BlockHost into the firmware app (fw::Tracker on an
@@ -532,8 +532,8 @@ TEST(BoundaryHost, APlanTheBoardCannotStoreEndsWith02) {
   EXPECT_FALSE(stored_plan(b, &got));
 }
 
-// A host that goes silent mid-session gets a 02 after the board's 5 s idle time (before
-// issue 14 the board dropped the session without a word).
+// A host that goes silent mid-session gets a 02 after the board's 5 s idle time (not a
+// session dropped without a word: the host must learn the upload failed).
 TEST(BoundaryHost, AHostThatGoesSilentGets02) {
   const Plan p = make_plan(2474, static_cast<std::uint32_t>(kHostEpochUs / 1'000'000 + 120));
   std::size_t pauses = 0;

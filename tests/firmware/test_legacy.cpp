@@ -74,7 +74,7 @@ File read_file(const std::string& path) {
 }
 
 // The 2022 reference pass. A labosat-v1 upload gives the board this host's clock, by which that
-// pass is over: `lazo upload` refuses it (issue 14) unless --force, which these protocol tests give.
+// pass is over: `lazo upload` refuses it unless --force, which these protocol tests give.
 std::string make_plan(const std::string& tag) {
   const std::string out = ::testing::TempDir() + "lazo_legacy_" + std::to_string(::getpid()) + "_" + tag + ".bin";
   const auto r = run_lazo(kPlan + " -o " + out);

@@ -208,7 +208,7 @@ TEST(Link, RandomNoiseThenNormalUpload) {
   EXPECT_EQ(r.tracker->store().active_header().crc, crc32(plan.data(), plan.size()));
 }
 
-// Easycomm II on the same port (issue 7): queries, version, a set-point move through the
+// Easycomm II on the same port: queries, version, a set-point move through the
 // executor; a partial Easycomm line cut by a native frame's 00 does not hide the frame.
 TEST(Tracker, EasycommQueriesMovesAndYieldsToANativeFrame) {
   Rig r;
@@ -281,7 +281,7 @@ TEST(Tracker, WakesAtTheAlarmAndHomingTimesOutWithMotorsOff) {
   EXPECT_EQ(s.last_error, static_cast<std::uint8_t>(fw::TrackerError::kHomeTimeout));
 }
 
-// Issue 9: a power cut at every single EEPROM page write of a transfer.
+// A power cut at every single EEPROM page write of a transfer.
 TEST(Link, PowerCutAtEveryPageWriteBootsConsistent) {
   const auto old_plan = make_plan(kBoot + 3600 * kMicrosPerSecond, 50, 7);
   const auto new_plan = make_plan(kBoot + 7200 * kMicrosPerSecond, 200, 0);

@@ -1,11 +1,11 @@
-// The tracker's state machine against its table (docs/board.md "State machine", issue 14).
+// The tracker's state machine against its table (docs/board.md "State machine").
 //
 // The table in docs/board.md is parsed here (so that the document cannot drift from the
 // firmware): for every state (column) and every request or event (row), a fresh tracker on the
 // virtual board (in process, simulated clock) is brought into that state, the request is sent
 // (native frame, Easycomm line or a whole labosat-v1 session) or the event is made to happen,
 // and the next state and the answer are compared with the cell. A busy answer must also name
-// the state the board is in. Then the regressions of issue 14: ABORT then PARK does not resume
+// the state the board is in. Then the regressions: ABORT then PARK does not resume
 // the aborted pass; an aborted plan stays aborted across a power cycle; START while parking
 // says "parking".
 #include <arpa/inet.h>
@@ -360,7 +360,7 @@ Outcome native(Sm& m, LinkType type, const std::vector<std::uint8_t>& payload) {
   std::vector<std::uint8_t> body;
   const LinkStatus st = m.must(type, payload, &body);
   if (st == LinkStatus::kBusy) {
-    // A busy answer names the state the board is in (issue 14).
+    // A busy answer names the state the board is in.
     const int named = link_busy_state(type, body.data(), body.size());
     EXPECT_EQ(named, static_cast<int>(before)) << to_string(type) << " in " << state_name(before);
   }
@@ -643,7 +643,7 @@ TEST(StateMachine, EveryStateAndEventAsTheDocTableSays) {
   std::printf("[ table ] %zu events x %zu states: %d pairs driven, %d n/a\n", t.rows.size(), t.states.size(), checked, na);
 }
 
-// ---- regressions (issue 14) ------------------------------------------------------------------------
+// ---- regressions -------------------------------------------------------------------------------
 
 // ABORT during the pass, then PARK: the board parked and then re-armed the aborted plan,
 // whose alarm had passed, so it homed and resumed the pass. Now it parks and stays aborted.
@@ -781,7 +781,7 @@ TEST(StateMachine, StartWhileParkingSaysParking) {
   EXPECT_EQ(text.find("pass"), std::string::npos) << text;
   // PLAN_DATA's busy answer keeps its offset first.
   EXPECT_EQ(link_busy_state(LinkType::kPlanData, std::vector<std::uint8_t>{0, 0, 0, 0, 3}.data(), 5), 3);
-  EXPECT_EQ(link_busy_state(LinkType::kStart, nullptr, 0), -1);  // a board before issue 14
+  EXPECT_EQ(link_busy_state(LinkType::kStart, nullptr, 0), -1);  // a board of an older firmware
   EXPECT_EQ(host::refusal_text(LinkType::kStart, host::BoardResponse{LinkStatus::kBusy, {}, 0}), "busy");
 }
 

@@ -9,7 +9,7 @@
 // (c >> 6).
 // Properties: those of board_rig.hpp (stored plan O or an acknowledged one, RAM = EEPROM, no
 // step with the drivers off, drivers off at rest), the axes inside the board's mount but in a
-// pass (issue 14), and: a stream of Easycomm text only (no 00,
+// pass, and: a stream of Easycomm text only (no 00,
 // 01 or 8-bit byte) gets only Easycomm reply lines back: "AZa EL e", "AZa", "ELe" with one
 // decimal, or "VElazo-0.1.0", each ended by LF.
 #include <string>
@@ -61,7 +61,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     i += n;
     static const std::int64_t kRun[4] = {1'000, 50'000, 1'200'000, 6'000'000};
     rig.run(kRun[c >> 6], c >> 6 >= 2 ? 10'000 : 1'000);
-    // The board's mount bounds every move but homing (issue 14): Easycomm sets, jogs, parks and
+    // The board's mount bounds every move but homing: Easycomm sets, jogs, parks and
     // a labosat-v1 replay never take an axis outside its soft limits (a native pass's executor
     // keeps the plan's, which are the mount's).
     const fw::TrackerState st = rig.tracker->state();

@@ -255,7 +255,7 @@ void board_seeds(const std::string& labosat) {
     return out;
   };
   seed("board_stream", "easycomm", chunks("AZ EL \nVE\nAZ10.0 EL5.0\nAZ\nEL\nSA SE\nPARK\nAZ12,5\r\nEL-3.\n", 1));
-  // issue 14: jogs (Hamlib M) run 1.2 s, a one-axis stop, sets outside the mount, RESET.
+  // jogs (Hamlib M) run 1.2 s, a one-axis stop, sets outside the mount, RESET.
   seed("board_stream", "easycomm_jog",
        chunks("MR\n", 2) + chunks("MU\n", 2).substr(1) + chunks("SE\n", 2).substr(1) + chunks("AZ295 EL100\nEL-5\n", 2).substr(1) +
            chunks("MD\n", 2).substr(1) + chunks("RESET\nAZ EL\n", 1).substr(1));
@@ -293,7 +293,7 @@ void board_seeds(const std::string& labosat) {
 void easycomm_seeds() {
   const char* lines[] = {"AZ EL \n", "AZ\nEL\n", "AZ123.4 EL45.6\n", "AZ123,4 EL-0,5 UP000 XXX DN000 XXX\r\n",
                          "SA SE \n", "PARK\nVE\n", "az10 el20\n", "AZ12x EL\n", "AZ1e5\n",
-                         // issue 14: Hamlib's M / R ("MU" "MD" "ML" "MR" "RESET"), azimuths of any turn
+                         // Hamlib's M / R ("MU" "MD" "ML" "MR" "RESET"), azimuths of any turn
                          "MU\nMD\nML\nMR\nRESET\n", "mu mr\nSA\n", "AZ295.0 EL10.0\nAZ-90.0 EL10.0\nAZ725\n"};
   int i = 0;
   for (const char* l : lines) seed("easycomm", fmt::format("line_{}", i++), std::string("\7\3") + l);

@@ -84,7 +84,7 @@ TEST(Config, StationSpecs) {
   EXPECT_EQ(message_of([&] { resolve_station("home", c); }), "--station: unknown station \"home\" in c.toml (known: unsam)");
 }
 
-// ---- [defaults] (issue 15 section 4) ----------------------------------------------------------
+// ---- [defaults] -------------------------------------------------------------------------------
 TEST(Config, ParsesDefaults) {
   const Config c = parse_config(
       "[station.home]\nlatitude = 40.4\nlongitude = -3.7\n"

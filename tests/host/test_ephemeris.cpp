@@ -189,7 +189,7 @@ TEST(ephemeris, HermiteMidpointsOfAKeplerOrbit) {
   }
 }
 
-// Issue 6 acceptance: each reader, with its format's default interpolation, returns the file's
+// Acceptance: each reader, with its format's default interpolation, returns the file's
 // positions exactly at the file's own epochs and the true position to <= 1 m at the midpoints
 // between them, at the real files' spacing (ISS OEM 4 min, Starlink MEME 60 s). Truth is the
 // exact two-body orbit the files were written from (printed to 1 mm or finer).
@@ -322,7 +322,7 @@ TEST(ephemeris, XmlSourceLinesFollowXmlLineEndsAndEncodings) {
   }
 }
 
-// Decoder audit (issue 13): the readers accept epochs of years -200000..200000
+// Decoder audit: the readers accept epochs of years -200000..200000
 // (parse_iso8601), and the interpolator took each node's time minus t as an int64 difference,
 // which overflows for a segment spanning more than 292,000 years (undefined behaviour, UBSan
 // "signed integer overflow" in EphemerisInterpolator::state). Such differences are now taken

@@ -52,7 +52,7 @@ TEST(FuzzRegression, TleWriterKeepsADamagedDesignatorReadable) {
   EXPECT_STREQ(back[0].intl_designator, "980?7A");
 }
 
-// fuzz_elements (smoke of 2026-12-14 00:00 UTC): an OMM name holding a line break (legal in
+// fuzz_elements (found by the CI fuzz smoke): an OMM name holding a line break (legal in
 // OMM XML) was written raw as a TLE name line, so lazo's own TLE file had a stray line and was no
 // longer detected as a TLE. The writer puts '?' for CR and LF; a name the reader would take for
 // line 1 or 2, or whose "0 " it strips, is written in the "0 NAME" form and reads back as itself.

@@ -133,7 +133,7 @@ TEST(MountConfig, ResolveByNameOrFile) {
 
 namespace lazo::host {
 namespace {
-// Decoder audit (issue 13): microsteps_per_rev with microsteps and a gear_ratio (no
+// Decoder audit: microsteps_per_rev with microsteps and a gear_ratio (no
 // full_steps_per_rev) derives full steps = n / (microsteps * gear_ratio) and converted it to
 // uint32 after checking only that it is whole: a tiny gear ratio made it 1e300 or inf, and
 // that conversion is undefined behaviour (UBSan "outside the range of representable values").

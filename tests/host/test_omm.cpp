@@ -622,7 +622,7 @@ TEST(omm_errors, XmlStructure) {
   EXPECT_EQ(err("").substr(0, 24), "x.xml:1:1: invalid XML: ");
 }
 
-// ---- skipping a rejected record (issue 15 section 1: one bad set does not block a catalog) ----
+// ---- skipping a rejected record (one bad set does not block a catalog) ----------------------
 TEST(omm_skip, ARejectedRecordIsSkippedWithWhereAndWhoInEveryFormat) {
   Omm bad = Omm::iss();
   bad.set("NORAD_CAT_ID", "40941").set("OBJECT_NAME", "ARSAT 2").set("ECCENTRICITY", "0.00x");

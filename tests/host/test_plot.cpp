@@ -2,7 +2,7 @@
 // axes vs limits, error budget from a real ISS pass; simulated error and element-set age from
 // synthetic data) rendered to PNG and SVG: valid files, the expected size, and non-trivial
 // content (pixels of the track, emission, reference and data colours read back with cairo). The PNGs are also left in the build tree
-// (build/.../plots/) to be looked at. PlotLayout.* (issue 15): every figure, with the long titles the
+// (build/.../plots/) to be looked at. PlotLayout.*: every figure, with the long titles the
 // commands write, passes test::expect_readable (titles fit, no legend over data or text, labels
 // apart); the plan's rates are scaled to the data, the simulate envelopes are no wall, time axes
 // are clock times in UTC or a given zone.
@@ -364,7 +364,7 @@ TEST(Plot, TleAgeFigureDotsBinCurvesAndFit) {
   EXPECT_NO_THROW(plot::render_bytes(tle_age_figure({}, {}, DpAgeModel{}, "empty"), plot::Format::kSvg));
 }
 
-// ---- Issue 15 section 5: every figure readable (titles fit, no legend over data, labels apart) -----
+// ---- every figure readable (titles fit, no legend over data, labels apart) -----
 
 // The rows of the plot area of panel k where colour c is drawn: their extent as a fraction of the
 // plot area's height (a flat line: ~0; a curve scaled to the data: most of it).

@@ -1,4 +1,4 @@
-# QEMU checks of the Cortex-M3 build of core (issues 5 and 8): the same numerics program
+# QEMU checks of the Cortex-M3 build of core: the same numerics program
 # (numerics.cpp) built for the host and for Cortex-M3, run on qemu-system-arm -M mps2-an385
 # with semihosting, outputs compared (compare.cpp). Registered only when qemu-system-arm and
 # arm-none-eabi-g++ exist; skipped under the sanitizers (the target code is what is tested).
@@ -80,7 +80,7 @@ add_test(NAME qemu.exit_status_propagates
           -P ${CMAKE_CURRENT_SOURCE_DIR}/run_check.cmake)
 set_tests_properties(qemu.exit_status_propagates PROPERTIES TIMEOUT 60 LABELS qemu)
 
-# Instructions per near-earth SGP4 propagation and per az/el sample (issue 8), counted under
+# Instructions per near-earth SGP4 propagation and per az/el sample, counted under
 # -icount: printed (ctest -V -R qemu.instruction_count), not asserted against a target.
 add_test(NAME qemu.instruction_count
   COMMAND ${CMAKE_COMMAND} -DMODE=count -DINPUT=${CMAKE_SOURCE_DIR}/data/reference.tle
@@ -88,7 +88,7 @@ add_test(NAME qemu.instruction_count
           -P ${CMAKE_CURRENT_SOURCE_DIR}/run_check.cmake)
 set_tests_properties(qemu.instruction_count PROPERTIES TIMEOUT 120 LABELS qemu)
 
-# The STM32F103CB tracker's stack (issue 8, "stack measured, not guessed"): the deepest main-loop
+# The STM32F103CB tracker's stack (measured, not guessed): the deepest main-loop
 # stack of Tracker<QemuBoard, StmCbMemory> through a whole elements-mode session under QEMU
 # (tracker_stack.cpp: painted stack), plus, statically from the STM32 board sources' call graph
 # (-fstack-usage -fcallgraph-info), the deepest Stm32Board method and the worst interrupt nesting

@@ -17,7 +17,7 @@ if(MODE STREQUAL "exit")
   endforeach()
   return()
 endif()
-# MODE=count: instructions per SGP4 propagation (issue 8). Under -icount shift=0 QEMU's virtual
+# MODE=count: instructions per SGP4 propagation. Under -icount shift=0 QEMU's virtual
 # clock advances 1 ns per instruction and the mps2-an385 SysTick counts it at 25 MHz: the
 # image calibrates against a loop of known length, which must give 40 instructions per tick
 # (else the counter does not count instructions and the numbers would be meaningless).
@@ -36,7 +36,7 @@ if(MODE STREQUAL "count")
   message("${counts}")
   # 40 per tick within 0.1 %: the SysTick interrupts taken inside the calibration loop add a
   # few instructions each, and how many fall inside it depends on the counter's phase when the
-  # loop starts (seen: 39999 once in CI, 2026-12-13). A counter of time, not of instructions,
+  # loop starts (seen: 39999 once in CI). A counter of time, not of instructions,
   # would be off by far more.
   if(NOT counts MATCHES "instructions_per_tick_x1000 ([0-9]+)\n")
     message(FATAL_ERROR "the image printed no instructions_per_tick_x1000")

@@ -1,6 +1,6 @@
 // lazo_tracker_stack (Cortex-M3 only, run on qemu-system-arm -M mps2-an385 with semihosting):
-// the deepest main-loop stack of the STM32F103CB tracker image (issue 8: "stack measured, not
-// guessed"). It runs the firmware's own lazo::fw::Tracker<QemuBoard, StmCbMemory> -- the CB
+// the deepest main-loop stack of the STM32F103CB tracker image (measured, not
+// guessed). It runs the firmware's own lazo::fw::Tracker<QemuBoard, StmCbMemory> -- the CB
 // image's memory configuration, both modes -- on an in-memory board (QemuBoard below) through
 // a whole elements-mode session as a host drives it:
 //

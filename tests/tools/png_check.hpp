@@ -1,7 +1,7 @@
 // Checks of rendered PNG files for the plot tests (tests/host/test_plot.cpp, the CLI --plot
 // tests): the signature and IHDR size, and how many pixels have a given colour (read back with
 // cairo), which tells a figure with its data drawn from an empty frame; and expect_readable, the
-// layout check every figure's test runs (issue 15): the titles fit in the image and no legend
+// layout check every figure's test runs: the titles fit in the image and no legend
 // covers data, from the renderer's rectangles (plot::RenderInfo) and the pixels.
 #pragma once
 
@@ -130,7 +130,7 @@ inline std::size_t dark_on_the_sides(const std::vector<std::uint8_t>& png) {
   return count_in(img, host::plot::Rect{0, 0, 2, h}, nullptr) + count_in(img, host::plot::Rect{w - 2, 0, 2, h}, nullptr);
 }
 
-// Renders fig to PNG and checks it can be read (issue 15 section 5):
+// Renders fig to PNG and checks it can be read:
 //  * the figure title's measured extent is inside the image (2 units from the sides), and no
 //    dark pixel of the header (the title's rows) touches the image's left or right edge: a
 //    title wider than the page is cut there (nor any other dark pixel: a tick label cut);

@@ -1,4 +1,4 @@
-// Bad input for every command and option of the `lazo` CLI, table-driven (issue 9): each case
+// Bad input for every command and option of the `lazo` CLI, table-driven: each case
 // is a valid invocation with ONE option given a bad value (a malformed time, an out-of-range
 // or non-numeric number, a missing / unreadable / directory / empty / huge / wrong-format
 // file, an unknown name), run through the shell as a user would. Every case must
@@ -83,7 +83,7 @@ struct Files {
   std::string toml_no_age_limit = path("no_age_limit.toml");
   std::string iss_unreadable = path("iss_unreadable.tle");  // reference.tle with the ISS's line 1 checksum wrong  // 2022 elements used "now" (upload) say nothing
   std::string history = path("history.csv");          // 6 ISS element sets 6 h apart (tle-age)
-  // issue 15 section 1 (rest)
+  // element age limits
   std::string toml_tight_age = path("tight_age.toml");  // hard LEO limit 0.002 d: the reference pass is too old for it
   std::string arsat_unreadable_csv = path("arsat_unreadable.csv");  // tests/data/elements/synthetic.csv, ARSAT 2's eccentricity bad
   std::string plot_directory = path("plot_dir.png");  // a directory with a plot's name
@@ -125,7 +125,7 @@ std::vector<Bad> bad_values(Kind k) {
   switch (k) {
     case Kind::kElementFile: return file_values(kToml);
     case Kind::kCatalogFile: {
-      // An element file whose malformed TLE sets are skipped with a warning (issue 15): the
+      // An element file whose malformed TLE sets are skipped with a warning: the
       // huge file's one bad set at its end is an error only with --strict.
       auto v = file_values(kToml);
       for (Bad& b : v)
@@ -431,7 +431,7 @@ std::vector<Command> commands() {
                     observer),
                kClosed});
   // The pass of --pass-at with the run's clock (--from) elsewhere: one that is over at --from is
-  // refused before the rotator is tried (issue 14).
+  // refused before the rotator is tried.
   c.push_back({"track_pass_at",
                {{"--elements", kTle}, {"--sat", "iss"}, {"--station", kGoodStation}, {"--pass-at", pass_at},
                 {"--from", "2022-08-22T19:40:00Z"}, {"--rotator", "rotctld:" + kClosed}},
@@ -453,7 +453,7 @@ std::vector<Command> commands() {
                {{"--catnr", Kind::kInt, {{"zero", "0"}, {"ten_digits", "1234567890"}, {"negative", "-5"}}},
                 {"--name", Kind::kOnly, {{"with_catnr", "ISS", "--name"}}}},
                kClosed});  // CelesTrak's address from LAZO_CELESTRAK_URL (set_offline_peers)
-  // ---- issue 15 section 1 (rest): element age in propagate and simulate, a bad OMM record in a
+  // ---- element age in propagate and simulate, a bad OMM record in a
   // catalog (skipped unless --strict; asking for it is an error) ----
   c.push_back({"propagate_age",
                {{"--elements", kTle}, {"--sat", "iss"}, {"--from", "2022-08-22T19:40:00Z"}, {"--to", "2022-08-22T19:50:00Z"},
@@ -473,7 +473,7 @@ std::vector<Command> commands() {
                {{"--sat", Kind::kOnly, {{"selected_record_unreadable", "40941", "its element set was skipped"}}},
                 {"--elements", Kind::kOnly,
                  {{"strict", files().arsat_unreadable_csv + " --strict", files().arsat_unreadable_csv + ":3: ECCENTRICITY"}}}}});
-  // issue 15 section 2: the lighting filters (--dark, --twilight, --visible, --sunlit/--eclipsed)
+  // the lighting filters (--dark, --twilight, --visible, --sunlit/--eclipsed)
   // of passes, next, plan, budget and track (pass_select.hpp).
   const std::vector<Opt> light_filters = {
       {"--dark", Kind::kDouble, {{"above_90", "91"}, {"below_minus_90", "-91"}}},
@@ -505,7 +505,7 @@ std::vector<Command> commands() {
                with_sunlit({{"--elements", kTle}, {"--sat", "iss"}, {"--station", kGoodStation}, {"--from", "2022-08-22T19:40:00Z"},
                             {"--rotator", "rotctld:" + kClosed}}),
                light_filters, kClosed});
-  // ---- issue 15 section 4: [defaults] in the config, several --sat, lazo fetch --file ----
+  // ---- [defaults] in the config, several --sat, lazo fetch --file ----
   // Configs written here (once per build, each atomically), in a directory of their own.
   struct Section4 {
     std::string dir = ::testing::TempDir() + "lazo_bad_input_s4_" + std::to_string(fs::last_write_time(LAZO_CLI).time_since_epoch().count()) + "/";
@@ -646,12 +646,12 @@ std::vector<Case> cases() {
   out.push_back({"tle_stdout_full", "tle " + kTle, 1, "stdout", "> /dev/full"});
   out.push_back({"plan_info_stdout_full", "plan-info " + f.plan, 1, "stdout", "> /dev/full"});
   out.push_back({"unknown_command", "bogus", 2, "bogus"});
-  // Issue 14: a labosat-v1 upload of a pass that is over (by this host's clock, which the
+  // A labosat-v1 upload of a pass that is over (by this host's clock, which the
   // upload gives the board) is refused before the connection; --watch only with status.
   out.push_back({"upload_labosat_v1_pass_over", "upload " + f.labosat + " --protocol labosat-v1 --tcp " + kClosed, 2, "the pass ended"});
   out.push_back({"board_watch_without_status", "board park --watch --tcp " + kClosed, 2, "--watch"});
   out.push_back({"no_command", "", 2, "lazo"});
-  // issue 15 section 5 figures: budget --table (the per-sample rows; text format only, JSON
+  // figures: budget --table (the per-sample rows; text format only, JSON
   // always carries the samples) is a flag: with JSON, or given a value, it is refused.
   for (const Command& c : commands()) {
     if (c.label != "budget") continue;
@@ -659,7 +659,7 @@ std::vector<Case> cases() {
     out.push_back({"budget_table_with_format_json", budget + " --table --format json", 2, "--table"});
     out.push_back({"budget_table_with_a_value", budget + " --table=bogus", 2, "--table"});
   }
-  // issue 15 section 6 help: a mistyped option is named as unknown with the nearest option of
+  // help: a mistyped option is named as unknown with the nearest option of
   // that command (not reported as the required option it was meant to be); an option a
   // command does not take is unknown; the nearest command for an unknown one; an option given
   // twice. tests/tools/test_cli_help.cpp checks every command's options the same way.
@@ -676,7 +676,7 @@ std::vector<Case> cases() {
   out.push_back({"unknown_top_level_option", "--verison", 2, "lazo: unknown option --verison (did you mean --version?)"});
   out.push_back({"look_step_twice", "look --elements " + kTle + " --sat iss --from 2022-08-22T19:40:00Z --to 2022-08-22T19:41:00Z --station " +
                  kGoodStation + " --step-ms 10 --step-ms 20", 2, "lazo: look: --step-ms: 2 values given, it takes one"});
-  // ---- issue 15 section 3: times people use -------------------------------------------------------
+  // ---- times people use -------------------------------------------------------------------------
   // Every time option refuses a time without a zone (not silently UTC) with the hint, and a
   // malformed relative time; every command that prints times refuses an unknown --tz (the C
   // library would print UTC without a word).

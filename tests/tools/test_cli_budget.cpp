@@ -59,7 +59,7 @@ TEST(CliBudget, ClockDriftDominatesAfterADay) {
 }
 
 TEST(CliBudget, NextAndTable) {
-  // By default the summary only (issue 15: the 642-row table used to come first).
+  // By default the summary only (the 642-row table would bury it).
   const auto r = run_lazo(kBase + " --next --from 2022-08-22T19:19:26Z --min-el 10");
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.out.find("TCA 2022-08-22T19:45:07Z"), std::string::npos) << r.out;
@@ -126,7 +126,7 @@ TEST(CliBudget, PlotPngAndSvg) {
       ASSERT_GT(d.size(), 24u);
       EXPECT_EQ(d.compare(1, 3, "PNG"), 0);
       EXPECT_EQ(d.compare(12, 4, "IHDR"), 0);
-      // The command's long title fits (issue 15: it was cut at both sides of the 1300 px page).
+      // The command's long title fits (not cut at either side of the 1300 px page).
       EXPECT_EQ(lazo::test::dark_on_the_sides(lazo::test::bytes_of(d)), 0u);
     } else {
       EXPECT_NE(d.find("<svg"), std::string::npos);

@@ -1,4 +1,4 @@
-// Element age (issue 15 section 1): every command that computes from elements checks their age
+// Element age: every command that computes from elements checks their age
 // at the requested times -- a warning past the soft limit, a refusal (exit 2) past the hard one
 // unless --allow-old-elements -- and the pass outputs carry the age. data/reference.tle holds
 // the ISS at epoch 2022-08-22T19:19:25.6Z and ARSAT-2 (geostationary) at 2022-07-23T11:25:42Z.
@@ -117,7 +117,7 @@ TEST(CliElementAge, OutputsCarryTheAge) {
   EXPECT_TRUE(has(t.out, "  age_d  flags")) << t.out;
 }
 
-// ---- One bad set in a catalog (issue 15 section 1, second item) ------------------------------
+// ---- One bad set in a catalog -----------------------------------------------------------------
 
 namespace {
 // reference.tle with ARSAT-2's line 1 checksum wrong (line 5, column 69).
@@ -205,7 +205,7 @@ TEST(CliOneBadSet, AskingForTheBadOneIsAnError) {
   }
 }
 
-// ---- An SGP4 failure inside the pass search window (issue 15 section 1, third item) ----------
+// ---- An SGP4 failure inside the pass search window -------------------------------------------
 // The 2022 ISS elements decay in SGP4 on 2029-09-29; the pass search samples minutes apart.
 
 TEST(CliSgp4Failure, PassesBeforeItThenTheFirstFailingMillisecond) {

@@ -230,7 +230,7 @@ TEST_F(Fetch, CelestrakSourceReadsTheCacheAndFetchesWhenAbsent) {
   ::unsetenv("LAZO_OFFLINE");
 }
 
-// ---- lazo fetch --file (issue 15 section 4) ---------------------------------------------------
+// ---- lazo fetch --file -----------------------------------------------------------------------
 TEST_F(Fetch, FileImportsIntoTheCacheForOfflineUse) {
   const std::string body = elements_body(0.5, lazo::host::ElementFormat::kTle);
   const std::string src = (dir_ / "my stations.txt").string();

@@ -1,4 +1,4 @@
-// Help and bad usage (issue 15, section 6): every option a command's --help lists is one the
+// Help and bad usage: every option a command's --help lists is one the
 // command takes (none "listed, then refused"); a mistyped option is named as unknown with the
 // nearest option of that command; every kind of CLI11 parse error is told in one line of
 // lazo's words, never CLI11's own text. The commands and options come from `lazo --help` and

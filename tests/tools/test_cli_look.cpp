@@ -141,7 +141,7 @@ TEST(CliLook, BadInputExitsTwoWithOneLine) {
   }
 }
 
-// Issue 15: the CSV is formatted by lazo's own fixed-point code (decimal_format.hpp), the JSON
+// The CSV is formatted by lazo's own fixed-point code (decimal_format.hpp), the JSON
 // still by fmt: every CSV row must carry exactly the JSON row's text, field by field, over a
 // whole pass (negative and positive elevations, azimuths through 0/360, ranges of 3 to 4
 // digits, range rates of both signs) and instants off the whole millisecond (the CSV's time

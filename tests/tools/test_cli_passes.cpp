@@ -164,7 +164,7 @@ TEST(CliPasses, BadInputExitsTwoWithOneLine) {
   }
 }
 
-// ---- issue 15 section 2: filters that name themselves, one meaning per word, visible ----------
+// ---- filters that name themselves, one meaning per word, visible -----------------------------
 
 TEST(CliPasses, NoPassesNamesTheFiltersThatRemovedThem) {
   const std::string base = "passes --elements " + kRef + " --sat iss" + kUnsam + " --from 2022-08-22T19:19:26Z --hours 24";
@@ -294,7 +294,7 @@ TEST(CliPasses, VisibleFilterInNextPlanBudgetTrack) {
   EXPECT_NE(tr.err.find("all removed by --dark -90 ("), std::string::npos) << tr.err;
 }
 
-// ---- [defaults], favourites, several --sat (issue 15 section 4) -------------------------------
+// ---- [defaults], favourites, several --sat ---------------------------------------------------
 namespace {
 
 // A config directory holding lazo/lazo.toml with a home station and [defaults] (extra lines

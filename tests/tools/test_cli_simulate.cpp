@@ -62,7 +62,7 @@ TEST(CliSimulate, SameElementSetReferencePass) {
   const auto& e = j["error"];
   std::printf("  measured: max %.5f, RMS %.5f, p95 %.5f deg (acceptance: max <= %.5f, RMS <= %.5f)\n", e["total"]["max_deg"].get<double>(),
               e["total"]["rms_deg"].get<double>(), e["total"]["p95_deg"].get<double>(), kUstep, kUstep / 2);
-  // Issue 6 acceptance: max <= one microstep and RMS <= half of it outside keyhole intervals
+  // Acceptance: max <= one microstep and RMS <= half of it outside keyhole intervals
   // (there are none on this pass; measured max 0.0526 deg, RMS 0.0246 deg).
   EXPECT_LE(e["outside_keyholes"]["max_deg"].get<double>(), kUstep);
   EXPECT_LE(e["outside_keyholes"]["rms_deg"].get<double>(), kUstep / 2);

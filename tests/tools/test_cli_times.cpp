@@ -1,4 +1,4 @@
-// Times as a user types and reads them (issue 15, section 3): --from defaults to now, relative
+// Times as a user types and reads them: --from defaults to now, relative
 // times, --tz / TZ / the config's [defaults] tz with local offsets across a DST change, CSV and
 // JSON kept in UTC, and human durations in the tables and in `lazo next`.
 #include <gtest/gtest.h>

@@ -211,7 +211,7 @@ TEST(CliTrack, BadRotatorsGiveOneLine) {
                                    {"rotctld:127.0.0.1:" + std::to_string(free_port()), 1, "cannot connect"},
                                    {"hamlib:x", 2, "MODEL must be"},
                                    {"hamlib:999999", 2, "unknown"},
-                                   // Hamlib's debug trace stays off (issue 14): one line, with the cause.
+                                   // Hamlib's debug trace stays off: one line, with the cause.
                                    {"hamlib:202:/dev/nonexistent-lazo-rotator", 1,
                                     "hamlib model 202 (EasycommII) on /dev/nonexistent-lazo-rotator: cannot open: IO error (Hamlib -6) "
                                     "(/dev/nonexistent-lazo-rotator: No such file or directory)"}};
@@ -254,7 +254,7 @@ TEST(CliTrack, HamlibVerboseShowsItsTrace) {
   EXPECT_EQ(last.rfind("lazo: hamlib model 202 (EasycommII)", 0), 0u) << r.err;
 }
 
-// Issue 14: a pass that is over at --from is refused before the rotator is opened, in one line
+// A pass that is over at --from is refused before the rotator is opened, in one line
 // that says when it ended and when the next one rises; --force runs it (0 commands).
 TEST(CliTrack, PassOverAtFromIsRefusedWithTheNextOne) {
   const std::string at = " --pass-at 2022-08-23T07:30:00Z";

@@ -1,4 +1,4 @@
-// The command-line install (issue 15): `cmake --install BUILD --prefix TMP --component lazo_cli`
+// The command-line install: `cmake --install BUILD --prefix TMP --component lazo_cli`
 // puts lazo, lazo-board, the bundled data, the bash completion and the man page in place; the
 // man page renders, lists for every command exactly the options `lazo CMD --help` lists (both
 // parsed), the completion script completes commands, options and choices in bash, and the

@@ -1,4 +1,4 @@
-// Visible intervals and magnitudes (issue 15 section 2): the magnitude formula against hand
+// Visible intervals and magnitudes: the magnitude formula against hand
 // computations, and `lazo passes` visible start/end against an independent oracle
 // (tests/tools/visible_oracle.py: Skyfield's SGP4 and is_sunlit, ERFA's Sun).
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Binary records for the board's elements mode (issue 8): one orbital element set, the station
+// Binary records for the board's elements mode: one orbital element set, the station
 // and the mount, each a fixed little-endian layout with a version and a CRC-32, encoded into and
 // decoded from caller buffers. Byte-by-byte specification: docs/element-record.md.
 //

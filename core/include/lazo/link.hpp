@@ -76,7 +76,7 @@ const char* to_string(LinkStatus s);
 // parking", ... (docs/protocol.md 2.4). Unknown values: "the board is busy".
 const char* link_busy_text(std::uint8_t state);
 // The state a status-3 answer names (its body: u8 state; PLAN_DATA: u32 offset, u8 state), or
-// -1 when the body carries none (a board before issue 14, or busy with a plan transfer).
+// -1 when the body carries none (a board of an older firmware, or busy with a plan transfer).
 int link_busy_state(LinkType request, const std::uint8_t* body, std::size_t n);
 
 enum class PlanKind : std::uint8_t {

@@ -1,4 +1,4 @@
-// NMEA 0183 for the optional GPS receiver of the board (issue 8, docs/board.md "GPS"): a
+// NMEA 0183 for the optional GPS receiver of the board (docs/board.md "GPS"): a
 // byte-at-a-time sentence assembler and the two sentences the tracker needs, RMC (UTC time and
 // date, status, position) and GGA (fix quality, satellites, position, altitude). Freestanding:
 // no heap, no exceptions, no I/O; errors are values naming the field.

@@ -1,4 +1,4 @@
-// On-board planning for the board's elements mode (issue 8): from an element set, the station
+// On-board planning for the board's elements mode: from an element set, the station
 // record and the mount record (element_record.hpp) and the current UTC, find the next pass above
 // the minimum elevation, compute the Sun-cone emission windows and write a native v1 plan
 // (plan_format.hpp) into a caller buffer -- the same bytes the executor runs for uploaded plans.
@@ -159,7 +159,7 @@ Result<OnboardResult, OnboardError> plan_onboard(const ElementSet& elements,
                                                  const OnboardSettings& settings,
                                                  const OnboardBuffers& buffers);
 
-// Streaming (issue 8): no keyframe array and no plan buffer -- the plan's bytes go to `sink` in
+// Streaming: no keyframe array and no plan buffer -- the plan's bytes go to `sink` in
 // order as the keyframes are generated (PlanEncoder, 64-byte writes), so RAM does not grow
 // with the pass. The track is generated three times (ranges and the k*360 shift; where the
 // track can start and end; the stored keyframes), which costs two extra SGP4 calls per keyframe

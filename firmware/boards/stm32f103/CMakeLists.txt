@@ -54,18 +54,18 @@ endfunction()
 # Bring-up image: clocks, UART echo, EEPROM round trip, SGP4 cycle count, LED, limit switch.
 lazo_stm32_image(lazo_stm32_selftest SOURCES src/selftest_main.cpp)
 
-# The tracker firmware (issue 5): firmware/app's Tracker in plan mode on the C8 (64 KiB flash,
+# The tracker firmware: firmware/app's Tracker in plan mode on the C8 (64 KiB flash,
 # 20 KiB RAM with the stack reserve; memory configuration in src/tracker_main.cpp).
 lazo_stm32_image(lazo_stm32_tracker SOURCES src/tracker_main.cpp LIBS lazo::fw_app)
 
-# The tracker with both modes (issue 8) on the CB (128 KiB flash; 20 KiB RAM with an 8 KiB stack
+# The tracker with both modes on the CB (128 KiB flash; 20 KiB RAM with an 8 KiB stack
 # reserve for the on-board planner, measured under QEMU: docs/board-stm32f103.md). Plans are
 # streamed from/to the EEPROM, so RAM does not depend on the pass.
 set(LAZO_STM32_TRACKER_CB_STACK_BYTES 8192 CACHE STRING "Stack reserve of lazo_stm32_tracker_cb (bytes)")
 lazo_stm32_image(lazo_stm32_tracker_cb VARIANT cb STACK ${LAZO_STM32_TRACKER_CB_STACK_BYTES}
   SOURCES src/tracker_main.cpp LIBS lazo::fw_app)
 target_compile_definitions(lazo_stm32_tracker_cb PRIVATE LAZO_TRACKER_CB)
-# The C8 tracker with the optional GPS (issue 8: NMEA on USART2, PPS on PA1; docs/board-
+# The C8 tracker with the optional GPS (NMEA on USART2, PPS on PA1; docs/board-
 # stm32f103.md "GPS"), plan mode only, same memory configuration as lazo_stm32_tracker.
 option(LAZO_STM32_TRACKER_GPS "Also link the tracker with the GPS (C8)" ON)
 if(LAZO_STM32_TRACKER_GPS)
@@ -74,8 +74,8 @@ if(LAZO_STM32_TRACKER_GPS)
 endif()
 
 # Footprint probes (not for flashing): the board + every core entry point of plan mode
-# (issue 5) linked for the 64 KiB C8 -- the build fails when that firmware could not fit --
-# and, on request, of both modes (issue 8) for the 128 KiB CB.
+# linked for the 64 KiB C8 -- the build fails when that firmware could not fit --
+# and, on request, of both modes for the 128 KiB CB.
 lazo_stm32_image(lazo_stm32_footprint_plan SOURCES src/footprint_main.cpp)
 option(LAZO_STM32_FOOTPRINT_BOTH "Also link the both-modes footprint probe (128 KiB CB)" OFF)
 if(LAZO_STM32_FOOTPRINT_BOTH)
@@ -83,7 +83,7 @@ if(LAZO_STM32_FOOTPRINT_BOTH)
   target_compile_definitions(lazo_stm32_footprint_both PRIVATE LAZO_FOOTPRINT_ELEMENTS)
 endif()
 
-# Plan mode + the on-board elements mode (issue 8, core/include/lazo/onboard.hpp): 107 KiB,
+# Plan mode + the on-board elements mode (core/include/lazo/onboard.hpp): 107 KiB,
 # linked for the 128 KiB CB (it does not fit the C8: docs/board-stm32f103.md).
 option(LAZO_STM32_FOOTPRINT_ONBOARD "Also link the plan + on-board elements probe" ON)
 set(LAZO_STM32_FOOTPRINT_ONBOARD_VARIANT cb CACHE STRING "cb (128 KiB; the 64 KiB c8 overflows, docs/board-stm32f103.md)")

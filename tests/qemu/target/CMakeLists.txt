@@ -25,7 +25,7 @@ target_link_options(lazo_numerics_m3 PRIVATE -nostartfiles
 set_target_properties(lazo_numerics_m3 PROPERTIES SUFFIX ".elf"
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an385.ld)
 
-# The STM32F103CB tracker's main-loop stack (issue 8): firmware/app's Tracker with the CB memory
+# The STM32F103CB tracker's main-loop stack: firmware/app's Tracker with the CB memory
 # configuration on an in-memory board, a whole elements-mode session (tracker_stack.cpp).
 set(LAZO_CORE_ONLY ON)
 add_subdirectory(${LAZO_ROOT}/firmware firmware)

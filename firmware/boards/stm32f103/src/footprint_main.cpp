@@ -1,12 +1,12 @@
 // lazo_stm32_footprint: not a firmware to flash. Until firmware/app exists, this image links
 // the board drivers with every core entry point the tracker needs in its two modes, so that
 // the flash and RAM they take on the STM32F103 are measured rather than guessed:
-//   plan mode (issue 5)      plan decoding and checks, labosat-v1, CRC-32, the executor
-//   elements mode (issue 8)  SGP4/SDP4, station frame, sidereal time, look angles, the pass
+//   plan mode                plan decoding and checks, labosat-v1, CRC-32, the executor
+//   elements mode            SGP4/SDP4, station frame, sidereal time, look angles, the pass
 //                            search and the planner that turns a pass into keyframes
 // Each entry point is kept by taking its address into a volatile table, and main() calls
 // through it so that nothing is discarded. Two images: lazo_stm32_footprint_plan (plan mode
-// only, linked for the 64 KiB C8: the build fails if issue 5's firmware cannot fit) and, with
+// only, linked for the 64 KiB C8: the build fails if the plan-mode firmware cannot fit) and, with
 // LAZO_FOOTPRINT_ELEMENTS defined, lazo_stm32_footprint_both (linked for the 128 KiB CB).
 // With LAZO_FOOTPRINT_ONBOARD instead: plan mode + the on-board elements mode of onboard.hpp
 // (element/station/mount records, next pass, keyframes, native plan encoder), which replaces

@@ -1,4 +1,4 @@
-// Host side of the board's elements mode (issue 8): the binary element record
+// Host side of the board's elements mode: the binary element record
 // (core element_record.hpp, docs/element-record.md) of an element set read from TLE or OMM.
 #pragma once
 

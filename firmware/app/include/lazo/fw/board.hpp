@@ -3,7 +3,7 @@
 // compile time. Implementations: firmware/boards/stm32f103 (register level) and
 // firmware/boards/virtual (host build: pty / TCP serial, file EEPROM, simulated clock, step log).
 //
-// Interface version 2 (2026-12-13). Changes are listed here, newest first:
+// Interface version 2. Changes are listed here, newest first:
 //   v2  the optional GPS (GpsBoard below): receiver bytes and PPS edge timestamps. Additive:
 //       a board without them is a Board as before and the app leaves the GPS out.
 //   v1  first version.

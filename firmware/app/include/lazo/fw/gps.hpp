@@ -1,4 +1,4 @@
-// The optional GPS receiver of the board (issue 8, docs/board.md "GPS"): NMEA 0183 RMC + GGA
+// The optional GPS receiver of the board (docs/board.md "GPS"): NMEA 0183 RMC + GGA
 // on a second serial port for position and time, and the receiver's PPS output, whose edges
 // the board timestamps in its micros() time base, to discipline the RTC.
 //

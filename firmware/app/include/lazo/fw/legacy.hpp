@@ -77,7 +77,7 @@ class LegacyBoard {
   [[nodiscard]] std::size_t words_size() const { return block_n_; }
   [[nodiscard]] std::uint32_t words_received() const { return words_; }
   [[nodiscard]] bool failed() const { return failed_; }
-  // Words of this session that came during a boundary's hold (a host of full 1000-word blocks).
+  // Words of the session that came during a boundary's hold (a host of full 1000-word blocks).
   [[nodiscard]] std::uint32_t early_words() const { return early_words_; }
 
  private:

@@ -18,7 +18,7 @@
 // new plan (seq + 1) is not marked; a half-written mark does not match (the plan is armed, as
 // before the abort). Needs pages of >= 40 bytes (AT24C256: 64).
 //
-// Layout version 2 (issue 14): the board's mount. The last 2 x ceil(192 / page) pages of the
+// Layout version 2: the board's mount. The last 2 x ceil(192 / page) pages of the
 // second slot's region hold two copies (A, then B) of the board's mount as a mount record
 // (docs/element-record.md 'M', 192 bytes, self-checking: magic, version, length, CRC); a slot
 // holds that much less data (slot_data_capacity()). The copies are written A first, then B, so a

@@ -285,8 +285,8 @@ class Tracker {
           continue;
         }
         // The silence is measured when a byte arrives, not only when poll() next looks: an armed
-        // board wakes once a second, so a byte 2.3 s after a native session used to go to the
-        // native decoder (and restart its timeout) before the timeout was seen (issue 14).
+        // board wakes once a second, so otherwise a byte 2.3 s after a native session would go
+        // to the native decoder (and restart its timeout) before the timeout was seen.
         if (port_ != Port::kIdle && b_.micros() - port_last_us_ > cfg_.port_idle_timeout_us) {
           port_ = Port::kIdle;
           ec_parser_.reset();
@@ -584,8 +584,8 @@ class Tracker {
   // A slew or a park reached its target: start the set-point that arrived meanwhile, if it
   // moves anything; otherwise drivers off and back to the state before the move: a pass that
   // was armed is re-armed (it still runs at its time); an aborted plan stays aborted and an
-  // error stays (a move never arms a plan: issue 14). (A deferred set that needs no move, e.g.
-  // the same target again, used to leave the drivers on: fuzz_board_stream.)
+  // error stays (a move never arms a plan). (A deferred set that needs no move, e.g. the same
+  // target again, must not leave the drivers on: fuzz_board_stream checks it.)
   void end_move() {
     b_.drivers_on(false);
     if (ec_deferred_) {
@@ -1100,7 +1100,7 @@ class Tracker {
     if (move_towards_target() && b_.step_queue_empty()) end_move();
   }
 
-  // ---- elements mode (issue 8): records in, the board plans the pass, the plan path stores it --
+  // ---- elements mode: records in, the board plans the pass, the plan path stores it ----------
   // true: the request was an elements-mode request (answered or being answered).
   bool handle_elements_request(const LinkFrame& f) {
     const std::uint8_t* p = f.payload;

@@ -34,7 +34,7 @@ inline constexpr DriverPins kDriver[2] = {
     {{Port::kB, 12}, {Port::kB, 13}, {Port::kA, 4}, {Port::kA, 6}},  // axis 0: azimuth
     {{Port::kB, 14}, {Port::kB, 15}, {Port::kA, 5}, {Port::kA, 7}},  // axis 1: elevation
 };
-// The optional GPS receiver (issue 8; images built with it: Stm32GpsBoard): NMEA on USART2
+// The optional GPS receiver (images built with it: Stm32GpsBoard): NMEA on USART2
 // RX (PA3; PA2, USART2 TX, stays an input: the firmware sends nothing to the receiver), PPS on
 // PA1 (EXTI line 1, rising edge). Reserved: PA13/PA14 SWD, PC14/PC15 the 32.768 kHz LSE
 // crystal, PD0/PD1 the 8 MHz HSE crystal.
