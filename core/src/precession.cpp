@@ -16,6 +16,8 @@ struct NutTerm {
   double l, lp, f, d, om;
   double a, b, c, dd;
 };
+// The columns of the series, as scripts/gen_nut80_table.py writes them:
+// clang-format off
 constexpr NutTerm kNut80[] = {
     { 0,  0,  0,  0,  1, -171996.0, -174.2,  92025.0,   8.9},
     { 0,  0,  2, -2,  2,  -13187.0,   -1.6,   5736.0,  -3.1},
@@ -124,6 +126,7 @@ constexpr NutTerm kNut80[] = {
     { 1,  0, -2,  2,  0,      -1.0,    0.0,      0.0,   0.0},
     { 0,  1,  0,  1,  0,       1.0,    0.0,      0.0,   0.0},
 };
+// clang-format on
 constexpr std::size_t kNut80Count = sizeof kNut80 / sizeof kNut80[0];
 static_assert(kNut80Count == 106);
 

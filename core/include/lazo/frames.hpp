@@ -251,11 +251,14 @@ inline constexpr double kLightTimeTolS = 1e-12;
 // position_teme_at(double dt_s, Vec3* r_teme_km) -> bool: the satellite's TEME position dt_s
 // seconds after the emission instant (dt_s >= 0, a few ms for LEO, ~0.12 s for GEO); return
 // false on propagation failure. `rot` is the Earth rotation at the emission instant.
+// (clang-format 14 would join the requires-clause and the declaration into one line.)
+// clang-format off
 template <class PositionFn>
   requires std::is_invocable_r_v<bool, PositionFn&, double, Vec3*>
 Result<PointAhead, PointAheadError> point_ahead(const StationFrame& station,
                                                 const EarthRotation& rot,
                                                 PositionFn&& position_teme_at) {
+  // clang-format on
   Vec3 r_now{};
   if (!position_teme_at(0.0, &r_now)) return fail(PointAheadError::kPropagation);
   const Vec3 s_teme = pef_to_teme(rot, station.pef_km);

@@ -369,11 +369,14 @@ bool sample_with_rate(F& f, Instant t, std::int64_t tol_us, Point* p) {
 // ends tells whether an extremum lies between them, and its refined value tells whether it hides
 // two crossings -- the case of a peak poking above zero between two samples that are both below.
 // Returns the number of events reported.
+// (clang-format 14 would join the requires-clause and the declaration into one line.)
+// clang-format off
 template <FunctionOfTime F, class Policy, class OnEvent>
   requires std::is_invocable_r_v<StepAdvice, Policy&, const Point&> &&
            std::is_invocable_r_v<bool, OnEvent&, const Event&>
 Result<std::size_t, SearchFailure> scan(F& f, Instant from, Instant to, Policy&& policy,
                                         const ScanOptions& opt, OnEvent&& on_event) {
+  // clang-format on
   using detail::below;
   if (!(from < to) || opt.tolerance_us <= 0) {
     return fail(SearchFailure{SearchError::kInvalidArgument, from});
@@ -440,10 +443,13 @@ Result<std::size_t, SearchFailure> scan(F& f, Instant from, Instant to, Policy&&
 }
 
 // Fixed step (Skyfield's step_days): at most one extremum of f per step_us.
+// (clang-format 14 would join the requires-clause and the declaration into one line.)
+// clang-format off
 template <FunctionOfTime F, class OnEvent>
   requires std::is_invocable_r_v<bool, OnEvent&, const Event&>
 Result<std::size_t, SearchFailure> scan(F& f, Instant from, Instant to, std::int64_t step_us,
                                         const ScanOptions& opt, OnEvent&& on_event) {
+  // clang-format on
   if (step_us <= 0) return fail(SearchFailure{SearchError::kInvalidArgument, from});
   return scan(f, from, to, FixedStep{step_us}, opt, on_event);
 }
@@ -614,12 +620,15 @@ Result<PassSummary, PassError> find_passes(const sgp4::Propagator& sat, const St
                                            Pass* out, std::size_t capacity);
 
 // The same, one callback per pass: on_pass(const Pass&) -> bool (false stops).
+// (clang-format 14 would join the requires-clause and the declaration into one line.)
+// clang-format off
 template <class OnPass>
   requires std::is_invocable_r_v<bool, OnPass&, const Pass&>
 Result<PassSummary, PassError> for_each_pass(const sgp4::Propagator& sat,
                                              const StationFrame& station,
                                              const PassWindow& window,
                                              const PassSettings& settings, OnPass&& on_pass) {
+  // clang-format on
   using Fn = std::remove_reference_t<OnPass>;
   PassSink sink{[](void* ctx, const Pass& p) -> bool { return (*static_cast<Fn*>(ctx))(p); },
                 const_cast<void*>(static_cast<const void*>(&on_pass))};

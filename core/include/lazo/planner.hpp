@@ -66,9 +66,12 @@ struct TrackFunction {
 };
 
 // Wraps any callable bool(Instant, Vec3*) (which must outlive the TrackFunction).
+// (clang-format 14 would join the requires-clause and the declaration into one line.)
+// clang-format off
 template <class F>
   requires std::is_invocable_r_v<bool, F&, Instant, Vec3*>
 TrackFunction track_function(F& f) {
+  // clang-format on
   return TrackFunction{
       [](void* ctx, Instant t, Vec3* out) -> bool { return (*static_cast<F*>(ctx))(t, out); },
       static_cast<void*>(&f)};
