@@ -1,7 +1,8 @@
 # firmware/app: the portable tracker (templates on the Board concept + a small library). It is
 # freestanding like core and builds in every preset, including cortex-m3 (the STM32 image links
 # it). firmware/boards/virtual: the host build of the same app (`lazo-board`), not in cross builds.
-add_library(lazo_fw_app STATIC app/src/app_support.cpp app/src/gps.cpp)
+add_library(lazo_fw_app STATIC app/src/app_support.cpp app/src/gps.cpp app/src/easycomm_port.cpp
+  app/src/gps_port.cpp)
 add_library(lazo::fw_app ALIAS lazo_fw_app)
 target_include_directories(lazo_fw_app PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>)
 target_link_libraries(lazo_fw_app PUBLIC lazo::core PRIVATE $<BUILD_INTERFACE:lazo_warnings>)

@@ -92,23 +92,30 @@ lazo::Instant real_now() {
   return lazo::Instant{static_cast<std::int64_t>(ts.tv_sec) * 1'000'000 + ts.tv_nsec / 1000};
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  lazo::vboard::VirtualBoardOptions o;
-  o.rtc_start = real_now();
-  lazo::fw::TrackerConfig tc;
-  lazo::fw::GpsConfig gc;
+// The command line (the header above); exits with status 2 and a message on a bad option.
+struct Options {
+  lazo::vboard::VirtualBoardOptions board;
+  lazo::fw::TrackerConfig tracker;
+  lazo::fw::GpsConfig gps;
   int tcp = -1;
-  RunLimits lim;
+  RunLimits limits;
   std::string memory = "host";
+  bool help = false;
+};
+
+Options parse_options(int argc, char** argv) {
+  Options opt;
+  lazo::vboard::VirtualBoardOptions& o = opt.board;
+  lazo::fw::TrackerConfig& tc = opt.tracker;
+  RunLimits& lim = opt.limits;
+  o.rtc_start = real_now();
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto val = [&]() -> const char* {
       if (i + 1 >= argc) usage((a + " needs a value").c_str());
       return argv[++i];
     };
-    if (a == "--tcp") tcp = static_cast<int>(parse_int("--tcp", val(), 0, 65535));
+    if (a == "--tcp") opt.tcp = static_cast<int>(parse_int("--tcp", val(), 0, 65535));
     else if (a == "--eeprom") o.eeprom_file = val();
     else if (a == "--speed") o.speed = parse_double("--speed", val());
     else if (a == "--start-time") {
@@ -137,36 +144,47 @@ int main(int argc, char** argv) {
       o.gps_ppm = std::strtod(v, &end);
       if (end == v || *end != '\0' || !(o.gps_ppm > -1000 && o.gps_ppm < 1000)) usage("--gps-ppm: not a number in -1000..1000");
     } else if (a == "--gps-log") o.gps_log = val();
-    else if (a == "--station-from-gps") gc.station_from_gps = true;
+    else if (a == "--station-from-gps") opt.gps.station_from_gps = true;
     else if (a == "--memory") {
-      memory = val();
-      if (memory != "host" && memory != "c8" && memory != "cb") usage("--memory: host, c8 or cb");
+      opt.memory = val();
+      if (opt.memory != "host" && opt.memory != "c8" && opt.memory != "cb") usage("--memory: host, c8 or cb");
     } else if (a == "-h" || a == "--help") {
-      std::printf("lazo-board [--tcp PORT] [--eeprom FILE] [--speed X] [--start-time ISO|now] [--rtc-invalid]\n"
-                  "           [--step-log FILE] [--el-above-switch-steps N] [--lead-s S] [--board-id N]\n"
-                  "           [--exit-after-passes N] [--exit-after-s S] [--power-cut-after-writes N] [--home-timeout-s S]\n"
-                  "           [--memory host|c8|cb] [--gps FILE | --gps-pty] [--gps-ppm P] [--gps-log FILE] [--station-from-gps]\n");
-      return 0;
+      opt.help = true;
+      return opt;
     } else usage(("unknown option " + a).c_str());
   }
   if (!o.gps_lines.empty() && o.gps_pty) usage("--gps and --gps-pty exclude each other");
+  return opt;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options opt = parse_options(argc, argv);
+  if (opt.help) {
+    std::printf("lazo-board [--tcp PORT] [--eeprom FILE] [--speed X] [--start-time ISO|now] [--rtc-invalid]\n"
+                "           [--step-log FILE] [--el-above-switch-steps N] [--lead-s S] [--board-id N]\n"
+                "           [--exit-after-passes N] [--exit-after-s S] [--power-cut-after-writes N] [--home-timeout-s S]\n"
+                "           [--memory host|c8|cb] [--gps FILE | --gps-pty] [--gps-ppm P] [--gps-log FILE] [--station-from-gps]\n");
+    return 0;
+  }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGPIPE, SIG_IGN);
   try {
-    lazo::vboard::VirtualBoard board(o);
-    if (tcp >= 0) {
-      board.listen_tcp(tcp);
+    lazo::vboard::VirtualBoard board(opt.board);
+    if (opt.tcp >= 0) {
+      board.listen_tcp(opt.tcp);
       std::printf("tcp %d\n", board.tcp_port());
     } else {
       std::printf("serial %s\n", board.open_pty().c_str());
     }
-    if (o.gps_pty) std::printf("gps %s\n", board.gps_pty_path().c_str());
+    if (opt.board.gps_pty) std::printf("gps %s\n", board.gps_pty_path().c_str());
     std::fflush(stdout);
     // c8 / cb: the STM32F103C8 / CB images' capacities (c8: plan mode only).
-    if (memory == "c8") return run_tracker<lazo::fw::StmC8Memory>(board, tc, gc, lim);
-    if (memory == "cb") return run_tracker<lazo::fw::StmCbMemory>(board, tc, gc, lim);
-    return run_tracker<HostMemory>(board, tc, gc, lim);
+    if (opt.memory == "c8") return run_tracker<lazo::fw::StmC8Memory>(board, opt.tracker, opt.gps, opt.limits);
+    if (opt.memory == "cb") return run_tracker<lazo::fw::StmCbMemory>(board, opt.tracker, opt.gps, opt.limits);
+    return run_tracker<HostMemory>(board, opt.tracker, opt.gps, opt.limits);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "lazo-board: %s\n", e.what());
     return 1;
