@@ -3,7 +3,8 @@
 # it). firmware/boards/virtual: the host build of the same app (`lazo-board`), not in cross builds.
 # The firmware is C++20, like the core (the host is C++23).
 set(CMAKE_CXX_STANDARD 20)
-add_library(lazo_fw_app STATIC app/src/app_support.cpp app/src/gps.cpp)
+add_library(lazo_fw_app STATIC app/src/app_support.cpp app/src/gps.cpp app/src/easycomm_port.cpp
+  app/src/gps_port.cpp)
 add_library(lazo::fw_app ALIAS lazo_fw_app)
 target_include_directories(lazo_fw_app PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>)
 target_link_libraries(lazo_fw_app PUBLIC lazo::core)
