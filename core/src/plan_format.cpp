@@ -52,14 +52,7 @@ bool rate_units(float rate, std::int64_t* out) {
   *out = static_cast<std::int64_t>(r);
   return true;
 }
-// Position grid of the format (v2): P = round(pos * 256), |P| <= 2^39.
-bool pos_units(double pos, std::int64_t* out) {
-  const double v = pos * static_cast<double>(kPlanPosUnitsPerUstep);
-  if (!std::isfinite(v) || std::fabs(v) > static_cast<double>(kPlanMaxPosUnits)) return false;
-  const double r = v >= 0.0 ? std::floor(v + 0.5) : -std::floor(-v + 0.5);
-  *out = static_cast<std::int64_t>(r);
-  return true;
-}
+// Position grid of the format (v2): the plan's (plan.hpp, plan_position_units).
 double pos_double(std::int64_t units) {
   return static_cast<double>(units) / static_cast<double>(kPlanPosUnitsPerUstep);
 }
@@ -331,7 +324,7 @@ bool validate_keyframe(std::size_t k, const Keyframe& kf, const Keyframe& prev, 
     if (!rate_units(kf.rate_usteps_s[a], &units)) {
       return set_error(e, C::kValueRange, 0, PlanField::kKeyframeRate, k, a);
     }
-    if (!pos_units(kf.pos_usteps[a], &units)) {
+    if (!plan_position_units(kf.pos_usteps[a], &units)) {
       return set_error(e, C::kValueRange, 0, PlanField::kKeyframePosition, k, a);
     }
   }
@@ -374,7 +367,7 @@ void write_keyframe(Sink& s, AxisPredictor (&pred)[2], std::size_t k, const Keyf
       rate_units(kf.rate_usteps_s[a], &r);
       s.svarint(r);
       std::int64_t p = 0;
-      pos_units(kf.pos_usteps[a], &p);
+      plan_position_units(kf.pos_usteps[a], &p);
       s.svarint(p);
       pred[a].push(0, p, r);
     }
@@ -387,7 +380,7 @@ void write_keyframe(Sink& s, AxisPredictor (&pred)[2], std::size_t k, const Keyf
     std::int64_t r = 0;
     rate_units(kf.rate_usteps_s[a], &r);
     std::int64_t p = 0;
-    pos_units(kf.pos_usteps[a], &p);
+    plan_position_units(kf.pos_usteps[a], &p);
     s.svarint(r - pred[a].rate(h));
     s.svarint(p - pred[a].position(h, r));
     pred[a].push(h, p, r);
@@ -891,12 +884,6 @@ Result<bool, PlanFormatError> validate_plan_header(const PlanHeader& h) {
 }
 
 // ---- Encoder --------------------------------------------------------------------------------
-
-double plan_quantise_position(double pos_usteps) {
-  std::int64_t u = 0;
-  if (!pos_units(pos_usteps, &u)) return pos_usteps;
-  return pos_double(u);
-}
 
 float plan_quantise_rate(float rate_usteps_s) {
   std::int64_t u = 0;

@@ -89,6 +89,27 @@ inline std::int32_t home_usteps(const AxisConfig& a) {
   return round_usteps(usteps_from_deg(a, a.home_deg));
 }
 
+// Backlash (lost motion) between a motor and its load, in microsteps of the axis: the load
+// stays put while the motor moves inside the play and is dragged along at its edges, so
+// |motor - load| <= play / 2 always; after moving in direction d the load sits at
+// motor - d play / 2. One model for the planner's compensation and replay (planner.hpp), the
+// executor's approach move and the tests (docs/mounts.md, "Backlash").
+struct BacklashLoad {
+  double half_play = 0;
+  double load = 0;
+  // At rest with the motor at `motor`, last moved in direction last_dir (+1 / -1).
+  static BacklashLoad engaged(double play_usteps, double motor, int last_dir) {
+    return BacklashLoad{0.5 * play_usteps, motor - static_cast<double>(last_dir) * 0.5 * play_usteps};
+  }
+  // The load after the motor moved (monotonically) to `motor`.
+  double follow(double motor) {
+    if (motor - load > half_play) load = motor - half_play;
+    else if (load - motor > half_play) load = motor + half_play;
+    return load;
+  }
+};
+
+
 // What a limit check found: nothing, or which limit is exceeded and by how much.
 enum class LimitKind : std::uint8_t { kNone, kBelowMin, kAboveMax, kRate, kAccel };
 const char* to_string(LimitKind k);

@@ -64,6 +64,16 @@ struct Keyframe {
   float rate_usteps_s[2];
 };
 
+// The stored position grid: P = round(pos * 256); |P| <= 2^39 (|pos| <= 2^31 microsteps). A
+// property of the plan (the planner places keyframes for the error of the stored plan), which
+// the native format writes as is.
+inline constexpr std::int64_t kPlanPosUnitsPerUstep = 256;
+inline constexpr std::int64_t kPlanMaxPosUnits = std::int64_t{1} << 39;
+// P for a position (microsteps); false when it is not finite or |P| > kPlanMaxPosUnits.
+bool plan_position_units(double pos_usteps, std::int64_t* units);
+// round(p * 256) / 256: the position a stored plan holds for p (p itself when out of range).
+double plan_quantise_position(double pos_usteps);
+
 // Emission (the light source may be on) during [start_us, end_us) after the plan start.
 struct EmissionWindow {
   std::int64_t start_us;

@@ -50,9 +50,7 @@ inline constexpr std::uint16_t kPlanBlockOptionalFirst = 0x8000;
 // Rate grid: R = round(rate * 256); |R| <= 2^30 (|rate| <= 4,194,304 microsteps/s).
 inline constexpr std::int64_t kPlanRateUnitsPerUstepS = 256;
 inline constexpr std::int64_t kPlanMaxRateUnits = std::int64_t{1} << 30;
-// Position grid: P = round(pos * 256); |P| <= 2^39 (|pos| <= 2^31 microsteps).
-inline constexpr std::int64_t kPlanPosUnitsPerUstep = 256;
-inline constexpr std::int64_t kPlanMaxPosUnits = std::int64_t{1} << 39;
+// Position grid: kPlanPosUnitsPerUstep, kPlanMaxPosUnits (plan.hpp: the plan model's grid).
 // Time step between consecutive keyframes: 1 .. 2^31 - 1 us (~35.8 min).
 inline constexpr std::int64_t kPlanMaxKeyframeStepUs = (std::int64_t{1} << 31) - 1;
 // |time| of any keyframe or window edge: <= 2^53 us (~285 years).
@@ -140,8 +138,7 @@ Result<std::size_t, PlanFormatError> encoded_plan_size(const PlanView& plan);
 // The rate the format stores for r (microsteps/s): round(r * 256) / 256 as a float, i.e. what
 // decode_plan() returns for it. Planners can apply it themselves to make the round trip exact.
 float plan_quantise_rate(float rate_usteps_s);
-// Likewise for a position (microsteps): round(p * 256) / 256, what decode_plan() returns.
-double plan_quantise_position(double pos_usteps);
+// Positions: plan_quantise_position (plan.hpp), what decode_plan() returns for a position.
 
 // ---- Decoder --------------------------------------------------------------------------------
 struct PlanInfo {

@@ -163,9 +163,10 @@ struct PlanRequest {
 
 // One grid sample of the planner's scratch: the target direction and derived values.
 struct PlanScratch {
-  Vec3 enu;                // target, unit vector
-  double ref_deg[2];       // direct track, first solution, primary unwrapped
-  double motor_usteps[2];  // the planned motor trajectory
+  Vec3 enu;                  // target, unit vector
+  double ref_deg[2];         // direct track of the current solution, primary unwrapped
+  double planned_deg[2];     // the planned axis angles (keyholes replaced), before the k*360 shift
+  double planned_usteps[2];  // the same after the shift, in microsteps (without backlash offset)
 };
 // Scratch entries needed for a track span at a grid step.
 std::size_t plan_scratch_count(Instant track_start, Instant track_end,

@@ -1,0 +1,242 @@
+// The host planner's internals (planner.hpp), shared by its step files:
+//   planner.cpp           plan_pass, the order of the steps (Planner::run), the request checks,
+//                         step 1 (sampling) and the reference rule's numbers
+//   planner_keyholes.cpp  step 2: the direct track, keyhole corner cuts, flips, secondary
+//                         smoothing
+//   planner_shift.cpp     steps 3-4: lead-in/out, the secondary's catch-up, the k*360 shift,
+//                         the rewind, the pre-position
+//   planner_backlash.cpp  step 5: reversals, the backlash offset, the load replay
+//   planner_keyframes.cpp steps 6-7: the virtual grid, keyframe placement, verification
+//   planner_emission.cpp  step 8: replay, emission blocks and windows
+// Private to core/src: not installed, not included by anything outside the planner.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "lazo/mount.hpp"
+#include "lazo/planner.hpp"
+
+namespace lazo::planner_impl {
+
+inline constexpr std::size_t kNoIndex = static_cast<std::size_t>(-1);
+
+// ---- Tuning constants (units in the names) ------------------------------------------------------
+
+// Windows around a keyhole (corner cut, flip, secondary smoothing) and the secondary's
+// catch-up junction move by this much per try: a tenth of a second of track changes the
+// window's error by far less than the limits it fixes, and keeps a search to ~1,000 profiles.
+inline constexpr std::int64_t kWindowStepUs = 100'000;
+// At most this many window steps on each side of a keyhole (120 s at 0.1 s): a LEO keyhole
+// lasts seconds; a window of minutes would no longer be a local correction.
+inline constexpr std::size_t kMaxWindowSteps = 1200;
+// After the first feasible window, this many wider ones (6 s at 0.1 s) are tried for a smaller
+// error: the error falls while the profile gains time, then grows again as the window leaves
+// the keyhole, so a few seconds past the first fit find the minimum.
+inline constexpr std::size_t kExtraWindowSteps = 60;
+// Violations of the planning limits closer than this join one keyhole interval (the rate peak
+// and its acceleration shoulders on either side of a culmination are one keyhole).
+inline constexpr std::int64_t kViolationJoinGapUs = 2'000'000;
+// A flip's secondary must end on the other solution's track to within this (numerical noise
+// of best_secondary_deg, far below a microstep).
+inline constexpr double kFlipLandingToleranceDeg = 1e-6;
+// Rewind candidates start every 0.5 s (a rewind takes tens of seconds at LEO limits) ...
+inline constexpr std::int64_t kRewindStepUs = 500'000;
+// ... and whether emission is blocked anyway during a candidate is checked this many times per
+// candidate step (every 0.1 s).
+inline constexpr std::size_t kRewindBlockChecksPerStep = 5;
+// Slack of the k*360 fit against the soft limits (a range touching a limit fits).
+inline constexpr double kTurnFitSlack = 1e-12;
+// The reference design's keyframe rule: dt = (200 ms / 0.05 deg) * theta_mec, reported beside
+// the plan for comparison (SamplingReport).
+inline constexpr double kReferenceRuleDtS = 0.2;
+inline constexpr double kReferenceRuleDthetaDeg = 0.05;
+// The backlash take-up (smoothstep over a reversal) uses at most this fraction of each axis's
+// planning rate and acceleration, leaving the rest to the track it is added to.
+inline constexpr double kTakeUpLimitFraction = 0.5;
+// Reversals of the load trajectory: a turn of less than this (microsteps) is noise.
+inline constexpr double kReversalHysteresisUsteps = 0.25;
+// At most this many reversals per axis get a take-up (a LEO pass has a handful).
+inline constexpr std::size_t kMaxReversals = 32;
+// The load replay follows the motor in steps of at most 1 ms: the play model needs the path
+// where the motor turns, not only the end point.
+inline constexpr std::int64_t kLoadFollowStepUs = 1'000;
+// A knot whose rounding to the format's position grid uses more than half the error bound is
+// moved back by up to this many grid points to one that rounds better (bounds < 1/128 ustep).
+inline constexpr std::size_t kKnotRoundingSearchPoints = 24;
+
+// ---- Small helpers ------------------------------------------------------------------------------
+
+inline Vec3 unit(Vec3 v) {
+  const double n = norm(v);
+  return n > 0 ? (1.0 / n) * v : v;
+}
+inline double sep_deg(Vec3 a, Vec3 b) { return angle_between_rad(a, b) * kRadToDeg; }
+inline double nearest_turn(double deg, double near_deg) {
+  return deg + 360.0 * std::nearbyint((near_deg - deg) / 360.0);
+}
+inline double us_to_s(std::int64_t us) { return static_cast<double>(us) * 1e-6; }
+// Grid points per `us` of track at grid step `grid_us`, at least 1.
+inline std::size_t grid_points(std::int64_t us, std::int64_t grid_us) {
+  return static_cast<std::size_t>(us / grid_us > 0 ? us / grid_us : 1);
+}
+
+inline PlanError error_of(PlanErrorCode c) {
+  PlanError e{};
+  e.code = c;
+  return e;
+}
+
+// The k of every k*360 shift that puts [lo, hi] inside [min, max] of an axis (lo > hi: none).
+struct TurnRange {
+  double lo;
+  double hi;
+};
+inline TurnRange fitting_turns(const AxisConfig& a, double lo_deg, double hi_deg) {
+  return TurnRange{std::ceil((a.min_deg - lo_deg) / 360.0 - kTurnFitSlack),
+                   std::floor((a.max_deg - hi_deg) / 360.0 + kTurnFitSlack)};
+}
+
+struct Cut {
+  bool found = false;
+  std::size_t ia = 0, ib = 0;
+  bool flip = false;
+  detail::Profile profile{};
+  double max_error_deg = 0;
+};
+
+// Where the direct track first needs more than the planning limits: [k1, k2] on `axis`, with
+// the peaks it needs there.
+struct Violation {
+  std::size_t k1;
+  std::size_t k2;
+  int axis;
+  double need_rate;
+  double need_accel;
+};
+
+// Steps 3-4 in degrees: rates at the track's ends, the lead length, the planned ranges and the
+// rest points before the lead-in and after the lead-out.
+struct Leads {
+  double v0[2];
+  double v1[2];
+  double T;
+  double lo[2];
+  double hi[2];
+  double pre[2];
+  double post[2];
+};
+
+class Planner {
+ public:
+  Planner(const PlanRequest& rq, const PlanBuffers& buf, const MountModel& m)
+      : rq_(rq), buf_(buf), m_(m), set_(rq.settings) {}
+
+  Result<PlanResult, PlanError> run();
+
+ private:
+  // planner.cpp: checks and step 1.
+  Result<bool, PlanError> check_buffers_and_safety();
+  Result<bool, PlanError> sample_track();
+  void reference_rule(SamplingReport* sr) const;
+  void direct_peaks(PlanResult* r) const;
+  Result<bool, PlanError> finish(PlanResult* r);
+  // Track grid.
+  [[nodiscard]] std::int64_t track_t_us(std::size_t k) const {
+    const std::int64_t t = static_cast<std::int64_t>(k) * grid_;
+    return t < dur_ ? t : dur_;
+  }
+  [[nodiscard]] double track_t_s(std::size_t k) const { return us_to_s(track_t_us(k)); }
+  // A new deviation over track points [ka, kb] (track time; plan time added after the lead-in).
+  Deviation& add_deviation(DeviationKind kind, int axis, std::size_t ka, std::size_t kb);
+  // planner_keyholes.cpp: step 2.
+  void unwrap_from(std::size_t k0, int branch, double first_primary_deg);
+  [[nodiscard]] double ref_rate(std::size_t k, int axis) const;
+  [[nodiscard]] double ref_accel(std::size_t k, int axis) const;
+  [[nodiscard]] bool violates(std::size_t k, int axis) const;
+  [[nodiscard]] Violation violation_at(std::size_t k1) const;
+  [[nodiscard]] PlanError keyhole_error(const Violation& v) const;
+  Result<bool, PlanError> replace_keyholes(int* branch);
+  Result<std::size_t, PlanError> smooth_secondary(const Violation& v, std::size_t lo_allowed);
+  Result<std::size_t, PlanError> cut_keyhole(const Violation& v, std::size_t lo_allowed,
+                                             int* branch);
+  Cut search_cut(std::size_t lo_allowed, std::size_t k1, std::size_t k2, int branch, bool flip);
+  bool evaluate_cut(std::size_t ia, std::size_t ib, int branch, bool flip, Cut* out);
+  void apply_cut(const Cut& c, int branch);
+  // planner_shift.cpp: steps 3-4.
+  Result<bool, PlanError> lead_and_shift(PlanResult* r);
+  void size_leads(Leads* ld);
+  Result<bool, PlanError> catch_up_secondary(Leads* ld);
+  Result<std::int32_t, PlanError> choose_turns(Leads* ld, PlanResult* r);
+  void apply_shift(const Leads& ld, std::int32_t turns, PlanResult* r);
+  bool catch_up(bool at_end);
+  bool plan_rewind(double pre0, double* post0, double* lo0, double* hi0);
+  // planner_keyframes.cpp: virtual grid over lead-in, track and lead-out, in microsteps of
+  // the shifted plan.
+  [[nodiscard]] std::size_t grid_count() const { return n_in_ + n_ + n_out_; }
+  [[nodiscard]] std::int64_t g_time_us(std::size_t g) const;
+  [[nodiscard]] double g_pos_raw(std::size_t g, int axis) const;
+  [[nodiscard]] double g_rate_raw(std::size_t g, int axis) const;
+  // The planned motor trajectory: the load's (raw) plus the backlash offset.
+  [[nodiscard]] double g_pos(std::size_t g, int axis) const {
+    return g_pos_raw(g, axis) + backlash_offset(axis, g_time_us(g), nullptr);
+  }
+  [[nodiscard]] double g_rate(std::size_t g, int axis) const {
+    double r = 0;
+    backlash_offset(axis, g_time_us(g), &r);
+    return g_rate_raw(g, axis) + r;
+  }
+  // planner_backlash.cpp: step 5.
+  void find_reversals();
+  void compensate_preposition(PlanResult* r);
+  double backlash_offset(int axis, std::int64_t t_us, double* rate) const;
+  // The load's axis angles at plan time t_us, replayed from the stored keyframes through the
+  // backlash model; calls must come in increasing t_us (after reset_load()).
+  void reset_load(const PlanResult& r);
+  AxisAngles load_deg(const PlanResult& r, std::int64_t t_us);
+  // planner_keyframes.cpp: steps 6-7.
+  [[nodiscard]] bool segment_ok(std::size_t a, std::size_t b, double bound) const;
+  [[nodiscard]] double knot_rounding(std::size_t g) const;
+  [[nodiscard]] std::size_t next_adaptive_knot(std::size_t a, double bound) const;
+  Result<bool, PlanError> place_keyframes(PlanResult* r);
+  Result<bool, PlanError> verify(PlanResult* r);
+  // planner_emission.cpp: step 8.
+  void replay(PlanResult* r);
+  Result<bool, PlanError> emission(PlanResult* r);
+  EmissionBlock block_at(Instant t, Vec3 beam, Vec3 target, double guard_deg,
+                         double* sun_sep_deg) const;
+
+  const PlanRequest& rq_;
+  const PlanBuffers& buf_;
+  MountModel m_;
+  PlannerSettings set_;
+  PlanScratch* s_ = nullptr;
+  std::size_t n_ = 0;
+  std::int64_t grid_ = 0;
+  std::int64_t dur_ = 0;
+  double vmax_[2]{}, amax_[2]{};  // planning limits (margins applied), deg/s, deg/s^2
+  std::size_t n_in_ = 0, n_out_ = 0;
+  std::int64_t lead_in_us_ = 0, lead_out_us_ = 0;
+  double v_start_[2]{}, v_end_[2]{};  // usteps/s at the track start / end
+  Deviation dev_[kMaxDeviations]{};
+  std::size_t dev_count_ = 0;
+  StationFrame station_{};
+  // Backlash: per axis the play (microsteps), the first direction of motion, and the
+  // reversals of the load trajectory with the take-up transition that starts at each.
+  struct Reversal {
+    std::int64_t start_us;
+    int dir;  // direction of motion after it
+  };
+  double play_[2]{};
+  int dir0_[2] = {1, 1};
+  bool compensate_[2]{};
+  std::int64_t take_up_us_[2]{};
+  Reversal rev_[2][kMaxReversals]{};
+  std::size_t rev_count_[2]{};
+  std::uint32_t reversals_seen_[2]{};
+  BacklashLoad load_[2]{};
+  std::int64_t load_t_us_ = 0;
+};
+
+}  // namespace lazo::planner_impl
