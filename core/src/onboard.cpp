@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "lazo/mount.hpp"
+#include "lazo/planner.hpp"
 #include "lazo/refraction.hpp"
 #include "lazo/sun.hpp"
 #include "lazo/text.hpp"
@@ -347,26 +348,6 @@ bool generate(const Track& tr, int branch, double shift_deg, std::int32_t shift_
   return true;
 }
 
-// The k*360 shift of the primary range [lo, hi] inside [min, max] closest to park; false: none.
-bool choose_shift(double lo, double hi, double first, double min_deg, double max_deg, double park,
-                  std::int32_t* turns) {
-  const double k_min = std::ceil((min_deg - lo) / 360.0);
-  const double k_max = std::floor((max_deg - hi) / 360.0);
-  if (k_min > k_max) return false;
-  double k = std::nearbyint((park - first) / 360.0);
-  if (k < k_min) k = k_min;
-  if (k > k_max) k = k_max;
-  // Nearest-of-two check around the clamped value (the range may cut the nearest).
-  for (double c = k - 1; c <= k + 1; c += 1) {
-    if (c >= k_min && c <= k_max &&
-        std::fabs(first + 360.0 * c - park) < std::fabs(first + 360.0 * k - park)) {
-      k = c;
-    }
-  }
-  *turns = static_cast<std::int32_t>(k);
-  return true;
-}
-
 // Lead-in/out duration (whole ms) for keyframe rates: max(min_lead_in, |rate| / (margin * accel)).
 std::int64_t lead_us(const MountConfig& cfg, const Keyframe& k, const OnboardSettings& s) {
   double t_s = static_cast<double>(s.min_lead_in_us) * 1e-6;
@@ -624,6 +605,211 @@ Result<OnboardPass, OnboardError> onboard_next_pass(const sgp4::Propagator& sat,
 }
 
 namespace {
+
+// Pass 1 (ranges only) and its outcome: the solution, the k*360 shift of the primary (whole
+// microsteps when the shift is a whole number of them: round(x + N) == round(x) + N).
+struct Solution {
+  int branch = 0;
+  std::int32_t turns = 0;
+  double shift_deg = 0.0;
+  std::int32_t shift_n = 0;
+};
+
+// The direct (first) solution. A keyhole (rate or acceleration over the planning limits) is
+// refused on every mount: the second solution has the same primary rate at the culmination,
+// and the host planner's corner cut / flip transition is not on the board. Where the primary
+// range fits no k*360 (a cable-wrap limit narrower than the pass), the second solution
+// (primary + 180, secondary mirrored over the top) may. The shift: choose_primary_turns, the
+// host planner's rule (planner.hpp).
+[[gnu::noinline]] Result<Solution, OnboardError> choose_solution(const Track& tr, const MountModel& model,
+                                                                 const MountConfig& mount,
+                                                                 const OnboardSettings& settings,
+                                                                 Generated* g) {
+  Solution sol{};
+  if (!generate(tr, 0, 0.0, 0, settings, KeyframeOut{}, g)) return prop_failure<Solution>(*tr.sky);
+  if (g->violates) return failure<Solution>(g->violation);
+  const double park = settings.has_current_position ? settings.current_axis_deg[0]
+                                                    : mount.axis[0].home_deg;
+  bool fits = choose_primary_turns(mount.axis[0], g->min_deg[0], g->max_deg[0], g->first_deg[0],
+                                   park, &sol.turns);
+  if (!fits && settings.allow_flip && model.second_branch_allowed()) {
+    const Generated direct = *g;
+    if (!generate(tr, 1, 0.0, 0, settings, KeyframeOut{}, g)) return prop_failure<Solution>(*tr.sky);
+    if (g->violates) return failure<Solution>(g->violation);
+    fits = choose_primary_turns(mount.axis[0], g->min_deg[0], g->max_deg[0], g->first_deg[0],
+                                park, &sol.turns);
+    sol.branch = 1;
+    if (!fits) *g = direct;
+  }
+  if (!fits) {
+    OnboardError e = make_error(OnboardErrorCode::kNoShiftFits);
+    e.value = g->min_deg[0];
+    e.value2 = g->max_deg[0];
+    e.limit = mount.axis[0].min_deg;
+    e.limit2 = mount.axis[0].max_deg;
+    return failure<Solution>(e);
+  }
+  if (sol.turns != 0) {
+    const double shift = 360.0 * sol.turns;
+    const double shift_usteps = usteps_from_deg(mount.axis[0], shift);
+    if (shift_usteps == std::nearbyint(shift_usteps) && std::fabs(shift_usteps) < 1e9) {
+      sol.shift_n = static_cast<std::int32_t>(shift_usteps);
+    } else {
+      sol.shift_deg = shift;
+    }
+  }
+  return sol;
+}
+
+// The stored plan's time line: track keyframes k0..k1 (k = 1..n are at tr.at(k - 1)) between
+// a rest keyframe before (lead-in) and after (lead-out).
+struct Span {
+  std::size_t k0;
+  std::size_t k1;
+  Instant track_start;
+  Instant track_end;
+  std::int64_t lead_in;
+  std::int64_t lead_out;
+  std::size_t m;  // track keyframes
+  Instant plan_start;
+  std::int64_t track_end_us;
+};
+
+// Pass 2. Where a lead-in from rest (or a lead-out to rest) would leave a soft limit -- an
+// elevation axis at a 0 deg threshold -- the track starts (ends) at the first (last) keyframe
+// from which it does not.
+[[gnu::noinline]] Result<Span, OnboardError> scan_ends(const Track& tr, const Solution& sol,
+                                                       const OnboardSettings& settings,
+                                                       const OnboardPass& pass, Generated* g,
+                                                       EndScan* scan) {
+  const MountConfig& mount = *scan->mount;
+  if (!generate(tr, sol.branch, sol.shift_deg, sol.shift_n, settings,
+                KeyframeOut{&EndScan::on_keyframe, scan}, g)) {
+    return prop_failure<Span>(*tr.sky);
+  }
+  if (scan->k0 == 0 || scan->k1 == 0) {
+    OnboardError e = make_error(OnboardErrorCode::kPositionLimit);
+    e.axis = 1;
+    e.at = pass.tca;
+    e.value = g->min_deg[1];
+    e.limit = mount.axis[1].min_deg;
+    e.limit2 = mount.axis[1].max_deg;
+    return failure<Span>(e);
+  }
+  if (scan->outside && scan->outside_k <= scan->k1) {
+    const std::uint8_t i = scan->outside_axis;
+    OnboardError e = make_error(OnboardErrorCode::kPositionLimit);
+    e.axis = i;
+    e.at = pass.aos + scan->outside_t_us;
+    e.value = deg_from_usteps(mount.axis[i], scan->outside_usteps);
+    e.limit = mount.axis[i].min_deg;
+    e.limit2 = mount.axis[i].max_deg;
+    return failure<Span>(e);
+  }
+  Span sp{};
+  sp.k0 = scan->k0;
+  sp.k1 = scan->k1;
+  sp.track_start = tr.at(static_cast<std::ptrdiff_t>(sp.k0) - 1);
+  sp.track_end = tr.at(static_cast<std::ptrdiff_t>(sp.k1) - 1);
+  sp.lead_in = (sp.track_start - pass.aos) - scan->rest_in.t_us;
+  sp.lead_out = scan->rest_out.t_us - (sp.track_end - pass.aos);
+  sp.m = sp.k1 - sp.k0 + 1;
+  sp.plan_start = sp.track_start - sp.lead_in;
+  sp.track_end_us = sp.lead_in + (sp.track_end - sp.track_start);
+  return sp;
+}
+
+// Pass 3: the stored keyframes -- rest, track k0..k1, rest -- verified and encoded in order.
+[[gnu::noinline]] Result<bool, OnboardError> write_keyframes(const Track& tr, const Solution& sol,
+                                                             const OnboardSettings& settings,
+                                                             const Span& sp, const EndScan& scan,
+                                                             Keyframe* kf_out, PlanEncoder* enc,
+                                                             Generated* g) {
+  PlanWriter w{scan.mount, &tr, enc, kf_out, sp.plan_start, sp.track_start};
+  w.lead_in = sp.lead_in;
+  w.k0 = sp.k0;
+  w.k1 = sp.k1;
+  Keyframe rest = scan.rest_in;
+  rest.t_us = 0;
+  w.put(rest);
+  if (!generate(tr, sol.branch, sol.shift_deg, sol.shift_n, settings,
+                KeyframeOut{&PlanWriter::on_keyframe, &w}, g)) {
+    return prop_failure<bool>(*tr.sky);
+  }
+  rest = scan.rest_out;
+  rest.t_us = sp.track_end_us + sp.lead_out;
+  w.put(rest);
+  if (w.failed) return failure<bool>(w.error);
+  return true;
+}
+
+template <class T>
+[[gnu::noinline]] Result<T, OnboardError> window_capacity_failure(std::size_t capacity) {
+  OnboardError e = make_error(OnboardErrorCode::kWindowCapacity);
+  e.needed = capacity;
+  return fail(e);
+}
+
+// Emission windows over the track keyframes, edges bisected. Guard: how far the beam can move
+// within the edge tolerance (the faster axis at its full rate) -- the host planner's rule with
+// its grid. Returns the number of windows.
+[[gnu::noinline]] Result<std::size_t, OnboardError> emission_windows(Sky& sky, const StationRecord& station,
+                                                                     const MountConfig& mount,
+                                                                     const OnboardSettings& settings,
+                                                                     const Track& tr, const Span& sp,
+                                                                     const PlanTarget& out) {
+  const double guard_deg =
+      (mount.axis[0].max_rate_deg_s > mount.axis[1].max_rate_deg_s ? mount.axis[0].max_rate_deg_s
+                                                                   : mount.axis[1].max_rate_deg_s) *
+      static_cast<double>(settings.edge_tolerance_us) * 1e-6;
+  std::size_t nw = 0;
+  bool open = false;
+  Instant win_start{};
+  bool prev_ok = false;
+  Instant prev_t{};
+  for (std::size_t k = 0; k < sp.m; ++k) {
+    const Instant t = tr.at(static_cast<std::ptrdiff_t>(sp.k0 + k) - 1);
+    bool ok = false;
+    if (!emission_ok(sky, station, guard_deg, t, &ok)) return prop_failure<std::size_t>(sky);
+    if (k > 0 && ok != prev_ok) {
+      Instant edge{};
+      if (!emission_edge(sky, station, guard_deg, prev_t, t, prev_ok, settings.edge_tolerance_us,
+                         &edge)) {
+        return prop_failure<std::size_t>(sky);
+      }
+      if (ok) {
+        open = true;
+        win_start = edge;
+      } else if (open) {
+        if (nw >= out.window_capacity || out.windows == nullptr) {
+          return window_capacity_failure<std::size_t>(out.window_capacity);
+        }
+        out.windows[nw++] = EmissionWindow{win_start - sp.plan_start, edge - sp.plan_start};
+        open = false;
+      }
+    } else if (k == 0 && ok) {
+      open = true;
+      win_start = t;
+    }
+    prev_ok = ok;
+    prev_t = t;
+  }
+  if (open && sp.track_end > win_start) {
+    if (nw >= out.window_capacity || out.windows == nullptr) {
+      return window_capacity_failure<std::size_t>(out.window_capacity);
+    }
+    out.windows[nw++] = EmissionWindow{win_start - sp.plan_start, sp.track_end_us};
+  }
+  return nw;
+}
+
+template <class T>
+[[gnu::noinline]] Result<T, OnboardError> encode_failure(const PlanFormatError& f) {
+  OnboardError e = make_error(OnboardErrorCode::kEncode);
+  e.format_error = f;
+  return fail(e);
+}
+
 Result<OnboardResult, OnboardError> plan_impl(const ElementSet& elements, const StationRecord& station,
                                               const MountConfig& mount, Instant now,
                                               const OnboardSettings& settings, const PlanTarget& out) {
@@ -655,9 +841,6 @@ Result<OnboardResult, OnboardError> plan_impl(const ElementSet& elements, const 
   Sky sky{&*sat, &*frame, station.dut1_s, station.refraction};
   const auto pass = next_pass(sky, station, now, settings);
   if (!pass) return failure<OnboardResult>(pass.error());
-
-  OnboardResult res{};
-  res.pass = *pass;
   const std::int64_t h = settings.keyframe_step_us;
   const std::int64_t span = pass->los - pass->aos;
   Track tr{&sky, &*model, pass->aos, pass->los, h,
@@ -668,172 +851,36 @@ Result<OnboardResult, OnboardError> plan_impl(const ElementSet& elements, const 
     e.needed = needed;
     return failure<OnboardResult>(e);
   }
-
-  // Pass 1 (ranges only). The direct (first) solution. A keyhole (rate or acceleration over the
-  // planning limits) is refused on every mount: the second solution has the same primary rate
-  // at the culmination, and the host planner's corner cut / flip transition is not on the board.
   Generated g{};
-  int branch = 0;
-  if (!generate(tr, 0, 0.0, 0, settings, KeyframeOut{}, &g)) return prop_failure<OnboardResult>(sky);
-  if (g.violates) return failure<OnboardResult>(g.violation);
-  const double park = settings.has_current_position ? settings.current_axis_deg[0]
-                                                    : mount.axis[0].home_deg;
-  std::int32_t turns = 0;
-  bool fits = choose_shift(g.min_deg[0], g.max_deg[0], g.first_deg[0], mount.axis[0].min_deg,
-                           mount.axis[0].max_deg, park, &turns);
-  if (!fits && settings.allow_flip && model->second_branch_allowed()) {
-    // The primary range fits no k*360 (a cable-wrap limit narrower than the pass): the second
-    // solution (primary + 180, secondary mirrored over the top) may.
-    const Generated direct = g;
-    if (!generate(tr, 1, 0.0, 0, settings, KeyframeOut{}, &g)) return prop_failure<OnboardResult>(sky);
-    if (g.violates) return failure<OnboardResult>(g.violation);
-    fits = choose_shift(g.min_deg[0], g.max_deg[0], g.first_deg[0], mount.axis[0].min_deg,
-                        mount.axis[0].max_deg, park, &turns);
-    branch = 1;
-    if (!fits) g = direct;
-  }
-  if (!fits) {
-    e = make_error(OnboardErrorCode::kNoShiftFits);
-    e.value = g.min_deg[0];
-    e.value2 = g.max_deg[0];
-    e.limit = mount.axis[0].min_deg;
-    e.limit2 = mount.axis[0].max_deg;
-    return failure<OnboardResult>(e);
-  }
-  double shift_deg = 0.0;
-  std::int32_t shift_n = 0;
-  if (turns != 0) {
-    const double shift = 360.0 * turns;
-    const double shift_usteps = usteps_from_deg(mount.axis[0], shift);
-    if (shift_usteps == std::nearbyint(shift_usteps) && std::fabs(shift_usteps) < 1e9) {
-      // A whole number of microsteps: round(x + N) == round(x) + N.
-      shift_n = static_cast<std::int32_t>(shift_usteps);
-    } else {
-      shift_deg = shift;
-    }
-  }
-
-  // Pass 2. Track keyframes k = 1..n are at tr.at(k - 1). Where a lead-in from rest (or a
-  // lead-out to rest) would leave a soft limit -- an elevation axis at a 0 deg threshold -- the
-  // track starts (ends) at the first (last) keyframe from which it does not.
+  const auto sol = choose_solution(tr, *model, mount, settings, &g);
+  if (!sol) return failure<OnboardResult>(sol.error());
   EndScan scan{&mount, &settings, &tr};
-  if (!generate(tr, branch, shift_deg, shift_n, settings, KeyframeOut{&EndScan::on_keyframe, &scan}, &g)) {
-    return prop_failure<OnboardResult>(sky);
-  }
-  if (scan.k0 == 0 || scan.k1 == 0) {
-    e = make_error(OnboardErrorCode::kPositionLimit);
-    e.axis = 1;
-    e.at = pass->tca;
-    e.value = g.min_deg[1];
-    e.limit = mount.axis[1].min_deg;
-    e.limit2 = mount.axis[1].max_deg;
-    return failure<OnboardResult>(e);
-  }
-  if (scan.outside && scan.outside_k <= scan.k1) {
-    const std::uint8_t i = scan.outside_axis;
-    e = make_error(OnboardErrorCode::kPositionLimit);
-    e.axis = i;
-    e.at = pass->aos + scan.outside_t_us;
-    e.value = deg_from_usteps(mount.axis[i], scan.outside_usteps);
-    e.limit = mount.axis[i].min_deg;
-    e.limit2 = mount.axis[i].max_deg;
-    return failure<OnboardResult>(e);
-  }
-  const std::size_t k0 = scan.k0, k1 = scan.k1;
-  const Instant track_start = tr.at(static_cast<std::ptrdiff_t>(k0) - 1);
-  const Instant track_end = tr.at(static_cast<std::ptrdiff_t>(k1) - 1);
-  const std::int64_t lead_in = (track_start - pass->aos) - scan.rest_in.t_us;
-  const std::int64_t lead_out = scan.rest_out.t_us - (track_end - pass->aos);
-  const std::size_t m = k1 - k0 + 1;
-  const Instant plan_start = track_start - lead_in;
-  const std::int64_t track_end_us = lead_in + (track_end - track_start);
-
-  // Pass 3: the stored keyframes -- rest, track k0..k1, rest -- verified and encoded in order.
+  const auto sp = scan_ends(tr, *sol, settings, *pass, &g, &scan);
+  if (!sp) return failure<OnboardResult>(sp.error());
   PlanEncoder enc;
-  if (const auto b = begin_onboard_plan(&enc, elements, station, mount, plan_start, m + 2, *out.sink); !b) {
-    e = make_error(OnboardErrorCode::kEncode);
-    e.format_error = b.error();
-    return failure<OnboardResult>(e);
+  if (const auto b = begin_onboard_plan(&enc, elements, station, mount, sp->plan_start, sp->m + 2,
+                                        *out.sink);
+      !b) {
+    return encode_failure<OnboardResult>(b.error());
   }
-  PlanWriter w{&mount, &tr, &enc, out.keyframes, plan_start, track_start};
-  w.lead_in = lead_in;
-  w.k0 = k0;
-  w.k1 = k1;
-  Keyframe rest = scan.rest_in;
-  rest.t_us = 0;
-  w.put(rest);
-  if (!generate(tr, branch, shift_deg, shift_n, settings, KeyframeOut{&PlanWriter::on_keyframe, &w}, &g)) {
-    return prop_failure<OnboardResult>(sky);
+  if (const auto w = write_keyframes(tr, *sol, settings, *sp, scan, out.keyframes, &enc, &g); !w) {
+    return failure<OnboardResult>(w.error());
   }
-  rest = scan.rest_out;
-  rest.t_us = track_end_us + lead_out;
-  w.put(rest);
-  if (w.failed) return failure<OnboardResult>(w.error);
-
-  // Emission windows over the track, edges bisected. Guard: how far the beam can move within the
-  // edge tolerance (the faster axis at its full rate) -- the host planner's rule with its grid.
-  const double guard_deg =
-      (mount.axis[0].max_rate_deg_s > mount.axis[1].max_rate_deg_s ? mount.axis[0].max_rate_deg_s
-                                                                   : mount.axis[1].max_rate_deg_s) *
-      static_cast<double>(settings.edge_tolerance_us) * 1e-6;
-  std::size_t nw = 0;
-  bool open = false;
-  Instant win_start{};
-  bool prev_ok = false;
-  Instant prev_t{};
-  for (std::size_t j = 0; j < m; ++j) {
-    const Instant t = tr.at(static_cast<std::ptrdiff_t>(k0 + j) - 1);
-    const std::size_t k = j;
-    bool ok = false;
-    if (!emission_ok(sky, station, guard_deg, t, &ok)) return prop_failure<OnboardResult>(sky);
-    if (k > 0 && ok != prev_ok) {
-      Instant edge{};
-      if (!emission_edge(sky, station, guard_deg, prev_t, t, prev_ok, settings.edge_tolerance_us, &edge)) {
-        return prop_failure<OnboardResult>(sky);
-      }
-      if (ok) {
-        open = true;
-        win_start = edge;
-      } else if (open) {
-        if (nw >= out.window_capacity || out.windows == nullptr) {
-          e = make_error(OnboardErrorCode::kWindowCapacity);
-          e.needed = out.window_capacity;
-          return failure<OnboardResult>(e);
-        }
-        out.windows[nw++] = EmissionWindow{win_start - plan_start, edge - plan_start};
-        open = false;
-      }
-    } else if (k == 0 && ok) {
-      open = true;
-      win_start = t;
-    }
-    prev_ok = ok;
-    prev_t = t;
-  }
-  if (open && track_end > win_start) {
-    if (nw >= out.window_capacity || out.windows == nullptr) {
-      e = make_error(OnboardErrorCode::kWindowCapacity);
-      e.needed = out.window_capacity;
-      return failure<OnboardResult>(e);
-    }
-    out.windows[nw++] = EmissionWindow{win_start - plan_start, track_end_us};
-  }
-
+  const auto nw = emission_windows(sky, station, mount, settings, tr, *sp, out);
+  if (!nw) return failure<OnboardResult>(nw.error());
   // The end of the native plan (WIND, CRCs, trailer); the caller applies the two patches.
-  const auto bytes = enc.finish(out.windows, nw, *out.patches);
-  if (!bytes) {
-    e = make_error(OnboardErrorCode::kEncode);
-    e.format_error = bytes.error();
-    return failure<OnboardResult>(e);
-  }
-  res.start = plan_start;
-  res.track_start_us = lead_in;
-  res.track_end_us = track_end_us;
-  res.end_us = track_end_us + lead_out;
-  res.keyframe_count = m + 2;
-  res.window_count = nw;
-  res.solution = branch;
-  res.turns = turns;
+  const auto bytes = enc.finish(out.windows, *nw, *out.patches);
+  if (!bytes) return encode_failure<OnboardResult>(bytes.error());
+  OnboardResult res{};
+  res.pass = *pass;
+  res.start = sp->plan_start;
+  res.track_start_us = sp->lead_in;
+  res.track_end_us = sp->track_end_us;
+  res.end_us = sp->track_end_us + sp->lead_out;
+  res.keyframe_count = sp->m + 2;
+  res.window_count = *nw;
+  res.solution = sol->branch;
+  res.turns = sol->turns;
   for (int i = 0; i < 2; ++i) {
     res.peak_rate_deg_s[i] = g.peak_rate[i];
     res.peak_accel_deg_s2[i] = g.peak_accel[i];

@@ -96,36 +96,26 @@ Result<bool, PlanError> Planner::catch_up_secondary(Leads* ld) {
   return true;
 }
 
-// Every k with lo + 360k >= min and hi + 360k <= max of the primary; the one that puts the
-// pre-position nearest the current (or home) position. None: one rewind if the policy allows,
-// else kNoShiftFits. The secondary's range must fit its limits as it is.
+// The k*360 shift that fits the primary's range and puts the pre-position nearest the current
+// (or home) position. None: one rewind if the policy allows, else kNoShiftFits. The secondary's range must fit its limits as it is.
 Result<std::int32_t, PlanError> Planner::choose_turns(Leads* ld, PlanResult* r) {
   const AxisConfig& ax0 = m_.axis(0);
   const AxisConfig& ax1 = m_.axis(1);
   const double cur0 = rq_.has_current_position ? rq_.current_axis_deg[0] : ax0.home_deg;
-  TurnRange fit = fitting_turns(ax0, ld->lo[0], ld->hi[0]);
-  auto k_lo = static_cast<std::int32_t>(fit.lo);
-  auto k_hi = static_cast<std::int32_t>(fit.hi);
-  if (k_lo > k_hi && set_.rewind == RewindPolicy::kOutsideEmission &&
+  std::int32_t turns = 0;
+  bool fits = choose_primary_turns(ax0, ld->lo[0], ld->hi[0], ld->pre[0], cur0, &turns);
+  if (!fits && set_.rewind == RewindPolicy::kOutsideEmission &&
       plan_rewind(ld->pre[0], &ld->post[0], &ld->lo[0], &ld->hi[0])) {
-    fit = fitting_turns(ax0, ld->lo[0], ld->hi[0]);
-    k_lo = static_cast<std::int32_t>(fit.lo);
-    k_hi = static_cast<std::int32_t>(fit.hi);
+    fits = choose_primary_turns(ax0, ld->lo[0], ld->hi[0], ld->pre[0], cur0, &turns);
     r->rewind_count = 1;
   }
-  if (k_lo > k_hi) {
+  if (!fits) {
     PlanError e = error_of(PlanErrorCode::kNoShiftFits);
     e.value = ld->lo[0];
     e.value2 = ld->hi[0];
     e.limit = ax0.max_deg - ax0.min_deg;
     e.at = rq_.track_start;
     return fail(e);
-  }
-  std::int32_t turns = k_lo;
-  for (std::int32_t t = k_lo; t <= k_hi; ++t) {
-    if (std::fabs(ld->pre[0] + 360.0 * t - cur0) < std::fabs(ld->pre[0] + 360.0 * turns - cur0)) {
-      turns = t;
-    }
   }
   if (ld->lo[1] < ax1.min_deg || ld->hi[1] > ax1.max_deg) {
     PlanError e = error_of(PlanErrorCode::kPositionLimit);
@@ -312,3 +302,23 @@ bool Planner::plan_rewind(double pre0, double* post0, double* lo0, double* hi0) 
 }
 
 }  // namespace lazo::planner_impl
+
+namespace lazo {
+
+bool choose_primary_turns(const AxisConfig& primary, double lo_deg, double hi_deg, double from_deg,
+                          double park_deg, std::int32_t* turns) {
+  const planner_impl::TurnRange fit = planner_impl::fitting_turns(primary, lo_deg, hi_deg);
+  const auto k_lo = static_cast<std::int32_t>(fit.lo);
+  const auto k_hi = static_cast<std::int32_t>(fit.hi);
+  if (k_lo > k_hi) return false;
+  std::int32_t best = k_lo;
+  for (std::int32_t k = k_lo; k <= k_hi; ++k) {
+    if (std::fabs(from_deg + 360.0 * k - park_deg) < std::fabs(from_deg + 360.0 * best - park_deg)) {
+      best = k;
+    }
+  }
+  *turns = best;
+  return true;
+}
+
+}  // namespace lazo

@@ -100,15 +100,24 @@ Pass host_pass(const sgp4::Propagator& sat, const StationFrame& frame, const Sta
   return out[r->count > 0 && out[0].starts_before_window ? 1 : 0];
 }
 
-void compare_with_host_planner(std::int64_t step_us, const MountConfig& mount, bool host_fixed) {
+// park_deg: the axes' current position (null: home) for both planners; *turns_out: the k*360
+// shift both chose.
+void compare_with_host_planner(std::int64_t step_us, const MountConfig& mount, bool host_fixed,
+                               const char* now_iso = "2022-08-22T19:20:00Z",
+                               const double* park_deg = nullptr, int* turns_out = nullptr) {
   const ElementSet e = iss();
   StationRecord st = unsam();
   // A 5 deg threshold (`lazo plan --min-el 5`): the host planner refuses a lead-in/out that
   // dips below the 0 deg soft limit by any amount, the board only by a rounded microstep.
   st.min_elevation_deg = 5.0;
-  const Instant now = iso("2022-08-22T19:20:00Z");
+  const Instant now = iso(now_iso);
   OnboardSettings s{};
   s.keyframe_step_us = step_us;
+  if (park_deg != nullptr) {
+    s.has_current_position = true;
+    s.current_axis_deg[0] = park_deg[0];
+    s.current_axis_deg[1] = park_deg[1];
+  }
   Onboard ob;
   const auto r = plan_onboard(e, st, mount, now, s, ob.buffers());
   ASSERT_TRUE(r.has_value()) << [&] {
@@ -156,6 +165,11 @@ void compare_with_host_planner(std::int64_t step_us, const MountConfig& mount, b
   rq.safety.dut1_s = st.dut1_s;
   rq.safety.sun_exclusion_deg = st.sun_exclusion_deg;
   rq.safety.min_emission_elevation_deg = st.min_elevation_deg;
+  if (park_deg != nullptr) {
+    rq.has_current_position = true;
+    rq.current_axis_deg[0] = park_deg[0];
+    rq.current_axis_deg[1] = park_deg[1];
+  }
   // `lazo plan --dt-ms` (fixed keyframes at the board's cadence): the keyframe instants coincide.
   if (host_fixed) {
     rq.settings.sampling = SamplingMode::kFixed;
@@ -173,6 +187,22 @@ void compare_with_host_planner(std::int64_t step_us, const MountConfig& mount, b
   }();
   EXPECT_EQ(hr->turns, r->turns);
   EXPECT_EQ(hr->start_solution, r->solution);
+  if (turns_out != nullptr) *turns_out = r->turns;
+
+  // Lead-in from rest and lead-out to rest, a second implementation on the board (per end, in
+  // whole milliseconds and whole microsteps from the stored keyframe rates; the host: one
+  // length for both ends in whole grid steps from the planned rates): the same lengths to a grid
+  // step where min_lead_in_us dominates, the same rest points to rounding.
+  EXPECT_LE(std::llabs(r->track_start_us - hr->track_start_us), 10'000);
+  EXPECT_LE(std::llabs((r->end_us - r->track_end_us) - (hr->end_us - hr->track_end_us)), 10'000);
+  const std::size_t ob_last = r->keyframe_count - 1, h_last = hr->keyframe_count - 1;
+  for (int a = 0; a < 2; ++a) {
+    EXPECT_LE(std::fabs(ob.kf[0].pos_usteps[a] - hr->preposition_usteps[a]), 2.0) << "axis " << a;
+    EXPECT_LE(std::fabs(ob.kf[0].pos_usteps[a] - hk[0].pos_usteps[a]), 2.0) << "axis " << a;
+    EXPECT_LE(std::fabs(ob.kf[ob_last].pos_usteps[a] - hk[h_last].pos_usteps[a]), 2.0) << "axis " << a;
+    EXPECT_EQ(ob.kf[0].rate_usteps_s[a], 0.0f);
+    EXPECT_EQ(ob.kf[ob_last].rate_usteps_s[a], 0.0f);
+  }
 
   double max_diff[2] = {0, 0};
   std::int64_t worst_at[2] = {0, 0};
@@ -234,6 +264,24 @@ void compare_with_host_planner(std::int64_t step_us, const MountConfig& mount, b
 TEST(Onboard, ReferencePassAgreesWithHostPlanner1Hz) {
   compare_with_host_planner(1'000'000, reference_mount_config(), true);
 }
+// The pass search, track, lead-in/out and emission windows of the board stay a second, compact
+// implementation (flash): both planners on the passes of three days, and with the axes parked
+// where the k*360 shift (choose_primary_turns, shared) must move the primary by a turn.
+TEST(Onboard, PassesOfThreeDaysAgreeWithHostPlanner) {
+  for (const char* now : {"2022-08-22T21:00:00Z", "2022-08-23T08:00:00Z", "2022-08-24T00:00:00Z",
+                          "2022-08-24T12:00:00Z"}) {
+    SCOPED_TRACE(now);
+    compare_with_host_planner(1'000'000, reference_mount_config(), true, now);
+  }
+  // The pass after 2022-08-24T00:00Z spans about -236 .. -166 deg of azimuth: +360 fits the
+  // 270 deg limit and puts its start nearer an azimuth parked at 150 deg.
+  const double park[2] = {150.0, 30.0};
+  int turns = 0;
+  compare_with_host_planner(1'000'000, reference_mount_config(), true, "2022-08-24T00:00:00Z", park,
+                            &turns);
+  EXPECT_EQ(turns, 1);
+}
+
 TEST(Onboard, ReferencePassAgreesWithAdaptiveHostPlan1Hz) {
   compare_with_host_planner(1'000'000, reference_mount_config(), false);
 }
