@@ -23,6 +23,36 @@ double clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi
 
 bool in_unit(double f) { return std::isfinite(f) && f > 0.0 && f <= 1.0; }
 
+bool config_ok(const ExecutorConfig& config, const PlanHeader& header) {
+  return !(config.tick_us < kMinTickUs || config.tick_us > kMaxTickUs ||
+           !in_unit(config.preposition_rate) || !in_unit(config.preposition_accel) ||
+           !(config.hysteresis_usteps > 0.0 && config.hysteresis_usteps <= 0.5) ||
+           !(config.lag_threshold_usteps >= 0.0) || config.settle_us < 0 ||
+           !std::isfinite(header.time_bias_s) || std::fabs(header.time_bias_s) > 86400.0);
+}
+
+bool axis_limits_ok(const AxisConfig& cfg) {
+  const double per = cfg.deg_per_microstep();
+  return !(!std::isfinite(per) || per <= 0.0 || !std::isfinite(cfg.max_rate_deg_s) ||
+           !std::isfinite(cfg.max_accel_deg_s2) || cfg.max_rate_deg_s <= 0.0 ||
+           cfg.max_accel_deg_s2 <= 0.0 || cfg.max_rate_deg_s / per > kMaxStepRate);
+}
+
+// The soft limits bound the axis (the load). With backlash b the load stays within b/2 of the
+// motor and reaches its extreme only when dragged, so a motor inside the limits widened by b/2
+// keeps the load inside them (docs/mounts.md). Whole microsteps; false when they are not
+// finite, empty, or the start position is outside.
+bool motor_limits(const AxisConfig& cfg, std::int32_t start_usteps, double* lim_lo, double* lim_hi) {
+  const double lo = usteps_from_deg(cfg, cfg.min_deg), hi = usteps_from_deg(cfg, cfg.max_deg);
+  const double half_play = std::isfinite(cfg.backlash_deg) && cfg.backlash_deg > 0 ? 0.5 * usteps_from_deg(cfg, cfg.backlash_deg) : 0.0;
+  const double hp = half_play < 0 ? -half_play : half_play;
+  *lim_lo = std::ceil((lo < hi ? lo : hi) - hp - 1e-9);
+  *lim_hi = std::floor((lo < hi ? hi : lo) + hp + 1e-9);
+  const auto s0 = static_cast<double>(start_usteps);
+  return !(!std::isfinite(lo) || !std::isfinite(hi) || !(*lim_lo < *lim_hi) || s0 < *lim_lo ||
+           s0 > *lim_hi);
+}
+
 // The direction (+1 / -1) an axis first moves in a plan: the first non-zero keyframe rate or
 // position change (+1 if it never moves).
 double first_motion(const Keyframe* kf, std::size_t n, int axis) {
@@ -115,13 +145,7 @@ Result<bool, ExecutorError> Executor::setup(const PlanHeader& header, const Keyf
                                             const Keyframe& last, const PlanStream* stream,
                                             const std::int32_t (&start_usteps)[2],
                                             std::int64_t start_t_us, const ExecutorConfig& config) {
-  if (config.tick_us < kMinTickUs || config.tick_us > kMaxTickUs ||
-      !in_unit(config.preposition_rate) || !in_unit(config.preposition_accel) ||
-      !(config.hysteresis_usteps > 0.0 && config.hysteresis_usteps <= 0.5) ||
-      !(config.lag_threshold_usteps >= 0.0) || config.settle_us < 0 ||
-      !std::isfinite(header.time_bias_s) || std::fabs(header.time_bias_s) > 86400.0) {
-    return fail(ExecutorError{ExecutorErrorCode::kBadConfig});
-  }
+  if (!config_ok(config, header)) return fail(ExecutorError{ExecutorErrorCode::kBadConfig});
 
   Executor& ex = *this;
   ex.cfg_ = config;
@@ -136,11 +160,7 @@ Result<bool, ExecutorError> Executor::setup(const PlanHeader& header, const Keyf
   const std::int64_t t_start_plan = start_t_us + ex.bias_us_;
 
   for (int i = 0; i < 2; ++i) {
-    const AxisConfig& cfg = header.mount.axis[i];
-    const double per = cfg.deg_per_microstep();
-    if (!std::isfinite(per) || per <= 0.0 || !std::isfinite(cfg.max_rate_deg_s) ||
-        !std::isfinite(cfg.max_accel_deg_s2) || cfg.max_rate_deg_s <= 0.0 ||
-        cfg.max_accel_deg_s2 <= 0.0 || cfg.max_rate_deg_s / per > kMaxStepRate) {
+    if (!axis_limits_ok(header.mount.axis[i])) {
       ExecutorError e{ExecutorErrorCode::kBadLimits};
       e.axis = static_cast<std::uint8_t>(i);
       return fail(e);
@@ -148,18 +168,7 @@ Result<bool, ExecutorError> Executor::setup(const PlanHeader& header, const Keyf
   }
 
   for (int i = 0; i < 2; ++i) {
-    const AxisConfig& cfg = header.mount.axis[i];
-    // The soft limits bound the axis (the load). With backlash b the load stays within b/2 of
-    // the motor and reaches its extreme only when dragged, so a motor inside the limits
-    // widened by b/2 keeps the load inside them (docs/mounts.md).
-    const double lo = usteps_from_deg(cfg, cfg.min_deg), hi = usteps_from_deg(cfg, cfg.max_deg);
-    const double half_play = std::isfinite(cfg.backlash_deg) && cfg.backlash_deg > 0 ? 0.5 * usteps_from_deg(cfg, cfg.backlash_deg) : 0.0;
-    const double hp = half_play < 0 ? -half_play : half_play;
-    ex.ax_[i].lim_lo = std::ceil((lo < hi ? lo : hi) - hp - 1e-9);
-    ex.ax_[i].lim_hi = std::floor((lo < hi ? hi : lo) + hp + 1e-9);
-    const auto s0 = static_cast<double>(start_usteps[i]);
-    if (!std::isfinite(lo) || !std::isfinite(hi) || !(ex.ax_[i].lim_lo < ex.ax_[i].lim_hi) || s0 < ex.ax_[i].lim_lo ||
-        s0 > ex.ax_[i].lim_hi) {
+    if (!motor_limits(header.mount.axis[i], start_usteps[i], &ex.ax_[i].lim_lo, &ex.ax_[i].lim_hi)) {
       ExecutorError e{ExecutorErrorCode::kStartOutsideLimits};
       e.axis = static_cast<std::uint8_t>(i);
       return fail(e);
