@@ -166,9 +166,10 @@ struct PlanRequest {
 
 // One grid sample of the planner's scratch: the target direction and derived values.
 struct PlanScratch {
-  Vec3 enu;                // target, unit vector
-  double ref_deg[2];       // direct track, first solution, primary unwrapped
-  double motor_usteps[2];  // the planned motor trajectory
+  Vec3 enu;                  // target, unit vector
+  double ref_deg[2];         // direct track of the current solution, primary unwrapped
+  double planned_deg[2];     // the planned axis angles (keyholes replaced), before the k*360 shift
+  double planned_usteps[2];  // the same after the shift, in microsteps (without backlash offset)
 };
 // Scratch entries needed for a track span at a grid step.
 std::size_t plan_scratch_count(Instant track_start, Instant track_end,
@@ -332,6 +333,12 @@ std::size_t describe(const PlanError& e, char* out, std::size_t cap);
 // ---- Planning -----------------------------------------------------------------------------------
 
 Result<PlanResult, PlanError> plan_pass(const PlanRequest& request, const PlanBuffers& buffers);
+
+// The k*360 shift of the primary that keeps its range [lo_deg, hi_deg] inside the axis's soft
+// limits and brings from_deg + 360 k nearest park_deg (the lowest such k on a tie). false: no k
+// fits. The planner's step 3 and the on-board planner (onboard.hpp) both choose with it.
+bool choose_primary_turns(const AxisConfig& primary, double lo_deg, double hi_deg, double from_deg,
+                          double park_deg, std::int32_t* turns);
 
 // The plan for the formats and the executor: header fields of the result (start, mount) over
 // the caller's other header fields.
