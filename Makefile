@@ -71,3 +71,9 @@ docs-examples: bootstrap
 	@cmake --preset release >/dev/null
 	@cmake --build --preset release -j $(JOBS) --target lazo lazo-board
 	@/usr/bin/python3 scripts/doc-examples --update --bin $(BUILD)/bin $(DOCS)
+
+# Formats every tracked C/C++ file in place with .clang-format (clang-format 14, which
+# scripts/bootstrap installs); ctest style.format fails on a file it would change (docs/style.md).
+.PHONY: format
+format: bootstrap
+	@/usr/bin/python3 scripts/check-format --fix -j $(JOBS)

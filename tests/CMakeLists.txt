@@ -139,3 +139,46 @@ if(LAZO_SYSTEM_PYTHON)
   set_tests_properties(docs.links_detects_outside PROPERTIES LABELS docs
     PASS_REGULAR_EXPRESSION "links\\.md:3: link to \\.\\./\\.\\./\\.\\./\\.\\./shared/docs/x\\.md leaves the repository.*links\\.md:4: link to \\.\\./\\.\\./\\.\\./docs/nothing\\.md: no such file.*links\\.md:5: names a document outside.*links\\.md:6: `docs/missing\\.md`: no such file.*5 problems")
 endif()
+
+# The house style (docs/style.md): comments say why, not history (scripts/check-comments); the
+# C/C++ files are formatted by .clang-format (scripts/check-format, clang-format 14: `make
+# format` fixes it); no function but SGP4's equation lists over 120 lines
+# (scripts/function-lengths). Each checker must also report its bad sample (tests/tools/style/).
+if(LAZO_SYSTEM_PYTHON)
+  set(LAZO_STYLE ${CMAKE_CURRENT_SOURCE_DIR}/tools/style)
+  add_test(NAME style.comments COMMAND ${LAZO_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-comments
+    --source ${CMAKE_SOURCE_DIR})
+  add_test(NAME style.comments_detects_bad COMMAND ${LAZO_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-comments
+    --source ${CMAKE_SOURCE_DIR} tests/tools/style/bad_comments.cpp tests/tools/style/bad_comments.cmake)
+  set_tests_properties(style.comments_detects_bad PROPERTIES
+    PASS_REGULAR_EXPRESSION "bad_comments\\.cpp:4: an issue reference \\(\"issue 3\"\\).*bad_comments\\.cpp:6: a \"#N\" reference \\(\"#14\"\\).*bad_comments\\.cpp:8: an issue reference \\(\"issues 5\"\\).*bad_comments\\.cpp:9: a dated run \\(\"measured 2026-12-14\"\\).*bad_comments\\.cpp:11: a dated run \\(\"2026-12-14: 3\\.2 s\"\\).*bad_comments\\.cpp:13: the history of the work \\(\"last round\"\\).*bad_comments\\.cmake:2: an issue reference \\(\"Issue #9\"\\).*bad_comments\\.cmake:2: a \"#N\" reference \\(\"#9\"\\).*bad_comments\\.cmake:3: a dated run \\(\"smoke of 2026-12-13\"\\).*9 problems in comments")
+  add_test(NAME style.comments_passes_good COMMAND ${LAZO_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-comments
+    --source ${CMAKE_SOURCE_DIR} tests/tools/style/good_comments.cpp)
+  set_tests_properties(style.comments_passes_good PROPERTIES PASS_REGULAR_EXPRESSION "^1 files: comments clean")
+
+  add_test(NAME style.function_length COMMAND ${LAZO_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/function-lengths
+    --check --source ${CMAKE_SOURCE_DIR})
+  add_test(NAME style.function_length_scanner COMMAND ${LAZO_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/function-lengths
+    --selftest ${LAZO_STYLE}/function_lengths_sample.hpp)
+
+  find_program(LAZO_CLANG_FORMAT NAMES clang-format-14)
+  if(LAZO_CLANG_FORMAT)
+    add_test(NAME style.format COMMAND ${LAZO_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-format
+      --source ${CMAKE_SOURCE_DIR} -j 2)
+    add_test(NAME style.format_detects_unformatted COMMAND ${LAZO_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-format
+      --source ${CMAKE_SOURCE_DIR} tests/tools/style/unformatted.cpp)
+    set_tests_properties(style.format_detects_unformatted PROPERTIES
+      PASS_REGULAR_EXPRESSION "tests/tools/style/unformatted\\.cpp: [0-9]+ lines not formatted.*1 of 1 files not formatted")
+    add_test(NAME style.format_passes_formatted COMMAND ${LAZO_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-format
+      --source ${CMAKE_SOURCE_DIR} tests/tools/style/formatted.cpp)
+    set_tests_properties(style.format_passes_formatted PROPERTIES PASS_REGULAR_EXPRESSION "^1 files formatted")
+  else()
+    message(STATUS "lazo: style.format not registered (no clang-format-14; scripts/bootstrap installs it)")
+  endif()
+  set_tests_properties(style.comments style.comments_detects_bad style.comments_passes_good
+    style.function_length style.function_length_scanner PROPERTIES LABELS style)
+  if(LAZO_CLANG_FORMAT)
+    set_tests_properties(style.format style.format_detects_unformatted style.format_passes_formatted
+      PROPERTIES LABELS style)
+  endif()
+endif()
