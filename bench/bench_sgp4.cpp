@@ -239,8 +239,9 @@ Fleet make_fleet(const char* name, const char* what, bool mixed, std::uint64_t s
     // Epochs 0 .. 2 days before the instant, at a whole microsecond of the TLE's 1e-8 day grid.
     const auto back_us = static_cast<std::int64_t>(rng.uniform(0.0, 2.0) * 1e8) * 864;
     const ElementSet drawn = random_elements(rng, kind, 80000 + k, f.t - back_us);
-    lazo::TleLines lines{};
-    if (!lazo::format_tle(drawn, &lines)) die("format_tle failed", name);
+    const auto written = lazo::format_tle(drawn);
+    if (!written) die("format_tle failed", name);
+    const lazo::TleLines& lines = *written;
     const ElementSet es = parse_or_die(lines.line1, lines.line2);
     const auto created = Propagator::create(es);
     if (!created) continue;  // draw again (deterministic)

@@ -362,8 +362,9 @@ std::vector<PassCase> make_pass_cases() {
     es.bstar_per_earth_radii = s.bstar;
     es.element_set_no = 999;
     es.rev_at_epoch = 1000;
-    lazo::TleLines lines{};
-    if (!lazo::format_tle(es, &lines)) die("format_tle failed", s.name);
+    const auto written = lazo::format_tle(es);
+    if (!written) die("format_tle failed", s.name);
+    const lazo::TleLines& lines = *written;
     v.push_back({s.name, s.what, lines.line1, lines.line2,
                  create_or_die(parse_or_die(lines.line1, lines.line2), s.name)});
   }

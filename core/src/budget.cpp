@@ -58,7 +58,7 @@ const char* to_string(Verdict v) {
   return "unknown";
 }
 
-const char* describe(Verdict v) {
+const char* explain(Verdict v) {
   switch (v) {
     case Verdict::kNegligible:
       return "theta_mec << dtheta: the mechanical resolution is negligible against the prediction error";
@@ -94,7 +94,7 @@ double clock_error_s(const ClockError& c) {
   return std::fabs(c.drift_ppm) * 1e-6 * c.since_sync_h * 3600.0 + std::fabs(c.sync_ms) * 1e-3;
 }
 
-Result<bool, BudgetError> validate(const BudgetSettings& s) {
+Result<void, BudgetError> validate(const BudgetSettings& s) {
   const double v[] = {s.position.dp_km, s.position.radial_km, s.position.along_km, s.position.cross_km,
                       s.clock.drift_ppm, s.clock.since_sync_h, s.clock.sync_ms,
                       s.refraction_residual_fraction, s.step_az_deg, s.step_el_deg,
@@ -108,7 +108,7 @@ Result<bool, BudgetError> validate(const BudgetSettings& s) {
   for (double x : nonneg)
     if (x < 0) return fail(BudgetError::kNegative);
   if (s.margin < 1.0 || s.margin > 100.0) return fail(BudgetError::kMarginRange);
-  return true;
+  return {};
 }
 
 Geometry geometry(const StationFrame& station, const EarthRotation& rot, const StateVector& teme) {

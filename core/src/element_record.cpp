@@ -93,57 +93,48 @@ void write_crc(std::uint8_t* out, std::size_t total) {
 }
 
 // Checks the frame and the CRC of a record of `kind` with `total` bytes.
-bool check_frame(const std::uint8_t* d, std::size_t size, std::uint8_t kind, std::size_t total,
-                 RecordError* e) {
+Result<void, RecordError> check_frame(const std::uint8_t* d, std::size_t size, std::uint8_t kind,
+                                      std::size_t total) {
   if (d == nullptr || size < kRecordFrameBytes) {
-    *e = error(RecordErrorCode::kTruncated, RecordField::kNone, 0, total);
-    return false;
+    return fail(error(RecordErrorCode::kTruncated, RecordField::kNone, 0, total));
   }
   if (d[0] != kRecordMagic[0] || d[1] != kRecordMagic[1] || d[2] != kRecordMagic[2]) {
-    *e = error(RecordErrorCode::kBadMagic);
-    return false;
+    return fail(error(RecordErrorCode::kBadMagic));
   }
   if (d[3] != kind) {
-    *e = error(RecordErrorCode::kWrongKind, RecordField::kNone, 3, d[3]);
-    return false;
+    return fail(error(RecordErrorCode::kWrongKind, RecordField::kNone, 3, d[3]));
   }
   In in{d, 4};
   const std::uint16_t version = in.u16();
   if (version != kRecordVersion) {
-    *e = error(RecordErrorCode::kUnsupportedVersion, RecordField::kNone, 4, version);
-    return false;
+    return fail(error(RecordErrorCode::kUnsupportedVersion, RecordField::kNone, 4, version));
   }
   const std::uint16_t length = in.u16();
   if (length != total) {
-    *e = error(RecordErrorCode::kLengthMismatch, RecordField::kNone, 6, length);
-    return false;
+    return fail(error(RecordErrorCode::kLengthMismatch, RecordField::kNone, 6, length));
   }
   if (size < total) {
-    *e = error(RecordErrorCode::kTruncated, RecordField::kNone, 0, total);
-    return false;
+    return fail(error(RecordErrorCode::kTruncated, RecordField::kNone, 0, total));
   }
   In crc{d, total - kRecordCrcBytes};
   if (crc.u32() != crc32_bytes(d, total - kRecordCrcBytes)) {
-    *e = error(RecordErrorCode::kCrc, RecordField::kNone, total - kRecordCrcBytes);
-    return false;
+    return fail(error(RecordErrorCode::kCrc, RecordField::kNone, total - kRecordCrcBytes));
   }
   for (std::size_t i = 8; i < kRecordFrameBytes; ++i) {
     if (d[i] != 0) {
-      *e = error(RecordErrorCode::kReservedNotZero, RecordField::kNone, i);
-      return false;
+      return fail(error(RecordErrorCode::kReservedNotZero, RecordField::kNone, i));
     }
   }
-  return true;
+  return {};
 }
 
-bool check_reserved(const std::uint8_t* d, std::size_t from, std::size_t n, RecordError* e) {
+Result<void, RecordError> check_reserved(const std::uint8_t* d, std::size_t from, std::size_t n) {
   for (std::size_t i = from; i < from + n; ++i) {
     if (d[i] != 0) {
-      *e = error(RecordErrorCode::kReservedNotZero, RecordField::kNone, i);
-      return false;
+      return fail(error(RecordErrorCode::kReservedNotZero, RecordField::kNone, i));
     }
   }
-  return true;
+  return {};
 }
 
 // ---- Elements ----------------------------------------------------------------------------------
@@ -294,35 +285,32 @@ RecordError axis_error(std::uint8_t axis, PlanField f) {
   return e;
 }
 
-// The native plan's header rules and the kinematic model's (tilt range, home inside limits).
-bool check_mount(const MountConfig& m, RecordError* e) {
-  if (static_cast<std::uint8_t>(m.type) > static_cast<std::uint8_t>(MountType::kXyEastWest)) {
-    *e = error(RecordErrorCode::kInvalidField, RecordField::kMountType, kRecordFrameBytes + kMtType,
-               static_cast<std::uint8_t>(m.type));
-    return false;
-  }
+// The native plan's header rules (validate_plan_header) for a mount of a valid type.
+Result<void, RecordError> check_plan_rules(const MountConfig& m) {
   PlanHeader h{};
   h.mount = m;
   const auto v = validate_plan_header(h);
-  if (!v) {
-    if (v.error().field == PlanField::kAlignment) {
-      *e = error(RecordErrorCode::kInvalidField, RecordField::kAlignment, kRecordFrameBytes + kMtAlignment);
-    } else {
-      *e = axis_error(v.error().axis, v.error().field);
-    }
-    return false;
+  if (v) return {};
+  if (v.error().field == PlanField::kAlignment) {
+    return fail(error(RecordErrorCode::kInvalidField, RecordField::kAlignment, kRecordFrameBytes + kMtAlignment));
   }
+  return fail(axis_error(v.error().axis, v.error().field));
+}
+
+// The native plan's header rules and the kinematic model's (tilt range, home inside limits).
+Result<void, RecordError> check_mount(const MountConfig& m) {
+  if (static_cast<std::uint8_t>(m.type) > static_cast<std::uint8_t>(MountType::kXyEastWest)) {
+    return fail(error(RecordErrorCode::kInvalidField, RecordField::kMountType, kRecordFrameBytes + kMtType,
+                      static_cast<std::uint8_t>(m.type)));
+  }
+  if (auto rules = check_plan_rules(m); !rules) return rules;
   const auto model = MountModel::create(m, 0.0);
   if (!model) {
     const MountError& me = model.error();
-    if (me.code == MountErrorCode::kAxis) {
-      *e = axis_error(me.axis_error.axis, plan_field_of(me.axis_error.code));
-    } else {
-      *e = error(RecordErrorCode::kInvalidField, RecordField::kAlignment, kRecordFrameBytes + kMtAlignment);
-    }
-    return false;
+    if (me.code == MountErrorCode::kAxis) return fail(axis_error(me.axis_error.axis, plan_field_of(me.axis_error.code)));
+    return fail(error(RecordErrorCode::kInvalidField, RecordField::kAlignment, kRecordFrameBytes + kMtAlignment));
   }
-  return true;
+  return {};
 }
 
 }  // namespace
@@ -366,15 +354,15 @@ Result<std::size_t, RecordError> encode_element_record(const ElementSet& e, std:
 
 Result<std::size_t, RecordError> decode_element_record(const std::uint8_t* data, std::size_t size,
                                                        ElementSet* out) {
-  RecordError err{};
-  if (!check_frame(data, size, kRecordKindElements, kElementRecordBytes, &err)) return fail(err);
-  if (!check_reserved(data, kRecordFrameBytes + kElReserved, 2, &err)) return fail(err);
+  if (auto frame = check_frame(data, size, kRecordKindElements, kElementRecordBytes); !frame) return fail(frame.error());
+  if (auto zero = check_reserved(data, kRecordFrameBytes + kElReserved, 2); !zero) return fail(zero.error());
   const std::uint8_t* name = data + kRecordFrameBytes + kElName;
   const std::size_t name_len = name_length(reinterpret_cast<const char*>(name), kRecordNameBytes);
   if (name_len == kRecordNameBytes) {
     return fail(error(RecordErrorCode::kInvalidField, RecordField::kName, kRecordFrameBytes + kElName));
   }
-  if (!check_reserved(name, name_len, kRecordNameBytes - name_len, &err)) {
+  if (auto zero = check_reserved(name, name_len, kRecordNameBytes - name_len); !zero) {
+    RecordError err = zero.error();
     err.offset += kRecordFrameBytes + kElName;
     return fail(err);
   }
@@ -433,9 +421,8 @@ Result<std::size_t, RecordError> encode_station_record(const StationRecord& s, s
 
 Result<std::size_t, RecordError> decode_station_record(const std::uint8_t* data, std::size_t size,
                                                        StationRecord* out) {
-  RecordError err{};
-  if (!check_frame(data, size, kRecordKindStation, kStationRecordBytes, &err)) return fail(err);
-  if (!check_reserved(data, kRecordFrameBytes + kStModel + 1, 7, &err)) return fail(err);
+  if (auto frame = check_frame(data, size, kRecordKindStation, kStationRecordBytes); !frame) return fail(frame.error());
+  if (auto zero = check_reserved(data, kRecordFrameBytes + kStModel + 1, 7); !zero) return fail(zero.error());
   In in{data, kRecordFrameBytes};
   const std::uint8_t model = in.u8();
   if (model > static_cast<std::uint8_t>(RefractionModel::kCustom)) {
@@ -465,8 +452,7 @@ Result<std::size_t, RecordError> decode_station_record(const std::uint8_t* data,
 
 Result<std::size_t, RecordError> encode_mount_record(const MountConfig& m, std::uint8_t* out,
                                                      std::size_t cap) {
-  RecordError err{};
-  if (!check_mount(m, &err)) return fail(err);
+  if (auto ok = check_mount(m); !ok) return fail(ok.error());
   if (out == nullptr || cap < kMountRecordBytes) {
     return fail(error(RecordErrorCode::kBufferTooSmall, RecordField::kNone, 0, kMountRecordBytes));
   }
@@ -501,22 +487,18 @@ void encode_mount_record_bytes(const MountConfig& m, std::uint8_t* out) {
 
 namespace {
 // The frame, the reserved bytes, the type and the fields; the caller checks the values.
-bool decode_mount_fields(const std::uint8_t* data, std::size_t size, MountConfig* out, RecordError* e) {
-  RecordError& err = *e;
-  if (!check_frame(data, size, kRecordKindMount, kMountRecordBytes, &err)) return false;
-  if (!check_reserved(data, kRecordFrameBytes + kMtType + 1, 7, &err)) return false;
+Result<MountConfig, RecordError> decode_mount_fields(const std::uint8_t* data, std::size_t size) {
+  if (auto frame = check_frame(data, size, kRecordKindMount, kMountRecordBytes); !frame) return fail(frame.error());
+  if (auto zero = check_reserved(data, kRecordFrameBytes + kMtType + 1, 7); !zero) return fail(zero.error());
   for (std::size_t a = 0; a < 2; ++a) {
-    if (!check_reserved(data, kRecordFrameBytes + kMtAxes + kMtAxisBytes * a + 65, 3, &err)) {
-      return false;
-    }
+    auto zero = check_reserved(data, kRecordFrameBytes + kMtAxes + kMtAxisBytes * a + 65, 3);
+    if (!zero) return fail(zero.error());
   }
   In in{data, kRecordFrameBytes};
-  MountConfig& m = *out;
-  m = MountConfig{};
+  MountConfig m{};
   const std::uint8_t type = in.u8();
   if (type > static_cast<std::uint8_t>(MountType::kXyEastWest)) {
-    err = error(RecordErrorCode::kInvalidField, RecordField::kMountType, kRecordFrameBytes + kMtType, type);
-    return false;
+    return fail(error(RecordErrorCode::kInvalidField, RecordField::kMountType, kRecordFrameBytes + kMtType, type));
   }
   m.type = static_cast<MountType>(type);
   in.pos += 7;
@@ -537,28 +519,24 @@ bool decode_mount_fields(const std::uint8_t* data, std::size_t size, MountConfig
     a.direction = static_cast<std::int8_t>(in.u8());
     in.pos += 3;
   }
-  return true;
+  return m;
 }
 }  // namespace
 
 Result<std::size_t, RecordError> decode_mount_record(const std::uint8_t* data, std::size_t size,
                                                      MountConfig* out) {
-  RecordError err{};
-  MountConfig m{};
-  if (!decode_mount_fields(data, size, &m, &err) || !check_mount(m, &err)) return fail(err);
-  *out = m;
+  const auto m = decode_mount_fields(data, size);
+  if (!m) return fail(m.error());
+  if (auto ok = check_mount(*m); !ok) return fail(ok.error());
+  *out = *m;
   return kMountRecordBytes;
 }
 
-bool decode_mount_record_plan_rules(const std::uint8_t* data, std::size_t size, MountConfig* out) {
-  RecordError err{};
-  MountConfig m{};
-  if (!decode_mount_fields(data, size, &m, &err)) return false;
-  PlanHeader h{};
-  h.mount = m;
-  if (!validate_plan_header(h)) return false;
-  *out = m;
-  return true;
+Result<MountConfig, RecordError> decode_mount_record_plan_rules(const std::uint8_t* data, std::size_t size) {
+  const auto m = decode_mount_fields(data, size);
+  if (!m) return m;
+  if (auto rules = check_plan_rules(*m); !rules) return fail(rules.error());
+  return m;
 }
 
 // ---- Text --------------------------------------------------------------------------------------

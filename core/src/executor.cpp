@@ -79,7 +79,7 @@ Result<Executor, ExecutorError> Executor::create(const PlanStream& plan,
   return ex;
 }
 
-Result<bool, ExecutorError> Executor::reset(const PlanView& plan,
+Result<void, ExecutorError> Executor::reset(const PlanView& plan,
                                             const std::int32_t (&start_usteps)[2],
                                             std::int64_t start_t_us, const ExecutorConfig& config) {
   *this = Executor{};
@@ -100,7 +100,7 @@ Result<bool, ExecutorError> Executor::reset(const PlanView& plan,
                start_usteps, start_t_us, config);
 }
 
-Result<bool, ExecutorError> Executor::reset(const PlanStream& plan,
+Result<void, ExecutorError> Executor::reset(const PlanStream& plan,
                                             const std::int32_t (&start_usteps)[2],
                                             std::int64_t start_t_us, const ExecutorConfig& config) {
   *this = Executor{};
@@ -111,7 +111,7 @@ Result<bool, ExecutorError> Executor::reset(const PlanStream& plan,
   return setup(plan.header, plan.first, plan.last, &plan, start_usteps, start_t_us, config);
 }
 
-Result<bool, ExecutorError> Executor::setup(const PlanHeader& header, const Keyframe& first,
+Result<void, ExecutorError> Executor::setup(const PlanHeader& header, const Keyframe& first,
                                             const Keyframe& last, const PlanStream* stream,
                                             const std::int32_t (&start_usteps)[2],
                                             std::int64_t start_t_us, const ExecutorConfig& config) {
@@ -238,7 +238,7 @@ Result<bool, ExecutorError> Executor::setup(const PlanHeader& header, const Keyf
   for (int i = 0; i < 2; ++i) {
     if (!ex.ax_[i].finished) ex.begin_tick(i);
   }
-  return true;
+  return {};
 }
 
 // ---- Reference trajectory -------------------------------------------------------------------

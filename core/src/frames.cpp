@@ -40,6 +40,14 @@ const char* to_string(StationError e) {
   return "unknown station error";
 }
 
+const char* to_string(PointAheadError e) {
+  switch (e) {
+    case PointAheadError::kPropagation: return "the satellite position is not available";
+    case PointAheadError::kNoConvergence: return "the light time does not converge";
+  }
+  return "unknown point-ahead error";
+}
+
 // ---- Stations -----------------------------------------------------------------------------
 
 namespace {

@@ -61,9 +61,16 @@ std::size_t decimal(std::int64_t v, char* out) {
   return n;
 }
 
-// A NUL-padded decimal field: [-]digits then only NULs (at least one). *value receives it.
-bool parse_field(const std::uint8_t* in, std::size_t width, std::size_t max_digits,
-                 std::int64_t* value, std::size_t* bad_byte) {
+// The kBadText error at byte `at` of a field.
+LabosatError bad_text(std::size_t at) {
+  LabosatError e{LabosatErrorCode::kBadText};
+  e.index = at;
+  return e;
+}
+
+// A NUL-padded decimal field: [-]digits then only NULs (at least one); a bad one is kBadText
+// at the first byte that does not fit (index relative to the field).
+Result<std::int64_t, LabosatError> parse_field(const std::uint8_t* in, std::size_t width, std::size_t max_digits) {
   std::size_t i = 0;
   bool negative = false;
   if (i < width && (in[i] == '-' || in[i] == '+')) {
@@ -74,24 +81,20 @@ bool parse_field(const std::uint8_t* in, std::size_t width, std::size_t max_digi
   std::int64_t v = 0;
   while (i < width && in[i] >= '0' && in[i] <= '9') {
     if (i - first_digit >= max_digits) {
-      *bad_byte = i;
-      return false;
+      return fail(bad_text(i));
     }
     v = v * 10 + (in[i] - '0');
     ++i;
   }
   if (i == first_digit || i >= width) {  // no digit, or no terminating NUL
-    *bad_byte = i < width ? i : width - 1;
-    return false;
+    return fail(bad_text(i < width ? i : width - 1));
   }
   for (; i < width; ++i) {
     if (in[i] != 0) {
-      *bad_byte = i;
-      return false;
+      return fail(bad_text(i));
     }
   }
-  *value = negative ? -v : v;
-  return true;
+  return negative ? -v : v;
 }
 
 }  // namespace
@@ -273,7 +276,7 @@ Result<LabosatHeader, LabosatError> labosat_encode(const LabosatTrack& track,
   return h;
 }
 
-Result<bool, LabosatError> labosat_validate(const LabosatHeader& h, const std::uint32_t* words,
+Result<void, LabosatError> labosat_validate(const LabosatHeader& h, const std::uint32_t* words,
                                             std::size_t n) {
   if (h.az_direction != 1 && h.az_direction != -1) {
     return fail(LabosatError{LabosatErrorCode::kBadDirection});
@@ -296,7 +299,7 @@ Result<bool, LabosatError> labosat_validate(const LabosatHeader& h, const std::u
       return fail(error_at(LabosatErrorCode::kWordTimeOrder, i, words[i] >> 8));
     }
   }
-  return true;
+  return {};
 }
 
 void LabosatReplay::advance(std::uint32_t t_ms, LabosatPosition* delta) {
@@ -410,22 +413,13 @@ Result<LabosatHeader, LabosatError> labosat_parse_text(const std::uint8_t* in, s
   if (n < kLabosatTextBytes) {
     return fail(error_at(LabosatErrorCode::kBufferTooSmall, 0, 0, kLabosatTextBytes));
   }
-  std::int64_t dir = 0;
-  std::size_t bad = 0;
-  if (!parse_field(in, kLabosatDirectionFieldBytes, 1, &dir, &bad)) {
-    LabosatError e{LabosatErrorCode::kBadText};
-    e.index = bad;
-    return fail(e);
-  }
-  if (dir != 1 && dir != -1) return fail(LabosatError{LabosatErrorCode::kBadDirection});
-  std::int64_t az = 0;
-  if (!parse_field(in + kLabosatDirectionFieldBytes, kLabosatStartAzFieldBytes, 6, &az, &bad)) {
-    LabosatError e{LabosatErrorCode::kBadText};
-    e.index = kLabosatDirectionFieldBytes + bad;
-    return fail(e);
-  }
-  base.az_direction = static_cast<std::int8_t>(dir);
-  base.start_az_steps = static_cast<std::int32_t>(az);
+  const auto dir = parse_field(in, kLabosatDirectionFieldBytes, 1);
+  if (!dir) return fail(dir.error());
+  if (*dir != 1 && *dir != -1) return fail(LabosatError{LabosatErrorCode::kBadDirection});
+  const auto az = parse_field(in + kLabosatDirectionFieldBytes, kLabosatStartAzFieldBytes, 6);
+  if (!az) return fail(bad_text(kLabosatDirectionFieldBytes + az.error().index));
+  base.az_direction = static_cast<std::int8_t>(*dir);
+  base.start_az_steps = static_cast<std::int32_t>(*az);
   return base;
 }
 

@@ -61,7 +61,7 @@ const char* to_string(AxisErrorCode c) {
   return "unknown axis error";
 }
 
-Result<bool, AxisError> validate_axis(const AxisConfig& a, std::uint8_t axis) {
+Result<void, AxisError> validate_axis(const AxisConfig& a, std::uint8_t axis) {
   if (a.full_steps_per_rev == 0 || a.microsteps == 0) {
     return fail(AxisError{AxisErrorCode::kSteps, axis,
                           static_cast<double>(a.full_steps_per_rev == 0 ? a.full_steps_per_rev
@@ -95,7 +95,7 @@ Result<bool, AxisError> validate_axis(const AxisConfig& a, std::uint8_t axis) {
     return fail(AxisError{AxisErrorCode::kMicrostepRange, axis,
                           std::fabs(a.min_deg) > std::fabs(a.max_deg) ? a.min_deg : a.max_deg});
   }
-  return true;
+  return {};
 }
 
 std::int32_t round_usteps(double usteps) {

@@ -137,19 +137,24 @@ Result<std::int64_t, NmeaError> parse_angle(Field fd, Field hemi, bool lat) {
   return fail(err(NmeaErrorCode::kBadField, fh));
 }
 
-// Both fields empty: absent (false); one without the other: the missing one.
-Result<bool, NmeaError> parse_position(const Fields& f, std::size_t i, std::int64_t* lat, std::int64_t* lon) {
+// A position that may be absent (both fields empty).
+struct OptionalPosition {
+  bool has = false;
+  std::int64_t lat = 0;
+  std::int64_t lon = 0;
+};
+
+// Both fields empty: absent; one without the other: the missing one.
+Result<OptionalPosition, NmeaError> parse_position(const Fields& f, std::size_t i) {
   const bool any = !f.f[i].empty() || !f.f[i + 1].empty() || !f.f[i + 2].empty() || !f.f[i + 3].empty();
-  if (!any) return false;
+  if (!any) return OptionalPosition{};
   if (f.f[i].empty()) return fail(err(NmeaErrorCode::kMissingField, NmeaField::kLatitude));
   if (f.f[i + 2].empty()) return fail(err(NmeaErrorCode::kMissingField, NmeaField::kLongitude));
   const auto a = parse_angle(f.f[i], f.f[i + 1], true);
   if (!a) return fail(a.error());
   const auto o = parse_angle(f.f[i + 2], f.f[i + 3], false);
   if (!o) return fail(o.error());
-  *lat = *a;
-  *lon = *o;
-  return true;
+  return OptionalPosition{true, *a, *o};
 }
 
 // An optional fixed-point field: empty -> *has = false.
@@ -160,13 +165,19 @@ bool opt_fixed(Field fd, bool is_signed, bool* has, std::int64_t* v) {
                    : parse_fixed(fd, kFixedIntDigits, kFixedDecimals, v);
 }
 
-// Value + unit 'M' (GGA altitude, separation).
-Result<bool, NmeaError> parse_metres(Field v, Field unit, NmeaField fv, NmeaField fu, std::int64_t* out) {
+// A fixed-point value that may be absent (an empty field).
+struct OptionalFixed {
   bool has = false;
-  if (!opt_fixed(v, true, &has, out)) return fail(err(NmeaErrorCode::kBadField, fv));
+  std::int64_t value = 0;
+};
+
+// Value + unit 'M' (GGA altitude, separation).
+Result<OptionalFixed, NmeaError> parse_metres(Field v, Field unit, NmeaField fv, NmeaField fu) {
+  OptionalFixed m;
+  if (!opt_fixed(v, true, &m.has, &m.value)) return fail(err(NmeaErrorCode::kBadField, fv));
   if (!unit.empty() && !unit.is('M')) return fail(err(NmeaErrorCode::kBadField, fu));
-  if (has && unit.empty()) return fail(err(NmeaErrorCode::kMissingField, fu));
-  return has;
+  if (m.has && unit.empty()) return fail(err(NmeaErrorCode::kMissingField, fu));
+  return m;
 }
 
 bool one_of(Field fd, const char* set) {
@@ -430,9 +441,13 @@ Result<Rmc, NmeaError> parse_rmc(const char* body, std::size_t n) {
   if (f.f[2].is('A')) r.valid = true;
   else if (!f.f[2].is('V')) return fail(err(f.f[2].empty() ? NmeaErrorCode::kMissingField : NmeaErrorCode::kBadField, NmeaField::kStatus));
   // 3-6 position
-  const auto p = parse_position(f, 3, &r.lat_e7_min, &r.lon_e7_min);
+  const auto p = parse_position(f, 3);
   if (!p) return fail(p.error());
-  r.has_position = *p;
+  r.has_position = p->has;
+  if (p->has) {
+    r.lat_e7_min = p->lat;
+    r.lon_e7_min = p->lon;
+  }
   // 7 speed, 8 course
   if (!opt_fixed(f.f[7], false, &r.has_speed, &r.speed_e4_knots)) return fail(err(NmeaErrorCode::kBadField, NmeaField::kSpeed));
   if (!opt_fixed(f.f[8], false, &r.has_course, &r.course_e4_deg)) return fail(err(NmeaErrorCode::kBadField, NmeaField::kCourse));
@@ -496,9 +511,13 @@ Result<Gga, NmeaError> parse_gga(const char* body, std::size_t n) {
     g.has_time_of_day = true;
     g.time_of_day_us = *t;
   }
-  const auto p = parse_position(f, 2, &g.lat_e7_min, &g.lon_e7_min);
+  const auto p = parse_position(f, 2);
   if (!p) return fail(p.error());
-  g.has_position = *p;
+  g.has_position = p->has;
+  if (p->has) {
+    g.lat_e7_min = p->lat;
+    g.lon_e7_min = p->lon;
+  }
   std::int64_t v = 0;
   if (f.f[6].empty()) return fail(err(NmeaErrorCode::kMissingField, NmeaField::kFixQuality));
   if (f.f[6].n != 1 || !parse_uint(f.f[6], 1, &v)) return fail(err(NmeaErrorCode::kBadField, NmeaField::kFixQuality));
@@ -510,12 +529,14 @@ Result<Gga, NmeaError> parse_gga(const char* body, std::size_t n) {
     g.satellites = static_cast<std::uint8_t>(v);
   }
   if (!opt_fixed(f.f[8], false, &g.has_hdop, &g.hdop_e4)) return fail(err(NmeaErrorCode::kBadField, NmeaField::kHdop));
-  const auto alt = parse_metres(f.f[9], f.f[10], NmeaField::kAltitude, NmeaField::kAltitudeUnit, &g.altitude_e4_m);
+  const auto alt = parse_metres(f.f[9], f.f[10], NmeaField::kAltitude, NmeaField::kAltitudeUnit);
   if (!alt) return fail(alt.error());
-  g.has_altitude = *alt;
-  const auto sep = parse_metres(f.f[11], f.f[12], NmeaField::kGeoidSeparation, NmeaField::kGeoidUnit, &g.geoid_separation_e4_m);
+  g.has_altitude = alt->has;
+  if (alt->has) g.altitude_e4_m = alt->value;
+  const auto sep = parse_metres(f.f[11], f.f[12], NmeaField::kGeoidSeparation, NmeaField::kGeoidUnit);
   if (!sep) return fail(sep.error());
-  g.has_geoid = *sep;
+  g.has_geoid = sep->has;
+  if (sep->has) g.geoid_separation_e4_m = sep->value;
   if (!opt_fixed(f.f[13], false, &g.has_dgps_age, &g.dgps_age_e4_s)) return fail(err(NmeaErrorCode::kBadField, NmeaField::kDgpsAge));
   g.has_dgps_station = !f.f[14].empty();
   if (g.has_dgps_station) {

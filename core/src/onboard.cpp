@@ -439,7 +439,7 @@ bool emission_edge(Sky& sky, const StationRecord& st, double guard_deg, Instant 
 }
 
 // Out of line: the header (~250 B) is not in the frame that is live while SGP4 runs.
-[[gnu::noinline]] Result<bool, PlanFormatError> begin_onboard_plan(
+[[gnu::noinline]] Result<void, PlanFormatError> begin_onboard_plan(
     PlanEncoder* enc, const ElementSet& elements, const StationRecord& station, const MountConfig& mount,
     Instant start, std::size_t keyframe_count, const PlanSink& sink) {
   PlanHeader h{};

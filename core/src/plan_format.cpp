@@ -177,18 +177,26 @@ struct Reader {
   double f64() { return std::bit_cast<double>(u64()); }
 };
 
-// Every error goes through this one out-of-line function: keeps the decoder small on the
-// Cortex-M3 (no PlanFormatError / Result copy inlined at each of the ~40 error sites).
-[[gnu::noinline]] bool set_error(PlanFormatError* e, PlanFormatErrorCode c, std::size_t offset,
-                                 PlanField f = PlanField::kNone, std::size_t item = 0,
-                                 std::uint8_t axis = 0, std::uint64_t value = 0) {
-  *e = PlanFormatError{c};
-  e->offset = offset;
-  e->field = f;
-  e->item = item;
-  e->axis = axis;
-  e->value = value;
-  return false;
+// Every error is built by this one out-of-line function, and every failing Result by
+// plan_error<T> (one copy per result type): keeps the decoder small on the Cortex-M3 (no
+// PlanFormatError / Result construction inlined at each of the ~40 error sites).
+[[gnu::noinline]] PlanFormatError make_error(PlanFormatErrorCode c, std::size_t offset,
+                                             PlanField f = PlanField::kNone, std::size_t item = 0,
+                                             std::uint8_t axis = 0, std::uint64_t value = 0) {
+  PlanFormatError e{c};
+  e.offset = offset;
+  e.field = f;
+  e.item = item;
+  e.axis = axis;
+  e.value = value;
+  return e;
+}
+
+template <class T = void>
+[[gnu::noinline]] Result<T, PlanFormatError> plan_error(PlanFormatErrorCode c, std::size_t offset,
+                                                        PlanField f = PlanField::kNone, std::size_t item = 0,
+                                                        std::uint8_t axis = 0, std::uint64_t value = 0) {
+  return fail(make_error(c, offset, f, item, axis, value));
 }
 
 bool finite(double v) { return std::isfinite(v); }
@@ -259,7 +267,7 @@ void write_head(Sink& s, const PlanHeader& h) {
 PlanField check_header(const PlanHeader& h, std::uint8_t* axis);
 
 // Reads a HEAD payload of exactly kPlanHeadPayloadBytes at r.pos; reserved bytes must be 0.
-bool read_head(Reader& r, PlanHeader* out, PlanFormatError* e) {
+Result<PlanHeader, PlanFormatError> read_head(Reader& r) {
   const std::size_t base = r.pos;
   PlanHeader h{};
   h.start = Instant{r.i64()};
@@ -267,7 +275,7 @@ bool read_head(Reader& r, PlanHeader* out, PlanFormatError* e) {
   h.norad_id = r.u32();
   const std::uint8_t mount_type = r.u8();
   const std::uint8_t refraction_model = r.u8();
-  if (r.u16() != 0) return set_error(e, PlanFormatErrorCode::kReservedNotZero, base + 22);
+  if (r.u16() != 0) return plan_error<PlanHeader>(PlanFormatErrorCode::kReservedNotZero, base + 22);
   h.station.lat_deg = r.f64();
   h.station.lon_deg = r.f64();
   h.station.height_m = r.f64();
@@ -280,10 +288,10 @@ bool read_head(Reader& r, PlanHeader* out, PlanFormatError* e) {
   h.mount.alignment.tilt_north_deg = r.f64();
   h.mount.alignment.tilt_east_deg = r.f64();
   if (mount_type > static_cast<std::uint8_t>(MountType::kXyEastWest)) {
-    return set_error(e, PlanFormatErrorCode::kInvalidField, base + 20, PlanField::kMountType);
+    return plan_error<PlanHeader>(PlanFormatErrorCode::kInvalidField, base + 20, PlanField::kMountType);
   }
   if (refraction_model > static_cast<std::uint8_t>(RefractionModel::kCustom)) {
-    return set_error(e, PlanFormatErrorCode::kInvalidField, base + 21, PlanField::kRefraction);
+    return plan_error<PlanHeader>(PlanFormatErrorCode::kInvalidField, base + 21, PlanField::kRefraction);
   }
   h.mount.type = static_cast<MountType>(mount_type);
   h.refraction.model = static_cast<RefractionModel>(refraction_model);
@@ -300,69 +308,69 @@ bool read_head(Reader& r, PlanHeader* out, PlanFormatError* e) {
     a.direction = static_cast<std::int8_t>(r.u8());
     const std::size_t reserved_at = r.pos;
     if (r.u8() != 0 || r.u16() != 0) {
-      return set_error(e, PlanFormatErrorCode::kReservedNotZero, reserved_at);
+      return plan_error<PlanHeader>(PlanFormatErrorCode::kReservedNotZero, reserved_at);
     }
   }
   std::uint8_t axis = 0;
   const PlanField bad = check_header(h, &axis);
   if (bad != PlanField::kNone) {
-    return set_error(e, PlanFormatErrorCode::kInvalidField, base + head_field_offset(bad, axis),
+    return plan_error<PlanHeader>(PlanFormatErrorCode::kInvalidField, base + head_field_offset(bad, axis),
                      bad, 0, axis);
   }
-  *out = h;
-  return true;
+  return h;
 }
 
 // ---- Keyframe and window checks shared by the encoder ----------------------------------------
 // Keyframe k (prev: keyframe k - 1 when k > 0).
-bool validate_keyframe(std::size_t k, const Keyframe& kf, const Keyframe& prev, PlanFormatError* e) {
+Result<void, PlanFormatError> validate_keyframe(std::size_t k, const Keyframe& kf, const Keyframe& prev) {
   using C = PlanFormatErrorCode;
   if (kf.t_us > kPlanMaxAbsTimeUs || kf.t_us < -kPlanMaxAbsTimeUs) {
-    return set_error(e, C::kValueRange, 0, PlanField::kKeyframeTime, k);
+    return plan_error(C::kValueRange, 0, PlanField::kKeyframeTime, k);
   }
   if (k > 0) {
-    if (kf.t_us <= prev.t_us) return set_error(e, C::kNonMonotonicTime, 0, PlanField::kKeyframeTime, k);
+    if (kf.t_us <= prev.t_us) return plan_error(C::kNonMonotonicTime, 0, PlanField::kKeyframeTime, k);
     if (kf.t_us - prev.t_us > kPlanMaxKeyframeStepUs) {
-      return set_error(e, C::kValueRange, 0, PlanField::kKeyframeTime, k);
+      return plan_error(C::kValueRange, 0, PlanField::kKeyframeTime, k);
     }
   }
   for (std::uint8_t a = 0; a < 2; ++a) {
     std::int64_t units = 0;
     if (!rate_units(kf.rate_usteps_s[a], &units)) {
-      return set_error(e, C::kValueRange, 0, PlanField::kKeyframeRate, k, a);
+      return plan_error(C::kValueRange, 0, PlanField::kKeyframeRate, k, a);
     }
     if (!pos_units(kf.pos_usteps[a], &units)) {
-      return set_error(e, C::kValueRange, 0, PlanField::kKeyframePosition, k, a);
+      return plan_error(C::kValueRange, 0, PlanField::kKeyframePosition, k, a);
     }
   }
-  return true;
+  return {};
 }
 
-bool validate_windows(const EmissionWindow* windows, std::size_t count, PlanFormatError* e) {
+Result<void, PlanFormatError> validate_windows(const EmissionWindow* windows, std::size_t count) {
   using C = PlanFormatErrorCode;
   if (count > 0 && windows == nullptr) {
-    return set_error(e, C::kWindowOrder, 0, PlanField::kWindowTime, 0);
+    return plan_error(C::kWindowOrder, 0, PlanField::kWindowTime, 0);
   }
   for (std::size_t j = 0; j < count; ++j) {
     const EmissionWindow& w = windows[j];
     if (w.start_us < -kPlanMaxAbsTimeUs || w.end_us > kPlanMaxAbsTimeUs) {
-      return set_error(e, C::kValueRange, 0, PlanField::kWindowTime, j);
+      return plan_error(C::kValueRange, 0, PlanField::kWindowTime, j);
     }
     if (w.end_us <= w.start_us || (j > 0 && w.start_us < windows[j - 1].end_us)) {
-      return set_error(e, C::kWindowOrder, 0, PlanField::kWindowTime, j);
+      return plan_error(C::kWindowOrder, 0, PlanField::kWindowTime, j);
     }
   }
-  return true;
+  return {};
 }
 
-bool validate_items(const PlanView& plan, PlanFormatError* e) {
+Result<void, PlanFormatError> validate_items(const PlanView& plan) {
   if (plan.keyframe_count == 0 || plan.keyframes == nullptr) {
-    return set_error(e, PlanFormatErrorCode::kNoKeyframes, 0);
+    return plan_error(PlanFormatErrorCode::kNoKeyframes, 0);
   }
   for (std::size_t k = 0; k < plan.keyframe_count; ++k) {
-    if (!validate_keyframe(k, plan.keyframes[k], plan.keyframes[k == 0 ? 0 : k - 1], e)) return false;
+    auto ok = validate_keyframe(k, plan.keyframes[k], plan.keyframes[k == 0 ? 0 : k - 1]);
+    if (!ok) return ok;
   }
-  return validate_windows(plan.windows, plan.window_count, e);
+  return validate_windows(plan.windows, plan.window_count);
 }
 
 // Keyframe k of a plan (prev: keyframe k - 1, unused for k = 0).
@@ -459,74 +467,84 @@ bool src_crc(const PlanSource& s, std::size_t off, std::size_t n, std::uint32_t*
   return true;
 }
 
-// Preamble, block frames and every CRC; on success *f locates the three mandatory blocks.
-bool walk_frame(const PlanSource& src, Frame* f, PlanFormatError* e) {
+// Preamble, block frames and every CRC; on success the three mandatory blocks located.
+Result<Frame, PlanFormatError> walk_frame(const PlanSource& src) {
   using C = PlanFormatErrorCode;
   const std::size_t size = src.read == nullptr ? 0 : src.size;
   if (size < kPlanPreambleBytes) {
-    return set_error(e, C::kTruncated, size, PlanField::kNone, 0, 0, kPlanPreambleBytes - size);
+    return plan_error<Frame>(C::kTruncated, size, PlanField::kNone, 0, 0, kPlanPreambleBytes - size);
   }
   std::uint8_t pre[kPlanPreambleBytes];
-  if (!src_read(src, 0, pre, sizeof pre)) return set_error(e, C::kReadFailed, 0);
+  if (!src_read(src, 0, pre, sizeof pre)) return plan_error<Frame>(C::kReadFailed, 0);
   for (std::size_t i = 0; i < 8; ++i) {
-    if (pre[i] != kPlanMagic[i]) return set_error(e, C::kBadMagic, i);
+    if (pre[i] != kPlanMagic[i]) return plan_error<Frame>(C::kBadMagic, i);
   }
   const std::uint16_t version = static_cast<std::uint16_t>(pre[8] | (pre[9] << 8));
   if (version != kPlanFormatVersion) {
-    return set_error(e, C::kUnsupportedVersion, 8, PlanField::kNone, 0, 0, version);
+    return plan_error<Frame>(C::kUnsupportedVersion, 8, PlanField::kNone, 0, 0, version);
   }
-  if (pre[10] != 0 || pre[11] != 0) return set_error(e, C::kReservedNotZero, pre[10] != 0 ? 10 : 11);
+  if (pre[10] != 0 || pre[11] != 0) return plan_error<Frame>(C::kReservedNotZero, pre[10] != 0 ? 10 : 11);
   const std::size_t total = read_u32_le(pre + 12);
   if (total < kPlanPreambleBytes + kPlanTrailerBytes) {
-    return set_error(e, C::kLengthMismatch, 12, PlanField::kNone, 0, 0, total);
+    return plan_error<Frame>(C::kLengthMismatch, 12, PlanField::kNone, 0, 0, total);
   }
-  if (total > size) return set_error(e, C::kTruncated, size, PlanField::kNone, 0, 0, total - size);
+  if (total > size) return plan_error<Frame>(C::kTruncated, size, PlanField::kNone, 0, 0, total - size);
   const std::size_t blocks_end = total - kPlanTrailerBytes;
-  f->total = total;
+  Frame f{};
+  f.total = total;
   int next_mandatory = kPlanBlockHead;  // 1, 2, 3, then 4 = all seen
   std::size_t off = kPlanPreambleBytes;
   std::uint32_t index = 0;
   std::uint16_t type = 0;
   // The plan CRC: the preamble and every block without its CRC field.
   std::uint32_t plan_crc = crc32_update(crc32_init(), pre, kPlanPreambleBytes);
+  PlanFormatError err{};  // of the block at `index` (type `type`) when !ok
   bool ok = true;
   while (ok && off < blocks_end) {
     type = 0;
     if (blocks_end - off < kPlanBlockFrameBytes) {
-      ok = set_error(e, C::kLengthMismatch, off, PlanField::kNone, 0, 0, total);
+      ok = false;
+      err = make_error(C::kLengthMismatch, off, PlanField::kNone, 0, 0, total);
       break;
     }
     std::uint8_t fr[6];
     if (!src_read(src, off, fr, sizeof fr)) {
-      ok = set_error(e, C::kReadFailed, off);
+      ok = false;
+      err = make_error(C::kReadFailed, off);
       break;
     }
     type = static_cast<std::uint16_t>(fr[0] | (fr[1] << 8));
     const std::size_t len = read_u32_le(fr + 2);
     if (len > blocks_end - off - kPlanBlockFrameBytes) {
-      ok = set_error(e, C::kLengthMismatch, off + 2, PlanField::kNone, 0, 0, total);
+      ok = false;
+      err = make_error(C::kLengthMismatch, off + 2, PlanField::kNone, 0, 0, total);
       break;
     }
     std::uint32_t block_crc = crc32_init();
     std::uint8_t stored[4];
     if (!src_crc(src, off, 6 + len, &plan_crc, &block_crc) || !src_read(src, off + 6 + len, stored, 4)) {
-      ok = set_error(e, C::kReadFailed, off);
+      ok = false;
+      err = make_error(C::kReadFailed, off);
       break;
     }
     if (crc32_final(block_crc) != read_u32_le(stored)) {
-      ok = set_error(e, C::kBlockCrc, off);
+      ok = false;
+      err = make_error(C::kBlockCrc, off);
       break;
     }
     const BlockRef ref{off + 6, len, index};
     if (type < kPlanBlockOptionalFirst) {  // optional blocks are skipped
       if (type < kPlanBlockHead || type > kPlanBlockWindows) {
-        ok = set_error(e, C::kUnknownBlock, off);
+        ok = false;
+        err = make_error(C::kUnknownBlock, off);
       } else if (type != next_mandatory) {
-        ok = set_error(e, C::kBlockOrder, off);
+        ok = false;
+        err = make_error(C::kBlockOrder, off);
       } else if (type == kPlanBlockHead && len != kPlanHeadPayloadBytes) {
-        ok = set_error(e, C::kBlockLength, off + 2, PlanField::kNone, 0, 0, len);
+        ok = false;
+        err = make_error(C::kBlockLength, off + 2, PlanField::kNone, 0, 0, len);
       } else {
-        (type == kPlanBlockHead ? f->head : type == kPlanBlockKeyframes ? f->keys : f->windows) = ref;
+        (type == kPlanBlockHead ? f.head : type == kPlanBlockKeyframes ? f.keys : f.windows) = ref;
         ++next_mandatory;
       }
     }
@@ -537,136 +555,146 @@ bool walk_frame(const PlanSource& src, Frame* f, PlanFormatError* e) {
   }
   if (ok && next_mandatory != kPlanBlockWindows + 1) {
     type = static_cast<std::uint16_t>(next_mandatory);  // the missing one
-    ok = set_error(e, C::kBlockOrder, off);
+    ok = false;
+    err = make_error(C::kBlockOrder, off);
   }
   if (!ok) {
-    e->block_index = index;
-    e->block_type = type;
-    return false;
+    err.block_index = index;
+    err.block_type = type;
+    return fail(err);
   }
   std::uint8_t trailer[4];
-  if (!src_read(src, blocks_end, trailer, 4)) return set_error(e, C::kReadFailed, blocks_end);
+  if (!src_read(src, blocks_end, trailer, 4)) return plan_error<Frame>(C::kReadFailed, blocks_end);
   if (crc32_final(plan_crc) != read_u32_le(trailer)) {
-    return set_error(e, C::kFileCrc, blocks_end);
+    return plan_error<Frame>(C::kFileCrc, blocks_end);
   }
-  return true;
+  return f;
 }
 
-bool varint_error(PlanFormatError* e, const PlanByteReader& r, std::size_t at) {
-  return set_error(e, r.io_failed ? PlanFormatErrorCode::kReadFailed : PlanFormatErrorCode::kBadVarint, at);
+template <class T = void>
+Result<T, PlanFormatError> varint_error(const PlanByteReader& r, std::size_t at) {
+  return plan_error<T>(r.io_failed ? PlanFormatErrorCode::kReadFailed : PlanFormatErrorCode::kBadVarint, at);
 }
 
 // Reads a count varint at the start of a block; it must fit the payload at min_item_bytes
 // per item.
-bool read_count(PlanByteReader& r, std::size_t min_item_bytes, std::size_t* n, PlanFormatError* e) {
+Result<std::size_t, PlanFormatError> read_count(PlanByteReader& r, std::size_t min_item_bytes) {
   const std::size_t at = r.pos;
   std::uint64_t v = 0;
-  if (!r.varint(&v)) return varint_error(e, r, at);
+  if (!r.varint(&v)) return varint_error<std::size_t>(r, at);
   if (v > (r.end - r.pos) / min_item_bytes) {
-    return set_error(e, PlanFormatErrorCode::kBlockLength, at, PlanField::kCount, 0, 0, v);
+    return plan_error<std::size_t>(PlanFormatErrorCode::kBlockLength, at, PlanField::kCount, 0, 0, v);
   }
-  *n = static_cast<std::size_t>(v);
-  return true;
+  return static_cast<std::size_t>(v);
 }
 
 // Keyframe k (k = 0 first) at r.pos; the one keyframe step of every decoder.
-bool decode_keyframe(PlanByteReader& r, std::size_t k, AxisPredictor (&pred)[2], std::int64_t* t_prev,
-                     Keyframe* out, PlanFormatError* e) {
+Result<Keyframe, PlanFormatError> decode_keyframe(PlanByteReader& r, std::size_t k, AxisPredictor (&pred)[2],
+                                                  std::int64_t* t_prev) {
   using C = PlanFormatErrorCode;
   Keyframe kf{};
   std::size_t at = r.pos;
   std::uint64_t u = 0;
   std::int64_t h = 0;
-  if (!r.varint(&u)) return varint_error(e, r, at);
+  if (!r.varint(&u)) return varint_error<Keyframe>(r, at);
   if (k == 0) {
     kf.t_us = unzigzag(u);
   } else {
     const bool in_us = (u & 1u) != 0;
     const std::uint64_t units = u >> 1;
-    if (units == 0) return set_error(e, C::kNonMonotonicTime, at, PlanField::kKeyframeTime, k);
+    if (units == 0) return plan_error<Keyframe>(C::kNonMonotonicTime, at, PlanField::kKeyframeTime, k);
     if (units > static_cast<std::uint64_t>(in_us ? kPlanMaxKeyframeStepUs : kPlanMaxKeyframeStepUs / 1000)) {
-      return set_error(e, C::kValueRange, at, PlanField::kKeyframeTime, k);
+      return plan_error<Keyframe>(C::kValueRange, at, PlanField::kKeyframeTime, k);
     }
     // A whole number of milliseconds has one encoding, the even (millisecond) code.
-    if (in_us && units % 1000u == 0) return set_error(e, C::kNonCanonical, at, PlanField::kKeyframeTime, k);
+    if (in_us && units % 1000u == 0) return plan_error<Keyframe>(C::kNonCanonical, at, PlanField::kKeyframeTime, k);
     h = static_cast<std::int64_t>(in_us ? units : units * 1000u);
     kf.t_us = *t_prev + h;
   }
   if (kf.t_us > kPlanMaxAbsTimeUs || kf.t_us < -kPlanMaxAbsTimeUs) {
-    return set_error(e, C::kValueRange, at, PlanField::kKeyframeTime, k);
+    return plan_error<Keyframe>(C::kValueRange, at, PlanField::kKeyframeTime, k);
   }
   for (std::uint8_t a = 0; a < 2; ++a) {
     std::int64_t v[2];  // rate, position residuals
     for (int q = 0; q < 2; ++q) {
       at = r.pos;
-      if (!r.varint(&u)) return varint_error(e, r, at);
+      if (!r.varint(&u)) return varint_error<Keyframe>(r, at);
       v[q] = unzigzag(u);
       // The residual's range first: only then is the sum with the prediction (|rate| <= 2^30)
       // inside int64 (a decoded residual can be any int64).
       if (v[q] > kMaxResidual || v[q] < -kMaxResidual) {
-        return set_error(e, C::kValueRange, at,
+        return plan_error<Keyframe>(C::kValueRange, at,
                          q == 0 ? PlanField::kKeyframeRate : PlanField::kKeyframePosition, k, a);
       }
       const std::int64_t value = q == 0 ? (k == 0 ? v[0] : pred[a].rate(h) + v[0]) : 0;
       if (q == 0 && (value > kPlanMaxRateUnits || value < -kPlanMaxRateUnits)) {
-        return set_error(e, C::kValueRange, at, PlanField::kKeyframeRate, k, a);
+        return plan_error<Keyframe>(C::kValueRange, at, PlanField::kKeyframeRate, k, a);
       }
       // A rate the float Keyframe::rate_usteps_s cannot hold would decode to the rate of
       // another R, which is the one the encoder writes for it.
       if (q == 0 && !rate_fits_float(value)) {
-        return set_error(e, C::kNonCanonical, at, PlanField::kKeyframeRate, k, a);
+        return plan_error<Keyframe>(C::kNonCanonical, at, PlanField::kKeyframeRate, k, a);
       }
       if (q == 0) v[0] = value;
     }
     const std::int64_t pos = k == 0 ? v[1] : pred[a].position(h, v[0]) + v[1];
     if (pos > kPlanMaxPosUnits || pos < -kPlanMaxPosUnits) {
-      return set_error(e, C::kValueRange, at, PlanField::kKeyframePosition, k, a);
+      return plan_error<Keyframe>(C::kValueRange, at, PlanField::kKeyframePosition, k, a);
     }
     kf.pos_usteps[a] = pos_double(pos);
     kf.rate_usteps_s[a] = rate_float(v[0]);
     pred[a].push(h, pos, v[0]);
   }
   *t_prev = kf.t_us;
-  *out = kf;
-  return true;
+  return kf;
 }
+
+// What decode_keys finds besides the keyframes it stores.
+struct KeysBlock {
+  std::size_t count = 0;
+  std::size_t first_at = 0;  // the source offset of keyframe 0
+  Keyframe first{};
+  Keyframe last{};
+};
 
 // The whole KEYS block: every keyframe checked; out[0 .. cap) receives them when out is not
-// null (else only the first and last are kept, for open_plan).
-bool decode_keys(const PlanSource& src, const BlockRef& b, Keyframe* out, std::size_t cap,
-                 std::size_t* count, std::size_t* first_at, Keyframe* first, Keyframe* last,
-                 PlanFormatError* e) {
+// null (else, with `ends`, only the first and last are kept, for open_plan).
+Result<KeysBlock, PlanFormatError> decode_keys(const PlanSource& src, const BlockRef& b, Keyframe* out,
+                                               std::size_t cap, bool ends) {
   using C = PlanFormatErrorCode;
   PlanByteReader r{src, b.payload, b.payload + b.length};
-  std::size_t n = 0;
-  if (!read_count(r, 5, &n, e)) return false;  // every keyframe takes >= 5 bytes
-  if (n == 0) return set_error(e, C::kNoKeyframes, b.payload);
-  if (first == nullptr && (n > cap || out == nullptr)) {
-    return set_error(e, C::kCapacity, b.payload, PlanField::kKeyframeTime, 0, 0, n);
+  const auto n = read_count(r, 5);  // every keyframe takes >= 5 bytes
+  if (!n) return fail(n.error());
+  if (*n == 0) return plan_error<KeysBlock>(C::kNoKeyframes, b.payload);
+  if (!ends && (*n > cap || out == nullptr)) {
+    return plan_error<KeysBlock>(C::kCapacity, b.payload, PlanField::kKeyframeTime, 0, 0, *n);
   }
-  *first_at = r.pos;
+  KeysBlock keys;
+  keys.first_at = r.pos;
   AxisPredictor pred[2];
   std::int64_t t_prev = 0;
-  Keyframe kf{};
-  for (std::size_t k = 0; k < n; ++k) {
-    if (!decode_keyframe(r, k, pred, &t_prev, &kf, e)) return false;
-    if (out != nullptr) out[k] = kf;
-    if (k == 0 && first != nullptr) *first = kf;
+  for (std::size_t k = 0; k < *n; ++k) {
+    const auto kf = decode_keyframe(r, k, pred, &t_prev);
+    if (!kf) return fail(kf.error());
+    if (out != nullptr) out[k] = *kf;
+    if (k == 0) keys.first = *kf;
+    keys.last = *kf;
   }
-  if (last != nullptr) *last = kf;
-  if (r.pos != r.end) return set_error(e, C::kBlockLength, r.pos, PlanField::kNone, 0, 0, r.end - r.pos);
-  *count = n;
-  return true;
+  if (r.pos != r.end) return plan_error<KeysBlock>(C::kBlockLength, r.pos, PlanField::kNone, 0, 0, r.end - r.pos);
+  keys.count = *n;
+  return keys;
 }
 
-bool decode_windows(const PlanSource& src, const BlockRef& b, EmissionWindow* out,
-                    std::size_t cap, std::size_t* count, PlanFormatError* e) {
+// The WINDOWS block into out[0 .. cap); returns the window count.
+Result<std::size_t, PlanFormatError> decode_windows(const PlanSource& src, const BlockRef& b, EmissionWindow* out,
+                                                    std::size_t cap) {
   using C = PlanFormatErrorCode;
   PlanByteReader r{src, b.payload, b.payload + b.length};
-  std::size_t n = 0;
-  if (!read_count(r, 2, &n, e)) return false;  // every window takes >= 2 bytes
+  const auto count = read_count(r, 2);  // every window takes >= 2 bytes
+  if (!count) return count;
+  const std::size_t n = *count;
   if (n > cap || (n > 0 && out == nullptr)) {
-    return set_error(e, C::kCapacity, b.payload, PlanField::kWindowTime, 0, 0, n);
+    return plan_error<std::size_t>(C::kCapacity, b.payload, PlanField::kWindowTime, 0, 0, n);
   }
   std::int64_t prev_end = 0;
   constexpr std::uint64_t kLim = static_cast<std::uint64_t>(kPlanMaxAbsTimeUs) * 2u;
@@ -674,28 +702,28 @@ bool decode_windows(const PlanSource& src, const BlockRef& b, EmissionWindow* ou
     const std::size_t at = r.pos;
     std::uint64_t gap_u = 0;
     std::uint64_t len_u = 0;
-    if (!r.varint(&gap_u) || !r.varint(&len_u)) return varint_error(e, r, at);
+    if (!r.varint(&gap_u) || !r.varint(&len_u)) return varint_error<std::size_t>(r, at);
     const std::int64_t gap = unzigzag(gap_u);
     if (gap > static_cast<std::int64_t>(kLim) || gap < -static_cast<std::int64_t>(kLim) || len_u > kLim) {
-      return set_error(e, C::kValueRange, at, PlanField::kWindowTime, j);
+      return plan_error<std::size_t>(C::kValueRange, at, PlanField::kWindowTime, j);
     }
     const EmissionWindow w{prev_end + gap, prev_end + gap + static_cast<std::int64_t>(len_u)};
     if (w.start_us < -kPlanMaxAbsTimeUs || w.end_us > kPlanMaxAbsTimeUs) {
-      return set_error(e, C::kValueRange, at, PlanField::kWindowTime, j);
+      return plan_error<std::size_t>(C::kValueRange, at, PlanField::kWindowTime, j);
     }
-    if (len_u == 0 || (j > 0 && gap < 0)) return set_error(e, C::kWindowOrder, at, PlanField::kWindowTime, j);
+    if (len_u == 0 || (j > 0 && gap < 0)) return plan_error<std::size_t>(C::kWindowOrder, at, PlanField::kWindowTime, j);
     out[j] = w;
     prev_end = w.end_us;
   }
-  if (r.pos != r.end) return set_error(e, C::kBlockLength, r.pos, PlanField::kNone, 0, 0, r.end - r.pos);
-  *count = n;
-  return true;
+  if (r.pos != r.end) return plan_error<std::size_t>(C::kBlockLength, r.pos, PlanField::kNone, 0, 0, r.end - r.pos);
+  return n;
 }
 
-bool tag_block(PlanFormatError* e, const BlockRef& b, std::uint16_t type) {
-  e->block_index = b.index;
-  e->block_type = type;
-  return false;
+// An error inside block b (of `type`): the block named in it.
+PlanFormatError in_block(PlanFormatError e, const BlockRef& b, std::uint16_t type) {
+  e.block_index = b.index;
+  e.block_type = type;
+  return e;
 }
 
 bool memory_read(const void* ctx, std::size_t offset, std::uint8_t* out, std::size_t n) {
@@ -705,15 +733,17 @@ bool memory_read(const void* ctx, std::size_t offset, std::uint8_t* out, std::si
 }
 
 // HEAD: the 248 payload bytes read into a buffer, decoded by read_head.
-bool decode_head(const PlanSource& src, const BlockRef& b, PlanHeader* h, PlanFormatError* e) {
+Result<PlanHeader, PlanFormatError> decode_head(const PlanSource& src, const BlockRef& b) {
   std::uint8_t buf[kPlanHeadPayloadBytes];
   if (!src_read(src, b.payload, buf, sizeof buf)) {
-    return set_error(e, PlanFormatErrorCode::kReadFailed, b.payload) || tag_block(e, b, kPlanBlockHead);
+    return fail(in_block(make_error(PlanFormatErrorCode::kReadFailed, b.payload), b, kPlanBlockHead));
   }
   Reader r{buf, 0, sizeof buf};
-  if (read_head(r, h, e)) return true;
-  e->offset += b.payload;
-  return tag_block(e, b, kPlanBlockHead);
+  const auto h = read_head(r);
+  if (h) return h;
+  PlanFormatError e = h.error();
+  e.offset += b.payload;
+  return fail(in_block(e, b, kPlanBlockHead));
 }
 
 }  // namespace
@@ -880,10 +910,10 @@ PlanField check_header(const PlanHeader& h, std::uint8_t* axis) {
 }
 }  // namespace
 
-Result<bool, PlanFormatError> validate_plan_header(const PlanHeader& h) {
+Result<void, PlanFormatError> validate_plan_header(const PlanHeader& h) {
   std::uint8_t axis = 0;
   const PlanField bad = check_header(h, &axis);
-  if (bad == PlanField::kNone) return true;
+  if (bad == PlanField::kNone) return {};
   PlanFormatError e{PlanFormatErrorCode::kInvalidField};
   e.field = bad;
   e.axis = axis;
@@ -906,14 +936,12 @@ float plan_quantise_rate(float rate_usteps_s) {
 
 Result<std::size_t, PlanFormatError> encode_plan(const PlanView& plan, std::uint8_t* out,
                                                  std::size_t cap) {
-  PlanFormatError e{PlanFormatErrorCode::kInvalidField};
   std::uint8_t axis = 0;
   const PlanField bad = check_header(plan.header, &axis);
   if (bad != PlanField::kNone) {
-    set_error(&e, PlanFormatErrorCode::kInvalidField, 0, bad, 0, axis);
-    return fail(e);
+    return plan_error<std::size_t>(PlanFormatErrorCode::kInvalidField, 0, bad, 0, axis);
   }
-  if (!validate_items(plan, &e)) return fail(e);
+  if (auto items = validate_items(plan); !items) return fail(items.error());
 
   // Size first (so that the preamble can carry it), then the real pass.
   Sink s{out, out == nullptr ? 0 : cap};
@@ -927,12 +955,10 @@ Result<std::size_t, PlanFormatError> encode_plan(const PlanView& plan, std::uint
   body(counter);
   const std::size_t total = counter.st.pos + kPlanTrailerBytes;
   if (total > 0xFFFFFFFFu) {
-    set_error(&e, PlanFormatErrorCode::kValueRange, 0, PlanField::kCount, 0, 0, total);
-    return fail(e);
+    return plan_error<std::size_t>(PlanFormatErrorCode::kValueRange, 0, PlanField::kCount, 0, 0, total);
   }
   if (total > s.st.cap) {
-    set_error(&e, PlanFormatErrorCode::kBufferTooSmall, 0, PlanField::kNone, 0, 0, total);
-    return fail(e);
+    return plan_error<std::size_t>(PlanFormatErrorCode::kBufferTooSmall, 0, PlanField::kNone, 0, 0, total);
   }
   for (std::uint8_t b : kPlanMagic) s.put(b);
   s.u16(kPlanFormatVersion);
@@ -955,23 +981,19 @@ Result<std::size_t, PlanFormatError> encoded_plan_size(const PlanView& plan) {
 
 // ---- Incremental encoder ----------------------------------------------------------------------
 
-Result<bool, PlanFormatError> PlanEncoder::begin(const PlanHeader& header, std::size_t keyframe_count,
+Result<void, PlanFormatError> PlanEncoder::begin(const PlanHeader& header, std::size_t keyframe_count,
                                                  const PlanSink& sink) {
   *this = PlanEncoder{};
-  PlanFormatError e{PlanFormatErrorCode::kInvalidField};
   std::uint8_t axis = 0;
   const PlanField bad = check_header(header, &axis);
   if (bad != PlanField::kNone) {
-    set_error(&e, PlanFormatErrorCode::kInvalidField, 0, bad, 0, axis);
-    return fail(e);
+    return plan_error(PlanFormatErrorCode::kInvalidField, 0, bad, 0, axis);
   }
   if (keyframe_count == 0) {
-    set_error(&e, PlanFormatErrorCode::kNoKeyframes, 0);
-    return fail(e);
+    return plan_error(PlanFormatErrorCode::kNoKeyframes, 0);
   }
   if (sink.write == nullptr) {
-    set_error(&e, PlanFormatErrorCode::kBufferTooSmall, 0);
-    return fail(e);
+    return plan_error(PlanFormatErrorCode::kBufferTooSmall, 0);
   }
   sink_ = sink;
   st_.out = stage_;
@@ -993,43 +1015,36 @@ Result<bool, PlanFormatError> PlanEncoder::begin(const PlanHeader& header, std::
   s.varint(n_);
   open_ = true;
   if (st_.failed) {
-    set_error(&e, PlanFormatErrorCode::kBufferTooSmall, st_.pos);
-    return fail(e);
+    return plan_error(PlanFormatErrorCode::kBufferTooSmall, st_.pos);
   }
-  return true;
+  return {};
 }
 
-Result<bool, PlanFormatError> PlanEncoder::add(const Keyframe& k) {
-  PlanFormatError e{PlanFormatErrorCode::kCapacity};
+Result<void, PlanFormatError> PlanEncoder::add(const Keyframe& k) {
   if (!open_ || k_ >= n_) {
-    set_error(&e, PlanFormatErrorCode::kCapacity, st_.pos, PlanField::kKeyframeTime, k_, 0, n_);
-    return fail(e);
+    return plan_error(PlanFormatErrorCode::kCapacity, st_.pos, PlanField::kKeyframeTime, k_, 0, n_);
   }
-  if (!validate_keyframe(k_, k, prev_, &e)) return fail(e);
+  if (auto ok = validate_keyframe(k_, k, prev_); !ok) return ok;
   Sink s{st_};
   write_keyframe(s, pred_, k_, k, prev_);
   prev_ = k;
   ++k_;
   if (st_.failed) {
-    set_error(&e, PlanFormatErrorCode::kBufferTooSmall, st_.pos);
-    return fail(e);
+    return plan_error(PlanFormatErrorCode::kBufferTooSmall, st_.pos);
   }
-  return true;
+  return {};
 }
 
 Result<std::size_t, PlanFormatError> PlanEncoder::finish(const EmissionWindow* windows, std::size_t window_count,
                                                          PlanPatch (&patches)[2]) {
-  PlanFormatError e{PlanFormatErrorCode::kCapacity};
   if (!open_ || k_ != n_) {
-    set_error(&e, PlanFormatErrorCode::kCapacity, st_.pos, PlanField::kKeyframeTime, k_, 0, n_);
-    return fail(e);
+    return plan_error<std::size_t>(PlanFormatErrorCode::kCapacity, st_.pos, PlanField::kKeyframeTime, k_, 0, n_);
   }
-  if (!validate_windows(windows, window_count, &e)) return fail(e);
+  if (auto ok = validate_windows(windows, window_count); !ok) return fail(ok.error());
   Sink s{st_};
   const std::size_t keys_len = st_.pos - keys_payload_at_;
   if (keys_len > 0xFFFFFFF0u) {
-    set_error(&e, PlanFormatErrorCode::kValueRange, 0, PlanField::kCount, 0, 0, keys_len);
-    return fail(e);
+    return plan_error<std::size_t>(PlanFormatErrorCode::kValueRange, 0, PlanField::kCount, 0, 0, keys_len);
   }
   const auto klen = static_cast<std::uint32_t>(keys_len);
   st_.block ^= crc_patch_delta(klen, keys_len);  // the KEYS length, fed as zeros
@@ -1037,8 +1052,7 @@ Result<std::size_t, PlanFormatError> PlanEncoder::finish(const EmissionWindow* w
   write_block(s, kPlanBlockWindows, [windows, window_count](Sink& p) { write_windows(p, windows, window_count); });
   const std::size_t total = st_.pos + kPlanTrailerBytes;
   if (total > 0xFFFFFFFFu) {
-    set_error(&e, PlanFormatErrorCode::kValueRange, 0, PlanField::kCount, 0, 0, total);
-    return fail(e);
+    return plan_error<std::size_t>(PlanFormatErrorCode::kValueRange, 0, PlanField::kCount, 0, 0, total);
   }
   const auto tlen = static_cast<std::uint32_t>(total);
   st_.file ^= crc_patch_delta(tlen, st_.file_n - 16) ^ crc_patch_delta(klen, st_.file_n - keys_len_crc_n_ - 4);
@@ -1046,8 +1060,7 @@ Result<std::size_t, PlanFormatError> PlanEncoder::finish(const EmissionWindow* w
   s.drain();
   open_ = false;
   if (st_.failed) {
-    set_error(&e, PlanFormatErrorCode::kBufferTooSmall, st_.pos);
-    return fail(e);
+    return plan_error<std::size_t>(PlanFormatErrorCode::kBufferTooSmall, st_.pos);
   }
   patches[0].offset = 12;
   patches[1].offset = keys_len_at_;
@@ -1061,43 +1074,36 @@ Result<std::size_t, PlanFormatError> PlanEncoder::finish(const EmissionWindow* w
 // ---- Decoder --------------------------------------------------------------------------------
 
 Result<PlanInfo, PlanFormatError> inspect_plan(const std::uint8_t* data, std::size_t size) {
-  PlanFormatError e{PlanFormatErrorCode::kTruncated};
   const PlanSource src = plan_source_memory(data, size);
-  Frame f{};
-  if (!walk_frame(src, &f, &e)) return fail(e);
-  PlanInfo info{kPlanFormatVersion, f.total, 0, 0};
+  const auto frame = walk_frame(src);
+  if (!frame) return fail(frame.error());
+  const Frame& f = *frame;
   PlanByteReader rk{src, f.keys.payload, f.keys.payload + f.keys.length};
-  if (!read_count(rk, 5, &info.keyframe_count, &e)) {
-    tag_block(&e, f.keys, kPlanBlockKeyframes);
-    return fail(e);
-  }
+  const auto keyframes = read_count(rk, 5);
+  if (!keyframes) return fail(in_block(keyframes.error(), f.keys, kPlanBlockKeyframes));
   PlanByteReader rw{src, f.windows.payload, f.windows.payload + f.windows.length};
-  if (!read_count(rw, 2, &info.window_count, &e)) {
-    tag_block(&e, f.windows, kPlanBlockWindows);
-    return fail(e);
-  }
-  return info;
+  const auto windows = read_count(rw, 2);
+  if (!windows) return fail(in_block(windows.error(), f.windows, kPlanBlockWindows));
+  return PlanInfo{kPlanFormatVersion, f.total, *keyframes, *windows};
 }
 
 Result<PlanView, PlanFormatError> decode_plan(const std::uint8_t* data, std::size_t size,
                                               Keyframe* keyframes, std::size_t keyframe_cap,
                                               EmissionWindow* windows, std::size_t window_cap) {
-  PlanFormatError e{PlanFormatErrorCode::kTruncated};
   const PlanSource src = plan_source_memory(data, size);
-  Frame f{};
+  const auto frame = walk_frame(src);
+  if (!frame) return fail(frame.error());
+  const Frame& f = *frame;
+  const auto header = decode_head(src, f.head);
+  if (!header) return fail(header.error());
+  const auto keys = decode_keys(src, f.keys, keyframes, keyframe_cap, false);
+  if (!keys) return fail(in_block(keys.error(), f.keys, kPlanBlockKeyframes));
+  const auto window_count = decode_windows(src, f.windows, windows, window_cap);
+  if (!window_count) return fail(in_block(window_count.error(), f.windows, kPlanBlockWindows));
   PlanView view{};
-  std::size_t first_at = 0;
-  bool ok = walk_frame(src, &f, &e) && decode_head(src, f.head, &view.header, &e);
-  if (ok) {
-    ok = decode_keys(src, f.keys, keyframes, keyframe_cap, &view.keyframe_count, &first_at, nullptr,
-                     nullptr, &e) ||
-         tag_block(&e, f.keys, kPlanBlockKeyframes);
-  }
-  if (ok) {
-    ok = decode_windows(src, f.windows, windows, window_cap, &view.window_count, &e) ||
-         tag_block(&e, f.windows, kPlanBlockWindows);
-  }
-  if (!ok) return fail(e);
+  view.header = *header;
+  view.keyframe_count = keys->count;
+  view.window_count = *window_count;
   view.keyframes = keyframes;
   view.windows = view.window_count > 0 ? windows : nullptr;
   return view;
@@ -1181,32 +1187,36 @@ void KeyframeReader::rewind() {
 
 bool KeyframeReader::next(Keyframe* out) {
   if (failed_ || k_ >= n_) return false;
-  if (!decode_keyframe(r_, k_, pred_, &t_prev_, out, &err_)) {
+  const auto kf = decode_keyframe(r_, k_, pred_, &t_prev_);
+  if (!kf) {
+    err_ = kf.error();
     failed_ = true;
     return false;
   }
+  *out = *kf;
   ++k_;
   return true;
 }
 
 Result<PlanStream, PlanFormatError> open_plan(const PlanSource& src, EmissionWindow* windows,
                                               std::size_t window_cap) {
-  PlanFormatError e{PlanFormatErrorCode::kTruncated};
-  Frame f{};
+  const auto frame = walk_frame(src);
+  if (!frame) return fail(frame.error());
+  const Frame& f = *frame;
+  const auto header = decode_head(src, f.head);
+  if (!header) return fail(header.error());
+  const auto keys = decode_keys(src, f.keys, nullptr, 0, true);
+  if (!keys) return fail(in_block(keys.error(), f.keys, kPlanBlockKeyframes));
+  const auto window_count = decode_windows(src, f.windows, windows, window_cap);
+  if (!window_count) return fail(in_block(window_count.error(), f.windows, kPlanBlockWindows));
   PlanStream ps{};
-  std::size_t first_at = 0;
-  bool ok = walk_frame(src, &f, &e) && decode_head(src, f.head, &ps.header, &e);
-  if (ok) {
-    ok = decode_keys(src, f.keys, nullptr, 0, &ps.keyframe_count, &first_at, &ps.first, &ps.last, &e) ||
-         tag_block(&e, f.keys, kPlanBlockKeyframes);
-  }
-  if (ok) {
-    ok = decode_windows(src, f.windows, windows, window_cap, &ps.window_count, &e) ||
-         tag_block(&e, f.windows, kPlanBlockWindows);
-  }
-  if (!ok) return fail(e);
+  ps.header = *header;
+  ps.keyframe_count = keys->count;
+  ps.first = keys->first;
+  ps.last = keys->last;
+  ps.window_count = *window_count;
   ps.total_bytes = f.total;
-  KeyframeReaderAccess::init(&ps.keys, src, first_at, f.keys.payload + f.keys.length, ps.keyframe_count);
+  KeyframeReaderAccess::init(&ps.keys, src, keys->first_at, f.keys.payload + f.keys.length, ps.keyframe_count);
   ps.windows = ps.window_count > 0 ? windows : nullptr;
   return ps;
 }

@@ -547,20 +547,21 @@ double tle_angle_deg(double deg) {
 
 }  // namespace
 
-bool format_tle(const ElementSet& e, TleLines* out) {
-  char* a = out->line1;
-  char* b = out->line2;
+Result<TleLines, TleField> format_tle(const ElementSet& e) {
+  TleLines out;
+  char* a = out.line1;
+  char* b = out.line2;
   for (int i = 0; i < 69; ++i) a[i] = b[i] = ' ';
   a[69] = b[69] = '\0';
   char cat[5];
-  if (!format_alpha5(e.norad_id, cat)) return false;
+  if (!format_alpha5(e.norad_id, cat)) return fail(TleField::kCatalogNumber);
   a[0] = '1';
   for (int i = 0; i < 5; ++i) a[2 + i] = cat[i];
   a[7] = e.classification == '\0' ? 'U' : e.classification;
   tle_designator(e.intl_designator, a + 9);
   {
     const CivilTime c = to_civil(e.epoch);
-    if (c.year < 1957 || c.year > 2056) return false;
+    if (c.year < 1957 || c.year > 2056) return fail(TleField::kEpochYear);
     const std::int64_t jan1 = days_from_civil(c.year, 1, 1);
     const std::int64_t us_in_year = e.epoch.utc_us - jan1 * kMicrosPerDay;
     std::int64_t day = us_in_year / kMicrosPerDay + 1;
@@ -578,33 +579,33 @@ bool format_tle(const ElementSet& e, TleLines* out) {
   {
     // " .00007508": sign column then ".dddddddd" (no leading zero, as in the format).
     char tmp[10];
-    if (!put_fixed(tmp, 10, 8, e.mean_motion_dot_rev_day2, false)) return false;
+    if (!put_fixed(tmp, 10, 8, e.mean_motion_dot_rev_day2, false)) return fail(TleField::kMeanMotionDot);
     // put_fixed right-aligns "-.00000223" or ".00007508"; the sign column stays blank for +.
     for (int i = 0; i < 10; ++i) a[33 + i] = tmp[i];
   }
-  if (!put_implied_exponent(a + 44, e.mean_motion_ddot_rev_day3)) return false;
-  if (!put_implied_exponent(a + 53, e.bstar_per_earth_radii)) return false;
+  if (!put_implied_exponent(a + 44, e.mean_motion_ddot_rev_day3)) return fail(TleField::kMeanMotionDdot);
+  if (!put_implied_exponent(a + 53, e.bstar_per_earth_radii)) return fail(TleField::kBstar);
   a[62] = static_cast<char>('0' + (e.ephemeris_type % 10));
   put_uint_right(a + 64, 4, e.element_set_no % 10000, false);
   a[68] = static_cast<char>('0' + tle_checksum(a, 68));
 
   b[0] = '2';
   for (int i = 0; i < 5; ++i) b[2 + i] = cat[i];
-  if (!(e.inclination_deg >= 0.0 && e.inclination_deg <= 180.0)) return false;
-  if (!put_fixed(b + 8, 8, 4, e.inclination_deg, true)) return false;
-  if (!put_fixed(b + 17, 8, 4, tle_angle_deg(e.raan_deg), true)) return false;
-  if (!(e.eccentricity >= 0.0 && e.eccentricity < 1.0)) return false;
+  if (!(e.inclination_deg >= 0.0 && e.inclination_deg <= 180.0)) return fail(TleField::kInclination);
+  if (!put_fixed(b + 8, 8, 4, e.inclination_deg, true)) return fail(TleField::kInclination);
+  if (!put_fixed(b + 17, 8, 4, tle_angle_deg(e.raan_deg), true)) return fail(TleField::kRaan);
+  if (!(e.eccentricity >= 0.0 && e.eccentricity < 1.0)) return fail(TleField::kEccentricity);
   {
     std::int64_t ecc = std::llround(e.eccentricity * 1e7);
-    if (ecc >= 10000000) return false;
+    if (ecc >= 10000000) return fail(TleField::kEccentricity);
     for (int i = 32; i >= 26; --i) { b[i] = static_cast<char>('0' + ecc % 10); ecc /= 10; }
   }
-  if (!put_fixed(b + 34, 8, 4, tle_angle_deg(e.arg_perigee_deg), true)) return false;
-  if (!put_fixed(b + 43, 8, 4, tle_angle_deg(e.mean_anomaly_deg), true)) return false;
-  if (!put_fixed(b + 52, 11, 8, e.mean_motion_rev_day, true)) return false;
+  if (!put_fixed(b + 34, 8, 4, tle_angle_deg(e.arg_perigee_deg), true)) return fail(TleField::kArgPerigee);
+  if (!put_fixed(b + 43, 8, 4, tle_angle_deg(e.mean_anomaly_deg), true)) return fail(TleField::kMeanAnomaly);
+  if (!put_fixed(b + 52, 11, 8, e.mean_motion_rev_day, true)) return fail(TleField::kMeanMotion);
   put_uint_right(b + 63, 5, e.rev_at_epoch % 100000, false);
   b[68] = static_cast<char>('0' + tle_checksum(b, 68));
-  return true;
+  return out;
 }
 
 // ---- Reader ----------------------------------------------------------------------------------

@@ -250,7 +250,7 @@ int run(const BudgetArgs& a) {
                     {"min_prediction_rss_deg", lo.prediction_rss_deg},
                     {"mec_ratio", sum.mec_ratio},
                     {"verdict", budget::to_string(sum.verdict)},
-                    {"verdict_text", budget::describe(sum.verdict)}};
+                    {"verdict_text", budget::explain(sum.verdict)}};
     const std::string text = j.dump(1) + "\n";
     if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size()) throw host::RuntimeError("cannot write to stdout");
     std::fprintf(stderr, "lazo: %s\n", obs.ut1_note().c_str());
@@ -290,7 +290,7 @@ int run(const BudgetArgs& a) {
                      f4(sum.max_beam_full_angle_deg), sum.max_beam_full_angle_deg * kDegToRad * 1e3, s.margin, sum.max_spot_diameter_km);
   out += fmt::format("  theta_mec      {} deg vs smallest dtheta (position + clock RSS) {} deg at el {:.2f}: ratio {:.3f}, {}\n",
                      sum.theta_mec_deg, f4(lo.prediction_rss_deg), lo.el_deg, sum.mec_ratio, budget::to_string(sum.verdict));
-  out += fmt::format("  verdict        {}\n", budget::describe(sum.verdict));
+  out += fmt::format("  verdict        {}\n", budget::explain(sum.verdict));
   out += fmt::format("  {}\n", obs.ut1_note());
   if (std::fwrite(out.data(), 1, out.size(), stdout) != out.size()) throw host::RuntimeError("cannot write to stdout");
   return 0;

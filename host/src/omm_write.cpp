@@ -332,8 +332,8 @@ std::string tle_name_line(std::string_view name) {
 std::string format_tle_text(std::span<const ElementSet> sets, bool with_names) {
   std::string out;
   for (const ElementSet& e : sets) {
-    TleLines lines;
-    if (!format_tle(e, &lines)) {
+    const auto lines = format_tle(e);
+    if (!lines) {
       const std::int32_t year = to_civil(e.epoch).year;
       std::string why;
       if (e.norad_id > 339'999)
@@ -348,7 +348,7 @@ std::string format_tle_text(std::span<const ElementSet> sets, bool with_names) {
       throw InputError(fmt::format("{}: cannot be written as a TLE: {}", display(e), why));
     }
     if (with_names) out += tle_name_line(trim(field_view(e.name)));
-    fmt::format_to(std::back_inserter(out), "{}\n{}\n", lines.line1, lines.line2);
+    fmt::format_to(std::back_inserter(out), "{}\n{}\n", lines->line1, lines->line2);
   }
   return out;
 }

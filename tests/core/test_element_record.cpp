@@ -344,22 +344,30 @@ TEST(MountRecord, BoardCopyCodecIsTheRecordWithThePlanRules) {
   ASSERT_TRUE(encode_mount_record(m, a, sizeof a));
   encode_mount_record_bytes(m, b);
   EXPECT_TRUE(std::equal(a, a + sizeof a, b));
-  MountConfig back{};
-  ASSERT_TRUE(decode_mount_record_plan_rules(b, sizeof b, &back));
-  EXPECT_EQ(back.axis[0].min_deg, -200);
-  EXPECT_EQ(back.axis[1].max_deg, 80);
-  EXPECT_EQ(back.axis[1].direction, -1);
+  const auto back = decode_mount_record_plan_rules(b, sizeof b);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->axis[0].min_deg, -200);
+  EXPECT_EQ(back->axis[1].max_deg, 80);
+  EXPECT_EQ(back->axis[1].direction, -1);
   b[100] ^= 1;  // CRC
-  EXPECT_FALSE(decode_mount_record_plan_rules(b, sizeof b, &back));
-  EXPECT_FALSE(decode_mount_record_plan_rules(a, sizeof a - 1, &back));
+  const auto crc = decode_mount_record_plan_rules(b, sizeof b);
+  ASSERT_FALSE(crc);
+  EXPECT_EQ(crc.error().code, RecordErrorCode::kCrc);
+  const auto short_record = decode_mount_record_plan_rules(a, sizeof a - 1);
+  ASSERT_FALSE(short_record);
+  EXPECT_EQ(short_record.error().code, RecordErrorCode::kTruncated);
   std::uint8_t ff[kMountRecordBytes];
   std::fill(ff, ff + sizeof ff, 0xFF);  // an erased EEPROM
-  EXPECT_FALSE(decode_mount_record_plan_rules(ff, sizeof ff, &back));
+  EXPECT_FALSE(decode_mount_record_plan_rules(ff, sizeof ff));
   MountConfig bad = m;
   bad.axis[1].min_deg = 90;
   bad.axis[1].max_deg = 10;
   encode_mount_record_bytes(bad, b);
-  EXPECT_FALSE(decode_mount_record_plan_rules(b, sizeof b, &back));
+  const auto limits = decode_mount_record_plan_rules(b, sizeof b);
+  ASSERT_FALSE(limits);  // the plan header's rules: the same error as decode_mount_record's
+  EXPECT_EQ(limits.error().code, RecordErrorCode::kInvalidField);
+  EXPECT_EQ(limits.error().field, RecordField::kAxis);
+  EXPECT_EQ(limits.error().axis, 1);
 }
 
 }  // namespace

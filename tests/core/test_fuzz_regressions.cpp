@@ -74,15 +74,15 @@ TEST(FuzzRegression, TleWriterReducesAnglesItsReaderWouldRefuse) {
   e.mean_anomaly_deg = -2.7134;
   e.raan_deg = 725.5;
   e.arg_perigee_deg = -360.0;
-  lazo::TleLines lines{};
-  ASSERT_TRUE(format_tle(e, &lines));
-  auto back = parse_tle(lines.line1, 69, lines.line2, 69, TleOptions{});
-  ASSERT_TRUE(back.has_value()) << lines.line2;
+  const auto lines = format_tle(e);
+  ASSERT_TRUE(lines);
+  auto back = parse_tle(lines->line1, 69, lines->line2, 69, TleOptions{});
+  ASSERT_TRUE(back.has_value()) << lines->line2;
   EXPECT_NEAR(back->mean_anomaly_deg, 357.2866, 1e-9);
   EXPECT_NEAR(back->raan_deg, 5.5, 1e-9);
   EXPECT_NEAR(back->arg_perigee_deg, 0.0, 1e-9);
   e.inclination_deg = -0.5;
-  EXPECT_FALSE(format_tle(e, &lines));
+  EXPECT_FALSE(format_tle(e));
 }
 
 // Sibling of the omm_csv finding (tests/fuzz/seeds/omm_csv/regress-round-trip), found by

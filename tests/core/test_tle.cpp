@@ -202,46 +202,54 @@ TEST(Tle, FormatRoundTripsExactly) {
   for (auto [a, b] : {std::pair{kIss1, kIss2}, std::pair{kArsat1, kArsat2}}) {
     auto r = parse(a, b);
     ASSERT_TRUE(r.has_value());
-    TleLines out;
-    ASSERT_TRUE(format_tle(*r, &out));
-    EXPECT_STREQ(out.line1, a);
-    EXPECT_STREQ(out.line2, b);
+    const auto out = format_tle(*r);
+    ASSERT_TRUE(out);
+    EXPECT_STREQ(out->line1, a);
+    EXPECT_STREQ(out->line2, b);
   }
   // Negative exponents, Alpha-5, nddot
   const std::string a = replace(replace(replace(kIss1, 3, "B1234"), 45, "-11606-4"), 54, "-12345-9");
   const std::string b = replace(kIss2, 3, "B1234");
   auto r = parse(a, b);
   ASSERT_TRUE(r.has_value()) << message(r.error());
-  TleLines out;
-  ASSERT_TRUE(format_tle(*r, &out));
-  EXPECT_EQ(std::string(out.line1), a);
-  EXPECT_EQ(std::string(out.line2), b);
+  const auto out = format_tle(*r);
+  ASSERT_TRUE(out);
+  EXPECT_EQ(std::string(out->line1), a);
+  EXPECT_EQ(std::string(out->line2), b);
 }
 
 TEST(Tle, FormatRefusesUnrepresentable) {
   auto r = parse(kIss1, kIss2);
   ASSERT_TRUE(r.has_value());
-  TleLines out;
+  // Each refusal names the field that does not fit.
+  const auto refused = [](const ElementSet& e) {
+    const auto out = format_tle(e);
+    return out ? TleField::kLine : out.error();
+  };
   ElementSet e = *r;
   e.norad_id = 340000;
-  EXPECT_FALSE(format_tle(e, &out));
+  EXPECT_EQ(refused(e), TleField::kCatalogNumber);
   e = *r;
   e.eccentricity = 1.0;
-  EXPECT_FALSE(format_tle(e, &out));
+  EXPECT_EQ(refused(e), TleField::kEccentricity);
   e = *r;
   e.mean_motion_rev_day = 100.0;
-  EXPECT_FALSE(format_tle(e, &out));
+  EXPECT_EQ(refused(e), TleField::kMeanMotion);
   e = *r;
   e.bstar_per_earth_radii = 1e-12;  // exponent -11
-  EXPECT_FALSE(format_tle(e, &out));
+  EXPECT_EQ(refused(e), TleField::kBstar);
   e = *r;
   e.epoch = Instant{days_from_civil(2057, 1, 1) * kMicrosPerDay};
-  EXPECT_FALSE(format_tle(e, &out));
+  EXPECT_EQ(refused(e), TleField::kEpochYear);
+  e = *r;
+  e.inclination_deg = 180.5;
+  EXPECT_EQ(refused(e), TleField::kInclination);
   // OMM-style designator is written in TLE form
   e = *r;
   std::strcpy(e.intl_designator, "1998-067A");
-  ASSERT_TRUE(format_tle(e, &out));
-  EXPECT_STREQ(out.line1, kIss1);
+  const auto out = format_tle(e);
+  ASSERT_TRUE(out);
+  EXPECT_STREQ(out->line1, kIss1);
 }
 
 namespace {

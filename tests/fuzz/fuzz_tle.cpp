@@ -33,17 +33,18 @@ bool same_within_columns(const ElementSet& a, const ElementSet& b) {
 }
 
 void round_trip(const ElementSet& e) {
-  TleLines lines{};
-  if (!format_tle(e, &lines)) return;  // not representable in the fixed columns: refused, fine
+  const auto written = format_tle(e);
+  if (!written) return;  // not representable in the fixed columns: refused, fine
+  const TleLines& lines = *written;
   FUZZ_CHECK(std::strlen(lines.line1) == 69 && std::strlen(lines.line2) == 69);
   const auto again = parse_tle(lines.line1, 69, lines.line2, 69);
   if (!again) fuzz::check_describe(again.error());
   FUZZ_CHECK(again.has_value());
   if (!same_within_columns(e, *again)) std::fprintf(stderr, "written:\n%s\n%s\n", lines.line1, lines.line2);
   FUZZ_CHECK(same_within_columns(e, *again));
-  TleLines lines2{};
-  FUZZ_CHECK(format_tle(*again, &lines2));
-  FUZZ_CHECK(std::memcmp(&lines, &lines2, sizeof lines) == 0);
+  const auto lines2 = format_tle(*again);
+  FUZZ_CHECK(lines2.has_value());
+  FUZZ_CHECK(std::memcmp(&lines, &*lines2, sizeof lines) == 0);
 }
 
 }  // namespace

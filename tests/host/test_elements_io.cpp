@@ -361,11 +361,11 @@ TEST(elements_roundtrip, OmmToTleAndBackToTheTleResolution) {
 
 TEST(elements_roundtrip, CatalogNumbersPastAlpha5AreRefusedForTleOnly) {
   const auto omm = read_elements(kData / "synthetic.json");
-  TleLines lines;
-  EXPECT_TRUE(format_tle(omm[3], &lines));  // 339999
-  EXPECT_EQ(std::string(lines.line1).substr(2, 5), "Z9999");
-  EXPECT_FALSE(format_tle(omm[4], &lines));  // 340000
-  EXPECT_FALSE(format_tle(omm[5], &lines));  // 999999999
+  const auto lines = format_tle(omm[3]);  // 339999
+  ASSERT_TRUE(lines);
+  EXPECT_EQ(std::string(lines->line1).substr(2, 5), "Z9999");
+  EXPECT_FALSE(format_tle(omm[4]));  // 340000
+  EXPECT_FALSE(format_tle(omm[5]));  // 999999999
   EXPECT_EQ(error_of([&] { (void)format_tle_text(omm); }),
             "SYNTH, \"6-DIGIT\" & <CO> (340000): cannot be written as a TLE: catalog number 340000 is past the TLE "
             "limit 339999 (Alpha-5 Z9999); use an OMM format");

@@ -96,7 +96,7 @@ struct BudgetSettings {
   double hold_interval_s = 0;          // a mount holding each point this long lags rate x this
   double margin = 2.0;                 // beam half-angle = margin x RSS
 };
-Result<bool, BudgetError> validate(const BudgetSettings& s);
+Result<void, BudgetError> validate(const BudgetSettings& s);
 
 // The geometry of one instant, in the station's ENU frame (east, north, up).
 struct Geometry {
@@ -165,8 +165,8 @@ enum class Verdict : std::uint8_t {
   kDominant,     // > 1: the steps are coarser than the prediction error
 };
 const char* to_string(Verdict v);
-// One sentence for a report.
-const char* describe(Verdict v);
+// One sentence for a report (describe() is kept for the error structs).
+const char* explain(Verdict v);
 
 struct Summary {
   std::size_t count;        // samples written

@@ -136,6 +136,6 @@ Result<std::size_t, RecordError> decode_mount_record(const std::uint8_t* data, s
 // kMountRecordBytes into out unchecked; the decoder checks the frame, CRC, reserved bytes, the
 // type and the plan header's rules (validate_plan_header), as the board checks a plan's mount.
 void encode_mount_record_bytes(const MountConfig& m, std::uint8_t* out);
-bool decode_mount_record_plan_rules(const std::uint8_t* data, std::size_t size, MountConfig* out);
+Result<MountConfig, RecordError> decode_mount_record_plan_rules(const std::uint8_t* data, std::size_t size);
 
 }  // namespace lazo

@@ -137,12 +137,12 @@ class Executor {
                                                 const ExecutorConfig& config = {});
   // The same in place (firmware: a static Executor, no 1.5 KB copy on the stack). On error the
   // executor is left done().
-  Result<bool, ExecutorError> reset(const PlanView& plan, const std::int32_t (&start_usteps)[2],
+  Result<void, ExecutorError> reset(const PlanView& plan, const std::int32_t (&start_usteps)[2],
                                     std::int64_t start_t_us, const ExecutorConfig& config = {});
 
   // The next event with t_us < horizon_us, in time order over both axes (axis 0 first at
   // equal times). false: none before the horizon (call again with a later horizon) or done.
-  bool next(std::int64_t horizon_us, StepEvent* ev);
+  [[nodiscard]] bool next(std::int64_t horizon_us, StepEvent* ev);
 
   // The same over a streamed plan (open_plan): keyframes are decoded from its source as the
   // plan is executed, so RAM does not grow with the plan's length. The source must stay
@@ -151,7 +151,7 @@ class Executor {
                                                 const std::int32_t (&start_usteps)[2],
                                                 std::int64_t start_t_us,
                                                 const ExecutorConfig& config = {});
-  Result<bool, ExecutorError> reset(const PlanStream& plan, const std::int32_t (&start_usteps)[2],
+  Result<void, ExecutorError> reset(const PlanStream& plan, const std::int32_t (&start_usteps)[2],
                                     std::int64_t start_t_us, const ExecutorConfig& config = {});
   [[nodiscard]] bool stream_failed() const { return ax_[0].cursor.failed() || ax_[1].cursor.failed(); }
 
@@ -243,7 +243,7 @@ class Executor {
     bool finished = false;
   };
 
-  Result<bool, ExecutorError> setup(const PlanHeader& header, const Keyframe& first,
+  Result<void, ExecutorError> setup(const PlanHeader& header, const Keyframe& first,
                                     const Keyframe& last, const PlanStream* stream,
                                     const std::int32_t (&start_usteps)[2], std::int64_t start_t_us,
                                     const ExecutorConfig& config);

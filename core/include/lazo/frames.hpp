@@ -233,6 +233,7 @@ enum class PointAheadError : std::uint8_t {
   kPropagation,   // the position functor reported failure
   kNoConvergence, // the light time did not settle (non-physical input, e.g. NaN)
 };
+const char* to_string(PointAheadError e);
 
 namespace detail {
 // atan2 for the look-angle hot path: reduction to [0, 1], then atan(j/8) + atan(u) with

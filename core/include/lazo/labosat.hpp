@@ -150,7 +150,7 @@ Result<LabosatHeader, LabosatError> labosat_encode(const LabosatTrack& track,
 
 // ---- Decoder / replay -----------------------------------------------------------------------
 // Checks a header + words the way a careful board would: count, order of times, direction.
-Result<bool, LabosatError> labosat_validate(const LabosatHeader& h, const std::uint32_t* words,
+Result<void, LabosatError> labosat_validate(const LabosatHeader& h, const std::uint32_t* words,
                                             std::size_t n);
 
 // Commanded position in steps (absolute: start + signed steps issued so far).

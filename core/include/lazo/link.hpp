@@ -242,7 +242,7 @@ class LinkClient {
   explicit LinkClient(LinkClientConfig cfg = {}) : cfg_(cfg) {}
 
   // Starts a request (the previous one must be finished). false: payload too long / busy.
-  bool send(LinkType type, const std::uint8_t* payload, std::size_t n, std::int64_t now_us);
+  [[nodiscard]] bool send(LinkType type, const std::uint8_t* payload, std::size_t n, std::int64_t now_us);
   // Bytes waiting to go out (after send, a NAK, a timeout); call consume() once written.
   [[nodiscard]] const std::uint8_t* tx_data() const { return tx_; }
   [[nodiscard]] std::size_t tx_size() const { return tx_n_; }

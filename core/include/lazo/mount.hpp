@@ -69,7 +69,7 @@ struct AxisError {
 inline constexpr double kMaxBacklashDeg = 5.0;
 
 // Checks one axis; `axis` only labels the error.
-Result<bool, AxisError> validate_axis(const AxisConfig& a, std::uint8_t axis);
+Result<void, AxisError> validate_axis(const AxisConfig& a, std::uint8_t axis);
 
 // Microsteps per degree of axis angle (reference mount: 6400 / 360 = 17.78).
 inline double usteps_per_deg(const AxisConfig& a) { return a.microsteps_per_rev() / 360.0; }

@@ -162,7 +162,7 @@ Result<PlanView, PlanFormatError> decode_plan(const std::uint8_t* data, std::siz
 
 // The header rules shared by encoder and decoder (finite numbers, known enums, positive
 // limits, min < max, direction +-1, ...).
-Result<bool, PlanFormatError> validate_plan_header(const PlanHeader& h);
+Result<void, PlanFormatError> validate_plan_header(const PlanHeader& h);
 
 // ---- Streaming decoder ------------------------------------------------------------------------
 // The same decoder as decode_plan() (decode_plan is this code over a memory source), for plans
@@ -187,7 +187,7 @@ class PlanByteReader {
   PlanByteReader() = default;
   PlanByteReader(const PlanSource& src, std::size_t from, std::size_t to) : src_(src), pos(from), end(to) {}
   // LEB128, at most 10 bytes, minimal. false: malformed, past end, or a read failure (io_failed).
-  bool varint(std::uint64_t* out);
+  [[nodiscard]] bool varint(std::uint64_t* out);
   void seek(std::size_t p) { pos = p; }
 
  private:
@@ -221,7 +221,7 @@ class KeyframeReader {
   [[nodiscard]] std::size_t count() const { return n_; }
   [[nodiscard]] std::size_t index() const { return k_; }  // keyframes returned so far
   // The next keyframe; false at the end (index() == count()) or on an error (failed()).
-  bool next(Keyframe* out);
+  [[nodiscard]] bool next(Keyframe* out);
   void rewind();
   [[nodiscard]] bool failed() const { return failed_; }
   [[nodiscard]] const PlanFormatError& error() const { return err_; }
@@ -289,10 +289,10 @@ struct PlanSinkState {
 class PlanEncoder {
  public:
   // Checks the header; writes the preamble, HEAD and the start of KEYS.
-  Result<bool, PlanFormatError> begin(const PlanHeader& header, std::size_t keyframe_count,
+  Result<void, PlanFormatError> begin(const PlanHeader& header, std::size_t keyframe_count,
                                       const PlanSink& sink);
   // The next keyframe (the same checks as encode_plan: range, strictly increasing, step).
-  Result<bool, PlanFormatError> add(const Keyframe& k);
+  Result<void, PlanFormatError> add(const Keyframe& k);
   // After keyframe_count add()s: the windows, the CRCs, the trailer. Returns the plan's length;
   // patches[0] (the total length) and patches[1] (the KEYS length) must then be written.
   Result<std::size_t, PlanFormatError> finish(const EmissionWindow* windows, std::size_t window_count,

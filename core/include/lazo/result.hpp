@@ -1,6 +1,14 @@
 // Result<T, E>: a value or an error, for a core that has no exceptions.
 // Both alternatives are trivially destructible or small PODs in practice; the type is
 // constexpr-friendly and allocation-free. [[nodiscard]] so that errors are never dropped.
+//
+// The core's one error convention:
+// - a function that computes a value returns Result<T, E>; one that only succeeds or fails
+//   returns Result<void, E> (`return {};` on success, `return fail(e);` on failure);
+// - E is an error code enum, or a struct of a `code` enum plus the context (field, offset...);
+// - every error code enum has `const char* to_string(Code)` (a short fixed phrase); every error
+//   struct with context has `std::size_t describe(const Error&, char* out, std::size_t cap)`,
+//   which writes one NUL-terminated line (truncated at cap) and returns its length.
 #pragma once
 
 #include <new>
@@ -37,6 +45,25 @@ class [[nodiscard]] Result {
   bool ok_;
   union {
     T value_;
+    E error_;
+  };
+};
+
+// Success or an error, nothing else: what a check or a step that produces no value returns.
+template <class E>
+class [[nodiscard]] Result<void, E> {
+ public:
+  static_assert(std::is_trivially_destructible_v<E>, "core Result holds trivially destructible types only");
+  constexpr Result() : ok_(true) {}                                    // success: `return {};`
+  constexpr Result(Unexpected<E> e) : ok_(false), error_(e.error) {}  // NOLINT: implicit by design
+
+  [[nodiscard]] constexpr bool has_value() const { return ok_; }
+  constexpr explicit operator bool() const { return ok_; }
+  constexpr const E& error() const { return error_; }
+
+ private:
+  bool ok_;
+  union {  // left unset on success, as Result<T, E> leaves the unused alternative
     E error_;
   };
 };

@@ -32,7 +32,7 @@ class TextWriter {
 // the result is the double nearest to the decimal value when it has at most 15 significant
 // digits and |exponent| <= 22 (Clinger's fast path), which covers every TLE field.
 // extra_exp10 scales the value by 10^extra_exp10. Returns false on any other text.
-bool parse_decimal(const char* s, std::size_t n, int extra_exp10, double* out);
+[[nodiscard]] bool parse_decimal(const char* s, std::size_t n, int extra_exp10, double* out);
 
 // Exact 10^k for 0 <= k <= 22 as a double.
 double exact_pow10(int k);

@@ -87,7 +87,7 @@ Result<ElementSet, TleError> parse_tle(const char* line1, std::size_t len1, cons
                                        std::size_t len2, const TleOptions& opt = {});
 
 // Writes the two 69-column lines (with valid checksums, NUL-terminated) of an element set.
-// Fails (returns false) when a value is not representable in the fixed columns (catalog
+// Fails (with the offending field) when a value is not representable in the fixed columns (catalog
 // number > 339999, eccentricity >= 1, inclination outside 0..180 deg, mean motion >= 100
 // rev/day, exponent out of range...). RAAN, argument of perigee and mean anomaly outside
 // 0..360 deg (legal in OMM) are written modulo 360.
@@ -95,7 +95,7 @@ struct TleLines {
   char line1[70];
   char line2[70];
 };
-bool format_tle(const ElementSet& e, TleLines* out);
+Result<TleLines, TleField> format_tle(const ElementSet& e);
 
 // Streaming reader of a whole TLE text (2-line or 3-line sets, optional "0 " name prefix,
 // LF / CRLF / CR line ends, blank lines, '#' comment lines). Call next() until it returns kEnd.
@@ -105,7 +105,7 @@ class TleReader {
   enum class Step : std::uint8_t { kElementSet, kError, kEnd };
   // On kElementSet fills *out; on kError fills *err and *err_line (1-based line number in the
   // text of the line the error is in). After an error the reader skips to the next set.
-  Step next(ElementSet* out, TleError* err, std::uint32_t* err_line);
+  [[nodiscard]] Step next(ElementSet* out, TleError* err, std::uint32_t* err_line);
 
  private:
   bool read_line(const char** begin, std::size_t* len);

@@ -92,7 +92,10 @@ class PlanStore {
     std::uint8_t rec[kMountRecordBytes];
     for (std::uint32_t c = 0; c < 2; ++c) {
       if (!b_.eeprom_read(mount_addr(c), rec, sizeof rec)) continue;
-      if (decode_mount_record_plan_rules(rec, sizeof rec, m)) return true;
+      const auto stored = decode_mount_record_plan_rules(rec, sizeof rec);
+      if (!stored) continue;
+      *m = *stored;
+      return true;
     }
     return false;
   }
