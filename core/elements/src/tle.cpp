@@ -290,66 +290,45 @@ bool format_alpha5(std::uint32_t id, char* five) {
   return true;
 }
 
-Result<ElementSet, TleError> parse_tle(const char* line1, std::size_t len1, const char* line2,
-                                       std::size_t len2, const TleOptions& opt) {
-  len1 = strip_eol(line1, len1);
-  len2 = strip_eol(line2, len2);
-  const Line l1(line1, len1), l2(line2, len2);
-  ElementSet e;
+namespace {
 
-  // Shape of both lines first: length, line number, trailing text, checksum.
-  const Line* lines[2] = {&l1, &l2};
-  for (std::uint8_t k = 0; k < 2; ++k) {
-    const Line& l = *lines[k];
-    const std::uint8_t no = static_cast<std::uint8_t>(k + 1);
-    if (l.size() < kTleColumns) {
-      TleError er = make_error(TleErrorCode::kTooShort, TleField::kLine, no, Span{1, 69});
-      er.actual = static_cast<std::uint8_t>(l.size() > 255 ? 255 : l.size());
-      return fail(er);
-    }
-    if (l.col(1) != static_cast<char>('0' + no)) {
-      TleError er = make_error(TleErrorCode::kBadLineNumber, TleField::kLineNumber, no, kColLineNo, l.at(kColLineNo), 1);
-      er.expected = no;
-      return fail(er);
-    }
-    if (!opt.allow_trailing_text) {
-      for (std::size_t c = kTleColumns + 1; c <= l.size(); ++c) {
-        if (l.col(c) != ' ' && l.col(c) != '\t') {
-          return fail(make_error(TleErrorCode::kTrailingText, TleField::kLine, no,
-                                 Span{70, static_cast<std::uint8_t>(l.size() > 255 ? 255 : l.size())},
-                                 l.at(Span{70, 70}), l.size() - kTleColumns));
-        }
-      }
-    }
-    if (opt.verify_checksum) {
-      const char c = l.col(69);
-      const int expected = tle_checksum(l.at(Span{1, 1}), 68);
-      if (!is_digit(c) || c - '0' != expected) {
-        TleError er = make_error(TleErrorCode::kChecksum, TleField::kChecksum, no, kColChecksum, l.at(kColChecksum), 1);
-        er.expected = static_cast<std::uint8_t>(expected);
-        er.actual = static_cast<std::uint8_t>(is_digit(c) ? c - '0' : 255);
-        if (!is_digit(c)) er.code = TleErrorCode::kExpectedDigits, er.expected = 1;
-        return fail(er);
+// Shape of one line: length, line number, trailing text, checksum.
+Result<void, TleError> check_line_shape(const Line& l, std::uint8_t no, const TleOptions& opt) {
+  if (l.size() < kTleColumns) {
+    TleError er = make_error(TleErrorCode::kTooShort, TleField::kLine, no, Span{1, 69});
+    er.actual = static_cast<std::uint8_t>(l.size() > 255 ? 255 : l.size());
+    return fail(er);
+  }
+  if (l.col(1) != static_cast<char>('0' + no)) {
+    TleError er = make_error(TleErrorCode::kBadLineNumber, TleField::kLineNumber, no, kColLineNo, l.at(kColLineNo), 1);
+    er.expected = no;
+    return fail(er);
+  }
+  if (!opt.allow_trailing_text) {
+    for (std::size_t c = kTleColumns + 1; c <= l.size(); ++c) {
+      if (l.col(c) != ' ' && l.col(c) != '\t') {
+        return fail(make_error(TleErrorCode::kTrailingText, TleField::kLine, no,
+                               Span{70, static_cast<std::uint8_t>(l.size() > 255 ? 255 : l.size())},
+                               l.at(Span{70, 70}), l.size() - kTleColumns));
       }
     }
   }
-
-  // Line 1
-  if (!parse_alpha5(l1.at(kColCatalog), &e.norad_id))
-    return fail(make_error(TleErrorCode::kBadNumber, TleField::kCatalogNumber, 1, kColCatalog, l1.at(kColCatalog), 5));
-  e.classification = l1.col(8) == ' ' ? 'U' : l1.col(8);
-  if (e.classification != 'U' && e.classification != 'C' && e.classification != 'S')
-    return fail(make_error(TleErrorCode::kOutOfRange, TleField::kClassification, 1, kColClass, l1.at(kColClass), 1));
-  for (std::size_t i = 0; i < Line::width(kColIntl); ++i) {
-    const auto c = static_cast<unsigned char>(l1.at(kColIntl)[i]);
-    if (c < 0x20 || c > 0x7E) {  // e.g. a NUL, which would silently cut the designator
-      TleError err = make_error(TleErrorCode::kBadCharacter, TleField::kIntlDesignator, 1, kColIntl, l1.at(kColIntl), 0);
-      err.actual = c;
-      return fail(err);
+  if (opt.verify_checksum) {
+    const char c = l.col(69);
+    const int expected = tle_checksum(l.at(Span{1, 1}), 68);
+    if (!is_digit(c) || c - '0' != expected) {
+      TleError er = make_error(TleErrorCode::kChecksum, TleField::kChecksum, no, kColChecksum, l.at(kColChecksum), 1);
+      er.expected = static_cast<std::uint8_t>(expected);
+      er.actual = static_cast<std::uint8_t>(is_digit(c) ? c - '0' : 255);
+      if (!is_digit(c)) er.code = TleErrorCode::kExpectedDigits, er.expected = 1;
+      return fail(er);
     }
   }
-  trim_copy(l1.at(kColIntl), Line::width(kColIntl), e.intl_designator, kDesignatorCapacity);
+  return {};
+}
 
+// Epoch: two-digit year (57..99 -> 19xx) and day of year with fraction, to the microsecond.
+Result<Instant, TleError> parse_epoch(const Line& l1) {
   std::uint32_t yy = 0;
   if (!is_digit(l1.col(19)) || !is_digit(l1.col(20)) || !parse_uint_field(l1.at(kColEpochYear), 2, &yy, false)) {
     TleError er = make_error(TleErrorCode::kExpectedDigits, TleField::kEpochYear, 1, kColEpochYear, l1.at(kColEpochYear), 2);
@@ -390,8 +369,29 @@ Result<ElementSet, TleError> parse_tle(const char* line1, std::size_t len1, cons
       return fail(make_error(TleErrorCode::kOutOfRange, TleField::kEpochDay, 1, kColEpochDay, s, n));
     const std::int64_t frac_us = frac8 * 864 + (rest * 864 + rest_scale / 2) / rest_scale;
     const std::int64_t jan1 = days_from_civil(year, 1, 1);
-    e.epoch = Instant{(jan1 + day - 1) * kMicrosPerDay + frac_us};
+    return Instant{(jan1 + day - 1) * kMicrosPerDay + frac_us};
   }
+}
+
+// Line 1: catalog number, classification, designator, epoch, drag terms, element set number.
+Result<void, TleError> parse_line1(const Line& l1, ElementSet& e) {
+  if (!parse_alpha5(l1.at(kColCatalog), &e.norad_id))
+    return fail(make_error(TleErrorCode::kBadNumber, TleField::kCatalogNumber, 1, kColCatalog, l1.at(kColCatalog), 5));
+  e.classification = l1.col(8) == ' ' ? 'U' : l1.col(8);
+  if (e.classification != 'U' && e.classification != 'C' && e.classification != 'S')
+    return fail(make_error(TleErrorCode::kOutOfRange, TleField::kClassification, 1, kColClass, l1.at(kColClass), 1));
+  for (std::size_t i = 0; i < Line::width(kColIntl); ++i) {
+    const auto c = static_cast<unsigned char>(l1.at(kColIntl)[i]);
+    if (c < 0x20 || c > 0x7E) {  // e.g. a NUL, which would silently cut the designator
+      TleError err = make_error(TleErrorCode::kBadCharacter, TleField::kIntlDesignator, 1, kColIntl, l1.at(kColIntl), 0);
+      err.actual = c;
+      return fail(err);
+    }
+  }
+  trim_copy(l1.at(kColIntl), Line::width(kColIntl), e.intl_designator, kDesignatorCapacity);
+
+  if (auto ep = parse_epoch(l1); ep) e.epoch = *ep;
+  else return fail(ep.error());
   if (!parse_decimal(l1.at(kColNdot), Line::width(kColNdot), 0, &e.mean_motion_dot_rev_day2))
     return fail(make_error(TleErrorCode::kBadNumber, TleField::kMeanMotionDot, 1, kColNdot, l1.at(kColNdot), 10));
   if (!parse_implied_exponent(l1.at(kColNddot), &e.mean_motion_ddot_rev_day3))
@@ -407,7 +407,11 @@ Result<ElementSet, TleError> parse_tle(const char* line1, std::size_t len1, cons
   if (!parse_uint_field(l1.at(kColElsetNo), 4, &e.element_set_no, true))
     return fail(make_error(TleErrorCode::kBadNumber, TleField::kElementSetNo, 1, kColElsetNo, l1.at(kColElsetNo), 4));
 
-  // Line 2
+  return {};
+}
+
+// Line 2: catalog number (must match line 1), the angles, eccentricity, mean motion, revolution.
+Result<void, TleError> parse_line2(const Line& l2, ElementSet& e) {
   std::uint32_t id2 = 0;
   if (!parse_alpha5(l2.at(kColCatalog), &id2))
     return fail(make_error(TleErrorCode::kBadNumber, TleField::kCatalogNumber, 2, kColCatalog, l2.at(kColCatalog), 5));
@@ -457,6 +461,22 @@ Result<ElementSet, TleError> parse_tle(const char* line1, std::size_t len1, cons
     return fail(make_error(TleErrorCode::kOutOfRange, TleField::kMeanMotion, 2, kColMeanMotion, l2.at(kColMeanMotion), 11));
   if (!parse_uint_field(l2.at(kColRev), 5, &e.rev_at_epoch, true))
     return fail(make_error(TleErrorCode::kBadNumber, TleField::kRevNumber, 2, kColRev, l2.at(kColRev), 5));
+  return {};
+}
+
+}  // namespace
+
+Result<ElementSet, TleError> parse_tle(const char* line1, std::size_t len1, const char* line2,
+                                       std::size_t len2, const TleOptions& opt) {
+  len1 = strip_eol(line1, len1);
+  len2 = strip_eol(line2, len2);
+  const Line l1(line1, len1), l2(line2, len2);
+  // The shape of both lines first (length, line number, trailing text, checksum), then the fields.
+  if (auto r = check_line_shape(l1, 1, opt); !r) return fail(r.error());
+  if (auto r = check_line_shape(l2, 2, opt); !r) return fail(r.error());
+  ElementSet e;
+  if (auto r = parse_line1(l1, e); !r) return fail(r.error());
+  if (auto r = parse_line2(l2, e); !r) return fail(r.error());
   return e;
 }
 
