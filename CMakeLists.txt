@@ -57,8 +57,10 @@ if(NOT LAZO_CORE_ONLY)
 endif()
 
 # The STM32F103 firmware images (cortex-m3 preset: arm-none-eabi, core only otherwise).
+# And the Cortex-M3 images of the QEMU checks (tests/qemu), on the same core and firmware app.
 if(LAZO_CORE_ONLY AND CMAKE_SYSTEM_PROCESSOR STREQUAL "arm")
   add_subdirectory(firmware/boards/stm32f103)
+  add_subdirectory(tests/qemu/target)
 endif()
 if(LAZO_FUZZ)
   add_subdirectory(tests/fuzz)

@@ -1,13 +1,13 @@
 # lazo — the two commands of the README:
 #   make run    installs what is needed, builds, and runs the main job on bundled data
 #   make test   installs what is needed, builds, and runs every test (what CI runs)
-# Other targets: build, test-release, test-sanitize, cross, bench, bench-look, fuzz, fuzz-merge, docs-examples, clean.
+# Other targets: check, build, test-release, test-sanitize, cross, bench, bench-look, fuzz, fuzz-merge, docs-examples, clean.
 
 JOBS ?= $(shell nproc)
 BUILD := build/release
 LAZO := $(BUILD)/bin/lazo
 
-.PHONY: run test bootstrap build test-release test-sanitize cross bench bench-look fuzz fuzz-merge clean
+.PHONY: run test check bootstrap build test-release test-sanitize cross bench bench-look fuzz fuzz-merge clean
 
 bootstrap:
 	@scripts/bootstrap
@@ -22,7 +22,16 @@ run: build
 test: bootstrap
 	@scripts/run-tests
 
-test-release: build
+# The developer's loop (docs/reliability.md, "CI time"): an incremental release build of what it
+# runs, then the core and host unit tests and the CLI bad-input table (in-process). No bootstrap:
+# it is for a checkout that has run `make run` or `make test` once.
+check:
+	@cmake --preset release >/dev/null
+	@cmake --build --preset release -j $(JOBS) --target lazo_check_tests
+	@ctest --preset release -j $(JOBS) -R '^(core|host)\.|^tools\.bad_input'
+
+# The QEMU checks (ctest -L qemu) run the images of the cortex-m3 build.
+test-release: build cross
 	@ctest --preset release -j $(JOBS)
 
 test-sanitize: bootstrap

@@ -20,12 +20,23 @@ endif()
 
 find_program(LAZO_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 
-# The programs whose tests run for many seconds of wall time (real-time rotator runs, board
-# processes paced against the clock): ctest -j starts the highest COST first, so they overlap
-# the short ones instead of forming a tail (a fresh clone has no timing history).
-set(LAZO_LONG_TEST_PROGRAMS tools_test_cli_track firmware_test_board_e2e firmware_test_legacy firmware_test_labosat_boundary
-  firmware_test_board_elements firmware_test_easycomm_board firmware_test_board_cli firmware_test_board_gps
-  tools_test_cli_simulate)
+# How ctest sees a GoogleTest program. By default one ctest entry per program (a long one split
+# into shards, below): every case of a program in one process, which under the sanitizers
+# saves a ~0.2 s start per case and the build-time listing of the cases. ctest -R then selects
+# programs ("core.sgp4" is tests/core/test_sgp4.cpp); one case: the program with --gtest_filter
+# (build/release/tests/core_test_sgp4 --gtest_filter='Sgp4.*'), or configure with
+# -DLAZO_CTEST_PER_CASE=ON for one entry per case (gtest_discover_tests).
+option(LAZO_CTEST_PER_CASE "One ctest entry per GoogleTest case instead of per program" OFF)
+# Programs split into shards (GTEST_TOTAL_SHARDS: every case in exactly one shard), so that
+# ctest -j 2 overlaps their halves instead of waiting for one long process, with the seconds a
+# shard takes under ASan + UBSan as COST: ctest starts the highest COST first, so the long ones
+# overlap the short ones instead of forming a tail (a fresh clone has no timing history).
+# Programs not listed: one shard, COST 1.
+set(LAZO_TEST_SHARDS
+  tools_test_bad_input=4:60 tools_test_cli_track=2:60 tools_test_cli_simulate=2:40 tools_test_cli_plan=2:20
+  firmware_test_board_e2e=2:30 firmware_test_legacy=1:30 firmware_test_labosat_boundary=2:40
+  firmware_test_board_elements=1:20 firmware_test_easycomm_board=1:30 firmware_test_board_cli=2:30
+  firmware_test_board_gps=1:20 extended_test_simulate_truth=1:20)
 
 # What the release step of CI builds and runs (scripts/run-tests): the tests whose results are
 # about the optimized reference build -- core numerics, the extended accuracy tier, the QEMU
@@ -33,6 +44,10 @@ set(LAZO_LONG_TEST_PROGRAMS tools_test_cli_track firmware_test_board_e2e firmwar
 # programs run under the sanitizers instead.
 add_custom_target(lazo_reference_tests)
 add_dependencies(lazo_reference_tests lazo)
+# What `make check` builds and runs: the core and host unit tests and the in-process CLI table
+# (tests/tools/test_bad_input.cpp), with lazo for the table's real-process cases.
+add_custom_target(lazo_check_tests)
+add_dependencies(lazo_check_tests lazo)
 foreach(dir ${LAZO_TEST_DIRS})
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
   foreach(src ${tests})
@@ -40,16 +55,25 @@ foreach(dir ${LAZO_TEST_DIRS})
     set(target ${dir}_${name})
     add_executable(${target} ${src})
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    target_link_libraries(${target} PRIVATE lazo::host GTest::gtest GTest::gtest_main lazo_warnings)
+    # Core tests link only the core: a change in host/ does not relink them.
+    if(dir STREQUAL "core")
+      target_link_libraries(${target} PRIVATE lazo::core GTest::gtest GTest::gtest_main lazo_warnings)
+    else()
+      target_link_libraries(${target} PRIVATE lazo::host GTest::gtest GTest::gtest_main lazo_warnings)
+      add_dependencies(${target} lazo)
+    endif()
     target_compile_definitions(${target} PRIVATE
       LAZO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
       LAZO_BINARY_DIR="${CMAKE_BINARY_DIR}"
       LAZO_CLI="$<TARGET_FILE:lazo>"
       LAZO_DATA_DIR="${LAZO_DATA_DIR}"
       LAZO_PYTHON="${LAZO_SYSTEM_PYTHON}")
-    add_dependencies(${target} lazo)
     if(target STREQUAL "tools_test_visibility")
       # Calls the lighting/magnitude functions of the commands directly (pass_select.hpp).
+      target_link_libraries(${target} PRIVATE lazo_cli)
+    endif()
+    if(target STREQUAL "tools_test_bad_input")
+      # Runs its table in-process through lazo::cli::run (tools/cli_in_process.hpp).
       target_link_libraries(${target} PRIVATE lazo_cli)
     endif()
     if(dir STREQUAL "firmware")
@@ -57,12 +81,35 @@ foreach(dir ${LAZO_TEST_DIRS})
       target_compile_definitions(${target} PRIVATE LAZO_BOARD="$<TARGET_FILE:lazo-board>")
       add_dependencies(${target} lazo-board)
     endif()
+    set(shards 1)
     set(cost 1)
-    if(target IN_LIST LAZO_LONG_TEST_PROGRAMS)
-      set(cost 1000)
+    foreach(entry ${LAZO_TEST_SHARDS})
+      if(entry MATCHES "^${target}=([0-9]+):([0-9]+)$")
+        set(shards ${CMAKE_MATCH_1})
+        set(cost ${CMAKE_MATCH_2})
+      endif()
+    endforeach()
+    if(LAZO_CTEST_PER_CASE)
+      gtest_discover_tests(${target} TEST_PREFIX "${dir}." DISCOVERY_TIMEOUT 60
+        PROPERTIES LABELS ${dir} COST ${cost})
+    else()
+      string(REGEX REPLACE "^test_" "" short ${name})  # tests/core/test_sgp4.cpp: core.sgp4
+      if(shards EQUAL 1)
+        add_test(NAME ${dir}.${short} COMMAND ${target} --gtest_brief=1)
+        set_tests_properties(${dir}.${short} PROPERTIES LABELS ${dir} COST ${cost})
+      else()
+        math(EXPR last "${shards} - 1")
+        foreach(k RANGE ${last})
+          math(EXPR n "${k} + 1")
+          add_test(NAME ${dir}.${short}.${n}of${shards} COMMAND ${target} --gtest_brief=1)
+          set_tests_properties(${dir}.${short}.${n}of${shards} PROPERTIES LABELS ${dir} COST ${cost}
+            ENVIRONMENT "GTEST_TOTAL_SHARDS=${shards};GTEST_SHARD_INDEX=${k}")
+        endforeach()
+      endif()
     endif()
-    gtest_discover_tests(${target} TEST_PREFIX "${dir}." DISCOVERY_TIMEOUT 60
-      PROPERTIES LABELS ${dir} COST ${cost})
+    if(dir STREQUAL "core" OR dir STREQUAL "host" OR target STREQUAL "tools_test_bad_input")
+      add_dependencies(lazo_check_tests ${target})
+    endif()
     if(dir STREQUAL "core" OR dir STREQUAL "extended")
       add_dependencies(lazo_reference_tests ${target})
     endif()
@@ -99,6 +146,7 @@ add_test(NAME core.freestanding_check_detects_heap
           -P ${CMAKE_SOURCE_DIR}/cmake/check_freestanding.cmake)
 set_tests_properties(core.freestanding_check_detects_heap PROPERTIES WILL_FAIL TRUE)
 add_dependencies(lazo_reference_tests lazo_freestanding_canary)
+add_dependencies(lazo_check_tests lazo_freestanding_canary)
 add_subdirectory(qemu)
 
 # The firmware app library obeys the same rules as the core (it links into the STM32 image).

@@ -55,6 +55,11 @@ std::string join(const std::vector<std::string>& v, const char* sep) {
 
 }  // namespace
 
+void forget_config_defaults() {
+  specs().clear();
+  origins().clear();
+}
+
 void need_option(CLI::App* sub, const std::string& option) { specs()[sub].needed.push_back(option); }
 
 void satellite_defaults(CLI::App* sub, SatCount count, bool required, const std::string& all_flag) {

@@ -37,6 +37,9 @@ void satellite_defaults(CLI::App* sub, SatCount count, bool required, const std:
 // Defaults apply to sub only when `when()` holds after parsing (upload: in elements mode).
 void defaults_when(CLI::App* sub, std::function<bool()> when);
 
+// Forgets every registration and origin above (run.hpp: a new command line in the same process).
+void forget_config_defaults();
+
 // Fills sub's missing options from the config and checks the needed ones (InputError).
 void apply_config_defaults(CLI::App& sub);
 

@@ -8,6 +8,7 @@
 #include "lazo/host/config.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/host/version.hpp"
+#include "run.hpp"
 #include "usage.hpp"
 
 namespace {
@@ -19,7 +20,10 @@ std::string first_line(const std::string& s) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int lazo::cli::run(int argc, char** argv) {
+  // State a previous run in this process left (the tests call run() many times).
+  lazo::cli::set_output_zone(lazo::host::TimeZone{});
+  lazo::cli::forget_config_defaults();
   CLI::App app{"lazo: open-loop satellite tracking for two-axis mounts", "lazo"};
   app.set_version_flag("--version", lazo::host::version_string());
   app.require_subcommand(1);

@@ -2,6 +2,9 @@
 # (numerics.cpp) built for the host and for Cortex-M3, run on qemu-system-arm -M mps2-an385
 # with semihosting, outputs compared (compare.cpp). Registered only when qemu-system-arm and
 # arm-none-eabi-g++ exist; skipped under the sanitizers (the target code is what is tested).
+# The Cortex-M3 images are built by the cortex-m3 preset (tests/qemu/target, on the core the
+# STM32 images use, compiled once): `make cross` or scripts/run-tests before these tests;
+# without the images each test fails naming them.
 find_program(LAZO_QEMU_ARM qemu-system-arm)
 find_program(LAZO_ARM_GXX arm-none-eabi-g++)
 if(NOT LAZO_QEMU_ARM OR NOT LAZO_ARM_GXX OR LAZO_SANITIZE)
@@ -10,26 +13,15 @@ if(NOT LAZO_QEMU_ARM OR NOT LAZO_ARM_GXX OR LAZO_SANITIZE)
 endif()
 message(STATUS "lazo: QEMU Cortex-M3 checks ON (${LAZO_QEMU_ARM})")
 
-include(ExternalProject)
-set(LAZO_QEMU_TARGET_BUILD_TYPE MinSizeRel CACHE STRING
-    "Build type of core in the QEMU image (MinSizeRel = the firmware's)")
-set(target_bin ${CMAKE_CURRENT_BINARY_DIR}/target)
-ExternalProject_Add(lazo_qemu_image
-  SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/target
-  BINARY_DIR ${target_bin}
-  CMAKE_ARGS -G Ninja
-             -DCMAKE_TOOLCHAIN_FILE=${CMAKE_SOURCE_DIR}/cmake/arm-none-eabi.cmake
-             -DCMAKE_BUILD_TYPE=${LAZO_QEMU_TARGET_BUILD_TYPE}
-  BUILD_ALWAYS ON
-  INSTALL_COMMAND ""
-  BUILD_BYPRODUCTS ${target_bin}/lazo_numerics_m3.elf ${target_bin}/lazo_tracker_stack_m3.elf)
+set(LAZO_QEMU_IMAGE_DIR ${CMAKE_SOURCE_DIR}/build/cortex-m3/tests/qemu/target CACHE PATH
+    "Where the cortex-m3 preset builds the QEMU images (tests/qemu/target)")
+set(target_bin ${LAZO_QEMU_IMAGE_DIR})
 set(LAZO_QEMU_IMAGE ${target_bin}/lazo_numerics_m3.elf)
 
 add_executable(lazo_numerics_host numerics.cpp io_host.cpp)
 target_link_libraries(lazo_numerics_host PRIVATE lazo::core lazo_warnings)
 add_executable(lazo_qemu_compare compare.cpp)
 target_link_libraries(lazo_qemu_compare PRIVATE lazo_warnings)
-add_dependencies(lazo_numerics_host lazo_qemu_image)
 add_dependencies(lazo_reference_tests lazo_numerics_host lazo_qemu_compare)
 
 set(work ${CMAKE_CURRENT_BINARY_DIR}/out)

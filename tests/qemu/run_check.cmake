@@ -5,6 +5,11 @@
 # Every exit status is checked: a QEMU run that faults, hangs (ctest timeout) or returns
 # non-zero fails the test. MODE=exit checks that the image's return value (0, 3) is QEMU's.
 set(qemu_cmd "${QEMU}" -M mps2-an385 -cpu cortex-m3 -nographic -monitor none -serial null)
+# The images come from the cortex-m3 preset's build (tests/qemu/CMakeLists.txt).
+if(NOT EXISTS "${IMAGE}")
+  message(FATAL_ERROR "no Cortex-M3 image ${IMAGE}: build the cortex-m3 preset first "
+                      "(make cross, or cmake --preset cortex-m3 && cmake --build --preset cortex-m3)")
+endif()
 if(MODE STREQUAL "exit")
   foreach(code 3 0)
     execute_process(

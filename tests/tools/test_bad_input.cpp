@@ -1,7 +1,10 @@
 // Bad input for every command and option of the `lazo` CLI, table-driven (issue 9): each case
 // is a valid invocation with ONE option given a bad value (a malformed time, an out-of-range
 // or non-numeric number, a missing / unreadable / directory / empty / huge / wrong-format
-// file, an unknown name), run through the shell as a user would. Every case must
+// file, an unknown name). The cases run in this process (cli_in_process.hpp: lazo::cli::run
+// with stdout and stderr captured; a sanitizer build of lazo costs ~0.2 s per process start,
+// ~1,300 cases); one case per command word, and the ones writing to /dev/full, also run as the
+// real `lazo` process through the shell (BadInputProcess). Every case must
 //   - exit 2 (1 where the world fails: a write that cannot complete), never by a signal;
 //   - print exactly one line on stderr, "lazo: ...", naming the option or the file, never
 //     "internal error";
@@ -31,11 +34,13 @@
 #include "lazo/crc32.hpp"
 #include "lazo/labosat.hpp"
 #include "lazo/plan_format.hpp"
+#include "tools/cli_in_process.hpp"
 #include "tools/cli_runner.hpp"
 #include "tools/tle_history.hpp"
 
 namespace fs = std::filesystem;
 using lazo::test::run_lazo;
+using lazo::test::run_lazo_in_process;
 using lazo::test::slurp;
 
 namespace {
@@ -47,8 +52,8 @@ const std::string kMounts = kSrc + "/data/mounts.toml";
 const std::string kGoodStation = "-34.587353,-58.520116,25";
 
 // ---- Fixture files ---------------------------------------------------------------------------
-// Inputs live in one directory shared by the test processes (ctest runs every case as its own
-// process), made once per build of lazo and atomically (renamed into place). Outputs go to a
+// Inputs live in one directory shared by the test processes (ctest may run shards of the table
+// at once), made once per build of lazo and atomically (renamed into place). Outputs go to a
 // directory of each process, "{OUT}" in the table.
 std::string fixture_dir() {
   static const std::string d = [] {
@@ -776,9 +781,9 @@ void ensure_fixture() {
   }
   fs::create_directories(at(f.plot_directory));
   const std::string plan = plan_args();
-  const auto n = run_lazo(plan + " -o " + at(f.plan));
+  const auto n = run_lazo_in_process(plan + " -o " + at(f.plan));
   ASSERT_EQ(n.rc, 0) << n.err;
-  const auto l = run_lazo(plan + " --format labosat-v1 -o " + at(f.labosat));
+  const auto l = run_lazo_in_process(plan + " --format labosat-v1 -o " + at(f.labosat));
   ASSERT_EQ(l.rc, 0) << l.err;
   std::string p = slurp(at(f.plan));
   write(at(f.plan_truncated), p.substr(0, p.size() / 2));
@@ -806,16 +811,14 @@ std::string fresh_out_dir() {
 // `lazo fetch --catnr/--group/--name` asks CelesTrak: here a closed local port instead.
 void set_offline_peers() { ::setenv("LAZO_CELESTRAK_URL", ("http://" + kClosed + "/gp.php").c_str(), 1); }
 
-class BadInput : public ::testing::TestWithParam<Case> {};
-
-TEST_P(BadInput, ExitsWithOneLineNamingTheProblem) {
-  const Case& c = GetParam();
+// The checks of one case, run in this process or as the `lazo` process.
+void check_case(const Case& c, bool as_process) {
   ASSERT_NO_FATAL_FAILURE(ensure_fixture());
   set_offline_peers();
   const std::string out = fresh_out_dir();
   const std::string args = replace_all(c.args, "{OUT}", out);
-  const auto r = run_lazo(args, c.stdout_redirect);
-  SCOPED_TRACE("lazo " + args);
+  const auto r = as_process ? run_lazo(args, c.stdout_redirect) : run_lazo_in_process(args);
+  SCOPED_TRACE("lazo " + args + (as_process ? " (process)" : " (in-process)"));
   EXPECT_EQ(r.rc, c.rc) << r.err;
   ASSERT_FALSE(r.err.empty());
   EXPECT_EQ(r.err.back(), '\n') << r.err;
@@ -836,7 +839,36 @@ TEST_P(BadInput, ExitsWithOneLineNamingTheProblem) {
   fs::remove_all(out);
 }
 
+// One case per command word (the table's first of each, also the unknown command and none at
+// all) as the real process: the exit status main returns, the flush of stdout at exit and the
+// process's start-up stay covered. (The cases with a stdout redirection run as processes in
+// BadInput already.)
+std::vector<Case> process_cases() {
+  std::vector<Case> out;
+  std::map<std::string, bool> seen;
+  for (const Case& c : cases()) {
+    const std::string word = c.args.substr(0, c.args.find(' '));
+    if (c.stdout_redirect.empty() && !seen[word]) {
+      out.push_back(c);
+      seen[word] = true;
+    }
+  }
+  return out;
+}
+
+class BadInput : public ::testing::TestWithParam<Case> {};
+
+// Redirections are the shell's: those cases run as processes only (BadInputProcess).
+TEST_P(BadInput, ExitsWithOneLineNamingTheProblem) { check_case(GetParam(), !GetParam().stdout_redirect.empty()); }
+
 INSTANTIATE_TEST_SUITE_P(Cli, BadInput, ::testing::ValuesIn(cases()),
+                         [](const ::testing::TestParamInfo<Case>& i) { return i.param.name; });
+
+class BadInputProcess : public ::testing::TestWithParam<Case> {};
+
+TEST_P(BadInputProcess, ExitsWithOneLineNamingTheProblem) { check_case(GetParam(), true); }
+
+INSTANTIATE_TEST_SUITE_P(Cli, BadInputProcess, ::testing::ValuesIn(process_cases()),
                          [](const ::testing::TestParamInfo<Case>& i) { return i.param.name; });
 
 // The valid invocation of each table entry works: every bad case differs from it in one value.
@@ -845,7 +877,7 @@ TEST(BadInputTable, GoodInvocationsSucceed) {
   set_offline_peers();
   for (const Command& c : commands()) {
     const std::string out = fresh_out_dir();
-    const auto r = run_lazo(replace_all(render(command_of(c.label), c.good), "{OUT}", out));
+    const auto r = run_lazo_in_process(replace_all(render(command_of(c.label), c.good), "{OUT}", out));
     EXPECT_EQ(r.err.find("internal error"), std::string::npos) << c.label << ": " << r.err;
     if (!c.peer.empty()) {
       // It gets as far as the connection, and fails there in one line naming the endpoint.
@@ -860,6 +892,45 @@ TEST(BadInputTable, GoodInvocationsSucceed) {
     }
     fs::remove_all(out);
   }
+}
+
+// A run in this process leaves nothing the next one sees: after a run with --tz and one whose
+// --sat came from a config's [defaults], a plain command line prints what the `lazo` process
+// prints (stdout, stderr, exit status), not times in the previous zone or an error naming the
+// previous run's config.
+TEST(BadInputTable, InProcessRunsLeaveNoStateBehind) {
+  const std::string cfg = lazo::test::write_temp(
+      "stale_origin.toml", "[station.home]\nlatitude = -34.587353\nlongitude = -58.520116\nheight_m = 25\n"
+                           "[defaults]\nstation = \"home\"\nsatellites = [\"nosuch\"]\nelements = \"" + kTle + "\"\n");
+  const std::string window = " --from 2022-08-22T00:00:00Z --hours 12";
+  const std::string plain = "passes --elements " + kTle + " --sat iss --station " + kGoodStation + window;
+  const std::string unmatched = "passes --elements " + kTle + " --sat nosuch --station " + kGoodStation + window;
+
+  const auto zoned = run_lazo_in_process(plain + " --tz America/Argentina/Buenos_Aires");
+  ASSERT_EQ(zoned.rc, 0) << zoned.err;
+  ASSERT_NE(zoned.out.find("aos_local"), std::string::npos) << zoned.out;
+  const auto after_zone = run_lazo_in_process(plain), process_plain = run_lazo(plain);
+  EXPECT_EQ(after_zone.rc, process_plain.rc);
+  EXPECT_EQ(after_zone.out, process_plain.out);
+  EXPECT_NE(after_zone.out.find("aos_utc"), std::string::npos) << after_zone.out;
+
+  const auto from_config = run_lazo_in_process("passes --config " + cfg + window);
+  ASSERT_EQ(from_config.rc, 2) << from_config.err;
+  ASSERT_NE(from_config.err.find("[defaults] satellites in"), std::string::npos) << from_config.err;
+  const auto after_config = run_lazo_in_process(unmatched), process_unmatched = run_lazo(unmatched);
+  EXPECT_EQ(after_config.rc, 2);
+  EXPECT_EQ(after_config.err, process_unmatched.err);
+  EXPECT_EQ(after_config.err.find("[defaults]"), std::string::npos) << after_config.err;
+  std::remove(cfg.c_str());
+}
+
+// The in-process runner splits a command line as /bin/sh does, and refuses what it cannot.
+TEST(BadInputTable, InProcessRunnerSplitsLikeTheShell) {
+  using lazo::test::shell_words;
+  EXPECT_EQ(shell_words("a  'b c' \"d e\" f\\ g ''"), (std::vector<std::string>{"a", "b c", "d e", "f g", ""}));
+  EXPECT_EQ(shell_words("--table=bogus x'y'z"), (std::vector<std::string>{"--table=bogus", "xyz"}));
+  for (const char* bad : {"a > b", "a | b", "$HOME", "a;b", "'open", "*.tle", "~/x", "\"$x\""})
+    EXPECT_FALSE(shell_words(bad).has_value()) << bad;
 }
 
 // Test names are unique (gtest would refuse the suite otherwise) and every command is covered.

@@ -1,19 +1,10 @@
-# The Cortex-M3 half of the QEMU checks: lazo::core + the numerics program for qemu-system-arm
-# -M mps2-an385 with semihosting. A project of its own, built by tests/qemu/CMakeLists.txt as
-# an ExternalProject with cmake/arm-none-eabi.cmake (the host build cannot cross-compile).
-cmake_minimum_required(VERSION 3.25)
-project(lazo_qemu_target LANGUAGES C CXX)
-
-set(CMAKE_CXX_STANDARD 23)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-set(CMAKE_CXX_EXTENSIONS OFF)
-get_filename_component(LAZO_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../../.." ABSOLUTE)
-
-add_library(lazo_warnings INTERFACE)
-target_compile_options(lazo_warnings INTERFACE
-  -Wall -Wextra -Wshadow -Wconversion -Wsign-conversion -Wdouble-promotion -Wpedantic
-  -ffp-contract=off)
-add_subdirectory(${LAZO_ROOT}/core core)
+# The Cortex-M3 half of the QEMU checks: the numerics program and the CB tracker's stack probe
+# for qemu-system-arm -M mps2-an385 with semihosting, linked against the lazo::core and
+# lazo::fw_app of the cortex-m3 preset (the top-level CMakeLists.txt adds this folder there):
+# the core is compiled once for Cortex-M3, for the STM32 images and these. The host half and
+# the tests are tests/qemu/CMakeLists.txt in the release build, which finds the images in
+# build/cortex-m3 (LAZO_QEMU_IMAGE_DIR).
+set(LAZO_ROOT ${PROJECT_SOURCE_DIR})
 
 add_executable(lazo_numerics_m3
   ${LAZO_ROOT}/tests/qemu/numerics.cpp io_semihost.cpp startup_mps2.cpp)
@@ -21,14 +12,12 @@ target_include_directories(lazo_numerics_m3 PRIVATE ${LAZO_ROOT}/tests/qemu)
 target_compile_options(lazo_numerics_m3 PRIVATE -fno-exceptions -fno-rtti -fno-threadsafe-statics)
 target_link_libraries(lazo_numerics_m3 PRIVATE lazo::core lazo_warnings m)
 target_link_options(lazo_numerics_m3 PRIVATE -nostartfiles
-  -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an385.ld -Wl,-Map=lazo_numerics_m3.map)
+  -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an385.ld -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/lazo_numerics_m3.map)
 set_target_properties(lazo_numerics_m3 PROPERTIES SUFFIX ".elf"
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an385.ld)
 
 # The STM32F103CB tracker's main-loop stack (issue 8): firmware/app's Tracker with the CB memory
 # configuration on an in-memory board, a whole elements-mode session (tracker_stack.cpp).
-set(LAZO_CORE_ONLY ON)
-add_subdirectory(${LAZO_ROOT}/firmware firmware)
 add_executable(lazo_tracker_stack_m3
   ${LAZO_ROOT}/tests/qemu/tracker_stack.cpp io_semihost.cpp startup_mps2.cpp)
 target_include_directories(lazo_tracker_stack_m3 PRIVATE ${LAZO_ROOT}/tests/qemu)
@@ -36,7 +25,7 @@ target_compile_options(lazo_tracker_stack_m3 PRIVATE -fno-exceptions -fno-rtti -
   -fno-use-cxa-atexit -fstack-usage)  # .su: to compare its frames with the CB image's
 target_link_libraries(lazo_tracker_stack_m3 PRIVATE lazo::fw_app lazo::core lazo_warnings m)
 target_link_options(lazo_tracker_stack_m3 PRIVATE -nostartfiles
-  -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an385.ld -Wl,-Map=lazo_tracker_stack_m3.map)
+  -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an385.ld -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/lazo_tracker_stack_m3.map)
 set_target_properties(lazo_tracker_stack_m3 PROPERTIES SUFFIX ".elf"
   LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an385.ld)
 
