@@ -25,7 +25,8 @@ find_program(LAZO_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 # saves a ~0.2 s start per case and the build-time listing of the cases. ctest -R then selects
 # programs ("core.sgp4" is tests/core/test_sgp4.cpp); one case: the program with --gtest_filter
 # (build/release/tests/core_test_sgp4 --gtest_filter='Sgp4.*'), or configure with
-# -DLAZO_CTEST_PER_CASE=ON for one entry per case (gtest_discover_tests).
+# -DLAZO_CTEST_PER_CASE=ON for one entry per case (gtest_discover_tests). Either way the
+# DISABLED_ cases run too, as gtest_discover_tests runs them.
 option(LAZO_CTEST_PER_CASE "One ctest entry per GoogleTest case instead of per program" OFF)
 # Programs split into shards (GTEST_TOTAL_SHARDS: every case in exactly one shard), so that
 # ctest -j 2 overlaps their halves instead of waiting for one long process, with the seconds a
@@ -95,13 +96,13 @@ foreach(dir ${LAZO_TEST_DIRS})
     else()
       string(REGEX REPLACE "^test_" "" short ${name})  # tests/core/test_sgp4.cpp: core.sgp4
       if(shards EQUAL 1)
-        add_test(NAME ${dir}.${short} COMMAND ${target} --gtest_brief=1)
+        add_test(NAME ${dir}.${short} COMMAND ${target} --gtest_brief=1 --gtest_also_run_disabled_tests)
         set_tests_properties(${dir}.${short} PROPERTIES LABELS ${dir} COST ${cost})
       else()
         math(EXPR last "${shards} - 1")
         foreach(k RANGE ${last})
           math(EXPR n "${k} + 1")
-          add_test(NAME ${dir}.${short}.${n}of${shards} COMMAND ${target} --gtest_brief=1)
+          add_test(NAME ${dir}.${short}.${n}of${shards} COMMAND ${target} --gtest_brief=1 --gtest_also_run_disabled_tests)
           set_tests_properties(${dir}.${short}.${n}of${shards} PROPERTIES LABELS ${dir} COST ${cost}
             ENVIRONMENT "GTEST_TOTAL_SHARDS=${shards};GTEST_SHARD_INDEX=${k}")
         endforeach()
