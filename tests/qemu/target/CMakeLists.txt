@@ -5,6 +5,7 @@
 # the tests are tests/qemu/CMakeLists.txt in the release build, which finds the images in
 # build/cortex-m3 (LAZO_QEMU_IMAGE_DIR).
 set(LAZO_ROOT ${PROJECT_SOURCE_DIR})
+set(CMAKE_CXX_STANDARD 20)  # as the firmware and the STM32 board sources it mirrors
 
 add_executable(lazo_numerics_m3
   ${LAZO_ROOT}/tests/qemu/numerics.cpp io_semihost.cpp startup_mps2.cpp)
