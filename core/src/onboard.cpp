@@ -387,7 +387,7 @@ bool rest_keyframe(const MountConfig& cfg, const Keyframe& k, std::int64_t dt_us
 }
 
 // Emission allowed at t: target at or above the minimum elevation, outside the Sun cone.
-// guard_deg widens both limits, as the host planner does (planner.cpp block_at).
+// guard_deg widens both limits, as the host planner does (planner_emission.cpp block_at).
 bool emission_ok(Sky& sky, const StationRecord& st, double guard_deg, Instant t, bool* ok) {
   Vec3 u{};
   double el = 0;
@@ -478,29 +478,18 @@ struct EndScan {
   }
 };
 
-// The stored keyframes verified as the host planner verifies its own: the cubic's acceleration
-// is linear in each segment, so its extrema are at the ends; rates peak at the ends or the
-// vertex. At a high cadence the rounding of positions to whole microsteps alone gives
+// The stored keyframes verified with the host planner's segment_extrema (plan.hpp): the
+// cubic's acceleration is linear in each segment, so its extrema are at the ends; rates peak at
+// the ends or the vertex. At a high cadence the rounding of positions to whole microsteps alone gives
 // accelerations of order 6 * 0.5 usteps / h^2 (at 10 Hz: 300 usteps/s^2 = 17 deg/s^2 on the
 // reference mount). false: *e is set.
 bool verify_segment(const MountConfig& mount, const Keyframe& a, const Keyframe& b, Instant plan_start,
                     OnboardError* e) {
   for (int i = 0; i < 2; ++i) {
-    const HermiteSegment seg = hermite_segment(a, b, i);
-    const double h2 = seg.inv_h_s * seg.inv_h_s;
-    const double a0 = 2.0 * seg.c2 * h2;
-    const double a1 = (2.0 * seg.c2 + 6.0 * seg.c3) * h2;
+    const SegmentExtrema seg = segment_extrema(a, b, i);
     const double amax = usteps_per_deg(mount.axis[i]) * mount.axis[i].max_accel_deg_s2;
-    const double worst = std::fabs(a0) > std::fabs(a1) ? std::fabs(a0) : std::fabs(a1);
-    double rmax = std::fabs(seg.r1);
-    if (std::fabs(seg.r1 + seg.r2 + seg.r3) > rmax) rmax = std::fabs(seg.r1 + seg.r2 + seg.r3);
-    if (seg.r3 != 0.0) {
-      const double sv = -seg.r2 / (2.0 * seg.r3);
-      if (sv > 0.0 && sv < 1.0) {
-        const double rv = std::fabs(seg.r1 + sv * (seg.r2 + sv * seg.r3));
-        if (rv > rmax) rmax = rv;
-      }
-    }
+    const double worst = seg.peak_accel;
+    const double rmax = seg.peak_rate;
     const double vmax = usteps_per_deg(mount.axis[i]) * mount.axis[i].max_rate_deg_s;
     if (worst > amax || rmax > vmax) {
       *e = make_error(OnboardErrorCode::kStoredLimit);

@@ -1,5 +1,6 @@
-// The plan model's stored position grid (plan.hpp).
+// The plan model's stored position grid and segment extrema (plan.hpp).
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 #include "lazo/plan.hpp"
@@ -18,6 +19,43 @@ double plan_quantise_position(double pos_usteps) {
   std::int64_t u = 0;
   if (!plan_position_units(pos_usteps, &u)) return pos_usteps;
   return static_cast<double>(u) / static_cast<double>(kPlanPosUnitsPerUstep);
+}
+
+SegmentExtrema segment_extrema(const Keyframe& a, const Keyframe& b, int axis) {
+  const auto i = static_cast<std::size_t>(axis);
+  const double h = static_cast<double>(b.t_us - a.t_us) * 1e-6;
+  const double p0 = a.pos_usteps[i];
+  const double dp = b.pos_usteps[i] - p0;
+  const double r0 = static_cast<double>(a.rate_usteps_s[i]) * h;
+  const double r1 = static_cast<double>(b.rate_usteps_s[i]) * h;
+  const double c2 = 3 * dp - 2 * r0 - r1;
+  const double c3 = -2 * dp + r0 + r1;
+  // p(s) = p0 + r0 s + c2 s^2 + c3 s^3; p' = r0 + 2 c2 s + 3 c3 s^2; p'' = 2 c2 + 6 c3 s.
+  auto pos = [&](double s) { return p0 + s * (r0 + s * (c2 + s * c3)); };
+  auto vel = [&](double s) { return (r0 + s * (2 * c2 + s * 3 * c3)) / h; };
+  double cand[4] = {0.0, 1.0, -1.0, -1.0};
+  if (c3 != 0) {
+    const double disc = 4 * c2 * c2 - 12 * c3 * r0;
+    if (disc >= 0) {
+      cand[2] = (-2 * c2 + std::sqrt(disc)) / (6 * c3);
+      cand[3] = (-2 * c2 - std::sqrt(disc)) / (6 * c3);
+    }
+  } else if (c2 != 0) {
+    cand[2] = -r0 / (2 * c2);
+  }
+  SegmentExtrema e{1e300, -1e300, 0.0, 0.0};
+  for (double s : cand) {
+    if (s < 0 || s > 1) continue;
+    e.min_pos = std::fmin(e.min_pos, pos(s));
+    e.max_pos = std::fmax(e.max_pos, pos(s));
+  }
+  e.peak_rate = std::fmax(std::fabs(vel(0)), std::fabs(vel(1)));
+  if (c3 != 0) {
+    const double sv = -c2 / (3 * c3);
+    if (sv > 0 && sv < 1) e.peak_rate = std::fmax(e.peak_rate, std::fabs(vel(sv)));
+  }
+  e.peak_accel = std::fmax(std::fabs(2 * c2), std::fabs(2 * c2 + 6 * c3)) / (h * h);
+  return e;
 }
 
 }  // namespace lazo

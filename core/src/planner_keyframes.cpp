@@ -206,37 +206,11 @@ Result<bool, PlanError> Planner::verify(PlanResult* r) {
     const double k = usteps_per_deg(a);
     double pmin = 1e300, pmax = -1e300, vpk = 0, apk = 0;
     for (std::size_t j = 0; j + 1 < n; ++j) {
-      const double h = us_to_s(kf[j + 1].t_us - kf[j].t_us);
-      const double p0 = kf[j].pos_usteps[i];
-      const double dp = kf[j + 1].pos_usteps[i] - p0;
-      const double r0 = static_cast<double>(kf[j].rate_usteps_s[i]) * h;
-      const double r1 = static_cast<double>(kf[j + 1].rate_usteps_s[i]) * h;
-      const double c2 = 3 * dp - 2 * r0 - r1;
-      const double c3 = -2 * dp + r0 + r1;
-      // p(s) = p0 + r0 s + c2 s^2 + c3 s^3; p' = r0 + 2 c2 s + 3 c3 s^2; p'' = 2 c2 + 6 c3 s.
-      auto pos = [&](double s) { return p0 + s * (r0 + s * (c2 + s * c3)); };
-      auto vel = [&](double s) { return (r0 + s * (2 * c2 + s * 3 * c3)) / h; };
-      double cand[4] = {0.0, 1.0, -1.0, -1.0};
-      if (c3 != 0) {
-        const double disc = 4 * c2 * c2 - 12 * c3 * r0;
-        if (disc >= 0) {
-          cand[2] = (-2 * c2 + std::sqrt(disc)) / (6 * c3);
-          cand[3] = (-2 * c2 - std::sqrt(disc)) / (6 * c3);
-        }
-      } else if (c2 != 0) {
-        cand[2] = -r0 / (2 * c2);
-      }
-      for (double s : cand) {
-        if (s < 0 || s > 1) continue;
-        pmin = std::fmin(pmin, pos(s));
-        pmax = std::fmax(pmax, pos(s));
-      }
-      vpk = std::fmax(vpk, std::fmax(std::fabs(vel(0)), std::fabs(vel(1))));
-      if (c3 != 0) {
-        const double sv = -c2 / (3 * c3);
-        if (sv > 0 && sv < 1) vpk = std::fmax(vpk, std::fabs(vel(sv)));
-      }
-      apk = std::fmax(apk, std::fmax(std::fabs(2 * c2), std::fabs(2 * c2 + 6 * c3)) / (h * h));
+      const SegmentExtrema se = segment_extrema(kf[j], kf[j + 1], ax);
+      pmin = std::fmin(pmin, se.min_pos);
+      pmax = std::fmax(pmax, se.max_pos);
+      vpk = std::fmax(vpk, se.peak_rate);
+      apk = std::fmax(apk, se.peak_accel);
     }
     AxisUsage& u = r->axis[i];
     const double dmin = deg_from_usteps(a, a.direction > 0 ? pmin : pmax);

@@ -74,6 +74,19 @@ bool plan_position_units(double pos_usteps, std::int64_t* units);
 // round(p * 256) / 256: the position a stored plan holds for p (p itself when out of range).
 double plan_quantise_position(double pos_usteps);
 
+// Exact extrema of one axis of the stored plan over the Hermite segment from keyframe a to b:
+// positions (microsteps) at the ends or the cubic's critical points, the peak |rate|
+// (microsteps/s) at the ends or the vertex, the peak |acceleration| (microsteps/s^2, linear in
+// the segment: at an end). What the host planner and the on-board planner verify their stored
+// keyframes with.
+struct SegmentExtrema {
+  double min_pos;
+  double max_pos;
+  double peak_rate;
+  double peak_accel;
+};
+SegmentExtrema segment_extrema(const Keyframe& a, const Keyframe& b, int axis);
+
 // Emission (the light source may be on) during [start_us, end_us) after the plan start.
 struct EmissionWindow {
   std::int64_t start_us;
