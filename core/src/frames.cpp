@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "lazo/refraction.hpp"
+
 namespace lazo {
 
 namespace {
@@ -260,35 +262,71 @@ inline double az_deg_of(double e, double n) {
   if (az >= 360.0) az -= 360.0;
   return az;
 }
+
+// Horizontal distance, slant range and geometric elevation of a topocentric vector: the one
+// formula of every look angle in this file.
+struct Spherical {
+  double horizontal_km;
+  double range_km;
+  double el_deg;
+};
+inline Spherical spherical_of(Vec3 enu) {
+  const double horiz2 = enu.x * enu.x + enu.y * enu.y;
+  const double h = m_sqrt(horiz2);
+  return {h, m_sqrt(horiz2 + enu.z * enu.z), atan2_fast(enu.z, h) * kRadToDeg};
+}
 }  // namespace
 
+double azimuth_deg(double east, double north) { return az_deg_of(east, north); }
+
+SkyDirection sky_direction(const StationFrame& st, const EarthRotation& rot,
+                           const StateVector& teme, const RefractionSettings& refraction) {
+  SkyDirection out;
+  out.pef = teme_to_pef(rot, teme);
+  out.enu_km = pef_to_enu(st, out.pef.r_km - st.pef_km);
+  // The station is at rest in PEF, so the relative velocity is the PEF velocity.
+  out.enu_rate_km_s = pef_to_enu(st, out.pef.v_km_s);
+  const Spherical sp = spherical_of(out.enu_km);
+  out.horizontal_km = sp.horizontal_km;
+  out.range_km = sp.range_km;
+  out.el_geometric_deg = sp.el_deg;
+  if (refraction.model == RefractionModel::kNone) {
+    out.el_deg = sp.el_deg;
+    out.unit = (1.0 / sp.range_km) * out.enu_km;
+    return out;
+  }
+  // Refraction lifts the direction in its vertical plane: the azimuth stays, the horizontal
+  // components are rescaled to cos(apparent elevation). At the exact zenith there is no
+  // horizontal direction to scale (and no refraction).
+  out.el_deg = apparent_from_geometric_deg(sp.el_deg, refraction);
+  const double el = out.el_deg * kDegToRad;
+  const double c = sp.horizontal_km > 0.0 ? std::cos(el) / sp.horizontal_km : 0.0;
+  out.unit = Vec3{c * out.enu_km.x, c * out.enu_km.y, std::sin(el)};
+  return out;
+}
+
 Vec3 enu_km(const StationFrame& st, const EarthRotation& rot, Vec3 r_teme_km) {
-  const Vec3 d = teme_to_pef(rot, r_teme_km) - st.pef_km;
-  return {dot(st.east, d), dot(st.north, d), dot(st.up, d)};
+  return pef_to_enu(st, teme_to_pef(rot, r_teme_km) - st.pef_km);
 }
 
 AzEl az_el(const StationFrame& st, const EarthRotation& rot, Vec3 r_teme_km) {
   const Vec3 enu = enu_km(st, rot, r_teme_km);
-  const double horiz2 = enu.x * enu.x + enu.y * enu.y;
+  const Spherical sp = spherical_of(enu);
   AzEl out;
   out.az_deg = az_deg_of(enu.x, enu.y);
-  out.el_geometric_deg = atan2_fast(enu.z, m_sqrt(horiz2)) * kRadToDeg;
-  out.range_km = m_sqrt(horiz2 + enu.z * enu.z);
+  out.el_geometric_deg = sp.el_deg;
+  out.range_km = sp.range_km;
   return out;
 }
 
 LookAngles look_angles(const StationFrame& st, const EarthRotation& rot, const StateVector& teme) {
-  const StateVector pef = teme_to_pef(rot, teme);
-  const Vec3 d = pef.r_km - st.pef_km;
-  const Vec3 enu{dot(st.east, d), dot(st.north, d), dot(st.up, d)};
-  const double horiz2 = enu.x * enu.x + enu.y * enu.y;
+  const SkyDirection dir = sky_direction(st, rot, teme);
   LookAngles out;
-  out.enu_km = enu;
-  out.range_km = m_sqrt(horiz2 + enu.z * enu.z);
-  out.az_deg = az_deg_of(enu.x, enu.y);
-  out.el_geometric_deg = atan2_fast(enu.z, m_sqrt(horiz2)) * kRadToDeg;
-  // The station is at rest in PEF, so the relative velocity is the PEF velocity.
-  out.range_rate_km_s = dot(d, pef.v_km_s) / out.range_km;
+  out.enu_km = dir.enu_km;
+  out.range_km = dir.range_km;
+  out.az_deg = az_deg_of(dir.enu_km.x, dir.enu_km.y);
+  out.el_geometric_deg = dir.el_geometric_deg;
+  out.range_rate_km_s = dot(dir.pef.r_km - st.pef_km, dir.pef.v_km_s) / out.range_km;
   return out;
 }
 
@@ -345,9 +383,8 @@ Vec3 pef_to_enu(const StationFrame& st, Vec3 pef) {
 }
 
 void az_el_of_enu(Vec3 enu, double* az_deg, double* el_deg) {
-  const double horiz2 = enu.x * enu.x + enu.y * enu.y;
   *az_deg = az_deg_of(enu.x, enu.y);
-  *el_deg = atan2_fast(enu.z, m_sqrt(horiz2)) * kRadToDeg;
+  *el_deg = spherical_of(enu).el_deg;
 }
 
 // ---- Point-ahead ----------------------------------------------------------------------------
@@ -376,10 +413,10 @@ PointAhead finish_point_ahead(const StationFrame& st, const EarthRotation& rot, 
   out.range_at_arrival_km = range_arr;
   out.correction_arcsec = angle_between_rad(aim_enu, los_enu) * kRadToArcsec;
   out.aberration_arcsec = angle_between_rad(aim_enu, arrival_enu) * kRadToArcsec;
-  const double horiz2 = los_enu.x * los_enu.x + los_enu.y * los_enu.y;
+  const Spherical sp = spherical_of(los_enu);
   out.geometric.az_deg = az_deg_of(los_enu.x, los_enu.y);
-  out.geometric.el_geometric_deg = atan2_fast(los_enu.z, m_sqrt(horiz2)) * kRadToDeg;
-  out.geometric.range_km = m_sqrt(horiz2 + los_enu.z * los_enu.z);
+  out.geometric.el_geometric_deg = sp.el_deg;
+  out.geometric.range_km = sp.range_km;
   out.iterations = iterations;
   return out;
 }

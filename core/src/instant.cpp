@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "lazo/text.hpp"
+
 namespace lazo {
 namespace {
 
@@ -121,9 +123,9 @@ const char* to_string(TimeError e) {
 
 Result<Instant, TimeParseError> parse_iso8601(const char* s, std::size_t len) {
   // Trim surrounding blanks; columns in errors refer to the untrimmed text.
-  while (len > 0 && (s[len - 1] == ' ' || s[len - 1] == '\t' || s[len - 1] == '\r' || s[len - 1] == '\n')) --len;
-  std::size_t p = 0;
-  while (p < len && (s[p] == ' ' || s[p] == '\t')) ++p;
+  const std::string_view body = trim(std::string_view(s, len));
+  std::size_t p = body.empty() ? 0 : static_cast<std::size_t>(body.data() - s);
+  len = p + body.size();
 
   CivilTime c;
   std::int32_t day_of_year = 0;  // > 0 for the YYYY-DDD form

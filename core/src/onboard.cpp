@@ -42,18 +42,11 @@ struct Sky {
       failed_at = t;
       return false;
     }
-    const Vec3 v = enu_km(*frame, earth_rotation_at(t, dut1_s), vec3_from(st.r_km));
-    const double horiz = std::sqrt(v.x * v.x + v.y * v.y);
-    double el = std::atan2(v.z, horiz) * kRadToDeg;
-    if (refraction.model != RefractionModel::kNone) {
-      el = apparent_from_geometric_deg(el, refraction);
-      const double e = el * kDegToRad;
-      const double c = std::cos(e) / horiz;
-      *enu_unit = Vec3{c * v.x, c * v.y, std::sin(e)};
-    } else {
-      *enu_unit = (1.0 / norm(v)) * v;
-    }
-    *el_deg = el;
+    const SkyDirection d = sky_direction(*frame, earth_rotation_at(t, dut1_s),
+                                         StateVector{vec3_from(st.r_km), vec3_from(st.v_km_s)},
+                                         refraction);
+    *enu_unit = d.unit;
+    *el_deg = d.el_deg;
     return true;
   }
   bool elevation(Instant t, double* el_deg) {

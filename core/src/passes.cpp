@@ -66,13 +66,6 @@ inline double clamp(double x, double lo, double hi) { return x < lo ? lo : (x > 
 inline double fmax2(double a, double b) { return a > b ? a : b; }
 inline double fmin2(double a, double b) { return a < b ? a : b; }
 
-double az_deg_of(double east, double north) {
-  double az = detail::atan2_fast(east, north) * kRadToDeg;
-  if (az < 0.0) az += 360.0;
-  if (az >= 360.0) az -= 360.0;
-  return az;
-}
-
 // Every scan in this file runs through these type-erased references: one instantiation of the
 // search templates instead of one per functor (it halves the code size on Cortex-M3).
 template <class T>
@@ -123,16 +116,14 @@ struct Look {
 Look look_of(const StationFrame& st, const Vec3& s_unit_pef, const EarthRotation& rot,
              double mu_km3_s2, const sgp4::StateTeme& state) {
   const StateVector teme{vec3_from(state.r_km), vec3_from(state.v_km_s)};
-  const StateVector pef = teme_to_pef(rot, teme);
-  const Vec3 rho = pef.r_km - st.pef_km;
-  const double e = dot(st.east, rho), n = dot(st.north, rho), u = dot(st.up, rho);
-  const double ed = dot(st.east, pef.v_km_s), nd = dot(st.north, pef.v_km_s),
-               ud = dot(st.up, pef.v_km_s);
-  const double h2 = e * e + n * n;
-  const double h = std::sqrt(h2);
-  const double d2 = h2 + u * u;
+  const SkyDirection dir = sky_direction(st, rot, teme);
+  const StateVector& pef = dir.pef;
+  const double e = dir.enu_km.x, n = dir.enu_km.y, u = dir.enu_km.z;
+  const double ed = dir.enu_rate_km_s.x, nd = dir.enu_rate_km_s.y, ud = dir.enu_rate_km_s.z;
+  const double h = dir.horizontal_km;
+  const double d2 = e * e + n * n + u * u;
   Look lk{};
-  lk.el_geometric_deg = detail::atan2_fast(u, h) * kRadToDeg;
+  lk.el_geometric_deg = dir.el_geometric_deg;
   if (h > 0.0) {
     // el = atan2(u, h): el' = N / D with N = h u' - u h', D = h^2 + u^2, h' = (e e' + n n') / h;
     // el'' = (N' D - N D') / D^2 with N' = h u'' - u h'', D' = 2 (h h' + u u').
@@ -157,7 +148,7 @@ Look look_of(const StationFrame& st, const Vec3& s_unit_pef, const EarthRotation
   }
   lk.east_km = e;
   lk.north_km = n;
-  lk.range_km = std::sqrt(d2);
+  lk.range_km = dir.range_km;
   const double r = norm(pef.r_km);
   lk.cos_psi = dot(s_unit_pef, pef.r_km) / r;
   const Vec3 hvec = cross(teme.r_km, teme.v_km_s);
@@ -578,7 +569,7 @@ bool settings_valid(const PassSettings& s) {
 PassEvent event_of(const Look& lk, Instant t, const RefractionSettings& refr) {
   PassEvent e{};
   e.t = t;
-  e.az_deg = az_deg_of(lk.east_km, lk.north_km);
+  e.az_deg = azimuth_deg(lk.east_km, lk.north_km);
   e.el_geometric_deg = lk.el_geometric_deg;
   e.el_apparent_deg = refr.model == RefractionModel::kNone
                           ? lk.el_geometric_deg

@@ -1253,22 +1253,6 @@ AxisSample hermite_eval(const HermiteSegment& seg, std::int64_t t_us) {
   return out;
 }
 
-std::size_t find_keyframe_segment(const Keyframe* kf, std::size_t n, std::int64_t t_us) {
-  if (n == 0 || t_us < kf[0].t_us) return 0;
-  // Last k with t_k <= t.
-  std::size_t lo = 0;
-  std::size_t hi = n;
-  while (hi - lo > 1) {
-    const std::size_t mid = lo + (hi - lo) / 2;
-    if (kf[mid].t_us <= t_us) {
-      lo = mid;
-    } else {
-      hi = mid;
-    }
-  }
-  return lo;
-}
-
 namespace {
 // t outside (t_first, t_last): the held or exact end values; false when t is inside.
 bool end_sample(const Keyframe* kf, std::size_t n, int axis, std::int64_t t_us, AxisSample* out) {

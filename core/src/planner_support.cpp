@@ -177,16 +177,7 @@ KeyframeState keyframe_state(const Keyframe* kf, std::size_t n, int axis, std::i
   const auto ax = static_cast<std::size_t>(axis);
   if (t_us <= kf[0].t_us) return {kf[0].pos_usteps[ax], 0.0};
   if (t_us >= kf[n - 1].t_us) return {kf[n - 1].pos_usteps[ax], 0.0};
-  std::size_t lo = 0;
-  std::size_t hi = n - 1;
-  while (hi - lo > 1) {
-    const std::size_t mid = lo + (hi - lo) / 2;
-    if (kf[mid].t_us <= t_us) {
-      lo = mid;
-    } else {
-      hi = mid;
-    }
-  }
+  const std::size_t lo = find_keyframe_segment(kf, n, t_us);  // < n - 1: t < t_last
   const Keyframe& a = kf[lo];
   const Keyframe& b = kf[lo + 1];
   const double h = static_cast<double>(b.t_us - a.t_us) * 1e-6;

@@ -14,24 +14,11 @@
 
 #include <type_traits>
 
+#include "sgp4_math.hpp"
+
 namespace lazo::sgp4 {
 namespace {
 
-// Math through the __builtin_ spellings: lazo_core is compiled with -ffreestanding, which
-// implies -fno-builtin, so plain calls would stay libm calls even for sqrt, fabs and floor,
-// and sin/cos of one argument could not be fused into one sincos. Same libm functions,
-// bit-identical results (glibc's sincos equals its sin and cos).
-inline double m_sin(double x) { return __builtin_sin(x); }
-inline double m_cos(double x) { return __builtin_cos(x); }
-inline double m_sqrt(double x) { return __builtin_sqrt(x); }
-inline double m_fabs(double x) { return __builtin_fabs(x); }
-inline double m_floor(double x) { return __builtin_floor(x); }
-inline double m_fmod(double x, double y) { return __builtin_fmod(x, y); }
-inline double m_pow(double x, double y) { return __builtin_pow(x, y); }
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kTwoPi = 2.0 * kPi;
-constexpr double kTwoThirds = 2.0 / 3.0;
 // 1.5e-12: the reference's guard against 1 + cos(i) = 0 (i = 180 deg) in xlcof.
 constexpr double kRetrogradeGuard = 1.5e-12;
 

@@ -115,13 +115,11 @@ bool parse_implied_exponent(const char* s, double* out) {
 }
 
 void trim_copy(const char* s, std::size_t n, char* out, std::size_t cap) {
-  std::size_t b = 0, e = n;
-  while (b < e && (s[b] == ' ' || s[b] == '\t')) ++b;
-  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t')) --e;
-  std::size_t m = e - b < cap - 1 ? e - b : cap - 1;
+  const std::string_view t = trim(std::string_view(s, n));
+  std::size_t m = t.size() < cap - 1 ? t.size() : cap - 1;
   // A text cut at the capacity just after a blank is trimmed again (the writers trim).
-  while (m > 0 && (s[b + m - 1] == ' ' || s[b + m - 1] == '\t')) --m;
-  for (std::size_t i = 0; i < m; ++i) out[i] = s[b + i];
+  while (m > 0 && is_blank(t[m - 1])) --m;
+  for (std::size_t i = 0; i < m; ++i) out[i] = t[i];
   out[m] = '\0';
 }
 

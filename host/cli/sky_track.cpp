@@ -6,26 +6,26 @@
 
 namespace lazo::cli {
 
-bool SkyTrack::enu(Instant t, Vec3* out) const {
+bool SkyTrack::direction(Instant t, SkyDirection* out) const {
   sgp4::StateTeme st{};
   if (prop->propagate_at(t, &st) != sgp4::Status::kOk) return false;
-  Vec3 v = enu_km(frame, earth_rotation_at(t, dut1_s), vec3_from(st.r_km));
-  if (refraction.model != RefractionModel::kNone) {
-    const double el = std::atan2(v.z, std::hypot(v.x, v.y)) * kRadToDeg;
-    const double app = apparent_from_geometric_deg(el, refraction) * kDegToRad;
-    const double az = std::atan2(v.x, v.y);
-    v = Vec3{std::cos(app) * std::sin(az), std::cos(app) * std::cos(az), std::sin(app)};
-  }
-  *out = v;
+  *out = sky_direction(frame, earth_rotation_at(t, dut1_s), StateVector{vec3_from(st.r_km), vec3_from(st.v_km_s)},
+                       refraction);
+  return true;
+}
+
+bool SkyTrack::enu(Instant t, Vec3* out) const {
+  SkyDirection d{};
+  if (!direction(t, &d)) return false;
+  *out = d.unit;
   return true;
 }
 
 bool SkyTrack::az_el(Instant t, double* az_deg, double* el_deg) const {
-  Vec3 v{};
-  if (!enu(t, &v)) return false;
-  *az_deg = std::atan2(v.x, v.y) * kRadToDeg;
-  if (*az_deg < 0) *az_deg += 360.0;
-  *el_deg = std::atan2(v.z, std::hypot(v.x, v.y)) * kRadToDeg;
+  SkyDirection d{};
+  if (!direction(t, &d)) return false;
+  *az_deg = azimuth_deg(d.enu_km.x, d.enu_km.y);
+  *el_deg = d.el_deg;
   return true;
 }
 

@@ -20,8 +20,9 @@ struct SkyTrack {
   StationFrame frame;
   double dut1_s;
   RefractionSettings refraction;
-  // Unit-length-free ENU direction at t (apparent elevation when refraction is on); false
-  // when SGP4 fails there.
+  // What the station sees at t (lazo::sky_direction); false when SGP4 fails there.
+  bool direction(Instant t, SkyDirection* out) const;
+  // The unit ENU direction at t (apparent elevation when refraction is on).
   bool enu(Instant t, Vec3* out) const;
   // Azimuth 0..360 and elevation (deg) of that direction.
   bool az_el(Instant t, double* az_deg, double* el_deg) const;

@@ -21,6 +21,7 @@
 #include "lazo/host/read_file.hpp"
 #include "shared_library.hpp"
 #include "lazo/host/version.hpp"
+#include "lazo/text.hpp"
 
 namespace lazo::host {
 namespace {
@@ -37,7 +38,6 @@ std::string env(const char* name) {
   return v == nullptr ? std::string{} : std::string{v};
 }
 
-constexpr char lower(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
 
 std::string_view extension(ElementFormat f) {
   switch (f) {
@@ -64,7 +64,7 @@ std::string_view celestrak_format(ElementFormat f) {
 std::string safe_name(std::string_view v) {
   std::string out;
   for (const char c : v) {
-    const char l = lower(c);
+    const char l = ascii_lower(c);
     const bool ok = (l >= 'a' && l <= 'z') || (l >= '0' && l <= '9') || l == '.' || l == '-' || l == '_';
     out.push_back(ok ? l : '_');
   }
@@ -204,7 +204,7 @@ std::size_t on_header(char* data, std::size_t size, std::size_t n, void* user) {
   constexpr std::string_view key = "last-modified:";
   if (h.size() > key.size()) {
     bool match = true;
-    for (std::size_t i = 0; i < key.size() && match; ++i) match = lower(h[i]) == key[i];
+    for (std::size_t i = 0; i < key.size() && match; ++i) match = ascii_lower(h[i]) == key[i];
     if (match) {
       std::string_view v = h.substr(key.size());
       while (!v.empty() && (v.front() == ' ' || v.front() == '\t')) v.remove_prefix(1);
@@ -255,12 +255,6 @@ HttpResponse http_get(const std::string& url, const std::string& if_modified_sin
 
 bool all_digits(std::string_view s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r' || s.front() == '\n')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r' || s.back() == '\n')) s.remove_suffix(1);
-  return s;
 }
 
 // Parses a body as element data of `format` (detected when nullopt); RuntimeError otherwise.
@@ -485,7 +479,7 @@ ElementAge element_age(const std::vector<ElementSet>& sets, Instant t, double wa
 bool is_celestrak_source(std::string_view spec) {
   if (spec.size() < kCelestrakSourcePrefix.size()) return false;
   for (std::size_t i = 0; i < kCelestrakSourcePrefix.size(); ++i)
-    if (lower(spec[i]) != kCelestrakSourcePrefix[i]) return false;
+    if (ascii_lower(spec[i]) != kCelestrakSourcePrefix[i]) return false;
   return true;
 }
 

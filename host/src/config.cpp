@@ -15,6 +15,7 @@
 #include "lazo/host/errors.hpp"
 #include "lazo/host/read_file.hpp"
 #include "lazo/host/time_text.hpp"
+#include "lazo/text.hpp"
 
 namespace lazo::host {
 namespace {
@@ -42,15 +43,9 @@ std::string string_of(const toml::node& n, const std::string& where) {
   throw InputError(fmt::format("{}: expected a string", where));
 }
 
-std::string trimmed(std::string s) {
-  const auto b = s.find_first_not_of(" \t");
-  if (b == std::string::npos) return {};
-  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
-}
-
 // [defaults] station: checked now (a name of this config, or coordinates), used as --station.
 std::string default_station(const toml::node& n, const std::string& where, const Config& c) {
-  const std::string spec = trimmed(string_of(n, where));
+  const std::string spec = std::string(trim(string_of(n, where)));
   resolve_station(spec, c, where);
   return spec;
 }
@@ -67,7 +62,7 @@ std::vector<std::string> default_satellites(const toml::node& n, const std::stri
     }
     const auto text = e.value_exact<std::string>();
     if (!text) throw InputError(w + ": expected a NORAD id or a satellite name");
-    const std::string sel = trimmed(*text);
+    const std::string sel = std::string(trim(*text));
     if (sel.empty()) throw InputError(w + ": empty satellite name");
     if (sel.find(',') != std::string::npos) throw InputError(fmt::format("{}: \"{}\": one satellite per entry, no commas", w, sel));
     out.push_back(sel);
@@ -83,7 +78,7 @@ std::vector<std::string> default_satellites(const toml::node& n, const std::stri
 // [defaults] elements: celestrak:GROUP as it is; a path, "~/" expanded, relative to the
 // directory of the config file.
 std::string default_elements(const toml::node& n, const std::string& where, const std::string& config_file) {
-  std::string v = trimmed(string_of(n, where));
+  std::string v = std::string(trim(string_of(n, where)));
   if (v.empty()) throw InputError(where + ": empty (an element file or celestrak:GROUP)");
   if (v.size() >= 10 && std::equal(v.begin(), v.begin() + 10, "celestrak:", [](char a, char b) {
         return (a >= 'A' && a <= 'Z' ? static_cast<char>(a - 'A' + 'a') : a) == b;

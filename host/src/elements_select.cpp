@@ -12,34 +12,19 @@
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/tle.hpp"
+#include "lazo/text.hpp"
 
 namespace lazo::host {
 namespace {
 
 constexpr std::size_t kListedCandidates = 10;
 
-constexpr char lower(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
-constexpr char upper(char c) { return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 'a' + 'A') : c; }
 constexpr bool is_digit(char c) { return c >= '0' && c <= '9'; }
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
-
+// A field of ElementSet without its blanks.
 template <std::size_t N>
-std::string_view field_view(const char (&a)[N]) {
-  std::size_t n = 0;
-  while (n < N && a[n] != '\0') ++n;
-  return trim(std::string_view(a, n));
-}
-
-bool iequals(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (lower(a[i]) != lower(b[i])) return false;
-  return true;
+std::string_view trimmed_field(const char (&a)[N]) {
+  return trim(field_view(a));
 }
 
 bool icontains(std::string_view hay, std::string_view needle) {
@@ -63,7 +48,7 @@ bool looks_like_designator(std::string_view s) {
 }
 
 std::string candidate(const ElementSet& e) {
-  const std::string_view name = field_view(e.name);
+  const std::string_view name = trimmed_field(e.name);
   return name.empty() ? fmt::format("({})", e.norad_id) : fmt::format("{} ({})", name, e.norad_id);
 }
 
@@ -87,7 +72,7 @@ Selector parse_selector(std::string_view raw) {
   }
   if (s.text.size() == 5 && !is_digit(s.text[0])) {
     char five[5];
-    for (std::size_t i = 0; i < 5; ++i) five[i] = upper(s.text[i]);
+    for (std::size_t i = 0; i < 5; ++i) five[i] = ascii_upper(s.text[i]);
     std::uint32_t v = 0;
     bool rest_digits = true;
     for (std::size_t i = 1; i < 5; ++i) rest_digits = rest_digits && is_digit(five[i]);
@@ -104,17 +89,17 @@ std::vector<const ElementSet*> matching(const std::vector<ElementSet>& sets, con
     return !out.empty();
   };
   if (s.id && collect([&](const ElementSet& e) { return e.norad_id == *s.id; })) return out;
-  if (collect([&](const ElementSet& e) { return iequals(field_view(e.name), s.text); })) return out;
+  if (collect([&](const ElementSet& e) { return iequals(trimmed_field(e.name), s.text); })) return out;
   if (s.id) {
     throw InputError(fmt::format("no element set for NORAD id {}{} ({} element sets searched)", *s.id,
                                  is_digit(s.text[0]) ? std::string{} : fmt::format(" ({})", s.text), sets.size()));
   }
   if (looks_like_designator(s.text)) {
     const std::string want = omm_object_id(s.text);
-    if (collect([&](const ElementSet& e) { return iequals(omm_object_id(field_view(e.intl_designator)), want); }))
+    if (collect([&](const ElementSet& e) { return iequals(omm_object_id(trimmed_field(e.intl_designator)), want); }))
       return out;
   }
-  if (collect([&](const ElementSet& e) { return icontains(field_view(e.name), s.text); })) return out;
+  if (collect([&](const ElementSet& e) { return icontains(trimmed_field(e.name), s.text); })) return out;
   throw InputError(fmt::format("no satellite named \"{}\" ({} element sets searched)", s.text, sets.size()));
 }
 

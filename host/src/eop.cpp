@@ -11,6 +11,7 @@
 #include "lazo/frames.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/host/read_file.hpp"
+#include "lazo/text.hpp"
 
 namespace lazo::host {
 namespace {
@@ -42,12 +43,6 @@ std::string_view column(std::string_view line, const Field& f) {
   const auto b = static_cast<std::size_t>(f.first - 1);
   if (line.size() <= b) return {};
   return line.substr(b, std::min(line.size(), static_cast<std::size_t>(f.last)) - b);
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
 }
 
 // Returns false for a blank field; throws for a malformed one.

@@ -13,6 +13,7 @@
 #include "lazo/host/errors.hpp"
 #include "lazo/host/read_file.hpp"
 #include "lazo/precession.hpp"
+#include "lazo/text.hpp"
 
 namespace lazo::host {
 namespace {
@@ -21,12 +22,6 @@ std::string iso8601(Instant t) {
   char b[kIsoBufferSize];
   format_iso8601(t, 3, b, sizeof b);
   return b;
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r' || s.front() == '\n')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r' || s.back() == '\n')) s.remove_suffix(1);
-  return s;
 }
 
 std::string upper(std::string_view s) {

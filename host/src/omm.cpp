@@ -24,6 +24,7 @@
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/instant.hpp"
+#include "lazo/text.hpp"
 
 namespace lazo::host {
 namespace {
@@ -68,22 +69,6 @@ constexpr std::array<Field, 9> kRequired = {kNoradCatId,  kEpoch,         kMeanM
                                             kEccentricity, kInclination,  kRaan,
                                             kArgPericenter, kMeanAnomaly, kBstar};
 
-constexpr char upper(char c) { return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 'a' + 'A') : c; }
-
-bool iequals(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (upper(a[i]) != upper(b[i])) return false;
-  return true;
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r' || s.front() == '\n'))
-    s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r' || s.back() == '\n'))
-    s.remove_suffix(1);
-  return s;
-}
 
 std::optional<Field> find_field(std::string_view name) {
   name = trim(name);
@@ -344,7 +329,7 @@ ElementSet convert(const RawRecord& r) {
     copy_text(*id, e.intl_designator, kDesignatorCapacity);
   }
   if (const auto c = scalar_text(r, kClassificationType, "U, C or S")) {
-    const char u = c->size() == 1 ? upper(c->front()) : '\0';
+    const char u = c->size() == 1 ? ascii_upper(c->front()) : '\0';
     if (u != 'U' && u != 'C' && u != 'S') reject(kClassificationType, fmt::format("expected U, C or S, got {}", quote_got(*c)));
     e.classification = u;
   }

@@ -14,25 +14,12 @@
 #include "lazo/host/errors.hpp"
 #include "lazo/instant.hpp"
 #include "lazo/tle.hpp"
+#include "lazo/text.hpp"
 
 namespace lazo::host {
 namespace {
 
 constexpr bool is_digit(char c) { return c >= '0' && c <= '9'; }
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
-
-// A NUL-terminated char array field of ElementSet, never reading past its end.
-template <std::size_t N>
-std::string_view field_view(const char (&a)[N]) {
-  std::size_t n = 0;
-  while (n < N && a[n] != '\0') ++n;
-  return {a, n};
-}
 
 struct Num {
   std::array<char, 32> buf{};

@@ -18,16 +18,11 @@
 
 #include "lazo/host/errors.hpp"
 #include "lazo/host/rotator.hpp"
+#include "lazo/text.hpp"
 #include "rotator_internal.hpp"
 
 namespace lazo::host {
 namespace {
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
 
 // A number as rotctld prints it; a comma is accepted as the decimal separator (a daemon in a
 // comma-decimal locale).

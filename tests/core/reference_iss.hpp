@@ -6,8 +6,10 @@
 
 #include <cstring>
 
+#include "lazo/element_record.hpp"
 #include "lazo/frames.hpp"
 #include "lazo/instant.hpp"
+#include "lazo/refraction.hpp"
 #include "lazo/sgp4.hpp"
 #include "lazo/tle.hpp"
 
@@ -20,6 +22,24 @@ inline Instant iso(const char* s) {
   const auto r = parse_iso8601(s, std::strlen(s));
   EXPECT_TRUE(r.has_value()) << s;
   return *r;
+}
+
+inline ElementSet iss_elements() {
+  const auto e = parse_tle(kIss1, std::strlen(kIss1), kIss2, std::strlen(kIss2));
+  EXPECT_TRUE(e.has_value());
+  return *e;
+}
+
+// The reference station as the board stores it (25 m, dUT1 -0.0214 s, standard refraction,
+// 0 deg threshold, 30 deg Sun exclusion).
+inline StationRecord unsam_station() {
+  StationRecord s{};
+  s.station = Geodetic{-34.587353, -58.520116, 25.0};
+  s.dut1_s = -0.0214;
+  s.refraction = refraction_standard();
+  s.min_elevation_deg = 0.0;
+  s.sun_exclusion_deg = 30.0;
+  return s;
 }
 
 // The ENU direction of the satellite from the station (a TrackFunction).
@@ -35,9 +55,7 @@ struct IssTrack {
 };
 
 inline IssTrack iss_track() {
-  const auto e = parse_tle(kIss1, std::strlen(kIss1), kIss2, std::strlen(kIss2));
-  EXPECT_TRUE(e.has_value());
-  const auto p = sgp4::Propagator::create(*e);
+  const auto p = sgp4::Propagator::create(iss_elements());
   EXPECT_TRUE(p.has_value());
   Geodetic g{};
   g.lat_deg = -34.587353;

@@ -13,60 +13,21 @@
 #include <vector>
 
 #include "lazo/frames.hpp"
+#include "vector_csv.hpp"
 
 namespace {
 
 using namespace lazo;
 
-// ---- A minimal reader for the generator's CSV (comment lines start with '#') -------------
-struct Csv {
-  std::vector<std::string> columns;
-  std::vector<std::vector<std::string>> rows;
-  [[nodiscard]] std::size_t col(const std::string& name) const {
-    for (std::size_t i = 0; i < columns.size(); ++i) {
-      if (columns[i] == name) return i;
-    }
-    ADD_FAILURE() << "no column " << name;
-    return 0;
-  }
-};
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  std::string cell;
-  while (std::getline(ss, cell, ',')) out.push_back(cell);
-  return out;
-}
-
-Csv read_csv(const std::string& name) {
-  Csv csv;
-  std::ifstream in(std::string(LAZO_SOURCE_DIR) + "/tests/data/geometry/" + name);
-  EXPECT_TRUE(in.good()) << "cannot open " << name;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    if (csv.columns.empty()) {
-      csv.columns = split(line);
-    } else {
-      csv.rows.push_back(split(line));
-    }
-  }
-  return csv;
-}
+using test::Csv;
+using test::wrap180;
+Csv read_csv(const std::string& name) { return test::read_vector_csv("geometry", name); }
 
 double num(const std::vector<std::string>& row, std::size_t i) {
   return std::strtod(row[i].c_str(), nullptr);
 }
 std::int64_t int64(const std::vector<std::string>& row, std::size_t i) {
   return std::strtoll(row[i].c_str(), nullptr, 10);
-}
-
-double wrap180(double deg) {
-  double d = std::fmod(deg, 360.0);
-  if (d > 180.0) d -= 360.0;
-  if (d < -180.0) d += 360.0;
-  return d;
 }
 
 StationFrame station(double lat, double lon, double h, PolarMotion pm = {}) {
@@ -378,6 +339,48 @@ TEST(frames, RangeRateIsTheDerivativeOfRange) {
   const double fd = (range_at(h) - range_at(-h)) / (2 * h);
   EXPECT_NEAR(look.range_rate_km_s, fd, 1e-8);
   EXPECT_NEAR(norm(look.enu_km), look.range_km, 1e-9);
+}
+
+TEST(frames, SkyDirectionIsTheLookAnglesAndTheApparentDirection) {
+  // The one station->satellite direction: bit-equal to look_angles()/az_el() where they overlap,
+  // its ENU rate the derivative of its ENU vector, and with refraction the same azimuth with
+  // the elevation lifted by apparent_from_geometric_deg().
+  const StationFrame st = station(-34.587353, -58.520116, 25.0, {0.1, 0.2});
+  const Instant t = Instant::from_unix_s(1'661'197'507);
+  const SiderealClock clock = sidereal_clock(t, -0.0214);
+  const EarthRotation rot = earth_rotation(clock, t);
+  // About 30 deg up, north-east of the station.
+  const Vec3 r_pef = st.pef_km + 500.0 * st.east + 700.0 * st.north + 500.0 * st.up;
+  const StateVector s{pef_to_teme(rot, r_pef), {6.1, -2.9, 0.9}};
+  const SkyDirection d = sky_direction(st, rot, s);
+  const LookAngles look = look_angles(st, rot, s);
+  const AzEl fast = az_el(st, rot, s.r_km);
+  EXPECT_EQ(d.el_geometric_deg, look.el_geometric_deg);
+  EXPECT_EQ(d.el_geometric_deg, fast.el_geometric_deg);
+  EXPECT_EQ(d.range_km, look.range_km);
+  EXPECT_EQ(d.range_km, fast.range_km);
+  EXPECT_EQ(azimuth_deg(d.enu_km.x, d.enu_km.y), look.az_deg);
+  EXPECT_EQ(d.el_deg, d.el_geometric_deg);  // no refraction
+  EXPECT_NEAR(norm(d.unit), 1.0, 1e-15);
+  EXPECT_NEAR(d.horizontal_km, std::hypot(d.enu_km.x, d.enu_km.y), 1e-9);
+  const double h = 0.01;
+  auto enu_at = [&](double dt) { return enu_km(st, earth_rotation_offset(clock, dt), s.r_km + dt * s.v_km_s); };
+  const Vec3 fd = (1.0 / (2 * h)) * (enu_at(h) - enu_at(-h));
+  EXPECT_NEAR(d.enu_rate_km_s.x, fd.x, 1e-7);
+  EXPECT_NEAR(d.enu_rate_km_s.y, fd.y, 1e-7);
+  EXPECT_NEAR(d.enu_rate_km_s.z, fd.z, 1e-7);
+
+  const RefractionSettings refr = refraction_standard();
+  const SkyDirection a = sky_direction(st, rot, s, refr);
+  ASSERT_GT(a.el_geometric_deg, 0.0);
+  EXPECT_EQ(a.el_geometric_deg, d.el_geometric_deg);
+  EXPECT_EQ(a.el_deg, apparent_from_geometric_deg(d.el_geometric_deg, refr));
+  EXPECT_GT(a.el_deg, d.el_deg);
+  EXPECT_NEAR(norm(a.unit), 1.0, 1e-15);
+  double az = 0, el = 0;
+  az_el_of_enu(a.unit, &az, &el);
+  EXPECT_NEAR(az, look.az_deg, 1e-12);
+  EXPECT_NEAR(el, a.el_deg, 1e-12);
 }
 
 TEST(frames, UniformTrackEqualsPerSampleLookAngles) {

@@ -25,37 +25,17 @@
 #include "lazo/planner.hpp"
 #include "lazo/refraction.hpp"
 #include "lazo/tle.hpp"
+#include "reference_iss.hpp"
 
 namespace lazo {
 namespace {
 
-const char* kIss1 = "1 25544U 98067A   22234.80516302  .00007508  00000+0  13799-3 0  9999";
-const char* kIss2 = "2 25544  51.6443   6.5497 0005169 147.0432 333.3572 15.50290805355518";
+using test::iso;
+ElementSet iss() { return test::iss_elements(); }
+StationRecord unsam() { return test::unsam_station(); }
 
-ElementSet iss() {
-  auto e = parse_tle(kIss1, std::strlen(kIss1), kIss2, std::strlen(kIss2));
-  EXPECT_TRUE(e.has_value());
-  return *e;
-}
-
-Instant iso(const char* s) {
-  const auto r = parse_iso8601(s, std::strlen(s));
-  EXPECT_TRUE(r.has_value()) << s;
-  return *r;
-}
-
-StationRecord unsam() {
-  StationRecord s{};
-  s.station = Geodetic{-34.587353, -58.520116, 25.0};
-  s.dut1_s = -0.0214;
-  s.refraction = refraction_standard();
-  s.min_elevation_deg = 0.0;
-  s.sun_exclusion_deg = 30.0;
-  return s;
-}
-
-// The track of host/cli/cmd_plan.cpp (Track::enu): SGP4, enu_km at earth_rotation_at(t, dut1),
-// apparent elevation by refraction.
+// The track of host/cli/sky_track.cpp (SkyTrack::enu): SGP4, then sky_direction at
+// earth_rotation_at(t, dut1) with refraction.
 struct HostTrack {
   const sgp4::Propagator* prop;
   StationFrame frame;
@@ -64,15 +44,9 @@ struct HostTrack {
   bool operator()(Instant t, Vec3* out) const {
     sgp4::StateTeme st{};
     if (prop->propagate_at(t, &st) != sgp4::Status::kOk) return false;
-    Vec3 v = enu_km(frame, earth_rotation_at(t, dut1_s), vec3_from(st.r_km));
-    if (refraction.model != RefractionModel::kNone) {
-      const double horiz = std::hypot(v.x, v.y);
-      const double el = std::atan2(v.z, horiz) * kRadToDeg;
-      const double app = apparent_from_geometric_deg(el, refraction) * kDegToRad;
-      const double az = std::atan2(v.x, v.y);
-      v = Vec3{std::cos(app) * std::sin(az), std::cos(app) * std::cos(az), std::sin(app)};
-    }
-    *out = v;
+    *out = sky_direction(frame, earth_rotation_at(t, dut1_s), StateVector{vec3_from(st.r_km), vec3_from(st.v_km_s)},
+                         refraction)
+               .unit;
     return true;
   }
 };

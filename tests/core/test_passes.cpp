@@ -16,6 +16,7 @@
 
 #include "lazo/passes.hpp"
 #include "lazo/tle.hpp"
+#include "vector_csv.hpp"
 
 namespace {
 
@@ -23,52 +24,12 @@ using namespace lazo;
 
 // ---- Helpers --------------------------------------------------------------------------------
 
-struct Csv {
-  std::vector<std::string> columns;
-  std::vector<std::vector<std::string>> rows;
-  [[nodiscard]] std::size_t col(const std::string& name) const {
-    for (std::size_t i = 0; i < columns.size(); ++i) {
-      if (columns[i] == name) return i;
-    }
-    ADD_FAILURE() << "no column " << name;
-    return 0;
-  }
-};
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  std::string cell;
-  while (std::getline(ss, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
-Csv read_csv(const std::string& name) {
-  Csv csv;
-  std::ifstream in(std::string(LAZO_SOURCE_DIR) + "/tests/data/passes/" + name);
-  EXPECT_TRUE(in.good()) << "cannot open " << name;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    if (csv.columns.empty()) {
-      csv.columns = split(line);
-    } else {
-      csv.rows.push_back(split(line));
-    }
-  }
-  return csv;
-}
+using test::Csv;
+using test::wrap180;
+Csv read_csv(const std::string& name) { return test::read_vector_csv("passes", name); }
 
 double num(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
 std::int64_t int64(const std::string& s) { return std::strtoll(s.c_str(), nullptr, 10); }
-
-double wrap180(double deg) {
-  double d = std::fmod(deg, 360.0);
-  if (d > 180.0) d -= 360.0;
-  if (d < -180.0) d += 360.0;
-  return d;
-}
 
 sgp4::Propagator propagator(const std::string& l1, const std::string& l2) {
   const auto e = parse_tle(l1.c_str(), l1.size(), l2.c_str(), l2.size());

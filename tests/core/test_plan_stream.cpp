@@ -385,20 +385,8 @@ namespace {
 
 using namespace lazo;
 
-StationRecord unsam_station() {
-  StationRecord s{};
-  s.station = Geodetic{-34.587353, -58.520116, 25.0};
-  s.dut1_s = -0.0214;
-  s.refraction = refraction_standard();
-  s.min_elevation_deg = 0.0;
-  s.sun_exclusion_deg = 30.0;
-  return s;
-}
-ElementSet iss_elements() {
-  const auto e = parse_tle(test::kIss1, std::strlen(test::kIss1), test::kIss2, std::strlen(test::kIss2));
-  EXPECT_TRUE(e.has_value());
-  return *e;
-}
+using test::iss_elements;
+using test::unsam_station;
 
 struct OnboardCase {
   const char* name;

@@ -12,51 +12,17 @@
 
 #include "lazo/frames.hpp"
 #include "lazo/sun.hpp"
+#include "vector_csv.hpp"
 
 namespace {
 
 using namespace lazo;
 
-struct Csv {
-  std::vector<std::string> columns;
-  std::vector<std::vector<std::string>> rows;
-  [[nodiscard]] std::size_t col(const std::string& name) const {
-    for (std::size_t i = 0; i < columns.size(); ++i) {
-      if (columns[i] == name) return i;
-    }
-    ADD_FAILURE() << "no column " << name;
-    return 0;
-  }
-};
-
-Csv read_csv(const std::string& name) {
-  Csv csv;
-  std::ifstream in(std::string(LAZO_SOURCE_DIR) + "/tests/data/geometry/" + name);
-  EXPECT_TRUE(in.good()) << "cannot open " << name;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) cells.push_back(cell);
-    if (csv.columns.empty()) {
-      csv.columns = cells;
-    } else {
-      csv.rows.push_back(cells);
-    }
-  }
-  return csv;
-}
+using test::Csv;
+using test::wrap180;
+Csv read_csv(const std::string& name) { return test::read_vector_csv("geometry", name); }
 double num(const std::vector<std::string>& row, std::size_t i) {
   return std::strtod(row[i].c_str(), nullptr);
-}
-
-double wrap180(double deg) {
-  double d = std::fmod(deg, 360.0);
-  if (d > 180.0) d -= 360.0;
-  if (d < -180.0) d += 360.0;
-  return d;
 }
 
 // ---- The Sun -------------------------------------------------------------------------------

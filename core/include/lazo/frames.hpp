@@ -25,6 +25,7 @@
 #include <type_traits>
 
 #include "lazo/instant.hpp"
+#include "lazo/refraction.hpp"
 #include "lazo/result.hpp"
 
 namespace lazo {
@@ -184,6 +185,25 @@ struct LookAngles {
   double range_rate_km_s;   // d(range)/dt, positive when receding
   Vec3 enu_km;              // topocentric vector: x east, y north, z up
 };
+
+// The station->satellite direction: the one place where a TEME state becomes what the station
+// sees, for the pass search, the look tables, the planners' tracks (host and board) and the
+// simulator. Earth rotation by `rot`, the geodetic station of `station`, refraction optional.
+struct SkyDirection {
+  StateVector pef;          // the satellite's state in PEF (TEME rotated by GMST)
+  Vec3 enu_km;              // topocentric vector, geometric: x east, y north, z up
+  Vec3 enu_rate_km_s;       // its time derivative (the station is at rest in PEF)
+  double horizontal_km;     // |(east, north)|
+  double range_km;          // |enu_km|
+  double el_geometric_deg;  // above the geodetic horizon plane, -90..90
+  double el_deg;            // apparent with the refraction settings (= geometric for kNone)
+  Vec3 unit;                // unit ENU vector towards el_deg at the geometric azimuth
+};
+SkyDirection sky_direction(const StationFrame& station, const EarthRotation& rot,
+                           const StateVector& teme, const RefractionSettings& refraction = {});
+
+// Azimuth from north through east, [0, 360), of a topocentric (east, north) pair.
+double azimuth_deg(double east, double north);
 
 // Position only: the fast path for pointing tracks.
 AzEl az_el(const StationFrame& station, const EarthRotation& rot, Vec3 r_teme_km);

@@ -64,6 +64,11 @@ struct Keyframe {
   float rate_usteps_s[2];
 };
 
+// Index k of the segment [t_k, t_{k+1}) containing t (binary search over times that increase
+// strictly); 0 before the first keyframe, n - 1 at or after the last. The one keyframe search
+// of the planner, the plan decoder and the executor.
+std::size_t find_keyframe_segment(const Keyframe* kf, std::size_t n, std::int64_t t_us);
+
 // Emission (the light source may be on) during [start_us, end_us) after the plan start.
 struct EmissionWindow {
   std::int64_t start_us;

@@ -345,10 +345,6 @@ HermiteSegment hermite_segment(const Keyframe& a, const Keyframe& b, int axis);
 HermiteSegment hermite_hold(double pos_usteps);
 AxisSample hermite_eval(const HermiteSegment& seg, std::int64_t t_us);
 
-// Index k of the segment [t_k, t_{k+1}) containing t (binary search); 0 before the first
-// keyframe, n - 1 at or after the last.
-std::size_t find_keyframe_segment(const Keyframe* kf, std::size_t n, std::int64_t t_us);
-
 // Position, rate and acceleration of one axis at t_us (O(log n)).
 AxisSample interpolate_axis(const Keyframe* kf, std::size_t n, int axis, std::int64_t t_us);
 inline AxisSample interpolate_axis(const PlanView& plan, int axis, std::int64_t t_us) {

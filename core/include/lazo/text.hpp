@@ -1,9 +1,11 @@
-// Allocation-free text helpers for the core: a bounded writer for messages and exact
-// decimal parsing (correctly rounded for the short fixed-column fields of TLEs).
+// Allocation-free text helpers for the core: a bounded writer for messages, exact decimal
+// parsing (correctly rounded for the short fixed-column fields of TLEs), and the blank trimming
+// and ASCII case folding every text reader (core and host) shares.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <string_view>
 
 namespace lazo {
 
@@ -36,5 +38,33 @@ bool parse_decimal(const char* s, std::size_t n, int extra_exp10, double* out);
 
 // Exact 10^k for 0 <= k <= 22 as a double.
 double exact_pow10(int k);
+
+// The blanks trim() removes: space, tab and the line-end characters CR and LF.
+constexpr bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
+// s without its leading and trailing blanks (a view into the same characters).
+constexpr std::string_view trim(std::string_view s) {
+  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+// ASCII letters folded to lower case; every other byte unchanged (no locale).
+constexpr char ascii_lower(char c) {
+  return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
+}
+
+constexpr char ascii_upper(char c) {
+  return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 'a' + 'A') : c;
+}
+
+// Equal but for the case of ASCII letters.
+constexpr bool iequals(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (ascii_lower(a[i]) != ascii_lower(b[i])) return false;
+  }
+  return true;
+}
 
 }  // namespace lazo

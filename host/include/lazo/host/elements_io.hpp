@@ -10,6 +10,7 @@
 //   iss.tle:2:27-33: eccentricity: expected 7 digits, got "00051x9"
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -29,6 +30,14 @@ enum class ElementFormat : std::uint8_t {
   kOmmJson,  // array of flat objects keyed by OMM keywords (or one such object)
   kOmmXml,   // CCSDS NDM/XML: <ndm><omm>... or a bare <omm>
 };
+// A NUL-terminated char array field of ElementSet (name, designator), never reading past its end.
+template <std::size_t N>
+std::string_view field_view(const char (&a)[N]) {
+  std::size_t n = 0;
+  while (n < N && a[n] != '\0') ++n;
+  return {a, n};
+}
+
 // "TLE", "OMM CSV", "OMM JSON", "OMM XML".
 std::string_view to_string(ElementFormat format);
 // User-facing names, case-insensitive: "tle" (also "3le", "2le", "txt"), "csv", "json", "xml"
