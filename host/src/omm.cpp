@@ -166,17 +166,12 @@ SkippedSet skipped_record(std::string message, const RawRecord& r) {
   const RawValue& id = r.v[kNoradCatId];
   if (id.kind == Kind::kText || id.kind == Kind::kNumber) {
     std::uint32_t n = 0;
-    std::string_view t = id.text;
-    while (!t.empty() && (t.front() == ' ' || t.front() == '\t')) t.remove_prefix(1);
-    while (!t.empty() && (t.back() == ' ' || t.back() == '\t')) t.remove_suffix(1);
+    const std::string_view t = trim(id.text);
     const auto [q, ec] = std::from_chars(t.data(), t.data() + t.size(), n);
     if (ec == std::errc() && q == t.data() + t.size()) s.norad_id = n;
   }
   if (r.v[kObjectName].kind == Kind::kText) {
-    std::string_view t = r.v[kObjectName].text;
-    while (!t.empty() && (t.front() == ' ' || t.front() == '\t')) t.remove_prefix(1);
-    while (!t.empty() && (t.back() == ' ' || t.back() == '\t')) t.remove_suffix(1);
-    s.name = std::string(t);
+    s.name = std::string(trim(r.v[kObjectName].text));
   }
   return s;
 }

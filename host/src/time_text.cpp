@@ -12,6 +12,7 @@
 #include <mutex>
 
 #include "lazo/host/errors.hpp"
+#include "lazo/text.hpp"
 
 namespace lazo::host {
 namespace {
@@ -191,8 +192,7 @@ Instant TimeZone::start_of_day(Instant t, int days) const {
 }
 
 Instant parse_time(const std::string& option, std::string_view text, Instant now, const TimeZone& zone) {
-  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
-  while (!text.empty() && (text.back() == ' ' || text.back() == '\t')) text.remove_suffix(1);
+  text = trim(text);
   if (text.empty()) throw InputError(option + ": empty time");
   struct Keyword {
     const char* word;

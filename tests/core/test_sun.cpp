@@ -18,12 +18,8 @@ namespace {
 
 using namespace lazo;
 
-using test::Csv;
-using test::wrap180;
-Csv read_csv(const std::string& name) { return test::read_vector_csv("geometry", name); }
-double num(const std::vector<std::string>& row, std::size_t i) {
-  return std::strtod(row[i].c_str(), nullptr);
-}
+using namespace lazo::test;
+Csv read_csv(const std::string& name) { return read_vector_csv("geometry", name); }
 
 // ---- The Sun -------------------------------------------------------------------------------
 

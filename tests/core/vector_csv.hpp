@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -50,6 +51,11 @@ inline Csv read_vector_csv(const std::string& folder, const std::string& name) {
     }
   }
   return csv;
+}
+
+// Cell i of a row as a number.
+inline double num(const std::vector<std::string>& row, std::size_t i) {
+  return std::strtod(row[i].c_str(), nullptr);
 }
 
 // An angle difference folded into [-180, 180] deg.

@@ -20,6 +20,7 @@
 #include "lazo/mount.hpp"
 #include "lazo/onboard.hpp"
 #include "lazo/plan_format.hpp"
+#include "core/reference_iss.hpp"
 #include "lazo/tle.hpp"
 #include "virtual_board.hpp"
 
@@ -30,28 +31,13 @@ using vboard::VirtualBoard;
 using vboard::VirtualBoardOptions;
 using Tracker = fw::Tracker<VirtualBoard, fw::StmCbMemory>;
 
-const char* const kIss1 = "1 25544U 98067A   22234.80516302  .00007508  00000+0  13799-3 0  9999";
-const char* const kIss2 = "2 25544  51.6443   6.5497 0005169 147.0432 333.3572 15.50290805355518";
-
 Instant boot_time() {
   const auto t = parse_iso8601("2022-08-22T19:20:00Z", 20);
   EXPECT_TRUE(t.has_value());
   return *t;
 }
-ElementSet iss() {
-  const auto e = parse_tle(kIss1, std::strlen(kIss1), kIss2, std::strlen(kIss2));
-  EXPECT_TRUE(e.has_value());
-  return *e;
-}
-StationRecord station() {
-  StationRecord s{};
-  s.station = Geodetic{-34.587353, -58.520116, 25.0};
-  s.dut1_s = -0.0214;
-  s.refraction = refraction_standard();
-  s.min_elevation_deg = 0.0;
-  s.sun_exclusion_deg = 30.0;
-  return s;
-}
+ElementSet iss() { return test::iss_elements(); }
+StationRecord station() { return test::unsam_station(); }
 
 // A small valid native plan (the "previous" plan), starting at `start`.
 std::vector<std::uint8_t> old_plan(Instant start) {
