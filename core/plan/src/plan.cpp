@@ -1,5 +1,5 @@
 // The plan model's grids (positions in 1/256 microstep, rates in 1/256 microstep/s) and the
-// extrema of a stored segment.
+// extrema of a stored segment, the keyframe search.
 #include "lazo/plan/plan.hpp"
 
 #include <cmath>
@@ -54,6 +54,22 @@ SegmentExtrema segment_extrema(const Keyframe& a, const Keyframe& b, int axis) {
   }
   e.peak_accel = std::fmax(std::fabs(2 * c2), std::fabs(2 * c2 + 6 * c3)) / (h * h);
   return e;
+}
+
+std::size_t find_keyframe_segment(const Keyframe* kf, std::size_t n, std::int64_t t_us) {
+  if (n == 0 || t_us < kf[0].t_us) return 0;
+  // Last k with t_k <= t: kf[lo].t_us <= t < kf[hi].t_us, with kf[n] taken as +infinity.
+  std::size_t lo = 0;
+  std::size_t hi = n;
+  while (hi - lo > 1) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    if (kf[mid].t_us <= t_us) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return lo;
 }
 
 }  // namespace lazo

@@ -63,6 +63,11 @@ struct Keyframe {
   float rate_usteps_s[2];
 };
 
+// Index k of the segment [t_k, t_{k+1}) containing t (binary search over times that increase
+// strictly); 0 before the first keyframe, n - 1 at or after the last. The one keyframe search
+// of the planner, the plan decoder and the executor.
+std::size_t find_keyframe_segment(const Keyframe* kf, std::size_t n, std::int64_t t_us);
+
 // Exact extrema of one axis of the stored plan over the Hermite segment from keyframe a to b:
 // positions (microsteps) at the ends or the cubic's critical points, the peak |rate|
 // (microsteps/s) at the ends or the vertex, the peak |acceleration| (microsteps/s^2, linear in
