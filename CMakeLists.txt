@@ -47,8 +47,8 @@ add_subdirectory(core)
 add_subdirectory(firmware)
 
 if(NOT LAZO_CORE_ONLY)
+  enable_testing()  # before host/: it declares the host.layering tests
   add_subdirectory(host)
-  enable_testing()
   add_subdirectory(tests)
   include(cmake/LazoPackage.cmake)  # cmake --install, lazoConfig.cmake, lazo.pc, package test
   if(LAZO_BUILD_BENCH)

@@ -1,17 +1,22 @@
 # Installation and the CMake/pkg-config package of lazo (docs/install.md):
 #   cmake --install build/release --prefix /opt/lazo
-# installs the headers (include/lazo, include/lazo/host), the static libraries lazo::core and
-# lazo::host, the `lazo` and `lazo-board` binaries, share/lazo (data/), the man page, the bash
-# completion, lib/cmake/lazo/{lazoConfig,lazoConfigVersion,lazoTargets}.cmake
-# and lib/pkgconfig/lazo.pc. lazo::host's private dependencies (fmt, nlohmann_json, pugixml,
-# toml++, libcurl, hamlib) are found again by lazoConfig.cmake (find_dependency), because a
-# static library needs them at the consumer's link.
+# installs the headers (include/lazo, include/lazo/host/{io,rotators,plot,app}), the static
+# libraries lazo::core and lazo::host_{io,rotators,plot,app} (lazo::host: all four), the `lazo`
+# and `lazo-board` binaries, share/lazo (data/), the man page, the bash completion,
+# lib/cmake/lazo/{lazoConfig,lazoConfigVersion,lazoTargets}.cmake and lib/pkgconfig/lazo.pc.
+# lazo::host's private dependencies (fmt, nlohmann_json, pugixml, toml++, libcurl, hamlib) are
+# found again by lazoConfig.cmake (find_dependency), because a static library needs them at the
+# consumer's link.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 set_target_properties(lazo_core PROPERTIES EXPORT_NAME core)
+set(LAZO_HOST_MODULES io rotators plot app)
 set_target_properties(lazo_host PROPERTIES EXPORT_NAME host)
-install(TARGETS lazo_core lazo_host EXPORT lazoTargets
+foreach(m ${LAZO_HOST_MODULES})
+  set_target_properties(lazo_host_${m} PROPERTIES EXPORT_NAME host_${m})
+endforeach()
+install(TARGETS lazo_core lazo_host lazo_host_io lazo_host_rotators lazo_host_plot lazo_host_app EXPORT lazoTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS lazo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT lazo_cli)
@@ -26,8 +31,10 @@ install(FILES ${LAZO_MAN_PAGE} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONEN
 install(FILES ${LAZO_BASH_COMPLETION} DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions COMPONENT lazo_cli)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/core/include/lazo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
   FILES_MATCHING PATTERN "*.hpp")
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/host/include/lazo/host DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lazo
-  FILES_MATCHING PATTERN "*.hpp")
+foreach(m ${LAZO_HOST_MODULES})
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/host/${m}/include/lazo/host/${m} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lazo/host
+    FILES_MATCHING PATTERN "*.hpp")
+endforeach()
 
 set(LAZO_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/lazo)
 install(EXPORT lazoTargets NAMESPACE lazo:: FILE lazoTargets.cmake DESTINATION ${LAZO_CMAKE_DIR})

@@ -4,7 +4,7 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/errors.hpp"
 
 namespace lazo::cli {
 

@@ -14,7 +14,7 @@
 #include <utility>
 #include <vector>
 
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/errors.hpp"
 
 namespace lazo::cli {
 

@@ -1,6 +1,6 @@
 // The lazo command line: one CLI11 sub-command per file (cmd_*.cpp), registered in main.cpp.
 // Every command reports bad usage or input as one line on stderr and exit 2, runtime failures
-// with exit 1 (see lazo/host/errors.hpp).
+// with exit 1 (see lazo/host/io/errors.hpp).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -10,7 +10,7 @@
 #include <functional>
 #include <string>
 
-#include "lazo/host/time_text.hpp"
+#include "lazo/host/io/time_text.hpp"
 #include "lazo/instant.hpp"
 
 namespace lazo::cli {

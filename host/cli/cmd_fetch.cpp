@@ -2,7 +2,7 @@
 //            [--cache DIR] [--force] [--timeout S] [--warn-age-days D]
 // lazo fetch --file PATH [--group NAME] [--format F] [--cache DIR] [--warn-age-days D]
 // CelesTrak GP data (or a local file, for offline use) into the element cache
-// (lazo/host/celestrak.hpp, docs/fetch.md).
+// (lazo/host/io/celestrak.hpp, docs/fetch.md).
 #include <fmt/format.h>
 
 #include <cmath>
@@ -13,8 +13,8 @@
 #include <string>
 
 #include "cli.hpp"
-#include "lazo/host/celestrak.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/celestrak.hpp"
+#include "lazo/host/io/errors.hpp"
 
 namespace lazo::cli {
 namespace {

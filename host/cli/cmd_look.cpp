@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "lazo/host/decimal_format.hpp"
-#include "lazo/host/elements_io.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/decimal_format.hpp"
+#include "lazo/host/io/elements_io.hpp"
+#include "lazo/host/io/errors.hpp"
 #include "lazo/sgp4.hpp"
 #include "observer.hpp"
 #include "satellite.hpp"

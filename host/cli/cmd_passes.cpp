@@ -19,8 +19,8 @@
 
 #include "cli.hpp"
 #include "config_defaults.hpp"
-#include "lazo/host/elements_io.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/elements_io.hpp"
+#include "lazo/host/io/errors.hpp"
 #include "lazo/sgp4.hpp"
 #include "observer.hpp"
 #include "pass_output.hpp"

@@ -22,13 +22,13 @@
 #include "cli.hpp"
 #include "lazo/crc32.hpp"
 #include "lazo/energy.hpp"
-#include "lazo/host/elements_io.hpp"
-#include "lazo/host/errors.hpp"
-#include "lazo/host/labosat_file.hpp"
-#include "lazo/host/mount_config.hpp"
-#include "lazo/host/plot.hpp"
-#include "lazo/host/plot_figures.hpp"
-#include "lazo/host/read_file.hpp"
+#include "lazo/host/io/elements_io.hpp"
+#include "lazo/host/io/errors.hpp"
+#include "lazo/host/io/labosat_file.hpp"
+#include "lazo/host/io/mount_config.hpp"
+#include "lazo/host/plot/plot.hpp"
+#include "lazo/host/app/plot_figures.hpp"
+#include "lazo/host/io/read_file.hpp"
 #include "lazo/labosat.hpp"
 #include "lazo/mount.hpp"
 #include "lazo/passes.hpp"
@@ -43,7 +43,7 @@
 namespace lazo::cli {
 namespace {
 
-// ---- labosat-v1 file (docs/cli-plan.md): lazo/host/labosat_file.hpp ---------------------------
+// ---- labosat-v1 file (docs/cli-plan.md): lazo/host/io/labosat_file.hpp ------------------------
 using host::decode_labosat_file;
 using host::encode_labosat_file;
 using host::kLabosatFileHeaderBytes;

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "lazo/host/elements_io.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/elements_io.hpp"
+#include "lazo/host/io/errors.hpp"
 #include "lazo/sgp4.hpp"
 #include "satellite.hpp"
 

@@ -20,12 +20,12 @@
 
 #include "atomic_outputs.hpp"
 #include "cli.hpp"
-#include "lazo/host/elements_io.hpp"
-#include "lazo/host/ephemeris.hpp"
-#include "lazo/host/errors.hpp"
-#include "lazo/host/plot.hpp"
-#include "lazo/host/plot_figures.hpp"
-#include "lazo/host/tle_age.hpp"
+#include "lazo/host/io/elements_io.hpp"
+#include "lazo/host/io/ephemeris.hpp"
+#include "lazo/host/io/errors.hpp"
+#include "lazo/host/plot/plot.hpp"
+#include "lazo/host/app/plot_figures.hpp"
+#include "lazo/host/app/tle_age.hpp"
 
 namespace lazo::cli {
 namespace {

@@ -22,9 +22,9 @@
 
 #include "cli.hpp"
 #include "pass_select.hpp"
-#include "lazo/host/elements_io.hpp"
-#include "lazo/host/errors.hpp"
-#include "lazo/host/rotator.hpp"
+#include "lazo/host/io/elements_io.hpp"
+#include "lazo/host/io/errors.hpp"
+#include "lazo/host/rotators/rotator.hpp"
 #include "lazo/mount.hpp"
 #include "lazo/passes.hpp"
 #include "lazo/planner.hpp"

@@ -8,8 +8,8 @@
 #include <map>
 #include <optional>
 
-#include "lazo/host/config.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/config.hpp"
+#include "lazo/host/io/errors.hpp"
 
 namespace lazo::cli {
 namespace {

@@ -1,4 +1,4 @@
-// The config's [defaults] (lazo/host/config.hpp) as the values of options the command line left
+// The config's [defaults] (lazo/host/io/config.hpp) as the values of options the command line left
 // out, for every command in one place. After CLI11 has parsed a sub-command and before it runs,
 // main.cpp calls apply_config_defaults: each of these options the sub-command has and the user
 // did not give takes the config's value, as if typed:

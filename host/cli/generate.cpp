@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "lazo/host/version.hpp"
+#include "lazo/host/io/version.hpp"
 #include "usage.hpp"
 
 namespace lazo::cli {

@@ -5,9 +5,9 @@
 
 #include "cli.hpp"
 #include "config_defaults.hpp"
-#include "lazo/host/config.hpp"
-#include "lazo/host/errors.hpp"
-#include "lazo/host/version.hpp"
+#include "lazo/host/io/config.hpp"
+#include "lazo/host/io/errors.hpp"
+#include "lazo/host/io/version.hpp"
 #include "usage.hpp"
 
 namespace {

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "config_defaults.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/errors.hpp"
 
 namespace lazo::cli {
 

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "lazo/frames.hpp"
-#include "lazo/host/config.hpp"
-#include "lazo/host/eop.hpp"
+#include "lazo/host/io/config.hpp"
+#include "lazo/host/io/eop.hpp"
 #include "lazo/refraction.hpp"
 #include "satellite.hpp"
 

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/errors.hpp"
 #include "satellite.hpp"
 
 namespace lazo::cli {

@@ -9,7 +9,7 @@
 #include <optional>
 
 #include "cli.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/errors.hpp"
 #include "lazo/sun.hpp"
 
 namespace lazo::cli {

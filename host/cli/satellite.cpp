@@ -8,9 +8,9 @@
 
 #include "cli.hpp"
 #include "config_defaults.hpp"
-#include "lazo/host/dp_age.hpp"
-#include "lazo/host/elements_io.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/app/dp_age.hpp"
+#include "lazo/host/io/elements_io.hpp"
+#include "lazo/host/io/errors.hpp"
 
 namespace lazo::cli {
 

@@ -12,8 +12,8 @@
 
 #include "config_defaults.hpp"
 #include "lazo/elements.hpp"
-#include "lazo/host/config.hpp"
-#include "lazo/host/elements_io.hpp"
+#include "lazo/host/io/config.hpp"
+#include "lazo/host/io/elements_io.hpp"
 #include "lazo/instant.hpp"
 #include "lazo/sgp4.hpp"
 

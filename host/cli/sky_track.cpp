@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/errors.hpp"
 
 namespace lazo::cli {
 

@@ -4,8 +4,8 @@
 #include <vector>
 
 #include "lazo/frames.hpp"
-#include "lazo/host/elements_io.hpp"
-#include "lazo/host/version.hpp"
+#include "lazo/host/io/elements_io.hpp"
+#include "lazo/host/io/version.hpp"
 #include "lazo/passes.hpp"
 #include "lazo/sgp4.hpp"
 

@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <string>
 
-#include "lazo/host/elements_io.hpp"
-#include "lazo/host/ephemeris.hpp"
+#include "lazo/host/io/elements_io.hpp"
+#include "lazo/host/io/ephemeris.hpp"
 #include "lazo/precession.hpp"
 #include "lazo/sgp4.hpp"
 

@@ -24,7 +24,7 @@
 
 #include <unistd.h>
 
-#include "lazo/host/elements_io.hpp"
+#include "lazo/host/io/elements_io.hpp"
 #include "lazo/instant.hpp"
 #include "lazo/sgp4.hpp"
 

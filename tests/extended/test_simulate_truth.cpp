@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "lazo/host/elements_io.hpp"
+#include "lazo/host/io/elements_io.hpp"
 #include "tools/cli_runner.hpp"
 
 using lazo::test::run_lazo;

@@ -37,7 +37,7 @@
 #include "lazo/fw/memory_configs.hpp"
 #include "lazo/fw/plan_store.hpp"
 #include "lazo/fw/tracker.hpp"
-#include "lazo/host/labosat_file.hpp"
+#include "lazo/host/io/labosat_file.hpp"
 #include "tools/cli_runner.hpp"
 #include "virtual_board.hpp"
 

@@ -30,7 +30,7 @@
 #include "lazo/crc32.hpp"
 #include "lazo/element_record.hpp"
 #include "lazo/fw/tracker.hpp"
-#include "lazo/host/board_link.hpp"
+#include "lazo/host/io/board_link.hpp"
 #include "lazo/link.hpp"
 #include "link_rig.hpp"
 #include "tools/cli_runner.hpp"

@@ -13,7 +13,7 @@
 #include <string_view>
 
 #include "lazo/elements.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/errors.hpp"
 
 #define FUZZ_CHECK(cond)                                                                    \
   do {                                                                                      \

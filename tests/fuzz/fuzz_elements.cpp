@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "fuzz.hpp"
-#include "lazo/host/elements_io.hpp"
+#include "lazo/host/io/elements_io.hpp"
 
 using namespace lazo;
 using namespace lazo::host;

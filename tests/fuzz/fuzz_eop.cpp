@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "fuzz.hpp"
-#include "lazo/host/eop.hpp"
+#include "lazo/host/io/eop.hpp"
 
 using namespace lazo;
 using namespace lazo::host;

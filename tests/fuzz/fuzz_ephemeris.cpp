@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "fuzz.hpp"
-#include "lazo/host/ephemeris.hpp"
+#include "lazo/host/io/ephemeris.hpp"
 
 using namespace lazo;
 using namespace lazo::host;

@@ -27,8 +27,8 @@
 
 #include "fuzz.hpp"
 #include "lazo/crc32.hpp"
-#include "lazo/host/board_link.hpp"
-#include "lazo/host/transport.hpp"
+#include "lazo/host/io/board_link.hpp"
+#include "lazo/host/io/transport.hpp"
 #include "link_stream.hpp"
 
 using namespace lazo;

@@ -7,8 +7,8 @@
 #include <string>
 
 #include "fuzz.hpp"
-#include "lazo/host/config.hpp"
-#include "lazo/host/mount_config.hpp"
+#include "lazo/host/io/config.hpp"
+#include "lazo/host/io/mount_config.hpp"
 #include "lazo/plan_format.hpp"
 
 using namespace lazo;

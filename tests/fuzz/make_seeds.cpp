@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "lazo/crc32.hpp"
-#include "lazo/host/elements_io.hpp"
-#include "lazo/host/ephemeris.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/elements_io.hpp"
+#include "lazo/host/io/ephemeris.hpp"
+#include "lazo/host/io/errors.hpp"
 #include "lazo/link.hpp"
 #include "lazo/precession.hpp"
 #include "lazo/tle.hpp"

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "fuzz.hpp"
-#include "lazo/host/elements_io.hpp"
+#include "lazo/host/io/elements_io.hpp"
 
 namespace lazo::fuzz {
 

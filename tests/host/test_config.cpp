@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "lazo/host/config.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/config.hpp"
+#include "lazo/host/io/errors.hpp"
 
 using namespace lazo::host;
 

@@ -18,8 +18,8 @@
 
 #include <fmt/format.h>
 
-#include "lazo/host/decimal_format.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/decimal_format.hpp"
+#include "lazo/host/io/errors.hpp"
 
 namespace {
 

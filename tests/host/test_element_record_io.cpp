@@ -12,9 +12,9 @@
 #include <unistd.h>
 
 #include "lazo/element_record.hpp"
-#include "lazo/host/element_record_io.hpp"
-#include "lazo/host/elements_io.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/element_record_io.hpp"
+#include "lazo/host/io/elements_io.hpp"
+#include "lazo/host/io/errors.hpp"
 
 namespace fs = std::filesystem;
 using namespace lazo;

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "lazo/host/elements_io.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/elements_io.hpp"
+#include "lazo/host/io/errors.hpp"
 #include "lazo/tle.hpp"
 
 using namespace lazo;

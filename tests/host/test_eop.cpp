@@ -4,8 +4,8 @@
 
 #include <string>
 
-#include "lazo/host/eop.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/eop.hpp"
+#include "lazo/host/io/errors.hpp"
 
 using namespace lazo;
 using namespace lazo::host;

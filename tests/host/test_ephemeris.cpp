@@ -1,4 +1,4 @@
-// Truth-ephemeris readers and interpolation (lazo/host/ephemeris.hpp) on synthetic files the
+// Truth-ephemeris readers and interpolation (lazo/host/io/ephemeris.hpp) on synthetic files the
 // test writes from an exact Keplerian orbit: OEM KVN, OEM XML and MEME.
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include <string_view>
 #include <vector>
 
-#include "lazo/host/ephemeris.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/ephemeris.hpp"
+#include "lazo/host/io/errors.hpp"
 #include "lazo/precession.hpp"
 
 using namespace lazo;

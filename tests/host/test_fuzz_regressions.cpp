@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "lazo/host/board_link.hpp"
-#include "lazo/host/elements_io.hpp"
-#include "lazo/host/errors.hpp"
-#include "lazo/host/transport.hpp"
+#include "lazo/host/io/board_link.hpp"
+#include "lazo/host/io/elements_io.hpp"
+#include "lazo/host/io/errors.hpp"
+#include "lazo/host/io/transport.hpp"
 #include "lazo/link.hpp"
 
 using namespace lazo;

@@ -5,8 +5,8 @@
 #include <fstream>
 #include <string>
 
-#include "lazo/host/errors.hpp"
-#include "lazo/host/mount_config.hpp"
+#include "lazo/host/io/errors.hpp"
+#include "lazo/host/io/mount_config.hpp"
 #include "lazo/mount.hpp"
 
 namespace lazo::host {

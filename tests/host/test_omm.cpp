@@ -13,8 +13,8 @@
 #include <utility>
 #include <vector>
 
-#include "lazo/host/elements_io.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/elements_io.hpp"
+#include "lazo/host/io/errors.hpp"
 
 using namespace lazo;
 using namespace lazo::host;

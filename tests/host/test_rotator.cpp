@@ -7,8 +7,8 @@
 #include <cmath>
 #include <thread>
 
-#include "lazo/host/errors.hpp"
-#include "lazo/host/rotator.hpp"
+#include "lazo/host/io/errors.hpp"
+#include "lazo/host/rotators/rotator.hpp"
 #include "tools/rotctld_process.hpp"
 
 using lazo::host::parse_rotctld_reply;

@@ -1,4 +1,4 @@
-// Times as people type and read them (lazo/host/time_text.hpp): relative times, the refusal of
+// Times as people type and read them (lazo/host/io/time_text.hpp): relative times, the refusal of
 // zone-less times, local output through the system zone database across DST changes, and human
 // durations.
 #include <gtest/gtest.h>
@@ -8,9 +8,9 @@
 #include <optional>
 #include <string>
 
-#include "lazo/host/config.hpp"
-#include "lazo/host/errors.hpp"
-#include "lazo/host/time_text.hpp"
+#include "lazo/host/io/config.hpp"
+#include "lazo/host/io/errors.hpp"
+#include "lazo/host/io/time_text.hpp"
 
 using namespace lazo;
 using namespace lazo::host;

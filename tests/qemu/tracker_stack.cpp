@@ -13,7 +13,7 @@
 // own, a deep-space session (ABORT, TIME_SET, RECORD element: a Molniya orbit on SDP4,
 // PLAN_ELEMENTS). Every response must be OK (the deep-space plan may also be refused as no
 // pass / too long: the planner ran on SDP4 either way; the status is written). The request frames are built with core's link code (link_build_frame, the element /
-// station / mount record encoders: what host/src/board_link.cpp sends) BEFORE the stack is
+// station / mount record encoders: what host/io/board_link.cpp sends) BEFORE the stack is
 // repainted, so only the tracker's frames (plus this harness's few) are in the measurement.
 //
 //   lazo_tracker_stack OUT   writes "name value" lines: stack_high_water_bytes (from the top

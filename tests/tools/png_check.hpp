@@ -17,7 +17,7 @@
 #include <utility>
 #include <vector>
 
-#include "lazo/host/plot.hpp"
+#include "lazo/host/plot/plot.hpp"
 
 namespace lazo::test {
 

@@ -1,13 +1,13 @@
 // `lazo budget --dp-age-h H --dp-age-model FILE`: the dP(age) growth of the band (data/dp-age.csv
-// format, host/dp_age.hpp) added to the at-epoch dP.
+// format, lazo/host/app/dp_age.hpp) added to the at-epoch dP.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "lazo/host/dp_age.hpp"
-#include "lazo/host/errors.hpp"
+#include "lazo/host/app/dp_age.hpp"
+#include "lazo/host/io/errors.hpp"
 #include "tools/cli_runner.hpp"
 
 using lazo::test::run_lazo;

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "lazo/host/celestrak.hpp"
-#include "lazo/host/elements_io.hpp"
+#include "lazo/host/io/celestrak.hpp"
+#include "lazo/host/io/elements_io.hpp"
 #include "tools/cli_runner.hpp"
 #include "tools/http_test_server.hpp"
 

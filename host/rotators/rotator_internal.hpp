@@ -1,0 +1,16 @@
+// Private to host/rotators: the Hamlib in-process backend (rotator_hamlib.cpp) for open_rotator.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <string_view>
+
+#include "lazo/host/rotators/rotator.hpp"
+
+namespace lazo::host::detail {
+
+// spec: "MODEL[:DEVICE[:SPEED]]" (after "hamlib:").
+// verbose: Hamlib's debug trace (RIG_DEBUG_TRACE) on stderr; otherwise its debug level is off.
+std::unique_ptr<Rotator> open_hamlib_rotator(std::string_view spec, std::chrono::milliseconds timeout, bool verbose);
+
+}  // namespace lazo::host::detail

@@ -1,4 +1,0 @@
-#include "lazo/host/version.hpp"
-namespace lazo::host {
-const char* version_string() { return "lazo 0.1.0"; }
-}  // namespace lazo::host
