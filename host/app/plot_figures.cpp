@@ -429,6 +429,129 @@ plot::Figure simulate_figure(const SimulationReport& rep, double microstep_deg, 
   return fig;
 }
 
+namespace {
+
+// One panel of the element-age figure: a part of the position difference.
+struct AgePart {
+  const char* title;
+  double AgePair::*value;
+  double AgeBin::*median;
+  double AgeBin::*p90;
+};
+constexpr AgePart kAgeParts[4] = {
+    {"Total |r - r_ref|", &AgePair::total_km, &AgeBin::median_km, &AgeBin::p90_km},
+    {"|Along-track|", &AgePair::along_km, &AgeBin::median_along_km, &AgeBin::p90_along_km},
+    {"|Radial|", &AgePair::radial_km, &AgeBin::median_radial_km, &AgeBin::p90_radial_km},
+    {"|Cross-track|", &AgePair::cross_km, &AgeBin::median_cross_km, &AgeBin::p90_cross_km},
+};
+
+// The element-age figure's axes, shared by its four panels.
+struct AgeAxes {
+  double x_lo = HUGE_VAL, x_hi = 0, y_lo = HUGE_VAL, y_hi = 0;
+};
+
+// One x and one y range for the four panels (so they compare at a glance): whole decades
+// around the shown data, y from 1 m at the least (SGP4 agrees with itself to ~mm near zero age).
+AgeAxes age_axes(const std::vector<AgePair>& pairs, const std::vector<AgeBin>& bins, std::size_t stride, std::size_t min_count) {
+  constexpr double kMinKm = 1e-3, kMinH = 1e-2;
+  AgeAxes r;
+  const auto widen = [](double& lo, double& hi, double v, double floor_v) {
+    if (!(v > 0) || !std::isfinite(v)) return;
+    lo = std::min(lo, std::max(v, floor_v));
+    hi = std::max(hi, std::max(v, floor_v));
+  };
+  for (std::size_t i = 0; i < pairs.size(); i += stride) {
+    widen(r.x_lo, r.x_hi, std::fabs(pairs[i].age_h), kMinH);
+    for (const AgePart& part : kAgeParts) widen(r.y_lo, r.y_hi, std::fabs(pairs[i].*part.value), kMinKm);
+  }
+  for (const AgeBin& b : bins) {
+    if (b.count < min_count) continue;
+    widen(r.x_lo, r.x_hi, std::fabs(b.median_age_h), kMinH);
+    for (const AgePart& part : kAgeParts) widen(r.y_lo, r.y_hi, b.*part.p90, kMinKm);
+  }
+  if (!(r.x_lo <= r.x_hi)) {
+    r.x_lo = 0.1;
+    r.x_hi = 100;
+  }
+  if (!(r.y_lo <= r.y_hi)) {
+    r.y_lo = 0.01;
+    r.y_hi = 10;
+  }
+  r.x_lo = std::pow(10.0, std::floor(std::log10(r.x_lo) + 1e-9));
+  r.x_hi = std::pow(10.0, std::ceil(std::log10(r.x_hi) - 1e-9));
+  r.y_lo = std::pow(10.0, std::floor(std::log10(r.y_lo) + 1e-9));
+  r.y_hi = std::pow(10.0, std::ceil(std::log10(r.y_hi) - 1e-9));
+  if (!(r.x_hi > r.x_lo)) r.x_hi = r.x_lo * 10;
+  if (!(r.y_hi > r.y_lo)) r.y_hi = r.y_lo * 10;
+  return r;
+}
+
+plot::Series age_series(std::string label, std::vector<double> x, std::vector<double> y, plot::Color c, plot::LineStyle st, double w) {
+  plot::Series out;
+  out.label = std::move(label);
+  out.x = std::move(x);
+  out.y = std::move(y);
+  out.color = c;
+  out.style = st;
+  out.width = w;
+  return out;
+}
+
+// Sorts x and the two series beside it by x.
+void sort_by_age(std::vector<double>& x, std::vector<double>& a, std::vector<double>& b) {
+  std::vector<std::size_t> idx(x.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  std::sort(idx.begin(), idx.end(), [&](std::size_t i, std::size_t j) { return x[i] < x[j]; });
+  std::vector<double> x2, a2, b2;
+  for (std::size_t i : idx) {
+    x2.push_back(x[i]);
+    a2.push_back(a[i]);
+    b2.push_back(b[i]);
+  }
+  x = std::move(x2);
+  a = std::move(a2);
+  b = std::move(b2);
+}
+
+// The bin curves of a part, forward and backward, in order of |age|.
+void add_bin_curves(plot::XyPanel& p, const std::vector<AgeBin>& bins, const AgePart& part, std::size_t min_count) {
+  using namespace plot;
+  const Color fwd_line = palette(0), back_line = palette(5);
+  std::vector<double> fx, fm, f90, bx, bm, b90;
+  for (const AgeBin& b : bins) {
+    if (b.count < min_count) continue;
+    const bool forward = b.median_age_h >= 0;
+    (forward ? fx : bx).push_back(std::fabs(b.median_age_h));
+    (forward ? fm : bm).push_back(b.*part.median);
+    (forward ? f90 : b90).push_back(b.*part.p90);
+  }
+  sort_by_age(bx, bm, b90);
+  p.series.push_back(age_series("bin median, forward", fx, fm, fwd_line, LineStyle::kSolid, 2.2));
+  p.series.push_back(age_series("bin 90 %, forward", fx, f90, fwd_line, LineStyle::kDashed, 1.6));
+  p.series.push_back(age_series("bin median, backward", bx, bm, back_line, LineStyle::kSolid, 2.2));
+  p.series.push_back(age_series("bin 90 %, backward", bx, b90, back_line, LineStyle::kDashed, 1.6));
+}
+
+// The pairs of a part as dots: every stride-th pair, forward and backward propagation told
+// apart by colour.
+void add_pair_dots(plot::XyPanel& p, const std::vector<AgePair>& pairs, const AgePart& part, std::size_t stride) {
+  using namespace plot;
+  const Color fwd_dot{palette(4).r, palette(4).g, palette(4).b, 0.30}, back_dot{palette(1).r, palette(1).g, palette(1).b, 0.30};
+  Series fwd = age_series(fmt::format("pair, propagated forward ({} shown of {})", (pairs.size() + stride - 1) / stride, pairs.size()), {}, {},
+                          fwd_dot, LineStyle::kSolid, 0);
+  Series back = age_series("pair, propagated backward", {}, {}, back_dot, LineStyle::kSolid, 0);
+  fwd.marker_radius = back.marker_radius = 1.3;
+  for (std::size_t i = 0; i < pairs.size(); i += stride) {
+    Series& s = pairs[i].age_h >= 0 ? fwd : back;
+    s.x.push_back(std::fabs(pairs[i].age_h));
+    s.y.push_back(std::fabs(pairs[i].*part.value));
+  }
+  p.series.push_back(std::move(fwd));
+  p.series.push_back(std::move(back));
+}
+
+}  // namespace
+
 plot::Figure tle_age_figure(const std::vector<AgePair>& pairs, const std::vector<AgeBin>& bins, const DpAgeModel& model,
                             const std::string& title, std::size_t max_points, std::size_t min_count) {
   using namespace plot;
@@ -436,119 +559,26 @@ plot::Figure tle_age_figure(const std::vector<AgePair>& pairs, const std::vector
   fig.width = 1200;
   fig.height = 760;
   fig.title = title;
-  struct Part {
-    const char* title;
-    double AgePair::*value;
-    double AgeBin::*median;
-    double AgeBin::*p90;
-  };
-  const Part parts[4] = {
-      {"Total |r - r_ref|", &AgePair::total_km, &AgeBin::median_km, &AgeBin::p90_km},
-      {"|Along-track|", &AgePair::along_km, &AgeBin::median_along_km, &AgeBin::p90_along_km},
-      {"|Radial|", &AgePair::radial_km, &AgeBin::median_radial_km, &AgeBin::p90_radial_km},
-      {"|Cross-track|", &AgePair::cross_km, &AgeBin::median_cross_km, &AgeBin::p90_cross_km},
-  };
   const std::size_t stride = max_points > 0 && pairs.size() > max_points ? (pairs.size() + max_points - 1) / max_points : 1;
-  // One x and one y range for the four panels (so they compare at a glance): whole decades
-  // around the shown data, y from 1 m at the least (SGP4 agrees with itself to ~mm near zero age).
-  constexpr double kMinKm = 1e-3, kMinH = 1e-2;
-  double x_lo = HUGE_VAL, x_hi = 0, y_lo = HUGE_VAL, y_hi = 0;
-  const auto widen = [](double& lo, double& hi, double v, double floor_v) {
-    if (!(v > 0) || !std::isfinite(v)) return;
-    lo = std::min(lo, std::max(v, floor_v));
-    hi = std::max(hi, std::max(v, floor_v));
-  };
-  for (std::size_t i = 0; i < pairs.size(); i += stride) {
-    widen(x_lo, x_hi, std::fabs(pairs[i].age_h), kMinH);
-    for (const Part& part : parts) widen(y_lo, y_hi, std::fabs(pairs[i].*part.value), kMinKm);
-  }
-  for (const AgeBin& b : bins) {
-    if (b.count < min_count) continue;
-    widen(x_lo, x_hi, std::fabs(b.median_age_h), kMinH);
-    for (const Part& part : parts) widen(y_lo, y_hi, b.*part.p90, kMinKm);
-  }
+  const AgeAxes ax = age_axes(pairs, bins, stride, min_count);
   const bool fitted = model.bins >= 2;
-  if (!(x_lo <= x_hi)) {
-    x_lo = 0.1;
-    x_hi = 100;
-  }
-  if (!(y_lo <= y_hi)) {
-    y_lo = 0.01;
-    y_hi = 10;
-  }
-  x_lo = std::pow(10.0, std::floor(std::log10(x_lo) + 1e-9));
-  x_hi = std::pow(10.0, std::ceil(std::log10(x_hi) - 1e-9));
-  y_lo = std::pow(10.0, std::floor(std::log10(y_lo) + 1e-9));
-  y_hi = std::pow(10.0, std::ceil(std::log10(y_hi) - 1e-9));
-  if (!(x_hi > x_lo)) x_hi = x_lo * 10;
-  if (!(y_hi > y_lo)) y_hi = y_lo * 10;
-
-  const Color fwd_dot{palette(4).r, palette(4).g, palette(4).b, 0.30}, back_dot{palette(1).r, palette(1).g, palette(1).b, 0.30};
-  const Color fwd_line = palette(0), back_line = palette(5);
-  auto line = [](std::string label, std::vector<double> x, std::vector<double> y, Color c, LineStyle st, double w) {
-    Series out;
-    out.label = std::move(label);
-    out.x = std::move(x);
-    out.y = std::move(y);
-    out.color = c;
-    out.style = st;
-    out.width = w;
-    return out;
-  };
   for (int k = 0; k < 4; ++k) {
-    const Part& part = parts[k];
+    const AgePart& part = kAgeParts[k];
     XyPanel p;
     p.title = part.title;
-    p.x = AxisSpec{"|element age| (h)", Scale::kLog, x_lo, x_hi, std::nullopt};
-    p.y = AxisSpec{"position difference (km)", Scale::kLog, y_lo, y_hi, std::nullopt};
-    Series fwd = line(fmt::format("pair, propagated forward ({} shown of {})", (pairs.size() + stride - 1) / stride, pairs.size()), {}, {},
-                      fwd_dot, LineStyle::kSolid, 0);
-    Series back = line("pair, propagated backward", {}, {}, back_dot, LineStyle::kSolid, 0);
-    fwd.marker_radius = back.marker_radius = 1.3;
-    for (std::size_t i = 0; i < pairs.size(); i += stride) {
-      Series& s = pairs[i].age_h >= 0 ? fwd : back;
-      s.x.push_back(std::fabs(pairs[i].age_h));
-      s.y.push_back(std::fabs(pairs[i].*part.value));
-    }
-    // Bin curves, forward and backward, in order of |age|.
-    std::vector<double> fx, fm, f90, bx, bm, b90;
-    for (const AgeBin& b : bins) {
-      if (b.count < min_count) continue;
-      const bool forward = b.median_age_h >= 0;
-      (forward ? fx : bx).push_back(std::fabs(b.median_age_h));
-      (forward ? fm : bm).push_back(b.*part.median);
-      (forward ? f90 : b90).push_back(b.*part.p90);
-    }
-    auto by_age = [](std::vector<double>& x, std::vector<double>& a, std::vector<double>& b) {
-      std::vector<std::size_t> idx(x.size());
-      for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
-      std::sort(idx.begin(), idx.end(), [&](std::size_t i, std::size_t j) { return x[i] < x[j]; });
-      std::vector<double> x2, a2, b2;
-      for (std::size_t i : idx) {
-        x2.push_back(x[i]);
-        a2.push_back(a[i]);
-        b2.push_back(b[i]);
-      }
-      x = std::move(x2);
-      a = std::move(a2);
-      b = std::move(b2);
-    };
-    by_age(bx, bm, b90);
-    p.series.push_back(std::move(fwd));
-    p.series.push_back(std::move(back));
-    p.series.push_back(line("bin median, forward", fx, fm, fwd_line, LineStyle::kSolid, 2.2));
-    p.series.push_back(line("bin 90 %, forward", fx, f90, fwd_line, LineStyle::kDashed, 1.6));
-    p.series.push_back(line("bin median, backward", bx, bm, back_line, LineStyle::kSolid, 2.2));
-    p.series.push_back(line("bin 90 %, backward", bx, b90, back_line, LineStyle::kDashed, 1.6));
+    p.x = AxisSpec{"|element age| (h)", Scale::kLog, ax.x_lo, ax.x_hi, std::nullopt};
+    p.y = AxisSpec{"position difference (km)", Scale::kLog, ax.y_lo, ax.y_hi, std::nullopt};
+    add_pair_dots(p, pairs, part, stride);
+    add_bin_curves(p, bins, part, min_count);
     if (k == 0 && fitted) {
       std::vector<double> mx, my;
       for (int i = 0; i <= 200; ++i) {
-        const double a = x_lo * std::pow(x_hi / x_lo, i / 200.0);
+        const double a = ax.x_lo * std::pow(ax.x_hi / ax.x_lo, i / 200.0);
         mx.push_back(a);
         my.push_back(model.at(a));
       }
-      p.series.push_back(line(fmt::format("fit dP = {:.3f} + {:.3g} |age|^{:.2f} km", model.dp0_km, model.k_km, model.p), mx, my, kBlack,
-                              LineStyle::kSolid, 2.0));
+      p.series.push_back(age_series(fmt::format("fit dP = {:.3f} + {:.3g} |age|^{:.2f} km", model.dp0_km, model.k_km, model.p), mx, my, kBlack,
+                                    LineStyle::kSolid, 2.0));
     }
     // One legend for the four panels (the same colours and styles), under the figure's title:
     // the dots fill the plot areas, no place inside is free.

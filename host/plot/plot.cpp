@@ -445,161 +445,155 @@ struct PanelOut {
   std::vector<LegendEntry> figure_entries;  // Legend::kFigure: for the figure's strip
 };
 
-void draw_xy(cairo_t* cr, const XyPanel& p, Rect area, bool legends, PanelOut* out) {
-  const double rx = area.x, ry = area.y, rw = area.w, rh = area.h;
-  const Fitted title = fit_text(cr, p.title, rw - 12, kTitleFont, true);
-  const double left = 72, right = 16, bottom = 46;
-  double top = p.title.empty() ? 12 : 8 + title.height() + 8;
-  Range xd, yd;
+// The margins of an x-y panel around its plot area (the top one follows the title).
+constexpr double kXyLeft = 72, kXyRight = 16, kXyBottom = 46;
+
+// The data's ranges on both axes, and which limit lines are drawn: a limit that does not
+// stretch the axis is drawn when it is near the data's range.
+struct XyData {
+  Range x, y;
+  std::vector<bool> shown;  // per HLine
+};
+
+XyData xy_data(const XyPanel& p) {
+  XyData d;
   for (const Series& s : p.series) {
     const std::size_t n = std::min(s.x.size(), s.y.size());
     for (std::size_t i = 0; i < n; ++i) {
       if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
       if (p.y.scale == Scale::kLog && s.y[i] <= 0) continue;
       if (p.x.scale == Scale::kLog && s.x[i] <= 0) continue;
-      xd.add(s.x[i], p.x.scale);
-      yd.add(s.y[i], p.y.scale);
+      d.x.add(s.x[i], p.x.scale);
+      d.y.add(s.y[i], p.y.scale);
     }
   }
   for (const HLine& l : p.hlines)
-    if (l.stretch) yd.add(l.y, p.y.scale);
-  // A limit that does not stretch the axis is drawn when it is near the data's range.
-  std::vector<bool> shown(p.hlines.size(), true);
-  if (!yd.empty()) {
-    const double span = std::max(yd.hi - yd.lo, 1e-12 * std::max(1.0, std::fabs(yd.hi)));
+    if (l.stretch) d.y.add(l.y, p.y.scale);
+  d.shown.assign(p.hlines.size(), true);
+  if (!d.y.empty()) {
+    const double span = std::max(d.y.hi - d.y.lo, 1e-12 * std::max(1.0, std::fabs(d.y.hi)));
     for (std::size_t k = 0; k < p.hlines.size(); ++k) {
       const HLine& l = p.hlines[k];
       if (l.stretch) continue;
-      shown[k] = p.y.scale == Scale::kLinear && l.y >= yd.lo - 0.5 * span && l.y <= yd.hi + 0.5 * span;
-      if (shown[k]) yd.add(l.y, p.y.scale);
+      d.shown[k] = p.y.scale == Scale::kLinear && l.y >= d.y.lo - 0.5 * span && l.y <= d.y.hi + 0.5 * span;
+      if (d.shown[k]) d.y.add(l.y, p.y.scale);
     }
   }
   for (const XBand& b : p.xbands) {
-    xd.add(b.x0, p.x.scale);
-    xd.add(b.x1, p.x.scale);
+    d.x.add(b.x0, p.x.scale);
+    d.x.add(b.x1, p.x.scale);
   }
-  const std::vector<LegendEntry> le = entries_of(p);
-  const bool want_legend = !le.empty() && p.legend != Legend::kNone && p.legend != Legend::kFigure;
-  if (p.legend == Legend::kFigure) out->figure_entries = le;
-  LegendLayout box = legend_layout(cr, le, 1);
-  Rect legend_rect;
-  bool strip = false;
-  const bool time_x = p.x.time.has_value() && p.x.scale == Scale::kLinear;
+  return d;
+}
 
-  // Lays the panel out with the plot area starting `top` below the panel's top: the mapper, the
-  // ink of the data, the limit labels placed where they cover neither data nor each other.
-  struct Placed {
-    std::string text;
-    Rect box;
-    Color color;
-  };
-  Mapper m{};
-  std::unique_ptr<Occupancy> occ;
-  std::vector<Placed> labels;
-  const auto layout = [&](double top_margin) {
-    m = Mapper{rx + left, ry + top_margin, rw - left - right, rh - top_margin - bottom, {}, {}, p.x.scale, p.y.scale};
-    m.xr = resolve(p.x, xd);
-    m.yr = resolve(p.y, yd);
-    const Rect plot{m.x0, m.y0, m.w, m.h};
-    occ = std::make_unique<Occupancy>(plot);
-    for (const Series& s : p.series) {
-      const std::size_t n = std::min(s.x.size(), s.y.size());
-      bool pen = false;
-      double px = 0, py = 0;
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!m.ok(s.x[i], s.y[i])) {
-          pen = false;
-          continue;
-        }
-        const double X = m.fx(s.x[i]), Y = std::clamp(m.fy(s.y[i]), m.y0 - 1e4, m.y0 + m.h + 1e4);
-        if (s.marker_radius > 0) occ->mark_disc(X, Y, s.marker_radius);
-        else if (pen) occ->mark_segment(px, py, X, Y, s.width / 2 + 1);
-        px = X;
-        py = Y;
-        pen = true;
+// A limit line's label and where the layout put it.
+struct PlacedLabel {
+  std::string text;
+  Rect box;
+  Color color;
+};
+
+// The panel laid out with its plot area starting `top` below the panel's top: the mapper, the
+// ink of the data and the limit labels, placed where they cover neither data nor each other.
+struct XyLayout {
+  Mapper m;
+  Occupancy occ;
+  std::vector<PlacedLabel> labels;
+};
+
+void mark_xy_ink(const XyPanel& p, const std::vector<bool>& shown, const Mapper& m, Occupancy* occ) {
+  for (const Series& s : p.series) {
+    const std::size_t n = std::min(s.x.size(), s.y.size());
+    bool pen = false;
+    double px = 0, py = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!m.ok(s.x[i], s.y[i])) {
+        pen = false;
+        continue;
       }
-    }
-    for (std::size_t k = 0; k < p.hlines.size(); ++k) {
-      if (!shown[k] || !m.ok(m.xr.lo, p.hlines[k].y)) continue;
-      const double Y = m.fy(p.hlines[k].y);
-      occ->mark_rect(Rect{m.x0, Y - 1, m.w, 2});
-    }
-    labels.clear();
-    font(cr, kTickFont);
-    for (std::size_t k = 0; k < p.hlines.size(); ++k) {
-      const HLine& l = p.hlines[k];
-      if (l.label.empty()) continue;
-      std::vector<Rect> cands;
-      std::string s = l.label;
-      if (shown[k] && m.ok(m.xr.lo, l.y)) {
-        const double Y = m.fy(l.y);
-        if (Y < m.y0 - 1 || Y > m.y0 + m.h + 1) continue;
-        for (double ax : {1.0, 0.0, 0.5}) {
-          const double X = ax == 1.0 ? m.x0 + m.w - 4 : ax == 0.0 ? m.x0 + 4 : m.x0 + m.w / 2;
-          cands.push_back(text_rect(cr, X, Y - 4, s, ax, 1.0));
-          cands.push_back(text_rect(cr, X, Y + 4, s, ax, 0.0));
-        }
-      } else {
-        // off scale: at the edge it lies beyond
-        const bool above = p.y.scale == Scale::kLog ? l.y > m.yr.hi : l.y > m.yr.hi;
-        s = fmt::format("{} {} (off scale)", above ? "\u2191" : "\u2193", l.label);
-        for (double ax : {1.0, 0.0, 0.5}) {
-          const double X = ax == 1.0 ? m.x0 + m.w - 4 : ax == 0.0 ? m.x0 + 4 : m.x0 + m.w / 2;
-          cands.push_back(above ? text_rect(cr, X, m.y0 + 4, s, ax, 0.0) : text_rect(cr, X, m.y0 + m.h - 6, s, ax, 1.0));
-        }
-      }
-      std::size_t best = 0, best_n = SIZE_MAX;
-      for (std::size_t c = 0; c < cands.size(); ++c) {
-        Rect r = cands[c];
-        if (!r.inside(Rect{m.x0, m.y0, m.w, m.h})) continue;
-        bool hit = false;
-        for (const Placed& q : labels) hit = hit || q.box.intersects(r);
-        const std::size_t n = (hit ? 100000 : 0) + occ->count(r);
-        if (n < best_n) {
-          best_n = n;
-          best = c;
-        }
-      }
-      labels.push_back({s, cands[best], l.color});
-    }
-    for (const Placed& q : labels) occ->mark_rect(q.box);
-  };
-  layout(top);
-  if (want_legend) {
-    const Rect plot{m.x0, m.y0, m.w, m.h};
-    std::optional<Rect> spot;
-    if (p.legend == Legend::kAuto) spot = free_spot(*occ, plot, box.w, box.h, {});
-    else spot = corner_box(p.legend, box, plot);
-    if (spot) {
-      legend_rect = *spot;
-    } else {
-      // No free place inside: a strip above the plot area, in as many columns as fit.
-      strip = true;
-      box = legend_fit(cr, le, m.w);
-      top += box.h + 6;
-      layout(top);
-      legend_rect = Rect{m.x0 + (m.w - box.w) / 2, m.y0 - box.h - 6, box.w, box.h};
+      const double X = m.fx(s.x[i]), Y = std::clamp(m.fy(s.y[i]), m.y0 - 1e4, m.y0 + m.h + 1e4);
+      if (s.marker_radius > 0) occ->mark_disc(X, Y, s.marker_radius);
+      else if (pen) occ->mark_segment(px, py, X, Y, s.width / 2 + 1);
+      px = X;
+      py = Y;
+      pen = true;
     }
   }
+  for (std::size_t k = 0; k < p.hlines.size(); ++k) {
+    if (!shown[k] || !m.ok(m.xr.lo, p.hlines[k].y)) continue;
+    const double Y = m.fy(p.hlines[k].y);
+    occ->mark_rect(Rect{m.x0, Y - 1, m.w, 2});
+  }
+}
 
-  out->info.area = area;
-  out->info.plot = Rect{m.x0, m.y0, m.w, m.h};
-  out->info.title = draw_fitted(cr, title, m.x0 + m.w / 2, ry + 6);
-  out->info.legend = legend_rect;
-  out->info.data_colors = colors_of(p);
+// The places a limit label may take: above or below its line at the right, left or middle; a
+// limit off the scale is labelled at the edge it lies beyond. Empty when the line is clipped.
+std::vector<Rect> label_candidates(cairo_t* cr, const HLine& l, bool shown, const Mapper& m, std::string* s) {
+  std::vector<Rect> cands;
+  if (shown && m.ok(m.xr.lo, l.y)) {
+    const double Y = m.fy(l.y);
+    if (Y < m.y0 - 1 || Y > m.y0 + m.h + 1) return cands;
+    for (double ax : {1.0, 0.0, 0.5}) {
+      const double X = ax == 1.0 ? m.x0 + m.w - 4 : ax == 0.0 ? m.x0 + 4 : m.x0 + m.w / 2;
+      cands.push_back(text_rect(cr, X, Y - 4, *s, ax, 1.0));
+      cands.push_back(text_rect(cr, X, Y + 4, *s, ax, 0.0));
+    }
+    return cands;
+  }
+  const bool above = l.y > m.yr.hi;
+  *s = fmt::format("{} {} (off scale)", above ? "\u2191" : "\u2193", l.label);
+  for (double ax : {1.0, 0.0, 0.5}) {
+    const double X = ax == 1.0 ? m.x0 + m.w - 4 : ax == 0.0 ? m.x0 + 4 : m.x0 + m.w / 2;
+    cands.push_back(above ? text_rect(cr, X, m.y0 + 4, *s, ax, 0.0) : text_rect(cr, X, m.y0 + m.h - 6, *s, ax, 1.0));
+  }
+  return cands;
+}
 
-  // Background, grid and ticks.
+std::vector<PlacedLabel> place_limit_labels(cairo_t* cr, const XyPanel& p, const std::vector<bool>& shown, const Mapper& m,
+                                            const Occupancy& occ) {
+  std::vector<PlacedLabel> labels;
+  font(cr, kTickFont);
+  for (std::size_t k = 0; k < p.hlines.size(); ++k) {
+    const HLine& l = p.hlines[k];
+    if (l.label.empty()) continue;
+    std::string s = l.label;
+    const std::vector<Rect> cands = label_candidates(cr, l, shown[k], m, &s);
+    if (cands.empty()) continue;
+    std::size_t best = 0, best_n = SIZE_MAX;
+    for (std::size_t c = 0; c < cands.size(); ++c) {
+      Rect r = cands[c];
+      if (!r.inside(Rect{m.x0, m.y0, m.w, m.h})) continue;
+      bool hit = false;
+      for (const PlacedLabel& q : labels) hit = hit || q.box.intersects(r);
+      const std::size_t n = (hit ? 100000 : 0) + occ.count(r);
+      if (n < best_n) {
+        best_n = n;
+        best = c;
+      }
+    }
+    labels.push_back({s, cands[best], l.color});
+  }
+  return labels;
+}
+
+XyLayout lay_out_xy(cairo_t* cr, const XyPanel& p, Rect area, double top_margin, const XyData& d) {
+  Mapper m{area.x + kXyLeft, area.y + top_margin, area.w - kXyLeft - kXyRight, area.h - top_margin - kXyBottom, {}, {}, p.x.scale, p.y.scale};
+  m.xr = resolve(p.x, d.x);
+  m.yr = resolve(p.y, d.y);
+  XyLayout l{m, Occupancy(Rect{m.x0, m.y0, m.w, m.h}), {}};
+  mark_xy_ink(p, d.shown, l.m, &l.occ);
+  l.labels = place_limit_labels(cr, p, d.shown, l.m, l.occ);
+  for (const PlacedLabel& q : l.labels) l.occ.mark_rect(q.box);
+  return l;
+}
+
+// The plot area's background and grid: the log minor grid (2..9 within each decade), the
+// major grid at the ticks.
+void draw_xy_grid(cairo_t* cr, const XyPanel& p, const Mapper& m, const std::vector<double>& xt, const std::vector<double>& yt) {
   cairo_set_dash(cr, nullptr, 0, 0);
   cairo_rectangle(cr, m.x0, m.y0, m.w, m.h);
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_fill(cr);
-  const std::vector<double> xt = time_x ? time_ticks(*p.x.time, m.xr.lo, m.xr.hi)
-                                 : p.x.scale == Scale::kLog ? log_ticks(m.xr.lo, m.xr.hi)
-                                                             : linear_ticks(m.xr.lo, m.xr.hi);
-  const std::vector<double> yt = p.y.scale == Scale::kLog ? log_ticks(m.yr.lo, m.yr.hi) : linear_ticks(m.yr.lo, m.yr.hi);
-  const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
-  const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
-  // Log minor grid: 2..9 within each decade.
   if (p.y.scale == Scale::kLog) {
     cairo_set_source_rgb(cr, 0.94, 0.94, 0.94);
     cairo_set_line_width(cr, 0.6);
@@ -624,8 +618,101 @@ void draw_xy(cairo_t* cr, const XyPanel& p, Rect area, bool legends, PanelOut* o
     cairo_line_to(cr, m.x0 + m.w, m.fy(v));
   }
   cairo_stroke(cr);
+}
 
-  // Clip to the plot area for the data.
+// An envelope series with more samples than pixel columns: min..max per column, translucent,
+// its edges as thin lines.
+void draw_envelope(cairo_t* cr, const Series& s, const Mapper& m, std::size_t cols, Occupancy* occ) {
+  const std::size_t n = std::min(s.x.size(), s.y.size());
+  std::vector<double> lo(cols, HUGE_VAL), hi(cols, -HUGE_VAL);
+  std::vector<std::size_t> cnt(cols, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!m.ok(s.x[i], s.y[i])) continue;
+    const double X = m.fx(s.x[i]);
+    if (X < m.x0 || X > m.x0 + m.w) continue;
+    const auto c = std::min(cols - 1, static_cast<std::size_t>(X - m.x0));
+    const double Y = std::clamp(m.fy(s.y[i]), m.y0 - 10, m.y0 + m.h + 10);
+    lo[c] = std::min(lo[c], Y);
+    hi[c] = std::max(hi[c], Y);
+    ++cnt[c];
+  }
+  // Widened by two columns each side (a running min / max): an oscillation slower than a
+  // column but faster than a few would leave jagged edges; the band still holds every sample.
+  {
+    const std::vector<double> lo0 = lo, hi0 = hi;
+    for (std::size_t k = 0; k < cols; ++k) {
+      if (cnt[k] == 0) continue;
+      for (std::size_t j = k >= 2 ? k - 2 : 0; j <= std::min(cols - 1, k + 2); ++j) {
+        if (cnt[j] == 0) continue;
+        lo[k] = std::min(lo[k], lo0[j]);
+        hi[k] = std::max(hi[k], hi0[j]);
+      }
+    }
+  }
+  for (std::size_t c = 0; c < cols;) {
+    if (cnt[c] == 0) {
+      ++c;
+      continue;
+    }
+    std::size_t e = c;
+    while (e + 1 < cols && cnt[e + 1] > 0) ++e;
+    cairo_new_path(cr);
+    for (std::size_t k = c; k <= e; ++k) cairo_line_to(cr, m.x0 + static_cast<double>(k) + 0.5, lo[k] - 0.5);
+    for (std::size_t k = e + 1; k-- > c;) cairo_line_to(cr, m.x0 + static_cast<double>(k) + 0.5, hi[k] + 0.5);
+    cairo_close_path(cr);
+    set_color(cr, Color{s.color.r, s.color.g, s.color.b, kEnvelopeAlpha});
+    cairo_fill(cr);
+    for (std::size_t k = c; k <= e; ++k) occ->mark_rect(Rect{m.x0 + static_cast<double>(k), lo[k], 1, hi[k] - lo[k] + 1});
+    set_color(cr, s.color);
+    cairo_set_line_width(cr, std::min(s.width, 0.9));
+    for (const std::vector<double>* edge : {&lo, &hi}) {
+      cairo_new_path(cr);
+      for (std::size_t k = c; k <= e; ++k) cairo_line_to(cr, m.x0 + static_cast<double>(k) + 0.5, (*edge)[k]);
+      cairo_stroke(cr);
+    }
+    c = e + 1;
+  }
+}
+
+// One series: dots, an envelope, or a line broken where a sample is not drawable.
+void draw_series(cairo_t* cr, const Series& s, const Mapper& m, Occupancy* occ) {
+  set_color(cr, s.color);
+  const std::size_t n = std::min(s.x.size(), s.y.size());
+  if (s.marker_radius > 0) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!m.ok(s.x[i], s.y[i])) continue;
+      const double X = m.fx(s.x[i]), Y = m.fy(s.y[i]);
+      if (X < m.x0 - 5 || X > m.x0 + m.w + 5 || Y < m.y0 - 5 || Y > m.y0 + m.h + 5) continue;
+      cairo_new_sub_path(cr);
+      cairo_arc(cr, X, Y, s.marker_radius, 0, 2 * kPi);
+    }
+    cairo_fill(cr);
+    return;
+  }
+  set_style(cr, s.style, s.width);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  const auto cols = static_cast<std::size_t>(std::max(1.0, std::ceil(m.w)));
+  if (s.envelope && n > 2 * cols) {
+    draw_envelope(cr, s, m, cols, occ);
+    return;
+  }
+  bool pen = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!m.ok(s.x[i], s.y[i])) {
+      pen = false;
+      continue;
+    }
+    const double X = m.fx(s.x[i]), Y = std::clamp(m.fy(s.y[i]), m.y0 - 1e4, m.y0 + m.h + 1e4);
+    if (pen) cairo_line_to(cr, X, Y);
+    else cairo_move_to(cr, X, Y);
+    pen = true;
+  }
+  cairo_stroke(cr);
+}
+
+// The data, clipped to the plot area: x bands, limit lines, series, then the limit labels.
+void draw_xy_data(cairo_t* cr, const XyPanel& p, const std::vector<bool>& shown, XyLayout* l, PanelOut* out) {
+  const Mapper& m = l->m;
   cairo_save(cr);
   cairo_rectangle(cr, m.x0, m.y0, m.w, m.h);
   cairo_clip(cr);
@@ -636,99 +723,17 @@ void draw_xy(cairo_t* cr, const XyPanel& p, Rect area, bool legends, PanelOut* o
     cairo_fill(cr);
   }
   for (std::size_t k = 0; k < p.hlines.size(); ++k) {
-    const HLine& l = p.hlines[k];
-    if (!shown[k] || !m.ok(m.xr.lo, l.y)) continue;
-    set_color(cr, l.color);
-    set_style(cr, l.style, 1.2);
-    cairo_move_to(cr, m.x0, m.fy(l.y));
-    cairo_line_to(cr, m.x0 + m.w, m.fy(l.y));
+    const HLine& hl = p.hlines[k];
+    if (!shown[k] || !m.ok(m.xr.lo, hl.y)) continue;
+    set_color(cr, hl.color);
+    set_style(cr, hl.style, 1.2);
+    cairo_move_to(cr, m.x0, m.fy(hl.y));
+    cairo_line_to(cr, m.x0 + m.w, m.fy(hl.y));
     cairo_stroke(cr);
   }
-  for (const Series& s : p.series) {
-    set_color(cr, s.color);
-    const std::size_t n = std::min(s.x.size(), s.y.size());
-    if (s.marker_radius > 0) {
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!m.ok(s.x[i], s.y[i])) continue;
-        const double X = m.fx(s.x[i]), Y = m.fy(s.y[i]);
-        if (X < m.x0 - 5 || X > m.x0 + m.w + 5 || Y < m.y0 - 5 || Y > m.y0 + m.h + 5) continue;
-        cairo_new_sub_path(cr);
-        cairo_arc(cr, X, Y, s.marker_radius, 0, 2 * kPi);
-      }
-      cairo_fill(cr);
-      continue;
-    }
-    set_style(cr, s.style, s.width);
-    cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
-    const auto cols = static_cast<std::size_t>(std::max(1.0, std::ceil(m.w)));
-    if (s.envelope && n > 2 * cols) {
-      // min..max per pixel column, translucent, its edges as thin lines
-      std::vector<double> lo(cols, HUGE_VAL), hi(cols, -HUGE_VAL);
-      std::vector<std::size_t> cnt(cols, 0);
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!m.ok(s.x[i], s.y[i])) continue;
-        const double X = m.fx(s.x[i]);
-        if (X < m.x0 || X > m.x0 + m.w) continue;
-        const auto c = std::min(cols - 1, static_cast<std::size_t>(X - m.x0));
-        const double Y = std::clamp(m.fy(s.y[i]), m.y0 - 10, m.y0 + m.h + 10);
-        lo[c] = std::min(lo[c], Y);
-        hi[c] = std::max(hi[c], Y);
-        ++cnt[c];
-      }
-      // Widened by two columns each side (a running min / max): an oscillation slower than a
-      // column but faster than a few would leave jagged edges; the band still holds every sample.
-      {
-        const std::vector<double> lo0 = lo, hi0 = hi;
-        for (std::size_t k = 0; k < cols; ++k) {
-          if (cnt[k] == 0) continue;
-          for (std::size_t j = k >= 2 ? k - 2 : 0; j <= std::min(cols - 1, k + 2); ++j) {
-            if (cnt[j] == 0) continue;
-            lo[k] = std::min(lo[k], lo0[j]);
-            hi[k] = std::max(hi[k], hi0[j]);
-          }
-        }
-      }
-      for (std::size_t c = 0; c < cols;) {
-        if (cnt[c] == 0) {
-          ++c;
-          continue;
-        }
-        std::size_t e = c;
-        while (e + 1 < cols && cnt[e + 1] > 0) ++e;
-        cairo_new_path(cr);
-        for (std::size_t k = c; k <= e; ++k) cairo_line_to(cr, m.x0 + static_cast<double>(k) + 0.5, lo[k] - 0.5);
-        for (std::size_t k = e + 1; k-- > c;) cairo_line_to(cr, m.x0 + static_cast<double>(k) + 0.5, hi[k] + 0.5);
-        cairo_close_path(cr);
-        set_color(cr, Color{s.color.r, s.color.g, s.color.b, kEnvelopeAlpha});
-        cairo_fill(cr);
-        for (std::size_t k = c; k <= e; ++k) occ->mark_rect(Rect{m.x0 + static_cast<double>(k), lo[k], 1, hi[k] - lo[k] + 1});
-        set_color(cr, s.color);
-        cairo_set_line_width(cr, std::min(s.width, 0.9));
-        for (const std::vector<double>* edge : {&lo, &hi}) {
-          cairo_new_path(cr);
-          for (std::size_t k = c; k <= e; ++k) cairo_line_to(cr, m.x0 + static_cast<double>(k) + 0.5, (*edge)[k]);
-          cairo_stroke(cr);
-        }
-        c = e + 1;
-      }
-      continue;
-    }
-    bool pen = false;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!m.ok(s.x[i], s.y[i])) {
-        pen = false;
-        continue;
-      }
-      const double X = m.fx(s.x[i]), Y = std::clamp(m.fy(s.y[i]), m.y0 - 1e4, m.y0 + m.h + 1e4);
-      if (pen) cairo_line_to(cr, X, Y);
-      else cairo_move_to(cr, X, Y);
-      pen = true;
-    }
-    cairo_stroke(cr);
-  }
-  // Limit labels where the layout put them.
+  for (const Series& s : p.series) draw_series(cr, s, m, &l->occ);
   font(cr, kTickFont);
-  for (const Placed& q : labels) {
+  for (const PlacedLabel& q : l->labels) {
     set_color(cr, q.color);
     cairo_font_extents_t fe;
     cairo_font_extents(cr, &fe);
@@ -737,8 +742,13 @@ void draw_xy(cairo_t* cr, const XyPanel& p, Rect area, bool legends, PanelOut* o
     out->info.labels.push_back(q.box);
   }
   cairo_restore(cr);
+}
 
-  // Frame, tick labels, axis labels.
+// Frame, ticks and their labels, axis labels.
+void draw_xy_axes(cairo_t* cr, const XyPanel& p, Rect area, const Mapper& m, const std::vector<double>& xt, const std::vector<double>& yt,
+                  bool time_x) {
+  const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
+  const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
   cairo_set_dash(cr, nullptr, 0, 0);
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_set_line_width(cr, 1.0);
@@ -752,7 +762,7 @@ void draw_xy(cairo_t* cr, const XyPanel& p, Rect area, bool legends, PanelOut* o
     const std::string lab = time_x ? clock_label(*p.x.time, v, xstep) : tick_label(v, p.x.scale == Scale::kLog ? v : xstep);
     // centred under the tick, moved in where it would leave the panel
     const double half = text_width(cr, lab) / 2;
-    text(cr, std::clamp(m.fx(v), rx + half + 2, std::max(rx + half + 2, rx + rw - half - 2)), m.y0 + m.h + 7, lab, 0.5, 0.0);
+    text(cr, std::clamp(m.fx(v), area.x + half + 2, std::max(area.x + half + 2, area.x + area.w - half - 2)), m.y0 + m.h + 7, lab, 0.5, 0.0);
   }
   for (double v : yt) {
     cairo_move_to(cr, m.x0 - 4, m.fy(v));
@@ -763,8 +773,53 @@ void draw_xy(cairo_t* cr, const XyPanel& p, Rect area, bool legends, PanelOut* o
   font(cr, kLabelFont);
   const std::string xlabel = time_x ? time_axis_label(*p.x.time) : p.x.label;
   if (!xlabel.empty()) text(cr, m.x0 + m.w / 2, m.y0 + m.h + 26, xlabel, 0.5, 0.0);
-  if (!p.y.label.empty()) text_vertical(cr, rx + 14, m.y0 + m.h / 2, p.y.label);
+  if (!p.y.label.empty()) text_vertical(cr, area.x + 14, m.y0 + m.h / 2, p.y.label);
+}
 
+void draw_xy(cairo_t* cr, const XyPanel& p, Rect area, bool legends, PanelOut* out) {
+  const Fitted title = fit_text(cr, p.title, area.w - 12, kTitleFont, true);
+  double top = p.title.empty() ? 12 : 8 + title.height() + 8;
+  const XyData d = xy_data(p);
+  const std::vector<LegendEntry> le = entries_of(p);
+  const bool want_legend = !le.empty() && p.legend != Legend::kNone && p.legend != Legend::kFigure;
+  if (p.legend == Legend::kFigure) out->figure_entries = le;
+  LegendLayout box = legend_layout(cr, le, 1);
+  Rect legend_rect;
+  bool strip = false;
+  const bool time_x = p.x.time.has_value() && p.x.scale == Scale::kLinear;
+
+  XyLayout l = lay_out_xy(cr, p, area, top, d);
+  if (want_legend) {
+    const Rect plot{l.m.x0, l.m.y0, l.m.w, l.m.h};
+    std::optional<Rect> spot;
+    if (p.legend == Legend::kAuto) spot = free_spot(l.occ, plot, box.w, box.h, {});
+    else spot = corner_box(p.legend, box, plot);
+    if (spot) {
+      legend_rect = *spot;
+    } else {
+      // No free place inside: a strip above the plot area, in as many columns as fit.
+      strip = true;
+      box = legend_fit(cr, le, l.m.w);
+      top += box.h + 6;
+      l = lay_out_xy(cr, p, area, top, d);
+      legend_rect = Rect{l.m.x0 + (l.m.w - box.w) / 2, l.m.y0 - box.h - 6, box.w, box.h};
+    }
+  }
+  const Mapper& m = l.m;
+
+  out->info.area = area;
+  out->info.plot = Rect{m.x0, m.y0, m.w, m.h};
+  out->info.title = draw_fitted(cr, title, m.x0 + m.w / 2, area.y + 6);
+  out->info.legend = legend_rect;
+  out->info.data_colors = colors_of(p);
+
+  const std::vector<double> xt = time_x ? time_ticks(*p.x.time, m.xr.lo, m.xr.hi)
+                                 : p.x.scale == Scale::kLog ? log_ticks(m.xr.lo, m.xr.hi)
+                                                             : linear_ticks(m.xr.lo, m.xr.hi);
+  const std::vector<double> yt = p.y.scale == Scale::kLog ? log_ticks(m.yr.lo, m.yr.hi) : linear_ticks(m.yr.lo, m.yr.hi);
+  draw_xy_grid(cr, p, m, xt, yt);
+  draw_xy_data(cr, p, d.shown, &l, out);
+  draw_xy_axes(cr, p, area, m, xt, yt, time_x);
   if (want_legend && legends) draw_legend_at(cr, le, box, legend_rect.x, legend_rect.y, !strip);
 }
 
@@ -777,22 +832,13 @@ struct Sky {
   [[nodiscard]] double Y(double az, double el) const { return cy - r(el) * std::cos(az * kDeg); }
 };
 
-void draw_sky(cairo_t* cr, const SkyPanel& p, Rect area, bool legends, PanelOut* out) {
-  const double rx = area.x, ry = area.y, rw = area.w, rh = area.h;
-  const Fitted title = fit_text(cr, p.title, rw - 12, kTitleFont, true);
-  const double top = p.title.empty() ? 10 : 8 + title.height() + 8;
-  const double avail = std::min(rw, rh - top) - 2 * 30;
-  const Sky s{rx + rw / 2, ry + top + (rh - top) / 2, avail / 2};
-  out->info.area = area;
-  out->info.plot = Rect{s.cx - s.R, s.cy - s.R, 2 * s.R, 2 * s.R};
-  out->info.title = draw_fitted(cr, title, rx + rw / 2, ry + 6);
-  out->info.data_colors = colors_of(p);
-
+// The disc and its grid: elevation circles every 15 deg (labelled every 30), azimuth spokes
+// every 30 deg.
+void draw_sky_grid(cairo_t* cr, const Sky& s) {
   cairo_set_dash(cr, nullptr, 0, 0);
   cairo_arc(cr, s.cx, s.cy, s.R, 0, 2 * kPi);
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_fill(cr);
-  // Grid: elevation circles every 15 deg (labelled every 30), azimuth spokes every 30 deg.
   cairo_set_line_width(cr, 0.8);
   for (int el = 15; el < 90; el += 15) {
     cairo_set_source_rgb(cr, el % 30 == 0 ? 0.80 : 0.90, el % 30 == 0 ? 0.80 : 0.90, el % 30 == 0 ? 0.80 : 0.90);
@@ -806,13 +852,14 @@ void draw_sky(cairo_t* cr, const SkyPanel& p, Rect area, bool legends, PanelOut*
     cairo_line_to(cr, s.X(az, 0), s.Y(az, 0));
   }
   cairo_stroke(cr);
+}
 
-  // Ink of the paths (for the marker labels and the legend).
-  Occupancy occ(area);
+// The paths, clipped to the disc: filled areas first, then lines, whose ink above the horizon
+// is marked (for the marker labels and the legend).
+void draw_sky_paths(cairo_t* cr, const SkyPanel& p, const Sky& s, Occupancy* occ) {
   cairo_save(cr);
   cairo_arc(cr, s.cx, s.cy, s.R, 0, 2 * kPi);
   cairo_clip(cr);
-  // Filled areas first, then lines.
   for (int pass = 0; pass < 2; ++pass) {
     for (const SkyPath& path : p.paths) {
       if (path.fill != (pass == 0)) continue;
@@ -831,7 +878,7 @@ void draw_sky(cairo_t* cr, const SkyPanel& p, Rect area, bool legends, PanelOut*
         const double X = s.X(az, el), Y = s.Y(az, el);
         if (pen) cairo_line_to(cr, X, Y);
         else cairo_move_to(cr, X, Y);
-        if (pen && !path.fill && el >= 0) occ.mark_segment(px, py, X, Y, path.width / 2 + 1);
+        if (pen && !path.fill && el >= 0) occ->mark_segment(px, py, X, Y, path.width / 2 + 1);
         px = X;
         py = Y;
         pen = true;
@@ -849,19 +896,22 @@ void draw_sky(cairo_t* cr, const SkyPanel& p, Rect area, bool legends, PanelOut*
     }
   }
   cairo_restore(cr);
+}
 
-  // Rim, labels.
+// The rim, the azimuth labels around it (N, E, S, W at the cardinal points) and the elevation
+// labels on the north spoke; returns their boxes.
+std::vector<Rect> draw_sky_rim(cairo_t* cr, const Sky& s) {
   cairo_set_dash(cr, nullptr, 0, 0);
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_set_line_width(cr, 1.2);
   cairo_new_sub_path(cr);
   cairo_arc(cr, s.cx, s.cy, s.R, 0, 2 * kPi);
   cairo_stroke(cr);
-  std::vector<Rect> texts;  // every label so far: the marker labels avoid them
+  std::vector<Rect> texts;
   for (int az = 0; az < 360; az += 30) {
     const double x = s.cx + (s.R + 14) * std::sin(az * kDeg);
     const double y = s.cy - (s.R + 14) * std::cos(az * kDeg);
-    // N, E, S, W at the cardinal points (built, not assigned: GCC 12 -Wrestrict misfires on that)
+    // (built, not assigned: GCC 12 -Wrestrict misfires on that)
     const std::string lab = az % 90 == 0 ? std::string(1, "NESW"[az / 90]) : fmt::format("{}", az);
     font(cr, az % 90 == 0 ? kLabelFont : kTickFont, az % 90 == 0);
     texts.push_back(text(cr, x, y, lab, 0.5, 0.5));
@@ -870,9 +920,14 @@ void draw_sky(cairo_t* cr, const SkyPanel& p, Rect area, bool legends, PanelOut*
   cairo_set_source_rgb(cr, 0.35, 0.35, 0.35);
   for (int el = 30; el < 90; el += 30) texts.push_back(text(cr, s.cx + 3, s.cy - s.r(el) - 2, fmt::format("{}°", el), 0.0, 1.0));
   texts.push_back(text(cr, s.cx + 3, s.cy - s.R - 2 + s.R, "90°", 0.0, 1.0));
+  return texts;
+}
 
+bool on_sky(const SkyMarker& mk) { return std::isfinite(mk.az_deg) && std::isfinite(mk.el_deg) && mk.el_deg >= -1e-9; }
+
+void draw_sky_markers(cairo_t* cr, const SkyPanel& p, const Sky& s, Occupancy* occ) {
   for (const SkyMarker& mk : p.markers) {
-    if (!std::isfinite(mk.az_deg) || !std::isfinite(mk.el_deg) || mk.el_deg < -1e-9) continue;
+    if (!on_sky(mk)) continue;
     const double x = s.X(mk.az_deg, mk.el_deg), y = s.Y(mk.az_deg, mk.el_deg);
     cairo_new_sub_path(cr);
     cairo_arc(cr, x, y, mk.radius, 0, 2 * kPi);
@@ -881,12 +936,16 @@ void draw_sky(cairo_t* cr, const SkyPanel& p, Rect area, bool legends, PanelOut*
     cairo_set_line_width(cr, 1.2);
     cairo_set_dash(cr, nullptr, 0, 0);
     cairo_stroke(cr);
-    occ.mark_disc(x, y, mk.radius + 1);
+    occ->mark_disc(x, y, mk.radius + 1);
   }
-  // Marker labels: beside the marker, on the side that covers no path, no other label.
+}
+
+// Marker labels: beside the marker, on the side that covers no path, no other label (`texts`,
+// which each label joins).
+void label_sky_markers(cairo_t* cr, const SkyPanel& p, const Sky& s, const Occupancy& occ, std::vector<Rect>* texts, PanelOut* out) {
   font(cr, kTickFont);
   for (const SkyMarker& mk : p.markers) {
-    if (mk.label.empty() || !std::isfinite(mk.az_deg) || !std::isfinite(mk.el_deg) || mk.el_deg < -1e-9) continue;
+    if (mk.label.empty() || !on_sky(mk)) continue;
     const double x = s.X(mk.az_deg, mk.el_deg), y = s.Y(mk.az_deg, mk.el_deg);
     const double dx = x - s.cx, dy = y - s.cy, d = mk.radius + 4;
     const bool right = dx >= 0;
@@ -901,7 +960,7 @@ void draw_sky(cairo_t* cr, const SkyPanel& p, Rect area, bool legends, PanelOut*
     std::size_t best = 0, best_n = SIZE_MAX;
     for (std::size_t c = 0; c < cands.size(); ++c) {
       bool hit = false;
-      for (const Rect& t : texts) hit = hit || t.intersects(cands[c]);
+      for (const Rect& t : *texts) hit = hit || t.intersects(cands[c]);
       const std::size_t n = (hit ? 100000 : 0) + occ.count(cands[c]);
       if (n < best_n) {
         best_n = n;
@@ -914,9 +973,28 @@ void draw_sky(cairo_t* cr, const SkyPanel& p, Rect area, bool legends, PanelOut*
     cairo_font_extents(cr, &fe);
     cairo_move_to(cr, r.x, r.y + fe.ascent);
     cairo_show_text(cr, mk.label.c_str());
-    texts.push_back(r);
+    texts->push_back(r);
     out->info.labels.push_back(r);
   }
+}
+
+void draw_sky(cairo_t* cr, const SkyPanel& p, Rect area, bool legends, PanelOut* out) {
+  const double rx = area.x, ry = area.y, rw = area.w, rh = area.h;
+  const Fitted title = fit_text(cr, p.title, rw - 12, kTitleFont, true);
+  const double top = p.title.empty() ? 10 : 8 + title.height() + 8;
+  const double avail = std::min(rw, rh - top) - 2 * 30;
+  const Sky s{rx + rw / 2, ry + top + (rh - top) / 2, avail / 2};
+  out->info.area = area;
+  out->info.plot = Rect{s.cx - s.R, s.cy - s.R, 2 * s.R, 2 * s.R};
+  out->info.title = draw_fitted(cr, title, rx + rw / 2, ry + 6);
+  out->info.data_colors = colors_of(p);
+
+  draw_sky_grid(cr, s);
+  Occupancy occ(area);
+  draw_sky_paths(cr, p, s, &occ);
+  std::vector<Rect> texts = draw_sky_rim(cr, s);  // every label so far: the marker labels avoid them
+  draw_sky_markers(cr, p, s, &occ);
+  label_sky_markers(cr, p, s, occ, &texts, out);
 
   const std::vector<LegendEntry> le = entries_of(p);
   if (p.legend == Legend::kFigure) {
