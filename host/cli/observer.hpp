@@ -10,8 +10,8 @@
 #include <string>
 
 #include "lazo/sky/frames.hpp"
-#include "lazo/host/config.hpp"
-#include "lazo/host/eop.hpp"
+#include "lazo/host/io/config.hpp"
+#include "lazo/host/io/eop.hpp"
 #include "lazo/sky/refraction.hpp"
 #include "satellite.hpp"
 

@@ -12,8 +12,8 @@
 
 #include "config_defaults.hpp"
 #include "lazo/elements/elements.hpp"
-#include "lazo/host/config.hpp"
-#include "lazo/host/elements_io.hpp"
+#include "lazo/host/io/config.hpp"
+#include "lazo/host/io/elements_io.hpp"
 #include "lazo/time/instant.hpp"
 #include "lazo/sgp4/sgp4.hpp"
 

@@ -1,12 +1,12 @@
 // Whole-chain simulation of a native plan through the core executor (simulate.hpp).
-#include "lazo/host/simulate.hpp"
+#include "lazo/host/app/simulate.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include "lazo/host/errors.hpp"
+#include "lazo/host/io/errors.hpp"
 #include "lazo/mount/mount.hpp"
 #include "lazo/wire/plan_format.hpp"
 #include "lazo/sky/refraction.hpp"

@@ -4,8 +4,8 @@
 #include <vector>
 
 #include "lazo/sky/frames.hpp"
-#include "lazo/host/elements_io.hpp"
-#include "lazo/host/version.hpp"
+#include "lazo/host/io/elements_io.hpp"
+#include "lazo/host/io/version.hpp"
 #include "lazo/passes/passes.hpp"
 #include "lazo/sgp4/sgp4.hpp"
 

@@ -1,7 +1,7 @@
 // The lazo native board protocol (docs/protocol.md): COBS-framed messages with a CRC-32,
 // 8-bit sequence numbers, one outstanding request at a time, ACK (the response) / NAK and
 // retransmission after a timeout. Both ends are pure state machines: bytes and time in, bytes
-// and events out, caller-visible fixed buffers. The host (host/src/board_link.cpp), the
+// and events out, caller-visible fixed buffers. The host (host/io/board_link.cpp), the
 // firmware app (firmware/app), the virtual board and the tests share this code.
 //
 // Frame on the wire:  COBS( type u8 | seq u8 | payload (0..kLinkMaxPayload) | CRC-32 u32 LE ) 00
