@@ -19,7 +19,6 @@
 
 #include "lazo/host/io/errors.hpp"
 #include "lazo/host/io/read_file.hpp"
-#include "shared_library.hpp"
 #include "lazo/host/io/version.hpp"
 #include "lazo/base/text.hpp"
 #include "lazo/host/io/shared_library.hpp"
