@@ -48,13 +48,21 @@ target_include_directories(lazo_host PRIVATE $<TARGET_PROPERTY:CURL::libcurl,INT
 target_compile_definitions(lazo_host PRIVATE LAZO_CURL_SONAME="${LAZO_CURL_SONAME}" LAZO_HAMLIB_SONAME="${LAZO_HAMLIB_SONAME}")
 target_link_libraries(lazo_host PRIVATE ${CMAKE_DL_LIBS})
 
+# What the commands do (load elements and the observer, select a pass, follow the satellite in
+# the sky, the command's clock): host/app, a static library (not installed) that the CLI calls.
+# It sees host and core, never CLI11: the options and their checks are host/cli's.
+file(GLOB LAZO_HOST_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+add_library(lazo_host_app STATIC ${LAZO_HOST_APP_SOURCES})
+target_include_directories(lazo_host_app PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/app/include>)
+target_link_libraries(lazo_host_app PUBLIC lazo::host PRIVATE $<BUILD_INTERFACE:lazo_warnings>)
+
 # The commands are a static library (not installed) that the `lazo` binary and the fuzz
 # targets named fuzz_cli_* link, so a build compiles them once. main.cpp holds the command list.
 file(GLOB LAZO_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 list(FILTER LAZO_CLI_SOURCES EXCLUDE REGEX "/main\\.cpp$")
 find_package(Threads REQUIRED)
 add_library(lazo_cli STATIC ${LAZO_CLI_SOURCES})
-target_link_libraries(lazo_cli PUBLIC lazo::host CLI11::CLI11 Threads::Threads PRIVATE $<BUILD_INTERFACE:lazo_warnings>)
+target_link_libraries(lazo_cli PUBLIC lazo_host_app CLI11::CLI11 Threads::Threads PRIVATE $<BUILD_INTERFACE:lazo_warnings>)
 add_executable(lazo ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
 target_link_libraries(lazo PRIVATE lazo_cli $<BUILD_INTERFACE:lazo_warnings>)
 set_target_properties(lazo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -49,8 +49,8 @@ foreach(dir ${LAZO_TEST_DIRS})
       LAZO_PYTHON="${LAZO_SYSTEM_PYTHON}")
     add_dependencies(${target} lazo)
     if(target STREQUAL "tools_test_visibility")
-      # Calls the lighting/magnitude functions of the commands directly (pass_select.hpp).
-      target_link_libraries(${target} PRIVATE lazo_cli)
+      # Calls the lighting/magnitude functions of the commands directly (host/app pass_select.hpp).
+      target_link_libraries(${target} PRIVATE lazo_host_app)
     endif()
     if(dir STREQUAL "firmware")
       target_link_libraries(${target} PRIVATE lazo_virtual_board)

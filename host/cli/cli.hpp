@@ -8,12 +8,19 @@
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <limits>
+#include <optional>
 #include <string>
+#include <type_traits>
 
+#include "lazo/host/app/clock.hpp"
 #include "lazo/host/time_text.hpp"
 #include "lazo/instant.hpp"
 
 namespace lazo::cli {
+
+// What the commands do lives in host/app (lazo::app): the commands call it unqualified.
+using namespace lazo::app;  // NOLINT(google-build-using-namespace)
 
 // A registered sub-command and what runs it once parsed (returns the exit code).
 struct Command {
@@ -37,35 +44,73 @@ Command add_fetch(CLI::App& app);
 Command add_track(CLI::App& app);
 
 // ---- Shared argument helpers ----------------------------------------------------------------
-// Every time option: ISO-8601 with a zone, now, today, tomorrow, +30m, now+2h, ...
-// (host::parse_time; today/tomorrow in the output zone); InputError naming the option otherwise.
-Instant parse_time_arg(const std::string& option, const std::string& text);
-Instant now_utc();
-// "now" of this command: the clock read once, so --from now --to now+2h is exactly 2 h.
-Instant command_now();
-// UTC ISO-8601 ("...Z"): CSV and JSON fields (*_utc) and machine-readable text.
-std::string iso(Instant t, int digits = 3);
-// The output zone (--tz, else the config's [defaults] tz, else UTC), set once by main before a
-// command runs; `shown` formats a time for people in it ("...Z" or "...+02:00").
-void set_output_zone(const host::TimeZone& zone);
-const host::TimeZone& output_zone();
-std::string shown(Instant t, int digits = 3);
-// A table heading for a time column: "aos_utc" in UTC, "aos_local" in another zone.
-std::string time_heading(const char* what);
-// The length of a span of time, unsigned, as a person reads it ("9 min 36 s"; host::format_duration):
-// the messages say "before"/"after" themselves.
-std::string human_span(double seconds);
-// The output zone as a figure's time axes take it (its name, its offset at t).
-struct PlotZone {
-  std::string name;
-  std::int32_t utc_offset_s;
-};
-PlotZone plot_zone(Instant t);
 // The --tz option (main.cpp adds it to the commands that print or read times).
 inline constexpr const char* kTzHelp =
     "Output time zone for tables and summaries: UTC (default), local or a name like Europe/Madrid (config [defaults] tz); CSV and JSON stay UTC";
-// Human age: "+1 d 02:03:04" style, signed (positive: the instant is after the epoch).
-std::string format_age(std::int64_t us);
+// ---- Numeric options with their accepted range, given once -----------------------------------
+// A number outside the range is refused by the option's CLI11 validator as the value is read,
+// from the command line or from the config's [defaults] (config_defaults.cpp): one InputError
+// (exit 2, main.cpp prints it), the same message wherever the value came from. Text that is not
+// a number of the option's type is left to CLI11's conversion (usage.cpp words that error). NaN
+// is outside every range. The validator has no description: --help and the man page show the
+// option's own help text only.
+struct Range {
+  double lo;
+  double hi;
+  bool lo_open = false;  // lo itself is refused: "(lo, hi]"
+  bool hi_open = false;  // hi itself is refused (the message says so: `message`)
+  // What the message adds after the range: " deg".
+  const char* unit = "";
+  // The whole message instead of "OPTION: VALUE is outside RANGE UNIT" (fmt: {0} is the option,
+  // {1} the value as read, {2} lo, {3} hi).
+  const char* message = nullptr;
+  bool zero_too = false;  // 0 is accepted as well: the option's "not given" value
+};
+// The message of a whole number of milliseconds outside its range.
+inline constexpr const char* kWholeMillisecondsMessage = "{0} must be a whole number of milliseconds in {2}..{3}";
+inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
+[[nodiscard]] bool in_range(double v, const Range& r);
+[[noreturn]] void refuse_out_of_range(const std::string& option, const std::string& value, const Range& r);
+std::string number_text(double v);
+std::string number_text(std::int64_t v);
+
+template <class V>
+CLI::Validator range_validator(const std::string& option, const Range& r) {
+  return CLI::Validator(
+      [option, r](std::string& text) -> std::string {
+        V v{};
+        if (!CLI::detail::lexical_cast(text, v)) return {};  // not a number: CLI11's conversion error
+        if (!in_range(static_cast<double>(v), r)) {
+          if constexpr (std::is_floating_point_v<V>) refuse_out_of_range(option, number_text(static_cast<double>(v)), r);
+          else refuse_out_of_range(option, number_text(static_cast<std::int64_t>(v)), r);
+        }
+        return {};
+      },
+      "");
+}
+
+template <class T>
+struct OptionValue {
+  using type = T;
+};
+template <class T>
+struct OptionValue<std::optional<T>> {
+  using type = T;
+};
+
+// sub->add_option(name, value, help) with the range of `r` checked as it is read.
+template <class T>
+CLI::Option* add_number(CLI::App* sub, const std::string& name, T& value, const std::string& help, const Range& r) {
+  return sub->add_option(name, value, help)->check(range_validator<typename OptionValue<T>::type>(name, r));
+}
+
+// The elevation threshold of a pass search (--min-el of passes, next, plan, track): -89..89.9 deg,
+// the range the core's pass search accepts.
+inline constexpr Range kPassThresholdRange{-89.0, 89.9, false, false, " deg"};
+template <class T>
+CLI::Option* add_min_el_option(CLI::App* sub, T& value, const std::string& help) {
+  return add_number(sub, "--min-el", value, help, kPassThresholdRange);
+}
 
 // A large stdout buffer for streaming output; flushed at exit.
 void use_big_stdout_buffer();

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "options.hpp"
 #include "lazo/budget.hpp"
 #include "lazo/elements.hpp"
 #include "lazo/host/dp_age.hpp"
@@ -28,9 +29,6 @@
 #include "lazo/host/plot_figures.hpp"
 #include "lazo/passes.hpp"
 #include "lazo/sgp4.hpp"
-#include "observer.hpp"
-#include "satellite.hpp"
-#include "pass_select.hpp"
 
 namespace lazo::cli {
 namespace {
@@ -66,11 +64,6 @@ struct BudgetArgs {
 };
 
 constexpr std::size_t kMaxSamples = 2'000'000;
-
-void check_value(const char* option, double v, double lo, double hi) {
-  if (!std::isfinite(v) || v < lo || v > hi)
-    throw host::InputError(fmt::format("{}: {} is outside {}..{}", option, v, lo, hi));
-}
 
 budget::PositionError parse_rsw(const std::string& text) {
   double v[3] = {0, 0, 0};
@@ -126,59 +119,35 @@ nlohmann::ordered_json sample_json(const budget::Sample& s) {
   return j;
 }
 
-int run(const BudgetArgs& a) {
-  if (a.pass_at.empty() == !a.next) throw host::InputError("give exactly one of --pass-at T and --next");
-  if (!a.pass_at.empty() && !a.from.empty()) throw host::InputError("--from goes with --next, not --pass-at");
-  if (a.dp_km && !a.dp_rsw_km.empty()) throw host::InputError("give only one of --dp-km and --dp-rsw-km");
-  if (a.table && a.format == "json")
-    throw host::InputError("--table goes with the text format: --format json always carries every sample (\"samples\")");
-  if (a.clock_ppm.has_value() != a.since_sync_h.has_value())
-    throw host::InputError("--clock-ppm and --since-sync-h go together");
-  check_value("--min-el", a.min_el_deg, -5.0, 89.0);
-  if (a.dp_km) check_value("--dp-km", *a.dp_km, 0.0, 10000.0);
-  if (a.clock_ppm) check_value("--clock-ppm", *a.clock_ppm, -1e4, 1e4);
-  if (a.since_sync_h) check_value("--since-sync-h", *a.since_sync_h, 0.0, 24.0 * 366.0);
-  check_value("--sync-ms", a.sync_ms, -1e6, 1e6);
-  check_value("--res-az-deg", a.res_az_deg, 0.0, 90.0);
-  check_value("--res-el-deg", a.res_el_deg, 0.0, 90.0);
-  check_value("--refraction-residual", a.refraction_residual, 0.0, 1.0);
-  check_value("--interp-deg", a.interp_deg, 0.0, 90.0);
-  check_value("--hold-ms", a.hold_ms, 0.0, 60'000.0);
-  check_value("--margin", a.margin, 1.0, 100.0);
-  if (!a.plot.empty()) (void)host::plot::format_for_path(a.plot);
-  if (a.step_ms < 1 || a.step_ms > 60'000) throw host::InputError("--step-ms must be a whole number of milliseconds in 1..60000");
-
-  const Observer obs(a.observer);
-  const Satellite sat = load_satellite(a.elements, a.sat, a.no_checksum, a.strict);
-  const ElementSet& e = sat.elements;
+// The budget's terms from the options: the position error (--dp-rsw-km, --dp-km, else the
+// table by apogee; plus --dp-age-h) and where it came from (dp_source), clock, refraction, steps.
+budget::BudgetSettings budget_settings(const BudgetArgs& a, const ElementSet& e, std::string* dp_source) {
   const DerivedOrbit orbit = derive_orbit(e);
 
   budget::BudgetSettings s;
-  std::string dp_source;
   if (!a.dp_rsw_km.empty()) {
     s.position = parse_rsw(a.dp_rsw_km);
-    dp_source = fmt::format("radial {} / along {} / cross {} km RMS (given)", s.position.radial_km, s.position.along_km, s.position.cross_km);
+    *dp_source = fmt::format("radial {} / along {} / cross {} km RMS (given)", s.position.radial_km, s.position.along_km, s.position.cross_km);
   } else if (a.dp_km) {
     s.position.dp_km = *a.dp_km;
-    dp_source = fmt::format("{} km (given), isotropic", *a.dp_km);
+    *dp_source = fmt::format("{} km (given), isotropic", *a.dp_km);
   } else {
     const auto dp = budget::dp_for_apogee_km(orbit.apogee_alt_km);
     if (!dp)
       throw host::InputError(fmt::format("{} ({}): apogee {:.0f} km is outside the 200..1000 km dP table: give --dp-km", e.name, e.norad_id,
                                          orbit.apogee_alt_km));
     s.position.dp_km = *dp;
-    dp_source = fmt::format("{} km (SGP4 at epoch, table for apogee {:.0f} km), isotropic", *dp, orbit.apogee_alt_km);
+    *dp_source = fmt::format("{} km (SGP4 at epoch, table for apogee {:.0f} km), isotropic", *dp, orbit.apogee_alt_km);
   }
   if (a.dp_age_h.has_value() != !a.dp_age_model.empty()) throw host::InputError("--dp-age-h and --dp-age-model go together");
   if (a.dp_age_h) {
-    check_value("--dp-age-h", *a.dp_age_h, -24.0 * 366, 24.0 * 366);
     if (!a.dp_rsw_km.empty()) throw host::InputError("--dp-age-h adds to an isotropic dP (the table or --dp-km), not to --dp-rsw-km");
     bool outside = false;
     const auto bands = host::load_dp_age_csv(a.dp_age_model);
     const host::DpAgeBand& b = host::dp_age_band(bands, orbit.apogee_alt_km, &outside);
     const double growth = b.growth_km(*a.dp_age_h);
     s.position.dp_km += growth;
-    dp_source += fmt::format(" + {:.3f} km for element age {} h ({} band{}, {})", growth, *a.dp_age_h, b.name,
+    *dp_source += fmt::format(" + {:.3f} km for element age {} h ({} band{}, {})", growth, *a.dp_age_h, b.name,
                              outside ? ", nearest: apogee outside every band" : "", a.dp_age_model);
   }
   s.clock = budget::ClockError{a.clock_ppm.value_or(0.0), a.since_sync_h.value_or(0.0), a.sync_ms};
@@ -189,74 +158,66 @@ int run(const BudgetArgs& a) {
   s.interpolation_bound_deg = a.interp_deg;
   s.hold_interval_s = a.hold_ms / 1000.0;
   s.margin = a.margin;
+  return s;
+}
 
-  PassSettings ps;
-  ps.compute_lighting = false;
-  Instant t_ref{};
-  const Pass pass = select_pass(sat.prop, e, obs, ps, PassChoice{a.pass_at, a.next, a.from, a.min_el_deg, &a.filter}, &t_ref);
-  const StationFrame frame = obs.frame_at(t_ref);
-  const double dut1 = obs.dut1_at(t_ref);
-
-  const std::int64_t step_us = a.step_ms * 1000;
-  const std::size_t n = budget::sample_count(pass.aos.t, pass.los.t, step_us);
-  if (n > kMaxSamples) throw host::InputError(fmt::format("--step-ms {}: {} samples, more than {}", a.step_ms, n, kMaxSamples));
-  std::vector<budget::Sample> samples(n);
-  const auto r = budget::evaluate_pass(sat.prop, frame, dut1, pass.aos.t, pass.los.t, step_us, pass.tca.t, s, samples.data(), samples.size());
-  if (!r) {
-    if (r.error() == budget::BudgetError::kPropagation)
-      throw host::InputError(fmt::format("{} ({}): SGP4 fails inside the pass", e.name, e.norad_id));
-    throw host::InputError(fmt::format("budget: {}", budget::to_string(r.error())));
-  }
-  const budget::Summary& sum = *r;
+// What the outputs of a budget show, and the two outputs.
+struct BudgetReport {
+  const BudgetArgs& a;
+  const Observer& obs;
+  const ElementSet& e;
+  const Pass& pass;
+  const budget::BudgetSettings& s;
+  const std::string& dp_source;
+  const std::vector<budget::Sample>& samples;
+  const budget::Summary& sum;
   const budget::Sample& mx = samples[sum.max_rss_index];
   const budget::Sample& tca = sum.at_tca;
   const budget::Sample& lo = samples[sum.min_prediction_index];
-  const double clock_dt = budget::clock_error_s(s.clock);
-  if (!a.plot.empty()) {
-    const std::string title = fmt::format("{} ({}) over {}: pass {} .. {}, max el {:.1f} deg; dP {}", e.name, e.norad_id, obs.station().name,
-                                          shown(pass.aos.t, 0), shown(pass.los.t, 0), pass.tca.el_geometric_deg, dp_source);
-    host::plot::render_file(host::budget_figure(samples.data(), sum.count, sum.theta_mec_deg, title,
-                                             s.position.model == budget::PositionModel::kIsotropic ? s.position.dp_km : 0.0), a.plot);
-  }
+  double clock_dt = budget::clock_error_s(s.clock);
 
-  if (a.format == "json") {
-    nlohmann::ordered_json j;
-    j["norad"] = e.norad_id;
-    j["name"] = e.name;
-    j["pass"] = {{"aos_utc", iso(pass.aos.t)}, {"tca_utc", iso(pass.tca.t)}, {"los_utc", iso(pass.los.t)},
-                 {"max_el_deg", pass.tca.el_geometric_deg}, {"min_el_deg", a.min_el_deg}};
-    j["settings"] = {{"dp", dp_source},
-                     {"dp_km", s.position.dp_km},
-                     {"clock_error_s", clock_dt},
-                     {"refraction_residual_fraction", s.refraction_residual_fraction},
-                     {"res_az_deg", s.step_az_deg},
-                     {"res_el_deg", s.step_el_deg},
-                     {"interp_deg", s.interpolation_bound_deg},
-                     {"hold_ms", a.hold_ms},
-                     {"margin", s.margin},
-                     {"step_ms", a.step_ms}};
-    nlohmann::ordered_json arr = nlohmann::ordered_json::array();
-    for (const budget::Sample& x : samples) arr.push_back(sample_json(x));
-    j["samples"] = std::move(arr);
-    j["summary"] = {{"max_rss_deg", sum.max_rss_deg},
-                    {"max_rss_utc", iso(mx.t)},
-                    {"max_worst_deg", sum.max_worst_deg},
-                    {"max_reference_az_deg", sum.max_reference_az_deg},
-                    {"at_tca", sample_json(tca)},
-                    {"beam_full_angle_deg", sum.max_beam_full_angle_deg},
-                    {"beam_full_angle_mrad", sum.max_beam_full_angle_deg * kDegToRad * 1e3},
-                    {"spot_diameter_km", sum.max_spot_diameter_km},
-                    {"theta_mec_deg", sum.theta_mec_deg},
-                    {"min_prediction_rss_deg", lo.prediction_rss_deg},
-                    {"mec_ratio", sum.mec_ratio},
-                    {"verdict", budget::to_string(sum.verdict)},
-                    {"verdict_text", budget::describe(sum.verdict)}};
-    const std::string text = j.dump(1) + "\n";
-    if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size()) throw host::RuntimeError("cannot write to stdout");
-    std::fprintf(stderr, "lazo: %s\n", obs.ut1_note().c_str());
-    return 0;
-  }
+  void print_json() const;
+  void print_text() const;
+};
 
+void BudgetReport::print_json() const {
+  nlohmann::ordered_json j;
+  j["norad"] = e.norad_id;
+  j["name"] = e.name;
+  j["pass"] = {{"aos_utc", iso(pass.aos.t)}, {"tca_utc", iso(pass.tca.t)}, {"los_utc", iso(pass.los.t)},
+               {"max_el_deg", pass.tca.el_geometric_deg}, {"min_el_deg", a.min_el_deg}};
+  j["settings"] = {{"dp", dp_source},
+                   {"dp_km", s.position.dp_km},
+                   {"clock_error_s", clock_dt},
+                   {"refraction_residual_fraction", s.refraction_residual_fraction},
+                   {"res_az_deg", s.step_az_deg},
+                   {"res_el_deg", s.step_el_deg},
+                   {"interp_deg", s.interpolation_bound_deg},
+                   {"hold_ms", a.hold_ms},
+                   {"margin", s.margin},
+                   {"step_ms", a.step_ms}};
+  nlohmann::ordered_json arr = nlohmann::ordered_json::array();
+  for (const budget::Sample& x : samples) arr.push_back(sample_json(x));
+  j["samples"] = std::move(arr);
+  j["summary"] = {{"max_rss_deg", sum.max_rss_deg},
+                  {"max_rss_utc", iso(mx.t)},
+                  {"max_worst_deg", sum.max_worst_deg},
+                  {"max_reference_az_deg", sum.max_reference_az_deg},
+                  {"at_tca", sample_json(tca)},
+                  {"beam_full_angle_deg", sum.max_beam_full_angle_deg},
+                  {"beam_full_angle_mrad", sum.max_beam_full_angle_deg * kDegToRad * 1e3},
+                  {"spot_diameter_km", sum.max_spot_diameter_km},
+                  {"theta_mec_deg", sum.theta_mec_deg},
+                  {"min_prediction_rss_deg", lo.prediction_rss_deg},
+                  {"mec_ratio", sum.mec_ratio},
+                  {"verdict", budget::to_string(sum.verdict)},
+                  {"verdict_text", budget::describe(sum.verdict)}};
+  const std::string text = j.dump(1) + "\n";
+  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size()) throw host::RuntimeError("cannot write to stdout");
+  std::fprintf(stderr, "lazo: %s\n", obs.ut1_note().c_str());
+}
+
+void BudgetReport::print_text() const {
   use_big_stdout_buffer();
   std::string out;
   out += fmt::format("{} ({}): pass AOS {} / TCA {} (max el {:.2f} deg) / LOS {}, above {} deg\n", e.name, e.norad_id, shown(pass.aos.t, 0),
@@ -293,6 +254,52 @@ int run(const BudgetArgs& a) {
   out += fmt::format("  verdict        {}\n", budget::describe(sum.verdict));
   out += fmt::format("  {}\n", obs.ut1_note());
   if (std::fwrite(out.data(), 1, out.size(), stdout) != out.size()) throw host::RuntimeError("cannot write to stdout");
+}
+
+int run(const BudgetArgs& a) {
+  if (a.pass_at.empty() == !a.next) throw host::InputError("give exactly one of --pass-at T and --next");
+  if (!a.pass_at.empty() && !a.from.empty()) throw host::InputError("--from goes with --next, not --pass-at");
+  if (a.dp_km && !a.dp_rsw_km.empty()) throw host::InputError("give only one of --dp-km and --dp-rsw-km");
+  if (a.table && a.format == "json")
+    throw host::InputError("--table goes with the text format: --format json always carries every sample (\"samples\")");
+  if (a.clock_ppm.has_value() != a.since_sync_h.has_value())
+    throw host::InputError("--clock-ppm and --since-sync-h go together");
+  if (!a.plot.empty()) (void)host::plot::format_for_path(a.plot);
+
+  const Observer obs(a.observer);
+  const Satellite sat = load_satellite(a.elements, a.sat, a.no_checksum, a.strict);
+  const ElementSet& e = sat.elements;
+  std::string dp_source;
+  const budget::BudgetSettings s = budget_settings(a, e, &dp_source);
+
+  PassSettings ps;
+  ps.compute_lighting = false;
+  Instant t_ref{};
+  const Pass pass = select_pass(sat.prop, e, obs, ps, PassChoice{a.pass_at, a.next, a.from, a.min_el_deg, &a.filter}, &t_ref);
+  const StationFrame frame = obs.frame_at(t_ref);
+  const double dut1 = obs.dut1_at(t_ref);
+
+  const std::int64_t step_us = a.step_ms * 1000;
+  const std::size_t n = budget::sample_count(pass.aos.t, pass.los.t, step_us);
+  if (n > kMaxSamples) throw host::InputError(fmt::format("--step-ms {}: {} samples, more than {}", a.step_ms, n, kMaxSamples));
+  std::vector<budget::Sample> samples(n);
+  const auto r = budget::evaluate_pass(sat.prop, frame, dut1, pass.aos.t, pass.los.t, step_us, pass.tca.t, s, samples.data(), samples.size());
+  if (!r) {
+    if (r.error() == budget::BudgetError::kPropagation)
+      throw host::InputError(fmt::format("{} ({}): SGP4 fails inside the pass", e.name, e.norad_id));
+    throw host::InputError(fmt::format("budget: {}", budget::to_string(r.error())));
+  }
+  const budget::Summary& sum = *r;
+  if (!a.plot.empty()) {
+    const std::string title = fmt::format("{} ({}) over {}: pass {} .. {}, max el {:.1f} deg; dP {}", e.name, e.norad_id, obs.station().name,
+                                          shown(pass.aos.t, 0), shown(pass.los.t, 0), pass.tca.el_geometric_deg, dp_source);
+    host::plot::render_file(host::budget_figure(samples.data(), sum.count, sum.theta_mec_deg, title,
+                                             s.position.model == budget::PositionModel::kIsotropic ? s.position.dp_km : 0.0), a.plot);
+  }
+
+  const BudgetReport report{a, obs, e, pass, s, dp_source, samples, sum};
+  if (a.format == "json") report.print_json();
+  else report.print_text();
   return 0;
 }
 
@@ -305,26 +312,26 @@ Command add_budget(CLI::App& app) {
   sub->add_option("--pass-at", a->pass_at, "The pass in progress at T, or the first after T (ISO-8601 with Z or an offset, now, +2h, tomorrow, ...)");
   sub->add_flag("--next", a->next, "The first pass that rises after --from");
   sub->add_option("--from", a->from, "With --next: search from here (default now)");
-  sub->add_option("--min-el", a->min_el_deg, "Budget the part of the pass above this elevation, deg (default 0)");
+  add_number(sub, "--min-el", a->min_el_deg, "Budget the part of the pass above this elevation, deg (default 0)", Range{-5, 89});
   add_filter_options(sub, a->filter, false);
-  sub->add_option("--dp-km", a->dp_km, "Position error, km, isotropic 3-D RMS (default: the SGP4 table by apogee)");
+  add_number(sub, "--dp-km", a->dp_km, "Position error, km, isotropic 3-D RMS (default: the SGP4 table by apogee)", Range{0, 10000});
   sub->add_option("--dp-rsw-km", a->dp_rsw_km, "Position error as RADIAL,ALONG,CROSS RMS km");
-  sub->add_option("--clock-ppm", a->clock_ppm, "Clock drift, ppm (with --since-sync-h)");
-  sub->add_option("--since-sync-h", a->since_sync_h, "Hours since the clock was set");
-  sub->add_option("--sync-ms", a->sync_ms, "Error of the clock setting, ms");
-  sub->add_option("--res-az-deg", a->res_az_deg, "Azimuth step, deg (default 0.05625)");
-  sub->add_option("--res-el-deg", a->res_el_deg, "Elevation step, deg (default 0.05625)");
-  sub->add_option("--refraction-residual", a->refraction_residual, "Refraction left after correction, fraction (default 0.1)");
-  sub->add_option("--interp-deg", a->interp_deg, "Interpolation error bound, deg (default 0)");
-  sub->add_option("--hold-ms", a->hold_ms, "The mount holds each point this long: adds rate x hold (default 0)");
-  sub->add_option("--margin", a->margin, "Beam half-angle = margin x RSS (default 2)");
-  sub->add_option("--step-ms", a->step_ms, "Sampling step of the budget, ms (default 1000)");
+  add_number(sub, "--clock-ppm", a->clock_ppm, "Clock drift, ppm (with --since-sync-h)", Range{-1e4, 1e4});
+  add_number(sub, "--since-sync-h", a->since_sync_h, "Hours since the clock was set", Range{0, 24.0 * 366.0});
+  add_number(sub, "--sync-ms", a->sync_ms, "Error of the clock setting, ms", Range{-1e6, 1e6});
+  add_number(sub, "--res-az-deg", a->res_az_deg, "Azimuth step, deg (default 0.05625)", Range{0, 90});
+  add_number(sub, "--res-el-deg", a->res_el_deg, "Elevation step, deg (default 0.05625)", Range{0, 90});
+  add_number(sub, "--refraction-residual", a->refraction_residual, "Refraction left after correction, fraction (default 0.1)", Range{0, 1});
+  add_number(sub, "--interp-deg", a->interp_deg, "Interpolation error bound, deg (default 0)", Range{0, 90});
+  add_number(sub, "--hold-ms", a->hold_ms, "The mount holds each point this long: adds rate x hold (default 0)", Range{0, 60000});
+  add_number(sub, "--margin", a->margin, "Beam half-angle = margin x RSS (default 2)", Range{1, 100});
+  add_number(sub, "--step-ms", a->step_ms, "Sampling step of the budget, ms (default 1000)", Range{1, 60000, false, false, "", kWholeMillisecondsMessage});
   sub->add_option("--format", a->format, "table or json")->check(CLI::IsMember({"table", "json"}));
   sub->add_flag("--table", a->table, "Also print every sample's terms before the summary (text format; JSON always has them)");
   sub->add_option("--plot", a->plot, "Also draw the budget vs elevation (reference figure 2.6 style; .png, .svg or .pdf)");
   sub->add_flag("--no-checksum", a->no_checksum, "Accept TLE lines with wrong checksums");
   sub->add_flag("--strict", a->strict, "Refuse the whole element file when one set in it is malformed (default: skip it with a warning)");
-  sub->add_option("--dp-age-h", a->dp_age_h, "Element age at the pass, hours: adds the band's dP(age) growth k|age|^p to dP");
+  add_number(sub, "--dp-age-h", a->dp_age_h, "Element age at the pass, hours: adds the band's dP(age) growth k|age|^p to dP", Range{-24.0 * 366, 24.0 * 366});
   sub->add_option("--dp-age-model", a->dp_age_model, "dP(age) bands (data/dp-age.csv, from make accuracy)");
   add_observer_options(sub, a->observer, false);
   return {sub, [a] { return run(*a); }};

@@ -40,8 +40,6 @@ int run_import(const FetchArgs& a) {
   if (!a.catnr.empty() || !a.name.empty() || !a.url.empty())
     throw host::InputError("--file imports into a group: give --group NAME (default: the file name), not --catnr, --name or --url");
   if (a.force) throw host::InputError("--force: --file asks no server");
-  if (!(a.warn_age_days > 0) || !std::isfinite(a.warn_age_days))
-    throw host::InputError(fmt::format("--warn-age-days: {} must be a number of days > 0", a.warn_age_days));
   host::ImportRequest rq;
   rq.file = a.file;
   rq.group = a.group;
@@ -65,8 +63,6 @@ int run_fetch(const FetchArgs& a) {
   if (!a.file.empty()) return run_import(a);
   const int given = !a.group.empty() + !a.catnr.empty() + !a.name.empty() + !a.url.empty();
   if (given != 1) throw host::InputError("give exactly one of --group, --catnr, --name and --url");
-  if (!(a.warn_age_days > 0) || !std::isfinite(a.warn_age_days))
-    throw host::InputError(fmt::format("--warn-age-days: {} must be a number of days > 0", a.warn_age_days));
   if (!a.catnr.empty() && a.catnr.find_first_not_of('0') == std::string::npos)
     throw host::InputError(fmt::format("--catnr: \"{}\" is not a catalog number (1 to 999999999)", a.catnr));
   if (!a.cache.empty()) {
@@ -134,7 +130,7 @@ Command add_fetch(CLI::App& app) {
   sub->add_option("--cache", a->cache, "Cache directory (default $XDG_CACHE_HOME/lazo or ~/.cache/lazo)");
   sub->add_flag("--force", a->force, "Ask even if the same query was answered less than 2 h ago");
   sub->add_option("--timeout", a->timeout_s, "Give up after this many seconds (default 60)");
-  sub->add_option("--warn-age-days", a->warn_age_days, "Warn about element sets older than this (default 3)");
+  add_number(sub, "--warn-age-days", a->warn_age_days, "Warn about element sets older than this (default 3)", Range{0, kInfinity, true, true, "", "{0}: {1} must be a number of days > 0"});
   sub->footer("Environment: LAZO_CELESTRAK_URL replaces https://celestrak.org/NORAD/elements/gp.php (tests, mirrors).");
   return {sub, [a] { return run_fetch(*a); }};
 }

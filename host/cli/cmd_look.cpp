@@ -14,12 +14,11 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "options.hpp"
 #include "lazo/host/decimal_format.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/sgp4.hpp"
-#include "observer.hpp"
-#include "satellite.hpp"
 
 namespace lazo::cli {
 namespace {
@@ -37,12 +36,63 @@ struct LookArgs {
 
 constexpr std::int64_t kChunkUs = 60 * kMicrosPerSecond;  // Earth orientation refreshed per minute
 
+// The CSV rows of look, formatted straight into the writer's buffer (decimal_format.hpp: the
+// same digits as fmt's "{:.6f}"). The time text is made once per second and its milliseconds
+// patched per row.
+class CsvRows {
+ public:
+  void write(host::FdWriter& out, Instant t, const LookAngles& la, double el) {
+    // iso(t, 3): the text of t's whole second, then its milliseconds (truncated, as
+    // format_iso8601 does) in the three digits before the 'Z'; unix_ms likewise.
+    const std::int64_t us = t.utc_us;
+    const std::int64_t second = us >= 0 ? us / 1'000'000 : -((-us + 999'999) / 1'000'000);
+    if (!have_second || second != second_of_text) {
+      second_len = format_iso8601(Instant{second * 1'000'000}, 3, second_text, sizeof second_text);
+      unix_s_len = static_cast<std::size_t>(host::put_int(unix_s_text, second) - unix_s_text);
+      second_of_text = second;
+      have_second = true;
+    }
+    const auto ms = static_cast<unsigned>((us - second * 1'000'000) / 1000);
+    second_text[second_len - 4] = static_cast<char>('0' + ms / 100);
+    second_text[second_len - 3] = static_cast<char>('0' + (ms / 10) % 10);
+    second_text[second_len - 2] = static_cast<char>('0' + ms % 10);
+    char* p = out.reserve(second_len + 24 + 4 * host::kFixedMaxChars);
+    std::memcpy(p, second_text, second_len);
+    p += second_len;
+    *p++ = ',';
+    if (second > 0) {  // unix_ms = second * 1000 + ms: the second's digits, then ms in three
+      std::memcpy(p, unix_s_text, unix_s_len);
+      p += unix_s_len;
+      std::memcpy(p, second_text + second_len - 4, 3);
+      p += 3;
+    } else {
+      p = host::put_int(p, t.unix_ms_floor());
+    }
+    *p++ = ',';
+    p = host::put_fixed(p, la.az_deg, 6);
+    *p++ = ',';
+    p = host::put_fixed(p, el, 6);
+    *p++ = ',';
+    p = host::put_fixed(p, la.range_km, 6);
+    *p++ = ',';
+    p = host::put_fixed(p, la.range_rate_km_s, 6);
+    *p++ = '\n';
+    out.commit(p);
+  }
+
+ private:
+  char second_text[kIsoBufferSize];
+  std::size_t second_len = 0;
+  char unix_s_text[24];  // the whole second's unix_ms digits without the last three (second > 0)
+  std::size_t unix_s_len = 0;
+  std::int64_t second_of_text = 0;
+  bool have_second = false;
+};
+
 int run(const LookArgs& a) {
   const Instant from = parse_time_arg("--from", a.from.empty() ? "now" : a.from);
   const Instant to = parse_time_arg("--to", a.to);
   if (to < from) throw host::InputError("--to is before --from");
-  if (a.step_ms < 1 || a.step_ms > 366LL * 86'400'000)
-    throw host::InputError(fmt::format("--step-ms must be a whole number of milliseconds in 1..{}", 366LL * 86'400'000));
   const Observer obs(a.observer);
   const Satellite sat = load_satellite(a.elements, a.sat, a.no_checksum, a.strict);
   const ElementSet& e = sat.elements;
@@ -71,12 +121,7 @@ int run(const LookArgs& a) {
   const std::int64_t step_us = a.step_ms * 1000;
   const std::int64_t n = (to - from) / step_us + 1;
   fmt::memory_buffer b;
-  char second_text[kIsoBufferSize];
-  std::size_t second_len = 0;
-  char unix_s_text[24];  // the whole second's unix_ms digits without the last three (second > 0)
-  std::size_t unix_s_len = 0;
-  std::int64_t second_of_text = 0;
-  bool have_second = false;
+  CsvRows rows;
   StationFrame frame{};
   SiderealClock clock{};
   // Per chunk (one Earth-orientation refresh): the chunk's states in one propagate_many call
@@ -122,42 +167,7 @@ int run(const LookArgs& a) {
       if (std::fwrite(b.data(), 1, b.size(), stdout) != b.size()) throw host::RuntimeError("cannot write to stdout");
       continue;
     }
-    // iso(t, 3): the text of t's whole second, then its milliseconds (truncated, as
-    // format_iso8601 does) in the three digits before the 'Z'; unix_ms likewise.
-    const std::int64_t us = t.utc_us;
-    const std::int64_t second = us >= 0 ? us / 1'000'000 : -((-us + 999'999) / 1'000'000);
-    if (!have_second || second != second_of_text) {
-      second_len = format_iso8601(Instant{second * 1'000'000}, 3, second_text, sizeof second_text);
-      unix_s_len = static_cast<std::size_t>(host::put_int(unix_s_text, second) - unix_s_text);
-      second_of_text = second;
-      have_second = true;
-    }
-    const auto ms = static_cast<unsigned>((us - second * 1'000'000) / 1000);
-    second_text[second_len - 4] = static_cast<char>('0' + ms / 100);
-    second_text[second_len - 3] = static_cast<char>('0' + (ms / 10) % 10);
-    second_text[second_len - 2] = static_cast<char>('0' + ms % 10);
-    char* p = out->reserve(second_len + 24 + 4 * host::kFixedMaxChars);
-    std::memcpy(p, second_text, second_len);
-    p += second_len;
-    *p++ = ',';
-    if (second > 0) {  // unix_ms = second * 1000 + ms: the second's digits, then ms in three
-      std::memcpy(p, unix_s_text, unix_s_len);
-      p += unix_s_len;
-      std::memcpy(p, second_text + second_len - 4, 3);
-      p += 3;
-    } else {
-      p = host::put_int(p, t.unix_ms_floor());
-    }
-    *p++ = ',';
-    p = host::put_fixed(p, la.az_deg, 6);
-    *p++ = ',';
-    p = host::put_fixed(p, el, 6);
-    *p++ = ',';
-    p = host::put_fixed(p, la.range_km, 6);
-    *p++ = ',';
-    p = host::put_fixed(p, la.range_rate_km_s, 6);
-    *p++ = '\n';
-    out->commit(p);
+    rows.write(*out, t, la, el);
   }
   if (out) out->flush();
   if (json) std::fputs("\n]\n", stdout);
@@ -172,7 +182,7 @@ Command add_look(CLI::App& app) {
   add_satellite_options(sub, args->elements, args->sat, true);
   sub->add_option("--from", args->from, "Start instant: ISO-8601 with Z or an offset, now, +30m, tomorrow, ... (default now)");
   sub->add_option("--to", args->to, "End instant, inclusive")->required();
-  sub->add_option("--step-ms", args->step_ms, "Step in whole milliseconds")->required();
+  add_number(sub, "--step-ms", args->step_ms, "Step in whole milliseconds", Range{1, 366.0 * 86'400'000, false, false, "", kWholeMillisecondsMessage})->required();
   sub->add_option("--format", args->format, "csv or json")->check(CLI::IsMember({"csv", "json"}));
   sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
   sub->add_flag("--strict", args->strict, "Refuse the whole element file when one set in it is malformed (default: skip it with a warning)");

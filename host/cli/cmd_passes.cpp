@@ -18,18 +18,19 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "options.hpp"
 #include "config_defaults.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/sgp4.hpp"
-#include "observer.hpp"
 #include "pass_output.hpp"
-#include "pass_select.hpp"
 #include "progress.hpp"
-#include "satellite.hpp"
 
 namespace lazo::cli {
 namespace {
+
+// --hours, --days, --within: a window of at most 366 days.
+constexpr const char* kWindowMessage = "{0}: {1} is outside (0, 366 days]";
 
 // `lazo passes` without --to/--hours/--days: the next 24 h (Gpredict's upcoming passes).
 constexpr double kPassesDefaultHours = 24.0;
@@ -71,20 +72,18 @@ PassWindow make_window(const WindowArgs& a, const char* default_from, std::optio
   const int given = (a.to.empty() ? 0 : 1) + (a.hours ? 1 : 0) + (a.days ? 1 : 0);
   if (given > 1) throw host::InputError("give only one of --to, --hours and --days");
   Instant to{};
-  const auto span = [&](double v, double unit_s, const char* opt) {
-    if (!std::isfinite(v) || v <= 0 || v * unit_s > 366.0 * 86400.0)
-      throw host::InputError(fmt::format("{}: {} is outside (0, 366 days]", opt, v));
+  const auto span = [&](double v, double unit_s) {
     return from + static_cast<std::int64_t>(std::llround(v * unit_s * 1e6));
   };
   if (!a.to.empty()) {
     to = parse_time_arg("--to", a.to);
     if (!(from < to)) throw host::InputError("--to is not after --from");
   } else if (a.hours) {
-    to = span(*a.hours, 3600.0, "--hours");
+    to = span(*a.hours, 3600.0);
   } else if (a.days) {
-    to = span(*a.days, 86400.0, "--days");
+    to = span(*a.days, 86400.0);
   } else if (default_hours) {
-    to = span(*default_hours, 3600.0, "--within");
+    to = span(*default_hours, 3600.0);
   } else {
     throw host::InputError("give the end of the window: --to T, --hours H or --days D");
   }
@@ -100,8 +99,8 @@ void add_window_start_option(CLI::App* sub, WindowArgs& w, bool from_required) {
 // list options it would refuse).
 void add_window_end_options(CLI::App* sub, WindowArgs& w) {
   sub->add_option("--to", w.to, "Window end");
-  sub->add_option("--hours", w.hours, "Window length in hours (passes: default 24)");
-  sub->add_option("--days", w.days, "Window length in days");
+  add_number(sub, "--hours", w.hours, "Window length in hours (passes: default 24)", Range{0, 366.0 * 24, true, false, "", kWindowMessage});
+  add_number(sub, "--days", w.days, "Window length in days", Range{0, 366, true, false, "", kWindowMessage});
 }
 
 struct Failure {
@@ -294,45 +293,50 @@ std::string soonest_line(const PassRow& r, Instant from) {
                      host::format_duration(p.duration_s), p.tca.el_geometric_deg);
 }
 
-int run_next(const NextArgs& a) {
-  WindowArgs w = a.window;
-  const PassWindow window = make_window(w, "now", a.within_h);
-  const Observer obs(a.observer);
-  const PassSettings settings = make_pass_settings(a.filter, obs.refraction(), obs.dut1_at(window.from));
-  if (a.all && !a.sat.empty()) throw host::InputError("give --sat SEL or --all, not both");
-  std::vector<host::SkippedSet> skipped;
-  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum, a.strict, &skipped);
-  const StationFrame frame = obs.frame_at(window.from);
-  std::vector<const ElementSet*> usable = choose_sets(sets, skipped, a.sat);
-  usable = check_element_ages(usable, window.from, window.to, obs.element_age_policy());
-
-  // Propagators (objects SGP4 cannot initialise are skipped with a count).
+// The propagators of a catalog: objects SGP4 cannot initialise are skipped with a count.
+struct Propagators {
   std::vector<sgp4::Propagator> props;
-  std::vector<const ElementSet*> owners;
-  props.reserve(usable.size());
+  std::vector<const ElementSet*> owners;  // props[i] is owners[i]'s
   std::size_t bad = 0;
+};
+Propagators make_propagators(const std::vector<const ElementSet*>& usable) {
+  Propagators c;
+  c.props.reserve(usable.size());
   for (const ElementSet* e : usable) {
     auto p = sgp4::Propagator::create(*e);
     if (p) {
-      props.push_back(*p);
-      owners.push_back(e);
+      c.props.push_back(*p);
+      c.owners.push_back(e);
     } else {
-      ++bad;
+      ++c.bad;
     }
   }
+  return c;
+}
+
+// The soonest pass of each slice of the catalog (one slice per thread), with the lighting
+// filters inside the search (PassSettings::accept), one hook per thread.
+struct SoonestSearch {
+  std::vector<Result<SoonestPass, PassError>> results;
+  std::vector<std::size_t> offsets;  // slice k is [offsets[k], offsets[k + 1])
+  std::vector<FilterHook> hooks;
+};
+void search_soonest(const NextArgs& a, const Propagators& cat, const StationFrame& frame, const PassWindow& window, const PassSettings& settings,
+                    const LightingContext& light_ctx, SoonestSearch* out) {
   // Split the catalog in one slice per thread; each slice's soonest pass, then the earliest.
-  const unsigned n = thread_count(a.threads, props.size());
-  Progress progress("searching the soonest pass", props.size());
+  const unsigned n = thread_count(a.threads, cat.props.size());
+  Progress progress("searching the soonest pass", cat.props.size());
   struct Ctx {
     Progress* progress;
     std::size_t last = 0;
   };
-  std::vector<Result<SoonestPass, PassError>> results(n, fail(PassError{PassErrorCode::kNoSatellites}));
-  std::vector<std::size_t> offsets(n + 1);
-  for (unsigned k = 0; k <= n; ++k) offsets[k] = props.size() * k / n;
-  // The lighting filters run inside the search (PassSettings::accept), one hook per thread.
-  const LightingContext light_ctx{&frame, settings.dut1_s, settings.refraction, twilight_limit(a.filter)};
-  std::vector<FilterHook> hooks(n, FilterHook{PassFilter(a.filter), light_ctx});
+  std::vector<Result<SoonestPass, PassError>>& results = out->results;
+  results.assign(n, fail(PassError{PassErrorCode::kNoSatellites}));
+  std::vector<std::size_t>& offsets = out->offsets;
+  offsets.assign(n + 1, 0);
+  for (unsigned k = 0; k <= n; ++k) offsets[k] = cat.props.size() * k / n;
+  std::vector<FilterHook>& hooks = out->hooks;
+  hooks.assign(n, FilterHook{PassFilter(a.filter), light_ctx});
   std::vector<PassSettings> thread_settings(n, settings);
   for (unsigned k = 0; k < n; ++k) {
     if (hooks[k].filter.active()) thread_settings[k].accept = PassSettings::Accept{&FilterHook::accept, &hooks[k]};
@@ -348,19 +352,43 @@ int run_next(const NextArgs& a) {
     };
     opt.progress_ctx = &ctx;
     if (offsets[k + 1] > offsets[k])
-      results[k] = find_soonest_pass(props.data() + offsets[k], offsets[k + 1] - offsets[k], frame, window, thread_settings[k], opt);
+      results[k] = find_soonest_pass(cat.props.data() + offsets[k], offsets[k + 1] - offsets[k], frame, window, thread_settings[k], opt);
   };
   std::vector<std::thread> pool;
   for (unsigned k = 1; k < n; ++k) pool.emplace_back(job, k);
   job(0);
   for (auto& t : pool) t.join();
   progress.finish();
+}
+
+int run_next(const NextArgs& a) {
+  WindowArgs w = a.window;
+  const PassWindow window = make_window(w, "now", a.within_h);
+  const Observer obs(a.observer);
+  const PassSettings settings = make_pass_settings(a.filter, obs.refraction(), obs.dut1_at(window.from));
+  if (a.all && !a.sat.empty()) throw host::InputError("give --sat SEL or --all, not both");
+  std::vector<host::SkippedSet> skipped;
+  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum, a.strict, &skipped);
+  const StationFrame frame = obs.frame_at(window.from);
+  std::vector<const ElementSet*> usable = choose_sets(sets, skipped, a.sat);
+  usable = check_element_ages(usable, window.from, window.to, obs.element_age_policy());
+
+  const Propagators cat = make_propagators(usable);
+  const std::vector<sgp4::Propagator>& props = cat.props;
+  const std::vector<const ElementSet*>& owners = cat.owners;
+  const LightingContext light_ctx{&frame, settings.dut1_s, settings.refraction, twilight_limit(a.filter)};
+  SoonestSearch search;
+  search_soonest(a, cat, frame, window, settings, light_ctx, &search);
+  const unsigned n = static_cast<unsigned>(search.results.size());
+  const std::vector<std::size_t>& offsets = search.offsets;
+  const auto& results = search.results;
+  const std::vector<FilterHook>& hooks = search.hooks;
 
   PassFilter removed(a.filter);
   for (const FilterHook& h : hooks) removed.merge(h.filter);
   std::optional<PassRow> best;
   const sgp4::Propagator* best_prop = nullptr;
-  std::size_t failed = bad;
+  std::size_t failed = cat.bad;
   std::size_t sgp4_failed = 0;
   std::string first_failure;  // the first object whose SGP4 failed in the window, to 1 ms
   for (unsigned k = 0; k < n; ++k) {
@@ -443,7 +471,7 @@ Command add_next(CLI::App& app) {
   sub->add_flag("--all", args->all, "Every object in the file (not the favourites of [defaults] satellites)");
   satellite_defaults(sub, SatCount::kSeveral, false, "--all");
   add_window_start_option(sub, args->window, false);
-  sub->add_option("--within", args->within_h, "Search this many hours from --from (default 24)");
+  add_number(sub, "--within", args->within_h, "Search this many hours from --from (default 24)", Range{0, 366.0 * 24, true, false, "", kWindowMessage});
   add_filter_options(sub, args->filter);
   add_observer_options(sub, args->observer, true);
   sub->add_option("--format", args->format, "table, csv or json")->check(CLI::IsMember({"table", "csv", "json"}));

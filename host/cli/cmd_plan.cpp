@@ -20,6 +20,7 @@
 
 #include "atomic_outputs.hpp"
 #include "cli.hpp"
+#include "options.hpp"
 #include "lazo/crc32.hpp"
 #include "lazo/energy.hpp"
 #include "lazo/host/elements_io.hpp"
@@ -35,10 +36,7 @@
 #include "lazo/plan_format.hpp"
 #include "lazo/planner.hpp"
 #include "lazo/sgp4.hpp"
-#include "observer.hpp"
-#include "pass_select.hpp"
-#include "satellite.hpp"
-#include "sky_track.hpp"
+#include "lazo/host/app/sky_track.hpp"
 
 namespace lazo::cli {
 namespace {
@@ -121,16 +119,74 @@ void check_native_only(const PlanArgs& a) {
 constexpr double kDefaultEmissionErrorUsteps = 4.0;
 
 double max_emission_error_deg(const PlanArgs& a, const MountConfig& m) {
-  if (a.max_emission_err_deg) {
-    const double d = *a.max_emission_err_deg;
-    if (!std::isfinite(d) || d <= 0 || d > 180)
-      throw host::InputError(fmt::format("--max-emission-error-deg: {} is outside (0, 180]", d));
-    return d;
-  }
+  if (a.max_emission_err_deg) return *a.max_emission_err_deg;
   return kDefaultEmissionErrorUsteps * std::max(m.axis[0].deg_per_microstep(), m.axis[1].deg_per_microstep());
 }
 
 // ---- lazo native ------------------------------------------------------------------------------
+
+// The plan's bytes (lazo native format).
+std::vector<std::uint8_t> encode_native(const PlanView& view) {
+  const auto size = encoded_plan_size(view);
+  std::vector<std::uint8_t> bytes;
+  if (size) {
+    bytes.resize(*size);
+    const auto n = encode_plan(view, bytes.data(), bytes.size());
+    if (!n) {
+      char text[300];
+      describe(n.error(), text, sizeof text);
+      throw host::RuntimeError(fmt::format("cannot encode the plan: {}", text));
+    }
+    bytes.resize(*n);
+  } else {
+    char text[300];
+    describe(size.error(), text, sizeof text);
+    throw host::RuntimeError(fmt::format("cannot encode the plan: {}", text));
+  }
+  return bytes;
+}
+
+// The summary lines of a native plan.
+void summarize_native(const PlanArgs& a, const PlanResult& r, const std::vector<EmissionWindow>& win, const host::NamedMount& mount,
+                      double emission_limit_deg, std::size_t bytes, Summary& sum) {
+  sum.add("plan        lazo v{}, {} keyframes ({}), {} bytes -> {}", kPlanFormatVersion, r.keyframe_count,
+          r.sampling.mode == SamplingMode::kFixed ? fmt::format("fixed {} ms", *a.dt_ms)
+                                                   : fmt::format("adaptive, bound {:.3f} usteps", r.sampling.bound_usteps),
+          bytes, a.out);
+  sum.add("timeline    start {} (lead-in {} s), track {} .. {}, end +{} s", shown(r.start, 3), fmt_s(r.track_start_us),
+          shown(r.track_start, 3), shown(r.track_end, 3), fmt_s(r.end_us));
+  sum.add("spacing     min {:.3f} s, median {:.3f} s, max {:.3f} s; stored vs planned max {:.3f}/{:.3f} usteps; tracking error "
+          "{:.5f} deg",
+          r.sampling.spacing_min_s, r.sampling.spacing_median_s, r.sampling.spacing_max_s, r.sampling.max_error_usteps[0],
+          r.sampling.max_error_usteps[1], r.sampling.max_tracking_error_deg);
+  sum.add("preposition {:.3f} / {:.3f} deg ({} / {} usteps), move {:.3f} / {:.3f} deg, ~{:.1f} s; k*360 turns {}",
+          r.preposition_deg[0], r.preposition_deg[1], r.preposition_usteps[0], r.preposition_usteps[1],
+          r.preposition_move_deg[0], r.preposition_move_deg[1], r.preposition_slew_s, r.turns);
+  for (int ax = 0; ax < 2; ++ax) {
+    const AxisUsage& u = r.axis[ax];
+    sum.add("axis {} {:<3}  rate {:.3f} of {:.3f} deg/s, accel {:.3f} of {:.3f} deg/s^2, range {:.3f}..{:.3f} of {:.1f}..{:.1f} deg",
+            ax, host::axis_table_name(mount.config.type, ax), u.max_rate_deg_s, u.rate_limit_deg_s, u.max_accel_deg_s2,
+            u.accel_limit_deg_s2, u.min_deg, u.max_deg, u.min_limit_deg, u.max_limit_deg);
+  }
+  std::size_t keyholes = 0;
+  for (std::size_t i = 0; i < r.deviation_count; ++i) keyholes += r.deviations[i].kind == DeviationKind::kKeyhole;
+  sum.add("keyholes    {}{}", keyholes, keyholes == 0 ? " (the direct track is within the limits)" : "");
+  for (std::size_t i = 0; i < r.deviation_count; ++i) {
+    const Deviation& d = r.deviations[i];
+    sum.add("  {} axis {}{}: {} .. {} ({} s), max error {:.4f} deg, direct track needs {:.2f} deg/s, {:.2f} deg/s^2",
+            to_string(d.kind), d.axis, d.switches_solution ? " (flip)" : "", shown(d.start, 3), shown(d.end, 3),
+            fmt_s(d.end_us - d.start_us), d.max_error_deg, d.needed_rate_deg_s, d.needed_accel_deg_s2);
+  }
+  sum.add("emission    {} window(s), {:.1f} s; min Sun separation {:.1f} deg, min elevation {:.2f} deg, max error {:.5f} deg",
+          r.window_count, r.emission.emission_s, r.emission.min_sun_separation_deg, r.emission.min_elevation_deg,
+          r.emission.max_error_deg);
+  sum.add("  error limit {:.4f} deg{}: {:.3f} s of the track blocked by pointing error", emission_limit_deg,
+          a.max_emission_err_deg ? "" : fmt::format(" ({:g} microsteps, default)", kDefaultEmissionErrorUsteps),
+          r.emission.blocked_s[static_cast<std::size_t>(EmissionBlock::kPointingError)]);
+  for (std::size_t i = 0; i < r.window_count; ++i)
+    sum.add("  window {}: {} .. {} ({} s)", i, shown(r.start + win[i].start_us, 3), shown(r.start + win[i].end_us, 3),
+            fmt_s(win[i].end_us - win[i].start_us));
+}
 
 void plan_native(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e, const host::NamedMount& mount, Instant t0, Instant t1,
                  AtomicOutputs& outs, Summary& sum) {
@@ -181,22 +237,7 @@ void plan_native(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e, con
   h.time_bias_s = 0;
   const PlanBuffers bufs{kf.data(), kf.size(), win.data(), win.size(), scratch.data(), scratch.size()};
   const PlanView view = make_plan_view(r, bufs, h);
-  const auto size = encoded_plan_size(view);
-  std::vector<std::uint8_t> bytes;
-  if (size) {
-    bytes.resize(*size);
-    const auto n = encode_plan(view, bytes.data(), bytes.size());
-    if (!n) {
-      char text[300];
-      describe(n.error(), text, sizeof text);
-      throw host::RuntimeError(fmt::format("cannot encode the plan: {}", text));
-    }
-    bytes.resize(*n);
-  } else {
-    char text[300];
-    describe(size.error(), text, sizeof text);
-    throw host::RuntimeError(fmt::format("cannot encode the plan: {}", text));
-  }
+  const std::vector<std::uint8_t> bytes = encode_native(view);
   outs.add(a.out, bytes.data(), bytes.size());
   const MountModel mm = *MountModel::create(mount.config, rq.station_lat_deg);
   if (!a.csv.empty()) {
@@ -219,43 +260,7 @@ void plan_native(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e, con
     const std::vector<std::uint8_t> png = host::plot::render_bytes(host::pass_figure(pd), host::plot::format_for_path(a.plot));
     outs.add(a.plot, png.data(), png.size());
   }
-  sum.add("plan        lazo v{}, {} keyframes ({}), {} bytes -> {}", kPlanFormatVersion, r.keyframe_count,
-          r.sampling.mode == SamplingMode::kFixed ? fmt::format("fixed {} ms", *a.dt_ms)
-                                                   : fmt::format("adaptive, bound {:.3f} usteps", r.sampling.bound_usteps),
-          bytes.size(), a.out);
-  sum.add("timeline    start {} (lead-in {} s), track {} .. {}, end +{} s", shown(r.start, 3), fmt_s(r.track_start_us),
-          shown(r.track_start, 3), shown(r.track_end, 3), fmt_s(r.end_us));
-  sum.add("spacing     min {:.3f} s, median {:.3f} s, max {:.3f} s; stored vs planned max {:.3f}/{:.3f} usteps; tracking error "
-          "{:.5f} deg",
-          r.sampling.spacing_min_s, r.sampling.spacing_median_s, r.sampling.spacing_max_s, r.sampling.max_error_usteps[0],
-          r.sampling.max_error_usteps[1], r.sampling.max_tracking_error_deg);
-  sum.add("preposition {:.3f} / {:.3f} deg ({} / {} usteps), move {:.3f} / {:.3f} deg, ~{:.1f} s; k*360 turns {}",
-          r.preposition_deg[0], r.preposition_deg[1], r.preposition_usteps[0], r.preposition_usteps[1],
-          r.preposition_move_deg[0], r.preposition_move_deg[1], r.preposition_slew_s, r.turns);
-  for (int ax = 0; ax < 2; ++ax) {
-    const AxisUsage& u = r.axis[ax];
-    sum.add("axis {} {:<3}  rate {:.3f} of {:.3f} deg/s, accel {:.3f} of {:.3f} deg/s^2, range {:.3f}..{:.3f} of {:.1f}..{:.1f} deg",
-            ax, host::axis_table_name(mount.config.type, ax), u.max_rate_deg_s, u.rate_limit_deg_s, u.max_accel_deg_s2,
-            u.accel_limit_deg_s2, u.min_deg, u.max_deg, u.min_limit_deg, u.max_limit_deg);
-  }
-  std::size_t keyholes = 0;
-  for (std::size_t i = 0; i < r.deviation_count; ++i) keyholes += r.deviations[i].kind == DeviationKind::kKeyhole;
-  sum.add("keyholes    {}{}", keyholes, keyholes == 0 ? " (the direct track is within the limits)" : "");
-  for (std::size_t i = 0; i < r.deviation_count; ++i) {
-    const Deviation& d = r.deviations[i];
-    sum.add("  {} axis {}{}: {} .. {} ({} s), max error {:.4f} deg, direct track needs {:.2f} deg/s, {:.2f} deg/s^2",
-            to_string(d.kind), d.axis, d.switches_solution ? " (flip)" : "", shown(d.start, 3), shown(d.end, 3),
-            fmt_s(d.end_us - d.start_us), d.max_error_deg, d.needed_rate_deg_s, d.needed_accel_deg_s2);
-  }
-  sum.add("emission    {} window(s), {:.1f} s; min Sun separation {:.1f} deg, min elevation {:.2f} deg, max error {:.5f} deg",
-          r.window_count, r.emission.emission_s, r.emission.min_sun_separation_deg, r.emission.min_elevation_deg,
-          r.emission.max_error_deg);
-  sum.add("  error limit {:.4f} deg{}: {:.3f} s of the track blocked by pointing error", rq.safety.max_emission_error_deg,
-          a.max_emission_err_deg ? "" : fmt::format(" ({:g} microsteps, default)", kDefaultEmissionErrorUsteps),
-          r.emission.blocked_s[static_cast<std::size_t>(EmissionBlock::kPointingError)]);
-  for (std::size_t i = 0; i < r.window_count; ++i)
-    sum.add("  window {}: {} .. {} ({} s)", i, shown(r.start + win[i].start_us, 3), shown(r.start + win[i].end_us, 3),
-            fmt_s(win[i].end_us - win[i].start_us));
+  summarize_native(a, r, win, mount, rq.safety.max_emission_error_deg, bytes.size(), sum);
 }
 
 // ---- labosat-v1 -------------------------------------------------------------------------------
@@ -367,8 +372,6 @@ int run_plan(const PlanArgs& a) {
   if (a.out.empty()) throw host::InputError("-o FILE: the output file is required");
   if (a.max_emission_err_deg && a.format != "lazo")
     throw host::InputError("--max-emission-error-deg goes with --format lazo (labosat-v1 carries no emission windows)");
-  if (a.min_el && (!std::isfinite(*a.min_el) || *a.min_el < -89.0 || *a.min_el > 89.9))
-    throw host::InputError(fmt::format("--min-el: {} is outside -89..89.9 deg", *a.min_el));
   if (!a.csv.empty() && a.csv == a.out) throw host::InputError("--csv and -o name the same file");
   if (!a.plot.empty()) {
     if (a.format != "lazo") throw host::InputError("--plot goes with --format lazo (it draws the planned axes; labosat-v1 has no plan model)");
@@ -622,7 +625,7 @@ Command add_plan(CLI::App& app) {
   sub->add_option("--pass-at", args->pass_at, "The pass in progress at T, or the first after T (ISO-8601 with Z or an offset, now, +2h, tomorrow, ...)");
   sub->add_flag("--next", args->next, "The next complete pass after --from (default now)");
   sub->add_option("--from", args->from, "With --next: search from here (default now)");
-  sub->add_option("--min-el", args->min_el, "Pass threshold, deg (default 0)");
+  add_min_el_option(sub, args->min_el, "Pass threshold, deg (default 0)");
   add_filter_options(sub, args->filter, false);
   sub->add_option("--mount", args->mount, "A mount name from the config, or a TOML file holding one [mount.X]")->required();
   sub->add_option("--format", args->format, "lazo (native) or labosat-v1")->check(CLI::IsMember({"lazo", "labosat-v1"}));
@@ -631,9 +634,10 @@ Command add_plan(CLI::App& app) {
   sub->add_option("--res-az-deg", args->res_az, "labosat-v1: azimuth step, deg (default the mount's microstep)");
   sub->add_option("--res-el-deg", args->res_el, "labosat-v1: elevation step, deg (default the mount's microstep)");
   sub->add_option("--start-el-deg", args->start_el, "Plan only the part of the pass above this elevation (default --min-el)");
-  sub->add_option("--max-emission-error-deg", args->max_emission_err_deg,
-                  "lazo: no emission where the replayed beam is farther from the target (default 4 microsteps of the "
-                  "coarser axis; 180 = no limit)");
+  add_number(sub, "--max-emission-error-deg", args->max_emission_err_deg,
+             "lazo: no emission where the replayed beam is farther from the target (default 4 microsteps of the "
+             "coarser axis; 180 = no limit)",
+             Range{0, 180, true});
   sub->add_option("-o,--output", args->out, "Plan file to write (atomically)")->required();
   sub->add_option("--csv", args->csv, "Also write a CSV: labosat-v1 words, or the native keyframes");
   sub->add_option("--plot", args->plot, "Also draw the sky plot and the axes vs their limits (.png, .svg or .pdf; --format lazo)");

@@ -19,11 +19,11 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "options.hpp"
 #include "lazo/host/config.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/sgp4.hpp"
-#include "satellite.hpp"
 
 namespace lazo::cli {
 namespace {

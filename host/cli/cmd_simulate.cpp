@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "options.hpp"
 #include "config_defaults.hpp"
 #include "lazo/budget.hpp"
 #include "lazo/host/config.hpp"
@@ -27,9 +28,9 @@
 #include "lazo/host/plot_figures.hpp"
 #include "lazo/host/read_file.hpp"
 #include "lazo/host/simulate.hpp"
+#include "lazo/host/app/simulation_inputs.hpp"
 #include "lazo/plan_format.hpp"
 #include "lazo/sgp4.hpp"
-#include "satellite.hpp"
 
 namespace lazo::cli {
 namespace {
@@ -57,10 +58,6 @@ struct SimArgs {
   std::string config;
 };
 
-void check_value(const char* option, double v, double lo, double hi) {
-  if (!std::isfinite(v) || v < lo || v > hi) throw host::InputError(fmt::format("{}: {} is outside {}..{}", option, v, lo, hi));
-}
-
 void write_file(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
@@ -79,127 +76,11 @@ nlohmann::ordered_json stats_json(const host::ErrorStats& s) {
 
 std::string f5(double v) { return fmt::format("{:.5f}", v); }
 
-int run(const SimArgs& a) {
-  check_value("--clock-ppm", a.clock_ppm, -1e4, 1e4);
-  check_value("--time-bias-s", a.time_bias_s, -3600, 3600);
-  if (a.backlash_deg) check_value("--backlash-deg", *a.backlash_deg, 0, 5);
-  for (const auto& [o, v] : {std::pair{"--az-offset-deg", a.az_offset_deg}, std::pair{"--el-index-deg", a.el_index_deg},
-                             std::pair{"--tilt-north-deg", a.tilt_north_deg}, std::pair{"--tilt-east-deg", a.tilt_east_deg}})
-    check_value(o, v, -10, 10);
-  check_value("--beam-half-angle-deg", a.beam_half_angle_deg, 0, 90);
-  check_value("--min-el", a.min_el_deg, -5, 89);
-  check_value("--hysteresis-usteps", a.hysteresis_usteps, 1e-6, 0.5);
-  if (a.dp_km) check_value("--dp-km", *a.dp_km, 0, 10000);
-  if (!a.plot.empty()) host::plot::format_for_path(a.plot);  // a bad extension fails before the run
-
-  // The plan.
-  const std::vector<std::uint8_t> bytes = host::read_file_bytes(a.plan, "a plan file");
-  const auto info = inspect_plan(bytes.data(), bytes.size());
-  if (!info) {
-    char text[300];
-    describe(info.error(), text, sizeof text);
-    throw host::InputError(fmt::format("{}: not a lazo native plan: {} (labosat-v1 plans cannot be simulated: they carry no mount)", a.plan, text));
-  }
-  std::vector<Keyframe> kf(info->keyframe_count);
-  std::vector<EmissionWindow> win(info->window_count + 1);
-  const auto view = decode_plan(bytes.data(), bytes.size(), kf.data(), kf.size(), win.data(), win.size());
-  if (!view) {
-    char text[300];
-    describe(view.error(), text, sizeof text);
-    throw host::InputError(fmt::format("{}: {}", a.plan, text));
-  }
-  const PlanHeader& h = view->header;
-
-  // The plan's element set: the one with the plan's epoch.
-  host::ReadOptions ro;
-  ro.verify_checksum = !a.no_checksum;
-  std::vector<host::SkippedSet> skipped;  // a bad set of another object is skipped (--strict: refused)
-  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum, a.strict, &skipped);
-  warn_skipped(skipped, sets.size());
-  const std::string sel = a.sat.empty() ? std::to_string(h.norad_id) : a.sat;
-  const ElementSet* plan_set = nullptr;
-  for (const ElementSet* e : host::select_all(sets, sel))
-    if (e->norad_id == h.norad_id && e->epoch == h.elements_epoch) plan_set = e;
-  if (plan_set == nullptr)
-    throw host::InputError(fmt::format("{}: no element set of {} with the plan's epoch {} (the plan was made from other elements)", a.elements,
-                                       h.norad_id, iso(h.elements_epoch, 6)));
-  const auto plan_prop = sgp4::Propagator::create(*plan_set);
-  if (!plan_prop) throw host::InputError("cannot initialise SGP4 for the plan's element set");
-  // The plan's span: the elements' age there (as every command, satellite.hpp) and SGP4 over it.
-  const Instant span_from = h.start + kf.front().t_us, span_to = h.start + kf.back().t_us;
-  const ElementAgePolicy age_policy{host::load_config(a.config.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.config)).element_age,
-                                    a.allow_old_elements};
-  check_element_age(*plan_set, span_from, span_to, age_policy);
-  // SGP4 failing inside the span would drop samples silently: a runtime failure (exit 1) naming
-  // the first failing instant to 1 ms.
-  const auto sgp4_over_span = [&](const sgp4::Propagator& p, const ElementSet& e, const char* which) {
-    if (const auto f = first_sgp4_failure(p, span_from, span_to))
-      throw host::RuntimeError(fmt::format("{} ({}); nothing simulated", sgp4_failure_text(e, *f), which));
-  };
-  sgp4_over_span(*plan_prop, *plan_set, "the plan's element set, inside the plan");
-
-  // The truth.
-  std::string truth_desc;
-  std::string plot_truth;  // the plot's title: the ephemeris by its file name (a path would not fit)
-  std::optional<host::Ephemeris> eph;
-  std::optional<host::EphemerisInterpolator> interp;
-  std::vector<ElementSet> truth_sets;
-  std::optional<sgp4::Propagator> truth_prop;
-  host::TruthFunction truth;
-  if (a.truth.empty()) {
-    truth_desc = fmt::format("the plan's element set (epoch {}): what the chain adds", shown(plan_set->epoch, 3));
-    const sgp4::Propagator* p = &*plan_prop;
-    truth = [p](Instant t, Vec3* r) {
-      sgp4::StateTeme s{};
-      if (p->propagate_at(t, &s) != sgp4::Status::kOk) return false;
-      *r = vec3_from(s.r_km);
-      return true;
-    };
-  } else {
-    const std::vector<std::uint8_t> tb = host::read_file_bytes(a.truth, "a truth file");
-    const std::string_view text(reinterpret_cast<const char*>(tb.data()), tb.size());
-    bool is_ephemeris = true;
-    try {
-      eph.emplace(host::parse_ephemeris_text(text, a.truth));
-    } catch (const host::InputError& e) {
-      if (std::string(e.what()).find("not an ephemeris") == std::string::npos) throw;
-      is_ephemeris = false;
-    }
-    if (is_ephemeris) {
-      interp.emplace(*eph);
-      truth_desc = fmt::format("{} ephemeris {} ({}, {} states, {} .. {}, {} {} nodes, {} -> TEME)", eph->format, a.truth, eph->object_name,
-                               eph->state_count(), shown(eph->start(), 0), shown(eph->stop(), 0), to_string(interp->method()), interp->nodes(),
-                               to_string(eph->segments.front().frame));
-      plot_truth = fmt::format("truth: {} ephemeris {} ({} {} nodes)", eph->format, std::filesystem::path(a.truth).filename().string(),
-                               to_string(interp->method()), interp->nodes());
-      const host::EphemerisInterpolator* ip = &*interp;
-      truth = [ip](Instant t, Vec3* r) {
-        StateVector s{};
-        if (!ip->state_teme(t, &s)) return false;
-        *r = s.r_km;
-        return true;
-      };
-    } else {
-      truth_sets = host::read_elements_text(text, a.truth, ro);
-      const ElementSet& te = host::select(truth_sets, a.truth_sat.empty() ? std::to_string(h.norad_id) : a.truth_sat);
-      auto tp = sgp4::Propagator::create(te);
-      if (!tp) throw host::InputError(fmt::format("{} ({}): cannot initialise SGP4 for the truth: {}", te.name, te.norad_id, sgp4::to_string(tp.error().code)));
-      check_element_age(te, span_from, span_to, age_policy);
-      sgp4_over_span(*tp, te, "the truth element set, inside the plan");
-      truth_prop.emplace(*tp);
-      truth_desc = fmt::format("element set of {} epoch {} ({} after the plan's)", te.norad_id, shown(te.epoch, 3),
-                               format_age(te.epoch - plan_set->epoch));
-      const sgp4::Propagator* p = &*truth_prop;
-      truth = [p](Instant t, Vec3* r) {
-        sgp4::StateTeme s{};
-        if (p->propagate_at(t, &s) != sgp4::Status::kOk) return false;
-        *r = vec3_from(s.r_km);
-        return true;
-      };
-    }
-  }
-
-  // Settings; the budget as `lazo budget` would give it for this mount.
+// The simulation's settings from the options; the budget as `lazo budget` would give it for
+// this mount. dp_source: where the position error came from, for the report.
+host::SimulationSettings settings_for(const SimArgs& a, const NativePlan& plan, const ElementSet& plan_set, std::string* dp_source) {
+  const PlanHeader& h = plan.view.header;
+  const std::vector<Keyframe>& kf = plan.kf;
   host::SimulationSettings s;
   s.clock_ppm = a.clock_ppm;
   s.time_bias_s = a.time_bias_s;
@@ -208,15 +89,14 @@ int run(const SimArgs& a) {
   s.min_el_deg = a.min_el_deg;
   s.executor.hysteresis_usteps = a.hysteresis_usteps;
   s.beam_half_angle_deg = a.beam_half_angle_deg;
-  const DerivedOrbit orbit = derive_orbit(*plan_set);
-  std::string dp_source;
+  const DerivedOrbit orbit = derive_orbit(plan_set);
   if (a.dp_km) {
     s.budget.position.dp_km = *a.dp_km;
-    dp_source = fmt::format("{} km (given)", *a.dp_km);
+    *dp_source = fmt::format("{} km (given)", *a.dp_km);
   } else {
     const auto dp = budget::dp_for_apogee_km(orbit.apogee_alt_km);
     s.budget.position.dp_km = dp ? *dp : 0.0;
-    dp_source = dp ? fmt::format("{} km (SGP4 at epoch, table for apogee {:.0f} km)", *dp, orbit.apogee_alt_km)
+    *dp_source = dp ? fmt::format("{} km (SGP4 at epoch, table for apogee {:.0f} km)", *dp, orbit.apogee_alt_km)
                    : std::string("none (apogee outside the table; give --dp-km)");
   }
   s.budget.step_az_deg = h.mount.axis[0].deg_per_microstep();
@@ -227,17 +107,21 @@ int run(const SimArgs& a) {
   // The drift accumulates from the plan start (the board is set then): the plan's span bounds it.
   const double span_h = static_cast<double>(kf.back().t_us - kf.front().t_us) / 3.6e9;
   s.budget.clock = budget::ClockError{a.clock_ppm, a.clock_ppm != 0 ? span_h : 0.0, std::fabs(a.time_bias_s) * 1e3};
+  return s;
+}
 
-  const host::SimulationReport r = host::simulate_plan(*view, *plan_prop, truth, s, !a.csv.empty() || !a.plot.empty());
-
+// The report (--report, docs/simulate.md lists the keys).
+nlohmann::ordered_json report_json(const SimArgs& a, const NativePlan& plan, const ElementSet& plan_set, const Truth& truth, const std::string& dp_source, const host::SimulationReport& r) {
+  const PlanHeader& h = plan.view.header;
+  const PlanView* view = &plan.view;
   const double half = r.beam_half_angle_deg;
   nlohmann::ordered_json j;
   j["plan"] = a.plan;
   j["norad"] = h.norad_id;
-  j["name"] = plan_set->name;
-  j["truth"] = truth_desc;
-  j["elements_epoch_utc"] = iso(plan_set->epoch, 6);
-  j["elements_age_days"] = element_age_days(*plan_set, r.tca);
+  j["name"] = plan_set.name;
+  j["truth"] = truth.description;
+  j["elements_epoch_utc"] = iso(plan_set.epoch, 6);
+  j["elements_age_days"] = element_age_days(plan_set, r.tca);
   j["settings"] = {{"clock_ppm", a.clock_ppm},
                    {"time_bias_s", a.time_bias_s},
                    {"backlash_deg", {h.mount.axis[0].backlash_deg, h.mount.axis[1].backlash_deg}},
@@ -282,7 +166,13 @@ int run(const SimArgs& a) {
                    {"lag_ticks", {r.executor.axis[0].lag_ticks, r.executor.axis[1].lag_ticks}},
                    {"max_lag_usteps", {r.executor.axis[0].max_lag_usteps, r.executor.axis[1].max_lag_usteps}},
                    {"preposition_late", r.executor.preposition_late}};
-  if (!a.report.empty()) write_file(a.report, j.dump(1) + "\n");
+  return j;
+}
+
+// --report, --csv, --plot.
+void write_outputs(const SimArgs& a, const NativePlan& plan, const ElementSet& plan_set, const Truth& truth, const std::string& dp_source, const host::SimulationReport& r) {
+  const PlanHeader& h = plan.view.header;
+  if (!a.report.empty()) write_file(a.report, report_json(a, plan, plan_set, truth, dp_source, r).dump(1) + "\n");
   if (!a.csv.empty()) {
     std::string c = "utc,true_az_deg,true_el_deg,sep_deg,along_deg,cross_deg,az_sky_deg,el_deg,prediction_deg,clock_deg,interpolation_deg,"
                     "quantisation_deg,backlash_deg,alignment_deg,keyhole\n";
@@ -294,18 +184,25 @@ int run(const SimArgs& a) {
   }
   if (!a.plot.empty()) {
     // (a plan carries the station's coordinates, not its name)
-    const std::string title = fmt::format("{} ({}) over {:.4f}, {:.4f}: pointing error, {}", plan_set->name, h.norad_id, h.station.lat_deg,
-                                          h.station.lon_deg, plot_truth.empty() ? truth_desc : plot_truth);
+    const std::string title = fmt::format("{} ({}) over {:.4f}, {:.4f}: pointing error, {}", plan_set.name, h.norad_id, h.station.lat_deg,
+                                          h.station.lon_deg, truth.plot_title.empty() ? truth.description : truth.plot_title);
     const PlotZone z = plot_zone(r.eval_start);  // --tz: the time axis in the output zone
     host::plot::render_file(host::simulate_figure(r, std::min(h.mount.axis[0].deg_per_microstep(), h.mount.axis[1].deg_per_microstep()), title,
                                                   6000, host::plot::TimeZone{z.name, z.utc_offset_s}),
                             a.plot);
   }
 
+}
+
+// The summary on stdout.
+std::string summary(const SimArgs& a, const NativePlan& plan, const ElementSet& plan_set, const Truth& truth, const std::string& dp_source, const host::SimulationReport& r) {
+  const PlanHeader& h = plan.view.header;
+  const PlanView* view = &plan.view;
+  const double half = r.beam_half_angle_deg;
   std::string o;
-  o += fmt::format("{} ({}): plan {} simulated through the executor, 1 ms steps\n", plan_set->name, h.norad_id, a.plan);
-  o += fmt::format("elements    epoch {}, {:.2f} d old at TCA\n", iso(plan_set->epoch, 3), element_age_days(*plan_set, r.tca));
-  o += fmt::format("truth       {}\n", truth_desc);
+  o += fmt::format("{} ({}): plan {} simulated through the executor, 1 ms steps\n", plan_set.name, h.norad_id, a.plan);
+  o += fmt::format("elements    epoch {}, {:.2f} d old at TCA\n", iso(plan_set.epoch, 3), element_age_days(plan_set, r.tca));
+  o += fmt::format("truth       {}\n", truth.description);
   o += fmt::format("interval    {} .. {} ({:.1f} s{}), max el {:.2f} deg at {}\n", shown(r.eval_start), shown(r.eval_end), r.time_evaluated_s,
                    view->window_count > 0 ? ", inside the emission windows" : "", r.max_el_deg, shown(r.tca));
   o += fmt::format("mount       steps {} / {} deg; simulated backlash {} / {} deg; alignment error az {} el {} tilt N {} E {} deg; clock {} ppm, bias {} s\n",
@@ -342,9 +239,30 @@ int run(const SimArgs& a) {
   if (!a.report.empty()) o += fmt::format("report      {}\n", a.report);
   if (!a.csv.empty()) o += fmt::format("samples     {} ({} rows)\n", a.csv, r.samples.size());
   if (!a.plot.empty()) o += fmt::format("plot        {}\n", a.plot);
+  return o;
+}
+
+int run(const SimArgs& a) {
+  if (!a.plot.empty()) host::plot::format_for_path(a.plot);  // a bad extension fails before the run
+  NativePlan plan;
+  read_native_plan(a.plan, &plan);
+  const ElementAgePolicy age_policy{host::load_config(a.config.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.config)).element_age,
+                                    a.allow_old_elements};
+  PlanElements pe;
+  load_plan_elements(plan, a.elements, a.sat, a.no_checksum, a.strict, age_policy, &pe);
+  Truth truth;
+  load_truth(a.truth, a.truth_sat, a.no_checksum, plan, pe, age_policy, &truth);
+  std::string dp_source;
+  const host::SimulationSettings s = settings_for(a, plan, *pe.set, &dp_source);
+  const host::SimulationReport r = host::simulate_plan(plan.view, *pe.prop, truth.at, s, !a.csv.empty() || !a.plot.empty());
+  write_outputs(a, plan, *pe.set, truth, dp_source, r);
+  const std::string o = summary(a, plan, *pe.set, truth, dp_source, r);
   if (std::fwrite(o.data(), 1, o.size(), stdout) != o.size()) throw host::RuntimeError("cannot write to stdout");
   return 0;
 }
+
+// The alignment errors a simulation accepts, deg.
+constexpr Range kAlignmentRange{-10, 10};
 
 }  // namespace
 
@@ -357,17 +275,17 @@ Command add_simulate(CLI::App& app) {
   sub->add_option("--sat", a->sat, "NORAD id or name (default: the plan's)");
   sub->add_option("--truth", a->truth, "Truth: an OEM (KVN/XML) or MEME ephemeris, or an element file (a newer set); default the plan's set");
   sub->add_option("--truth-sat", a->truth_sat, "With an element-file truth: which satellite (default the plan's; the latest epoch is used)");
-  sub->add_option("--clock-ppm", a->clock_ppm, "The board's clock runs fast by this, ppm");
-  sub->add_option("--time-bias-s", a->time_bias_s, "The board's clock reads this far ahead of UTC at the plan start, s");
-  sub->add_option("--backlash-deg", a->backlash_deg, "Backlash of both axes of the simulated mount, deg (default: the plan's mount)");
-  sub->add_option("--az-offset-deg", a->az_offset_deg, "Alignment error: azimuth zero offset, deg");
-  sub->add_option("--el-index-deg", a->el_index_deg, "Alignment error: elevation index, deg");
-  sub->add_option("--tilt-north-deg", a->tilt_north_deg, "Alignment error: base tilt towards north, deg");
-  sub->add_option("--tilt-east-deg", a->tilt_east_deg, "Alignment error: base tilt towards east, deg");
-  sub->add_option("--beam-half-angle-deg", a->beam_half_angle_deg, "Beam half-angle for the time-inside figure (default: the budget's)");
-  sub->add_option("--min-el", a->min_el_deg, "Compare only where the true satellite is above this elevation, deg (default 0)");
-  sub->add_option("--hysteresis-usteps", a->hysteresis_usteps, "Executor step hysteresis, microsteps (default 0.05, as the firmware)");
-  sub->add_option("--dp-km", a->dp_km, "Position error for the budget shown alongside, km (default: the table by apogee)");
+  add_number(sub, "--clock-ppm", a->clock_ppm, "The board's clock runs fast by this, ppm", Range{-1e4, 1e4});
+  add_number(sub, "--time-bias-s", a->time_bias_s, "The board's clock reads this far ahead of UTC at the plan start, s", Range{-3600, 3600});
+  add_number(sub, "--backlash-deg", a->backlash_deg, "Backlash of both axes of the simulated mount, deg (default: the plan's mount)", Range{0, 5});
+  add_number(sub, "--az-offset-deg", a->az_offset_deg, "Alignment error: azimuth zero offset, deg", kAlignmentRange);
+  add_number(sub, "--el-index-deg", a->el_index_deg, "Alignment error: elevation index, deg", kAlignmentRange);
+  add_number(sub, "--tilt-north-deg", a->tilt_north_deg, "Alignment error: base tilt towards north, deg", kAlignmentRange);
+  add_number(sub, "--tilt-east-deg", a->tilt_east_deg, "Alignment error: base tilt towards east, deg", kAlignmentRange);
+  add_number(sub, "--beam-half-angle-deg", a->beam_half_angle_deg, "Beam half-angle for the time-inside figure (default: the budget's)", Range{0, 90});
+  add_number(sub, "--min-el", a->min_el_deg, "Compare only where the true satellite is above this elevation, deg (default 0)", Range{-5, 89});
+  add_number(sub, "--hysteresis-usteps", a->hysteresis_usteps, "Executor step hysteresis, microsteps (default 0.05, as the firmware)", Range{1e-6, 0.5});
+  add_number(sub, "--dp-km", a->dp_km, "Position error for the budget shown alongside, km (default: the table by apogee)", Range{0, 10000});
   sub->add_option("--report", a->report, "Write the report as JSON (docs/simulate.md)");
   sub->add_option("--csv", a->csv, "Write every sample (1 ms) as CSV");
   sub->add_option("--plot", a->plot, "Plot the pointing error against time (PNG, SVG or PDF by extension)");

@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "options.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/sgp4.hpp"
-#include "satellite.hpp"
 
 namespace lazo::cli {
 namespace {

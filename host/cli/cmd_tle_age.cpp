@@ -30,6 +30,9 @@
 namespace lazo::cli {
 namespace {
 
+// --max-age-h and --truth-hours: up to ten years, in hours.
+constexpr Range kTenYearsOfHours{0, 24 * 3650, true, false, "", "{0}: must be in (0, 87600]"};
+
 struct AgeArgs {
   std::vector<std::string> files;
   std::string sat;
@@ -67,10 +70,6 @@ std::vector<double> parse_edges(const std::string& text) {
 }
 
 int run(const AgeArgs& a) {
-  if (!(a.max_age_h > 0 && a.max_age_h <= 24 * 3650)) throw host::InputError("--max-age-h: must be in (0, 87600]");
-  // (checked with or without --truth: a bad value is a mistake either way)
-  if (!(a.truth_hours > 0 && a.truth_hours <= 24 * 3650)) throw host::InputError("--truth-hours: must be in (0, 87600]");
-  if (!(a.truth_step_min >= 0.01 && a.truth_step_min <= 1440)) throw host::InputError("--truth-step-min: must be in [0.01, 1440]");
   const std::vector<double> edges = a.bins.empty() ? host::default_age_edges_h() : parse_edges(a.bins);
   if (!a.plot.empty()) {
     if (a.plot == a.csv || a.plot == a.pairs_csv) throw host::InputError("--plot names the same file as --csv or --pairs-csv");
@@ -196,14 +195,14 @@ Command add_tle_age(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("tle-age", "Element-set age: SGP4 from each set vs the others of the same object, by age; dP(age) fit");
   sub->add_option("FILES", a->files, "Element files holding histories (TLE, OMM CSV/JSON/XML)")->required();
   sub->add_option("--sat", a->sat, "Only this satellite (NORAD id or name) of each file");
-  sub->add_option("--max-age-h", a->max_age_h, "Largest |age| paired, hours (default 720)");
+  add_number(sub, "--max-age-h", a->max_age_h, "Largest |age| paired, hours (default 720)", kTenYearsOfHours);
   sub->add_option("--bins", a->bins, "Age bin edges, hours, comma-separated (default -168,...,720)");
   sub->add_option("--csv", a->csv, "Write the bins as CSV");
   sub->add_option("--pairs-csv", a->pairs_csv, "Write every pair as CSV");
   sub->add_option("--plot", a->plot, "Plot the differences against age, the bins' median and 90 %, the fit (.png, .svg or .pdf)");
   sub->add_option("--truth", a->truth, "Compare with this ephemeris (OEM/MEME) instead of the other element sets");
-  sub->add_option("--truth-hours", a->truth_hours, "Use the first H hours of the ephemeris (default 24: they are predictions)");
-  sub->add_option("--truth-step-min", a->truth_step_min, "Sample the ephemeris every M minutes (default 10)");
+  add_number(sub, "--truth-hours", a->truth_hours, "Use the first H hours of the ephemeris (default 24: they are predictions)", kTenYearsOfHours);
+  add_number(sub, "--truth-step-min", a->truth_step_min, "Sample the ephemeris every M minutes (default 10)", Range{0.01, 1440, false, false, "", "{0}: must be in [{2}, {3}]"});
   sub->add_option("--format", a->format, "table or json")->check(CLI::IsMember({"table", "json"}));
   return {sub, [a] { return run(*a); }};
 }

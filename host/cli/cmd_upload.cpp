@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "cli.hpp"
+#include "options.hpp"
 #include "lazo/element_record.hpp"
 #include "lazo/energy.hpp"
 #include "lazo/onboard.hpp"
@@ -28,11 +29,13 @@
 #include "lazo/host/errors.hpp"
 #include "lazo/host/transport.hpp"
 #include "config_defaults.hpp"
-#include "observer.hpp"
 #include "progress.hpp"
 
 namespace lazo::cli {
 namespace {
+
+// --battery-mah: a charge capacity (0: no warning).
+constexpr Range kCapacityRange{0, kInfinity, false, true, "", "{0}: a capacity >= 0"};
 
 struct LinkArgs {
   std::string port;
@@ -198,10 +201,6 @@ int run_upload_elements(const UploadArgs& a) {
   if (a.sat.empty() || a.mount.empty() || a.observer.station.empty())
     throw host::InputError("--elements needs --sat SEL, --station S and --mount M");
   if (a.protocol != "lazo") throw host::InputError("--elements goes over the lazo protocol only");
-  if (!std::isfinite(a.min_el_deg) || a.min_el_deg < -5.0 || a.min_el_deg >= 90.0) throw host::InputError("--min-el: -5 .. 90 deg");
-  if (a.lead_s != 0 && (a.lead_s < 5 || a.lead_s > 3600)) throw host::InputError("--lead-s: 5 .. 3600 s");
-  if (!std::isfinite(a.sun_exclusion_deg) || a.sun_exclusion_deg < 0.0 || a.sun_exclusion_deg > 90.0)
-    throw host::InputError(fmt::format("--sun-exclusion-deg: {} is outside 0 .. 90 deg", a.sun_exclusion_deg));
   const Observer obs(a.observer);
   const host::NamedMount mount = host::resolve_mount(
       a.mount, a.observer.config.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.observer.config));
@@ -290,8 +289,6 @@ int run_upload(const UploadArgs& a) {
   if (!a.elements.empty()) return run_upload_elements(a);
   if (a.plan.empty()) throw host::InputError("give a plan file (from lazo plan) or --elements F --sat SEL --station S --mount M");
   const host::PlanFile pf = host::read_plan_file(a.plan);
-  if (a.lead_s != 0 && (a.lead_s < 5 || a.lead_s > 3600)) throw host::InputError("--lead-s: 5 .. 3600 s");
-  if (a.battery_mah < 0 || !std::isfinite(a.battery_mah)) throw host::InputError("--battery-mah: a capacity >= 0");
   const double lead = a.lead_s != 0 ? a.lead_s : kDefaultLeadS;
   const EnergyEstimate e = estimate_pass_energy(static_cast<double>(pf.pass_end - pf.pass_start) * 1e-6, lead);
   if (a.protocol == "labosat-v1") {
@@ -408,26 +405,151 @@ nlohmann::ordered_json motion_json(const std::optional<LinkMotionStatus>& m) {
   return nlohmann::ordered_json{{"position_deg", pair(m->position_udeg)}, {"target_deg", pair(m->target_udeg)}};
 }
 
+// The STATUS of the board and its clock's offset from this host (the middle of the exchange), ms.
+LinkBoardStatus take_status(host::BoardSession& s, double* offset_ms) {
+  const std::int64_t t0 = host::host_utc_us();
+  const LinkBoardStatus st = s.status();
+  const std::int64_t t1 = host::host_utc_us();
+  *offset_ms = static_cast<double>(st.clock_utc_us - (t0 + t1) / 2) * 1e-3;
+  return st;
+}
+
+// lazo board sync.
+void board_sync(const BoardArgs& a, host::BoardSession& s) {
+  const host::ClockSync c = s.sync_clock(8, 500, true);
+  if (a.format == "json") {
+    nlohmann::ordered_json j;
+    j["offset_before_ms"] = static_cast<double>(c.offset_before_us) * 1e-3;
+    j["offset_after_ms"] = static_cast<double>(c.offset_after_us) * 1e-3;
+    j["rtt_ms"] = static_cast<double>(c.rtt_us) * 1e-3;
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("clock       offset %+.3f ms -> %+.3f ms after sync (RTT %.3f ms)\n", static_cast<double>(c.offset_before_us) * 1e-3,
+                static_cast<double>(c.offset_after_us) * 1e-3, static_cast<double>(c.rtt_us) * 1e-3);
+  }
+}
+
+// lazo board status --watch.
+void board_watch(const BoardArgs& a, host::BoardSession& s) {
+  // A live line: one STATUS every --interval-s until Ctrl-C (or --count lines). On a terminal
+  // the line is rewritten in place; otherwise (a pipe, a log) one line per status.
+  struct sigaction sa{};
+  sa.sa_handler = on_watch_signal;
+  sigemptyset(&sa.sa_mask);
+  struct sigaction old_int{}, old_term{};
+  sigaction(SIGINT, &sa, &old_int);
+  sigaction(SIGTERM, &sa, &old_term);
+  const bool tty = ::isatty(STDOUT_FILENO) != 0 && a.format != "json";
+  auto next = std::chrono::steady_clock::now();
+  const auto interval = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(a.interval_s));
+  for (int n = 0; !g_watch_stop && (a.count == 0 || n < a.count); ++n) {
+    if (n > 0) {
+      next += interval;
+      while (!g_watch_stop && std::chrono::steady_clock::now() < next)
+        std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(next - std::chrono::steady_clock::now(),
+                                                                                  std::chrono::milliseconds(50)));
+      if (g_watch_stop) break;
+    }
+    double offset_ms = 0;
+    const LinkBoardStatus st = take_status(s, &offset_ms);
+    if (a.format == "json") {
+      nlohmann::ordered_json j;
+      j["clock_utc"] = iso(Instant{st.clock_utc_us}, 3);
+      j["clock_offset_ms"] = st.clock_valid != 0 ? nlohmann::ordered_json(offset_ms) : nlohmann::ordered_json(nullptr);
+      j["state"] = state_name(st.state);
+      j["position_usteps"] = {st.position_usteps[0], st.position_usteps[1]};
+      const nlohmann::ordered_json mj = motion_json(s.last_motion_status());
+      j["position_deg"] = mj.is_null() ? nlohmann::ordered_json(nullptr) : mj["position_deg"];
+      j["target_deg"] = mj.is_null() ? nlohmann::ordered_json(nullptr) : mj["target_deg"];
+      std::printf("%s\n", j.dump().c_str());
+    } else if (tty) {
+      std::printf("\r%s\x1b[K", watch_line(st, s.last_motion_status(), offset_ms).c_str());
+    } else {
+      std::printf("%s\n", watch_line(st, s.last_motion_status(), offset_ms).c_str());
+    }
+    std::fflush(stdout);
+  }
+  if (tty) std::printf("\n");
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+}
+
+// The charge a stored pass needs: the motors' on time at the board's current, mAh.
+double charge_mah(const LinkBoardStatus& st) { return st.motor_on_ms * 1e-3 / 3600.0 * kMotorCount * kMotorCurrentA * 1000.0; }
+
+void board_status_json(host::BoardSession& s, const LinkHello& h, const LinkBoardStatus& st, double offset_ms) {
+  const std::optional<LinkMotionStatus>& motion = s.last_motion_status();
+  const double on_s = st.motor_on_ms * 1e-3;
+  const double mah = charge_mah(st);
+  const bool plan = st.plan_kind != 0;
+  nlohmann::ordered_json j;
+  j["board_id"] = fmt::format("{:08X}", st.board_id);
+  j["firmware"] = fw_version(st.firmware_version);
+  j["protocol"] = h.protocol_version;
+  j["storage_bytes"] = st.storage_bytes;
+  j["clock_utc"] = iso(Instant{st.clock_utc_us}, 3);
+  j["clock_valid"] = st.clock_valid != 0;
+  j["clock_offset_ms"] = st.clock_valid != 0 ? nlohmann::ordered_json(offset_ms) : nlohmann::ordered_json(nullptr);
+  j["state"] = state_name(st.state);
+  j["last_error"] = error_name(st.last_error);
+  j["plan"] = plan ? nlohmann::ordered_json{{"kind", st.plan_kind == 1 ? "lazo" : st.plan_kind == 3 ? "elements" : "labosat-v1"},
+                                            {"id", fmt::format("{:08X}", st.plan_id)},
+                                            {"seq", st.plan_seq},
+                                            {"pass_start_utc", iso(Instant{st.pass_start_utc_us}, 3)},
+                                            {"pass_end_utc", iso(Instant{st.pass_end_utc_us}, 3)}}
+                   : nlohmann::ordered_json(nullptr);
+  j["alarm_utc"] = st.alarm_utc_us != 0 ? nlohmann::ordered_json(iso(Instant{st.alarm_utc_us}, 0)) : nlohmann::ordered_json(nullptr);
+  j["lead_s"] = st.lead_s;
+  j["motor_on_s"] = on_s;
+  j["charge_mah"] = mah;
+  j["position_usteps"] = {st.position_usteps[0], st.position_usteps[1]};
+  const nlohmann::ordered_json mj = motion_json(motion);
+  j["position_deg"] = mj.is_null() ? nlohmann::ordered_json(nullptr) : mj["position_deg"];
+  j["target_deg"] = mj.is_null() ? nlohmann::ordered_json(nullptr) : mj["target_deg"];
+  j["gps"] = gps_json(s.last_gps_status());
+  std::printf("%s\n", j.dump(2).c_str());
+}
+
+void board_status_text(host::BoardSession& s, const LinkHello& h, const LinkBoardStatus& st, double offset_ms) {
+  const std::optional<LinkMotionStatus>& motion = s.last_motion_status();
+  const double on_s = st.motor_on_ms * 1e-3;
+  const double mah = charge_mah(st);
+  const bool plan = st.plan_kind != 0;
+  std::printf("board       id %08X, firmware %s, protocol %u, storage %u bytes per slot\n", st.board_id,
+              fw_version(st.firmware_version).c_str(), h.protocol_version, st.storage_bytes);
+  if (st.clock_valid != 0)
+    std::printf("clock       %s, %s\n", shown(Instant{st.clock_utc_us}, 3).c_str(), clock_text(st, offset_ms).c_str());
+  else
+    std::printf("clock       board clock not set (lazo board sync, or an upload without --no-time-sync, sets it)\n");
+  std::printf("state       %s, last error %s\n", state_name(st.state), error_name(st.last_error));
+  if (plan) {
+    std::printf("plan        %08X (%s), sequence %u, pass %s .. %s\n", st.plan_id, st.plan_kind == 1 ? "lazo native" : st.plan_kind == 3 ? "planned on the board from elements" : "labosat-v1",
+                st.plan_seq, shown(Instant{st.pass_start_utc_us}, 3).c_str(), shown(Instant{st.pass_end_utc_us}, 3).c_str());
+    std::printf("alarm       %s (lead %u s)\n", st.alarm_utc_us != 0 ? shown(Instant{st.alarm_utc_us}, 0).c_str() : "none", st.lead_s);
+    std::printf("energy      motors on %.0f s, %.0f mAh at %d x %.1f A\n", on_s, mah, kMotorCount, kMotorCurrentA);
+  } else {
+    std::printf("plan        none\n");
+  }
+  if (motion) {
+    std::printf("position    az %.3f deg (%d microsteps), el %.3f deg (%d microsteps)\n", motion->position_udeg[0] * 1e-6,
+                st.position_usteps[0], motion->position_udeg[1] * 1e-6, st.position_usteps[1]);
+    if (udeg(motion->target_udeg[0]) && udeg(motion->target_udeg[1]))
+      std::printf("target      az %.3f deg, el %.3f deg (the plan now); actual - target %+.3f, %+.3f deg\n", *udeg(motion->target_udeg[0]),
+                  *udeg(motion->target_udeg[1]), motion->position_udeg[0] * 1e-6 - *udeg(motion->target_udeg[0]),
+                  motion->position_udeg[1] * 1e-6 - *udeg(motion->target_udeg[1]));
+  } else {
+    std::printf("position    %d, %d microsteps (the board does not report degrees)\n", st.position_usteps[0], st.position_usteps[1]);
+  }
+  print_gps(s.last_gps_status());
+}
+
 int run_board(const BoardArgs& a) {
-  if (a.battery_mah < 0 || !std::isfinite(a.battery_mah)) throw host::InputError("--battery-mah: a capacity >= 0");
   if (a.action != "status" && a.watch) throw host::InputError("--watch goes with lazo board status");
-  if (a.count < 0) throw host::InputError(fmt::format("--count: {} is not >= 0", a.count));
-  if (!(a.interval_s >= 0.05) || a.interval_s > 3600) throw host::InputError(fmt::format("--interval-s: {} is outside 0.05..3600", a.interval_s));
   const auto t = open_link(a.link);
   host::BoardSession s(*t);
   const LinkHello h = s.hello();
   if (a.action == "sync") {
-    const host::ClockSync c = s.sync_clock(8, 500, true);
-    if (a.format == "json") {
-      nlohmann::ordered_json j;
-      j["offset_before_ms"] = static_cast<double>(c.offset_before_us) * 1e-3;
-      j["offset_after_ms"] = static_cast<double>(c.offset_after_us) * 1e-3;
-      j["rtt_ms"] = static_cast<double>(c.rtt_us) * 1e-3;
-      std::printf("%s\n", j.dump(2).c_str());
-    } else {
-      std::printf("clock       offset %+.3f ms -> %+.3f ms after sync (RTT %.3f ms)\n", static_cast<double>(c.offset_before_us) * 1e-3,
-                  static_cast<double>(c.offset_after_us) * 1e-3, static_cast<double>(c.rtt_us) * 1e-3);
-    }
+    board_sync(a, s);
     return 0;
   }
   if (a.action == "abort" || a.action == "park" || a.action == "start") {
@@ -436,119 +558,15 @@ int run_board(const BoardArgs& a) {
     std::printf("%s: ok\n", a.action.c_str());
     return 0;
   }
-  const auto take_status = [&s](double* offset_ms) {
-    const std::int64_t t0 = host::host_utc_us();
-    const LinkBoardStatus st = s.status();
-    const std::int64_t t1 = host::host_utc_us();
-    *offset_ms = static_cast<double>(st.clock_utc_us - (t0 + t1) / 2) * 1e-3;
-    return st;
-  };
   if (a.watch) {
-    // A live line: one STATUS every --interval-s until Ctrl-C (or --count lines). On a terminal
-    // the line is rewritten in place; otherwise (a pipe, a log) one line per status.
-    struct sigaction sa{};
-    sa.sa_handler = on_watch_signal;
-    sigemptyset(&sa.sa_mask);
-    struct sigaction old_int{}, old_term{};
-    sigaction(SIGINT, &sa, &old_int);
-    sigaction(SIGTERM, &sa, &old_term);
-    const bool tty = ::isatty(STDOUT_FILENO) != 0 && a.format != "json";
-    auto next = std::chrono::steady_clock::now();
-    const auto interval = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(a.interval_s));
-    for (int n = 0; !g_watch_stop && (a.count == 0 || n < a.count); ++n) {
-      if (n > 0) {
-        next += interval;
-        while (!g_watch_stop && std::chrono::steady_clock::now() < next)
-          std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(next - std::chrono::steady_clock::now(),
-                                                                                    std::chrono::milliseconds(50)));
-        if (g_watch_stop) break;
-      }
-      double offset_ms = 0;
-      const LinkBoardStatus st = take_status(&offset_ms);
-      if (a.format == "json") {
-        nlohmann::ordered_json j;
-        j["clock_utc"] = iso(Instant{st.clock_utc_us}, 3);
-        j["clock_offset_ms"] = st.clock_valid != 0 ? nlohmann::ordered_json(offset_ms) : nlohmann::ordered_json(nullptr);
-        j["state"] = state_name(st.state);
-        j["position_usteps"] = {st.position_usteps[0], st.position_usteps[1]};
-        const nlohmann::ordered_json mj = motion_json(s.last_motion_status());
-        j["position_deg"] = mj.is_null() ? nlohmann::ordered_json(nullptr) : mj["position_deg"];
-        j["target_deg"] = mj.is_null() ? nlohmann::ordered_json(nullptr) : mj["target_deg"];
-        std::printf("%s\n", j.dump().c_str());
-      } else if (tty) {
-        std::printf("\r%s\x1b[K", watch_line(st, s.last_motion_status(), offset_ms).c_str());
-      } else {
-        std::printf("%s\n", watch_line(st, s.last_motion_status(), offset_ms).c_str());
-      }
-      std::fflush(stdout);
-    }
-    if (tty) std::printf("\n");
-    sigaction(SIGINT, &old_int, nullptr);
-    sigaction(SIGTERM, &old_term, nullptr);
+    board_watch(a, s);
     return 0;
   }
   double offset_ms = 0;
-  const LinkBoardStatus st = take_status(&offset_ms);
-  const std::optional<LinkMotionStatus>& motion = s.last_motion_status();
-  const double on_s = st.motor_on_ms * 1e-3;
-  const double mah = on_s / 3600.0 * kMotorCount * kMotorCurrentA * 1000.0;
-  const bool plan = st.plan_kind != 0;
-  if (a.format == "json") {
-    nlohmann::ordered_json j;
-    j["board_id"] = fmt::format("{:08X}", st.board_id);
-    j["firmware"] = fw_version(st.firmware_version);
-    j["protocol"] = h.protocol_version;
-    j["storage_bytes"] = st.storage_bytes;
-    j["clock_utc"] = iso(Instant{st.clock_utc_us}, 3);
-    j["clock_valid"] = st.clock_valid != 0;
-    j["clock_offset_ms"] = st.clock_valid != 0 ? nlohmann::ordered_json(offset_ms) : nlohmann::ordered_json(nullptr);
-    j["state"] = state_name(st.state);
-    j["last_error"] = error_name(st.last_error);
-    j["plan"] = plan ? nlohmann::ordered_json{{"kind", st.plan_kind == 1 ? "lazo" : st.plan_kind == 3 ? "elements" : "labosat-v1"},
-                                              {"id", fmt::format("{:08X}", st.plan_id)},
-                                              {"seq", st.plan_seq},
-                                              {"pass_start_utc", iso(Instant{st.pass_start_utc_us}, 3)},
-                                              {"pass_end_utc", iso(Instant{st.pass_end_utc_us}, 3)}}
-                     : nlohmann::ordered_json(nullptr);
-    j["alarm_utc"] = st.alarm_utc_us != 0 ? nlohmann::ordered_json(iso(Instant{st.alarm_utc_us}, 0)) : nlohmann::ordered_json(nullptr);
-    j["lead_s"] = st.lead_s;
-    j["motor_on_s"] = on_s;
-    j["charge_mah"] = mah;
-    j["position_usteps"] = {st.position_usteps[0], st.position_usteps[1]};
-    const nlohmann::ordered_json mj = motion_json(motion);
-    j["position_deg"] = mj.is_null() ? nlohmann::ordered_json(nullptr) : mj["position_deg"];
-    j["target_deg"] = mj.is_null() ? nlohmann::ordered_json(nullptr) : mj["target_deg"];
-    j["gps"] = gps_json(s.last_gps_status());
-    std::printf("%s\n", j.dump(2).c_str());
-  } else {
-    std::printf("board       id %08X, firmware %s, protocol %u, storage %u bytes per slot\n", st.board_id,
-                fw_version(st.firmware_version).c_str(), h.protocol_version, st.storage_bytes);
-    if (st.clock_valid != 0)
-      std::printf("clock       %s, %s\n", shown(Instant{st.clock_utc_us}, 3).c_str(), clock_text(st, offset_ms).c_str());
-    else
-      std::printf("clock       board clock not set (lazo board sync, or an upload without --no-time-sync, sets it)\n");
-    std::printf("state       %s, last error %s\n", state_name(st.state), error_name(st.last_error));
-    if (plan) {
-      std::printf("plan        %08X (%s), sequence %u, pass %s .. %s\n", st.plan_id, st.plan_kind == 1 ? "lazo native" : st.plan_kind == 3 ? "planned on the board from elements" : "labosat-v1",
-                  st.plan_seq, shown(Instant{st.pass_start_utc_us}, 3).c_str(), shown(Instant{st.pass_end_utc_us}, 3).c_str());
-      std::printf("alarm       %s (lead %u s)\n", st.alarm_utc_us != 0 ? shown(Instant{st.alarm_utc_us}, 0).c_str() : "none", st.lead_s);
-      std::printf("energy      motors on %.0f s, %.0f mAh at %d x %.1f A\n", on_s, mah, kMotorCount, kMotorCurrentA);
-    } else {
-      std::printf("plan        none\n");
-    }
-    if (motion) {
-      std::printf("position    az %.3f deg (%d microsteps), el %.3f deg (%d microsteps)\n", motion->position_udeg[0] * 1e-6,
-                  st.position_usteps[0], motion->position_udeg[1] * 1e-6, st.position_usteps[1]);
-      if (udeg(motion->target_udeg[0]) && udeg(motion->target_udeg[1]))
-        std::printf("target      az %.3f deg, el %.3f deg (the plan now); actual - target %+.3f, %+.3f deg\n", *udeg(motion->target_udeg[0]),
-                    *udeg(motion->target_udeg[1]), motion->position_udeg[0] * 1e-6 - *udeg(motion->target_udeg[0]),
-                    motion->position_udeg[1] * 1e-6 - *udeg(motion->target_udeg[1]));
-    } else {
-      std::printf("position    %d, %d microsteps (the board does not report degrees)\n", st.position_usteps[0], st.position_usteps[1]);
-    }
-    print_gps(s.last_gps_status());
-  }
-  if (plan) check_battery(mah, a.battery_mah);
+  const LinkBoardStatus st = take_status(s, &offset_ms);
+  if (a.format == "json") board_status_json(s, h, st, offset_ms);
+  else board_status_text(s, h, st, offset_ms);
+  if (st.plan_kind != 0) check_battery(charge_mah(st), a.battery_mah);
   return 0;
 }
 
@@ -562,8 +580,8 @@ Command add_upload(CLI::App& app) {
   sub->add_option("--sat", args->sat, "Elements mode: satellite (name, catalog number or COSPAR id; default: [defaults] satellites when it lists one)")
       ->multi_option_policy(CLI::MultiOptionPolicy::Join);
   sub->add_option("--mount", args->mount, "Elements mode: mount name or TOML file");
-  sub->add_option("--min-el", args->min_el_deg, "Elements mode: pass threshold and minimum emission elevation, deg (default 0)");
-  sub->add_option("--sun-exclusion-deg", args->sun_exclusion_deg, "Elements mode: Sun cone half-angle, deg (default 30; 0 disables)");
+  add_number(sub, "--min-el", args->min_el_deg, "Elements mode: pass threshold and minimum emission elevation, deg (default 0)", Range{-5, 90, false, true, "", "{0}: {2} .. {3} deg"});
+  add_number(sub, "--sun-exclusion-deg", args->sun_exclusion_deg, "Elements mode: Sun cone half-angle, deg (default 30; 0 disables)", Range{0, 90, false, false, "", "{0}: {1} is outside {2} .. {3} deg"});
   // The observer options of lazo plan, optional here (only elements mode needs a station).
   sub->add_option("--station", args->observer.station, "Elements mode: LAT,LON[,ALT_M] or a station name from the config");
   sub->add_option("--config", args->observer.config, "Elements mode: TOML config (default $XDG_CONFIG_HOME/lazo/lazo.toml)");
@@ -580,8 +598,8 @@ Command add_upload(CLI::App& app) {
   sub->add_option("--protocol", args->protocol, "lazo (default) or labosat-v1 (the reference design's upload)")
       ->check(CLI::IsMember({"lazo", "labosat-v1"}));
   sub->add_flag("--no-time-sync", args->no_sync, "lazo protocol: do not set the board clock from this host");
-  sub->add_option("--lead-s", args->lead_s, "lazo protocol: wake-up lead before the pass, s (board default 60)");
-  sub->add_option("--battery-mah", args->battery_mah, "Warn when the pass needs more charge than this");
+  add_number(sub, "--lead-s", args->lead_s, "lazo protocol: wake-up lead before the pass, s (board default 60)", Range{5, 3600, false, false, "", "{0}: {2} .. {3} s", true});
+  add_number(sub, "--battery-mah", args->battery_mah, "Warn when the pass needs more charge than this", kCapacityRange);
   sub->add_flag("--force", args->force, "Store a plan whose pass is over or cannot be reached in time (refused otherwise)");
   sub->add_flag("--strict", args->strict, "Refuse the whole element file when one set in it is malformed (default: skip it with a warning)");
   return {sub, [args] { return run_upload(*args); }};
@@ -595,10 +613,10 @@ Command add_board(CLI::App& app) {
       ->check(CLI::IsMember({"status", "sync", "start", "abort", "park"}));
   add_link_options(sub, args->link);
   sub->add_option("--format", args->format, "table or json")->check(CLI::IsMember({"table", "json"}));
-  sub->add_option("--battery-mah", args->battery_mah, "Warn when the stored pass needs more charge than this");
+  add_number(sub, "--battery-mah", args->battery_mah, "Warn when the stored pass needs more charge than this", kCapacityRange);
   sub->add_flag("--watch", args->watch, "status: a live line, one status every --interval-s until Ctrl-C");
-  sub->add_option("--count", args->count, "--watch: stop after this many lines (default: until Ctrl-C)");
-  sub->add_option("--interval-s", args->interval_s, "--watch: seconds between lines (default 1)");
+  add_number(sub, "--count", args->count, "--watch: stop after this many lines (default: until Ctrl-C)", Range{0, kInfinity, false, false, "", "{0}: {1} is not >= 0"});
+  add_number(sub, "--interval-s", args->interval_s, "--watch: seconds between lines (default 1)", Range{0.05, 3600});
   return {sub, [args] { return run_board(*args); }};
 }
 

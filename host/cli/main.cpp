@@ -65,6 +65,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "%s\n", lazo::cli::parse_error_message(app, commands, argc, argv, e).c_str());
     return lazo::host::kExitInputError;
+  } catch (const lazo::host::Error& e) {  // a value outside its option's range (cli.hpp: Range)
+    std::fprintf(stderr, "lazo: %s\n", e.what());
+    return e.exit_code();
   }
 
   // An option given an empty value ("--min-el ''") is an error, not the option's default.

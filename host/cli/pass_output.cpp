@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "options.hpp"
 #include "lazo/host/errors.hpp"
-#include "satellite.hpp"
 
 namespace lazo::cli {
 namespace {

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "options.hpp"
 #include "lazo/elements.hpp"
 #include "lazo/passes.hpp"
-#include "pass_select.hpp"
 
 namespace lazo::cli {
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "../../host/cli/pass_select.hpp"
+#include "lazo/host/app/pass_select.hpp"
 #include "tools/cli_runner.hpp"
 
 using lazo::test::run_lazo;
@@ -23,16 +23,16 @@ constexpr double kPi = 3.14159265358979323846;
 TEST(Magnitude, DiffuseSphereByHand) {
   // At the standard conditions (1000 km, phase 90 deg) the magnitude is the standard one:
   // sin(90) + (pi - pi/2) cos(90) = 1, 5 log10(1000) - 15 = 0.
-  EXPECT_NEAR(lazo::cli::satellite_magnitude(-1.8, 1000.0, kPi / 2), -1.8, 1e-12);
+  EXPECT_NEAR(lazo::app::satellite_magnitude(-1.8, 1000.0, kPi / 2), -1.8, 1e-12);
   // Twice the range: + 5 log10(2) = +1.50515.
-  EXPECT_NEAR(lazo::cli::satellite_magnitude(-1.8, 2000.0, kPi / 2), -1.8 + 1.505150, 1e-6);
+  EXPECT_NEAR(lazo::app::satellite_magnitude(-1.8, 2000.0, kPi / 2), -1.8 + 1.505150, 1e-6);
   // Full phase (phi = 0): the phase function is pi, -2.5 log10(pi) = -1.242874.
-  EXPECT_NEAR(lazo::cli::satellite_magnitude(0.0, 1000.0, 0.0), -1.242874, 1e-6);
+  EXPECT_NEAR(lazo::app::satellite_magnitude(0.0, 1000.0, 0.0), -1.242874, 1e-6);
   // ISS-like: std -1.8 at 500 km, phase 60 deg: sin 60 + (2 pi / 3) cos 60 = 0.866025 + 1.047198
   // = 1.913223; m = -1.8 - 15 + 5 * 2.698970 - 2.5 * 0.281766 = -3.305150 - 0.704415 = -4.009565.
-  EXPECT_NEAR(lazo::cli::satellite_magnitude(-1.8, 500.0, kPi / 3), -4.009565, 1e-5);
+  EXPECT_NEAR(lazo::app::satellite_magnitude(-1.8, 500.0, kPi / 3), -4.009565, 1e-5);
   // Phase 180 deg: the unlit side, no magnitude.
-  EXPECT_TRUE(std::isnan(lazo::cli::satellite_magnitude(-1.8, 1000.0, kPi)));
+  EXPECT_TRUE(std::isnan(lazo::app::satellite_magnitude(-1.8, 1000.0, kPi)));
 }
 
 TEST(Magnitude, FromTheConfigTableAtVisibleMax) {

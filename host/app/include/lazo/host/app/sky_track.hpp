@@ -13,7 +13,7 @@
 #include "lazo/refraction.hpp"
 #include "lazo/sgp4.hpp"
 
-namespace lazo::cli {
+namespace lazo::app {
 
 struct SkyTrack {
   const sgp4::Propagator* prop;
@@ -44,4 +44,4 @@ struct PlanStorage {
 Result<PlanResult, PlanError> plan_pass_growing(PlanRequest& rq, std::size_t kf_cap, int attempts, PlanStorage* st,
                                                 const std::function<bool(const PlanError&)>& retry = {});
 
-}  // namespace lazo::cli
+}  // namespace lazo::app

@@ -1,4 +1,4 @@
-#include "satellite.hpp"
+#include "lazo/host/app/satellite.hpp"
 
 #include <fmt/format.h>
 
@@ -6,25 +6,12 @@
 #include <cmath>
 #include <cstdio>
 
-#include "cli.hpp"
-#include "config_defaults.hpp"
+#include "lazo/host/app/clock.hpp"
 #include "lazo/host/dp_age.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/host/errors.hpp"
 
-namespace lazo::cli {
-
-void add_satellite_options(CLI::App* sub, std::string& elements, std::string& sat, bool sat_required, SatCount count) {
-  sub->add_option("--elements", elements, "Element file (TLE, OMM CSV/JSON/XML) or celestrak:GROUP (default: [defaults] elements)");
-  need_option(sub, "--elements");
-  // Repeated --sat is joined ("a\nb"): one-satellite commands refuse it in one line, passes and
-  // next take every selector (config_defaults.hpp).
-  sub->add_option("--sat", sat,
-                  count == SatCount::kSeveral ? "NORAD ids or names: --sat a,b or repeated (default: [defaults] satellites)"
-                                              : "NORAD id or name (default: [defaults] satellites when it lists one)")
-      ->multi_option_policy(CLI::MultiOptionPolicy::Join);
-  satellite_defaults(sub, count, sat_required);
-}
+namespace lazo::app {
 
 std::vector<ElementSet> read_element_file(const std::string& path, bool no_checksum, bool strict,
                                           std::vector<host::SkippedSet>* skipped) {
@@ -260,4 +247,4 @@ std::vector<const ElementSet*> check_element_ages(const std::vector<const Elemen
   return kept;
 }
 
-}  // namespace lazo::cli
+}  // namespace lazo::app

@@ -1,30 +1,13 @@
-#include "observer.hpp"
+#include "lazo/host/app/observer.hpp"
 
 #include <fmt/format.h>
 
 #include <charconv>
 #include <cmath>
 
-#include "config_defaults.hpp"
 #include "lazo/host/errors.hpp"
 
-namespace lazo::cli {
-
-void add_observer_options(CLI::App* sub, ObserverArgs& a, bool with_refraction) {
-  sub->add_option("--station", a.station,
-                  "LAT,LON[,ALT_M] (deg, east positive, m above WGS-84) or a name from the config (default: [defaults] station)");
-  need_option(sub, "--station");
-  sub->add_option("--config", a.config, "TOML config (default $XDG_CONFIG_HOME/lazo/lazo.toml)");
-  auto* dut1 = sub->add_option("--dut1", a.dut1_s, "UT1-UTC in seconds (|dUT1| < 0.9 s)");
-  auto* eop = sub->add_option("--eop", a.eop, "IERS finals2000A file for UT1-UTC and polar motion");
-  dut1->excludes(eop);
-  sub->add_flag("--allow-old-elements", a.allow_old_elements,
-                "Compute from elements past the age limit (config [elements]; default 30 d LEO, 90 d deep space)");
-  if (with_refraction) {
-    sub->add_option("--refraction", a.refraction,
-                    "none (geometric), standard (1010 hPa, 10 C), station (the config's pressure/temperature) or P_HPA,T_C");
-  }
-}
+namespace lazo::app {
 
 namespace {
 RefractionSettings parse_refraction(const std::string& text, const host::StationConfig& st) {
@@ -61,8 +44,6 @@ Observer::Observer(const ObserverArgs& a) {
   age_policy_ = ElementAgePolicy{config.element_age, a.allow_old_elements};
   magnitudes_ = config.standard_magnitudes;
   if (a.dut1_s) {
-    if (!std::isfinite(*a.dut1_s) || std::fabs(*a.dut1_s) > 0.9)
-      throw host::InputError(fmt::format("--dut1: {} s is outside -0.9..0.9 s", *a.dut1_s));
     dut1_s_ = a.dut1_s;
   }
   if (!a.eop.empty()) eop_ = host::EopTable::load(a.eop);
@@ -91,4 +72,4 @@ std::string Observer::ut1_note() const {
   return "note: UT1-UTC not given (--dut1 or --eop); using 0 s: up to 0.9 s of UT1 error moves a LEO satellite ~0.45 km";
 }
 
-}  // namespace lazo::cli
+}  // namespace lazo::app

@@ -2,8 +2,6 @@
 // polar motion) and refraction, from the command line and the config file.
 #pragma once
 
-#include <CLI/CLI.hpp>
-
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -13,9 +11,9 @@
 #include "lazo/host/config.hpp"
 #include "lazo/host/eop.hpp"
 #include "lazo/refraction.hpp"
-#include "satellite.hpp"
+#include "lazo/host/app/satellite.hpp"
 
-namespace lazo::cli {
+namespace lazo::app {
 
 struct ObserverArgs {
   std::string station;
@@ -25,9 +23,6 @@ struct ObserverArgs {
   std::string refraction = "none";
   bool allow_old_elements = false;
 };
-
-// --station, --config, --dut1, --eop, --allow-old-elements (and --refraction when asked).
-void add_observer_options(CLI::App* sub, ObserverArgs& args, bool with_refraction);
 
 class Observer {
  public:
@@ -63,4 +58,4 @@ class Observer {
   std::map<std::uint32_t, double> magnitudes_;
 };
 
-}  // namespace lazo::cli
+}  // namespace lazo::app

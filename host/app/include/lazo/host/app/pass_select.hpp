@@ -20,8 +20,6 @@
 // docs/cli-plan.md.
 #pragma once
 
-#include <CLI/CLI.hpp>
-
 #include <array>
 #include <optional>
 #include <string>
@@ -30,9 +28,9 @@
 #include "lazo/elements.hpp"
 #include "lazo/passes.hpp"
 #include "lazo/sgp4.hpp"
-#include "observer.hpp"
+#include "lazo/host/app/observer.hpp"
 
-namespace lazo::cli {
+namespace lazo::app {
 
 // ---- Lighting and visibility of one pass -------------------------------------------------------
 inline constexpr double kDefaultTwilightDeg = -6.0;  // civil twilight
@@ -89,11 +87,8 @@ struct FilterArgs {
   bool visible = false;                   // --visible: a visible interval exists
   std::optional<double> twilight_deg;     // --twilight DEG: the Sun limit of "visible"
 };
-// --min-el (when with_min_el: the commands of one pass have their own), --dark, --sunlit,
-// --eclipsed, --visible, --twilight.
-void add_filter_options(CLI::App* sub, FilterArgs& a, bool with_min_el = true);
-// Checks the ranges (InputError naming the option); the search settings: threshold, refraction,
-// dut1 (the filters themselves are PassFilter's).
+// The search settings: threshold, refraction, dut1 (the filters themselves are PassFilter's).
+// The ranges of the values are the options' (host/cli add_filter_options).
 PassSettings make_pass_settings(const FilterArgs& a, const RefractionSettings& refraction, double dut1_s);
 double twilight_limit(const FilterArgs& a);
 
@@ -145,4 +140,4 @@ struct PassChoice {
 Pass select_pass(const sgp4::Propagator& sat, const ElementSet& e, const Observer& obs, PassSettings settings,
                  const PassChoice& choice, Instant* reference = nullptr);
 
-}  // namespace lazo::cli
+}  // namespace lazo::app

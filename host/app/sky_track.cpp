@@ -1,10 +1,10 @@
-#include "sky_track.hpp"
+#include "lazo/host/app/sky_track.hpp"
 
 #include <cmath>
 
 #include "lazo/host/errors.hpp"
 
-namespace lazo::cli {
+namespace lazo::app {
 
 bool SkyTrack::enu(Instant t, Vec3* out) const {
   sgp4::StateTeme st{};
@@ -65,4 +65,4 @@ Result<PlanResult, PlanError> plan_pass_growing(PlanRequest& rq, std::size_t kf_
   return res;
 }
 
-}  // namespace lazo::cli
+}  // namespace lazo::app

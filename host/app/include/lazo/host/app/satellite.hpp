@@ -3,28 +3,18 @@
 // selects and its propagator. The messages are the ones every command gave before.
 #pragma once
 
-#include <CLI/CLI.hpp>
-
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "config_defaults.hpp"
 #include "lazo/elements.hpp"
 #include "lazo/host/config.hpp"
 #include "lazo/host/elements_io.hpp"
 #include "lazo/instant.hpp"
 #include "lazo/sgp4.hpp"
 
-namespace lazo::cli {
-
-// --elements FILE (needed: from the command line or [defaults] elements) and --sat SEL (needed
-// when sat_required; kOne: one satellite, the favourites when they are one; kSeveral: "a,b" and
-// repeated --sat, joined by newlines in `sat`, split by split_selectors; the favourites unless
-// --all, which must be added before). config_defaults.hpp applies the config.
-void add_satellite_options(CLI::App* sub, std::string& elements, std::string& sat, bool sat_required,
-                           SatCount count = SatCount::kOne);
+namespace lazo::app {
 
 // Every set of the file (TLE/3LE, OMM CSV/JSON/XML), TLE checksums verified unless no_checksum;
 // InputError "PATH: no element sets" when it holds none. Unless strict, a malformed TLE set is
@@ -103,4 +93,4 @@ std::vector<const ElementSet*> check_element_ages(const std::vector<const Elemen
                                                   const std::function<AgeWindow(const ElementSet&)>& window,
                                                   const ElementAgePolicy& policy);
 
-}  // namespace lazo::cli
+}  // namespace lazo::app

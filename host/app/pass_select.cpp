@@ -1,6 +1,6 @@
 // Pass filters, lighting/visibility of a pass, and the pass of `lazo plan` / `budget` / `track`
 // (pass_select.hpp).
-#include "pass_select.hpp"
+#include "lazo/host/app/pass_select.hpp"
 
 #include <fmt/format.h>
 
@@ -8,11 +8,11 @@
 #include <cmath>
 #include <optional>
 
-#include "cli.hpp"
+#include "lazo/host/app/clock.hpp"
 #include "lazo/host/errors.hpp"
 #include "lazo/sun.hpp"
 
-namespace lazo::cli {
+namespace lazo::app {
 
 namespace {
 constexpr std::int64_t kSearchSpanUs = 7 * kMicrosPerDay;
@@ -142,10 +142,6 @@ std::vector<LitSpan> intersect(const std::vector<LitSpan>& x, const std::vector<
 double phase_angle_rad(const Sky& s, const StationFrame& frame) {
   const Vec3 station_teme = pef_to_teme(s.rot, frame.pef_km);
   return angle_between_rad(s.sun_teme - s.r_teme, station_teme - s.r_teme);
-}
-
-void check_range(const char* opt, double v, double lo, double hi) {
-  if (!std::isfinite(v) || v < lo || v > hi) throw host::InputError(fmt::format("{}: {} is outside {}..{} deg", opt, v, lo, hi));
 }
 
 // The margin at t (SGP4 failing inside a pass is a runtime failure).
@@ -312,16 +308,6 @@ PassLighting pass_lighting(const sgp4::Propagator& sat, const Pass& pass, const 
 
 // ---- Filters -------------------------------------------------------------------------------------
 
-void add_filter_options(CLI::App* sub, FilterArgs& a, bool with_min_el) {
-  if (with_min_el) sub->add_option("--min-el", a.min_el_deg, "Minimum elevation in degrees (geometric unless --refraction)");
-  sub->add_option("--dark", a.dark_sun_el_deg, "Keep passes with the station's Sun at or below this elevation at TCA (e.g. -6, -12, -18)");
-  auto* s = sub->add_flag("--sunlit", a.sunlit, "Keep passes in which the satellite is sunlit at some time above the threshold");
-  auto* e = sub->add_flag("--eclipsed", a.eclipsed, "Keep passes in which the satellite is in Earth's shadow at some time above the threshold");
-  s->excludes(e);
-  sub->add_flag("--visible", a.visible, "Keep passes with a visible interval: above the threshold, sunlit, station's Sun below --twilight");
-  sub->add_option("--twilight", a.twilight_deg, "Sun elevation limit of the visible interval, deg (default: --dark if given, else -6)");
-}
-
 double twilight_limit(const FilterArgs& a) {
   if (a.twilight_deg) return *a.twilight_deg;
   if (a.dark_sun_el_deg) return *a.dark_sun_el_deg;
@@ -329,9 +315,6 @@ double twilight_limit(const FilterArgs& a) {
 }
 
 PassSettings make_pass_settings(const FilterArgs& a, const RefractionSettings& refraction, double dut1_s) {
-  check_range("--min-el", a.min_el_deg, -89.0, 89.9);
-  if (a.dark_sun_el_deg) check_range("--dark", *a.dark_sun_el_deg, -90.0, 90.0);
-  if (a.twilight_deg) check_range("--twilight", *a.twilight_deg, -90.0, 90.0);
   PassSettings s;
   s.min_elevation_deg = a.min_el_deg;
   s.refraction = refraction;
@@ -340,8 +323,6 @@ PassSettings make_pass_settings(const FilterArgs& a, const RefractionSettings& r
 }
 
 PassFilter::PassFilter(const FilterArgs& a) : args_(a) {
-  if (a.dark_sun_el_deg) check_range("--dark", *a.dark_sun_el_deg, -90.0, 90.0);
-  if (a.twilight_deg) check_range("--twilight", *a.twilight_deg, -90.0, 90.0);
   if (a.sunlit && a.eclipsed) throw host::InputError("--sunlit excludes --eclipsed");
 }
 
@@ -446,4 +427,4 @@ Pass select_pass(const sgp4::Propagator& sat, const ElementSet& e, const Observe
   return *chosen;
 }
 
-}  // namespace lazo::cli
+}  // namespace lazo::app

@@ -1,0 +1,32 @@
+// The options every command shares, defined once: the station and Earth orientation
+// (add_observer_options), the element file and --sat (add_satellite_options), and the pass
+// filters (add_filter_options). They fill the argument structs of host/app.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+#include "cli.hpp"
+#include "config_defaults.hpp"
+#include "lazo/host/app/observer.hpp"
+#include "lazo/host/app/pass_select.hpp"
+#include "lazo/host/app/satellite.hpp"
+
+namespace lazo::cli {
+
+// --station, --config, --dut1, --eop, --allow-old-elements (and --refraction when asked).
+void add_observer_options(CLI::App* sub, ObserverArgs& args, bool with_refraction);
+
+// --elements FILE (needed: from the command line or [defaults] elements) and --sat SEL (needed
+// when sat_required; kOne: one satellite, the favourites when they are one; kSeveral: "a,b" and
+// repeated --sat, joined by newlines in `sat`, split by split_selectors; the favourites unless
+// --all, which must be added before). config_defaults.hpp applies the config.
+void add_satellite_options(CLI::App* sub, std::string& elements, std::string& sat, bool sat_required,
+                           SatCount count = SatCount::kOne);
+
+// --min-el (when with_min_el: the commands of one pass have their own), --dark, --sunlit,
+// --eclipsed, --visible, --twilight.
+void add_filter_options(CLI::App* sub, FilterArgs& a, bool with_min_el = true);
+
+}  // namespace lazo::cli
