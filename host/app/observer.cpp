@@ -44,6 +44,8 @@ Observer::Observer(const ObserverArgs& a) {
   age_policy_ = ElementAgePolicy{config.element_age, a.allow_old_elements};
   magnitudes_ = config.standard_magnitudes;
   if (a.dut1_s) {
+    if (!std::isfinite(*a.dut1_s) || std::fabs(*a.dut1_s) > 0.9)
+      throw host::InputError(fmt::format("--dut1: {} s is outside -0.9..0.9 s", *a.dut1_s));
     dut1_s_ = a.dut1_s;
   }
   if (!a.eop.empty()) eop_ = host::EopTable::load(a.eop);

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "cli.hpp"
@@ -264,6 +265,10 @@ int run(const BudgetArgs& a) {
     throw host::InputError("--table goes with the text format: --format json always carries every sample (\"samples\")");
   if (a.clock_ppm.has_value() != a.since_sync_h.has_value())
     throw host::InputError("--clock-ppm and --since-sync-h go together");
+  // Their ranges after the pair rule (a lone --clock-ppm is refused for its missing pair first).
+  for (const auto& [option, v, range] : {std::tuple{"--clock-ppm", a.clock_ppm, Range{-1e4, 1e4}},
+                                         std::tuple{"--since-sync-h", a.since_sync_h, Range{0, 24.0 * 366.0}}})
+    if (v && !in_range(*v, range)) refuse_out_of_range(option, number_text(*v), range);
   if (!a.plot.empty()) (void)host::plot::format_for_path(a.plot);
 
   const Observer obs(a.observer);
@@ -316,8 +321,8 @@ Command add_budget(CLI::App& app) {
   add_filter_options(sub, a->filter, false);
   add_number(sub, "--dp-km", a->dp_km, "Position error, km, isotropic 3-D RMS (default: the SGP4 table by apogee)", Range{0, 10000});
   sub->add_option("--dp-rsw-km", a->dp_rsw_km, "Position error as RADIAL,ALONG,CROSS RMS km");
-  add_number(sub, "--clock-ppm", a->clock_ppm, "Clock drift, ppm (with --since-sync-h)", Range{-1e4, 1e4});
-  add_number(sub, "--since-sync-h", a->since_sync_h, "Hours since the clock was set", Range{0, 24.0 * 366.0});
+  sub->add_option("--clock-ppm", a->clock_ppm, "Clock drift, ppm (with --since-sync-h)");
+  sub->add_option("--since-sync-h", a->since_sync_h, "Hours since the clock was set");
   add_number(sub, "--sync-ms", a->sync_ms, "Error of the clock setting, ms", Range{-1e6, 1e6});
   add_number(sub, "--res-az-deg", a->res_az_deg, "Azimuth step, deg (default 0.05625)", Range{0, 90});
   add_number(sub, "--res-el-deg", a->res_el_deg, "Elevation step, deg (default 0.05625)", Range{0, 90});

@@ -10,7 +10,7 @@ void add_observer_options(CLI::App* sub, ObserverArgs& a, bool with_refraction) 
                   "LAT,LON[,ALT_M] (deg, east positive, m above WGS-84) or a name from the config (default: [defaults] station)");
   need_option(sub, "--station");
   sub->add_option("--config", a.config, "TOML config (default $XDG_CONFIG_HOME/lazo/lazo.toml)");
-  auto* dut1 = add_number(sub, "--dut1", a.dut1_s, "UT1-UTC in seconds (|dUT1| < 0.9 s)", Range{-0.9, 0.9, false, false, "", "{0}: {1} s is outside {2}..{3} s"});
+  auto* dut1 = sub->add_option("--dut1", a.dut1_s, "UT1-UTC in seconds (|dUT1| < 0.9 s)");  // range: Observer (upload has its own --dut1)
   auto* eop = sub->add_option("--eop", a.eop, "IERS finals2000A file for UT1-UTC and polar motion");
   dut1->excludes(eop);
   sub->add_flag("--allow-old-elements", a.allow_old_elements,

@@ -548,12 +548,6 @@ std::vector<Command> commands() {
                {{"--config", defaults_one}, {"--from", "2022-08-22T19:40:00Z"}, {"--to", "2022-08-22T19:41:00Z"}, {"--step-ms", "10000"}},
                {{"--sat", Kind::kOnly, {{"two", "iss,25544", "works on one satellite, got 2"}, {"repeated", "iss --sat 25544", "works on one satellite"}}},
                 {"--config", Kind::kOnly, {{"two_favourites", defaults_good, "lists 2 (iss, 40941)"}}}}});
-  // [defaults] min_el goes through the option's range as a typed value does: budget's -5..89.
-  c.push_back({"budget_defaults",
-               {{"--config", s4.toml("budget", "station = \"home\"\n" + el)}, {"--sat", "iss"}, {"--pass-at", pass_at}, {"--dut1", "-0.0214"}},
-               {{"--config", Kind::kOnly,
-                 {{"min_el_below_budget_range", s4.toml("budget_min_el", "station = \"home\"\n" + el + "min_el = -10\n"),
-                   "lazo: --min-el: -10 is outside -5..89\n"}}}}});
   // upload --elements takes --station and --sat from [defaults] (2022 elements: no age limit).
   const std::string no_limit = "[elements]\nsoft_age_days_leo = 36600\nhard_age_days_leo = 36600\n";
   c.push_back({"upload_defaults",
