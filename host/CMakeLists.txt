@@ -14,7 +14,9 @@ pkg_check_modules(HAMLIB REQUIRED IMPORTED_TARGET hamlib)
 #                       CelesTrak, transports and the board link; errors, times as text  (core)
 #   lazo_host_rotators  Hamlib in-process and rotctld rotator drivers                     (io, core)
 #   lazo_host_plot      figures on cairo: pages, x-y and sky panels                       (io, core)
-#   lazo_host_app       what the commands do: simulate, element age, dP(age), figures    (io, rotators, plot, core)
+#   lazo_host_app       what the commands do: load elements and the observer, select a
+#                       pass, the sky track, plan for a rotator, simulate, element age,
+#                       dP(age), figures; never CLI11                                   (io, rotators, plot, core)
 #   lazo_cli (cli/)     options -> app -> print                                          (app and below)
 # lazo_host_module(NAME DEPS ...) builds host/NAME/*.cpp with the include root host/NAME/include
 # (headers lazo/host/NAME/*.hpp) and its dependencies' roots only: an include of a module above

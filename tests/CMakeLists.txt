@@ -71,8 +71,8 @@ foreach(dir ${LAZO_TEST_DIRS})
       LAZO_DATA_DIR="${LAZO_DATA_DIR}"
       LAZO_PYTHON="${LAZO_SYSTEM_PYTHON}")
     if(target STREQUAL "tools_test_visibility")
-      # Calls the lighting/magnitude functions of the commands directly (pass_select.hpp).
-      target_link_libraries(${target} PRIVATE lazo_cli)
+      # Calls the lighting/magnitude functions of the commands directly (host/app pass_select.hpp).
+      target_link_libraries(${target} PRIVATE lazo_host_app)
     endif()
     if(target STREQUAL "tools_test_bad_input")
       # Runs its table in-process through lazo::cli::run (tools/cli_in_process.hpp).

@@ -23,7 +23,8 @@
 #include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/sgp4/sgp4.hpp"
-#include "satellite.hpp"
+#include "lazo/host/app/satellite.hpp"
+#include "options.hpp"
 
 namespace lazo::cli {
 namespace {

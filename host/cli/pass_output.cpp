@@ -7,7 +7,8 @@
 
 #include "cli.hpp"
 #include "lazo/host/io/errors.hpp"
-#include "satellite.hpp"
+#include "lazo/host/app/satellite.hpp"
+#include "options.hpp"
 
 namespace lazo::cli {
 namespace {

@@ -10,7 +10,8 @@
 
 #include "lazo/elements/elements.hpp"
 #include "lazo/passes/passes.hpp"
-#include "pass_select.hpp"
+#include "lazo/host/app/pass_select.hpp"
+#include "options.hpp"
 
 namespace lazo::cli {
 
