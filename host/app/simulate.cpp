@@ -23,14 +23,7 @@ struct Sky {
   double dut1_s;
   RefractionSettings refraction;
   Vec3 direction(Instant t, Vec3 r_teme) const {
-    Vec3 v = enu_km(frame, earth_rotation_at(t, dut1_s), r_teme);
-    if (refraction.model != RefractionModel::kNone) {
-      const double el = std::atan2(v.z, std::hypot(v.x, v.y)) * kRadToDeg;
-      const double app = apparent_from_geometric_deg(el, refraction) * kDegToRad;
-      const double az = std::atan2(v.x, v.y);
-      return Vec3{std::cos(app) * std::sin(az), std::cos(app) * std::cos(az), std::sin(app)};
-    }
-    return unit(v);
+    return sky_direction(frame, earth_rotation_at(t, dut1_s), StateVector{r_teme, {}}, refraction).unit;
   }
 };
 
