@@ -32,9 +32,9 @@
 #include <vector>
 
 #include "lazo/elements/elements.hpp"
-#include "lazo/time/instant.hpp"
-#include "lazo/sgp4/sgp4.hpp"
 #include "lazo/elements/tle.hpp"
+#include "lazo/sgp4/sgp4.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace {
 
@@ -230,7 +230,7 @@ Fleet make_fleet(const char* name, const char* what, bool mixed, std::uint64_t s
     Kind kind = Kind::kLeo;
     if (mixed) {
       const double u = rng.uniform(0.0, 1.0);
-      kind = u < 0.80 ? Kind::kLeo
+      kind = u < 0.80   ? Kind::kLeo
              : u < 0.86 ? Kind::kGeo
              : u < 0.90 ? Kind::kMolniya
              : u < 0.96 ? Kind::kMeo
@@ -260,9 +260,8 @@ const Fleet& leo_fleet() {
   return f;
 }
 const Fleet& mixed_fleet() {
-  static const Fleet f =
-      make_fleet("mixed_1000", "1000 catalog-like: 80% LEO, 6% GEO, 4% Molniya, 6% MEO, 4% GTO",
-                 true, 0x1A21);
+  static const Fleet f = make_fleet(
+      "mixed_1000", "1000 catalog-like: 80% LEO, 6% GEO, 4% Molniya, 6% MEO, 4% GTO", true, 0x1A21);
   return f;
 }
 
@@ -280,9 +279,8 @@ void set_rate(benchmark::State& state, std::size_t props_per_iteration) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
                           static_cast<std::int64_t>(props_per_iteration));
   // Seconds per propagation (the console shows it with an SI prefix, e.g. "84.2ns").
-  state.counters["per_prop"] =
-      benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate |
-                                benchmark::Counter::kInvert);
+  state.counters["per_prop"] = benchmark::Counter(n, benchmark::Counter::kIsIterationInvariantRate |
+                                                         benchmark::Counter::kInvert);
 }
 
 // ---- Benchmarks --------------------------------------------------------------------------------
@@ -319,8 +317,7 @@ void BM_propagate_fleet(benchmark::State& state, const Fleet& (*fleet)()) {
   const Fleet& f = fleet();
   SoABuffers out(f.props.size());
   for (auto _ : state) {
-    lazo::sgp4::propagate_fleet(f.props.data(), f.props.size(), f.t, out.soa(),
-                                out.status.data());
+    lazo::sgp4::propagate_fleet(f.props.data(), f.props.size(), f.t, out.soa(), out.status.data());
     benchmark::DoNotOptimize(out.rx.data());
     benchmark::ClobberMemory();
   }
@@ -373,8 +370,8 @@ void register_benchmarks() {
     benchmark::RegisterBenchmark((std::string("create/") + c.name).c_str(), BM_create, &c);
   }
   for (const Case& c : kCases) {
-    benchmark::RegisterBenchmark((std::string("parse_create/") + c.name).c_str(),
-                                 BM_parse_create, &c);
+    benchmark::RegisterBenchmark((std::string("parse_create/") + c.name).c_str(), BM_parse_create,
+                                 &c);
   }
 }
 
@@ -383,8 +380,8 @@ void put_vec(std::FILE* f, const double v[3]) {
   std::fprintf(f, "[%.17g, %.17g, %.17g]", v[0], v[1], v[2]);
 }
 
-void put_grid_case(std::FILE* f, const char* name, const Case& c, const char* api,
-                   const Grid& g, long check_every) {
+void put_grid_case(std::FILE* f, const char* name, const Case& c, const char* api, const Grid& g,
+                   long check_every) {
   const Propagator p = case_propagator(c);
   std::fprintf(f, "    {\"name\": \"%s\", \"api\": \"%s\", \"what\": \"%s\",\n", name, api, c.what);
   std::fprintf(f, "     \"line1\": \"%s\",\n     \"line2\": \"%s\",\n", c.line1, c.line2);
@@ -419,7 +416,8 @@ void put_fleet(std::FILE* f, const Fleet& fl) {
     const FleetMember& m = fl.members[k];
     StateTeme s{};
     if (m.prop.propagate_at(fl.t, &s) != Status::kOk) die("fleet propagation failed", fl.name);
-    std::fprintf(f, "%s{\"line1\": \"%s\", \"line2\": \"%s\", \"tsince_min\": %.17g, \"lazo_r_km\": ",
+    std::fprintf(f,
+                 "%s{\"line1\": \"%s\", \"line2\": \"%s\", \"tsince_min\": %.17g, \"lazo_r_km\": ",
                  k ? ",\n       " : "\n       ", m.line1.c_str(), m.line2.c_str(),
                  lazo::minutes_since(m.prop.epoch(), fl.t));
     put_vec(f, s.r_km);
@@ -432,8 +430,9 @@ int write_cases(const char* path) {
   std::FILE* f = std::fopen(path, "w");
   if (f == nullptr) die("cannot write", path);
   std::fprintf(f, "{\n  \"generator\": \"lazo_bench_sgp4 --lazo_cases\",\n");
-  std::fprintf(f, "  \"note\": \"tsince_k = (k * num) / den minutes; peers propagate the same "
-                  "element sets over the same grids\",\n");
+  std::fprintf(f,
+               "  \"note\": \"tsince_k = (k * num) / den minutes; peers propagate the same "
+               "element sets over the same grids\",\n");
   std::fprintf(f, "  \"grid_cases\": [\n");
   for (std::size_t i = 0; i < kCaseCount; ++i) {
     put_grid_case(f, kCases[i].name, kCases[i], "single", kMinuteGrid, 60);

@@ -43,11 +43,11 @@
 #include <vector>
 
 #include "lazo/elements/elements.hpp"
-#include "lazo/sky/frames.hpp"
-#include "lazo/time/instant.hpp"
+#include "lazo/elements/tle.hpp"
 #include "lazo/passes/passes.hpp"
 #include "lazo/sgp4/sgp4.hpp"
-#include "lazo/elements/tle.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace {
 
@@ -212,8 +212,8 @@ bool track_per_sample(const Track& t, TrackBuffers& b, std::size_t n) {
   for (std::size_t k = 0; k < n; ++k) {
     StateTeme s;
     ok = (t.sat.propagate(t.tsince(k), &s) == Status::kOk) && ok;
-    const lazo::EarthRotation rot =
-        lazo::earth_rotation_offset(t.clock, 1e-3 * static_cast<double>(k));
+    const lazo::EarthRotation rot = lazo::earth_rotation_offset(t.clock,
+                                                                1e-3 * static_cast<double>(k));
     const lazo::AzEl a = lazo::az_el(t.station, rot, lazo::vec3_from(s.r_km));
     b.az[k] = a.az_deg;
     b.el[k] = a.el_geometric_deg;
@@ -225,9 +225,9 @@ bool track_per_sample(const Track& t, TrackBuffers& b, std::size_t n) {
 void set_per_sample(benchmark::State& state, std::size_t n) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
                           static_cast<std::int64_t>(n));
-  state.counters["per_sample"] =
-      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate |
-                                                     benchmark::Counter::kInvert);
+  state.counters["per_sample"] = benchmark::Counter(static_cast<double>(n),
+                                                    benchmark::Counter::kIsIterationInvariantRate |
+                                                        benchmark::Counter::kInvert);
   state.counters["samples"] = static_cast<double>(n);
 }
 
@@ -550,9 +550,10 @@ int track_check(const char* dut1_text) {
 }
 
 void put_event(std::FILE* f, const char* key, const lazo::PassEvent& e) {
-  std::fprintf(
-      f, "\"%s\": {\"utc\": \"%s\", \"unix_us\": %lld, \"az_deg\": %.6f, \"el_deg\": %.6f}", key,
-      iso(e.t).c_str(), static_cast<long long>(e.t.utc_us), e.az_deg, e.el_geometric_deg);
+  std::fprintf(f,
+               "\"%s\": {\"utc\": \"%s\", \"unix_us\": %lld, \"az_deg\": %.6f, \"el_deg\": %.6f}",
+               key, iso(e.t).c_str(), static_cast<long long>(e.t.utc_us), e.az_deg,
+               e.el_geometric_deg);
 }
 
 int write_cases(const char* path) {

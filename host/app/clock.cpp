@@ -1,7 +1,7 @@
+#include <fmt/format.h>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fmt/format.h>
 
 #include "lazo/host/app/clock.hpp"
 #include "lazo/host/io/errors.hpp"
@@ -38,7 +38,9 @@ std::string human_span(double seconds) { return host::format_duration(std::fabs(
 
 PlotZone plot_zone(Instant t) { return PlotZone{output_zone().name(), output_zone().offset_s(t)}; }
 
-std::string time_heading(const char* what) { return std::string(what) + (output_zone().is_utc() ? "_utc" : "_local"); }
+std::string time_heading(const char* what) {
+  return std::string(what) + (output_zone().is_utc() ? "_utc" : "_local");
+}
 
 Instant parse_time_arg(const std::string& option, const std::string& text) {
   return host::parse_time(option, text, command_now(), output_zone());

@@ -48,12 +48,15 @@ std::vector<DpAgeBand> parse_dp_age_csv(std::string_view text, const std::string
   bool header = false;
   while (pos < text.size()) {
     const std::size_t nl = text.find('\n', pos);
-    const std::string_view l = text.substr(pos, nl == std::string_view::npos ? std::string_view::npos : nl - pos);
+    const std::string_view l =
+        text.substr(pos, nl == std::string_view::npos ? std::string_view::npos : nl - pos);
     pos = nl == std::string_view::npos ? text.size() : nl + 1;
     ++line;
     if (l.empty() || l.front() == '#' || l == "\r") continue;
     if (!header) {
-      if (!l.starts_with("band,from_km,to_km,dp0_km,k_km,p")) throw InputError(fmt::format("{}:{}: expected the header band,from_km,to_km,dp0_km,k_km,p,...", name, line));
+      if (!l.starts_with("band,from_km,to_km,dp0_km,k_km,p"))
+        throw InputError(fmt::format(
+            "{}:{}: expected the header band,from_km,to_km,dp0_km,k_km,p,...", name, line));
       header = true;
       continue;
     }
@@ -68,7 +71,8 @@ std::vector<DpAgeBand> parse_dp_age_csv(std::string_view text, const std::string
     b.k_km = num(f[4], where, "k_km");
     b.p = num(f[5], where, "p");
     b.source = f.size() > 10 ? f[10] : "";
-    if (b.to_km <= b.from_km || b.k_km < 0 || b.dp0_km < 0 || b.p <= 0 || b.p > 5) throw InputError(where + ": band limits or model out of range");
+    if (b.to_km <= b.from_km || b.k_km < 0 || b.dp0_km < 0 || b.p <= 0 || b.p > 5)
+      throw InputError(where + ": band limits or model out of range");
     out.push_back(b);
   }
   if (out.empty()) throw InputError(name + ": no dP(age) band");
@@ -81,11 +85,13 @@ std::vector<DpAgeBand> load_dp_age_csv(const std::filesystem::path& path) {
 }
 
 const std::vector<DpAgeBand>& builtin_dp_age_bands() {
-  static const std::vector<DpAgeBand> bands = parse_dp_age_csv(builtin_dp_age_csv(), "data/dp-age.csv");
+  static const std::vector<DpAgeBand> bands = parse_dp_age_csv(builtin_dp_age_csv(),
+                                                               "data/dp-age.csv");
   return bands;
 }
 
-const DpAgeBand& dp_age_band(const std::vector<DpAgeBand>& bands, double apogee_alt_km, bool* outside) {
+const DpAgeBand& dp_age_band(const std::vector<DpAgeBand>& bands, double apogee_alt_km,
+                             bool* outside) {
   const DpAgeBand* best = &bands.front();
   double best_d = HUGE_VAL;
   for (const DpAgeBand& b : bands) {
@@ -93,7 +99,8 @@ const DpAgeBand& dp_age_band(const std::vector<DpAgeBand>& bands, double apogee_
       if (outside != nullptr) *outside = false;
       return b;
     }
-    const double d = std::min(std::fabs(apogee_alt_km - b.from_km), std::fabs(apogee_alt_km - b.to_km));
+    const double d = std::min(std::fabs(apogee_alt_km - b.from_km),
+                              std::fabs(apogee_alt_km - b.to_km));
     if (d < best_d) {
       best_d = d;
       best = &b;

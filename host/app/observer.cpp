@@ -16,7 +16,9 @@ RefractionSettings parse_refraction(const std::string& text, const host::Station
   double p = 0, t = 0;
   if (text == "station") {
     if (!st.pressure_hpa || !st.temperature_c)
-      throw host::InputError(fmt::format("--refraction station: station \"{}\" has no pressure_hpa/temperature_c in the config", st.name));
+      throw host::InputError(fmt::format(
+          "--refraction station: station \"{}\" has no pressure_hpa/temperature_c in the config",
+          st.name));
     p = *st.pressure_hpa;
     t = *st.temperature_c;
   } else {
@@ -29,16 +31,20 @@ RefractionSettings parse_refraction(const std::string& text, const host::Station
     };
     if (comma == std::string::npos || !num(std::string_view(text).substr(0, comma), &p) ||
         !num(std::string_view(text).substr(comma + 1), &t))
-      throw host::InputError(fmt::format("--refraction: expected none, standard, station or P_HPA,T_C, got \"{}\"", text));
+      throw host::InputError(fmt::format(
+          "--refraction: expected none, standard, station or P_HPA,T_C, got \"{}\"", text));
   }
   auto r = refraction_custom(p, t);
-  if (!r) throw host::InputError(fmt::format("--refraction: {} ({} hPa, {} C)", to_string(r.error()), p, t));
+  if (!r)
+    throw host::InputError(
+        fmt::format("--refraction: {} ({} hPa, {} C)", to_string(r.error()), p, t));
   return *r;
 }
 }  // namespace
 
 Observer::Observer(const ObserverArgs& a) {
-  const host::Config config = host::load_config(a.config.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.config));
+  const host::Config config = host::load_config(
+      a.config.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.config));
   station_ = host::resolve_station(a.station, config);
   refraction_ = parse_refraction(a.refraction, station_);
   age_policy_ = ElementAgePolicy{config.element_age, a.allow_old_elements};
@@ -71,7 +77,8 @@ StationFrame Observer::frame_at(Instant t) const {
 std::string Observer::ut1_note() const {
   if (eop_) return fmt::format("UT1-UTC and polar motion from {}", eop_->source());
   if (dut1_s_) return fmt::format("UT1-UTC = {} s (--dut1), no polar motion", *dut1_s_);
-  return "note: UT1-UTC not given (--dut1 or --eop); using 0 s: up to 0.9 s of UT1 error moves a LEO satellite ~0.45 km";
+  return "note: UT1-UTC not given (--dut1 or --eop); using 0 s: up to 0.9 s of UT1 error moves a "
+         "LEO satellite ~0.45 km";
 }
 
 }  // namespace lazo::app

@@ -54,16 +54,19 @@ double dark_margin(const Sky& s, const LightingContext& c) {
   return c.twilight_deg - sun_az_el(*c.frame, s.rot, sp).el_geometric_deg;
 }
 
-PassEvent event_at(const sgp4::Propagator& sat, const LightingContext& c, Instant t, Sky* sky_out = nullptr) {
+PassEvent event_at(const sgp4::Propagator& sat, const LightingContext& c, Instant t,
+                   Sky* sky_out = nullptr) {
   Sky s{};
-  if (!sky_at(sat, c, t, &s)) throw host::RuntimeError(fmt::format("SGP4 fails at {} inside a pass", iso(t, 3)));
+  if (!sky_at(sat, c, t, &s))
+    throw host::RuntimeError(fmt::format("SGP4 fails at {} inside a pass", iso(t, 3)));
   const AzEl ae = az_el(*c.frame, s.rot, s.r_teme);
   PassEvent e{};
   e.t = t;
   e.az_deg = ae.az_deg;
   e.el_geometric_deg = ae.el_geometric_deg;
-  e.el_apparent_deg = c.refraction.model == RefractionModel::kNone ? ae.el_geometric_deg
-                                                                    : apparent_from_geometric_deg(ae.el_geometric_deg, c.refraction);
+  e.el_apparent_deg = c.refraction.model == RefractionModel::kNone
+                          ? ae.el_geometric_deg
+                          : apparent_from_geometric_deg(ae.el_geometric_deg, c.refraction);
   e.range_km = ae.range_km;
   if (sky_out != nullptr) *sky_out = s;
   return e;
@@ -71,7 +74,8 @@ PassEvent event_at(const sgp4::Propagator& sat, const LightingContext& c, Instan
 
 // The sub-intervals of [a, b] where margin(t) >= 0, boundaries to 1 ms.
 template <class Margin>
-std::vector<LitSpan> spans_where(const sgp4::Propagator& sat, const LightingContext& c, Instant a, Instant b, Margin margin) {
+std::vector<LitSpan> spans_where(const sgp4::Propagator& sat, const LightingContext& c, Instant a,
+                                 Instant b, Margin margin) {
   std::vector<LitSpan> out;
   if (!(a < b)) {
     Sky s{};
@@ -121,7 +125,9 @@ std::vector<LitSpan> spans_where(const sgp4::Propagator& sat, const LightingCont
     }
     return true;
   });
-  if (!r) throw host::RuntimeError(fmt::format("lighting search failed at {}: {}", iso(r.error().at, 3), search::to_string(r.error().code)));
+  if (!r)
+    throw host::RuntimeError(fmt::format("lighting search failed at {}: {}", iso(r.error().at, 3),
+                                         search::to_string(r.error().code)));
   return out;
 }
 
@@ -132,7 +138,8 @@ std::vector<LitSpan> intersect(const std::vector<LitSpan>& x, const std::vector<
       const Instant lo = std::max(p.from, q.from);
       const Instant hi = std::min(p.to, q.to);
       if (lo < hi || (lo == hi && p.from == p.to)) {
-        out.push_back({lo, hi, p.from == lo ? p.at_aos : q.at_aos, p.to == hi ? p.at_los : q.at_los});
+        out.push_back(
+            {lo, hi, p.from == lo ? p.at_aos : q.at_aos, p.to == hi ? p.at_los : q.at_los});
       }
     }
   }
@@ -146,9 +153,11 @@ double phase_angle_rad(const Sky& s, const StationFrame& frame) {
 
 // The margin at t (SGP4 failing inside a pass is a runtime failure).
 template <class Margin>
-search::Point margin_point(const sgp4::Propagator& sat, const LightingContext& c, Instant t, Margin margin) {
+search::Point margin_point(const sgp4::Propagator& sat, const LightingContext& c, Instant t,
+                           Margin margin) {
   Sky s{};
-  if (!sky_at(sat, c, t, &s)) throw host::RuntimeError(fmt::format("SGP4 fails at {} inside a pass", iso(t, 3)));
+  if (!sky_at(sat, c, t, &s))
+    throw host::RuntimeError(fmt::format("SGP4 fails at {} inside a pass", iso(t, 3)));
   search::Point p;
   p.t = t;
   p.s.value = margin(s);
@@ -157,7 +166,8 @@ search::Point margin_point(const sgp4::Propagator& sat, const LightingContext& c
 
 // The crossing of margin in [lo, hi] (margins of opposite signs), to 1 ms.
 template <class Margin>
-Instant crossing_in(const sgp4::Propagator& sat, const LightingContext& c, const search::Point& lo, const search::Point& hi, Margin margin) {
+Instant crossing_in(const sgp4::Propagator& sat, const LightingContext& c, const search::Point& lo,
+                    const search::Point& hi, Margin margin) {
   auto f = [&](Instant t, search::Sample* smp) {
     Sky s{};
     if (!sky_at(sat, c, t, &s)) return false;
@@ -165,7 +175,9 @@ Instant crossing_in(const sgp4::Propagator& sat, const LightingContext& c, const
     return true;
   };
   const auto r = search::refine_crossing(f, lo, hi, kLightToleranceUs);
-  if (!r) throw host::RuntimeError(fmt::format("lighting search failed at {}: {}", iso(r.error().at, 3), search::to_string(r.error().code)));
+  if (!r)
+    throw host::RuntimeError(fmt::format("lighting search failed at {}: {}", iso(r.error().at, 3),
+                                         search::to_string(r.error().code)));
   return r->t;
 }
 
@@ -174,25 +186,32 @@ Instant crossing_in(const sgp4::Propagator& sat, const LightingContext& c, const
 // (margin +a_sun) and the umbra entry (margin -a_sun), and back between the umbra and the
 // penumbra exits; a penumbra-only interval is scanned. No interval: sunlit throughout. Without
 // the core's intervals (lighting off, or more than it keeps) the whole pass is scanned.
-std::vector<LitSpan> sunlit_spans(const sgp4::Propagator& sat, const Pass& p, const LightingContext& c) {
+std::vector<LitSpan> sunlit_spans(const sgp4::Propagator& sat, const Pass& p,
+                                  const LightingContext& c) {
   const Instant a = p.aos.t, b = p.los.t;
   const auto margin = [](const Sky& s) { return sunlit_margin(s); };
   const auto hidden_margin = [](const Sky& s) { return -sunlit_margin(s); };
-  if (p.shadow_truncated || std::isnan(p.sun_elevation_at_tca_deg) || !(a < b)) return spans_where(sat, c, a, b, margin);
+  if (p.shadow_truncated || std::isnan(p.sun_elevation_at_tca_deg) || !(a < b))
+    return spans_where(sat, c, a, b, margin);
   std::vector<LitSpan> hidden;
   for (std::uint8_t k = 0; k < p.shadow_count; ++k) {
     const ShadowInterval& iv = p.shadow[k];
     if (!(iv.enter < iv.exit)) continue;
     if (!iv.has_umbra) {
-      for (const LitSpan& h : spans_where(sat, c, iv.enter, iv.exit, hidden_margin)) hidden.push_back(h);
+      for (const LitSpan& h : spans_where(sat, c, iv.enter, iv.exit, hidden_margin))
+        hidden.push_back(h);
       continue;
     }
     const search::Point pe = margin_point(sat, c, iv.enter, margin);
     const search::Point ue = margin_point(sat, c, iv.umbra_enter, margin);
     const search::Point ux = margin_point(sat, c, iv.umbra_exit, margin);
     const search::Point px = margin_point(sat, c, iv.exit, margin);
-    const Instant from = pe.s.value < 0.0 ? iv.enter : ue.s.value >= 0.0 ? iv.umbra_enter : crossing_in(sat, c, pe, ue, margin);
-    const Instant to = px.s.value < 0.0 ? iv.exit : ux.s.value >= 0.0 ? iv.umbra_exit : crossing_in(sat, c, ux, px, margin);
+    const Instant from = pe.s.value < 0.0    ? iv.enter
+                         : ue.s.value >= 0.0 ? iv.umbra_enter
+                                             : crossing_in(sat, c, pe, ue, margin);
+    const Instant to = px.s.value < 0.0    ? iv.exit
+                       : ux.s.value >= 0.0 ? iv.umbra_exit
+                                           : crossing_in(sat, c, ux, px, margin);
     hidden.push_back({from, to, from == a, to == b});
   }
   std::vector<LitSpan> lit;
@@ -209,7 +228,8 @@ std::vector<LitSpan> sunlit_spans(const sgp4::Propagator& sat, const Pass& p, co
 // (0.00418 deg/s) plus its own motion: 0.0045 deg/s bounds it. When the margins at AOS, TCA and
 // LOS have one sign and are too far from zero to come back to it in between, there is no
 // crossing; otherwise the pass is scanned.
-std::vector<LitSpan> dark_spans(const sgp4::Propagator& sat, const Pass& p, const LightingContext& c) {
+std::vector<LitSpan> dark_spans(const sgp4::Propagator& sat, const Pass& p,
+                                const LightingContext& c) {
   constexpr double kSunAltRateBound = 0.0045;  // deg/s
   const Instant a = p.aos.t, b = p.los.t;
   const auto margin = [&](const Sky& s) { return dark_margin(s, c); };
@@ -219,9 +239,11 @@ std::vector<LitSpan> dark_spans(const sgp4::Propagator& sat, const Pass& p, cons
   const search::Point mb = margin_point(sat, c, b, margin);
   const auto clear = [&](const search::Point& x, const search::Point& y) {
     return (x.s.value >= 0.0) == (y.s.value >= 0.0) &&
-           std::fabs(x.s.value) + std::fabs(y.s.value) > kSunAltRateBound * static_cast<double>(y.t - x.t) * 1e-6;
+           std::fabs(x.s.value) + std::fabs(y.s.value) >
+               kSunAltRateBound * static_cast<double>(y.t - x.t) * 1e-6;
   };
-  if ((ma.s.value >= 0.0) == (mt.s.value >= 0.0) && (mt.s.value >= 0.0) == (mb.s.value >= 0.0) && clear(ma, mt) && clear(mt, mb)) {
+  if ((ma.s.value >= 0.0) == (mt.s.value >= 0.0) && (mt.s.value >= 0.0) == (mb.s.value >= 0.0) &&
+      clear(ma, mt) && clear(mt, mb)) {
     if (ma.s.value >= 0.0) return {{a, b, true, true}};
     return {};
   }
@@ -257,16 +279,19 @@ std::vector<LitSpan> dark_spans(const sgp4::Propagator& sat, const Pass& p, cons
 
 double satellite_magnitude(double std_mag, double range_km, double phase_rad) {
   const double f = std::sin(phase_rad) + (kPi - phase_rad) * std::cos(phase_rad);
-  if (!(f > 1e-12) || !(range_km > 0.0)) return std::nan("");  // phi = 180 deg: f = 0 (rounding: ~1e-16)
+  if (!(f > 1e-12) || !(range_km > 0.0))
+    return std::nan("");  // phi = 180 deg: f = 0 (rounding: ~1e-16)
   return std_mag - 15.0 + 5.0 * std::log10(range_km) - 2.5 * std::log10(f);
 }
 
-PassLighting pass_lighting(const sgp4::Propagator& sat, const Pass& pass, const LightingContext& c, std::optional<double> std_mag) {
+PassLighting pass_lighting(const sgp4::Propagator& sat, const Pass& pass, const LightingContext& c,
+                           std::optional<double> std_mag) {
   PassLighting l;
   const Instant a = pass.aos.t, b = pass.los.t;
   {
     Sky s{};
-    if (!sky_at(sat, c, pass.tca.t, &s)) throw host::RuntimeError(fmt::format("SGP4 fails at {} inside a pass", iso(pass.tca.t, 3)));
+    if (!sky_at(sat, c, pass.tca.t, &s))
+      throw host::RuntimeError(fmt::format("SGP4 fails at {} inside a pass", iso(pass.tca.t, 3)));
     l.sunlit_at_tca = sunlit_margin(s) >= 0.0;
   }
   const auto sunlit = sunlit_spans(sat, pass, c);
@@ -298,7 +323,8 @@ PassLighting pass_lighting(const sgp4::Propagator& sat, const Pass& pass, const 
       vi.max = event_at(sat, c, start_higher ? v.from : v.to, &sky);
     }
     if (std_mag) {
-      const double m = satellite_magnitude(*std_mag, vi.max.range_km, phase_angle_rad(sky, *c.frame));
+      const double m = satellite_magnitude(*std_mag, vi.max.range_km,
+                                           phase_angle_rad(sky, *c.frame));
       if (std::isfinite(m)) l.magnitude = m;
     }
     l.visible = vi;
@@ -306,7 +332,8 @@ PassLighting pass_lighting(const sgp4::Propagator& sat, const Pass& pass, const 
   return l;
 }
 
-// ---- Filters -------------------------------------------------------------------------------------
+// ---- Filters
+// -------------------------------------------------------------------------------------
 
 double twilight_limit(const FilterArgs& a) {
   if (a.twilight_deg) return *a.twilight_deg;
@@ -314,7 +341,8 @@ double twilight_limit(const FilterArgs& a) {
   return kDefaultTwilightDeg;
 }
 
-PassSettings make_pass_settings(const FilterArgs& a, const RefractionSettings& refraction, double dut1_s) {
+PassSettings make_pass_settings(const FilterArgs& a, const RefractionSettings& refraction,
+                                double dut1_s) {
   PassSettings s;
   s.min_elevation_deg = a.min_el_deg;
   s.refraction = refraction;
@@ -326,10 +354,13 @@ PassFilter::PassFilter(const FilterArgs& a) : args_(a) {
   if (a.sunlit && a.eclipsed) throw host::InputError("--sunlit excludes --eclipsed");
 }
 
-bool PassFilter::active() const { return args_.dark_sun_el_deg || args_.sunlit || args_.eclipsed || args_.visible; }
+bool PassFilter::active() const {
+  return args_.dark_sun_el_deg || args_.sunlit || args_.eclipsed || args_.visible;
+}
 
 std::optional<PassFilter::Reason> PassFilter::reject(const Pass& p, const PassLighting& l) const {
-  if (args_.dark_sun_el_deg && !(p.sun_elevation_at_tca_deg <= *args_.dark_sun_el_deg)) return kDark;
+  if (args_.dark_sun_el_deg && !(p.sun_elevation_at_tca_deg <= *args_.dark_sun_el_deg))
+    return kDark;
   if (args_.sunlit && !l.sunlit_some_time) return kSunlit;
   if (args_.eclipsed && l.shadow.empty()) return kEclipsed;
   if (args_.visible && !l.visible) return kVisible;
@@ -347,11 +378,13 @@ std::string PassFilter::removed_text() const {
   const auto add = [&](Reason r, const std::string& name) {
     if (removed_[r] > 0) parts.push_back(fmt::format("{} ({})", name, removed_[r]));
   };
-  add(kDark, args_.dark_sun_el_deg ? fmt::format("--dark {}", *args_.dark_sun_el_deg) : std::string("--dark"));
+  add(kDark, args_.dark_sun_el_deg ? fmt::format("--dark {}", *args_.dark_sun_el_deg)
+                                   : std::string("--dark"));
   add(kSunlit, "--sunlit");
   add(kEclipsed, "--eclipsed");
-  add(kVisible, args_.twilight_deg || args_.dark_sun_el_deg ? fmt::format("--visible (twilight {} deg)", twilight_limit(args_))
-                                                            : std::string("--visible"));
+  add(kVisible, args_.twilight_deg || args_.dark_sun_el_deg
+                    ? fmt::format("--visible (twilight {} deg)", twilight_limit(args_))
+                    : std::string("--visible"));
   std::string out;
   for (std::size_t k = 0; k < parts.size(); ++k) {
     if (k > 0) out += k + 1 == parts.size() ? " and " : ", ";
@@ -368,14 +401,18 @@ bool FilterHook::accept(void* self, const sgp4::Propagator& sat, const Pass& p) 
   return !why;
 }
 
-// ---- The one pass ----------------------------------------------------------------------------------
+// ---- The one pass
+// ----------------------------------------------------------------------------------
 
-Pass select_pass(const sgp4::Propagator& sat, const ElementSet& e, const Observer& obs, PassSettings s, const PassChoice& c,
-                 Instant* reference) {
-  if (c.pass_at.empty() == !c.next) throw host::InputError("give exactly one of --pass-at T and --next");
-  if (!c.pass_at.empty() && !c.from.empty()) throw host::InputError("--from goes with --next, not --pass-at");
+Pass select_pass(const sgp4::Propagator& sat, const ElementSet& e, const Observer& obs,
+                 PassSettings s, const PassChoice& c, Instant* reference) {
+  if (c.pass_at.empty() == !c.next)
+    throw host::InputError("give exactly one of --pass-at T and --next");
+  if (!c.pass_at.empty() && !c.from.empty())
+    throw host::InputError("--from goes with --next, not --pass-at");
   const bool at = !c.pass_at.empty();
-  const Instant t0 = at ? parse_time_arg("--pass-at", c.pass_at) : parse_time_arg("--from", c.from.empty() ? "now" : c.from);
+  const Instant t0 = at ? parse_time_arg("--pass-at", c.pass_at)
+                        : parse_time_arg("--from", c.from.empty() ? "now" : c.from);
   if (reference != nullptr) *reference = t0;
   s.min_elevation_deg = c.min_el_deg;
   s.dut1_s = obs.dut1_at(t0);
@@ -409,20 +446,24 @@ Pass select_pass(const sgp4::Propagator& sat, const ElementSet& e, const Observe
     // pass is found): the age from the search start to the failure.
     if (err.code == PassErrorCode::kPropagation) {
       obs.check_elements(e, w.from, err.at);
-      throw_sgp4_failure(sat, e, w.from, err.at, err.status, fmt::format(" (in the pass search of {})", opt));
+      throw_sgp4_failure(sat, e, w.from, err.at, err.status,
+                         fmt::format(" (in the pass search of {})", opt));
     }
-    throw host::RuntimeError(fmt::format("{}: {} ({}): pass search failed: {}", opt, e.name, e.norad_id, to_string(err.code)));
+    throw host::RuntimeError(fmt::format("{}: {} ({}): pass search failed: {}", opt, e.name,
+                                         e.norad_id, to_string(err.code)));
   }
   if (!chosen) {
     if (filter.removed_total() > 0)
-      throw host::InputError(fmt::format("{}: {} ({}): {} passes above {} deg within 7 days of {}, all removed by {}", opt, e.name,
-                                         e.norad_id, above, c.min_el_deg, iso(t0, 0), filter.removed_text()));
-    throw host::InputError(fmt::format("{}: {} ({}) has no pass above {} deg within 7 days of {}", opt, e.name, e.norad_id, c.min_el_deg,
-                                       iso(t0, 0)));
+      throw host::InputError(fmt::format(
+          "{}: {} ({}): {} passes above {} deg within 7 days of {}, all removed by {}", opt, e.name,
+          e.norad_id, above, c.min_el_deg, iso(t0, 0), filter.removed_text()));
+    throw host::InputError(fmt::format("{}: {} ({}) has no pass above {} deg within 7 days of {}",
+                                       opt, e.name, e.norad_id, c.min_el_deg, iso(t0, 0)));
   }
   if (chosen->starts_before_window || chosen->ends_after_window)
-    throw host::InputError(fmt::format("{}: {} ({}) stays above {} deg for hours around {}: not a pass (not a LEO?)", opt, e.name,
-                                       e.norad_id, c.min_el_deg, iso(chosen->starts_before_window ? t0 : chosen->aos.t, 0)));
+    throw host::InputError(fmt::format(
+        "{}: {} ({}) stays above {} deg for hours around {}: not a pass (not a LEO?)", opt, e.name,
+        e.norad_id, c.min_el_deg, iso(chosen->starts_before_window ? t0 : chosen->aos.t, 0)));
   obs.check_elements(e, chosen->aos.t, chosen->los.t);
   return *chosen;
 }

@@ -29,10 +29,23 @@ std::vector<double> masked(const std::vector<double>& v, const std::vector<bool>
   for (std::size_t i = 0; i < v.size(); ++i) out[i] = keep[i] ? v[i] : kNaN;
   return out;
 }
+// An axis's load at the plan start, engaged in the axis's first direction of motion.
+BacklashLoad engaged_load(const PlanResult& r, const Keyframe* kf, const AxisConfig& a, int ax) {
+  int dir0 = 1;
+  for (std::size_t k = 0; k < r.keyframe_count; ++k) {
+    if (kf[k].rate_usteps_s[ax] != 0.0f) {
+      dir0 = kf[k].rate_usteps_s[ax] > 0.0f ? 1 : -1;
+      break;
+    }
+  }
+  return BacklashLoad::engaged(a.backlash_deg * usteps_per_deg(a),
+                               keyframe_state(kf, r.keyframe_count, ax, 0).pos_usteps, dir0);
+}
 }  // namespace
 
-PassPlotData pass_plot_data(const PlanResult& r, const Keyframe* kf, const EmissionWindow* windows, const MountModel& mount,
-                            const TrackFunction& track, const SafetySettings& safety, std::int64_t step_us) {
+PassPlotData pass_plot_data(const PlanResult& r, const Keyframe* kf, const EmissionWindow* windows,
+                            const MountModel& mount, const TrackFunction& track,
+                            const SafetySettings& safety, std::int64_t step_us) {
   PassPlotData d;
   for (int ax = 0; ax < 2; ++ax) {
     const AxisConfig& a = mount.axis(ax);
@@ -42,7 +55,8 @@ PassPlotData pass_plot_data(const PlanResult& r, const Keyframe* kf, const Emiss
   }
   d.time.epoch_unix_us = r.start.utc_us;
   for (std::size_t i = 0; i < r.window_count; ++i)
-    d.emission_s.emplace_back(static_cast<double>(windows[i].start_us) * 1e-6, static_cast<double>(windows[i].end_us) * 1e-6);
+    d.emission_s.emplace_back(static_cast<double>(windows[i].start_us) * 1e-6,
+                              static_cast<double>(windows[i].end_us) * 1e-6);
   auto emitting_at = [&](std::int64_t t_us) {
     for (std::size_t i = 0; i < r.window_count; ++i)
       if (t_us >= windows[i].start_us && t_us <= windows[i].end_us) return true;
@@ -52,23 +66,16 @@ PassPlotData pass_plot_data(const PlanResult& r, const Keyframe* kf, const Emiss
   // (BacklashLoad, engaged in each axis's first direction of motion, as the executor's
   // approach leaves it), followed every 10 ms.
   BacklashLoad load[2];
-  for (int ax = 0; ax < 2; ++ax) {
-    const AxisConfig& a = mount.axis(ax);
-    int dir0 = 1;
-    for (std::size_t k = 0; k < r.keyframe_count; ++k) {
-      if (kf[k].rate_usteps_s[ax] != 0.0f) {
-        dir0 = kf[k].rate_usteps_s[ax] > 0.0f ? 1 : -1;
-        break;
-      }
-    }
-    load[ax] = BacklashLoad::engaged(a.backlash_deg * usteps_per_deg(a), keyframe_state(kf, r.keyframe_count, ax, 0).pos_usteps, dir0);
-  }
+  for (int ax = 0; ax < 2; ++ax) load[ax] = engaged_load(r, kf, mount.axis(ax), ax);
   std::int64_t load_t = 0;
   auto load_deg = [&](std::int64_t t_us) {
     AxisAngles out{};
     for (int ax = 0; ax < 2; ++ax) {
-      for (std::int64_t t = load_t + 10'000; t < t_us; t += 10'000) load[ax].follow(keyframe_state(kf, r.keyframe_count, ax, t).pos_usteps);
-      out.deg[ax] = deg_from_usteps(mount.axis(ax), load[ax].follow(keyframe_state(kf, r.keyframe_count, ax, t_us).pos_usteps));
+      for (std::int64_t t = load_t + 10'000; t < t_us; t += 10'000)
+        load[ax].follow(keyframe_state(kf, r.keyframe_count, ax, t).pos_usteps);
+      out.deg[ax] = deg_from_usteps(mount.axis(ax),
+                                    load[ax].follow(
+                                        keyframe_state(kf, r.keyframe_count, ax, t_us).pos_usteps));
     }
     load_t = t_us;
     return out;
@@ -110,7 +117,8 @@ PassPlotData pass_plot_data(const PlanResult& r, const Keyframe* kf, const Emiss
       d.rate_deg_s[ax].push_back(deg_from_usteps(a, s.rate_usteps_s));
     }
     Vec3 v{};
-    const bool in_track = tt >= r.track_start_us && tt <= r.track_end_us && track(r.start + tt, &v) && norm(v) > 0;
+    const bool in_track = tt >= r.track_start_us && tt <= r.track_end_us &&
+                          track(r.start + tt, &v) && norm(v) > 0;
     for (int ax = 0; ax < 2; ++ax) {
       double deg = kNaN;
       if (in_track) {
@@ -130,13 +138,15 @@ PassPlotData pass_plot_data(const PlanResult& r, const Keyframe* kf, const Emiss
     rate.assign(x.size(), kNaN);
     for (std::size_t i = 1; i + 1 < x.size(); ++i) {
       const double h = d.plan_t_s[i + 1] - d.plan_t_s[i - 1];
-      if (std::isfinite(x[i - 1]) && std::isfinite(x[i + 1]) && h > 0) rate[i] = (x[i + 1] - x[i - 1]) / h;
+      if (std::isfinite(x[i - 1]) && std::isfinite(x[i + 1]) && h > 0)
+        rate[i] = (x[i + 1] - x[i - 1]) / h;
     }
   }
   if (safety.station != nullptr && safety.sun_exclusion_deg > 0) {
     const SunPosition sun = sun_position_at(culmination);
     const EarthRotation rot = earth_rotation_at(culmination, safety.dut1_s);
-    az_el(pef_to_enu(*safety.station, teme_to_pef(rot, sun.teme_unit)), &d.sun_az_deg, &d.sun_el_deg);
+    az_el(pef_to_enu(*safety.station, teme_to_pef(rot, sun.teme_unit)), &d.sun_az_deg,
+          &d.sun_el_deg);
     d.sun_cone_deg = safety.sun_exclusion_deg;
     d.sun_up = d.sun_el_deg > -d.sun_cone_deg;
   }
@@ -174,7 +184,8 @@ plot::Figure pass_figure(const PassPlotData& d) {
     sky.paths.push_back(std::move(m));
   }
   if (d.sun_up) {
-    sky.paths.push_back(sky_circle(d.sun_az_deg, d.sun_el_deg, d.sun_cone_deg, Color{0.95, 0.75, 0.10, 0.30},
+    sky.paths.push_back(sky_circle(d.sun_az_deg, d.sun_el_deg, d.sun_cone_deg,
+                                   Color{0.95, 0.75, 0.10, 0.30},
                                    fmt::format("Sun exclusion cone ({:g}°)", d.sun_cone_deg)));
   }
   SkyPath tr;
@@ -201,12 +212,17 @@ plot::Figure pass_figure(const PassPlotData& d) {
   sky.paths.push_back(bm);
   // (no break at north: the polar mapping is continuous across 0/360 deg azimuth)
   if (!d.az_deg.empty()) {
-    const auto imax = static_cast<std::size_t>(std::max_element(d.el_deg.begin(), d.el_deg.end()) - d.el_deg.begin());
-    sky.markers.push_back({d.az_deg.front(), std::max(d.el_deg.front(), 0.0), "start", track_c, 4, true});
-    sky.markers.push_back({d.az_deg[imax], d.el_deg[imax], fmt::format("max {:.1f}°", d.el_deg[imax]), track_c, 4, true});
-    sky.markers.push_back({d.az_deg.back(), std::max(d.el_deg.back(), 0.0), "end", track_c, 4, false});
+    const auto imax = static_cast<std::size_t>(std::max_element(d.el_deg.begin(), d.el_deg.end()) -
+                                               d.el_deg.begin());
+    sky.markers.push_back(
+        {d.az_deg.front(), std::max(d.el_deg.front(), 0.0), "start", track_c, 4, true});
+    sky.markers.push_back({d.az_deg[imax], d.el_deg[imax],
+                           fmt::format("max {:.1f}°", d.el_deg[imax]), track_c, 4, true});
+    sky.markers.push_back(
+        {d.az_deg.back(), std::max(d.el_deg.back(), 0.0), "end", track_c, 4, false});
   }
-  if (d.sun_up && d.sun_el_deg >= 0) sky.markers.push_back({d.sun_az_deg, d.sun_el_deg, "Sun", Color{0.85, 0.55, 0.0, 1}, 6, true});
+  if (d.sun_up && d.sun_el_deg >= 0)
+    sky.markers.push_back({d.sun_az_deg, d.sun_el_deg, "Sun", Color{0.85, 0.55, 0.0, 1}, 6, true});
   fig.add_cell(sky, 1, 1, 0, 0, 1, 1, 0.0, 0.38);
 
   for (int ax = 0; ax < 2; ++ax) {
@@ -237,8 +253,12 @@ plot::Figure pass_figure(const PassPlotData& d) {
       } else {
         // The rates are scaled to the data (a LEO pass turns at a fraction of the limit); the
         // limit is drawn when it is near that range, else named at the edge as off scale.
-        p.hlines.push_back({d.rate_limit_deg_s[ax], fmt::format("max rate +{:g}°/s", d.rate_limit_deg_s[ax]), kLimit, LineStyle::kDashed, false});
-        p.hlines.push_back({-d.rate_limit_deg_s[ax], fmt::format("max rate -{:g}°/s", d.rate_limit_deg_s[ax]), kLimit, LineStyle::kDashed, false});
+        p.hlines.push_back({d.rate_limit_deg_s[ax],
+                            fmt::format("max rate +{:g}°/s", d.rate_limit_deg_s[ax]), kLimit,
+                            LineStyle::kDashed, false});
+        p.hlines.push_back({-d.rate_limit_deg_s[ax],
+                            fmt::format("max rate -{:g}°/s", d.rate_limit_deg_s[ax]), kLimit,
+                            LineStyle::kDashed, false});
       }
       // One legend for the four axis panels (the same styles), under the figure's title.
       p.legend = Legend::kFigure;
@@ -248,14 +268,15 @@ plot::Figure pass_figure(const PassPlotData& d) {
   return fig;
 }
 
-plot::Figure budget_figure(const budget::Sample* s, std::size_t n, double theta_mec_deg, const std::string& title,
-                           double dp_km) {
+plot::Figure budget_figure(const budget::Sample* s, std::size_t n, double theta_mec_deg,
+                           const std::string& title, double dp_km) {
   using namespace plot;
   Figure fig;
   fig.width = 1300;
   fig.height = 560;
   fig.title = title;
-  std::vector<double> el(n), ref_az(n), proj_az_axis(n), proj_az_sky(n), ref_el(n), proj_el(n), clock(n), refr(n), rss(n);
+  std::vector<double> el(n), ref_az(n), proj_az_axis(n), proj_az_sky(n), ref_el(n), proj_el(n),
+      clock(n), refr(n), rss(n);
   for (std::size_t i = 0; i < n; ++i) {
     el[i] = s[i].el_deg;
     ref_az[i] = s[i].reference.az_deg;
@@ -268,8 +289,8 @@ plot::Figure budget_figure(const budget::Sample* s, std::size_t n, double theta_
     refr[i] = s[i].refraction_deg;
     rss[i] = s[i].rss_deg;
   }
-  auto series = [](std::string label, const std::vector<double>& x, const std::vector<double>& y, Color c, LineStyle st,
-                   double w) {
+  auto series = [](std::string label, const std::vector<double>& x, const std::vector<double>& y,
+                   Color c, LineStyle st, double w) {
     Series out;
     out.label = std::move(label);
     out.x = x;
@@ -292,7 +313,8 @@ plot::Figure budget_figure(const budget::Sample* s, std::size_t n, double theta_
     h_km /= static_cast<double>(n);
     for (double e_deg = 0; e_deg <= 89.95; e_deg += e_deg < 80 ? 0.5 : 0.05) {
       const double e = e_deg * kDegToRad;
-      const double d = std::sqrt((kR + h_km) * (kR + h_km) - kR * kR * std::cos(e) * std::cos(e)) - kR * std::sin(e);
+      const double d = std::sqrt((kR + h_km) * (kR + h_km) - kR * kR * std::cos(e) * std::cos(e)) -
+                       kR * std::sin(e);
       const budget::ReferenceFormula rf = budget::reference_formula(dp_km, d, d * std::sin(e));
       const budget::SkyError pe = budget::isotropic_rms(dp_km, d);
       m_el.push_back(e_deg);
@@ -308,14 +330,20 @@ plot::Figure budget_figure(const budget::Sample* s, std::size_t n, double theta_
   az.x = AxisSpec{"elevation (deg)", Scale::kLinear, 0.0, 90.0, std::nullopt};
   az.y.label = "azimuth error (deg)";
   az.y.scale = Scale::kLog;
-  az.series.push_back(series("reference formula atan(dP/x), on the axis", el, ref_az, palette(5), LineStyle::kSolid, 2.0));
-  az.series.push_back(series("projected dP, on the axis (sky / cos el)", el, proj_az_axis, palette(0), LineStyle::kSolid, 2.0));
-  az.series.push_back(series("projected dP, on the sky", el, proj_az_sky, palette(2), LineStyle::kDashed, 1.6));
+  az.series.push_back(series("reference formula atan(dP/x), on the axis", el, ref_az, palette(5),
+                             LineStyle::kSolid, 2.0));
+  az.series.push_back(series("projected dP, on the axis (sky / cos el)", el, proj_az_axis,
+                             palette(0), LineStyle::kSolid, 2.0));
+  az.series.push_back(
+      series("projected dP, on the sky", el, proj_az_sky, palette(2), LineStyle::kDashed, 1.6));
   if (!m_el.empty()) {
-    az.series.push_back(series(fmt::format("reference formula, {}", model), m_el, m_ref_az, palette(5), LineStyle::kDotted, 1.4));
-    az.series.push_back(series(fmt::format("projected, on the axis, {}", model), m_el, m_proj_az, palette(0), LineStyle::kDotted, 1.4));
+    az.series.push_back(series(fmt::format("reference formula, {}", model), m_el, m_ref_az,
+                               palette(5), LineStyle::kDotted, 1.4));
+    az.series.push_back(series(fmt::format("projected, on the axis, {}", model), m_el, m_proj_az,
+                               palette(0), LineStyle::kDotted, 1.4));
   }
-  az.hlines.push_back({theta_mec_deg, fmt::format("theta_mec {:g}°", theta_mec_deg), kBlack, LineStyle::kDotted});
+  az.hlines.push_back(
+      {theta_mec_deg, fmt::format("theta_mec {:g}°", theta_mec_deg), kBlack, LineStyle::kDotted});
   az.legend = Legend::kAuto;
   fig.add_cell(std::move(az), 1, 2, 0, 0);
 
@@ -324,25 +352,34 @@ plot::Figure budget_figure(const budget::Sample* s, std::size_t n, double theta_
   ev.x = AxisSpec{"elevation (deg)", Scale::kLinear, 0.0, 90.0, std::nullopt};
   ev.y.label = "elevation error (deg)";
   ev.y.min = 0.0;
-  ev.series.push_back(series("reference formula atan(dP/d)", el, ref_el, palette(5), LineStyle::kSolid, 2.0));
-  ev.series.push_back(series("projected dP (RMS)", el, proj_el, palette(0), LineStyle::kSolid, 2.0));
+  ev.series.push_back(
+      series("reference formula atan(dP/d)", el, ref_el, palette(5), LineStyle::kSolid, 2.0));
+  ev.series.push_back(
+      series("projected dP (RMS)", el, proj_el, palette(0), LineStyle::kSolid, 2.0));
   bool any_clock = false;
   for (double v : clock) any_clock = any_clock || v > 0;
-  if (any_clock) ev.series.push_back(series("clock (along track)", el, clock, palette(3), LineStyle::kSolid, 1.5));
+  if (any_clock)
+    ev.series.push_back(
+        series("clock (along track)", el, clock, palette(3), LineStyle::kSolid, 1.5));
   ev.series.push_back(series("refraction residual", el, refr, palette(6), LineStyle::kSolid, 1.5));
-  ev.series.push_back(series("total RSS (both axes, all terms)", el, rss, kBlack, LineStyle::kDashed, 1.6));
+  ev.series.push_back(
+      series("total RSS (both axes, all terms)", el, rss, kBlack, LineStyle::kDashed, 1.6));
   if (!m_el.empty()) {
-    ev.series.push_back(series(fmt::format("reference formula, {}", model), m_el, m_ref_el, palette(5), LineStyle::kDotted, 1.4));
-    ev.series.push_back(series(fmt::format("projected, {}", model), m_el, m_proj_el, palette(0), LineStyle::kDotted, 1.4));
+    ev.series.push_back(series(fmt::format("reference formula, {}", model), m_el, m_ref_el,
+                               palette(5), LineStyle::kDotted, 1.4));
+    ev.series.push_back(series(fmt::format("projected, {}", model), m_el, m_proj_el, palette(0),
+                               LineStyle::kDotted, 1.4));
   }
-  ev.hlines.push_back({theta_mec_deg, fmt::format("theta_mec {:g}°", theta_mec_deg), kBlack, LineStyle::kDotted});
+  ev.hlines.push_back(
+      {theta_mec_deg, fmt::format("theta_mec {:g}°", theta_mec_deg), kBlack, LineStyle::kDotted});
   ev.legend = Legend::kAuto;
   fig.add_cell(std::move(ev), 1, 2, 0, 1);
   return fig;
 }
 
-plot::Figure simulate_figure(const SimulationReport& rep, double microstep_deg, const std::string& title,
-                             std::size_t max_points, const plot::TimeZone& zone) {
+plot::Figure simulate_figure(const SimulationReport& rep, double microstep_deg,
+                             const std::string& title, std::size_t max_points,
+                             const plot::TimeZone& zone) {
   using namespace plot;
   Figure fig;
   fig.width = 1200;
@@ -353,8 +390,11 @@ plot::Figure simulate_figure(const SimulationReport& rep, double microstep_deg, 
   // the largest of every bucket (in time order), so the extremes survive; the worst sample is
   // kept in any case. The renderer draws these dense series as min..max envelopes.
   const std::size_t half = std::max<std::size_t>(max_points / 2, 1);
-  const std::size_t stride = max_points > 0 && s.size() > max_points ? (s.size() + half - 1) / half : 1;
-  const auto secs = [&](Instant t) { return static_cast<double>(t.utc_us - rep.eval_start.utc_us) * 1e-6; };
+  const std::size_t stride = max_points > 0 && s.size() > max_points ? (s.size() + half - 1) / half
+                                                                     : 1;
+  const auto secs = [&](Instant t) {
+    return static_cast<double>(t.utc_us - rep.eval_start.utc_us) * 1e-6;
+  };
   struct Out {
     std::vector<double> t, v;
   };
@@ -392,7 +432,8 @@ plot::Figure simulate_figure(const SimulationReport& rep, double microstep_deg, 
     bands.push_back(XBand{secs(k.start), secs(k.end), Color{0.95, 0.60, 0.10, 0.25},
                           bands.empty() ? "keyhole (plan)" : ""});
   }
-  auto line = [](std::string label, const std::vector<double>& x, const std::vector<double>& y, Color c, double w) {
+  auto line = [](std::string label, const std::vector<double>& x, const std::vector<double>& y,
+                 Color c, double w) {
     Series out;
     out.label = std::move(label);
     out.x = x;
@@ -404,16 +445,20 @@ plot::Figure simulate_figure(const SimulationReport& rep, double microstep_deg, 
   };
   const double t_end = secs(rep.eval_end);
   XyPanel tot;
-  tot.title = fmt::format("Beam vs satellite: max {:.4f} deg, RMS {:.4f} deg (outside keyholes {:.4f} / {:.4f})",
-                          rep.total.max_deg, rep.total.rms_deg, rep.outside_keyhole.max_deg, rep.outside_keyhole.rms_deg);
+  tot.title = fmt::format(
+      "Beam vs satellite: max {:.4f} deg, RMS {:.4f} deg (outside keyholes {:.4f} / {:.4f})",
+      rep.total.max_deg, rep.total.rms_deg, rep.outside_keyhole.max_deg,
+      rep.outside_keyhole.rms_deg);
   tot.x = AxisSpec{"", Scale::kLinear, 0.0, t_end, TimeAxis{rep.eval_start.utc_us, zone}};
   tot.y = AxisSpec{"pointing error (deg)", Scale::kLinear, 0.0, std::nullopt, std::nullopt};
   tot.series.push_back(line("total separation", sep.t, sep.v, palette(0), 1.0));
   if (rep.beam_half_angle_deg > 0) {
-    tot.hlines.push_back(HLine{rep.beam_half_angle_deg, fmt::format("beam half-angle {:.3f}", rep.beam_half_angle_deg)});
+    tot.hlines.push_back(HLine{rep.beam_half_angle_deg,
+                               fmt::format("beam half-angle {:.3f}", rep.beam_half_angle_deg)});
   }
   if (microstep_deg > 0) {
-    tot.hlines.push_back(HLine{microstep_deg, fmt::format("1 microstep {:.5f}", microstep_deg), kGrey, LineStyle::kDotted});
+    tot.hlines.push_back(HLine{microstep_deg, fmt::format("1 microstep {:.5f}", microstep_deg),
+                               kGrey, LineStyle::kDotted});
   }
   tot.xbands = bands;
   tot.legend = Legend::kAuto;
@@ -452,7 +497,8 @@ struct AgeAxes {
 
 // One x and one y range for the four panels (so they compare at a glance): whole decades
 // around the shown data, y from 1 m at the least (SGP4 agrees with itself to ~mm near zero age).
-AgeAxes age_axes(const std::vector<AgePair>& pairs, const std::vector<AgeBin>& bins, std::size_t stride, std::size_t min_count) {
+AgeAxes age_axes(const std::vector<AgePair>& pairs, const std::vector<AgeBin>& bins,
+                 std::size_t stride, std::size_t min_count) {
   constexpr double kMinKm = 1e-3, kMinH = 1e-2;
   AgeAxes r;
   const auto widen = [](double& lo, double& hi, double v, double floor_v) {
@@ -462,7 +508,8 @@ AgeAxes age_axes(const std::vector<AgePair>& pairs, const std::vector<AgeBin>& b
   };
   for (std::size_t i = 0; i < pairs.size(); i += stride) {
     widen(r.x_lo, r.x_hi, std::fabs(pairs[i].age_h), kMinH);
-    for (const AgePart& part : kAgeParts) widen(r.y_lo, r.y_hi, std::fabs(pairs[i].*part.value), kMinKm);
+    for (const AgePart& part : kAgeParts)
+      widen(r.y_lo, r.y_hi, std::fabs(pairs[i].*part.value), kMinKm);
   }
   for (const AgeBin& b : bins) {
     if (b.count < min_count) continue;
@@ -486,7 +533,8 @@ AgeAxes age_axes(const std::vector<AgePair>& pairs, const std::vector<AgeBin>& b
   return r;
 }
 
-plot::Series age_series(std::string label, std::vector<double> x, std::vector<double> y, plot::Color c, plot::LineStyle st, double w) {
+plot::Series age_series(std::string label, std::vector<double> x, std::vector<double> y,
+                        plot::Color c, plot::LineStyle st, double w) {
   plot::Series out;
   out.label = std::move(label);
   out.x = std::move(x);
@@ -514,7 +562,8 @@ void sort_by_age(std::vector<double>& x, std::vector<double>& a, std::vector<dou
 }
 
 // The bin curves of a part, forward and backward, in order of |age|.
-void add_bin_curves(plot::XyPanel& p, const std::vector<AgeBin>& bins, const AgePart& part, std::size_t min_count) {
+void add_bin_curves(plot::XyPanel& p, const std::vector<AgeBin>& bins, const AgePart& part,
+                    std::size_t min_count) {
   using namespace plot;
   const Color fwd_line = palette(0), back_line = palette(5);
   std::vector<double> fx, fm, f90, bx, bm, b90;
@@ -534,11 +583,14 @@ void add_bin_curves(plot::XyPanel& p, const std::vector<AgeBin>& bins, const Age
 
 // The pairs of a part as dots: every stride-th pair, forward and backward propagation told
 // apart by colour.
-void add_pair_dots(plot::XyPanel& p, const std::vector<AgePair>& pairs, const AgePart& part, std::size_t stride) {
+void add_pair_dots(plot::XyPanel& p, const std::vector<AgePair>& pairs, const AgePart& part,
+                   std::size_t stride) {
   using namespace plot;
-  const Color fwd_dot{palette(4).r, palette(4).g, palette(4).b, 0.30}, back_dot{palette(1).r, palette(1).g, palette(1).b, 0.30};
-  Series fwd = age_series(fmt::format("pair, propagated forward ({} shown of {})", (pairs.size() + stride - 1) / stride, pairs.size()), {}, {},
-                          fwd_dot, LineStyle::kSolid, 0);
+  const Color fwd_dot{palette(4).r, palette(4).g, palette(4).b, 0.30},
+      back_dot{palette(1).r, palette(1).g, palette(1).b, 0.30};
+  Series fwd = age_series(fmt::format("pair, propagated forward ({} shown of {})",
+                                      (pairs.size() + stride - 1) / stride, pairs.size()),
+                          {}, {}, fwd_dot, LineStyle::kSolid, 0);
   Series back = age_series("pair, propagated backward", {}, {}, back_dot, LineStyle::kSolid, 0);
   fwd.marker_radius = back.marker_radius = 1.3;
   for (std::size_t i = 0; i < pairs.size(); i += stride) {
@@ -552,14 +604,17 @@ void add_pair_dots(plot::XyPanel& p, const std::vector<AgePair>& pairs, const Ag
 
 }  // namespace
 
-plot::Figure tle_age_figure(const std::vector<AgePair>& pairs, const std::vector<AgeBin>& bins, const DpAgeModel& model,
-                            const std::string& title, std::size_t max_points, std::size_t min_count) {
+plot::Figure tle_age_figure(const std::vector<AgePair>& pairs, const std::vector<AgeBin>& bins,
+                            const DpAgeModel& model, const std::string& title,
+                            std::size_t max_points, std::size_t min_count) {
   using namespace plot;
   Figure fig;
   fig.width = 1200;
   fig.height = 760;
   fig.title = title;
-  const std::size_t stride = max_points > 0 && pairs.size() > max_points ? (pairs.size() + max_points - 1) / max_points : 1;
+  const std::size_t stride = max_points > 0 && pairs.size() > max_points
+                                 ? (pairs.size() + max_points - 1) / max_points
+                                 : 1;
   const AgeAxes ax = age_axes(pairs, bins, stride, min_count);
   const bool fitted = model.bins >= 2;
   for (int k = 0; k < 4; ++k) {
@@ -577,8 +632,9 @@ plot::Figure tle_age_figure(const std::vector<AgePair>& pairs, const std::vector
         mx.push_back(a);
         my.push_back(model.at(a));
       }
-      p.series.push_back(age_series(fmt::format("fit dP = {:.3f} + {:.3g} |age|^{:.2f} km", model.dp0_km, model.k_km, model.p), mx, my, kBlack,
-                                    LineStyle::kSolid, 2.0));
+      p.series.push_back(age_series(fmt::format("fit dP = {:.3f} + {:.3g} |age|^{:.2f} km",
+                                                model.dp0_km, model.k_km, model.p),
+                                    mx, my, kBlack, LineStyle::kSolid, 2.0));
     }
     // One legend for the four panels (the same colours and styles), under the figure's title:
     // the dots fill the plot areas, no place inside is free.

@@ -9,10 +9,12 @@
 
 namespace lazo::app {
 
-MountConfig rotator_mount(const host::RotatorLimits& l, double rate_deg_s, double accel_deg_s2, double time_scale) {
+MountConfig rotator_mount(const host::RotatorLimits& l, double rate_deg_s, double accel_deg_s2,
+                          double time_scale) {
   MountConfig m{};
   m.type = l.max_el_deg > 90.0 ? MountType::kAzElFlip : MountType::kAzEl;
-  const double lim[2][2] = {{l.min_az_deg, l.max_az_deg}, {l.min_el_deg, std::min(l.max_el_deg, 180.0)}};
+  const double lim[2][2] = {{l.min_az_deg, l.max_az_deg},
+                            {l.min_el_deg, std::min(l.max_el_deg, 180.0)}};
   for (int ax = 0; ax < 2; ++ax) {
     AxisConfig& c = m.axis[ax];
     c.full_steps_per_rev = 360000;
@@ -60,7 +62,8 @@ void plan_rotator_pass(const RotatorPass& p, const MountConfig& mount, RotatorPl
       t0 = crossing(sky, p.pass.aos.t, p.pass.tca.t, el);
       if (p.track_end >= p.pass.los.t) t1 = crossing(sky, p.pass.tca.t, p.pass.los.t, el);
     }
-    if (!(t0 + 2 * kMicrosPerSecond < t1)) throw host::InputError(fmt::format("the pass is above {} deg for less than 2 s", el));
+    if (!(t0 + 2 * kMicrosPerSecond < t1))
+      throw host::InputError(fmt::format("the pass is above {} deg for less than 2 s", el));
     rq.track_start = t0;
     rq.track_end = t1;
   };
@@ -72,19 +75,21 @@ void plan_rotator_pass(const RotatorPass& p, const MountConfig& mount, RotatorPl
   rq.safety.dut1_s = sky.dut1_s;
   rq.safety.sun_exclusion_deg = 0;  // a radio rotator: no emission windows to guard
   rq.settings.compensate_backlash = false;
-  const Result<PlanResult, PlanError> res = plan_pass_growing(rq, 4096, 40, &out->storage, [&](const PlanError& err) {
-    if (err.code != PlanErrorCode::kPositionLimit || err.axis != 1 || !(start_el < p.threshold_deg + 5.0) ||
-        !(start_el + 0.25 < p.pass.tca.el_geometric_deg))
-      return false;
-    span_for(start_el += 0.25);
-    return true;
-  });
+  const Result<PlanResult, PlanError> res =
+      plan_pass_growing(rq, 4096, 40, &out->storage, [&](const PlanError& err) {
+        if (err.code != PlanErrorCode::kPositionLimit || err.axis != 1 ||
+            !(start_el < p.threshold_deg + 5.0) || !(start_el + 0.25 < p.pass.tca.el_geometric_deg))
+          return false;
+        span_for(start_el += 0.25);
+        return true;
+      });
   rq.track = TrackFunction{};  // fn ends here
   if (!res.has_value()) {
     char text[400];
     describe(res.error(), text, sizeof text);
-    throw host::InputError(fmt::format("cannot plan this pass for {} (az {}..{}, el {}..{}): {}", p.rotator, lim.min_az_deg, lim.max_az_deg,
-                                       lim.min_el_deg, lim.max_el_deg, text));
+    throw host::InputError(fmt::format("cannot plan this pass for {} (az {}..{}, el {}..{}): {}",
+                                       p.rotator, lim.min_az_deg, lim.max_az_deg, lim.min_el_deg,
+                                       lim.max_el_deg, text));
   }
   out->plan = *res;
   out->mount_model = *MountModel::create(rq.mount, rq.station_lat_deg);

@@ -8,8 +8,8 @@
 
 #include "lazo/host/io/errors.hpp"
 #include "lazo/mount/mount.hpp"
-#include "lazo/wire/plan_format.hpp"
 #include "lazo/sky/refraction.hpp"
+#include "lazo/wire/plan_format.hpp"
 
 namespace lazo::host {
 namespace {
@@ -23,7 +23,8 @@ struct Sky {
   double dut1_s;
   RefractionSettings refraction;
   Vec3 direction(Instant t, Vec3 r_teme) const {
-    return sky_direction(frame, earth_rotation_at(t, dut1_s), StateVector{r_teme, {}}, refraction).unit;
+    return sky_direction(frame, earth_rotation_at(t, dut1_s), StateVector{r_teme, {}}, refraction)
+        .unit;
   }
 };
 
@@ -101,8 +102,8 @@ bool in_keyhole(const std::vector<KeyholeInterval>& keyholes, Instant t) {
 // Keyhole intervals on the direct track (10 ms grid): where it needs more than 0.95 x the axis
 // rate or 0.9 x the acceleration, widened by the time to stop from full rate (the planner's
 // replacement starts before).
-std::vector<KeyholeInterval> find_keyholes(const Directions& dir, const MountModel& nominal, const MountConfig& mount, Instant span0,
-                                           Instant span1) {
+std::vector<KeyholeInterval> find_keyholes(const Directions& dir, const MountModel& nominal,
+                                           const MountConfig& mount, Instant span0, Instant span1) {
   constexpr std::int64_t kGrid = 10'000;
   const double dt = 1e-2;
   std::vector<double> a0, a1;
@@ -149,7 +150,8 @@ std::vector<KeyholeInterval> find_keyholes(const Directions& dir, const MountMod
     }
   }
   if (open) keyholes.push_back(cur);
-  const auto widen = static_cast<std::int64_t>(std::max(vmax[0] / amax[0], vmax[1] / amax[1]) * 1e6);
+  const auto widen = static_cast<std::int64_t>(std::max(vmax[0] / amax[0], vmax[1] / amax[1]) *
+                                               1e6);
   for (KeyholeInterval& k : keyholes) {
     k.start = k.start - widen;
     k.end = k.end + widen;
@@ -159,15 +161,18 @@ std::vector<KeyholeInterval> find_keyholes(const Directions& dir, const MountMod
 
 // The board clock at which the executor starts: time to pre-position from home at 0.8 x the
 // axis limits before the first keyframe, and 5 s more.
-std::int64_t executor_start_us(const PlanView& plan, const std::int32_t home[2], std::int64_t plan_bias_us) {
+std::int64_t executor_start_us(const PlanView& plan, const std::int32_t home[2],
+                               std::int64_t plan_bias_us) {
   const MountConfig& mount = plan.header.mount;
   const Keyframe* kf = plan.keyframes;
   double prepos_s = 0;
   for (int ax = 0; ax < 2; ++ax) {
     const double k = usteps_per_deg(mount.axis[ax]);
-    const double v = 0.8 * mount.axis[ax].max_rate_deg_s * k, a = 0.8 * mount.axis[ax].max_accel_deg_s2 * k;
+    const double v = 0.8 * mount.axis[ax].max_rate_deg_s * k,
+                 a = 0.8 * mount.axis[ax].max_accel_deg_s2 * k;
     const double d = std::fabs(static_cast<double>(kf[0].pos_usteps[ax] - home[ax]));
-    prepos_s = std::max(prepos_s, d / v + 2 * v / a + std::fabs(static_cast<double>(kf[0].rate_usteps_s[ax])) / a);
+    prepos_s = std::max(prepos_s, d / v + 2 * v / a +
+                                      std::fabs(static_cast<double>(kf[0].rate_usteps_s[ax])) / a);
   }
   return (kf[0].t_us - plan_bias_us) - static_cast<std::int64_t>((prepos_s + 5.0) * 1e6);
 }
@@ -177,8 +182,12 @@ struct BoardClock {
   Instant start;
   double rate_factor;
   double bias_us;
-  [[nodiscard]] double at(Instant t) const { return static_cast<double>(t - start) * rate_factor + bias_us; }
-  [[nodiscard]] Instant true_at(double c) const { return start + std::llround((c - bias_us) / rate_factor); }
+  [[nodiscard]] double at(Instant t) const {
+    return static_cast<double>(t - start) * rate_factor + bias_us;
+  }
+  [[nodiscard]] Instant true_at(double c) const {
+    return start + std::llround((c - bias_us) / rate_factor);
+  }
 };
 
 // The motors' step counts and the axes behind them through the backlash dead band.
@@ -208,11 +217,14 @@ struct Beams {
 // element set has no direction there.
 bool beams_at(const Chain& c, Instant t, std::int64_t p_us, const Motors& mo, Beams* b) {
   const PlanHeader& h = c.plan.header;
-  if (!c.dir.of_plan(t, &b->u_plan_true) || !c.dir.of_plan(h.start + p_us, &b->u_plan_board)) return false;
+  if (!c.dir.of_plan(t, &b->u_plan_true) || !c.dir.of_plan(h.start + p_us, &b->u_plan_board))
+    return false;
   auto deg_of = [&](int ax, double usteps) { return deg_from_usteps(h.mount.axis[ax], usteps); };
-  const double kp0 = interpolate_axis(c.plan, 0, p_us).pos_usteps, kp1 = interpolate_axis(c.plan, 1, p_us).pos_usteps;
+  const double kp0 = interpolate_axis(c.plan, 0, p_us).pos_usteps,
+               kp1 = interpolate_axis(c.plan, 1, p_us).pos_usteps;
   b->b_interp = c.nominal.forward(deg_of(0, kp0), deg_of(1, kp1));
-  b->b_quant = c.nominal.forward(deg_of(0, static_cast<double>(mo.count[0])), deg_of(1, static_cast<double>(mo.count[1])));
+  b->b_quant = c.nominal.forward(deg_of(0, static_cast<double>(mo.count[0])),
+                                 deg_of(1, static_cast<double>(mo.count[1])));
   const double ax0 = deg_of(0, mo.play[0].axis), ax1 = deg_of(1, mo.play[1].axis);
   b->b_back = c.nominal.forward(ax0, ax1);
   b->beam = c.physical.forward(ax0, ax1);
@@ -250,7 +262,8 @@ struct Measured {
   std::vector<double> contrib[kContributionCount];
   double best_el = -90;
 
-  void add(const SimulationSample& s, double mech_interp_deg, bool keep_samples, SimulationReport* rep) {
+  void add(const SimulationSample& s, double mech_interp_deg, bool keep_samples,
+           SimulationReport* rep) {
     if (total.empty()) rep->eval_start = s.t;
     rep->eval_end = s.t;
     if (s.true_el_deg > best_el) {
@@ -275,16 +288,19 @@ struct Measured {
 // The simulation loop in true time: the executor runs to the board's clock at each instant;
 // inside the keyframes' span, where the truth is above min_el, in an emission window and one
 // step after the previous instant, the sample is measured.
-Measured run_in_true_time(const Chain& c, const SimulationSettings& st, const BoardClock& clock, Executor& ex, Motors& mo, Instant t_end,
-                          bool keep_samples, SimulationReport* rep) {
+Measured run_in_true_time(const Chain& c, const SimulationSettings& st, const BoardClock& clock,
+                          Executor& ex, Motors& mo, Instant t_end, bool keep_samples,
+                          SimulationReport* rep) {
   const PlanHeader& h = c.plan.header;
   const std::int64_t plan_bias_us = std::llround(h.time_bias_s * 1e6);
-  const Instant span0 = h.start + c.plan.keyframes[0].t_us, span1 = h.start + c.plan.keyframes[c.plan.keyframe_count - 1].t_us;
+  const Instant span0 = h.start + c.plan.keyframes[0].t_us,
+                span1 = h.start + c.plan.keyframes[c.plan.keyframe_count - 1].t_us;
   Measured v;
   bool have_prev = false;
   Vec3 u_prev{};
   Instant t_prev{};
-  for (Instant t = clock.true_at(static_cast<double>(rep->executor_start_us)); t <= t_end; t = t + st.step_us) {
+  for (Instant t = clock.true_at(static_cast<double>(rep->executor_start_us)); t <= t_end;
+       t = t + st.step_us) {
     const auto c_us = static_cast<std::int64_t>(std::floor(clock.at(t)));
     StepEvent ev{};
     while (ex.next(c_us + 1, &ev)) mo.step(ev);
@@ -313,18 +329,21 @@ Measured run_in_true_time(const Chain& c, const SimulationSettings& st, const Bo
 
 // The budget over the evaluated interval (1 s samples) and the numbers comparable with the
 // measurement.
-void add_budget(const sgp4::Propagator& plan_sat, const StationFrame& frame, double dut1_s, const SimulationSettings& st,
-                SimulationReport* rep) {
+void add_budget(const sgp4::Propagator& plan_sat, const StationFrame& frame, double dut1_s,
+                const SimulationSettings& st, SimulationReport* rep) {
   const std::size_t nb = budget::sample_count(rep->eval_start, rep->eval_end, kMicrosPerSecond);
   std::vector<budget::Sample> bs(nb + 1);
-  const auto br = budget::evaluate_pass(plan_sat, frame, dut1_s, rep->eval_start, rep->eval_end, kMicrosPerSecond, rep->tca, st.budget,
-                                        bs.data(), bs.size());
+  const auto br = budget::evaluate_pass(plan_sat, frame, dut1_s, rep->eval_start, rep->eval_end,
+                                        kMicrosPerSecond, rep->tca, st.budget, bs.data(),
+                                        bs.size());
   if (!br) throw InputError(fmt::format("budget: {}", budget::to_string(br.error())));
   rep->budget = *br;
   double m2 = 0, p2 = 0;
   for (std::size_t i = 0; i < br->count; ++i) {
-    m2 += bs[i].mech_rms.az_sky_deg * bs[i].mech_rms.az_sky_deg + bs[i].mech_rms.el_deg * bs[i].mech_rms.el_deg;
-    p2 += bs[i].position.az_sky_deg * bs[i].position.az_sky_deg + bs[i].position.el_deg * bs[i].position.el_deg;
+    m2 += bs[i].mech_rms.az_sky_deg * bs[i].mech_rms.az_sky_deg +
+          bs[i].mech_rms.el_deg * bs[i].mech_rms.el_deg;
+    p2 += bs[i].position.az_sky_deg * bs[i].position.az_sky_deg +
+          bs[i].position.el_deg * bs[i].position.el_deg;
     rep->budget_clock_max_deg = std::max(rep->budget_clock_max_deg, bs[i].clock_deg);
   }
   const auto nbd = static_cast<double>(std::max<std::size_t>(br->count, 1));
@@ -336,7 +355,8 @@ void add_budget(const sgp4::Propagator& plan_sat, const StationFrame& frame, dou
 
 void add_statistics(Measured& v, const SimulationSettings& st, SimulationReport* rep) {
   const double dt_s = static_cast<double>(st.step_us) * 1e-6;
-  rep->beam_half_angle_deg = st.beam_half_angle_deg > 0 ? st.beam_half_angle_deg : rep->budget.max_beam_full_angle_deg / 2;
+  rep->beam_half_angle_deg = st.beam_half_angle_deg > 0 ? st.beam_half_angle_deg
+                                                        : rep->budget.max_beam_full_angle_deg / 2;
   std::size_t inside = 0;
   for (double x : v.total) inside += x <= rep->beam_half_angle_deg;
   rep->time_inside_beam_s = static_cast<double>(inside) * dt_s;
@@ -348,7 +368,9 @@ void add_statistics(Measured& v, const SimulationSettings& st, SimulationReport*
   rep->el = stats_of(v.el);
   for (int k = 0; k < kContributionCount; ++k) rep->contrib[k] = stats_of(v.contrib[k]);
   rep->measured_mech_interp_rms_deg = stats_of(v.mech_interp).rms_deg;
-  rep->mech_ratio = rep->budget_mech_interp_rms_deg > 0 ? rep->measured_mech_interp_rms_deg / rep->budget_mech_interp_rms_deg : 0;
+  rep->mech_ratio = rep->budget_mech_interp_rms_deg > 0
+                        ? rep->measured_mech_interp_rms_deg / rep->budget_mech_interp_rms_deg
+                        : 0;
 }
 
 // The worst moment and why: its largest contribution.
@@ -367,8 +389,9 @@ void explain_worst(SimulationReport* rep) {
       "the axis lags the motor inside the backlash dead band",
       "the mount's alignment differs from the one planned for",
   };
-  rep->worst_reason = fmt::format("{}{}: {:.5f} deg of {:.5f} deg; {}", w.keyhole ? "keyhole; largest term " : "", to_string(rep->worst_cause),
-                                  w.contrib_deg[big], w.sep_deg, kWhy[big]);
+  rep->worst_reason =
+      fmt::format("{}{}: {:.5f} deg of {:.5f} deg; {}", w.keyhole ? "keyhole; largest term " : "",
+                  to_string(rep->worst_cause), w.contrib_deg[big], w.sep_deg, kWhy[big]);
 }
 
 }  // namespace
@@ -385,10 +408,12 @@ const char* to_string(Contribution c) {
   return "?";
 }
 
-SimulationReport simulate_plan(const PlanView& plan, const sgp4::Propagator& plan_sat, const TruthFunction& truth,
-                               const SimulationSettings& st, bool keep_samples) {
+SimulationReport simulate_plan(const PlanView& plan, const sgp4::Propagator& plan_sat,
+                               const TruthFunction& truth, const SimulationSettings& st,
+                               bool keep_samples) {
   if (plan.keyframe_count < 2) throw InputError("the plan has fewer than 2 keyframes");
-  if (st.step_us < 1 || st.step_us > 1'000'000) throw InputError(fmt::format("simulation step {} us is outside 1..1000000", st.step_us));
+  if (st.step_us < 1 || st.step_us > 1'000'000)
+    throw InputError(fmt::format("simulation step {} us is outside 1..1000000", st.step_us));
   const PlanHeader& h = plan.header;
   const auto frame = make_station_frame(h.station);
   if (!frame) throw InputError("the plan's station is not valid");
@@ -397,7 +422,9 @@ SimulationReport simulate_plan(const PlanView& plan, const sgp4::Propagator& pla
   if (!nominal) throw InputError("the plan's mount is not valid");
   const MountConfig phys_cfg = physical_mount(h.mount, st);
   const auto physical = MountModel::create(phys_cfg, h.station.lat_deg);
-  if (!physical) throw InputError("the simulated mount (plan's mount with the given backlash/alignment errors) is not valid");
+  if (!physical)
+    throw InputError(
+        "the simulated mount (plan's mount with the given backlash/alignment errors) is not valid");
 
   SimulationReport rep;
   rep.plan_start = h.start;
@@ -409,25 +436,32 @@ SimulationReport simulate_plan(const PlanView& plan, const sgp4::Propagator& pla
   const std::int32_t home[2] = {home_usteps(h.mount.axis[0]), home_usteps(h.mount.axis[1])};
   rep.executor_start_us = executor_start_us(plan, home, std::llround(h.time_bias_s * 1e6));
   auto ex = Executor::create(plan, home, rep.executor_start_us, st.executor);
-  if (!ex) throw InputError(fmt::format("the executor refuses the plan: {}", to_string(ex.error().code)));
+  if (!ex)
+    throw InputError(fmt::format("the executor refuses the plan: {}", to_string(ex.error().code)));
   Motors mo{{home[0], home[1]}, {}};
   for (int ax = 0; ax < 2; ++ax) {
     mo.play[ax].band = phys_cfg.axis[ax].backlash_deg * usteps_per_deg(phys_cfg.axis[ax]);
     mo.play[ax].axis = static_cast<double>(mo.count[ax]);
   }
 
-  const BoardClock clock{h.start, 1.0 + st.clock_ppm * 1e-6, static_cast<double>(std::llround(st.time_bias_s * 1e6))};
+  const BoardClock clock{h.start, 1.0 + st.clock_ppm * 1e-6,
+                         static_cast<double>(std::llround(st.time_bias_s * 1e6))};
   const Instant t_end = std::max(clock.true_at(static_cast<double>(ex->end_time_us())), span1);
-  Measured v = run_in_true_time(Chain{plan, dir, *nominal, *physical}, st, clock, *ex, mo, t_end, keep_samples, &rep);
+  Measured v = run_in_true_time(Chain{plan, dir, *nominal, *physical}, st, clock, *ex, mo, t_end,
+                                keep_samples, &rep);
   // Drain the executor (its status covers the whole plan).
   StepEvent ev{};
   while (ex->next(ex->end_time_us() + 1, &ev)) mo.count[ev.axis] += ev.dir;
   rep.executor = ex->status();
   rep.steps[0] = rep.executor.axis[0].steps;
   rep.steps[1] = rep.executor.axis[1].steps;
-  if (v.total.empty()) throw InputError("no instant of the plan has the satellite above the minimum elevation (nothing to compare)");
+  if (v.total.empty())
+    throw InputError(
+        "no instant of the plan has the satellite above the minimum elevation (nothing to "
+        "compare)");
   rep.max_el_deg = v.best_el;
-  rep.time_evaluated_s = static_cast<double>(v.total.size()) * (static_cast<double>(st.step_us) * 1e-6);
+  rep.time_evaluated_s = static_cast<double>(v.total.size()) *
+                         (static_cast<double>(st.step_us) * 1e-6);
 
   add_budget(plan_sat, *frame, h.dut1_s, st, &rep);
   add_statistics(v, st, &rep);

@@ -9,8 +9,8 @@ namespace lazo::app {
 bool SkyTrack::direction(Instant t, SkyDirection* out) const {
   sgp4::StateTeme st{};
   if (prop->propagate_at(t, &st) != sgp4::Status::kOk) return false;
-  *out = sky_direction(frame, earth_rotation_at(t, dut1_s), StateVector{vec3_from(st.r_km), vec3_from(st.v_km_s)},
-                       refraction);
+  *out = sky_direction(frame, earth_rotation_at(t, dut1_s),
+                       StateVector{vec3_from(st.r_km), vec3_from(st.v_km_s)}, refraction);
   return true;
 }
 
@@ -44,17 +44,19 @@ Instant crossing(const SkyTrack& sky, Instant lo, Instant hi, double el_deg) {
   return lo_below ? hi : lo;
 }
 
-Result<PlanResult, PlanError> plan_pass_growing(PlanRequest& rq, std::size_t kf_cap, int attempts, PlanStorage* st,
-                                                const std::function<bool(const PlanError&)>& retry) {
+Result<PlanResult, PlanError> plan_pass_growing(
+    PlanRequest& rq, std::size_t kf_cap, int attempts, PlanStorage* st,
+    const std::function<bool(const PlanError&)>& retry) {
   std::size_t win_cap = 64;
-  std::size_t scratch_cap = plan_scratch_count(rq.track_start, rq.track_end, rq.settings.grid_step_us) + 20000;
+  std::size_t scratch_cap =
+      plan_scratch_count(rq.track_start, rq.track_end, rq.settings.grid_step_us) + 20000;
   Result<PlanResult, PlanError> res = fail(PlanError{});
   for (int attempt = 0; attempt < attempts; ++attempt) {
     st->kf.resize(kf_cap);
     st->win.resize(win_cap);
     st->scratch.resize(scratch_cap);
-    res = plan_pass(rq, PlanBuffers{st->kf.data(), st->kf.size(), st->win.data(), st->win.size(), st->scratch.data(),
-                                    st->scratch.size()});
+    res = plan_pass(rq, PlanBuffers{st->kf.data(), st->kf.size(), st->win.data(), st->win.size(),
+                                    st->scratch.data(), st->scratch.size()});
     if (res.has_value()) break;
     const PlanError& err = res.error();
     if (err.code == PlanErrorCode::kKeyframeCapacity) kf_cap = err.needed + 16;

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <optional>
 
-#include "lazo/sky/frames.hpp"
 #include "lazo/host/io/ephemeris.hpp"
 #include "lazo/sgp4/sgp4.hpp"
+#include "lazo/sky/frames.hpp"
 
 namespace lazo::host {
 namespace {
@@ -25,7 +25,8 @@ Vec3 unit(Vec3 v) { return (1.0 / norm(v)) * v; }
 
 }  // namespace
 
-std::vector<AgePair> age_pairs(const std::vector<const ElementSet*>& history, double max_age_h, std::size_t* failed) {
+std::vector<AgePair> age_pairs(const std::vector<const ElementSet*>& history, double max_age_h,
+                               std::size_t* failed) {
   struct Prepared {
     const ElementSet* e;
     std::optional<sgp4::Propagator> p;
@@ -61,14 +62,16 @@ std::vector<AgePair> age_pairs(const std::vector<const ElementSet*>& history, do
       const Vec3 r = unit(b.at_epoch.r_km);
       const Vec3 hh = unit(cross(b.at_epoch.r_km, b.at_epoch.v_km_s));
       const Vec3 al = cross(hh, r);
-      out.push_back(AgePair{a.e->epoch, b.e->epoch, static_cast<double>(d) / 3.6e9, dot(diff, r), dot(diff, al), dot(diff, hh), norm(diff)});
+      out.push_back(AgePair{a.e->epoch, b.e->epoch, static_cast<double>(d) / 3.6e9, dot(diff, r),
+                            dot(diff, al), dot(diff, hh), norm(diff)});
     }
   }
   if (failed != nullptr) *failed = bad;
   return out;
 }
 
-std::vector<AgePair> truth_pairs(const std::vector<const ElementSet*>& history, const EphemerisInterpolator& truth, Instant from, Instant to,
+std::vector<AgePair> truth_pairs(const std::vector<const ElementSet*>& history,
+                                 const EphemerisInterpolator& truth, Instant from, Instant to,
                                  std::int64_t step_us, double max_age_h, std::size_t* failed) {
   std::vector<AgePair> out;
   std::size_t bad = 0;
@@ -96,7 +99,8 @@ std::vector<AgePair> truth_pairs(const std::vector<const ElementSet*>& history, 
       const Vec3 r = unit(tr.r_km);
       const Vec3 hh = unit(cross(tr.r_km, tr.v_km_s));
       const Vec3 al = cross(hh, r);
-      out.push_back(AgePair{e->epoch, t, static_cast<double>(d) / 3.6e9, dot(diff, r), dot(diff, al), dot(diff, hh), norm(diff)});
+      out.push_back(AgePair{e->epoch, t, static_cast<double>(d) / 3.6e9, dot(diff, r),
+                            dot(diff, al), dot(diff, hh), norm(diff)});
     }
   }
   if (failed != nullptr) *failed = bad;
@@ -104,7 +108,8 @@ std::vector<AgePair> truth_pairs(const std::vector<const ElementSet*>& history, 
 }
 
 std::vector<double> default_age_edges_h() {
-  return {-168, -72, -48, -24, -12, -6, -3, -1, 0, 1, 3, 5, 7, 12, 24, 36, 44, 48, 72, 120, 168, 240, 336, 504, 720};
+  return {-168, -72, -48, -24, -12, -6, -3,  -1,  0,   1,   3,   5,  7,
+          12,   24,  36,  44,  48,  72, 120, 168, 240, 336, 504, 720};
 }
 
 std::vector<AgeBin> age_bins(const std::vector<AgePair>& pairs, const std::vector<double>& edges) {
@@ -119,9 +124,10 @@ std::vector<AgeBin> age_bins(const std::vector<AgePair>& pairs, const std::vecto
       crs.push_back(std::fabs(p.cross_km));
       age.push_back(p.age_h);
     }
-    AgeBin b{edges[k], edges[k + 1], tot.size(), quantile(age, 0.5), quantile(tot, 0.5), quantile(tot, 0.68), quantile(tot, 0.95),
-             quantile(rad, 0.5), quantile(alo, 0.5), quantile(crs, 0.5), quantile(tot, 0.9), quantile(rad, 0.9), quantile(alo, 0.9),
-             quantile(crs, 0.9)};
+    AgeBin b{edges[k],           edges[k + 1],        tot.size(),          quantile(age, 0.5),
+             quantile(tot, 0.5), quantile(tot, 0.68), quantile(tot, 0.95), quantile(rad, 0.5),
+             quantile(alo, 0.5), quantile(crs, 0.5),  quantile(tot, 0.9),  quantile(rad, 0.9),
+             quantile(alo, 0.9), quantile(crs, 0.9)};
     out.push_back(b);
   }
   return out;
@@ -180,7 +186,8 @@ DpAgeModel fit_dp_age(const std::vector<AgeBin>& bins, std::size_t min_count) {
   return best;
 }
 
-double median_near(const std::vector<AgePair>& pairs, double age_h, double half_width_h, std::size_t* count) {
+double median_near(const std::vector<AgePair>& pairs, double age_h, double half_width_h,
+                   std::size_t* count) {
   std::vector<double> v;
   for (const AgePair& p : pairs)
     if (std::fabs(p.age_h - age_h) <= half_width_h) v.push_back(p.total_km);

@@ -14,8 +14,10 @@ bool in_range(double v, const Range& r) {
 }
 
 void refuse_out_of_range(const std::string& option, const std::string& value, const Range& r) {
-  if (r.message != nullptr) throw host::InputError(fmt::format(fmt::runtime(r.message), option, value, r.lo, r.hi));
-  const std::string range = r.lo_open ? fmt::format("({}, {}]", r.lo, r.hi) : fmt::format("{}..{}", r.lo, r.hi);
+  if (r.message != nullptr)
+    throw host::InputError(fmt::format(fmt::runtime(r.message), option, value, r.lo, r.hi));
+  const std::string range = r.lo_open ? fmt::format("({}, {}]", r.lo, r.hi)
+                                      : fmt::format("{}..{}", r.lo, r.hi);
   throw host::InputError(fmt::format("{}: {} is outside {}{}", option, value, range, r.unit));
 }
 

@@ -13,9 +13,9 @@
 #include <string>
 #include <type_traits>
 
+#include "lazo/host/app/clock.hpp"
 #include "lazo/host/io/time_text.hpp"
 #include "lazo/time/instant.hpp"
-#include "lazo/host/app/clock.hpp"
 
 namespace lazo::cli {
 
@@ -46,7 +46,8 @@ Command add_track(CLI::App& app);
 // ---- Shared argument helpers ----------------------------------------------------------------
 // The --tz option (main.cpp adds it to the commands that print or read times).
 inline constexpr const char* kTzHelp =
-    "Output time zone for tables and summaries: UTC (default), local or a name like Europe/Madrid (config [defaults] tz); CSV and JSON stay UTC";
+    "Output time zone for tables and summaries: UTC (default), local or a name like Europe/Madrid "
+    "(config [defaults] tz); CSV and JSON stay UTC";
 // ---- Numeric options with their accepted range, given once -----------------------------------
 // A number outside the range is refused by the option's CLI11 validator as the value is read,
 // from the command line or from the config's [defaults] (config_defaults.cpp): one InputError
@@ -67,10 +68,12 @@ struct Range {
   bool zero_too = false;  // 0 is accepted as well: the option's "not given" value
 };
 // The message of a whole number of milliseconds outside its range.
-inline constexpr const char* kWholeMillisecondsMessage = "{0} must be a whole number of milliseconds in {2}..{3}";
+inline constexpr const char* kWholeMillisecondsMessage =
+    "{0} must be a whole number of milliseconds in {2}..{3}";
 inline constexpr double kInfinity = std::numeric_limits<double>::infinity();
 [[nodiscard]] bool in_range(double v, const Range& r);
-[[noreturn]] void refuse_out_of_range(const std::string& option, const std::string& value, const Range& r);
+[[noreturn]] void refuse_out_of_range(const std::string& option, const std::string& value,
+                                      const Range& r);
 std::string number_text(double v);
 std::string number_text(std::int64_t v);
 
@@ -79,9 +82,11 @@ CLI::Validator range_validator(const std::string& option, const Range& r) {
   return CLI::Validator(
       [option, r](std::string& text) -> std::string {
         V v{};
-        if (!CLI::detail::lexical_cast(text, v)) return {};  // not a number: CLI11's conversion error
+        if (!CLI::detail::lexical_cast(text, v))
+          return {};  // not a number: CLI11's conversion error
         if (!in_range(static_cast<double>(v), r)) {
-          if constexpr (std::is_floating_point_v<V>) refuse_out_of_range(option, number_text(static_cast<double>(v)), r);
+          if constexpr (std::is_floating_point_v<V>)
+            refuse_out_of_range(option, number_text(static_cast<double>(v)), r);
           else refuse_out_of_range(option, number_text(static_cast<std::int64_t>(v)), r);
         }
         return {};
@@ -100,8 +105,10 @@ struct OptionValue<std::optional<T>> {
 
 // sub->add_option(name, value, help) with the range of `r` checked as it is read.
 template <class T>
-CLI::Option* add_number(CLI::App* sub, const std::string& name, T& value, const std::string& help, const Range& r) {
-  return sub->add_option(name, value, help)->check(range_validator<typename OptionValue<T>::type>(name, r));
+CLI::Option* add_number(CLI::App* sub, const std::string& name, T& value, const std::string& help,
+                        const Range& r) {
+  return sub->add_option(name, value, help)
+      ->check(range_validator<typename OptionValue<T>::type>(name, r));
 }
 
 // The elevation threshold of a pass search (--min-el of passes, next, plan, track): -89..89.9 deg,

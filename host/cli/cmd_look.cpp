@@ -1,5 +1,6 @@
 // lazo look --elements FILE --sat SEL --station S --from T --to T --step-ms N
-//           [--refraction none|standard|station|P_HPA,T_C] [--dut1 S | --eop FILE] [--format csv|json]
+//           [--refraction none|standard|station|P_HPA,T_C] [--dut1 S | --eop FILE] [--format
+//           csv|json]
 // Streams topocentric look angles. CSV columns exactly:
 //   utc,unix_ms,az_deg,el_deg,range_km,range_rate_km_s
 // el_deg is geometric unless --refraction asks for apparent (stderr says which).
@@ -14,12 +15,12 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "lazo/host/app/observer.hpp"
+#include "lazo/host/app/satellite.hpp"
 #include "lazo/host/io/decimal_format.hpp"
 #include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/sgp4/sgp4.hpp"
-#include "lazo/host/app/observer.hpp"
-#include "lazo/host/app/satellite.hpp"
 #include "options.hpp"
 
 namespace lazo::cli {
@@ -102,7 +103,8 @@ int run(const LookArgs& a) {
 
   const bool apparent = obs.refraction().model != RefractionModel::kNone;
   std::fprintf(stderr, "lazo: %s (%u), elevation %s; %s\n", e.name, e.norad_id,
-               apparent ? "APPARENT (refracted)" : "geometric (no refraction)", obs.ut1_note().c_str());
+               apparent ? "APPARENT (refracted)" : "geometric (no refraction)",
+               obs.ut1_note().c_str());
 
   const bool json = a.format == "json";
   // CSV: the rows are formatted straight into a large buffer (decimal_format.hpp: the same
@@ -128,9 +130,10 @@ int run(const LookArgs& a) {
   SiderealClock clock{};
   // Per chunk (one Earth-orientation refresh): the chunk's states in one propagate_many call
   // (vector lanes, bit-identical to propagate() per sample), then the look angles row by row.
-  const std::size_t per_chunk = static_cast<std::size_t>((kChunkUs + step_us - 1) / step_us);  // >= 1
-  std::vector<double> tsince(per_chunk), rx(per_chunk), ry(per_chunk), rz(per_chunk), vx(per_chunk), vy(per_chunk),
-      vz(per_chunk);
+  const std::size_t per_chunk = static_cast<std::size_t>((kChunkUs + step_us - 1) /
+                                                         step_us);  // >= 1
+  std::vector<double> tsince(per_chunk), rx(per_chunk), ry(per_chunk), rz(per_chunk), vx(per_chunk),
+      vy(per_chunk), vz(per_chunk);
   std::vector<sgp4::Status> status(per_chunk);
   std::int64_t chunk_first = 0;
   std::size_t chunk_len = 0;
@@ -140,12 +143,14 @@ int run(const LookArgs& a) {
       frame = obs.frame_at(t);
       clock = sidereal_clock(t, obs.dut1_at(t));
       chunk_first = k;
-      chunk_len = static_cast<std::size_t>(std::min<std::int64_t>(static_cast<std::int64_t>(per_chunk), n - k));
+      chunk_len = static_cast<std::size_t>(
+          std::min<std::int64_t>(static_cast<std::int64_t>(per_chunk), n - k));
       for (std::size_t j = 0; j < chunk_len; ++j) {
         tsince[j] = minutes_since(e.epoch, t + static_cast<std::int64_t>(j) * step_us);
       }
-      sat.prop.propagate_many(tsince.data(), chunk_len, {rx.data(), ry.data(), rz.data(), vx.data(), vy.data(), vz.data()},
-                           status.data());
+      sat.prop.propagate_many(tsince.data(), chunk_len,
+                              {rx.data(), ry.data(), rz.data(), vx.data(), vy.data(), vz.data()},
+                              status.data());
     }
     const std::size_t j = static_cast<std::size_t>(k - chunk_first);
     const sgp4::Status st = status[j];
@@ -159,14 +164,18 @@ int run(const LookArgs& a) {
     sgp4::StateTeme s{{rx[j], ry[j], rz[j]}, {vx[j], vy[j], vz[j]}};
     const StateVector sv{vec3_from(s.r_km), vec3_from(s.v_km_s)};
     const LookAngles la = look_angles(frame, earth_rotation(clock, t), sv);
-    const double el = apparent ? apparent_from_geometric_deg(la.el_geometric_deg, obs.refraction()) : la.el_geometric_deg;
+    const double el = apparent ? apparent_from_geometric_deg(la.el_geometric_deg, obs.refraction())
+                               : la.el_geometric_deg;
     if (json) {
       b.clear();
       fmt::format_to(std::back_inserter(b),
-                     "{}\n{{\"utc\":\"{}\",\"unix_ms\":{},\"az_deg\":{:.6f},\"{}\":{:.6f},\"range_km\":{:.6f},\"range_rate_km_s\":{:.6f}}}",
-                     k == 0 ? "" : ",", iso(t, 3), t.unix_ms_floor(), la.az_deg, apparent ? "el_apparent_deg" : "el_geometric_deg", el,
-                     la.range_km, la.range_rate_km_s);
-      if (std::fwrite(b.data(), 1, b.size(), stdout) != b.size()) throw host::RuntimeError("cannot write to stdout");
+                     "{}\n{{\"utc\":\"{}\",\"unix_ms\":{},\"az_deg\":{:.6f},\"{}\":{:.6f},\"range_"
+                     "km\":{:.6f},\"range_rate_km_s\":{:.6f}}}",
+                     k == 0 ? "" : ",", iso(t, 3), t.unix_ms_floor(), la.az_deg,
+                     apparent ? "el_apparent_deg" : "el_geometric_deg", el, la.range_km,
+                     la.range_rate_km_s);
+      if (std::fwrite(b.data(), 1, b.size(), stdout) != b.size())
+        throw host::RuntimeError("cannot write to stdout");
       continue;
     }
     rows.write(*out, t, la, el);
@@ -182,12 +191,18 @@ Command add_look(CLI::App& app) {
   auto args = std::make_shared<LookArgs>();
   CLI::App* sub = app.add_subcommand("look", "Topocentric az/el/range of one satellite, streamed");
   add_satellite_options(sub, args->elements, args->sat, true);
-  sub->add_option("--from", args->from, "Start instant: ISO-8601 with Z or an offset, now, +30m, tomorrow, ... (default now)");
+  sub->add_option(
+      "--from", args->from,
+      "Start instant: ISO-8601 with Z or an offset, now, +30m, tomorrow, ... (default now)");
   sub->add_option("--to", args->to, "End instant, inclusive")->required();
-  add_number(sub, "--step-ms", args->step_ms, "Step in whole milliseconds", Range{1, 366.0 * 86'400'000, false, false, "", kWholeMillisecondsMessage})->required();
+  add_number(sub, "--step-ms", args->step_ms, "Step in whole milliseconds",
+             Range{1, 366.0 * 86'400'000, false, false, "", kWholeMillisecondsMessage})
+      ->required();
   sub->add_option("--format", args->format, "csv or json")->check(CLI::IsMember({"csv", "json"}));
   sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
-  sub->add_flag("--strict", args->strict, "Refuse the whole element file when one set in it is malformed (default: skip it with a warning)");
+  sub->add_flag("--strict", args->strict,
+                "Refuse the whole element file when one set in it is malformed (default: skip it "
+                "with a warning)");
   add_observer_options(sub, args->observer, true);
   return {sub, [args] { return run(*args); }};
 }

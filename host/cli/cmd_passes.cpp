@@ -1,16 +1,19 @@
-// lazo passes [--elements FILE] [--sat SEL[,SEL...] | --all] [--station S] [--from T] [--to T | --hours H | --days D]
-//             [--min-el DEG] [--dark SUN_EL_DEG] [--sunlit | --eclipsed] [--visible] [--twilight DEG] [--dut1 S | --eop FILE]
+// lazo passes [--elements FILE] [--sat SEL[,SEL...] | --all] [--station S] [--from T] [--to T |
+// --hours H | --days D]
+//             [--min-el DEG] [--dark SUN_EL_DEG] [--sunlit | --eclipsed] [--visible] [--twilight
+//             DEG] [--dut1 S | --eop FILE]
 //             [--refraction ...] [--format table|csv|json] [--threads N]
-// lazo next   [--elements FILE] [--sat SEL[,SEL...] | --all] [--station S] [--from T] [--min-el DEG] [--within HOURS] [--dark ...]
-// Options left out come from the config's [defaults] (config_defaults.hpp): `lazo passes` alone
-// lists the next 24 h of passes of the favourites over the home station.
+// lazo next   [--elements FILE] [--sat SEL[,SEL...] | --all] [--station S] [--from T] [--min-el
+// DEG] [--within HOURS] [--dark ...] Options left out come from the config's [defaults]
+// (config_defaults.hpp): `lazo passes` alone lists the next 24 h of passes of the favourites over
+// the home station.
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <functional>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -18,12 +21,12 @@
 #include <vector>
 
 #include "cli.hpp"
-#include "options.hpp"
 #include "config_defaults.hpp"
+#include "lazo/host/app/observer.hpp"
 #include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/sgp4/sgp4.hpp"
-#include "lazo/host/app/observer.hpp"
+#include "options.hpp"
 #include "pass_output.hpp"
 #include "progress.hpp"
 
@@ -38,7 +41,8 @@ constexpr double kPassesDefaultHours = 24.0;
 
 // The sets the --sat selectors name (each must match one object; an object named twice is
 // listed once), or every set for --all / no selector.
-std::vector<const ElementSet*> choose_sets(const std::vector<ElementSet>& sets, const std::vector<host::SkippedSet>& skipped,
+std::vector<const ElementSet*> choose_sets(const std::vector<ElementSet>& sets,
+                                           const std::vector<host::SkippedSet>& skipped,
                                            const std::string& sat) {
   std::vector<const ElementSet*> chosen;
   if (sat.empty()) {
@@ -68,7 +72,8 @@ struct WindowArgs {
   std::optional<double> days;
 };
 
-PassWindow make_window(const WindowArgs& a, const char* default_from, std::optional<double> default_hours) {
+PassWindow make_window(const WindowArgs& a, const char* default_from,
+                       std::optional<double> default_hours) {
   const Instant from = parse_time_arg("--from", a.from.empty() ? default_from : a.from);
   const int given = (a.to.empty() ? 0 : 1) + (a.hours ? 1 : 0) + (a.days ? 1 : 0);
   if (given > 1) throw host::InputError("give only one of --to, --hours and --days");
@@ -93,15 +98,19 @@ PassWindow make_window(const WindowArgs& a, const char* default_from, std::optio
 
 // --from, the window's start (every command with a window).
 void add_window_start_option(CLI::App* sub, WindowArgs& w, bool from_required) {
-  auto* f = sub->add_option("--from", w.from, "Window start: ISO-8601 with Z or an offset, now, +30m, tomorrow, ... (default now)");
+  auto* f = sub->add_option(
+      "--from", w.from,
+      "Window start: ISO-8601 with Z or an offset, now, +30m, tomorrow, ... (default now)");
   if (from_required) f->required();
 }
 // --to, --hours, --days: the window's end (passes; next has --within instead, so it does not
 // list options it would refuse).
 void add_window_end_options(CLI::App* sub, WindowArgs& w) {
   sub->add_option("--to", w.to, "Window end");
-  add_number(sub, "--hours", w.hours, "Window length in hours (passes: default 24)", Range{0, 366.0 * 24, true, false, "", kWindowMessage});
-  add_number(sub, "--days", w.days, "Window length in days", Range{0, 366, true, false, "", kWindowMessage});
+  add_number(sub, "--hours", w.hours, "Window length in hours (passes: default 24)",
+             Range{0, 366.0 * 24, true, false, "", kWindowMessage});
+  add_number(sub, "--days", w.days, "Window length in days",
+             Range{0, 366, true, false, "", kWindowMessage});
 }
 
 struct Failure {
@@ -114,21 +123,23 @@ struct Search {
   std::vector<Failure> failures;
   std::size_t never_above = 0;
   std::size_t excluded_by_geometry = 0;
-  std::size_t found = 0;  // passes above the threshold, before the lighting filters
+  std::size_t found = 0;            // passes above the threshold, before the lighting filters
   PassFilter filter{FilterArgs{}};  // the filters' removal counts
 };
 
 unsigned thread_count(int requested, std::size_t work) {
-  unsigned n = requested > 0 ? static_cast<unsigned>(requested) : std::max(1u, std::thread::hardware_concurrency());
+  unsigned n = requested > 0 ? static_cast<unsigned>(requested)
+                             : std::max(1u, std::thread::hardware_concurrency());
   return static_cast<unsigned>(std::min<std::size_t>(n, std::max<std::size_t>(1, work)));
 }
 
-Search search_passes(const std::vector<const ElementSet*>& sats, const StationFrame& frame, const PassWindow& window,
-                     const PassSettings& settings, const Observer& obs, const FilterArgs& filter_args, int threads,
-                     bool show_progress) {
+Search search_passes(const std::vector<const ElementSet*>& sats, const StationFrame& frame,
+                     const PassWindow& window, const PassSettings& settings, const Observer& obs,
+                     const FilterArgs& filter_args, int threads, bool show_progress) {
   Search result;
   result.filter = PassFilter(filter_args);
-  const LightingContext light_ctx{&frame, settings.dut1_s, settings.refraction, twilight_limit(filter_args)};
+  const LightingContext light_ctx{&frame, settings.dut1_s, settings.refraction,
+                                  twilight_limit(filter_args)};
   std::mutex mu;
   std::atomic<std::size_t> next{0};
   std::unique_ptr<Progress> progress;
@@ -142,12 +153,14 @@ Search search_passes(const std::vector<const ElementSet*>& sats, const StationFr
       const ElementSet* e = sats[i];
       auto p = sgp4::Propagator::create(*e);
       if (!p) {
-        failures.push_back({e, fmt::format("cannot initialise SGP4: {}", sgp4::to_string(p.error().code))});
+        failures.push_back(
+            {e, fmt::format("cannot initialise SGP4: {}", sgp4::to_string(p.error().code))});
       } else {
         const std::size_t first = rows.size();
         auto r = for_each_pass(*p, frame, window, settings, [&](const Pass& pass) {
           ++found;
-          PassLighting light = pass_lighting(*p, pass, light_ctx, obs.standard_magnitude(e->norad_id));
+          PassLighting light = pass_lighting(*p, pass, light_ctx,
+                                             obs.standard_magnitude(e->norad_id));
           if (const auto why = filter.reject(pass, light)) {
             filter.count(*why);
             return true;
@@ -197,7 +210,9 @@ Search search_passes(const std::vector<const ElementSet*>& sats, const StationFr
   // The failures in the order of the file (the threads finish in any order; the warning names
   // the first): the sets are elements of one vector.
   std::stable_sort(result.failures.begin(), result.failures.end(),
-                   [](const Failure& x, const Failure& y) { return std::less<const ElementSet*>()(x.sat, y.sat); });
+                   [](const Failure& x, const Failure& y) {
+                     return std::less<const ElementSet*>()(x.sat, y.sat);
+                   });
   std::stable_sort(result.rows.begin(), result.rows.end(), [](const PassRow& a, const PassRow& b) {
     if (a.pass.aos.t != b.pass.aos.t) return a.pass.aos.t < b.pass.aos.t;
     return a.sat->norad_id < b.sat->norad_id;
@@ -219,8 +234,10 @@ struct PassesArgs {
 };
 
 std::string footer_for(const Observer& obs, const PassWindow& w, const PassSettings& s) {
-  return fmt::format("window {} .. {}, min elevation {} deg ({}); {}{}", shown(w.from, 0), shown(w.to, 0), s.min_elevation_deg,
-                     s.refraction.model == RefractionModel::kNone ? "geometric" : "apparent", obs.ut1_note(),
+  return fmt::format("window {} .. {}, min elevation {} deg ({}); {}{}", shown(w.from, 0),
+                     shown(w.to, 0), s.min_elevation_deg,
+                     s.refraction.model == RefractionModel::kNone ? "geometric" : "apparent",
+                     obs.ut1_note(),
                      output_zone().is_utc() ? "" : "\ntimes in " + output_zone().name());
 }
 
@@ -228,9 +245,11 @@ int run_passes(const PassesArgs& a) {
   if (a.all == !a.sat.empty()) throw host::InputError("give exactly one of --sat SEL and --all");
   const PassWindow window = make_window(a.window, "now", kPassesDefaultHours);
   const Observer obs(a.observer);
-  const PassSettings settings = make_pass_settings(a.filter, obs.refraction(), obs.dut1_at(window.from));
+  const PassSettings settings = make_pass_settings(a.filter, obs.refraction(),
+                                                   obs.dut1_at(window.from));
   std::vector<host::SkippedSet> skipped;
-  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum, a.strict, &skipped);
+  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum, a.strict,
+                                                         &skipped);
   std::vector<const ElementSet*> chosen = choose_sets(sets, skipped, a.all ? std::string() : a.sat);
   const bool one = !a.all && chosen.size() == 1;  // one satellite: its failure is the command's
   chosen = check_element_ages(chosen, window.from, window.to, obs.element_age_policy());
@@ -241,29 +260,34 @@ int run_passes(const PassesArgs& a) {
   if (s.rows.empty() && a.format == "table" && s.failures.empty()) {
     // Say why: the filters (how many each removed), or the geometry.
     if (s.filter.removed_total() > 0) {
-      footer += fmt::format("\n{} passes above {} deg, removed by {}", s.found, settings.min_elevation_deg, s.filter.removed_text());
+      footer += fmt::format("\n{} passes above {} deg, removed by {}", s.found,
+                            settings.min_elevation_deg, s.filter.removed_text());
     } else if (one) {
-      footer += s.excluded_by_geometry ? "\nits orbit can never reach that elevation from this station"
-                                       : "\nnever above that elevation in the window";
+      footer += s.excluded_by_geometry
+                    ? "\nits orbit can never reach that elevation from this station"
+                    : "\nnever above that elevation in the window";
     }
   }
   print_passes(s.rows, a.format, apparent, footer, a.filter.visible);
   if (a.format != "table") {
     if (s.rows.empty() && s.filter.removed_total() > 0)
-      std::fprintf(stderr, "lazo: no passes: %zu above %g deg, removed by %s\n", s.found, settings.min_elevation_deg,
-                   s.filter.removed_text().c_str());
+      std::fprintf(stderr, "lazo: no passes: %zu above %g deg, removed by %s\n", s.found,
+                   settings.min_elevation_deg, s.filter.removed_text().c_str());
     std::fprintf(stderr, "lazo: %s\n", obs.ut1_note().c_str());
   }
   // One satellite: the passes before its failure are printed, then the failure (a runtime
   // failure, exit 1); a catalog goes on without it.
   if (one && !s.failures.empty()) {
-    std::fprintf(stderr, "lazo: %s (%u): %s; no passes searched after it\n", s.failures[0].sat->name, s.failures[0].sat->norad_id,
-                 s.failures[0].what.c_str());
+    std::fprintf(stderr, "lazo: %s (%u): %s; no passes searched after it\n",
+                 s.failures[0].sat->name, s.failures[0].sat->norad_id, s.failures[0].what.c_str());
     return 1;
   }
   if (!s.failures.empty()) {
-    std::fprintf(stderr, "lazo: warning: %zu of %zu objects skipped from their SGP4 failure on; first: %s (%u): %s\n", s.failures.size(),
-                 chosen.size(), s.failures[0].sat->name, s.failures[0].sat->norad_id, s.failures[0].what.c_str());
+    std::fprintf(stderr,
+                 "lazo: warning: %zu of %zu objects skipped from their SGP4 failure on; first: %s "
+                 "(%u): %s\n",
+                 s.failures.size(), chosen.size(), s.failures[0].sat->name,
+                 s.failures[0].sat->norad_id, s.failures[0].what.c_str());
   }
   return 0;
 }
@@ -286,11 +310,15 @@ struct NextArgs {
 std::string soonest_line(const PassRow& r, Instant from) {
   const Pass& p = r.pass;
   const std::string what = fmt::format("{} ({})", r.sat->name, r.sat->norad_id);
-  if (p.starts_before_window && p.ends_after_window) return fmt::format("{}: up for the whole window (max el {:.1f} deg)", what, p.tca.el_geometric_deg);
-  if (p.starts_before_window)
-    return fmt::format("{}: in progress, LOS in {} (max el {:.1f} deg)", what, host::format_duration(static_cast<double>(p.los.t - from) * 1e-6),
+  if (p.starts_before_window && p.ends_after_window)
+    return fmt::format("{}: up for the whole window (max el {:.1f} deg)", what,
                        p.tca.el_geometric_deg);
-  return fmt::format("{}: AOS in {}, for {} (max el {:.1f} deg)", what, host::format_duration(static_cast<double>(p.aos.t - from) * 1e-6),
+  if (p.starts_before_window)
+    return fmt::format("{}: in progress, LOS in {} (max el {:.1f} deg)", what,
+                       host::format_duration(static_cast<double>(p.los.t - from) * 1e-6),
+                       p.tca.el_geometric_deg);
+  return fmt::format("{}: AOS in {}, for {} (max el {:.1f} deg)", what,
+                     host::format_duration(static_cast<double>(p.aos.t - from) * 1e-6),
                      host::format_duration(p.duration_s), p.tca.el_geometric_deg);
 }
 
@@ -322,7 +350,8 @@ struct SoonestSearch {
   std::vector<std::size_t> offsets;  // slice k is [offsets[k], offsets[k + 1])
   std::vector<FilterHook> hooks;
 };
-void search_soonest(const NextArgs& a, const Propagators& cat, const StationFrame& frame, const PassWindow& window, const PassSettings& settings,
+void search_soonest(const NextArgs& a, const Propagators& cat, const StationFrame& frame,
+                    const PassWindow& window, const PassSettings& settings,
                     const LightingContext& light_ctx, SoonestSearch* out) {
   // Split the catalog in one slice per thread; each slice's soonest pass, then the earliest.
   const unsigned n = thread_count(a.threads, cat.props.size());
@@ -340,7 +369,8 @@ void search_soonest(const NextArgs& a, const Propagators& cat, const StationFram
   hooks.assign(n, FilterHook{PassFilter(a.filter), light_ctx});
   std::vector<PassSettings> thread_settings(n, settings);
   for (unsigned k = 0; k < n; ++k) {
-    if (hooks[k].filter.active()) thread_settings[k].accept = PassSettings::Accept{&FilterHook::accept, &hooks[k]};
+    if (hooks[k].filter.active())
+      thread_settings[k].accept = PassSettings::Accept{&FilterHook::accept, &hooks[k]};
   }
   const auto job = [&](unsigned k) {
     Ctx ctx{&progress};
@@ -353,7 +383,8 @@ void search_soonest(const NextArgs& a, const Propagators& cat, const StationFram
     };
     opt.progress_ctx = &ctx;
     if (offsets[k + 1] > offsets[k])
-      results[k] = find_soonest_pass(cat.props.data() + offsets[k], offsets[k + 1] - offsets[k], frame, window, thread_settings[k], opt);
+      results[k] = find_soonest_pass(cat.props.data() + offsets[k], offsets[k + 1] - offsets[k],
+                                     frame, window, thread_settings[k], opt);
   };
   std::vector<std::thread> pool;
   for (unsigned k = 1; k < n; ++k) pool.emplace_back(job, k);
@@ -366,10 +397,12 @@ int run_next(const NextArgs& a) {
   WindowArgs w = a.window;
   const PassWindow window = make_window(w, "now", a.within_h);
   const Observer obs(a.observer);
-  const PassSettings settings = make_pass_settings(a.filter, obs.refraction(), obs.dut1_at(window.from));
+  const PassSettings settings = make_pass_settings(a.filter, obs.refraction(),
+                                                   obs.dut1_at(window.from));
   if (a.all && !a.sat.empty()) throw host::InputError("give --sat SEL or --all, not both");
   std::vector<host::SkippedSet> skipped;
-  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum, a.strict, &skipped);
+  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum, a.strict,
+                                                         &skipped);
   const StationFrame frame = obs.frame_at(window.from);
   std::vector<const ElementSet*> usable = choose_sets(sets, skipped, a.sat);
   usable = check_element_ages(usable, window.from, window.to, obs.element_age_policy());
@@ -377,7 +410,8 @@ int run_next(const NextArgs& a) {
   const Propagators cat = make_propagators(usable);
   const std::vector<sgp4::Propagator>& props = cat.props;
   const std::vector<const ElementSet*>& owners = cat.owners;
-  const LightingContext light_ctx{&frame, settings.dut1_s, settings.refraction, twilight_limit(a.filter)};
+  const LightingContext light_ctx{&frame, settings.dut1_s, settings.refraction,
+                                  twilight_limit(a.filter)};
   SoonestSearch search;
   search_soonest(a, cat, frame, window, settings, light_ctx, &search);
   const unsigned n = static_cast<unsigned>(search.results.size());
@@ -395,7 +429,8 @@ int run_next(const NextArgs& a) {
   for (unsigned k = 0; k < n; ++k) {
     if (!results[k]) {
       if (results[k].error().code == PassErrorCode::kNoSatellites) continue;
-      throw host::RuntimeError(fmt::format("pass search failed: {}", to_string(results[k].error().code)));
+      throw host::RuntimeError(
+          fmt::format("pass search failed: {}", to_string(results[k].error().code)));
     }
     const SoonestPass& sp = *results[k];
     failed += sp.satellites_failed;
@@ -403,7 +438,9 @@ int run_next(const NextArgs& a) {
       const std::size_t i = offsets[k] + sp.first_failed_index;
       if (sgp4_failed == 0) {
         const auto f = first_sgp4_failure(props[i], window.from, window.to);
-        first_failure = f ? sgp4_failure_text(*owners[i], *f) : fmt::format("{} ({}): SGP4 fails in the window", owners[i]->name, owners[i]->norad_id);
+        first_failure = f ? sgp4_failure_text(*owners[i], *f)
+                          : fmt::format("{} ({}): SGP4 fails in the window", owners[i]->name,
+                                        owners[i]->norad_id);
       }
       sgp4_failed += sp.satellites_failed;
     }
@@ -418,18 +455,23 @@ int run_next(const NextArgs& a) {
   }
   std::vector<PassRow> rows;
   if (best) {
-    best->light = pass_lighting(*best_prop, best->pass, light_ctx, obs.standard_magnitude(best->sat->norad_id));
+    best->light = pass_lighting(*best_prop, best->pass, light_ctx,
+                                obs.standard_magnitude(best->sat->norad_id));
     rows.push_back(*best);
   }
   const bool apparent = settings.refraction.model != RefractionModel::kNone;
   std::string footer;
   if (a.format == "table") {
-    footer = fmt::format("soonest of {} objects; {}", usable.size(), footer_for(obs, window, settings));
+    footer = fmt::format("soonest of {} objects; {}", usable.size(),
+                         footer_for(obs, window, settings));
     if (best) footer = soonest_line(*best, window.from) + "\n" + footer;
     if (failed > 0) footer += fmt::format("\n{} objects skipped (SGP4 failed)", failed);
-    if (!best && removed.removed_total() > 0) footer += fmt::format("\npasses above {} deg removed by {}", settings.min_elevation_deg, removed.removed_text());
+    if (!best && removed.removed_total() > 0)
+      footer += fmt::format("\npasses above {} deg removed by {}", settings.min_elevation_deg,
+                            removed.removed_text());
   } else if (!best && removed.removed_total() > 0) {
-    std::fprintf(stderr, "lazo: no passes: passes above %g deg removed by %s\n", settings.min_elevation_deg, removed.removed_text().c_str());
+    std::fprintf(stderr, "lazo: no passes: passes above %g deg removed by %s\n",
+                 settings.min_elevation_deg, removed.removed_text().c_str());
   }
   print_passes(rows, a.format, apparent, footer, a.filter.visible);
   if (a.format != "table") std::fprintf(stderr, "lazo: %s\n", obs.ut1_note().c_str());
@@ -440,8 +482,9 @@ int run_next(const NextArgs& a) {
       std::fprintf(stderr, "lazo: %s; no pass searched after it\n", first_failure.c_str());
       return 1;
     }
-    std::fprintf(stderr, "lazo: warning: %zu of %zu objects skipped from their SGP4 failure on; first: %s\n", sgp4_failed,
-                 props.size(), first_failure.c_str());
+    std::fprintf(
+        stderr, "lazo: warning: %zu of %zu objects skipped from their SGP4 failure on; first: %s\n",
+        sgp4_failed, props.size(), first_failure.c_str());
   }
   return 0;
 }
@@ -450,35 +493,47 @@ int run_next(const NextArgs& a) {
 
 Command add_passes(CLI::App& app) {
   auto args = std::make_shared<PassesArgs>();
-  CLI::App* sub = app.add_subcommand("passes", "Passes of the favourites ([defaults] satellites), --sat satellites or a whole catalog over a station");
+  CLI::App* sub = app.add_subcommand("passes",
+                                     "Passes of the favourites ([defaults] satellites), --sat "
+                                     "satellites or a whole catalog over a station");
   add_satellite_options(sub, args->elements, args->sat, true, SatCount::kSeveral);
-  sub->add_flag("--all", args->all, "Every object in the file (not the favourites of [defaults] satellites)");
+  sub->add_flag("--all", args->all,
+                "Every object in the file (not the favourites of [defaults] satellites)");
   satellite_defaults(sub, SatCount::kSeveral, true, "--all");
   add_window_start_option(sub, args->window, false);
   add_window_end_options(sub, args->window);
   add_filter_options(sub, args->filter);
   add_observer_options(sub, args->observer, true);
-  sub->add_option("--format", args->format, "table, csv or json")->check(CLI::IsMember({"table", "csv", "json"}));
+  sub->add_option("--format", args->format, "table, csv or json")
+      ->check(CLI::IsMember({"table", "csv", "json"}));
   sub->add_option("--threads", args->threads, "Worker threads (default: all cores)");
   sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
-  sub->add_flag("--strict", args->strict, "Refuse the whole element file when one set in it is malformed (default: skip it with a warning)");
+  sub->add_flag("--strict", args->strict,
+                "Refuse the whole element file when one set in it is malformed (default: skip it "
+                "with a warning)");
   return {sub, [args] { return run_passes(*args); }};
 }
 
 Command add_next(CLI::App& app) {
   auto args = std::make_shared<NextArgs>();
-  CLI::App* sub = app.add_subcommand("next", "The soonest pass of the favourites, the --sat satellites or any object in a file");
+  CLI::App* sub = app.add_subcommand(
+      "next", "The soonest pass of the favourites, the --sat satellites or any object in a file");
   add_satellite_options(sub, args->elements, args->sat, false, SatCount::kSeveral);
-  sub->add_flag("--all", args->all, "Every object in the file (not the favourites of [defaults] satellites)");
+  sub->add_flag("--all", args->all,
+                "Every object in the file (not the favourites of [defaults] satellites)");
   satellite_defaults(sub, SatCount::kSeveral, false, "--all");
   add_window_start_option(sub, args->window, false);
-  add_number(sub, "--within", args->within_h, "Search this many hours from --from (default 24)", Range{0, 366.0 * 24, true, false, "", kWindowMessage});
+  add_number(sub, "--within", args->within_h, "Search this many hours from --from (default 24)",
+             Range{0, 366.0 * 24, true, false, "", kWindowMessage});
   add_filter_options(sub, args->filter);
   add_observer_options(sub, args->observer, true);
-  sub->add_option("--format", args->format, "table, csv or json")->check(CLI::IsMember({"table", "csv", "json"}));
+  sub->add_option("--format", args->format, "table, csv or json")
+      ->check(CLI::IsMember({"table", "csv", "json"}));
   sub->add_option("--threads", args->threads, "Worker threads (default: all cores)");
   sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
-  sub->add_flag("--strict", args->strict, "Refuse the whole element file when one set in it is malformed (default: skip it with a warning)");
+  sub->add_flag("--strict", args->strict,
+                "Refuse the whole element file when one set in it is malformed (default: skip it "
+                "with a warning)");
   return {sub, [args] { return run_next(*args); }};
 }
 

@@ -22,23 +22,23 @@
 #include "cli.hpp"
 #include "lazo/base/crc32.hpp"
 #include "lazo/executor/energy.hpp"
+#include "lazo/host/app/observer.hpp"
+#include "lazo/host/app/pass_select.hpp"
+#include "lazo/host/app/plot_figures.hpp"
+#include "lazo/host/app/satellite.hpp"
+#include "lazo/host/app/sky_track.hpp"
 #include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/host/io/labosat_file.hpp"
 #include "lazo/host/io/mount_config.hpp"
-#include "lazo/host/plot/plot.hpp"
-#include "lazo/host/app/plot_figures.hpp"
 #include "lazo/host/io/read_file.hpp"
-#include "lazo/wire/labosat.hpp"
+#include "lazo/host/plot/plot.hpp"
 #include "lazo/mount/mount.hpp"
 #include "lazo/passes/passes.hpp"
-#include "lazo/wire/plan_format.hpp"
 #include "lazo/plan/planner.hpp"
 #include "lazo/sgp4/sgp4.hpp"
-#include "lazo/host/app/observer.hpp"
-#include "lazo/host/app/pass_select.hpp"
-#include "lazo/host/app/satellite.hpp"
-#include "lazo/host/app/sky_track.hpp"
+#include "lazo/wire/labosat.hpp"
+#include "lazo/wire/plan_format.hpp"
 #include "options.hpp"
 
 namespace lazo::cli {
@@ -111,7 +111,9 @@ struct Summary {
 
 void check_native_only(const PlanArgs& a) {
   if (a.res_az || a.res_el)
-    throw host::InputError("--res-az-deg/--res-el-deg apply to --format labosat-v1 (the lazo format uses the mount's microsteps)");
+    throw host::InputError(
+        "--res-az-deg/--res-el-deg apply to --format labosat-v1 (the lazo format uses the mount's "
+        "microsteps)");
 }
 
 // Default of --max-emission-error-deg: this many microsteps of the coarser axis. Outside its
@@ -123,7 +125,8 @@ constexpr double kDefaultEmissionErrorUsteps = 4.0;
 
 double max_emission_error_deg(const PlanArgs& a, const MountConfig& m) {
   if (a.max_emission_err_deg) return *a.max_emission_err_deg;
-  return kDefaultEmissionErrorUsteps * std::max(m.axis[0].deg_per_microstep(), m.axis[1].deg_per_microstep());
+  return kDefaultEmissionErrorUsteps *
+         std::max(m.axis[0].deg_per_microstep(), m.axis[1].deg_per_microstep());
 }
 
 // ---- lazo native ------------------------------------------------------------------------------
@@ -150,49 +153,71 @@ std::vector<std::uint8_t> encode_native(const PlanView& view) {
 }
 
 // The summary lines of a native plan.
-void summarize_native(const PlanArgs& a, const PlanResult& r, const std::vector<EmissionWindow>& win, const host::NamedMount& mount,
+void summarize_native(const PlanArgs& a, const PlanResult& r,
+                      const std::vector<EmissionWindow>& win, const host::NamedMount& mount,
                       double emission_limit_deg, std::size_t bytes, Summary& sum) {
-  sum.add("plan        lazo v{}, {} keyframes ({}), {} bytes -> {}", kPlanFormatVersion, r.keyframe_count,
-          r.sampling.mode == SamplingMode::kFixed ? fmt::format("fixed {} ms", *a.dt_ms)
-                                                   : fmt::format("adaptive, bound {:.3f} usteps", r.sampling.bound_usteps),
+  sum.add("plan        lazo v{}, {} keyframes ({}), {} bytes -> {}", kPlanFormatVersion,
+          r.keyframe_count,
+          r.sampling.mode == SamplingMode::kFixed
+              ? fmt::format("fixed {} ms", *a.dt_ms)
+              : fmt::format("adaptive, bound {:.3f} usteps", r.sampling.bound_usteps),
           bytes, a.out);
-  sum.add("timeline    start {} (lead-in {} s), track {} .. {}, end +{} s", shown(r.start, 3), fmt_s(r.track_start_us),
-          shown(r.track_start, 3), shown(r.track_end, 3), fmt_s(r.end_us));
-  sum.add("spacing     min {:.3f} s, median {:.3f} s, max {:.3f} s; stored vs planned max {:.3f}/{:.3f} usteps; tracking error "
-          "{:.5f} deg",
-          r.sampling.spacing_min_s, r.sampling.spacing_median_s, r.sampling.spacing_max_s, r.sampling.max_error_usteps[0],
-          r.sampling.max_error_usteps[1], r.sampling.max_tracking_error_deg);
-  sum.add("preposition {:.3f} / {:.3f} deg ({} / {} usteps), move {:.3f} / {:.3f} deg, ~{:.1f} s; k*360 turns {}",
-          r.preposition_deg[0], r.preposition_deg[1], r.preposition_usteps[0], r.preposition_usteps[1],
-          r.preposition_move_deg[0], r.preposition_move_deg[1], r.preposition_slew_s, r.turns);
+  sum.add("timeline    start {} (lead-in {} s), track {} .. {}, end +{} s", shown(r.start, 3),
+          fmt_s(r.track_start_us), shown(r.track_start, 3), shown(r.track_end, 3), fmt_s(r.end_us));
+  sum.add(
+      "spacing     min {:.3f} s, median {:.3f} s, max {:.3f} s; stored vs planned max "
+      "{:.3f}/{:.3f} usteps; tracking error "
+      "{:.5f} deg",
+      r.sampling.spacing_min_s, r.sampling.spacing_median_s, r.sampling.spacing_max_s,
+      r.sampling.max_error_usteps[0], r.sampling.max_error_usteps[1],
+      r.sampling.max_tracking_error_deg);
+  sum.add(
+      "preposition {:.3f} / {:.3f} deg ({} / {} usteps), move {:.3f} / {:.3f} deg, ~{:.1f} s; "
+      "k*360 turns {}",
+      r.preposition_deg[0], r.preposition_deg[1], r.preposition_usteps[0], r.preposition_usteps[1],
+      r.preposition_move_deg[0], r.preposition_move_deg[1], r.preposition_slew_s, r.turns);
   for (int ax = 0; ax < 2; ++ax) {
     const AxisUsage& u = r.axis[ax];
-    sum.add("axis {} {:<3}  rate {:.3f} of {:.3f} deg/s, accel {:.3f} of {:.3f} deg/s^2, range {:.3f}..{:.3f} of {:.1f}..{:.1f} deg",
-            ax, host::axis_table_name(mount.config.type, ax), u.max_rate_deg_s, u.rate_limit_deg_s, u.max_accel_deg_s2,
-            u.accel_limit_deg_s2, u.min_deg, u.max_deg, u.min_limit_deg, u.max_limit_deg);
+    sum.add(
+        "axis {} {:<3}  rate {:.3f} of {:.3f} deg/s, accel {:.3f} of {:.3f} deg/s^2, range "
+        "{:.3f}..{:.3f} of {:.1f}..{:.1f} deg",
+        ax, host::axis_table_name(mount.config.type, ax), u.max_rate_deg_s, u.rate_limit_deg_s,
+        u.max_accel_deg_s2, u.accel_limit_deg_s2, u.min_deg, u.max_deg, u.min_limit_deg,
+        u.max_limit_deg);
   }
   std::size_t keyholes = 0;
-  for (std::size_t i = 0; i < r.deviation_count; ++i) keyholes += r.deviations[i].kind == DeviationKind::kKeyhole;
-  sum.add("keyholes    {}{}", keyholes, keyholes == 0 ? " (the direct track is within the limits)" : "");
+  for (std::size_t i = 0; i < r.deviation_count; ++i)
+    keyholes += r.deviations[i].kind == DeviationKind::kKeyhole;
+  sum.add("keyholes    {}{}", keyholes,
+          keyholes == 0 ? " (the direct track is within the limits)" : "");
   for (std::size_t i = 0; i < r.deviation_count; ++i) {
     const Deviation& d = r.deviations[i];
-    sum.add("  {} axis {}{}: {} .. {} ({} s), max error {:.4f} deg, direct track needs {:.2f} deg/s, {:.2f} deg/s^2",
-            to_string(d.kind), d.axis, d.switches_solution ? " (flip)" : "", shown(d.start, 3), shown(d.end, 3),
-            fmt_s(d.end_us - d.start_us), d.max_error_deg, d.needed_rate_deg_s, d.needed_accel_deg_s2);
+    sum.add(
+        "  {} axis {}{}: {} .. {} ({} s), max error {:.4f} deg, direct track needs {:.2f} deg/s, "
+        "{:.2f} deg/s^2",
+        to_string(d.kind), d.axis, d.switches_solution ? " (flip)" : "", shown(d.start, 3),
+        shown(d.end, 3), fmt_s(d.end_us - d.start_us), d.max_error_deg, d.needed_rate_deg_s,
+        d.needed_accel_deg_s2);
   }
-  sum.add("emission    {} window(s), {:.1f} s; min Sun separation {:.1f} deg, min elevation {:.2f} deg, max error {:.5f} deg",
-          r.window_count, r.emission.emission_s, r.emission.min_sun_separation_deg, r.emission.min_elevation_deg,
-          r.emission.max_error_deg);
-  sum.add("  error limit {:.4f} deg{}: {:.3f} s of the track blocked by pointing error", emission_limit_deg,
-          a.max_emission_err_deg ? "" : fmt::format(" ({:g} microsteps, default)", kDefaultEmissionErrorUsteps),
+  sum.add(
+      "emission    {} window(s), {:.1f} s; min Sun separation {:.1f} deg, min elevation {:.2f} "
+      "deg, max error {:.5f} deg",
+      r.window_count, r.emission.emission_s, r.emission.min_sun_separation_deg,
+      r.emission.min_elevation_deg, r.emission.max_error_deg);
+  sum.add("  error limit {:.4f} deg{}: {:.3f} s of the track blocked by pointing error",
+          emission_limit_deg,
+          a.max_emission_err_deg
+              ? ""
+              : fmt::format(" ({:g} microsteps, default)", kDefaultEmissionErrorUsteps),
           r.emission.blocked_s[static_cast<std::size_t>(EmissionBlock::kPointingError)]);
   for (std::size_t i = 0; i < r.window_count; ++i)
-    sum.add("  window {}: {} .. {} ({} s)", i, shown(r.start + win[i].start_us, 3), shown(r.start + win[i].end_us, 3),
-            fmt_s(win[i].end_us - win[i].start_us));
+    sum.add("  window {}: {} .. {} ({} s)", i, shown(r.start + win[i].start_us, 3),
+            shown(r.start + win[i].end_us, 3), fmt_s(win[i].end_us - win[i].start_us));
 }
 
-void plan_native(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e, const host::NamedMount& mount, Instant t0, Instant t1,
-                 AtomicOutputs& outs, Summary& sum) {
+void plan_native(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e,
+                 const host::NamedMount& mount, Instant t0, Instant t1, AtomicOutputs& outs,
+                 Summary& sum) {
   check_native_only(a);
   PlanRequest rq{};
   rq.mount = mount.config;
@@ -205,12 +230,14 @@ void plan_native(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e, con
   rq.safety.dut1_s = tr.dut1_s;
   rq.safety.max_emission_error_deg = max_emission_error_deg(a, mount.config);
   if (a.dt_ms) {
-    if (*a.dt_ms < 1 || *a.dt_ms > 2'000'000) throw host::InputError(fmt::format("--dt-ms: {} is outside 1..2000000", *a.dt_ms));
+    if (*a.dt_ms < 1 || *a.dt_ms > 2'000'000)
+      throw host::InputError(fmt::format("--dt-ms: {} is outside 1..2000000", *a.dt_ms));
     rq.settings.sampling = SamplingMode::kFixed;
     rq.settings.fixed_step_us = *a.dt_ms * 1000;
   }
   if (a.max_err_deg) {
-    const double k = std::min(usteps_per_deg(mount.config.axis[0]), usteps_per_deg(mount.config.axis[1]));
+    const double k = std::min(usteps_per_deg(mount.config.axis[0]),
+                              usteps_per_deg(mount.config.axis[1]));
     const double bound = *a.max_err_deg * k;
     if (!std::isfinite(bound) || bound <= 0)
       throw host::InputError(fmt::format("--max-interp-error-deg: {} must be > 0", *a.max_err_deg));
@@ -227,7 +254,8 @@ void plan_native(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e, con
   if (!res.has_value()) {
     char text[400];
     describe(res.error(), text, sizeof text);
-    throw host::InputError(fmt::format("cannot plan this pass for mount \"{}\": {}", mount.name, text));
+    throw host::InputError(
+        fmt::format("cannot plan this pass for mount \"{}\": {}", mount.name, text));
   }
   const PlanResult& r = *res;
   PlanHeader h{};
@@ -238,29 +266,41 @@ void plan_native(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e, con
   h.refraction = tr.refraction;
   h.dut1_s = tr.dut1_s;
   h.time_bias_s = 0;
-  const PlanBuffers bufs{kf.data(), kf.size(), win.data(), win.size(), scratch.data(), scratch.size()};
+  const PlanBuffers bufs{kf.data(),  kf.size(),      win.data(),
+                         win.size(), scratch.data(), scratch.size()};
   const PlanView view = make_plan_view(r, bufs, h);
   const std::vector<std::uint8_t> bytes = encode_native(view);
   outs.add(a.out, bytes.data(), bytes.size());
   const MountModel mm = *MountModel::create(mount.config, rq.station_lat_deg);
   if (!a.csv.empty()) {
-    std::string c = "t_us,utc,pos0_usteps,pos1_usteps,rate0_usteps_s,rate1_usteps_s,axis0_deg,axis1_deg\n";
+    std::string c =
+        "t_us,utc,pos0_usteps,pos1_usteps,rate0_usteps_s,rate1_usteps_s,axis0_deg,axis1_deg\n";
     for (std::size_t i = 0; i < r.keyframe_count; ++i) {
       const Keyframe& k = kf[i];
-      c += fmt::format("{},{},{},{},{:.6f},{:.6f},{:.6f},{:.6f}\n", k.t_us, iso(r.start + k.t_us, 6), k.pos_usteps[0],
-                       k.pos_usteps[1], static_cast<double>(k.rate_usteps_s[0]), static_cast<double>(k.rate_usteps_s[1]),
-                       deg_from_usteps(mm.axis(0), k.pos_usteps[0]), deg_from_usteps(mm.axis(1), k.pos_usteps[1]));
+      c += fmt::format("{},{},{},{},{:.6f},{:.6f},{:.6f},{:.6f}\n", k.t_us,
+                       iso(r.start + k.t_us, 6), k.pos_usteps[0], k.pos_usteps[1],
+                       static_cast<double>(k.rate_usteps_s[0]),
+                       static_cast<double>(k.rate_usteps_s[1]),
+                       deg_from_usteps(mm.axis(0), k.pos_usteps[0]),
+                       deg_from_usteps(mm.axis(1), k.pos_usteps[1]));
     }
     outs.add(a.csv, c.data(), c.size());
   }
   if (!a.plot.empty()) {
     host::PassPlotData pd = host::pass_plot_data(r, kf.data(), win.data(), mm, rq.track, rq.safety);
-    pd.title = fmt::format("{} ({}) over {}: pass {} .. {}, mount {} ({})", e.name, e.norad_id, a.observer.station.empty() ? fmt::format("{:.4f}, {:.4f}", tr.frame.geodetic.lat_deg, tr.frame.geodetic.lon_deg) : a.observer.station,
-                           shown(r.track_start, 0), shown(r.track_end, 0), mount.name, to_string(mount.config.type));
+    pd.title = fmt::format(
+        "{} ({}) over {}: pass {} .. {}, mount {} ({})", e.name, e.norad_id,
+        a.observer.station.empty()
+            ? fmt::format("{:.4f}, {:.4f}", tr.frame.geodetic.lat_deg, tr.frame.geodetic.lon_deg)
+            : a.observer.station,
+        shown(r.track_start, 0), shown(r.track_end, 0), mount.name, to_string(mount.config.type));
     const PlotZone z = plot_zone(r.track_start);  // --tz: the time axes in the output zone
     pd.time.zone = host::plot::TimeZone{z.name, z.utc_offset_s};
-    for (int ax = 0; ax < 2; ++ax) pd.axis_name[ax] = fmt::format("axis {} ({})", ax, host::axis_table_name(mount.config.type, ax));
-    const std::vector<std::uint8_t> png = host::plot::render_bytes(host::pass_figure(pd), host::plot::format_for_path(a.plot));
+    for (int ax = 0; ax < 2; ++ax)
+      pd.axis_name[ax] = fmt::format("axis {} ({})", ax,
+                                     host::axis_table_name(mount.config.type, ax));
+    const std::vector<std::uint8_t> png =
+        host::plot::render_bytes(host::pass_figure(pd), host::plot::format_for_path(a.plot));
     outs.add(a.plot, png.data(), png.size());
   }
   summarize_native(a, r, win, mount, rq.safety.max_emission_error_deg, bytes.size(), sum);
@@ -268,13 +308,16 @@ void plan_native(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e, con
 
 // ---- labosat-v1 -------------------------------------------------------------------------------
 
-void plan_labosat(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e, const host::NamedMount& mount, Instant t0, Instant t1,
-                  AtomicOutputs& outs, Summary& sum) {
+void plan_labosat(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e,
+                  const host::NamedMount& mount, Instant t0, Instant t1, AtomicOutputs& outs,
+                  Summary& sum) {
   LabosatSettings ls;
   ls.az_deg_per_step = a.res_az.value_or(mount.config.axis[0].deg_per_microstep());
   ls.el_deg_per_step = a.res_el.value_or(mount.config.axis[1].deg_per_microstep());
-  for (const auto& [opt, v] : {std::pair{"--res-az-deg", ls.az_deg_per_step}, std::pair{"--res-el-deg", ls.el_deg_per_step}})
-    if (!std::isfinite(v) || v < 1e-6 || v > 90) throw host::InputError(fmt::format("{}: {} is outside 1e-6..90 deg", opt, v));
+  for (const auto& [opt, v] : {std::pair{"--res-az-deg", ls.az_deg_per_step},
+                               std::pair{"--res-el-deg", ls.el_deg_per_step}})
+    if (!std::isfinite(v) || v < 1e-6 || v > 90)
+      throw host::InputError(fmt::format("{}: {} is outside 1e-6..90 deg", opt, v));
   std::int64_t dt_ms = a.dt_ms.value_or(1000);
   if (a.max_err_deg) {
     // The board issues a word's steps at its time: between samples the commanded angle holds,
@@ -295,9 +338,12 @@ void plan_labosat(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e, co
       paz = az;
       pel = el;
     }
-    dt_ms = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(*a.max_err_deg / std::max(peak, 1e-9) * 1000.0)), 1, 60000);
+    dt_ms = std::clamp<std::int64_t>(
+        static_cast<std::int64_t>(std::floor(*a.max_err_deg / std::max(peak, 1e-9) * 1000.0)), 1,
+        60000);
   }
-  if (dt_ms < 1 || dt_ms > 60000) throw host::InputError(fmt::format("--dt-ms: {} is outside 1..60000 for labosat-v1", dt_ms));
+  if (dt_ms < 1 || dt_ms > 60000)
+    throw host::InputError(fmt::format("--dt-ms: {} is outside 1..60000 for labosat-v1", dt_ms));
   // Samples on whole milliseconds from the first ms at or after t0 to t1.
   const std::int64_t first_ms = (t0.utc_us + 999) / 1000;
   const std::int64_t last_ms = t1.unix_ms_floor();
@@ -305,7 +351,8 @@ void plan_labosat(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e, co
   std::vector<double> az, el;
   for (std::int64_t m = first_ms; m <= last_ms; m += dt_ms) {
     double x = 0, y = 0;
-    if (!tr.az_el(Instant::from_unix_ms(m), &x, &y)) throw host::RuntimeError("SGP4 failed inside the pass");
+    if (!tr.az_el(Instant::from_unix_ms(m), &x, &y))
+      throw host::RuntimeError("SGP4 failed inside the pass");
     ms.push_back(m);
     az.push_back(x);
     el.push_back(y);
@@ -321,7 +368,8 @@ void plan_labosat(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e, co
     char text[300];
     describe(h.error(), text, sizeof text);
     std::string hint;
-    if (h.error().code == LabosatErrorCode::kTooManySteps) hint = "; use a smaller --dt-ms or a coarser --res-*-deg";
+    if (h.error().code == LabosatErrorCode::kTooManySteps)
+      hint = "; use a smaller --dt-ms or a coarser --res-*-deg";
     if (h.error().code == LabosatErrorCode::kElevationBelowHome) hint = "; raise --start-el-deg";
     throw host::InputError(fmt::format("labosat-v1 cannot express this pass: {}{}", text, hint));
   }
@@ -335,10 +383,12 @@ void plan_labosat(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e, co
   const std::uint64_t* total = steps.total;
   if (!a.csv.empty()) {
     std::string c = fmt::format(
-        "# labosat-v1 reference_time_s={} word_count={} start_el_steps={} culmination_ms={} az_direction={} start_az_steps={} "
+        "# labosat-v1 reference_time_s={} word_count={} start_el_steps={} culmination_ms={} "
+        "az_direction={} start_az_steps={} "
         "az_deg_per_step={} el_deg_per_step={} dt_ms={} norad={}\n",
-        f.header.reference_time_s, f.header.word_count, f.header.start_el_steps, f.header.culmination_ms,
-        static_cast<int>(f.header.az_direction), f.header.start_az_steps, ls.az_deg_per_step, ls.el_deg_per_step, dt_ms, e.norad_id);
+        f.header.reference_time_s, f.header.word_count, f.header.start_el_steps,
+        f.header.culmination_ms, static_cast<int>(f.header.az_direction), f.header.start_az_steps,
+        ls.az_deg_per_step, ls.el_deg_per_step, dt_ms, e.norad_id);
     c += "t_ms,az_steps,el_steps\n";
     for (std::uint32_t w : f.words) {
       const LabosatWord u = labosat_unpack(w);
@@ -347,50 +397,71 @@ void plan_labosat(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e, co
     outs.add(a.csv, c.data(), c.size());
   }
   const double dt_s = static_cast<double>(dt_ms) * 1e-3;
-  sum.add("plan        labosat-v1, {} words from {} samples at {} ms, {} bytes ({} of the board's 32768 words) -> {}",
-          f.header.word_count, ms.size(), dt_ms, bytes.size(), f.header.word_count, a.out);
+  sum.add(
+      "plan        labosat-v1, {} words from {} samples at {} ms, {} bytes ({} of the board's "
+      "32768 words) -> {}",
+      f.header.word_count, ms.size(), dt_ms, bytes.size(), f.header.word_count, a.out);
   sum.add("resolution  az {} deg/step, el {} deg/step", ls.az_deg_per_step, ls.el_deg_per_step);
-  sum.add("header      reference {} ({} unix s), start az {} steps ({:.3f} deg), start el {} steps ({:.3f} deg), direction {}",
-          shown(Instant::from_unix_s(f.header.reference_time_s), 0), f.header.reference_time_s, f.header.start_az_steps,
-          f.header.start_az_steps * ls.az_deg_per_step, f.header.start_el_steps, f.header.start_el_steps * ls.el_deg_per_step,
-          f.header.az_direction > 0 ? "+1 (clockwise)" : "-1 (counter-clockwise)");
-  sum.add("culmination {}", f.header.culmination_ms == kLabosatNoCulmination
-                                ? std::string("none (elevation never falls)")
-                                : fmt::format("{} ms after the reference ({})", f.header.culmination_ms,
-                                              shown(Instant::from_unix_s(f.header.reference_time_s) + f.header.culmination_ms * 1000LL, 3)));
+  sum.add(
+      "header      reference {} ({} unix s), start az {} steps ({:.3f} deg), start el {} steps "
+      "({:.3f} deg), direction {}",
+      shown(Instant::from_unix_s(f.header.reference_time_s), 0), f.header.reference_time_s,
+      f.header.start_az_steps, f.header.start_az_steps * ls.az_deg_per_step,
+      f.header.start_el_steps, f.header.start_el_steps * ls.el_deg_per_step,
+      f.header.az_direction > 0 ? "+1 (clockwise)" : "-1 (counter-clockwise)");
+  sum.add("culmination {}",
+          f.header.culmination_ms == kLabosatNoCulmination
+              ? std::string("none (elevation never falls)")
+              : fmt::format("{} ms after the reference ({})", f.header.culmination_ms,
+                            shown(Instant::from_unix_s(f.header.reference_time_s) +
+                                      f.header.culmination_ms * 1000LL,
+                                  3)));
   for (int ax = 0; ax < 2; ++ax) {
     const double res = ax == 0 ? ls.az_deg_per_step : ls.el_deg_per_step;
     const AxisConfig& cfg = mount.config.axis[ax];
-    sum.add("axis {} {:<3}  {} steps in all, max {} of 15 per word; peak rate {:.3f} of {:.3f} deg/s", ax, ax == 0 ? "az" : "el",
-            total[ax], max_steps[ax], static_cast<double>(max_steps[ax]) * res / dt_s, cfg.max_rate_deg_s);
+    sum.add(
+        "axis {} {:<3}  {} steps in all, max {} of 15 per word; peak rate {:.3f} of {:.3f} deg/s",
+        ax, ax == 0 ? "az" : "el", total[ax], max_steps[ax],
+        static_cast<double>(max_steps[ax]) * res / dt_s, cfg.max_rate_deg_s);
   }
   sum.add("keyholes    not handled by labosat-v1 (steps are issued as sampled)");
   sum.add("emission    labosat-v1 carries no emission windows (the whole track)");
 }
 
 int run_plan(const PlanArgs& a) {
-  if (a.pass_at.empty() == !a.next) throw host::InputError("give exactly one of --pass-at T and --next");
+  if (a.pass_at.empty() == !a.next)
+    throw host::InputError("give exactly one of --pass-at T and --next");
   if (!a.from.empty() && !a.next) throw host::InputError("--from goes with --next, not --pass-at");
-  if (a.dt_ms && a.max_err_deg) throw host::InputError("give only one of --dt-ms and --max-interp-error-deg");
+  if (a.dt_ms && a.max_err_deg)
+    throw host::InputError("give only one of --dt-ms and --max-interp-error-deg");
   if (a.out.empty()) throw host::InputError("-o FILE: the output file is required");
   if (a.max_emission_err_deg && a.format != "lazo")
-    throw host::InputError("--max-emission-error-deg goes with --format lazo (labosat-v1 carries no emission windows)");
+    throw host::InputError(
+        "--max-emission-error-deg goes with --format lazo (labosat-v1 carries no emission "
+        "windows)");
   if (!a.csv.empty() && a.csv == a.out) throw host::InputError("--csv and -o name the same file");
   if (!a.plot.empty()) {
-    if (a.format != "lazo") throw host::InputError("--plot goes with --format lazo (it draws the planned axes; labosat-v1 has no plan model)");
-    if (a.plot == a.out || a.plot == a.csv) throw host::InputError("--plot names the same file as -o or --csv");
+    if (a.format != "lazo")
+      throw host::InputError(
+          "--plot goes with --format lazo (it draws the planned axes; labosat-v1 has no plan "
+          "model)");
+    if (a.plot == a.out || a.plot == a.csv)
+      throw host::InputError("--plot names the same file as -o or --csv");
     (void)host::plot::format_for_path(a.plot);
   }
   const Observer obs(a.observer);
   const host::NamedMount mount = host::resolve_mount(
-      a.mount, a.observer.config.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.observer.config));
+      a.mount, a.observer.config.empty() ? std::nullopt
+                                         : std::optional<std::filesystem::path>(a.observer.config));
   const Satellite sat = load_satellite(a.elements, a.sat, a.no_checksum, a.strict);
   const ElementSet& e = sat.elements;
 
   PassSettings ps;
   ps.refraction = obs.refraction();
   ps.compute_lighting = false;
-  const Pass pass = select_pass(sat.prop, e, obs, ps, PassChoice{a.pass_at, a.next, a.from, a.min_el.value_or(0.0), &a.filter});
+  const Pass pass =
+      select_pass(sat.prop, e, obs, ps,
+                  PassChoice{a.pass_at, a.next, a.from, a.min_el.value_or(0.0), &a.filter});
   const SkyTrack tr{&sat.prop, obs.frame_at(pass.tca.t), obs.dut1_at(pass.tca.t), obs.refraction()};
   // The part of the pass above --start-el-deg (default: the pass threshold).
   const double start_el = a.start_el.value_or(a.min_el.value_or(0.0));
@@ -399,22 +470,29 @@ int run_plan(const PlanArgs& a) {
   const bool apparent = obs.refraction().model != RefractionModel::kNone;
   const double max_el = apparent ? pass.tca.el_apparent_deg : pass.tca.el_geometric_deg;
   if (start_el >= max_el)
-    throw host::InputError(fmt::format("--start-el-deg: {} deg is above the pass's maximum elevation {:.3f} deg", start_el, max_el));
+    throw host::InputError(
+        fmt::format("--start-el-deg: {} deg is above the pass's maximum elevation {:.3f} deg",
+                    start_el, max_el));
   const auto span = [&](double el) {
     if (el >= max_el)
-      throw host::InputError(fmt::format("--start-el-deg: {} deg is above the pass's maximum elevation {:.3f} deg", el, max_el));
+      throw host::InputError(fmt::format(
+          "--start-el-deg: {} deg is above the pass's maximum elevation {:.3f} deg", el, max_el));
     if (el <= a.min_el.value_or(0.0)) return std::pair{pass.aos.t, pass.los.t};
-    return std::pair{crossing(tr, pass.aos.t, pass.tca.t, el), crossing(tr, pass.tca.t, pass.los.t, el)};
+    return std::pair{crossing(tr, pass.aos.t, pass.tca.t, el),
+                     crossing(tr, pass.tca.t, pass.los.t, el)};
   };
   const auto [t0, t1] = span(start_el);
 
   Summary sum;
-  sum.add("pass        {} ({}), AOS {} az {:.2f}, TCA {} el {:.2f} az {:.2f}, LOS {} az {:.2f}, {:.1f} s", e.name, e.norad_id,
-          shown(pass.aos.t, 3), pass.aos.az_deg, shown(pass.tca.t, 3), max_el, pass.tca.az_deg, shown(pass.los.t, 3), pass.los.az_deg,
-          pass.duration_s);
-  sum.add("requested   {} .. {} above {} deg ({} s), {} elevation; {}", shown(t0, 3), shown(t1, 3), start_el, fmt_s(t1 - t0),
-          apparent ? "apparent" : "geometric", obs.ut1_note());
-  sum.add("mount       {} ({}, from {})", mount.name, to_string(mount.config.type), mount.source.empty() ? "built-in" : mount.source);
+  sum.add(
+      "pass        {} ({}), AOS {} az {:.2f}, TCA {} el {:.2f} az {:.2f}, LOS {} az {:.2f}, {:.1f} "
+      "s",
+      e.name, e.norad_id, shown(pass.aos.t, 3), pass.aos.az_deg, shown(pass.tca.t, 3), max_el,
+      pass.tca.az_deg, shown(pass.los.t, 3), pass.los.az_deg, pass.duration_s);
+  sum.add("requested   {} .. {} above {} deg ({} s), {} elevation; {}", shown(t0, 3), shown(t1, 3),
+          start_el, fmt_s(t1 - t0), apparent ? "apparent" : "geometric", obs.ut1_note());
+  sum.add("mount       {} ({}, from {})", mount.name, to_string(mount.config.type),
+          mount.source.empty() ? "built-in" : mount.source);
   AtomicOutputs outs;
   if (a.format == "lazo") plan_native(a, tr, e, mount, t0, t1, outs, sum);
   else plan_labosat(a, tr, e, mount, t0, t1, outs, sum);
@@ -432,18 +510,21 @@ struct InfoArgs {
   double lead_s = kDefaultLeadS;
 };
 
-// Board energy of a pass (lazo/executor/energy.hpp): JSON fields, or one table line, and the warning.
+// Board energy of a pass (lazo/executor/energy.hpp): JSON fields, or one table line, and the
+// warning.
 void print_energy(const InfoArgs& a, double pass_s, nlohmann::ordered_json* j) {
   const EnergyEstimate e = estimate_pass_energy(pass_s, a.lead_s);
   if (j != nullptr) {
     (*j)["motor_on_s"] = e.motor_on_s;
     (*j)["charge_mah"] = e.charge_mah;
   } else {
-    std::printf("energy      motors on %.0f s (lead %.0f s), %.0f mAh at %d x %.1f A\n", e.motor_on_s, a.lead_s, e.charge_mah,
-                kMotorCount, kMotorCurrentA);
+    std::printf("energy      motors on %.0f s (lead %.0f s), %.0f mAh at %d x %.1f A\n",
+                e.motor_on_s, a.lead_s, e.charge_mah, kMotorCount, kMotorCurrentA);
   }
   if (a.battery_mah > 0 && e.charge_mah > a.battery_mah)
-    std::fprintf(stderr, "lazo: warning: the pass needs %.0f mAh, more than the battery's %.0f mAh\n", e.charge_mah, a.battery_mah);
+    std::fprintf(stderr,
+                 "lazo: warning: the pass needs %.0f mAh, more than the battery's %.0f mAh\n",
+                 e.charge_mah, a.battery_mah);
 }
 
 int info_native(const std::vector<std::uint8_t>& d, const InfoArgs& a) {
@@ -481,7 +562,8 @@ int info_native(const std::vector<std::uint8_t>& d, const InfoArgs& a) {
     }
   }
   double emission_s = 0;
-  for (const EmissionWindow& w : win) emission_s += static_cast<double>(w.end_us - w.start_us) * 1e-6;
+  for (const EmissionWindow& w : win)
+    emission_s += static_cast<double>(w.end_us - w.start_us) * 1e-6;
   if (a.format == "json") {
     nlohmann::ordered_json j;
     j["format"] = "lazo";
@@ -490,7 +572,9 @@ int info_native(const std::vector<std::uint8_t>& d, const InfoArgs& a) {
     j["start_utc"] = iso(h.start, 6);
     j["norad"] = h.norad_id;
     j["elements_epoch_utc"] = iso(h.elements_epoch, 6);
-    j["station"] = {{"lat_deg", h.station.lat_deg}, {"lon_deg", h.station.lon_deg}, {"height_m", h.station.height_m}};
+    j["station"] = {{"lat_deg", h.station.lat_deg},
+                    {"lon_deg", h.station.lon_deg},
+                    {"height_m", h.station.height_m}};
     j["mount"]["type"] = to_string(h.mount.type);
     for (int ax = 0; ax < 2; ++ax) {
       const AxisConfig& c = h.mount.axis[ax];
@@ -520,34 +604,43 @@ int info_native(const std::vector<std::uint8_t>& d, const InfoArgs& a) {
     j["duration_s"] = static_cast<double>(t_last - t_first) * 1e-6;
     j["end_utc"] = iso(h.start + t_last, 6);
     nlohmann::ordered_json ws = nlohmann::ordered_json::array();
-    for (const EmissionWindow& w : win) ws.push_back({{"start_utc", iso(h.start + w.start_us, 6)}, {"end_utc", iso(h.start + w.end_us, 6)}});
+    for (const EmissionWindow& w : win)
+      ws.push_back(
+          {{"start_utc", iso(h.start + w.start_us, 6)}, {"end_utc", iso(h.start + w.end_us, 6)}});
     j["emission_windows"] = ws;
     j["emission_s"] = emission_s;
     print_energy(a, static_cast<double>(t_last - t_first) * 1e-6, &j);
     std::printf("%s\n", j.dump(2).c_str());
     return 0;
   }
-  std::printf("format      lazo native v%u, %zu bytes (CRC ok)\n", static_cast<unsigned>(info->version), info->total_bytes);
-  std::printf("satellite   NORAD %u, elements epoch %s\n", h.norad_id, shown(h.elements_epoch, 3).c_str());
-  std::printf("station     %.6f, %.6f, %.1f m; dUT1 %.4f s, time bias %.3f s, refraction %s\n", h.station.lat_deg,
-              h.station.lon_deg, h.station.height_m, h.dut1_s, h.time_bias_s,
+  std::printf("format      lazo native v%u, %zu bytes (CRC ok)\n",
+              static_cast<unsigned>(info->version), info->total_bytes);
+  std::printf("satellite   NORAD %u, elements epoch %s\n", h.norad_id,
+              shown(h.elements_epoch, 3).c_str());
+  std::printf("station     %.6f, %.6f, %.1f m; dUT1 %.4f s, time bias %.3f s, refraction %s\n",
+              h.station.lat_deg, h.station.lon_deg, h.station.height_m, h.dut1_s, h.time_bias_s,
               h.refraction.model == RefractionModel::kNone ? "none" : "on");
   std::printf("mount       %s\n", to_string(h.mount.type));
   for (int ax = 0; ax < 2; ++ax) {
     const AxisConfig& c = h.mount.axis[ax];
-    std::printf("axis %d %-3s  %u x %u x %g = %g usteps/rev (%.5f deg), dir %+d, limits %g..%g deg, %g deg/s, %g deg/s^2, backlash %g, home %g\n",
-                ax, host::axis_table_name(h.mount.type, ax), c.full_steps_per_rev, c.microsteps, c.gear_ratio, c.microsteps_per_rev(),
-                c.deg_per_microstep(), static_cast<int>(c.direction), c.min_deg, c.max_deg, c.max_rate_deg_s, c.max_accel_deg_s2,
-                c.backlash_deg, c.home_deg);
+    std::printf(
+        "axis %d %-3s  %u x %u x %g = %g usteps/rev (%.5f deg), dir %+d, limits %g..%g deg, %g "
+        "deg/s, %g deg/s^2, backlash %g, home %g\n",
+        ax, host::axis_table_name(h.mount.type, ax), c.full_steps_per_rev, c.microsteps,
+        c.gear_ratio, c.microsteps_per_rev(), c.deg_per_microstep(), static_cast<int>(c.direction),
+        c.min_deg, c.max_deg, c.max_rate_deg_s, c.max_accel_deg_s2, c.backlash_deg, c.home_deg);
     std::printf("            plan: %.3f..%.3f deg, max rate %.3f deg/s, max accel %.3f deg/s^2\n",
-                deg_from_usteps(c, c.direction > 0 ? lo[ax] : hi[ax]), deg_from_usteps(c, c.direction > 0 ? hi[ax] : lo[ax]),
-                vmax[ax] / usteps_per_deg(c), amax[ax] / usteps_per_deg(c));
+                deg_from_usteps(c, c.direction > 0 ? lo[ax] : hi[ax]),
+                deg_from_usteps(c, c.direction > 0 ? hi[ax] : lo[ax]), vmax[ax] / usteps_per_deg(c),
+                amax[ax] / usteps_per_deg(c));
   }
-  std::printf("keyframes   %zu, %s .. %s (%.3f s)\n", kf.size(), shown(h.start + t_first, 3).c_str(), shown(h.start + t_last, 3).c_str(),
+  std::printf("keyframes   %zu, %s .. %s (%.3f s)\n", kf.size(),
+              shown(h.start + t_first, 3).c_str(), shown(h.start + t_last, 3).c_str(),
               static_cast<double>(t_last - t_first) * 1e-6);
   std::printf("emission    %zu window(s), %.1f s\n", win.size(), emission_s);
   for (const EmissionWindow& w : win)
-    std::printf("  %s .. %s\n", shown(h.start + w.start_us, 3).c_str(), shown(h.start + w.end_us, 3).c_str());
+    std::printf("  %s .. %s\n", shown(h.start + w.start_us, 3).c_str(),
+                shown(h.start + w.end_us, 3).c_str());
   print_energy(a, static_cast<double>(t_last - t_first) * 1e-6, nullptr);
   return 0;
 }
@@ -596,18 +689,25 @@ int info_labosat(const std::vector<std::uint8_t>& d, const InfoArgs& a) {
     std::printf("%s\n", j.dump(2).c_str());
     return 0;
   }
-  std::printf("format      labosat-v1, %zu bytes (CRC ok), NORAD %u, sampled at %u ms\n", d.size(), f.norad_id, f.dt_ms);
-  std::printf("reference   %s (%u unix s), %u words, last at +%.3f s\n", shown(ref, 0).c_str(), h.reference_time_s, h.word_count,
-              static_cast<double>(last_ms) * 1e-3);
-  std::printf("start       az %d steps (%.3f deg), el %d steps (%.3f deg), direction %+d\n", h.start_az_steps,
-              h.start_az_steps * f.settings.az_deg_per_step, h.start_el_steps, h.start_el_steps * f.settings.el_deg_per_step,
-              static_cast<int>(h.az_direction));
+  std::printf("format      labosat-v1, %zu bytes (CRC ok), NORAD %u, sampled at %u ms\n", d.size(),
+              f.norad_id, f.dt_ms);
+  std::printf("reference   %s (%u unix s), %u words, last at +%.3f s\n", shown(ref, 0).c_str(),
+              h.reference_time_s, h.word_count, static_cast<double>(last_ms) * 1e-3);
+  std::printf("start       az %d steps (%.3f deg), el %d steps (%.3f deg), direction %+d\n",
+              h.start_az_steps, h.start_az_steps * f.settings.az_deg_per_step, h.start_el_steps,
+              h.start_el_steps * f.settings.el_deg_per_step, static_cast<int>(h.az_direction));
   if (h.culmination_ms == kLabosatNoCulmination) std::printf("culmination none\n");
-  else std::printf("culmination +%u ms (%s)\n", h.culmination_ms, shown(ref + h.culmination_ms * 1000LL, 3).c_str());
-  std::printf("steps       az %llu in all (max %u per word), el %llu (max %u per word); %g / %g deg per step\n",
-              static_cast<unsigned long long>(total[0]), max_steps[0], static_cast<unsigned long long>(total[1]), max_steps[1],
-              f.settings.az_deg_per_step, f.settings.el_deg_per_step);
-  std::printf("replay      max el %.3f deg, end az %.3f deg el %.3f deg\n", el_max, end.az_deg, end.el_deg);
+  else
+    std::printf("culmination +%u ms (%s)\n", h.culmination_ms,
+                shown(ref + h.culmination_ms * 1000LL, 3).c_str());
+  std::printf(
+      "steps       az %llu in all (max %u per word), el %llu (max %u per word); %g / %g deg per "
+      "step\n",
+      static_cast<unsigned long long>(total[0]), max_steps[0],
+      static_cast<unsigned long long>(total[1]), max_steps[1], f.settings.az_deg_per_step,
+      f.settings.el_deg_per_step);
+  std::printf("replay      max el %.3f deg, end az %.3f deg el %.3f deg\n", el_max, end.az_deg,
+              end.el_deg);
   print_energy(a, static_cast<double>(last_ms) * 1e-3, nullptr);
   return 0;
 }
@@ -616,48 +716,70 @@ int run_info(const InfoArgs& a) {
   const std::vector<std::uint8_t> d = host::read_file_bytes(a.file, "a plan file");
   if (d.size() >= 8 && std::memcmp(d.data(), kPlanMagic, 8) == 0) return info_native(d, a);
   if (d.size() >= 8 && std::memcmp(d.data(), kLabosatFileMagic, 8) == 0) return info_labosat(d, a);
-  throw host::InputError(a.file + ": neither a lazo plan (magic 89 4C 5A 50) nor a labosat-v1 file (magic LABOSAT1)");
+  throw host::InputError(
+      a.file + ": neither a lazo plan (magic 89 4C 5A 50) nor a labosat-v1 file (magic LABOSAT1)");
 }
 
 }  // namespace
 
 Command add_plan(CLI::App& app) {
   auto args = std::make_shared<PlanArgs>();
-  CLI::App* sub = app.add_subcommand("plan", "Plan one pass for a mount and write it (lazo native or labosat-v1)");
+  CLI::App* sub = app.add_subcommand(
+      "plan", "Plan one pass for a mount and write it (lazo native or labosat-v1)");
   add_satellite_options(sub, args->elements, args->sat, true);
-  sub->add_option("--pass-at", args->pass_at, "The pass in progress at T, or the first after T (ISO-8601 with Z or an offset, now, +2h, tomorrow, ...)");
+  sub->add_option("--pass-at", args->pass_at,
+                  "The pass in progress at T, or the first after T (ISO-8601 with Z or an offset, "
+                  "now, +2h, tomorrow, ...)");
   sub->add_flag("--next", args->next, "The next complete pass after --from (default now)");
   sub->add_option("--from", args->from, "With --next: search from here (default now)");
   add_min_el_option(sub, args->min_el, "Pass threshold, deg (default 0)");
   add_filter_options(sub, args->filter, false);
-  sub->add_option("--mount", args->mount, "A mount name from the config, or a TOML file holding one [mount.X]")->required();
-  sub->add_option("--format", args->format, "lazo (native) or labosat-v1")->check(CLI::IsMember({"lazo", "labosat-v1"}));
-  sub->add_option("--dt-ms", args->dt_ms, "Fixed step: keyframes (lazo) or samples (labosat-v1, default 1000)");
-  sub->add_option("--max-interp-error-deg", args->max_err_deg, "Error bound: adaptive keyframes (lazo) or the step (labosat-v1)");
-  sub->add_option("--res-az-deg", args->res_az, "labosat-v1: azimuth step, deg (default the mount's microstep)");
-  sub->add_option("--res-el-deg", args->res_el, "labosat-v1: elevation step, deg (default the mount's microstep)");
-  sub->add_option("--start-el-deg", args->start_el, "Plan only the part of the pass above this elevation (default --min-el)");
+  sub->add_option("--mount", args->mount,
+                  "A mount name from the config, or a TOML file holding one [mount.X]")
+      ->required();
+  sub->add_option("--format", args->format, "lazo (native) or labosat-v1")
+      ->check(CLI::IsMember({"lazo", "labosat-v1"}));
+  sub->add_option("--dt-ms", args->dt_ms,
+                  "Fixed step: keyframes (lazo) or samples (labosat-v1, default 1000)");
+  sub->add_option("--max-interp-error-deg", args->max_err_deg,
+                  "Error bound: adaptive keyframes (lazo) or the step (labosat-v1)");
+  sub->add_option("--res-az-deg", args->res_az,
+                  "labosat-v1: azimuth step, deg (default the mount's microstep)");
+  sub->add_option("--res-el-deg", args->res_el,
+                  "labosat-v1: elevation step, deg (default the mount's microstep)");
+  sub->add_option("--start-el-deg", args->start_el,
+                  "Plan only the part of the pass above this elevation (default --min-el)");
   add_number(sub, "--max-emission-error-deg", args->max_emission_err_deg,
-             "lazo: no emission where the replayed beam is farther from the target (default 4 microsteps of the "
+             "lazo: no emission where the replayed beam is farther from the target (default 4 "
+             "microsteps of the "
              "coarser axis; 180 = no limit)",
              Range{0, 180, true});
   sub->add_option("-o,--output", args->out, "Plan file to write (atomically)")->required();
-  sub->add_option("--csv", args->csv, "Also write a CSV: labosat-v1 words, or the native keyframes");
-  sub->add_option("--plot", args->plot, "Also draw the sky plot and the axes vs their limits (.png, .svg or .pdf; --format lazo)");
+  sub->add_option("--csv", args->csv,
+                  "Also write a CSV: labosat-v1 words, or the native keyframes");
+  sub->add_option(
+      "--plot", args->plot,
+      "Also draw the sky plot and the axes vs their limits (.png, .svg or .pdf; --format lazo)");
   sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
-  sub->add_flag("--strict", args->strict, "Refuse the whole element file when one set in it is malformed (default: skip it with a warning)");
+  sub->add_flag("--strict", args->strict,
+                "Refuse the whole element file when one set in it is malformed (default: skip it "
+                "with a warning)");
   add_observer_options(sub, args->observer, true);
   return {sub, [args] { return run_plan(*args); }};
 }
 
 Command add_plan_info(CLI::App& app) {
   auto args = std::make_shared<InfoArgs>();
-  CLI::App* sub = app.add_subcommand("plan-info", "Decode a plan file (lazo native or labosat-v1): header and statistics");
+  CLI::App* sub = app.add_subcommand(
+      "plan-info", "Decode a plan file (lazo native or labosat-v1): header and statistics");
   sub->add_option("file", args->file, "Plan file")->required();
-  sub->add_option("--format", args->format, "table or json")->check(CLI::IsMember({"table", "json"}));
-  sub->add_option("--battery-mah", args->battery_mah, "Warn when the pass needs more charge than this (board energy)")
+  sub->add_option("--format", args->format, "table or json")
+      ->check(CLI::IsMember({"table", "json"}));
+  sub->add_option("--battery-mah", args->battery_mah,
+                  "Warn when the pass needs more charge than this (board energy)")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--lead-s", args->lead_s, "Board wake-up lead before the pass, s (default 60)")->check(CLI::Range(0.0, 3600.0));
+  sub->add_option("--lead-s", args->lead_s, "Board wake-up lead before the pass, s (default 60)")
+      ->check(CLI::Range(0.0, 3600.0));
   return {sub, [args] { return run_info(*args); }};
 }
 

@@ -13,17 +13,17 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <optional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "cli.hpp"
+#include "lazo/host/app/satellite.hpp"
 #include "lazo/host/io/config.hpp"
 #include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/sgp4/sgp4.hpp"
-#include "lazo/host/app/satellite.hpp"
 #include "options.hpp"
 
 namespace lazo::cli {
@@ -78,7 +78,8 @@ Grid make_grid(const PropagateArgs& a) {
     g.from = parse_time_arg("--from", a.from.empty() ? "now" : a.from);
     g.to = parse_time_arg("--to", a.to);
     if (g.to < g.from) throw host::InputError("--to is before --from");
-    if (!(a.step_s > 0) || !std::isfinite(a.step_s)) throw host::InputError("--step must be a positive number of seconds");
+    if (!(a.step_s > 0) || !std::isfinite(a.step_s))
+      throw host::InputError("--step must be a positive number of seconds");
     g.step_us = std::llround(a.step_s * 1e6);
     if (g.step_us < 1) throw host::InputError("--step must be at least 1 microsecond");
     g.count = static_cast<std::uint64_t>((g.to - g.from) / g.step_us) + 1;
@@ -86,7 +87,8 @@ Grid make_grid(const PropagateArgs& a) {
     const auto c1 = a.tsince.find(':');
     const auto c2 = c1 == std::string::npos ? std::string::npos : a.tsince.find(':', c1 + 1);
     if (c2 == std::string::npos || a.tsince.find(':', c2 + 1) != std::string::npos)
-      throw host::InputError(fmt::format("--tsince: expected START:STOP:STEP_MIN, got \"{}\"", a.tsince));
+      throw host::InputError(
+          fmt::format("--tsince: expected START:STOP:STEP_MIN, got \"{}\"", a.tsince));
     const std::string_view s(a.tsince);
     g.start_min = parse_double("--tsince START", s.substr(0, c1));
     g.stop_min = parse_double("--tsince STOP", s.substr(c1 + 1, c2 - c1 - 1));
@@ -97,40 +99,48 @@ Grid make_grid(const PropagateArgs& a) {
     const double n = std::floor((g.stop_min - g.start_min) / g.step_min + 1e-9);
     g.count = static_cast<std::uint64_t>(n) + 1;
   }
-  if (g.count > kMaxSamples) throw host::InputError(fmt::format("too many samples ({}); use a larger step", g.count));
+  if (g.count > kMaxSamples)
+    throw host::InputError(fmt::format("too many samples ({}); use a larger step", g.count));
   return g;
 }
 
 class Writer {
  public:
   explicit Writer(bool json) : json_(json) {
-    if (!json_) std::fputs("norad,utc,tsince_min,x_km,y_km,z_km,vx_km_s,vy_km_s,vz_km_s,status\n", stdout);
+    if (!json_)
+      std::fputs("norad,utc,tsince_min,x_km,y_km,z_km,vx_km_s,vy_km_s,vz_km_s,status\n", stdout);
     else std::fputs("[", stdout);
   }
-  void row(std::uint32_t norad, Instant t, double tsince, const sgp4::StateTeme& s, sgp4::Status st) {
+  void row(std::uint32_t norad, Instant t, double tsince, const sgp4::StateTeme& s,
+           sgp4::Status st) {
     const int code = static_cast<int>(st);
     const bool has_state = st == sgp4::Status::kOk || st == sgp4::Status::kDecayed;
     fmt::memory_buffer b;
     if (json_) {
-      fmt::format_to(std::back_inserter(b), "{}\n{{\"norad\":{},\"utc\":\"{}\",\"tsince_min\":{:.9f}", first_ ? "" : ",",
+      fmt::format_to(std::back_inserter(b),
+                     "{}\n{{\"norad\":{},\"utc\":\"{}\",\"tsince_min\":{:.9f}", first_ ? "" : ",",
                      norad, iso(t, 6), tsince);
       if (has_state)
         fmt::format_to(std::back_inserter(b),
-                       ",\"r_km\":[{:.9f},{:.9f},{:.9f}],\"v_km_s\":[{:.12f},{:.12f},{:.12f}]", s.r_km[0],
-                       s.r_km[1], s.r_km[2], s.v_km_s[0], s.v_km_s[1], s.v_km_s[2]);
-      else
-        fmt::format_to(std::back_inserter(b), ",\"r_km\":null,\"v_km_s\":null");
+                       ",\"r_km\":[{:.9f},{:.9f},{:.9f}],\"v_km_s\":[{:.12f},{:.12f},{:.12f}]",
+                       s.r_km[0], s.r_km[1], s.r_km[2], s.v_km_s[0], s.v_km_s[1], s.v_km_s[2]);
+      else fmt::format_to(std::back_inserter(b), ",\"r_km\":null,\"v_km_s\":null");
       fmt::format_to(std::back_inserter(b), ",\"status\":{}", code);
-      if (code != 0) fmt::format_to(std::back_inserter(b), ",\"status_text\":\"{}\"", sgp4::to_string(st));
+      if (code != 0)
+        fmt::format_to(std::back_inserter(b), ",\"status_text\":\"{}\"", sgp4::to_string(st));
       b.push_back('}');
     } else if (has_state) {
-      fmt::format_to(std::back_inserter(b), "{},{},{:.9f},{:.9f},{:.9f},{:.9f},{:.12f},{:.12f},{:.12f},{}\n", norad,
-                     iso(t, 6), tsince, s.r_km[0], s.r_km[1], s.r_km[2], s.v_km_s[0], s.v_km_s[1], s.v_km_s[2], code);
+      fmt::format_to(std::back_inserter(b),
+                     "{},{},{:.9f},{:.9f},{:.9f},{:.9f},{:.12f},{:.12f},{:.12f},{}\n", norad,
+                     iso(t, 6), tsince, s.r_km[0], s.r_km[1], s.r_km[2], s.v_km_s[0], s.v_km_s[1],
+                     s.v_km_s[2], code);
     } else {
-      fmt::format_to(std::back_inserter(b), "{},{},{:.9f},,,,,,,{}\n", norad, iso(t, 6), tsince, code);
+      fmt::format_to(std::back_inserter(b), "{},{},{:.9f},,,,,,,{}\n", norad, iso(t, 6), tsince,
+                     code);
     }
     first_ = false;
-    if (std::fwrite(b.data(), 1, b.size(), stdout) != b.size()) throw host::RuntimeError("cannot write to stdout");
+    if (std::fwrite(b.data(), 1, b.size(), stdout) != b.size())
+      throw host::RuntimeError("cannot write to stdout");
   }
   // Closes the JSON array (once).
   void finish() {
@@ -149,10 +159,14 @@ class Writer {
 int run(const PropagateArgs& a) {
   if (a.all == !a.sat.empty()) throw host::InputError("give exactly one of --sat SEL and --all");
   const Grid g = make_grid(a);
-  const ElementAgePolicy policy{host::load_config(a.config.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.config)).element_age,
-                                a.allow_old_elements};
+  const ElementAgePolicy policy{
+      host::load_config(a.config.empty() ? std::nullopt
+                                         : std::optional<std::filesystem::path>(a.config))
+          .element_age,
+      a.allow_old_elements};
   std::vector<host::SkippedSet> skipped;
-  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum, a.strict, &skipped);
+  const std::vector<ElementSet> sets = read_element_file(a.elements, a.no_checksum, a.strict,
+                                                         &skipped);
   std::vector<const ElementSet*> chosen;
   if (a.all) {
     for (const ElementSet& e : sets) chosen.push_back(&e);
@@ -166,7 +180,8 @@ int run(const PropagateArgs& a) {
       chosen,
       [&](const ElementSet& e) {
         return g.by_time ? AgeWindow{g.from, g.to}
-                         : AgeWindow{instant_after_minutes(e.epoch, g.start_min), instant_after_minutes(e.epoch, g.stop_min)};
+                         : AgeWindow{instant_after_minutes(e.epoch, g.start_min),
+                                     instant_after_minutes(e.epoch, g.stop_min)};
       },
       policy);
   const sgp4::OpsMode ops = a.opsmode == "a" ? sgp4::OpsMode::kAfspc : sgp4::OpsMode::kImproved;
@@ -179,9 +194,9 @@ int run(const PropagateArgs& a) {
     auto p = sgp4::Propagator::create(*e, ops);
     if (!p) {
       if (!a.all) {
-        throw host::InputError(fmt::format("{} ({}): cannot initialise SGP4: {} ({} = {})", e->name, e->norad_id,
-                                           sgp4::to_string(p.error().code), sgp4::to_string(p.error().field),
-                                           p.error().value));
+        throw host::InputError(fmt::format("{} ({}): cannot initialise SGP4: {} ({} = {})", e->name,
+                                           e->norad_id, sgp4::to_string(p.error().code),
+                                           sgp4::to_string(p.error().field), p.error().value));
       }
       std::fprintf(stderr, "lazo: warning: %s (%u) skipped: %s\n", e->name, e->norad_id,
                    sgp4::to_string(p.error().code));
@@ -209,7 +224,8 @@ int run(const PropagateArgs& a) {
         const std::string what = sgp4_failure_text(*e, f ? *f : Sgp4Failure{t, st});
         if (!a.all) {
           w.finish();
-          throw host::RuntimeError(what + "; no rows after it (--status-rows writes them with their status)");
+          throw host::RuntimeError(
+              what + "; no rows after it (--status-rows writes them with their status)");
         }
         if (failed++ == 0) first_failure = what;
         break;
@@ -220,7 +236,9 @@ int run(const PropagateArgs& a) {
   }
   w.finish();
   if (failed > 0)
-    std::fprintf(stderr, "lazo: warning: %zu of %zu objects cut at their SGP4 failure (--status-rows writes the rows after it); first: %s\n",
+    std::fprintf(stderr,
+                 "lazo: warning: %zu of %zu objects cut at their SGP4 failure (--status-rows "
+                 "writes the rows after it); first: %s\n",
                  failed, chosen.size(), first_failure.c_str());
   return 0;
 }
@@ -229,10 +247,13 @@ int run(const PropagateArgs& a) {
 
 Command add_propagate(CLI::App& app) {
   auto args = std::make_shared<PropagateArgs>();
-  CLI::App* sub = app.add_subcommand("propagate", "TEME states from SGP4/SDP4, streamed as CSV or JSON");
+  CLI::App* sub = app.add_subcommand("propagate",
+                                     "TEME states from SGP4/SDP4, streamed as CSV or JSON");
   add_satellite_options(sub, args->elements, args->sat, false);
   sub->add_flag("--all", args->all, "Every element set in the file");
-  sub->add_option("--from", args->from, "Start instant: ISO-8601 with Z or an offset, now, +30m, tomorrow, ... (default now)");
+  sub->add_option(
+      "--from", args->from,
+      "Start instant: ISO-8601 with Z or an offset, now, +30m, tomorrow, ... (default now)");
   sub->add_option("--to", args->to, "End instant, inclusive");
   sub->add_option("--step", args->step_s, "Step in seconds");
   sub->add_option("--tsince", args->tsince, "START:STOP:STEP_MIN in minutes since each epoch");
@@ -240,12 +261,18 @@ Command add_propagate(CLI::App& app) {
   sub->add_option("--opsmode", args->opsmode, "SGP4 mode: i (improved, default) or a (AFSPC)")
       ->check(CLI::IsMember({"i", "a"}));
   sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
-  sub->add_flag("--strict", args->strict, "Refuse the whole element file when one set in it is malformed (default: skip it with a warning)");
+  sub->add_flag("--strict", args->strict,
+                "Refuse the whole element file when one set in it is malformed (default: skip it "
+                "with a warning)");
   sub->add_flag("--status-rows", args->status_rows,
-                "Go on after an SGP4 failure: every sample with its status code (default: stop at the first failure, exit 1)");
+                "Go on after an SGP4 failure: every sample with its status code (default: stop at "
+                "the first failure, exit 1)");
   sub->add_flag("--allow-old-elements", args->allow_old_elements,
-                "Compute from elements past the age limit (config [elements]; default 30 d LEO, 90 d deep space)");
-  sub->add_option("--config", args->config, "TOML config for the [elements] age limits (default $XDG_CONFIG_HOME/lazo/lazo.toml)");
+                "Compute from elements past the age limit (config [elements]; default 30 d LEO, 90 "
+                "d deep space)");
+  sub->add_option(
+      "--config", args->config,
+      "TOML config for the [elements] age limits (default $XDG_CONFIG_HOME/lazo/lazo.toml)");
   return {sub, [args] { return run(*args); }};
 }
 

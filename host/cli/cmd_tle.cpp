@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "lazo/host/app/satellite.hpp"
 #include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/sgp4/sgp4.hpp"
-#include "lazo/host/app/satellite.hpp"
 #include "options.hpp"
 
 namespace lazo::cli {
@@ -82,14 +82,16 @@ int run(const TleArgs& a) {
   }
 
   const std::size_t tw = cli::output_zone().is_utc() ? 24 : 29;  // "...Z" or "...+02:00" (--tz)
-  fmt::print("{:>9}  {:<24}  {:<{}}  {:>14}  {:>8}  {:>9}  {:>9}  {:>9}  {:>9}  {}\n", "norad", "name",
-             cli::time_heading("epoch"), tw, "age", "incl_deg", "ecc", "period_min", "perigee_km", "apogee_km", "regime");
+  fmt::print("{:>9}  {:<24}  {:<{}}  {:>14}  {:>8}  {:>9}  {:>9}  {:>9}  {:>9}  {}\n", "norad",
+             "name", cli::time_heading("epoch"), tw, "age", "incl_deg", "ecc", "period_min",
+             "perigee_km", "apogee_km", "regime");
   for (const ElementSet* e : shown) {
     const DerivedOrbit d = derive_orbit(*e);
-    fmt::print("{:>9}  {:<24}  {:<{}}  {:>14}  {:>8.4f}  {:>9.7f}  {:>9.2f}  {:>9.1f}  {:>9.1f}  {}\n",
-               e->norad_id, std::string(e->name).substr(0, 24), cli::shown(e->epoch, 3), tw,
-               format_age(at - e->epoch), e->inclination_deg, e->eccentricity, d.period_min,
-               d.perigee_alt_km, d.apogee_alt_km, regime_name(*e));
+    fmt::print(
+        "{:>9}  {:<24}  {:<{}}  {:>14}  {:>8.4f}  {:>9.7f}  {:>9.2f}  {:>9.1f}  {:>9.1f}  {}\n",
+        e->norad_id, std::string(e->name).substr(0, 24), cli::shown(e->epoch, 3), tw,
+        format_age(at - e->epoch), e->inclination_deg, e->eccentricity, d.period_min,
+        d.perigee_alt_km, d.apogee_alt_km, regime_name(*e));
   }
   if (a.at == "now") fmt::print("age relative to now ({})\n", cli::shown(at, 0));
   else fmt::print("age relative to {}\n", cli::shown(at, 3));
@@ -103,8 +105,11 @@ Command add_tle(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("tle", "Parse, validate and show element sets (TLE or OMM)");
   sub->add_option("file", args->file, "Element file (TLE, OMM CSV/JSON/XML)")->required();
   sub->add_option("--sat", args->sat, "NORAD id or name (unique substring) to show");
-  sub->add_option("--format", args->format, "table or json")->check(CLI::IsMember({"table", "json"}));
-  sub->add_option("--at", args->at, "Reference instant for the age (ISO-8601 with Z or an offset, now, -2d, ...; default now)");
+  sub->add_option("--format", args->format, "table or json")
+      ->check(CLI::IsMember({"table", "json"}));
+  sub->add_option(
+      "--at", args->at,
+      "Reference instant for the age (ISO-8601 with Z or an offset, now, -2d, ...; default now)");
   sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
   return {sub, [args] { return run(*args); }};
 }

@@ -60,7 +60,9 @@ void forget_config_defaults() {
   origins().clear();
 }
 
-void need_option(CLI::App* sub, const std::string& option) { specs()[sub].needed.push_back(option); }
+void need_option(CLI::App* sub, const std::string& option) {
+  specs()[sub].needed.push_back(option);
+}
 
 void satellite_defaults(CLI::App* sub, SatCount count, bool required, const std::string& all_flag) {
   Spec& s = specs()[sub];
@@ -70,7 +72,9 @@ void satellite_defaults(CLI::App* sub, SatCount count, bool required, const std:
   s.all_flag = all_flag;
 }
 
-void defaults_when(CLI::App* sub, std::function<bool()> when) { specs()[sub].when = std::move(when); }
+void defaults_when(CLI::App* sub, std::function<bool()> when) {
+  specs()[sub].when = std::move(when);
+}
 
 std::vector<std::string> split_selectors(const std::string& sat) {
   std::vector<std::string> out;
@@ -80,8 +84,11 @@ std::vector<std::string> split_selectors(const std::string& sat) {
     if (end == std::string::npos) end = sat.size();
     std::string part = sat.substr(pos, end - pos);
     const auto b = part.find_first_not_of(" \t");
-    part = b == std::string::npos ? std::string() : part.substr(b, part.find_last_not_of(" \t") - b + 1);
-    if (part.empty()) throw host::InputError(fmt::format("--sat: empty selector in \"{}\" (give --sat SEL[,SEL...])", sat));
+    part = b == std::string::npos ? std::string()
+                                  : part.substr(b, part.find_last_not_of(" \t") - b + 1);
+    if (part.empty())
+      throw host::InputError(
+          fmt::format("--sat: empty selector in \"{}\" (give --sat SEL[,SEL...])", sat));
     out.push_back(part);
     pos = end + 1;
   }
@@ -110,19 +117,24 @@ void apply_config_defaults(CLI::App& sub) {
     for (const std::string& r : sat->results())
       for (const std::string& s : split_selectors(r)) sels.push_back(s);
     if (sels.size() > 1)
-      throw host::InputError(fmt::format("--sat: {} works on one satellite, got {}: {}", command, sels.size(), join(sels, ", ")));
+      throw host::InputError(fmt::format("--sat: {} works on one satellite, got {}: {}", command,
+                                         sels.size(), join(sels, ", ")));
   }
 
-  const bool missing = (station != nullptr && !given(station)) || (elements != nullptr && !given(elements)) ||
+  const bool missing = (station != nullptr && !given(station)) ||
+                       (elements != nullptr && !given(elements)) ||
                        (min_el != nullptr && !given(min_el)) ||
-                       (sat != nullptr && !given(sat) && !all && (spec.sat_count == SatCount::kSeveral || spec.sat_required));
+                       (sat != nullptr && !given(sat) && !all &&
+                        (spec.sat_count == SatCount::kSeveral || spec.sat_required));
   if (!missing) return;
 
   CLI::Option* config_opt = sub.get_option_no_throw("--config");
   std::optional<std::filesystem::path> explicit_path;
   if (given(config_opt)) explicit_path = config_opt->as<std::string>();
   const host::Config config = host::load_config(explicit_path);
-  const std::filesystem::path file = explicit_path ? *explicit_path : (config.source.empty() ? host::default_config_path() : config.source);
+  const std::filesystem::path file =
+      explicit_path ? *explicit_path
+                    : (config.source.empty() ? host::default_config_path() : config.source);
   const std::string in = shown(file);
   const host::Defaults& d = config.defaults;
 
@@ -139,34 +151,46 @@ void apply_config_defaults(CLI::App& sub) {
   };
   if (station != nullptr && !given(station) && d.station) set(station, "station", *d.station);
   if (elements != nullptr && !given(elements) && d.elements) set(elements, "elements", *d.elements);
-  if (min_el != nullptr && !given(min_el) && d.min_el) set(min_el, "min_el", fmt::format("{}", *d.min_el));
+  if (min_el != nullptr && !given(min_el) && d.min_el)
+    set(min_el, "min_el", fmt::format("{}", *d.min_el));
   if (sat != nullptr && !given(sat) && !all && !d.satellites.empty()) {
     if (spec.sat_count == SatCount::kSeveral) {
       set(sat, "satellites", join(d.satellites, ","));
     } else if (spec.sat_required) {
       if (d.satellites.size() > 1)
-        throw host::InputError(fmt::format("--sat: {} works on one satellite and [defaults] satellites in {} lists {} ({}): give --sat SEL",
-                                           command, in, d.satellites.size(), join(d.satellites, ", ")));
+        throw host::InputError(
+            fmt::format("--sat: {} works on one satellite and [defaults] satellites in {} lists {} "
+                        "({}): give --sat SEL",
+                        command, in, d.satellites.size(), join(d.satellites, ", ")));
       set(sat, "satellites", d.satellites.front());
     }
   }
 
-  const auto has = [&](const CLI::Option* o) { return given(o) || filled.count(o->get_name()) > 0; };
+  const auto has = [&](const CLI::Option* o) {
+    return given(o) || filled.count(o->get_name()) > 0;
+  };
   std::vector<std::string> needed = spec.needed;  // the station first, then the elements
-  std::stable_partition(needed.begin(), needed.end(), [](const std::string& n) { return n == "--station"; });
+  std::stable_partition(needed.begin(), needed.end(),
+                        [](const std::string& n) { return n == "--station"; });
   for (const std::string& name : needed) {
     const CLI::Option* o = sub.get_option_no_throw(name);
     if (o == nullptr || has(o)) continue;
-    if (name == "--station") throw host::InputError(fmt::format("no station: give --station or set [defaults] station in {}", in));
+    if (name == "--station")
+      throw host::InputError(
+          fmt::format("no station: give --station or set [defaults] station in {}", in));
     if (name == "--elements")
-      throw host::InputError(fmt::format("no elements: give --elements FILE (or celestrak:GROUP) or set [defaults] elements in {}", in));
+      throw host::InputError(fmt::format(
+          "no elements: give --elements FILE (or celestrak:GROUP) or set [defaults] elements in {}",
+          in));
     throw host::InputError(fmt::format("no {}: give it or set it in [defaults] in {}", name, in));
   }
   if (sat != nullptr && spec.sat_required && !all && !has(sat)) {
     if (spec.sat_count == SatCount::kSeveral)
-      throw host::InputError(fmt::format("no satellites: give --sat SEL[,SEL...]{} or set [defaults] satellites in {}",
-                                         spec.all_flag.empty() ? "" : " or " + spec.all_flag, in));
-    throw host::InputError(fmt::format("no satellite: give --sat SEL or set [defaults] satellites in {}", in));
+      throw host::InputError(
+          fmt::format("no satellites: give --sat SEL[,SEL...]{} or set [defaults] satellites in {}",
+                      spec.all_flag.empty() ? "" : " or " + spec.all_flag, in));
+    throw host::InputError(
+        fmt::format("no satellite: give --sat SEL or set [defaults] satellites in {}", in));
   }
 }
 

@@ -33,7 +33,8 @@ void need_option(CLI::App* sub, const std::string& option);
 // How --sat of sub takes the favourites: kOne uses them when the config lists exactly one and
 // `required`; kSeveral uses them all unless `all_flag` (e.g. "--all") was given; `required`:
 // no --sat, no favourites (and no all_flag) is refused.
-void satellite_defaults(CLI::App* sub, SatCount count, bool required, const std::string& all_flag = {});
+void satellite_defaults(CLI::App* sub, SatCount count, bool required,
+                        const std::string& all_flag = {});
 // Defaults apply to sub only when `when()` holds after parsing (upload: in elements mode).
 void defaults_when(CLI::App* sub, std::function<bool()> when);
 

@@ -30,20 +30,11 @@ int lazo::cli::run(int argc, char** argv) {
   app.fallthrough(false);
 
   const std::vector<lazo::cli::Command> commands = {
-      lazo::cli::add_tle(app),
-      lazo::cli::add_propagate(app),
-      lazo::cli::add_look(app),
-      lazo::cli::add_passes(app),
-      lazo::cli::add_next(app),
-      lazo::cli::add_plan(app),
-      lazo::cli::add_plan_info(app),
-      lazo::cli::add_budget(app),
-      lazo::cli::add_simulate(app),
-      lazo::cli::add_tle_age(app),
-      lazo::cli::add_upload(app),
-      lazo::cli::add_board(app),
-      lazo::cli::add_fetch(app),
-      lazo::cli::add_track(app),
+      lazo::cli::add_tle(app),       lazo::cli::add_propagate(app), lazo::cli::add_look(app),
+      lazo::cli::add_passes(app),    lazo::cli::add_next(app),      lazo::cli::add_plan(app),
+      lazo::cli::add_plan_info(app), lazo::cli::add_budget(app),    lazo::cli::add_simulate(app),
+      lazo::cli::add_tle_age(app),   lazo::cli::add_upload(app),    lazo::cli::add_board(app),
+      lazo::cli::add_fetch(app),     lazo::cli::add_track(app),
   };
 
   // --tz on every command that prints or reads times (cli.hpp: output_zone).
@@ -52,9 +43,11 @@ int lazo::cli::run(int argc, char** argv) {
     if (c.app->get_name() != "fetch") c.app->add_option("--tz", tz, lazo::cli::kTzHelp);
 
   // Hidden: the man page and the bash completion, generated from these definitions (usage.hpp).
-  if (argc > 1 && std::string(argv[1]) == "--generate") return lazo::cli::generate(app, commands, argc > 2 ? argv[2] : "");
+  if (argc > 1 && std::string(argv[1]) == "--generate")
+    return lazo::cli::generate(app, commands, argc > 2 ? argv[2] : "");
   // An unknown command (with the nearest one) or none at all, before CLI11 sees the line.
-  if (const std::string problem = lazo::cli::command_problem(app, commands, argc, argv); !problem.empty()) {
+  if (const std::string problem = lazo::cli::command_problem(app, commands, argc, argv);
+      !problem.empty()) {
     std::fprintf(stderr, "%s\n", problem.c_str());
     return lazo::host::kExitInputError;
   }
@@ -67,7 +60,8 @@ int lazo::cli::run(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "%s\n", lazo::cli::parse_error_message(app, commands, argc, argv, e).c_str());
+    std::fprintf(stderr, "%s\n",
+                 lazo::cli::parse_error_message(app, commands, argc, argv, e).c_str());
     return lazo::host::kExitInputError;
   } catch (const lazo::host::Error& e) {  // a value outside its option's range (cli.hpp: Range)
     std::fprintf(stderr, "lazo: %s\n", e.what());
@@ -81,7 +75,8 @@ int lazo::cli::run(int argc, char** argv) {
       if (o->get_type_size_max() == 0) continue;  // a flag
       for (const std::string& r : o->results()) {
         if (r.empty()) {
-          std::fprintf(stderr, "lazo: %s: empty value (see lazo %s --help)\n", o->get_name().c_str(), c.app->get_name().c_str());
+          std::fprintf(stderr, "lazo: %s: empty value (see lazo %s --help)\n",
+                       o->get_name().c_str(), c.app->get_name().c_str());
           return lazo::host::kExitInputError;
         }
       }
@@ -101,7 +96,9 @@ int lazo::cli::run(int argc, char** argv) {
           for (const CLI::Option* o : c.app->get_options())
             if (o->get_name() == "--config" && !o->results().empty()) config = o->results().front();
           const lazo::host::Config cf = lazo::host::load_config(config);
-          if (cf.defaults.tz) lazo::cli::set_output_zone(lazo::host::TimeZone::resolve(*cf.defaults.tz, cf.source.string() + ": defaults.tz"));
+          if (cf.defaults.tz)
+            lazo::cli::set_output_zone(lazo::host::TimeZone::resolve(
+                *cf.defaults.tz, cf.source.string() + ": defaults.tz"));
         }
         const int rc = c.run();
         if (std::fflush(stdout) != 0) throw lazo::host::RuntimeError("cannot write to stdout");

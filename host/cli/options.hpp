@@ -22,8 +22,8 @@ void add_observer_options(CLI::App* sub, ObserverArgs& args, bool with_refractio
 // when sat_required; kOne: one satellite, the favourites when they are one; kSeveral: "a,b" and
 // repeated --sat, joined by newlines in `sat`, split by split_selectors; the favourites unless
 // --all, which must be added before). config_defaults.hpp applies the config.
-void add_satellite_options(CLI::App* sub, std::string& elements, std::string& sat, bool sat_required,
-                           SatCount count = SatCount::kOne);
+void add_satellite_options(CLI::App* sub, std::string& elements, std::string& sat,
+                           bool sat_required, SatCount count = SatCount::kOne);
 
 // --min-el (when with_min_el: the commands of one pass have their own), --dark, --sunlit,
 // --eclipsed, --visible, --twilight.

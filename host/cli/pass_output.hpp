@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "lazo/elements/elements.hpp"
-#include "lazo/passes/passes.hpp"
 #include "lazo/host/app/pass_select.hpp"
+#include "lazo/passes/passes.hpp"
 #include "options.hpp"
 
 namespace lazo::cli {
@@ -26,7 +26,8 @@ struct PassRow {
 // before the epoch), as the table's age_d and JSON's elements_age_days.
 inline constexpr const char* kPassCsvHeader =
     "norad,name,aos_utc,aos_az_deg,tca_utc,max_el_deg,tca_az_deg,los_utc,los_az_deg,duration_s,"
-    "sunlit_at_tca,station_sun_el_deg_at_tca,flags,elements_age_days,visible_start_utc,visible_start_az_deg,"
+    "sunlit_at_tca,station_sun_el_deg_at_tca,flags,elements_age_days,visible_start_utc,visible_"
+    "start_az_deg,"
     "visible_max_utc,visible_max_el_deg,visible_max_az_deg,visible_end_utc,visible_end_az_deg,mag";
 
 // Semicolon-separated flags: always_above, in_progress_at_start, in_progress_at_end,

@@ -15,7 +15,9 @@ namespace lazo::cli {
 class Progress {
  public:
   Progress(std::string label, std::size_t total)
-      : label_(std::move(label)), total_(total), enabled_(::isatty(STDERR_FILENO) == 1 && total > 0) {}
+      : label_(std::move(label)),
+        total_(total),
+        enabled_(::isatty(STDERR_FILENO) == 1 && total > 0) {}
   ~Progress() { finish(); }
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;

@@ -31,7 +31,8 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
     for (std::size_t j = 1; j <= m; ++j) {
       const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
       d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
     }
   }
   return d[n][m];
@@ -46,7 +47,8 @@ bool looks_like_option(const std::string& t) {
 // The first option-looking word of argv[first..] that `sub` does not define, skipping the
 // values of the options it does define (the word after an option that takes one, unless given
 // as --opt=VALUE or -oVALUE). Stops at "--".
-std::optional<std::string> first_unknown_option(const CLI::App* sub, int argc, char** argv, int first) {
+std::optional<std::string> first_unknown_option(const CLI::App* sub, int argc, char** argv,
+                                                int first) {
   for (int i = first; i < argc; ++i) {
     const std::string t = argv[i];
     if (t == "--") break;
@@ -62,7 +64,8 @@ std::optional<std::string> first_unknown_option(const CLI::App* sub, int argc, c
 }
 
 // The option of sub whose name appears in text (the longest such name), or nullptr.
-const CLI::Option* option_named_in(const CLI::App* sub, const std::string& text, std::string* name_out) {
+const CLI::Option* option_named_in(const CLI::App* sub, const std::string& text,
+                                   std::string* name_out) {
   const CLI::Option* best = nullptr;
   std::string best_name;
   for (const CLI::Option* o : sub->get_options()) {
@@ -73,7 +76,9 @@ const CLI::Option* option_named_in(const CLI::App* sub, const std::string& text,
       if (p == std::string::npos || n.size() <= best_name.size()) continue;
       const std::size_t end = p + n.size();
       // a whole word: not "--to" inside "--tolerance"
-      if (end < text.size() && (std::isalnum(static_cast<unsigned char>(text[end])) != 0 || text[end] == '-')) continue;
+      if (end < text.size() &&
+          (std::isalnum(static_cast<unsigned char>(text[end])) != 0 || text[end] == '-'))
+        continue;
       best = o;
       best_name = n;
     }
@@ -99,7 +104,8 @@ std::string choices_of(const CLI::Option* o) {
   }
   v.push_back(cur);
   std::string out;
-  for (std::size_t i = 0; i < v.size(); ++i) out += (i == 0 ? "" : i + 1 == v.size() ? " or " : ", ") + v[i];
+  for (std::size_t i = 0; i < v.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == v.size() ? " or " : ", ") + v[i];
   return out;
 }
 
@@ -111,7 +117,9 @@ std::string what_it_expects(const CLI::Option* o) {
   return "a valid value";
 }
 
-std::string last_value(const CLI::Option* o) { return o->results().empty() ? std::string() : o->results().back(); }
+std::string last_value(const CLI::Option* o) {
+  return o->results().empty() ? std::string() : o->results().back();
+}
 
 }  // namespace
 
@@ -143,34 +151,42 @@ std::string nearest(const std::string& word, const std::vector<std::string>& can
       best = c;
     }
   }
-  const std::size_t core = word.size() - (word.rfind("--", 0) == 0 ? 2 : word.rfind('-', 0) == 0 ? 1 : 0);
+  const std::size_t core = word.size() - (word.rfind("--", 0) == 0  ? 2
+                                          : word.rfind('-', 0) == 0 ? 1
+                                                                    : 0);
   // A unique completion first ("--sta" is --station, not --sat), then the nearest by edits.
   if (extending.size() == 1 && core >= 2) return extending.front();
   const std::size_t allowed = std::clamp<std::size_t>(core / 3, 1, 3);  // "--to" is not "--eop"
-  if (core >= 3 && best_d != std::string::npos && best_d > 0 && best_d <= allowed) return best;  // "-x" is not "-h"
+  if (core >= 3 && best_d != std::string::npos && best_d > 0 && best_d <= allowed)
+    return best;  // "-x" is not "-h"
   return "";
 }
 
-std::string command_problem(const CLI::App& app, const std::vector<Command>& commands, int argc, char** argv) {
-  if (argc < 2) return "lazo: no command given: lazo COMMAND [OPTIONS] (commands: " + command_list(commands) + "; see lazo --help)";
+std::string command_problem(const CLI::App& app, const std::vector<Command>& commands, int argc,
+                            char** argv) {
+  if (argc < 2)
+    return "lazo: no command given: lazo COMMAND [OPTIONS] (commands: " + command_list(commands) +
+           "; see lazo --help)";
   const std::string first = argv[1];
   if (looks_like_option(first)) {
     if (app.get_option_no_throw(first.substr(0, first.find('='))) != nullptr) return "";
     std::vector<std::string> top = option_names(&app);
     const std::string near = nearest(first.substr(0, first.find('=')), top);
     return "lazo: unknown option " + first.substr(0, first.find('=')) +
-           (near.empty() ? "" : " (did you mean " + near + "?)") + "; lazo COMMAND [OPTIONS] (commands: " + command_list(commands) + ")";
+           (near.empty() ? "" : " (did you mean " + near + "?)") +
+           "; lazo COMMAND [OPTIONS] (commands: " + command_list(commands) + ")";
   }
   if (find_command(commands, first) != nullptr) return "";
   std::vector<std::string> names;
   for (const Command& c : commands) names.push_back(c.app->get_name());
   const std::string near = nearest(first, names);
-  return "lazo: unknown command \"" + first + "\"" + (near.empty() ? "" : " (did you mean " + near + "?)") +
+  return "lazo: unknown command \"" + first + "\"" +
+         (near.empty() ? "" : " (did you mean " + near + "?)") +
          " (commands: " + command_list(commands) + ")";
 }
 
-std::string parse_error_message(const CLI::App& app, const std::vector<Command>& commands, int argc, char** argv,
-                                const CLI::ParseError& e) {
+std::string parse_error_message(const CLI::App& app, const std::vector<Command>& commands, int argc,
+                                char** argv, const CLI::ParseError& e) {
   const Command* c = argc > 1 ? find_command(commands, argv[1]) : nullptr;
   if (c == nullptr) {
     const std::string p = command_problem(app, commands, argc, argv);
@@ -184,7 +200,8 @@ std::string parse_error_message(const CLI::App& app, const std::vector<Command>&
   // option) before the words it did not expect.
   if (const auto unknown = first_unknown_option(sub, argc, argv, 2)) {
     const std::string near = nearest(*unknown, option_names(sub));
-    return head + "unknown option " + *unknown + (near.empty() ? help : " (did you mean " + near + "?)");
+    return head + "unknown option " + *unknown +
+           (near.empty() ? help : " (did you mean " + near + "?)");
   }
   const std::string what = e.what();
   std::string name;
@@ -214,14 +231,17 @@ std::string parse_error_message(const CLI::App& app, const std::vector<Command>&
     const std::string choices = choices_of(o);
     if (!choices.empty()) return head + name + ": \"" + last_value(o) + "\" is not " + choices;
     const auto lb = what.find('['), rb = what.find(']');
-    if (what.find("not in range") != std::string::npos && lb != std::string::npos && rb != std::string::npos && lb < rb) {
+    if (what.find("not in range") != std::string::npos && lb != std::string::npos &&
+        rb != std::string::npos && lb < rb) {
       std::string range = what.substr(lb + 1, rb - lb - 1);
       const auto dash = range.find(" - ");
       if (dash != std::string::npos) range = range.substr(0, dash) + ".." + range.substr(dash + 3);
       return head + name + ": " + last_value(o) + " is outside " + range;
     }
-    if (what.find("non-negative") != std::string::npos) return head + name + ": " + last_value(o) + " is negative";
-    if (what.find("positive") != std::string::npos) return head + name + ": " + last_value(o) + " is not positive";
+    if (what.find("non-negative") != std::string::npos)
+      return head + name + ": " + last_value(o) + " is negative";
+    if (what.find("positive") != std::string::npos)
+      return head + name + ": " + last_value(o) + " is not positive";
     return head + name + ": \"" + last_value(o) + "\" is not accepted" + help;
   }
   if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) != nullptr) {
@@ -231,22 +251,31 @@ std::string parse_error_message(const CLI::App& app, const std::vector<Command>&
     std::size_t got = 0;
     for (const char* key : {"got ", "received "}) {
       const auto k = what.rfind(key);
-      if (k != std::string::npos) got = std::strtoul(what.c_str() + k + std::strlen(key), nullptr, 10);
+      if (k != std::string::npos)
+        got = std::strtoul(what.c_str() + k + std::strlen(key), nullptr, 10);
     }
-    if (got > 0) return head + name + ": " + std::to_string(got) + " values given, it takes " +
-                        (o->get_expected_max() == 1 ? std::string("one") : std::to_string(o->get_expected_max())) + help;
+    if (got > 0)
+      return head + name + ": " + std::to_string(got) + " values given, it takes " +
+             (o->get_expected_max() == 1 ? std::string("one")
+                                         : std::to_string(o->get_expected_max())) +
+             help;
     return head + name + " needs a value" + help;
   }
-  if (dynamic_cast<const CLI::ExcludesError*>(&e) != nullptr || dynamic_cast<const CLI::RequiresError*>(&e) != nullptr) {
+  if (dynamic_cast<const CLI::ExcludesError*>(&e) != nullptr ||
+      dynamic_cast<const CLI::RequiresError*>(&e) != nullptr) {
     // "A excludes B" / "A requires B": both names, in lazo's words.
     const bool excludes = dynamic_cast<const CLI::ExcludesError*>(&e) != nullptr;
     const std::string verb = excludes ? " excludes " : " requires ";
     const auto v = what.find(verb);
     if (v != std::string::npos) {
       const std::string a = what.substr(0, v), b = what.substr(v + verb.size());
-      return head + a + (excludes ? " excludes " + b + ": give one of them" : " needs " + b + " as well");
+      return head + a +
+             (excludes ? " excludes " + b + ": give one of them" : " needs " + b + " as well");
     }
-    return head + (excludes ? "two options that exclude each other were given" : "an option needs another one") + help;
+    return head +
+           (excludes ? "two options that exclude each other were given"
+                     : "an option needs another one") +
+           help;
   }
   // FileError, ConfigError, InvalidError, HorribleError, RuntimeError: not reachable with
   // lazo's definitions (no config files through CLI11, no unlimited positionals), worded anyway.

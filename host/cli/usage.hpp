@@ -26,14 +26,15 @@ std::string nearest(const std::string& word, const std::vector<std::string>& can
 // "lazo: unknown command "pases" (did you mean passes?)" when argv[1] names no command (or
 // "lazo: a command is required ..." when there is none); "" when argv[1] is a command or an
 // option of lazo itself (--help, --version).
-std::string command_problem(const CLI::App& app, const std::vector<Command>& commands, int argc, char** argv);
+std::string command_problem(const CLI::App& app, const std::vector<Command>& commands, int argc,
+                            char** argv);
 
 // One line (no "\n") for a CLI11 parse error of `lazo ARGV`: an unknown option is named as
 // unknown with the nearest option of that command, whatever CLI11 complained of first (a
 // missing required option, an extra argument); every other kind of ParseError is told in
 // lazo's words. Never CLI11's own text.
-std::string parse_error_message(const CLI::App& app, const std::vector<Command>& commands, int argc, char** argv,
-                                const CLI::ParseError& e);
+std::string parse_error_message(const CLI::App& app, const std::vector<Command>& commands, int argc,
+                                char** argv, const CLI::ParseError& e);
 
 // Hidden: `lazo --generate man` / `lazo --generate bash-completion` prints the man page (roff)
 // or the bash completion script made from the definitions (CMake runs it at build time).

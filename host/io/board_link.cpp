@@ -19,7 +19,8 @@ namespace lazo::host {
 std::string refusal_text(LinkType request, const BoardResponse& r) {
   if (r.status != LinkStatus::kBusy) return to_string(r.status);
   const int state = link_busy_state(request, r.body.data(), r.body.size());
-  return state < 0 ? std::string("busy") : fmt::format("busy: {}", link_busy_text(static_cast<std::uint8_t>(state)));
+  return state < 0 ? std::string("busy")
+                   : fmt::format("busy: {}", link_busy_text(static_cast<std::uint8_t>(state)));
 }
 
 BoardSession::BoardSession(Transport& t, LinkClientConfig cfg) : t_(t), client_(cfg) {
@@ -42,20 +43,22 @@ BoardResponse BoardSession::request(LinkType type, const std::vector<std::uint8_
       if (client_.on_byte(buf[i], now) == LinkClient::Event::kResponse) {
         const LinkFrame& f = client_.response();
         BoardResponse r{static_cast<LinkStatus>(f.payload[0]),
-                        std::vector<std::uint8_t>(f.payload + 1, f.payload + f.size), client_.last_rtt_us()};
+                        std::vector<std::uint8_t>(f.payload + 1, f.payload + f.size),
+                        client_.last_rtt_us()};
         return r;
       }
     }
     if (client_.poll(host_mono_us()) == LinkClient::Event::kFailed)
-      throw RuntimeError(fmt::format("{}: no answer from the board to {} ({} transmissions)", t_.name(),
-                                     to_string(type), LinkClientConfig{}.max_tries));
+      throw RuntimeError(fmt::format("{}: no answer from the board to {} ({} transmissions)",
+                                     t_.name(), to_string(type), LinkClientConfig{}.max_tries));
   }
 }
 
 BoardResponse BoardSession::request_ok(LinkType type, const std::vector<std::uint8_t>& payload) {
   BoardResponse r = request(type, payload);
   if (r.status != LinkStatus::kOk)
-    throw RuntimeError(fmt::format("{}: board refused {}: {}", t_.name(), to_string(type), refusal_text(type, r)));
+    throw RuntimeError(
+        fmt::format("{}: board refused {}: {}", t_.name(), to_string(type), refusal_text(type, r)));
   return r;
 }
 
@@ -67,8 +70,8 @@ LinkHello BoardSession::hello() {
   if (r.body.size() < kLinkHelloBytes) throw RuntimeError(t_.name() + ": short HELLO answer");
   const LinkHello h = link_decode_hello(r.body.data());
   if (h.protocol_version != kLinkProtocolVersion)
-    throw RuntimeError(fmt::format("{}: board speaks protocol version {}, this host {}", t_.name(), h.protocol_version,
-                                   kLinkProtocolVersion));
+    throw RuntimeError(fmt::format("{}: board speaks protocol version {}, this host {}", t_.name(),
+                                   h.protocol_version, kLinkProtocolVersion));
   return h;
 }
 
@@ -77,7 +80,8 @@ namespace {
 // 1970), so that board - host never overflows. Anything else is a board fault, not a time.
 std::int64_t board_clock(const std::string& name, std::int64_t t) {
   constexpr std::int64_t kMax = std::int64_t{1} << 62;
-  if (t > kMax || t < -kMax) throw RuntimeError(fmt::format("{}: the board clock reads {} us, not a time", name, t));
+  if (t > kMax || t < -kMax)
+    throw RuntimeError(fmt::format("{}: the board clock reads {} us, not a time", name, t));
   return t;
 }
 }  // namespace
@@ -163,25 +167,29 @@ UploadResult BoardSession::upload(const std::vector<std::uint8_t>& plan, PlanKin
       continue;
     }
     if (r.status != LinkStatus::kOk)
-      throw RuntimeError(fmt::format("{}: board refused plan data at byte {}: {}", t_.name(), off, refusal_text(LinkType::kPlanData, r)));
+      throw RuntimeError(fmt::format("{}: board refused plan data at byte {}: {}", t_.name(), off,
+                                     refusal_text(LinkType::kPlanData, r)));
     // The board acknowledges exactly the chunk it stored (docs/protocol.md 2.3): anything else
     // would make the host skip or repeat data it believes stored.
     if (next != off + n)
-      throw RuntimeError(fmt::format("{}: board acknowledged plan data at byte {} with next offset {}, expected {}", t_.name(), off,
-                                     next, off + n));
+      throw RuntimeError(fmt::format(
+          "{}: board acknowledged plan data at byte {} with next offset {}, expected {}", t_.name(),
+          off, next, off + n));
     off = next;
     if (progress) progress(off, plan.size());
   }
   const BoardResponse c = request(LinkType::kPlanCommit, {});
   if (c.status != LinkStatus::kOk)
-    throw RuntimeError(fmt::format("{}: board did not store the plan: {}", t_.name(), refusal_text(LinkType::kPlanCommit, c)));
+    throw RuntimeError(fmt::format("{}: board did not store the plan: {}", t_.name(),
+                                   refusal_text(LinkType::kPlanCommit, c)));
   if (c.body.size() < 8) throw RuntimeError(t_.name() + ": short PLAN_COMMIT answer");
   res.plan_id = link_get_u32(c.body.data());
   res.seq = link_get_u32(c.body.data() + 4);
   res.retransmissions = client_.retransmissions();
   res.naks = client_.naks_received();
   if (res.plan_id != crc)
-    throw RuntimeError(fmt::format("{}: board stored plan {:08x}, not the one sent ({:08x})", t_.name(), res.plan_id, crc));
+    throw RuntimeError(fmt::format("{}: board stored plan {:08x}, not the one sent ({:08x})",
+                                   t_.name(), res.plan_id, crc));
   return res;
 }
 
@@ -210,7 +218,8 @@ PlanFile read_plan_file(const std::string& path) {
     pf.pass_start = v->header.start + kf.front().t_us;
     pf.pass_end = v->header.start + kf.back().t_us;
     pf.mount = v->header.mount;
-    for (int i = 0; i < 2; ++i) pf.first_deg[i] = deg_from_usteps(v->header.mount.axis[i], kf.front().pos_usteps[i]);
+    for (int i = 0; i < 2; ++i)
+      pf.first_deg[i] = deg_from_usteps(v->header.mount.axis[i], kf.front().pos_usteps[i]);
     return pf;
   }
   if (d.size() >= 8 && std::memcmp(d.data(), kLabosatFileMagic, 8) == 0) {
@@ -225,16 +234,20 @@ PlanFile read_plan_file(const std::string& path) {
     put_u32_be(h.word_count, pf.bytes.data() + 4);
     put_u32_be(static_cast<std::uint32_t>(h.start_el_steps), pf.bytes.data() + 8);
     put_u32_be(h.culmination_ms, pf.bytes.data() + 12);
-    put_u32_be(static_cast<std::uint32_t>(static_cast<std::int32_t>(h.az_direction)), pf.bytes.data() + 16);
+    put_u32_be(static_cast<std::uint32_t>(static_cast<std::int32_t>(h.az_direction)),
+               pf.bytes.data() + 16);
     put_u32_be(static_cast<std::uint32_t>(h.start_az_steps), pf.bytes.data() + 20);
     std::memcpy(pf.bytes.data() + 24, d.data() + kLabosatFileHeaderBytes, 4 * pf.words.size());
     pf.pass_start = Instant::from_unix_s(h.reference_time_s);
-    pf.pass_end = pf.pass_start + (pf.words.empty() ? 0 : static_cast<std::int64_t>(pf.words.back() >> 8) * 1000);
-    pf.first_deg[0] = h.start_az_steps * kLabosatDefaultDegPerStep;  // the board's labosat step size
+    pf.pass_end = pf.pass_start +
+                  (pf.words.empty() ? 0 : static_cast<std::int64_t>(pf.words.back() >> 8) * 1000);
+    pf.first_deg[0] = h.start_az_steps *
+                      kLabosatDefaultDegPerStep;  // the board's labosat step size
     pf.first_deg[1] = h.start_el_steps * kLabosatDefaultDegPerStep;
     return pf;
   }
-  throw InputError(path + ": neither a lazo plan (magic 89 4C 5A 50) nor a labosat-v1 file (magic LABOSAT1)");
+  throw InputError(
+      path + ": neither a lazo plan (magic 89 4C 5A 50) nor a labosat-v1 file (magic LABOSAT1)");
 }
 
 // ---- labosat-v1 host ------------------------------------------------------------------------
@@ -245,17 +258,23 @@ void wait_ack(Transport& t, const LabosatUploadOptions& o, const char* stage) {
   const std::int64_t deadline = host_mono_us() + o.ack_timeout_us;
   for (;;) {
     const std::int64_t left = deadline - host_mono_us();
-    if (left <= 0) throw RuntimeError(fmt::format("{}: labosat-v1: no 0x01 from the board after {}", t.name(), stage));
+    if (left <= 0)
+      throw RuntimeError(
+          fmt::format("{}: labosat-v1: no 0x01 from the board after {}", t.name(), stage));
     if (t.read_some(&b, 1, left) == 1) break;
   }
   if (b == kLabosatAck) return;
-  if (b == kLabosatStoreFailed) throw RuntimeError(fmt::format("{}: labosat-v1: the board reports a failure (0x02) after {}", t.name(), stage));
-  throw RuntimeError(fmt::format("{}: labosat-v1: unexpected byte 0x{:02X} after {}", t.name(), b, stage));
+  if (b == kLabosatStoreFailed)
+    throw RuntimeError(fmt::format("{}: labosat-v1: the board reports a failure (0x02) after {}",
+                                   t.name(), stage));
+  throw RuntimeError(
+      fmt::format("{}: labosat-v1: unexpected byte 0x{:02X} after {}", t.name(), b, stage));
 }
 }  // namespace
 
 void labosat_upload(Transport& t, const LabosatHeader& h, const std::vector<std::uint32_t>& words,
-                    const LabosatUploadOptions& o, const std::function<void(std::size_t, std::size_t)>& progress) {
+                    const LabosatUploadOptions& o,
+                    const std::function<void(std::size_t, std::size_t)>& progress) {
   t.discard_input();
   std::uint8_t buf[16];
   // 1. 01 -> 01

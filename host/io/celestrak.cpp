@@ -17,11 +17,11 @@
 #include <sstream>
 #include <system_error>
 
+#include "lazo/base/text.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/host/io/read_file.hpp"
-#include "lazo/host/io/version.hpp"
-#include "lazo/base/text.hpp"
 #include "lazo/host/io/shared_library.hpp"
+#include "lazo/host/io/version.hpp"
 
 namespace lazo::host {
 namespace {
@@ -37,7 +37,6 @@ std::string env(const char* name) {
   const char* v = std::getenv(name);
   return v == nullptr ? std::string{} : std::string{v};
 }
-
 
 std::string_view extension(ElementFormat f) {
   switch (f) {
@@ -65,7 +64,8 @@ std::string safe_name(std::string_view v) {
   std::string out;
   for (const char c : v) {
     const char l = ascii_lower(c);
-    const bool ok = (l >= 'a' && l <= 'z') || (l >= '0' && l <= '9') || l == '.' || l == '-' || l == '_';
+    const bool ok = (l >= 'a' && l <= 'z') || (l >= '0' && l <= '9') || l == '.' || l == '-' ||
+                    l == '_';
     out.push_back(ok ? l : '_');
   }
   if (out.size() > 80) out.resize(80);
@@ -85,8 +85,8 @@ std::string percent_encode(std::string_view v) {
   std::string out;
   for (const char c : v) {
     const auto u = static_cast<unsigned char>(c);
-    const bool unreserved = (u >= 'A' && u <= 'Z') || (u >= 'a' && u <= 'z') || (u >= '0' && u <= '9') || c == '-' ||
-                            c == '.' || c == '_' || c == '~';
+    const bool unreserved = (u >= 'A' && u <= 'Z') || (u >= 'a' && u <= 'z') ||
+                            (u >= '0' && u <= '9') || c == '-' || c == '.' || c == '_' || c == '~';
     if (unreserved) out.push_back(c);
     else out += fmt::format("%{:02X}", u);
   }
@@ -127,7 +127,8 @@ std::optional<Meta> read_meta(const fs::path& file) {
 void write_atomic(const fs::path& path, std::string_view data) {
   const std::string tmp = fmt::format("{}.tmp.{}", path.string(), ::getpid());
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) throw RuntimeError(fmt::format("{}: cannot create ({})", tmp, std::strerror(errno)));
+  if (f == nullptr)
+    throw RuntimeError(fmt::format("{}: cannot create ({})", tmp, std::strerror(errno)));
   const bool wrote = std::fwrite(data.data(), 1, data.size(), f) == data.size();
   const bool flushed = std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
   const bool closed = std::fclose(f) == 0;
@@ -138,13 +139,14 @@ void write_atomic(const fs::path& path, std::string_view data) {
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const int e = errno;
     std::remove(tmp.c_str());
-    throw RuntimeError(fmt::format("{}: cannot rename into place ({})", path.string(), std::strerror(e)));
+    throw RuntimeError(
+        fmt::format("{}: cannot rename into place ({})", path.string(), std::strerror(e)));
   }
 }
 
 void write_meta(const fs::path& file, const Meta& m) {
-  write_atomic(meta_path(file), fmt::format("url={}\nchecked_unix_s={}\nlast_modified={}\n", m.url, m.checked_unix_s,
-                                            m.last_modified));
+  write_atomic(meta_path(file), fmt::format("url={}\nchecked_unix_s={}\nlast_modified={}\n", m.url,
+                                            m.checked_unix_s, m.last_modified));
 }
 
 std::string read_file(const fs::path& p) {
@@ -208,21 +210,24 @@ std::size_t on_header(char* data, std::size_t size, std::size_t n, void* user) {
     if (match) {
       std::string_view v = h.substr(key.size());
       while (!v.empty() && (v.front() == ' ' || v.front() == '\t')) v.remove_prefix(1);
-      while (!v.empty() && (v.back() == '\r' || v.back() == '\n' || v.back() == ' ')) v.remove_suffix(1);
+      while (!v.empty() && (v.back() == '\r' || v.back() == '\n' || v.back() == ' '))
+        v.remove_suffix(1);
       *static_cast<std::string*>(user) = std::string(v);
     }
   }
   return size * n;
 }
 
-HttpResponse http_get(const std::string& url, const std::string& if_modified_since, double timeout_s) {
+HttpResponse http_get(const std::string& url, const std::string& if_modified_since,
+                      double timeout_s) {
   const Curl& cu = curl();
   const std::unique_ptr<CURL, void (*)(CURL*)> c(cu.easy_init(), cu.easy_cleanup);
   if (!c) throw RuntimeError("libcurl: cannot create a handle");
   HttpResponse r;
   char errbuf[CURL_ERROR_SIZE] = {};
   curl_slist* headers = nullptr;
-  if (!if_modified_since.empty()) headers = cu.slist_append(headers, ("If-Modified-Since: " + if_modified_since).c_str());
+  if (!if_modified_since.empty())
+    headers = cu.slist_append(headers, ("If-Modified-Since: " + if_modified_since).c_str());
   const std::unique_ptr<curl_slist, void (*)(curl_slist*)> hold(headers, cu.slist_free_all);
   const std::string agent = fmt::format("{} (satellite tracking; libcurl)", version_string());
   const auto timeout_ms = static_cast<long>(std::llround(timeout_s * 1000.0));
@@ -245,7 +250,8 @@ HttpResponse http_get(const std::string& url, const std::string& if_modified_sin
   const CURLcode rc = cu.easy_perform(c.get());
   if (rc != CURLE_OK) {
     std::string why = errbuf[0] != '\0' ? std::string(errbuf) : std::string(cu.easy_strerror(rc));
-    if (rc == CURLE_OPERATION_TIMEDOUT) why = fmt::format("no complete answer within {} s ({})", timeout_s, why);
+    if (rc == CURLE_OPERATION_TIMEDOUT)
+      why = fmt::format("no complete answer within {} s ({})", timeout_s, why);
     if (rc == CURLE_PARTIAL_FILE) why = fmt::format("transfer truncated ({})", why);
     throw RuntimeError(fmt::format("{}: {}; cache unchanged", url, why));
   }
@@ -258,8 +264,8 @@ bool all_digits(std::string_view s) {
 }
 
 // Parses a body as element data of `format` (detected when nullopt); RuntimeError otherwise.
-std::vector<ElementSet> validate_body(const std::string& body, std::optional<ElementFormat> format, const std::string& url,
-                                      ElementFormat* detected) {
+std::vector<ElementSet> validate_body(const std::string& body, std::optional<ElementFormat> format,
+                                      const std::string& url, ElementFormat* detected) {
   const std::string_view t = trim(body);
   // CelesTrak answers 200 with a short text when nothing matches or the query is wrong.
   if (t.size() < 200 && (t.starts_with("No GP data found") || t.starts_with("Invalid query")))
@@ -276,7 +282,8 @@ std::vector<ElementSet> validate_body(const std::string& body, std::optional<Ele
     return sets;
   } catch (const InputError& e) {
     throw RuntimeError(fmt::format("not valid {} data (cache unchanged): {}",
-                                   format ? to_string(*format) : std::string_view("element"), e.what()));
+                                   format ? to_string(*format) : std::string_view("element"),
+                                   e.what()));
   }
 }
 
@@ -286,7 +293,8 @@ fs::path default_cache_dir() {
   const std::string xdg = env("XDG_CACHE_HOME");
   if (!xdg.empty() && fs::path(xdg).is_absolute()) return fs::path(xdg) / "lazo";
   const std::string home = env("HOME");
-  if (home.empty()) throw RuntimeError("no cache directory: set XDG_CACHE_HOME or HOME, or give --cache DIR");
+  if (home.empty())
+    throw RuntimeError("no cache directory: set XDG_CACHE_HOME or HOME, or give --cache DIR");
   return fs::path(home) / ".cache" / "lazo";
 }
 
@@ -307,14 +315,15 @@ std::string fetch_url(const FetchRequest& rq) {
         throw InputError(fmt::format("--url: \"{}\" is not an http:// or https:// URL", v));
       return std::string(v);
     case FetchQuery::kCatnr:
-      if (!all_digits(v) || v.size() > 9) throw InputError(fmt::format("--catnr: \"{}\" is not a catalog number (1 to 9 digits)", v));
+      if (!all_digits(v) || v.size() > 9)
+        throw InputError(fmt::format("--catnr: \"{}\" is not a catalog number (1 to 9 digits)", v));
       key = "CATNR";
       break;
     case FetchQuery::kName: key = "NAME"; break;
     case FetchQuery::kGroup: key = "GROUP"; break;
   }
-  return fmt::format("{}{}{}={}&FORMAT={}", base, base.find('?') == std::string::npos ? '?' : '&', key,
-                     percent_encode(v), celestrak_format(f));
+  return fmt::format("{}{}{}={}&FORMAT={}", base, base.find('?') == std::string::npos ? '?' : '&',
+                     key, percent_encode(v), celestrak_format(f));
 }
 
 fs::path fetch_cache_file(const FetchRequest& rq, ElementFormat format) {
@@ -338,14 +347,16 @@ FetchResult fetch_elements(const FetchRequest& rq) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir))
-    throw RuntimeError(fmt::format("{}: cannot create the cache directory ({})", dir.string(), ec ? ec.message() : "not a directory"));
+    throw RuntimeError(fmt::format("{}: cannot create the cache directory ({})", dir.string(),
+                                   ec ? ec.message() : "not a directory"));
 
   // A --url without --format: the cached file of any format for this URL.
   std::optional<ElementFormat> want = rq.format;
   if (!want && rq.query != FetchQuery::kUrl) want = ElementFormat::kOmmCsv;
   fs::path cached;
   std::optional<Meta> meta;
-  for (const ElementFormat f : {ElementFormat::kOmmCsv, ElementFormat::kOmmJson, ElementFormat::kTle, ElementFormat::kOmmXml}) {
+  for (const ElementFormat f : {ElementFormat::kOmmCsv, ElementFormat::kOmmJson,
+                                ElementFormat::kTle, ElementFormat::kOmmXml}) {
     if (want && f != *want) continue;
     const fs::path p = fetch_cache_file(rq, f);
     if (fs::is_regular_file(p, ec)) {
@@ -375,7 +386,9 @@ FetchResult fetch_elements(const FetchRequest& rq) {
     }
   }
 
-  const std::string ims = (meta && !meta->last_modified.empty() && meta->url == url) ? meta->last_modified : std::string{};
+  const std::string ims = (meta && !meta->last_modified.empty() && meta->url == url)
+                              ? meta->last_modified
+                              : std::string{};
   const HttpResponse r = http_get(url, ims, rq.timeout_s);
   if (r.status == 304 && !ims.empty() && !cached.empty()) {
     const std::string text = read_file(cached);
@@ -430,7 +443,8 @@ FetchResult import_elements(const ImportRequest& rq) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir))
-    throw RuntimeError(fmt::format("{}: cannot create the cache directory ({})", dir.string(), ec ? ec.message() : "not a directory"));
+    throw RuntimeError(fmt::format("{}: cannot create the cache directory ({})", dir.string(),
+                                   ec ? ec.message() : "not a directory"));
   res.file = fetch_cache_file(as_group, res.format);
   const fs::path abs = fs::absolute(rq.file, ec);
   res.url = "file:" + (ec ? rq.file : abs).lexically_normal().string();
@@ -446,17 +460,19 @@ FetchResult import_elements(const ImportRequest& rq) {
 std::string ElementAge::summary() const {
   if (count == 0) return "no element sets";
   if (count == 1) return fmt::format("epoch {:.2f} d old", newest_age_days);
-  return fmt::format("{} sets, newest epoch {:.2f} d old, median {:.2f} d, oldest {:.2f} d", count, newest_age_days,
-                     median_age_days, oldest_age_days);
+  return fmt::format("{} sets, newest epoch {:.2f} d old, median {:.2f} d, oldest {:.2f} d", count,
+                     newest_age_days, median_age_days, oldest_age_days);
 }
 
 std::string ElementAge::warning() const {
   if (older_than_threshold == 0) return {};
   if (count == 1)
-    return fmt::format("the elements are {:.1f} d old (more than {} d): predictions degrade, fetch fresh ones", oldest_age_days,
-                       threshold_days);
-  return fmt::format("{} of {} element sets are older than {} d (oldest {:.1f} d): their predictions degrade",
-                     older_than_threshold, count, threshold_days, oldest_age_days);
+    return fmt::format(
+        "the elements are {:.1f} d old (more than {} d): predictions degrade, fetch fresh ones",
+        oldest_age_days, threshold_days);
+  return fmt::format(
+      "{} of {} element sets are older than {} d (oldest {:.1f} d): their predictions degrade",
+      older_than_threshold, count, threshold_days, oldest_age_days);
 }
 
 ElementAge element_age(const std::vector<ElementSet>& sets, Instant t, double warn_after_days) {
@@ -466,7 +482,8 @@ ElementAge element_age(const std::vector<ElementSet>& sets, Instant t, double wa
   if (sets.empty()) return a;
   std::vector<double> ages;
   ages.reserve(sets.size());
-  for (const ElementSet& e : sets) ages.push_back(static_cast<double>(t - e.epoch) / static_cast<double>(kMicrosPerDay));
+  for (const ElementSet& e : sets)
+    ages.push_back(static_cast<double>(t - e.epoch) / static_cast<double>(kMicrosPerDay));
   std::sort(ages.begin(), ages.end());
   a.newest_age_days = ages.front();
   a.oldest_age_days = ages.back();
@@ -485,7 +502,8 @@ bool is_celestrak_source(std::string_view spec) {
 
 std::vector<ElementSet> read_celestrak_source(std::string_view spec, const ReadOptions& options) {
   const std::string group(trim(spec.substr(kCelestrakSourcePrefix.size())));
-  if (group.empty()) throw InputError(fmt::format("{}: give a CelesTrak group, e.g. celestrak:stations", spec));
+  if (group.empty())
+    throw InputError(fmt::format("{}: give a CelesTrak group, e.g. celestrak:stations", spec));
   FetchRequest rq;
   rq.query = FetchQuery::kGroup;
   rq.value = group;
@@ -493,7 +511,8 @@ std::vector<ElementSet> read_celestrak_source(std::string_view spec, const ReadO
   fs::path best;
   std::int64_t best_checked = -1;
   std::error_code ec;
-  for (const ElementFormat f : {ElementFormat::kOmmCsv, ElementFormat::kOmmJson, ElementFormat::kTle, ElementFormat::kOmmXml}) {
+  for (const ElementFormat f : {ElementFormat::kOmmCsv, ElementFormat::kOmmJson,
+                                ElementFormat::kTle, ElementFormat::kOmmXml}) {
     const fs::path p = fetch_cache_file(rq, f);
     if (!fs::is_regular_file(p, ec)) continue;
     const auto m = read_meta(p);
@@ -505,17 +524,22 @@ std::vector<ElementSet> read_celestrak_source(std::string_view spec, const ReadO
   }
   std::vector<ElementSet> sets;
   if (best.empty()) {
-    const std::string offline_hint =
-        fmt::format("run lazo fetch --group {0}, import a local file with lazo fetch --file FILE --group {0}, or give --elements FILE", group);
+    const std::string offline_hint = fmt::format(
+        "run lazo fetch --group {0}, import a local file with lazo fetch --file FILE --group {0}, "
+        "or give --elements FILE",
+        group);
     if (!env("LAZO_OFFLINE").empty())
-      throw InputError(fmt::format("{}: not in the cache ({}) and LAZO_OFFLINE is set ({})", spec, default_cache_dir().string(), offline_hint));
+      throw InputError(fmt::format("{}: not in the cache ({}) and LAZO_OFFLINE is set ({})", spec,
+                                   default_cache_dir().string(), offline_hint));
     std::fprintf(stderr, "lazo: %s is not cached: fetching it\n", std::string(spec).c_str());
     try {
       sets = fetch_elements(rq).sets;
     } catch (const RuntimeError& e) {
       // Offline, or CelesTrak unreachable: say how to go on without it.
-      throw RuntimeError(fmt::format("{}: not in the cache and fetching it failed: {} (offline: lazo fetch --file FILE --group {}, or give --elements FILE)",
-                                     spec, e.what(), group));
+      throw RuntimeError(
+          fmt::format("{}: not in the cache and fetching it failed: {} (offline: lazo fetch --file "
+                      "FILE --group {}, or give --elements FILE)",
+                      spec, e.what(), group));
     }
   } else {
     sets = read_elements(best, options);

@@ -2,20 +2,20 @@
 
 #include <fmt/format.h>
 
+#include <toml++/toml.h>
 #include <algorithm>
 #include <charconv>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
-#include <toml++/toml.h>
 
-#include "toml_parse.hpp"
 #include <vector>
+#include "toml_parse.hpp"
 
+#include "lazo/base/text.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/host/io/read_file.hpp"
 #include "lazo/host/io/time_text.hpp"
-#include "lazo/base/text.hpp"
 
 namespace lazo::host {
 namespace {
@@ -25,8 +25,10 @@ void check_geodetic(const Geodetic& g, const std::string& where) {
     throw InputError(fmt::format("{}: latitude {} is outside -90..90 deg", where, g.lat_deg));
   if (!std::isfinite(g.lon_deg) || g.lon_deg < -180.0 || g.lon_deg > 360.0)
     throw InputError(fmt::format("{}: longitude {} is outside -180..360 deg", where, g.lon_deg));
-  if (!std::isfinite(g.height_m) || g.height_m < kMinStationHeightM || g.height_m > kMaxStationHeightM)
-    throw InputError(fmt::format("{}: height {} m is outside {}..{} m", where, g.height_m, kMinStationHeightM, kMaxStationHeightM));
+  if (!std::isfinite(g.height_m) || g.height_m < kMinStationHeightM ||
+      g.height_m > kMaxStationHeightM)
+    throw InputError(fmt::format("{}: height {} m is outside {}..{} m", where, g.height_m,
+                                 kMinStationHeightM, kMaxStationHeightM));
 }
 
 double number_of(const toml::node& n, const std::string& where) {
@@ -56,7 +58,8 @@ std::vector<std::string> default_satellites(const toml::node& n, const std::stri
   std::vector<std::string> out;
   const auto one = [&](const toml::node& e, const std::string& w) {
     if (auto id = e.value_exact<std::int64_t>()) {
-      if (*id < 1 || *id > 999'999'999) throw InputError(fmt::format("{}: NORAD id {} is outside 1..999999999", w, *id));
+      if (*id < 1 || *id > 999'999'999)
+        throw InputError(fmt::format("{}: NORAD id {} is outside 1..999999999", w, *id));
       out.push_back(std::to_string(*id));
       return;
     }
@@ -64,7 +67,8 @@ std::vector<std::string> default_satellites(const toml::node& n, const std::stri
     if (!text) throw InputError(w + ": expected a NORAD id or a satellite name");
     const std::string sel = std::string(trim(*text));
     if (sel.empty()) throw InputError(w + ": empty satellite name");
-    if (sel.find(',') != std::string::npos) throw InputError(fmt::format("{}: \"{}\": one satellite per entry, no commas", w, sel));
+    if (sel.find(',') != std::string::npos)
+      throw InputError(fmt::format("{}: \"{}\": one satellite per entry, no commas", w, sel));
     out.push_back(sel);
   };
   if (const toml::array* a = n.as_array()) {
@@ -77,7 +81,8 @@ std::vector<std::string> default_satellites(const toml::node& n, const std::stri
 
 // [defaults] elements: celestrak:GROUP as it is; a path, "~/" expanded, relative to the
 // directory of the config file.
-std::string default_elements(const toml::node& n, const std::string& where, const std::string& config_file) {
+std::string default_elements(const toml::node& n, const std::string& where,
+                             const std::string& config_file) {
   std::string v = std::string(trim(string_of(n, where)));
   if (v.empty()) throw InputError(where + ": empty (an element file or celestrak:GROUP)");
   if (v.size() >= 10 && std::equal(v.begin(), v.begin() + 10, "celestrak:", [](char a, char b) {
@@ -86,7 +91,8 @@ std::string default_elements(const toml::node& n, const std::string& where, cons
     return v;
   if (v.rfind("~/", 0) == 0) {
     const char* home = std::getenv("HOME");
-    if (home == nullptr || *home == '\0') throw InputError(fmt::format("{}: \"{}\" starts with ~/ and HOME is not set", where, v));
+    if (home == nullptr || *home == '\0')
+      throw InputError(fmt::format("{}: \"{}\" starts with ~/ and HOME is not set", where, v));
     return (std::filesystem::path(home) / v.substr(2)).string();
   }
   const std::filesystem::path p(v);
@@ -96,7 +102,8 @@ std::string default_elements(const toml::node& n, const std::string& where, cons
 
 double default_min_el(const toml::node& n, const std::string& where) {
   const double v = number_of(n, where);
-  if (!std::isfinite(v) || v < -5.0 || v > 89.0) throw InputError(fmt::format("{}: {} is outside -5..89 deg", where, v));
+  if (!std::isfinite(v) || v < -5.0 || v > 89.0)
+    throw InputError(fmt::format("{}: {} is outside -5..89 deg", where, v));
   return v;
 }
 
@@ -116,7 +123,9 @@ Config parse_config(std::string_view text, const std::string& display_name) {
   c.source = display_name;
   if (const toml::node* st = root.get("station")) {
     const toml::table* stations = st->as_table();
-    if (stations == nullptr) throw InputError(at(display_name, st->source(), "station") + ": expected a table of stations");
+    if (stations == nullptr)
+      throw InputError(at(display_name, st->source(), "station") +
+                       ": expected a table of stations");
     for (const auto& [key, node] : *stations) {
       const std::string name(key.str());
       const std::string where = at(display_name, node.source(), "station." + name);
@@ -128,12 +137,18 @@ Config parse_config(std::string_view text, const std::string& display_name) {
       for (const auto& [k, v] : *t) {
         const std::string field(k.str());
         const std::string w = at(display_name, v.source(), "station." + name + "." + field);
-        if (field == "latitude") { s.geodetic.lat_deg = number_of(v, w); have_lat = true; }
-        else if (field == "longitude") { s.geodetic.lon_deg = number_of(v, w); have_lon = true; }
-        else if (field == "height_m") s.geodetic.height_m = number_of(v, w);
+        if (field == "latitude") {
+          s.geodetic.lat_deg = number_of(v, w);
+          have_lat = true;
+        } else if (field == "longitude") {
+          s.geodetic.lon_deg = number_of(v, w);
+          have_lon = true;
+        } else if (field == "height_m") s.geodetic.height_m = number_of(v, w);
         else if (field == "pressure_hpa") s.pressure_hpa = number_of(v, w);
         else if (field == "temperature_c") s.temperature_c = number_of(v, w);
-        else throw InputError(w + ": unknown key (latitude, longitude, height_m, pressure_hpa, temperature_c)");
+        else
+          throw InputError(
+              w + ": unknown key (latitude, longitude, height_m, pressure_hpa, temperature_c)");
       }
       if (!have_lat || !have_lon) throw InputError(where + ": needs latitude and longitude");
       check_geodetic(s.geodetic, where);
@@ -142,7 +157,8 @@ Config parse_config(std::string_view text, const std::string& display_name) {
   }
   if (const toml::node* el = root.get("elements")) {
     const toml::table* t = el->as_table();
-    if (t == nullptr) throw InputError(at(display_name, el->source(), "elements") + ": expected a table");
+    if (t == nullptr)
+      throw InputError(at(display_name, el->source(), "elements") + ": expected a table");
     ElementAgeLimits& l = c.element_age;
     for (const auto& [k, v] : *t) {
       const std::string field(k.str());
@@ -153,18 +169,25 @@ Config parse_config(std::string_view text, const std::string& display_name) {
                     : field == "hard_age_days_deep" ? &l.hard_deep_days
                                                     : nullptr;
       if (dst == nullptr)
-        throw InputError(w + ": unknown key (soft_age_days_leo, soft_age_days_deep, hard_age_days_leo, hard_age_days_deep)");
+        throw InputError(w +
+                         ": unknown key (soft_age_days_leo, soft_age_days_deep, hard_age_days_leo, "
+                         "hard_age_days_deep)");
       *dst = number_of(v, w);
-      if (!std::isfinite(*dst) || *dst <= 0 || *dst > 36600) throw InputError(fmt::format("{}: {} is outside (0, 36600] days", w, *dst));
+      if (!std::isfinite(*dst) || *dst <= 0 || *dst > 36600)
+        throw InputError(fmt::format("{}: {} is outside (0, 36600] days", w, *dst));
     }
     const std::string w = at(display_name, el->source(), "elements");
-    if (l.soft_leo_days > l.hard_leo_days) throw InputError(w + ": soft_age_days_leo is above hard_age_days_leo");
-    if (l.soft_deep_days > l.hard_deep_days) throw InputError(w + ": soft_age_days_deep is above hard_age_days_deep");
+    if (l.soft_leo_days > l.hard_leo_days)
+      throw InputError(w + ": soft_age_days_leo is above hard_age_days_leo");
+    if (l.soft_deep_days > l.hard_deep_days)
+      throw InputError(w + ": soft_age_days_deep is above hard_age_days_deep");
   }
   if (const toml::node* mg = root.get("magnitude")) {
     // Standard magnitudes by NORAD number: 25544 = -1.8 (docs/passes.md "Magnitude").
     const toml::table* t = mg->as_table();
-    if (t == nullptr) throw InputError(at(display_name, mg->source(), "magnitude") + ": expected a table of NORAD = magnitude");
+    if (t == nullptr)
+      throw InputError(at(display_name, mg->source(), "magnitude") +
+                       ": expected a table of NORAD = magnitude");
     for (const auto& [k, v] : *t) {
       const std::string key(k.str());
       const std::string w = at(display_name, v.source(), "magnitude." + key);
@@ -173,13 +196,15 @@ Config parse_config(std::string_view text, const std::string& display_name) {
       if (ec != std::errc() || end != key.data() + key.size() || norad == 0 || norad > 999'999'999)
         throw InputError(w + ": the key must be a NORAD catalog number (e.g. 25544 = -1.8)");
       const double m = number_of(v, w);
-      if (!std::isfinite(m) || m < -15.0 || m > 25.0) throw InputError(fmt::format("{}: {} is outside -15..25", w, m));
+      if (!std::isfinite(m) || m < -15.0 || m > 25.0)
+        throw InputError(fmt::format("{}: {} is outside -15..25", w, m));
       c.standard_magnitudes[norad] = m;
     }
   }
   if (const toml::node* df = root.get("defaults")) {
     const toml::table* t = df->as_table();
-    if (t == nullptr) throw InputError(at(display_name, df->source(), "defaults") + ": expected a table");
+    if (t == nullptr)
+      throw InputError(at(display_name, df->source(), "defaults") + ": expected a table");
     for (const auto& [k, v] : *t) {
       const std::string field(k.str());
       const std::string w = at(display_name, v.source(), "defaults." + field);
@@ -189,7 +214,9 @@ Config parse_config(std::string_view text, const std::string& display_name) {
       else if (field == "min_el") c.defaults.min_el = default_min_el(v, w);
       else if (field == "tz") {
         const auto s = v.value<std::string>();
-        if (!s) throw InputError(w + ": expected a string (UTC, local or a zone name like Europe/Madrid)");
+        if (!s)
+          throw InputError(w +
+                           ": expected a string (UTC, local or a zone name like Europe/Madrid)");
         (void)TimeZone::resolve(*s, w);  // an unknown zone is refused here, with the file and line
         c.defaults.tz = *s;
       } else {
@@ -211,7 +238,8 @@ Config load_config(const std::optional<std::filesystem::path>& explicit_path) {
   return parse_config(text, path.string());
 }
 
-StationConfig resolve_station(const std::string& spec, const Config& config, const std::string& option) {
+StationConfig resolve_station(const std::string& spec, const Config& config,
+                              const std::string& option) {
   if (spec.empty()) throw InputError(option + ": empty");
   const bool numeric = spec.find(',') != std::string::npos;
   if (!numeric) {
@@ -220,9 +248,11 @@ StationConfig resolve_station(const std::string& spec, const Config& config, con
     std::string known;
     for (const auto& [k, v] : config.stations) known += (known.empty() ? "" : ", ") + k;
     if (config.source.empty())
-      throw InputError(fmt::format("{}: unknown station \"{}\" (no config file; give LAT,LON[,ALT_M] or --config FILE)", option, spec));
-    throw InputError(fmt::format("{}: unknown station \"{}\" in {} (known: {})", option, spec, config.source.string(),
-                                 known.empty() ? "none" : known));
+      throw InputError(fmt::format(
+          "{}: unknown station \"{}\" (no config file; give LAT,LON[,ALT_M] or --config FILE)",
+          option, spec));
+    throw InputError(fmt::format("{}: unknown station \"{}\" in {} (known: {})", option, spec,
+                                 config.source.string(), known.empty() ? "none" : known));
   }
   std::vector<double> v;
   std::size_t pos = 0;
@@ -237,12 +267,14 @@ StationConfig resolve_station(const std::string& spec, const Config& config, con
     if (!part.empty() && *b == '+') ++b;
     auto [p, ec] = std::from_chars(b, part.data() + part.size(), x);
     if (part.empty() || ec != std::errc() || p != part.data() + part.size())
-      throw InputError(fmt::format("{}: expected LAT,LON[,ALT_M] in degrees and metres, got \"{}\"", option, spec));
+      throw InputError(fmt::format("{}: expected LAT,LON[,ALT_M] in degrees and metres, got \"{}\"",
+                                   option, spec));
     v.push_back(x);
     pos = comma + 1;
   }
   if (v.size() < 2 || v.size() > 3)
-    throw InputError(fmt::format("{}: expected LAT,LON[,ALT_M] in degrees and metres, got \"{}\"", option, spec));
+    throw InputError(fmt::format("{}: expected LAT,LON[,ALT_M] in degrees and metres, got \"{}\"",
+                                 option, spec));
   StationConfig s;
   s.name = spec;
   s.geodetic = Geodetic{v[0], v[1], v.size() == 3 ? v[2] : 0.0};

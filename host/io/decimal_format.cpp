@@ -166,7 +166,8 @@ void FdWriter::flush() {
     const ssize_t w = ::write(fd_, buf_.data() + done, used_ - done);
     if (w < 0) {
       if (errno == EINTR) continue;
-      throw RuntimeError(fd_ == 1 ? std::string("cannot write to stdout") : "cannot write to file descriptor " + std::to_string(fd_));
+      throw RuntimeError(fd_ == 1 ? std::string("cannot write to stdout")
+                                  : "cannot write to file descriptor " + std::to_string(fd_));
     }
     done += static_cast<std::size_t>(w);
   }

@@ -13,16 +13,15 @@
 #include <system_error>
 #include <vector>
 
-#include "lazo/host/io/elements_io.hpp"
+#include "lazo/base/text.hpp"
+#include "lazo/elements/tle.hpp"
 #include "lazo/host/io/celestrak.hpp"
+#include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/host/io/read_file.hpp"
-#include "lazo/elements/tle.hpp"
-#include "lazo/base/text.hpp"
 
 namespace lazo::host {
 namespace {
-
 
 bool istarts_with(std::string_view s, std::string_view prefix) {
   return s.size() >= prefix.size() && iequals(s.substr(0, prefix.size()), prefix);
@@ -48,9 +47,10 @@ std::vector<std::string_view> first_lines(std::string_view text, std::size_t n) 
 }
 
 constexpr std::string_view kOmmKeywords[] = {
-    "OBJECT_NAME",  "OBJECT_ID",       "EPOCH",          "MEAN_MOTION",         "ECCENTRICITY",
-    "INCLINATION",  "RA_OF_ASC_NODE",  "ARG_OF_PERICENTER", "MEAN_ANOMALY",     "NORAD_CAT_ID",
-    "BSTAR",        "MEAN_MOTION_DOT", "CLASSIFICATION_TYPE", "ELEMENT_SET_NO", "REV_AT_EPOCH",
+    "OBJECT_NAME",         "OBJECT_ID",      "EPOCH",          "MEAN_MOTION",
+    "ECCENTRICITY",        "INCLINATION",    "RA_OF_ASC_NODE", "ARG_OF_PERICENTER",
+    "MEAN_ANOMALY",        "NORAD_CAT_ID",   "BSTAR",          "MEAN_MOTION_DOT",
+    "CLASSIFICATION_TYPE", "ELEMENT_SET_NO", "REV_AT_EPOCH",
 };
 
 bool is_csv_header(std::string_view line) {
@@ -60,7 +60,8 @@ bool is_csv_header(std::string_view line) {
     std::size_t e = line.find(',', p);
     if (e == std::string_view::npos) e = line.size();
     std::string_view cell = trim(line.substr(p, e - p));
-    if (cell.size() >= 2 && cell.front() == '"' && cell.back() == '"') cell = cell.substr(1, cell.size() - 2);
+    if (cell.size() >= 2 && cell.front() == '"' && cell.back() == '"')
+      cell = cell.substr(1, cell.size() - 2);
     for (const auto k : kOmmKeywords)
       if (iequals(cell, k)) return true;
     p = e + 1;
@@ -88,7 +89,8 @@ std::string first_line_quoted(std::string_view text) {
 std::string_view without_tle_line_prefix(std::string_view d) {
   std::size_t i = 0;
   while (i < d.size() && d[i] >= '0' && d[i] <= '9') ++i;
-  if (i > 0 && i + 1 < d.size() && d[i] == ':' && d[i + 1] >= '0' && d[i + 1] <= '9') d.remove_prefix(i + 1);
+  if (i > 0 && i + 1 < d.size() && d[i] == ':' && d[i + 1] >= '0' && d[i + 1] <= '9')
+    d.remove_prefix(i + 1);
   return d;
 }
 
@@ -122,7 +124,8 @@ std::optional<ElementFormat> detect_element_format(std::string_view text) {
   if (t.front() == '[' || t.front() == '{') return ElementFormat::kOmmJson;
   if (t.front() == '<') return ElementFormat::kOmmXml;
   const auto lines = first_lines(text, 2);
-  if (starts_tle_line(lines[0], '1') || starts_tle_line(lines[0], '2') || starts_tle_line(lines[0], '0'))
+  if (starts_tle_line(lines[0], '1') || starts_tle_line(lines[0], '2') ||
+      starts_tle_line(lines[0], '0'))
     return ElementFormat::kTle;
   if (is_csv_header(lines[0])) return ElementFormat::kOmmCsv;
   if (lines.size() > 1 && starts_tle_line(lines[1], '1')) return ElementFormat::kTle;
@@ -149,7 +152,8 @@ std::string_view line_of(std::string_view text, std::uint32_t n) {
 void identify(std::string_view text, std::uint32_t line, SkippedSet* s) {
   std::uint32_t first = line;  // line 1 of the set
   std::string_view l = line_of(text, line);
-  if (starts_tle_line(l, '2') && line > 1 && starts_tle_line(line_of(text, line - 1), '1')) first = line - 1;
+  if (starts_tle_line(l, '2') && line > 1 && starts_tle_line(line_of(text, line - 1), '1'))
+    first = line - 1;
   const std::string_view l1 = line_of(text, first);
   if ((starts_tle_line(l1, '1') || starts_tle_line(l1, '2')) && l1.size() >= 7) {
     char five[5];
@@ -175,7 +179,8 @@ std::vector<ElementSet> parse_tle_text(std::string_view text, std::string_view d
   topt.allow_trailing_text = options.allow_trailing_text;
   TleReader reader(text.data(), text.size(), topt);
   std::vector<ElementSet> out;
-  out.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) / 2 + 1);  // >= 2 lines a set
+  out.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) / 2 +
+              1);  // >= 2 lines a set
   for (;;) {
     ElementSet e;
     TleError err{};
@@ -185,7 +190,8 @@ std::vector<ElementSet> parse_tle_text(std::string_view text, std::string_view d
       case TleReader::Step::kError: {
         char buf[160];
         const std::size_t n = describe(err, buf, sizeof buf);
-        std::string message = fmt::format("{}:{}:{}", display_name, line, without_tle_line_prefix(std::string_view(buf, n)));
+        std::string message = fmt::format("{}:{}:{}", display_name, line,
+                                          without_tle_line_prefix(std::string_view(buf, n)));
         if (options.skipped == nullptr) throw InputError(message);
         SkippedSet s;
         s.message = std::move(message);
@@ -203,20 +209,24 @@ std::vector<ElementSet> read_elements_text(std::string_view text, std::string_vi
   if (text.empty()) throw InputError(fmt::format("{}: empty file", display_name));
   text = strip_bom(text);
   const std::string_view t = trim(text);
-  if (t.empty()) throw InputError(fmt::format("{}: only blank lines, no element sets", display_name));
+  if (t.empty())
+    throw InputError(fmt::format("{}: only blank lines, no element sets", display_name));
   std::optional<ElementFormat> format = options.format;
   if (!format) {
     if (istarts_with(t, "<!doctype html") || istarts_with(t, "<html"))
-      throw InputError(fmt::format("{}: an HTML page, not an element file (wrong URL, or an error or login page?)",
-                                   display_name));
+      throw InputError(fmt::format(
+          "{}: an HTML page, not an element file (wrong URL, or an error or login page?)",
+          display_name));
     format = detect_element_format(text);
     if (!format && istarts_with(t, "CCSDS_OMM_VERS"))
-      throw InputError(fmt::format("{}: OMM in KVN (keyword = value) form is not supported; use OMM CSV, JSON or XML",
-                                   display_name));
+      throw InputError(fmt::format(
+          "{}: OMM in KVN (keyword = value) form is not supported; use OMM CSV, JSON or XML",
+          display_name));
   }
   if (!format)
-    throw InputError(fmt::format("{}: not an element file (expected TLE, OMM CSV, OMM JSON or OMM XML); it starts {}",
-                                 display_name, first_line_quoted(text)));
+    throw InputError(fmt::format(
+        "{}: not an element file (expected TLE, OMM CSV, OMM JSON or OMM XML); it starts {}",
+        display_name, first_line_quoted(text)));
   std::vector<ElementSet> sets;
   switch (*format) {
     case ElementFormat::kTle: sets = parse_tle_text(text, display_name, options); break;
@@ -224,16 +234,20 @@ std::vector<ElementSet> read_elements_text(std::string_view text, std::string_vi
     case ElementFormat::kOmmJson: sets = parse_omm_json(text, display_name, options.skipped); break;
     case ElementFormat::kOmmXml: sets = parse_omm_xml(text, display_name, options.skipped); break;
   }
-  if (sets.empty() && options.skipped != nullptr && !options.skipped->empty()) throw InputError(options.skipped->front().message);
+  if (sets.empty() && options.skipped != nullptr && !options.skipped->empty())
+    throw InputError(options.skipped->front().message);
   if (sets.empty())
-    throw InputError(fmt::format("{}: no element sets in this {} file", display_name, to_string(*format)));
+    throw InputError(
+        fmt::format("{}: no element sets in this {} file", display_name, to_string(*format)));
   return sets;
 }
 
-std::vector<ElementSet> read_elements(const std::filesystem::path& path, const ReadOptions& options) {
+std::vector<ElementSet> read_elements(const std::filesystem::path& path,
+                                      const ReadOptions& options) {
   namespace fs = std::filesystem;
   const std::string name = path.string();
-  if (is_celestrak_source(name)) return read_celestrak_source(name, options);  // celestrak:GROUP (celestrak.hpp)
+  if (is_celestrak_source(name))
+    return read_celestrak_source(name, options);  // celestrak:GROUP (celestrak.hpp)
   const std::string text = read_file_text(path, "an element file");
   return read_elements_text(text, name, options);
 }

@@ -9,10 +9,10 @@
 #include <string_view>
 #include <vector>
 
+#include "lazo/base/text.hpp"
+#include "lazo/elements/tle.hpp"
 #include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/errors.hpp"
-#include "lazo/elements/tle.hpp"
-#include "lazo/base/text.hpp"
 
 namespace lazo::host {
 namespace {
@@ -89,22 +89,29 @@ std::vector<const ElementSet*> matching(const std::vector<ElementSet>& sets, con
     return !out.empty();
   };
   if (s.id && collect([&](const ElementSet& e) { return e.norad_id == *s.id; })) return out;
-  if (collect([&](const ElementSet& e) { return iequals(trimmed_field(e.name), s.text); })) return out;
+  if (collect([&](const ElementSet& e) { return iequals(trimmed_field(e.name), s.text); }))
+    return out;
   if (s.id) {
-    throw InputError(fmt::format("no element set for NORAD id {}{} ({} element sets searched)", *s.id,
-                                 is_digit(s.text[0]) ? std::string{} : fmt::format(" ({})", s.text), sets.size()));
+    throw InputError(fmt::format(
+        "no element set for NORAD id {}{} ({} element sets searched)", *s.id,
+        is_digit(s.text[0]) ? std::string{} : fmt::format(" ({})", s.text), sets.size()));
   }
   if (looks_like_designator(s.text)) {
     const std::string want = omm_object_id(s.text);
-    if (collect([&](const ElementSet& e) { return iequals(omm_object_id(trimmed_field(e.intl_designator)), want); }))
+    if (collect([&](const ElementSet& e) {
+          return iequals(omm_object_id(trimmed_field(e.intl_designator)), want);
+        }))
       return out;
   }
-  if (collect([&](const ElementSet& e) { return icontains(trimmed_field(e.name), s.text); })) return out;
-  throw InputError(fmt::format("no satellite named \"{}\" ({} element sets searched)", s.text, sets.size()));
+  if (collect([&](const ElementSet& e) { return icontains(trimmed_field(e.name), s.text); }))
+    return out;
+  throw InputError(
+      fmt::format("no satellite named \"{}\" ({} element sets searched)", s.text, sets.size()));
 }
 
 // Every match, after checking that they all are one object.
-std::vector<const ElementSet*> one_object(const std::vector<ElementSet>& sets, std::string_view selector) {
+std::vector<const ElementSet*> one_object(const std::vector<ElementSet>& sets,
+                                          std::string_view selector) {
   const Selector s = parse_selector(selector);
   std::vector<const ElementSet*> all = matching(sets, s);
   std::vector<const ElementSet*> distinct;  // first element set of each NORAD id, file order
@@ -117,16 +124,19 @@ std::vector<const ElementSet*> one_object(const std::vector<ElementSet>& sets, s
     std::string list;
     for (std::size_t i = 0; i < distinct.size() && i < kListedCandidates; ++i)
       list += (i == 0 ? "" : ", ") + candidate(*distinct[i]);
-    if (distinct.size() > kListedCandidates) list += fmt::format(", and {} more", distinct.size() - kListedCandidates);
-    throw InputError(fmt::format("\"{}\" is ambiguous, {} satellites match: {}; give the NORAD id or the full name",
-                                 s.text, distinct.size(), list));
+    if (distinct.size() > kListedCandidates)
+      list += fmt::format(", and {} more", distinct.size() - kListedCandidates);
+    throw InputError(fmt::format(
+        "\"{}\" is ambiguous, {} satellites match: {}; give the NORAD id or the full name", s.text,
+        distinct.size(), list));
   }
   return all;
 }
 
 }  // namespace
 
-std::vector<const ElementSet*> select_all(const std::vector<ElementSet>& sets, std::string_view selector) {
+std::vector<const ElementSet*> select_all(const std::vector<ElementSet>& sets,
+                                          std::string_view selector) {
   return matching(sets, parse_selector(selector));
 }
 
@@ -138,7 +148,8 @@ const ElementSet& select(const std::vector<ElementSet>& sets, std::string_view s
   return *best;
 }
 
-const ElementSet& select_nearest_epoch(const std::vector<ElementSet>& sets, std::string_view selector, Instant t) {
+const ElementSet& select_nearest_epoch(const std::vector<ElementSet>& sets,
+                                       std::string_view selector, Instant t) {
   const std::vector<const ElementSet*> all = one_object(sets, selector);
   const auto distance = [t](const ElementSet* e) {
     const std::int64_t d = e->epoch - t;

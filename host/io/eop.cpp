@@ -8,10 +8,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "lazo/sky/frames.hpp"
+#include "lazo/base/text.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/host/io/read_file.hpp"
-#include "lazo/base/text.hpp"
+#include "lazo/sky/frames.hpp"
 
 namespace lazo::host {
 namespace {
@@ -46,7 +46,8 @@ std::string_view column(std::string_view line, const Field& f) {
 }
 
 // Returns false for a blank field; throws for a malformed one.
-bool number(std::string_view line, const Field& f, std::string_view file, std::size_t line_no, double* out) {
+bool number(std::string_view line, const Field& f, std::string_view file, std::size_t line_no,
+            double* out) {
   const std::string_view raw = column(line, f);
   const std::string_view s = trim(raw);
   if (s.empty()) return false;
@@ -56,21 +57,25 @@ bool number(std::string_view line, const Field& f, std::string_view file, std::s
   if (*b == '+') ++b;
   auto [p, ec] = std::from_chars(b, e, v);
   if (ec != std::errc() || p != e || !std::isfinite(v))
-    throw InputError(fmt::format("{}:{}:{}-{}: {}: expected a number, got \"{}\"", file, line_no, f.first, f.last,
-                                 f.name, s));
+    throw InputError(fmt::format("{}:{}:{}-{}: {}: expected a number, got \"{}\"", file, line_no,
+                                 f.first, f.last, f.name, s));
   *out = v;
   return true;
 }
 
 }  // namespace
 
-double mjd_utc(Instant t) { return kMjdUnixEpoch + static_cast<double>(t.utc_us) / static_cast<double>(kMicrosPerDay); }
-
-Instant instant_from_mjd_utc(double mjd) {
-  return Instant{static_cast<std::int64_t>(std::llround((mjd - kMjdUnixEpoch) * static_cast<double>(kMicrosPerDay)))};
+double mjd_utc(Instant t) {
+  return kMjdUnixEpoch + static_cast<double>(t.utc_us) / static_cast<double>(kMicrosPerDay);
 }
 
-EopTable::EopTable(std::vector<EopRow> rows, std::string source) : rows_(std::move(rows)), source_(std::move(source)) {}
+Instant instant_from_mjd_utc(double mjd) {
+  return Instant{static_cast<std::int64_t>(
+      std::llround((mjd - kMjdUnixEpoch) * static_cast<double>(kMicrosPerDay)))};
+}
+
+EopTable::EopTable(std::vector<EopRow> rows, std::string source)
+    : rows_(std::move(rows)), source_(std::move(source)) {}
 
 EopTable EopTable::parse(std::string_view text, std::string_view display_name) {
   std::vector<EopRow> rows;
@@ -86,12 +91,14 @@ EopTable EopTable::parse(std::string_view text, std::string_view display_name) {
     if (trim(line).empty()) continue;
     EopRow r{};
     if (!number(line, kMjd, display_name, line_no, &r.mjd_utc))
-      throw InputError(fmt::format("{}:{}:8-15: MJD: missing (not a finals2000A file?)", display_name, line_no));
+      throw InputError(
+          fmt::format("{}:{}:8-15: MJD: missing (not a finals2000A file?)", display_name, line_no));
     if (r.mjd_utc != std::floor(r.mjd_utc))
-      throw InputError(fmt::format("{}:{}:8-15: MJD: expected a whole day, got {}", display_name, line_no, r.mjd_utc));
+      throw InputError(fmt::format("{}:{}:8-15: MJD: expected a whole day, got {}", display_name,
+                                   line_no, r.mjd_utc));
     if (r.mjd_utc < kMinMjd || r.mjd_utc > kMaxMjd)
-      throw InputError(fmt::format("{}:{}:8-15: MJD: {} is outside {}..{} (1972-01-01..9999-12-31)", display_name, line_no,
-                                   r.mjd_utc, kMinMjd, kMaxMjd));
+      throw InputError(fmt::format("{}:{}:8-15: MJD: {} is outside {}..{} (1972-01-01..9999-12-31)",
+                                   display_name, line_no, r.mjd_utc, kMinMjd, kMaxMjd));
     // Prefer the final Bulletin B values; fall back to Bulletin A (observed or predicted).
     double ut1 = 0;
     const bool have_b = number(line, kUt1B, display_name, line_no, &ut1);
@@ -110,20 +117,26 @@ EopTable EopTable::parse(std::string_view text, std::string_view display_name) {
       }
     }
     if (std::fabs(r.ut1_minus_utc_s) > 1.0)
-      throw InputError(fmt::format("{}:{}:{}-{}: {}: |{}| s exceeds 1 s", display_name, line_no, ut1_field->first,
-                                   ut1_field->last, ut1_field->name, r.ut1_minus_utc_s));
+      throw InputError(fmt::format("{}:{}:{}-{}: {}: |{}| s exceeds 1 s", display_name, line_no,
+                                   ut1_field->first, ut1_field->last, ut1_field->name,
+                                   r.ut1_minus_utc_s));
     // The same bound as the station frame's (frames.hpp): the pole stays within ~0.6" of the
     // reference pole, so a larger value is a damaged file, refused here with its line.
     for (const auto& [v, fld] : {std::pair{r.xp_arcsec, x_field}, std::pair{r.yp_arcsec, y_field}})
       if (std::fabs(v) > kMaxPolarMotionArcsec)
-        throw InputError(fmt::format("{}:{}:{}-{}: {}: |{}| arcsec exceeds {} arcsec", display_name, line_no, fld->first,
-                                     fld->last, fld->name, v, kMaxPolarMotionArcsec));
-    r.predicted = !have_b && (trim(column(line, kUtFlag)) == "P" || trim(column(line, kPmFlag)) == "P");
+        throw InputError(fmt::format("{}:{}:{}-{}: {}: |{}| arcsec exceeds {} arcsec", display_name,
+                                     line_no, fld->first, fld->last, fld->name, v,
+                                     kMaxPolarMotionArcsec));
+    r.predicted = !have_b &&
+                  (trim(column(line, kUtFlag)) == "P" || trim(column(line, kPmFlag)) == "P");
     if (!rows.empty() && r.mjd_utc <= rows.back().mjd_utc)
-      throw InputError(fmt::format("{}:{}: MJD {} does not follow {}", display_name, line_no, r.mjd_utc, rows.back().mjd_utc));
+      throw InputError(fmt::format("{}:{}: MJD {} does not follow {}", display_name, line_no,
+                                   r.mjd_utc, rows.back().mjd_utc));
     rows.push_back(r);
   }
-  if (rows.size() < 2) throw InputError(fmt::format("{}: no finals2000A rows with UT1-UTC (need at least 2)", display_name));
+  if (rows.size() < 2)
+    throw InputError(
+        fmt::format("{}: no finals2000A rows with UT1-UTC (need at least 2)", display_name));
   return EopTable(std::move(rows), std::string(display_name));
 }
 
@@ -140,11 +153,12 @@ bool EopTable::covers(Instant t) const {
 EopSample EopTable::at(Instant t) const {
   if (!covers(t)) {
     throw InputError(fmt::format("{}: EOP data cover MJD {}..{}, not {:.5f}", source_,
-                                 rows_.empty() ? 0.0 : rows_.front().mjd_utc, rows_.empty() ? 0.0 : rows_.back().mjd_utc,
-                                 mjd_utc(t)));
+                                 rows_.empty() ? 0.0 : rows_.front().mjd_utc,
+                                 rows_.empty() ? 0.0 : rows_.back().mjd_utc, mjd_utc(t)));
   }
   const double m = mjd_utc(t);
-  auto it = std::upper_bound(rows_.begin(), rows_.end(), m, [](double v, const EopRow& r) { return v < r.mjd_utc; });
+  auto it = std::upper_bound(rows_.begin(), rows_.end(), m,
+                             [](double v, const EopRow& r) { return v < r.mjd_utc; });
   if (it == rows_.end()) --it;
   const EopRow& b = *it;
   const EopRow& a = *(it - 1);

@@ -10,10 +10,10 @@
 #include <memory>
 #include <pugixml.hpp>
 
+#include "lazo/base/text.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/host/io/read_file.hpp"
 #include "lazo/sky/precession.hpp"
-#include "lazo/base/text.hpp"
 
 namespace lazo::host {
 namespace {
@@ -56,7 +56,9 @@ double number(std::string_view text, const std::string& where, const char* what)
 
 Instant time_of(std::string_view text, const std::string& where, const char* what) {
   const auto r = parse_iso8601(text.data(), text.size());
-  if (!r) throw InputError(fmt::format("{}: {}: not a UTC time (\"{}\"): {}", where, what, text, to_string(r.error().code)));
+  if (!r)
+    throw InputError(fmt::format("{}: {}: not a UTC time (\"{}\"): {}", where, what, text,
+                                 to_string(r.error().code)));
   return *r;
 }
 
@@ -66,19 +68,25 @@ void set_frame(EphemerisSegment& s, const std::string& where) {
     s.frame = EphemerisFrame::kEme2000;
   } else if (f == "ICRF" || f == "GCRF") {
     s.frame = EphemerisFrame::kEme2000;
-    s.frame_note = f + " taken as EME2000 (they differ by the 0.023\" frame bias, < 1 m at LEO radius)";
+    s.frame_note = f +
+                   " taken as EME2000 (they differ by the 0.023\" frame bias, < 1 m at LEO radius)";
   } else if (f == "TEME") {
     s.frame = EphemerisFrame::kTeme;
   } else {
-    throw InputError(fmt::format("{}: REF_FRAME {} is not supported (EME2000, J2000, ICRF, GCRF or TEME)", where, s.ref_frame));
+    throw InputError(
+        fmt::format("{}: REF_FRAME {} is not supported (EME2000, J2000, ICRF, GCRF or TEME)", where,
+                    s.ref_frame));
   }
 }
 
 void check_segment(const EphemerisSegment& s, const std::string& name) {
-  if (s.t.size() < 2) throw InputError(fmt::format("{}: a segment with {} state(s): at least 2 are needed", name, s.t.size()));
+  if (s.t.size() < 2)
+    throw InputError(
+        fmt::format("{}: a segment with {} state(s): at least 2 are needed", name, s.t.size()));
   for (std::size_t i = 1; i < s.t.size(); ++i)
     if (s.t[i] <= s.t[i - 1])
-      throw InputError(fmt::format("{}:{}: epoch {} is not after the previous state's", name, s.line[i], iso8601(s.t[i])));
+      throw InputError(fmt::format("{}:{}: epoch {} is not after the previous state's", name,
+                                   s.line[i], iso8601(s.t[i])));
 }
 
 // Line numbers of byte offsets (1-based), by binary search in the line ends. XML's line ends
@@ -87,11 +95,13 @@ class LineIndex {
  public:
   explicit LineIndex(std::string_view text) {
     for (std::size_t i = 0; i < text.size(); ++i)
-      if (text[i] == '\n' || (text[i] == '\r' && (i + 1 == text.size() || text[i + 1] != '\n'))) nl_.push_back(i);
+      if (text[i] == '\n' || (text[i] == '\r' && (i + 1 == text.size() || text[i + 1] != '\n')))
+        nl_.push_back(i);
   }
   [[nodiscard]] std::size_t line(std::ptrdiff_t offset) const {
     const auto off = static_cast<std::size_t>(std::max<std::ptrdiff_t>(offset, 0));
-    return static_cast<std::size_t>(std::lower_bound(nl_.begin(), nl_.end(), off) - nl_.begin()) + 1;
+    return static_cast<std::size_t>(std::lower_bound(nl_.begin(), nl_.end(), off) - nl_.begin()) +
+           1;
   }
 
  private:
@@ -103,7 +113,8 @@ void finish(Ephemeris& e) {
   for (const EphemerisSegment& s : e.segments) check_segment(s, e.source);
   for (std::size_t i = 1; i < e.segments.size(); ++i)
     if (e.segments[i].t.front() < e.segments[i - 1].t.back())
-      throw InputError(fmt::format("{}:{}: segment {} starts before the previous one ends", e.source, e.segments[i].line.front(), i + 1));
+      throw InputError(fmt::format("{}:{}: segment {} starts before the previous one ends",
+                                   e.source, e.segments[i].line.front(), i + 1));
   e.object_name = e.segments.front().object_name;
 }
 
@@ -134,15 +145,18 @@ Ephemeris parse_oem_kvn(std::string_view text, std::string_view display_name) {
   };
   while (pos < text.size()) {
     const std::size_t nl = text.find('\n', pos);
-    const std::string_view raw = text.substr(pos, nl == std::string_view::npos ? std::string_view::npos : nl - pos);
+    const std::string_view raw =
+        text.substr(pos, nl == std::string_view::npos ? std::string_view::npos : nl - pos);
     pos = nl == std::string_view::npos ? text.size() : nl + 1;
     ++line_no;
     const std::string where = fmt::format("{}:{}", display_name, line_no);
     const std::string_view l = trim(raw);
     if (l.empty() || l.starts_with("COMMENT")) continue;
     const std::size_t eq = l.find('=');
-    const std::string key = eq == std::string_view::npos ? std::string(l) : upper(trim(l.substr(0, eq)));
-    const std::string_view val = eq == std::string_view::npos ? std::string_view{} : trim(l.substr(eq + 1));
+    const std::string key = eq == std::string_view::npos ? std::string(l)
+                                                         : upper(trim(l.substr(0, eq)));
+    const std::string_view val = eq == std::string_view::npos ? std::string_view{}
+                                                              : trim(l.substr(eq + 1));
     if (key == "META_START") {
       if (st == State::kMeta) throw InputError(where + ": META_START inside a metadata block");
       close_segment();
@@ -154,8 +168,12 @@ Ephemeris parse_oem_kvn(std::string_view text, std::string_view display_name) {
     if (key == "META_STOP") {
       if (st != State::kMeta) throw InputError(where + ": META_STOP without META_START");
       if (seg.ref_frame.empty()) throw InputError(where + ": metadata without REF_FRAME");
-      if (upper(center) != "EARTH") throw InputError(fmt::format("{}: CENTER_NAME \"{}\": only EARTH is supported", where, center));
-      if (upper(time_system) != "UTC") throw InputError(fmt::format("{}: TIME_SYSTEM \"{}\": only UTC is supported", where, time_system));
+      if (upper(center) != "EARTH")
+        throw InputError(
+            fmt::format("{}: CENTER_NAME \"{}\": only EARTH is supported", where, center));
+      if (upper(time_system) != "UTC")
+        throw InputError(
+            fmt::format("{}: TIME_SYSTEM \"{}\": only UTC is supported", where, time_system));
       set_frame(seg, fmt::format("{}:{}", display_name, frame_line));
       st = State::kData;
       continue;
@@ -171,38 +189,47 @@ Ephemeris parse_oem_kvn(std::string_view text, std::string_view display_name) {
     switch (st) {
       case State::kHeader:
         if (key == "CCSDS_OEM_VERS") version_seen = true;
-        else if (eq == std::string_view::npos) throw InputError(fmt::format("{}: expected KEY = VALUE before META_START, got \"{}\"", where, l));
+        else if (eq == std::string_view::npos)
+          throw InputError(
+              fmt::format("{}: expected KEY = VALUE before META_START, got \"{}\"", where, l));
         break;
       case State::kMeta:
-        if (eq == std::string_view::npos) throw InputError(fmt::format("{}: expected KEY = VALUE in the metadata, got \"{}\"", where, l));
+        if (eq == std::string_view::npos)
+          throw InputError(
+              fmt::format("{}: expected KEY = VALUE in the metadata, got \"{}\"", where, l));
         if (key == "OBJECT_NAME") seg.object_name = std::string(val);
         else if (key == "OBJECT_ID") seg.object_id = std::string(val);
         else if (key == "CENTER_NAME") center = std::string(val);
         else if (key == "REF_FRAME") {
           seg.ref_frame = std::string(val);
           frame_line = line_no;
-        }
-        else if (key == "TIME_SYSTEM") time_system = std::string(val);
+        } else if (key == "TIME_SYSTEM") time_system = std::string(val);
         break;
-      case State::kCovariance:
-        break;
+      case State::kCovariance: break;
       case State::kData: {
-        if (eq != std::string_view::npos) throw InputError(fmt::format("{}: unexpected \"{}\" in the data", where, key));
+        if (eq != std::string_view::npos)
+          throw InputError(fmt::format("{}: unexpected \"{}\" in the data", where, key));
         const auto f = fields(l);
         if (f.size() != 7 && f.size() != 10)
-          throw InputError(fmt::format("{}: expected EPOCH X Y Z X_DOT Y_DOT Z_DOT [accelerations], got {} fields", where, f.size()));
+          throw InputError(fmt::format(
+              "{}: expected EPOCH X Y Z X_DOT Y_DOT Z_DOT [accelerations], got {} fields", where,
+              f.size()));
         seg.t.push_back(time_of(f[0], where, "EPOCH"));
         static const char* names[6] = {"X", "Y", "Z", "X_DOT", "Y_DOT", "Z_DOT"};
         double v[6];
-        for (int k = 0; k < 6; ++k) v[k] = number(f[static_cast<std::size_t>(k) + 1], where, names[k]);
+        for (int k = 0; k < 6; ++k)
+          v[k] = number(f[static_cast<std::size_t>(k) + 1], where, names[k]);
         seg.state.push_back(StateVector{{v[0], v[1], v[2]}, {v[3], v[4], v[5]}});
         seg.line.push_back(line_no);
         break;
       }
     }
   }
-  if (!version_seen) throw InputError(fmt::format("{}: not a CCSDS OEM (no CCSDS_OEM_VERS)", display_name));
-  if (st == State::kMeta) throw InputError(fmt::format("{}: metadata block not closed (META_STOP missing)", display_name));
+  if (!version_seen)
+    throw InputError(fmt::format("{}: not a CCSDS OEM (no CCSDS_OEM_VERS)", display_name));
+  if (st == State::kMeta)
+    throw InputError(
+        fmt::format("{}: metadata block not closed (META_STOP missing)", display_name));
   close_segment();
   finish(e);
   return e;
@@ -235,15 +262,19 @@ Ephemeris parse_oem_xml(std::string_view text, std::string_view display_name) {
     parsed = converted;
     r = doc.load_buffer(parsed.data(), parsed.size(), pugi::parse_default, pugi::encoding_utf8);
   } else if (r.encoding != pugi::encoding_utf8) {
-    throw InputError(fmt::format("{}: XML in {}: lazo reads OEM XML in UTF-8 (or ASCII) or ISO-8859-1", display_name,
-                                 r.encoding == pugi::encoding_utf16_le || r.encoding == pugi::encoding_utf16_be ? "UTF-16"
-                                                                                                               : "UTF-32"));
+    throw InputError(fmt::format(
+        "{}: XML in {}: lazo reads OEM XML in UTF-8 (or ASCII) or ISO-8859-1", display_name,
+        r.encoding == pugi::encoding_utf16_le || r.encoding == pugi::encoding_utf16_be ? "UTF-16"
+                                                                                       : "UTF-32"));
   }
   const LineIndex lines(parsed);
-  if (!r) throw InputError(fmt::format("{}:{}: XML: {}", display_name, lines.line(r.offset), r.description()));
+  if (!r)
+    throw InputError(
+        fmt::format("{}:{}: XML: {}", display_name, lines.line(r.offset), r.description()));
   pugi::xml_node oem = doc.child("ndm").child("oem");
   if (!oem) oem = doc.child("oem");
-  if (!oem) throw InputError(fmt::format("{}: no <oem> element (not an OEM in NDM/XML)", display_name));
+  if (!oem)
+    throw InputError(fmt::format("{}: no <oem> element (not an OEM in NDM/XML)", display_name));
   for (pugi::xml_node sn : oem.child("body").children("segment")) {
     EphemerisSegment seg;
     const pugi::xml_node md = sn.child("metadata");
@@ -254,8 +285,11 @@ Ephemeris parse_oem_xml(std::string_view text, std::string_view display_name) {
     if (seg.ref_frame.empty()) throw InputError(where + ": metadata without REF_FRAME");
     const std::string center = upper(trim(md.child_value("CENTER_NAME")));
     const std::string ts = upper(trim(md.child_value("TIME_SYSTEM")));
-    if (center != "EARTH") throw InputError(fmt::format("{}: CENTER_NAME \"{}\": only EARTH is supported", where, center));
-    if (ts != "UTC") throw InputError(fmt::format("{}: TIME_SYSTEM \"{}\": only UTC is supported", where, ts));
+    if (center != "EARTH")
+      throw InputError(
+          fmt::format("{}: CENTER_NAME \"{}\": only EARTH is supported", where, center));
+    if (ts != "UTC")
+      throw InputError(fmt::format("{}: TIME_SYSTEM \"{}\": only UTC is supported", where, ts));
     set_frame(seg, where);
     for (pugi::xml_node sv : sn.child("data").children("stateVector")) {
       const std::size_t ln = lines.line(sv.offset_debug());
@@ -293,7 +327,8 @@ Ephemeris parse_meme(std::string_view text, std::string_view display_name) {
   std::size_t cov_left = 0;
   while (pos < text.size()) {
     const std::size_t nl = text.find('\n', pos);
-    const std::string_view raw = text.substr(pos, nl == std::string_view::npos ? std::string_view::npos : nl - pos);
+    const std::string_view raw =
+        text.substr(pos, nl == std::string_view::npos ? std::string_view::npos : nl - pos);
     pos = nl == std::string_view::npos ? text.size() : nl + 1;
     ++line_no;
     const std::string where = fmt::format("{}:{}", display_name, line_no);
@@ -301,10 +336,14 @@ Ephemeris parse_meme(std::string_view text, std::string_view display_name) {
     if (l.empty()) continue;
     const auto f = fields(l);
     if (header) {
-      // created:..., ephemeris_start:... ephemeris_stop:... step_size:..., ephemeris_source:..., UVW
-      const bool is_time = f.size() == 7 && f[0].size() >= 13 && std::all_of(f[0].begin(), f[0].begin() + 13, [](char c) { return c >= '0' && c <= '9'; });
+      // created:..., ephemeris_start:... ephemeris_stop:... step_size:..., ephemeris_source:...,
+      // UVW
+      const bool is_time = f.size() == 7 && f[0].size() >= 13 &&
+                           std::all_of(f[0].begin(), f[0].begin() + 13,
+                                       [](char c) { return c >= '0' && c <= '9'; });
       if (!is_time) {
-        if (line_no > 8) throw InputError(where + ": MEME header longer than expected (no state record found)");
+        if (line_no > 8)
+          throw InputError(where + ": MEME header longer than expected (no state record found)");
         continue;
       }
       header = false;
@@ -313,11 +352,15 @@ Ephemeris parse_meme(std::string_view text, std::string_view display_name) {
       --cov_left;
       continue;
     }
-    if (f.size() != 7) throw InputError(fmt::format("{}: expected TIME X Y Z VX VY VZ, got {} fields", where, f.size()));
+    if (f.size() != 7)
+      throw InputError(
+          fmt::format("{}: expected TIME X Y Z VX VY VZ, got {} fields", where, f.size()));
     // YYYYDDDHHMMSS.sss (UTC, day of year).
     const std::string_view ts = f[0];
-    if (ts.size() < 13) throw InputError(fmt::format("{}: time \"{}\" is not YYYYDDDHHMMSS.sss", where, ts));
-    const std::string iso = fmt::format("{}-{}T{}:{}:{}", ts.substr(0, 4), ts.substr(4, 3), ts.substr(7, 2), ts.substr(9, 2), ts.substr(11));
+    if (ts.size() < 13)
+      throw InputError(fmt::format("{}: time \"{}\" is not YYYYDDDHHMMSS.sss", where, ts));
+    const std::string iso = fmt::format("{}-{}T{}:{}:{}", ts.substr(0, 4), ts.substr(4, 3),
+                                        ts.substr(7, 2), ts.substr(9, 2), ts.substr(11));
     seg.t.push_back(time_of(iso, where, "time"));
     static const char* names[6] = {"x", "y", "z", "vx", "vy", "vz"};
     double v[6];
@@ -341,7 +384,8 @@ Ephemeris parse_ephemeris_text(std::string_view text, std::string_view display_n
   if (head.starts_with("<")) return parse_oem_xml(s, display_name);
   if (head.find("CCSDS_OEM_VERS") != std::string_view::npos) return parse_oem_kvn(s, display_name);
   if (head.find("ephemeris_start") != std::string_view::npos) return parse_meme(s, display_name);
-  throw InputError(fmt::format("{}: not an ephemeris lazo reads (CCSDS OEM in KVN or XML, SpaceX MEME)", display_name));
+  throw InputError(fmt::format(
+      "{}: not an ephemeris lazo reads (CCSDS OEM in KVN or XML, SpaceX MEME)", display_name));
 }
 
 Ephemeris read_ephemeris(const std::filesystem::path& path) {
@@ -352,22 +396,25 @@ Ephemeris read_ephemeris(const std::filesystem::path& path) {
 // ---- Writers ----------------------------------------------------------------------------------
 
 std::string format_oem_kvn(const Ephemeris& e) {
-  std::string o = "CCSDS_OEM_VERS = 2.0\nCREATION_DATE = 2000-001T00:00:00.000Z\nORIGINATOR = LAZO\n";
+  std::string o =
+      "CCSDS_OEM_VERS = 2.0\nCREATION_DATE = 2000-001T00:00:00.000Z\nORIGINATOR = LAZO\n";
   for (const EphemerisSegment& s : e.segments) {
     char b0[kIsoBufferSize], b1[kIsoBufferSize];
     format_iso8601(s.t.front(), 3, b0, sizeof b0);
     format_iso8601(s.t.back(), 3, b1, sizeof b1);
-    o += fmt::format("\nMETA_START\nOBJECT_NAME = {}\nOBJECT_ID = {}\nCENTER_NAME = EARTH\nREF_FRAME = {}\nTIME_SYSTEM = UTC\n"
-                     "START_TIME = {}\nSTOP_TIME = {}\nMETA_STOP\n\n",
-                     s.object_name, s.object_id, s.ref_frame.empty() ? to_string(s.frame) : s.ref_frame, b0, b1);
+    o += fmt::format(
+        "\nMETA_START\nOBJECT_NAME = {}\nOBJECT_ID = {}\nCENTER_NAME = EARTH\nREF_FRAME = "
+        "{}\nTIME_SYSTEM = UTC\n"
+        "START_TIME = {}\nSTOP_TIME = {}\nMETA_STOP\n\n",
+        s.object_name, s.object_id, s.ref_frame.empty() ? to_string(s.frame) : s.ref_frame, b0, b1);
     for (std::size_t i = 0; i < s.t.size(); ++i) {
       char b[kIsoBufferSize];
       format_iso8601(s.t[i], 6, b, sizeof b);
       std::string_view ts(b);
       if (ts.ends_with("Z")) ts.remove_suffix(1);
       const StateVector& v = s.state[i];
-      o += fmt::format("{} {:.6f} {:.6f} {:.6f} {:.9f} {:.9f} {:.9f}\n", ts, v.r_km.x, v.r_km.y, v.r_km.z, v.v_km_s.x, v.v_km_s.y,
-                       v.v_km_s.z);
+      o += fmt::format("{} {:.6f} {:.6f} {:.6f} {:.9f} {:.9f} {:.9f}\n", ts, v.r_km.x, v.r_km.y,
+                       v.r_km.z, v.v_km_s.x, v.v_km_s.y, v.v_km_s.z);
     }
   }
   return o;
@@ -377,14 +424,18 @@ std::string format_meme(const Ephemeris& e) {
   const EphemerisSegment& s = e.segments.front();
   auto stamp = [](Instant t) {
     const CivilTime c = to_civil(t);
-    const std::int64_t doy = days_from_civil(c.year, c.month, c.day) - days_from_civil(c.year, 1, 1) + 1;
-    return fmt::format("{:04}{:03}{:02}{:02}{:02}.{:03}", c.year, doy, c.hour, c.minute, c.second, c.micro / 1000);
+    const std::int64_t doy = days_from_civil(c.year, c.month, c.day) -
+                             days_from_civil(c.year, 1, 1) + 1;
+    return fmt::format("{:04}{:03}{:02}{:02}{:02}.{:03}", c.year, doy, c.hour, c.minute, c.second,
+                       c.micro / 1000);
   };
-  std::string o = "created:2000-01-01 00:00:00 UTC\nephemeris_start:x ephemeris_stop:y step_size:60\nephemeris_source:blend\nUVW\n";
+  std::string o =
+      "created:2000-01-01 00:00:00 UTC\nephemeris_start:x ephemeris_stop:y "
+      "step_size:60\nephemeris_source:blend\nUVW\n";
   for (std::size_t i = 0; i < s.t.size(); ++i) {
     const StateVector& v = s.state[i];
-    o += fmt::format("{} {:.10f} {:.10f} {:.10f} {:.10f} {:.10f} {:.10f}\n", stamp(s.t[i]), v.r_km.x, v.r_km.y, v.r_km.z, v.v_km_s.x,
-                     v.v_km_s.y, v.v_km_s.z);
+    o += fmt::format("{} {:.10f} {:.10f} {:.10f} {:.10f} {:.10f} {:.10f}\n", stamp(s.t[i]),
+                     v.r_km.x, v.r_km.y, v.r_km.z, v.v_km_s.x, v.v_km_s.y, v.v_km_s.z);
     for (int k = 0; k < 3; ++k) o += "1e-07 0 0 0 0 0 0\n";
   }
   return o;
@@ -392,7 +443,8 @@ std::string format_meme(const Ephemeris& e) {
 
 // ---- Interpolation ----------------------------------------------------------------------------
 
-void interpolate_nodes(const double* t_s, const StateVector* s, int n, bool use_velocity, double at_s, StateVector* out) {
+void interpolate_nodes(const double* t_s, const StateVector* s, int n, bool use_velocity,
+                       double at_s, StateVector* out) {
   constexpr int kMax = 32;
   const int m = use_velocity ? 2 * n : n;
   double z[kMax];
@@ -433,18 +485,23 @@ void interpolate_nodes(const double* t_s, const StateVector* s, int n, bool use_
   *out = StateVector{{p[0], p[1], p[2]}, {dp[0], dp[1], dp[2]}};
 }
 
-const char* to_string(InterpolationMethod m) { return m == InterpolationMethod::kHermite ? "Hermite" : "Lagrange"; }
+const char* to_string(InterpolationMethod m) {
+  return m == InterpolationMethod::kHermite ? "Hermite" : "Lagrange";
+}
 
 InterpolationMethod default_method(const Ephemeris& e) {
   return e.format == "MEME" ? InterpolationMethod::kLagrange : InterpolationMethod::kHermite;
 }
 int default_nodes(InterpolationMethod m) { return m == InterpolationMethod::kHermite ? 6 : 8; }
 
-EphemerisInterpolator::EphemerisInterpolator(const Ephemeris& e) : EphemerisInterpolator(e, default_method(e)) {}
+EphemerisInterpolator::EphemerisInterpolator(const Ephemeris& e)
+    : EphemerisInterpolator(e, default_method(e)) {}
 
-EphemerisInterpolator::EphemerisInterpolator(const Ephemeris& e, InterpolationMethod method, int nodes)
+EphemerisInterpolator::EphemerisInterpolator(const Ephemeris& e, InterpolationMethod method,
+                                             int nodes)
     : e_(&e), method_(method), nodes_(nodes == 0 ? default_nodes(method) : nodes) {
-  if (nodes_ < 2 || nodes_ > 16) throw InputError(fmt::format("interpolation nodes: {} is outside 2..16", nodes_));
+  if (nodes_ < 2 || nodes_ > 16)
+    throw InputError(fmt::format("interpolation nodes: {} is outside 2..16", nodes_));
 }
 
 bool EphemerisInterpolator::state(Instant t, StateVector* out) const {
@@ -468,10 +525,13 @@ bool EphemerisInterpolator::state(Instant t, StateVector* out) const {
       // beyond int64: the integer difference of such a segment's nodes overflowed.
       std::int64_t d = 0;
       ts[i] = __builtin_sub_overflow(s.t[first + i].utc_us, origin.utc_us, &d)
-                  ? (static_cast<double>(s.t[first + i].utc_us) - static_cast<double>(origin.utc_us)) * 1e-6
+                  ? (static_cast<double>(s.t[first + i].utc_us) -
+                     static_cast<double>(origin.utc_us)) *
+                        1e-6
                   : static_cast<double>(d) * 1e-6;
     }
-    interpolate_nodes(ts, &s.state[first], static_cast<int>(n), method_ == InterpolationMethod::kHermite, 0.0, out);
+    interpolate_nodes(ts, &s.state[first], static_cast<int>(n),
+                      method_ == InterpolationMethod::kHermite, 0.0, out);
     return true;
   }
   return false;

@@ -30,7 +30,8 @@ double get_f64_be(const std::uint8_t* in) {
 }  // namespace
 
 std::vector<std::uint8_t> encode_labosat_file(const LabosatFile& f) {
-  std::vector<std::uint8_t> out(kLabosatFileHeaderBytes + 4 * f.words.size() + kLabosatFileTrailerBytes);
+  std::vector<std::uint8_t> out(kLabosatFileHeaderBytes + 4 * f.words.size() +
+                                kLabosatFileTrailerBytes);
   std::memcpy(out.data(), kLabosatFileMagic, 8);
   std::uint8_t* p = out.data() + 8;
   put_u32_be(f.header.reference_time_s, p);
@@ -51,7 +52,8 @@ std::vector<std::uint8_t> encode_labosat_file(const LabosatFile& f) {
 }
 
 LabosatFile decode_labosat_file(const std::vector<std::uint8_t>& d, const std::string& name) {
-  if (d.size() < kLabosatFileHeaderBytes + kLabosatFileTrailerBytes || std::memcmp(d.data(), kLabosatFileMagic, 8) != 0)
+  if (d.size() < kLabosatFileHeaderBytes + kLabosatFileTrailerBytes ||
+      std::memcmp(d.data(), kLabosatFileMagic, 8) != 0)
     throw InputError(name + ": not a labosat-v1 file");
   LabosatFile f;
   const std::uint8_t* p = d.data() + 8;
@@ -65,19 +67,26 @@ LabosatFile decode_labosat_file(const std::vector<std::uint8_t>& d, const std::s
   f.settings.el_deg_per_step = get_f64_be(p + 32);
   f.dt_ms = get_u32_be(p + 40);
   f.norad_id = get_u32_be(p + 44);
-  if (get_u32_be(p + 48) != 0 || get_u32_be(p + 52) != 0) throw InputError(name + ":56: reserved bytes are not zero");
-  const std::size_t expect = kLabosatFileHeaderBytes + 4 * static_cast<std::size_t>(f.header.word_count) + kLabosatFileTrailerBytes;
+  if (get_u32_be(p + 48) != 0 || get_u32_be(p + 52) != 0)
+    throw InputError(name + ":56: reserved bytes are not zero");
+  const std::size_t expect = kLabosatFileHeaderBytes +
+                             4 * static_cast<std::size_t>(f.header.word_count) +
+                             kLabosatFileTrailerBytes;
   if (d.size() != expect)
-    throw InputError(fmt::format("{}: {} bytes, but {} words need {} bytes", name, d.size(), f.header.word_count, expect));
+    throw InputError(fmt::format("{}: {} bytes, but {} words need {} bytes", name, d.size(),
+                                 f.header.word_count, expect));
   const std::size_t body = d.size() - kLabosatFileTrailerBytes;
   if (crc32(d.data(), body) != get_u32_be(d.data() + body))
     throw InputError(fmt::format("{}:{}: CRC-32 mismatch (file damaged)", name, body));
-  if (dir != 1 && dir != -1) throw InputError(fmt::format("{}:24: azimuth direction {} is not +1 or -1", name, dir));
+  if (dir != 1 && dir != -1)
+    throw InputError(fmt::format("{}:24: azimuth direction {} is not +1 or -1", name, dir));
   f.header.az_direction = static_cast<std::int8_t>(dir);
   for (double s : {f.settings.az_deg_per_step, f.settings.el_deg_per_step})
-    if (!std::isfinite(s) || s <= 0 || s > 90) throw InputError(fmt::format("{}:32: step size {} deg is not usable", name, s));
+    if (!std::isfinite(s) || s <= 0 || s > 90)
+      throw InputError(fmt::format("{}:32: step size {} deg is not usable", name, s));
   f.words.resize(f.header.word_count);
-  for (std::size_t i = 0; i < f.words.size(); ++i) f.words[i] = get_u32_be(d.data() + kLabosatFileHeaderBytes + 4 * i);
+  for (std::size_t i = 0; i < f.words.size(); ++i)
+    f.words[i] = get_u32_be(d.data() + kLabosatFileHeaderBytes + 4 * i);
   const auto ok = labosat_validate(f.header, f.words.data(), f.words.size());
   if (!ok) {
     char text[256];

@@ -21,10 +21,10 @@
 #include <system_error>
 #include <vector>
 
+#include "lazo/base/text.hpp"
 #include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/time/instant.hpp"
-#include "lazo/base/text.hpp"
 
 namespace lazo::host {
 namespace {
@@ -57,18 +57,18 @@ enum Field : std::size_t {
 };
 
 constexpr std::array<std::string_view, kFieldCount> kFieldNames = {
-    "OBJECT_NAME",     "OBJECT_ID",          "EPOCH",         "MEAN_MOTION",
-    "ECCENTRICITY",    "INCLINATION",        "RA_OF_ASC_NODE", "ARG_OF_PERICENTER",
-    "MEAN_ANOMALY",    "EPHEMERIS_TYPE",     "CLASSIFICATION_TYPE", "NORAD_CAT_ID",
-    "ELEMENT_SET_NO",  "REV_AT_EPOCH",       "BSTAR",         "MEAN_MOTION_DOT",
-    "MEAN_MOTION_DDOT", "CENTER_NAME",       "REF_FRAME",     "TIME_SYSTEM",
-    "MEAN_ELEMENT_THEORY",
+    "OBJECT_NAME",     "OBJECT_ID",           "EPOCH",
+    "MEAN_MOTION",     "ECCENTRICITY",        "INCLINATION",
+    "RA_OF_ASC_NODE",  "ARG_OF_PERICENTER",   "MEAN_ANOMALY",
+    "EPHEMERIS_TYPE",  "CLASSIFICATION_TYPE", "NORAD_CAT_ID",
+    "ELEMENT_SET_NO",  "REV_AT_EPOCH",        "BSTAR",
+    "MEAN_MOTION_DOT", "MEAN_MOTION_DDOT",    "CENTER_NAME",
+    "REF_FRAME",       "TIME_SYSTEM",         "MEAN_ELEMENT_THEORY",
 };
 
-constexpr std::array<Field, 9> kRequired = {kNoradCatId,  kEpoch,         kMeanMotion,
-                                            kEccentricity, kInclination,  kRaan,
+constexpr std::array<Field, 9> kRequired = {kNoradCatId,    kEpoch,       kMeanMotion,
+                                            kEccentricity,  kInclination, kRaan,
                                             kArgPericenter, kMeanAnomaly, kBstar};
-
 
 std::optional<Field> find_field(std::string_view name) {
   name = trim(name);
@@ -127,8 +127,8 @@ enum class Kind : std::uint8_t { kAbsent, kText, kNumber, kNull, kBool, kObject,
 
 struct RawValue {
   Kind kind = Kind::kAbsent;
-  std::string text;         // kText, kNumber (as written), kBool ("true"/"false")
-  std::size_t offset = 0;   // byte offset in the input where known (CSV: the row; XML: element)
+  std::string text;        // kText, kNumber (as written), kBool ("true"/"false")
+  std::size_t offset = 0;  // byte offset in the input where known (CSV: the row; XML: element)
 };
 
 struct RawRecord {
@@ -190,7 +190,8 @@ std::string describe_value(const RawValue& v) {
 }
 
 // The text of a scalar field, or nullopt when the field is absent, null or blank.
-std::optional<std::string_view> scalar_text(const RawRecord& r, Field f, std::string_view expected) {
+std::optional<std::string_view> scalar_text(const RawRecord& r, Field f,
+                                            std::string_view expected) {
   const RawValue& v = r.v[f];
   switch (v.kind) {
     case Kind::kAbsent:
@@ -218,14 +219,16 @@ bool to_double(std::string_view s, double* out) {
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
   if (s.empty() || s.front() == '+') return false;
   double v = 0;
-  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v, std::chars_format::general);
+  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v,
+                                       std::chars_format::general);
   if (ec != std::errc{} || p != s.data() + s.size() || !std::isfinite(v)) return false;
   *out = v;
   return true;
 }
 
 double number(const RawRecord& r, Field f, std::optional<double> fallback = std::nullopt) {
-  const auto t = fallback ? scalar_text(r, f, "a number") : std::optional{required_text(r, f, "a number")};
+  const auto t = fallback ? scalar_text(r, f, "a number")
+                          : std::optional{required_text(r, f, "a number")};
   if (!t) return *fallback;
   double v = 0;
   if (!to_double(*t, &v)) reject(f, fmt::format("expected a number, got {}", quote_got(*t)));
@@ -243,7 +246,8 @@ double number_in(const RawRecord& r, Field f, double lo, double hi, bool hi_open
 // Unsigned integer in [lo, hi]; integral decimals such as "999.0" are accepted.
 std::uint64_t integer(const RawRecord& r, Field f, std::uint64_t lo, std::uint64_t hi,
                       std::optional<std::uint64_t> fallback) {
-  const auto t = fallback ? scalar_text(r, f, "an integer") : std::optional{required_text(r, f, "an integer")};
+  const auto t = fallback ? scalar_text(r, f, "an integer")
+                          : std::optional{required_text(r, f, "an integer")};
   if (!t) return *fallback;
   std::string_view s = *t;
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
@@ -307,8 +311,9 @@ ElementSet convert(const RawRecord& r) {
   for (const Field f : kRequired)
     if (r.v[f].kind == Kind::kAbsent) missing.push_back(kFieldNames[f]);
   if (!missing.empty())
-    throw RecordError{std::nullopt, fmt::format("missing {} {}", missing.size() == 1 ? "field" : "fields",
-                                                fmt::join(missing, ", "))};
+    throw RecordError{std::nullopt,
+                      fmt::format("missing {} {}", missing.size() == 1 ? "field" : "fields",
+                                  fmt::join(missing, ", "))};
 
   expect_keyword(r, kCenterName, {"EARTH"});
   expect_keyword(r, kRefFrame, {"TEME"});
@@ -317,15 +322,18 @@ ElementSet convert(const RawRecord& r) {
 
   ElementSet e;
   e.norad_id = static_cast<std::uint32_t>(integer(r, kNoradCatId, 1, 999'999'999, std::nullopt));
-  if (const auto name = text_field(r, kObjectName, "a name")) copy_text(*name, e.name, kNameCapacity);
+  if (const auto name = text_field(r, kObjectName, "a name"))
+    copy_text(*name, e.name, kNameCapacity);
   if (const auto id = text_field(r, kObjectId, "a designator")) {
     if (id->size() >= kDesignatorCapacity)
-      reject(kObjectId, fmt::format("expected at most {} characters, got {}", kDesignatorCapacity - 1, quote_got(*id)));
+      reject(kObjectId, fmt::format("expected at most {} characters, got {}",
+                                    kDesignatorCapacity - 1, quote_got(*id)));
     copy_text(*id, e.intl_designator, kDesignatorCapacity);
   }
   if (const auto c = scalar_text(r, kClassificationType, "U, C or S")) {
     const char u = c->size() == 1 ? ascii_upper(c->front()) : '\0';
-    if (u != 'U' && u != 'C' && u != 'S') reject(kClassificationType, fmt::format("expected U, C or S, got {}", quote_got(*c)));
+    if (u != 'U' && u != 'C' && u != 'S')
+      reject(kClassificationType, fmt::format("expected U, C or S, got {}", quote_got(*c)));
     e.classification = u;
   }
   {
@@ -333,12 +341,14 @@ ElementSet convert(const RawRecord& r) {
     const auto parsed = parse_iso8601(t.data(), t.size());
     if (!parsed) {
       const TimeParseError& pe = parsed.error();
-      reject(kEpoch, fmt::format("{} (at character {}), got {}", to_string(pe.code), pe.column, quote_got(t)));
+      reject(kEpoch, fmt::format("{} (at character {}), got {}", to_string(pe.code), pe.column,
+                                 quote_got(t)));
     }
     e.epoch = *parsed;
   }
   e.mean_motion_rev_day = number(r, kMeanMotion);
-  if (!(e.mean_motion_rev_day > 0)) reject(kMeanMotion, fmt::format("{} is not positive", trim(r.v[kMeanMotion].text)));
+  if (!(e.mean_motion_rev_day > 0))
+    reject(kMeanMotion, fmt::format("{} is not positive", trim(r.v[kMeanMotion].text)));
   e.eccentricity = number_in(r, kEccentricity, 0.0, 1.0, true, "[0, 1)");
   e.inclination_deg = number_in(r, kInclination, 0.0, 180.0, false, "[0, 180] deg");
   e.raan_deg = number_in(r, kRaan, -360.0, 360.0, false, "[-360, 360] deg");
@@ -359,7 +369,8 @@ class CsvScanner {
   CsvScanner(std::string_view text, std::string_view name) : t_(text), name_(name) {}
 
   // Reads the next non-blank record; false at the end of the text.
-  bool next(std::vector<std::string>* fields, std::size_t* count, std::uint32_t* line, std::size_t* offset) {
+  bool next(std::vector<std::string>* fields, std::size_t* count, std::uint32_t* line,
+            std::size_t* offset) {
     while (pos_ < t_.size()) {
       *line = line_;
       *offset = pos_;
@@ -385,7 +396,9 @@ class CsvScanner {
   }
 
  private:
-  [[nodiscard]] bool at_line_end() const { return pos_ >= t_.size() || t_[pos_] == '\n' || t_[pos_] == '\r'; }
+  [[nodiscard]] bool at_line_end() const {
+    return pos_ >= t_.size() || t_[pos_] == '\n' || t_[pos_] == '\r';
+  }
   void end_line() {
     if (pos_ < t_.size() && t_[pos_] == '\r') {
       ++pos_;
@@ -441,26 +454,35 @@ class CsvScanner {
 using Json = nlohmann::json;
 
 struct JsonProblem {
-  std::size_t record = 0;              // index of the record (array element)
-  std::optional<Field> field;          // key to point at, or the record itself
+  std::size_t record = 0;      // index of the record (array element)
+  std::optional<Field> field;  // key to point at, or the record itself
   std::string key_as_written;
   std::string message;
-  bool syntax = false;                 // a parse error at byte `offset`
+  bool syntax = false;  // a parse error at byte `offset`
   std::size_t offset = 0;
 };
 
 class OmmSax final : public nlohmann::json_sax<Json> {
  public:
-  OmmSax(std::vector<ElementSet>* out, bool skip_records) : out_(out), skip_records_(skip_records) {}
+  OmmSax(std::vector<ElementSet>* out, bool skip_records)
+      : out_(out), skip_records_(skip_records) {}
   std::optional<JsonProblem> problem;
   // With skip_records: the rejected records (reading goes on), each with its raw values.
   std::vector<std::pair<JsonProblem, SkippedSet>> rejected;
 
   bool null() override { return scalar(Kind::kNull, "", "null"); }
-  bool boolean(bool v) override { return scalar(Kind::kBool, v ? "true" : "false", v ? "true" : "false"); }
-  bool number_integer(number_integer_t v) override { return scalar(Kind::kNumber, fmt::format("{}", v), "a number"); }
-  bool number_unsigned(number_unsigned_t v) override { return scalar(Kind::kNumber, fmt::format("{}", v), "a number"); }
-  bool number_float(number_float_t, const string_t& s) override { return scalar(Kind::kNumber, s, "a number"); }
+  bool boolean(bool v) override {
+    return scalar(Kind::kBool, v ? "true" : "false", v ? "true" : "false");
+  }
+  bool number_integer(number_integer_t v) override {
+    return scalar(Kind::kNumber, fmt::format("{}", v), "a number");
+  }
+  bool number_unsigned(number_unsigned_t v) override {
+    return scalar(Kind::kNumber, fmt::format("{}", v), "a number");
+  }
+  bool number_float(number_float_t, const string_t& s) override {
+    return scalar(Kind::kNumber, s, "a number");
+  }
   bool string(string_t& s) override { return scalar(Kind::kText, s, "a string"); }
   bool binary(binary_t&) override { return scalar(Kind::kText, "", "binary data"); }
 
@@ -513,12 +535,15 @@ class OmmSax final : public nlohmann::json_sax<Json> {
     }
     return true;
   }
-  bool parse_error(std::size_t position, const std::string&, const nlohmann::detail::exception& ex) override {
+  bool parse_error(std::size_t position, const std::string&,
+                   const nlohmann::detail::exception& ex) override {
     std::string what = ex.what();
     // "[json.exception.parse_error.101] parse error at line 1, column 5: syntax error ..."
-    if (const auto c = what.find(": "); c != std::string::npos && what.find("column") < c) what = what.substr(c + 2);
+    if (const auto c = what.find(": "); c != std::string::npos && what.find("column") < c)
+      what = what.substr(c + 2);
     else if (const auto b = what.find("] "); b != std::string::npos) what = what.substr(b + 2);
-    problem = JsonProblem{record_, std::nullopt, {}, "invalid JSON: " + what, true, position > 0 ? position - 1 : 0};
+    problem = JsonProblem{
+        record_, std::nullopt, {}, "invalid JSON: " + what, true, position > 0 ? position - 1 : 0};
     return false;
   }
 
@@ -527,11 +552,13 @@ class OmmSax final : public nlohmann::json_sax<Json> {
 
   bool scalar(Kind kind, std::string_view text, std::string_view what) {
     if (depth_ == 0) {
-      problem = JsonProblem{0, std::nullopt, {}, fmt::format("expected an array of OMM objects, got {}", what)};
+      problem = JsonProblem{
+          0, std::nullopt, {}, fmt::format("expected an array of OMM objects, got {}", what)};
       return false;
     }
     if (!in_record_ && top_array_ && depth_ == 1) {
-      problem = JsonProblem{record_, std::nullopt, {}, fmt::format("expected an OMM object, got {}", what)};
+      problem = JsonProblem{
+          record_, std::nullopt, {}, fmt::format("expected an OMM object, got {}", what)};
       return false;
     }
     if (in_record_ && depth_ == record_depth() && field_) {
@@ -544,7 +571,8 @@ class OmmSax final : public nlohmann::json_sax<Json> {
   // An object or array opened at depth_ (already incremented).
   bool nested(Kind kind, std::string_view what) {
     if (top_array_ && depth_ == 2) {  // an array element that is not an object
-      problem = JsonProblem{record_, std::nullopt, {}, fmt::format("expected an OMM object, got {}", what)};
+      problem = JsonProblem{
+          record_, std::nullopt, {}, fmt::format("expected an OMM object, got {}", what)};
       return false;
     }
     if (in_record_ && depth_ == record_depth() + 1 && field_) {
@@ -614,7 +642,8 @@ std::size_t json_locate(std::string_view t, std::size_t index, std::string_view 
       if (depth == 1 && top_array) expect_value = true;
       if (c == '{' && depth == record_depth) expect_key = true;
     } else if (c == ']' || c == '}') {
-      if (in_target && depth == record_depth && c == '}' && (top_array || depth == 1)) return target_offset;
+      if (in_target && depth == record_depth && c == '}' && (top_array || depth == 1))
+        return target_offset;
       --depth;
     } else if (c == ',') {
       if (top_array && depth == 1) expect_value = true;
@@ -675,10 +704,12 @@ void collect_leaves(pugi::xml_node root, RawRecord* rec) {
 }  // namespace
 
 // =============================================================================================
-std::vector<ElementSet> parse_omm_csv(std::string_view text, std::string_view display_name, std::vector<SkippedSet>* skipped) {
+std::vector<ElementSet> parse_omm_csv(std::string_view text, std::string_view display_name,
+                                      std::vector<SkippedSet>* skipped) {
   text = strip_bom(text);
   std::vector<ElementSet> out;
-  out.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')));  // rows <= lines
+  out.reserve(
+      static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')));  // rows <= lines
   CsvScanner scan(text, display_name);
   std::vector<std::string> cells;
   std::size_t count = 0;
@@ -694,7 +725,8 @@ std::vector<ElementSet> parse_omm_csv(std::string_view text, std::string_view di
     column[c] = find_field(cells[c]);
     if (!column[c]) continue;
     if (seen[*column[c]])
-      throw InputError(fmt::format("{}:{}: duplicate column {}", display_name, header_line, kFieldNames[*column[c]]));
+      throw InputError(fmt::format("{}:{}: duplicate column {}", display_name, header_line,
+                                   kFieldNames[*column[c]]));
     seen[*column[c]] = true;
   }
   std::vector<std::string_view> missing;
@@ -702,13 +734,15 @@ std::vector<ElementSet> parse_omm_csv(std::string_view text, std::string_view di
     if (!seen[f]) missing.push_back(kFieldNames[f]);
   if (!missing.empty())
     throw InputError(fmt::format("{}:{}: missing {} {}", display_name, header_line,
-                                 missing.size() == 1 ? "column" : "columns", fmt::join(missing, ", ")));
+                                 missing.size() == 1 ? "column" : "columns",
+                                 fmt::join(missing, ", ")));
 
   const std::size_t columns = count;
   RawRecord rec;
   while (scan.next(&cells, &count, &line, &offset)) {
     if (count != columns) {
-      std::string m = fmt::format("{}:{}: expected {} fields as in the header, got {}", display_name, line, columns, count);
+      std::string m = fmt::format("{}:{}: expected {} fields as in the header, got {}",
+                                  display_name, line, columns, count);
       if (skipped == nullptr) throw InputError(m);
       rec.clear();  // whose row it is cannot be told with the columns shifted
       skipped->push_back(skipped_record(std::move(m), rec));
@@ -733,7 +767,8 @@ std::vector<ElementSet> parse_omm_csv(std::string_view text, std::string_view di
   return out;
 }
 
-std::vector<ElementSet> parse_omm_json(std::string_view text, std::string_view display_name, std::vector<SkippedSet>* skipped) {
+std::vector<ElementSet> parse_omm_json(std::string_view text, std::string_view display_name,
+                                       std::vector<SkippedSet>* skipped) {
   text = strip_bom(text);
   std::vector<ElementSet> out;
   OmmSax sax(&out, skipped != nullptr);
@@ -746,24 +781,27 @@ std::vector<ElementSet> parse_omm_json(std::string_view text, std::string_view d
   }
   for (auto& [p, set] : sax.rejected) {  // located once the whole text is known to be valid JSON
     const LineCol lc = line_col_at(text, json_locate(text, p.record, p.key_as_written));
-    set.message = fmt::format("{}:{}:{}: {} (record {})", display_name, lc.line, lc.col, p.message, p.record);
+    set.message = fmt::format("{}:{}:{}: {} (record {})", display_name, lc.line, lc.col, p.message,
+                              p.record);
     skipped->push_back(std::move(set));
   }
   return out;
 }
 
-std::vector<ElementSet> parse_omm_xml(std::string_view text, std::string_view display_name, std::vector<SkippedSet>* skipped) {
+std::vector<ElementSet> parse_omm_xml(std::string_view text, std::string_view display_name,
+                                      std::vector<SkippedSet>* skipped) {
   text = strip_bom(text);
   std::vector<ElementSet> out;
   pugi::xml_document doc;
-  const pugi::xml_parse_result res =
-      doc.load_buffer(text.data(), text.size(), pugi::parse_default, pugi::encoding_utf8);
+  const pugi::xml_parse_result res = doc.load_buffer(text.data(), text.size(), pugi::parse_default,
+                                                     pugi::encoding_utf8);
   const auto where = [&](std::size_t offset) {
     const LineCol lc = line_col_at(text, offset);
     return fmt::format("{}:{}:{}", display_name, lc.line, lc.col);
   };
   if (!res)
-    throw InputError(fmt::format("{}: invalid XML: {}", where(static_cast<std::size_t>(res.offset)), res.description()));
+    throw InputError(fmt::format("{}: invalid XML: {}", where(static_cast<std::size_t>(res.offset)),
+                                 res.description()));
 
   const pugi::xml_node root = doc.document_element();
   if (!root) throw InputError(fmt::format("{}: invalid XML: no root element", where(0)));
@@ -774,7 +812,8 @@ std::vector<ElementSet> parse_omm_xml(std::string_view text, std::string_view di
       if (c.type() != pugi::node_element) continue;
       if (local_name(c.name()) == "COMMENT" || local_name(c.name()) == "MESSAGE_ID") continue;
       if (local_name(c.name()) != "omm")
-        throw InputError(fmt::format("{}: expected <omm> in <ndm>, got <{}>", where(node_offset(c)), c.name()));
+        throw InputError(
+            fmt::format("{}: expected <omm> in <ndm>, got <{}>", where(node_offset(c)), c.name()));
       omms.push_back(c);
     }
   } else if (root_name == "omm") {
@@ -788,7 +827,8 @@ std::vector<ElementSet> parse_omm_xml(std::string_view text, std::string_view di
   for (const pugi::xml_node omm : omms) {
     const pugi::xml_node body = child_local(omm, "body");
     bool any_segment = false;
-    for (pugi::xml_node seg = body ? body.first_child() : pugi::xml_node{}; seg; seg = seg.next_sibling()) {
+    for (pugi::xml_node seg = body ? body.first_child() : pugi::xml_node{}; seg;
+         seg = seg.next_sibling()) {
       if (seg.type() != pugi::node_element || local_name(seg.name()) != "segment") continue;
       any_segment = true;
       rec.clear();
@@ -796,7 +836,9 @@ std::vector<ElementSet> parse_omm_xml(std::string_view text, std::string_view di
       try {
         out.push_back(convert(rec));
       } catch (const RecordError& e) {
-        const std::size_t at = e.field && rec.v[*e.field].kind != Kind::kAbsent ? rec.v[*e.field].offset : node_offset(seg);
+        const std::size_t at = e.field && rec.v[*e.field].kind != Kind::kAbsent
+                                   ? rec.v[*e.field].offset
+                                   : node_offset(seg);
         std::string m = fmt::format("{}: {}", where(at), e.message);
         if (skipped == nullptr) throw InputError(m);
         skipped->push_back(skipped_record(std::move(m), rec));

@@ -10,11 +10,11 @@
 #include <string>
 #include <string_view>
 
+#include "lazo/base/text.hpp"
+#include "lazo/elements/tle.hpp"
 #include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/time/instant.hpp"
-#include "lazo/elements/tle.hpp"
-#include "lazo/base/text.hpp"
 
 namespace lazo::host {
 namespace {
@@ -24,10 +24,15 @@ constexpr bool is_digit(char c) { return c >= '0' && c <= '9'; }
 struct Num {
   std::array<char, 32> buf{};
   std::size_t len = 0;
-  explicit Num(double v) { len = static_cast<std::size_t>(std::to_chars(buf.data(), buf.data() + buf.size(), v).ptr - buf.data()); }
+  explicit Num(double v) {
+    len = static_cast<std::size_t>(std::to_chars(buf.data(), buf.data() + buf.size(), v).ptr -
+                                   buf.data());
+  }
   [[nodiscard]] std::string_view view() const { return {buf.data(), len}; }
   // JSON readers take "-0" for the integer 0 and lose the sign; "-0.0" keeps it.
-  [[nodiscard]] std::string_view json() const { return view() == "-0" ? std::string_view("-0.0") : view(); }
+  [[nodiscard]] std::string_view json() const {
+    return view() == "-0" ? std::string_view("-0.0") : view();
+  }
 };
 
 // "2026-08-22T12:30:24.433632" (no zone letter: CelesTrak's form; python-sgp4 needs it).
@@ -170,8 +175,8 @@ std::string display(const ElementSet& e) {
 std::string omm_object_id(std::string_view designator) {
   const std::string_view d = trim(designator);
   // TLE form: YYNNNP{1,3}, e.g. "98067A", "26067CY".
-  if (d.size() >= 6 && d.size() <= 8 && is_digit(d[0]) && is_digit(d[1]) && is_digit(d[2]) && is_digit(d[3]) &&
-      is_digit(d[4])) {
+  if (d.size() >= 6 && d.size() <= 8 && is_digit(d[0]) && is_digit(d[1]) && is_digit(d[2]) &&
+      is_digit(d[3]) && is_digit(d[4])) {
     bool letters = true;
     for (std::size_t i = 5; i < d.size(); ++i)
       letters = letters && ((d[i] >= 'A' && d[i] <= 'Z') || (d[i] >= 'a' && d[i] <= 'z'));
@@ -193,9 +198,9 @@ std::string format_omm_csv(std::span<const ElementSet> sets) {
     const OmmRow r(e);
     fmt::format_to(it, "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_field(r.name),
                    csv_field(r.object_id), r.epoch, r.mean_motion.view(), r.eccentricity.view(),
-                   r.inclination.view(), r.raan.view(), r.arg_pericenter.view(), r.mean_anomaly.view(),
-                   r.ephemeris_type, r.classification, r.norad, r.element_set_no, r.rev_at_epoch,
-                   r.bstar.view(), r.ndot.view(), r.nddot.view());
+                   r.inclination.view(), r.raan.view(), r.arg_pericenter.view(),
+                   r.mean_anomaly.view(), r.ephemeris_type, r.classification, r.norad,
+                   r.element_set_no, r.rev_at_epoch, r.bstar.view(), r.ndot.view(), r.nddot.view());
   }
   return out;
 }
@@ -230,9 +235,10 @@ std::string format_omm_json(std::span<const ElementSet> sets) {
                    "        \"MEAN_MOTION_DDOT\": {}\n"
                    "    }}",
                    json_string(r.name), json_string(r.object_id), r.epoch, r.mean_motion.json(),
-                   r.eccentricity.json(), r.inclination.json(), r.raan.json(), r.arg_pericenter.json(),
-                   r.mean_anomaly.json(), r.ephemeris_type, r.classification, r.norad, r.element_set_no,
-                   r.rev_at_epoch, r.bstar.json(), r.ndot.json(), r.nddot.json());
+                   r.eccentricity.json(), r.inclination.json(), r.raan.json(),
+                   r.arg_pericenter.json(), r.mean_anomaly.json(), r.ephemeris_type,
+                   r.classification, r.norad, r.element_set_no, r.rev_at_epoch, r.bstar.json(),
+                   r.ndot.json(), r.nddot.json());
   }
   out += "\n]\n";
   return out;
@@ -242,7 +248,8 @@ std::string format_omm_xml(std::span<const ElementSet> sets, std::optional<Insta
   std::string out =
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
       "<ndm xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
-      "xsi:noNamespaceSchemaLocation=\"https://sanaregistry.org/r/ndmxml_unqualified/ndmxml-2.0.0-master-2.0.xsd\">\n";
+      "xsi:noNamespaceSchemaLocation=\"https://sanaregistry.org/r/ndmxml_unqualified/"
+      "ndmxml-2.0.0-master-2.0.xsd\">\n";
   const std::string created = creation_date ? epoch_text(*creation_date) : std::string{};
   auto it = std::back_inserter(out);
   for (const ElementSet& e : sets) {
@@ -289,10 +296,12 @@ std::string format_omm_xml(std::span<const ElementSet> sets, std::optional<Insta
                    "  </omm>\n",
                    created.empty() ? std::string("<CREATION_DATE/>")
                                    : fmt::format("<CREATION_DATE>{}</CREATION_DATE>", created),
-                   xml_text(r.name), xml_text(r.object_id), e.ephemeris_type == 4 ? "SGP4-XP" : "SGP4", r.epoch,
-                   r.mean_motion.view(), r.eccentricity.view(), r.inclination.view(), r.raan.view(),
-                   r.arg_pericenter.view(), r.mean_anomaly.view(), r.ephemeris_type, r.classification, r.norad,
-                   r.element_set_no, r.rev_at_epoch, r.bstar.view(), r.ndot.view(), r.nddot.view());
+                   xml_text(r.name), xml_text(r.object_id),
+                   e.ephemeris_type == 4 ? "SGP4-XP" : "SGP4", r.epoch, r.mean_motion.view(),
+                   r.eccentricity.view(), r.inclination.view(), r.raan.view(),
+                   r.arg_pericenter.view(), r.mean_anomaly.view(), r.ephemeris_type,
+                   r.classification, r.norad, r.element_set_no, r.rev_at_epoch, r.bstar.view(),
+                   r.ndot.view(), r.nddot.view());
   }
   out += "</ndm>\n";
   return out;
@@ -324,14 +333,14 @@ std::string format_tle_text(std::span<const ElementSet> sets, bool with_names) {
       const std::int32_t year = to_civil(e.epoch).year;
       std::string why;
       if (e.norad_id > 339'999)
-        why = fmt::format("catalog number {} is past the TLE limit 339999 (Alpha-5 Z9999); use an OMM format",
-                          e.norad_id);
+        why = fmt::format(
+            "catalog number {} is past the TLE limit 339999 (Alpha-5 Z9999); use an OMM format",
+            e.norad_id);
       else if (year < 1957 || year > 2056)
         why = fmt::format("epoch year {} is outside the TLE range 1957..2056", year);
       else if (!(e.eccentricity >= 0 && e.eccentricity < 1))
         why = fmt::format("eccentricity {} is outside [0, 1)", Num(e.eccentricity).view());
-      else
-        why = "a value does not fit its fixed TLE columns";
+      else why = "a value does not fit its fixed TLE columns";
       throw InputError(fmt::format("{}: cannot be written as a TLE: {}", display(e), why));
     }
     if (with_names) out += tle_name_line(trim(field_view(e.name)));

@@ -12,14 +12,17 @@ SharedLibrary::SharedLibrary(const char* soname, const char* purpose) : soname_(
   handle_ = ::dlopen(soname, RTLD_NOW | RTLD_LOCAL);
   if (handle_ == nullptr) {
     const char* why = ::dlerror();
-    throw RuntimeError(fmt::format("{} needs {}: {}", purpose, soname, why != nullptr ? why : "cannot load it"));
+    throw RuntimeError(
+        fmt::format("{} needs {}: {}", purpose, soname, why != nullptr ? why : "cannot load it"));
   }
 }
 
 void* SharedLibrary::find(const char* symbol) const {
   ::dlerror();
   void* p = ::dlsym(handle_, symbol);
-  if (p == nullptr) throw RuntimeError(fmt::format("{} has no {}: a different version than lazo was built with?", soname_, symbol));
+  if (p == nullptr)
+    throw RuntimeError(fmt::format("{} has no {}: a different version than lazo was built with?",
+                                   soname_, symbol));
   return p;
 }
 

@@ -11,8 +11,8 @@
 #include <fstream>
 #include <mutex>
 
-#include "lazo/host/io/errors.hpp"
 #include "lazo/base/text.hpp"
+#include "lazo/host/io/errors.hpp"
 
 namespace lazo::host {
 namespace {
@@ -26,7 +26,9 @@ std::filesystem::path zoneinfo_dir() {
 bool is_zone_file(const std::string& name) {
   if (name.empty() || name.front() == '/' || name.find("..") != std::string::npos) return false;
   for (char c : name)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '/' || c == '_' || c == '-' || c == '+')) return false;
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '/' || c == '_' || c == '-' ||
+          c == '+'))
+      return false;
   const std::filesystem::path p = zoneinfo_dir() / name;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(p, ec)) return false;
@@ -53,7 +55,9 @@ void apply_tz(const std::optional<std::string>& tz) {
   known = true;
 }
 
-std::int64_t floor_div(std::int64_t a, std::int64_t b) { return a / b - ((a % b != 0) && ((a < 0) != (b < 0)) ? 1 : 0); }
+std::int64_t floor_div(std::int64_t a, std::int64_t b) {
+  return a / b - ((a % b != 0) && ((a < 0) != (b < 0)) ? 1 : 0);
+}
 
 bool starts_with_ci(std::string_view s, std::string_view w) {
   if (s.size() < w.size()) return false;
@@ -65,7 +69,8 @@ bool starts_with_ci(std::string_view s, std::string_view w) {
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
 bool is_alpha(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); }
 
-// "+30m", "-1d2h": a sign, digits, then a unit letter (an expanded ISO year "+10000-01-01" has a '-').
+// "+30m", "-1d2h": a sign, digits, then a unit letter (an expanded ISO year "+10000-01-01" has a
+// '-').
 bool looks_relative(std::string_view s) {
   if (s.size() < 3 || (s[0] != '+' && s[0] != '-') || !is_digit(s[1])) return false;
   std::size_t p = 1;
@@ -89,8 +94,10 @@ bool parse_duration(std::string_view s, std::int64_t* us) {
     }
     if (digits == 0) return false;
     std::int64_t unit = 0;
-    if (starts_with_ci(s.substr(p), "min")) { unit = 60; p += 3; }
-    else if (p < s.size()) {
+    if (starts_with_ci(s.substr(p), "min")) {
+      unit = 60;
+      p += 3;
+    } else if (p < s.size()) {
       switch (std::tolower(static_cast<unsigned char>(s[p]))) {
         case 'w': unit = 7 * 86400; break;
         case 'd': unit = 86400; break;
@@ -130,13 +137,17 @@ TimeZone TimeZone::resolve(const std::string& spec, const std::string& where) {
       const std::string v = tz;
       const std::string name = !v.empty() && v.front() == ':' ? v.substr(1) : v;
       if (name.empty() || name == "UTC") return z;
-      // A POSIX rule ("CET-1CEST,M3.5.0,M10.5.0/3": a name, then an offset); a bare unknown name is what the
-      // C library would take as UTC without a word.
+      // A POSIX rule ("CET-1CEST,M3.5.0,M10.5.0/3": a name, then an offset); a bare unknown name is
+      // what the C library would take as UTC without a word.
       std::size_t n = 0;
       while (n < name.size() && is_alpha(name[n])) ++n;
-      const bool posix_rule = name.front() == '<' || (n >= 3 && n < name.size() && (name[n] == '+' || name[n] == '-' || is_digit(name[n])));
+      const bool posix_rule = name.front() == '<' ||
+                              (n >= 3 && n < name.size() &&
+                               (name[n] == '+' || name[n] == '-' || is_digit(name[n])));
       if (!is_zone_file(name) && !posix_rule)
-        throw InputError(fmt::format("{}: local: TZ=\"{}\" is not a zone of the system database ({})", where, v, zoneinfo_dir().string()));
+        throw InputError(
+            fmt::format("{}: local: TZ=\"{}\" is not a zone of the system database ({})", where, v,
+                        zoneinfo_dir().string()));
       z.utc_ = false;
       z.name_ = name;
       z.tz_env_ = v;
@@ -156,8 +167,9 @@ TimeZone TimeZone::resolve(const std::string& spec, const std::string& where) {
     return z;
   }
   if (!is_zone_file(spec))
-    throw InputError(fmt::format("{}: unknown time zone \"{}\" (not in {}; give UTC, local or a name like Europe/Madrid)", where, spec,
-                                 zoneinfo_dir().string()));
+    throw InputError(fmt::format(
+        "{}: unknown time zone \"{}\" (not in {}; give UTC, local or a name like Europe/Madrid)",
+        where, spec, zoneinfo_dir().string()));
   z.utc_ = false;
   z.name_ = spec;
   z.tz_env_ = spec;
@@ -180,7 +192,8 @@ Instant TimeZone::start_of_day(Instant t, int days) const {
   apply_tz(tz_env_);
   const std::time_t s = static_cast<std::time_t>(floor_div(t.utc_us, kMicrosPerSecond));
   std::tm tm{};
-  if (localtime_r(&s, &tm) == nullptr) throw InputError("cannot convert the time to the local zone");
+  if (localtime_r(&s, &tm) == nullptr)
+    throw InputError("cannot convert the time to the local zone");
   tm.tm_mday += days;
   tm.tm_hour = 0;
   tm.tm_min = 0;
@@ -191,7 +204,8 @@ Instant TimeZone::start_of_day(Instant t, int days) const {
   return Instant::from_unix_s(static_cast<std::int64_t>(r));
 }
 
-Instant parse_time(const std::string& option, std::string_view text, Instant now, const TimeZone& zone) {
+Instant parse_time(const std::string& option, std::string_view text, Instant now,
+                   const TimeZone& zone) {
   text = trim(text);
   if (text.empty()) throw InputError(option + ": empty time");
   struct Keyword {
@@ -212,19 +226,25 @@ Instant parse_time(const std::string& option, std::string_view text, Instant now
   if (base) {
     if (p == text.size()) return *base;
     std::int64_t us = 0;
-    if ((text[p] == '+' || text[p] == '-') && parse_duration(text.substr(p + 1), &us)) return *base + (text[p] == '-' ? -us : us);
-    throw InputError(fmt::format("{}: bad relative time \"{}\": expected now, today, tomorrow or yesterday, optionally followed by "
-                                 "+DURATION or -DURATION, or +DURATION alone (e.g. now+2h, +30m, +1d2h, tomorrow+6h; units w d h m s)",
-                                 option, text));
+    if ((text[p] == '+' || text[p] == '-') && parse_duration(text.substr(p + 1), &us))
+      return *base + (text[p] == '-' ? -us : us);
+    throw InputError(
+        fmt::format("{}: bad relative time \"{}\": expected now, today, tomorrow or yesterday, "
+                    "optionally followed by "
+                    "+DURATION or -DURATION, or +DURATION alone (e.g. now+2h, +30m, +1d2h, "
+                    "tomorrow+6h; units w d h m s)",
+                    option, text));
   }
   auto r = parse_iso8601(text.data(), text.size());
   if (!r)
-    throw InputError(fmt::format("{}: {} at column {}, got \"{}\" (or a relative time: now, +30m, now+2h, tomorrow)", option,
-                                 to_string(r.error().code), r.error().column, text));
+    throw InputError(fmt::format(
+        "{}: {} at column {}, got \"{}\" (or a relative time: now, +30m, now+2h, tomorrow)", option,
+        to_string(r.error().code), r.error().column, text));
   if (!has_zone(text)) {
     const bool date_only = text.find_first_of("Tt ", 1) == std::string_view::npos;
-    throw InputError(fmt::format("{}: \"{}\" has no time zone: add Z for UTC or an offset like +01:00 (\"{}{}\")", option, text, text,
-                                 date_only ? "T00:00Z" : "Z"));
+    throw InputError(fmt::format(
+        "{}: \"{}\" has no time zone: add Z for UTC or an offset like +01:00 (\"{}{}\")", option,
+        text, text, date_only ? "T00:00Z" : "Z"));
   }
   return *r;
 }
@@ -232,7 +252,8 @@ Instant parse_time(const std::string& option, std::string_view text, Instant now
 std::string format_time(Instant t, int digits, const TimeZone& zone) {
   const std::int32_t off = zone.offset_s(t);
   char buf[kIsoBufferSize];
-  std::size_t n = format_iso8601(t + static_cast<std::int64_t>(off) * kMicrosPerSecond, digits, buf, sizeof buf);
+  std::size_t n = format_iso8601(t + static_cast<std::int64_t>(off) * kMicrosPerSecond, digits, buf,
+                                 sizeof buf);
   std::string s(buf, n);
   if (zone.is_utc()) return s;
   s.pop_back();  // the 'Z'
@@ -244,16 +265,23 @@ std::string format_duration(double seconds) {
   if (!std::isfinite(seconds)) return "unknown";
   const char* sign = seconds < 0 ? "-" : "";
   const double a = std::fabs(seconds);
-  if (std::llround(a * 1e4) < 100) return fmt::format("{}{:.1f} ms", sign, static_cast<double>(std::llround(a * 1e4)) / 10.0);
+  if (std::llround(a * 1e4) < 100)
+    return fmt::format("{}{:.1f} ms", sign, static_cast<double>(std::llround(a * 1e4)) / 10.0);
   if (std::llround(a * 1e3) < 1000) return fmt::format("{}{} ms", sign, std::llround(a * 1e3));
-  if (std::llround(a * 10) < 100) return fmt::format("{}{:.1f} s", sign, static_cast<double>(std::llround(a * 10)) / 10.0);
+  if (std::llround(a * 10) < 100)
+    return fmt::format("{}{:.1f} s", sign, static_cast<double>(std::llround(a * 10)) / 10.0);
   const long long s = std::llround(a);
   if (s < 60) return fmt::format("{}{} s", sign, s);
-  if (s < 3600) return s % 60 == 0 ? fmt::format("{}{} min", sign, s / 60) : fmt::format("{}{} min {} s", sign, s / 60, s % 60);
+  if (s < 3600)
+    return s % 60 == 0 ? fmt::format("{}{} min", sign, s / 60)
+                       : fmt::format("{}{} min {} s", sign, s / 60, s % 60);
   const long long m = std::llround(a / 60.0);
-  if (m < 24 * 60) return m % 60 == 0 ? fmt::format("{}{} h", sign, m / 60) : fmt::format("{}{} h {} min", sign, m / 60, m % 60);
+  if (m < 24 * 60)
+    return m % 60 == 0 ? fmt::format("{}{} h", sign, m / 60)
+                       : fmt::format("{}{} h {} min", sign, m / 60, m % 60);
   const long long h = std::llround(a / 3600.0);
-  return h % 24 == 0 ? fmt::format("{}{} d", sign, h / 24) : fmt::format("{}{} d {} h", sign, h / 24, h % 24);
+  return h % 24 == 0 ? fmt::format("{}{} d", sign, h / 24)
+                     : fmt::format("{}{} d {} h", sign, h / 24, h % 24);
 }
 
 }  // namespace lazo::host

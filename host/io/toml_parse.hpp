@@ -4,9 +4,9 @@
 
 #include <fmt/format.h>
 
+#include <toml++/toml.h>
 #include <string>
 #include <string_view>
-#include <toml++/toml.h>
 
 #include "lazo/host/io/errors.hpp"
 
@@ -16,8 +16,8 @@ inline toml::table parse_toml(std::string_view text, const std::string& display_
   try {
     return toml::parse(text, display_name);
   } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}:{}:{}: {}", display_name, e.source().begin.line, e.source().begin.column,
-                                 e.description()));
+    throw InputError(fmt::format("{}:{}:{}: {}", display_name, e.source().begin.line,
+                                 e.source().begin.column, e.description()));
   }
 }
 

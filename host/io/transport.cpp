@@ -53,11 +53,13 @@ class FdTransport : public Transport {
     pollfd p{fd_, POLLIN, 0};
     const int ms = timeout_us <= 0 ? 0 : static_cast<int>((timeout_us + 999) / 1000);
     const int r = ::poll(&p, 1, ms);
-    if (r < 0 && errno != EINTR) throw RuntimeError(name_ + ": poll failed: " + std::strerror(errno));
+    if (r < 0 && errno != EINTR)
+      throw RuntimeError(name_ + ": poll failed: " + std::strerror(errno));
     if (r <= 0) return 0;
     const ssize_t k = ::read(fd_, buf, cap);
     if (k > 0) return static_cast<std::size_t>(k);
-    if (k == 0 || (errno != EAGAIN && errno != EINTR)) throw RuntimeError(name_ + ": connection closed by the board");
+    if (k == 0 || (errno != EAGAIN && errno != EINTR))
+      throw RuntimeError(name_ + ": connection closed by the board");
     return 0;
   }
   void discard_input() override {
@@ -87,7 +89,9 @@ speed_t baud_constant(int baud) {
     case 230400: return B230400;
     case 460800: return B460800;
     case 921600: return B921600;
-    default: throw InputError("--baud " + std::to_string(baud) + ": use 9600, 19200, 38400, 57600, 115200, 230400, 460800 or 921600");
+    default:
+      throw InputError("--baud " + std::to_string(baud) +
+                       ": use 9600, 19200, 38400, 57600, 115200, 230400, 460800 or 921600");
   }
 }
 

@@ -36,7 +36,9 @@ constexpr double kEnvelopeAlpha = 0.30;
 
 void set_color(cairo_t* cr, Color c) { cairo_set_source_rgba(cr, c.r, c.g, c.b, c.a); }
 
-Color over_white(Color c) { return {1 - c.a * (1 - c.r), 1 - c.a * (1 - c.g), 1 - c.a * (1 - c.b), 1}; }
+Color over_white(Color c) {
+  return {1 - c.a * (1 - c.r), 1 - c.a * (1 - c.g), 1 - c.a * (1 - c.b), 1};
+}
 
 void set_style(cairo_t* cr, LineStyle s, double width) {
   cairo_set_line_width(cr, width);
@@ -52,7 +54,8 @@ void set_style(cairo_t* cr, LineStyle s, double width) {
 }
 
 void font(cairo_t* cr, double size, bool bold = false) {
-  cairo_select_font_face(cr, kFont, CAIRO_FONT_SLANT_NORMAL, bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_select_font_face(cr, kFont, CAIRO_FONT_SLANT_NORMAL,
+                         bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(cr, size);
 }
 
@@ -104,7 +107,9 @@ struct Fitted {
   double size = 0;
   bool bold = false;
   [[nodiscard]] double line_h() const { return size * 1.3; }
-  [[nodiscard]] double height() const { return lines.empty() ? 0.0 : line_h() * static_cast<double>(lines.size()); }
+  [[nodiscard]] double height() const {
+    return lines.empty() ? 0.0 : line_h() * static_cast<double>(lines.size());
+  }
 };
 
 Fitted fit_text(cairo_t* cr, const std::string& s, double max_w, double size, bool bold) {
@@ -125,7 +130,7 @@ Fitted fit_text(cairo_t* cr, const std::string& s, double max_w, double size, bo
     if (j == std::string::npos) break;
     i = j + 1;
   }
-  for (double sz = size * 0.9; ; sz *= 0.92) {
+  for (double sz = size * 0.9;; sz *= 0.92) {
     font(cr, sz, bold);
     std::vector<std::string> lines;
     std::string cur;
@@ -160,7 +165,8 @@ Rect draw_fitted(cairo_t* cr, const Fitted& f, double cx, double y) {
   Rect box{cx, y, 0, 0};
   double x0 = cx, x1 = cx;
   for (std::size_t i = 0; i < f.lines.size(); ++i) {
-    const Rect r = text(cr, cx, y + f.line_h() * static_cast<double>(i) + (f.line_h() - f.size) / 2, f.lines[i], 0.5, 0.0);
+    const Rect r = text(cr, cx, y + f.line_h() * static_cast<double>(i) + (f.line_h() - f.size) / 2,
+                        f.lines[i], 0.5, 0.0);
     x0 = std::min(x0, r.x);
     x1 = std::max(x1, r.x + r.w);
   }
@@ -215,11 +221,13 @@ struct Mapper {
   [[nodiscard]] double fx(double v) const { return x0 + w * frac(v, xr, xs); }
   [[nodiscard]] double fy(double v) const { return y0 + h * (1.0 - frac(v, yr, ys)); }
   static double frac(double v, Range r, Scale s) {
-    if (s == Scale::kLog) return (std::log10(v) - std::log10(r.lo)) / (std::log10(r.hi) - std::log10(r.lo));
+    if (s == Scale::kLog)
+      return (std::log10(v) - std::log10(r.lo)) / (std::log10(r.hi) - std::log10(r.lo));
     return (v - r.lo) / (r.hi - r.lo);
   }
   [[nodiscard]] bool ok(double x, double y) const {
-    return std::isfinite(x) && std::isfinite(y) && (xs != Scale::kLog || x > 0) && (ys != Scale::kLog || y > 0);
+    return std::isfinite(x) && std::isfinite(y) && (xs != Scale::kLog || x > 0) &&
+           (ys != Scale::kLog || y > 0);
   }
 };
 
@@ -268,7 +276,10 @@ class Occupancy {
     *j1 = std::clamp(static_cast<int>((y1 - a_.y) / kCell), 0, ny_ - 1);
     return true;
   }
-  [[nodiscard]] std::size_t idx(int i, int j) const { return static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(i); }
+  [[nodiscard]] std::size_t idx(int i, int j) const {
+    return static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) +
+           static_cast<std::size_t>(i);
+  }
   Rect a_;
   int nx_ = 1, ny_ = 1;
   std::vector<std::uint8_t> cells_;
@@ -279,7 +290,7 @@ struct LegendEntry {
   Color color;
   double width;
   LineStyle style;
-  bool band;  // a filled square instead of a line
+  bool band;                 // a filled square instead of a line
   double marker_radius = 0;  // > 0: a dot instead of a line
 };
 
@@ -297,7 +308,8 @@ LegendLayout legend_layout(cairo_t* cr, const std::vector<LegendEntry>& entries,
   LegendLayout l;
   l.cols = std::max(1, cols);
   l.col_w = kLegendSample + 6 + tw;
-  const auto rows = static_cast<double>((entries.size() + static_cast<std::size_t>(l.cols) - 1) / static_cast<std::size_t>(l.cols));
+  const auto rows = static_cast<double>((entries.size() + static_cast<std::size_t>(l.cols) - 1) /
+                                        static_cast<std::size_t>(l.cols));
   l.w = 2 * kLegendPad + l.col_w * l.cols + kLegendGap * (l.cols - 1);
   l.h = 2 * kLegendPad + kLegendLine * rows - 4;
   return l;
@@ -313,7 +325,8 @@ LegendLayout legend_fit(cairo_t* cr, const std::vector<LegendEntry>& entries, do
   return best;
 }
 
-void draw_legend_at(cairo_t* cr, const std::vector<LegendEntry>& entries, const LegendLayout& l, double bx, double by, bool frame) {
+void draw_legend_at(cairo_t* cr, const std::vector<LegendEntry>& entries, const LegendLayout& l,
+                    double bx, double by, bool frame) {
   cairo_set_dash(cr, nullptr, 0, 0);
   if (frame) {
     cairo_rectangle(cr, bx, by, l.w, l.h);
@@ -324,11 +337,13 @@ void draw_legend_at(cairo_t* cr, const std::vector<LegendEntry>& entries, const 
     cairo_stroke(cr);
   }
   font(cr, kTickFont);
-  const std::size_t rows = (entries.size() + static_cast<std::size_t>(l.cols) - 1) / static_cast<std::size_t>(l.cols);
+  const std::size_t rows = (entries.size() + static_cast<std::size_t>(l.cols) - 1) /
+                           static_cast<std::size_t>(l.cols);
   for (std::size_t k = 0; k < entries.size(); ++k) {
     const LegendEntry& e = entries[k];
     const double x = bx + kLegendPad + static_cast<double>(k / rows) * (l.col_w + kLegendGap);
-    const double y = by + kLegendPad + kLegendLine / 2 - 2 + kLegendLine * static_cast<double>(k % rows);
+    const double y = by + kLegendPad + kLegendLine / 2 - 2 +
+                     kLegendLine * static_cast<double>(k % rows);
     if (e.band) {
       set_color(cr, e.color);
       cairo_rectangle(cr, x, y - 5, kLegendSample, 10);
@@ -358,12 +373,14 @@ void draw_legend_at(cairo_t* cr, const std::vector<LegendEntry>& entries, const 
 Rect corner_box(Legend where, const LegendLayout& l, Rect area) {
   const bool right = where == Legend::kTopRight || where == Legend::kBottomRight;
   const bool top = where == Legend::kTopRight || where == Legend::kTopLeft;
-  return Rect{right ? area.x + area.w - l.w - 8 : area.x + 8, top ? area.y + 8 : area.y + area.h - l.h - 8, l.w, l.h};
+  return Rect{right ? area.x + area.w - l.w - 8 : area.x + 8,
+              top ? area.y + 8 : area.y + area.h - l.h - 8, l.w, l.h};
 }
 
 // The free place for a box of w x h in `area` that covers no ink, nearest a corner (top corners
 // first); nullopt when every place covers some.
-std::optional<Rect> free_spot(const Occupancy& occ, Rect area, double w, double h, const std::vector<Rect>& avoid) {
+std::optional<Rect> free_spot(const Occupancy& occ, Rect area, double w, double h,
+                              const std::vector<Rect>& avoid) {
   const double m = 6;
   if (w + 2 * m > area.w || h + 2 * m > area.h) return std::nullopt;
   std::optional<Rect> best;
@@ -378,7 +395,8 @@ std::optional<Rect> free_spot(const Occupancy& occ, Rect area, double w, double 
       for (const Rect& a : avoid) hit = hit || a.intersects(grown);
       if (hit) continue;
       // distance to the nearest corner, the top ones preferred
-      const double dl = x - area.x, dr = area.x + area.w - (x + w), dt = y - area.y, db = area.y + area.h - (y + h);
+      const double dl = x - area.x, dr = area.x + area.w - (x + w), dt = y - area.y,
+                   db = area.y + area.h - (y + h);
       const double d = std::min(dl, dr) + std::min(dt, db + 40);
       if (d < best_d) {
         best_d = d;
@@ -398,7 +416,8 @@ std::vector<LegendEntry> entries_of(const XyPanel& p) {
     if (!dup) le.push_back({b.label, b.color, 0, LineStyle::kSolid, true});
   }
   for (const Series& s : p.series)
-    if (!s.label.empty()) le.push_back({s.label, s.color, s.width, s.style, false, s.marker_radius});
+    if (!s.label.empty())
+      le.push_back({s.label, s.color, s.width, s.style, false, s.marker_radius});
   // (limit lines are labelled on the line itself, not in the legend)
   return le;
 }
@@ -431,11 +450,14 @@ std::vector<Color> colors_of(const SkyPanel& p) {
 
 // ---- time axes --------------------------------------------------------------------------------
 
-std::int64_t floor_div(std::int64_t a, std::int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+std::int64_t floor_div(std::int64_t a, std::int64_t b) {
+  return a >= 0 ? a / b : -((-a + b - 1) / b);
+}
 
 // Local seconds (zone offset applied) of `s` seconds after the epoch, as a whole microsecond count.
 std::int64_t local_us(const TimeAxis& t, double s) {
-  return t.epoch_unix_us + static_cast<std::int64_t>(std::llround(s * 1e6)) + static_cast<std::int64_t>(t.zone.utc_offset_s) * 1'000'000;
+  return t.epoch_unix_us + static_cast<std::int64_t>(std::llround(s * 1e6)) +
+         static_cast<std::int64_t>(t.zone.utc_offset_s) * 1'000'000;
 }
 
 // ---- x-y panel --------------------------------------------------------------------------------
@@ -475,7 +497,8 @@ XyData xy_data(const XyPanel& p) {
     for (std::size_t k = 0; k < p.hlines.size(); ++k) {
       const HLine& l = p.hlines[k];
       if (l.stretch) continue;
-      d.shown[k] = p.y.scale == Scale::kLinear && l.y >= d.y.lo - 0.5 * span && l.y <= d.y.hi + 0.5 * span;
+      d.shown[k] = p.y.scale == Scale::kLinear && l.y >= d.y.lo - 0.5 * span &&
+                   l.y <= d.y.hi + 0.5 * span;
       if (d.shown[k]) d.y.add(l.y, p.y.scale);
     }
   }
@@ -501,7 +524,8 @@ struct XyLayout {
   std::vector<PlacedLabel> labels;
 };
 
-void mark_xy_ink(const XyPanel& p, const std::vector<bool>& shown, const Mapper& m, Occupancy* occ) {
+void mark_xy_ink(const XyPanel& p, const std::vector<bool>& shown, const Mapper& m,
+                 Occupancy* occ) {
   for (const Series& s : p.series) {
     const std::size_t n = std::min(s.x.size(), s.y.size());
     bool pen = false;
@@ -528,7 +552,8 @@ void mark_xy_ink(const XyPanel& p, const std::vector<bool>& shown, const Mapper&
 
 // The places a limit label may take: above or below its line at the right, left or middle; a
 // limit off the scale is labelled at the edge it lies beyond. Empty when the line is clipped.
-std::vector<Rect> label_candidates(cairo_t* cr, const HLine& l, bool shown, const Mapper& m, std::string* s) {
+std::vector<Rect> label_candidates(cairo_t* cr, const HLine& l, bool shown, const Mapper& m,
+                                   std::string* s) {
   std::vector<Rect> cands;
   if (shown && m.ok(m.xr.lo, l.y)) {
     const double Y = m.fy(l.y);
@@ -544,12 +569,14 @@ std::vector<Rect> label_candidates(cairo_t* cr, const HLine& l, bool shown, cons
   *s = fmt::format("{} {} (off scale)", above ? "\u2191" : "\u2193", l.label);
   for (double ax : {1.0, 0.0, 0.5}) {
     const double X = ax == 1.0 ? m.x0 + m.w - 4 : ax == 0.0 ? m.x0 + 4 : m.x0 + m.w / 2;
-    cands.push_back(above ? text_rect(cr, X, m.y0 + 4, *s, ax, 0.0) : text_rect(cr, X, m.y0 + m.h - 6, *s, ax, 1.0));
+    cands.push_back(above ? text_rect(cr, X, m.y0 + 4, *s, ax, 0.0)
+                          : text_rect(cr, X, m.y0 + m.h - 6, *s, ax, 1.0));
   }
   return cands;
 }
 
-std::vector<PlacedLabel> place_limit_labels(cairo_t* cr, const XyPanel& p, const std::vector<bool>& shown, const Mapper& m,
+std::vector<PlacedLabel> place_limit_labels(cairo_t* cr, const XyPanel& p,
+                                            const std::vector<bool>& shown, const Mapper& m,
                                             const Occupancy& occ) {
   std::vector<PlacedLabel> labels;
   font(cr, kTickFont);
@@ -577,7 +604,14 @@ std::vector<PlacedLabel> place_limit_labels(cairo_t* cr, const XyPanel& p, const
 }
 
 XyLayout lay_out_xy(cairo_t* cr, const XyPanel& p, Rect area, double top_margin, const XyData& d) {
-  Mapper m{area.x + kXyLeft, area.y + top_margin, area.w - kXyLeft - kXyRight, area.h - top_margin - kXyBottom, {}, {}, p.x.scale, p.y.scale};
+  Mapper m{area.x + kXyLeft,
+           area.y + top_margin,
+           area.w - kXyLeft - kXyRight,
+           area.h - top_margin - kXyBottom,
+           {},
+           {},
+           p.x.scale,
+           p.y.scale};
   m.xr = resolve(p.x, d.x);
   m.yr = resolve(p.y, d.y);
   XyLayout l{m, Occupancy(Rect{m.x0, m.y0, m.w, m.h}), {}};
@@ -589,7 +623,8 @@ XyLayout lay_out_xy(cairo_t* cr, const XyPanel& p, Rect area, double top_margin,
 
 // The plot area's background and grid: the log minor grid (2..9 within each decade), the
 // major grid at the ticks.
-void draw_xy_grid(cairo_t* cr, const XyPanel& p, const Mapper& m, const std::vector<double>& xt, const std::vector<double>& yt) {
+void draw_xy_grid(cairo_t* cr, const XyPanel& p, const Mapper& m, const std::vector<double>& xt,
+                  const std::vector<double>& yt) {
   cairo_set_dash(cr, nullptr, 0, 0);
   cairo_rectangle(cr, m.x0, m.y0, m.w, m.h);
   cairo_set_source_rgb(cr, 1, 1, 1);
@@ -622,7 +657,8 @@ void draw_xy_grid(cairo_t* cr, const XyPanel& p, const Mapper& m, const std::vec
 
 // An envelope series with more samples than pixel columns: min..max per column, translucent,
 // its edges as thin lines.
-void draw_envelope(cairo_t* cr, const Series& s, const Mapper& m, std::size_t cols, Occupancy* occ) {
+void draw_envelope(cairo_t* cr, const Series& s, const Mapper& m, std::size_t cols,
+                   Occupancy* occ) {
   const std::size_t n = std::min(s.x.size(), s.y.size());
   std::vector<double> lo(cols, HUGE_VAL), hi(cols, -HUGE_VAL);
   std::vector<std::size_t> cnt(cols, 0);
@@ -657,17 +693,21 @@ void draw_envelope(cairo_t* cr, const Series& s, const Mapper& m, std::size_t co
     std::size_t e = c;
     while (e + 1 < cols && cnt[e + 1] > 0) ++e;
     cairo_new_path(cr);
-    for (std::size_t k = c; k <= e; ++k) cairo_line_to(cr, m.x0 + static_cast<double>(k) + 0.5, lo[k] - 0.5);
-    for (std::size_t k = e + 1; k-- > c;) cairo_line_to(cr, m.x0 + static_cast<double>(k) + 0.5, hi[k] + 0.5);
+    for (std::size_t k = c; k <= e; ++k)
+      cairo_line_to(cr, m.x0 + static_cast<double>(k) + 0.5, lo[k] - 0.5);
+    for (std::size_t k = e + 1; k-- > c;)
+      cairo_line_to(cr, m.x0 + static_cast<double>(k) + 0.5, hi[k] + 0.5);
     cairo_close_path(cr);
     set_color(cr, Color{s.color.r, s.color.g, s.color.b, kEnvelopeAlpha});
     cairo_fill(cr);
-    for (std::size_t k = c; k <= e; ++k) occ->mark_rect(Rect{m.x0 + static_cast<double>(k), lo[k], 1, hi[k] - lo[k] + 1});
+    for (std::size_t k = c; k <= e; ++k)
+      occ->mark_rect(Rect{m.x0 + static_cast<double>(k), lo[k], 1, hi[k] - lo[k] + 1});
     set_color(cr, s.color);
     cairo_set_line_width(cr, std::min(s.width, 0.9));
     for (const std::vector<double>* edge : {&lo, &hi}) {
       cairo_new_path(cr);
-      for (std::size_t k = c; k <= e; ++k) cairo_line_to(cr, m.x0 + static_cast<double>(k) + 0.5, (*edge)[k]);
+      for (std::size_t k = c; k <= e; ++k)
+        cairo_line_to(cr, m.x0 + static_cast<double>(k) + 0.5, (*edge)[k]);
       cairo_stroke(cr);
     }
     c = e + 1;
@@ -711,7 +751,8 @@ void draw_series(cairo_t* cr, const Series& s, const Mapper& m, Occupancy* occ) 
 }
 
 // The data, clipped to the plot area: x bands, limit lines, series, then the limit labels.
-void draw_xy_data(cairo_t* cr, const XyPanel& p, const std::vector<bool>& shown, XyLayout* l, PanelOut* out) {
+void draw_xy_data(cairo_t* cr, const XyPanel& p, const std::vector<bool>& shown, XyLayout* l,
+                  PanelOut* out) {
   const Mapper& m = l->m;
   cairo_save(cr);
   cairo_rectangle(cr, m.x0, m.y0, m.w, m.h);
@@ -745,8 +786,8 @@ void draw_xy_data(cairo_t* cr, const XyPanel& p, const std::vector<bool>& shown,
 }
 
 // Frame, ticks and their labels, axis labels.
-void draw_xy_axes(cairo_t* cr, const XyPanel& p, Rect area, const Mapper& m, const std::vector<double>& xt, const std::vector<double>& yt,
-                  bool time_x) {
+void draw_xy_axes(cairo_t* cr, const XyPanel& p, Rect area, const Mapper& m,
+                  const std::vector<double>& xt, const std::vector<double>& yt, bool time_x) {
   const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1.0;
   const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1.0;
   cairo_set_dash(cr, nullptr, 0, 0);
@@ -759,10 +800,14 @@ void draw_xy_axes(cairo_t* cr, const XyPanel& p, Rect area, const Mapper& m, con
     cairo_move_to(cr, m.fx(v), m.y0 + m.h);
     cairo_line_to(cr, m.fx(v), m.y0 + m.h + 4);
     cairo_stroke(cr);
-    const std::string lab = time_x ? clock_label(*p.x.time, v, xstep) : tick_label(v, p.x.scale == Scale::kLog ? v : xstep);
+    const std::string lab = time_x ? clock_label(*p.x.time, v, xstep)
+                                   : tick_label(v, p.x.scale == Scale::kLog ? v : xstep);
     // centred under the tick, moved in where it would leave the panel
     const double half = text_width(cr, lab) / 2;
-    text(cr, std::clamp(m.fx(v), area.x + half + 2, std::max(area.x + half + 2, area.x + area.w - half - 2)), m.y0 + m.h + 7, lab, 0.5, 0.0);
+    text(cr,
+         std::clamp(m.fx(v), area.x + half + 2,
+                    std::max(area.x + half + 2, area.x + area.w - half - 2)),
+         m.y0 + m.h + 7, lab, 0.5, 0.0);
   }
   for (double v : yt) {
     cairo_move_to(cr, m.x0 - 4, m.fy(v));
@@ -815,8 +860,9 @@ void draw_xy(cairo_t* cr, const XyPanel& p, Rect area, bool legends, PanelOut* o
 
   const std::vector<double> xt = time_x ? time_ticks(*p.x.time, m.xr.lo, m.xr.hi)
                                  : p.x.scale == Scale::kLog ? log_ticks(m.xr.lo, m.xr.hi)
-                                                             : linear_ticks(m.xr.lo, m.xr.hi);
-  const std::vector<double> yt = p.y.scale == Scale::kLog ? log_ticks(m.yr.lo, m.yr.hi) : linear_ticks(m.yr.lo, m.yr.hi);
+                                                            : linear_ticks(m.xr.lo, m.xr.hi);
+  const std::vector<double> yt = p.y.scale == Scale::kLog ? log_ticks(m.yr.lo, m.yr.hi)
+                                                          : linear_ticks(m.yr.lo, m.yr.hi);
   draw_xy_grid(cr, p, m, xt, yt);
   draw_xy_data(cr, p, d.shown, &l, out);
   draw_xy_axes(cr, p, area, m, xt, yt, time_x);
@@ -841,7 +887,8 @@ void draw_sky_grid(cairo_t* cr, const Sky& s) {
   cairo_fill(cr);
   cairo_set_line_width(cr, 0.8);
   for (int el = 15; el < 90; el += 15) {
-    cairo_set_source_rgb(cr, el % 30 == 0 ? 0.80 : 0.90, el % 30 == 0 ? 0.80 : 0.90, el % 30 == 0 ? 0.80 : 0.90);
+    cairo_set_source_rgb(cr, el % 30 == 0 ? 0.80 : 0.90, el % 30 == 0 ? 0.80 : 0.90,
+                         el % 30 == 0 ? 0.80 : 0.90);
     cairo_new_sub_path(cr);
     cairo_arc(cr, s.cx, s.cy, s.r(el), 0, 2 * kPi);
     cairo_stroke(cr);
@@ -918,12 +965,15 @@ std::vector<Rect> draw_sky_rim(cairo_t* cr, const Sky& s) {
   }
   font(cr, kTickFont);
   cairo_set_source_rgb(cr, 0.35, 0.35, 0.35);
-  for (int el = 30; el < 90; el += 30) texts.push_back(text(cr, s.cx + 3, s.cy - s.r(el) - 2, fmt::format("{}°", el), 0.0, 1.0));
+  for (int el = 30; el < 90; el += 30)
+    texts.push_back(text(cr, s.cx + 3, s.cy - s.r(el) - 2, fmt::format("{}°", el), 0.0, 1.0));
   texts.push_back(text(cr, s.cx + 3, s.cy - s.R - 2 + s.R, "90°", 0.0, 1.0));
   return texts;
 }
 
-bool on_sky(const SkyMarker& mk) { return std::isfinite(mk.az_deg) && std::isfinite(mk.el_deg) && mk.el_deg >= -1e-9; }
+bool on_sky(const SkyMarker& mk) {
+  return std::isfinite(mk.az_deg) && std::isfinite(mk.el_deg) && mk.el_deg >= -1e-9;
+}
 
 void draw_sky_markers(cairo_t* cr, const SkyPanel& p, const Sky& s, Occupancy* occ) {
   for (const SkyMarker& mk : p.markers) {
@@ -942,7 +992,8 @@ void draw_sky_markers(cairo_t* cr, const SkyPanel& p, const Sky& s, Occupancy* o
 
 // Marker labels: beside the marker, on the side that covers no path, no other label (`texts`,
 // which each label joins).
-void label_sky_markers(cairo_t* cr, const SkyPanel& p, const Sky& s, const Occupancy& occ, std::vector<Rect>* texts, PanelOut* out) {
+void label_sky_markers(cairo_t* cr, const SkyPanel& p, const Sky& s, const Occupancy& occ,
+                       std::vector<Rect>* texts, PanelOut* out) {
   font(cr, kTickFont);
   for (const SkyMarker& mk : p.markers) {
     if (mk.label.empty() || !on_sky(mk)) continue;
@@ -950,12 +1001,15 @@ void label_sky_markers(cairo_t* cr, const SkyPanel& p, const Sky& s, const Occup
     const double dx = x - s.cx, dy = y - s.cy, d = mk.radius + 4;
     const bool right = dx >= 0;
     std::vector<Rect> cands = {
-        text_rect(cr, x + (right ? d : -d), y + (dy >= 0 ? 6 : -6), mk.label, right ? 0.0 : 1.0, 0.5),
+        text_rect(cr, x + (right ? d : -d), y + (dy >= 0 ? 6 : -6), mk.label, right ? 0.0 : 1.0,
+                  0.5),
         text_rect(cr, x + (right ? -d : d), y, mk.label, right ? 1.0 : 0.0, 0.5),
         text_rect(cr, x, y - d, mk.label, 0.5, 1.0),
         text_rect(cr, x, y + d, mk.label, 0.5, 0.0),
-        text_rect(cr, x + (right ? d : -d), y + (dy >= 0 ? -8 : 8), mk.label, right ? 0.0 : 1.0, 0.5),
-        text_rect(cr, x + (right ? -d : d), y + (dy >= 0 ? -10 : 10), mk.label, right ? 1.0 : 0.0, 0.5),
+        text_rect(cr, x + (right ? d : -d), y + (dy >= 0 ? -8 : 8), mk.label, right ? 0.0 : 1.0,
+                  0.5),
+        text_rect(cr, x + (right ? -d : d), y + (dy >= 0 ? -10 : 10), mk.label, right ? 1.0 : 0.0,
+                  0.5),
     };
     std::size_t best = 0, best_n = SIZE_MAX;
     for (std::size_t c = 0; c < cands.size(); ++c) {
@@ -992,7 +1046,8 @@ void draw_sky(cairo_t* cr, const SkyPanel& p, Rect area, bool legends, PanelOut*
   draw_sky_grid(cr, s);
   Occupancy occ(area);
   draw_sky_paths(cr, p, s, &occ);
-  std::vector<Rect> texts = draw_sky_rim(cr, s);  // every label so far: the marker labels avoid them
+  std::vector<Rect> texts = draw_sky_rim(cr,
+                                         s);  // every label so far: the marker labels avoid them
   draw_sky_markers(cr, p, s, &occ);
   label_sky_markers(cr, p, s, occ, &texts, out);
 
@@ -1010,7 +1065,9 @@ void draw_sky(cairo_t* cr, const SkyPanel& p, Rect area, bool legends, PanelOut*
   occ.mark_disc(s.cx, s.cy, 0);  // (the circle's inside counts through its paths only)
   std::optional<Rect> spot;
   if (p.legend == Legend::kAuto) spot = free_spot(occ, below, box.w, box.h, {});
-  const Rect r = spot ? *spot : corner_box(p.legend == Legend::kAuto ? Legend::kBottomRight : p.legend, box, below);
+  const Rect r = spot ? *spot
+                      : corner_box(p.legend == Legend::kAuto ? Legend::kBottomRight : p.legend, box,
+                                   below);
   out->info.legend = r;
   if (legends) draw_legend_at(cr, le, box, r.x, r.y, true);
 }
@@ -1027,11 +1084,13 @@ void draw_figure(cairo_t* cr, const Figure& fig, bool legends, RenderInfo* info)
   std::vector<Color> fig_colors;
   for (const PlacedPanel& pp : fig.panels) {
     std::vector<LegendEntry> le;
-    if (const auto* xy = std::get_if<XyPanel>(&pp.panel); xy != nullptr && xy->legend == Legend::kFigure) {
+    if (const auto* xy = std::get_if<XyPanel>(&pp.panel);
+        xy != nullptr && xy->legend == Legend::kFigure) {
       le = entries_of(*xy);
       const auto c = colors_of(*xy);
       fig_colors.insert(fig_colors.end(), c.begin(), c.end());
-    } else if (const auto* sky = std::get_if<SkyPanel>(&pp.panel); sky != nullptr && sky->legend == Legend::kFigure) {
+    } else if (const auto* sky = std::get_if<SkyPanel>(&pp.panel);
+               sky != nullptr && sky->legend == Legend::kFigure) {
       le = entries_of(*sky);
     }
     for (const LegendEntry& e : le) {
@@ -1054,7 +1113,8 @@ void draw_figure(cairo_t* cr, const Figure& fig, bool legends, RenderInfo* info)
   ri.title = draw_fitted(cr, title, fig.width / 2, 8);
   ri.figure_legend = fig_legend;
   ri.figure_legend_colors = fig_colors;
-  if (!fig_entries.empty() && legends) draw_legend_at(cr, fig_entries, fig_box, fig_legend.x, fig_legend.y, false);
+  if (!fig_entries.empty() && legends)
+    draw_legend_at(cr, fig_entries, fig_box, fig_legend.x, fig_legend.y, false);
   const double body = fig.height - header;
   for (const PlacedPanel& pp : fig.panels) {
     const Rect area{pp.x * fig.width, header + pp.y * body, pp.w * fig.width, pp.h * body};
@@ -1074,7 +1134,8 @@ cairo_status_t append(void* closure, const unsigned char* data, unsigned int len
 }
 
 void check(cairo_status_t st, const char* what) {
-  if (st != CAIRO_STATUS_SUCCESS) throw RuntimeError(fmt::format("plot: {}: {}", what, cairo_status_to_string(st)));
+  if (st != CAIRO_STATUS_SUCCESS)
+    throw RuntimeError(fmt::format("plot: {}: {}", what, cairo_status_to_string(st)));
 }
 
 }  // namespace
@@ -1087,9 +1148,11 @@ Color palette(std::size_t i) {
   return kColors[i % (sizeof kColors / sizeof kColors[0])];
 }
 
-void Figure::add_cell(Panel panel, int rows, int cols, int row, int col, int row_span, int col_span, double left, double right) {
+void Figure::add_cell(Panel panel, int rows, int cols, int row, int col, int row_span, int col_span,
+                      double left, double right) {
   const double cw = (right - left) / cols, ch = 1.0 / rows;
-  panels.push_back(PlacedPanel{left + cw * col, ch * row, cw * col_span, ch * row_span, std::move(panel)});
+  panels.push_back(
+      PlacedPanel{left + cw * col, ch * row, cw * col_span, ch * row_span, std::move(panel)});
 }
 
 Format format_for_path(const std::string& path) {
@@ -1102,14 +1165,17 @@ Format format_for_path(const std::string& path) {
   throw InputError(fmt::format("{}: plot format by extension: .png, .svg or .pdf", path));
 }
 
-std::vector<std::uint8_t> render_bytes(const Figure& fig, Format format, RenderInfo* info, RenderOptions options) {
+std::vector<std::uint8_t> render_bytes(const Figure& fig, Format format, RenderInfo* info,
+                                       RenderOptions options) {
   if (!(fig.width >= 100 && fig.width <= 10000 && fig.height >= 100 && fig.height <= 10000))
-    throw InputError(fmt::format("plot: page size {} x {} outside 100..10000", fig.width, fig.height));
+    throw InputError(
+        fmt::format("plot: page size {} x {} outside 100..10000", fig.width, fig.height));
   std::vector<std::uint8_t> out;
   cairo_surface_t* surf = nullptr;
   switch (format) {
     case Format::kPng:
-      surf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(fig.width), static_cast<int>(fig.height));
+      surf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, static_cast<int>(fig.width),
+                                        static_cast<int>(fig.height));
       break;
     case Format::kSvg:
       surf = cairo_svg_surface_create_for_stream(append, &out, fig.width, fig.height);
@@ -1118,7 +1184,8 @@ std::vector<std::uint8_t> render_bytes(const Figure& fig, Format format, RenderI
       surf = cairo_pdf_surface_create_for_stream(append, &out, fig.width, fig.height);
       break;
   }
-  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> sp(surf, cairo_surface_destroy);
+  std::unique_ptr<cairo_surface_t, decltype(&cairo_surface_destroy)> sp(surf,
+                                                                        cairo_surface_destroy);
   check(cairo_surface_status(surf), "surface");
   cairo_t* cr = cairo_create(surf);
   std::unique_ptr<cairo_t, decltype(&cairo_destroy)> cp(cr, cairo_destroy);
@@ -1143,13 +1210,14 @@ void render_file(const Figure& fig, const std::string& path) {
   if (std::fclose(f) != 0 || !ok) throw RuntimeError(path + ": write error");
 }
 
-SkyPath sky_circle(double az_deg, double el_deg, double radius_deg, Color color, std::string label) {
+SkyPath sky_circle(double az_deg, double el_deg, double radius_deg, Color color,
+                   std::string label) {
   // Centre direction c and two unit vectors u, v perpendicular to it (ENU).
   const double ca = std::cos(az_deg * kDeg), sa = std::sin(az_deg * kDeg);
   const double ce = std::cos(el_deg * kDeg), se = std::sin(el_deg * kDeg);
   const double c[3] = {ce * sa, ce * ca, se};
-  const double u[3] = {ca, -sa, 0};                 // horizontal, perpendicular to the azimuth
-  const double v[3] = {-se * sa, -se * ca, ce};     // up along the vertical circle
+  const double u[3] = {ca, -sa, 0};              // horizontal, perpendicular to the azimuth
+  const double v[3] = {-se * sa, -se * ca, ce};  // up along the vertical circle
   const double cr = std::cos(radius_deg * kDeg), sr = std::sin(radius_deg * kDeg);
   SkyPath p;
   p.label = std::move(label);
@@ -1179,7 +1247,8 @@ std::vector<double> linear_ticks(double lo, double hi, int target) {
     if ((hi - lo) / step <= 1.5 * target) break;
   }
   const double first = std::ceil(lo / step - 1e-9) * step;
-  for (double v = first; v <= hi + step * 1e-9; v += step) t.push_back(std::fabs(v) < step * 1e-9 ? 0.0 : v);
+  for (double v = first; v <= hi + step * 1e-9; v += step)
+    t.push_back(std::fabs(v) < step * 1e-9 ? 0.0 : v);
   return t;
 }
 
@@ -1214,7 +1283,8 @@ std::string tick_label(double v, double step) {
 std::vector<double> time_ticks(const TimeAxis& t, double lo, double hi, int target) {
   std::vector<double> out;
   if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi)) return out;
-  static constexpr double kSteps[] = {1, 2, 5, 10, 15, 30, 60, 120, 300, 600, 900, 1800, 3600, 7200, 10800, 21600, 43200, 86400};
+  static constexpr double kSteps[] = {1,   2,   5,    10,   15,   30,    60,    120,   300,
+                                      600, 900, 1800, 3600, 7200, 10800, 21600, 43200, 86400};
   double step = kSteps[std::size(kSteps) - 1];
   for (double st : kSteps) {
     if ((hi - lo) / st <= 1.4 * std::max(target, 1)) {
@@ -1222,12 +1292,15 @@ std::vector<double> time_ticks(const TimeAxis& t, double lo, double hi, int targ
       break;
     }
   }
-  if ((hi - lo) / step > 1.4 * std::max(target, 1)) step = std::ceil((hi - lo) / (86400.0 * target)) * 86400.0;
+  if ((hi - lo) / step > 1.4 * std::max(target, 1))
+    step = std::ceil((hi - lo) / (86400.0 * target)) * 86400.0;
   // round local clock times: multiples of the step in the zone's seconds of the day
   const auto step_us = static_cast<std::int64_t>(step * 1e6);
   const std::int64_t first = floor_div(local_us(t, lo) + step_us - 1, step_us) * step_us;
-  const std::int64_t shift = t.epoch_unix_us + static_cast<std::int64_t>(t.zone.utc_offset_s) * 1'000'000;
-  for (std::int64_t u = first; static_cast<double>(u - shift) * 1e-6 <= hi + 1e-9 && out.size() < 1000; u += step_us)
+  const std::int64_t shift = t.epoch_unix_us +
+                             static_cast<std::int64_t>(t.zone.utc_offset_s) * 1'000'000;
+  for (std::int64_t u = first;
+       static_cast<double>(u - shift) * 1e-6 <= hi + 1e-9 && out.size() < 1000; u += step_us)
     out.push_back(static_cast<double>(u - shift) * 1e-6);
   return out;
 }
@@ -1235,7 +1308,8 @@ std::vector<double> time_ticks(const TimeAxis& t, double lo, double hi, int targ
 std::string clock_label(const TimeAxis& t, double s, double step_s) {
   const std::int64_t secs = floor_div(local_us(t, s) + 500'000, 1'000'000);
   const std::int64_t day = floor_div(secs, 86400), sod = secs - day * 86400;
-  const int h = static_cast<int>(sod / 3600), mi = static_cast<int>(sod % 3600 / 60), se = static_cast<int>(sod % 60);
+  const int h = static_cast<int>(sod / 3600), mi = static_cast<int>(sod % 3600 / 60),
+            se = static_cast<int>(sod % 60);
   if (step_s >= 60) return fmt::format("{:02}:{:02}", h, mi);
   return fmt::format("{:02}:{:02}:{:02}", h, mi, se);
 }

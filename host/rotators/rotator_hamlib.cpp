@@ -11,8 +11,8 @@
 #include <string>
 
 #include "lazo/host/io/errors.hpp"
-#include "rotator_internal.hpp"
 #include "lazo/host/io/shared_library.hpp"
+#include "rotator_internal.hpp"
 
 namespace lazo::host::detail {
 namespace {
@@ -56,14 +56,32 @@ const Hamlib& hamlib() {
 // The text of a Hamlib error code. Not rigerror(): Hamlib 4.5 appends to it the debug messages
 // it saved since the last call (rot_init, rot_register (201) ...), whatever the debug level.
 std::string error_text(int rc) {
-  static constexpr const char* kText[] = {
-      "OK", "invalid parameter", "invalid configuration", "out of memory", "not implemented by the backend",
-      "communication timed out", "IO error", "internal Hamlib error", "protocol error", "command rejected by the rotator",
-      "argument truncated", "not available", "target not available", "bus error", "bus collision",
-      "invalid handle or argument", "invalid VFO", "argument out of domain", "deprecated", "security error",
-      "not powered on", "limit exceeded", "access denied"};
+  static constexpr const char* kText[] = {"OK",
+                                          "invalid parameter",
+                                          "invalid configuration",
+                                          "out of memory",
+                                          "not implemented by the backend",
+                                          "communication timed out",
+                                          "IO error",
+                                          "internal Hamlib error",
+                                          "protocol error",
+                                          "command rejected by the rotator",
+                                          "argument truncated",
+                                          "not available",
+                                          "target not available",
+                                          "bus error",
+                                          "bus collision",
+                                          "invalid handle or argument",
+                                          "invalid VFO",
+                                          "argument out of domain",
+                                          "deprecated",
+                                          "security error",
+                                          "not powered on",
+                                          "limit exceeded",
+                                          "access denied"};
   const int i = rc < 0 ? -rc : rc;
-  if (i >= static_cast<int>(sizeof kText / sizeof kText[0])) return fmt::format("Hamlib error {}", rc);
+  if (i >= static_cast<int>(sizeof kText / sizeof kText[0]))
+    return fmt::format("Hamlib error {}", rc);
   return fmt::format("{} (Hamlib {})", kText[i], rc);
 }
 
@@ -74,9 +92,12 @@ bool parse_int(std::string_view s, int* out) {
 
 class HamlibRotator final : public Rotator {
  public:
-  HamlibRotator(int model, const std::string& device, int speed, std::chrono::milliseconds timeout) : model_(model) {
+  HamlibRotator(int model, const std::string& device, int speed, std::chrono::milliseconds timeout)
+      : model_(model) {
     rot_ = hamlib().init(static_cast<rot_model_t>(model));
-    if (rot_ == nullptr) throw InputError(fmt::format("--rotator: hamlib model {} is unknown (rotctl -l lists them)", model));
+    if (rot_ == nullptr)
+      throw InputError(
+          fmt::format("--rotator: hamlib model {} is unknown (rotctl -l lists them)", model));
     name_ = rot_->caps->model_name != nullptr ? rot_->caps->model_name : "?";
     if (!device.empty()) conf("rot_pathname", device);
     if (speed > 0) conf("serial_speed", std::to_string(speed));
@@ -97,8 +118,9 @@ class HamlibRotator final : public Rotator {
     limits_.max_el_deg = static_cast<double>(rot_->state.max_el);
     limits_.south_zero = rot_->state.south_zero != 0;
     if (!(limits_.min_az_deg < limits_.max_az_deg) || !(limits_.min_el_deg < limits_.max_el_deg))
-      throw RuntimeError(fmt::format("{}: unusable limits az {}..{} el {}..{}", describe(), limits_.min_az_deg,
-                                     limits_.max_az_deg, limits_.min_el_deg, limits_.max_el_deg));
+      throw RuntimeError(fmt::format("{}: unusable limits az {}..{} el {}..{}", describe(),
+                                     limits_.min_az_deg, limits_.max_az_deg, limits_.min_el_deg,
+                                     limits_.max_el_deg));
   }
   ~HamlibRotator() override {
     if (rot_ != nullptr) {
@@ -106,10 +128,14 @@ class HamlibRotator final : public Rotator {
       hamlib().cleanup(rot_);
     }
   }
-  [[nodiscard]] std::string describe() const override { return fmt::format("hamlib model {} ({})", model_, name_); }
+  [[nodiscard]] std::string describe() const override {
+    return fmt::format("hamlib model {} ({})", model_, name_);
+  }
   [[nodiscard]] RotatorLimits limits() const override { return limits_; }
   void set_position(double az_deg, double el_deg) override {
-    check(hamlib().set_position(rot_, static_cast<azimuth_t>(az_deg), static_cast<elevation_t>(el_deg)), "set_position");
+    check(hamlib().set_position(rot_, static_cast<azimuth_t>(az_deg),
+                                static_cast<elevation_t>(el_deg)),
+          "set_position");
   }
   RotatorPosition position() override {
     azimuth_t az = 0;
@@ -124,10 +150,12 @@ class HamlibRotator final : public Rotator {
   void conf(const char* token, const std::string& value) {
     const token_t t = hamlib().token_lookup(rot_, token);
     if (t == RIG_CONF_END || hamlib().set_conf(rot_, t, value.c_str()) != RIG_OK)
-      throw InputError(fmt::format("--rotator: hamlib model {} ({}) does not accept {}={}", model_, name_, token, value));
+      throw InputError(fmt::format("--rotator: hamlib model {} ({}) does not accept {}={}", model_,
+                                   name_, token, value));
   }
   void check(int rc, const char* what) const {
-    if (rc != RIG_OK) throw RuntimeError(fmt::format("{}: {}: {}", describe(), what, error_text(rc)));
+    if (rc != RIG_OK)
+      throw RuntimeError(fmt::format("{}: {}: {}", describe(), what, error_text(rc)));
   }
 
   int model_;
@@ -138,7 +166,8 @@ class HamlibRotator final : public Rotator {
 
 }  // namespace
 
-std::unique_ptr<Rotator> open_hamlib_rotator(std::string_view spec, std::chrono::milliseconds timeout, bool verbose) {
+std::unique_ptr<Rotator> open_hamlib_rotator(std::string_view spec,
+                                             std::chrono::milliseconds timeout, bool verbose) {
   const std::size_t c1 = spec.find(':');
   const std::string_view model_s = spec.substr(0, c1);
   std::string device;
@@ -157,7 +186,8 @@ std::unique_ptr<Rotator> open_hamlib_rotator(std::string_view spec, std::chrono:
   }
   int model = 0;
   if (!parse_int(model_s, &model) || model <= 0)
-    throw InputError(fmt::format("--rotator: \"hamlib:{}\": MODEL must be a Hamlib rotator model number (rotctl -l)", spec));
+    throw InputError(fmt::format(
+        "--rotator: \"hamlib:{}\": MODEL must be a Hamlib rotator model number (rotctl -l)", spec));
   hamlib().set_debug(verbose ? RIG_DEBUG_TRACE : RIG_DEBUG_NONE);
   return std::make_unique<HamlibRotator>(model, device, speed, timeout);
 }

@@ -11,6 +11,7 @@ namespace lazo::host::detail {
 
 // spec: "MODEL[:DEVICE[:SPEED]]" (after "hamlib:").
 // verbose: Hamlib's debug trace (RIG_DEBUG_TRACE) on stderr; otherwise its debug level is off.
-std::unique_ptr<Rotator> open_hamlib_rotator(std::string_view spec, std::chrono::milliseconds timeout, bool verbose);
+std::unique_ptr<Rotator> open_hamlib_rotator(std::string_view spec,
+                                             std::chrono::milliseconds timeout, bool verbose);
 
 }  // namespace lazo::host::detail

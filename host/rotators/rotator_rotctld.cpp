@@ -1,5 +1,6 @@
 // The rotctld network client (Hamlib's protocol spoken directly over TCP, extended responses)
-// and open_rotator. The wire format is as observed from Debian's Hamlib 4.5.4 rotctld (tests/host/test_rotator.cpp).
+// and open_rotator. The wire format is as observed from Debian's Hamlib 4.5.4 rotctld
+// (tests/host/test_rotator.cpp).
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <netdb.h>
@@ -16,9 +17,9 @@
 #include <cstring>
 #include <string>
 
+#include "lazo/base/text.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/host/rotators/rotator.hpp"
-#include "lazo/base/text.hpp"
 #include "rotator_internal.hpp"
 
 namespace lazo::host {
@@ -54,8 +55,9 @@ class RotctldRotator final : public Rotator {
       else if (k == "South Zero" || k == "south_zero") limits_.south_zero = x != 0;
     }
     if (!(limits_.min_az_deg < limits_.max_az_deg) || !(limits_.min_el_deg < limits_.max_el_deg))
-      throw RuntimeError(fmt::format("{}: dump_state reports unusable limits az {}..{} el {}..{}", name(), limits_.min_az_deg,
-                                     limits_.max_az_deg, limits_.min_el_deg, limits_.max_el_deg));
+      throw RuntimeError(fmt::format("{}: dump_state reports unusable limits az {}..{} el {}..{}",
+                                     name(), limits_.min_az_deg, limits_.max_az_deg,
+                                     limits_.min_el_deg, limits_.max_el_deg));
     try {
       const RotctldReply info = exchange("\\get_info");
       if (const std::string* i = info.find("Info")) info_ = *i;
@@ -72,16 +74,20 @@ class RotctldRotator final : public Rotator {
   }
 
   [[nodiscard]] std::string describe() const override {
-    return info_.empty() ? fmt::format("rotctld {}", name()) : fmt::format("rotctld {} ({})", name(), info_);
+    return info_.empty() ? fmt::format("rotctld {}", name())
+                         : fmt::format("rotctld {} ({})", name(), info_);
   }
   [[nodiscard]] RotatorLimits limits() const override { return limits_; }
-  void set_position(double az_deg, double el_deg) override { exchange(fmt::format("\\set_pos {:.2f} {:.2f}", az_deg, el_deg)); }
+  void set_position(double az_deg, double el_deg) override {
+    exchange(fmt::format("\\set_pos {:.2f} {:.2f}", az_deg, el_deg));
+  }
   RotatorPosition position() override {
     const RotctldReply r = exchange("\\get_pos");
     RotatorPosition p;
     const std::string* az = r.find("Azimuth");
     const std::string* el = r.find("Elevation");
-    if (az == nullptr || el == nullptr || !parse_number(*az, &p.az_deg) || !parse_number(*el, &p.el_deg))
+    if (az == nullptr || el == nullptr || !parse_number(*az, &p.az_deg) ||
+        !parse_number(*el, &p.el_deg))
       throw RuntimeError(fmt::format("{}: get_pos: no Azimuth/Elevation in the reply", name()));
     return p;
   }
@@ -119,7 +125,8 @@ class RotctldRotator final : public Rotator {
       if (rc == 0) {
         ::fcntl(fd, F_SETFL, flags);
         const int one = 1;
-        ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);  // small commands, no Nagle delay
+        ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one,
+                     sizeof one);  // small commands, no Nagle delay
         fd_ = fd;
       } else {
         last = std::strerror(errno);
@@ -137,7 +144,9 @@ class RotctldRotator final : public Rotator {
     std::size_t off = 0;
     while (off < line.size()) {
       const ssize_t n = ::send(fd_, line.data() + off, line.size() - off, MSG_NOSIGNAL);
-      if (n <= 0) throw RuntimeError(fmt::format("rotctld {}: {}: send failed: {}", name(), command, std::strerror(errno)));
+      if (n <= 0)
+        throw RuntimeError(
+            fmt::format("rotctld {}: {}: send failed: {}", name(), command, std::strerror(errno)));
       off += static_cast<std::size_t>(n);
     }
     const auto deadline = std::chrono::steady_clock::now() + timeout_;
@@ -160,16 +169,20 @@ class RotctldRotator final : public Rotator {
         if (!parse_rotctld_reply(reply, &r))
           throw RuntimeError(fmt::format("rotctld {}: {}: malformed reply", name(), command));
         if (r.rprt != 0)
-          throw RuntimeError(fmt::format("rotctld {}: {}: RPRT {} ({})", name(), command, r.rprt, hamlib_error_name(r.rprt)));
+          throw RuntimeError(fmt::format("rotctld {}: {}: RPRT {} ({})", name(), command, r.rprt,
+                                         hamlib_error_name(r.rprt)));
         return r;
       }
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          deadline - std::chrono::steady_clock::now());
       pollfd p{fd_, POLLIN, 0};
       if (left.count() <= 0 || ::poll(&p, 1, static_cast<int>(left.count())) <= 0)
-        throw RuntimeError(fmt::format("rotctld {}: {}: no reply within {} ms", name(), command, timeout_.count()));
+        throw RuntimeError(fmt::format("rotctld {}: {}: no reply within {} ms", name(), command,
+                                       timeout_.count()));
       char tmp[4096];
       const ssize_t n = ::recv(fd_, tmp, sizeof tmp, 0);
-      if (n <= 0) throw RuntimeError(fmt::format("rotctld {}: {}: connection closed", name(), command));
+      if (n <= 0)
+        throw RuntimeError(fmt::format("rotctld {}: {}: connection closed", name(), command));
       buf_.append(tmp, static_cast<std::size_t>(n));
     }
   }
@@ -222,30 +235,35 @@ bool parse_rotctld_reply(std::string_view text, RotctldReply* out) {
     if (c == std::string_view::npos) {
       out->records.emplace_back(std::string(line), std::string{});
     } else {
-      out->records.emplace_back(std::string(trim(line.substr(0, c))), std::string(trim(line.substr(c + skip))));
+      out->records.emplace_back(std::string(trim(line.substr(0, c))),
+                                std::string(trim(line.substr(c + skip))));
     }
   }
   return false;  // no RPRT line
 }
 
 const char* hamlib_error_name(int rprt) {
-  static constexpr const char* kNames[] = {"OK",       "EINVAL",   "ECONF",   "ENOMEM",      "ENIMPL",    "ETIMEOUT",
-                                           "EIO",      "EINTERNAL", "EPROTO",  "ERJCTED",     "ETRUNC",    "ENAVAIL",
-                                           "ENTARGET", "BUSERROR", "BUSBUSY", "EARG",        "EVFO",      "EDOM",
-                                           "EDEPRECATED", "ESECURITY", "EPOWER", "ELIMIT", "EACCESS"};
+  static constexpr const char* kNames[] = {"OK",       "EINVAL",   "ECONF",       "ENOMEM",
+                                           "ENIMPL",   "ETIMEOUT", "EIO",         "EINTERNAL",
+                                           "EPROTO",   "ERJCTED",  "ETRUNC",      "ENAVAIL",
+                                           "ENTARGET", "BUSERROR", "BUSBUSY",     "EARG",
+                                           "EVFO",     "EDOM",     "EDEPRECATED", "ESECURITY",
+                                           "EPOWER",   "ELIMIT",   "EACCESS"};
   const int i = -rprt;
   if (i < 0 || i >= static_cast<int>(sizeof kNames / sizeof kNames[0])) return "?";
   return kNames[i];
 }
 
-std::unique_ptr<Rotator> open_rotator(std::string_view spec, std::chrono::milliseconds timeout, bool verbose) {
+std::unique_ptr<Rotator> open_rotator(std::string_view spec, std::chrono::milliseconds timeout,
+                                      bool verbose) {
   if (spec.starts_with("rotctld:")) {
     const std::string_view rest = spec.substr(8);
     const std::size_t c = rest.rfind(':');
     if (c == std::string_view::npos || c == 0 || c + 1 == rest.size())
       throw InputError(fmt::format("--rotator: \"{}\": expected rotctld:HOST:PORT", spec));
     std::string host(rest.substr(0, c));
-    if (host.size() > 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);  // [::1]
+    if (host.size() > 2 && host.front() == '[' && host.back() == ']')
+      host = host.substr(1, host.size() - 2);  // [::1]
     const std::string port(rest.substr(c + 1));
     int pn = 0;
     const auto r = std::from_chars(port.data(), port.data() + port.size(), pn);
@@ -253,8 +271,10 @@ std::unique_ptr<Rotator> open_rotator(std::string_view spec, std::chrono::millis
       throw InputError(fmt::format("--rotator: \"{}\": port \"{}\" is not 1..65535", spec, port));
     return std::make_unique<RotctldRotator>(host, port, timeout);
   }
-  if (spec.starts_with("hamlib:")) return detail::open_hamlib_rotator(spec.substr(7), timeout, verbose);
-  throw InputError(fmt::format("--rotator: \"{}\": expected hamlib:MODEL[:DEVICE[:SPEED]] or rotctld:HOST:PORT", spec));
+  if (spec.starts_with("hamlib:"))
+    return detail::open_hamlib_rotator(spec.substr(7), timeout, verbose);
+  throw InputError(fmt::format(
+      "--rotator: \"{}\": expected hamlib:MODEL[:DEVICE[:SPEED]] or rotctld:HOST:PORT", spec));
 }
 
 }  // namespace lazo::host

@@ -3,11 +3,11 @@
 #include <cstdio>
 #include <vector>
 
-#include "lazo/sky/frames.hpp"
 #include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/version.hpp"
 #include "lazo/passes/passes.hpp"
 #include "lazo/sgp4/sgp4.hpp"
+#include "lazo/sky/frames.hpp"
 
 int main() {
   const char* tle =
@@ -24,12 +24,13 @@ int main() {
   lazo::Pass passes[4];
   lazo::PassSettings settings;
   settings.compute_lighting = false;
-  const auto found = lazo::find_passes(*prop, *station, lazo::PassWindow{*from, *from + 3600 * lazo::kMicrosPerSecond}, settings,
-                                       passes, 4);
+  const auto found = lazo::find_passes(
+      *prop, *station, lazo::PassWindow{*from, *from + 3600 * lazo::kMicrosPerSecond}, settings,
+      passes, 4);
   if (!found || found->count == 0) return 1;
   char aos[lazo::kIsoBufferSize];
   lazo::format_iso8601(passes[0].aos.t, 0, aos, sizeof aos);
-  std::printf("%s: %s %u pass AOS %s max el %.2f deg\n", lazo::host::version_string(), sets[0].name, sets[0].norad_id, aos,
-              passes[0].tca.el_geometric_deg);
+  std::printf("%s: %s %u pass AOS %s max el %.2f deg\n", lazo::host::version_string(), sets[0].name,
+              sets[0].norad_id, aos, passes[0].tca.el_geometric_deg);
   return 0;
 }

@@ -6,17 +6,19 @@
 
 #include <cstring>
 
-#include "lazo/wire/element_record.hpp"
-#include "lazo/sky/frames.hpp"
-#include "lazo/time/instant.hpp"
-#include "lazo/sky/refraction.hpp"
-#include "lazo/sgp4/sgp4.hpp"
 #include "lazo/elements/tle.hpp"
+#include "lazo/sgp4/sgp4.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/sky/refraction.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/wire/element_record.hpp"
 
 namespace lazo::test {
 
-inline const char* const kIss1 = "1 25544U 98067A   22234.80516302  .00007508  00000+0  13799-3 0  9999";
-inline const char* const kIss2 = "2 25544  51.6443   6.5497 0005169 147.0432 333.3572 15.50290805355518";
+inline const char* const kIss1 =
+    "1 25544U 98067A   22234.80516302  .00007508  00000+0  13799-3 0  9999";
+inline const char* const kIss2 =
+    "2 25544  51.6443   6.5497 0005169 147.0432 333.3572 15.50290805355518";
 
 inline Instant iso(const char* s) {
   const auto r = parse_iso8601(s, std::strlen(s));

@@ -7,9 +7,9 @@
 #include <limits>
 #include <string>
 
+#include "lazo/elements/tle.hpp"
 #include "lazo/time/instant.hpp"
 #include "lazo/wire/labosat.hpp"
-#include "lazo/elements/tle.hpp"
 
 using namespace lazo;
 
@@ -26,8 +26,10 @@ TEST(FuzzRegression, LabosatValidateBoundsTheStartPosition) {
   LabosatReplay rp(h, words, 1);
   rp.advance(1000);
   EXPECT_EQ(rp.position().az_steps, kLabosatMaxStartSteps + 15);
-  for (const auto& [az, el] : {std::pair{kLabosatMaxStartSteps + 1, 0}, std::pair{-kLabosatMaxStartSteps - 1, 0},
-                               std::pair{0, kLabosatMaxStartSteps + 1}, std::pair{INT32_MAX, 0}, std::pair{INT32_MIN, 0}}) {
+  for (const auto& [az, el] :
+       {std::pair{kLabosatMaxStartSteps + 1, 0}, std::pair{-kLabosatMaxStartSteps - 1, 0},
+        std::pair{0, kLabosatMaxStartSteps + 1}, std::pair{INT32_MAX, 0},
+        std::pair{INT32_MIN, 0}}) {
     h.start_az_steps = az;
     h.start_el_steps = el;
     const auto r = labosat_validate(h, words, 1);
@@ -38,7 +40,9 @@ TEST(FuzzRegression, LabosatValidateBoundsTheStartPosition) {
     EXPECT_STREQ(text, "start position beyond +-2146992127 steps");
   }
   // 15 steps x 32768 words from the bound stay representable
-  EXPECT_LE(static_cast<std::int64_t>(kLabosatMaxStartSteps) + 15 * static_cast<std::int64_t>(kLabosatMaxWords), INT32_MAX);
+  EXPECT_LE(static_cast<std::int64_t>(kLabosatMaxStartSteps) +
+                15 * static_cast<std::int64_t>(kLabosatMaxWords),
+            INT32_MAX);
 }
 
 // fuzz_tle: a NUL byte inside the designator columns (10-17) was copied into the C string,
@@ -98,14 +102,16 @@ TEST(FuzzRegression, TleNameLineWithANulIsRefusedAndACutNameIsTrimmed) {
     ElementSet rest{};
     TleError rest_err{};
     std::uint32_t rest_line = 0;
-    EXPECT_EQ(reader.next(&rest, &rest_err, &rest_line), TleReader::Step::kEnd);  // nothing left over
+    EXPECT_EQ(reader.next(&rest, &rest_err, &rest_line),
+              TleReader::Step::kEnd);  // nothing left over
     return first;
   };
   ElementSet e{};
   TleError err{};
   std::uint32_t line = 0;
   const std::string nul_name = std::string("0 ISS \0(ZARYA)", 14);
-  ASSERT_EQ(read(nul_name + "\n" + l1 + "\n" + l2 + "\n", &e, &err, &line), TleReader::Step::kError);
+  ASSERT_EQ(read(nul_name + "\n" + l1 + "\n" + l2 + "\n", &e, &err, &line),
+            TleReader::Step::kError);
   EXPECT_EQ(err.code, TleErrorCode::kBadCharacter);
   EXPECT_EQ(err.field, TleField::kName);
   EXPECT_EQ(err.col_first, 7u);  // "0 ISS " is columns 1-6
@@ -115,7 +121,8 @@ TEST(FuzzRegression, TleNameLineWithANulIsRefusedAndACutNameIsTrimmed) {
   EXPECT_EQ(std::string(text), "7: name: expected printable ASCII, got byte 0");
 
   const std::string cut = std::string(62, 'N') + " TAIL";  // capacity 63: cut after the blank
-  ASSERT_EQ(read(cut + "\n" + l1 + "\n" + l2 + "\n", &e, &err, &line), TleReader::Step::kElementSet);
+  ASSERT_EQ(read(cut + "\n" + l1 + "\n" + l2 + "\n", &e, &err, &line),
+            TleReader::Step::kElementSet);
   EXPECT_EQ(std::string(e.name), std::string(62, 'N'));
 }
 
@@ -124,8 +131,9 @@ TEST(FuzzRegression, TleNameLineWithANulIsRefusedAndACutNameIsTrimmed) {
 // floored day count, which overflows int64 for those Instants (UBSan). Every int64 Instant now
 // converts and formats; the extremes are years -290308 and +294247.
 TEST(FuzzRegression, EveryInstantConvertsToCivilTime) {
-  const std::int64_t extremes[] = {INT64_MIN, INT64_MIN + 1, INT64_MIN + 86'399'999'999, INT64_MIN + 86'400'000'000,
-                                   -1, 0, INT64_MAX - 1, INT64_MAX};
+  const std::int64_t extremes[] = {
+      INT64_MIN,     INT64_MIN + 1, INT64_MIN + 86'399'999'999, INT64_MIN + 86'400'000'000, -1, 0,
+      INT64_MAX - 1, INT64_MAX};
   for (const std::int64_t us : extremes) {
     const CivilTime c = to_civil(Instant{us});
     EXPECT_GE(c.month, 1);
@@ -180,8 +188,10 @@ TEST(FuzzRegression, LabosatEncodeFloorsEveryFirstSampleTime) {
   s.el_deg_per_step = 0.1125;
   const double az[2] = {10.0, 10.5};
   const double el[2] = {5.0, 5.5};
-  for (const std::int64_t t0 : {std::numeric_limits<std::int64_t>::min(), std::int64_t{-1'000'000'000'000}, std::int64_t{-1001},
-                                std::int64_t{-1000}, std::int64_t{-1}, std::int64_t{0}, std::int64_t{999}, std::int64_t{1000}}) {
+  for (const std::int64_t t0 :
+       {std::numeric_limits<std::int64_t>::min(), std::int64_t{-1'000'000'000'000},
+        std::int64_t{-1001}, std::int64_t{-1000}, std::int64_t{-1}, std::int64_t{0},
+        std::int64_t{999}, std::int64_t{1000}}) {
     const std::int64_t t[2] = {t0, t0 + 100};
     LabosatTrack tr{};
     tr.unix_ms = t;

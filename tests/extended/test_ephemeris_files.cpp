@@ -11,8 +11,8 @@
 
 #include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/ephemeris.hpp"
-#include "lazo/sky/precession.hpp"
 #include "lazo/sgp4/sgp4.hpp"
+#include "lazo/sky/precession.hpp"
 
 using namespace lazo;
 using namespace lazo::host;
@@ -31,7 +31,8 @@ std::string meme_file(const std::string& folder) {
 
 // Max position error (m) interpolating the odd states from the even ones, over the states of
 // the first segment within `span_us` of its start that have nodes/2 held-in states on each side.
-double holdout_m(const Ephemeris& full, InterpolationMethod method, int nodes, std::int64_t span_us, std::size_t* at = nullptr) {
+double holdout_m(const Ephemeris& full, InterpolationMethod method, int nodes, std::int64_t span_us,
+                 std::size_t* at = nullptr) {
   Ephemeris half = full;
   EphemerisSegment& h = half.segments.front();
   const EphemerisSegment& f = full.segments.front();
@@ -85,16 +86,20 @@ TEST(ephemeris_files, IssOem) {
   for (int nodes : {4, 6, 8}) {
     std::size_t at = 0, at_all = 0;
     const double m = holdout_m(e, InterpolationMethod::kHermite, nodes, kMicrosPerDay, &at);
-    const double all = holdout_m(e, InterpolationMethod::kHermite, nodes, 30 * kMicrosPerDay, &at_all);
-    std::printf("  ISS OEM, Hermite %d nodes, every other state held out (8 min): first day max %.3f m (line %zu), whole file %.3f m (line %zu)\n",
-                nodes, m, e.segments[0].line[at], all, e.segments[0].line[at_all]);
+    const double all = holdout_m(e, InterpolationMethod::kHermite, nodes, 30 * kMicrosPerDay,
+                                 &at_all);
+    std::printf(
+        "  ISS OEM, Hermite %d nodes, every other state held out (8 min): first day max %.3f m "
+        "(line %zu), whole file %.3f m (line %zu)\n",
+        nodes, m, e.segments[0].line[at], all, e.segments[0].line[at_all]);
     if (nodes == 6) {
       EXPECT_LT(m, 1.5);  // at 8 min; at the file's own 4 min ~2^-12 of it
     }
   }
   for (int nodes : {8, 10}) {
     const double m = holdout_m(e, InterpolationMethod::kLagrange, nodes, kMicrosPerDay);
-    std::printf("  ISS OEM, Lagrange %d nodes (positions only), 8 min: first day max %.3f m\n", nodes, m);
+    std::printf("  ISS OEM, Lagrange %d nodes (positions only), 8 min: first day max %.3f m\n",
+                nodes, m);
   }
 }
 
@@ -118,13 +123,15 @@ TEST(ephemeris_files, IssOemFrameAgainstSgp4) {
   ASSERT_TRUE(ip.state(chosen->epoch, &truth_j2000));
   const double d = norm(vec3_from(st.r_km) - truth_teme.r_km);
   const double unrotated = norm(vec3_from(st.r_km) - truth_j2000.r_km);
-  std::printf("  ISS SGP4 vs OEM at the element epoch: %.3f km (without TEME->J2000: %.1f km)\n", d, unrotated);
+  std::printf("  ISS SGP4 vs OEM at the element epoch: %.3f km (without TEME->J2000: %.1f km)\n", d,
+              unrotated);
   EXPECT_LT(d, 1.5);
   EXPECT_GT(unrotated, 20.0);
 }
 
 TEST(ephemeris_files, StarlinkMeme) {
-  for (const char* folder : {"NORAD48430_29_01_2023", "NORAD48639_29_01_2023", "NORAD50805_29_01_2023"}) {
+  for (const char* folder :
+       {"NORAD48430_29_01_2023", "NORAD48639_29_01_2023", "NORAD50805_29_01_2023"}) {
     const std::string path = meme_file(folder);
     ASSERT_FALSE(path.empty()) << folder;
     const Ephemeris e = read_ephemeris(path);
@@ -144,12 +151,15 @@ TEST(ephemeris_files, StarlinkMeme) {
     const double m = holdout_m(e, InterpolationMethod::kLagrange, 8, 3 * kMicrosPerDay);
     const double h1 = holdout_m(e, InterpolationMethod::kHermite, 6, kMicrosPerDay);
     const double h3 = holdout_m(e, InterpolationMethod::kHermite, 6, 3 * kMicrosPerDay);
-    std::printf("  %s MEME, every other state held out (120 s): Lagrange 8 max %.4f m over 3 days; Hermite 6 %.4f m day 1, %.3f m over 3 days\n",
-                folder, m, h1, h3);
+    std::printf(
+        "  %s MEME, every other state held out (120 s): Lagrange 8 max %.4f m over 3 days; Hermite "
+        "6 %.4f m day 1, %.3f m over 3 days\n",
+        folder, m, h1, h3);
     EXPECT_LT(m, 0.5);
     EXPECT_GT(h3, 1.0);  // the velocities of the file's last day do not match its positions
     // SGP4 of the first GP element set at its epoch vs the ephemeris (SOURCES.md: 0.1-2.4 km).
-    const auto sets = read_elements(kMemeDir + "/" + folder + "/gp_" + std::string(folder).substr(5, 5) + ".txt");
+    const auto sets = read_elements(kMemeDir + "/" + folder + "/gp_" +
+                                    std::string(folder).substr(5, 5) + ".txt");
     const EphemerisInterpolator ip(e);
     double best = 1e9;
     for (const ElementSet& x : sets) {
@@ -157,7 +167,8 @@ TEST(ephemeris_files, StarlinkMeme) {
       const auto prop = *sgp4::Propagator::create(x);
       sgp4::StateTeme st{};
       StateVector tr{};
-      if (prop.propagate_at(x.epoch, &st) != sgp4::Status::kOk || !ip.state_teme(x.epoch, &tr)) continue;
+      if (prop.propagate_at(x.epoch, &st) != sgp4::Status::kOk || !ip.state_teme(x.epoch, &tr))
+        continue;
       best = std::fmin(best, norm(vec3_from(st.r_km) - tr.r_km));
     }
     std::printf("  %s: best SGP4-at-epoch vs MEME in the first day %.3f km\n", folder, best);

@@ -13,8 +13,8 @@
 
 #include <algorithm>
 #include <bit>
-#include <chrono>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -25,9 +25,9 @@
 #include <string>
 #include <vector>
 
+#include "lazo/elements/tle.hpp"
 #include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/errors.hpp"
-#include "lazo/elements/tle.hpp"
 
 using namespace lazo;
 using namespace lazo::host;
@@ -60,11 +60,14 @@ double to_double(const std::string& s) {
   return v;
 }
 
-bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+bool same_bits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
 
 // Runs a python script with the Debian system interpreter, returns its stdout lines.
 std::vector<std::string> run_python(const std::string& script, const std::string& arg) {
-  const fs::path file = fs::path(::testing::TempDir()) / fmt::format("lazo_omm_oracle_{}.py", ::getpid());
+  const fs::path file = fs::path(::testing::TempDir()) /
+                        fmt::format("lazo_omm_oracle_{}.py", ::getpid());
   std::ofstream(file) << script;
   const std::string cmd = fmt::format("'{}' '{}' '{}'", LAZO_PYTHON, file.string(), arg);
   std::vector<std::string> lines;
@@ -93,7 +96,8 @@ bool have_python_sgp4() {
   return !out.empty() && out[0] == "ok";
 }
 
-void expect_equal_to_tle_resolution(const ElementSet& tle, const ElementSet& omm, const std::string& what) {
+void expect_equal_to_tle_resolution(const ElementSet& tle, const ElementSet& omm,
+                                    const std::string& what) {
   SCOPED_TRACE(what);
   EXPECT_EQ(tle.norad_id, omm.norad_id);
   EXPECT_EQ(omm_object_id(tle.intl_designator), omm_object_id(omm.intl_designator));
@@ -109,7 +113,8 @@ void expect_equal_to_tle_resolution(const ElementSet& tle, const ElementSet& omm
   // implied-exponent fields: 5 significant digits
   EXPECT_NEAR(tle.mean_motion_ddot_rev_day3, omm.mean_motion_ddot_rev_day3,
               std::abs(omm.mean_motion_ddot_rev_day3) * 0.5e-4 + 1e-300);
-  EXPECT_NEAR(tle.bstar_per_earth_radii, omm.bstar_per_earth_radii, std::abs(omm.bstar_per_earth_radii) * 0.5e-4 + 1e-300);
+  EXPECT_NEAR(tle.bstar_per_earth_radii, omm.bstar_per_earth_radii,
+              std::abs(omm.bstar_per_earth_radii) * 0.5e-4 + 1e-300);
   EXPECT_EQ(tle.ephemeris_type, omm.ephemeris_type);
   EXPECT_EQ(tle.element_set_no % 10000, omm.element_set_no % 10000);
   EXPECT_EQ(tle.rev_at_epoch % 100000, omm.rev_at_epoch % 100000);
@@ -165,8 +170,10 @@ TEST(omm_catalog, ActiveCsvCountsAndSpeed) {
   const auto& iss = select(sets, "ISS (ZARYA)");
   const double select_ms = ms_since(t1);
   EXPECT_EQ(iss.norad_id, 25544u);
-  std::printf("[ metrics  ] read active.csv (16400 OMM CSV rows, 2.46 MB): %.1f ms; select by name: %.3f ms\n", ms,
-              select_ms);
+  std::printf(
+      "[ metrics  ] read active.csv (16400 OMM CSV rows, 2.46 MB): %.1f ms; select by name: %.3f "
+      "ms\n",
+      ms, select_ms);
   RecordProperty("read_active_csv_ms", fmt::format("{:.1f}", ms));
   EXPECT_LT(ms, 5000.0);  // generous: debug + sanitizer builds
 }
@@ -187,11 +194,14 @@ TEST(omm_catalog, EveryFieldOfEveryObjectMatchesPythonSgp4) {
       ASSERT_EQ(f.size(), 19u) << line;
       ++rows;
       EXPECT_EQ(e.epoch.utc_us, std::stoll(f[2])) << what;
-      const double* ours[] = {&e.mean_motion_rev_day, &e.eccentricity, &e.inclination_deg, &e.raan_deg,
-                              &e.arg_perigee_deg, &e.mean_anomaly_deg, &e.bstar_per_earth_radii,
-                              &e.mean_motion_dot_rev_day2, &e.mean_motion_ddot_rev_day3};
+      const double* ours[] = {&e.mean_motion_rev_day,      &e.eccentricity,
+                              &e.inclination_deg,          &e.raan_deg,
+                              &e.arg_perigee_deg,          &e.mean_anomaly_deg,
+                              &e.bstar_per_earth_radii,    &e.mean_motion_dot_rev_day2,
+                              &e.mean_motion_ddot_rev_day3};
       for (std::size_t k = 0; k < 9; ++k)
-        EXPECT_TRUE(same_bits(*ours[k], to_double(f[3 + k]))) << what << " field " << k << ": " << *ours[k] << " vs " << f[3 + k];
+        EXPECT_TRUE(same_bits(*ours[k], to_double(f[3 + k])))
+            << what << " field " << k << ": " << *ours[k] << " vs " << f[3 + k];
       EXPECT_EQ(e.norad_id, std::stoul(f[12])) << what;
       EXPECT_EQ(e.ephemeris_type, std::stoul(f[13])) << what;
       EXPECT_EQ(e.element_set_no, std::stoul(f[14])) << what;
@@ -205,37 +215,46 @@ TEST(omm_catalog, EveryFieldOfEveryObjectMatchesPythonSgp4) {
       EXPECT_EQ(e.norad_id, std::stoul(f[2])) << what;
       const JulianDate jd = julian_date_utc(e.epoch);
       const double py_jd = to_double(f[3]), py_fr = to_double(f[4]);
-      EXPECT_NEAR((jd.whole - py_jd) + (jd.fraction - py_fr), 0.0, 2e-11) << what;  // ~2 us; python goes via a float day count
+      EXPECT_NEAR((jd.whole - py_jd) + (jd.fraction - py_fr), 0.0, 2e-11)
+          << what;  // ~2 us; python goes via a float day count
       constexpr double kDeg = std::numbers::pi / 180.0;
-      EXPECT_TRUE(same_bits(e.mean_motion_rev_day / 720.0 * std::numbers::pi, to_double(f[5]))) << what;
+      EXPECT_TRUE(same_bits(e.mean_motion_rev_day / 720.0 * std::numbers::pi, to_double(f[5])))
+          << what;
       EXPECT_TRUE(same_bits(e.eccentricity, to_double(f[6]))) << what;
       EXPECT_TRUE(same_bits(e.inclination_deg * kDeg, to_double(f[7]))) << what;
       EXPECT_TRUE(same_bits(e.raan_deg * kDeg, to_double(f[8]))) << what;
       EXPECT_TRUE(same_bits(e.arg_perigee_deg * kDeg, to_double(f[9]))) << what;
       EXPECT_TRUE(same_bits(e.mean_anomaly_deg * kDeg, to_double(f[10]))) << what;
       EXPECT_TRUE(same_bits(e.bstar_per_earth_radii, to_double(f[11]))) << what;
-      EXPECT_TRUE(same_bits(e.mean_motion_dot_rev_day2 / (1036800.0 / std::numbers::pi), to_double(f[12]))) << what;
+      EXPECT_TRUE(
+          same_bits(e.mean_motion_dot_rev_day2 / (1036800.0 / std::numbers::pi), to_double(f[12])))
+          << what;
       EXPECT_EQ(f[14], "0") << what << ": python-sgp4 sgp4init error";
     }
   }
   std::size_t want_satrecs = 0;
-  for (std::size_t i = 0; i < sets.size(); ++i) want_satrecs += (i % 50 == 0 || sets[i].norad_id > 99999) ? 1u : 0u;
+  for (std::size_t i = 0; i < sets.size(); ++i)
+    want_satrecs += (i % 50 == 0 || sets[i].norad_id > 99999) ? 1u : 0u;
   EXPECT_EQ(rows, 16400u);
   EXPECT_EQ(satrecs, want_satrecs);  // every 50th row and every id past 99999
-  std::printf("[ metrics  ] compared with python-sgp4: %zu rows bit-exact, %zu Satrec initialisations\n", rows, satrecs);
+  std::printf(
+      "[ metrics  ] compared with python-sgp4: %zu rows bit-exact, %zu Satrec initialisations\n",
+      rows, satrecs);
 }
 
 TEST(omm_catalog, WholeCatalogConvertsToEveryFormatAndBack) {
   const auto sets = read_elements(kActiveCsv);
-  for (const ElementFormat f : {ElementFormat::kOmmCsv, ElementFormat::kOmmJson, ElementFormat::kOmmXml}) {
+  for (const ElementFormat f :
+       {ElementFormat::kOmmCsv, ElementFormat::kOmmJson, ElementFormat::kOmmXml}) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::string text = write_elements(sets, f);
     const double write_ms = ms_since(t0);
     const auto t1 = std::chrono::steady_clock::now();
     const auto back = read_elements_text(text, "converted");
     const double read_ms = ms_since(t1);
-    std::printf("[ metrics  ] %s: write %.1f ms, read %.1f ms, %.2f MB\n", std::string(to_string(f)).c_str(), write_ms,
-                read_ms, static_cast<double>(text.size()) / 1e6);
+    std::printf("[ metrics  ] %s: write %.1f ms, read %.1f ms, %.2f MB\n",
+                std::string(to_string(f)).c_str(), write_ms, read_ms,
+                static_cast<double>(text.size()) / 1e6);
     ASSERT_EQ(back.size(), sets.size());
     std::size_t mismatches = 0;
     for (std::size_t i = 0; i < sets.size(); ++i) {
@@ -243,15 +262,20 @@ TEST(omm_catalog, WholeCatalogConvertsToEveryFormatAndBack) {
       const ElementSet& b = back[i];
       const bool same = a.norad_id == b.norad_id && std::string(a.name) == b.name &&
                         std::string(a.intl_designator) == b.intl_designator && a.epoch == b.epoch &&
-                        same_bits(a.mean_motion_rev_day, b.mean_motion_rev_day) && same_bits(a.eccentricity, b.eccentricity) &&
-                        same_bits(a.inclination_deg, b.inclination_deg) && same_bits(a.raan_deg, b.raan_deg) &&
-                        same_bits(a.arg_perigee_deg, b.arg_perigee_deg) && same_bits(a.mean_anomaly_deg, b.mean_anomaly_deg) &&
+                        same_bits(a.mean_motion_rev_day, b.mean_motion_rev_day) &&
+                        same_bits(a.eccentricity, b.eccentricity) &&
+                        same_bits(a.inclination_deg, b.inclination_deg) &&
+                        same_bits(a.raan_deg, b.raan_deg) &&
+                        same_bits(a.arg_perigee_deg, b.arg_perigee_deg) &&
+                        same_bits(a.mean_anomaly_deg, b.mean_anomaly_deg) &&
                         same_bits(a.bstar_per_earth_radii, b.bstar_per_earth_radii) &&
                         same_bits(a.mean_motion_dot_rev_day2, b.mean_motion_dot_rev_day2) &&
                         same_bits(a.mean_motion_ddot_rev_day3, b.mean_motion_ddot_rev_day3) &&
-                        a.classification == b.classification && a.ephemeris_type == b.ephemeris_type &&
+                        a.classification == b.classification &&
+                        a.ephemeris_type == b.ephemeris_type &&
                         a.element_set_no == b.element_set_no && a.rev_at_epoch == b.rev_at_epoch;
-      if (!same && ++mismatches < 5) ADD_FAILURE() << to_string(f) << " row " << i << " (" << a.norad_id << ") differs";
+      if (!same && ++mismatches < 5)
+        ADD_FAILURE() << to_string(f) << " row " << i << " (" << a.norad_id << ") differs";
     }
     EXPECT_EQ(mismatches, 0u) << to_string(f);
   }
@@ -263,20 +287,23 @@ TEST(omm_catalog, WholeCatalogConvertsToEveryFormatAndBack) {
   ASSERT_EQ(back.size(), sets.size());
   std::size_t alpha5 = 0;
   for (std::size_t i = 0; i < sets.size(); ++i) {
-    expect_equal_to_tle_resolution(back[i], sets[i], fmt::format("row {} ({})", i, sets[i].norad_id));
+    expect_equal_to_tle_resolution(back[i], sets[i],
+                                   fmt::format("row {} ({})", i, sets[i].norad_id));
     EXPECT_STREQ(back[i].name, sets[i].name);
     if (sets[i].norad_id > 99999) ++alpha5;
     if (::testing::Test::HasFailure()) break;
   }
   EXPECT_EQ(alpha5, 331u);
   EXPECT_NE(tle.find("\n1 A0000U 26067CY  "), std::string::npos);  // SARAMAGO
-  std::printf("[ metrics  ] TLE: write %.1f ms, %.2f MB\n", write_ms, static_cast<double>(tle.size()) / 1e6);
+  std::printf("[ metrics  ] TLE: write %.1f ms, %.2f MB\n", write_ms,
+              static_cast<double>(tle.size()) / 1e6);
 }
 
 TEST(omm_catalog, IssOmmJsonHistoryMatchesTheWeeklyTlesOfTheSameEpoch) {
   const auto omm = read_elements(kDataDir / "tle-history-iss-omm-2024-09_2025-03" / "iss_tle.json");
   ASSERT_EQ(omm.size(), 499u);
-  const auto tle = read_elements(kDataDir / "tle-history-weekly-2021-12_2026-02" / "025544_ISS_ZARYA.tle");
+  const auto tle = read_elements(kDataDir / "tle-history-weekly-2021-12_2026-02" /
+                                 "025544_ISS_ZARYA.tle");
   std::map<std::int64_t, const ElementSet*> by_epoch;
   for (const ElementSet& e : omm) {
     EXPECT_TRUE(by_epoch.emplace(e.epoch.utc_us, &e).second) << "duplicate epoch";
@@ -306,7 +333,8 @@ TEST(omm_catalog, ThreeLineCatalogAndPerSatelliteHistories) {
   const double ms = ms_since(t0);
   EXPECT_EQ(tle.size(), 12801u);
   std::printf("[ metrics  ] read active.txt (12801 3LE sets, 2.11 MB): %.1f ms\n", ms);
-  for (const ElementFormat f : {ElementFormat::kOmmCsv, ElementFormat::kOmmJson, ElementFormat::kOmmXml}) {
+  for (const ElementFormat f :
+       {ElementFormat::kOmmCsv, ElementFormat::kOmmJson, ElementFormat::kOmmXml}) {
     const auto back = read_elements_text(write_elements(tle, f), "converted");
     ASSERT_EQ(back.size(), tle.size());
     for (std::size_t i = 0; i < tle.size(); ++i) {
@@ -316,13 +344,16 @@ TEST(omm_catalog, ThreeLineCatalogAndPerSatelliteHistories) {
     }
   }
   std::size_t files = 0, sets = 0;
-  for (const auto& entry : fs::directory_iterator(kDataDir / "tle-history-celestrak-gp-2026-07-19_2026-08-22" / "per-satellite")) {
+  for (const auto& entry : fs::directory_iterator(
+           kDataDir / "tle-history-celestrak-gp-2026-07-19_2026-08-22" / "per-satellite")) {
     if (entry.path().extension() != ".csv") continue;
-    const auto history = read_elements(entry.path());  // 17 columns + FIRST_SEEN_UTC, SNAPSHOT_COMMIT
+    const auto history = read_elements(
+        entry.path());  // 17 columns + FIRST_SEEN_UTC, SNAPSHOT_COMMIT
     ASSERT_FALSE(history.empty()) << entry.path();
     ++files;
     sets += history.size();
-    for (const ElementSet& e : history) EXPECT_EQ(e.norad_id, history.front().norad_id) << entry.path();
+    for (const ElementSet& e : history)
+      EXPECT_EQ(e.norad_id, history.front().norad_id) << entry.path();
     const ElementSet& newest = select(history, std::to_string(history.front().norad_id));
     for (const ElementSet& e : history) EXPECT_LE(e.epoch, newest.epoch);
   }

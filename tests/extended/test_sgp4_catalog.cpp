@@ -25,8 +25,8 @@
 #include <unistd.h>
 
 #include "lazo/host/io/elements_io.hpp"
-#include "lazo/time/instant.hpp"
 #include "lazo/sgp4/sgp4.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace {
 
@@ -154,8 +154,8 @@ TEST_F(sgp4_catalog, MatchesPythonSgp4) {
     ASSERT_NE(it, props.end()) << x.norad;
     StateTeme s{};
     const Status st = it->second.propagate(x.t_min, &s);
-    ASSERT_EQ(static_cast<int>(st), x.status) << x.norad << " t=" << x.t_min << ": "
-                                             << lazo::sgp4::to_string(st);
+    ASSERT_EQ(static_cast<int>(st), x.status)
+        << x.norad << " t=" << x.t_min << ": " << lazo::sgp4::to_string(st);
     if (x.status != 0) {
       ++failed_both;
       if (x.status != 6) continue;
@@ -177,10 +177,10 @@ TEST_F(sgp4_catalog, MatchesPythonSgp4) {
   }
   const double lazo_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("T2 catalog: %zu objects, %zu states compared, %zu failed in both, max |dr| %.3e km "
-              "(NORAD %u, t=%g), max |dv| %.3e km/s; python %.1f s, lazo %.2f s\n",
-              objects_.size(), compared, failed_both, max_dr, worst, worst_t, max_dv, python_s_,
-              lazo_s);
+  std::printf(
+      "T2 catalog: %zu objects, %zu states compared, %zu failed in both, max |dr| %.3e km "
+      "(NORAD %u, t=%g), max |dv| %.3e km/s; python %.1f s, lazo %.2f s\n",
+      objects_.size(), compared, failed_both, max_dr, worst, worst_t, max_dv, python_s_, lazo_s);
   EXPECT_EQ(python_failures, 0u);
   EXPECT_EQ(expected_.size(), 6u * (objects_.size() - python_failures));
 }

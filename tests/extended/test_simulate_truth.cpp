@@ -16,7 +16,8 @@ using lazo::test::slurp;
 
 TEST(simulate_truth, IssPassAgainstTheOem) {
   const std::string data = LAZO_DATA_DIR, src = LAZO_SOURCE_DIR;
-  const auto sets = lazo::host::read_elements(data + "/tle-history-iss-omm-2024-09_2025-03/iss_tle.json");
+  const auto sets = lazo::host::read_elements(data +
+                                              "/tle-history-iss-omm-2024-09_2025-03/iss_tle.json");
   const char* cut = "2025-02-26T12:00:00Z";
   const lazo::Instant t_cut = *lazo::parse_iso8601(cut, 20);
   const lazo::ElementSet* last = nullptr;
@@ -25,8 +26,10 @@ TEST(simulate_truth, IssPassAgainstTheOem) {
   ASSERT_NE(last, nullptr);
   const std::vector<lazo::ElementSet> one{*last};
   const std::string el = lazo::test::write_temp("iss_2025.json", lazo::host::format_omm_json(one));
-  const std::string plan = ::testing::TempDir() + "iss_2025.lzp", rep = ::testing::TempDir() + "iss_2025.json.report";
-  auto r = run_lazo("plan --elements " + el + " --sat 25544 --station unsam --config " + src + "/data/lazo.toml --next --from " + cut + " --mount " + src +
+  const std::string plan = ::testing::TempDir() + "iss_2025.lzp",
+                    rep = ::testing::TempDir() + "iss_2025.json.report";
+  auto r = run_lazo("plan --elements " + el + " --sat 25544 --station unsam --config " + src +
+                    "/data/lazo.toml --next --from " + cut + " --mount " + src +
                     "/data/mounts.toml -o " + plan);
   ASSERT_EQ(r.rc, 0) << r.err;
   const std::string oem = data + "/truth-iss-nasa-oem-2025-02-26/ISS.OEM_J2K_EPH.xml";
@@ -35,8 +38,9 @@ TEST(simulate_truth, IssPassAgainstTheOem) {
   EXPECT_NE(r.out.find("OEM XML ephemeris"), std::string::npos) << r.out;
   const auto j = nlohmann::json::parse(slurp(rep));
   const double pred = j["contributions"]["prediction"]["max_deg"].get<double>();
-  std::printf("  2025-02-26 pass vs OEM: prediction max %.4f deg, total max %.4f RMS %.4f deg\n", pred,
-              j["error"]["total"]["max_deg"].get<double>(), j["error"]["total"]["rms_deg"].get<double>());
+  std::printf("  2025-02-26 pass vs OEM: prediction max %.4f deg, total max %.4f RMS %.4f deg\n",
+              pred, j["error"]["total"]["max_deg"].get<double>(),
+              j["error"]["total"]["rms_deg"].get<double>());
   // ~10 h old elements, ~1 km at 600-2000 km range: a few hundredths of a degree; without the
   // TEME->J2000 rotation it would be ~1 deg (23 km).
   EXPECT_GT(pred, 0.005);

@@ -24,7 +24,8 @@ class BoardProcess {
     err_ = out_ + ".err";
     pid_ = ::fork();
     if (pid_ == 0) {
-      if (!std::freopen(out_.c_str(), "w", stdout) || !std::freopen(err_.c_str(), "w", stderr)) ::_exit(127);
+      if (!std::freopen(out_.c_str(), "w", stdout) || !std::freopen(err_.c_str(), "w", stderr))
+        ::_exit(127);
       std::vector<char*> argv;
       argv.push_back(const_cast<char*>(LAZO_BOARD));
       for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));

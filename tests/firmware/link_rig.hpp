@@ -28,7 +28,10 @@ inline std::vector<std::uint8_t> make_plan(Instant start, std::size_t n, std::in
   std::vector<Keyframe> kf(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto t = static_cast<std::int64_t>(i) * 1'000'000;
-    kf[i] = Keyframe{t, {static_cast<double>(salt) + 3.0 * static_cast<double>(i), 10.0 + static_cast<double>(i)}, {3.0f, 1.0f}};
+    kf[i] = Keyframe{t,
+                     {static_cast<double>(salt) + 3.0 * static_cast<double>(i),
+                      10.0 + static_cast<double>(i)},
+                     {3.0f, 1.0f}};
   }
   PlanView v{};
   v.header.start = start;
@@ -67,13 +70,15 @@ struct Rig {
   std::function<std::vector<std::uint8_t>(std::vector<std::uint8_t>)> to_board_frame;
 
   // One request; returns the response status (or nullopt when the client gave up).
-  std::optional<LinkStatus> request(LinkClient& c, LinkType type, const std::vector<std::uint8_t>& payload,
+  std::optional<LinkStatus> request(LinkClient& c, LinkType type,
+                                    const std::vector<std::uint8_t>& payload,
                                     std::vector<std::uint8_t>* body = nullptr) {
     EXPECT_TRUE(c.send(type, payload.data(), payload.size(), board->micros()));
     for (int it = 0; it < 200000 && board->powered(); ++it) {
       if (c.tx_size() > 0) {
         if (to_board_frame) {
-          const std::vector<std::uint8_t> deliver = to_board_frame(std::vector<std::uint8_t>(c.tx_data(), c.tx_data() + c.tx_size()));
+          const std::vector<std::uint8_t> deliver = to_board_frame(
+              std::vector<std::uint8_t>(c.tx_data(), c.tx_data() + c.tx_size()));
           board->feed_input(deliver.data(), deliver.size());
         } else {
           for (std::size_t i = 0; i < c.tx_size(); ++i) {
@@ -99,8 +104,8 @@ struct Rig {
 
   // PLAN_BEGIN .. data (from the offset the board returns) .. COMMIT; stops early (returning
   // false) after `max_chunks` data frames or when a request fails.
-  bool upload(LinkClient& c, const std::vector<std::uint8_t>& plan, std::uint32_t* resumed = nullptr,
-              int max_chunks = 1 << 30) {
+  bool upload(LinkClient& c, const std::vector<std::uint8_t>& plan,
+              std::uint32_t* resumed = nullptr, int max_chunks = 1 << 30) {
     std::vector<std::uint8_t> begin(9), body;
     link_put_u32(begin.data(), static_cast<std::uint32_t>(plan.size()));
     link_put_u32(begin.data() + 4, crc32(plan.data(), plan.size()));
@@ -115,7 +120,8 @@ struct Rig {
       const std::size_t n = std::min<std::size_t>(kLinkPlanChunk, plan.size() - off);
       std::vector<std::uint8_t> p(4 + n);
       link_put_u32(p.data(), off);
-      std::copy(plan.begin() + off, plan.begin() + static_cast<std::ptrdiff_t>(off + n), p.begin() + 4);
+      std::copy(plan.begin() + off, plan.begin() + static_cast<std::ptrdiff_t>(off + n),
+                p.begin() + 4);
       st = request(c, LinkType::kPlanData, p, &body);
       if (!st || (*st != LinkStatus::kOk && *st != LinkStatus::kBadOffset)) return false;
       off = link_get_u32(body.data());

@@ -32,10 +32,11 @@ inline std::vector<std::string> nmea_file(int seconds, int nofix, Instant t0 = k
     std::snprintf(dmy, sizeof dmy, "%02d%02d%02d", c.day, c.month, c.year % 100);
     const bool fix = k >= nofix;
     lines.push_back(nmea_sentence(std::string("GNRMC,") + hms +
-                                  (fix ? ",A,3435.24118,S,05831.20696,W,0.011,," : ",V,,,,,,,") + dmy + ",,," +
-                                  (fix ? "A" : "N") + ",V"));
-    lines.push_back(nmea_sentence(std::string("GNGGA,") + hms +
-                                  (fix ? ",3435.24118,S,05831.20696,W,1,09,0.92,11.0,M,14.0,M,," : ",,,,,0,00,99.99,,,,,,")));
+                                  (fix ? ",A,3435.24118,S,05831.20696,W,0.011,," : ",V,,,,,,,") +
+                                  dmy + ",,," + (fix ? "A" : "N") + ",V"));
+    lines.push_back(nmea_sentence(
+        std::string("GNGGA,") + hms +
+        (fix ? ",3435.24118,S,05831.20696,W,1,09,0.92,11.0,M,14.0,M,," : ",,,,,0,00,99.99,,,,,,")));
     lines.push_back(nmea_sentence("GPGSV,1,1,03,05,40,120,38,12,65,210,42,25,22,310,30"));
   }
   return lines;

@@ -11,11 +11,11 @@
 #include <sys/socket.h>
 
 #include <atomic>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <functional>
-#include <sstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <thread>
 
 #include "board_runner.hpp"
@@ -30,10 +30,14 @@ using test::BoardProcess;
 using test::run_lazo;
 
 const std::string kSrc = LAZO_SOURCE_DIR;
-const std::string kPlanArgs = "plan --elements " + kSrc + "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 "
-                              "--pass-at 2022-08-22T19:45:00Z --mount " + kSrc + "/data/mounts.toml --dut1 -0.0214";
+const std::string kPlanArgs = "plan --elements " + kSrc +
+                              "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 "
+                              "--pass-at 2022-08-22T19:45:00Z --mount " +
+                              kSrc + "/data/mounts.toml --dut1 -0.0214";
 
-std::string temp(const std::string& name) { return ::testing::TempDir() + "lazo_bcli_" + std::to_string(::getpid()) + "_" + name; }
+std::string temp(const std::string& name) {
+  return ::testing::TempDir() + "lazo_bcli_" + std::to_string(::getpid()) + "_" + name;
+}
 
 TEST(BoardCli, SyncOverTcpToTheMillisecond) {
   BoardProcess board({"--tcp", "0", "--start-time", "2020-01-01T00:00:00Z"}, "sync");
@@ -44,18 +48,21 @@ TEST(BoardCli, SyncOverTcpToTheMillisecond) {
   const auto r = run_lazo("board sync" + link + " --format json");
   ASSERT_EQ(r.rc, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  std::printf("[ sync ] offset before %.3f ms, after %.3f ms, RTT %.3f ms\n", j["offset_before_ms"].get<double>(),
-              j["offset_after_ms"].get<double>(), j["rtt_ms"].get<double>());
+  std::printf("[ sync ] offset before %.3f ms, after %.3f ms, RTT %.3f ms\n",
+              j["offset_before_ms"].get<double>(), j["offset_after_ms"].get<double>(),
+              j["rtt_ms"].get<double>());
   EXPECT_LT(std::fabs(j["offset_after_ms"].get<double>()), 1.0);
   EXPECT_GT(j["rtt_ms"].get<double>(), 0.0);
   const auto after = nlohmann::json::parse(run_lazo("board status" + link + " --format json").out);
-  EXPECT_LT(std::fabs(after["clock_offset_ms"].get<double>()), 5.0);  // one STATUS round trip of slack
+  EXPECT_LT(std::fabs(after["clock_offset_ms"].get<double>()),
+            5.0);  // one STATUS round trip of slack
 }
 
 TEST(BoardCli, UploadStatusAbortStartParkAndEnergy) {
   const std::string plan = temp("p.lzp");
   ASSERT_EQ(run_lazo(kPlanArgs + " -o " + plan).rc, 0);
-  BoardProcess board({"--tcp", "0", "--start-time", "2022-08-22T19:00:00Z", "--board-id", "305419896"}, "ops");
+  BoardProcess board(
+      {"--tcp", "0", "--start-time", "2022-08-22T19:00:00Z", "--board-id", "305419896"}, "ops");
   ASSERT_FALSE(board.endpoint().empty());
   const std::string link = " --tcp 127.0.0.1:" + board.endpoint();
   // plan-info shows the same energy the board will report.
@@ -67,11 +74,13 @@ TEST(BoardCli, UploadStatusAbortStartParkAndEnergy) {
   EXPECT_NE(warn.err.find("warning: the pass needs"), std::string::npos) << warn.err;
   EXPECT_EQ(run_lazo("plan-info " + plan + " --battery-mah 3200").err, "");
 
-  const auto up = run_lazo("upload " + plan + link + " --no-time-sync --lead-s 90 --battery-mah 100");
+  const auto up = run_lazo("upload " + plan + link +
+                           " --no-time-sync --lead-s 90 --battery-mah 100");
   ASSERT_EQ(up.rc, 0) << up.err;
   EXPECT_NE(up.out.find("board       id 12345678"), std::string::npos) << up.out;
   EXPECT_NE(up.err.find("warning: the pass needs"), std::string::npos) << up.err;
-  EXPECT_EQ(up.err.find("upload ["), std::string::npos) << "no progress bar when stderr is not a terminal";
+  EXPECT_EQ(up.err.find("upload ["), std::string::npos)
+      << "no progress bar when stderr is not a terminal";
   auto st = nlohmann::json::parse(run_lazo("board status" + link + " --format json").out);
   EXPECT_EQ(st["state"], "armed");
   EXPECT_EQ(st["lead_s"], 90);
@@ -112,14 +121,17 @@ TEST(BoardCli, UploadOfAPassThatIsOverIsRefused) {
   BoardProcess board({"--tcp", "0", "--start-time", "2022-08-22T20:00:00Z"}, "over");
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
   const std::string link = " --tcp 127.0.0.1:" + board.endpoint();
-  const auto stored = [&] { return nlohmann::json::parse(run_lazo("board status" + link + " --format json").out)["plan"]; };
+  const auto stored = [&] {
+    return nlohmann::json::parse(run_lazo("board status" + link + " --format json").out)["plan"];
+  };
   // By the board's clock (2022-08-22T20:00:00Z, ten minutes after LOS).
   auto r = run_lazo("upload " + plan + link + " --no-time-sync");
   EXPECT_EQ(r.rc, 2) << r.out << r.err;
   EXPECT_EQ(test::count_lines(r.err), 1) << r.err;
   // ~9 min 36 s (host::format_duration; the board's clock runs on while the test does).
   EXPECT_NE(r.err.find("the pass ended 2022-08-22T19:50:24Z, 9 min 3"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find(" s before the board's clock (2022-08-22T20:00:0"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(" s before the board's clock (2022-08-22T20:00:0"), std::string::npos)
+      << r.err;
   EXPECT_NE(r.err.find("lazo plan --next"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
   EXPECT_EQ(r.out.find("stored"), std::string::npos) << r.out;
@@ -158,7 +170,9 @@ TEST(BoardCli, UploadToABoardWithoutAClockIsRefused) {
   const auto st = run_lazo("board status" + link);
   EXPECT_NE(st.out.find("clock       board clock not set"), std::string::npos) << st.out;
   EXPECT_EQ(st.out.find(" ms from this host"), std::string::npos) << st.out;
-  EXPECT_TRUE(nlohmann::json::parse(run_lazo("board status" + link + " --format json").out)["clock_offset_ms"].is_null());
+  EXPECT_TRUE(nlohmann::json::parse(
+                  run_lazo("board status" + link + " --format json").out)["clock_offset_ms"]
+                  .is_null());
 }
 
 // A pass in progress by the board's clock: stored, the board plays it from now, and the upload
@@ -166,15 +180,22 @@ TEST(BoardCli, UploadToABoardWithoutAClockIsRefused) {
 TEST(BoardCli, UploadOfAPassInProgressPlaysFromNowAndStatusShowsDegrees) {
   const std::string plan = temp("inprogress.lzp");
   ASSERT_EQ(run_lazo(kPlanArgs + " -o " + plan).rc, 0);
-  BoardProcess board({"--tcp", "0", "--start-time", "2022-08-22T19:42:00Z", "--el-above-switch-steps", "20"}, "inprogress");
+  BoardProcess board({"--tcp", "0", "--start-time", "2022-08-22T19:42:00Z",
+                      "--el-above-switch-steps", "20"},
+                     "inprogress");
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
   const std::string link = " --tcp 127.0.0.1:" + board.endpoint();
   const auto r = run_lazo("upload " + plan + link + " --no-time-sync");
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_EQ(r.err, "");
   // "2 min 3 s ago" (host::format_duration; the board's clock runs on while the test does).
-  EXPECT_NE(r.out.find("late        the pass is in progress (it began 2022-08-22T19:39:56Z, 2 min "), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find(" s ago by the board's clock): the board plays it from now"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(
+                "late        the pass is in progress (it began 2022-08-22T19:39:56Z, 2 min "),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find(" s ago by the board's clock): the board plays it from now"),
+            std::string::npos)
+      << r.out;
   // Homing (20 steps) and the slew to the pass take a few seconds: poll until it tracks.
   nlohmann::json st;
   for (int i = 0; i < 100; ++i) {
@@ -189,23 +210,33 @@ TEST(BoardCli, UploadOfAPassInProgressPlaysFromNowAndStatusShowsDegrees) {
   // Degrees are the microsteps of the labosat mount (0.05625 deg each), and the axes follow
   // the target (the plan's point now) within a few microsteps.
   for (std::size_t ax = 0; ax < 2; ++ax) {
-    EXPECT_NEAR(st["position_deg"][ax].get<double>(), st["position_usteps"][ax].get<int>() * 0.05625, 1e-5) << st.dump();
-    EXPECT_NEAR(st["position_deg"][ax].get<double>(), st["target_deg"][ax].get<double>(), 0.5) << st.dump();
+    EXPECT_NEAR(st["position_deg"][ax].get<double>(),
+                st["position_usteps"][ax].get<int>() * 0.05625, 1e-5)
+        << st.dump();
+    EXPECT_NEAR(st["position_deg"][ax].get<double>(), st["target_deg"][ax].get<double>(), 0.5)
+        << st.dump();
   }
   // The target is the satellite at the board's clock (lazo look; the plan holds it to 0.02 deg,
   // the clock is read a few ms apart from the target): az unwrapped below north (-23.7 .. 122).
   const std::string at = st["clock_utc"];
-  const auto look = run_lazo("look --elements " + kSrc + "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 --dut1 -0.0214"
-                             " --step-ms 1000 --format json --from " + at + " --to " + at);
+  const auto look = run_lazo(
+      "look --elements " + kSrc +
+      "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 --dut1 -0.0214"
+      " --step-ms 1000 --format json --from " +
+      at + " --to " + at);
   ASSERT_EQ(look.rc, 0) << look.err;
   const auto sat = nlohmann::json::parse(look.out)[0];
-  EXPECT_NEAR(std::fmod(st["target_deg"][0].get<double>() + 360.0, 360.0), sat["az_deg"].get<double>(), 0.1) << st.dump() << sat;
-  EXPECT_NEAR(st["target_deg"][1].get<double>(), sat["el_geometric_deg"].get<double>(), 0.1) << st.dump() << sat;
+  EXPECT_NEAR(std::fmod(st["target_deg"][0].get<double>() + 360.0, 360.0),
+              sat["az_deg"].get<double>(), 0.1)
+      << st.dump() << sat;
+  EXPECT_NEAR(st["target_deg"][1].get<double>(), sat["el_geometric_deg"].get<double>(), 0.1)
+      << st.dump() << sat;
   const auto table = run_lazo("board status" + link);
   EXPECT_NE(table.out.find(" deg ("), std::string::npos) << table.out;
   EXPECT_NE(table.out.find(" microsteps), el "), std::string::npos) << table.out;
   EXPECT_NE(table.out.find("target      az "), std::string::npos) << table.out;
-  EXPECT_NE(table.out.find("board clock 15"), std::string::npos) << table.out;  // "1585 d 2 h behind this host"
+  EXPECT_NE(table.out.find("board clock 15"), std::string::npos)
+      << table.out;  // "1585 d 2 h behind this host"
   EXPECT_NE(table.out.find(" d "), std::string::npos) << table.out;
   EXPECT_NE(table.out.find(" behind this host"), std::string::npos) << table.out;
 }
@@ -217,17 +248,20 @@ TEST(BoardCli, UploadOfAPassStartingTooSoonSaysItJoinsLate) {
   ASSERT_EQ(run_lazo(kPlanArgs + " -o " + plan).rc, 0);
   BoardProcess board({"--tcp", "0", "--start-time", "2022-08-22T19:39:50Z"}, "soon");
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
-  const auto r = run_lazo("upload " + plan + " --tcp 127.0.0.1:" + board.endpoint() + " --no-time-sync");
+  const auto r = run_lazo("upload " + plan + " --tcp 127.0.0.1:" + board.endpoint() +
+                          " --no-time-sync");
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.out.find("late        the pass starts in 6."), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("plays it from there"), std::string::npos) << r.out;
   // ... and a pass ending sooner than that is refused.
   BoardProcess end({"--tcp", "0", "--start-time", "2022-08-22T19:50:10Z"}, "ending");
   ASSERT_FALSE(end.endpoint().empty()) << end.log();
-  const auto e = run_lazo("upload " + plan + " --tcp 127.0.0.1:" + end.endpoint() + " --no-time-sync");
+  const auto e = run_lazo("upload " + plan + " --tcp 127.0.0.1:" + end.endpoint() +
+                          " --no-time-sync");
   EXPECT_EQ(e.rc, 2) << e.out << e.err;
   EXPECT_EQ(test::count_lines(e.err), 1) << e.err;
-  EXPECT_NE(e.err.find("the pass ends 2022-08-22T19:50:24Z, 1"), std::string::npos) << e.err;  // ~14 s
+  EXPECT_NE(e.err.find("the pass ends 2022-08-22T19:50:24Z, 1"), std::string::npos)
+      << e.err;  // ~14 s
   EXPECT_NE(e.err.find(" s after the board's clock"), std::string::npos) << e.err;
   EXPECT_NE(e.err.find("before the board can home and reach it"), std::string::npos) << e.err;
 }
@@ -237,8 +271,10 @@ TEST(BoardCli, UploadOfAPassStartingTooSoonSaysItJoinsLate) {
 TEST(BoardCli, UploadElementsOfAPassStartingTooSoonSaysSo) {
   BoardProcess board({"--tcp", "0", "--start-time", "2022-08-22T19:39:50Z"}, "elements_soon");
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
-  const auto r = run_lazo("upload --elements " + kSrc + "/data/reference.tle --sat iss --station unsam --config " + kSrc +
-                          "/data/lazo.toml --mount " + kSrc + "/data/mounts.toml --tcp 127.0.0.1:" + board.endpoint() + " --no-time-sync");
+  const auto r = run_lazo(
+      "upload --elements " + kSrc + "/data/reference.tle --sat iss --station unsam --config " +
+      kSrc + "/data/lazo.toml --mount " + kSrc +
+      "/data/mounts.toml --tcp 127.0.0.1:" + board.endpoint() + " --no-time-sync");
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.out.find("pass        AOS 2022-08-22T19:39:57"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("late        the pass starts in 7."), std::string::npos) << r.out;
@@ -251,8 +287,11 @@ TEST(BoardCli, UploadElementsOfAPassStartingTooSoonSaysSo) {
 TEST(BoardCli, UploadElementsTooOldAtTheBoardsClockIsRefused) {
   BoardProcess board({"--tcp", "0", "--start-time", "2026-12-01T00:00:00Z"}, "elements_old");
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
-  const std::string cmd = "upload --elements " + kSrc + "/data/reference.tle --sat iss --station unsam --config " + kSrc +
-                          "/data/lazo.toml --mount " + kSrc + "/data/mounts.toml --tcp 127.0.0.1:" + board.endpoint() + " --no-time-sync";
+  const std::string cmd = "upload --elements " + kSrc +
+                          "/data/reference.tle --sat iss --station unsam --config " + kSrc +
+                          "/data/lazo.toml --mount " + kSrc +
+                          "/data/mounts.toml --tcp 127.0.0.1:" + board.endpoint() +
+                          " --no-time-sync";
   const auto r = run_lazo(cmd);
   EXPECT_EQ(r.rc, 2) << r.out << r.err;
   EXPECT_EQ(test::count_lines(r.err), 1) << r.err;
@@ -279,9 +318,11 @@ TEST(BoardCli, StatusWatchGivesLiveLines) {
     EXPECT_NE(line.find("no-plan"), std::string::npos) << line;
     EXPECT_NE(line.find("az    0.000 deg (0)"), std::string::npos) << line;
     EXPECT_NE(line.find("board clock "), std::string::npos) << line;
-    EXPECT_NE(line.find(" ms "), std::string::npos) << line;  // synced: within milliseconds, said in ms
+    EXPECT_NE(line.find(" ms "), std::string::npos)
+        << line;  // synced: within milliseconds, said in ms
   }
-  const auto j = run_lazo("board status" + link + " --watch --count 2 --interval-s 0.1 --format json");
+  const auto j = run_lazo("board status" + link +
+                          " --watch --count 2 --interval-s 0.1 --format json");
   ASSERT_EQ(j.rc, 0) << j.err;
   ASSERT_EQ(test::count_lines(j.out), 2) << j.out;
   const auto first = nlohmann::json::parse(j.out.substr(0, j.out.find('\n')));
@@ -298,7 +339,8 @@ TEST(BoardCli, StatusWatchGivesLiveLines) {
 // the test damage host->board bytes (return false: cut the connection there).
 class Proxy {
  public:
-  Proxy(int board_port, std::function<bool(std::size_t index, std::uint8_t& b)> edit) : edit_(std::move(edit)) {
+  Proxy(int board_port, std::function<bool(std::size_t index, std::uint8_t& b)> edit)
+      : edit_(std::move(edit)) {
     lfd_ = ::socket(AF_INET, SOCK_STREAM, 0);
     sockaddr_in a{};
     a.sin_family = AF_INET;
@@ -364,28 +406,35 @@ TEST(BoardCli, CutLinkThenResumeAndCorruptedByte) {
   const int bport = std::stoi(board.endpoint());
   const std::string first_plan = temp("first.lzp");
   ASSERT_EQ(run_lazo(kPlanArgs + " -o " + first_plan).rc, 0);
-  ASSERT_EQ(run_lazo("upload " + first_plan + " --tcp 127.0.0.1:" + board.endpoint() + " --no-time-sync").rc, 0);
+  ASSERT_EQ(run_lazo("upload " + first_plan + " --tcp 127.0.0.1:" + board.endpoint() +
+                     " --no-time-sync")
+                .rc,
+            0);
   {
     // Cut after 900 bytes from the host: HELLO, PLAN_BEGIN and a few PLAN_DATA frames got through.
     Proxy proxy(bport, [](std::size_t i, std::uint8_t&) { return i < 900; });
-    const auto r = run_lazo("upload " + plan + " --tcp 127.0.0.1:" + std::to_string(proxy.port()) + " --no-time-sync");
+    const auto r = run_lazo("upload " + plan + " --tcp 127.0.0.1:" + std::to_string(proxy.port()) +
+                            " --no-time-sync");
     EXPECT_EQ(r.rc, 1);
     EXPECT_NE(r.err.find("connection closed"), std::string::npos) << r.err;
   }
   // The board still holds the first plan (never a half-written one) ...
-  const auto after_cut = run_lazo("board status --tcp 127.0.0.1:" + board.endpoint() + " --format json");
+  const auto after_cut = run_lazo("board status --tcp 127.0.0.1:" + board.endpoint() +
+                                  " --format json");
   ASSERT_EQ(after_cut.rc, 0) << after_cut.err << board.log();
   auto st = nlohmann::json::parse(after_cut.out);
   const std::string first = test::slurp(first_plan);
   char id[16];
-  std::snprintf(id, sizeof id, "%08X", crc32(reinterpret_cast<const std::uint8_t*>(first.data()), first.size()));
+  std::snprintf(id, sizeof id, "%08X",
+                crc32(reinterpret_cast<const std::uint8_t*>(first.data()), first.size()));
   EXPECT_EQ(st["plan"]["id"], id);
   // ... and the next upload resumes; one flipped byte on the way is NAKed and resent.
   Proxy proxy(bport, [](std::size_t i, std::uint8_t& b) {
     if (i == 300) b ^= 0x20;
     return true;
   });
-  const auto r = run_lazo("upload " + plan + " --tcp 127.0.0.1:" + std::to_string(proxy.port()) + " --no-time-sync");
+  const auto r = run_lazo("upload " + plan + " --tcp 127.0.0.1:" + std::to_string(proxy.port()) +
+                          " --no-time-sync");
   ASSERT_EQ(r.rc, 0) << r.err;
   const auto at = r.out.find("resumed     at byte ");
   ASSERT_NE(at, std::string::npos) << r.out;
@@ -393,11 +442,14 @@ TEST(BoardCli, CutLinkThenResumeAndCorruptedByte) {
   EXPECT_GT(resumed, 0);
   EXPECT_EQ(resumed % 224, 0);
   EXPECT_EQ(r.out.find(" 0 retransmissions"), std::string::npos) << r.out;
-  std::printf("[ cut ] resumed at byte %d of %zu; %s", resumed, bytes.size(), r.out.substr(r.out.find("stored")).c_str());
-  const auto final_status = run_lazo("board status --tcp 127.0.0.1:" + board.endpoint() + " --format json");
+  std::printf("[ cut ] resumed at byte %d of %zu; %s", resumed, bytes.size(),
+              r.out.substr(r.out.find("stored")).c_str());
+  const auto final_status = run_lazo("board status --tcp 127.0.0.1:" + board.endpoint() +
+                                     " --format json");
   ASSERT_EQ(final_status.rc, 0) << final_status.err << board.log();
   st = nlohmann::json::parse(final_status.out);
-  std::snprintf(id, sizeof id, "%08X", crc32(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+  std::snprintf(id, sizeof id, "%08X",
+                crc32(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
   EXPECT_EQ(st["plan"]["id"], id);
   EXPECT_EQ(st["plan"]["seq"], 2);
 }
@@ -407,7 +459,8 @@ TEST(BoardCli, UsageAndLinkErrors) {
   ASSERT_EQ(run_lazo(kPlanArgs + " -o " + plan).rc, 0);
   auto r = run_lazo("upload " + plan);
   EXPECT_EQ(r.rc, 2);
-  EXPECT_NE(r.err.find("give exactly one of --port DEV and --tcp HOST:PORT"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("give exactly one of --port DEV and --tcp HOST:PORT"), std::string::npos)
+      << r.err;
   r = run_lazo("upload " + plan + " --port /dev/nonexistent-lazo");
   EXPECT_EQ(r.rc, 1);
   EXPECT_NE(r.err.find("/dev/nonexistent-lazo: cannot open"), std::string::npos) << r.err;
@@ -430,7 +483,8 @@ TEST(BoardCli, UsageAndLinkErrors) {
   r = run_lazo("board status --port " + std::string(::ptsname(m)));
   ::close(m);
   EXPECT_EQ(r.rc, 1);
-  EXPECT_NE(r.err.find("no answer from the board to HELLO (8 transmissions)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no answer from the board to HELLO (8 transmissions)"), std::string::npos)
+      << r.err;
 }
 
 }  // namespace

@@ -24,8 +24,10 @@ using test::read_step_log;
 using test::run_lazo;
 
 const std::string kSrc = LAZO_SOURCE_DIR;
-const std::string kPlanArgs = "plan --elements " + kSrc + "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 "
-                              "--pass-at 2022-08-22T19:45:00Z --mount " + kSrc + "/data/mounts.toml --dut1 -0.0214";
+const std::string kPlanArgs = "plan --elements " + kSrc +
+                              "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 "
+                              "--pass-at 2022-08-22T19:45:00Z --mount " +
+                              kSrc + "/data/mounts.toml --dut1 -0.0214";
 constexpr std::int32_t kElAboveSwitch = 300;
 
 struct DecodedPlan {
@@ -42,7 +44,8 @@ DecodedPlan decode_file(const std::string& path) {
   EXPECT_TRUE(info.has_value());
   d.kf.resize(info->keyframe_count);
   d.win.resize(info->window_count);
-  const auto v = decode_plan(d.bytes.data(), d.bytes.size(), d.kf.data(), d.kf.size(), d.win.data(), d.win.size());
+  const auto v = decode_plan(d.bytes.data(), d.bytes.size(), d.kf.data(), d.kf.size(), d.win.data(),
+                             d.win.size());
   EXPECT_TRUE(v.has_value());
   d.view = *v;
   return d;
@@ -51,7 +54,8 @@ DecodedPlan decode_file(const std::string& path) {
 // Replay of the step log: axis positions (microsteps) from the physical start (az 0 by hand, el
 // above the switch whose position is the axis's home); each axis within one microstep of the
 // plan at every keyframe.
-void expect_keyframes_within_one_microstep(const std::vector<LoggedStep>& s, const DecodedPlan& d, double (&worst)[2]) {
+void expect_keyframes_within_one_microstep(const std::vector<LoggedStep>& s, const DecodedPlan& d,
+                                           double (&worst)[2]) {
   const AxisConfig* ax = d.view.header.mount.axis;
   const Instant start = d.view.header.start;
   const double home_el = std::round(ax[1].home_deg / ax[1].deg_per_microstep());
@@ -74,7 +78,8 @@ void expect_keyframes_within_one_microstep(const std::vector<LoggedStep>& s, con
 TEST(BoardE2E, PlanUploadOverPtyWakeHomeExecuteWithinOneMicrostep) {
   const std::string dir = ::testing::TempDir() + "lazo_e2e_" + std::to_string(::getpid());
   ASSERT_EQ(std::system(("mkdir -p " + dir).c_str()), 0);
-  const std::string plan = dir + "/iss.lzp", eeprom = dir + "/eeprom.bin", steps = dir + "/steps.log";
+  const std::string plan = dir + "/iss.lzp", eeprom = dir + "/eeprom.bin",
+                    steps = dir + "/steps.log";
   std::remove(eeprom.c_str());
   const auto p = run_lazo(kPlanArgs + " -o " + plan);
   ASSERT_EQ(p.rc, 0) << p.err;
@@ -86,8 +91,9 @@ TEST(BoardE2E, PlanUploadOverPtyWakeHomeExecuteWithinOneMicrostep) {
   const Instant boot = start + d.kf.front().t_us - 500 * kMicrosPerSecond;
   char boot_iso[40];
   format_iso8601(boot, 3, boot_iso, sizeof boot_iso);
-  BoardProcess board({"--eeprom", eeprom, "--speed", "100", "--start-time", boot_iso, "--step-log", steps,
-                      "--el-above-switch-steps", std::to_string(kElAboveSwitch), "--exit-after-passes", "1"},
+  BoardProcess board({"--eeprom", eeprom, "--speed", "100", "--start-time", boot_iso, "--step-log",
+                      steps, "--el-above-switch-steps", std::to_string(kElAboveSwitch),
+                      "--exit-after-passes", "1"},
                      "e2e");
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
   ASSERT_EQ(board.endpoint().rfind("/dev/pts/", 0), 0u) << board.endpoint();
@@ -111,7 +117,8 @@ TEST(BoardE2E, PlanUploadOverPtyWakeHomeExecuteWithinOneMicrostep) {
   ASSERT_GT(s.size(), 1000u);
   const AxisConfig* ax = d.view.header.mount.axis;
   // The first steps go down to the switch, at or after the alarm (lead 60 s, second resolution).
-  const Instant alarm = Instant{(start + d.kf.front().t_us - 60 * kMicrosPerSecond).utc_us / 1'000'000 * 1'000'000};
+  const Instant alarm = Instant{(start + d.kf.front().t_us - 60 * kMicrosPerSecond).utc_us /
+                                1'000'000 * 1'000'000};
   EXPECT_GE(s.front().utc_us, alarm.utc_us);
   EXPECT_LT(s.front().utc_us, alarm.utc_us + 10'000);
   EXPECT_EQ(s.front().axis, 1);
@@ -120,8 +127,10 @@ TEST(BoardE2E, PlanUploadOverPtyWakeHomeExecuteWithinOneMicrostep) {
   double worst[2] = {0, 0};
   expect_keyframes_within_one_microstep(s, d, worst);
   const double home_el = std::round(ax[1].home_deg / ax[1].deg_per_microstep());
-  std::printf("[ e2e ] %zu steps; worst |replayed - plan| at the %zu keyframes: az %.0f, el %.0f microsteps\n", s.size(),
-              d.kf.size(), worst[0], worst[1]);
+  std::printf(
+      "[ e2e ] %zu steps; worst |replayed - plan| at the %zu keyframes: az %.0f, el %.0f "
+      "microsteps\n",
+      s.size(), d.kf.size(), worst[0], worst[1]);
 
   // Time base: every tracking step of a moving axis that continues its direction happens when
   // the plan's position crosses the executor's threshold (n + 1/2 up, n - 1/2 down; the
@@ -140,7 +149,9 @@ TEST(BoardE2E, PlanUploadOverPtyWakeHomeExecuteWithinOneMicrostep) {
     if (std::fabs(here.rate_usteps_s) < 2.0 || (here.rate_usteps_s > 0) != (axis_dir > 0)) continue;
     const double level = static_cast<double>(before) + axis_dir * 0.5;
     std::int64_t lo = t_rel - 2'000'000, hi = t_rel + 2'000'000;
-    auto f = [&](std::int64_t t) { return (interpolate_axis(d.view, a, t).pos_usteps - level) * axis_dir; };
+    auto f = [&](std::int64_t t) {
+      return (interpolate_axis(d.view, a, t).pos_usteps - level) * axis_dir;
+    };
     if (f(lo) > 0 || f(hi) < 0) continue;
     while (hi - lo > 1) {
       const std::int64_t mid = lo + (hi - lo) / 2;
@@ -151,8 +162,10 @@ TEST(BoardE2E, PlanUploadOverPtyWakeHomeExecuteWithinOneMicrostep) {
   ASSERT_GT(dt_ms.size(), 500u);
   std::sort(dt_ms.begin(), dt_ms.end());
   const double median = dt_ms[dt_ms.size() / 2];
-  std::printf("[ e2e ] time base from %zu steps: median step - plan crossing %+.3f ms (10%% %+.3f, 90%% %+.3f)\n", dt_ms.size(),
-              median, dt_ms[dt_ms.size() / 10], dt_ms[dt_ms.size() * 9 / 10]);
+  std::printf(
+      "[ e2e ] time base from %zu steps: median step - plan crossing %+.3f ms (10%% %+.3f, 90%% "
+      "%+.3f)\n",
+      dt_ms.size(), median, dt_ms[dt_ms.size() / 10], dt_ms[dt_ms.size() * 9 / 10]);
   EXPECT_LE(std::fabs(median), 1.0);
 }
 
@@ -161,9 +174,11 @@ TEST(BoardE2E, PlanUploadOverPtyWakeHomeExecuteWithinOneMicrostep) {
 // with the C8 image's memory configuration (--memory c8: the plan is executed from the EEPROM,
 // streamed). Stored, armed, executed, every keyframe within one microstep.
 void fixed_step_pass_on_c8_memory(int dt_ms, std::size_t min_keyframes) {
-  const std::string dir = ::testing::TempDir() + "lazo_e2e" + std::to_string(dt_ms) + "ms_" + std::to_string(::getpid());
+  const std::string dir = ::testing::TempDir() + "lazo_e2e" + std::to_string(dt_ms) + "ms_" +
+                          std::to_string(::getpid());
   ASSERT_EQ(std::system(("mkdir -p " + dir).c_str()), 0);
-  const std::string plan = dir + "/iss1hz.lzp", eeprom = dir + "/eeprom.bin", steps = dir + "/steps.log";
+  const std::string plan = dir + "/iss1hz.lzp", eeprom = dir + "/eeprom.bin",
+                    steps = dir + "/steps.log";
   std::remove(eeprom.c_str());
   const auto p = run_lazo(kPlanArgs + " --dt-ms " + std::to_string(dt_ms) + " -o " + plan);
   ASSERT_EQ(p.rc, 0) << p.err;
@@ -173,8 +188,9 @@ void fixed_step_pass_on_c8_memory(int dt_ms, std::size_t min_keyframes) {
   const Instant boot = start + d.kf.front().t_us - 500 * kMicrosPerSecond;
   char boot_iso[40];
   format_iso8601(boot, 3, boot_iso, sizeof boot_iso);
-  BoardProcess board({"--memory", "c8", "--eeprom", eeprom, "--speed", "100", "--start-time", boot_iso, "--step-log",
-                      steps, "--el-above-switch-steps", std::to_string(kElAboveSwitch), "--exit-after-passes", "1"},
+  BoardProcess board({"--memory", "c8", "--eeprom", eeprom, "--speed", "100", "--start-time",
+                      boot_iso, "--step-log", steps, "--el-above-switch-steps",
+                      std::to_string(kElAboveSwitch), "--exit-after-passes", "1"},
                      "e2e" + std::to_string(dt_ms));
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
   const auto up = run_lazo("upload " + plan + " --port " + board.endpoint() + " --no-time-sync");
@@ -188,15 +204,21 @@ void fixed_step_pass_on_c8_memory(int dt_ms, std::size_t min_keyframes) {
   ASSERT_GT(s.size(), 1000u);
   double worst[2] = {0, 0};
   expect_keyframes_within_one_microstep(s, d, worst);
-  std::printf("[ e2e ] --dt-ms %d plan, %zu keyframes / %zu bytes, C8 memory: %zu steps; worst |replayed - plan| at "
-              "every keyframe: az %.0f, el %.0f microsteps\n",
-              dt_ms, d.kf.size(), d.bytes.size(), s.size(), worst[0], worst[1]);
+  std::printf(
+      "[ e2e ] --dt-ms %d plan, %zu keyframes / %zu bytes, C8 memory: %zu steps; worst |replayed - "
+      "plan| at "
+      "every keyframe: az %.0f, el %.0f microsteps\n",
+      dt_ms, d.kf.size(), d.bytes.size(), s.size(), worst[0], worst[1]);
 }
 
-TEST(BoardE2E, OneHertzWholePassOnC8MemoryStreamedFromEeprom) { fixed_step_pass_on_c8_memory(1000, 600); }
+TEST(BoardE2E, OneHertzWholePassOnC8MemoryStreamedFromEeprom) {
+  fixed_step_pass_on_c8_memory(1000, 600);
+}
 
 // Twice the keyframes (~8 KB, twice the C8's RAM plan buffer of before): RAM no longer bounds it.
-TEST(BoardE2E, TwoHertzWholePassOnC8MemoryStreamedFromEeprom) { fixed_step_pass_on_c8_memory(500, 1200); }
+TEST(BoardE2E, TwoHertzWholePassOnC8MemoryStreamedFromEeprom) {
+  fixed_step_pass_on_c8_memory(500, 1200);
+}
 
 }  // namespace
 }  // namespace lazo

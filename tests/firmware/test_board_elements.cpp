@@ -21,10 +21,10 @@
 
 #include "board_runner.hpp"
 #include "lazo/base/crc32.hpp"
-#include "lazo/link/link.hpp"
 #include "lazo/host/io/element_record_io.hpp"
 #include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/mount_config.hpp"
+#include "lazo/link/link.hpp"
 #include "lazo/onboard/onboard.hpp"
 #include "lazo/passes/passes.hpp"
 #include "lazo/wire/plan_format.hpp"
@@ -54,7 +54,8 @@ StationRecord unsam() {
 TEST(BoardElements, ElementsInPassFoundStoredTrackedWithinOneMicrostep) {
   const std::string dir = ::testing::TempDir() + "lazo_elements_" + std::to_string(::getpid());
   ASSERT_EQ(std::system(("mkdir -p " + dir).c_str()), 0);
-  const std::string eeprom = dir + "/eeprom.bin", steps = dir + "/steps.log", hplan = dir + "/host.lzp";
+  const std::string eeprom = dir + "/eeprom.bin", steps = dir + "/steps.log",
+                    hplan = dir + "/host.lzp";
   std::remove(eeprom.c_str());
 
   const std::vector<ElementSet> sets = host::read_elements(kSrc + "/data/reference.tle");
@@ -78,7 +79,8 @@ TEST(BoardElements, ElementsInPassFoundStoredTrackedWithinOneMicrostep) {
   ps.dut1_s = st.dut1_s;
   ps.compute_lighting = false;
   Pass passes[8];
-  const auto found = find_passes(*sat, *frame, PassWindow{*from, *from + kMicrosPerDay}, ps, passes, 8);
+  const auto found = find_passes(*sat, *frame, PassWindow{*from, *from + kMicrosPerDay}, ps, passes,
+                                 8);
   ASSERT_TRUE(found.has_value());
   ASSERT_GE(found->count, 1u);
   const Pass& ref = passes[passes[0].starts_before_window ? 1 : 0];
@@ -89,20 +91,23 @@ TEST(BoardElements, ElementsInPassFoundStoredTrackedWithinOneMicrostep) {
   std::vector<EmissionWindow> win(256);
   std::vector<std::uint8_t> bytes(65536);
   const auto hp = plan_onboard(e, st, mount, boot, OnboardSettings{},
-                               OnboardBuffers{kf.data(), kf.size(), win.data(), win.size(), bytes.data(), bytes.size()});
+                               OnboardBuffers{kf.data(), kf.size(), win.data(), win.size(),
+                                              bytes.data(), bytes.size()});
   ASSERT_TRUE(hp.has_value());
   EXPECT_LE(std::llabs(hp->pass.aos - ref.aos.t), 100'000);
   EXPECT_LE(std::llabs(hp->pass.los - ref.los.t), 100'000);
 
   char boot_iso[40];
   format_iso8601(boot, 3, boot_iso, sizeof boot_iso);
-  BoardProcess board({"--eeprom", eeprom, "--speed", "100", "--start-time", boot_iso, "--step-log", steps,
-                      "--el-above-switch-steps", std::to_string(kElAboveSwitch), "--exit-after-passes", "1"},
+  BoardProcess board({"--eeprom", eeprom, "--speed", "100", "--start-time", boot_iso, "--step-log",
+                      steps, "--el-above-switch-steps", std::to_string(kElAboveSwitch),
+                      "--exit-after-passes", "1"},
                      "elements");
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
-  const auto up = run_lazo("upload --allow-old-elements --elements " + kSrc + "/data/reference.tle --sat iss --station unsam --config " + kSrc +
-                           "/data/lazo.toml --dut1 -0.0214 --min-el 5 --mount " + kSrc + "/data/mounts.toml --port " +
-                           board.endpoint() + " --no-time-sync");
+  const auto up = run_lazo("upload --allow-old-elements --elements " + kSrc +
+                           "/data/reference.tle --sat iss --station unsam --config " + kSrc +
+                           "/data/lazo.toml --dut1 -0.0214 --min-el 5 --mount " + kSrc +
+                           "/data/mounts.toml --port " + board.endpoint() + " --no-time-sync");
   ASSERT_EQ(up.rc, 0) << up.err << up.out;
   EXPECT_NE(up.out.find("(planned on the board), slot sequence 1"), std::string::npos) << up.out;
   const auto bs = run_lazo("board status --port " + board.endpoint() + " --format json");
@@ -129,16 +134,21 @@ TEST(BoardElements, ElementsInPassFoundStoredTrackedWithinOneMicrostep) {
     const auto bv = decode_plan(raw + page, len, bk.data(), bk.size(), bw.data(), bw.size());
     ASSERT_TRUE(bv.has_value());
     EXPECT_LE(std::llabs(bv->header.start - hp->start), 10'000);
-    EXPECT_LE(std::llabs(static_cast<long long>(bv->keyframe_count) - static_cast<long long>(hp->keyframe_count)), 1);
+    EXPECT_LE(std::llabs(static_cast<long long>(bv->keyframe_count) -
+                         static_cast<long long>(hp->keyframe_count)),
+              1);
     double worst_b[2] = {0, 0};
     for (std::size_t k = 0; k < hp->keyframe_count; ++k) {
       const std::int64_t tb = (hp->start + kf[k].t_us) - bv->header.start;
       if (tb < bk[0].t_us || tb > bk[bv->keyframe_count - 1].t_us) continue;
       for (int a = 0; a < 2; ++a)
-        worst_b[a] = std::max(worst_b[a], std::fabs(interpolate_axis(*bv, a, tb).pos_usteps - kf[k].pos_usteps[a]));
+        worst_b[a] = std::max(worst_b[a], std::fabs(interpolate_axis(*bv, a, tb).pos_usteps -
+                                                    kf[k].pos_usteps[a]));
     }
-    std::printf("[ elements ] board plan start %+.3f ms from the host's; worst |board - host on-board plan| az %.3f, el %.3f microsteps\n",
-                static_cast<double>(bv->header.start - hp->start) * 1e-3, worst_b[0], worst_b[1]);
+    std::printf(
+        "[ elements ] board plan start %+.3f ms from the host's; worst |board - host on-board "
+        "plan| az %.3f, el %.3f microsteps\n",
+        static_cast<double>(bv->header.start - hp->start) * 1e-3, worst_b[0], worst_b[1]);
     EXPECT_LE(worst_b[0], 1.0);
     EXPECT_LE(worst_b[1], 1.0);
   }
@@ -167,15 +177,18 @@ TEST(BoardElements, ElementsInPassFoundStoredTrackedWithinOneMicrostep) {
       EXPECT_LE(err, 1.0) << "axis " << a << " at keyframe t = " << kf[k].t_us << " us";
     }
   }
-  std::printf("[ elements ] %zu steps; worst |replayed - on-board plan| at %zu keyframes: az %.0f, el %.0f microsteps\n",
-              s.size(), hp->keyframe_count, worst[0], worst[1]);
+  std::printf(
+      "[ elements ] %zu steps; worst |replayed - on-board plan| at %zu keyframes: az %.0f, el %.0f "
+      "microsteps\n",
+      s.size(), hp->keyframe_count, worst[0], worst[1]);
 
   // The host planner (`lazo plan`) of the same pass.
   char tca_iso[40];
   format_iso8601(hp->pass.tca, 0, tca_iso, sizeof tca_iso);
-  const auto p = run_lazo("plan --elements " + kSrc + "/data/reference.tle --sat iss --station unsam --config " + kSrc +
-                          "/data/lazo.toml --dut1 -0.0214 --min-el 5 --pass-at " + tca_iso + " --mount " + kSrc +
-                          "/data/mounts.toml --dt-ms 1000 -o " + hplan);
+  const auto p = run_lazo("plan --elements " + kSrc +
+                          "/data/reference.tle --sat iss --station unsam --config " + kSrc +
+                          "/data/lazo.toml --dut1 -0.0214 --min-el 5 --pass-at " + tca_iso +
+                          " --mount " + kSrc + "/data/mounts.toml --dt-ms 1000 -o " + hplan);
   ASSERT_EQ(p.rc, 0) << p.err;
   const std::string hs = test::slurp(hplan);
   const std::vector<std::uint8_t> hb(hs.begin(), hs.end());
@@ -198,8 +211,9 @@ TEST(BoardElements, ElementsInPassFoundStoredTrackedWithinOneMicrostep) {
       worst_h[a] = std::max(worst_h[a], d);
     }
   }
-  std::printf("[ elements ] vs lazo plan at %zu track keyframes: worst az %.3f, el %.3f microsteps\n", compared, worst_h[0],
-              worst_h[1]);
+  std::printf(
+      "[ elements ] vs lazo plan at %zu track keyframes: worst az %.3f, el %.3f microsteps\n",
+      compared, worst_h[0], worst_h[1]);
   EXPECT_GE(compared + 2, hp->keyframe_count);  // every keyframe of the track (not the lead-in/out)
   EXPECT_LE(worst_h[0], 1.0);
   EXPECT_LE(worst_h[1], 1.0);
@@ -214,15 +228,17 @@ namespace {
 // No pass above the threshold within the board's two-day window: a clear refusal, the error in
 // STATUS, and no plan stored.
 TEST(BoardElements, NoPassInSearchWindowIsReported) {
-  const std::string dir = ::testing::TempDir() + "lazo_elements_nopass_" + std::to_string(::getpid());
+  const std::string dir = ::testing::TempDir() + "lazo_elements_nopass_" +
+                          std::to_string(::getpid());
   ASSERT_EQ(std::system(("mkdir -p " + dir).c_str()), 0);
   const std::string eeprom = dir + "/eeprom.bin";
   std::remove(eeprom.c_str());
   BoardProcess board({"--eeprom", eeprom, "--start-time", "2022-08-22T19:30:00Z"}, "nopass");
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
-  const auto up = run_lazo("upload --allow-old-elements --elements " + kSrc + "/data/reference.tle --sat iss --station unsam --config " + kSrc +
-                           "/data/lazo.toml --min-el 89 --mount " + kSrc + "/data/mounts.toml --port " + board.endpoint() +
-                           " --no-time-sync");
+  const auto up = run_lazo("upload --allow-old-elements --elements " + kSrc +
+                           "/data/reference.tle --sat iss --station unsam --config " + kSrc +
+                           "/data/lazo.toml --min-el 89 --mount " + kSrc +
+                           "/data/mounts.toml --port " + board.endpoint() + " --no-time-sync");
   EXPECT_EQ(up.rc, 1) << up.out;
   EXPECT_NE(up.err.find("no pass within its search window"), std::string::npos) << up.err;
   const auto bs = run_lazo("board status --port " + board.endpoint() + " --format json");

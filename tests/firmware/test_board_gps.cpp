@@ -28,7 +28,9 @@ using test::BoardProcess;
 using test::kGps0;
 using test::run_lazo;
 
-std::string temp(const std::string& name) { return ::testing::TempDir() + "lazo_bgps_" + std::to_string(::getpid()) + "_" + name; }
+std::string temp(const std::string& name) {
+  return ::testing::TempDir() + "lazo_bgps_" + std::to_string(::getpid()) + "_" + name;
+}
 
 TEST(BoardGps, WrongDriftingClockIsDisciplinedAndStatusShowsTheFix) {
   const std::string nmea = temp("replay.nmea"), log = temp("pps.log");
@@ -38,8 +40,9 @@ TEST(BoardGps, WrongDriftingClockIsDisciplinedAndStatusShowsTheFix) {
   }
   char start[kIsoBufferSize];
   format_iso8601(kGps0 - 7'200'000'000LL, 3, start, sizeof start);  // two hours behind
-  BoardProcess board({"--tcp", "0", "--start-time", start, "--speed", "10", "--gps", nmea, "--gps-ppm", "50",
-                      "--gps-log", log, "--station-from-gps", "--exit-after-s", "62"},
+  BoardProcess board({"--tcp", "0", "--start-time", start, "--speed", "10", "--gps", nmea,
+                      "--gps-ppm", "50", "--gps-log", log, "--station-from-gps", "--exit-after-s",
+                      "62"},
                      "gps");
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
   const std::string link = " --tcp 127.0.0.1:" + board.endpoint();
@@ -61,8 +64,11 @@ TEST(BoardGps, WrongDriftingClockIsDisciplinedAndStatusShowsTheFix) {
   EXPECT_NEAR(g["position"]["lon_deg"].get<double>(), -(58 + 31.20696 / 60), 1e-7);
   EXPECT_DOUBLE_EQ(g["position"]["height_m"].get<double>(), 25.0);
   const auto text = run_lazo("board status" + link);
-  EXPECT_NE(text.out.find("gps         disciplined, quality 1, 9 satellites"), std::string::npos) << text.out;
-  EXPECT_NE(text.out.find("gps fix     -34.5873530, -58.5201160, 25.000 m (ellipsoid), the board's station"), std::string::npos)
+  EXPECT_NE(text.out.find("gps         disciplined, quality 1, 9 satellites"), std::string::npos)
+      << text.out;
+  EXPECT_NE(text.out.find(
+                "gps fix     -34.5873530, -58.5201160, 25.000 m (ellipsoid), the board's station"),
+            std::string::npos)
       << text.out;
   ASSERT_EQ(board.wait(30), 0) << board.log();
 
@@ -86,8 +92,10 @@ TEST(BoardGps, WrongDriftingClockIsDisciplinedAndStatusShowsTheFix) {
   EXPECT_EQ(edges, 60);
   EXPECT_LE(worst, 1000);
   EXPECT_LE(worst, 51);  // 50 ppm over the one second between corrections
-  std::printf("[ gps ] 50 ppm board, 2 h wrong at boot: worst |RTC - GPS| at edges 6..59 = %lld us, measured %+.3f ppm\n",
-              static_cast<long long>(worst), g["rtc_ppm"].get<double>());
+  std::printf(
+      "[ gps ] 50 ppm board, 2 h wrong at boot: worst |RTC - GPS| at edges 6..59 = %lld us, "
+      "measured %+.3f ppm\n",
+      static_cast<long long>(worst), g["rtc_ppm"].get<double>());
 }
 
 // --gps-pty: a user writes NMEA into the second pty; the board's PPS edges come every board
@@ -101,16 +109,20 @@ TEST(BoardGps, NmeaWrittenToTheGpsPtySetsTheClock) {
   for (int i = 0; i < 100 && path.empty(); ++i) {
     const std::string out = board.output();
     const auto p = out.find("gps ");
-    if (p != std::string::npos && out.find('\n', p) != std::string::npos) path = out.substr(p + 4, out.find('\n', p) - p - 4);
+    if (p != std::string::npos && out.find('\n', p) != std::string::npos)
+      path = out.substr(p + 4, out.find('\n', p) - p - 4);
     if (path.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_FALSE(path.empty()) << board.output();
   const int fd = ::open(path.c_str(), O_WRONLY | O_NOCTTY);
   ASSERT_GE(fd, 0) << path;
   const std::vector<std::string> lines = test::nmea_file(6, 0);
-  auto real_s = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+  auto real_s = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  };
   for (std::size_t i = 0; i < 4; ++i) {
-    while (real_s() < 0.9 + static_cast<double>(i)) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    while (real_s() < 0.9 + static_cast<double>(i))
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
     const std::string s = lines[3 * i] + "\r\n" + lines[3 * i + 1] + "\r\n";
     ASSERT_EQ(::write(fd, s.data(), s.size()), static_cast<ssize_t>(s.size()));
   }
@@ -122,12 +134,14 @@ TEST(BoardGps, NmeaWrittenToTheGpsPtySetsTheClock) {
   EXPECT_EQ(j["gps"]["state"], "disciplined") << r.out;
   EXPECT_TRUE(j["gps"]["rtc_from_gps"].get<bool>());
   // GPS time at board time s is kGps0 + (s - 0.437 s); the board started just after t_start
-  const auto clock = parse_iso8601(j["clock_utc"].get<std::string>().c_str(), j["clock_utc"].get<std::string>().size());
+  const auto clock = parse_iso8601(j["clock_utc"].get<std::string>().c_str(),
+                                   j["clock_utc"].get<std::string>().size());
   ASSERT_TRUE(clock.has_value());
   // The phase: the clock at the last PPS edge (clock - the edge's age, both in the same STATUS)
   // is a whole GPS second -- it was set from a sentence at an edge, not from the wall clock.
   const double clock_s = static_cast<double>(clock->utc_us) * 1e-6;
-  const double at_edge_s = clock_s - j["gps"]["pps_age_ms"].get<double>() * 1e-3 - static_cast<double>(kGps0.utc_us) * 1e-6;
+  const double at_edge_s = clock_s - j["gps"]["pps_age_ms"].get<double>() * 1e-3 -
+                           static_cast<double>(kGps0.utc_us) * 1e-6;
   EXPECT_NEAR(at_edge_s, std::round(at_edge_s), 0.005) << j.dump();
   // And the second: the board's clock started when the process did, a moment after t_start (a
   // sanitizer build under load takes a few tenths of a second to get there).

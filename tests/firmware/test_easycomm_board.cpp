@@ -11,8 +11,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <sstream>
 #include <thread>
@@ -59,9 +59,10 @@ class Rotctld {
     pid_ = ::fork();
     if (pid_ == 0) {
       const std::string p = std::to_string(port);
-      if (!std::freopen("/dev/null", "w", stdout) || !std::freopen("/dev/null", "w", stderr)) ::_exit(127);
-      ::execlp("rotctld", "rotctld", "-m", "202", "-r", pty.c_str(), "-T", "127.0.0.1", "-t", p.c_str(),
-               static_cast<char*>(nullptr));
+      if (!std::freopen("/dev/null", "w", stdout) || !std::freopen("/dev/null", "w", stderr))
+        ::_exit(127);
+      ::execlp("rotctld", "rotctld", "-m", "202", "-r", pty.c_str(), "-T", "127.0.0.1", "-t",
+               p.c_str(), static_cast<char*>(nullptr));
       ::_exit(127);
     }
   }
@@ -84,7 +85,8 @@ struct Cmd {
   std::string out;
 };
 Cmd run(const std::string& cmd) {
-  const std::string out = ::testing::TempDir() + "lazo_easycomm_" + std::to_string(::getpid()) + ".out";
+  const std::string out = ::testing::TempDir() + "lazo_easycomm_" + std::to_string(::getpid()) +
+                          ".out";
   const int st = std::system((cmd + " > '" + out + "' 2>&1").c_str());
   Cmd c{WIFEXITED(st) ? WEXITSTATUS(st) : 128, test::slurp(out)};
   std::remove(out.c_str());
@@ -99,15 +101,19 @@ bool read_position(const std::string& rotctl, double* az, double* el) {
 }
 
 TEST(EasycommBoard, RotctldSetAndReadBackThenNativeUploadOnTheSamePort) {
-  if (!have("rotctld") || !have("rotctl")) GTEST_SKIP() << "rotctld / rotctl (hamlib-utils) not installed";
+  if (!have("rotctld") || !have("rotctl"))
+    GTEST_SKIP() << "rotctld / rotctl (hamlib-utils) not installed";
   const std::string dir = ::testing::TempDir();
   const std::string tag = std::to_string(::getpid());
-  const std::string eeprom = dir + "lazo_ec_" + tag + ".eeprom", steps = dir + "lazo_ec_" + tag + ".steps",
+  const std::string eeprom = dir + "lazo_ec_" + tag + ".eeprom",
+                    steps = dir + "lazo_ec_" + tag + ".steps",
                     plan = dir + "lazo_ec_" + tag + ".lzp";
   std::remove(eeprom.c_str());
   std::remove(steps.c_str());
-  const auto p = run_lazo("plan --elements " + kSrc + "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 "
-                          "--pass-at 2022-08-22T19:45:00Z --mount " + kSrc + "/data/mounts.toml --dut1 -0.0214 -o " + plan);
+  const auto p = run_lazo("plan --elements " + kSrc +
+                          "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 "
+                          "--pass-at 2022-08-22T19:45:00Z --mount " +
+                          kSrc + "/data/mounts.toml --dut1 -0.0214 -o " + plan);
   ASSERT_EQ(p.rc, 0) << p.err;
 
   const int port = free_tcp_port();
@@ -116,7 +122,9 @@ TEST(EasycommBoard, RotctldSetAndReadBackThenNativeUploadOnTheSamePort) {
   std::string log;
   {
     // Real time (speed 1): rotctld's serial timeouts are real. Clock: 10 min before the pass.
-    BoardProcess board({"--eeprom", eeprom, "--step-log", steps, "--start-time", "2022-08-22T19:35:00Z"}, "easycomm");
+    BoardProcess board({"--eeprom", eeprom, "--step-log", steps, "--start-time",
+                        "2022-08-22T19:35:00Z"},
+                       "easycomm");
     ASSERT_FALSE(board.endpoint().empty()) << board.log();
     ASSERT_EQ(board.endpoint().rfind("/dev/pts/", 0), 0u) << board.endpoint();
     Rotctld daemon(board.endpoint(), port);
@@ -169,9 +177,11 @@ TEST(EasycommBoard, RotctldSetAndReadBackThenNativeUploadOnTheSamePort) {
   EXPECT_EQ(pos[1], std::lround(30.0 / kDegPerUstep));
   // Never faster than the axis max rate (30 deg/s = 533.3 usteps/s -> 1875 us between steps).
   for (int a = 0; a < 2; ++a) EXPECT_GE(min_gap[a], 1875) << "axis " << a;
-  std::printf("[ easycomm ] step log: %zu steps, net az %lld el %lld usteps, min step gap az %lld el %lld us\n", n,
-              static_cast<long long>(pos[0]), static_cast<long long>(pos[1]), static_cast<long long>(min_gap[0]),
-              static_cast<long long>(min_gap[1]));
+  std::printf(
+      "[ easycomm ] step log: %zu steps, net az %lld el %lld usteps, min step gap az %lld el %lld "
+      "us\n",
+      n, static_cast<long long>(pos[0]), static_cast<long long>(pos[1]),
+      static_cast<long long>(min_gap[0]), static_cast<long long>(min_gap[1]));
 }
 
 // Hamlib's own client against the board, through `rotctld -m 202` (Easycomm
@@ -211,10 +221,12 @@ double wrap360(double a) {
 }
 
 TEST(EasycommBoard, HamlibRotctlAllQuadrantsBothConventionsStopParkJog) {
-  if (!have("rotctld") || !have("rotctl")) GTEST_SKIP() << "rotctld / rotctl (hamlib-utils) not installed";
+  if (!have("rotctld") || !have("rotctl"))
+    GTEST_SKIP() << "rotctld / rotctl (hamlib-utils) not installed";
   const std::string dir = ::testing::TempDir();
   const std::string tag = std::to_string(::getpid());
-  const std::string eeprom = dir + "lazo_ecq_" + tag + ".eeprom", steps = dir + "lazo_ecq_" + tag + ".steps";
+  const std::string eeprom = dir + "lazo_ecq_" + tag + ".eeprom",
+                    steps = dir + "lazo_ecq_" + tag + ".steps";
   std::remove(eeprom.c_str());
   std::remove(steps.c_str());
   std::int64_t board_az = 0, board_el = 0;  // the last position Hamlib read, in microsteps
@@ -223,7 +235,8 @@ TEST(EasycommBoard, HamlibRotctlAllQuadrantsBothConventionsStopParkJog) {
     // A fresh board (no plan: the default mount, az -270..270, el 0..90), 4x faster than real time.
     BoardProcess board({"--eeprom", eeprom, "--step-log", steps, "--speed", "4"}, "easycomm_q");
     ASSERT_EQ(board.endpoint().rfind("/dev/pts/", 0), 0u) << board.endpoint() << board.log();
-    auto quadrants = [&](const std::string& conf, const std::vector<std::pair<double, double>>& sets) {
+    auto quadrants = [&](const std::string& conf,
+                         const std::vector<std::pair<double, double>>& sets) {
       test::Rotctld d(conf, 202, board.endpoint());
       ASSERT_TRUE(d.up()) << "rotctld -m 202 did not start";
       for (const auto& [az, el] : sets) {
@@ -232,8 +245,10 @@ TEST(EasycommBoard, HamlibRotctlAllQuadrantsBothConventionsStopParkJog) {
         const auto [rc, out] = d.rotctl(cmd);
         ASSERT_EQ(rc, 0) << cmd << ": " << out;
         const Pos p = hamlib_settle(d);
-        std::printf("[ easycomm ] rotctld %s: %s -> p %.2f %.2f\n", conf.empty() ? "0..360" : conf.c_str(), cmd, p.az, p.el);
-        EXPECT_NEAR(p.az, wrap360(az), 0.1) << cmd;  // the board answers 0..360; Hamlib passes it on
+        std::printf("[ easycomm ] rotctld %s: %s -> p %.2f %.2f\n",
+                    conf.empty() ? "0..360" : conf.c_str(), cmd, p.az, p.el);
+        EXPECT_NEAR(p.az, wrap360(az), 0.1)
+            << cmd;  // the board answers 0..360; Hamlib passes it on
         EXPECT_NEAR(p.el, el, 0.1) << cmd;
         EXPECT_GE(p.az, 0.0);
         EXPECT_LT(p.az, 360.0);
@@ -311,7 +326,8 @@ TEST(EasycommBoard, HamlibRotctlAllQuadrantsBothConventionsStopParkJog) {
   }
   // The step log: net steps = the last position; never outside the mount; never faster than 30
   // deg/s (1875 us per microstep).
-  std::int64_t pos[2] = {0, 0}, last_t[2] = {-1, -1}, min_gap[2] = {INT64_MAX, INT64_MAX}, lo[2] = {0, 0}, hi[2] = {0, 0};
+  std::int64_t pos[2] = {0, 0}, last_t[2] = {-1, -1}, min_gap[2] = {INT64_MAX, INT64_MAX},
+               lo[2] = {0, 0}, hi[2] = {0, 0};
   for (const test::LoggedStep& s : test::read_step_log(steps)) {
     ASSERT_TRUE(s.axis == 0 || s.axis == 1) << "step at " << s.utc_us;
     pos[s.axis] += s.dir;
@@ -320,16 +336,18 @@ TEST(EasycommBoard, HamlibRotctlAllQuadrantsBothConventionsStopParkJog) {
     if (last_t[s.axis] >= 0) min_gap[s.axis] = std::min(min_gap[s.axis], s.utc_us - last_t[s.axis]);
     last_t[s.axis] = s.utc_us;
   }
-  std::printf("[ easycomm ] step log: az %lld..%lld el %lld..%lld usteps, min gap az %lld el %lld us\n",
-              static_cast<long long>(lo[0]), static_cast<long long>(hi[0]), static_cast<long long>(lo[1]),
-              static_cast<long long>(hi[1]), static_cast<long long>(min_gap[0]), static_cast<long long>(min_gap[1]));
+  std::printf(
+      "[ easycomm ] step log: az %lld..%lld el %lld..%lld usteps, min gap az %lld el %lld us\n",
+      static_cast<long long>(lo[0]), static_cast<long long>(hi[0]), static_cast<long long>(lo[1]),
+      static_cast<long long>(hi[1]), static_cast<long long>(min_gap[0]),
+      static_cast<long long>(min_gap[1]));
   EXPECT_EQ(pos[0], board_az);
   EXPECT_EQ(pos[1], board_el);
   EXPECT_GE(lo[0], -4800);  // -270 deg
   EXPECT_LE(hi[0], 4800);
-  EXPECT_GE(lo[1], 0);      // el 0..90
+  EXPECT_GE(lo[1], 0);  // el 0..90
   EXPECT_LE(hi[1], 1600);
-  EXPECT_LT(lo[0], -500);   // the north-west quadrant was reached on the negative side of the wrap
+  EXPECT_LT(lo[0], -500);  // the north-west quadrant was reached on the negative side of the wrap
   for (int a = 0; a < 2; ++a) EXPECT_GE(min_gap[a], 1875) << "axis " << a;
   std::remove(eeprom.c_str());
   std::remove(steps.c_str());

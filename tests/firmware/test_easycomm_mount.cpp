@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "lazo/wire/element_record.hpp"
-#include "lazo/mount/mount.hpp"
 #include "board_runner.hpp"
+#include "lazo/mount/mount.hpp"
+#include "lazo/wire/element_record.hpp"
 #include "link_rig.hpp"
 
 namespace lazo {
@@ -69,7 +69,8 @@ std::vector<std::uint8_t> plan_with_mount(Instant start, const MountConfig& m) {
   std::vector<Keyframe> kf(5);
   for (std::size_t i = 0; i < kf.size(); ++i) {
     const double k = static_cast<double>(i);
-    kf[i] = Keyframe{static_cast<std::int64_t>(i) * 1'000'000, {400.0 + k, 400.0 + k}, {1.0f, 1.0f}};
+    kf[i] =
+        Keyframe{static_cast<std::int64_t>(i) * 1'000'000, {400.0 + k, 400.0 + k}, {1.0f, 1.0f}};
   }
   PlanView v{};
   v.header.start = start;
@@ -99,27 +100,32 @@ MountConfig odd_mount() {
 
 bool same_mount(const MountConfig& a, const MountConfig& b) {
   std::uint8_t ra[kMountRecordBytes], rb[kMountRecordBytes];
-  if (!encode_mount_record(a, ra, sizeof ra) || !encode_mount_record(b, rb, sizeof rb)) return false;
+  if (!encode_mount_record(a, ra, sizeof ra) || !encode_mount_record(b, rb, sizeof rb))
+    return false;
   return std::equal(ra, ra + sizeof ra, rb);
 }
 
 // Writes a labosat-v1 plan (kind labosat, the tracker's slot format) as the newest plan of an
 // EEPROM image, in slot s: by default a few zero-step words starting an hour after boot.
-void put_labosat_slot(std::vector<std::uint8_t>& mem, int s, std::uint32_t seq, LabosatHeader h = {},
-                      std::vector<std::uint32_t> words = {}) {
+void put_labosat_slot(std::vector<std::uint8_t>& mem, int s, std::uint32_t seq,
+                      LabosatHeader h = {}, std::vector<std::uint32_t> words = {}) {
   if (h.reference_time_s == 0) {
     h.reference_time_s = static_cast<std::uint32_t>(test::kBoot.utc_us / kMicrosPerSecond + 3600);
     h.az_direction = 1;
   }
-  if (words.empty()) words = {labosat_pack(0, 0, 0), labosat_pack(1000, 0, 0), labosat_pack(2000, 0, 0)};
+  if (words.empty())
+    words = {labosat_pack(0, 0, 0), labosat_pack(1000, 0, 0), labosat_pack(2000, 0, 0)};
   h.word_count = static_cast<std::uint32_t>(words.size());
   std::vector<std::uint8_t> data(fw::kLabosatSlotHeaderBytes + 4 * h.word_count, 0);
   fw::encode_labosat_slot_header(h, data.data());
-  for (std::uint32_t i = 0; i < h.word_count; ++i) put_u32_be(words[i], data.data() + fw::kLabosatSlotHeaderBytes + 4 * i);
+  for (std::uint32_t i = 0; i < h.word_count; ++i)
+    put_u32_be(words[i], data.data() + fw::kLabosatSlotHeaderBytes + 4 * i);
   const std::uint32_t slot = static_cast<std::uint32_t>(mem.size() / 2) / 64 * 64;
-  fw::SlotHeader sh{seq, static_cast<std::uint32_t>(data.size()), crc32(data.data(), data.size()), PlanKind::kLabosat};
+  fw::SlotHeader sh{seq, static_cast<std::uint32_t>(data.size()), crc32(data.data(), data.size()),
+                    PlanKind::kLabosat};
   const std::size_t at = static_cast<std::size_t>(s) * slot;
-  std::fill(mem.begin() + static_cast<std::ptrdiff_t>(at), mem.begin() + static_cast<std::ptrdiff_t>(at + 64), 0xFF);
+  std::fill(mem.begin() + static_cast<std::ptrdiff_t>(at),
+            mem.begin() + static_cast<std::ptrdiff_t>(at + 64), 0xFF);
   fw::encode_slot_header(sh, mem.data() + at);
   std::copy(data.begin(), data.end(), mem.begin() + static_cast<std::ptrdiff_t>(at + 64));
 }
@@ -130,21 +136,21 @@ TEST(EasycommMount, AzimuthOfAnyTurnGoesToTheNearestEquivalentInsideTheLimits) {
   Rig r;  // fresh board: the default mount, az -270..270
   struct Step {
     const char* line;
-    double axis_deg;   // where the axis goes (the nearest equivalent inside -270..270)
+    double axis_deg;    // where the axis goes (the nearest equivalent inside -270..270)
     const char* reply;  // "AZ EL" afterwards: the azimuth in 0..360
   } steps[] = {
-      {"AZ295 EL10\n", -65, "AZ295.0 EL10.0\n"},      // NW quadrant: was ignored (270..360)
-      {"AZ10\n", 10, "AZ10.0 EL10.0\n"},              // from -65: +75, not -285
-      {"AZ200\n", -160, "AZ200.0 EL10.0\n"},          // SW, from 10: -160 (170 deg), not +200
-      {"AZ350\n", -10, "AZ350.0 EL10.0\n"},           // from -160: +150
-      {"AZ-90\n", -90, "AZ270.0 EL10.0\n"},           // rotctld -C min_az=-180: negative values
-      {"AZ180\n", -180, "AZ180.0 EL10.0\n"},          // from -90: -180 and +180 both 90 away
-      {"AZ90\n", -270, "AZ90.0 EL10.0\n"},            // from -180: -270 is 90 away, +90 is 270
-      {"AZ725\n", 5, "AZ5.0 EL10.0\n"},               // two turns
-      {"AZ359.99\n", 0, "AZ0.0 EL10.0\n"},            // written 0.0, never 360.0
+      {"AZ295 EL10\n", -65, "AZ295.0 EL10.0\n"},  // NW quadrant: was ignored (270..360)
+      {"AZ10\n", 10, "AZ10.0 EL10.0\n"},          // from -65: +75, not -285
+      {"AZ200\n", -160, "AZ200.0 EL10.0\n"},      // SW, from 10: -160 (170 deg), not +200
+      {"AZ350\n", -10, "AZ350.0 EL10.0\n"},       // from -160: +150
+      {"AZ-90\n", -90, "AZ270.0 EL10.0\n"},       // rotctld -C min_az=-180: negative values
+      {"AZ180\n", -180, "AZ180.0 EL10.0\n"},      // from -90: -180 and +180 both 90 away
+      {"AZ90\n", -270, "AZ90.0 EL10.0\n"},        // from -180: -270 is 90 away, +90 is 270
+      {"AZ725\n", 5, "AZ5.0 EL10.0\n"},           // two turns
+      {"AZ359.99\n", 0, "AZ0.0 EL10.0\n"},        // written 0.0, never 360.0
       {"AZ170\n", 170, "AZ170.0 EL10.0\n"},
-      {"AZ250\n", 250, "AZ250.0 EL10.0\n"},           // from 170: +80 (inside the wrap)
-      {"AZ300\n", -60, "AZ300.0 EL10.0\n"},           // 300 is outside: the long way, 310 deg
+      {"AZ250\n", 250, "AZ250.0 EL10.0\n"},  // from 170: +80 (inside the wrap)
+      {"AZ300\n", -60, "AZ300.0 EL10.0\n"},  // 300 is outside: the long way, 310 deg
   };
   double prev = 0;
   for (const Step& s : steps) {
@@ -209,7 +215,7 @@ TEST(EasycommMount, NativePlanMountIsKeptInEepromForALaterLabosatPlan) {
   EXPECT_EQ(say(r2, "AZ210\n"), "");  // -150 is inside -200..200, +210 is not
   settle(r2);
   EXPECT_NEAR(static_cast<double>(r2.tracker->position()[0]) * kDeg, -150, kDeg);
-  EXPECT_EQ(say(r2, "ML\n"), "");    // jog to the azimuth limit, -200
+  EXPECT_EQ(say(r2, "ML\n"), "");  // jog to the azimuth limit, -200
   settle(r2, 30);
   EXPECT_EQ(r2.tracker->position()[0], -3555);  // ceil(-200 / 0.05625) = -3555.5 -> -3555
   EXPECT_EQ(r2.board->motor_position(0), -3555);
@@ -278,9 +284,9 @@ TEST(EasycommMount, LabosatReplayStaysInsideTheBoardsMount) {
   ASSERT_EQ(r.tracker->passes_done(), 1u);
   el_min = std::min(el_min, r.board->motor_position(1));
   az_max = std::max(az_max, r.board->motor_position(0));
-  EXPECT_GT(el0, 0);  // the motor started above the switch
-  EXPECT_EQ(el_min, 0);       // the switch (el 0) is the floor: 300 steps down were asked
-  EXPECT_EQ(az_max, 4800);    // 270 deg, not 4700 + 300
+  EXPECT_GT(el0, 0);        // the motor started above the switch
+  EXPECT_EQ(el_min, 0);     // the switch (el 0) is the floor: 300 steps down were asked
+  EXPECT_EQ(az_max, 4800);  // 270 deg, not 4700 + 300
   EXPECT_EQ(r.tracker->position()[0], 4800);
   EXPECT_EQ(r.tracker->position()[1], 0);
   EXPECT_EQ(r.board->steps_while_off(), 0u);
@@ -289,7 +295,8 @@ TEST(EasycommMount, LabosatReplayStaysInsideTheBoardsMount) {
 // ---- jog (Hamlib M) and RESET -------------------------------------------------------------
 
 TEST(EasycommMount, MovesJogAtTheParkRateUntilStopLimitOrSetPoint) {
-  const std::string log = ::testing::TempDir() + "lazo_jog_" + std::to_string(::getpid()) + ".steps";
+  const std::string log = ::testing::TempDir() + "lazo_jog_" + std::to_string(::getpid()) +
+                          ".steps";
   std::remove(log.c_str());
   {
     VirtualBoardOptions o;
@@ -416,7 +423,8 @@ TEST(EasycommMount, LayoutOneLongPlanInTheSecondSlotStaysReadable) {
   ASSERT_GT(plan.size(), 65088u);
   ASSERT_LE(plan.size(), 65472u);
   std::vector<std::uint8_t> mem(4 * 32768, 0xFF);
-  fw::SlotHeader h{1, static_cast<std::uint32_t>(plan.size()), crc32(plan.data(), plan.size()), PlanKind::kNative};
+  fw::SlotHeader h{1, static_cast<std::uint32_t>(plan.size()), crc32(plan.data(), plan.size()),
+                   PlanKind::kNative};
   fw::encode_slot_header(h, mem.data() + 65536);
   std::copy(plan.begin(), plan.end(), mem.begin() + 65536 + 64);
   VirtualBoardOptions o;

@@ -12,16 +12,16 @@
 #include <optional>
 #include <vector>
 
+#include "core/reference_iss.hpp"
 #include "lazo/base/crc32.hpp"
-#include "lazo/wire/element_record.hpp"
+#include "lazo/elements/tle.hpp"
 #include "lazo/fw/memory_configs.hpp"
 #include "lazo/fw/tracker.hpp"
 #include "lazo/link/link.hpp"
 #include "lazo/mount/mount.hpp"
 #include "lazo/onboard/onboard.hpp"
+#include "lazo/wire/element_record.hpp"
 #include "lazo/wire/plan_format.hpp"
-#include "core/reference_iss.hpp"
-#include "lazo/elements/tle.hpp"
 #include "virtual_board.hpp"
 
 namespace lazo {
@@ -43,7 +43,9 @@ StationRecord station() { return test::unsam_station(); }
 std::vector<std::uint8_t> old_plan(Instant start) {
   std::vector<Keyframe> kf(40);
   for (std::size_t i = 0; i < kf.size(); ++i) {
-    kf[i] = Keyframe{static_cast<std::int64_t>(i) * 1'000'000, {3.0 * static_cast<double>(i), 10.0}, {3.0f, 0.0f}};
+    kf[i] = Keyframe{static_cast<std::int64_t>(i) * 1'000'000,
+                     {3.0 * static_cast<double>(i), 10.0},
+                     {3.0f, 0.0f}};
   }
   PlanView v{};
   v.header.start = start;
@@ -67,7 +69,8 @@ struct Rig {
     tracker = std::make_unique<Tracker>(*board, fw::TrackerConfig{});
     tracker->boot();
   }
-  std::optional<LinkStatus> request(LinkClient& c, LinkType type, const std::vector<std::uint8_t>& payload,
+  std::optional<LinkStatus> request(LinkClient& c, LinkType type,
+                                    const std::vector<std::uint8_t>& payload,
                                     std::vector<std::uint8_t>* body = nullptr) {
     EXPECT_TRUE(c.send(type, payload.data(), payload.size(), board->micros()));
     for (int it = 0; it < 200000 && board->powered(); ++it) {
@@ -113,17 +116,24 @@ struct Rig {
     std::vector<std::uint8_t> rec(512);
     const auto ne = encode_element_record(iss(), rec.data(), rec.size());
     EXPECT_TRUE(ne.has_value());
-    auto st = request(c, LinkType::kRecord, std::vector<std::uint8_t>(rec.begin(), rec.begin() + static_cast<std::ptrdiff_t>(*ne)));
+    auto st = request(c, LinkType::kRecord,
+                      std::vector<std::uint8_t>(rec.begin(),
+                                                rec.begin() + static_cast<std::ptrdiff_t>(*ne)));
     if (!st || *st != LinkStatus::kOk) return st;
     const auto ns = encode_station_record(station(), rec.data(), rec.size());
     EXPECT_TRUE(ns.has_value());
-    st = request(c, LinkType::kRecord, std::vector<std::uint8_t>(rec.begin(), rec.begin() + static_cast<std::ptrdiff_t>(*ns)));
+    st = request(c, LinkType::kRecord,
+                 std::vector<std::uint8_t>(rec.begin(),
+                                           rec.begin() + static_cast<std::ptrdiff_t>(*ns)));
     if (!st || *st != LinkStatus::kOk) return st;
     const auto nm = encode_mount_record(reference_mount_config(), rec.data(), rec.size());
     EXPECT_TRUE(nm.has_value());
-    st = request(c, LinkType::kRecord, std::vector<std::uint8_t>(rec.begin(), rec.begin() + static_cast<std::ptrdiff_t>(*nm)));
+    st = request(c, LinkType::kRecord,
+                 std::vector<std::uint8_t>(rec.begin(),
+                                           rec.begin() + static_cast<std::ptrdiff_t>(*nm)));
     if (!st || *st != LinkStatus::kOk) return st;
-    if (planned_at != nullptr) *planned_at = board->rtc_now();  // the frame is handled at the next poll
+    if (planned_at != nullptr)
+      *planned_at = board->rtc_now();  // the frame is handled at the next poll
     return request(c, LinkType::kPlanElements, {});
   }
   // The plan bytes of the active slot.
@@ -157,13 +167,17 @@ TEST(ElementsStream, StoredPlanIsTheOnboardPlannersPlan) {
   std::vector<EmissionWindow> win(16);
   std::vector<std::uint8_t> bytes(40000);
   const auto host = plan_onboard(iss(), station(), reference_mount_config(), now, OnboardSettings{},
-                                 OnboardBuffers{kf.data(), kf.size(), win.data(), win.size(), bytes.data(), bytes.size()});
+                                 OnboardBuffers{kf.data(), kf.size(), win.data(), win.size(),
+                                                bytes.data(), bytes.size()});
   ASSERT_TRUE(host.has_value());
   EXPECT_GT(host->keyframe_count, 600u);  // 1 Hz over the whole pass: far beyond any RAM array
   ASSERT_EQ(stored.size(), host->plan_bytes);
   EXPECT_EQ(std::memcmp(stored.data(), bytes.data(), stored.size()), 0);
-  std::printf("[ elements ] stored on-board plan (CB memory, streamed to the EEPROM): %zu keyframes, %zu bytes, "
-              "identical to the host's plan_onboard\n", host->keyframe_count, stored.size());
+  std::printf(
+      "[ elements ] stored on-board plan (CB memory, streamed to the EEPROM): %zu keyframes, %zu "
+      "bytes, "
+      "identical to the host's plan_onboard\n",
+      host->keyframe_count, stored.size());
 }
 
 TEST(ElementsStream, PowerCutAtEveryPageWriteOfTheGenerationKeepsThePreviousPlanOrNone) {
@@ -197,7 +211,8 @@ TEST(ElementsStream, PowerCutAtEveryPageWriteOfTheGenerationKeepsThePreviousPlan
     const std::vector<std::uint8_t>& now = r.board->eeprom();
     for (std::size_t copy = 0; copy < 2; ++copy) {
       const std::size_t at = now.size() - 384 + 192 * copy;
-      if (!std::equal(now.begin() + static_cast<std::ptrdiff_t>(at), now.begin() + static_cast<std::ptrdiff_t>(at + 192),
+      if (!std::equal(now.begin() + static_cast<std::ptrdiff_t>(at),
+                      now.begin() + static_cast<std::ptrdiff_t>(at + 192),
                       before.begin() + static_cast<std::ptrdiff_t>(at)))
         mount_writes[from_empty] += 3;
     }
@@ -229,7 +244,8 @@ TEST(ElementsStream, PowerCutAtEveryPageWriteOfTheGenerationKeepsThePreviousPlan
         continue;
       }
       const std::uint32_t crc = store.active_header().crc;
-      ASSERT_TRUE(crc == crc_new[from_empty ? 1 : 0] || (!from_empty && crc == crc_prev)) << "cut " << cut;
+      ASSERT_TRUE(crc == crc_new[from_empty ? 1 : 0] || (!from_empty && crc == crc_prev))
+          << "cut " << cut;
       EXPECT_EQ(after.tracker->state(), fw::TrackerState::kArmed) << "cut " << cut;
       EXPECT_EQ(after.tracker->last_error(), fw::TrackerError::kNone) << "cut " << cut;
       (crc == crc_new[from_empty ? 1 : 0] ? saw_new : saw_prev)++;
@@ -237,7 +253,8 @@ TEST(ElementsStream, PowerCutAtEveryPageWriteOfTheGenerationKeepsThePreviousPlan
     // Every cut before the header write completes keeps what was there; the header is the
     // plan's last write (cut in half it is not valid either). After it: the new plan, also
     // when the cut falls in the mount area's writes that follow the header.
-    EXPECT_EQ(from_empty ? saw_none : saw_prev, writes_gen - writes_mount) << (from_empty ? "empty" : "previous");
+    EXPECT_EQ(from_empty ? saw_none : saw_prev, writes_gen - writes_mount)
+        << (from_empty ? "empty" : "previous");
     EXPECT_EQ(saw_new, 1 + writes_mount);
     std::printf("[ elements ] power cut at each of %lld page writes (%s): %d kept, %d new\n",
                 static_cast<long long>(writes_gen), from_empty ? "empty EEPROM" : "previous plan",

@@ -14,10 +14,10 @@
 // timeout are in test_link.cpp / test_board_cli.cpp.)
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <string>
-#include <unistd.h>
 
 #include "board_runner.hpp"
 #include "link_rig.hpp"
@@ -31,7 +31,9 @@ using test::Rig;
 using vboard::VirtualBoardOptions;
 
 enum class Fault { kDuplicate, kDrop, kReorder };
-const char* name(Fault f) { return f == Fault::kDuplicate ? "duplicated" : f == Fault::kDrop ? "dropped" : "reordered"; }
+const char* name(Fault f) {
+  return f == Fault::kDuplicate ? "duplicated" : f == Fault::kDrop ? "dropped" : "reordered";
+}
 
 // Applies `fault` to the host's transmission number `at` (0-based): sent twice, not sent, or
 // held back and delivered after the next different request; with `cut`, nothing the host sends
@@ -89,7 +91,8 @@ TEST(FaultInjection, UploadWithAFrameDuplicatedDroppedOrReorderedAtEveryIndex) {
   for (Fault fault : {Fault::kDuplicate, Fault::kDrop, Fault::kReorder}) {
     for (bool cut : {false, true}) {
       for (int at = 0; at < clean + 2; ++at) {
-        SCOPED_TRACE(std::string(name(fault)) + " transmission " + std::to_string(at) + (cut ? ", then cut" : ""));
+        SCOPED_TRACE(std::string(name(fault)) + " transmission " + std::to_string(at) +
+                     (cut ? ", then cut" : ""));
         VirtualBoardOptions o;
         o.eeprom_initial = base;
         Rig r(o);
@@ -105,7 +108,8 @@ TEST(FaultInjection, UploadWithAFrameDuplicatedDroppedOrReorderedAtEveryIndex) {
         if (ok) EXPECT_EQ(crc, crc_of(new_plan));
         EXPECT_EQ(r.tracker->plan_kind(), PlanKind::kNative);
         EXPECT_EQ(r.tracker->state(), fw::TrackerState::kArmed);
-        const Instant expect_start = (crc == crc_of(new_plan) ? kBoot + 7200 * kMicrosPerSecond : kBoot + 3600 * kMicrosPerSecond);
+        const Instant expect_start = (crc == crc_of(new_plan) ? kBoot + 7200 * kMicrosPerSecond
+                                                              : kBoot + 3600 * kMicrosPerSecond);
         EXPECT_EQ(r.tracker->pass_start(), expect_start);
         // Over the link, with a fresh host session (the cut is over).
         r.to_board_frame = nullptr;
@@ -126,8 +130,11 @@ TEST(FaultInjection, UploadWithAFrameDuplicatedDroppedOrReorderedAtEveryIndex) {
       }
     }
   }
-  std::printf("[ faults ] %d uploads (%d transmissions each when clean; dup/drop/reorder at every index, alone and then cut): "
-              "previous plan %d, new plan %d, mixed 0\n", runs, clean, kept_old, got_new);
+  std::printf(
+      "[ faults ] %d uploads (%d transmissions each when clean; dup/drop/reorder at every index, "
+      "alone and then cut): "
+      "previous plan %d, new plan %d, mixed 0\n",
+      runs, clean, kept_old, got_new);
 }
 
 // An EEPROM write that fails (the device does not acknowledge: a bus error, a worn page) at
@@ -158,7 +165,8 @@ TEST(FaultInjection, EepromWriteFailureAtEveryPageKeepsThePreviousPlan) {
     EXPECT_FALSE(r.upload(c, new_plan));
     EXPECT_TRUE(r.board->powered());
     EXPECT_EQ(r.tracker->store().active_header().crc, crc_of(old_plan));
-    EXPECT_EQ(r.tracker->pass_start(), kBoot + 3600 * kMicrosPerSecond) << "RAM must hold the stored plan";
+    EXPECT_EQ(r.tracker->pass_start(), kBoot + 3600 * kMicrosPerSecond)
+        << "RAM must hold the stored plan";
     EXPECT_EQ(r.tracker->state(), fw::TrackerState::kArmed);
     std::vector<std::uint8_t> body;
     LinkClient c2;
@@ -197,7 +205,9 @@ void run_until(Rig& r, Instant t, std::int64_t step_us = 2000) {
   r.tracker->poll();
 }
 
-std::string temp(const std::string& n) { return ::testing::TempDir() + "lazo_faults_" + std::to_string(::getpid()) + "_" + n; }
+std::string temp(const std::string& n) {
+  return ::testing::TempDir() + "lazo_faults_" + std::to_string(::getpid()) + "_" + n;
+}
 
 TEST(FaultInjection, ResetMidPassWithTheRtcValidReHomesAndResumes) {
   PassRig p;
@@ -224,7 +234,8 @@ TEST(FaultInjection, ResetMidPassWithTheRtcValidReHomesAndResumes) {
   Rig after(o2);
   EXPECT_EQ(after.tracker->store().active_header().crc, crc_of(p.plan));
   after.tracker->poll();
-  EXPECT_EQ(after.tracker->state(), fw::TrackerState::kHoming) << "the alarm is past: it re-homes at once";
+  EXPECT_EQ(after.tracker->state(), fw::TrackerState::kHoming)
+      << "the alarm is past: it re-homes at once";
   const Instant end = p.start() + p.kf.back().t_us;
   run_until(after, end + 5 * kMicrosPerSecond);
   EXPECT_EQ(after.tracker->state(), fw::TrackerState::kDone);
@@ -242,7 +253,8 @@ TEST(FaultInjection, ResetMidPassWithTheRtcValidReHomesAndResumes) {
   // Replay from the physical state at the reset: az 0 (the board's wake-up assumption), el so
   // many motor steps above the switch, the switch being the axis's home.
   const double home_el = std::round(ax[1].home_deg / ax[1].deg_per_microstep());
-  std::int64_t pos[2] = {0, static_cast<std::int64_t>(home_el) + el_motor_at_reset * ax[1].direction};
+  std::int64_t pos[2] = {0,
+                         static_cast<std::int64_t>(home_el) + el_motor_at_reset * ax[1].direction};
   std::size_t i = 0;
   std::int64_t caught_up_us = -1;
   double worst[2] = {0, 0};
@@ -269,9 +281,11 @@ TEST(FaultInjection, ResetMidPassWithTheRtcValidReHomesAndResumes) {
   ASSERT_GE(caught_up_us, 0) << "never caught up with the plan after the reset";
   EXPECT_LT(caught_up_us, 20'000'000) << "homing + pre-positioning took too long";
   EXPECT_GT(checked, 80);
-  std::printf("[ reset ] at pass t = 70 s (el %d motor steps above the switch): re-homed, on the plan %.1f s after the reset; "
-              "%d keyframes after that, worst |replayed - plan| az %.0f, el %.0f microsteps\n",
-              el_motor_at_reset, static_cast<double>(caught_up_us) * 1e-6, checked, worst[0], worst[1]);
+  std::printf(
+      "[ reset ] at pass t = 70 s (el %d motor steps above the switch): re-homed, on the plan %.1f "
+      "s after the reset; "
+      "%d keyframes after that, worst |replayed - plan| az %.0f, el %.0f microsteps\n",
+      el_motor_at_reset, static_cast<double>(caught_up_us) * 1e-6, checked, worst[0], worst[1]);
   std::remove(log1.c_str());
   std::remove(log2.c_str());
 }
@@ -291,7 +305,8 @@ TEST(FaultInjection, ResetWithTheRtcInvalidRefusesWithClockNotSet) {
   Rig after(o2);
   // Rig sets a start time; an invalid RTC must not be used whatever it reads.
   EXPECT_FALSE(after.board->rtc_valid());
-  EXPECT_EQ(after.tracker->store().active_header().crc, crc_of(p.plan)) << "the plan itself is kept";
+  EXPECT_EQ(after.tracker->store().active_header().crc, crc_of(p.plan))
+      << "the plan itself is kept";
   EXPECT_EQ(after.tracker->state(), fw::TrackerState::kNoPlan);
   EXPECT_EQ(after.tracker->last_error(), fw::TrackerError::kClockNotSet);
   for (int k = 0; k < 200; ++k) {
@@ -318,7 +333,8 @@ TEST(FaultInjection, ResetWithTheRtcInvalidRefusesWithClockNotSet) {
   link_put_i64(t.data(), (p.start() + 40 * kMicrosPerSecond).utc_us);
   ASSERT_EQ(after.request(c2, LinkType::kTimeSet, t), LinkStatus::kOk);
   // Armed again; the alarm being past, it wakes (homes) at once.
-  EXPECT_TRUE(after.tracker->state() == fw::TrackerState::kArmed || after.tracker->state() == fw::TrackerState::kHoming)
+  EXPECT_TRUE(after.tracker->state() == fw::TrackerState::kArmed ||
+              after.tracker->state() == fw::TrackerState::kHoming)
       << fw::to_string(after.tracker->state());
 }
 

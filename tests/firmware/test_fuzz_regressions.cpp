@@ -37,7 +37,8 @@ void until_steps_queued(Rig& r) {
 }
 
 void settle(Rig& r) {
-  for (int i = 0; i < 20000 && (r.tracker->state() == fw::TrackerState::kSlewing || r.tracker->state() == fw::TrackerState::kParking);
+  for (int i = 0; i < 20000 && (r.tracker->state() == fw::TrackerState::kSlewing ||
+                                r.tracker->state() == fw::TrackerState::kParking);
        ++i) {
     r.tracker->poll();
     r.board->advance_to(r.board->micros() + 1000);
@@ -48,8 +49,8 @@ void settle(Rig& r) {
 // fuzz_board_stream (property: the drivers are off when nothing moves): an Easycomm set that
 // arrived during a slew (or a park) is kept and started when the move ends; when it needed no
 // move (the same target again, or a value outside the soft limits) the board stayed in "done"
-// with the drivers on for good (motors powered, holding, until the next move or a reset). Now the end of a move turns the drivers off unless the kept
-// set starts another move.
+// with the drivers on for good (motors powered, holding, until the next move or a reset). Now the
+// end of a move turns the drivers off unless the kept set starts another move.
 TEST(FuzzRegression, ASetNeedingNoMoveAfterASlewLeavesTheDriversOff) {
   Rig r;
   say(r, "AZ10 EL5\n");
@@ -124,7 +125,8 @@ std::optional<LinkFrame> ask_once(Rig& r, LinkReceiver& rx, LinkType type, std::
                                   const std::vector<std::uint8_t>& payload) {
   std::uint8_t wire[kLinkMaxEncoded + 1];
   wire[0] = 0;
-  const std::size_t n = link_build_frame(static_cast<std::uint8_t>(type), seq, payload.data(), payload.size(), wire + 1);
+  const std::size_t n = link_build_frame(static_cast<std::uint8_t>(type), seq, payload.data(),
+                                         payload.size(), wire + 1);
   EXPECT_GT(n, 0u);
   r.board->feed_input(wire, n + 1);
   const auto want = static_cast<std::uint8_t>(static_cast<std::uint8_t>(type) | kLinkResponseBit);
@@ -132,7 +134,9 @@ std::optional<LinkFrame> ask_once(Rig& r, LinkReceiver& rx, LinkType type, std::
     r.tracker->poll();
     r.board->advance_to(r.board->micros() + 1000);
     for (std::uint8_t b : r.board->take_output()) {
-      if (rx.push(b) == LinkReceiver::Result::kFrame && rx.frame().type == want && rx.frame().seq == seq) return rx.frame();
+      if (rx.push(b) == LinkReceiver::Result::kFrame && rx.frame().type == want &&
+          rx.frame().seq == seq)
+        return rx.frame();
     }
   }
   return std::nullopt;
@@ -161,7 +165,8 @@ TEST(FuzzRegression, ANativeAnswerAfterLabosatOrEasycommRepliesIsReadable) {
     SCOPED_TRACE(labosat ? "after a labosat-v1 session" : "after an Easycomm reply");
     Rig r;
     LinkReceiver rx;
-    const std::vector<std::uint8_t> plan = test::make_plan(test::kBoot + 3600 * kMicrosPerSecond, 8, -20);
+    const std::vector<std::uint8_t> plan = test::make_plan(test::kBoot + 3600 * kMicrosPerSecond, 8,
+                                                           -20);
     const std::uint32_t crc = crc32(plan.data(), plan.size());
     std::uint8_t seq = 0;
     std::vector<std::uint8_t> begin(9);
@@ -175,8 +180,8 @@ TEST(FuzzRegression, ANativeAnswerAfterLabosatOrEasycommRepliesIsReadable) {
       const std::size_t n = std::min(kLinkPlanChunk, plan.size() - off);
       std::vector<std::uint8_t> p(4 + n);
       link_put_u32(p.data(), static_cast<std::uint32_t>(off));
-      std::copy(plan.begin() + static_cast<std::ptrdiff_t>(off), plan.begin() + static_cast<std::ptrdiff_t>(off + n),
-                p.begin() + 4);
+      std::copy(plan.begin() + static_cast<std::ptrdiff_t>(off),
+                plan.begin() + static_cast<std::ptrdiff_t>(off + n), p.begin() + 4);
       a = ask_once(r, rx, LinkType::kPlanData, ++seq, p);
       ASSERT_TRUE(a.has_value());
       ASSERT_EQ(a->payload[0], static_cast<std::uint8_t>(LinkStatus::kOk));
@@ -190,8 +195,10 @@ TEST(FuzzRegression, ANativeAnswerAfterLabosatOrEasycommRepliesIsReadable) {
       r.board->feed_input(open, sizeof open);
       run_for(r, 50'000, &other);
       const auto now_s = static_cast<std::uint32_t>(test::kBoot.utc_us / kMicrosPerSecond + 1);
-      const std::uint8_t clock[4] = {static_cast<std::uint8_t>(now_s >> 24), static_cast<std::uint8_t>(now_s >> 16),
-                                     static_cast<std::uint8_t>(now_s >> 8), static_cast<std::uint8_t>(now_s)};
+      const std::uint8_t clock[4] = {static_cast<std::uint8_t>(now_s >> 24),
+                                     static_cast<std::uint8_t>(now_s >> 16),
+                                     static_cast<std::uint8_t>(now_s >> 8),
+                                     static_cast<std::uint8_t>(now_s)};
       r.board->feed_input(clock, sizeof clock);
       run_for(r, 6'000'000, &other);
       ASSERT_EQ(other, (std::vector<std::uint8_t>{kLabosatAck, kLabosatAck, kLabosatStoreFailed}));
@@ -267,8 +274,10 @@ struct SeedRun {
   PlanKind kind;
 };
 SeedRun replay_board_stream_seed(const std::string& name) {
-  std::ifstream f(std::string(LAZO_SOURCE_DIR) + "/tests/fuzz/seeds/board_stream/" + name, std::ios::binary);
-  const std::vector<std::uint8_t> d((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  std::ifstream f(std::string(LAZO_SOURCE_DIR) + "/tests/fuzz/seeds/board_stream/" + name,
+                  std::ios::binary);
+  const std::vector<std::uint8_t> d((std::istreambuf_iterator<char>(f)),
+                                    std::istreambuf_iterator<char>());
   EXPECT_GT(d.size(), 1u) << name;
   VirtualBoardOptions o;
   o.eeprom_bytes = 32768;  // tests/fuzz/board_rig.hpp kBoardEeprom
@@ -285,7 +294,9 @@ SeedRun replay_board_stream_seed(const std::string& name) {
       r.tracker->poll();
       const std::vector<std::uint8_t> b = r.board->take_output();
       s.out.insert(s.out.end(), b.begin(), b.end());
-      r.board->advance_to(std::min(end, std::max(r.board->micros() + 1, std::min(r.tracker->next_deadline_us(), r.board->micros() + 1000))));
+      r.board->advance_to(
+          std::min(end, std::max(r.board->micros() + 1, std::min(r.tracker->next_deadline_us(),
+                                                                 r.board->micros() + 1000))));
     } while (r.board->micros() < end);
   }
   s.state = r.tracker->state();
@@ -298,11 +309,12 @@ TEST(FuzzRegression, LabosatSeedsCrossTheBlockBoundary) {
   EXPECT_EQ(ref.out, std::vector<std::uint8_t>(5 + 2 + 1, 0x01));  // 5 stages, 2 pauses, stored
   EXPECT_EQ(ref.kind, PlanKind::kLabosat);
   const SeedRun blocks = replay_board_stream_seed("labosat_full_blocks");
-  EXPECT_EQ(blocks.out, std::vector<std::uint8_t>(5 + 1 + 1, 0x01));  // 5 stages, 1 block end, stored
+  EXPECT_EQ(blocks.out,
+            std::vector<std::uint8_t>(5 + 1 + 1, 0x01));  // 5 stages, 1 block end, stored
   EXPECT_EQ(blocks.kind, PlanKind::kLabosat);
   const SeedRun big = replay_board_stream_seed("labosat_too_large_then_silent");
   std::vector<std::uint8_t> want(5 + 1, 0x01);  // 5 stages, the pause after 999 words
-  want.push_back(0x02);                          // then the host went silent: 02
+  want.push_back(0x02);                         // then the host went silent: 02
   EXPECT_EQ(big.out, want);
   EXPECT_EQ(big.kind, PlanKind::kNone);
 }

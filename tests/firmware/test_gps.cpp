@@ -75,7 +75,8 @@ struct Rig {
 std::int64_t worst_error_from(const VirtualBoard& b, std::size_t first) {
   std::int64_t worst = 0;
   const auto& e = b.gps_edges();
-  for (std::size_t k = first; k < e.size(); ++k) worst = std::max<std::int64_t>(worst, std::llabs(e[k].rtc_utc_us - e[k].gps_utc_us));
+  for (std::size_t k = first; k < e.size(); ++k)
+    worst = std::max<std::int64_t>(worst, std::llabs(e[k].rtc_utc_us - e[k].gps_utc_us));
   return worst;
 }
 
@@ -92,12 +93,14 @@ void disciplines(double ppm) {
   // No step before the fix (edges 0..5: the sentences before edge 6 were V / quality 0); the
   // first sentence with a fix is read after edge 5, so edge 6 is its edge; the step needs edge 7
   // to agree: the RTC is wrong until edge 7 and right from edge 8 on.
-  for (std::size_t k = 0; k <= 7; ++k) EXPECT_GT(std::llabs(e[k].rtc_utc_us - e[k].gps_utc_us), 3'000'000'000LL) << k;
+  for (std::size_t k = 0; k <= 7; ++k)
+    EXPECT_GT(std::llabs(e[k].rtc_utc_us - e[k].gps_utc_us), 3'000'000'000LL) << k;
   const std::int64_t worst = worst_error_from(*r.board, 8);
   EXPECT_LE(worst, 1000) << "RTC within 1 ms of GPS at every edge after lock";
   // between corrections the RTC drifts one second's worth: ppm x 1 s (+1 us rounding)
   EXPECT_LE(worst, static_cast<std::int64_t>(std::ceil(std::fabs(ppm))) + 1);
-  std::printf("ppm %+.1f: worst |RTC - GPS| at edges 8..199: %lld us\n", ppm, static_cast<long long>(worst));
+  std::printf("ppm %+.1f: worst |RTC - GPS| at edges 8..199: %lld us\n", ppm,
+              static_cast<long long>(worst));
   const LinkGpsStatus g = r.tracker->gps_status();
   EXPECT_EQ(g.state, static_cast<std::uint8_t>(fw::GpsState::kDisciplined));
   EXPECT_EQ(g.quality, 1);
@@ -122,7 +125,8 @@ TEST(Gps, StatusCarriesTheGpsBlockAfterTheOldBody) {
   Rig r(o, gc);
   r.run_until(20'500'000);
   const std::vector<std::uint8_t> body = r.request(LinkType::kStatus);
-  ASSERT_EQ(body.size(), kLinkStatusMotionOffset + kLinkStatusMotionBytes);  // the GPS block, then the motion block
+  ASSERT_EQ(body.size(), kLinkStatusMotionOffset +
+                             kLinkStatusMotionBytes);  // the GPS block, then the motion block
   const LinkBoardStatus s = link_decode_status(body.data());  // what an old host reads
   EXPECT_EQ(s.clock_valid, 1);
   EXPECT_LT(std::llabs(s.clock_utc_us - (kGps0.utc_us + 20'500'000 - 437'000)), 2000);
@@ -147,7 +151,8 @@ TEST(Gps, WithoutReceiverBytesTheBlockSaysNone) {
   Rig r(o);
   r.run_until(3'000'000);
   const std::vector<std::uint8_t> body = r.request(LinkType::kStatus);
-  ASSERT_EQ(body.size(), kLinkStatusMotionOffset + kLinkStatusMotionBytes);  // the GPS block, then the motion block
+  ASSERT_EQ(body.size(), kLinkStatusMotionOffset +
+                             kLinkStatusMotionBytes);  // the GPS block, then the motion block
   const LinkGpsStatus g = link_decode_status_gps(body.data() + kLinkStatusGpsOffset);
   EXPECT_EQ(g.state, static_cast<std::uint8_t>(fw::GpsState::kNone));
   EXPECT_EQ(g.pps_age_ms, 0xFFFFFFFFu);
@@ -172,7 +177,8 @@ TEST(Gps, OneBadSentenceNeverMovesTheClock) {
   // the truth of edge 40 is the file's (bad) time: skip it; every other edge after lock is good
   std::int64_t worst = 0;
   for (std::size_t k = 3; k < e.size(); ++k)
-    if (k != 40) worst = std::max<std::int64_t>(worst, std::llabs(e[k].rtc_utc_us - e[k].gps_utc_us));
+    if (k != 40)
+      worst = std::max<std::int64_t>(worst, std::llabs(e[k].rtc_utc_us - e[k].gps_utc_us));
   EXPECT_LE(worst, 21);
 }
 
@@ -207,7 +213,9 @@ TEST(Gps, SpuriousEdgeIsAnOutlier) {
   fw::GpsDiscipline d;
   const std::vector<std::string> lines = nmea_file(4, 0);
   std::int64_t rtc_offset = 0;  // RTC = kGps0 + offset + board time
-  auto rtc_at = [&](std::int64_t board_us) { return Instant{kGps0.utc_us + rtc_offset + board_us}; };
+  auto rtc_at = [&](std::int64_t board_us) {
+    return Instant{kGps0.utc_us + rtc_offset + board_us};
+  };
   auto edge = [&](std::int64_t board_us) {
     const auto c = d.on_pps(board_us, rtc_at(board_us), true, false);
     if (c.set) rtc_offset = c.utc_at_edge.utc_us - kGps0.utc_us - board_us;
@@ -219,7 +227,8 @@ TEST(Gps, SpuriousEdgeIsAnOutlier) {
     edge(static_cast<std::int64_t>(k) * 1'000'000);
     for (int i = 0; i < 3; ++i) {
       const std::string s = lines[static_cast<std::size_t>(k * 3 + i)] + "\r\n";
-      d.on_bytes(reinterpret_cast<const std::uint8_t*>(s.data()), s.size(), static_cast<std::int64_t>(k) * 1'000'000 + 100'000);
+      d.on_bytes(reinterpret_cast<const std::uint8_t*>(s.data()), s.size(),
+                 static_cast<std::int64_t>(k) * 1'000'000 + 100'000);
     }
   }
   // edges 1 (first sentence) and 2 (agrees) stepped the clock: edge k is kGps0 + (k - 1) s... here

@@ -85,8 +85,10 @@ Plan make_plan(std::size_t n, std::uint32_t ref_s) {
     rnd = rnd * 1664525u + 1013904223u;
     return rnd >> 8;
   };
-  const std::uint32_t az_max = n >= 6000 ? 0 : std::min<std::uint32_t>(15, static_cast<std::uint32_t>(6000 / n));
-  const std::uint32_t el_max = n >= 1600 ? 0 : std::min<std::uint32_t>(15, static_cast<std::uint32_t>(1600 / n));
+  const std::uint32_t az_max =
+      n >= 6000 ? 0 : std::min<std::uint32_t>(15, static_cast<std::uint32_t>(6000 / n));
+  const std::uint32_t el_max =
+      n >= 1600 ? 0 : std::min<std::uint32_t>(15, static_cast<std::uint32_t>(1600 / n));
   std::vector<std::uint32_t> t(n), az(n), el(n);
   std::uint32_t tm = 1000;
   for (std::size_t i = 0; i < n; ++i) {
@@ -112,7 +114,8 @@ std::uint32_t get_be32(const std::uint8_t* p) {
 void ascii_field(std::int32_t v, std::size_t width, std::vector<std::uint8_t>& out) {
   char text[16] = {};
   std::snprintf(text, sizeof text, "%d", static_cast<int>(v));
-  for (std::size_t i = 0; i < width; ++i) out.push_back(static_cast<std::uint8_t>(text[i < std::strlen(text) ? i : 15]));
+  for (std::size_t i = 0; i < width; ++i)
+    out.push_back(static_cast<std::uint8_t>(text[i < std::strlen(text) ? i : 15]));
 }
 
 // ---- the host test doubles ---------------------------------------------------------------------
@@ -130,7 +133,10 @@ class HostDouble {
   explicit HostDouble(std::vector<Op> ops) : ops_(std::move(ops)) {}
 
   // Board -> host.
-  void receive(std::uint8_t b) { in_.push_back(b); ++received_; }
+  void receive(std::uint8_t b) {
+    in_.push_back(b);
+    ++received_;
+  }
   // Runs the script as far as it can at `now`; the host's bytes go into `wire` with due times.
   void run(std::int64_t now, std::deque<std::pair<std::int64_t, std::uint8_t>>& wire) {
     while (pc_ < ops_.size()) {
@@ -201,7 +207,9 @@ class HostDouble {
   std::uint32_t sent_clock_s_ = 0;
 };
 
-Op send(std::vector<std::uint8_t> b, std::string what = "") { return Op{Op::kSend, std::move(b), std::move(what)}; }
+Op send(std::vector<std::uint8_t> b, std::string what = "") {
+  return Op{Op::kSend, std::move(b), std::move(what)};
+}
 Op wait_ack(std::string what) { return Op{Op::kWaitAck, {}, std::move(what)}; }
 
 // Steps 1-5, the same for both hosts.
@@ -288,7 +296,8 @@ bool stored_plan(VirtualBoard& b, Plan* out) {
   out->dir = static_cast<std::int32_t>(get_be32(d.data() + 16));
   out->start_az = static_cast<std::int32_t>(get_be32(d.data() + 20));
   out->words.clear();
-  for (std::size_t off = 24; off + 4 <= d.size(); off += 4) out->words.push_back(get_be32(d.data() + off));
+  for (std::size_t off = 24; off + 4 <= d.size(); off += 4)
+    out->words.push_back(get_be32(d.data() + off));
   return true;
 }
 
@@ -300,15 +309,18 @@ void expect_same_plan(const Plan& got, const Plan& want, const std::string& what
   EXPECT_EQ(got.dir, want.dir) << what;
   EXPECT_EQ(got.start_az, want.start_az) << what;
   ASSERT_EQ(got.words.size(), want.words.size()) << what;
-  for (std::size_t i = 0; i < want.words.size(); ++i) ASSERT_EQ(got.words[i], want.words[i]) << what << ": word " << i;
+  for (std::size_t i = 0; i < want.words.size(); ++i)
+    ASSERT_EQ(got.words[i], want.words[i]) << what << ": word " << i;
 }
 
 // Power-cycles a board with this EEPROM to 20 s before the alarm, plays the pass, and compares
 // the step log from the reference time on with the words: word i's steps at ref + t_i ms, then
 // every 200 us, azimuth (axis 0) in the header's direction and elevation (axis 1) up before the
 // culmination instant, down from it, both axes at the same instants.
-void expect_played(const std::vector<std::uint8_t>& eeprom, const Plan& p, const std::string& what) {
-  const std::string log = ::testing::TempDir() + "lazo_boundary_" + std::to_string(::getpid()) + ".steps";
+void expect_played(const std::vector<std::uint8_t>& eeprom, const Plan& p,
+                   const std::string& what) {
+  const std::string log = ::testing::TempDir() + "lazo_boundary_" + std::to_string(::getpid()) +
+                          ".steps";
   {
     VirtualBoardOptions o;
     o.speed = 0;
@@ -348,9 +360,11 @@ void expect_played(const std::vector<std::uint8_t>& eeprom, const Plan& p, const
   std::remove(log.c_str());
   ASSERT_EQ(got.size(), want.size()) << what;
   for (std::size_t i = 0; i < want.size(); ++i) {
-    ASSERT_TRUE(got[i].utc_us == want[i].utc_us && got[i].axis == want[i].axis && got[i].dir == want[i].dir)
-        << what << ": step " << i << " is " << got[i].utc_us << " " << got[i].axis << " " << got[i].dir << ", the words say "
-        << want[i].utc_us << " " << want[i].axis << " " << want[i].dir;
+    ASSERT_TRUE(got[i].utc_us == want[i].utc_us && got[i].axis == want[i].axis &&
+                got[i].dir == want[i].dir)
+        << what << ": step " << i << " is " << got[i].utc_us << " " << got[i].axis << " "
+        << got[i].dir << ", the words say " << want[i].utc_us << " " << want[i].axis << " "
+        << want[i].dir;
   }
 }
 
@@ -390,7 +404,8 @@ Session run_session(HostDouble& host, const std::string& what, std::uint32_t eep
       last_progress = b.micros();
     }
     if (b.micros() - last_progress > 20'000'000) {
-      ADD_FAILURE() << what << ": the session is stuck at \"" << host.where() << "\" (20 s without a byte either way)";
+      ADD_FAILURE() << what << ": the session is stuck at \"" << host.where()
+                    << "\" (20 s without a byte either way)";
       return s;
     }
     std::int64_t until = t.next_deadline_us();
@@ -416,17 +431,20 @@ Session run_session(HostDouble& host, const std::string& what, std::uint32_t eep
   return s;
 }
 
-void check_session(HostDouble& host, const Session& s, std::size_t pauses, const Plan& p, const std::string& what) {
+void check_session(HostDouble& host, const Session& s, std::size_t pauses, const Plan& p,
+                   const std::string& what) {
   EXPECT_TRUE(host.done()) << what;
   EXPECT_EQ(host.final_byte(), 0x01) << what << ": the final byte";
-  EXPECT_TRUE(host.unexpected().empty()) << what << ": " << (host.unexpected().empty() ? "" : host.unexpected().front());
+  EXPECT_TRUE(host.unexpected().empty())
+      << what << ": " << (host.unexpected().empty() ? "" : host.unexpected().front());
   // 5 stage acknowledgements, one per pause, the final byte; nothing else.
   EXPECT_EQ(s.board_bytes, 5 + pauses + 1) << what;
   EXPECT_EQ(host.unread(), 0u) << what;
   EXPECT_TRUE(s.ended) << what;
   // The wire was paced: 11 + 4 n host bytes at 115200 baud, and the holds at the pauses.
   EXPECT_GE(s.sim_us, kByteUs * static_cast<std::int64_t>(21 + 4 * p.words.size()) +
-                          static_cast<std::int64_t>(pauses) * fw::kLegacyHoldUs) << what;
+                          static_cast<std::int64_t>(pauses) * fw::kLegacyHoldUs)
+      << what;
   VirtualBoardOptions o;
   o.speed = 0;
   o.eeprom_bytes = static_cast<std::uint32_t>(s.eeprom.size());
@@ -468,7 +486,9 @@ TEST_P(Boundary, AHostOfFullBlocksStoresEveryWordOnce) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Words, Boundary, ::testing::ValuesIn(kSizes),
-                         [](const ::testing::TestParamInfo<std::size_t>& i) { return std::to_string(i.param); });
+                         [](const ::testing::TestParamInfo<std::size_t>& i) {
+                           return std::to_string(i.param);
+                         });
 
 // The reference host's pauses, counted here independently: 999, then every 1000 further words.
 TEST(BoundaryHost, TheReferenceHostPausesAfter999ThenEvery1000) {
@@ -480,7 +500,8 @@ TEST(BoundaryHost, TheReferenceHostPausesAfter999ThenEvery1000) {
     std::size_t words = 0;
     for (const Op& op : ops) {
       if (op.kind == Op::kSend && op.what.rfind("point ", 0) == 0) ++words;
-      if (op.kind == Op::kWaitAck && op.what.rfind("before point", 0) == 0) sent_before_pause.push_back(words);
+      if (op.kind == Op::kWaitAck && op.what.rfind("before point", 0) == 0)
+        sent_before_pause.push_back(words);
     }
     std::vector<std::size_t> want;
     for (std::size_t k = 999; k < n; k += 1000) want.push_back(k);
@@ -608,7 +629,8 @@ TEST_P(UploadBoundary, LazoUploadStoresAndPlays) {
       b.idle(std::min(t.next_deadline_us(), b.micros() + 20'000));
     }
   });
-  const test::CliResult up = test::run_lazo("upload " + path + " --protocol labosat-v1 --port " + pty);
+  const test::CliResult up = test::run_lazo("upload " + path + " --protocol labosat-v1 --port " +
+                                            pty);
   // Let the board finish (it has answered already; nothing must follow).
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   stop = true;
@@ -616,8 +638,11 @@ TEST_P(UploadBoundary, LazoUploadStoresAndPlays) {
   std::remove(path.c_str());
   const std::string what = "lazo upload, " + std::to_string(n) + " words";
   ASSERT_EQ(up.rc, 0) << what << ": " << up.err;
-  EXPECT_NE(up.out.find("stored      labosat-v1, " + std::to_string(n) + " words"), std::string::npos) << up.out;
-  EXPECT_EQ(t.legacy().early_words(), 0u) << what << ": lazo's host sent a word before the board's 01";
+  EXPECT_NE(up.out.find("stored      labosat-v1, " + std::to_string(n) + " words"),
+            std::string::npos)
+      << up.out;
+  EXPECT_EQ(t.legacy().early_words(), 0u)
+      << what << ": lazo's host sent a word before the board's 01";
   EXPECT_FALSE(t.legacy().active()) << what;
   EXPECT_EQ(t.state(), fw::TrackerState::kArmed) << what;
   Plan got;
@@ -628,7 +653,9 @@ TEST_P(UploadBoundary, LazoUploadStoresAndPlays) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Words, UploadBoundary, ::testing::ValuesIn(kSizes),
-                         [](const ::testing::TestParamInfo<std::size_t>& i) { return std::to_string(i.param); });
+                         [](const ::testing::TestParamInfo<std::size_t>& i) {
+                           return std::to_string(i.param);
+                         });
 
 }  // namespace
 }  // namespace lazo

@@ -34,12 +34,16 @@ using test::BoardProcess;
 using test::run_lazo;
 
 const std::string kSrc = LAZO_SOURCE_DIR;
-const std::string kPlan = "plan --elements " + kSrc + "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 "
-                          "--pass-at 2022-08-22T19:45:00Z --mount " + kSrc + "/data/mounts.toml --dut1 -0.0214 "
+const std::string kPlan = "plan --elements " + kSrc +
+                          "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 "
+                          "--pass-at 2022-08-22T19:45:00Z --mount " +
+                          kSrc +
+                          "/data/mounts.toml --dut1 -0.0214 "
                           "--format labosat-v1 --dt-ms 100";
 
 std::uint32_t be32(const std::uint8_t* p) {
-  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | p[3];
+  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
+         p[3];
 }
 void put_be32(std::uint32_t v, std::uint8_t* p) {
   p[0] = static_cast<std::uint8_t>(v >> 24);
@@ -76,7 +80,8 @@ File read_file(const std::string& path) {
 // The 2022 reference pass. A labosat-v1 upload gives the board this host's clock, by which that
 // pass is over: `lazo upload` refuses it unless --force, which these protocol tests give.
 std::string make_plan(const std::string& tag) {
-  const std::string out = ::testing::TempDir() + "lazo_legacy_" + std::to_string(::getpid()) + "_" + tag + ".bin";
+  const std::string out = ::testing::TempDir() + "lazo_legacy_" + std::to_string(::getpid()) + "_" +
+                          tag + ".bin";
   const auto r = run_lazo(kPlan + " -o " + out);
   EXPECT_EQ(r.rc, 0) << r.err;
   return out;
@@ -115,7 +120,9 @@ TEST(Legacy, OurHostAgainstAnIndependentBoardPeer) {
   ::fcntl(m, F_SETFL, ::fcntl(m, F_GETFL) | O_NONBLOCK);
 
   test::CliResult host;
-  std::thread th([&] { host = run_lazo("upload " + plan + " --protocol labosat-v1 --force --port " + slave); });
+  std::thread th([&] {
+    host = run_lazo("upload " + plan + " --protocol labosat-v1 --force --port " + slave);
+  });
 
   std::uint8_t b[16];
   // 1. 01 -> 01
@@ -156,7 +163,8 @@ TEST(Legacy, OurHostAgainstAnIndependentBoardPeer) {
   for (std::uint32_t i = 0; i < f.count; ++i) {
     if ((i + 1) % 1000 == 0) {
       pollfd p{m, POLLIN, 0};
-      EXPECT_EQ(::poll(&p, 1, 100), 0) << "host sent word " << i << " before the block acknowledgement";
+      EXPECT_EQ(::poll(&p, 1, 100), 0)
+          << "host sent word " << i << " before the block acknowledgement";
       write_byte(m, 0x01);
     }
     ASSERT_TRUE(read_exact(m, w.data(), 4)) << "word " << i;
@@ -166,7 +174,9 @@ TEST(Legacy, OurHostAgainstAnIndependentBoardPeer) {
   write_byte(m, 0x01);
   th.join();
   EXPECT_EQ(host.rc, 0) << host.err;
-  EXPECT_NE(host.out.find("stored      labosat-v1, " + std::to_string(f.count) + " words"), std::string::npos) << host.out;
+  EXPECT_NE(host.out.find("stored      labosat-v1, " + std::to_string(f.count) + " words"),
+            std::string::npos)
+      << host.out;
   ::close(keep);
   ::close(m);
 }
@@ -185,7 +195,9 @@ TEST(Legacy, OurHostReportsAnEepromFailure) {
   ::tcsetattr(keep, TCSANOW, &t);
   ::fcntl(m, F_SETFL, ::fcntl(m, F_GETFL) | O_NONBLOCK);
   test::CliResult host;
-  std::thread th([&] { host = run_lazo("upload " + plan + " --protocol labosat-v1 --force --port " + slave); });
+  std::thread th([&] {
+    host = run_lazo("upload " + plan + " --protocol labosat-v1 --force --port " + slave);
+  });
   std::vector<std::uint8_t> buf(4 * f.count + 64);
   const std::size_t stage[] = {1, 4, 4, 12, 11};
   for (std::size_t n : stage) {
@@ -222,7 +234,8 @@ TEST(Legacy, OurHostAgainstOurBoard) {
   const File f = read_file(plan);
   BoardProcess board({"--rtc-invalid"}, "legacy");
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
-  const auto up = run_lazo("upload " + plan + " --protocol labosat-v1 --force --port " + board.endpoint());
+  const auto up = run_lazo("upload " + plan + " --protocol labosat-v1 --force --port " +
+                           board.endpoint());
   ASSERT_EQ(up.rc, 0) << up.err << board.log();
   // The same board also answers the native protocol: what did it store?
   const auto st = run_lazo("board status --port " + board.endpoint() + " --format json");
@@ -244,9 +257,12 @@ TEST(Legacy, LabosatPlanOverTheNativeProtocol) {
   const File f = read_file(plan);
   BoardProcess board({"--tcp", "0", "--start-time", "2022-08-22T19:00:00Z"}, "legacy_native");
   ASSERT_FALSE(board.endpoint().empty());
-  const auto up = run_lazo("upload " + plan + " --tcp 127.0.0.1:" + board.endpoint() + " --no-time-sync");
+  const auto up = run_lazo("upload " + plan + " --tcp 127.0.0.1:" + board.endpoint() +
+                           " --no-time-sync");
   ASSERT_EQ(up.rc, 0) << up.err;
-  EXPECT_NE(up.out.find("(labosat-v1, " + std::to_string(24 + 4 * f.count) + " bytes)"), std::string::npos) << up.out;
+  EXPECT_NE(up.out.find("(labosat-v1, " + std::to_string(24 + 4 * f.count) + " bytes)"),
+            std::string::npos)
+      << up.out;
   const auto st = run_lazo("board status --tcp 127.0.0.1:" + board.endpoint() + " --format json");
   char id[16];
   std::snprintf(id, sizeof id, "%08X", stored_crc(f));
@@ -265,7 +281,8 @@ TEST(Legacy, IndependentHostAgainstOurBoardThenExecutes) {
   const std::string dir = ::testing::TempDir() + "lazo_legacy_exec_" + std::to_string(::getpid());
   ASSERT_EQ(std::system(("mkdir -p " + dir).c_str()), 0);
   const std::string steps = dir + "/steps.log";
-  BoardProcess board({"--speed", "60", "--step-log", steps, "--el-above-switch-steps", "200", "--exit-after-passes", "1"},
+  BoardProcess board({"--speed", "60", "--step-log", steps, "--el-above-switch-steps", "200",
+                      "--exit-after-passes", "1"},
                      "legacy_exec");
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
   const int fd = ::open(board.endpoint().c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
@@ -281,7 +298,9 @@ TEST(Legacy, IndependentHostAgainstOurBoardThenExecutes) {
   };
   write_byte(fd, 0x01);
   ack("stage 1");
-  put_be32(f.ref - 300, b);  // the board's clock: 300 s before the reference time (4 s of real time to its alarm)
+  put_be32(
+      f.ref - 300,
+      b);  // the board's clock: 300 s before the reference time (4 s of real time to its alarm)
   ASSERT_EQ(::write(fd, b, 4), 4);
   ack("stage 2");
   put_be32(f.ref, b);
@@ -343,11 +362,14 @@ TEST(Legacy, IndependentHostAgainstOurBoardThenExecutes) {
       pos[s[k].second.first] += s[k].second.second;
       ++k;
     }
-    if (i + 1 < f.count && (f.words[i + 1] >> 8) * 1000 <= tms * 1000 + 5000) continue;  // next word too close
-    worst = std::max(worst, static_cast<int>(std::max(std::llabs(pos[0] - want[0]), std::llabs(pos[1] - want[1]))));
+    if (i + 1 < f.count && (f.words[i + 1] >> 8) * 1000 <= tms * 1000 + 5000)
+      continue;  // next word too close
+    worst = std::max(worst, static_cast<int>(std::max(std::llabs(pos[0] - want[0]),
+                                                      std::llabs(pos[1] - want[1]))));
   }
   EXPECT_EQ(worst, 0);
-  std::printf("[ legacy ] %u words executed; worst step difference at word times %d\n", f.count, worst);
+  std::printf("[ legacy ] %u words executed; worst step difference at word times %d\n", f.count,
+              worst);
 }
 
 }  // namespace

@@ -60,7 +60,8 @@ TEST(Link, HelloStatusAndUpload) {
   const LinkHello h = link_decode_hello(body.data());
   EXPECT_EQ(h.protocol_version, kLinkProtocolVersion);
   EXPECT_EQ(h.board_id, r.opts.board_id);
-  EXPECT_EQ(h.storage_bytes, 65536u - 64u - 2u * 192u);  // a slot less its header page and the mount area
+  EXPECT_EQ(h.storage_bytes,
+            65536u - 64u - 2u * 192u);  // a slot less its header page and the mount area
   EXPECT_EQ(h.firmware_version, fw::kFirmwareVersion);
   const auto plan = make_plan(kBoot + 3600 * kMicrosPerSecond, 300, 0);
   ASSERT_GT(plan.size(), 1000u);
@@ -110,7 +111,7 @@ TEST(Link, LostFrameTimesOutAndIsResent) {
   int frames = 0;
   bool dropping = false;
   r.to_board = [&](std::uint8_t& b) {
-    if (b == 0 && ++frames == 4) dropping = true;   // drop the whole 2nd frame after the hello
+    if (b == 0 && ++frames == 4) dropping = true;  // drop the whole 2nd frame after the hello
     if (b == 0 && frames == 6) dropping = false;
     return !dropping;
   };
@@ -231,14 +232,14 @@ TEST(Tracker, EasycommQueriesMovesAndYieldsToANativeFrame) {
     r.board->advance_to(r.board->micros() + 1000);
   }
   EXPECT_NE(r.tracker->state(), fw::TrackerState::kSlewing);
-  EXPECT_EQ(r.tracker->position()[0], 178);   // 10 / 0.05625 = 177.8
+  EXPECT_EQ(r.tracker->position()[0], 178);  // 10 / 0.05625 = 177.8
   EXPECT_EQ(r.tracker->position()[1], 0);
   EXPECT_EQ(say("AZ\n"), "AZ10.0\n");
   EXPECT_EQ(say("EL\n"), "EL0.0\n");
-  EXPECT_EQ(say("AZ-350\n"), "");            // = 10 deg: already there, no move
+  EXPECT_EQ(say("AZ-350\n"), "");  // = 10 deg: already there, no move
   EXPECT_EQ(r.tracker->state(), fw::TrackerState::kNoPlan);
   EXPECT_EQ(r.tracker->position()[0], 178);
-  (void)say("AZ12 EL");                       // a partial line, then a native request at once
+  (void)say("AZ12 EL");  // a partial line, then a native request at once
   LinkClient c;
   ASSERT_EQ(r.request(c, LinkType::kHello, {1, 0, 0, 0, 0, 0}), LinkStatus::kOk);
 }
@@ -264,7 +265,8 @@ TEST(Tracker, WakesAtTheAlarmAndHomingTimesOutWithMotorsOff) {
   r.tracker->poll();
   EXPECT_EQ(r.tracker->state(), fw::TrackerState::kHoming);
   EXPECT_TRUE(r.board->drivers());
-  while (r.tracker->state() == fw::TrackerState::kHoming && r.board->micros() < alarm_us + 70'000'000) {
+  while (r.tracker->state() == fw::TrackerState::kHoming &&
+         r.board->micros() < alarm_us + 70'000'000) {
     r.tracker->poll();
     r.board->advance_to(r.board->micros() + 1000);
   }
@@ -324,8 +326,10 @@ TEST(Link, PowerCutAtEveryPageWriteBootsConsistent) {
   // last one, and cut in half it is not valid either.
   EXPECT_EQ(saw_old, writes_new);
   EXPECT_EQ(saw_new, 0);
-  std::printf("[ power ] %lld cut points (every page write of a %zu-byte transfer): old plan %d, new %d, inconsistent 0\n",
-              static_cast<long long>(writes_new), new_plan.size(), saw_old, saw_new);
+  std::printf(
+      "[ power ] %lld cut points (every page write of a %zu-byte transfer): old plan %d, new %d, "
+      "inconsistent 0\n",
+      static_cast<long long>(writes_new), new_plan.size(), saw_old, saw_new);
 }
 
 }  // namespace

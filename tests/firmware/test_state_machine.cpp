@@ -16,7 +16,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <thread>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -24,14 +23,15 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "board_runner.hpp"
 #include "lazo/base/crc32.hpp"
-#include "lazo/wire/element_record.hpp"
 #include "lazo/fw/tracker.hpp"
 #include "lazo/host/io/board_link.hpp"
 #include "lazo/link/link.hpp"
+#include "lazo/wire/element_record.hpp"
 #include "link_rig.hpp"
 #include "tools/cli_runner.hpp"
 #include "virtual_board.hpp"
@@ -43,7 +43,8 @@ using test::kBoot;
 using test::make_plan;
 using vboard::VirtualBoard;
 using vboard::VirtualBoardOptions;
-using MemE = fw::TrackerMemory<16384, 2048, 8, true>;  // elements mode: RECORD and PLAN_ELEMENTS too
+using MemE =
+    fw::TrackerMemory<16384, 2048, 8, true>;  // elements mode: RECORD and PLAN_ELEMENTS too
 using SmTracker = fw::Tracker<VirtualBoard, MemE>;
 using fw::TrackerState;
 
@@ -159,13 +160,15 @@ struct Sm {
     }
     return std::nullopt;
   }
-  LinkStatus must(LinkType type, const std::vector<std::uint8_t>& payload = {}, std::vector<std::uint8_t>* body = nullptr) {
+  LinkStatus must(LinkType type, const std::vector<std::uint8_t>& payload = {},
+                  std::vector<std::uint8_t>* body = nullptr) {
     const auto st = request(type, payload, body);
     EXPECT_TRUE(st.has_value()) << to_string(type);
     return st.value_or(LinkStatus::kBadRequest);
   }
   // The bytes the board writes in answer to `in` (Easycomm line, labosat-v1 bytes), within max_us.
-  std::vector<std::uint8_t> exchange(const std::vector<std::uint8_t>& in, std::size_t want, std::int64_t max_us = 200'000) {
+  std::vector<std::uint8_t> exchange(const std::vector<std::uint8_t>& in, std::size_t want,
+                                     std::int64_t max_us = 200'000) {
     board->feed_input(in.data(), in.size());
     std::vector<std::uint8_t> out;
     const std::int64_t end = board->micros() + max_us;
@@ -188,7 +191,8 @@ struct Sm {
     native_session = false;
     // a query or VE: until its reply; a command (no reply): a few main-loop turns (0.5 ms)
     const bool reply = line.rfind("AZ EL", 0) == 0 || line.rfind("VE", 0) == 0;
-    const auto out = exchange(std::vector<std::uint8_t>(line.begin(), line.end()), 1, reply ? 100'000 : 500);
+    const auto out = exchange(std::vector<std::uint8_t>(line.begin(), line.end()), 1,
+                              reply ? 100'000 : 500);
     std::string s(out.begin(), out.end());
     // after a line the port is idle again; let a partial reply finish
     return s;
@@ -205,7 +209,8 @@ struct Sm {
     const std::size_t n = std::min<std::size_t>(kLinkPlanChunk, plan.size() - off);
     std::vector<std::uint8_t> p(4 + n);
     link_put_u32(p.data(), off);
-    std::copy(plan.begin() + off, plan.begin() + static_cast<std::ptrdiff_t>(off + n), p.begin() + 4);
+    std::copy(plan.begin() + off, plan.begin() + static_cast<std::ptrdiff_t>(off + n),
+              p.begin() + 4);
     return p;
   }
   // PLAN_BEGIN and every PLAN_DATA (no commit): true when the board holds every byte.
@@ -214,7 +219,8 @@ struct Sm {
     if (must(LinkType::kPlanBegin, begin_payload(plan), &body) != LinkStatus::kOk) return false;
     std::uint32_t off = link_get_u32(body.data());
     while (off < plan.size()) {
-      if (must(LinkType::kPlanData, data_payload(plan, off), &body) != LinkStatus::kOk) return false;
+      if (must(LinkType::kPlanData, data_payload(plan, off), &body) != LinkStatus::kOk)
+        return false;
       off = link_get_u32(body.data());
     }
     return true;
@@ -248,12 +254,15 @@ std::string labosat_session(Sm& m) {
   if (first.back() != 0x01) return "bad-start";
   const std::uint32_t now_s = static_cast<std::uint32_t>(m.board->rtc_now().utc_us / kS);
   std::vector<std::vector<std::uint8_t>> stages(4);
-  put_be32(now_s, &stages[0]);                       // 2: the clock
-  put_be32(now_s + 400, &stages[1]);                 // 3: the reference time
-  put_be32(1, &stages[2]);                           // 4: words, start el, culmination
+  put_be32(now_s, &stages[0]);        // 2: the clock
+  put_be32(now_s + 400, &stages[1]);  // 3: the reference time
+  put_be32(1, &stages[2]);            // 4: words, start el, culmination
   put_be32(0, &stages[2]);
   put_be32(kLabosatNoCulmination, &stages[2]);
-  for (char c : std::string("1\0\0\0" "0\0\0\0\0\0\0", 11)) stages[3].push_back(static_cast<std::uint8_t>(c));  // 5
+  for (char c : std::string("1\0\0\0"
+                            "0\0\0\0\0\0\0",
+                            11))
+    stages[3].push_back(static_cast<std::uint8_t>(c));  // 5
   std::uint8_t last = 0;
   for (const auto& s : stages) {
     const auto r = m.exchange(s, 1);
@@ -271,7 +280,7 @@ std::string labosat_session(Sm& m) {
 // ---- bringing a fresh tracker into each state ------------------------------------------------
 
 struct Prep {
-  bool stage_b = false;        // plan B transferred completely (not committed) first
+  bool stage_b = false;  // plan B transferred completely (not committed) first
   std::int32_t el_steps = 1000;
 };
 
@@ -293,8 +302,8 @@ Sm reach(TrackerState want, const Prep& s = {}) {
     case TrackerState::kNoPlan: {
       Sm m;
       if (s.stage_b) {
-    EXPECT_TRUE(m.transfer(plan_b()));
-  }
+        EXPECT_TRUE(m.transfer(plan_b()));
+      }
       return m;
     }
     case TrackerState::kArmed: return armed(s);
@@ -307,7 +316,8 @@ Sm reach(TrackerState want, const Prep& s = {}) {
     case TrackerState::kTracking: {
       Sm m = armed(s);
       EXPECT_TRUE(m.run_until([&] { return m.state() == TrackerState::kTracking; }, 60 * kS));
-      EXPECT_TRUE(m.run_until([&] { return m.board->rtc_now() >= kStartA + 10 * kS; }, 60 * kS));  // in the pass
+      EXPECT_TRUE(m.run_until([&] { return m.board->rtc_now() >= kStartA + 10 * kS; },
+                              60 * kS));  // in the pass
       return m;
     }
     case TrackerState::kDone: {
@@ -417,8 +427,8 @@ std::map<std::string, EventFn> events() {
   e["PLAN_DATA"] = [](TrackerState from) -> std::optional<Outcome> {
     // a transfer of plan B begun before (PLAN_BEGIN answered 0): its first chunk
     Prep s;
-    if (from == TrackerState::kHoming || from == TrackerState::kTracking || from == TrackerState::kParking ||
-        from == TrackerState::kSlewing) {
+    if (from == TrackerState::kHoming || from == TrackerState::kTracking ||
+        from == TrackerState::kParking || from == TrackerState::kSlewing) {
       // PLAN_BEGIN is refused while moving: the transfer was begun before the move
       Sm pre = [&] {
         Sm a = armed(s);
@@ -429,7 +439,8 @@ std::map<std::string, EventFn> events() {
       // bring `pre` into the state the same way reach() does from armed
       if (from == TrackerState::kHoming || from == TrackerState::kTracking) {
         EXPECT_TRUE(pre.run_until([&] { return pre.state() == from; }, 60 * kS));
-        if (from == TrackerState::kTracking) pre.run_until([&] { return pre.board->rtc_now() >= kStartA + 10 * kS; }, 60 * kS);
+        if (from == TrackerState::kTracking)
+          pre.run_until([&] { return pre.board->rtc_now() >= kStartA + 10 * kS; }, 60 * kS);
         else pre.run_for(1 * kS);
       } else if (from == TrackerState::kSlewing) {
         pre.say("AZ30 EL20\n");
@@ -480,7 +491,8 @@ std::map<std::string, EventFn> events() {
   e["alarm"] = [](TrackerState from) -> std::optional<Outcome> {
     if (from != TrackerState::kArmed) return std::nullopt;
     Sm m = reach(from);
-    EXPECT_TRUE(m.run_until([&] { return m.board->rtc_now() >= m.tracker->alarm_time(); }, 40 * kS));
+    EXPECT_TRUE(
+        m.run_until([&] { return m.board->rtc_now() >= m.tracker->alarm_time(); }, 40 * kS));
     m.run_for(10'000);
     return Outcome{m.state(), "-"};
   };
@@ -522,12 +534,14 @@ std::map<std::string, EventFn> events() {
   return e;
 }
 
-// ---- the table in docs/board.md ------------------------------------------------------------------
+// ---- the table in docs/board.md
+// ------------------------------------------------------------------
 
 struct Table {
-  std::vector<std::string> states;                            // the columns
-  std::vector<std::string> rows;                              // the events, in order
-  std::map<std::pair<std::string, std::string>, std::string> cell;  // (event, state) -> "next answer" | "n/a"
+  std::vector<std::string> states;  // the columns
+  std::vector<std::string> rows;    // the events, in order
+  std::map<std::pair<std::string, std::string>, std::string>
+      cell;  // (event, state) -> "next answer" | "n/a"
 };
 
 std::string trim(std::string s) {
@@ -576,7 +590,8 @@ Table read_doc_table() {
     name.erase(std::remove(name.begin(), name.end(), '*'), name.end());
     EXPECT_EQ(cells.size(), t.states.size() + 1) << "row " << name;
     t.rows.push_back(name);
-    for (std::size_t i = 0; i + 1 < cells.size() && i < t.states.size(); ++i) t.cell[{name, t.states[i]}] = cells[i + 1];
+    for (std::size_t i = 0; i + 1 < cells.size() && i < t.states.size(); ++i)
+      t.cell[{name, t.states[i]}] = cells[i + 1];
   }
   return t;
 }
@@ -594,7 +609,8 @@ TrackerState parse_state(const std::string& s, TrackerState same) {
 TEST(StateMachine, TheDocTableNamesEveryStateAndEveryEventOnce) {
   const Table t = read_doc_table();
   std::vector<std::string> want_states;
-  for (int v = 0; v <= 8; ++v) want_states.emplace_back(fw::to_string(static_cast<TrackerState>(v)));
+  for (int v = 0; v <= 8; ++v)
+    want_states.emplace_back(fw::to_string(static_cast<TrackerState>(v)));
   EXPECT_EQ(t.states, want_states);
   const auto ev = events();
   std::vector<std::string> names;
@@ -634,13 +650,15 @@ TEST(StateMachine, EveryStateAndEventAsTheDocTableSays) {
       std::string next, answer, extra;
       cs >> next >> answer >> extra;
       EXPECT_TRUE(extra.empty()) << "a cell is 'next answer'";
-      const std::string got_text = (got->next == from ? std::string("=") : state_name(got->next)) + " " + got->answer;
+      const std::string got_text = (got->next == from ? std::string("=") : state_name(got->next)) +
+                                   " " + got->answer;
       EXPECT_EQ(parse_state(next, from), got->next) << "observed: " << got_text;
       EXPECT_EQ(answer, got->answer) << "observed: " << got_text;
       ++checked;
     }
   }
-  std::printf("[ table ] %zu events x %zu states: %d pairs driven, %d n/a\n", t.rows.size(), t.states.size(), checked, na);
+  std::printf("[ table ] %zu events x %zu states: %d pairs driven, %d n/a\n", t.rows.size(),
+              t.states.size(), checked, na);
 }
 
 // ---- regressions -------------------------------------------------------------------------------
@@ -657,7 +675,7 @@ TEST(StateMachine, AbortThenParkDoesNotResumeThePass) {
   ASSERT_TRUE(m.run_until([&] { return m.state() != TrackerState::kParking; }, 60 * kS));
   EXPECT_EQ(m.state(), TrackerState::kAborted);
   EXPECT_EQ(m.tracker->position()[0], 0);  // parked
-  m.run_for(20 * kS);  // the pass is still on: nothing re-arms it
+  m.run_for(20 * kS);                      // the pass is still on: nothing re-arms it
   EXPECT_EQ(m.state(), TrackerState::kAborted);
   EXPECT_FALSE(m.board->drivers());
   // An Easycomm set point and its end do not re-arm it either.
@@ -672,8 +690,8 @@ TEST(StateMachine, AbortThenParkDoesNotResumeThePass) {
 
 // A park or a slew ends in the state it began in: only an armed plan is re-armed.
 TEST(StateMachine, AMoveEndsInTheStateItBeganIn) {
-  for (TrackerState from : {TrackerState::kNoPlan, TrackerState::kArmed, TrackerState::kDone, TrackerState::kError,
-                            TrackerState::kAborted}) {
+  for (TrackerState from : {TrackerState::kNoPlan, TrackerState::kArmed, TrackerState::kDone,
+                            TrackerState::kError, TrackerState::kAborted}) {
     SCOPED_TRACE(state_name(from));
     Sm m = reach(from);
     ASSERT_EQ(m.state(), from);
@@ -751,7 +769,8 @@ TEST(StateMachine, APowerCutWhileWritingTheAbortMarkKeepsTheStoredPlan) {
   const std::size_t slot = after.size() / 2;
   const int active = m.tracker->store().active();
   for (std::size_t i : changed) {
-    EXPECT_EQ(static_cast<int>(i / slot), 1 - active) << "byte " << i << " is in the active plan's slot";
+    EXPECT_EQ(static_cast<int>(i / slot), 1 - active)
+        << "byte " << i << " is in the active plan's slot";
     EXPECT_LT(i % slot, 64u) << "outside the other slot's header page";
   }
   // Cut at every byte of the mark's write: the stored plan boots, aborted or (mark lost) armed.
@@ -763,7 +782,8 @@ TEST(StateMachine, APowerCutWhileWritingTheAbortMarkKeepsTheStoredPlan) {
     o.rtc = m.board->rtc_now();
     Sm r(o);
     EXPECT_EQ(r.tracker->plan_kind(), PlanKind::kNative) << keep;
-    EXPECT_EQ(r.state(), keep == changed.size() ? TrackerState::kAborted : TrackerState::kArmed) << keep;
+    EXPECT_EQ(r.state(), keep == changed.size() ? TrackerState::kAborted : TrackerState::kArmed)
+        << keep;
   }
 }
 
@@ -776,13 +796,16 @@ TEST(StateMachine, StartWhileParkingSaysParking) {
   ASSERT_EQ(m.must(LinkType::kStart, {}, &body), LinkStatus::kBusy);
   ASSERT_EQ(body.size(), 1u);
   EXPECT_EQ(body[0], static_cast<std::uint8_t>(TrackerState::kParking));
-  const std::string text = host::refusal_text(LinkType::kStart, host::BoardResponse{LinkStatus::kBusy, body, 0});
+  const std::string text = host::refusal_text(LinkType::kStart,
+                                              host::BoardResponse{LinkStatus::kBusy, body, 0});
   EXPECT_EQ(text, "busy: the board is parking (ABORT stops it)");
   EXPECT_EQ(text.find("pass"), std::string::npos) << text;
   // PLAN_DATA's busy answer keeps its offset first.
-  EXPECT_EQ(link_busy_state(LinkType::kPlanData, std::vector<std::uint8_t>{0, 0, 0, 0, 3}.data(), 5), 3);
+  EXPECT_EQ(
+      link_busy_state(LinkType::kPlanData, std::vector<std::uint8_t>{0, 0, 0, 0, 3}.data(), 5), 3);
   EXPECT_EQ(link_busy_state(LinkType::kStart, nullptr, 0), -1);  // a board of an older firmware
-  EXPECT_EQ(host::refusal_text(LinkType::kStart, host::BoardResponse{LinkStatus::kBusy, {}, 0}), "busy");
+  EXPECT_EQ(host::refusal_text(LinkType::kStart, host::BoardResponse{LinkStatus::kBusy, {}, 0}),
+            "busy");
 }
 
 // The same through the CLI: `lazo board start` while lazo-board parks prints what it does.
@@ -807,7 +830,9 @@ TEST(StateMachine, LazoBoardStartWhileParkingSaysParking) {
   ASSERT_EQ(park.rc, 0) << park.err;  // 90 deg at 5 deg/s: 18 s, 3.6 s at --speed 5
   const auto start = test::run_lazo("board start" + link);
   EXPECT_NE(start.rc, 0);
-  EXPECT_NE(start.err.find("board refused START: busy: the board is parking (ABORT stops it)"), std::string::npos) << start.err;
+  EXPECT_NE(start.err.find("board refused START: busy: the board is parking (ABORT stops it)"),
+            std::string::npos)
+      << start.err;
   EXPECT_EQ(start.err.find("executing a pass"), std::string::npos) << start.err;
 }
 

@@ -37,7 +37,8 @@ inline std::vector<std::uint8_t> board_plan(Instant start, std::size_t n, double
   std::vector<Keyframe> kf(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double k = static_cast<double>(i);
-    kf[i] = Keyframe{static_cast<std::int64_t>(i) * 1'000'000, {salt + 3.0 * k, 10.0 + k}, {3.0f, 1.0f}};
+    kf[i] = Keyframe{
+        static_cast<std::int64_t>(i) * 1'000'000, {salt + 3.0 * k, 10.0 + k}, {3.0f, 1.0f}};
   }
   PlanView v{};
   v.header.start = start;
@@ -55,15 +56,18 @@ inline std::vector<std::uint8_t> board_plan(Instant start, std::size_t n, double
 
 // The three plans of the board targets: O is stored at boot, A and B are what the host sends.
 inline const std::vector<std::uint8_t>& plan_o() {
-  static const std::vector<std::uint8_t> p = board_plan(kBoardBoot + 120 * kMicrosPerSecond, 12, 7.0);
+  static const std::vector<std::uint8_t> p = board_plan(kBoardBoot + 120 * kMicrosPerSecond, 12,
+                                                        7.0);
   return p;
 }
 inline const std::vector<std::uint8_t>& plan_a() {
-  static const std::vector<std::uint8_t> p = board_plan(kBoardBoot + 90 * kMicrosPerSecond, 30, 0.0);
+  static const std::vector<std::uint8_t> p = board_plan(kBoardBoot + 90 * kMicrosPerSecond, 30,
+                                                        0.0);
   return p;
 }
 inline const std::vector<std::uint8_t>& plan_b() {
-  static const std::vector<std::uint8_t> p = board_plan(kBoardBoot + 3600 * kMicrosPerSecond, 8, -20.0);
+  static const std::vector<std::uint8_t> p = board_plan(kBoardBoot + 3600 * kMicrosPerSecond, 8,
+                                                        -20.0);
   return p;
 }
 
@@ -71,7 +75,8 @@ inline const std::vector<std::uint8_t>& plan_b() {
 inline std::vector<std::uint8_t> eeprom_with_plan_o(std::uint32_t page) {
   std::vector<std::uint8_t> mem(kBoardEeprom, 0xFF);
   const std::vector<std::uint8_t>& p = plan_o();
-  fw::SlotHeader h{1, static_cast<std::uint32_t>(p.size()), crc32(p.data(), p.size()), PlanKind::kNative};
+  fw::SlotHeader h{1, static_cast<std::uint32_t>(p.size()), crc32(p.data(), p.size()),
+                   PlanKind::kNative};
   fw::encode_slot_header(h, mem.data());
   std::copy(p.begin(), p.end(), mem.begin() + page);
   return mem;
@@ -115,7 +120,8 @@ struct BoardRig {
     for (std::uint8_t b : o) {
       if (rx.push(b) != LinkReceiver::Result::kFrame) continue;
       const LinkFrame& f = rx.frame();
-      const bool commit = f.type == (static_cast<std::uint8_t>(LinkType::kPlanCommit) | kLinkResponseBit);
+      const bool commit = f.type ==
+                          (static_cast<std::uint8_t>(LinkType::kPlanCommit) | kLinkResponseBit);
       if (commit && f.size >= 9 && f.payload[0] == static_cast<std::uint8_t>(LinkStatus::kOk)) {
         known.insert(link_get_u32(f.payload + 1));
         last_commit = link_get_u32(f.payload + 1);
@@ -125,8 +131,8 @@ struct BoardRig {
 
   [[nodiscard]] bool moving() const {
     const fw::TrackerState s = tracker->state();
-    return s == fw::TrackerState::kHoming || s == fw::TrackerState::kTracking || s == fw::TrackerState::kParking ||
-           s == fw::TrackerState::kSlewing;
+    return s == fw::TrackerState::kHoming || s == fw::TrackerState::kTracking ||
+           s == fw::TrackerState::kParking || s == fw::TrackerState::kSlewing;
   }
 
   void check_board() {
@@ -155,7 +161,8 @@ struct BoardRig {
     const LinkBoardStatus a = tracker->status(), b = t2.status();
     if (a.plan_kind != 0 && tracker->last_error() != fw::TrackerError::kBadStoredPlan) {
       FUZZ_CHECK(a.plan_id == b.plan_id && a.plan_kind == b.plan_kind);
-      FUZZ_CHECK(a.pass_start_utc_us == b.pass_start_utc_us && a.pass_end_utc_us == b.pass_end_utc_us);
+      FUZZ_CHECK(a.pass_start_utc_us == b.pass_start_utc_us &&
+                 a.pass_end_utc_us == b.pass_end_utc_us);
     }
   }
 

@@ -63,17 +63,21 @@ inline bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) =
 
 // Every field of two element sets, bit for bit; the name and the designator only on request
 // (TLE lines 1-2 carry no name; OMM writers rewrite "98067A" as "1998-067A").
-inline bool same_elements(const ElementSet& a, const ElementSet& b, bool name = false, bool designator = true) {
+inline bool same_elements(const ElementSet& a, const ElementSet& b, bool name = false,
+                          bool designator = true) {
   return a.norad_id == b.norad_id && (!name || std::strcmp(a.name, b.name) == 0) &&
          (!designator || std::strcmp(a.intl_designator, b.intl_designator) == 0) &&
          a.classification == b.classification && a.epoch == b.epoch &&
-         same_bits(a.mean_motion_rev_day, b.mean_motion_rev_day) && same_bits(a.eccentricity, b.eccentricity) &&
+         same_bits(a.mean_motion_rev_day, b.mean_motion_rev_day) &&
+         same_bits(a.eccentricity, b.eccentricity) &&
          same_bits(a.inclination_deg, b.inclination_deg) && same_bits(a.raan_deg, b.raan_deg) &&
-         same_bits(a.arg_perigee_deg, b.arg_perigee_deg) && same_bits(a.mean_anomaly_deg, b.mean_anomaly_deg) &&
+         same_bits(a.arg_perigee_deg, b.arg_perigee_deg) &&
+         same_bits(a.mean_anomaly_deg, b.mean_anomaly_deg) &&
          same_bits(a.mean_motion_dot_rev_day2, b.mean_motion_dot_rev_day2) &&
          same_bits(a.mean_motion_ddot_rev_day3, b.mean_motion_ddot_rev_day3) &&
-         same_bits(a.bstar_per_earth_radii, b.bstar_per_earth_radii) && a.ephemeris_type == b.ephemeris_type &&
-         a.element_set_no == b.element_set_no && a.rev_at_epoch == b.rev_at_epoch;
+         same_bits(a.bstar_per_earth_radii, b.bstar_per_earth_radii) &&
+         a.ephemeris_type == b.ephemeris_type && a.element_set_no == b.element_set_no &&
+         a.rev_at_epoch == b.rev_at_epoch;
 }
 
 }  // namespace lazo::fuzz

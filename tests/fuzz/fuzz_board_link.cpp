@@ -49,8 +49,8 @@ struct Host {
     const std::size_t n = std::min(kLinkPlanChunk, plan->size() - off);
     std::vector<std::uint8_t> p(4 + n);
     link_put_u32(p.data(), static_cast<std::uint32_t>(off));
-    std::copy(plan->begin() + static_cast<std::ptrdiff_t>(off), plan->begin() + static_cast<std::ptrdiff_t>(off + n),
-              p.begin() + 4);
+    std::copy(plan->begin() + static_cast<std::ptrdiff_t>(off),
+              plan->begin() + static_cast<std::ptrdiff_t>(off + n), p.begin() + 4);
     request(out, LinkType::kPlanData, p);
   }
 };
@@ -85,7 +85,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         case 13: host.request(in, LinkType::kPark, {}); break;
         case 14: {
           std::vector<std::uint8_t> p(8);
-          link_put_i64(p.data(), (fuzz::kBoardBoot + static_cast<std::int64_t>(a / 16) * 3600 * kMicrosPerSecond).utc_us);
+          link_put_i64(p.data(), (fuzz::kBoardBoot +
+                                  static_cast<std::int64_t>(a / 16) * 3600 * kMicrosPerSecond)
+                                     .utc_us);
           host.request(in, LinkType::kTimeSet, p);
           break;
         }

@@ -69,7 +69,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (int a = 0; a < 2; ++a) {
         const AxisConfig& ax = rig.tracker->mount().axis[a];
         const double deg = static_cast<double>(rig.tracker->position()[a]) * ax.deg_per_microstep();
-        FUZZ_CHECK(deg >= ax.min_deg - ax.deg_per_microstep() && deg <= ax.max_deg + ax.deg_per_microstep());
+        FUZZ_CHECK(deg >= ax.min_deg - ax.deg_per_microstep() &&
+                   deg <= ax.max_deg + ax.deg_per_microstep());
       }
     }
   }

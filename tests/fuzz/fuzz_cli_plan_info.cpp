@@ -16,7 +16,8 @@ namespace {
 void repair_labosat(std::vector<std::uint8_t>& d) {
   if (d.size() < lazo::cli::kLabosatFileHeaderBytes + lazo::cli::kLabosatFileTrailerBytes) return;
   std::memcpy(d.data(), lazo::cli::kLabosatFileMagic, 8);
-  const std::size_t words = (d.size() - lazo::cli::kLabosatFileHeaderBytes - lazo::cli::kLabosatFileTrailerBytes) / 4;
+  const std::size_t words =
+      (d.size() - lazo::cli::kLabosatFileHeaderBytes - lazo::cli::kLabosatFileTrailerBytes) / 4;
   d.resize(lazo::cli::kLabosatFileHeaderBytes + 4 * words + lazo::cli::kLabosatFileTrailerBytes);
   lazo::put_u32_be(static_cast<std::uint32_t>(words), d.data() + 12);
   const std::size_t body = d.size() - lazo::cli::kLabosatFileTrailerBytes;
@@ -42,8 +43,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   args.format = (data[0] & 2u) != 0 ? "json" : "table";
   lazo::fuzz::accepts([&] {
     // run_info's dispatch, on bytes instead of a file
-    if (d.size() >= 8 && std::memcmp(d.data(), lazo::kPlanMagic, 8) == 0) lazo::cli::info_native(d, args);
-    else if (d.size() >= 8 && std::memcmp(d.data(), lazo::cli::kLabosatFileMagic, 8) == 0) lazo::cli::info_labosat(d, args);
+    if (d.size() >= 8 && std::memcmp(d.data(), lazo::kPlanMagic, 8) == 0)
+      lazo::cli::info_native(d, args);
+    else if (d.size() >= 8 && std::memcmp(d.data(), lazo::cli::kLabosatFileMagic, 8) == 0)
+      lazo::cli::info_labosat(d, args);
   });
   return 0;
 }

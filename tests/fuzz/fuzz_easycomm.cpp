@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "fuzz.hpp"
-#include "lazo/link/easycomm.hpp"
 #include "lazo/base/text.hpp"
+#include "lazo/link/easycomm.hpp"
 
 using namespace lazo;
 using easycomm::Request;
@@ -26,11 +26,12 @@ namespace {
 
 bool same(const Request& a, const Request& b) {
   return a.set_az == b.set_az && a.set_el == b.set_el && fuzz::same_bits(a.az_deg, b.az_deg) &&
-         fuzz::same_bits(a.el_deg, b.el_deg) && a.query_az == b.query_az && a.query_el == b.query_el &&
-         a.stop_az == b.stop_az && a.stop_el == b.stop_el && a.park == b.park &&
-         a.move_up == b.move_up && a.move_down == b.move_down &&
-         a.move_left == b.move_left && a.move_right == b.move_right && a.reset == b.reset && a.version == b.version &&
-         a.ignored_tokens == b.ignored_tokens && a.bad_values == b.bad_values && a.too_long == b.too_long;
+         fuzz::same_bits(a.el_deg, b.el_deg) && a.query_az == b.query_az &&
+         a.query_el == b.query_el && a.stop_az == b.stop_az && a.stop_el == b.stop_el &&
+         a.park == b.park && a.move_up == b.move_up && a.move_down == b.move_down &&
+         a.move_left == b.move_left && a.move_right == b.move_right && a.reset == b.reset &&
+         a.version == b.version && a.ignored_tokens == b.ignored_tokens &&
+         a.bad_values == b.bad_values && a.too_long == b.too_long;
 }
 
 std::vector<Request> feed_in_pieces(const char* s, std::size_t n, std::size_t piece) {
@@ -127,7 +128,8 @@ void check_reply(const Request& r, easycomm::Position p) {
   if (r.query_el) {
     FUZZ_CHECK(out[at] == 'E' && out[at + 1] == 'L');
     std::size_t e = 0;
-    FUZZ_CHECK(std::fabs(number_at(out, n, at + 2, &e) - p.el_deg) <= 0.05 + 1e-9 * std::fabs(p.el_deg));
+    FUZZ_CHECK(std::fabs(number_at(out, n, at + 2, &e) - p.el_deg) <=
+               0.05 + 1e-9 * std::fabs(p.el_deg));
   }
 }
 
@@ -157,7 +159,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::vector<Request> bytes = feed_in_pieces(s, n, 1);
   const std::vector<Request> sevens = feed_in_pieces(s, n, 7);
   const std::vector<Request> model = line_model(s, n);
-  FUZZ_CHECK(whole.size() == bytes.size() && whole.size() == sevens.size() && whole.size() == model.size());
+  FUZZ_CHECK(whole.size() == bytes.size() && whole.size() == sevens.size() &&
+             whole.size() == model.size());
   for (std::size_t i = 0; i < whole.size(); ++i) {
     FUZZ_CHECK(same(whole[i], bytes[i]) && same(whole[i], sevens[i]) && same(whole[i], model[i]));
     const Request& r = whole[i];

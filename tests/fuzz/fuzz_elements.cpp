@@ -20,7 +20,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!fuzz::accepts([&] { sets = read_elements_text(text, "fuzz.txt", opt); })) return 0;
   FUZZ_CHECK(!sets.empty());  // "a file with no element set" is an InputError
   FUZZ_CHECK(detect_element_format(text).has_value());
-  for (ElementFormat f : {ElementFormat::kTle, ElementFormat::kOmmCsv, ElementFormat::kOmmJson, ElementFormat::kOmmXml}) {
+  for (ElementFormat f : {ElementFormat::kTle, ElementFormat::kOmmCsv, ElementFormat::kOmmJson,
+                          ElementFormat::kOmmXml}) {
     std::string out;
     // TLE refuses sets it cannot hold (catalog number past Alpha-5, wide values): InputError
     if (!fuzz::accepts([&] { out = write_elements(sets, f); })) {

@@ -13,13 +13,14 @@ using namespace lazo::host;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   EopTable t;
-  if (!fuzz::accepts([&] { t = EopTable::parse(fuzz::as_text(data, size), "fuzz.finals"); })) return 0;
+  if (!fuzz::accepts([&] { t = EopTable::parse(fuzz::as_text(data, size), "fuzz.finals"); }))
+    return 0;
   const auto& rows = t.rows();
   FUZZ_CHECK(rows.size() >= 2);
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const EopRow& r = rows[i];
-    FUZZ_CHECK(std::isfinite(r.mjd_utc) && std::isfinite(r.xp_arcsec) && std::isfinite(r.yp_arcsec) &&
-               std::isfinite(r.ut1_minus_utc_s));
+    FUZZ_CHECK(std::isfinite(r.mjd_utc) && std::isfinite(r.xp_arcsec) &&
+               std::isfinite(r.yp_arcsec) && std::isfinite(r.ut1_minus_utc_s));
     FUZZ_CHECK(r.mjd_utc == std::floor(r.mjd_utc));
     if (i > 0) FUZZ_CHECK(rows[i - 1].mjd_utc < r.mjd_utc);
   }
@@ -34,7 +35,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // UT1-UTC goes through UT1-TAI = fl(UT1-UTC - (TAI-UTC)) and back with + (TAI-UTC): two
     // roundings, each at most 2^-53 of a number below |UT1-UTC| + TAI-UTC <= 1 + TAI-UTC.
     const double tai = tai_minus_utc_s(at);
-    FUZZ_CHECK(std::fabs(s.ut1_minus_utc_s - rows[i].ut1_minus_utc_s) <= 4 * 0x1p-53 * (1.0 + std::fabs(tai)));
+    FUZZ_CHECK(std::fabs(s.ut1_minus_utc_s - rows[i].ut1_minus_utc_s) <=
+               4 * 0x1p-53 * (1.0 + std::fabs(tai)));
   }
   // A second outside the table (mjd_utc is a double of days: at MJD 2973483 its ulp is 40 us).
   for (const Instant out : {instant_from_mjd_utc(rows.front().mjd_utc) - kMicrosPerSecond,

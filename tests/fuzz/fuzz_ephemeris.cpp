@@ -26,8 +26,8 @@ using namespace lazo::host;
 namespace {
 
 bool finite(const StateVector& s) {
-  return std::isfinite(s.r_km.x) && std::isfinite(s.r_km.y) && std::isfinite(s.r_km.z) && std::isfinite(s.v_km_s.x) &&
-         std::isfinite(s.v_km_s.y) && std::isfinite(s.v_km_s.z);
+  return std::isfinite(s.r_km.x) && std::isfinite(s.r_km.y) && std::isfinite(s.r_km.z) &&
+         std::isfinite(s.v_km_s.x) && std::isfinite(s.v_km_s.y) && std::isfinite(s.v_km_s.z);
 }
 bool same(const StateVector& a, const StateVector& b) {
   return fuzz::same_bits(a.r_km.x, b.r_km.x) && fuzz::same_bits(a.r_km.y, b.r_km.y) &&
@@ -76,7 +76,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       FUZZ_CHECK(finite(s.state[i]));
       if (i > 0) FUZZ_CHECK(s.t[i - 1] < s.t[i]);
       FUZZ_CHECK(s.line[i] >= 1 && (xml ? previous_line <= s.line[i] : previous_line < s.line[i]));
-      if (xml) FUZZ_CHECK(s.line[i] <= lines.size() && lines[s.line[i] - 1].find("<stateVector") != std::string_view::npos);
+      if (xml)
+        FUZZ_CHECK(s.line[i] <= lines.size() &&
+                   lines[s.line[i] - 1].find("<stateVector") != std::string_view::npos);
       previous_line = s.line[i];
     }
     if (k > 0) FUZZ_CHECK(e.segments[k - 1].t.back() <= s.t.front());
@@ -86,7 +88,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (sel == 0) {
     ip = std::make_unique<EphemerisInterpolator>(e);
   } else {
-    const InterpolationMethod m = (sel & 1u) != 0 ? InterpolationMethod::kHermite : InterpolationMethod::kLagrange;
+    const InterpolationMethod m = (sel & 1u) != 0 ? InterpolationMethod::kHermite
+                                                  : InterpolationMethod::kLagrange;
     ip = std::make_unique<EphemerisInterpolator>(e, m, 2 + static_cast<int>(sel % 15u));  // 2..16
   }
   std::size_t probes = 0;
@@ -107,8 +110,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const Instant mid = s.t[i] + (s.t[i + 1] - s.t[i]) / 2;
         FUZZ_CHECK(ip->state(mid, &v));
         if (!finite(v)) {
-          std::fprintf(stderr, "lazo fuzz: interpolation at %lld (segment %zu, after state %zu) is not finite\n",
-                       static_cast<long long>(mid.utc_us), k, i);
+          std::fprintf(
+              stderr,
+              "lazo fuzz: interpolation at %lld (segment %zu, after state %zu) is not finite\n",
+              static_cast<long long>(mid.utc_us), k, i);
           FUZZ_CHECK(finite(v));
         }
       }
@@ -123,7 +128,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Ephemeris back;
   const std::string kvn = format_oem_kvn(w);
   const bool back_ok = fuzz::accepts([&] { back = parse_oem_kvn(kvn, "written"); });
-  if (!back_ok) std::fprintf(stderr, "lazo fuzz: lazo's KVN of an accepted ephemeris is refused:\n%s\n", kvn.c_str());
+  if (!back_ok)
+    std::fprintf(stderr, "lazo fuzz: lazo's KVN of an accepted ephemeris is refused:\n%s\n",
+                 kvn.c_str());
   FUZZ_CHECK(back_ok);
   FUZZ_CHECK(back.segments.size() == e.segments.size());
   for (std::size_t k = 0; k < e.segments.size(); ++k) {
@@ -132,7 +139,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     FUZZ_CHECK(a.frame == b.frame);
     for (std::size_t i = 0; i < a.t.size(); ++i) {
       const StateVector &x = a.state[i], &y = b.state[i];
-      FUZZ_CHECK(near(x.r_km.x, y.r_km.x, 5e-7) && near(x.r_km.y, y.r_km.y, 5e-7) && near(x.r_km.z, y.r_km.z, 5e-7));
+      FUZZ_CHECK(near(x.r_km.x, y.r_km.x, 5e-7) && near(x.r_km.y, y.r_km.y, 5e-7) &&
+                 near(x.r_km.z, y.r_km.z, 5e-7));
       FUZZ_CHECK(near(x.v_km_s.x, y.v_km_s.x, 5e-10) && near(x.v_km_s.y, y.v_km_s.y, 5e-10) &&
                  near(x.v_km_s.z, y.v_km_s.z, 5e-10));
     }

@@ -38,7 +38,8 @@ namespace {
 
 std::vector<std::uint8_t> make_plan_bytes() {
   std::vector<std::uint8_t> p(3000);
-  for (std::size_t i = 0; i < p.size(); ++i) p[i] = static_cast<std::uint8_t>((i * 131u) ^ (i >> 3));
+  for (std::size_t i = 0; i < p.size(); ++i)
+    p[i] = static_cast<std::uint8_t>((i * 131u) ^ (i >> 3));
   return p;
 }
 const std::vector<std::uint8_t> kPlan = make_plan_bytes();
@@ -67,7 +68,8 @@ class ScriptTransport : public Transport {
         FUZZ_CHECK(f.size > 4);
         const std::uint32_t off = link_get_u32(f.payload);
         const std::size_t n_data = f.size - 4;
-        FUZZ_CHECK(off + n_data <= kPlan.size() && std::memcmp(f.payload + 4, kPlan.data() + off, n_data) == 0);
+        FUZZ_CHECK(off + n_data <= kPlan.size() &&
+                   std::memcmp(f.payload + 4, kPlan.data() + off, n_data) == 0);
       }
       last_ = f;
       last_wire_ = cur_;
@@ -93,11 +95,13 @@ class ScriptTransport : public Transport {
     if (!r_.take(&b)) throw RuntimeError("fuzz: connection closed");
     return b;
   }
-  void respond(LinkStatus st, const std::vector<std::uint8_t>& body, std::uint8_t type_xor = 0, std::uint8_t seq_add = 0) {
+  void respond(LinkStatus st, const std::vector<std::uint8_t>& body, std::uint8_t type_xor = 0,
+               std::uint8_t seq_add = 0) {
     std::vector<std::uint8_t> p(1, static_cast<std::uint8_t>(st));
     p.insert(p.end(), body.begin(), body.end());
     if (p.size() > kLinkMaxPayload) p.resize(kLinkMaxPayload);
-    fuzz::append_frame(pending_, static_cast<std::uint8_t>((last_.type | kLinkResponseBit) ^ type_xor),
+    fuzz::append_frame(pending_,
+                       static_cast<std::uint8_t>((last_.type | kLinkResponseBit) ^ type_xor),
                        static_cast<std::uint8_t>(last_.seq + seq_add), p.data(), p.size());
   }
   std::vector<std::uint8_t> body_from_input(std::size_t n) {
@@ -116,12 +120,11 @@ class ScriptTransport : public Transport {
         link_encode_hello(h, b.data());
         break;
       }
-      case LinkType::kPlanBegin:
-        b = body_from_input(4);
-        break;
+      case LinkType::kPlanBegin: b = body_from_input(4); break;
       case LinkType::kPlanData:
         b.resize(4);
-        link_put_u32(b.data(), link_get_u32(last_.payload) + static_cast<std::uint32_t>(last_.size - 4));
+        link_put_u32(b.data(),
+                     link_get_u32(last_.payload) + static_cast<std::uint32_t>(last_.size - 4));
         break;
       case LinkType::kPlanCommit:
         b.resize(8);
@@ -135,9 +138,7 @@ class ScriptTransport : public Transport {
         b[8] = 1;
         break;
       }
-      case LinkType::kStatus:
-        b = body_from_input(kLinkStatusBytes);
-        break;
+      case LinkType::kStatus: b = body_from_input(kLinkStatusBytes); break;
       default: break;
     }
     return b;
@@ -152,8 +153,14 @@ class ScriptTransport : public Transport {
         break;
       }
       case 1: respond(LinkStatus::kOk, expected_body()); break;
-      case 2: fuzz::append_frame(pending_, static_cast<std::uint8_t>(LinkType::kNak), last_.seq, nullptr, 0); break;
-      case 3: respond(LinkStatus::kOk, body_from_input(c >> 3), (c & 8u) != 0 ? 0x40 : 0, (c & 8u) != 0 ? 0 : 1); break;
+      case 2:
+        fuzz::append_frame(pending_, static_cast<std::uint8_t>(LinkType::kNak), last_.seq, nullptr,
+                           0);
+        break;
+      case 3:
+        respond(LinkStatus::kOk, body_from_input(c >> 3), (c & 8u) != 0 ? 0x40 : 0,
+                (c & 8u) != 0 ? 0 : 1);
+        break;
       case 4: {
         const std::vector<std::uint8_t> raw = body_from_input(c >> 3);
         pending_.insert(pending_.end(), raw.begin(), raw.end());
@@ -204,10 +211,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       case 2: (void)s.sync_clock(4); break;
       case 3: {
         std::size_t last = 0;
-        const UploadResult u = s.upload(kPlan, PlanKind::kNative, [&](std::size_t done, std::size_t total) {
-          FUZZ_CHECK(total == kPlan.size() && done <= total);
-          last = done;
-        });
+        const UploadResult u = s.upload(kPlan, PlanKind::kNative,
+                                        [&](std::size_t done, std::size_t total) {
+                                          FUZZ_CHECK(total == kPlan.size() && done <= total);
+                                          last = done;
+                                        });
         FUZZ_CHECK(u.plan_id == crc32(kPlan.data(), kPlan.size()));
         FUZZ_CHECK(last <= kPlan.size());
         break;

@@ -41,7 +41,8 @@ void payloads(const std::uint8_t* d, std::size_t n) {
   const auto t5 = labosat_text_payload(*h, buf, sizeof buf);
   if (t5) {
     const auto p5 = labosat_parse_text(buf, *t5, base);
-    FUZZ_CHECK(p5 && p5->az_direction == h->az_direction && p5->start_az_steps == h->start_az_steps);
+    FUZZ_CHECK(p5 && p5->az_direction == h->az_direction &&
+               p5->start_az_steps == h->start_az_steps);
   }
   const std::uint8_t* w = d + 4 + kLabosatParamsBytes + kLabosatTextBytes;
   const std::size_t nw = (n - 4 - kLabosatParamsBytes - kLabosatTextBytes) / 4;
@@ -91,7 +92,8 @@ void track(const std::uint8_t* d, std::size_t n) {
   }
   LabosatSettings st;
   std::vector<std::uint32_t> words(count + 1);
-  const auto h = labosat_encode(LabosatTrack{t.data(), az.data(), el.data(), count}, st, words.data(), words.size());
+  const auto h = labosat_encode(LabosatTrack{t.data(), az.data(), el.data(), count}, st,
+                                words.data(), words.size());
   if (!h) {
     fuzz::check_describe(h.error());
     return;
@@ -103,7 +105,8 @@ void track(const std::uint8_t* d, std::size_t n) {
   if (unwrapped == -180.0) unwrapped = 180.0;
   for (std::size_t k = 0; k < count; ++k) {
     if (k > 0) unwrapped += wrap180(az[k] - az[k - 1]);
-    rp.advance(static_cast<std::uint32_t>(t[k] - 1000 * static_cast<std::int64_t>(h->reference_time_s)));
+    rp.advance(
+        static_cast<std::uint32_t>(t[k] - 1000 * static_cast<std::int64_t>(h->reference_time_s)));
     const LabosatAngles p = labosat_angles(rp.position(), st);
     FUZZ_CHECK(std::fabs(p.az_deg - unwrapped) <= st.az_deg_per_step * 0.5 + 1e-9);
     FUZZ_CHECK(std::fabs(p.el_deg - el[k]) <= st.el_deg_per_step * 0.5 + 1e-9);

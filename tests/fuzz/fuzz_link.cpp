@@ -51,7 +51,8 @@ void check_receiver(const std::vector<std::uint8_t>& s) {
       FUZZ_CHECK(f.size <= kLinkMaxPayload);
       std::uint8_t wire[kLinkMaxEncoded];
       const std::size_t m = link_build_frame(f.type, f.seq, f.payload, f.size, wire);
-      FUZZ_CHECK(m == seg.size() + 1 && std::memcmp(wire, seg.data(), seg.size()) == 0 && wire[m - 1] == 0);
+      FUZZ_CHECK(m == seg.size() + 1 && std::memcmp(wire, seg.data(), seg.size()) == 0 &&
+                 wire[m - 1] == 0);
       std::uint8_t raw[kLinkMaxRaw];
       const std::size_t k = cobs_decode(seg.data(), seg.size(), raw, sizeof raw);
       FUZZ_CHECK(k == f.size + 6);
@@ -87,15 +88,17 @@ void check_server(const std::vector<std::uint8_t>& s, const std::vector<std::siz
     if (ev == LinkServer::Event::kRequest) {
       FUZZ_CHECK(!was_pending);
       const LinkFrame& f = srv.request();
-      FUZZ_CHECK((f.type & kLinkResponseBit) == 0 && f.type != static_cast<std::uint8_t>(LinkType::kNak));
-      FUZZ_CHECK(!have_answer || f.type == static_cast<std::uint8_t>(LinkType::kHello) || f.type != last_type ||
-                 f.seq != last_seq);
+      FUZZ_CHECK((f.type & kLinkResponseBit) == 0 &&
+                 f.type != static_cast<std::uint8_t>(LinkType::kNak));
+      FUZZ_CHECK(!have_answer || f.type == static_cast<std::uint8_t>(LinkType::kHello) ||
+                 f.type != last_type || f.seq != last_seq);
     }
     if (srv.duplicates() != dups) {
       FUZZ_CHECK(have_answer && srv.request().type == last_type);
       // The cached response is what went out last time, byte for byte, at the end of the queue.
       FUZZ_CHECK(srv.tx_size() >= last_resp.size() &&
-                 std::memcmp(srv.tx_data() + srv.tx_size() - last_resp.size(), last_resp.data(), last_resp.size()) == 0);
+                 std::memcmp(srv.tx_data() + srv.tx_size() - last_resp.size(), last_resp.data(),
+                             last_resp.size()) == 0);
     }
     if (srv.pending() && (held == 0 || --held == 0)) {
       const LinkFrame& f = srv.request();
@@ -106,10 +109,11 @@ void check_server(const std::vector<std::uint8_t>& s, const std::vector<std::siz
       last_type = f.type;
       last_seq = f.seq;
       have_answer = true;
-      if (srv.tx_size() > before) last_resp.assign(srv.tx_data() + before, srv.tx_data() + srv.tx_size());
+      if (srv.tx_size() > before)
+        last_resp.assign(srv.tx_data() + before, srv.tx_data() + srv.tx_size());
       const std::vector<LinkFrame> r = frames_of(last_resp.data(), last_resp.size());
-      FUZZ_CHECK(r.size() == 1 && r[0].type == (f.type | kLinkResponseBit) && r[0].seq == f.seq && r[0].size >= 1 &&
-                 r[0].payload[0] == static_cast<std::uint8_t>(st));
+      FUZZ_CHECK(r.size() == 1 && r[0].type == (f.type | kLinkResponseBit) && r[0].seq == f.seq &&
+                 r[0].size >= 1 && r[0].payload[0] == static_cast<std::uint8_t>(st));
       const std::size_t body = f.size < kLinkMaxPayload - 1 ? f.size : kLinkMaxPayload - 1;
       FUZZ_CHECK(r[0].size == 1 + body && std::memcmp(r[0].payload + 1, f.payload, body) == 0);
     }
@@ -153,7 +157,8 @@ void check_client(const std::vector<std::uint8_t>& s, const std::vector<std::siz
     c.consume_tx();
   };
   auto start = [&](std::size_t i) {
-    static const LinkType kTypes[] = {LinkType::kHello, LinkType::kStatus, LinkType::kPlanData, LinkType::kTimeGet};
+    static const LinkType kTypes[] = {LinkType::kHello, LinkType::kStatus, LinkType::kPlanData,
+                                      LinkType::kTimeGet};
     type = static_cast<std::uint8_t>(kTypes[i % 4]);
     std::uint8_t p[8] = {};
     FUZZ_CHECK(c.send(static_cast<LinkType>(type), p, i % 9, now));

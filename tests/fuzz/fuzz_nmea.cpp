@@ -18,17 +18,20 @@ namespace {
 
 bool same(const Rmc& a, const Rmc& b) {
   return a.talker == b.talker && a.valid == b.valid && a.has_time_of_day == b.has_time_of_day &&
-         a.time_of_day_us == b.time_of_day_us && a.has_date == b.has_date && a.day == b.day && a.month == b.month &&
-         a.year == b.year && a.has_time == b.has_time && a.utc == b.utc && a.has_position == b.has_position &&
-         a.lat_e7_min == b.lat_e7_min && a.lon_e7_min == b.lon_e7_min && a.has_speed == b.has_speed &&
-         a.speed_e4_knots == b.speed_e4_knots && a.has_course == b.has_course && a.course_e4_deg == b.course_e4_deg &&
-         a.has_mag_variation == b.has_mag_variation && a.mag_variation_e4_deg == b.mag_variation_e4_deg &&
-         a.field_count == b.field_count && a.mode == b.mode && a.nav_status == b.nav_status;
+         a.time_of_day_us == b.time_of_day_us && a.has_date == b.has_date && a.day == b.day &&
+         a.month == b.month && a.year == b.year && a.has_time == b.has_time && a.utc == b.utc &&
+         a.has_position == b.has_position && a.lat_e7_min == b.lat_e7_min &&
+         a.lon_e7_min == b.lon_e7_min && a.has_speed == b.has_speed &&
+         a.speed_e4_knots == b.speed_e4_knots && a.has_course == b.has_course &&
+         a.course_e4_deg == b.course_e4_deg && a.has_mag_variation == b.has_mag_variation &&
+         a.mag_variation_e4_deg == b.mag_variation_e4_deg && a.field_count == b.field_count &&
+         a.mode == b.mode && a.nav_status == b.nav_status;
 }
 bool same(const Gga& a, const Gga& b) {
-  return a.talker == b.talker && a.has_time_of_day == b.has_time_of_day && a.time_of_day_us == b.time_of_day_us &&
-         a.has_position == b.has_position && a.lat_e7_min == b.lat_e7_min && a.lon_e7_min == b.lon_e7_min &&
-         a.quality == b.quality && a.has_satellites == b.has_satellites && a.satellites == b.satellites &&
+  return a.talker == b.talker && a.has_time_of_day == b.has_time_of_day &&
+         a.time_of_day_us == b.time_of_day_us && a.has_position == b.has_position &&
+         a.lat_e7_min == b.lat_e7_min && a.lon_e7_min == b.lon_e7_min && a.quality == b.quality &&
+         a.has_satellites == b.has_satellites && a.satellites == b.satellites &&
          a.has_hdop == b.has_hdop && a.hdop_e4 == b.hdop_e4 && a.has_altitude == b.has_altitude &&
          a.altitude_e4_m == b.altitude_e4_m && a.has_geoid == b.has_geoid &&
          a.geoid_separation_e4_m == b.geoid_separation_e4_m && a.has_dgps_age == b.has_dgps_age &&
@@ -99,7 +102,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (r->has_time) {
         const CivilTime c = to_civil(r->utc);
         FUZZ_CHECK(c.year == r->year && c.month == r->month && c.day == r->day);
-        FUZZ_CHECK(((c.hour * 60 + c.minute) * 60 + c.second) * kMicrosPerSecond + c.micro == r->time_of_day_us);
+        FUZZ_CHECK(((c.hour * 60 + c.minute) * 60 + c.second) * kMicrosPerSecond + c.micro ==
+                   r->time_of_day_us);
       }
       round_trip(*r, n, parse_rmc, format_rmc);
     } else if (addr->type == SentenceType::kGga) {

@@ -42,7 +42,8 @@ Decoded decode(const std::uint8_t* d, std::size_t n) {
   FUZZ_CHECK(v->keyframe_count == info->keyframe_count && v->window_count == info->window_count);
   FUZZ_CHECK(v->keyframe_count >= 1);
   if (!out.kf.empty()) {
-    const auto small = decode_plan(d, n, out.kf.data(), out.kf.size() - 1, out.win.data(), out.win.size());
+    const auto small = decode_plan(d, n, out.kf.data(), out.kf.size() - 1, out.win.data(),
+                                   out.win.size());
     FUZZ_CHECK(!small.has_value() && small.error().code == PlanFormatErrorCode::kCapacity);
   }
   out.view = *v;
@@ -54,8 +55,10 @@ bool same_keyframes(const Decoded& a, const Decoded& b) {
   if (a.kf.size() != b.kf.size() || a.win.size() != b.win.size()) return false;
   for (std::size_t i = 0; i < a.kf.size(); ++i) {
     const Keyframe &x = a.kf[i], &y = b.kf[i];
-    if (x.t_us != y.t_us || x.pos_usteps[0] != y.pos_usteps[0] || x.pos_usteps[1] != y.pos_usteps[1] ||
-        !fuzz::same_bits(x.rate_usteps_s[0], y.rate_usteps_s[0]) || !fuzz::same_bits(x.rate_usteps_s[1], y.rate_usteps_s[1]))
+    if (x.t_us != y.t_us || x.pos_usteps[0] != y.pos_usteps[0] ||
+        x.pos_usteps[1] != y.pos_usteps[1] ||
+        !fuzz::same_bits(x.rate_usteps_s[0], y.rate_usteps_s[0]) ||
+        !fuzz::same_bits(x.rate_usteps_s[1], y.rate_usteps_s[1]))
       return false;
   }
   for (std::size_t i = 0; i < a.win.size(); ++i)

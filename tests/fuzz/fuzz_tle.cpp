@@ -16,20 +16,27 @@ using namespace lazo;
 
 namespace {
 
-bool near(double a, double b, double half_unit) { return std::fabs(a - b) <= half_unit * (1.0 + 1e-9) + 1e-15 * std::fabs(a); }
-bool near_rel(double a, double b) { return std::fabs(a - b) <= 5e-5 * std::fabs(a) + 1e-10; }  // 5-digit mantissa
+bool near(double a, double b, double half_unit) {
+  return std::fabs(a - b) <= half_unit * (1.0 + 1e-9) + 1e-15 * std::fabs(a);
+}
+bool near_rel(double a, double b) {
+  return std::fabs(a - b) <= 5e-5 * std::fabs(a) + 1e-10;
+}  // 5-digit mantissa
 
 bool same_within_columns(const ElementSet& a, const ElementSet& b) {
   const std::int64_t dt = a.epoch - b.epoch;
   return a.norad_id == b.norad_id && std::strcmp(a.intl_designator, b.intl_designator) == 0 &&
          a.classification == b.classification && dt <= 432 && dt >= -432 &&  // 1e-8 day = 864 us
-         near(a.mean_motion_rev_day, b.mean_motion_rev_day, 5e-9) && near(a.eccentricity, b.eccentricity, 5e-8) &&
+         near(a.mean_motion_rev_day, b.mean_motion_rev_day, 5e-9) &&
+         near(a.eccentricity, b.eccentricity, 5e-8) &&
          near(a.inclination_deg, b.inclination_deg, 5e-5) && near(a.raan_deg, b.raan_deg, 5e-5) &&
-         near(a.arg_perigee_deg, b.arg_perigee_deg, 5e-5) && near(a.mean_anomaly_deg, b.mean_anomaly_deg, 5e-5) &&
+         near(a.arg_perigee_deg, b.arg_perigee_deg, 5e-5) &&
+         near(a.mean_anomaly_deg, b.mean_anomaly_deg, 5e-5) &&
          near(a.mean_motion_dot_rev_day2, b.mean_motion_dot_rev_day2, 5e-9) &&
          near_rel(a.mean_motion_ddot_rev_day3, b.mean_motion_ddot_rev_day3) &&
-         near_rel(a.bstar_per_earth_radii, b.bstar_per_earth_radii) && a.ephemeris_type == b.ephemeris_type &&
-         a.element_set_no == b.element_set_no && a.rev_at_epoch == b.rev_at_epoch;
+         near_rel(a.bstar_per_earth_radii, b.bstar_per_earth_radii) &&
+         a.ephemeris_type == b.ephemeris_type && a.element_set_no == b.element_set_no &&
+         a.rev_at_epoch == b.rev_at_epoch;
 }
 
 void round_trip(const ElementSet& e) {
@@ -40,7 +47,8 @@ void round_trip(const ElementSet& e) {
   const auto again = parse_tle(lines.line1, 69, lines.line2, 69);
   if (!again) fuzz::check_describe(again.error());
   FUZZ_CHECK(again.has_value());
-  if (!same_within_columns(e, *again)) std::fprintf(stderr, "written:\n%s\n%s\n", lines.line1, lines.line2);
+  if (!same_within_columns(e, *again))
+    std::fprintf(stderr, "written:\n%s\n%s\n", lines.line1, lines.line2);
   FUZZ_CHECK(same_within_columns(e, *again));
   const auto lines2 = format_tle(*again);
   FUZZ_CHECK(lines2.has_value());

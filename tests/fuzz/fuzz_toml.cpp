@@ -21,7 +21,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (const auto& [key, st] : config.stations) {
       const std::string name = key;  // (clang 14 lambdas cannot capture structured bindings)
       FUZZ_CHECK(std::isfinite(st.geodetic.lat_deg) && std::fabs(st.geodetic.lat_deg) <= 90.0);
-      FUZZ_CHECK(std::isfinite(st.geodetic.lon_deg) && st.geodetic.lon_deg >= -180.0 && st.geodetic.lon_deg <= 360.0);
+      FUZZ_CHECK(std::isfinite(st.geodetic.lon_deg) && st.geodetic.lon_deg >= -180.0 &&
+                 st.geodetic.lon_deg <= 360.0);
       FUZZ_CHECK(std::isfinite(st.geodetic.height_m));
       if (name.empty() || name.find(',') != std::string::npos) continue;  // not addressable by name
       StationConfig again;
@@ -43,7 +44,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (!ok) {
         char buf[300];
         describe(ok.error(), buf, sizeof buf);
-        std::fprintf(stderr, "lazo fuzz: mount \"%s\" read but refused by the plan format: %s\n", name.c_str(), buf);
+        std::fprintf(stderr, "lazo fuzz: mount \"%s\" read but refused by the plan format: %s\n",
+                     name.c_str(), buf);
         std::abort();
       }
     }

@@ -30,8 +30,8 @@ struct StreamReader {
 };
 
 // Appends the wire bytes of one frame (with the leading 00 a host sends).
-inline void append_frame(std::vector<std::uint8_t>& out, std::uint8_t type, std::uint8_t seq, const std::uint8_t* p,
-                         std::size_t len) {
+inline void append_frame(std::vector<std::uint8_t>& out, std::uint8_t type, std::uint8_t seq,
+                         const std::uint8_t* p, std::size_t len) {
   std::uint8_t wire[kLinkMaxEncoded];
   const std::size_t m = link_build_frame(type, seq, p, len, wire);
   out.push_back(0);

@@ -17,12 +17,12 @@
 #include <vector>
 
 #include "lazo/base/crc32.hpp"
+#include "lazo/elements/tle.hpp"
 #include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/ephemeris.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/link/link.hpp"
 #include "lazo/sky/precession.hpp"
-#include "lazo/elements/tle.hpp"
 
 namespace fs = std::filesystem;
 using namespace lazo;
@@ -55,7 +55,8 @@ std::vector<std::string> tle_chunks(const std::string& text) {
   for (std::size_t i = 0; i + 1 < lines.size(); ++i) {
     if (lines[i].rfind("1 ", 0) == 0 && lines[i + 1].rfind("2 ", 0) == 0) {
       std::string chunk;
-      if (i > 0 && lines[i - 1].rfind("2 ", 0) != 0 && lines[i - 1].rfind("1 ", 0) != 0 && lines[i - 1].rfind("#", 0) != 0)
+      if (i > 0 && lines[i - 1].rfind("2 ", 0) != 0 && lines[i - 1].rfind("1 ", 0) != 0 &&
+          lines[i - 1].rfind("#", 0) != 0)
         chunk = lines[i - 1] + "\n";
       out.push_back(chunk + lines[i] + "\n" + lines[i + 1] + "\n");
       ++i;
@@ -86,10 +87,13 @@ void element_seeds(const std::string& tag, const std::string& text, bool trailin
       if (l[0] == '2') {
         seed("decimal", fmt::format("{}_{:03}_incl", tag, i), std::string(1, ' ') + l.substr(8, 8));
         seed("decimal", fmt::format("{}_{:03}_mm", tag, i), std::string(1, ' ') + l.substr(52, 11));
-        seed("decimal", fmt::format("{}_{:03}_ecc", tag, i), std::string(1, static_cast<char>(32 - 7)) + l.substr(26, 7));
+        seed("decimal", fmt::format("{}_{:03}_ecc", tag, i),
+             std::string(1, static_cast<char>(32 - 7)) + l.substr(26, 7));
       } else if (l[0] == '1') {
-        seed("decimal", fmt::format("{}_{:03}_day", tag, i), std::string(1, ' ') + l.substr(20, 12));
-        seed("decimal", fmt::format("{}_{:03}_ndot", tag, i), std::string(1, ' ') + l.substr(33, 10));
+        seed("decimal", fmt::format("{}_{:03}_day", tag, i),
+             std::string(1, ' ') + l.substr(20, 12));
+        seed("decimal", fmt::format("{}_{:03}_ndot", tag, i),
+             std::string(1, ' ') + l.substr(33, 10));
       }
     }
   }
@@ -115,18 +119,22 @@ void element_seeds(const std::string& tag, const std::string& text, bool trailin
 }
 
 // finals2000A rows in IERS's fixed columns (readme.finals2000A), values made up here.
-std::string eop_row(int yy, int mm, int dd, double mjd, char flag, double pmx, double pmy, double ut1, bool bulletin_b) {
-  std::string s = fmt::format("{:02}{:02}{:02} {:8.2f} {} {:9.6f}{:9.6f} {:9.6f}{:9.6f}  {}{:10.7f}{:10.7f}", yy, mm, dd, mjd,
-                              flag, pmx, 0.000091, pmy, 0.000071, flag, ut1, 0.0000168);
+std::string eop_row(int yy, int mm, int dd, double mjd, char flag, double pmx, double pmy,
+                    double ut1, bool bulletin_b) {
+  std::string s =
+      fmt::format("{:02}{:02}{:02} {:8.2f} {} {:9.6f}{:9.6f} {:9.6f}{:9.6f}  {}{:10.7f}{:10.7f}",
+                  yy, mm, dd, mjd, flag, pmx, 0.000091, pmy, 0.000071, flag, ut1, 0.0000168);
   s.resize(134, ' ');
-  if (bulletin_b) s += fmt::format("{:10.6f}{:10.6f}{:11.7f}", pmx + 0.0001, pmy + 0.0001, ut1 + 0.00001);
+  if (bulletin_b)
+    s += fmt::format("{:10.6f}{:10.6f}{:11.7f}", pmx + 0.0001, pmy + 0.0001, ut1 + 0.00001);
   return s + "\n";
 }
 
 void eop_seeds() {
   std::string a, b;
   for (int d = 0; d < 6; ++d) {
-    a += eop_row(22, 8, 20 + d, 59811.0 + d, d < 4 ? 'I' : 'P', 0.2 + 0.01 * d, 0.4 - 0.01 * d, -0.01 - 0.0005 * d, d < 2);
+    a += eop_row(22, 8, 20 + d, 59811.0 + d, d < 4 ? 'I' : 'P', 0.2 + 0.01 * d, 0.4 - 0.01 * d,
+                 -0.01 - 0.0005 * d, d < 2);
   }
   // across the 2016-12-31 leap second: UT1-UTC jumps by +1 s
   b += eop_row(16, 12, 30, 57752.0, 'I', 0.05, 0.28, -0.4112, true);
@@ -171,7 +179,7 @@ void plan_seeds(const fs::path& staging) {
                                         static_cast<unsigned char>(labosat[off + 3]));
     };
     std::string p(1, '\0');
-    p += labosat.substr(8, 4);                               // reference time
+    p += labosat.substr(8, 4);                                                   // reference time
     p += labosat.substr(12, 4) + labosat.substr(16, 4) + labosat.substr(20, 4);  // stage 4
     std::string dir = std::to_string(static_cast<std::int32_t>(u32(24)));
     std::string az = std::to_string(static_cast<std::int32_t>(u32(28)));
@@ -182,7 +190,6 @@ void plan_seeds(const fs::path& staging) {
     seed("labosat", "reference_payloads", p);
   }
 }
-
 
 // ---- link, board, Easycomm and ephemeris targets ------------------------------------------------
 // Records of link_stream.hpp: a valid frame (ctl 0, type, seq, n, payload); an event (ctl 3).
@@ -196,7 +203,8 @@ std::string rec_frame(std::uint8_t type, std::uint8_t seq, const std::string& pa
 std::string rec_event(unsigned a) { return std::string(1, static_cast<char>((a << 2) | 3u)); }
 std::string wire_frame(std::uint8_t type, std::uint8_t seq, const std::string& payload) {
   std::uint8_t w[kLinkMaxEncoded];
-  const std::size_t m = link_build_frame(type, seq, reinterpret_cast<const std::uint8_t*>(payload.data()), payload.size(), w);
+  const std::size_t m = link_build_frame(
+      type, seq, reinterpret_cast<const std::uint8_t*>(payload.data()), payload.size(), w);
   return std::string(1, '\0') + std::string(reinterpret_cast<const char*>(w), m);
 }
 std::string le32(std::uint32_t v) {
@@ -215,15 +223,18 @@ void link_seeds(const std::string& plan) {
     wire += wire_frame(static_cast<std::uint8_t>(t), seq, p);
     // and the board's answer
     const std::string ok(1, '\0');
-    records += rec_frame(static_cast<std::uint8_t>(static_cast<std::uint8_t>(t) | kLinkResponseBit), seq, ok + p.substr(0, 4));
+    records += rec_frame(static_cast<std::uint8_t>(static_cast<std::uint8_t>(t) | kLinkResponseBit),
+                         seq, ok + p.substr(0, 4));
     records += rec_event(0);
   };
   add(LinkType::kHello, std::string("\x01\x00\x00\x01\x00\x00", 6));
   add(LinkType::kStatus, "");
   const auto crc = crc32(reinterpret_cast<const std::uint8_t*>(plan.data()), plan.size());
-  add(LinkType::kPlanBegin, le32(static_cast<std::uint32_t>(plan.size())) + le32(crc) + std::string(1, '\1'));
+  add(LinkType::kPlanBegin,
+      le32(static_cast<std::uint32_t>(plan.size())) + le32(crc) + std::string(1, '\1'));
   for (std::size_t off = 0; off < plan.size() && off < 8 * kLinkPlanChunk; off += kLinkPlanChunk)
-    add(LinkType::kPlanData, le32(static_cast<std::uint32_t>(off)) + plan.substr(off, kLinkPlanChunk));
+    add(LinkType::kPlanData,
+        le32(static_cast<std::uint32_t>(off)) + plan.substr(off, kLinkPlanChunk));
   add(LinkType::kPlanCommit, "");
   seed("link", "session_records", "\1" + records);
   seed("link", "session_wire", std::string(1, '\0') + wire);
@@ -236,14 +247,18 @@ void board_seeds(const std::string& labosat) {
   for (int i = 0; i < 8; ++i) up += rec_event(7);
   up += rec_event(9) + rec_event(10);
   seed("board_link", "upload_a", up);
-  seed("board_link", "upload_a_then_pass", up + rec_event(3) + rec_event(10) + rec_event(12) + rec_event(13) + rec_event(2));
-  std::string dup = rec_event(4) + rec_event(6) + rec_event(7) + rec_event(15) + rec_event(7) + rec_event(15) + rec_event(9);
+  seed("board_link", "upload_a_then_pass",
+       up + rec_event(3) + rec_event(10) + rec_event(12) + rec_event(13) + rec_event(2));
+  std::string dup = rec_event(4) + rec_event(6) + rec_event(7) + rec_event(15) + rec_event(7) +
+                    rec_event(15) + rec_event(9);
   seed("board_link", "upload_b_duplicated", dup);
-  std::string reorder = rec_event(4) + rec_event(5) + rec_event(8 + 16) + rec_event(7) + rec_event(8 + 32) + rec_event(7) +
-                        rec_event(7) + rec_event(7) + rec_event(9);
+  std::string reorder = rec_event(4) + rec_event(5) + rec_event(8 + 16) + rec_event(7) +
+                        rec_event(8 + 32) + rec_event(7) + rec_event(7) + rec_event(7) +
+                        rec_event(9);
   seed("board_link", "upload_a_reordered", reorder);
-  seed("board_link", "cut_then_other_plan", rec_event(5) + rec_event(7) + rec_event(7) + rec_event(6) + rec_event(7) +
-                                                 rec_event(9) + rec_event(11) + rec_event(14 + 16) + rec_event(9));
+  seed("board_link", "cut_then_other_plan",
+       rec_event(5) + rec_event(7) + rec_event(7) + rec_event(6) + rec_event(7) + rec_event(9) +
+           rec_event(11) + rec_event(14 + 16) + rec_event(9));
   // fuzz_board_stream: chunks (control byte: length - 1, run time in the top bits).
   auto chunks = [](const std::string& bytes, unsigned run) {
     std::string out(1, '\0');  // RTC valid
@@ -254,24 +269,32 @@ void board_seeds(const std::string& labosat) {
     }
     return out;
   };
-  seed("board_stream", "easycomm", chunks("AZ EL \nVE\nAZ10.0 EL5.0\nAZ\nEL\nSA SE\nPARK\nAZ12,5\r\nEL-3.\n", 1));
+  seed("board_stream", "easycomm",
+       chunks("AZ EL \nVE\nAZ10.0 EL5.0\nAZ\nEL\nSA SE\nPARK\nAZ12,5\r\nEL-3.\n", 1));
   // jogs (Hamlib M) run 1.2 s, a one-axis stop, sets outside the mount, RESET.
   seed("board_stream", "easycomm_jog",
-       chunks("MR\n", 2) + chunks("MU\n", 2).substr(1) + chunks("SE\n", 2).substr(1) + chunks("AZ295 EL100\nEL-5\n", 2).substr(1) +
-           chunks("MD\n", 2).substr(1) + chunks("RESET\nAZ EL\n", 1).substr(1));
+       chunks("MR\n", 2) + chunks("MU\n", 2).substr(1) + chunks("SE\n", 2).substr(1) +
+           chunks("AZ295 EL100\nEL-5\n", 2).substr(1) + chunks("MD\n", 2).substr(1) +
+           chunks("RESET\nAZ EL\n", 1).substr(1));
   seed("board_stream", "easycomm_partial_then_native",
-       chunks("AZ12 EL" + wire_frame(static_cast<std::uint8_t>(LinkType::kHello), 1, std::string("\x01\x00\x00\x01\x00\x00", 6)), 1));
+       chunks("AZ12 EL" + wire_frame(static_cast<std::uint8_t>(LinkType::kHello), 1,
+                                     std::string("\x01\x00\x00\x01\x00\x00", 6)),
+              1));
   std::string native;
-  native += wire_frame(static_cast<std::uint8_t>(LinkType::kHello), 1, std::string("\x01\x00\x00\x01\x00\x00", 6));
+  native += wire_frame(static_cast<std::uint8_t>(LinkType::kHello), 1,
+                       std::string("\x01\x00\x00\x01\x00\x00", 6));
   native += wire_frame(static_cast<std::uint8_t>(LinkType::kStatus), 2, "");
   native += wire_frame(static_cast<std::uint8_t>(LinkType::kAbort), 3, "");
   native += wire_frame(static_cast<std::uint8_t>(LinkType::kPark), 4, "");
   seed("board_stream", "native", chunks(native, 1));
   if (labosat.size() >= 68) {
-    // A labosat-v1 session (docs/protocol.md section 3): 01, clock, reference, stage 4, stage 5, words.
+    // A labosat-v1 session (docs/protocol.md section 3): 01, clock, reference, stage 4, stage 5,
+    // words.
     const auto u32 = [&](std::size_t off) {
-      return static_cast<std::uint32_t>(static_cast<unsigned char>(labosat[off]) << 24 | static_cast<unsigned char>(labosat[off + 1]) << 16 |
-                                        static_cast<unsigned char>(labosat[off + 2]) << 8 | static_cast<unsigned char>(labosat[off + 3]));
+      return static_cast<std::uint32_t>(static_cast<unsigned char>(labosat[off]) << 24 |
+                                        static_cast<unsigned char>(labosat[off + 1]) << 16 |
+                                        static_cast<unsigned char>(labosat[off + 2]) << 8 |
+                                        static_cast<unsigned char>(labosat[off + 3]));
     };
     std::string s(1, '\1');
     const std::uint32_t ref = u32(8);
@@ -291,12 +314,15 @@ void board_seeds(const std::string& labosat) {
 }
 
 void easycomm_seeds() {
-  const char* lines[] = {"AZ EL \n", "AZ\nEL\n", "AZ123.4 EL45.6\n", "AZ123,4 EL-0,5 UP000 XXX DN000 XXX\r\n",
-                         "SA SE \n", "PARK\nVE\n", "az10 el20\n", "AZ12x EL\n", "AZ1e5\n",
+  const char* lines[] = {"AZ EL \n", "AZ\nEL\n", "AZ123.4 EL45.6\n",
+                         "AZ123,4 EL-0,5 UP000 XXX DN000 XXX\r\n", "SA SE \n", "PARK\nVE\n",
+                         "az10 el20\n", "AZ12x EL\n", "AZ1e5\n",
                          // Hamlib's M / R ("MU" "MD" "ML" "MR" "RESET"), azimuths of any turn
-                         "MU\nMD\nML\nMR\nRESET\n", "mu mr\nSA\n", "AZ295.0 EL10.0\nAZ-90.0 EL10.0\nAZ725\n"};
+                         "MU\nMD\nML\nMR\nRESET\n", "mu mr\nSA\n",
+                         "AZ295.0 EL10.0\nAZ-90.0 EL10.0\nAZ725\n"};
   int i = 0;
-  for (const char* l : lines) seed("easycomm", fmt::format("line_{}", i++), std::string("\7\3") + l);
+  for (const char* l : lines)
+    seed("easycomm", fmt::format("line_{}", i++), std::string("\7\3") + l);
   seed("easycomm", "long_line", std::string("\0\0", 2) + std::string(120, 'A') + "\nAZ EL\n");
 }
 
@@ -306,7 +332,8 @@ StateVector kepler_state(double t_s) {
   const double n = std::sqrt(mu / (a * a * a));
   double ea = n * t_s;
   for (int k = 0; k < 30; ++k) ea -= (ea - e * std::sin(ea) - n * t_s) / (1 - e * std::cos(ea));
-  const double c = std::cos(ea), s = std::sin(ea), b = a * std::sqrt(1 - e * e), edot = n / (1 - e * c);
+  const double c = std::cos(ea), s = std::sin(ea), b = a * std::sqrt(1 - e * e),
+               edot = n / (1 - e * c);
   const Mat3 r = mat_mul(rot3(-40.0 * kDegToRad), rot1(-51.64 * kDegToRad));
   return {mul(r, Vec3{a * (c - e), b * s, 0}), mul(r, Vec3{-a * s * edot, b * c * edot, 0})};
 }
@@ -332,20 +359,26 @@ void ephemeris_seeds() {
   }
   seed("ephemeris", "two_segments.oem", std::string(1, '\0') + host::format_oem_kvn(e));
   seed("ephemeris", "two_segments_kvn.oem", std::string(1, '\1') + host::format_oem_kvn(e));
-  seed("ephemeris", "lagrange4.oem", std::string(1, static_cast<char>((3u << 2) | 1u)) + host::format_oem_kvn(e));
+  seed("ephemeris", "lagrange4.oem",
+       std::string(1, static_cast<char>((3u << 2) | 1u)) + host::format_oem_kvn(e));
   e.segments.pop_back();
   seed("ephemeris", "one.meme", std::string(1, '\0') + host::format_meme(e));
   seed("ephemeris", "one_meme_reader.meme", std::string(1, '\3') + host::format_meme(e));
-  std::string x = "<?xml version=\"1.0\"?>\n<ndm><oem id=\"CCSDS_OEM_VERS\" version=\"2.0\"><header></header><body><segment>\n"
-                  "<metadata><OBJECT_NAME>KEPLER</OBJECT_NAME><OBJECT_ID>2025-000A</OBJECT_ID><CENTER_NAME>EARTH</CENTER_NAME>"
-                  "<REF_FRAME>EME2000</REF_FRAME><TIME_SYSTEM>UTC</TIME_SYSTEM></metadata>\n<data>\n";
+  std::string x =
+      "<?xml version=\"1.0\"?>\n<ndm><oem id=\"CCSDS_OEM_VERS\" "
+      "version=\"2.0\"><header></header><body><segment>\n"
+      "<metadata><OBJECT_NAME>KEPLER</OBJECT_NAME><OBJECT_ID>2025-000A</"
+      "OBJECT_ID><CENTER_NAME>EARTH</CENTER_NAME>"
+      "<REF_FRAME>EME2000</REF_FRAME><TIME_SYSTEM>UTC</TIME_SYSTEM></metadata>\n<data>\n";
   for (std::size_t i = 0; i < 6; ++i) {
     char ep[kIsoBufferSize];
     format_iso8601(e.segments[0].t[i], 3, ep, sizeof ep);
     const StateVector& v = e.segments[0].state[i];
-    x += fmt::format("<stateVector><EPOCH>{}</EPOCH><X>{:.6f}</X><Y>{:.6f}</Y><Z>{:.6f}</Z><X_DOT>{:.9f}</X_DOT><Y_DOT>{:.9f}</Y_DOT>"
-                     "<Z_DOT>{:.9f}</Z_DOT></stateVector>\n",
-                     ep, v.r_km.x, v.r_km.y, v.r_km.z, v.v_km_s.x, v.v_km_s.y, v.v_km_s.z);
+    x += fmt::format(
+        "<stateVector><EPOCH>{}</EPOCH><X>{:.6f}</X><Y>{:.6f}</Y><Z>{:.6f}</Z><X_DOT>{:.9f}</"
+        "X_DOT><Y_DOT>{:.9f}</Y_DOT>"
+        "<Z_DOT>{:.9f}</Z_DOT></stateVector>\n",
+        ep, v.r_km.x, v.r_km.y, v.r_km.z, v.v_km_s.x, v.v_km_s.y, v.v_km_s.z);
   }
   x += "</data></segment></body></oem></ndm>\n";
   seed("ephemeris", "six.xml", std::string(1, '\0') + x);
@@ -357,9 +390,9 @@ void host_link_seeds() {
   seed("host_link", "hello", std::string(1, '\0') + "\1\1");
   seed("host_link", "status", std::string(1, '\1') + "\1" + std::string(kLinkStatusBytes, '\0'));
   std::string up(1, '\3');
-  up += std::string("\1\0\0\0\0", 5);  // PLAN_BEGIN: resume offset 0
+  up += std::string("\1\0\0\0\0", 5);       // PLAN_BEGIN: resume offset 0
   for (int i = 0; i < 14; ++i) up += "\1";  // PLAN_DATA answers
-  up += "\1\2";  // PLAN_COMMIT, seq 2
+  up += "\1\2";                             // PLAN_COMMIT, seq 2
   seed("host_link", "upload", up);
   std::string nak = up;
   nak.insert(6, "\2");  // a NAK before the first PLAN_DATA answer
@@ -392,9 +425,11 @@ int main(int argc, char** argv) {
   if (!sgp4_ver.empty() && fs::exists(sgp4_ver)) {
     element_seeds("sgp4ver", read_file(sgp4_ver), true);
   } else {
-    std::printf("make_seeds: no SGP4-VER.TLE (python3-sgp4 not installed): TLE seeds from data/ only\n");
+    std::printf(
+        "make_seeds: no SGP4-VER.TLE (python3-sgp4 not installed): TLE seeds from data/ only\n");
   }
-  for (const char* f : {"data/lazo.toml", "data/mounts.toml"}) seed("toml", fs::path(f).filename().string(), read_file(src / f));
+  for (const char* f : {"data/lazo.toml", "data/mounts.toml"})
+    seed("toml", fs::path(f).filename().string(), read_file(src / f));
   eop_seeds();
   plan_seeds(staging);
   if (!staging.empty()) {

@@ -14,7 +14,8 @@ namespace lazo::fuzz {
 
 inline bool plain_ascii(const char* s) {
   for (; *s != '\0'; ++s)
-    if (static_cast<unsigned char>(*s) < 0x20 || static_cast<unsigned char>(*s) >= 0x7F) return false;
+    if (static_cast<unsigned char>(*s) < 0x20 || static_cast<unsigned char>(*s) >= 0x7F)
+      return false;
   return true;
 }
 
@@ -37,7 +38,8 @@ void omm_round_trip(const std::uint8_t* data, std::size_t size, Read read, Write
     // (OBJECT_ID), by design: JSON and XML hold only valid UTF-8 without C0 controls.
     FUZZ_CHECK(same_elements(sets[i], again[i], plain_ascii(sets[i].name), false));
     if (plain_ascii(sets[i].intl_designator))
-      FUZZ_CHECK(lazo::host::omm_object_id(sets[i].intl_designator) == lazo::host::omm_object_id(again[i].intl_designator));
+      FUZZ_CHECK(lazo::host::omm_object_id(sets[i].intl_designator) ==
+                 lazo::host::omm_object_id(again[i].intl_designator));
   }
 }
 

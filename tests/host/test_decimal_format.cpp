@@ -4,8 +4,8 @@
 // side of them, exact binary ties), on 0, -0.0, negatives that round to zero, subnormals,
 // values that carry into the next integer (359.9999995 -> 360.000000), the 2^52 limit of the
 // fast path, nan and inf.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -39,7 +39,8 @@ int check_all(double v) {
       const std::string got = fixed(x, d);
       const std::string want = reference(x, d);
       if (got != want) {
-        if (++bad <= 10) ADD_FAILURE() << fmt::format("{:a} with {} decimals: got {} want {}", x, d, got, want);
+        if (++bad <= 10)
+          ADD_FAILURE() << fmt::format("{:a} with {} decimals: got {} want {}", x, d, got, want);
       }
     }
   }
@@ -49,10 +50,38 @@ int check_all(double v) {
 TEST(DecimalFormat, SpecialValues) {
   const double inf = std::numeric_limits<double>::infinity();
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (double v : {0.0, -0.0, 1.0, 0.5, 1.5, 2.5, 1e-7, 5e-7, 4.9999999e-7, 1e-300, 4.9e-324, 2.2250738585072014e-308,
-                   359.9995, 359.9999995, 359.99999949999997, 359.99999950000003, 999999.9999995, 0.0000005,
-                   0.00000050000000000000001, 0.0078125, 0.0234375, 4503599627370495.5, 4503599627370496.0,
-                   9007199254740993.0, 1e15, 1e16, 1e17, 1e22, 1e300, std::numeric_limits<double>::max(), inf, nan}) {
+  for (double v : {0.0,
+                   -0.0,
+                   1.0,
+                   0.5,
+                   1.5,
+                   2.5,
+                   1e-7,
+                   5e-7,
+                   4.9999999e-7,
+                   1e-300,
+                   4.9e-324,
+                   2.2250738585072014e-308,
+                   359.9995,
+                   359.9999995,
+                   359.99999949999997,
+                   359.99999950000003,
+                   999999.9999995,
+                   0.0000005,
+                   0.00000050000000000000001,
+                   0.0078125,
+                   0.0234375,
+                   4503599627370495.5,
+                   4503599627370496.0,
+                   9007199254740993.0,
+                   1e15,
+                   1e16,
+                   1e17,
+                   1e22,
+                   1e300,
+                   std::numeric_limits<double>::max(),
+                   inf,
+                   nan}) {
     EXPECT_EQ(check_all(v), 0) << fmt::format("{:a}", v);
   }
   EXPECT_EQ(fixed(-0.0, 6), "-0.000000");
@@ -66,7 +95,8 @@ TEST(DecimalFormat, SpecialValues) {
 TEST(DecimalFormat, ExactTies) {
   int bad = 0;
   for (int j = 1; j <= 12; ++j) {
-    for (std::int64_t k = 1; k < 2000; k += 1) bad += check_all(std::ldexp(static_cast<double>(k), -j));
+    for (std::int64_t k = 1; k < 2000; k += 1)
+      bad += check_all(std::ldexp(static_cast<double>(k), -j));
   }
   EXPECT_EQ(bad, 0);
 }
@@ -78,11 +108,13 @@ TEST(DecimalFormat, RoundingBoundaries) {
   for (int i = 0; i < 200000; ++i) {
     const double mag = std::pow(10.0, static_cast<double>(rng() % 12) - 3.0);
     const double base = std::floor(static_cast<double>(rng() % 1000000) * mag) / 1e6 * 1e6;
-    const double mid = (std::floor(base * 1e6 / 1e6 * 1e6) + 0.5) / 1e6 + static_cast<double>(rng() % 1000);
+    const double mid = (std::floor(base * 1e6 / 1e6 * 1e6) + 0.5) / 1e6 +
+                       static_cast<double>(rng() % 1000);
     for (double v : {mid, std::nextafter(mid, 0.0), std::nextafter(mid, 1e300)}) {
       for (double x : {v, -v}) {
         if (fixed(x, 6) != reference(x, 6)) {
-          if (++bad <= 10) ADD_FAILURE() << fmt::format("{:a}: got {} want {}", x, fixed(x, 6), reference(x, 6));
+          if (++bad <= 10)
+            ADD_FAILURE() << fmt::format("{:a}: got {} want {}", x, fixed(x, 6), reference(x, 6));
         }
       }
     }
@@ -100,14 +132,17 @@ TEST(DecimalFormat, RandomValues) {
     std::memcpy(&v, &bits, sizeof v);
     const int d = static_cast<int>(rng() % 10);
     if (fixed(v, d) != reference(v, d)) {
-      if (++bad <= 10) ADD_FAILURE() << fmt::format("{:a}: got {} want {}", v, fixed(v, d), reference(v, d));
+      if (++bad <= 10)
+        ADD_FAILURE() << fmt::format("{:a}: got {} want {}", v, fixed(v, d), reference(v, d));
     }
   }
-  std::uniform_real_distribution<double> az(0.0, 360.0), el(-90.0, 90.0), range(100.0, 50000.0), rate(-8.0, 8.0);
+  std::uniform_real_distribution<double> az(0.0, 360.0), el(-90.0, 90.0), range(100.0, 50000.0),
+      rate(-8.0, 8.0);
   for (int i = 0; i < 300000; ++i) {
     for (double v : {az(rng), el(rng), range(rng), rate(rng)}) {
       if (fixed(v, 6) != reference(v, 6)) {
-        if (++bad <= 10) ADD_FAILURE() << fmt::format("{:a}: got {} want {}", v, fixed(v, 6), reference(v, 6));
+        if (++bad <= 10)
+          ADD_FAILURE() << fmt::format("{:a}: got {} want {}", v, fixed(v, 6), reference(v, 6));
       }
     }
   }
@@ -116,9 +151,20 @@ TEST(DecimalFormat, RandomValues) {
 
 TEST(DecimalFormat, Integers) {
   std::mt19937_64 rng(7);
-  std::vector<std::int64_t> values = {0, 1, -1, 9, 10, 99, 100, -100, 1661197060400, -1661197060400,
-                                      std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::min()};
-  for (int i = 0; i < 100000; ++i) values.push_back(static_cast<std::int64_t>(rng() >> (rng() % 64)) * ((i & 1) ? -1 : 1));
+  std::vector<std::int64_t> values = {0,
+                                      1,
+                                      -1,
+                                      9,
+                                      10,
+                                      99,
+                                      100,
+                                      -100,
+                                      1661197060400,
+                                      -1661197060400,
+                                      std::numeric_limits<std::int64_t>::max(),
+                                      std::numeric_limits<std::int64_t>::min()};
+  for (int i = 0; i < 100000; ++i)
+    values.push_back(static_cast<std::int64_t>(rng() >> (rng() % 64)) * ((i & 1) ? -1 : 1));
   for (std::int64_t v : values) {
     char buf[24];
     char* e = lazo::host::put_int(buf, v);

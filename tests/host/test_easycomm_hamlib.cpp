@@ -3,8 +3,8 @@
 // each reply written back in one write -- and rotctl sets, reads, stops and parks it.
 #include <fcntl.h>
 #include <gtest/gtest.h>
-#include <pty.h>
 #include <poll.h>
+#include <pty.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -97,7 +97,8 @@ class FakeBoard {
 
 std::string rotctl(const FakeBoard& b, const std::string& cmds) {
   const std::string out = ::testing::TempDir() + "rotctl_ec_" + std::to_string(::getpid()) + ".txt";
-  const std::string cmd = "rotctl -m 202 -r " + b.path() + " -s 9600 " + cmds + " > '" + out + "' 2>&1";
+  const std::string cmd = "rotctl -m 202 -r " + b.path() + " -s 9600 " + cmds + " > '" + out +
+                          "' 2>&1";
   const int rc = std::system(cmd.c_str());
   std::FILE* f = std::fopen(out.c_str(), "r");
   std::string s;
@@ -118,7 +119,8 @@ TEST(EasycommHamlib, RotctlModel202SetsReadsStopsAndParks) {
   // rotctl may exit before the board's thread has read the pty: wait for the bytes.
   for (int i = 0; i < 200 && board.received().find('\n') == std::string::npos; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  EXPECT_NE(board.received().find("AZ200.5 EL30.2\n"), std::string::npos) << board.received();  // 1-decimal truncation
+  EXPECT_NE(board.received().find("AZ200.5 EL30.2\n"), std::string::npos)
+      << board.received();  // 1-decimal truncation
   const std::string get = rotctl(board, "p");
   // Hamlib prints the two values it parsed from our "AZ200.5 EL30.2\n" (combined or split query).
   std::istringstream in(get);
@@ -133,7 +135,8 @@ TEST(EasycommHamlib, RotctlModel202SetsReadsStopsAndParks) {
   in2 >> az >> el;
   EXPECT_DOUBLE_EQ(az, 0.0) << after;
   EXPECT_DOUBLE_EQ(el, 0.0) << after;
-  for (int i = 0; i < 200 && board.log().size() < 5; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int i = 0; i < 200 && board.log().size() < 5; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   const auto log = board.log();
   const std::vector<std::string> want = {"set", "query", "stop", "park", "query"};
   EXPECT_EQ(log, want) << board.received();

@@ -11,10 +11,10 @@
 
 #include <unistd.h>
 
-#include "lazo/wire/element_record.hpp"
 #include "lazo/host/io/element_record_io.hpp"
 #include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/errors.hpp"
+#include "lazo/wire/element_record.hpp"
 
 namespace fs = std::filesystem;
 using namespace lazo;

@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "lazo/elements/tle.hpp"
 #include "lazo/host/io/elements_io.hpp"
 #include "lazo/host/io/errors.hpp"
-#include "lazo/elements/tle.hpp"
 
 using namespace lazo;
 using namespace lazo::host;
@@ -54,7 +54,9 @@ std::string patch(std::string line, std::size_t col_first, const std::string& te
   return line;
 }
 
-bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+bool same_bits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
 
 // Field by field; designators compared in OMM form (a TLE has "98067A", an OMM "1998-067A").
 void expect_identical(const ElementSet& a, const ElementSet& b, const std::string& what) {
@@ -64,12 +66,16 @@ void expect_identical(const ElementSet& a, const ElementSet& b, const std::strin
   EXPECT_EQ(omm_object_id(a.intl_designator), omm_object_id(b.intl_designator));
   EXPECT_EQ(a.classification, b.classification);
   EXPECT_EQ(a.epoch.utc_us, b.epoch.utc_us);
-  EXPECT_TRUE(same_bits(a.mean_motion_rev_day, b.mean_motion_rev_day)) << a.mean_motion_rev_day << " " << b.mean_motion_rev_day;
+  EXPECT_TRUE(same_bits(a.mean_motion_rev_day, b.mean_motion_rev_day))
+      << a.mean_motion_rev_day << " " << b.mean_motion_rev_day;
   EXPECT_TRUE(same_bits(a.eccentricity, b.eccentricity)) << a.eccentricity << " " << b.eccentricity;
-  EXPECT_TRUE(same_bits(a.inclination_deg, b.inclination_deg)) << a.inclination_deg << " " << b.inclination_deg;
+  EXPECT_TRUE(same_bits(a.inclination_deg, b.inclination_deg))
+      << a.inclination_deg << " " << b.inclination_deg;
   EXPECT_TRUE(same_bits(a.raan_deg, b.raan_deg)) << a.raan_deg << " " << b.raan_deg;
-  EXPECT_TRUE(same_bits(a.arg_perigee_deg, b.arg_perigee_deg)) << a.arg_perigee_deg << " " << b.arg_perigee_deg;
-  EXPECT_TRUE(same_bits(a.mean_anomaly_deg, b.mean_anomaly_deg)) << a.mean_anomaly_deg << " " << b.mean_anomaly_deg;
+  EXPECT_TRUE(same_bits(a.arg_perigee_deg, b.arg_perigee_deg))
+      << a.arg_perigee_deg << " " << b.arg_perigee_deg;
+  EXPECT_TRUE(same_bits(a.mean_anomaly_deg, b.mean_anomaly_deg))
+      << a.mean_anomaly_deg << " " << b.mean_anomaly_deg;
   EXPECT_TRUE(same_bits(a.mean_motion_dot_rev_day2, b.mean_motion_dot_rev_day2))
       << a.mean_motion_dot_rev_day2 << " " << b.mean_motion_dot_rev_day2;
   EXPECT_TRUE(same_bits(a.mean_motion_ddot_rev_day3, b.mean_motion_ddot_rev_day3))
@@ -82,7 +88,8 @@ void expect_identical(const ElementSet& a, const ElementSet& b, const std::strin
 }
 
 // Equal to the resolution of the TLE's fixed columns (what survives OMM -> TLE -> OMM).
-void expect_equal_to_tle_resolution(const ElementSet& tle, const ElementSet& omm, const std::string& what) {
+void expect_equal_to_tle_resolution(const ElementSet& tle, const ElementSet& omm,
+                                    const std::string& what) {
   SCOPED_TRACE(what);
   EXPECT_EQ(tle.norad_id, omm.norad_id);
   EXPECT_STREQ(tle.name, omm.name);
@@ -96,8 +103,10 @@ void expect_equal_to_tle_resolution(const ElementSet& tle, const ElementSet& omm
   EXPECT_NEAR(tle.arg_perigee_deg, omm.arg_perigee_deg, 0.5e-4);
   EXPECT_NEAR(tle.mean_anomaly_deg, omm.mean_anomaly_deg, 0.5e-4);
   EXPECT_NEAR(tle.mean_motion_dot_rev_day2, omm.mean_motion_dot_rev_day2, 0.5e-8);
-  EXPECT_NEAR(tle.mean_motion_ddot_rev_day3, omm.mean_motion_ddot_rev_day3, std::abs(omm.mean_motion_ddot_rev_day3) * 0.5e-4 + 1e-300);
-  EXPECT_NEAR(tle.bstar_per_earth_radii, omm.bstar_per_earth_radii, std::abs(omm.bstar_per_earth_radii) * 0.5e-4 + 1e-300);
+  EXPECT_NEAR(tle.mean_motion_ddot_rev_day3, omm.mean_motion_ddot_rev_day3,
+              std::abs(omm.mean_motion_ddot_rev_day3) * 0.5e-4 + 1e-300);
+  EXPECT_NEAR(tle.bstar_per_earth_radii, omm.bstar_per_earth_radii,
+              std::abs(omm.bstar_per_earth_radii) * 0.5e-4 + 1e-300);
   EXPECT_EQ(tle.ephemeris_type, omm.ephemeris_type);
   EXPECT_EQ(tle.element_set_no % 10000, omm.element_set_no % 10000);
   EXPECT_EQ(tle.rev_at_epoch % 100000, omm.rev_at_epoch % 100000);
@@ -200,35 +209,48 @@ TEST(elements_read, TleErrorsNameFileLineColumnsAndField) {
     return error_of([&] { (void)read_elements_text(text, "iss.tle", o); });
   };
   const std::string bad_ecc = patch(kIss2, 27, "00051x9");
-  EXPECT_EQ(err(kIss1 + "\n" + bad_ecc + "\n"), "iss.tle:2:27-33: eccentricity: expected 7 digits, got \"00051x9\"");
+  EXPECT_EQ(err(kIss1 + "\n" + bad_ecc + "\n"),
+            "iss.tle:2:27-33: eccentricity: expected 7 digits, got \"00051x9\"");
   EXPECT_EQ(err("ISS (ZARYA)\n" + kIss1 + "\n" + bad_ecc + "\n"),
             "iss.tle:3:27-33: eccentricity: expected 7 digits, got \"00051x9\"");
   // The second set, after blank lines and CRLF line ends: the file's own line number.
-  EXPECT_EQ(err("ISS\r\n" + kIss1 + "\r\n" + kIss2 + "\r\n\r\n\r\nARSAT 2\r\n" + patch(kArsat1, 19, "22204.4761871x") +
-                "\r\n" + kArsat2 + "\r\n"),
+  EXPECT_EQ(err("ISS\r\n" + kIss1 + "\r\n" + kIss2 + "\r\n\r\n\r\nARSAT 2\r\n" +
+                patch(kArsat1, 19, "22204.4761871x") + "\r\n" + kArsat2 + "\r\n"),
             "iss.tle:7:21-32: epoch day: expected a number, got \"204.4761871x\"");
   std::string bad_sum = kIss2;
   bad_sum[68] = '0';
-  EXPECT_EQ(err("ISS\n" + kIss1 + "\n" + bad_sum + "\n"), "iss.tle:3:69: checksum: expected 8, got 0");
+  EXPECT_EQ(err("ISS\n" + kIss1 + "\n" + bad_sum + "\n"),
+            "iss.tle:3:69: checksum: expected 8, got 0");
   ReadOptions lenient;
   lenient.verify_checksum = false;
-  EXPECT_EQ(read_elements_text("ISS\n" + kIss1 + "\n" + bad_sum + "\n", "iss.tle", lenient).size(), 1u);
-  EXPECT_EQ(err("ISS\n" + kIss1 + "\n"), "iss.tle:2:1-69: line: line 1 is not followed by a line 2");
-  EXPECT_EQ(err(kIss1 + "\n" + kIss1 + "\n"), "iss.tle:2:1: line number: expected line 2, got \"1 25544U 98067A\"");
-  EXPECT_EQ(err(kIss1.substr(0, 60) + "\n" + kIss2 + "\n"), "iss.tle:1:1-69: line: expected 69 columns, got 60");
+  EXPECT_EQ(read_elements_text("ISS\n" + kIss1 + "\n" + bad_sum + "\n", "iss.tle", lenient).size(),
+            1u);
+  EXPECT_EQ(err("ISS\n" + kIss1 + "\n"),
+            "iss.tle:2:1-69: line: line 1 is not followed by a line 2");
+  EXPECT_EQ(err(kIss1 + "\n" + kIss1 + "\n"),
+            "iss.tle:2:1: line number: expected line 2, got \"1 25544U 98067A\"");
+  EXPECT_EQ(err(kIss1.substr(0, 60) + "\n" + kIss2 + "\n"),
+            "iss.tle:1:1-69: line: expected 69 columns, got 60");
   // Vallado's SGP4-VER.TLE carries start/stop/step after column 69.
   const std::string trailing = kIss1 + "\n" + kIss2 + "   0.0  1440.0  360.0\n";
-  EXPECT_EQ(err(trailing), "iss.tle:2:70-90: line: unexpected text after column 69, got \"   0.0  1440.0 \"");
+  EXPECT_EQ(err(trailing),
+            "iss.tle:2:70-90: line: unexpected text after column 69, got \"   0.0  1440.0 \"");
   ReadOptions vallado;
   vallado.allow_trailing_text = true;
   EXPECT_EQ(read_elements_text(trailing, "SGP4-VER.TLE", vallado).size(), 1u);
 }
 
 TEST(elements_read, EveryLineEndBlankLinesAndNoFinalNewline) {
-  const std::vector<std::string> lines = {"ISS (ZARYA)", kIss1, kIss2, "0 ARSAT 2", kArsat1, kArsat2,
-                                          "SYNTH-A5 FIRST",
-                                          "1 A0000U 26067CY  26234.50000000  .00007701  12345-5  35009-3 0  9998",
-                                          "2 A0000  97.4631 191.9530 0009387 127.5134 232.6956 15.20984705 21726"};
+  const std::vector<std::string> lines = {
+      "ISS (ZARYA)",
+      kIss1,
+      kIss2,
+      "0 ARSAT 2",
+      kArsat1,
+      kArsat2,
+      "SYNTH-A5 FIRST",
+      "1 A0000U 26067CY  26234.50000000  .00007701  12345-5  35009-3 0  9998",
+      "2 A0000  97.4631 191.9530 0009387 127.5134 232.6956 15.20984705 21726"};
   const auto join = [&](const std::vector<std::string>& ends) {
     std::string out;
     for (std::size_t i = 0; i < lines.size(); ++i) out += lines[i] + ends[i % ends.size()];
@@ -271,23 +293,31 @@ TEST(elements_read, FileAndContentErrorsAreOneClearLine) {
   TempDir dir;
   const fs::path missing = dir.path() / "nope.tle";
   EXPECT_EQ(error_of([&] { (void)read_elements(missing); }), missing.string() + ": no such file");
-  EXPECT_EQ(error_of([&] { (void)read_elements(dir.path()); }), dir.path().string() + ": is a directory, not an element file");
+  EXPECT_EQ(error_of([&] { (void)read_elements(dir.path()); }),
+            dir.path().string() + ": is a directory, not an element file");
   const fs::path empty = dir.write("empty.tle", "");
   EXPECT_EQ(error_of([&] { (void)read_elements(empty); }), empty.string() + ": empty file");
   const fs::path blank = dir.write("blank.tle", "\n \r\n\t\n");
-  EXPECT_EQ(error_of([&] { (void)read_elements(blank); }), blank.string() + ": only blank lines, no element sets");
+  EXPECT_EQ(error_of([&] { (void)read_elements(blank); }),
+            blank.string() + ": only blank lines, no element sets");
   const fs::path html = dir.write("gp.php", "<!DOCTYPE html>\n<html><body>Not found</body></html>");
   EXPECT_EQ(error_of([&] { (void)read_elements(html); }),
-            html.string() + ": an HTML page, not an element file (wrong URL, or an error or login page?)");
+            html.string() +
+                ": an HTML page, not an element file (wrong URL, or an error or login page?)");
   const fs::path junk = dir.write("junk.txt", "No GP data found\n");
   EXPECT_EQ(error_of([&] { (void)read_elements(junk); }),
-            junk.string() + ": not an element file (expected TLE, OMM CSV, OMM JSON or OMM XML); it starts \"No GP data found\"");
+            junk.string() +
+                ": not an element file (expected TLE, OMM CSV, OMM JSON or OMM XML); it starts "
+                "\"No GP data found\"");
 
-  const auto text_err = [](const std::string& text) { return error_of([&] { (void)read_elements_text(text, "gp"); }); };
+  const auto text_err = [](const std::string& text) {
+    return error_of([&] { (void)read_elements_text(text, "gp"); });
+  };
   EXPECT_EQ(text_err("[]"), "gp: no element sets in this OMM JSON file");
-  EXPECT_EQ(text_err("OBJECT_NAME,NORAD_CAT_ID,EPOCH,MEAN_MOTION,ECCENTRICITY,INCLINATION,RA_OF_ASC_NODE,"
-                     "ARG_OF_PERICENTER,MEAN_ANOMALY,BSTAR\r\n"),
-            "gp: no element sets in this OMM CSV file");
+  EXPECT_EQ(
+      text_err("OBJECT_NAME,NORAD_CAT_ID,EPOCH,MEAN_MOTION,ECCENTRICITY,INCLINATION,RA_OF_ASC_NODE,"
+               "ARG_OF_PERICENTER,MEAN_ANOMALY,BSTAR\r\n"),
+      "gp: no element sets in this OMM CSV file");
   EXPECT_EQ(text_err("<ndm></ndm>"), "gp: no element sets in this OMM XML file");
   EXPECT_EQ(text_err("CCSDS_OMM_VERS = 2.0\nCREATION_DATE = 2026-08-22T20:39:00\n"),
             "gp: OMM in KVN (keyword = value) form is not supported; use OMM CSV, JSON or XML");
@@ -295,7 +325,8 @@ TEST(elements_read, FileAndContentErrorsAreOneClearLine) {
   if (::geteuid() != 0) {  // root reads anything
     const fs::path locked = dir.write("locked.tle", kIss1 + "\n" + kIss2 + "\n");
     fs::permissions(locked, fs::perms::none);
-    EXPECT_EQ(error_of([&] { (void)read_elements(locked); }), locked.string() + ": cannot open: Permission denied");
+    EXPECT_EQ(error_of([&] { (void)read_elements(locked); }),
+              locked.string() + ": cannot open: Permission denied");
   }
   // Errors are InputErrors with exit code 2, messages one line.
   try {
@@ -310,8 +341,10 @@ TEST(elements_read, FileAndContentErrorsAreOneClearLine) {
 TEST(elements_read, AForcedFormatSkipsDetection) {
   ReadOptions as_csv;
   as_csv.format = ElementFormat::kOmmCsv;
-  EXPECT_EQ(error_of([&] { (void)read_elements_text(kIss1 + "\n" + kIss2 + "\n", "iss.tle", as_csv); }),
-            "iss.tle:1: missing columns NORAD_CAT_ID, EPOCH, MEAN_MOTION, ECCENTRICITY, INCLINATION, RA_OF_ASC_NODE, "
+  EXPECT_EQ(error_of(
+                [&] { (void)read_elements_text(kIss1 + "\n" + kIss2 + "\n", "iss.tle", as_csv); }),
+            "iss.tle:1: missing columns NORAD_CAT_ID, EPOCH, MEAN_MOTION, ECCENTRICITY, "
+            "INCLINATION, RA_OF_ASC_NODE, "
             "ARG_OF_PERICENTER, MEAN_ANOMALY, BSTAR");
   ReadOptions as_tle;
   as_tle.format = ElementFormat::kTle;
@@ -321,12 +354,14 @@ TEST(elements_read, AForcedFormatSkipsDetection) {
 // ---- TLE <-> OMM ----------------------------------------------------------------------------
 TEST(elements_roundtrip, TleToEachOmmFormatAndBackIsIdentical) {
   const auto tle = read_elements(kData / "synthetic.tle");
-  for (const ElementFormat f : {ElementFormat::kOmmCsv, ElementFormat::kOmmJson, ElementFormat::kOmmXml}) {
+  for (const ElementFormat f :
+       {ElementFormat::kOmmCsv, ElementFormat::kOmmJson, ElementFormat::kOmmXml}) {
     const std::string text = write_elements(tle, f);
     EXPECT_EQ(detect_element_format(text), f);
     const auto back = read_elements_text(text, "converted");
     ASSERT_EQ(back.size(), tle.size()) << to_string(f);
-    for (std::size_t i = 0; i < tle.size(); ++i) expect_identical(back[i], tle[i], std::string(to_string(f)));
+    for (std::size_t i = 0; i < tle.size(); ++i)
+      expect_identical(back[i], tle[i], std::string(to_string(f)));
   }
 }
 
@@ -367,21 +402,27 @@ TEST(elements_roundtrip, CatalogNumbersPastAlpha5AreRefusedForTleOnly) {
   EXPECT_FALSE(format_tle(omm[4]));  // 340000
   EXPECT_FALSE(format_tle(omm[5]));  // 999999999
   EXPECT_EQ(error_of([&] { (void)format_tle_text(omm); }),
-            "SYNTH, \"6-DIGIT\" & <CO> (340000): cannot be written as a TLE: catalog number 340000 is past the TLE "
+            "SYNTH, \"6-DIGIT\" & <CO> (340000): cannot be written as a TLE: catalog number 340000 "
+            "is past the TLE "
             "limit 339999 (Alpha-5 Z9999); use an OMM format");
-  EXPECT_EQ(error_of([&] { (void)write_elements(std::vector<ElementSet>{omm[5]}, ElementFormat::kTle); }),
-            "SYNTH MAX ID (999999999): cannot be written as a TLE: catalog number 999999999 is past the TLE limit "
-            "339999 (Alpha-5 Z9999); use an OMM format");
+  EXPECT_EQ(
+      error_of([&] { (void)write_elements(std::vector<ElementSet>{omm[5]}, ElementFormat::kTle); }),
+      "SYNTH MAX ID (999999999): cannot be written as a TLE: catalog number 999999999 is past the "
+      "TLE limit "
+      "339999 (Alpha-5 Z9999); use an OMM format");
   // ... but every OMM format carries them.
-  for (const ElementFormat f : {ElementFormat::kOmmCsv, ElementFormat::kOmmJson, ElementFormat::kOmmXml}) {
+  for (const ElementFormat f :
+       {ElementFormat::kOmmCsv, ElementFormat::kOmmJson, ElementFormat::kOmmXml}) {
     const auto back = read_elements_text(write_elements(omm, f), "x");
     ASSERT_EQ(back.size(), omm.size());
-    for (std::size_t i = 0; i < omm.size(); ++i) expect_identical(back[i], omm[i], std::string(to_string(f)));
+    for (std::size_t i = 0; i < omm.size(); ++i)
+      expect_identical(back[i], omm[i], std::string(to_string(f)));
   }
   ElementSet late = omm[0];
   late.epoch = Instant{days_from_civil(2057, 1, 1) * kMicrosPerDay};
   EXPECT_EQ(error_of([&] { (void)format_tle_text(std::vector<ElementSet>{late}); }),
-            "ISS (ZARYA) (25544): cannot be written as a TLE: epoch year 2057 is outside the TLE range 1957..2056");
+            "ISS (ZARYA) (25544): cannot be written as a TLE: epoch year 2057 is outside the TLE "
+            "range 1957..2056");
   ElementSet hyperbolic = omm[0];
   hyperbolic.eccentricity = 1.5;
   EXPECT_EQ(error_of([&] { (void)format_tle_text(std::vector<ElementSet>{hyperbolic}); }),
@@ -395,7 +436,8 @@ TEST(elements_roundtrip, CatalogNumbersPastAlpha5AreRefusedForTleOnly) {
 
 // ---- selection ------------------------------------------------------------------------------
 namespace {
-ElementSet sat(std::uint32_t id, const char* name, std::int64_t epoch_day, const char* designator = "") {
+ElementSet sat(std::uint32_t id, const char* name, std::int64_t epoch_day,
+               const char* designator = "") {
   ElementSet e;
   e.norad_id = id;
   std::strncpy(e.name, name, kNameCapacity - 1);
@@ -412,8 +454,8 @@ std::vector<ElementSet> catalog() {
       sat(35932, "SWISSCUBE", 1, "2009-051B"),
       sat(25544, "ISS (ZARYA)", 9, "1998-067A"),  // newest ISS
       sat(100000, "SARAMAGO", 1, "2026-067CY"),
-      sat(60000, "2024", 1),                 // a name made of digits
-      sat(77777, "", 1),                     // no name
+      sat(60000, "2024", 1),  // a name made of digits
+      sat(77777, "", 1),      // no name
       sat(90001, "DEB", 1),
       sat(90002, "deb", 1),
       sat(25544, "ISS (ZARYA)", 5, "1998-067A"),
@@ -452,8 +494,10 @@ TEST(elements_select, ByAlpha5AndSixDigitIds) {
   EXPECT_EQ(&select(c, "100000"), &c[4]);
   EXPECT_EQ(error_of([&] { (void)select(c, "A9999"); }),
             "no element set for NORAD id 109999 (A9999) (25 element sets searched)");
-  EXPECT_EQ(error_of([&] { (void)select(c, "99999"); }), "no element set for NORAD id 99999 (25 element sets searched)");
-  EXPECT_EQ(error_of([&] { (void)select(c, "1000000000"); }), "NORAD id 1000000000 is out of range 1..999999999");
+  EXPECT_EQ(error_of([&] { (void)select(c, "99999"); }),
+            "no element set for NORAD id 99999 (25 element sets searched)");
+  EXPECT_EQ(error_of([&] { (void)select(c, "1000000000"); }),
+            "NORAD id 1000000000 is out of range 1..999999999");
   EXPECT_EQ(error_of([&] { (void)select(c, "0"); }), "NORAD id 0 is out of range 1..999999999");
   EXPECT_EQ(&select(c, "2024"), &c[5]);  // no id 2024: the satellite named "2024"
 }
@@ -474,19 +518,29 @@ TEST(elements_select, ByNameExactThenDesignatorThenUniqueSubstring) {
 TEST(elements_select, AmbiguityListsTheCandidatesAndNoMatchSaysSo) {
   const auto c = catalog();
   EXPECT_EQ(error_of([&] { (void)select(c, "ISS"); }),
-            "\"ISS\" is ambiguous, 3 satellites match: ISS (ZARYA) (25544), ISS (NAUKA) (49044), SWISSCUBE (35932); "
+            "\"ISS\" is ambiguous, 3 satellites match: ISS (ZARYA) (25544), ISS (NAUKA) (49044), "
+            "SWISSCUBE (35932); "
             "give the NORAD id or the full name");
   EXPECT_EQ(error_of([&] { (void)select(c, "deb"); }),
-            "\"deb\" is ambiguous, 2 satellites match: DEB (90001), deb (90002); give the NORAD id or the full name");
-  EXPECT_EQ(error_of([&] { (void)select(c, "STARLINK"); }),
-            "\"STARLINK\" is ambiguous, 15 satellites match: STARLINK-1007 (44713), STARLINK-1008 (44714), "
-            "STARLINK-1009 (44715), STARLINK-1010 (44716), STARLINK-1011 (44717), STARLINK-1012 (44718), "
-            "STARLINK-1013 (44719), STARLINK-1014 (44720), STARLINK-1015 (44721), STARLINK-1016 (44722), and 5 more; "
-            "give the NORAD id or the full name");
-  EXPECT_EQ(error_of([&] { (void)select_nearest_epoch(c, "ISS", Instant{}); }).substr(0, 16), "\"ISS\" is ambiguo");
-  EXPECT_EQ(error_of([&] { (void)select(c, "HUBBLE"); }), "no satellite named \"HUBBLE\" (25 element sets searched)");
-  EXPECT_EQ(error_of([&] { (void)select_all(c, "HUBBLE"); }), "no satellite named \"HUBBLE\" (25 element sets searched)");
-  EXPECT_EQ(error_of([&] { (void)select(c, "   "); }), "empty satellite selector: give a NORAD id or a name");
+            "\"deb\" is ambiguous, 2 satellites match: DEB (90001), deb (90002); give the NORAD id "
+            "or the full name");
+  EXPECT_EQ(
+      error_of([&] { (void)select(c, "STARLINK"); }),
+      "\"STARLINK\" is ambiguous, 15 satellites match: STARLINK-1007 (44713), STARLINK-1008 "
+      "(44714), "
+      "STARLINK-1009 (44715), STARLINK-1010 (44716), STARLINK-1011 (44717), STARLINK-1012 (44718), "
+      "STARLINK-1013 (44719), STARLINK-1014 (44720), STARLINK-1015 (44721), STARLINK-1016 (44722), "
+      "and 5 more; "
+      "give the NORAD id or the full name");
+  EXPECT_EQ(error_of([&] { (void)select_nearest_epoch(c, "ISS", Instant{}); }).substr(0, 16),
+            "\"ISS\" is ambiguo");
+  EXPECT_EQ(error_of([&] { (void)select(c, "HUBBLE"); }),
+            "no satellite named \"HUBBLE\" (25 element sets searched)");
+  EXPECT_EQ(error_of([&] { (void)select_all(c, "HUBBLE"); }),
+            "no satellite named \"HUBBLE\" (25 element sets searched)");
+  EXPECT_EQ(error_of([&] { (void)select(c, "   "); }),
+            "empty satellite selector: give a NORAD id or a name");
   const std::vector<ElementSet> none;
-  EXPECT_EQ(error_of([&] { (void)select(none, "ISS"); }), "no satellite named \"ISS\" (0 element sets searched)");
+  EXPECT_EQ(error_of([&] { (void)select(none, "ISS"); }),
+            "no satellite named \"ISS\" (0 element sets searched)");
 }

@@ -20,8 +20,8 @@ namespace {
 constexpr double kMu = 398600.4418;
 
 // Two-body state (EME2000 taken as inertial) at t seconds after periapsis passage.
-StateVector kepler(double t_s, double a_km = 6778.0, double e = 0.0012, double i_deg = 51.64, double raan_deg = 40.0,
-                   double argp_deg = 70.0) {
+StateVector kepler(double t_s, double a_km = 6778.0, double e = 0.0012, double i_deg = 51.64,
+                   double raan_deg = 40.0, double argp_deg = 70.0) {
   const double n = std::sqrt(kMu / (a_km * a_km * a_km));
   const double m = n * t_s;
   double ea = m;
@@ -31,7 +31,8 @@ StateVector kepler(double t_s, double a_km = 6778.0, double e = 0.0012, double i
   const double xp = a_km * (c - e), yp = b * s;
   const double edot = n / (1 - e * c);
   const double vxp = -a_km * s * edot, vyp = b * c * edot;
-  const Mat3 r = mat_mul(rot3(-raan_deg * kDegToRad), mat_mul(rot1(-i_deg * kDegToRad), rot3(-argp_deg * kDegToRad)));
+  const Mat3 r = mat_mul(rot3(-raan_deg * kDegToRad),
+                         mat_mul(rot1(-i_deg * kDegToRad), rot3(-argp_deg * kDegToRad)));
   return {mul(r, Vec3{xp, yp, 0}), mul(r, Vec3{vxp, vyp, 0})};
 }
 
@@ -58,22 +59,32 @@ Ephemeris synthetic(std::int64_t step_s, int count, std::int64_t offset_s = 0) {
 }
 
 std::string to_xml(const Ephemeris& e) {
-  std::string o = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\r\n<ndm>\r\n <oem id=\"CCSDS_OEM_VERS\" version=\"2.0\">\r\n  <header><CREATION_DATE>2025-057T18:18:07.830Z</CREATION_DATE></header>\r\n  <body><segment>\r\n"
-                  "   <metadata><OBJECT_NAME>KEPLER</OBJECT_NAME><OBJECT_ID>2025-000A</OBJECT_ID><CENTER_NAME>EARTH</CENTER_NAME>"
-                  "<REF_FRAME>EME2000</REF_FRAME><TIME_SYSTEM>UTC</TIME_SYSTEM></metadata>\r\n   <data>\r\n";
+  std::string o =
+      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\r\n<ndm>\r\n <oem id=\"CCSDS_OEM_VERS\" "
+      "version=\"2.0\">\r\n  "
+      "<header><CREATION_DATE>2025-057T18:18:07.830Z</CREATION_DATE></header>\r\n  "
+      "<body><segment>\r\n"
+      "   "
+      "<metadata><OBJECT_NAME>KEPLER</OBJECT_NAME><OBJECT_ID>2025-000A</"
+      "OBJECT_ID><CENTER_NAME>EARTH</CENTER_NAME>"
+      "<REF_FRAME>EME2000</REF_FRAME><TIME_SYSTEM>UTC</TIME_SYSTEM></metadata>\r\n   <data>\r\n";
   const EphemerisSegment& s = e.segments.front();
   for (std::size_t i = 0; i < s.t.size(); ++i) {
     const CivilTime c = to_civil(s.t[i]);
-    const std::int64_t doy = days_from_civil(c.year, c.month, c.day) - days_from_civil(c.year, 1, 1) + 1;
+    const std::int64_t doy = days_from_civil(c.year, c.month, c.day) -
+                             days_from_civil(c.year, 1, 1) + 1;
     char ep[64];
-    std::snprintf(ep, sizeof ep, "%04d-%03lldT%02d:%02d:%02d.%03dZ", c.year, static_cast<long long>(doy), c.hour, c.minute, c.second,
-                  c.micro / 1000);
+    std::snprintf(ep, sizeof ep, "%04d-%03lldT%02d:%02d:%02d.%03dZ", c.year,
+                  static_cast<long long>(doy), c.hour, c.minute, c.second, c.micro / 1000);
     char b[512];
     const StateVector& v = s.state[i];
-    std::snprintf(b, sizeof b,
-                  "    <stateVector>\r\n     <EPOCH>%s</EPOCH>\r\n     <X units=\"km\">%.9f</X><Y units=\"km\">%.9f</Y><Z units=\"km\">%.9f</Z>\r\n"
-                  "     <X_DOT units=\"km/s\">%.12f</X_DOT><Y_DOT units=\"km/s\">%.12f</Y_DOT><Z_DOT units=\"km/s\">%.12f</Z_DOT>\r\n    </stateVector>\r\n",
-                  ep, v.r_km.x, v.r_km.y, v.r_km.z, v.v_km_s.x, v.v_km_s.y, v.v_km_s.z);
+    std::snprintf(
+        b, sizeof b,
+        "    <stateVector>\r\n     <EPOCH>%s</EPOCH>\r\n     <X units=\"km\">%.9f</X><Y "
+        "units=\"km\">%.9f</Y><Z units=\"km\">%.9f</Z>\r\n"
+        "     <X_DOT units=\"km/s\">%.12f</X_DOT><Y_DOT units=\"km/s\">%.12f</Y_DOT><Z_DOT "
+        "units=\"km/s\">%.12f</Z_DOT>\r\n    </stateVector>\r\n",
+        ep, v.r_km.x, v.r_km.y, v.r_km.z, v.v_km_s.x, v.v_km_s.y, v.v_km_s.z);
     o += b;
   }
   o += "   </data>\r\n  </segment></body>\r\n </oem>\r\n</ndm>\r\n";
@@ -81,7 +92,8 @@ std::string to_xml(const Ephemeris& e) {
 }
 
 // Every other state held out: interpolate the held-out epochs from the rest; max error (m).
-double holdout_error_m(const Ephemeris& full, InterpolationMethod method, int nodes, double* vel_mm_s = nullptr) {
+double holdout_error_m(const Ephemeris& full, InterpolationMethod method, int nodes,
+                       double* vel_mm_s = nullptr) {
   Ephemeris half = full;
   EphemerisSegment& h = half.segments.front();
   h.t.clear();
@@ -120,7 +132,9 @@ TEST(ephemeris, OemKvnRoundTripAndExactAtNodes) {
   EXPECT_EQ(e.stop(), src.stop());
   // The numbers printed with 6 decimals: the reader returns them to rounding; the writer of
   // what was read prints the same text again.
-  for (std::size_t i = 0; i < 200; ++i) EXPECT_LT(norm(e.segments[0].state[i].r_km - src.segments[0].state[i].r_km), 8.7e-7);  // sqrt(3) x 0.5e-6
+  for (std::size_t i = 0; i < 200; ++i)
+    EXPECT_LT(norm(e.segments[0].state[i].r_km - src.segments[0].state[i].r_km),
+              8.7e-7);  // sqrt(3) x 0.5e-6
   EXPECT_EQ(format_oem_kvn(e), text);
   // At its own epochs the interpolator returns the file's states exactly.
   const EphemerisInterpolator ip(e);
@@ -169,8 +183,10 @@ TEST(ephemeris, HermiteMidpointsOfAKeplerOrbit) {
     double dv = 0;
     const double e240 = holdout_error_m(iss_like, InterpolationMethod::kHermite, nodes, &dv);
     const double e60 = holdout_error_m(meme_like, InterpolationMethod::kHermite, nodes);
-    std::printf("  Hermite %d nodes (degree %d): 240 s spacing max %.3g m (velocity %.3g mm/s), 60 s spacing max %.3g m\n", nodes,
-                2 * nodes - 1, e240, dv, e60);
+    std::printf(
+        "  Hermite %d nodes (degree %d): 240 s spacing max %.3g m (velocity %.3g mm/s), 60 s "
+        "spacing max %.3g m\n",
+        nodes, 2 * nodes - 1, e240, dv, e60);
     if (nodes >= 6) {
       EXPECT_LT(e240, 0.01);
       EXPECT_LT(e60, 0.001);
@@ -182,7 +198,8 @@ TEST(ephemeris, HermiteMidpointsOfAKeplerOrbit) {
   for (int nodes : {4, 8, 10}) {
     double dv = 0;
     const double e60 = holdout_error_m(meme_like, InterpolationMethod::kLagrange, nodes, &dv);
-    std::printf("  Lagrange %d nodes (degree %d): 60 s spacing max %.3g m (velocity %.3g mm/s)\n", nodes, nodes - 1, e60, dv);
+    std::printf("  Lagrange %d nodes (degree %d): 60 s spacing max %.3g m (velocity %.3g mm/s)\n",
+                nodes, nodes - 1, e60, dv);
     if (nodes >= 8) {
       EXPECT_LT(e60, 0.01);
     }
@@ -224,8 +241,8 @@ TEST(ephemeris, ReadersExactAtOwnEpochsAndWithinAMetreAtMidpoints) {
       ASSERT_TRUE(ip.state(t0() + mid_s * kMicrosPerSecond, &s));
       worst_m = std::fmax(worst_m, norm(s.r_km - kepler(static_cast<double>(mid_s)).r_km) * 1e3);
     }
-    std::printf("  %s at %lld s: exact at its %zu epochs, midpoints max %.2e m from the orbit\n", c.name, static_cast<long long>(c.step_s),
-                seg.t.size(), worst_m);
+    std::printf("  %s at %lld s: exact at its %zu epochs, midpoints max %.2e m from the orbit\n",
+                c.name, static_cast<long long>(c.step_s), seg.t.size(), worst_m);
     EXPECT_LE(worst_m, 1.0) << c.name;
   }
 }
@@ -255,7 +272,8 @@ TEST(ephemeris, ErrorsNameFileAndLine) {
   };
   std::string bad = good;
   bad.replace(bad.find("REF_FRAME = EME2000"), 19, "REF_FRAME = ITRF");
-  EXPECT_NE(msg(bad).find("f.oem:9: REF_FRAME ITRF is not supported"), std::string::npos) << msg(bad);
+  EXPECT_NE(msg(bad).find("f.oem:9: REF_FRAME ITRF is not supported"), std::string::npos)
+      << msg(bad);
   bad = good;
   bad.replace(bad.find("TIME_SYSTEM = UTC"), 17, "TIME_SYSTEM = TAI");
   EXPECT_NE(msg(bad).find("only UTC"), std::string::npos) << msg(bad);
@@ -267,7 +285,8 @@ TEST(ephemeris, ErrorsNameFileAndLine) {
   // Out of order epochs.
   Ephemeris e = synthetic(240, 5);
   std::swap(e.segments[0].t[2], e.segments[0].t[3]);
-  EXPECT_NE(msg(format_oem_kvn(e)).find("f.oem:18: epoch"), std::string::npos) << msg(format_oem_kvn(e));
+  EXPECT_NE(msg(format_oem_kvn(e)).find("f.oem:18: epoch"), std::string::npos)
+      << msg(format_oem_kvn(e));
   EXPECT_THROW(read_ephemeris("/nonexistent/x.oem"), InputError);
 }
 
@@ -279,7 +298,8 @@ TEST(ephemeris, XmlSourceLinesFollowXmlLineEndsAndEncodings) {
   const Ephemeris src = synthetic(60, 4);
   const std::string crlf = to_xml(src);  // first stateVector on line 8, 5 lines each
   auto replaced = [](std::string s, std::string_view from, std::string_view to) {
-    for (std::size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size())) s.replace(p, from.size(), to);
+    for (std::size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size()))
+      s.replace(p, from.size(), to);
     return s;
   };
   auto lines_of = [](const Ephemeris& e) { return e.segments.at(0).line; };
@@ -301,7 +321,8 @@ TEST(ephemeris, XmlSourceLinesFollowXmlLineEndsAndEncodings) {
     parse_ephemeris_text(utf16, "f.xml");
     ADD_FAILURE() << "UTF-16 accepted";
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "f.xml: XML in UTF-16: lazo reads OEM XML in UTF-8 (or ASCII) or ISO-8859-1");
+    EXPECT_STREQ(e.what(),
+                 "f.xml: XML in UTF-16: lazo reads OEM XML in UTF-8 (or ASCII) or ISO-8859-1");
   }
   // All on one line: read, every state on line 1; an error names the line and the epoch.
   const std::string one_line = replaced(crlf, "\r\n", "");
@@ -312,13 +333,15 @@ TEST(ephemeris, XmlSourceLinesFollowXmlLineEndsAndEncodings) {
     parse_ephemeris_text(replaced(to_xml(swapped), "\r\n", "\r"), "f.xml");
     ADD_FAILURE() << "epochs out of order accepted";
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "f.xml:18: epoch 2025-02-26T12:01:00.000Z is not after the previous state's");
+    EXPECT_STREQ(e.what(),
+                 "f.xml:18: epoch 2025-02-26T12:01:00.000Z is not after the previous state's");
   }
   try {
     parse_ephemeris_text(replaced(to_xml(swapped), "\r\n", ""), "f.xml");
     ADD_FAILURE() << "epochs out of order accepted";
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "f.xml:1: epoch 2025-02-26T12:01:00.000Z is not after the previous state's");
+    EXPECT_STREQ(e.what(),
+                 "f.xml:1: epoch 2025-02-26T12:01:00.000Z is not after the previous state's");
   }
 }
 
@@ -332,8 +355,10 @@ TEST(ephemeris, InterpolatorOnASegmentSpanningMoreThanInt64Microseconds) {
   const std::string_view a = "2025-02-26T12:00:00.000", b = "2025-02-26T12:04:00.000";
   ASSERT_NE(text.find(a), std::string::npos) << text;
   ASSERT_NE(text.find(b), std::string::npos) << text;
-  for (std::size_t at = text.find(a); at != std::string::npos; at = text.find(a)) text.replace(at, a.size(), "-199999-01-01T00:00:00.000");
-  for (std::size_t at = text.find(b); at != std::string::npos; at = text.find(b)) text.replace(at, b.size(), "+199999-01-01T00:00:00.000");
+  for (std::size_t at = text.find(a); at != std::string::npos; at = text.find(a))
+    text.replace(at, a.size(), "-199999-01-01T00:00:00.000");
+  for (std::size_t at = text.find(b); at != std::string::npos; at = text.find(b))
+    text.replace(at, b.size(), "+199999-01-01T00:00:00.000");
   const Ephemeris e = parse_ephemeris_text(text, "wide.oem");
   ASSERT_EQ(e.segments.size(), 1u);
   const EphemerisSegment& s = e.segments.front();
@@ -346,8 +371,10 @@ TEST(ephemeris, InterpolatorOnASegmentSpanningMoreThanInt64Microseconds) {
     for (const Instant t : {s.t[1] - kMicrosPerDay, s.t[0] + kMicrosPerDay, Instant{0}}) {
       StateVector out{};
       ASSERT_TRUE(ip.state(t, &out));
-      EXPECT_TRUE(std::isfinite(out.r_km.x) && std::isfinite(out.r_km.y) && std::isfinite(out.r_km.z));
-      EXPECT_TRUE(std::isfinite(out.v_km_s.x) && std::isfinite(out.v_km_s.y) && std::isfinite(out.v_km_s.z));
+      EXPECT_TRUE(std::isfinite(out.r_km.x) && std::isfinite(out.r_km.y) &&
+                  std::isfinite(out.r_km.z));
+      EXPECT_TRUE(std::isfinite(out.v_km_s.x) && std::isfinite(out.v_km_s.y) &&
+                  std::isfinite(out.v_km_s.z));
     }
     StateVector at_node{};
     ASSERT_TRUE(ip.state(s.t[1], &at_node));

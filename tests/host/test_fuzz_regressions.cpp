@@ -27,8 +27,9 @@ TEST(FuzzRegression, OmmWritersKeepADamagedDesignatorReadable) {
   e.epoch = Instant::from_unix_s(1'661'196'000);
   e.mean_motion_rev_day = 15.5;
   const std::vector<ElementSet> sets = {e};
-  for (const auto& [format, text] : {std::pair{"csv", format_omm_csv(sets)}, std::pair{"json", format_omm_json(sets)},
-                                     std::pair{"xml", format_omm_xml(sets)}}) {
+  for (const auto& [format, text] :
+       {std::pair{"csv", format_omm_csv(sets)}, std::pair{"json", format_omm_json(sets)},
+        std::pair{"xml", format_omm_xml(sets)}}) {
     std::vector<ElementSet> back;
     ASSERT_NO_THROW(back = read_elements_text(text, format)) << format;
     ASSERT_EQ(back.size(), 1u);
@@ -42,7 +43,9 @@ TEST(FuzzRegression, OmmWritersKeepADamagedDesignatorReadable) {
 TEST(FuzzRegression, TleWriterKeepsADamagedDesignatorReadable) {
   ElementSet e;
   e.norad_id = 25544;
-  std::strcpy(e.intl_designator, "1998-0\x9A" "7A");
+  std::strcpy(e.intl_designator,
+              "1998-0\x9A"
+              "7A");
   e.epoch = Instant::from_unix_s(1'661'196'000);
   e.mean_motion_rev_day = 15.5;
   const std::vector<ElementSet> sets = {e};
@@ -68,7 +71,8 @@ TEST(FuzzRegression, TleNameLinesKeepTheFileATleAndReadBack) {
       {"1 STRAY", "1 STRAY"},
       {"2 STRAY", "2 STRAY"},
       {"0 ZERO", "0 ZERO"},
-      {"<NORAD_CAT_ID>25544<", "<NORAD_CAT_ID>25544<"},  // 10-minute run of fuzz_elements, 01:00 UTC
+      {"<NORAD_CAT_ID>25544<",
+       "<NORAD_CAT_ID>25544<"},  // 10-minute run of fuzz_elements, 01:00 UTC
       {"[ISS]", "[ISS]"},
       {"{ISS}", "{ISS}"},
       {"OBJECT_NAME,OBJECT_ID,EPOCH,MEAN_MOTION", "OBJECT_NAME,OBJECT_ID,EPOCH,MEAN_MOTION"},
@@ -93,14 +97,16 @@ namespace {
 // A scripted board: answers each request frame with respond(frame).
 class ScriptedBoard : public Transport {
  public:
-  explicit ScriptedBoard(std::function<std::vector<std::uint8_t>(const LinkFrame&)> respond) : respond_(std::move(respond)) {}
+  explicit ScriptedBoard(std::function<std::vector<std::uint8_t>(const LinkFrame&)> respond)
+      : respond_(std::move(respond)) {}
   void write_all(const std::uint8_t* data, std::size_t n) override {
     for (std::size_t i = 0; i < n; ++i) {
       if (rx_.push(data[i]) != LinkReceiver::Result::kFrame) continue;
       const LinkFrame& f = rx_.frame();
       const std::vector<std::uint8_t> p = respond_(f);
       std::uint8_t w[kLinkMaxEncoded];
-      const std::size_t m = link_build_frame(static_cast<std::uint8_t>(f.type | kLinkResponseBit), f.seq, p.data(), p.size(), w);
+      const std::size_t m = link_build_frame(static_cast<std::uint8_t>(f.type | kLinkResponseBit),
+                                             f.seq, p.data(), p.size(), w);
       pending_.push_back(0);
       pending_.insert(pending_.end(), w, w + m);
     }
@@ -138,7 +144,8 @@ TEST(FuzzRegression, UploadRefusesADataAcknowledgementBeyondTheChunk) {
   BoardSession s(board);
   std::size_t seen = 0;
   try {
-    (void)s.upload(plan, PlanKind::kNative, [&](std::size_t done, std::size_t) { seen = std::max(seen, done); });
+    (void)s.upload(plan, PlanKind::kNative,
+                   [&](std::size_t done, std::size_t) { seen = std::max(seen, done); });
     FAIL() << "an acknowledgement past the plan was accepted";
   } catch (const RuntimeError& e) {
     const std::string m = e.what();
@@ -168,7 +175,9 @@ TEST(FuzzRegression, ClockSyncRefusesABoardClockThatWouldOverflow) {
     FAIL() << "an impossible board clock was accepted";
   } catch (const RuntimeError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("the board clock reads -9223371989610135553 us, not a time"), std::string::npos) << m;
+    EXPECT_NE(m.find("the board clock reads -9223371989610135553 us, not a time"),
+              std::string::npos)
+        << m;
     EXPECT_EQ(m.find('\n'), std::string::npos) << m;
   }
 }

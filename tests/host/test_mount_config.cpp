@@ -82,23 +82,34 @@ TEST(MountConfig, ShippedReferenceMountMatchesTheCore) {
 TEST(MountConfig, ErrorsNameFileLineAndKey) {
   const std::string head = "[mount.m]\ntype = \"az-el\"\n";
   const std::string el = "el = { min_deg = 0, max_deg = 90 }\n";
-  EXPECT_EQ(error_of(head + "az = { max_rate_deg_s = -3 }\n" + el), "m.toml:3: mount.m.az.max_rate_deg_s: must be > 0, got -3");
-  EXPECT_EQ(error_of(head + "az = { speed = 3 }\n" + el).substr(0, 27), "m.toml:3: mount.m.az.speed:");
+  EXPECT_EQ(error_of(head + "az = { max_rate_deg_s = -3 }\n" + el),
+            "m.toml:3: mount.m.az.max_rate_deg_s: must be > 0, got -3");
+  EXPECT_EQ(error_of(head + "az = { speed = 3 }\n" + el).substr(0, 27),
+            "m.toml:3: mount.m.az.speed:");
   EXPECT_NE(error_of(head + "az = { speed = 3 }\n" + el).find("unknown key"), std::string::npos);
-  EXPECT_EQ(error_of(head + "az = { direction = 2 }\n" + el), "m.toml:3: mount.m.az.direction: must be 1 or -1, got 2");
+  EXPECT_EQ(error_of(head + "az = { direction = 2 }\n" + el),
+            "m.toml:3: mount.m.az.direction: must be 1 or -1, got 2");
   EXPECT_EQ(error_of(head + "az = {}\nel = { min_deg = 10, max_deg = 5 }\n"),
             "m.toml:4: mount.m.el.max_deg: min_deg (10) must be below max_deg (5)");
   EXPECT_EQ(error_of(head + "az = {}\nel = { min_deg = 0, max_deg = 90, home_deg = -2 }\n"),
             "m.toml:4: mount.m.el.home_deg: -2 is outside the soft limits 0..90 deg");
-  EXPECT_EQ(error_of(head + "az = { microsteps = \"16\" }\n" + el), "m.toml:3: mount.m.az.microsteps: expected a whole number");
-  EXPECT_EQ(error_of(head + "az = { microsteps_per_rev = 6400, full_steps_per_rev = 400, microsteps = 16, gear_ratio = 2 }\n" + el),
-            "m.toml:3: mount.m.az.microsteps_per_rev: 6400 disagrees with full_steps_per_rev * microsteps * gear_ratio = 12800");
+  EXPECT_EQ(error_of(head + "az = { microsteps = \"16\" }\n" + el),
+            "m.toml:3: mount.m.az.microsteps: expected a whole number");
+  EXPECT_EQ(error_of(head +
+                     "az = { microsteps_per_rev = 6400, full_steps_per_rev = 400, microsteps = 16, "
+                     "gear_ratio = 2 }\n" +
+                     el),
+            "m.toml:3: mount.m.az.microsteps_per_rev: 6400 disagrees with full_steps_per_rev * "
+            "microsteps * gear_ratio = 12800");
   EXPECT_EQ(error_of(head + el), "m.toml:1: mount.m: needs an axis table \"az\"");
   EXPECT_EQ(error_of("[mount.m]\ntype = \"alt-az\"\n"),
-            "m.toml:2: mount.m.type: unknown mount type \"alt-az\" (az-el, az-el-flip, equatorial, xy-ns, xy-ew)");
-  EXPECT_EQ(error_of("[mount.m]\nax = 1\n"), "m.toml:1: mount.m: needs type (az-el, az-el-flip, equatorial, xy-ns, xy-ew)");
+            "m.toml:2: mount.m.type: unknown mount type \"alt-az\" (az-el, az-el-flip, equatorial, "
+            "xy-ns, xy-ew)");
+  EXPECT_EQ(error_of("[mount.m]\nax = 1\n"),
+            "m.toml:1: mount.m: needs type (az-el, az-el-flip, equatorial, xy-ns, xy-ew)");
   // Axis names follow the type.
-  EXPECT_NE(error_of("[mount.m]\ntype = \"xy-ns\"\naz = {}\n").find("m.toml:3: mount.m.az: unknown key for a xy-ns mount"),
+  EXPECT_NE(error_of("[mount.m]\ntype = \"xy-ns\"\naz = {}\n")
+                .find("m.toml:3: mount.m.az: unknown key for a xy-ns mount"),
             std::string::npos);
   EXPECT_EQ(error_of(head + "az = {}\n" + el + "alignment = { tilt_east_deg = 12 }\n"),
             "m.toml:5: mount.m.alignment.tilt_east_deg: |12| deg is more than 10 deg");
@@ -116,13 +127,15 @@ TEST(MountConfig, ResolveByNameOrFile) {
     resolve_mount("nope", cfg);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("--mount: unknown mount \"nope\""), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--mount: unknown mount \"nope\""), std::string::npos)
+        << e.what();
     EXPECT_NE(std::string(e.what()).find("known: eq, labosat"), std::string::npos) << e.what();
   }
   // A file with two mounts is not a mount file.
   EXPECT_THROW(resolve_mount(cfg, std::nullopt), InputError);
   // The shipped file holds exactly one.
-  const NamedMount m = resolve_mount(std::string(LAZO_SOURCE_DIR) + "/data/mounts.toml", std::nullopt);
+  const NamedMount m = resolve_mount(std::string(LAZO_SOURCE_DIR) + "/data/mounts.toml",
+                                     std::nullopt);
   EXPECT_EQ(m.name, "labosat");
   EXPECT_THROW(resolve_mount("/nonexistent/m.toml", std::nullopt), InputError);
   std::remove(cfg.c_str());
@@ -142,9 +155,14 @@ TEST(MountConfig, DerivedFullStepsBeyondUint32AreRefused) {
   const std::string head = "[mount.m]\ntype = \"az-el\"\n";
   const std::string el = "el = { min_deg = 0, max_deg = 90 }\n";
   for (const char* gear : {"1e-300", "5e-324", "1e-9"}) {
-    const std::string msg =
-        error_of(head + "az = { microsteps_per_rev = 6400, microsteps = 16, gear_ratio = " + gear + " }\n" + el);
-    EXPECT_EQ(msg.rfind("m.toml:3: mount.m.az.microsteps_per_rev: 6400 / (microsteps 16 * gear_ratio ", 0), 0u) << msg;
+    const std::string msg = error_of(
+        head + "az = { microsteps_per_rev = 6400, microsteps = 16, gear_ratio = " + gear + " }\n" +
+        el);
+    EXPECT_EQ(
+        msg.rfind("m.toml:3: mount.m.az.microsteps_per_rev: 6400 / (microsteps 16 * gear_ratio ",
+                  0),
+        0u)
+        << msg;
     EXPECT_NE(msg.find("full steps is beyond 4294967295"), std::string::npos) << msg;
   }
 }

@@ -33,7 +33,9 @@ std::string error_of(const std::function<void()>& f) {
   return "no error";
 }
 
-bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+bool same_bits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
 
 void expect_identical(const ElementSet& a, const ElementSet& b, const std::string& what) {
   SCOPED_TRACE(what);
@@ -42,7 +44,8 @@ void expect_identical(const ElementSet& a, const ElementSet& b, const std::strin
   EXPECT_STREQ(a.intl_designator, b.intl_designator);
   EXPECT_EQ(a.classification, b.classification);
   EXPECT_EQ(a.epoch.utc_us, b.epoch.utc_us);
-  EXPECT_TRUE(same_bits(a.mean_motion_rev_day, b.mean_motion_rev_day)) << a.mean_motion_rev_day << " " << b.mean_motion_rev_day;
+  EXPECT_TRUE(same_bits(a.mean_motion_rev_day, b.mean_motion_rev_day))
+      << a.mean_motion_rev_day << " " << b.mean_motion_rev_day;
   EXPECT_TRUE(same_bits(a.eccentricity, b.eccentricity)) << a.eccentricity << " " << b.eccentricity;
   EXPECT_TRUE(same_bits(a.inclination_deg, b.inclination_deg));
   EXPECT_TRUE(same_bits(a.raan_deg, b.raan_deg));
@@ -50,7 +53,8 @@ void expect_identical(const ElementSet& a, const ElementSet& b, const std::strin
   EXPECT_TRUE(same_bits(a.mean_anomaly_deg, b.mean_anomaly_deg));
   EXPECT_TRUE(same_bits(a.mean_motion_dot_rev_day2, b.mean_motion_dot_rev_day2));
   EXPECT_TRUE(same_bits(a.mean_motion_ddot_rev_day3, b.mean_motion_ddot_rev_day3));
-  EXPECT_TRUE(same_bits(a.bstar_per_earth_radii, b.bstar_per_earth_radii)) << a.bstar_per_earth_radii << " " << b.bstar_per_earth_radii;
+  EXPECT_TRUE(same_bits(a.bstar_per_earth_radii, b.bstar_per_earth_radii))
+      << a.bstar_per_earth_radii << " " << b.bstar_per_earth_radii;
   EXPECT_EQ(a.ephemeris_type, b.ephemeris_type);
   EXPECT_EQ(a.element_set_no, b.element_set_no);
   EXPECT_EQ(a.rev_at_epoch, b.rev_at_epoch);
@@ -163,22 +167,30 @@ struct Omm {
           out += indent + "<" + k + ">" + xml_escape(v) + "</" + k + ">\n";
       return out;
     };
-    const std::vector<std::string> meta = {"OBJECT_NAME", "OBJECT_ID", "CENTER_NAME", "REF_FRAME", "TIME_SYSTEM",
-                                           "MEAN_ELEMENT_THEORY"};
-    const std::vector<std::string> mean = {"EPOCH", "MEAN_MOTION", "ECCENTRICITY", "INCLINATION", "RA_OF_ASC_NODE",
-                                           "ARG_OF_PERICENTER", "MEAN_ANOMALY"};
+    const std::vector<std::string> meta = {"OBJECT_NAME", "OBJECT_ID",   "CENTER_NAME",
+                                           "REF_FRAME",   "TIME_SYSTEM", "MEAN_ELEMENT_THEORY"};
+    const std::vector<std::string> mean = {"EPOCH",       "MEAN_MOTION",    "ECCENTRICITY",
+                                           "INCLINATION", "RA_OF_ASC_NODE", "ARG_OF_PERICENTER",
+                                           "MEAN_ANOMALY"};
     std::vector<std::string> tle;
     for (const auto& [k, v] : kv)
-      if (std::find(meta.begin(), meta.end(), k) == meta.end() && std::find(mean.begin(), mean.end(), k) == mean.end())
+      if (std::find(meta.begin(), meta.end(), k) == meta.end() &&
+          std::find(mean.begin(), mean.end(), k) == mean.end())
         tle.push_back(k);
-    return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ndm>\n  <omm id=\"CCSDS_OMM_VERS\" version=\"2.0\">\n"
-           "    <header><CREATION_DATE/><ORIGINATOR/></header>\n    <body>\n      <segment>\n        <metadata>\n" +
-           group(meta, "          ") + "        </metadata>\n        <data>\n          <meanElements>\n" +
+    return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ndm>\n  <omm id=\"CCSDS_OMM_VERS\" "
+           "version=\"2.0\">\n"
+           "    <header><CREATION_DATE/><ORIGINATOR/></header>\n    <body>\n      <segment>\n      "
+           "  <metadata>\n" +
+           group(meta, "          ") +
+           "        </metadata>\n        <data>\n          <meanElements>\n" +
            group(mean, "            ") + "          </meanElements>\n          <tleParameters>\n" +
-           group(tle, "            ") + "          </tleParameters>\n        </data>\n      </segment>\n    </body>\n"
+           group(tle, "            ") +
+           "          </tleParameters>\n        </data>\n      </segment>\n    </body>\n"
            "  </omm>\n</ndm>\n";
   }
-  [[nodiscard]] std::string text(Fmt f) const { return f == Fmt::kCsv ? csv() : f == Fmt::kJson ? json() : xml(); }
+  [[nodiscard]] std::string text(Fmt f) const {
+    return f == Fmt::kCsv ? csv() : f == Fmt::kJson ? json() : xml();
+  }
 };
 
 std::vector<ElementSet> parse(Fmt f, const std::string& text) {
@@ -195,7 +207,8 @@ std::string prefix(Fmt f, const std::string& text, const std::string& key) {
   switch (f) {
     case Fmt::kCsv: return "x.csv:2: ";
     case Fmt::kJson: return "x.json:" + where(text, key.empty() ? "{" : "\"" + key + "\"") + ": ";
-    case Fmt::kXml: return "x.xml:" + where(text, key.empty() ? "<segment>" : "<" + key + ">") + ": ";
+    case Fmt::kXml:
+      return "x.xml:" + where(text, key.empty() ? "<segment>" : "<" + key + ">") + ": ";
   }
   return {};
 }
@@ -255,13 +268,17 @@ TEST(omm_read, EpochIsExactToTheMicrosecondInEveryIsoForm) {
 TEST(omm_read, CsvColumnsInAnyOrderCaseInsensitiveWithExtraColumns) {
   const std::string text =
       "\xEF\xBB\xBF"  // UTF-8 BOM
-      "norad_cat_id, Epoch ,BSTAR,MEAN_MOTION,ECCENTRICITY,INCLINATION,RA_OF_ASC_NODE,ARG_OF_PERICENTER,"
+      "norad_cat_id, Epoch "
+      ",BSTAR,MEAN_MOTION,ECCENTRICITY,INCLINATION,RA_OF_ASC_NODE,ARG_OF_PERICENTER,"
       "MEAN_ANOMALY,FIRST_SEEN_UTC,OBJECT_NAME\r\n"
       "\r\n"
-      "25544,2022-08-22T19:19:26.084928,.13799E-3,+15.50290805,.0005169,51.6443,6.5497,147.0432,333.3572,"
+      "25544,2022-08-22T19:19:26.084928,.13799E-3,+15.50290805,.0005169,51.6443,6.5497,147.0432,"
+      "333.3572,"
       "2026-07-19T18:12:01+00:00,\"ISS, \"\"ZARYA\"\"\"\r\n"
       "   \r\n"
-      " 40941 ,2022-07-23T11:25:42.569760,0,1.00271733,.0001518,0.0517,278.8333,198.7676,273.9990,,\"ARSAT\n2\"";
+      " 40941 "
+      ",2022-07-23T11:25:42.569760,0,1.00271733,.0001518,0.0517,278.8333,198.7676,273.9990,,"
+      "\"ARSAT\n2\"";
   const auto sets = parse_omm_csv(text, "x.csv");
   ASSERT_EQ(sets.size(), 2u);
   EXPECT_EQ(sets[0].norad_id, 25544u);
@@ -346,7 +363,9 @@ TEST(omm_read, NamesCutAtTheLimitAreTrimmedAgainAndRoundTrip) {
     const auto sets = parse(f, Omm::iss().set("OBJECT_NAME", name).text(f));
     ASSERT_EQ(sets.size(), 1u) << name_of(f);
     EXPECT_EQ(std::string(sets[0].name), std::string(62, 'N')) << name_of(f);
-    const std::string text = f == Fmt::kCsv ? format_omm_csv(sets) : f == Fmt::kJson ? format_omm_json(sets) : format_omm_xml(sets);
+    const std::string text = f == Fmt::kCsv    ? format_omm_csv(sets)
+                             : f == Fmt::kJson ? format_omm_json(sets)
+                                               : format_omm_xml(sets);
     const auto back = parse(f, text);
     ASSERT_EQ(back.size(), 1u) << name_of(f);
     expect_identical(back[0], sets[0], name_of(f));
@@ -389,8 +408,9 @@ TEST(omm_read, JsonCompactCatalogErrorsCarryTheColumn) {
   bad.replace(bad.find("0.0005169"), 9, "\"0.00x\"");
   std::string compact = "[" + one + "," + bad + "]";
   std::erase(compact, '\n');
-  const std::string expected = "x.json:1:" + where(compact, "\"ECCENTRICITY\"", compact.find("},") + 1).substr(2) +
-                               ": ECCENTRICITY: expected a number, got \"0.00x\"";
+  const std::string expected =
+      "x.json:1:" + where(compact, "\"ECCENTRICITY\"", compact.find("},") + 1).substr(2) +
+      ": ECCENTRICITY: expected a number, got \"0.00x\"";
   EXPECT_EQ(error_of([&] { (void)parse_omm_json(compact, "x.json"); }), expected);
 }
 
@@ -422,7 +442,8 @@ TEST(omm_read, XmlBareOmmNamespacesUnitsAndComments) {
 
 TEST(omm_read, XmlNdmCommentsAndDeepNestingWithoutRecursion) {
   std::string text = Omm::iss().xml();
-  text.replace(text.find("<ndm>") + 5, 0, "\n<COMMENT>combined NDM</COMMENT><MESSAGE_ID>1</MESSAGE_ID>");
+  text.replace(text.find("<ndm>") + 5, 0,
+               "\n<COMMENT>combined NDM</COMMENT><MESSAGE_ID>1</MESSAGE_ID>");
   // 200,000 nested unknown elements inside the segment: walked iteratively, ignored.
   std::string deep;
   for (int i = 0; i < 200000; ++i) deep += "<x>";
@@ -436,7 +457,8 @@ TEST(omm_read, XmlNdmCommentsAndDeepNestingWithoutRecursion) {
 
 TEST(omm_read, EmptyInputsGiveNoRecords) {
   EXPECT_TRUE(parse_omm_csv("", "x.csv").empty());
-  EXPECT_TRUE(parse_omm_csv(Omm::iss().csv().substr(0, Omm::iss().csv().find('\n') + 1), "x.csv").empty());
+  EXPECT_TRUE(
+      parse_omm_csv(Omm::iss().csv().substr(0, Omm::iss().csv().find('\n') + 1), "x.csv").empty());
   EXPECT_TRUE(parse_omm_json("[]", "x.json").empty());
   EXPECT_TRUE(parse_omm_xml("<ndm></ndm>", "x.xml").empty());
 }
@@ -468,7 +490,8 @@ TEST(omm_errors, EveryFieldRejectionNamesFileLineAndField) {
       {"NORAD_CAT_ID", "0", "NORAD_CAT_ID: 0 is out of range 1..999999999"},
       {"NORAD_CAT_ID", "1000000000", "NORAD_CAT_ID: 1000000000 is out of range 1..999999999"},
       {"NORAD_CAT_ID", "-5", "NORAD_CAT_ID: -5 is out of range 1..999999999"},
-      {"NORAD_CAT_ID", "99999999999999999999999", "NORAD_CAT_ID: 99999999999999999999999 is out of range 1..999999999"},
+      {"NORAD_CAT_ID", "99999999999999999999999",
+       "NORAD_CAT_ID: 99999999999999999999999 is out of range 1..999999999"},
       {"NORAD_CAT_ID", "25544x", "NORAD_CAT_ID: expected an integer, got \"25544x\""},
       {"NORAD_CAT_ID", "12.5", "NORAD_CAT_ID: expected an integer, got \"12.5\""},
       {"NORAD_CAT_ID", "A0000", "NORAD_CAT_ID: expected an integer, got \"A0000\""},
@@ -476,19 +499,25 @@ TEST(omm_errors, EveryFieldRejectionNamesFileLineAndField) {
       {"ELEMENT_SET_NO", "4294967296", "ELEMENT_SET_NO: 4294967296 is out of range 0..4294967295"},
       {"CLASSIFICATION_TYPE", "X", "CLASSIFICATION_TYPE: expected U, C or S, got \"X\""},
       {"CLASSIFICATION_TYPE", "UU", "CLASSIFICATION_TYPE: expected U, C or S, got \"UU\""},
-      {"EPOCH", "2022-13-22T19:19:26", "EPOCH: field out of range (at character 6), got \"2022-13-22T19:19:26\""},
+      {"EPOCH", "2022-13-22T19:19:26",
+       "EPOCH: field out of range (at character 6), got \"2022-13-22T19:19:26\""},
       {"EPOCH", "yesterday",
-       "EPOCH: expected an ISO-8601 time like 2022-08-22T19:39:57.824Z (at character 1), got \"yesterday\""},
+       "EPOCH: expected an ISO-8601 time like 2022-08-22T19:39:57.824Z (at character 1), got "
+       "\"yesterday\""},
       {"EPOCH", "2022-08-22T19:19:26.0849281",
-       "EPOCH: more than 6 fractional digits (at character 27), got \"2022-08-22T19:19:26.0849281\""},
+       "EPOCH: more than 6 fractional digits (at character 27), got "
+       "\"2022-08-22T19:19:26.0849281\""},
       {"EPOCH", "2016-12-31T23:59:60",
-       "EPOCH: leap second 23:59:60 is not representable (at character 18), got \"2016-12-31T23:59:60\""},
+       "EPOCH: leap second 23:59:60 is not representable (at character 18), got "
+       "\"2016-12-31T23:59:60\""},
       {"EPOCH", "", "EPOCH: expected an ISO-8601 time, got \"\""},
-      {"OBJECT_ID", "1998-067A-TOO-LONG", "OBJECT_ID: expected at most 15 characters, got \"1998-067A-TOO-LONG\""},
+      {"OBJECT_ID", "1998-067A-TOO-LONG",
+       "OBJECT_ID: expected at most 15 characters, got \"1998-067A-TOO-LONG\""},
       {"CENTER_NAME", "MOON", "CENTER_NAME: expected EARTH, got \"MOON\""},
       {"REF_FRAME", "GCRF", "REF_FRAME: expected TEME, got \"GCRF\""},
       {"TIME_SYSTEM", "TAI", "TIME_SYSTEM: expected UTC, got \"TAI\""},
-      {"MEAN_ELEMENT_THEORY", "DSST", "MEAN_ELEMENT_THEORY: expected SGP4 or SGP4-XP, got \"DSST\""},
+      {"MEAN_ELEMENT_THEORY", "DSST",
+       "MEAN_ELEMENT_THEORY: expected SGP4 or SGP4-XP, got \"DSST\""},
   };
   for (const Fmt f : kAllFormats) {
     for (const BadValue& c : cases) {
@@ -496,7 +525,8 @@ TEST(omm_errors, EveryFieldRejectionNamesFileLineAndField) {
       std::string expected = prefix(f, text, c.key) + c.message;
       // nlohmann rejects a JSON number beyond double's range as a syntax error, at its last digit.
       if (f == Fmt::kJson && std::string(c.value) == "1e999")
-        expected = "x.json:" + where(text, "1e999").substr(0, 3) + "22: invalid JSON: number overflow parsing '1e999'";
+        expected = "x.json:" + where(text, "1e999").substr(0, 3) +
+                   "22: invalid JSON: number overflow parsing '1e999'";
       EXPECT_EQ(error_of([&] { (void)parse(f, text); }), expected)
           << name_of(f) << " " << c.key << "=" << c.value;
     }
@@ -518,15 +548,18 @@ TEST(omm_errors, NulBytesInNameOrObjectIdAreRefused) {
   const Case cases[] = {
       {"OBJECT_NAME", "ISS " + nul + nul + "(ZARYA)", "ISS \\u0000\\u0000(ZARYA)",
        "OBJECT_NAME: expected a name without NUL bytes, got \"ISS \\x00\\x00(ZARYA)\""},
-      {"OBJECT_NAME", nul + "ISS", "\\u0000ISS", "OBJECT_NAME: expected a name without NUL bytes, got \"\\x00ISS\""},
+      {"OBJECT_NAME", nul + "ISS", "\\u0000ISS",
+       "OBJECT_NAME: expected a name without NUL bytes, got \"\\x00ISS\""},
       {"OBJECT_ID", "1998" + nul + "-067A", "1998\\u0000-067A",
        "OBJECT_ID: expected a designator without NUL bytes, got \"1998\\x00-067A\""},
   };
   for (const Case& c : cases) {
     const std::string csv = Omm::iss().set(c.key, c.csv_value).csv();
-    EXPECT_EQ(error_of([&] { (void)parse_omm_csv(csv, "x.csv"); }), "x.csv:2: " + c.message) << c.key;
+    EXPECT_EQ(error_of([&] { (void)parse_omm_csv(csv, "x.csv"); }), "x.csv:2: " + c.message)
+        << c.key;
     const std::string json = Omm::iss().set(c.key, c.json_value).json();
-    EXPECT_EQ(error_of([&] { (void)parse_omm_json(json, "x.json"); }), prefix(Fmt::kJson, json, c.key) + c.message)
+    EXPECT_EQ(error_of([&] { (void)parse_omm_json(json, "x.json"); }),
+              prefix(Fmt::kJson, json, c.key) + c.message)
         << c.key;
   }
 }
@@ -538,13 +571,15 @@ TEST(omm_errors, MissingRequiredFieldsAreAllNamed) {
     const std::string kind = f == Fmt::kCsv ? "column" : "field";
     const std::string at1 = f == Fmt::kCsv ? "x.csv:1: " : prefix(f, one, "");
     const std::string at2 = f == Fmt::kCsv ? "x.csv:1: " : prefix(f, two, "");
-    EXPECT_EQ(error_of([&] { (void)parse(f, one); }), at1 + "missing " + kind + " BSTAR") << name_of(f);
-    EXPECT_EQ(error_of([&] { (void)parse(f, two); }), at2 + "missing " + kind + "s EPOCH, BSTAR") << name_of(f);
+    EXPECT_EQ(error_of([&] { (void)parse(f, one); }), at1 + "missing " + kind + " BSTAR")
+        << name_of(f);
+    EXPECT_EQ(error_of([&] { (void)parse(f, two); }), at2 + "missing " + kind + "s EPOCH, BSTAR")
+        << name_of(f);
   }
   // Optional fields may be left out.
   Omm minimal = Omm::iss();
-  for (const char* k : {"OBJECT_NAME", "OBJECT_ID", "EPHEMERIS_TYPE", "CLASSIFICATION_TYPE", "ELEMENT_SET_NO",
-                        "REV_AT_EPOCH", "MEAN_MOTION_DOT", "MEAN_MOTION_DDOT"})
+  for (const char* k : {"OBJECT_NAME", "OBJECT_ID", "EPHEMERIS_TYPE", "CLASSIFICATION_TYPE",
+                        "ELEMENT_SET_NO", "REV_AT_EPOCH", "MEAN_MOTION_DOT", "MEAN_MOTION_DDOT"})
     minimal.erase(k);
   for (const Fmt f : kAllFormats) EXPECT_EQ(parse(f, minimal.text(f)).size(), 1u) << name_of(f);
 }
@@ -553,27 +588,43 @@ TEST(omm_errors, CsvStructure) {
   const std::string good = Omm::iss().csv();
   const std::string header = good.substr(0, good.find('\n') + 1);
   const std::string row = good.substr(good.find('\n') + 1);
-  EXPECT_EQ(error_of([&] { (void)parse_omm_csv(header + row + row.substr(row.find(',') + 1), "active.csv"); }),
+  EXPECT_EQ(error_of([&] {
+              (void)parse_omm_csv(header + row + row.substr(row.find(',') + 1), "active.csv");
+            }),
             "active.csv:3: expected 17 fields as in the header, got 16");
-  EXPECT_EQ(error_of([&] { (void)parse_omm_csv(header + row + "\n" + row.substr(0, row.size() - 1) + ",x\n", "a.csv"); }),
+  EXPECT_EQ(error_of([&] {
+              (void)parse_omm_csv(header + row + "\n" + row.substr(0, row.size() - 1) + ",x\n",
+                                  "a.csv");
+            }),
             "a.csv:4: expected 17 fields as in the header, got 18");
-  EXPECT_EQ(error_of([&] { (void)parse_omm_csv("EPOCH," + header + row, "a.csv"); }), "a.csv:1: duplicate column EPOCH");
-  EXPECT_EQ(error_of([&] { (void)parse_omm_csv(header + "\n\"ISS (ZARYA)" + row.substr(row.find(',')), "a.csv"); }),
+  EXPECT_EQ(error_of([&] { (void)parse_omm_csv("EPOCH," + header + row, "a.csv"); }),
+            "a.csv:1: duplicate column EPOCH");
+  EXPECT_EQ(error_of([&] {
+              (void)parse_omm_csv(header + "\n\"ISS (ZARYA)" + row.substr(row.find(',')), "a.csv");
+            }),
             "a.csv:3: unterminated quoted field");
-  EXPECT_EQ(error_of([&] { (void)parse_omm_csv(header + "\"ISS\" (ZARYA)" + row.substr(row.find(',')), "a.csv"); }),
+  EXPECT_EQ(error_of([&] {
+              (void)parse_omm_csv(header + "\"ISS\" (ZARYA)" + row.substr(row.find(',')), "a.csv");
+            }),
             "a.csv:2: unexpected \"(\" after a closing quote");
-  EXPECT_EQ(error_of([&] { (void)parse_omm_csv("1 25544U 98067A\n2 25544\n", "iss.tle"); }),
-            "iss.tle:1: missing columns NORAD_CAT_ID, EPOCH, MEAN_MOTION, ECCENTRICITY, INCLINATION, "
-            "RA_OF_ASC_NODE, ARG_OF_PERICENTER, MEAN_ANOMALY, BSTAR");
+  EXPECT_EQ(
+      error_of([&] { (void)parse_omm_csv("1 25544U 98067A\n2 25544\n", "iss.tle"); }),
+      "iss.tle:1: missing columns NORAD_CAT_ID, EPOCH, MEAN_MOTION, ECCENTRICITY, INCLINATION, "
+      "RA_OF_ASC_NODE, ARG_OF_PERICENTER, MEAN_ANOMALY, BSTAR");
   // Control characters in the offending text are escaped, long text is cut.
   EXPECT_EQ(error_of([&] { (void)parse_omm_csv(Omm::iss().set("BSTAR", "1\t2").csv(), "a.csv"); }),
             "a.csv:2: BSTAR: expected a number, got \"1\\x092\"");
-  EXPECT_EQ(error_of([&] { (void)parse_omm_csv(Omm::iss().set("BSTAR", std::string(50, '9') + "x").csv(), "a.csv"); }),
+  EXPECT_EQ(error_of([&] {
+              (void)parse_omm_csv(Omm::iss().set("BSTAR", std::string(50, '9') + "x").csv(),
+                                  "a.csv");
+            }),
             "a.csv:2: BSTAR: expected a number, got \"" + std::string(37, '9') + "...\"");
 }
 
 TEST(omm_errors, JsonStructureAndTypes) {
-  const auto err = [](const std::string& text) { return error_of([&] { (void)parse_omm_json(text, "x.json"); }); };
+  const auto err = [](const std::string& text) {
+    return error_of([&] { (void)parse_omm_json(text, "x.json"); });
+  };
   EXPECT_EQ(err("42"), "x.json:1:1: expected an array of OMM objects, got a number");
   EXPECT_EQ(err("\"text\""), "x.json:1:1: expected an array of OMM objects, got a string");
   EXPECT_EQ(err("[1]"), "x.json:1:2: expected an OMM object, got a number");
@@ -591,13 +642,16 @@ TEST(omm_errors, JsonStructureAndTypes) {
     text.replace(v, text.find_first_of(",\n", v) - v, json_value);
     return std::make_pair(text, "x.json:" + where(text, "\"" + key + "\"") + ": ");
   };
-  for (const auto& [key, value, message] : std::vector<std::tuple<std::string, std::string, std::string>>{
+  for (const auto& [key, value, message] :
+       std::vector<std::tuple<std::string, std::string, std::string>>{
            {"ECCENTRICITY", "true", "ECCENTRICITY: expected a number, got true"},
            {"BSTAR", "null", "BSTAR: expected a number, got null"},
            {"INCLINATION", "{\"deg\": 51.6}", "INCLINATION: expected a number, got an object"},
            {"NORAD_CAT_ID", "[25544]", "NORAD_CAT_ID: expected an integer, got an array"},
            {"OBJECT_NAME", "false", "OBJECT_NAME: expected a name, got false"},
-           {"EPOCH", "20220822", "EPOCH: expected an ISO-8601 time like 2022-08-22T19:39:57.824Z (at character 5), got \"20220822\""},
+           {"EPOCH", "20220822",
+            "EPOCH: expected an ISO-8601 time like 2022-08-22T19:39:57.824Z (at character 5), got "
+            "\"20220822\""},
        }) {
     const auto [text, at] = typed(key, value);
     EXPECT_EQ(err(text), at + message) << key;
@@ -612,11 +666,15 @@ TEST(omm_errors, JsonStructureAndTypes) {
 }
 
 TEST(omm_errors, XmlStructure) {
-  const auto err = [](const std::string& text) { return error_of([&] { (void)parse_omm_xml(text, "x.xml"); }); };
-  EXPECT_EQ(err("<ndm>\n  <omm><body></omm>\n</ndm>"), "x.xml:2:16: invalid XML: Start-end tags mismatch");
+  const auto err = [](const std::string& text) {
+    return error_of([&] { (void)parse_omm_xml(text, "x.xml"); });
+  };
+  EXPECT_EQ(err("<ndm>\n  <omm><body></omm>\n</ndm>"),
+            "x.xml:2:16: invalid XML: Start-end tags mismatch");
   EXPECT_EQ(err("<opm/>"), "x.xml:1:1: expected an <ndm> or <omm> root element, got <opm>");
   EXPECT_EQ(err("<ndm>\n <opm/>\n</ndm>"), "x.xml:2:2: expected <omm> in <ndm>, got <opm>");
-  EXPECT_EQ(err("<ndm>\n <omm><header/></omm>\n</ndm>"), "x.xml:2:2: <omm> without <body><segment>");
+  EXPECT_EQ(err("<ndm>\n <omm><header/></omm>\n</ndm>"),
+            "x.xml:2:2: <omm> without <body><segment>");
   EXPECT_EQ(err("<omm><body><segment><metadata/></segment></body></omm>"),
             "x.xml:1:12: not an OMM record (no keys such as NORAD_CAT_ID, EPOCH)");
   EXPECT_EQ(err("").substr(0, 24), "x.xml:1:1: invalid XML: ");
@@ -629,9 +687,11 @@ TEST(omm_skip, ARejectedRecordIsSkippedWithWhereAndWhoInEveryFormat) {
   const Omm good = Omm::iss();
   // CSV: two good rows around the bad one, and a row with a missing field.
   const std::string g = good.csv(), b = bad.csv();
-  const std::string header = g.substr(0, g.find('\n') + 1), good_row = g.substr(header.size()), bad_row = b.substr(header.size());
+  const std::string header = g.substr(0, g.find('\n') + 1), good_row = g.substr(header.size()),
+                    bad_row = b.substr(header.size());
   std::vector<SkippedSet> skipped;
-  const std::string csv = header + good_row + bad_row + good_row + good_row.substr(good_row.find(',') + 1);
+  const std::string csv = header + good_row + bad_row + good_row +
+                          good_row.substr(good_row.find(',') + 1);
   const auto sets = parse_omm_csv(csv, "a.csv", &skipped);
   EXPECT_EQ(sets.size(), 2u);
   ASSERT_EQ(skipped.size(), 2u);
@@ -645,11 +705,13 @@ TEST(omm_skip, ARejectedRecordIsSkippedWithWhereAndWhoInEveryFormat) {
 
   // JSON: the bad record's key located by line:column, and its index.
   skipped.clear();
-  const std::string json = "[\n" + good.json_object("  ") + ",\n" + bad.json_object("  ") + ",\n" + good.json_object("  ") + "\n]\n";
+  const std::string json = "[\n" + good.json_object("  ") + ",\n" + bad.json_object("  ") + ",\n" +
+                           good.json_object("  ") + "\n]\n";
   EXPECT_EQ(parse_omm_json(json, "x.json", &skipped).size(), 2u);
   ASSERT_EQ(skipped.size(), 1u);
   const std::size_t second = json.find("\"ECCENTRICITY\"", json.find("\"ECCENTRICITY\"") + 1);
-  EXPECT_EQ(skipped[0].message, "x.json:" + where(json, "\"ECCENTRICITY\"", second) + ": ECCENTRICITY: expected a number, got \"0.00x\" (record 1)");
+  EXPECT_EQ(skipped[0].message, "x.json:" + where(json, "\"ECCENTRICITY\"", second) +
+                                    ": ECCENTRICITY: expected a number, got \"0.00x\" (record 1)");
   EXPECT_EQ(skipped[0].norad_id, 40941u);
   EXPECT_EQ(skipped[0].name, "ARSAT 2");
   // Invalid JSON still refuses the file: the rest cannot be read.
@@ -657,33 +719,42 @@ TEST(omm_skip, ARejectedRecordIsSkippedWithWhereAndWhoInEveryFormat) {
   std::string broken = good.json_object("");
   broken.insert(0, 1, '[');
   broken += ",\n{\"EPOCH\": }]";
-  EXPECT_NE(error_of([&] { (void)parse_omm_json(broken, "x.json", &skipped); }).find("invalid JSON"), std::string::npos);
+  EXPECT_NE(
+      error_of([&] { (void)parse_omm_json(broken, "x.json", &skipped); }).find("invalid JSON"),
+      std::string::npos);
 
   // XML: two <omm> of one <ndm>, the second rejected.
   skipped.clear();
   const std::string gx = good.xml(), bx = bad.xml();
   const std::size_t omm_b = gx.find("  <omm"), omm_e = gx.find("</omm>") + 7;
-  const std::string xml = gx.substr(0, omm_e) + bx.substr(omm_b, bx.find("</omm>") + 7 - omm_b) + gx.substr(omm_e);
+  const std::string xml = gx.substr(0, omm_e) + bx.substr(omm_b, bx.find("</omm>") + 7 - omm_b) +
+                          gx.substr(omm_e);
   EXPECT_EQ(parse_omm_xml(xml, "x.xml", &skipped).size(), 1u);
   ASSERT_EQ(skipped.size(), 1u);
-  EXPECT_EQ(skipped[0].message, "x.xml:" + where(xml, "<ECCENTRICITY>", omm_e) + ": ECCENTRICITY: expected a number, got \"0.00x\"");
+  EXPECT_EQ(skipped[0].message, "x.xml:" + where(xml, "<ECCENTRICITY>", omm_e) +
+                                    ": ECCENTRICITY: expected a number, got \"0.00x\"");
   EXPECT_EQ(skipped[0].norad_id, 40941u);
   // Every record bad: read_elements_text throws the first, as for TLE.
   skipped.clear();
   ReadOptions ro;
   ro.skipped = &skipped;
-  EXPECT_EQ(error_of([&] { (void)read_elements_text(b, "b.csv", ro); }), "b.csv:2: ECCENTRICITY: expected a number, got \"0.00x\"");
+  EXPECT_EQ(error_of([&] { (void)read_elements_text(b, "b.csv", ro); }),
+            "b.csv:2: ECCENTRICITY: expected a number, got \"0.00x\"");
 }
 
 // ---- writers --------------------------------------------------------------------------------
 TEST(omm_write, GoldenTextOfTheReferenceIss) {
   const std::vector<ElementSet> one = {reference_iss()};
-  EXPECT_EQ(format_omm_csv(one),
-            "OBJECT_NAME,OBJECT_ID,EPOCH,MEAN_MOTION,ECCENTRICITY,INCLINATION,RA_OF_ASC_NODE,ARG_OF_PERICENTER,"
-            "MEAN_ANOMALY,EPHEMERIS_TYPE,CLASSIFICATION_TYPE,NORAD_CAT_ID,ELEMENT_SET_NO,REV_AT_EPOCH,BSTAR,"
-            "MEAN_MOTION_DOT,MEAN_MOTION_DDOT\n"
-            "ISS (ZARYA),1998-067A,2022-08-22T19:19:26.084928,15.50290805,0.0005169,51.6443,6.5497,147.0432,"
-            "333.3572,0,U,25544,999,35551,0.00013799,7.508e-05,0\n");
+  EXPECT_EQ(
+      format_omm_csv(one),
+      "OBJECT_NAME,OBJECT_ID,EPOCH,MEAN_MOTION,ECCENTRICITY,INCLINATION,RA_OF_ASC_NODE,ARG_OF_"
+      "PERICENTER,"
+      "MEAN_ANOMALY,EPHEMERIS_TYPE,CLASSIFICATION_TYPE,NORAD_CAT_ID,ELEMENT_SET_NO,REV_AT_EPOCH,"
+      "BSTAR,"
+      "MEAN_MOTION_DOT,MEAN_MOTION_DDOT\n"
+      "ISS "
+      "(ZARYA),1998-067A,2022-08-22T19:19:26.084928,15.50290805,0.0005169,51.6443,6.5497,147.0432,"
+      "333.3572,0,U,25544,999,35551,0.00013799,7.508e-05,0\n");
   EXPECT_EQ(format_omm_json(one),
             "[\n    {\n"
             "        \"OBJECT_NAME\": \"ISS (ZARYA)\",\n"
@@ -705,7 +776,8 @@ TEST(omm_write, GoldenTextOfTheReferenceIss) {
             "        \"MEAN_MOTION_DDOT\": 0\n"
             "    }\n]\n");
   const std::string xml = format_omm_xml(one, Instant{0});
-  EXPECT_NE(xml.find("<CREATION_DATE>1970-01-01T00:00:00.000000</CREATION_DATE>"), std::string::npos);
+  EXPECT_NE(xml.find("<CREATION_DATE>1970-01-01T00:00:00.000000</CREATION_DATE>"),
+            std::string::npos);
   EXPECT_NE(xml.find("<EPOCH>2022-08-22T19:19:26.084928</EPOCH>"), std::string::npos);
   EXPECT_NE(xml.find("<MEAN_ELEMENT_THEORY>SGP4</MEAN_ELEMENT_THEORY>"), std::string::npos);
   EXPECT_NE(xml.find("<BSTAR>0.00013799</BSTAR>"), std::string::npos);
@@ -719,7 +791,9 @@ TEST(omm_write, EveryFormatRoundTripsBitExactly) {
   sets.push_back(reference_iss());
   ElementSet e = reference_iss();
   e.norad_id = 999'999'999;
-  std::strcpy(e.name, "SYNTH, \"QUOTED\" & <TAGGED> \xC3\x91" "AND\xC3\x9A");
+  std::strcpy(e.name,
+              "SYNTH, \"QUOTED\" & <TAGGED> \xC3\x91"
+              "AND\xC3\x9A");
   std::strcpy(e.intl_designator, "98067A");  // TLE form: written as 1998-067A, read back as such
   e.classification = 'S';
   e.epoch = Instant{-378'691'200'000'001};  // 1958-01-01 minus 1 us: before 1970
@@ -742,7 +816,9 @@ TEST(omm_write, EveryFormatRoundTripsBitExactly) {
   sets.push_back(blank);
 
   for (const Fmt f : kAllFormats) {
-    const std::string text = f == Fmt::kCsv ? format_omm_csv(sets) : f == Fmt::kJson ? format_omm_json(sets) : format_omm_xml(sets);
+    const std::string text = f == Fmt::kCsv    ? format_omm_csv(sets)
+                             : f == Fmt::kJson ? format_omm_json(sets)
+                                               : format_omm_xml(sets);
     const auto back = parse(f, text);
     ASSERT_EQ(back.size(), sets.size()) << name_of(f);
     for (std::size_t i = 0; i < sets.size(); ++i) {

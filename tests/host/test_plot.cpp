@@ -1,11 +1,11 @@
 // Plots: the general module (format by extension, ticks, labels) and the figures (sky plot,
 // axes vs limits, error budget from a real ISS pass; simulated error and element-set age from
 // synthetic data) rendered to PNG and SVG: valid files, the expected size, and non-trivial
-// content (pixels of the track, emission, reference and data colours read back with cairo). The PNGs are also left in the build tree
-// (build/.../plots/) to be looked at. PlotLayout.*: every figure, with the long titles the
-// commands write, passes test::expect_readable (titles fit, no legend over data or text, labels
-// apart); the plan's rates are scaled to the data, the simulate envelopes are no wall, time axes
-// are clock times in UTC or a given zone.
+// content (pixels of the track, emission, reference and data colours read back with cairo). The
+// PNGs are also left in the build tree (build/.../plots/) to be looked at. PlotLayout.*: every
+// figure, with the long titles the commands write, passes test::expect_readable (titles fit, no
+// legend over data or text, labels apart); the plan's rates are scaled to the data, the simulate
+// envelopes are no wall, time axes are clock times in UTC or a given zone.
 #include <cairo.h>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -19,16 +19,16 @@
 #include <variant>
 #include <vector>
 
+#include "core/reference_iss.hpp"
+#include "lazo/elements/tle.hpp"
 #include "lazo/executor/budget.hpp"
-#include "lazo/sky/frames.hpp"
-#include "lazo/host/io/errors.hpp"
-#include "lazo/host/plot/plot.hpp"
 #include "lazo/host/app/plot_figures.hpp"
 #include "lazo/host/app/tle_age.hpp"
+#include "lazo/host/io/errors.hpp"
+#include "lazo/host/plot/plot.hpp"
 #include "lazo/plan/planner.hpp"
 #include "lazo/sgp4/sgp4.hpp"
-#include "lazo/elements/tle.hpp"
-#include "core/reference_iss.hpp"
+#include "lazo/sky/frames.hpp"
 #include "tools/png_check.hpp"
 
 namespace lazo::host {
@@ -55,8 +55,8 @@ std::size_t count_of(const std::string& s, const std::string& what) {
 }
 
 void save(const std::string& name, const std::vector<std::uint8_t>& d) {
-  std::ofstream(out_dir() + "/" + name, std::ios::binary).write(reinterpret_cast<const char*>(d.data()),
-                                                                 static_cast<std::streamsize>(d.size()));
+  std::ofstream(out_dir() + "/" + name, std::ios::binary)
+      .write(reinterpret_cast<const char*>(d.data()), static_cast<std::streamsize>(d.size()));
 }
 
 TEST(Plot, FormatByExtension) {
@@ -114,7 +114,8 @@ struct PlannedPass {
     rq.track_end = iso("2022-08-22T19:50:23Z");
     rq.safety.station = &track.station;
     rq.safety.horizon = HorizonMask{mask_az, mask_el, 4};
-    const auto res = plan_pass(rq, PlanBuffers{kf.data(), kf.size(), win.data(), win.size(), scratch.data(), scratch.size()});
+    const auto res = plan_pass(rq, PlanBuffers{kf.data(), kf.size(), win.data(), win.size(),
+                                               scratch.data(), scratch.size()});
     EXPECT_TRUE(res.has_value());
     if (res) r = *res;
   }
@@ -145,8 +146,8 @@ TEST(Plot, PassFigureSkyAndAxesPngSvg) {
   const std::size_t track_px = count_colour(png, plot::palette(0));
   const std::size_t emit_px = count_colour(png, plot::palette(1));
   const std::size_t limit_px = count_colour(png, plot::kLimit, 30);
-  std::printf("pass figure: %zu bytes PNG, track %zu px, emission %zu px, limit lines %zu px\n", png.size(), track_px, emit_px,
-              limit_px);
+  std::printf("pass figure: %zu bytes PNG, track %zu px, emission %zu px, limit lines %zu px\n",
+              png.size(), track_px, emit_px, limit_px);
   // (the thick emission line covers the track on the sky; the track colour is the plan's
   // line in the four axis panels)
   EXPECT_GT(track_px, 300u);
@@ -189,7 +190,8 @@ TEST(Plot, SunConeShownWhenTheSunIsUp) {
   EXPECT_EQ(count_colour(without, sun_marker, 6), 0u);
   EXPECT_GT(count_colour(with, sun_marker, 6), 40u);
   // The cone fill (alpha over white) covers a large area.
-  const plot::Color cone_on_white{1 - 0.3 * (1 - 0.95), 1 - 0.3 * (1 - 0.75), 1 - 0.3 * (1 - 0.10), 1};
+  const plot::Color cone_on_white{1 - 0.3 * (1 - 0.95), 1 - 0.3 * (1 - 0.75), 1 - 0.3 * (1 - 0.10),
+                                  1};
   EXPECT_GT(count_colour(with, cone_on_white, 6), 10000u);
   save("pass_sun.png", with);
 }
@@ -201,10 +203,12 @@ TEST(Plot, BudgetFigureLogAzimuthPngSvg) {
   s.step_az_deg = s.step_el_deg = 0.05625;
   const Instant a = iso("2022-08-22T19:39:58Z"), b = iso("2022-08-22T19:50:23Z");
   std::vector<budget::Sample> samples(budget::sample_count(a, b, 1'000'000));
-  const auto r = budget::evaluate_pass(t.prop, t.station, 0.0, a, b, 1'000'000, iso("2022-08-22T19:45:07Z"), s, samples.data(),
+  const auto r = budget::evaluate_pass(t.prop, t.station, 0.0, a, b, 1'000'000,
+                                       iso("2022-08-22T19:45:07Z"), s, samples.data(),
                                        samples.size());
   ASSERT_TRUE(r.has_value());
-  const plot::Figure fig = budget_figure(samples.data(), r->count, r->theta_mec_deg, "ISS reference pass, dP 2.34 km", 2.34);
+  const plot::Figure fig = budget_figure(samples.data(), r->count, r->theta_mec_deg,
+                                         "ISS reference pass, dP 2.34 km", 2.34);
   ASSERT_EQ(fig.panels.size(), 2u);
   const auto& az = std::get<plot::XyPanel>(fig.panels[0].panel);
   EXPECT_EQ(az.y.scale, plot::Scale::kLog);
@@ -243,16 +247,20 @@ TEST(Plot, SimulateFigureErrorVsTimeWithKeyholes) {
   rep.total.max_deg = 0.036;
   rep.total.rms_deg = 0.025;
   rep.outside_keyhole = rep.total;
-  const plot::Color band_on_white{1 - 0.25 * (1 - 0.95), 1 - 0.25 * (1 - 0.60), 1 - 0.25 * (1 - 0.10), 1};
-  const auto without = plot::render_bytes(simulate_figure(rep, 0.05625, "synthetic"), plot::Format::kPng);
+  const plot::Color band_on_white{1 - 0.25 * (1 - 0.95), 1 - 0.25 * (1 - 0.60),
+                                  1 - 0.25 * (1 - 0.10), 1};
+  const auto without = plot::render_bytes(simulate_figure(rep, 0.05625, "synthetic"),
+                                          plot::Format::kPng);
   expect_png(without, 1200, 760);
-  rep.keyholes.push_back(KeyholeInterval{rep.eval_start + 20'000'000, rep.eval_start + 30'000'000, 12.0, 3.0});
+  rep.keyholes.push_back(
+      KeyholeInterval{rep.eval_start + 20'000'000, rep.eval_start + 30'000'000, 12.0, 3.0});
   const plot::Figure fig = simulate_figure(rep, 0.05625, "synthetic");
   // Decimated to at most ~6000 points per series, the worst sample kept.
   const auto& tot = std::get<plot::XyPanel>(fig.panels[0].panel);
   ASSERT_EQ(tot.series.size(), 1u);
   EXPECT_LE(tot.series[0].x.size(), 6002u);
-  EXPECT_TRUE(std::any_of(tot.series[0].x.begin(), tot.series[0].x.end(), [](double x) { return std::fabs(x - 12.345) < 1e-9; }));
+  EXPECT_TRUE(std::any_of(tot.series[0].x.begin(), tot.series[0].x.end(),
+                          [](double x) { return std::fabs(x - 12.345) < 1e-9; }));
   ASSERT_EQ(tot.hlines.size(), 2u);  // the beam half-angle and one microstep
   EXPECT_DOUBLE_EQ(tot.hlines[0].y, 0.1);
   EXPECT_DOUBLE_EQ(tot.hlines[1].y, 0.05625);
@@ -261,11 +269,15 @@ TEST(Plot, SimulateFigureErrorVsTimeWithKeyholes) {
   EXPECT_DOUBLE_EQ(tot.xbands[0].x1, 30.0);
   const auto with = plot::render_bytes(fig, plot::Format::kPng);
   save("simulate.png", with);
-  const std::size_t band_px = count_colour(with, band_on_white, 6), band_px0 = count_colour(without, band_on_white, 6);
-  const std::size_t tot_px = count_colour(with, plot::palette(0), 40), along_px = count_colour(with, plot::palette(1), 40),
+  const std::size_t band_px = count_colour(with, band_on_white, 6),
+                    band_px0 = count_colour(without, band_on_white, 6);
+  const std::size_t tot_px = count_colour(with, plot::palette(0), 40),
+                    along_px = count_colour(with, plot::palette(1), 40),
                     cross_px = count_colour(with, plot::palette(2), 40);
-  std::printf("simulate figure: %zu bytes PNG, keyhole band %zu px (%zu without), total %zu px, along %zu px, cross %zu px\n",
-              with.size(), band_px, band_px0, tot_px, along_px, cross_px);
+  std::printf(
+      "simulate figure: %zu bytes PNG, keyhole band %zu px (%zu without), total %zu px, along %zu "
+      "px, cross %zu px\n",
+      with.size(), band_px, band_px0, tot_px, along_px, cross_px);
   EXPECT_GT(band_px, band_px0 + 10000u);  // a sixth of both panels' width
   EXPECT_GT(tot_px, 500u);
   EXPECT_GT(along_px, 500u);
@@ -284,7 +296,8 @@ TEST(Plot, TleAgeFigureDotsBinCurvesAndFit) {
     const double age = -150.0 + 750.0 * (i + 0.5) / 3000.0;
     const double tot = (0.05 + 1e-3 * age * age) * spread;
     const double sign = i % 2 == 0 ? 1.0 : -1.0;
-    pairs.push_back(AgePair{Instant{}, Instant{}, age, sign * 0.3 * tot, sign * 0.9 * tot, -sign * 0.1 * tot, tot});
+    pairs.push_back(AgePair{Instant{}, Instant{}, age, sign * 0.3 * tot, sign * 0.9 * tot,
+                            -sign * 0.1 * tot, tot});
   }
   const std::vector<AgeBin> bins = age_bins(pairs, default_age_edges_h());
   for (const AgeBin& b : bins) {
@@ -298,8 +311,10 @@ TEST(Plot, TleAgeFigureDotsBinCurvesAndFit) {
   ASSERT_GE(model.bins, 2u);
   const plot::Figure fig = tle_age_figure(pairs, bins, model, "synthetic", 500);
   ASSERT_EQ(fig.panels.size(), 4u);
-  const double AgeBin::*medians[4] = {&AgeBin::median_km, &AgeBin::median_along_km, &AgeBin::median_radial_km, &AgeBin::median_cross_km};
-  const double AgeBin::*p90s[4] = {&AgeBin::p90_km, &AgeBin::p90_along_km, &AgeBin::p90_radial_km, &AgeBin::p90_cross_km};
+  const double AgeBin::*medians[4] = {&AgeBin::median_km, &AgeBin::median_along_km,
+                                      &AgeBin::median_radial_km, &AgeBin::median_cross_km};
+  const double AgeBin::*p90s[4] = {&AgeBin::p90_km, &AgeBin::p90_along_km, &AgeBin::p90_radial_km,
+                                   &AgeBin::p90_cross_km};
   for (std::size_t k = 0; k < 4; ++k) {
     const auto& p = std::get<plot::XyPanel>(fig.panels[k].panel);
     EXPECT_EQ(p.x.scale, plot::Scale::kLog);
@@ -348,27 +363,34 @@ TEST(Plot, TleAgeFigureDotsBinCurvesAndFit) {
   expect_png(png, 1200, 760);
   DpAgeModel none = model;
   none.bins = 0;
-  const auto without_fit = plot::render_bytes(tle_age_figure(pairs, bins, none, "synthetic", 500), plot::Format::kPng);
+  const auto without_fit = plot::render_bytes(tle_age_figure(pairs, bins, none, "synthetic", 500),
+                                              plot::Format::kPng);
   const std::size_t dots = count_colour(png, test::on_white(plot::palette(4), 0.30), 6);
   const std::size_t back_dots = count_colour(png, test::on_white(plot::palette(1), 0.30), 6);
-  const std::size_t fwd_line = count_colour(png, plot::palette(0), 30), back_line = count_colour(png, plot::palette(5), 30);
-  const std::size_t black = count_colour(png, plot::kBlack, 40), black0 = count_colour(without_fit, plot::kBlack, 40);
-  std::printf("tle-age figure: %zu bytes PNG, dots %zu / %zu px, median lines %zu / %zu px, black %zu (%zu without the fit)\n", png.size(), dots,
-              back_dots, fwd_line, back_line, black, black0);
+  const std::size_t fwd_line = count_colour(png, plot::palette(0), 30),
+                    back_line = count_colour(png, plot::palette(5), 30);
+  const std::size_t black = count_colour(png, plot::kBlack, 40),
+                    black0 = count_colour(without_fit, plot::kBlack, 40);
+  std::printf(
+      "tle-age figure: %zu bytes PNG, dots %zu / %zu px, median lines %zu / %zu px, black %zu (%zu "
+      "without the fit)\n",
+      png.size(), dots, back_dots, fwd_line, back_line, black, black0);
   EXPECT_GT(dots, 2000u);
   EXPECT_GT(back_dots, 300u);
   EXPECT_GT(fwd_line, 1000u);
   EXPECT_GT(back_line, 500u);
   EXPECT_GT(black, black0 + 300u);
   // No pairs at all still renders a frame (an empty history is refused by the command before).
-  EXPECT_NO_THROW(plot::render_bytes(tle_age_figure({}, {}, DpAgeModel{}, "empty"), plot::Format::kSvg));
+  EXPECT_NO_THROW(
+      plot::render_bytes(tle_age_figure({}, {}, DpAgeModel{}, "empty"), plot::Format::kSvg));
 }
 
 // ---- every figure readable (titles fit, no legend over data, labels apart) -----
 
 // The rows of the plot area of panel k where colour c is drawn: their extent as a fraction of the
 // plot area's height (a flat line: ~0; a curve scaled to the data: most of it).
-double vertical_extent(const std::vector<std::uint8_t>& png, const plot::RenderInfo& info, std::size_t k, plot::Color c) {
+double vertical_extent(const std::vector<std::uint8_t>& png, const plot::RenderInfo& info,
+                       std::size_t k, plot::Color c) {
   const test::Image img = test::decode_png(png);
   const plot::Rect r = info.panels.at(k).plot;
   double lo = HUGE_VAL, hi = -HUGE_VAL;
@@ -397,7 +419,8 @@ TEST(PlotLayout, TimeAxesInUtcOrAZone) {
   EXPECT_EQ(plot::time_axis_label(m), "time (Europe/Madrid, UTC+02:00, 2022-08-23)");
   EXPECT_EQ(plot::clock_label(m, 0, 60), "00:30");
   plot::TimeAxis k = t;
-  k.zone = plot::TimeZone{"Asia/Kolkata", 19800};  // a half-hour offset: ticks on local 10-minute marks
+  k.zone = plot::TimeZone{"Asia/Kolkata",
+                          19800};  // a half-hour offset: ticks on local 10-minute marks
   const auto kt = plot::time_ticks(k, 0, 3600);
   ASSERT_FALSE(kt.empty());
   EXPECT_EQ(plot::clock_label(k, kt[0], kt[1] - kt[0]), "01:10");  // 19:40 UTC
@@ -410,8 +433,10 @@ TEST(PlotLayout, PassFigureReadableRatesScaledToTheData) {
   const MountModel mm = *MountModel::create(pp.rq.mount);
   PassPlotData d = pass_plot_data(pp.r, pp.kf.data(), pp.win.data(), mm, pp.rq.track, pp.rq.safety);
   // the title `lazo plan --plot` writes
-  d.title = "ISS (ZARYA) (25544) over unsam: pass 2022-08-22T19:39:57Z .. 2022-08-22T19:50:23Z, mount labosat (az-el), "
-            "elements 2022-08-22T19:19:26Z";
+  d.title =
+      "ISS (ZARYA) (25544) over unsam: pass 2022-08-22T19:39:57Z .. 2022-08-22T19:50:23Z, mount "
+      "labosat (az-el), "
+      "elements 2022-08-22T19:19:26Z";
   d.axis_name[0] = "axis 0 (az)";
   d.axis_name[1] = "axis 1 (el)";
   const plot::Figure fig = pass_figure(d);
@@ -441,11 +466,16 @@ TEST(PlotLayout, PassFigureReadableRatesScaledToTheData) {
     const test::Image img = test::decode_png(im);
     std::size_t best = 0;
     for (int y = static_cast<int>(r.y); y < static_cast<int>(r.y + r.h); ++y)
-      best = std::max(best, test::count_in(img, plot::Rect{r.x, static_cast<double>(y), r.w, 1}, &plot::kLimit, 30));
+      best = std::max(best, test::count_in(img, plot::Rect{r.x, static_cast<double>(y), r.w, 1},
+                                           &plot::kLimit, 30));
     return static_cast<double>(best) / r.w;
   };
-  const double far_row = longest_limit_row(png, info.panels[2].plot), near_row = longest_limit_row(png2, info2.panels[2].plot);
-  std::printf("az rate panel: longest row of limit colour %.2f of the width (limit 30 deg/s), %.2f (limit 0.7 deg/s)\n", far_row, near_row);
+  const double far_row = longest_limit_row(png, info.panels[2].plot),
+               near_row = longest_limit_row(png2, info2.panels[2].plot);
+  std::printf(
+      "az rate panel: longest row of limit colour %.2f of the width (limit 30 deg/s), %.2f (limit "
+      "0.7 deg/s)\n",
+      far_row, near_row);
   EXPECT_LT(far_row, 0.2);
   EXPECT_GT(near_row, 0.3);
 }
@@ -457,7 +487,8 @@ budget::Sample* reference_budget(std::vector<budget::Sample>* samples, budget::S
   s.step_az_deg = s.step_el_deg = 0.05625;
   const Instant a = iso("2022-08-22T19:39:58Z"), b = iso("2022-08-22T19:50:23Z");
   samples->resize(budget::sample_count(a, b, 1'000'000));
-  const auto r = budget::evaluate_pass(t.prop, t.station, 0.0, a, b, 1'000'000, iso("2022-08-22T19:45:07Z"), s, samples->data(),
+  const auto r = budget::evaluate_pass(t.prop, t.station, 0.0, a, b, 1'000'000,
+                                       iso("2022-08-22T19:45:07Z"), s, samples->data(),
                                        samples->size());
   EXPECT_TRUE(r.has_value());
   if (r) *sum = *r;
@@ -469,9 +500,12 @@ TEST(PlotLayout, BudgetFigureReadableWithTheCommandsTitle) {
   budget::Summary sum{};
   reference_budget(&samples, &sum);
   // the title `lazo budget --plot` writes (1,300 px would cut it at both ends at 15 pt)
-  const std::string title = "ISS (ZARYA) (25544) over unsam: pass 2022-08-22T19:39:57Z .. 2022-08-22T19:50:23Z, max el 28.6 deg; "
-                            "dP 2.34 km (SGP4 at epoch, table for apogee 420 km), isotropic + 0.512 km for element age 20 h (ISS band, "
-                            "data/dp-age.csv)";
+  const std::string title =
+      "ISS (ZARYA) (25544) over unsam: pass 2022-08-22T19:39:57Z .. 2022-08-22T19:50:23Z, max el "
+      "28.6 deg; "
+      "dP 2.34 km (SGP4 at epoch, table for apogee 420 km), isotropic + 0.512 km for element age "
+      "20 h (ISS band, "
+      "data/dp-age.csv)";
   const plot::Figure fig = budget_figure(samples.data(), sum.count, sum.theta_mec_deg, title, 2.34);
   save("budget_layout.png", expect_readable(fig, "budget"));
 }
@@ -494,8 +528,10 @@ TEST(PlotLayout, SimulateFigureReadableEnvelopeNotAWall) {
     rep.samples.push_back(x);
   }
   rep.worst = rep.samples[30'000];
-  const plot::Figure fig = simulate_figure(rep, 0.05625, "ISS (ZARYA) (25544): pointing error, the plan's element set (epoch "
-                                                         "2022-08-22T19:19:26.084Z): what the chain adds, over -34.5874, -58.5201");
+  const plot::Figure fig =
+      simulate_figure(rep, 0.05625,
+                      "ISS (ZARYA) (25544): pointing error, the plan's element set (epoch "
+                      "2022-08-22T19:19:26.084Z): what the chain adds, over -34.5874, -58.5201");
   const auto png = expect_readable(fig, "simulate");
   save("simulate_layout.png", png);
   plot::RenderInfo info;
@@ -504,14 +540,20 @@ TEST(PlotLayout, SimulateFigureReadableEnvelopeNotAWall) {
   EXPECT_EQ(info.panels[0].labels.size(), 2u);
   // The along/cross panel: the opaque series colours (the mean lines) cover a small part of
   // the plot area, the translucent envelopes show both series.
-  const test::Image img = test::decode_png(plot::render_bytes(fig, plot::Format::kPng, nullptr, {false}));
+  const test::Image img = test::decode_png(
+      plot::render_bytes(fig, plot::Format::kPng, nullptr, {false}));
   const plot::Rect r = info.panels[1].plot;
   const plot::Color along = plot::palette(1), cross = plot::palette(2);
   const plot::Color along_env = test::on_white(along, 0.30);
   const double area = r.w * r.h;
-  const double opaque = static_cast<double>(test::count_in(img, r, &along, 30) + test::count_in(img, r, &cross, 30)) / area;
+  const double opaque = static_cast<double>(test::count_in(img, r, &along, 30) +
+                                            test::count_in(img, r, &cross, 30)) /
+                        area;
   const double env = static_cast<double>(test::count_in(img, r, &along_env, 8)) / area;
-  std::printf("simulate along/cross panel: opaque series colour %.3f of the plot area, along envelope %.3f\n", opaque, env);
+  std::printf(
+      "simulate along/cross panel: opaque series colour %.3f of the plot area, along envelope "
+      "%.3f\n",
+      opaque, env);
   EXPECT_LT(opaque, 0.12);
   EXPECT_GT(env, 0.03);
   // The time axis: UTC clock times.
@@ -524,15 +566,21 @@ TEST(PlotLayout, TleAgeFigureReadableLegendOffTheDots) {
   for (int i = 0; i < 4000; ++i) {
     x = x * 1103515245u + 12345u;
     const double spread = 0.3 + 3.0 * static_cast<double>(x >> 8) / 16777216.0;
-    const double age = (i % 2 == 0 ? 1.0 : -0.3) * std::pow(10.0, -1.0 + 3.8 * (i + 0.5) / 4000.0);  // 0.1 .. 630 h, log-uniform
+    const double age = (i % 2 == 0 ? 1.0 : -0.3) *
+                       std::pow(10.0,
+                                -1.0 + 3.8 * (i + 0.5) / 4000.0);  // 0.1 .. 630 h, log-uniform
     // every 10th pair an outlier (a manoeuvre, a bad fit: hundreds of km at any age): dots in the
     // top left, as in the ISS history's figure, where the old fixed legend covered them
-    const double tot = i % 10 == 0 ? 300.0 * spread * spread : (0.5 + 1.2e-5 * std::pow(std::fabs(age), 3.0)) * spread;
+    const double tot = i % 10 == 0 ? 300.0 * spread * spread
+                                   : (0.5 + 1.2e-5 * std::pow(std::fabs(age), 3.0)) * spread;
     pairs.push_back(AgePair{Instant{}, Instant{}, age, 0.2 * tot, 0.95 * tot, 0.1 * tot, tot});
   }
   const std::vector<AgeBin> bins = age_bins(pairs, default_age_edges_h());
   const DpAgeModel model = fit_dp_age(bins);
-  const plot::Figure fig = tle_age_figure(pairs, bins, model, "Element-set age: ISS (ZARYA) (25544), 588 sets, 87075 pairs, SGP4 from each set vs the others at their epochs");
+  const plot::Figure fig =
+      tle_age_figure(pairs, bins, model,
+                     "Element-set age: ISS (ZARYA) (25544), 588 sets, 87075 pairs, SGP4 from each "
+                     "set vs the others at their epochs");
   save("tle_age_layout.png", expect_readable(fig, "tle-age"));
 }
 

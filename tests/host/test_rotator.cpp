@@ -27,10 +27,11 @@ TEST(RotctldReply, ParsesTheExtendedRepliesOfHamlib454) {
   EXPECT_EQ(r.rprt, -1);
   EXPECT_STREQ(lazo::host::hamlib_error_name(r.rprt), "EINVAL");
   // As rotctld -m 1 -T 127.0.0.1 answers "+\dump_state" (Hamlib 4.5.4).
-  ASSERT_TRUE(parse_rotctld_reply("dump_state:\nrotctld Protocol Ver: 1\nRotor Model: 1\nMinimum Azimuth: -180.000000\n"
-                                  "Maximum Azimuth: 450.000000\nMinimum Elevation: 0.000000\nMaximum Elevation: 90.000000\n"
-                                  "South Zero: 0\nrot_type=AzEl\ndone\nRPRT 0\n",
-                                  &r));
+  ASSERT_TRUE(parse_rotctld_reply(
+      "dump_state:\nrotctld Protocol Ver: 1\nRotor Model: 1\nMinimum Azimuth: -180.000000\n"
+      "Maximum Azimuth: 450.000000\nMinimum Elevation: 0.000000\nMaximum Elevation: 90.000000\n"
+      "South Zero: 0\nrot_type=AzEl\ndone\nRPRT 0\n",
+      &r));
   EXPECT_EQ(*r.find("Minimum Azimuth"), "-180.000000");
   EXPECT_EQ(*r.find("Maximum Elevation"), "90.000000");
   EXPECT_EQ(*r.find("rot_type"), "AzEl");
@@ -39,10 +40,10 @@ TEST(RotctldReply, ParsesTheExtendedRepliesOfHamlib454) {
 
 TEST(RotctldReply, RejectsIncompleteReplies) {
   RotctldReply r;
-  EXPECT_FALSE(parse_rotctld_reply("get_pos:\nAzimuth: 9.62\n", &r));          // no RPRT
-  EXPECT_FALSE(parse_rotctld_reply("get_pos:\nAzimuth: 9.62\nRPRT 0", &r));    // no final LF
+  EXPECT_FALSE(parse_rotctld_reply("get_pos:\nAzimuth: 9.62\n", &r));        // no RPRT
+  EXPECT_FALSE(parse_rotctld_reply("get_pos:\nAzimuth: 9.62\nRPRT 0", &r));  // no final LF
   EXPECT_FALSE(parse_rotctld_reply("get_pos:\nRPRT x\n", &r));
-  EXPECT_FALSE(parse_rotctld_reply("RPRT 0\nAzimuth: 1\n", &r));               // text after RPRT
+  EXPECT_FALSE(parse_rotctld_reply("RPRT 0\nAzimuth: 1\n", &r));  // text after RPRT
   EXPECT_STREQ(lazo::host::hamlib_error_name(-22), "EACCESS");
   EXPECT_STREQ(lazo::host::hamlib_error_name(-23), "?");
   EXPECT_STREQ(lazo::host::hamlib_error_name(1), "?");
@@ -75,7 +76,9 @@ TEST(RotctldClient, LimitsPositionAndTheDummysSlewRate) {
     rot->set_position(90, 95);
     FAIL() << "no error for el 95";
   } catch (const lazo::host::RuntimeError& e) {
-    EXPECT_NE(std::string(e.what()).find("set_pos 90.00 95.00: RPRT -1 (EINVAL)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("set_pos 90.00 95.00: RPRT -1 (EINVAL)"),
+              std::string::npos)
+        << e.what();
   }
   rot->stop();
   const auto s1 = rot->position();

@@ -55,7 +55,9 @@ class ScopedTz {
 
 const Instant kNow = Instant::from_unix_s(1'743'249'600);  // 2025-03-29T12:00:00Z
 
-Instant p(const char* text, const TimeZone& z = TimeZone{}) { return parse_time("--from", text, kNow, z); }
+Instant p(const char* text, const TimeZone& z = TimeZone{}) {
+  return parse_time("--from", text, kNow, z);
+}
 
 }  // namespace
 
@@ -64,14 +66,17 @@ TEST(TimeText, IsoWithZoneIsAccepted) {
   EXPECT_EQ(p("2025-01-01T01:00:00+01:00"), utc("2025-01-01T00:00:00Z"));
   EXPECT_EQ(p("2025-01-01T00:00-03:00"), utc("2025-01-01T03:00:00Z"));
   EXPECT_EQ(p(" 2025-01-01 00:00:00.250Z "), utc("2025-01-01T00:00:00.250Z"));
-  EXPECT_EQ(p("+10000-01-01T00:00Z"), utc("+10000-01-01T00:00Z"));  // an expanded year is not a relative time
+  EXPECT_EQ(p("+10000-01-01T00:00Z"),
+            utc("+10000-01-01T00:00Z"));  // an expanded year is not a relative time
 }
 
 TEST(TimeText, ZoneLessTimeIsRefusedWithAHint) {
   EXPECT_EQ(message_of([] { p("2025-01-01T00:00:00"); }),
-            "--from: \"2025-01-01T00:00:00\" has no time zone: add Z for UTC or an offset like +01:00 (\"2025-01-01T00:00:00Z\")");
+            "--from: \"2025-01-01T00:00:00\" has no time zone: add Z for UTC or an offset like "
+            "+01:00 (\"2025-01-01T00:00:00Z\")");
   EXPECT_EQ(message_of([] { p("2025-01-01"); }),
-            "--from: \"2025-01-01\" has no time zone: add Z for UTC or an offset like +01:00 (\"2025-01-01T00:00Z\")");
+            "--from: \"2025-01-01\" has no time zone: add Z for UTC or an offset like +01:00 "
+            "(\"2025-01-01T00:00Z\")");
   EXPECT_NE(message_of([] { p("2025-01-01 12:30"); }).find("has no time zone"), std::string::npos);
   EXPECT_NE(message_of([] { p("2025-032T12:00:00"); }).find("has no time zone"), std::string::npos);
 }
@@ -95,7 +100,8 @@ TEST(TimeText, RelativeTimes) {
 }
 
 TEST(TimeText, BadRelativeTimesAreRefused) {
-  for (const char* bad : {"now+", "now+2", "now+2x", "now 2h", "nowhere", "tomorrow-", "today+h", "+1d2", "now+99999999999d"}) {
+  for (const char* bad : {"now+", "now+2", "now+2x", "now 2h", "nowhere", "tomorrow-", "today+h",
+                          "+1d2", "now+99999999999d"}) {
     const std::string m = message_of([&] { p(bad); });
     EXPECT_NE(m.find("--from: bad relative time"), std::string::npos) << bad << ": " << m;
   }
@@ -108,9 +114,12 @@ TEST(TimeText, BadRelativeTimesAreRefused) {
 
 TEST(TimeText, UnknownZonesAreRefused) {
   EXPECT_EQ(message_of([] { TimeZone::resolve("Europe/Madird", "--tz"); }),
-            "--tz: unknown time zone \"Europe/Madird\" (not in /usr/share/zoneinfo; give UTC, local or a name like Europe/Madrid)");
+            "--tz: unknown time zone \"Europe/Madird\" (not in /usr/share/zoneinfo; give UTC, "
+            "local or a name like Europe/Madrid)");
   for (const char* bad : {"", "../etc/passwd", "/usr/share/zoneinfo/UTC", "Europe", "Mars/Olympus"})
-    EXPECT_NE(message_of([&] { TimeZone::resolve(bad, "--tz"); }).find("unknown time zone"), std::string::npos) << bad;
+    EXPECT_NE(message_of([&] { TimeZone::resolve(bad, "--tz"); }).find("unknown time zone"),
+              std::string::npos)
+        << bad;
   EXPECT_TRUE(TimeZone::resolve("UTC", "--tz").is_utc());
   EXPECT_FALSE(TimeZone::resolve("Europe/Madrid", "--tz").is_utc());
   EXPECT_EQ(TimeZone::resolve("Europe/Madrid", "--tz").name(), "Europe/Madrid");
@@ -131,11 +140,14 @@ TEST(TimeText, MadridAcrossBothDstChangesOf2025) {
   EXPECT_EQ(iso_utc(parse_time("--from", "tomorrow", kNow, m)), "2025-03-29T23:00:00Z");
   EXPECT_EQ(iso_utc(parse_time("--from", "today", kNow, m)), "2025-03-28T23:00:00Z");
   const Instant mar30 = utc("2025-03-30T12:00Z");
-  EXPECT_EQ(parse_time("--from", "tomorrow", mar30, m) - parse_time("--from", "today", mar30, m), 23 * 3600 * kMicrosPerSecond);
+  EXPECT_EQ(parse_time("--from", "tomorrow", mar30, m) - parse_time("--from", "today", mar30, m),
+            23 * 3600 * kMicrosPerSecond);
   const Instant oct26 = utc("2025-10-26T12:00Z");
-  EXPECT_EQ(parse_time("--from", "tomorrow", oct26, m) - parse_time("--from", "today", oct26, m), 25 * 3600 * kMicrosPerSecond);
+  EXPECT_EQ(parse_time("--from", "tomorrow", oct26, m) - parse_time("--from", "today", oct26, m),
+            25 * 3600 * kMicrosPerSecond);
   // A duration is elapsed time: tomorrow+6h on 2025-03-30 is 07:00 on the wall clock.
-  EXPECT_EQ(format_time(parse_time("--from", "tomorrow+6h", kNow, m), 0, m), "2025-03-30T07:00:00+02:00");
+  EXPECT_EQ(format_time(parse_time("--from", "tomorrow+6h", kNow, m), 0, m),
+            "2025-03-30T07:00:00+02:00");
   // An ISO time with an offset means that instant whatever the output zone.
   EXPECT_EQ(parse_time("--from", "2025-03-30T03:00+02:00", kNow, m), utc("2025-03-30T01:00Z"));
   // UTC output is unchanged.
@@ -159,7 +171,10 @@ TEST(TimeText, LocalFollowsTheTzVariable) {
   {
     // An unknown name in TZ: the C library would print UTC without a word.
     const ScopedTz tz("Europe/Madird");
-    EXPECT_NE(message_of([] { TimeZone::resolve("local", "--tz"); }).find("TZ=\"Europe/Madird\" is not a zone"), std::string::npos);
+    EXPECT_NE(message_of([] {
+                TimeZone::resolve("local", "--tz");
+              }).find("TZ=\"Europe/Madird\" is not a zone"),
+              std::string::npos);
   }
   {
     // Zones switched back and forth in one process each get their own offsets.
@@ -198,7 +213,11 @@ TEST(TimeText, ConfigDefaultsTz) {
   EXPECT_EQ(*c.defaults.tz, "Europe/Madrid");
   EXPECT_FALSE(parse_config("", "lazo.toml").defaults.tz.has_value());
   EXPECT_EQ(message_of([] { parse_config("[defaults]\ntz = \"Europe/Madird\"\n", "lazo.toml"); }),
-            "lazo.toml:2: defaults.tz: unknown time zone \"Europe/Madird\" (not in /usr/share/zoneinfo; give UTC, local or a name like "
+            "lazo.toml:2: defaults.tz: unknown time zone \"Europe/Madird\" (not in "
+            "/usr/share/zoneinfo; give UTC, local or a name like "
             "Europe/Madrid)");
-  EXPECT_NE(message_of([] { parse_config("[defaults]\ntz = 1\n", "lazo.toml"); }).find("defaults.tz: expected a string"), std::string::npos);
+  EXPECT_NE(message_of([] {
+              parse_config("[defaults]\ntz = 1\n", "lazo.toml");
+            }).find("defaults.tz: expected a string"),
+            std::string::npos);
 }

@@ -45,8 +45,8 @@ std::vector<std::string> words(const std::string& line) {
 // Field kinds per tag: 'x' exact text, 'p' position-like (km or deg, 1e-6), 'v' velocity.
 const std::map<std::string, std::string> kLayout = {
     {"sv", "xxxpppvvv"}, {"ae", "xxppp"}, {"ev", "xxxx"}, {"axis", "xxxxxxp"},
-    {"events", "xx"},    {"sat", "xx"},   {"init", "xx"},
-    {"pass", "xxxxx"},   {"kf", "xxxxxx"}, {"win", "xxx"}, {"pb", "xxx"},
+    {"events", "xx"},    {"sat", "xx"},   {"init", "xx"}, {"pass", "xxxxx"},
+    {"kf", "xxxxxx"},    {"win", "xxx"},  {"pb", "xxx"},
 };
 
 }  // namespace
@@ -80,8 +80,7 @@ int main(int argc, char** argv) {
     const auto wa = words(la);
     const auto wb = words(lb);
     const auto layout = wa.empty() ? kLayout.end() : kLayout.find(wa[0]);
-    if (layout == kLayout.end() || wa.size() != layout->second.size() ||
-        wb.size() != wa.size()) {
+    if (layout == kLayout.end() || wa.size() != layout->second.size() || wb.size() != wa.size()) {
       std::fprintf(stderr, "line %zu: unexpected or mismatched lines:\n  host: %s\n  qemu: %s\n",
                    line, la.c_str(), lb.c_str());
       return 1;
@@ -93,8 +92,8 @@ int main(int argc, char** argv) {
       if (kind == 'x') {
         if (wa[k] != wb[k]) {
           if (bad++ < 10) {
-            std::fprintf(stderr, "line %zu field %zu differs:\n  host: %s\n  qemu: %s\n", line,
-                         k, la.c_str(), lb.c_str());
+            std::fprintf(stderr, "line %zu field %zu differs:\n  host: %s\n  qemu: %s\n", line, k,
+                         la.c_str(), lb.c_str());
           }
         }
         continue;
@@ -108,11 +107,12 @@ int main(int argc, char** argv) {
       const double d = (std::isnan(x) && std::isnan(y)) ? 0.0 : std::fabs(x - y);
       const double tol = kind == 'v' ? 1e-9 : 1e-6;
       const std::string key = tag + (kind == 'v' ? ".v" : ".p");
-      if (!(d <= max_diff[key])) max_diff[key] = std::isnan(d) ? std::numeric_limits<double>::infinity() : d;
+      if (!(d <= max_diff[key]))
+        max_diff[key] = std::isnan(d) ? std::numeric_limits<double>::infinity() : d;
       if (!(d <= tol)) {
         if (bad++ < 10) {
-          std::fprintf(stderr, "line %zu field %zu: |%.17g - %.17g| = %.3g > %g\n", line, k, x,
-                       y, d, tol);
+          std::fprintf(stderr, "line %zu field %zu: |%.17g - %.17g| = %.3g > %g\n", line, k, x, y,
+                       d, tol);
         }
       }
     }

@@ -28,16 +28,16 @@
 #include <cstring>
 
 #include "io.hpp"
-#include "lazo/wire/element_record.hpp"
-#include "lazo/executor/executor.hpp"
-#include "lazo/sky/frames.hpp"
-#include "lazo/time/instant.hpp"
-#include "lazo/mount/mount.hpp"
-#include "lazo/onboard/onboard.hpp"
-#include "lazo/wire/plan_format.hpp"
-#include "lazo/sgp4/sgp4.hpp"
 #include "lazo/base/text.hpp"
 #include "lazo/elements/tle.hpp"
+#include "lazo/executor/executor.hpp"
+#include "lazo/mount/mount.hpp"
+#include "lazo/onboard/onboard.hpp"
+#include "lazo/sgp4/sgp4.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/wire/element_record.hpp"
+#include "lazo/wire/plan_format.hpp"
 
 namespace {
 
@@ -229,10 +229,12 @@ bool onboard_inputs(const char* path, OnboardInputs* in) {
 constexpr std::int64_t kOnboardNowUnixS = 1661196000;  // 2022-08-22T19:20:00Z
 
 lazo::Result<lazo::OnboardResult, lazo::OnboardError> plan_reference(const OnboardInputs& in) {
-  const lazo::OnboardBuffers b{g_keyframes, kKeyframeCap, g_windows,
-                               sizeof g_windows / sizeof g_windows[0], g_plan, kPlanCap};
+  const lazo::OnboardBuffers b{g_keyframes, kKeyframeCap,
+                               g_windows,   sizeof g_windows / sizeof g_windows[0],
+                               g_plan,      kPlanCap};
   return lazo::plan_onboard(in.elements, in.station, in.mount,
-                            lazo::Instant::from_unix_s(kOnboardNowUnixS), lazo::OnboardSettings{}, b);
+                            lazo::Instant::from_unix_s(kOnboardNowUnixS), lazo::OnboardSettings{},
+                            b);
 }
 
 int run_onboard(const char* path, Output& o) {
@@ -391,8 +393,7 @@ int run_count(const char* path, Output& o) {
     const lazo::AzEl ae = lazo::az_el(*station, rot, lazo::vec3_from(s.r_km));
     g_sink = ae.az_deg;
   });
-  put_count(o, "instructions_per_tick_x1000",
-            1000.0 * lazo::qemu::counter_instructions_per_tick());
+  put_count(o, "instructions_per_tick_x1000", 1000.0 * lazo::qemu::counter_instructions_per_tick());
   put_count(o, "sgp4_propagate", per_prop);
   put_count(o, "sgp4_create", per_create);
   put_count(o, "sgp4_plus_frames_azel", per_azel);
@@ -415,7 +416,8 @@ int run_count(const char* path, Output& o) {
   put_count(o, "onboard_plan_pass_stack_bytes", stack_onboard);
   // The whole program's deepest stack (harness + TLE parse + create + propagate + az/el +
   // on-board planning).
-  put_count(o, "stack_high_water_bytes", stack_before > stack_onboard ? stack_before : stack_onboard);
+  put_count(o, "stack_high_water_bytes",
+            stack_before > stack_onboard ? stack_before : stack_onboard);
   return 0;
 }
 
@@ -446,7 +448,8 @@ int lazo_numerics_main(int argc, char** argv) {
     if (!lazo::parse_decimal(argv[2], std::strlen(argv[2]), 0, &v)) return fail("bad N");
     return static_cast<int>(v);
   }
-  if (argc != 4) return fail("usage: lazo_numerics sgp4|azel|onboard|exec|count|profile IN OUT | exit N");
+  if (argc != 4)
+    return fail("usage: lazo_numerics sgp4|azel|onboard|exec|count|profile IN OUT | exit N");
   if (!g_out.open(argv[3])) return fail("cannot open the output file");
   int rc = 2;
   if (std::strcmp(argv[1], "sgp4") == 0) {

@@ -12,9 +12,10 @@
 // until 5 s after the pass start, with a STATUS request during tracking; then, measured on its
 // own, a deep-space session (ABORT, TIME_SET, RECORD element: a Molniya orbit on SDP4,
 // PLAN_ELEMENTS). Every response must be OK (the deep-space plan may also be refused as no
-// pass / too long: the planner ran on SDP4 either way; the status is written). The request frames are built with core's link code (link_build_frame, the element /
-// station / mount record encoders: what host/io/board_link.cpp sends) BEFORE the stack is
-// repainted, so only the tracker's frames (plus this harness's few) are in the measurement.
+// pass / too long: the planner ran on SDP4 either way; the status is written). The request frames
+// are built with core's link code (link_build_frame, the element / station / mount record encoders:
+// what host/io/board_link.cpp sends) BEFORE the stack is repainted, so only the tracker's frames
+// (plus this harness's few) are in the measurement.
 //
 //   lazo_tracker_stack OUT   writes "name value" lines: stack_high_water_bytes (from the top
 //                            of the stack: reset + harness + tracker, the whole session),
@@ -30,14 +31,14 @@
 #include <cstring>
 
 #include "io.hpp"
-#include "lazo/wire/element_record.hpp"
+#include "lazo/elements/tle.hpp"
 #include "lazo/fw/memory_configs.hpp"
 #include "lazo/fw/tracker.hpp"
-#include "lazo/time/instant.hpp"
 #include "lazo/link/link.hpp"
 #include "lazo/mount/mount.hpp"
 #include "lazo/sky/refraction.hpp"
-#include "lazo/elements/tle.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/wire/element_record.hpp"
 
 namespace {
 
@@ -104,7 +105,8 @@ class QemuBoard {
     rtc_valid_ = true;
   }
   void rtc_set_alarm(lazo::Instant t) {
-    alarm_us_ = t.utc_us - (t.utc_us % 1'000'000 + 1'000'000) % 1'000'000;  // second resolution, down
+    alarm_us_ = t.utc_us -
+                (t.utc_us % 1'000'000 + 1'000'000) % 1'000'000;  // second resolution, down
     alarm_set_ = true;
     alarm_fired_ = rtc_now().utc_us >= alarm_us_;
   }
@@ -143,7 +145,8 @@ class QemuBoard {
     std::int64_t target = until_us;
     if (q_n_ > 0 && q_[q_head_].t_us < target) target = q_[q_head_].t_us;
     if (now_us_ < write_done_us_ && write_done_us_ < target) target = write_done_us_;
-    if (alarm_set_ && !alarm_fired_ && alarm_us_ - rtc_at_zero_us_ > now_us_ && alarm_us_ - rtc_at_zero_us_ < target)
+    if (alarm_set_ && !alarm_fired_ && alarm_us_ - rtc_at_zero_us_ > now_us_ &&
+        alarm_us_ - rtc_at_zero_us_ < target)
       target = alarm_us_ - rtc_at_zero_us_;
     if (target > now_us_) now_us_ = target;
     issue_due_steps();
@@ -216,7 +219,8 @@ bool add_request(lazo::LinkType type, const std::uint8_t* payload, std::size_t n
   if (g_req_n >= kMaxRequests) return false;
   // As LinkClient transmits: a leading 00 (ends any partial frame), then the frame.
   g_wire[g_wire_n] = 0;
-  const std::size_t w = lazo::link_build_frame(static_cast<std::uint8_t>(type), ++g_seq, payload, n, g_wire + g_wire_n + 1);
+  const std::size_t w = lazo::link_build_frame(static_cast<std::uint8_t>(type), ++g_seq, payload, n,
+                                               g_wire + g_wire_n + 1);
   if (w == 0) return false;
   g_req[g_req_n++] = Request{static_cast<std::uint8_t>(type), g_wire_n, w + 1};
   g_wire_n += w + 1;
@@ -261,7 +265,7 @@ bool build_requests(lazo::Instant boot_utc) {
 }
 constexpr std::size_t kSetupRequests = 7;  // HELLO .. the first STATUS
 constexpr std::size_t kTrackingStatus = 7;
-constexpr std::size_t kDeepFirst = 8;      // ABORT .. PLAN_ELEMENTS
+constexpr std::size_t kDeepFirst = 8;  // ABORT .. PLAN_ELEMENTS
 constexpr std::size_t kDeepPlan = 11;
 
 QemuBoard g_board;
@@ -305,7 +309,8 @@ int step(CbTracker& tracker, std::uint8_t* type, std::uint8_t* status) {
 // OK (or, with `also`, that status).
 std::uint8_t g_last_type = 0;
 std::uint8_t g_last_status = 0xFF;
-bool transact(CbTracker& tracker, std::size_t k, const lazo::LinkStatus* also = nullptr, std::size_t n_also = 0) {
+bool transact(CbTracker& tracker, std::size_t k, const lazo::LinkStatus* also = nullptr,
+              std::size_t n_also = 0) {
   g_last_type = 0;
   g_last_status = 0xFF;
   g_board.feed(g_wire + g_req[k].offset, g_req[k].size);
@@ -319,7 +324,8 @@ bool transact(CbTracker& tracker, std::size_t k, const lazo::LinkStatus* also = 
       g_last_status = status;
       if (type != (g_req[k].type | lazo::kLinkResponseBit)) return false;
       bool ok = status == 0;
-      for (std::size_t i = 0; i < n_also; ++i) ok = ok || status == static_cast<std::uint8_t>(also[i]);
+      for (std::size_t i = 0; i < n_also; ++i)
+        ok = ok || status == static_cast<std::uint8_t>(also[i]);
       return ok;
     }
     g_board.advance(100);
@@ -333,7 +339,6 @@ std::uint32_t current_sp_depth() {
   __asm__ volatile("mov %0, sp" : "=r"(sp));
   return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&__stack_top) - sp);
 }
-
 
 }  // namespace
 
@@ -364,8 +369,11 @@ int lazo_numerics_main(int argc, char** argv) {
       return fail("PLAN_ELEMENTS answered OK but the tracker is not armed");
   }
   const std::uint32_t page_writes = g_board.page_writes();
-  const std::uint32_t plan_bytes = tracker.store().active() >= 0 ? tracker.store().active_header().length : 0;
-  if (tracker.store().active() < 0 || tracker.store().active_header().kind != lazo::PlanKind::kElements)
+  const std::uint32_t plan_bytes = tracker.store().active() >= 0
+                                       ? tracker.store().active_header().length
+                                       : 0;
+  if (tracker.store().active() < 0 ||
+      tracker.store().active_header().kind != lazo::PlanKind::kElements)
     return fail("no elements plan stored");
   const std::uint32_t after_plan = lazo::qemu::stack_high_water_bytes();
 
@@ -385,7 +393,9 @@ int lazo_numerics_main(int argc, char** argv) {
       if (!transact(tracker, kTrackingStatus)) return fail("STATUS during tracking failed");
       status_sent = true;
     }
-    if (s == TrackerState::kTracking && g_board.rtc_now().utc_us >= tracker.pass_start().utc_us + 5'000'000) break;
+    if (s == TrackerState::kTracking &&
+        g_board.rtc_now().utc_us >= tracker.pass_start().utc_us + 5'000'000)
+      break;
   }
   if (!homed) return fail("the tracker never homed");
   const std::uint32_t near_earth = lazo::qemu::stack_high_water_bytes();

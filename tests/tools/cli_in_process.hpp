@@ -42,7 +42,9 @@ inline std::optional<std::vector<std::string>> shell_words(const std::string& ar
       std::size_t j = i + 1;
       for (; j < args.size() && args[j] != '"'; ++j) {
         if (args[j] == '$' || args[j] == '`') return std::nullopt;
-        if (args[j] == '\\' && j + 1 < args.size() && std::string("\"\\$`").find(args[j + 1]) != std::string::npos) ++j;
+        if (args[j] == '\\' && j + 1 < args.size() &&
+            std::string("\"\\$`").find(args[j + 1]) != std::string::npos)
+          ++j;
         w += args[j];
       }
       if (j == args.size()) return std::nullopt;
@@ -52,7 +54,8 @@ inline std::optional<std::vector<std::string>> shell_words(const std::string& ar
       if (i + 1 == args.size()) return std::nullopt;
       w += args[++i];
       in_word = true;
-    } else if (std::string("|&;<>()$`*?[").find(c) != std::string::npos || (!in_word && (c == '#' || c == '~'))) {
+    } else if (std::string("|&;<>()$`*?[").find(c) != std::string::npos ||
+               (!in_word && (c == '#' || c == '~'))) {
       return std::nullopt;  // '#' and '~' are special at the start of a word only
     } else {
       w += c;
@@ -103,7 +106,8 @@ inline CliResult run_lazo_in_process(const std::string& args) {
   argv.push_back(nullptr);
 
   static int counter = 0;
-  const std::string base = ::testing::TempDir() + "lazo_inproc_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
+  const std::string base = ::testing::TempDir() + "lazo_inproc_" + std::to_string(::getpid()) +
+                           "_" + std::to_string(counter++);
   const std::string out_path = base + ".out", err_path = base + ".err";
   std::cout.flush();
   std::cerr.flush();

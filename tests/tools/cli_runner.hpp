@@ -4,12 +4,12 @@
 
 #include <sys/wait.h>
 
+#include <unistd.h>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 namespace lazo::test {
 
@@ -37,13 +37,16 @@ inline std::string slurp(const std::string& path) {
 // `args` is appended to the lazo path verbatim (shell syntax: quote as needed).
 inline CliResult run_lazo(const std::string& args, const std::string& stdout_redirect = "") {
   static int counter = 0;
-  const std::string base = ::testing::TempDir() + "lazo_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
+  const std::string base = ::testing::TempDir() + "lazo_cli_" + std::to_string(::getpid()) + "_" +
+                           std::to_string(counter++);
   const std::string out_path = base + ".out", err_path = base + ".err";
   const std::string cmd = std::string(LAZO_CLI) + " " + args + " " +
-                          (stdout_redirect.empty() ? "> '" + out_path + "'" : stdout_redirect) + " 2> '" + err_path + "'";
+                          (stdout_redirect.empty() ? "> '" + out_path + "'" : stdout_redirect) +
+                          " 2> '" + err_path + "'";
   const int status = std::system(cmd.c_str());
   CliResult r;
-  r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  r.rc = WIFEXITED(status) ? WEXITSTATUS(status)
+                           : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
   r.out = slurp(out_path);
   r.err = slurp(err_path);
   std::remove(out_path.c_str());

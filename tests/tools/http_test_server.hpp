@@ -69,7 +69,9 @@ class HttpTestServer {
   HttpTestServer& operator=(const HttpTestServer&) = delete;
 
   [[nodiscard]] int port() const { return port_; }
-  [[nodiscard]] std::string base_url() const { return "http://127.0.0.1:" + std::to_string(port_) + "/gp.php"; }
+  [[nodiscard]] std::string base_url() const {
+    return "http://127.0.0.1:" + std::to_string(port_) + "/gp.php";
+  }
   [[nodiscard]] std::vector<Request> requests() const {
     std::lock_guard<std::mutex> l(mu_);
     return requests_;
@@ -94,7 +96,8 @@ class HttpTestServer {
       Request rq;
       rq.head = head;
       const auto sp1 = head.find(' '), sp2 = head.find(' ', sp1 + 1);
-      if (sp1 != std::string::npos && sp2 != std::string::npos) rq.target = head.substr(sp1 + 1, sp2 - sp1 - 1);
+      if (sp1 != std::string::npos && sp2 != std::string::npos)
+        rq.target = head.substr(sp1 + 1, sp2 - sp1 - 1);
       {
         std::lock_guard<std::mutex> l(mu_);
         requests_.push_back(rq);
@@ -104,7 +107,8 @@ class HttpTestServer {
         hung_.push_back(c);
         continue;
       }
-      const std::size_t promised = r.mode == Mode::kTruncate ? r.body.size() * 2 + 100 : r.body.size();
+      const std::size_t promised = r.mode == Mode::kTruncate ? r.body.size() * 2 + 100
+                                                             : r.body.size();
       std::string out = "HTTP/1.1 " + std::to_string(r.status) + " " + reason(r.status) + "\r\n";
       out += "Content-Length: " + std::to_string(promised) + "\r\nConnection: close\r\n";
       for (const auto& h : r.headers) out += h + "\r\n";

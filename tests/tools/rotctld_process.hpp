@@ -68,12 +68,15 @@ inline pid_t spawn(const std::vector<std::string>& argv) {
 // (e.g. -m 202, Easycomm II, on lazo-board's pty: Rotctld(conf, 202, "/dev/pts/N")).
 class Rotctld {
  public:
-  explicit Rotctld(const std::string& conf = "", int model = 1, const std::string& device = "") : port_(free_port()) {
-    std::vector<std::string> argv = {"rotctld", "-m", std::to_string(model), "-T", "127.0.0.1", "-t", std::to_string(port_)};
+  explicit Rotctld(const std::string& conf = "", int model = 1, const std::string& device = "")
+      : port_(free_port()) {
+    std::vector<std::string> argv = {"rotctld",   "-m", std::to_string(model), "-T",
+                                     "127.0.0.1", "-t", std::to_string(port_)};
     if (!device.empty()) argv.insert(argv.end(), {"-r", device});
     if (!conf.empty()) argv.insert(argv.end(), {"-C", conf});
     pid_ = spawn(argv);
-    for (int i = 0; i < 100 && pid_ > 0 && !can_connect(port_); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    for (int i = 0; i < 100 && pid_ > 0 && !can_connect(port_); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(30));
   }
   ~Rotctld() {
     if (pid_ > 0) {
@@ -86,14 +89,16 @@ class Rotctld {
   // Hamlib's own client on this daemon: `rotctl -m 2 -r 127.0.0.1:PORT <cmds>`; exit code, output.
   [[nodiscard]] std::pair<int, std::string> rotctl(const std::string& cmds) const {
     const std::string out = ::testing::TempDir() + "rotctl_" + std::to_string(::getpid()) + ".txt";
-    const std::string cmd = "rotctl -m 2 -r 127.0.0.1:" + std::to_string(port_) + " " + cmds + " > '" + out + "' 2>&1";
+    const std::string cmd = "rotctl -m 2 -r 127.0.0.1:" + std::to_string(port_) + " " + cmds +
+                            " > '" + out + "' 2>&1";
     const int st = std::system(cmd.c_str());
     return {WIFEXITED(st) ? WEXITSTATUS(st) : 128, slurp(out)};
   }
   // `rotctl -m 2 -r 127.0.0.1:PORT p`: az, el as the daemon reports them.
   [[nodiscard]] std::pair<double, double> rotctl_position() const {
     const std::string out = ::testing::TempDir() + "rotctl_" + std::to_string(::getpid()) + ".txt";
-    const std::string cmd = "rotctl -m 2 -r 127.0.0.1:" + std::to_string(port_) + " p > '" + out + "' 2>/dev/null";
+    const std::string cmd = "rotctl -m 2 -r 127.0.0.1:" + std::to_string(port_) + " p > '" + out +
+                            "' 2>/dev/null";
     if (std::system(cmd.c_str()) != 0) return {NAN, NAN};
     std::istringstream in(slurp(out));
     double az = NAN, el = NAN;

@@ -43,13 +43,15 @@ TEST(CliBudget, ReferencePassJson) {
   const auto& s = j["summary"];
   EXPECT_NEAR(s["max_rss_deg"].get<double>(), 0.1370, 5e-4);
   EXPECT_NEAR(s["max_rss_deg"].get<double>(), tca["rss_deg"].get<double>(), 1e-4);
-  EXPECT_NEAR(s["beam_full_angle_deg"].get<double>(), 4 * s["max_rss_deg"].get<double>(), 1e-12);  // margin 2
+  EXPECT_NEAR(s["beam_full_angle_deg"].get<double>(), 4 * s["max_rss_deg"].get<double>(),
+              1e-12);                   // margin 2
   EXPECT_EQ(s["verdict"], "dominant");  // 0.05625 deg steps vs 0.046 deg at the horizon
 }
 
 TEST(CliBudget, ClockDriftDominatesAfterADay) {
   // 20 ppm for 24 h = 1.728 s (+ 10 ms sync): ~13 km along track, 0.9 deg at culmination.
-  const auto j = run_json("--pass-at 2022-08-22T19:19:26Z --min-el 10 --clock-ppm 20 --since-sync-h 24 --sync-ms 10");
+  const auto j = run_json(
+      "--pass-at 2022-08-22T19:19:26Z --min-el 10 --clock-ppm 20 --since-sync-h 24 --sync-ms 10");
   EXPECT_NEAR(j["settings"]["clock_error_s"].get<double>(), 1.738, 1e-9);
   const auto& tca = j["summary"]["at_tca"];
   EXPECT_NEAR(tca["clock_deg"].get<double>(), 0.905, 0.002);
@@ -79,7 +81,8 @@ TEST(CliBudget, NextAndTable) {
   EXPECT_LT(header, summary);
   EXPECT_EQ(t.out.substr(t.out.find("  max RSS")), r.out.substr(r.out.find("  max RSS")));
   // JSON always carries the samples; --table with it is refused (it would change nothing).
-  const auto j = run_lazo(kBase + " --next --from 2022-08-22T19:19:26Z --min-el 10 --format json --table");
+  const auto j = run_lazo(kBase +
+                          " --next --from 2022-08-22T19:19:26Z --min-el 10 --format json --table");
   EXPECT_EQ(j.rc, 2);
   EXPECT_NE(j.err.find("--table goes with the text format"), std::string::npos) << j.err;
   // --pass-at inside the pass gives the same pass.
@@ -110,15 +113,17 @@ TEST(CliBudget, BadInputExits2WithOneLine) {
     EXPECT_EQ(r.err.rfind("lazo: ", 0), 0u) << r.err;
   }
   // The geostationary object of the same file: outside the dP table.
-  const auto g = run_lazo("budget --elements " + kRef +
-                          " --sat 40941 --station -34.587353,-58.520116,25 --pass-at 2022-08-22T19:19:26Z");
+  const auto g = run_lazo(
+      "budget --elements " + kRef +
+      " --sat 40941 --station -34.587353,-58.520116,25 --pass-at 2022-08-22T19:19:26Z");
   EXPECT_EQ(g.rc, 2);
   EXPECT_EQ(count_lines(g.err), 1) << g.err;
 }
 
 TEST(CliBudget, PlotPngAndSvg) {
   for (const char* ext : {"png", "svg"}) {
-    const std::string plot = ::testing::TempDir() + "cli_budget_" + std::to_string(::getpid()) + "." + ext;
+    const std::string plot = ::testing::TempDir() + "cli_budget_" + std::to_string(::getpid()) +
+                             "." + ext;
     const auto r = run_lazo(kBase + " --pass-at 2022-08-22T19:19:26Z --plot " + plot);
     ASSERT_EQ(r.rc, 0) << r.err;
     const std::string d = lazo::test::slurp(plot);

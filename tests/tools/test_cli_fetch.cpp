@@ -23,9 +23,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kIss = "ISS (ZARYA)\n"
-                         "1 25544U 98067A   22234.80516302  .00007508  00000+0  13799-3 0  9999\n"
-                         "2 25544  51.6443   6.5497 0005169 147.0432 333.3572 15.50290805355518\n";
+const std::string kIss =
+    "ISS (ZARYA)\n"
+    "1 25544U 98067A   22234.80516302  .00007508  00000+0  13799-3 0  9999\n"
+    "2 25544  51.6443   6.5497 0005169 147.0432 333.3572 15.50290805355518\n";
 
 lazo::Instant now() {
   const auto d = std::chrono::system_clock::now().time_since_epoch();
@@ -33,7 +34,8 @@ lazo::Instant now() {
 }
 
 // The ISS elements re-dated to `age_days` before now, as OMM CSV (or another format).
-std::string elements_body(double age_days, lazo::host::ElementFormat f = lazo::host::ElementFormat::kOmmCsv) {
+std::string elements_body(double age_days,
+                          lazo::host::ElementFormat f = lazo::host::ElementFormat::kOmmCsv) {
   auto sets = lazo::host::read_elements_text(kIss, "iss");
   sets[0].epoch = now() - static_cast<std::int64_t>(age_days * 86400e6);
   return lazo::host::write_elements(sets, f);
@@ -42,8 +44,9 @@ std::string elements_body(double age_days, lazo::host::ElementFormat f = lazo::h
 class Fetch : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / ("lazo_fetch_" + std::to_string(::getpid()) + "_" +
-                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::path(::testing::TempDir()) /
+           ("lazo_fetch_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     cache_ = dir_ / "lazo";
@@ -55,12 +58,15 @@ class Fetch : public ::testing::Test {
     fs::remove_all(dir_);
   }
   void use(const HttpTestServer& s) { ::setenv("LAZO_CELESTRAK_URL", s.base_url().c_str(), 1); }
-  fs::path group_file(const std::string& ext = "csv") const { return cache_ / ("gp-group-testsats." + ext); }
+  fs::path group_file(const std::string& ext = "csv") const {
+    return cache_ / ("gp-group-testsats." + ext);
+  }
   // Every file of the cache directory with its content.
   std::vector<std::pair<std::string, std::string>> snapshot() const {
     std::vector<std::pair<std::string, std::string>> out;
     if (!fs::exists(cache_)) return out;
-    for (const auto& e : fs::directory_iterator(cache_)) out.emplace_back(e.path().filename().string(), slurp(e.path().string()));
+    for (const auto& e : fs::directory_iterator(cache_))
+      out.emplace_back(e.path().filename().string(), slurp(e.path().string()));
     std::sort(out.begin(), out.end());
     return out;
   }
@@ -82,10 +88,14 @@ TEST_F(Fetch, DownloadsIntoTheCacheThenKeepsTheTwoHourInterval) {
   EXPECT_EQ(srv.requests()[0].target, "/gp.php?GROUP=testsats&FORMAT=CSV");
   EXPECT_NE(srv.requests()[0].header("User-Agent").find("lazo"), std::string::npos);
   EXPECT_EQ(srv.requests()[0].header("If-Modified-Since"), "");  // nothing cached yet
-  EXPECT_NE(r.out.find("downloaded " + std::to_string(body.size()) + " bytes (HTTP 200)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("downloaded " + std::to_string(body.size()) + " bytes (HTTP 200)"),
+            std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("epoch 0.50 d old"), std::string::npos) << r.out;
   EXPECT_EQ(slurp(group_file().string()), body);
-  EXPECT_NE(slurp(group_file().string() + ".meta").find(std::string("last_modified=") + kLastModified), std::string::npos);
+  EXPECT_NE(
+      slurp(group_file().string() + ".meta").find(std::string("last_modified=") + kLastModified),
+      std::string::npos);
 
   // Within 2 h: the server is not asked again.
   const auto again = run_lazo("fetch --group testsats");
@@ -99,7 +109,8 @@ TEST_F(Fetch, ForcedRequestIsConditionalAnd304KeepsTheCache) {
   const std::string body = elements_body(1.0);
   bool second = false;
   HttpTestServer srv([&](const HttpTestServer::Request& rq) {
-    if (second && rq.header("If-Modified-Since") == kLastModified) return HttpTestServer::Reply{304, "", {}};
+    if (second && rq.header("If-Modified-Since") == kLastModified)
+      return HttpTestServer::Reply{304, "", {}};
     second = true;
     return HttpTestServer::Reply{200, body, {std::string("Last-Modified: ") + kLastModified}};
   });
@@ -130,9 +141,13 @@ TEST_F(Fetch, FailuresGiveOneErrorAndLeaveTheCacheAsItWas) {
       {"500", {500, "oops", {}}, "HTTP 500"},
       {"timeout", {200, "", {}, HttpTestServer::Mode::kHang}, "no complete answer within 1 s"},
       {"truncated", {200, good, {}, HttpTestServer::Mode::kTruncate}, "truncated"},
-      {"malformed", {200, "OBJECT_NAME,OBJECT_ID,EPOCH\nISS,1998-067A,yesterday\n", {}}, "not valid OMM CSV data"},
+      {"malformed",
+       {200, "OBJECT_NAME,OBJECT_ID,EPOCH\nISS,1998-067A,yesterday\n", {}},
+       "not valid OMM CSV data"},
       {"cut-mid-row", {200, truncated, {}}, "not valid OMM CSV data"},
-      {"html", {200, "<!DOCTYPE html><html><body>maintenance</body></html>", {}}, "not valid OMM CSV data"},
+      {"html",
+       {200, "<!DOCTYPE html><html><body>maintenance</body></html>", {}},
+       "not valid OMM CSV data"},
       {"no-data", {200, "No GP data found", {}}, "the server says \"No GP data found\""},
   };
   std::size_t i = 0;
@@ -166,15 +181,19 @@ TEST_F(Fetch, QueriesAndFormatsMapToCelestrakUrlsAndCacheFiles) {
   HttpTestServer srv([&](const HttpTestServer::Request& rq) {
     const bool json = rq.target.find("FORMAT=JSON") != std::string::npos;
     const bool tle = rq.target.find("FORMAT=TLE") != std::string::npos;
-    return HttpTestServer::Reply{200, elements_body(0.1, json ? lazo::host::ElementFormat::kOmmJson
-                                                            : tle ? lazo::host::ElementFormat::kTle
-                                                                  : lazo::host::ElementFormat::kOmmCsv),
+    return HttpTestServer::Reply{200,
+                                 elements_body(0.1, json  ? lazo::host::ElementFormat::kOmmJson
+                                                    : tle ? lazo::host::ElementFormat::kTle
+                                                          : lazo::host::ElementFormat::kOmmCsv),
                                  {}};
   });
   use(srv);
   ASSERT_EQ(run_lazo("fetch --catnr 25544 --format omm-json").rc, 0);
   ASSERT_EQ(run_lazo("fetch --name 'ISS (ZARYA)' --format tle").rc, 0);
-  ASSERT_EQ(run_lazo("fetch --url '" + srv.base_url() + "?FILE=x' --cache '" + (dir_ / "other").string() + "'").rc, 0);
+  ASSERT_EQ(run_lazo("fetch --url '" + srv.base_url() + "?FILE=x' --cache '" +
+                     (dir_ / "other").string() + "'")
+                .rc,
+            0);
   const auto rq = srv.requests();
   ASSERT_EQ(rq.size(), 3u);
   EXPECT_EQ(rq[0].target, "/gp.php?CATNR=25544&FORMAT=JSON");
@@ -183,13 +202,15 @@ TEST_F(Fetch, QueriesAndFormatsMapToCelestrakUrlsAndCacheFiles) {
   EXPECT_TRUE(fs::exists(cache_ / "gp-catnr-25544.json"));
   EXPECT_TRUE(fs::exists(cache_ / "gp-name-iss__zarya_.tle"));
   bool url_file = false;
-  for (const auto& e : fs::directory_iterator(dir_ / "other")) url_file = url_file || e.path().extension() == ".csv";
+  for (const auto& e : fs::directory_iterator(dir_ / "other"))
+    url_file = url_file || e.path().extension() == ".csv";
   EXPECT_TRUE(url_file);  // detected as OMM CSV
 }
 
 TEST_F(Fetch, BadUsageIsExit2) {
-  for (const char* args : {"fetch", "fetch --group a --catnr 1", "fetch --catnr 12x", "fetch --catnr 1234567890",
-                           "fetch --url ftp://x/y", "fetch --group a --format xml", "fetch --group a --timeout 0"}) {
+  for (const char* args :
+       {"fetch", "fetch --group a --catnr 1", "fetch --catnr 12x", "fetch --catnr 1234567890",
+        "fetch --url ftp://x/y", "fetch --group a --format xml", "fetch --group a --timeout 0"}) {
     const auto r = run_lazo(args);
     EXPECT_EQ(r.rc, 2) << args << ": " << r.err;
     EXPECT_EQ(count_lines(r.err), 1) << args;
@@ -197,18 +218,23 @@ TEST_F(Fetch, BadUsageIsExit2) {
 }
 
 TEST_F(Fetch, OldElementsAreShownWithAWarning) {
-  HttpTestServer srv([&](const HttpTestServer::Request&) { return HttpTestServer::Reply{200, elements_body(10.0), {}}; });
+  HttpTestServer srv([&](const HttpTestServer::Request&) {
+    return HttpTestServer::Reply{200, elements_body(10.0), {}};
+  });
   use(srv);
   const auto r = run_lazo("fetch --group testsats");
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.out.find("epoch 10.00 d old"), std::string::npos) << r.out;
-  EXPECT_NE(r.err.find("warning: the elements are 10.0 d old (more than 3 d)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("warning: the elements are 10.0 d old (more than 3 d)"), std::string::npos)
+      << r.err;
   const auto quiet = run_lazo("fetch --group testsats --warn-age-days 11");
   EXPECT_EQ(quiet.err, "");
 }
 
 TEST_F(Fetch, CelestrakSourceReadsTheCacheAndFetchesWhenAbsent) {
-  HttpTestServer srv([&](const HttpTestServer::Request&) { return HttpTestServer::Reply{200, elements_body(0.2), {}}; });
+  HttpTestServer srv([&](const HttpTestServer::Request&) {
+    return HttpTestServer::Reply{200, elements_body(0.2), {}};
+  });
   use(srv);
   // Absent and offline: a clear input error, no request.
   ::setenv("LAZO_OFFLINE", "1", 1);
@@ -224,7 +250,8 @@ TEST_F(Fetch, CelestrakSourceReadsTheCacheAndFetchesWhenAbsent) {
   EXPECT_EQ(srv.requests().size(), 1u);
   EXPECT_TRUE(fs::exists(group_file()));
   ::setenv("LAZO_OFFLINE", "1", 1);
-  const auto cached = run_lazo("passes --elements celestrak:testsats --sat 25544 --station 0,0,0 --from now --hours 3");
+  const auto cached = run_lazo(
+      "passes --elements celestrak:testsats --sat 25544 --station 0,0,0 --from now --hours 3");
   EXPECT_EQ(cached.rc, 0) << cached.err;
   EXPECT_EQ(srv.requests().size(), 1u);
   ::unsetenv("LAZO_OFFLINE");
@@ -238,17 +265,22 @@ TEST_F(Fetch, FileImportsIntoTheCacheForOfflineUse) {
   const auto r = run_lazo("fetch --file '" + src + "' --group testsats");
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_EQ(r.err, "");
-  EXPECT_NE(r.out.find("result    imported 1 element sets (" + std::to_string(body.size()) + " bytes): --elements celestrak:testsats reads them"),
-            std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("result    imported 1 element sets (" + std::to_string(body.size()) +
+                       " bytes): --elements celestrak:testsats reads them"),
+            std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("elements  epoch 0.50 d old"), std::string::npos) << r.out;
   // Byte for byte, under the group's name of its format, and no temporary left.
   EXPECT_EQ(slurp(group_file("tle").string()), body);
-  EXPECT_NE(slurp(group_file("tle").string() + ".meta").find("url=file:" + fs::absolute(src).lexically_normal().string() + "\n"),
+  EXPECT_NE(slurp(group_file("tle").string() + ".meta")
+                .find("url=file:" + fs::absolute(src).lexically_normal().string() + "\n"),
             std::string::npos);
   EXPECT_EQ(snapshot().size(), 2u);
   // Offline, celestrak:testsats is the imported file.
   ::setenv("LAZO_OFFLINE", "1", 1);
-  const auto p = run_lazo("passes --elements celestrak:testsats --sat 25544 --station 0,0,0 --from now --hours 3 --format csv");
+  const auto p = run_lazo(
+      "passes --elements celestrak:testsats --sat 25544 --station 0,0,0 --from now --hours 3 "
+      "--format csv");
   EXPECT_EQ(p.rc, 0) << p.err;
   ::unsetenv("LAZO_OFFLINE");
   // Without --group the group is the file name: "my stations" -> gp-group-my_stations.tle.
@@ -269,9 +301,12 @@ TEST_F(Fetch, FileImportIsValidatedAndABadFileLeavesTheCacheAlone) {
   ASSERT_EQ(run_lazo("fetch --file " + good + " --group testsats").rc, 0);
   const auto before = snapshot();
   std::string tle = elements_body(0.5, lazo::host::ElementFormat::kTle) + kIss;
-  tle[tle.size() - 2] = tle[tle.size() - 2] == '0' ? '1' : '0';  // the second set's last checksum digit
+  tle[tle.size() - 2] = tle[tle.size() - 2] == '0' ? '1'
+                                                   : '0';  // the second set's last checksum digit
   const std::vector<std::pair<std::string, std::string>> bad = {
-      {"checksum.tle", tle}, {"empty.tle", ""}, {"html.tle", "<html><body>Not Found</body></html>\n"},
+      {"checksum.tle", tle},
+      {"empty.tle", ""},
+      {"html.tle", "<html><body>Not Found</body></html>\n"},
       {"cut.csv", elements_body(0.5).substr(0, elements_body(0.5).size() - 20)}};
   for (const auto& [name, content] : bad) {
     const std::string f = (dir_ / name).string();
@@ -282,9 +317,11 @@ TEST_F(Fetch, FileImportIsValidatedAndABadFileLeavesTheCacheAlone) {
     EXPECT_EQ(r.err.rfind("lazo: " + f, 0), 0u) << r.err;
     EXPECT_EQ(snapshot(), before) << name;
   }
-  const auto checksum = run_lazo("fetch --file " + (dir_ / "checksum.tle").string() + " --group testsats");
+  const auto checksum = run_lazo("fetch --file " + (dir_ / "checksum.tle").string() +
+                                 " --group testsats");
   EXPECT_NE(checksum.err.find(":6:69: checksum"), std::string::npos) << checksum.err;
-  EXPECT_NE(checksum.err.find("nothing imported, cache unchanged"), std::string::npos) << checksum.err;
+  EXPECT_NE(checksum.err.find("nothing imported, cache unchanged"), std::string::npos)
+      << checksum.err;
   const auto missing = run_lazo("fetch --file " + (dir_ / "nosuch.tle").string());
   EXPECT_EQ(missing.rc, 2);
   EXPECT_NE(missing.err.find("nosuch.tle: no such file"), std::string::npos) << missing.err;
@@ -324,7 +361,9 @@ TEST_F(Fetch, AMissingCacheSaysHowToGoOnOffline) {
   const auto down = run_lazo("tle celestrak:testsats");
   EXPECT_EQ(down.rc, 1);
   EXPECT_NE(down.err.find("fetching it failed"), std::string::npos) << down.err;
-  EXPECT_NE(down.err.find("lazo fetch --file FILE --group testsats, or give --elements FILE"), std::string::npos) << down.err;
+  EXPECT_NE(down.err.find("lazo fetch --file FILE --group testsats, or give --elements FILE"),
+            std::string::npos)
+      << down.err;
   EXPECT_EQ(snapshot().size(), 0u);
 }
 

@@ -46,7 +46,8 @@ std::vector<std::string> commands() {
   bool in = false;
   for (const std::string& l : lines(run_lazo("--help").out)) {
     if (l.rfind("Subcommands:", 0) == 0) in = true;
-    else if (in && l.size() > 2 && l[0] == ' ' && l[2] != ' ') v.push_back(l.substr(2, l.find(' ', 2) - 2));
+    else if (in && l.size() > 2 && l[0] == ' ' && l[2] != ' ')
+      v.push_back(l.substr(2, l.find(' ', 2) - 2));
   }
   return v;
 }
@@ -63,7 +64,9 @@ std::vector<HelpOption> options_of(const std::string& cmd) {
     HelpOption o;
     std::stringstream ns(names);
     for (std::string n; std::getline(ns, n, ',');) o.names.push_back(n);
-    if (!type.empty() && std::isupper(static_cast<unsigned char>(type[0])) && type != "Excludes:" && type != "REQUIRED") o.type = type;
+    if (!type.empty() && std::isupper(static_cast<unsigned char>(type[0])) && type != "Excludes:" &&
+        type != "REQUIRED")
+      o.type = type;
     o.required = l.find(" REQUIRED") != std::string::npos;
     v.push_back(o);
   }
@@ -77,7 +80,8 @@ std::string with_value(const HelpOption& o);
 std::string value_for(const HelpOption& o) {
   const auto l = o.type.find('{');
   if (l != std::string::npos) return o.type.substr(l + 1, o.type.find_first_of(",}", l) - l - 1);
-  if (o.type.rfind("INT", 0) == 0 || o.type.rfind("UINT", 0) == 0 || o.type.rfind("FLOAT", 0) == 0) return "1";
+  if (o.type.rfind("INT", 0) == 0 || o.type.rfind("UINT", 0) == 0 || o.type.rfind("FLOAT", 0) == 0)
+    return "1";
   return o.type.empty() ? "" : "x";
 }
 
@@ -117,13 +121,16 @@ class CliHelp : public ::testing::Test {
 std::map<std::string, std::string> bases(const std::string& dir) {
   const std::string plan = dir + "/iss.lzp";
   const auto made = run_lazo("plan --elements " + kTle + " --sat iss --station " + kStation +
-                             " --pass-at 2022-08-22T19:45:00Z --mount " + kMounts + " --min-el 27 -o " + plan);  // 2 min: quick to simulate
+                             " --pass-at 2022-08-22T19:45:00Z --mount " + kMounts +
+                             " --min-el 27 -o " + plan);  // 2 min: quick to simulate
   EXPECT_EQ(made.rc, 0) << made.err;
   const std::string els = "--elements " + kTle + " ";
   const std::string st = " --station " + kStation;
   return {{"tle", kTle},
           {"propagate", els},
-          {"look", els + "--sat iss --from 2022-08-22T19:40:00Z --to 2022-08-22T19:41:00Z --step-ms 10000" + st},
+          {"look",
+           els + "--sat iss --from 2022-08-22T19:40:00Z --to 2022-08-22T19:41:00Z --step-ms 10000" +
+               st},
           {"passes", els + "--from 2022-08-22T00:00:00Z" + st},
           {"next", els + "--from 2022-08-22T00:00:00Z" + st},
           {"plan", els + "--sat iss --mount " + kMounts + " -o " + dir + "/out.lzp" + st},
@@ -153,18 +160,25 @@ TEST_F(CliHelp, EveryOptionAHelpListsIsTakenByItsCommand) {
     const auto without = run_lazo(line);
     for (const HelpOption& o : options_of(c)) {
       const std::string name = o.names.back();
-      if (name == "--help" || o.required || (" " + line + " ").find(" " + name + " ") != std::string::npos) continue;
+      if (name == "--help" || o.required ||
+          (" " + line + " ").find(" " + name + " ") != std::string::npos)
+        continue;
       const auto with = run_lazo(line + " " + name + with_value(o));
       const std::string& e = with.err;
       EXPECT_EQ(e.find("unknown option"), std::string::npos) << c << " " << name << ": " << e;
-      const bool names_it = e.find(name) != std::string::npos && without.err.find(name) == std::string::npos;
+      const bool names_it = e.find(name) != std::string::npos &&
+                            without.err.find(name) == std::string::npos;
       // About its value ("--min-el: 95 is outside", "--baud 1: use 9600, ..."), or a choice
       // between options the command takes one of ("exactly one of --port DEV and --tcp ...").
       const std::string v = value_for(o);
-      const bool about_its_value = e.find(name + ":") != std::string::npos || (!v.empty() && e.find(name + " " + v + ":") != std::string::npos);
+      const bool about_its_value = e.find(name + ":") != std::string::npos ||
+                                   (!v.empty() &&
+                                    e.find(name + " " + v + ":") != std::string::npos);
       bool one_of = false;
-      for (const char* w : {"exactly one of", "only one of", "not both", " excludes "}) one_of = one_of || e.find(w) != std::string::npos;
-      EXPECT_FALSE(names_it && !about_its_value && !one_of) << "lazo " << c << " lists " << name << " and refuses it: " << e;
+      for (const char* w : {"exactly one of", "only one of", "not both", " excludes "})
+        one_of = one_of || e.find(w) != std::string::npos;
+      EXPECT_FALSE(names_it && !about_its_value && !one_of)
+          << "lazo " << c << " lists " << name << " and refuses it: " << e;
       EXPECT_LE(with.rc, 2) << c << " " << name << ": " << e;
       ++checked;
     }
@@ -174,7 +188,8 @@ TEST_F(CliHelp, EveryOptionAHelpListsIsTakenByItsCommand) {
 
 TEST_F(CliHelp, NextListsNoWindowEnd) {
   const auto h = run_lazo("next --help");
-  for (const char* o : {"--to ", "--hours ", "--days "}) EXPECT_EQ(h.out.find(o), std::string::npos) << o;
+  for (const char* o : {"--to ", "--hours ", "--days "})
+    EXPECT_EQ(h.out.find(o), std::string::npos) << o;
   EXPECT_NE(h.out.find("--within"), std::string::npos);
   const auto r = run_lazo("next --elements " + kTle + " --station " + kStation + " --hours 3");
   EXPECT_EQ(r.rc, 2);
@@ -208,38 +223,64 @@ TEST_F(CliHelp, AMistypedOptionIsUnknownWithTheNearestOptionOfThatCommand) {
     }
   }
   EXPECT_GE(checked, 50);
-  const auto r = run_lazo("passes --elemnts " + kTle + " --sat iss --station " + kStation + " --from 2022-08-22T00:00:00Z --hours 12");
+  const auto r = run_lazo("passes --elemnts " + kTle + " --sat iss --station " + kStation +
+                          " --from 2022-08-22T00:00:00Z --hours 12");
   EXPECT_EQ(r.err, "lazo: passes: unknown option --elemnts (did you mean --elements?)\n");
 }
 
 // Each kind of CLI11 ParseError, as lazo says it: one line, exit 2, nothing of CLI11's wording.
 TEST_F(CliHelp, ParseErrorsAreOneLineInLazosWords) {
-  const std::string look = "look --elements " + kTle + " --sat iss --from 2022-08-22T19:40:00Z --to 2022-08-22T19:41:00Z --station " + kStation;
+  const std::string look =
+      "look --elements " + kTle +
+      " --sat iss --from 2022-08-22T19:40:00Z --to 2022-08-22T19:41:00Z --station " + kStation;
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"", "lazo: no command given: lazo COMMAND [OPTIONS] (commands: tle, "},
       {"pases", "lazo: unknown command \"pases\" (did you mean passes?) (commands: tle, "},
-      {"--verison", "lazo: unknown option --verison (did you mean --version?); lazo COMMAND [OPTIONS]"},
-      {look, "lazo: look: missing required option --step-ms (see lazo look --help)"},                    // RequiredError
-      {"tle", "lazo: tle: missing the file argument (see lazo tle --help)"},                               // RequiredError, positional
-      {look + " --step-ms 10 stray", "lazo: look: unexpected argument \"stray\" (see lazo look --help)"},  // ExtrasError
-      {look + " --step-ms abc", "lazo: look: --step-ms: \"abc\" is not a whole number (see lazo look --help)"},  // ConversionError
-      {look + " --step-ms 10 --dut1 x", "lazo: look: --dut1: \"x\" is not a number (see lazo look --help)"},
-      {look + " --step-ms 10 --format xml", "lazo: look: --format: \"xml\" is not csv or json"},         // ValidationError
-      {"board frob --tcp " + kClosed, "lazo: board: action: \"frob\" is not status, sync, start, abort or park"},
-      {look + " --step-ms", "lazo: look: --step-ms needs a value (see lazo look --help)"},               // ArgumentMismatch
-      {look + " --step-ms 10 --step-ms 20", "lazo: look: --step-ms: 2 values given, it takes one (see lazo look --help)"},
-      {look + " --step-ms 10 --dut1 0 --eop x", "lazo: look: --dut1 excludes --eop: give one of them"},  // ExcludesError
+      {"--verison",
+       "lazo: unknown option --verison (did you mean --version?); lazo COMMAND [OPTIONS]"},
+      {look,
+       "lazo: look: missing required option --step-ms (see lazo look --help)"},  // RequiredError
+      {"tle",
+       "lazo: tle: missing the file argument (see lazo tle --help)"},  // RequiredError, positional
+      {look + " --step-ms 10 stray",
+       "lazo: look: unexpected argument \"stray\" (see lazo look --help)"},  // ExtrasError
+      {look + " --step-ms abc",
+       "lazo: look: --step-ms: \"abc\" is not a whole number (see lazo look --help)"},  // ConversionError
+      {look + " --step-ms 10 --dut1 x",
+       "lazo: look: --dut1: \"x\" is not a number (see lazo look --help)"},
+      {look + " --step-ms 10 --format xml",
+       "lazo: look: --format: \"xml\" is not csv or json"},  // ValidationError
+      {"board frob --tcp " + kClosed,
+       "lazo: board: action: \"frob\" is not status, sync, start, abort or park"},
+      {look + " --step-ms",
+       "lazo: look: --step-ms needs a value (see lazo look --help)"},  // ArgumentMismatch
+      {look + " --step-ms 10 --step-ms 20",
+       "lazo: look: --step-ms: 2 values given, it takes one (see lazo look --help)"},
+      {look + " --step-ms 10 --dut1 0 --eop x",
+       "lazo: look: --dut1 excludes --eop: give one of them"},  // ExcludesError
   };
-  const std::vector<std::string> cli11_words = {"The following argument", "not expected", "is required", "Could not convert",
-                                                "not in {", "A subcommand", "Expected exactly", "Expected at least", "At least",
-                                                "At Most", "Should be true/false", "not in range", "required but received",
-                                                "Run with --help", "for more information"};
+  const std::vector<std::string> cli11_words = {"The following argument",
+                                                "not expected",
+                                                "is required",
+                                                "Could not convert",
+                                                "not in {",
+                                                "A subcommand",
+                                                "Expected exactly",
+                                                "Expected at least",
+                                                "At least",
+                                                "At Most",
+                                                "Should be true/false",
+                                                "not in range",
+                                                "required but received",
+                                                "Run with --help",
+                                                "for more information"};
   for (const auto& [args, want] : cases) {
     const auto r = run_lazo(args);
     EXPECT_EQ(r.rc, 2) << args << ": " << r.err;
     EXPECT_EQ(count_lines(r.err), 1) << args << ": " << r.err;
     EXPECT_EQ(r.err.rfind(want, 0), 0u) << args << "\n got: " << r.err << " want: " << want;
-    for (const std::string& w : cli11_words) EXPECT_EQ(r.err.find(w), std::string::npos) << args << ": CLI11's \"" << w << "\": " << r.err;
+    for (const std::string& w : cli11_words)
+      EXPECT_EQ(r.err.find(w), std::string::npos) << args << ": CLI11's \"" << w << "\": " << r.err;
   }
 }
 

@@ -33,8 +33,8 @@ std::string iso_of_unix_us(long long us) {
   std::tm tm{};
   gmtime_r(&tt, &tm);
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03lldZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
-                tm.tm_hour, tm.tm_min, tm.tm_sec, ms);
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03lldZ", tm.tm_year + 1900,
+                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, ms);
   return buf;
 }
 }  // namespace
@@ -58,8 +58,8 @@ TEST(CliLook, MatchesSkyfieldForTheReferenceIss) {
     const long long unix_us = std::stoll(c[5]);
     const std::string t = iso_of_unix_us(unix_us);
     const std::string station = c[2] + "," + c[3] + "," + c[4];
-    const auto r = run_lazo("look --elements " + kRef + " --sat 25544 --station " + station + " --dut1 " + c[6] + " --from " + t +
-                            " --to " + t + " --step-ms 1");
+    const auto r = run_lazo("look --elements " + kRef + " --sat 25544 --station " + station +
+                            " --dut1 " + c[6] + " --from " + t + " --to " + t + " --step-ms 1");
     ASSERT_EQ(r.rc, 0) << r.err;
     const auto rows = split(r.out, '\n');
     ASSERT_EQ(rows.size(), 2u) << r.out;
@@ -82,19 +82,24 @@ TEST(CliLook, MatchesSkyfieldForTheReferenceIss) {
   EXPECT_LE(max_el_arcsec, 1.0);
   EXPECT_LE(max_az_arcsec, 1.0);
   EXPECT_LE(max_range_m, 1.0);
-  std::printf("lazo look vs Skyfield: %d instants, max |del| %.4f\", max |daz cos el| %.4f\", max |drange| %.4f m\n",
-              checked, max_el_arcsec, max_az_arcsec, max_range_m);
+  std::printf(
+      "lazo look vs Skyfield: %d instants, max |del| %.4f\", max |daz cos el| %.4f\", max |drange| "
+      "%.4f m\n",
+      checked, max_el_arcsec, max_az_arcsec, max_range_m);
 }
 
 TEST(CliLook, StreamsAMillisecondTrackAndSaysWhichElevation) {
-  const auto r = run_lazo("look --elements " + kRef + " --sat iss --station unsam --config " + kToml +
+  const auto r = run_lazo("look --elements " + kRef + " --sat iss --station unsam --config " +
+                          kToml +
                           " --from 2022-08-22T20:00:00Z --to 2022-08-22T20:00:01Z --step-ms 1");
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_EQ(count_lines(r.out), 1002);
   EXPECT_NE(r.err.find("geometric"), std::string::npos);
   EXPECT_NE(r.err.find("UT1-UTC not given"), std::string::npos);
-  const auto j = run_lazo("look --elements " + kRef + " --sat iss --station unsam --config " + kToml +
-                          " --from 2022-08-22T20:00:00Z --to 2022-08-22T20:00:00.002Z --step-ms 1 --refraction standard "
+  const auto j = run_lazo("look --elements " + kRef + " --sat iss --station unsam --config " +
+                          kToml +
+                          " --from 2022-08-22T20:00:00Z --to 2022-08-22T20:00:00.002Z --step-ms 1 "
+                          "--refraction standard "
                           "--format json --dut1 -0.0214");
   ASSERT_EQ(j.rc, 0) << j.err;
   const auto arr = nlohmann::json::parse(j.out);
@@ -104,7 +109,8 @@ TEST(CliLook, StreamsAMillisecondTrackAndSaysWhichElevation) {
 }
 
 TEST(CliLook, RefractionRaisesElevation) {
-  const std::string base = "look --elements " + kRef + " --sat iss --station -34.587353,-58.520116,25 --dut1 0 "
+  const std::string base = "look --elements " + kRef +
+                           " --sat iss --station -34.587353,-58.520116,25 --dut1 0 "
                            "--from 2022-08-22T20:00:00Z --to 2022-08-22T20:00:00Z --step-ms 1";
   const auto geo = run_lazo(base);
   const auto app = run_lazo(base + " --refraction 1010,10");
@@ -117,20 +123,28 @@ TEST(CliLook, RefractionRaisesElevation) {
 }
 
 TEST(CliLook, BadInputExitsTwoWithOneLine) {
-  const std::string base = "look --elements " + kRef + " --sat iss --from 2022-08-22T20:00:00Z --to 2022-08-22T20:00:01Z --step-ms 1 ";
+  const std::string base =
+      "look --elements " + kRef +
+      " --sat iss --from 2022-08-22T20:00:00Z --to 2022-08-22T20:00:01Z --step-ms 1 ";
   const std::vector<std::pair<std::string, std::string>> cases = {
       {base + "--station 91,0", "--station: latitude 91 is outside -90..90 deg"},
       {base + "--station 0,400", "--station: longitude 400 is outside -180..360 deg"},
       {base + "--station nowhere --config " + kToml, "unknown station \"nowhere\""},
-      {base + "--station unsam --config /nonexistent.toml", "/nonexistent.toml: config file not found"},
+      {base + "--station unsam --config /nonexistent.toml",
+       "/nonexistent.toml: config file not found"},
       {base + "--station 0,0 --dut1 2", "--dut1: 2 s is outside -0.9..0.9 s"},
       {base + "--station 0,0 --dut1 0.1 --eop /x", "--dut1 excludes --eop"},
       {base + "--station 0,0 --eop /nonexistent/finals", "/nonexistent/finals: no such file"},
-      {base + "--station 0,0 --refraction hot", "--refraction: expected none, standard, station or P_HPA,T_C"},
+      {base + "--station 0,0 --refraction hot",
+       "--refraction: expected none, standard, station or P_HPA,T_C"},
       {base + "--station 0,0 --refraction 3000,10", "--refraction"},
-      {"look --elements " + kRef + " --sat iss --station 0,0 --from 2022-08-22T20:00:01Z --to 2022-08-22T20:00:00Z --step-ms 1",
+      {"look --elements " + kRef +
+           " --sat iss --station 0,0 --from 2022-08-22T20:00:01Z --to 2022-08-22T20:00:00Z "
+           "--step-ms 1",
        "--to is before --from"},
-      {"look --elements " + kRef + " --sat iss --station 0,0 --from 2022-08-22T20:00:00Z --to 2022-08-22T20:00:01Z --step-ms 0",
+      {"look --elements " + kRef +
+           " --sat iss --station 0,0 --from 2022-08-22T20:00:00Z --to 2022-08-22T20:00:01Z "
+           "--step-ms 0",
        "--step-ms"},
   };
   for (const auto& [args, want] : cases) {
@@ -154,10 +168,15 @@ TEST(CliLook, CsvRowsCarryTheJsonRowsTextExactly) {
   };
   const std::string station = " --station -34.587353,-58.520116,25 --dut1 0 ";
   const std::vector<Track> tracks = {
-      {"--sat iss --from 2022-08-22T19:37:40.4005Z --to 2022-08-22T19:52:40Z --step-ms 13 --refraction standard", 69201, true},
-      {"--sat iss --from 2022-08-22T19:37:40.4005Z --to 2022-08-22T19:52:40Z --step-ms 13", 69201, false},
+      {"--sat iss --from 2022-08-22T19:37:40.4005Z --to 2022-08-22T19:52:40Z --step-ms 13 "
+       "--refraction standard",
+       69201, true},
+      {"--sat iss --from 2022-08-22T19:37:40.4005Z --to 2022-08-22T19:52:40Z --step-ms 13", 69201,
+       false},
       // Around the Unix epoch (second 0, negative unix_ms): ARSAT-2, whose SDP4 holds there.
-      {"--sat 40941 --allow-old-elements --from 1969-12-31T23:59:58.0005Z --to 1970-01-01T00:00:01Z --step-ms 7", 430, false},
+      {"--sat 40941 --allow-old-elements --from 1969-12-31T23:59:58.0005Z --to "
+       "1970-01-01T00:00:01Z --step-ms 7",
+       430, false},
   };
   for (const Track& tr : tracks) {
     const std::string base = "look --elements " + kRef + station + tr.args;
@@ -171,7 +190,8 @@ TEST(CliLook, CsvRowsCarryTheJsonRowsTextExactly) {
     ASSERT_EQ(rows.size(), objs.size() - 1);  // header / "[" ... "]"
     ASSERT_EQ(rows.size(), tr.rows);
     const std::string el_key = tr.apparent ? "el_apparent_deg" : "el_geometric_deg";
-    const std::vector<std::string> keys = {"{\"utc\":\"", "\",\"unix_ms\":", ",\"az_deg\":", ",\"" + el_key + "\":",
+    const std::vector<std::string> keys = {"{\"utc\":\"",    "\",\"unix_ms\":",
+                                           ",\"az_deg\":",   ",\"" + el_key + "\":",
                                            ",\"range_km\":", ",\"range_rate_km_s\":"};
     int mismatches = 0;
     for (std::size_t i = 1; i < rows.size(); ++i) {
@@ -184,12 +204,14 @@ TEST(CliLook, CsvRowsCarryTheJsonRowsTextExactly) {
       for (std::size_t k = 0; k < keys.size(); ++k) {
         ASSERT_EQ(o.compare(pos, keys[k].size(), keys[k]), 0) << o;
         pos += keys[k].size();
-        const std::size_t next = k + 1 < keys.size() ? o.find(keys[k + 1].substr(0, 2), pos) : o.size();
+        const std::size_t next = k + 1 < keys.size() ? o.find(keys[k + 1].substr(0, 2), pos)
+                                                     : o.size();
         if (k != 0) want += ',';
         want.append(o, pos, next - pos);
         pos = next;
       }
-      if (rows[i] != want && ++mismatches <= 5) ADD_FAILURE() << "row " << i << ": csv " << rows[i] << " json " << want;
+      if (rows[i] != want && ++mismatches <= 5)
+        ADD_FAILURE() << "row " << i << ": csv " << rows[i] << " json " << want;
     }
     EXPECT_EQ(mismatches, 0);
   }

@@ -19,10 +19,14 @@ using lazo::test::slurp;
 
 namespace {
 const std::string kSrc = LAZO_SOURCE_DIR;
-const std::string kPass = "plan --elements " + kSrc + "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 "
-                          "--pass-at 2022-08-22T19:45:00Z --mount " + kSrc + "/data/mounts.toml --dut1 -0.0214";
+const std::string kPass = "plan --elements " + kSrc +
+                          "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 "
+                          "--pass-at 2022-08-22T19:45:00Z --mount " +
+                          kSrc + "/data/mounts.toml --dut1 -0.0214";
 
-std::string tmp(const std::string& name) { return ::testing::TempDir() + "cli_plan_" + std::to_string(::getpid()) + "_" + name; }
+std::string tmp(const std::string& name) {
+  return ::testing::TempDir() + "cli_plan_" + std::to_string(::getpid()) + "_" + name;
+}
 
 bool exists(const std::string& p) { return std::filesystem::exists(p); }
 
@@ -49,7 +53,8 @@ TEST(CliPlan, NativeReferencePassAndRoundTrip) {
   EXPECT_TRUE(no_temp_left(out));
   // CSV: a header and one line per keyframe.
   const std::string c = slurp(csv);
-  EXPECT_EQ(c.substr(0, c.find('\n')), "t_us,utc,pos0_usteps,pos1_usteps,rate0_usteps_s,rate1_usteps_s,axis0_deg,axis1_deg");
+  EXPECT_EQ(c.substr(0, c.find('\n')),
+            "t_us,utc,pos0_usteps,pos1_usteps,rate0_usteps_s,rate1_usteps_s,axis0_deg,axis1_deg");
   const int keyframes = count_lines(c) - 1;
   EXPECT_GE(keyframes, 5);
   EXPECT_LE(keyframes, 100);
@@ -99,7 +104,7 @@ TEST(CliPlan, LabosatReferencePassAndRoundTrip) {
   const auto j = nlohmann::json::parse(info.out);
   EXPECT_EQ(j["format"], "labosat-v1");
   EXPECT_EQ(j["word_count"].get<std::size_t>(), words);
-  EXPECT_EQ(j["az_direction"], 1);                                   // NW -> N -> E: clockwise
+  EXPECT_EQ(j["az_direction"], 1);                                    // NW -> N -> E: clockwise
   EXPECT_NEAR(j["start_az_deg"].get<double>(), 336.35 - 360.0, 0.1);  // mapped to -180..180
   EXPECT_EQ(j["start_el_steps"], 0);
   EXPECT_NEAR(j["max_el_deg"].get<double>(), 28.55, 0.06);
@@ -108,10 +113,14 @@ TEST(CliPlan, LabosatReferencePassAndRoundTrip) {
   EXPECT_LE(j["max_az_steps_per_word"].get<int>(), 15);
   EXPECT_DOUBLE_EQ(j["az_deg_per_step"].get<double>(), 0.05625);
   // Culmination near TCA (19:45:07.9).
-  EXPECT_NEAR(j["reference_time_s"].get<double>() + j["culmination_ms"].get<double>() / 1000.0, 1661197507.9, 1.1);
+  EXPECT_NEAR(j["reference_time_s"].get<double>() + j["culmination_ms"].get<double>() / 1000.0,
+              1661197507.9, 1.1);
 
   // A coarser resolution and a start elevation.
-  const auto r2 = run_lazo(kPass + " --format labosat-v1 --dt-ms 200 --res-az-deg 0.1125 --res-el-deg 0.1125 --start-el-deg 10 -o " + out);
+  const auto r2 = run_lazo(kPass +
+                           " --format labosat-v1 --dt-ms 200 --res-az-deg 0.1125 --res-el-deg "
+                           "0.1125 --start-el-deg 10 -o " +
+                           out);
   ASSERT_EQ(r2.rc, 0) << r2.err;
   const auto j2 = nlohmann::json::parse(run_lazo("plan-info " + out + " --format json").out);
   EXPECT_NEAR(j2["start_el_deg"].get<double>(), 10.0, 0.12);
@@ -140,23 +149,36 @@ TEST(CliPlan, DamagedFileIsRefused) {
 
 TEST(CliPlan, BadInputExitsTwoWithOneLineAndNoFile) {
   const std::string out = tmp("bad.out");
-  const std::string mount_bad = lazo::test::write_temp("bad_mount.toml", "[mount.m]\ntype = \"az-el\"\naz = { max_rate_deg_s = 0 }\nel = {}\n");
-  const std::string base = "plan --elements " + kSrc + "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 ";
+  const std::string mount_bad = lazo::test::write_temp(
+      "bad_mount.toml", "[mount.m]\ntype = \"az-el\"\naz = { max_rate_deg_s = 0 }\nel = {}\n");
+  const std::string base = "plan --elements " + kSrc +
+                           "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 ";
   const std::string ref_mount = " --mount " + kSrc + "/data/mounts.toml";
   const struct {
     std::string args;
     std::string needle;
   } cases[] = {
-      {base + "--pass-at 2022-08-22T19:45:00Z --mount " + mount_bad, "bad_mount.toml:3: mount.m.az.max_rate_deg_s"},
-      {base + "--pass-at 2022-08-22T19:30:00Z --from 2022-08-22T19:00:00Z" + ref_mount, "--from goes with --next"},
-      {base + "--pass-at 2022-08-22T19:45:00Z" + ref_mount + " --plot " + out + ".txt", ".png, .svg or .pdf"},
-      {base + "--pass-at 2022-08-22T19:45:00Z" + ref_mount + " --format labosat-v1 --plot " + out + ".png", "--plot goes with --format lazo"},
+      {base + "--pass-at 2022-08-22T19:45:00Z --mount " + mount_bad,
+       "bad_mount.toml:3: mount.m.az.max_rate_deg_s"},
+      {base + "--pass-at 2022-08-22T19:30:00Z --from 2022-08-22T19:00:00Z" + ref_mount,
+       "--from goes with --next"},
+      {base + "--pass-at 2022-08-22T19:45:00Z" + ref_mount + " --plot " + out + ".txt",
+       ".png, .svg or .pdf"},
+      {base + "--pass-at 2022-08-22T19:45:00Z" + ref_mount + " --format labosat-v1 --plot " + out +
+           ".png",
+       "--plot goes with --format lazo"},
       {base + "--pass-at 2022-08-22T19:45:00Z --next" + ref_mount, "exactly one of --pass-at"},
-      {base + "--pass-at 2022-08-22T19:45:00Z --mount nosuch --config " + kSrc + "/data/lazo.toml", "unknown mount \"nosuch\""},
-      {base + "--pass-at 2022-08-22T19:45:00Z" + ref_mount + " --format labosat-v1 --dt-ms 30000", "max 15"},
-      {base + "--pass-at 2022-08-22T19:45:00Z" + ref_mount + " --start-el-deg 40", "above the pass's maximum elevation"},
-      {base + "--pass-at 2022-08-22T19:45:00Z" + ref_mount + " --res-az-deg 0.1", "apply to --format labosat-v1"},
-      {base + "--pass-at 2022-08-22T19:45:00Z" + ref_mount + " --dt-ms 100 --max-interp-error-deg 0.1", "only one of"},
+      {base + "--pass-at 2022-08-22T19:45:00Z --mount nosuch --config " + kSrc + "/data/lazo.toml",
+       "unknown mount \"nosuch\""},
+      {base + "--pass-at 2022-08-22T19:45:00Z" + ref_mount + " --format labosat-v1 --dt-ms 30000",
+       "max 15"},
+      {base + "--pass-at 2022-08-22T19:45:00Z" + ref_mount + " --start-el-deg 40",
+       "above the pass's maximum elevation"},
+      {base + "--pass-at 2022-08-22T19:45:00Z" + ref_mount + " --res-az-deg 0.1",
+       "apply to --format labosat-v1"},
+      {base + "--pass-at 2022-08-22T19:45:00Z" + ref_mount +
+           " --dt-ms 100 --max-interp-error-deg 0.1",
+       "only one of"},
       {base + "--pass-at someday" + ref_mount, "--pass-at"},
   };
   for (const auto& c : cases) {
@@ -170,7 +192,8 @@ TEST(CliPlan, BadInputExitsTwoWithOneLineAndNoFile) {
   // An existing output is left untouched by a failing run.
   lazo::test::write_temp("keep.out", "old");
   const std::string keep = ::testing::TempDir() + std::to_string(::getpid()) + "_keep.out";
-  const auto r = run_lazo(base + "--pass-at 2022-08-22T19:45:00Z" + ref_mount + " --format labosat-v1 --dt-ms 30000 -o " + keep);
+  const auto r = run_lazo(base + "--pass-at 2022-08-22T19:45:00Z" + ref_mount +
+                          " --format labosat-v1 --dt-ms 30000 -o " + keep);
   EXPECT_EQ(r.rc, 2);
   EXPECT_EQ(slurp(keep), "old");
   std::remove(keep.c_str());
@@ -183,8 +206,10 @@ TEST(CliPlan, FixedStepAndNextPass) {
   ASSERT_EQ(r.rc, 0) << r.err;
   const auto j = nlohmann::json::parse(run_lazo("plan-info " + out + " --format json").out);
   EXPECT_GT(j["keyframes"].get<int>(), 600);
-  const auto n = run_lazo("plan --elements " + kSrc + "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 --next "
-                          "--from 2022-08-22T19:19:26Z --min-el 10 --mount " + kSrc + "/data/mounts.toml -o " + out);
+  const auto n = run_lazo("plan --elements " + kSrc +
+                          "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 --next "
+                          "--from 2022-08-22T19:19:26Z --min-el 10 --mount " +
+                          kSrc + "/data/mounts.toml -o " + out);
   ASSERT_EQ(n.rc, 0) << n.err;
   EXPECT_NE(n.out.find("TCA 2022-08-22T19:45:07"), std::string::npos) << n.out;
   std::remove(out.c_str());
@@ -194,9 +219,12 @@ TEST(CliPlan, FixedStepAndNextPass) {
 // progress at T, else the first that rises after T.
 TEST(CliPlan, PassAtSameAsBudget) {
   const std::string out = tmp("passat.lzp");
-  const std::string common = " --elements " + kSrc + "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 --dut1 -0.0214";
+  const std::string common =
+      " --elements " + kSrc +
+      "/data/reference.tle --sat iss --station -34.587353,-58.520116,25 --dut1 -0.0214";
   for (const char* t : {"2022-08-22T19:19:26Z", "2022-08-22T19:45:00Z"}) {
-    const auto p = run_lazo("plan" + common + " --pass-at " + t + " --mount " + kSrc + "/data/mounts.toml -o " + out);
+    const auto p = run_lazo("plan" + common + " --pass-at " + t + " --mount " + kSrc +
+                            "/data/mounts.toml -o " + out);
     ASSERT_EQ(p.rc, 0) << p.err;
     EXPECT_NE(p.out.find("TCA 2022-08-22T19:45:07"), std::string::npos) << t << "\n" << p.out;
     const auto b = run_lazo("budget" + common + " --pass-at " + t + " --format json");
@@ -211,10 +239,13 @@ namespace {
 // PNG: signature, then the IHDR chunk with the width and height (big endian).
 bool png_size(const std::string& d, unsigned* w, unsigned* h) {
   static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (d.size() < 24 || std::memcmp(d.data(), sig, 8) != 0 || d.compare(12, 4, "IHDR") != 0) return false;
+  if (d.size() < 24 || std::memcmp(d.data(), sig, 8) != 0 || d.compare(12, 4, "IHDR") != 0)
+    return false;
   auto be = [&](std::size_t o) {
-    return (static_cast<unsigned>(static_cast<unsigned char>(d[o])) << 24) | (static_cast<unsigned>(static_cast<unsigned char>(d[o + 1])) << 16) |
-           (static_cast<unsigned>(static_cast<unsigned char>(d[o + 2])) << 8) | static_cast<unsigned>(static_cast<unsigned char>(d[o + 3]));
+    return (static_cast<unsigned>(static_cast<unsigned char>(d[o])) << 24) |
+           (static_cast<unsigned>(static_cast<unsigned char>(d[o + 1])) << 16) |
+           (static_cast<unsigned>(static_cast<unsigned char>(d[o + 2])) << 8) |
+           static_cast<unsigned>(static_cast<unsigned char>(d[o + 3]));
   };
   *w = be(16);
   *h = be(20);
@@ -251,7 +282,8 @@ TEST(CliPlan, PlotFilesByExtension) {
 namespace {
 // Seconds of the day of "YYYY-MM-DDTHH:MM:SS.fffZ".
 double day_s(const std::string& iso) {
-  return std::stod(iso.substr(11, 2)) * 3600.0 + std::stod(iso.substr(14, 2)) * 60.0 + std::stod(iso.substr(17));
+  return std::stod(iso.substr(11, 2)) * 3600.0 + std::stod(iso.substr(14, 2)) * 60.0 +
+         std::stod(iso.substr(17));
 }
 struct Interval {
   double start_s, end_s;
@@ -265,9 +297,11 @@ struct PlanSummary {
 };
 PlanSummary parse_summary(const std::string& out) {
   PlanSummary s;
-  const std::regex kh(R"(^  keyhole axis \d[^:]*: (\S+) \.\. (\S+) \([0-9.]+ s\), max error ([0-9.]+) deg)");
+  const std::regex kh(
+      R"(^  keyhole axis \d[^:]*: (\S+) \.\. (\S+) \([0-9.]+ s\), max error ([0-9.]+) deg)");
   const std::regex win(R"(^  window \d+: (\S+) \.\. (\S+) \()");
-  const std::regex lim(R"(^  error limit ([0-9.]+) deg[^:]*: ([0-9.]+) s of the track blocked by pointing error)");
+  const std::regex lim(
+      R"(^  error limit ([0-9.]+) deg[^:]*: ([0-9.]+) s of the track blocked by pointing error)");
   std::istringstream in(out);
   std::string line;
   std::smatch m;
@@ -294,14 +328,17 @@ PlanSummary parse_summary(const std::string& out) {
 // --max-emission-error-deg 180 gives the planner's unlimited behaviour (one window through it).
 TEST(CliPlan, KeyholeEmissionStopsWhereTheBeamLeavesTheTrack) {
   const std::string out = tmp("keyhole.lzp");
-  const std::string pass = "plan --elements " + kSrc + "/data/reference.tle --sat iss --station -30.17656,-53.60306,0 "
-                           "--pass-at 2022-08-22T19:45:00Z --mount " + kSrc + "/data/mounts.toml -o " + out;
+  const std::string pass = "plan --elements " + kSrc +
+                           "/data/reference.tle --sat iss --station -30.17656,-53.60306,0 "
+                           "--pass-at 2022-08-22T19:45:00Z --mount " +
+                           kSrc + "/data/mounts.toml -o " + out;
   const auto r = run_lazo(pass);
   ASSERT_EQ(r.rc, 0) << r.err;
   const PlanSummary d = parse_summary(r.out);
   ASSERT_EQ(d.keyholes.size(), 1u) << r.out;
   EXPECT_NEAR(d.limit_deg, 4 * 360.0 / 6400.0, 1e-4) << r.out;
-  EXPECT_GT(d.keyhole_error_deg[0], 2 * d.limit_deg) << r.out;  // the corner cut leaves the track by ~0.8 deg
+  EXPECT_GT(d.keyhole_error_deg[0], 2 * d.limit_deg)
+      << r.out;  // the corner cut leaves the track by ~0.8 deg
   EXPECT_GT(d.blocked_s, 0.5) << r.out;
   const Interval k = d.keyholes[0];
   ASSERT_GE(d.windows.size(), 2u) << r.out;
@@ -330,7 +367,8 @@ TEST(CliPlan, KeyholeEmissionStopsWhereTheBeamLeavesTheTrack) {
   EXPECT_DOUBLE_EQ(u.limit_deg, 180.0);
 
   // A limit above the cut's error lets the whole cut emit again; bad values are refused.
-  const auto wide = run_lazo(pass + " --max-emission-error-deg " + std::to_string(d.keyhole_error_deg[0] + 0.5));
+  const auto wide = run_lazo(pass + " --max-emission-error-deg " +
+                             std::to_string(d.keyhole_error_deg[0] + 0.5));
   ASSERT_EQ(wide.rc, 0) << wide.err;
   EXPECT_EQ(parse_summary(wide.out).windows.size(), 1u) << wide.out;
   for (const char* bad : {"0", "-1", "181", "nan"}) {

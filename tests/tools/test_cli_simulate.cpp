@@ -21,7 +21,8 @@ constexpr double kUstep = 0.05625;
 const std::string& plan_file() {
   static const std::string path = [] {
     const std::string p = ::testing::TempDir() + "sim_ref_" + std::to_string(::getpid()) + ".lzp";
-    const auto r = run_lazo("plan --elements " + kRef + " --sat iss --station unsam --config " + kSrc + "/data/lazo.toml --pass-at 2022-08-22T19:45:00Z --mount " +
+    const auto r = run_lazo("plan --elements " + kRef + " --sat iss --station unsam --config " +
+                            kSrc + "/data/lazo.toml --pass-at 2022-08-22T19:45:00Z --mount " +
                             kSrc + "/data/mounts.toml --dut1 -0.0214 -o " + p);
     EXPECT_EQ(r.rc, 0) << r.err;
     return p;
@@ -31,7 +32,8 @@ const std::string& plan_file() {
 
 nlohmann::json simulate(const std::string& extra) {
   const std::string report = ::testing::TempDir() + "sim_" + std::to_string(::getpid()) + ".json";
-  const auto r = run_lazo("simulate " + plan_file() + " --elements " + kRef + " --report " + report + " " + extra);
+  const auto r = run_lazo("simulate " + plan_file() + " --elements " + kRef + " --report " +
+                          report + " " + extra);
   EXPECT_EQ(r.rc, 0) << r.err;
   const std::string text = slurp(report);
   std::remove(report.c_str());
@@ -60,8 +62,10 @@ TEST(CliSimulate, SameElementSetReferencePass) {
   // (0.25 microstep, the budget's interpolation term) plus the lead-in deviation.
   EXPECT_LE(c["interpolation"]["max_deg"].get<double>(), 0.3 * kUstep * std::sqrt(2.0));
   const auto& e = j["error"];
-  std::printf("  measured: max %.5f, RMS %.5f, p95 %.5f deg (acceptance: max <= %.5f, RMS <= %.5f)\n", e["total"]["max_deg"].get<double>(),
-              e["total"]["rms_deg"].get<double>(), e["total"]["p95_deg"].get<double>(), kUstep, kUstep / 2);
+  std::printf(
+      "  measured: max %.5f, RMS %.5f, p95 %.5f deg (acceptance: max <= %.5f, RMS <= %.5f)\n",
+      e["total"]["max_deg"].get<double>(), e["total"]["rms_deg"].get<double>(),
+      e["total"]["p95_deg"].get<double>(), kUstep, kUstep / 2);
   // Acceptance: max <= one microstep and RMS <= half of it outside keyhole intervals
   // (there are none on this pass; measured max 0.0526 deg, RMS 0.0246 deg).
   EXPECT_LE(e["outside_keyholes"]["max_deg"].get<double>(), kUstep);
@@ -73,10 +77,11 @@ TEST(CliSimulate, SameElementSetReferencePass) {
   EXPECT_LT(ratio, 1.2);
   // The components split the same error.
   EXPECT_LE(e["az_sky"]["max_deg"].get<double>(), e["total"]["max_deg"].get<double>() + 1e-9);
-  EXPECT_NEAR(std::hypot(e["along_track"]["rms_deg"].get<double>(), e["cross_track"]["rms_deg"].get<double>()),
+  EXPECT_NEAR(std::hypot(e["along_track"]["rms_deg"].get<double>(),
+                         e["cross_track"]["rms_deg"].get<double>()),
               e["total"]["rms_deg"].get<double>(), 1e-4);
-  EXPECT_NEAR(std::hypot(e["az_sky"]["rms_deg"].get<double>(), e["el"]["rms_deg"].get<double>()), e["total"]["rms_deg"].get<double>(),
-              1e-4);
+  EXPECT_NEAR(std::hypot(e["az_sky"]["rms_deg"].get<double>(), e["el"]["rms_deg"].get<double>()),
+              e["total"]["rms_deg"].get<double>(), 1e-4);
   EXPECT_EQ(j["beam"]["inside_fraction"].get<double>(), 1.0);  // the budget's beam holds it all
   EXPECT_EQ(j["executor"]["lag_ticks"][0], 0);
 }
@@ -88,14 +93,16 @@ TEST(CliSimulate, BacklashAndClockShowUpAsTheirOwnTerms) {
   EXPECT_NEAR(c["backlash"]["max_deg"].get<double>(), 0.1 * std::sqrt(2.0), 0.005);
   EXPECT_EQ(j["worst"]["cause"], "backlash");
   // 0.1 s late: the sky rate x 0.1 s, as the budget's clock term.
-  EXPECT_NEAR(c["clock"]["max_deg"].get<double>(), j["budget"]["clock_max_deg"].get<double>(), 1e-3);
+  EXPECT_NEAR(c["clock"]["max_deg"].get<double>(), j["budget"]["clock_max_deg"].get<double>(),
+              1e-3);
   EXPECT_GT(j["error"]["total"]["max_deg"].get<double>(), 0.15);
   EXPECT_LT(j["beam"]["inside_fraction"].get<double>(), 1.0 + 1e-12);
 }
 
 TEST(CliSimulate, AlignmentErrorAndANewerElementSetAsTruth) {
   const auto j = simulate("--az-offset-deg 0.3 --beam-half-angle-deg 0.1");
-  EXPECT_NEAR(j["contributions"]["alignment"]["max_deg"].get<double>(), 0.3, 0.01);  // at el ~0: az offset x cos el
+  EXPECT_NEAR(j["contributions"]["alignment"]["max_deg"].get<double>(), 0.3,
+              0.01);  // at el ~0: az offset x cos el
   EXPECT_LT(j["beam"]["inside_fraction"].get<double>(), 0.05);
   // A "newer" set: the same orbit with the mean anomaly 0.01 deg later -> ~1.2 km ahead.
   std::string tle = slurp(kRef);
@@ -104,14 +111,20 @@ TEST(CliSimulate, AlignmentErrorAndANewerElementSetAsTruth) {
   std::string l2 = tle.substr(line2 + 1, 69);
   l2.replace(43, 8, "333.3672");
   int sum = 0;
-  for (int i = 0; i < 68; ++i) sum += std::isdigit(static_cast<unsigned char>(l2[static_cast<std::size_t>(i)])) ? l2[static_cast<std::size_t>(i)] - '0' : (l2[static_cast<std::size_t>(i)] == '-');
+  for (int i = 0; i < 68; ++i)
+    sum += std::isdigit(static_cast<unsigned char>(l2[static_cast<std::size_t>(i)]))
+               ? l2[static_cast<std::size_t>(i)] - '0'
+               : (l2[static_cast<std::size_t>(i)] == '-');
   l2[68] = static_cast<char>('0' + sum % 10);
-  const std::string truth = lazo::test::write_temp("truth.tle", "ISS (ZARYA)\n" + tle.substr(tle.find("1 25544"), 70) + l2 + "\n");
+  const std::string truth = lazo::test::write_temp(
+      "truth.tle", "ISS (ZARYA)\n" + tle.substr(tle.find("1 25544"), 70) + l2 + "\n");
   const auto k = simulate("--truth " + truth);
   const double pred = k["contributions"]["prediction"]["max_deg"].get<double>();
   EXPECT_GT(pred, 0.05);
-  EXPECT_GT(k["error"]["along_track"]["max_deg"].get<double>(), 0.8 * pred);  // the error is along the track
-  EXPECT_LT(k["error"]["cross_track"]["rms_deg"].get<double>(), 0.5 * k["error"]["along_track"]["rms_deg"].get<double>());
+  EXPECT_GT(k["error"]["along_track"]["max_deg"].get<double>(),
+            0.8 * pred);  // the error is along the track
+  EXPECT_LT(k["error"]["cross_track"]["rms_deg"].get<double>(),
+            0.5 * k["error"]["along_track"]["rms_deg"].get<double>());
 }
 
 TEST(CliSimulate, PlotOfTheErrorAgainstTime) {
@@ -121,7 +134,8 @@ TEST(CliSimulate, PlotOfTheErrorAgainstTime) {
   const std::string d = slurp(png);
   ASSERT_GT(d.size(), 1000u);
   EXPECT_EQ(d.compare(0, 8, "\x89PNG\r\n\x1a\n"), 0);
-  EXPECT_EQ(lazo::test::dark_on_the_sides(lazo::test::bytes_of(d)), 0u);  // title and tick labels inside
+  EXPECT_EQ(lazo::test::dark_on_the_sides(lazo::test::bytes_of(d)),
+            0u);  // title and tick labels inside
   std::remove(png.c_str());
   // A format cairo cannot write is refused before the run.
   const auto r = run_lazo("simulate " + plan_file() + " --elements " + kRef + " --plot x.gif");
@@ -139,7 +153,8 @@ TEST(CliSimulate, BadInputs) {
   r = run_lazo("simulate " + plan_file() + " --elements " + kRef + " --backlash-deg 9");
   EXPECT_EQ(r.rc, 2);
   EXPECT_NE(r.err.find("--backlash-deg"), std::string::npos) << r.err;
-  const std::string other = lazo::test::write_temp("other.tle", slurp(kRef).substr(slurp(kRef).find("ARSAT")));
+  const std::string other = lazo::test::write_temp("other.tle",
+                                                   slurp(kRef).substr(slurp(kRef).find("ARSAT")));
   r = run_lazo("simulate " + plan_file() + " --elements " + other);
   EXPECT_EQ(r.rc, 2);
 }

@@ -48,7 +48,9 @@ std::pair<lazo::Instant, lazo::Instant> window_of(const std::string& out) {
 }
 
 lazo::Instant wall_now() {
-  return lazo::Instant{std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count()};
+  return lazo::Instant{std::chrono::duration_cast<std::chrono::microseconds>(
+                           std::chrono::system_clock::now().time_since_epoch())
+                           .count()};
 }
 
 // An environment variable for one scope (the lazo child inherits it).
@@ -98,7 +100,9 @@ TEST(CliTimes, MadridTableAcrossTheAutumnDstChange) {
   // Same passes as in UTC: the first before the change in CEST, the next ones after it in CET.
   EXPECT_NE(l[1].find("2022-10-30T02:41:20.894+02:00"), std::string::npos) << l[1];
   EXPECT_NE(l[2].find("2022-10-30T03:16:19.922+01:00"), std::string::npos) << l[2];
-  EXPECT_NE(r.out.find("window 2022-10-30T00:00:00+02:00 .. 2022-10-30T07:00:00+01:00"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("window 2022-10-30T00:00:00+02:00 .. 2022-10-30T07:00:00+01:00"),
+            std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("times in Europe/Madrid"), std::string::npos) << r.out;
   // The default is UTC, headed so.
   const auto u = run_lazo(kDstNight);
@@ -126,14 +130,16 @@ TEST(CliTimes, CsvAndJsonStayUtcWhateverTheZone) {
     EXPECT_EQ(loc.out, utc.out) << f;
     EXPECT_NE(utc.out.find("2022-10-30T02:16:19.922Z"), std::string::npos) << utc.out;
   }
-  const auto j = nlohmann::json::parse(run_lazo(kDstNight + " --format json --tz Europe/Madrid").out);
+  const auto j = nlohmann::json::parse(
+      run_lazo(kDstNight + " --format json --tz Europe/Madrid").out);
   EXPECT_TRUE(j[0]["duration_s"].is_number());  // seconds, not "8 min 24 s"
   EXPECT_EQ(j[1]["aos"]["utc"].get<std::string>(), "2022-10-30T02:16:19.922Z");
 }
 
 TEST(CliTimes, ConfigDefaultZoneAndTheCommandLineWins) {
   const ScopedEnv xdg("XDG_CONFIG_HOME", empty_config_home().c_str());
-  const std::string cfg = ::testing::TempDir() + "lazo_times_" + std::to_string(::getpid()) + ".toml";
+  const std::string cfg = ::testing::TempDir() + "lazo_times_" + std::to_string(::getpid()) +
+                          ".toml";
   std::ofstream(cfg) << "[defaults]\ntz = \"Europe/Madrid\"\n";
   const auto r = run_lazo(kDstNight + " --config " + cfg);
   ASSERT_EQ(r.rc, 0) << r.err;
@@ -141,7 +147,8 @@ TEST(CliTimes, ConfigDefaultZoneAndTheCommandLineWins) {
   const auto u = run_lazo(kDstNight + " --config " + cfg + " --tz UTC");
   ASSERT_EQ(u.rc, 0) << u.err;
   EXPECT_NE(u.out.find("2022-10-30T02:16:19.922Z"), std::string::npos) << u.out;
-  // The default config file ($XDG_CONFIG_HOME/lazo/lazo.toml) is read too, for a command without --config.
+  // The default config file ($XDG_CONFIG_HOME/lazo/lazo.toml) is read too, for a command without
+  // --config.
   const std::string home = ::testing::TempDir() + "lazo_times_home_" + std::to_string(::getpid());
   std::system(("mkdir -p '" + home + "/lazo'").c_str());
   std::ofstream(home + "/lazo/lazo.toml") << "[defaults]\ntz = \"Asia/Tokyo\"\n";
@@ -149,19 +156,23 @@ TEST(CliTimes, ConfigDefaultZoneAndTheCommandLineWins) {
     const ScopedEnv x("XDG_CONFIG_HOME", home.c_str());
     const auto t = run_lazo("tle " + kRef + " --sat iss --at 2022-08-23T00:00:00Z");
     ASSERT_EQ(t.rc, 0) << t.err;
-    EXPECT_NE(t.out.find("age relative to 2022-08-23T09:00:00.000+09:00"), std::string::npos) << t.out;
+    EXPECT_NE(t.out.find("age relative to 2022-08-23T09:00:00.000+09:00"), std::string::npos)
+        << t.out;
   }
   // An unknown zone in the config is refused with the file and line.
   std::ofstream(cfg) << "\n[defaults]\ntz = \"Europe/Madird\"\n";
   const auto bad = run_lazo(kDstNight + " --config " + cfg);
   EXPECT_EQ(bad.rc, 2);
-  EXPECT_NE(bad.err.find(cfg + ":3: defaults.tz: unknown time zone \"Europe/Madird\""), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find(cfg + ":3: defaults.tz: unknown time zone \"Europe/Madird\""),
+            std::string::npos)
+      << bad.err;
   std::remove(cfg.c_str());
 }
 
 TEST(CliTimes, FromDefaultsToNowAndRelativeTimes) {
   const ScopedEnv xdg("XDG_CONFIG_HOME", empty_config_home().c_str());
-  const std::string base = "passes --elements " + kRef + " --sat iss" + kMadrid + " --allow-old-elements";
+  const std::string base = "passes --elements " + kRef + " --sat iss" + kMadrid +
+                           " --allow-old-elements";
   // No --from: now.
   const lazo::Instant before = wall_now();
   auto r = run_lazo(base + " --hours 2");
@@ -178,7 +189,9 @@ TEST(CliTimes, FromDefaultsToNowAndRelativeTimes) {
   r = run_lazo(base + " --from +1d2h --hours 1");
   ASSERT_EQ(r.rc, 0) << r.err;
   std::tie(a, b) = window_of(r.out);
-  EXPECT_LE(std::llabs(a - (before + 26 * 3600 * lazo::kMicrosPerSecond)), 60 * lazo::kMicrosPerSecond) << r.out;
+  EXPECT_LE(std::llabs(a - (before + 26 * 3600 * lazo::kMicrosPerSecond)),
+            60 * lazo::kMicrosPerSecond)
+      << r.out;
   // tomorrow: the next midnight in the output zone.
   r = run_lazo(base + " --from tomorrow --hours 1 --tz Asia/Tokyo");
   ASSERT_EQ(r.rc, 0) << r.err;
@@ -188,10 +201,12 @@ TEST(CliTimes, FromDefaultsToNowAndRelativeTimes) {
   EXPECT_LE(a - before, lazo::kMicrosPerDay);
   EXPECT_EQ((a.utc_us / lazo::kMicrosPerSecond + 9 * 3600) % 86400, 0) << r.out;
   // look and propagate take --from now by default too.
-  const auto look = run_lazo("look --elements " + kRef + " --sat iss" + kMadrid + " --to +1m --step-ms 10000 --allow-old-elements");
+  const auto look = run_lazo("look --elements " + kRef + " --sat iss" + kMadrid +
+                             " --to +1m --step-ms 10000 --allow-old-elements");
   ASSERT_EQ(look.rc, 0) << look.err;
   EXPECT_EQ(lines_of(look.out).size(), 1u + 7u) << look.out;
-  const auto prop = run_lazo("propagate --elements " + kRef + " --sat iss --to now+60s --step 30 --allow-old-elements");
+  const auto prop = run_lazo("propagate --elements " + kRef +
+                             " --sat iss --to now+60s --step 30 --allow-old-elements");
   ASSERT_EQ(prop.rc, 0) << prop.err;
   EXPECT_EQ(lines_of(prop.out).size(), 1u + 3u) << prop.out;
 }
@@ -201,7 +216,8 @@ TEST(CliTimes, ZoneLessAndBadTimesAreRefused) {
   auto r = run_lazo(base + " --from 2022-08-22T19:00:00");
   EXPECT_EQ(r.rc, 2);
   EXPECT_EQ(r.err,
-            "lazo: --from: \"2022-08-22T19:00:00\" has no time zone: add Z for UTC or an offset like +01:00 (\"2022-08-22T19:00:00Z\")\n");
+            "lazo: --from: \"2022-08-22T19:00:00\" has no time zone: add Z for UTC or an offset "
+            "like +01:00 (\"2022-08-22T19:00:00Z\")\n");
   r = run_lazo(base + " --from 2022-08-22T21:00:00+02:00 --format csv");  // an offset is a zone
   EXPECT_EQ(r.rc, 0) << r.err;
   const auto z = run_lazo(base + " --from 2022-08-22T19:00:00Z --format csv");
@@ -216,7 +232,8 @@ TEST(CliTimes, ZoneLessAndBadTimesAreRefused) {
 
 TEST(CliTimes, HumanDurationsInTheTableAndInNext) {
   const ScopedEnv xdg("XDG_CONFIG_HOME", empty_config_home().c_str());
-  const std::string iss = ::testing::TempDir() + "lazo_times_iss_" + std::to_string(::getpid()) + ".tle";
+  const std::string iss = ::testing::TempDir() + "lazo_times_iss_" + std::to_string(::getpid()) +
+                          ".tle";
   {
     std::ifstream in(kRef);
     std::ofstream out(iss);
@@ -225,8 +242,10 @@ TEST(CliTimes, HumanDurationsInTheTableAndInNext) {
   }
   const std::string unsam = " --station -34.587353,-58.520116,25";
   // The reference pass over UNSAM (AOS 19:39:57.5Z, 10 min 26 s above the horizon).
-  const auto csv = run_lazo("passes --elements " + kRef + " --sat iss" + unsam + " --from 2022-08-22T19:00:00Z --hours 1 --format csv");
-  const auto tab = run_lazo("passes --elements " + kRef + " --sat iss" + unsam + " --from 2022-08-22T19:00:00Z --hours 1");
+  const auto csv = run_lazo("passes --elements " + kRef + " --sat iss" + unsam +
+                            " --from 2022-08-22T19:00:00Z --hours 1 --format csv");
+  const auto tab = run_lazo("passes --elements " + kRef + " --sat iss" + unsam +
+                            " --from 2022-08-22T19:00:00Z --hours 1");
   ASSERT_EQ(tab.rc, 0) << tab.err;
   const auto rows = lines_of(csv.out);
   ASSERT_EQ(rows.size(), 2u) << csv.out;
@@ -243,31 +262,38 @@ TEST(CliTimes, HumanDurationsInTheTableAndInNext) {
   EXPECT_NE(tab.out.find(want), std::string::npos) << want << "\n" << tab.out;
   const auto next = run_lazo("next --elements " + iss + unsam + " --from 2022-08-22T19:00:00Z");
   ASSERT_EQ(next.rc, 0) << next.err;
-  EXPECT_NE(next.out.find("ISS (ZARYA) (25544): AOS in 39 min 58 s, for " + want), std::string::npos) << next.out;
+  EXPECT_NE(next.out.find("ISS (ZARYA) (25544): AOS in 39 min 58 s, for " + want),
+            std::string::npos)
+      << next.out;
   std::remove(iss.c_str());
 }
 
 // The figures' time axes follow --tz (the plan's axis panels and simulate's error against time):
 // --tz UTC draws exactly the default figure, another zone relabels the clock times.
 TEST(CliTimes, FigureTimeAxesFollowTz) {
-  const std::string dir = ::testing::TempDir() + "lazo_tz_figures_" + std::to_string(::getpid()) + "/";
+  const std::string dir = ::testing::TempDir() + "lazo_tz_figures_" + std::to_string(::getpid()) +
+                          "/";
   std::filesystem::create_directories(dir);
-  const std::string plan = "plan --elements " + kRef + " --sat iss --station -34.587353,-58.520116,25 --pass-at 2022-08-22T19:45:00Z --mount " +
-                           std::string(LAZO_SOURCE_DIR) + "/data/mounts.toml -o " + dir + "p.lzp --plot ";
+  const std::string plan =
+      "plan --elements " + kRef +
+      " --sat iss --station -34.587353,-58.520116,25 --pass-at 2022-08-22T19:45:00Z --mount " +
+      std::string(LAZO_SOURCE_DIR) + "/data/mounts.toml -o " + dir + "p.lzp --plot ";
   const auto slurp = [](const std::string& p) {
     std::ifstream f(p, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(f), {});
   };
-  for (const auto& [tz, file] : std::vector<std::pair<std::string, std::string>>{{"", "plan.png"}, {" --tz UTC", "plan_utc.png"},
-                                                                                 {" --tz Asia/Tokyo", "plan_tokyo.png"}}) {
+  for (const auto& [tz, file] :
+       std::vector<std::pair<std::string, std::string>>{{"", "plan.png"},
+                                                        {" --tz UTC", "plan_utc.png"},
+                                                        {" --tz Asia/Tokyo", "plan_tokyo.png"}}) {
     const auto r = run_lazo(plan + dir + file + tz);
     ASSERT_EQ(r.rc, 0) << r.err;
   }
   EXPECT_EQ(slurp(dir + "plan.png"), slurp(dir + "plan_utc.png"));
   EXPECT_NE(slurp(dir + "plan.png"), slurp(dir + "plan_tokyo.png"));
   const std::string sim = "simulate " + dir + "p.lzp --elements " + kRef + " --plot ";
-  for (const auto& [tz, file] : std::vector<std::pair<std::string, std::string>>{{"", "sim.png"}, {" --tz UTC", "sim_utc.png"},
-                                                                                 {" --tz Asia/Tokyo", "sim_tokyo.png"}}) {
+  for (const auto& [tz, file] : std::vector<std::pair<std::string, std::string>>{
+           {"", "sim.png"}, {" --tz UTC", "sim_utc.png"}, {" --tz Asia/Tokyo", "sim_tokyo.png"}}) {
     const auto r = run_lazo(sim + dir + file + tz);
     ASSERT_EQ(r.rc, 0) << r.err;
   }

@@ -3,12 +3,12 @@
 // the bookkeeping of pairs, signs and bins, and the --plot files.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <unistd.h>
 
 #include "tools/cli_runner.hpp"
 #include "tools/png_check.hpp"
@@ -50,8 +50,10 @@ TEST(CliTleAge, PairsBinsAndModel) {
 
 TEST(CliTleAge, CsvOutputsAndErrors) {
   const std::string f = write_temp("hist2.csv", history(5, 6.0));
-  const std::string csv = ::testing::TempDir() + "age_bins.csv", pairs = ::testing::TempDir() + "age_pairs.csv";
-  const auto r = run_lazo("tle-age " + f + " --csv " + csv + " --pairs-csv " + pairs + " --max-age-h 13");
+  const std::string csv = ::testing::TempDir() + "age_bins.csv",
+                    pairs = ::testing::TempDir() + "age_pairs.csv";
+  const auto r = run_lazo("tle-age " + f + " --csv " + csv + " --pairs-csv " + pairs +
+                          " --max-age-h 13");
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.out.find("model       dP(age)"), std::string::npos) << r.out;
   const std::string p = lazo::test::slurp(pairs);
@@ -59,7 +61,9 @@ TEST(CliTleAge, CsvOutputsAndErrors) {
   // Radial/along/cross recombine into the total.
   const auto nl = p.find('\n');
   double age = 0, rad = 0, alo = 0, crs = 0, tot = 0;
-  ASSERT_EQ(std::sscanf(p.c_str() + nl + 1, "%*[^,],%*[^,],%lf,%lf,%lf,%lf,%lf", &age, &rad, &alo, &crs, &tot), 5);
+  ASSERT_EQ(std::sscanf(p.c_str() + nl + 1, "%*[^,],%*[^,],%lf,%lf,%lf,%lf,%lf", &age, &rad, &alo,
+                        &crs, &tot),
+            5);
   EXPECT_NEAR(std::sqrt(rad * rad + alo * alo + crs * crs), tot, 2e-4);
   EXPECT_GT(lazo::test::count_lines(lazo::test::slurp(csv)), 5);
   const std::string one = write_temp("one.csv", history(1, 1.0));
@@ -86,9 +90,11 @@ TEST(CliTleAge, PlotFilesByExtension) {
       const auto png = lazo::test::bytes_of(d);
       lazo::test::expect_png(png, 1200, 760);
       using lazo::host::plot::palette;
-      const std::size_t dots = lazo::test::count_colour(png, lazo::test::on_white(palette(4), 0.30), 6);
+      const std::size_t dots = lazo::test::count_colour(png, lazo::test::on_white(palette(4), 0.30),
+                                                        6);
       const std::size_t median = lazo::test::count_colour(png, palette(0), 30);
-      EXPECT_GT(dots, 100u);    // 78 forward pairs x 4 panels, dots of radius 1.3 (partly overlapping); none in an empty frame
+      EXPECT_GT(dots, 100u);    // 78 forward pairs x 4 panels, dots of radius 1.3 (partly
+                                // overlapping); none in an empty frame
       EXPECT_GT(median, 300u);  // the forward bins' median line across the panels
     } else if (std::string(ext) == "svg") {
       EXPECT_NE(d.find("<svg"), std::string::npos);

@@ -2,7 +2,8 @@
 // here on a free loopback port) and in-process (hamlib:1), in accelerated time. The pass: the
 // ISS elements of 2022-08-22 seen from Madrid, 2022-08-23 07:26:48 .. 07:36:16 UTC, max el 14
 // deg, crossing north (az 288 -> 349 -> 50): a pass that rewinds a naive 0..360 rotator.
-// The dummy slews 6 deg/s per axis (measured: 0.25 s steps of 1.50-1.53 deg, measured against Debian's Hamlib 4.5.4 dummy).
+// The dummy slews 6 deg/s per axis (measured: 0.25 s steps of 1.50-1.53 deg, measured against
+// Debian's Hamlib 4.5.4 dummy).
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
@@ -26,18 +27,19 @@
 #include "tools/rotctld_process.hpp"
 
 using lazo::test::count_lines;
-using lazo::test::run_lazo;
-using lazo::test::slurp;
-using lazo::test::write_temp;
 using lazo::test::free_port;
 using lazo::test::Rotctld;
+using lazo::test::run_lazo;
+using lazo::test::slurp;
 using lazo::test::spawn;
+using lazo::test::write_temp;
 
 namespace {
 
-const std::string kIss = "ISS (ZARYA)\n"
-                         "1 25544U 98067A   22234.80516302  .00007508  00000+0  13799-3 0  9999\n"
-                         "2 25544  51.6443   6.5497 0005169 147.0432 333.3572 15.50290805355518\n";
+const std::string kIss =
+    "ISS (ZARYA)\n"
+    "1 25544U 98067A   22234.80516302  .00007508  00000+0  13799-3 0  9999\n"
+    "2 25544  51.6443   6.5497 0005169 147.0432 333.3572 15.50290805355518\n";
 
 std::vector<nlohmann::json> read_log(const std::string& path) {
   std::vector<nlohmann::json> out;
@@ -49,7 +51,8 @@ std::vector<nlohmann::json> read_log(const std::string& path) {
 
 double sep_deg(double az1, double el1, double az2, double el2) {
   const double d = M_PI / 180;
-  const double c = std::sin(el1 * d) * std::sin(el2 * d) + std::cos(el1 * d) * std::cos(el2 * d) * std::cos((az1 - az2) * d);
+  const double c = std::sin(el1 * d) * std::sin(el2 * d) +
+                   std::cos(el1 * d) * std::cos(el2 * d) * std::cos((az1 - az2) * d);
   return std::acos(std::min(1.0, std::max(-1.0, c))) / d;
 }
 
@@ -59,7 +62,8 @@ std::string where() {
 }
 
 // The checks every accelerated run of this pass must pass (time scale x, command interval s).
-void check_run(const std::vector<nlohmann::json>& log, double scale, double interval_s, bool through_north) {
+void check_run(const std::vector<nlohmann::json>& log, double scale, double interval_s,
+               bool through_north) {
   ASSERT_GE(log.size(), 10u);
   EXPECT_EQ(log.front()["event"], "start");
   const auto& plan = log.front()["plan"];
@@ -73,7 +77,8 @@ void check_run(const std::vector<nlohmann::json>& log, double scale, double inte
   for (const auto& j : log) {
     if (j["event"] != "sample") continue;
     const std::string phase = j["phase"];
-    const double cmd_az = j["cmd_az_deg"], cmd_el = j["cmd_el_deg"], read_az = j["read_az_deg"], read_el = j["read_el_deg"];
+    const double cmd_az = j["cmd_az_deg"], cmd_el = j["cmd_el_deg"], read_az = j["read_az_deg"],
+                 read_el = j["read_el_deg"];
     if (std::isfinite(prev_cmd_az)) max_step = std::max(max_step, std::fabs(cmd_az - prev_cmd_az));
     max_cmd_az = std::max(max_cmd_az, cmd_az);
     if (phase == "preposition") {
@@ -93,7 +98,8 @@ void check_run(const std::vector<nlohmann::json>& log, double scale, double inte
         EXPECT_NEAR(read_el, prev_cmd_el, 0.03) << j.dump();
         // So the read-back lags the satellite by at most (interval - lead) of its motion: the
         // satellite's sky rate on this pass is <= 0.40 deg/s; one interval is interval*scale s.
-        EXPECT_LT(static_cast<double>(j["error_deg"]), 0.40 * interval_s * scale + 0.05) << j.dump();
+        EXPECT_LT(static_cast<double>(j["error_deg"]), 0.40 * interval_s * scale + 0.05)
+            << j.dump();
       }
     }
     prev_cmd_az = cmd_az;
@@ -129,14 +135,18 @@ bool wait_for_samples(const std::string& log) {
 TEST(CliTrack, RotctldDummyFollowsThePassInAcceleratedTime) {
   Rotctld d;
   ASSERT_TRUE(d.up());
-  const std::string log = ::testing::TempDir() + "track_rotctld_" + std::to_string(::getpid()) + ".jsonl";
+  const std::string log = ::testing::TempDir() + "track_rotctld_" + std::to_string(::getpid()) +
+                          ".jsonl";
   const double scale = 12, interval = 0.5;
   const auto r = run_lazo("track" + where() + " --rotator " + d.spec() +
-                          " --from 2022-08-23T07:23:30Z --to 2022-08-23T07:32:30Z --time-scale 12 --interval-s 0.5 --log '" + log + "'");
+                          " --from 2022-08-23T07:23:30Z --to 2022-08-23T07:32:30Z --time-scale 12 "
+                          "--interval-s 0.5 --log '" +
+                          log + "'");
   ASSERT_EQ(r.rc, 0) << r.err << r.out;
   EXPECT_EQ(r.err, "");
   EXPECT_NE(r.out.find("rotctld 127.0.0.1:"), std::string::npos);
-  EXPECT_NE(r.out.find("limits az -180.0..450.0 el 0.0..90.0"), std::string::npos) << r.out;  // from dump_state
+  EXPECT_NE(r.out.find("limits az -180.0..450.0 el 0.0..90.0"), std::string::npos)
+      << r.out;  // from dump_state
   EXPECT_NE(r.out.find("; parked"), std::string::npos);
   EXPECT_EQ(r.out.find('\r'), std::string::npos);  // no live line when stdout is not a terminal
   const auto entries = read_log(log);
@@ -153,9 +163,11 @@ TEST(CliTrack, RotctldDummyFollowsThePassInAcceleratedTime) {
 }
 
 TEST(CliTrack, HamlibInProcessDummy) {
-  const std::string log = ::testing::TempDir() + "track_hamlib_" + std::to_string(::getpid()) + ".jsonl";
+  const std::string log = ::testing::TempDir() + "track_hamlib_" + std::to_string(::getpid()) +
+                          ".jsonl";
   const auto r = run_lazo("track" + where() +
-                          " --rotator hamlib:1 --from 2022-08-23T07:23:50Z --to 2022-08-23T07:28:00Z --time-scale 12 --interval-s 0.5 --log '" +
+                          " --rotator hamlib:1 --from 2022-08-23T07:23:50Z --to "
+                          "2022-08-23T07:28:00Z --time-scale 12 --interval-s 0.5 --log '" +
                           log + "'");
   ASSERT_EQ(r.rc, 0) << r.err << r.out;
   EXPECT_NE(r.out.find("hamlib model 1 (Dummy)"), std::string::npos) << r.out;
@@ -165,10 +177,12 @@ TEST(CliTrack, HamlibInProcessDummy) {
 TEST(CliTrack, CtrlCStopsTheRotatorAndExits130) {
   Rotctld d;
   ASSERT_TRUE(d.up());
-  const std::string log = ::testing::TempDir() + "track_int_" + std::to_string(::getpid()) + ".jsonl";
+  const std::string log = ::testing::TempDir() + "track_int_" + std::to_string(::getpid()) +
+                          ".jsonl";
   const std::string tle = write_temp("track_int.tle", kIss);
-  const pid_t pid = spawn({LAZO_CLI, "track", "--elements", tle, "--sat", "25544", "--station", "40.4,-3.7,650", "--rotator", d.spec(),
-                           "--from", "2022-08-23T07:23:30Z", "--log", log});
+  const pid_t pid = spawn({LAZO_CLI, "track", "--elements", tle, "--sat", "25544", "--station",
+                           "40.4,-3.7,650", "--rotator", d.spec(), "--from", "2022-08-23T07:23:30Z",
+                           "--log", log});
   ASSERT_GT(pid, 0);
   EXPECT_TRUE(wait_for_samples(log));
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // slewing towards the pre-position
@@ -193,7 +207,8 @@ TEST(CliTrack, CtrlCStopsTheRotatorAndExits130) {
 TEST(CliTrack, RotatorLimitsThatCannotHoldThePassAreRefused) {
   Rotctld d("min_az=0,max_az=360");
   ASSERT_TRUE(d.up());
-  const auto r = run_lazo("track" + where() + " --rotator " + d.spec() + " --from 2022-08-23T07:23:30Z --time-scale 12");
+  const auto r = run_lazo("track" + where() + " --rotator " + d.spec() +
+                          " --from 2022-08-23T07:23:30Z --time-scale 12");
   EXPECT_EQ(r.rc, 2) << r.out;
   EXPECT_EQ(count_lines(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("az 0..360"), std::string::npos) << r.err;
@@ -205,18 +220,21 @@ TEST(CliTrack, BadRotatorsGiveOneLine) {
     int rc;
     const char* expect;
   };
-  const std::vector<Case> cases = {{"serial:/dev/x", 2, "expected hamlib:MODEL"},
-                                   {"rotctld:127.0.0.1", 2, "expected rotctld:HOST:PORT"},
-                                   {"rotctld:127.0.0.1:99999", 2, "is not 1..65535"},
-                                   {"rotctld:127.0.0.1:" + std::to_string(free_port()), 1, "cannot connect"},
-                                   {"hamlib:x", 2, "MODEL must be"},
-                                   {"hamlib:999999", 2, "unknown"},
-                                   // Hamlib's debug trace stays off: one line, with the cause.
-                                   {"hamlib:202:/dev/nonexistent-lazo-rotator", 1,
-                                    "hamlib model 202 (EasycommII) on /dev/nonexistent-lazo-rotator: cannot open: IO error (Hamlib -6) "
-                                    "(/dev/nonexistent-lazo-rotator: No such file or directory)"}};
+  const std::vector<Case> cases = {
+      {"serial:/dev/x", 2, "expected hamlib:MODEL"},
+      {"rotctld:127.0.0.1", 2, "expected rotctld:HOST:PORT"},
+      {"rotctld:127.0.0.1:99999", 2, "is not 1..65535"},
+      {"rotctld:127.0.0.1:" + std::to_string(free_port()), 1, "cannot connect"},
+      {"hamlib:x", 2, "MODEL must be"},
+      {"hamlib:999999", 2, "unknown"},
+      // Hamlib's debug trace stays off: one line, with the cause.
+      {"hamlib:202:/dev/nonexistent-lazo-rotator", 1,
+       "hamlib model 202 (EasycommII) on /dev/nonexistent-lazo-rotator: cannot open: IO error "
+       "(Hamlib -6) "
+       "(/dev/nonexistent-lazo-rotator: No such file or directory)"}};
   for (const Case& c : cases) {
-    const auto r = run_lazo("track" + where() + " --rotator " + c.rotator + " --from 2022-08-23T07:23:30Z");
+    const auto r = run_lazo("track" + where() + " --rotator " + c.rotator +
+                            " --from 2022-08-23T07:23:30Z");
     EXPECT_EQ(r.rc, c.rc) << c.rotator << ": " << r.err;
     EXPECT_EQ(count_lines(r.err), 1) << c.rotator << ": " << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.rotator << ": " << r.err;
@@ -224,12 +242,14 @@ TEST(CliTrack, BadRotatorsGiveOneLine) {
 }
 
 TEST(CliTrack, RotatorLostMidRunIsOneErrorAndLogged) {
-  const std::string log = ::testing::TempDir() + "track_lost_" + std::to_string(::getpid()) + ".jsonl";
+  const std::string log = ::testing::TempDir() + "track_lost_" + std::to_string(::getpid()) +
+                          ".jsonl";
   const std::string tle = write_temp("track_lost.tle", kIss);
   auto d = std::make_unique<Rotctld>();
   ASSERT_TRUE(d->up());
-  const pid_t pid = spawn({LAZO_CLI, "track", "--elements", tle, "--sat", "25544", "--station", "40.4,-3.7,650", "--rotator", d->spec(),
-                           "--from", "2022-08-23T07:23:30Z", "--interval-s", "0.2", "--log", log});
+  const pid_t pid = spawn({LAZO_CLI, "track", "--elements", tle, "--sat", "25544", "--station",
+                           "40.4,-3.7,650", "--rotator", d->spec(), "--from",
+                           "2022-08-23T07:23:30Z", "--interval-s", "0.2", "--log", log});
   ASSERT_GT(pid, 0);
   EXPECT_TRUE(wait_for_samples(log));
   d.reset();  // the daemon goes away
@@ -246,7 +266,9 @@ TEST(CliTrack, RotatorLostMidRunIsOneErrorAndLogged) {
 
 // --verbose: Hamlib's own debug trace on stderr, and still one "lazo:" line at the end.
 TEST(CliTrack, HamlibVerboseShowsItsTrace) {
-  const auto r = run_lazo("track" + where() + " --rotator hamlib:202:/dev/nonexistent-lazo-rotator --from 2022-08-23T07:23:30Z --verbose");
+  const auto r = run_lazo(
+      "track" + where() +
+      " --rotator hamlib:202:/dev/nonexistent-lazo-rotator --from 2022-08-23T07:23:30Z --verbose");
   EXPECT_EQ(r.rc, 1) << r.err;
   EXPECT_GT(count_lines(r.err), 3) << r.err;
   EXPECT_NE(r.err.find("rot_open"), std::string::npos) << r.err;
@@ -263,7 +285,8 @@ TEST(CliTrack, PassOverAtFromIsRefusedWithTheNextOne) {
   EXPECT_EQ(r.out, "");
   EXPECT_EQ(count_lines(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("the pass of --pass-at (2022-08-23T07:26:4"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("ended 23 min 44 s before --from (2022-08-23T08:00:00Z)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("ended 23 min 44 s before --from (2022-08-23T08:00:00Z)"), std::string::npos)
+      << r.err;
   EXPECT_NE(r.err.find("the next pass rises 2022-08-23T"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("days old"), std::string::npos) << r.err;  // elements of 2022-08-22: fresh
   // --from now (the default): years later; the elements' age is said too.
@@ -274,7 +297,9 @@ TEST(CliTrack, PassOverAtFromIsRefusedWithTheNextOne) {
   EXPECT_NE(r.err.find(" before --from ("), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("days old at --from: fetch new ones"), std::string::npos) << r.err;
   // The refusal comes before the rotator: a rotator that does not exist is not reached.
-  r = run_lazo("track" + where() + at + " --from 2022-08-23T08:00:00Z --rotator rotctld:127.0.0.1:" + std::to_string(free_port()));
+  r = run_lazo(
+      "track" + where() + at +
+      " --from 2022-08-23T08:00:00Z --rotator rotctld:127.0.0.1:" + std::to_string(free_port()));
   EXPECT_EQ(r.rc, 2) << r.err;
   EXPECT_NE(r.err.find("ended"), std::string::npos) << r.err;
   r = run_lazo("track" + where() + at + " --from 2022-08-23T08:00:00Z --rotator hamlib:1 --force");
@@ -286,30 +311,44 @@ TEST(CliTrack, PassOverAtFromIsRefusedWithTheNextOne) {
 // A pass in progress at --from: the track starts at the satellite's current point (the first
 // command is the satellite at the instant commanded for, in the track phase) and says so.
 TEST(CliTrack, PassInProgressStartsAtTheCurrentPoint) {
-  const std::string log = ::testing::TempDir() + "track_late_" + std::to_string(::getpid()) + ".jsonl";
+  const std::string log = ::testing::TempDir() + "track_late_" + std::to_string(::getpid()) +
+                          ".jsonl";
   const auto r = run_lazo("track" + where() +
-                          " --pass-at 2022-08-23T07:30:00Z --from 2022-08-23T07:31:00Z --to 2022-08-23T07:32:00Z --time-scale 6"
-                          " --interval-s 0.5 --rotator hamlib:1 --log '" + log + "'");
+                          " --pass-at 2022-08-23T07:30:00Z --from 2022-08-23T07:31:00Z --to "
+                          "2022-08-23T07:32:00Z --time-scale 6"
+                          " --interval-s 0.5 --rotator hamlib:1 --log '" +
+                          log + "'");
   ASSERT_EQ(r.rc, 0) << r.err << r.out;
-  EXPECT_NE(r.out.find("late        the pass is in progress (AOS 2022-08-23T07:26:4"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("before --from): tracking starts at the current point, az "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("late        the pass is in progress (AOS 2022-08-23T07:26:4"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("before --from): tracking starts at the current point, az "),
+            std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("; on the track from ~2022-08-23T07:31:"), std::string::npos) << r.out;
   const auto entries = read_log(log);
   ASSERT_GE(entries.size(), 3u);
   const auto& first = entries[1];
   ASSERT_EQ(first["event"], "sample");
   EXPECT_EQ(first["phase"], "track");
-  EXPECT_LT(sep_deg(first["cmd_az_deg"], first["cmd_el_deg"], first["target_az_deg"], first["target_el_deg"]), 0.02) << first.dump();
+  EXPECT_LT(sep_deg(first["cmd_az_deg"], first["cmd_el_deg"], first["target_az_deg"],
+                    first["target_el_deg"]),
+            0.02)
+      << first.dump();
   // The rotator catches up: the last read-backs are on the satellite (the dummy, 6 deg/s x 1/6).
-  EXPECT_LT(static_cast<double>(entries[entries.size() - 2]["error_deg"]), 1.0) << entries[entries.size() - 2].dump();
+  EXPECT_LT(static_cast<double>(entries[entries.size() - 2]["error_deg"]), 1.0)
+      << entries[entries.size() - 2].dump();
 }
 
 // One that ends before the rotator can get to it (16 s before LOS at 1 deg/s) is refused.
 TEST(CliTrack, PassEndingBeforeTheRotatorGetsThereIsRefused) {
-  const auto r = run_lazo("track" + where() + " --pass-at 2022-08-23T07:30:00Z --from 2022-08-23T07:36:00Z --rate-deg-s 1 --rotator hamlib:1");
+  const auto r = run_lazo("track" + where() +
+                          " --pass-at 2022-08-23T07:30:00Z --from 2022-08-23T07:36:00Z "
+                          "--rate-deg-s 1 --rotator hamlib:1");
   EXPECT_EQ(r.rc, 2) << r.out << r.err;
   EXPECT_EQ(count_lines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find("the pass ends 2022-08-23T07:36:15Z, 16 s after --from (2022-08-23T07:36:00Z), before hamlib model 1 (Dummy) can "
+  EXPECT_NE(r.err.find("the pass ends 2022-08-23T07:36:15Z, 16 s after --from "
+                       "(2022-08-23T07:36:00Z), before hamlib model 1 (Dummy) can "
                        "reach it at 1 deg/s"),
             std::string::npos)
       << r.err;

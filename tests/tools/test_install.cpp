@@ -58,8 +58,8 @@ class Install : public ::testing::Test {
   static void SetUpTestSuite() {
     prefix_ = new std::string(::testing::TempDir() + "lazo_install_" + std::to_string(::getpid()));
     fs::remove_all(*prefix_);
-    const Shell r = sh(std::string(LAZO_CMAKE_COMMAND) + " --install " + quote(LAZO_BINARY_DIR) + " --prefix " + quote(*prefix_) +
-                       " --component lazo_cli 2>&1");
+    const Shell r = sh(std::string(LAZO_CMAKE_COMMAND) + " --install " + quote(LAZO_BINARY_DIR) +
+                       " --prefix " + quote(*prefix_) + " --component lazo_cli 2>&1");
     install_rc_ = r.rc;
     *install_log_ = r.out;
   }
@@ -84,7 +84,8 @@ std::vector<std::string> commands_of_help(const std::string& lazo) {
   bool in = false;
   for (const std::string& l : lines(sh(lazo + " --help").out)) {
     if (l.rfind("Subcommands:", 0) == 0) in = true;
-    else if (in && l.size() > 2 && l[0] == ' ' && l[2] != ' ') v.push_back(l.substr(2, l.find(' ', 2) - 2));
+    else if (in && l.size() > 2 && l[0] == ' ' && l[2] != ' ')
+      v.push_back(l.substr(2, l.find(' ', 2) - 2));
   }
   return v;
 }
@@ -140,26 +141,31 @@ std::map<std::string, std::set<std::string>> options_of_man(const std::string& r
       m[cmd].insert(l.substr(3));
       continue;
     }
-    for (std::sregex_iterator it(l.begin(), l.end(), bold), end; it != end; ++it) m[cmd].insert((*it)[1].str());
+    for (std::sregex_iterator it(l.begin(), l.end(), bold), end; it != end; ++it)
+      m[cmd].insert((*it)[1].str());
   }
   return m;
 }
 
 TEST_F(Install, PutsEveryFileInPlace) {
-  for (const char* f : {"bin/lazo", "share/man/man1/lazo.1", "share/bash-completion/completions/lazo", "share/lazo/reference.tle",
-                        "share/lazo/lazo.toml", "share/lazo/mounts.toml", "share/lazo/dp-age.csv", "share/lazo/README.md"})
+  for (const char* f :
+       {"bin/lazo", "share/man/man1/lazo.1", "share/bash-completion/completions/lazo",
+        "share/lazo/reference.tle", "share/lazo/lazo.toml", "share/lazo/mounts.toml",
+        "share/lazo/dp-age.csv", "share/lazo/README.md"})
     EXPECT_TRUE(fs::is_regular_file(at(f))) << f << "\n" << *install_log_;
   if (LAZO_HAS_BOARD) {
     EXPECT_TRUE(fs::is_regular_file(at("bin/lazo-board"))) << *install_log_;
   }
-  EXPECT_EQ(lazo::test::slurp(at("share/lazo/reference.tle")), lazo::test::slurp(std::string(LAZO_SOURCE_DIR) + "/data/reference.tle"));
+  EXPECT_EQ(lazo::test::slurp(at("share/lazo/reference.tle")),
+            lazo::test::slurp(std::string(LAZO_SOURCE_DIR) + "/data/reference.tle"));
 }
 
 TEST_F(Install, ManPageRendersAndMatchesEveryCommandsHelp) {
   const std::string man = at("share/man/man1/lazo.1");
   const std::string roff = lazo::test::slurp(man);
   ASSERT_NE(roff.find(".TH LAZO 1"), std::string::npos);
-  for (const char* s : {".SH NAME", ".SH SYNOPSIS", ".SH DESCRIPTION", ".SH COMMANDS", ".SH EXIT STATUS", ".SH FILES"})
+  for (const char* s : {".SH NAME", ".SH SYNOPSIS", ".SH DESCRIPTION", ".SH COMMANDS",
+                        ".SH EXIT STATUS", ".SH FILES"})
     EXPECT_NE(roff.find(s), std::string::npos) << s;
   if (sh("command -v groff >/dev/null").rc == 0) {
     const Shell g = sh("groff -man -Tutf8 -ww -z " + quote(man) + " 2>&1");
@@ -169,7 +175,8 @@ TEST_F(Install, ManPageRendersAndMatchesEveryCommandsHelp) {
   if (sh("command -v man >/dev/null").rc == 0) {
     const Shell r = sh("MANWIDTH=100 MAN_KEEP_FORMATTING= man -l " + quote(man) + " 2>&1");
     EXPECT_EQ(r.rc, 0) << r.out;
-    EXPECT_NE(r.out.find("lazo - open-loop satellite tracking"), std::string::npos) << r.out.substr(0, 2000);
+    EXPECT_NE(r.out.find("lazo - open-loop satellite tracking"), std::string::npos)
+        << r.out.substr(0, 2000);
     EXPECT_NE(r.out.find("lazo passes [OPTIONS]"), std::string::npos);
     EXPECT_NE(r.out.find("--elements"), std::string::npos);
   }
@@ -192,13 +199,15 @@ TEST_F(Install, BashCompletionCompletesCommandsOptionsAndChoices) {
   // Completions for COMP_WORDS = words, the cursor on the last one, through the function
   // `complete -p lazo` names.
   const auto complete = [&](const std::string& words) {
-    const std::string prog = "source " + quote(script) +
-                             " && spec=$(complete -p lazo) && fn=${spec##*-F } && fn=${fn%% *} && COMP_WORDS=(" + words +
-                             ") && COMP_CWORD=$(( ${#COMP_WORDS[@]} - 1 )) && $fn lazo \"${COMP_WORDS[COMP_CWORD]}\" "
-                             "\"${COMP_WORDS[COMP_CWORD-1]}\" && printf '%s\\n' \"${COMPREPLY[@]}\"";
+    const std::string prog =
+        "source " + quote(script) +
+        " && spec=$(complete -p lazo) && fn=${spec##*-F } && fn=${fn%% *} && COMP_WORDS=(" + words +
+        ") && COMP_CWORD=$(( ${#COMP_WORDS[@]} - 1 )) && $fn lazo \"${COMP_WORDS[COMP_CWORD]}\" "
+        "\"${COMP_WORDS[COMP_CWORD-1]}\" && printf '%s\\n' \"${COMPREPLY[@]}\"";
     return sh("bash --norc --noprofile -c " + quote(prog) + " 2>&1");
   };
-  const Shell spec = sh("bash --norc --noprofile -c " + quote("source " + quote(script) + " && complete -p lazo") + " 2>&1");
+  const Shell spec = sh("bash --norc --noprofile -c " +
+                        quote("source " + quote(script) + " && complete -p lazo") + " 2>&1");
   EXPECT_EQ(spec.rc, 0) << spec.out;
   EXPECT_NE(spec.out.find("-F _lazo"), std::string::npos) << spec.out;
   Shell r = complete("lazo pa");
@@ -217,12 +226,17 @@ TEST_F(Install, BashCompletionCompletesCommandsOptionsAndChoices) {
 
 TEST_F(Install, InstalledLazoRunsFromThePrefixWithTheInstalledData) {
   const std::string in_prefix = "cd " + quote(*prefix_) + " && ";
-  Shell r = sh(in_prefix + "bin/lazo passes --elements share/lazo/reference.tle --sat iss --station unsam --config share/lazo/lazo.toml "
+  Shell r = sh(in_prefix +
+               "bin/lazo passes --elements share/lazo/reference.tle --sat iss --station unsam "
+               "--config share/lazo/lazo.toml "
                "--from 2022-08-22T00:00:00Z --hours 12 --format csv 2>&1");
   EXPECT_EQ(r.rc, 0) << r.out;
   EXPECT_NE(r.out.find("ISS (ZARYA)"), std::string::npos) << r.out;
-  r = sh(in_prefix + "bin/lazo plan --elements share/lazo/reference.tle --sat iss --station unsam --config share/lazo/lazo.toml "
-         "--pass-at 2022-08-22T19:45:00Z --mount share/lazo/mounts.toml --dut1 -0.0214 -o iss.lzp 2>&1 && bin/lazo plan-info iss.lzp");
+  r = sh(in_prefix +
+         "bin/lazo plan --elements share/lazo/reference.tle --sat iss --station unsam --config "
+         "share/lazo/lazo.toml "
+         "--pass-at 2022-08-22T19:45:00Z --mount share/lazo/mounts.toml --dut1 -0.0214 -o iss.lzp "
+         "2>&1 && bin/lazo plan-info iss.lzp");
   EXPECT_EQ(r.rc, 0) << r.out;
   EXPECT_NE(r.out.find("25544"), std::string::npos) << r.out;
   if (LAZO_HAS_BOARD) {

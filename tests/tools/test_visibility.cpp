@@ -36,11 +36,13 @@ TEST(Magnitude, DiffuseSphereByHand) {
 }
 
 TEST(Magnitude, FromTheConfigTableAtVisibleMax) {
-  const std::string toml = lazo::test::write_temp("mag.toml",
-                                                  "[station.unsam]\nlatitude = -34.587353\nlongitude = -58.520116\nheight_m = 25\n"
-                                                  "[magnitude]\n25544 = -1.8\n");
+  const std::string toml = lazo::test::write_temp(
+      "mag.toml",
+      "[station.unsam]\nlatitude = -34.587353\nlongitude = -58.520116\nheight_m = 25\n"
+      "[magnitude]\n25544 = -1.8\n");
   const std::string base = "passes --elements " + std::string(LAZO_SOURCE_DIR) +
-                           "/data/reference.tle --sat iss --station unsam --from 2022-08-22T19:19:26Z --hours 24 --format json --config ";
+                           "/data/reference.tle --sat iss --station unsam --from "
+                           "2022-08-22T19:19:26Z --hours 24 --format json --config ";
   const auto r = run_lazo(base + toml);
   ASSERT_EQ(r.rc, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -89,7 +91,8 @@ bool run_capture(const std::string& cmd, std::string* out) {
 double unix_of(const std::string& iso) {
   std::tm tm{};
   int ms = 0;
-  std::sscanf(iso.c_str(), "%d-%d-%dT%d:%d:%d.%dZ", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour, &tm.tm_min, &tm.tm_sec, &ms);
+  std::sscanf(iso.c_str(), "%d-%d-%dT%d:%d:%d.%dZ", &tm.tm_year, &tm.tm_mon, &tm.tm_mday,
+              &tm.tm_hour, &tm.tm_min, &tm.tm_sec, &ms);
   tm.tm_year -= 1900;
   tm.tm_mon -= 1;
   return static_cast<double>(timegm(&tm)) + ms * 1e-3;
@@ -113,17 +116,21 @@ TEST(Visible, MatchesSkyfieldAndErfa) {
   const std::string py = LAZO_PYTHON;
   if (py.empty()) GTEST_SKIP() << "no system python (/usr/bin/python3)";
   if (std::system((py + " -c 'import skyfield, erfa, numpy' 2>/dev/null").c_str()) != 0)
-    GTEST_SKIP() << "python3-skyfield / python3-erfa not installed (scripts/bootstrap installs them)";
+    GTEST_SKIP()
+        << "python3-skyfield / python3-erfa not installed (scripts/bootstrap installs them)";
   const std::string l1 = "1 25544U 98067A   22234.80516302  .00007508  00000+0  13799-3 0  9999";
   const std::string l2 = "2 25544  51.6443   6.5497 0005169 147.0432 333.3572 15.50290805355518";
-  const std::string tle = lazo::test::write_temp("vis_iss.tle", "ISS (ZARYA)\n" + l1 + "\n" + l2 + "\n");
+  const std::string tle = lazo::test::write_temp("vis_iss.tle",
+                                                 "ISS (ZARYA)\n" + l1 + "\n" + l2 + "\n");
   struct Case {
     const char* station;  // LAT,LON,H
     double hours, min_el, twilight;
   };
   // Buenos Aires (winter evenings: shadow-bounded), London (summer: a twilight-bounded end),
   // Madrid at 5 deg with a -9 deg limit (passes that leave the shadow).
-  const Case cases[] = {{"-34.587353,-58.520116,25", 48, 0, -6}, {"51.48,0.0,20", 36, 0, -6}, {"40.4,-3.7,650", 36, 5, -9}};
+  const Case cases[] = {{"-34.587353,-58.520116,25", 48, 0, -6},
+                        {"51.48,0.0,20", 36, 0, -6},
+                        {"40.4,-3.7,650", 36, 5, -9}};
   const double from_unix = 1661196000;  // 2022-08-22T19:20:00Z
   std::size_t compared = 0;
   double worst[3] = {0, 0, 0};  // elevation, shadow, dark: max |lazo - oracle| s
@@ -133,9 +140,13 @@ TEST(Visible, MatchesSkyfieldAndErfa) {
     for (char& ch : st)
       if (ch == ',') ch = ' ';
     char args[512];
-    std::snprintf(args, sizeof args, " %s %.0f %g %g %g", st.c_str(), from_unix, c.hours, c.min_el, c.twilight);
+    std::snprintf(args, sizeof args, " %s %.0f %g %g %g", st.c_str(), from_unix, c.hours, c.min_el,
+                  c.twilight);
     std::string out;
-    ASSERT_TRUE(run_capture(py + " " + LAZO_SOURCE_DIR + "/tests/tools/visible_oracle.py '" + l1 + "' '" + l2 + "'" + args, &out)) << out;
+    ASSERT_TRUE(run_capture(py + " " + LAZO_SOURCE_DIR + "/tests/tools/visible_oracle.py '" + l1 +
+                                "' '" + l2 + "'" + args,
+                            &out))
+        << out;
     std::istringstream in(out);
     std::string word;
     double dut1 = 0;
@@ -143,9 +154,13 @@ TEST(Visible, MatchesSkyfieldAndErfa) {
     ASSERT_EQ(word, "dut1");
     std::vector<OracleInterval> oracle;
     OracleInterval o;
-    while (in >> o.start >> o.end >> o.start_kind >> o.end_kind >> o.sun_rate_start >> o.sun_rate_end) oracle.push_back(o);
+    while (in >> o.start >> o.end >> o.start_kind >> o.end_kind >> o.sun_rate_start >>
+           o.sun_rate_end)
+      oracle.push_back(o);
     char cmd[512];
-    std::snprintf(cmd, sizeof cmd, "passes --elements %s --sat 25544 --station %s --from 2022-08-22T19:20:00Z --hours %g --min-el %g --twilight %g --dut1 %.6f --visible --format json",
+    std::snprintf(cmd, sizeof cmd,
+                  "passes --elements %s --sat 25544 --station %s --from 2022-08-22T19:20:00Z "
+                  "--hours %g --min-el %g --twilight %g --dut1 %.6f --visible --format json",
                   tle.c_str(), c.station, c.hours, c.min_el, c.twilight, dut1);
     const auto r = run_lazo(cmd);
     ASSERT_EQ(r.rc, 0) << r.err;
@@ -161,7 +176,8 @@ TEST(Visible, MatchesSkyfieldAndErfa) {
         const int ki = kind == "shadow" ? 1 : kind == "dark" ? 2 : 0;
         ++kinds_seen[ki];
         worst[ki] = std::max(worst[ki], std::fabs(d));
-        EXPECT_LE(std::fabs(d), tolerance_s(kind, rate)) << c.station << " interval " << k << " " << which << " (" << kind << "): " << d << " s";
+        EXPECT_LE(std::fabs(d), tolerance_s(kind, rate))
+            << c.station << " interval " << k << " " << which << " (" << kind << "): " << d << " s";
       };
       check(ds, oracle[k].start_kind, oracle[k].sun_rate_start, "start");
       check(de, oracle[k].end_kind, oracle[k].sun_rate_end, "end");
@@ -172,7 +188,9 @@ TEST(Visible, MatchesSkyfieldAndErfa) {
   EXPECT_GT(kinds_seen[0], 0);
   EXPECT_GT(kinds_seen[1], 0);
   EXPECT_GT(kinds_seen[2], 0);  // at least one twilight-bounded end
-  std::printf("[ oracle ] %zu visible intervals: max |d| elevation-bounded %.4f s (%d ends), shadow-bounded %.4f s (%d), "
-              "twilight-bounded %.4f s (%d)\n",
-              compared, worst[0], kinds_seen[0], worst[1], kinds_seen[1], worst[2], kinds_seen[2]);
+  std::printf(
+      "[ oracle ] %zu visible intervals: max |d| elevation-bounded %.4f s (%d ends), "
+      "shadow-bounded %.4f s (%d), "
+      "twilight-bounded %.4f s (%d)\n",
+      compared, worst[0], kinds_seen[0], worst[1], kinds_seen[1], worst[2], kinds_seen[2]);
 }

@@ -11,8 +11,11 @@
 namespace lazo::test {
 
 inline std::string iss_history_csv(int count, double step_h) {
-  std::string c = "OBJECT_NAME,OBJECT_ID,EPOCH,MEAN_MOTION,ECCENTRICITY,INCLINATION,RA_OF_ASC_NODE,ARG_OF_PERICENTER,MEAN_ANOMALY,EPHEMERIS_TYPE,"
-                  "CLASSIFICATION_TYPE,NORAD_CAT_ID,ELEMENT_SET_NO,REV_AT_EPOCH,BSTAR,MEAN_MOTION_DOT,MEAN_MOTION_DDOT\n";
+  std::string c =
+      "OBJECT_NAME,OBJECT_ID,EPOCH,MEAN_MOTION,ECCENTRICITY,INCLINATION,RA_OF_ASC_NODE,ARG_OF_"
+      "PERICENTER,MEAN_ANOMALY,EPHEMERIS_TYPE,"
+      "CLASSIFICATION_TYPE,NORAD_CAT_ID,ELEMENT_SET_NO,REV_AT_EPOCH,BSTAR,MEAN_MOTION_DOT,MEAN_"
+      "MOTION_DDOT\n";
   const double n = 15.50290805;  // rev/day
   for (int k = 0; k < count; ++k) {
     const double h = k * step_h;
@@ -20,7 +23,10 @@ inline std::string iss_history_csv(int count, double step_h) {
     const int hh = static_cast<int>(h);
     const int mm = static_cast<int>(std::lround((h - hh) * 60));
     char row[400];
-    std::snprintf(row, sizeof row, "ISS (ZARYA),1998-067A,2022-08-%02dT%02d:%02d:00.000000,%.8f,.0005169,51.6443,6.5497,147.0432,%.4f,0,U,25544,999,35551,.13799E-3,.7508E-4,0\n",
+    std::snprintf(row, sizeof row,
+                  "ISS "
+                  "(ZARYA),1998-067A,2022-08-%02dT%02d:%02d:00.000000,%.8f,.0005169,51.6443,6.5497,"
+                  "147.0432,%.4f,0,U,25544,999,35551,.13799E-3,.7508E-4,0\n",
                   22 + hh / 24, hh % 24, mm, n, m);
     c += row;
   }

@@ -55,7 +55,9 @@ class Line {
  public:
   Line(const char* s, std::size_t n) : s_(s), n_(n) {}
   [[nodiscard]] const char* at(Span sp) const { return s_ + sp.first - 1; }
-  [[nodiscard]] static std::size_t width(Span sp) { return static_cast<std::size_t>(sp.last - sp.first + 1); }
+  [[nodiscard]] static std::size_t width(Span sp) {
+    return static_cast<std::size_t>(sp.last - sp.first + 1);
+  }
   [[nodiscard]] char col(std::size_t c) const { return s_[c - 1]; }
   [[nodiscard]] std::size_t size() const { return n_; }
 
@@ -180,9 +182,7 @@ std::size_t describe(const TleError& e, char* out, std::size_t cap) {
   w.put(": ").put(to_string(e.field)).put(": ");
   const auto got = [&] { w.put(", got \"").put(e.got).put('"'); };
   switch (e.code) {
-    case TleErrorCode::kTooShort:
-      w.put("expected 69 columns, got ").put_uint(e.actual);
-      break;
+    case TleErrorCode::kTooShort: w.put("expected 69 columns, got ").put_uint(e.actual); break;
     case TleErrorCode::kTrailingText:
       w.put("unexpected text after column 69");
       got();
@@ -213,9 +213,7 @@ std::size_t describe(const TleError& e, char* out, std::size_t cap) {
     case TleErrorCode::kMismatch:
       w.put("line 2 has \"").put(e.got).put("\", line 1 another");
       break;
-    case TleErrorCode::kMissingLine2:
-      w.put("line 1 is not followed by a line 2");
-      break;
+    case TleErrorCode::kMissingLine2: w.put("line 1 is not followed by a line 2"); break;
     case TleErrorCode::kUnexpectedLine:
       w.put("expected line ").put_uint(e.expected);
       got();
@@ -298,7 +296,8 @@ Result<void, TleError> check_line_shape(const Line& l, std::uint8_t no, const Tl
     return fail(er);
   }
   if (l.col(1) != static_cast<char>('0' + no)) {
-    TleError er = make_error(TleErrorCode::kBadLineNumber, TleField::kLineNumber, no, kColLineNo, l.at(kColLineNo), 1);
+    TleError er = make_error(TleErrorCode::kBadLineNumber, TleField::kLineNumber, no, kColLineNo,
+                             l.at(kColLineNo), 1);
     er.expected = no;
     return fail(er);
   }
@@ -315,7 +314,8 @@ Result<void, TleError> check_line_shape(const Line& l, std::uint8_t no, const Tl
     const char c = l.col(69);
     const int expected = tle_checksum(l.at(Span{1, 1}), 68);
     if (!is_digit(c) || c - '0' != expected) {
-      TleError er = make_error(TleErrorCode::kChecksum, TleField::kChecksum, no, kColChecksum, l.at(kColChecksum), 1);
+      TleError er = make_error(TleErrorCode::kChecksum, TleField::kChecksum, no, kColChecksum,
+                               l.at(kColChecksum), 1);
       er.expected = static_cast<std::uint8_t>(expected);
       er.actual = static_cast<std::uint8_t>(is_digit(c) ? c - '0' : 255);
       if (!is_digit(c)) er.code = TleErrorCode::kExpectedDigits, er.expected = 1;
@@ -328,8 +328,10 @@ Result<void, TleError> check_line_shape(const Line& l, std::uint8_t no, const Tl
 // Epoch: two-digit year (57..99 -> 19xx) and day of year with fraction, to the microsecond.
 Result<Instant, TleError> parse_epoch(const Line& l1) {
   std::uint32_t yy = 0;
-  if (!is_digit(l1.col(19)) || !is_digit(l1.col(20)) || !parse_uint_field(l1.at(kColEpochYear), 2, &yy, false)) {
-    TleError er = make_error(TleErrorCode::kExpectedDigits, TleField::kEpochYear, 1, kColEpochYear, l1.at(kColEpochYear), 2);
+  if (!is_digit(l1.col(19)) || !is_digit(l1.col(20)) ||
+      !parse_uint_field(l1.at(kColEpochYear), 2, &yy, false)) {
+    TleError er = make_error(TleErrorCode::kExpectedDigits, TleField::kEpochYear, 1, kColEpochYear,
+                             l1.at(kColEpochYear), 2);
     er.expected = 2;
     return fail(er);
   }
@@ -343,7 +345,11 @@ Result<Instant, TleError> parse_epoch(const Line& l1) {
     while (i < n && s[i] == ' ') ++i;
     std::int64_t day = 0;
     int int_digits = 0;
-    while (i < n && is_digit(s[i])) { day = day * 10 + (s[i] - '0'); ++i; ++int_digits; }
+    while (i < n && is_digit(s[i])) {
+      day = day * 10 + (s[i] - '0');
+      ++i;
+      ++int_digits;
+    }
     // Fraction: the first 8 digits count in units of 1e-8 day = 864 us exactly; up to 4 more
     // digits (when the integer part is short) are rounded to the nearest microsecond.
     std::int64_t frac8 = 0, rest = 0, rest_scale = 1;
@@ -353,7 +359,10 @@ Result<Instant, TleError> parse_epoch(const Line& l1) {
       ++i;
       while (i < n && is_digit(s[i])) {
         if (frac_digits < 8) frac8 = frac8 * 10 + (s[i] - '0');
-        else { rest = rest * 10 + (s[i] - '0'); rest_scale *= 10; }
+        else {
+          rest = rest * 10 + (s[i] - '0');
+          rest_scale *= 10;
+        }
         ++frac_digits;
         ++i;
       }
@@ -362,9 +371,11 @@ Result<Instant, TleError> parse_epoch(const Line& l1) {
     while (i < n && s[i] == ' ') ++i;
     if (i != n) ok = false;
     const std::int64_t ndays = is_leap_year(year) ? 366 : 365;
-    if (!ok) return fail(make_error(TleErrorCode::kBadNumber, TleField::kEpochDay, 1, kColEpochDay, s, n));
+    if (!ok)
+      return fail(make_error(TleErrorCode::kBadNumber, TleField::kEpochDay, 1, kColEpochDay, s, n));
     if (day < 1 || day > ndays)
-      return fail(make_error(TleErrorCode::kOutOfRange, TleField::kEpochDay, 1, kColEpochDay, s, n));
+      return fail(
+          make_error(TleErrorCode::kOutOfRange, TleField::kEpochDay, 1, kColEpochDay, s, n));
     const std::int64_t frac_us = frac8 * 864 + (rest * 864 + rest_scale / 2) / rest_scale;
     const std::int64_t jan1 = days_from_civil(year, 1, 1);
     return Instant{(jan1 + day - 1) * kMicrosPerDay + frac_us};
@@ -374,14 +385,17 @@ Result<Instant, TleError> parse_epoch(const Line& l1) {
 // Line 1: catalog number, classification, designator, epoch, drag terms, element set number.
 Result<void, TleError> parse_line1(const Line& l1, ElementSet& e) {
   if (!parse_alpha5(l1.at(kColCatalog), &e.norad_id))
-    return fail(make_error(TleErrorCode::kBadNumber, TleField::kCatalogNumber, 1, kColCatalog, l1.at(kColCatalog), 5));
+    return fail(make_error(TleErrorCode::kBadNumber, TleField::kCatalogNumber, 1, kColCatalog,
+                           l1.at(kColCatalog), 5));
   e.classification = l1.col(8) == ' ' ? 'U' : l1.col(8);
   if (e.classification != 'U' && e.classification != 'C' && e.classification != 'S')
-    return fail(make_error(TleErrorCode::kOutOfRange, TleField::kClassification, 1, kColClass, l1.at(kColClass), 1));
+    return fail(make_error(TleErrorCode::kOutOfRange, TleField::kClassification, 1, kColClass,
+                           l1.at(kColClass), 1));
   for (std::size_t i = 0; i < Line::width(kColIntl); ++i) {
     const auto c = static_cast<unsigned char>(l1.at(kColIntl)[i]);
     if (c < 0x20 || c > 0x7E) {  // e.g. a NUL, which would silently cut the designator
-      TleError err = make_error(TleErrorCode::kBadCharacter, TleField::kIntlDesignator, 1, kColIntl, l1.at(kColIntl), 0);
+      TleError err = make_error(TleErrorCode::kBadCharacter, TleField::kIntlDesignator, 1, kColIntl,
+                                l1.at(kColIntl), 0);
       err.actual = c;
       return fail(err);
     }
@@ -391,19 +405,25 @@ Result<void, TleError> parse_line1(const Line& l1, ElementSet& e) {
   if (auto ep = parse_epoch(l1); ep) e.epoch = *ep;
   else return fail(ep.error());
   if (!parse_decimal(l1.at(kColNdot), Line::width(kColNdot), 0, &e.mean_motion_dot_rev_day2))
-    return fail(make_error(TleErrorCode::kBadNumber, TleField::kMeanMotionDot, 1, kColNdot, l1.at(kColNdot), 10));
+    return fail(make_error(TleErrorCode::kBadNumber, TleField::kMeanMotionDot, 1, kColNdot,
+                           l1.at(kColNdot), 10));
   if (!parse_implied_exponent(l1.at(kColNddot), &e.mean_motion_ddot_rev_day3))
-    return fail(make_error(TleErrorCode::kBadExponent, TleField::kMeanMotionDdot, 1, kColNddot, l1.at(kColNddot), 8));
+    return fail(make_error(TleErrorCode::kBadExponent, TleField::kMeanMotionDdot, 1, kColNddot,
+                           l1.at(kColNddot), 8));
   if (!parse_implied_exponent(l1.at(kColBstar), &e.bstar_per_earth_radii))
-    return fail(make_error(TleErrorCode::kBadExponent, TleField::kBstar, 1, kColBstar, l1.at(kColBstar), 8));
+    return fail(make_error(TleErrorCode::kBadExponent, TleField::kBstar, 1, kColBstar,
+                           l1.at(kColBstar), 8));
   {
     const char c = l1.col(63);
     if (c == ' ') e.ephemeris_type = 0;
     else if (is_digit(c)) e.ephemeris_type = static_cast<std::uint8_t>(c - '0');
-    else return fail(make_error(TleErrorCode::kBadNumber, TleField::kEphemerisType, 1, kColEphem, l1.at(kColEphem), 1));
+    else
+      return fail(make_error(TleErrorCode::kBadNumber, TleField::kEphemerisType, 1, kColEphem,
+                             l1.at(kColEphem), 1));
   }
   if (!parse_uint_field(l1.at(kColElsetNo), 4, &e.element_set_no, true))
-    return fail(make_error(TleErrorCode::kBadNumber, TleField::kElementSetNo, 1, kColElsetNo, l1.at(kColElsetNo), 4));
+    return fail(make_error(TleErrorCode::kBadNumber, TleField::kElementSetNo, 1, kColElsetNo,
+                           l1.at(kColElsetNo), 4));
 
   return {};
 }
@@ -412,9 +432,11 @@ Result<void, TleError> parse_line1(const Line& l1, ElementSet& e) {
 Result<void, TleError> parse_line2(const Line& l2, ElementSet& e) {
   std::uint32_t id2 = 0;
   if (!parse_alpha5(l2.at(kColCatalog), &id2))
-    return fail(make_error(TleErrorCode::kBadNumber, TleField::kCatalogNumber, 2, kColCatalog, l2.at(kColCatalog), 5));
+    return fail(make_error(TleErrorCode::kBadNumber, TleField::kCatalogNumber, 2, kColCatalog,
+                           l2.at(kColCatalog), 5));
   if (id2 != e.norad_id)
-    return fail(make_error(TleErrorCode::kMismatch, TleField::kCatalogMismatch, 2, kColCatalog, l2.at(kColCatalog), 5));
+    return fail(make_error(TleErrorCode::kMismatch, TleField::kCatalogMismatch, 2, kColCatalog,
+                           l2.at(kColCatalog), 5));
 
   struct AngleField {
     Span span;
@@ -430,9 +452,11 @@ Result<void, TleError> parse_line2(const Line& l2, ElementSet& e) {
   };
   for (const AngleField& a : angles) {
     if (!parse_decimal(l2.at(a.span), Line::width(a.span), 0, a.dst))
-      return fail(make_error(TleErrorCode::kBadNumber, a.field, 2, a.span, l2.at(a.span), Line::width(a.span)));
+      return fail(make_error(TleErrorCode::kBadNumber, a.field, 2, a.span, l2.at(a.span),
+                             Line::width(a.span)));
     if (*a.dst < 0.0 || *a.dst > a.max)
-      return fail(make_error(TleErrorCode::kOutOfRange, a.field, 2, a.span, l2.at(a.span), Line::width(a.span)));
+      return fail(make_error(TleErrorCode::kOutOfRange, a.field, 2, a.span, l2.at(a.span),
+                             Line::width(a.span)));
   }
   {
     // Eccentricity: 7 digits with an implied leading decimal point (leading blanks = zeros).
@@ -441,24 +465,31 @@ Result<void, TleError> parse_line2(const Line& l2, ElementSet& e) {
     bool ok = true;
     bool leading = true;
     for (int i = 0; i < 7; ++i) {
-      if (s[i] == ' ' && leading) { digits[i] = '0'; continue; }
+      if (s[i] == ' ' && leading) {
+        digits[i] = '0';
+        continue;
+      }
       leading = false;
       if (!is_digit(s[i])) ok = false;
       digits[i] = s[i];
     }
     if (!ok) {
-      TleError er = make_error(TleErrorCode::kExpectedDigits, TleField::kEccentricity, 2, kColEcc, s, 7);
+      TleError er = make_error(TleErrorCode::kExpectedDigits, TleField::kEccentricity, 2, kColEcc,
+                               s, 7);
       er.expected = 7;
       return fail(er);
     }
     (void)parse_decimal(digits, 7, -7, &e.eccentricity);
   }
   if (!parse_decimal(l2.at(kColMeanMotion), Line::width(kColMeanMotion), 0, &e.mean_motion_rev_day))
-    return fail(make_error(TleErrorCode::kBadNumber, TleField::kMeanMotion, 2, kColMeanMotion, l2.at(kColMeanMotion), 11));
+    return fail(make_error(TleErrorCode::kBadNumber, TleField::kMeanMotion, 2, kColMeanMotion,
+                           l2.at(kColMeanMotion), 11));
   if (e.mean_motion_rev_day <= 0.0)
-    return fail(make_error(TleErrorCode::kOutOfRange, TleField::kMeanMotion, 2, kColMeanMotion, l2.at(kColMeanMotion), 11));
+    return fail(make_error(TleErrorCode::kOutOfRange, TleField::kMeanMotion, 2, kColMeanMotion,
+                           l2.at(kColMeanMotion), 11));
   if (!parse_uint_field(l2.at(kColRev), 5, &e.rev_at_epoch, true))
-    return fail(make_error(TleErrorCode::kBadNumber, TleField::kRevNumber, 2, kColRev, l2.at(kColRev), 5));
+    return fail(
+        make_error(TleErrorCode::kBadNumber, TleField::kRevNumber, 2, kColRev, l2.at(kColRev), 5));
   return {};
 }
 
@@ -489,10 +520,16 @@ bool put_fixed(char* dst, int width, int decimals, double v, bool keep_leading_z
   std::uint64_t q = static_cast<std::uint64_t>(std::llround(scaled));
   char tmp[32];
   int n = 0;
-  for (int k = 0; k < decimals; ++k) { tmp[n++] = static_cast<char>('0' + q % 10); q /= 10; }
+  for (int k = 0; k < decimals; ++k) {
+    tmp[n++] = static_cast<char>('0' + q % 10);
+    q /= 10;
+  }
   if (decimals > 0) tmp[n++] = '.';
   if (q == 0 && keep_leading_zero) tmp[n++] = '0';
-  while (q > 0) { tmp[n++] = static_cast<char>('0' + q % 10); q /= 10; }
+  while (q > 0) {
+    tmp[n++] = static_cast<char>('0' + q % 10);
+    q /= 10;
+  }
   if (negative && std::llround(scaled) != 0) tmp[n++] = '-';
   if (n > width) return false;
   for (int i = 0; i < width - n; ++i) dst[i] = ' ';
@@ -516,12 +553,21 @@ bool put_implied_exponent(char* dst, double v) {
     const int shift = 5 - exponent;
     const double scaled = shift >= 0 ? a * exact_pow10(shift) : a / exact_pow10(-shift);
     mant = std::llround(scaled);
-    if (mant >= 100000) { ++exponent; continue; }
-    if (mant < 10000) { --exponent; continue; }
+    if (mant >= 100000) {
+      ++exponent;
+      continue;
+    }
+    if (mant < 10000) {
+      --exponent;
+      continue;
+    }
     break;
   }
   if (exponent < -9 || exponent > 9) return false;
-  for (int i = 5; i >= 1; --i) { dst[i] = static_cast<char>('0' + mant % 10); mant /= 10; }
+  for (int i = 5; i >= 1; --i) {
+    dst[i] = static_cast<char>('0' + mant % 10);
+    mant /= 10;
+  }
   dst[6] = exponent < 0 ? '-' : '+';
   dst[7] = static_cast<char>('0' + (exponent < 0 ? -exponent : exponent));
   return true;
@@ -540,12 +586,14 @@ void tle_designator(const char* d, char out[8]) {
   for (int i = 0; i < 8; ++i) out[i] = ' ';
   std::size_t n = 0;
   while (n < kDesignatorCapacity && d[n] != '\0') ++n;
-  if (n >= 9 && d[4] == '-' && is_digit(d[0]) && is_digit(d[1]) && is_digit(d[2]) && is_digit(d[3])) {
+  if (n >= 9 && d[4] == '-' && is_digit(d[0]) && is_digit(d[1]) && is_digit(d[2]) &&
+      is_digit(d[3])) {
     out[0] = d[2];
     out[1] = d[3];
     for (std::size_t i = 5; i < n && i - 5 + 2 < 8; ++i) out[i - 5 + 2] = d[i];
     for (int i = 0; i < 8; ++i)
-      if (static_cast<unsigned char>(out[i]) < 0x20 || static_cast<unsigned char>(out[i]) > 0x7E) out[i] = '?';
+      if (static_cast<unsigned char>(out[i]) < 0x20 || static_cast<unsigned char>(out[i]) > 0x7E)
+        out[i] = '?';
     return;
   }
   // columns 10-17 hold printable ASCII only (the reader refuses anything else): '?' for the rest
@@ -584,7 +632,10 @@ Result<TleLines, TleField> format_tle(const ElementSet& e) {
     const std::int64_t us_in_year = e.epoch.utc_us - jan1 * kMicrosPerDay;
     std::int64_t day = us_in_year / kMicrosPerDay + 1;
     std::int64_t frac = ((us_in_year % kMicrosPerDay) + 432) / 864;  // units of 1e-8 day
-    if (frac >= 100000000) { frac -= 100000000; ++day; }
+    if (frac >= 100000000) {
+      frac -= 100000000;
+      ++day;
+    }
     const std::int64_t yy = c.year % 100;
     a[18] = static_cast<char>('0' + yy / 10);
     a[19] = static_cast<char>('0' + yy % 10);
@@ -592,16 +643,21 @@ Result<TleLines, TleField> format_tle(const ElementSet& e) {
     a[21] = static_cast<char>('0' + (day / 10) % 10);
     a[22] = static_cast<char>('0' + day % 10);
     a[23] = '.';
-    for (int i = 31; i >= 24; --i) { a[i] = static_cast<char>('0' + frac % 10); frac /= 10; }
+    for (int i = 31; i >= 24; --i) {
+      a[i] = static_cast<char>('0' + frac % 10);
+      frac /= 10;
+    }
   }
   {
     // " .00007508": sign column then ".dddddddd" (no leading zero, as in the format).
     char tmp[10];
-    if (!put_fixed(tmp, 10, 8, e.mean_motion_dot_rev_day2, false)) return fail(TleField::kMeanMotionDot);
+    if (!put_fixed(tmp, 10, 8, e.mean_motion_dot_rev_day2, false))
+      return fail(TleField::kMeanMotionDot);
     // put_fixed right-aligns "-.00000223" or ".00007508"; the sign column stays blank for +.
     for (int i = 0; i < 10; ++i) a[33 + i] = tmp[i];
   }
-  if (!put_implied_exponent(a + 44, e.mean_motion_ddot_rev_day3)) return fail(TleField::kMeanMotionDdot);
+  if (!put_implied_exponent(a + 44, e.mean_motion_ddot_rev_day3))
+    return fail(TleField::kMeanMotionDdot);
   if (!put_implied_exponent(a + 53, e.bstar_per_earth_radii)) return fail(TleField::kBstar);
   a[62] = static_cast<char>('0' + (e.ephemeris_type % 10));
   put_uint_right(a + 64, 4, e.element_set_no % 10000, false);
@@ -609,17 +665,23 @@ Result<TleLines, TleField> format_tle(const ElementSet& e) {
 
   b[0] = '2';
   for (int i = 0; i < 5; ++i) b[2 + i] = cat[i];
-  if (!(e.inclination_deg >= 0.0 && e.inclination_deg <= 180.0)) return fail(TleField::kInclination);
+  if (!(e.inclination_deg >= 0.0 && e.inclination_deg <= 180.0))
+    return fail(TleField::kInclination);
   if (!put_fixed(b + 8, 8, 4, e.inclination_deg, true)) return fail(TleField::kInclination);
   if (!put_fixed(b + 17, 8, 4, tle_angle_deg(e.raan_deg), true)) return fail(TleField::kRaan);
   if (!(e.eccentricity >= 0.0 && e.eccentricity < 1.0)) return fail(TleField::kEccentricity);
   {
     std::int64_t ecc = std::llround(e.eccentricity * 1e7);
     if (ecc >= 10000000) return fail(TleField::kEccentricity);
-    for (int i = 32; i >= 26; --i) { b[i] = static_cast<char>('0' + ecc % 10); ecc /= 10; }
+    for (int i = 32; i >= 26; --i) {
+      b[i] = static_cast<char>('0' + ecc % 10);
+      ecc /= 10;
+    }
   }
-  if (!put_fixed(b + 34, 8, 4, tle_angle_deg(e.arg_perigee_deg), true)) return fail(TleField::kArgPerigee);
-  if (!put_fixed(b + 43, 8, 4, tle_angle_deg(e.mean_anomaly_deg), true)) return fail(TleField::kMeanAnomaly);
+  if (!put_fixed(b + 34, 8, 4, tle_angle_deg(e.arg_perigee_deg), true))
+    return fail(TleField::kArgPerigee);
+  if (!put_fixed(b + 43, 8, 4, tle_angle_deg(e.mean_anomaly_deg), true))
+    return fail(TleField::kMeanAnomaly);
   if (!put_fixed(b + 52, 11, 8, e.mean_motion_rev_day, true)) return fail(TleField::kMeanMotion);
   put_uint_right(b + 63, 5, e.rev_at_epoch % 100000, false);
   b[68] = static_cast<char>('0' + tle_checksum(b, 68));
@@ -653,8 +715,8 @@ bool TleReader::read_line(const char** begin, std::size_t* len) {
     ++line_no_;
     std::size_t m = n;
     while (m > 0 && (b[m - 1] == ' ' || b[m - 1] == '\t')) --m;
-    if (m == 0) continue;        // blank line
-    if (b[0] == '#') continue;   // comment line (as in Vallado's SGP4-VER.TLE)
+    if (m == 0) continue;       // blank line
+    if (b[0] == '#') continue;  // comment line (as in Vallado's SGP4-VER.TLE)
     *begin = b;
     *len = n;
     return true;
@@ -686,7 +748,10 @@ TleReader::Step TleReader::next(ElementSet* out, TleError* err, std::uint32_t* e
     // A name line, optionally "0 NAME".
     const char* nm = a;
     std::size_t nn = an;
-    if (nn >= 2 && nm[0] == '0' && nm[1] == ' ') { nm += 2; nn -= 2; }
+    if (nn >= 2 && nm[0] == '0' && nm[1] == ' ') {
+      nm += 2;
+      nn -= 2;
+    }
     // A NUL would silently cut the name: the set is refused (after its lines are read, so
     // the error stands for the whole set).
     for (std::size_t i = 0; i < nn && name_nul_col == 0; ++i)
@@ -702,7 +767,10 @@ TleReader::Step TleReader::next(ElementSet* out, TleError* err, std::uint32_t* e
       err->expected = 1;
       *err_line = line_no_;
       // Let this line start the next attempt (it may be the next set's name).
-      pending_ = a; pending_len_ = an; pending_no_ = line_no_; has_pending_ = true;
+      pending_ = a;
+      pending_len_ = an;
+      pending_no_ = line_no_;
+      has_pending_ = true;
       return Step::kError;
     }
   }
@@ -719,7 +787,10 @@ TleReader::Step TleReader::next(ElementSet* out, TleError* err, std::uint32_t* e
     *err = make_error(TleErrorCode::kUnexpectedLine, TleField::kLineNumber, 2, kColLineNo, b, bn);
     err->expected = 2;
     *err_line = l2_no;
-    pending_ = b; pending_len_ = bn; pending_no_ = l2_no; has_pending_ = true;
+    pending_ = b;
+    pending_len_ = bn;
+    pending_no_ = l2_no;
+    has_pending_ = true;
     return Step::kError;
   }
   auto r = parse_tle(a, an, b, bn, opt_);

@@ -38,7 +38,8 @@ const char* to_string(BudgetError e) {
   switch (e) {
     case BudgetError::kNonFinite: return "a setting or the geometry is not finite";
     case BudgetError::kNegative: return "a size that must be >= 0 is negative";
-    case BudgetError::kAltitudeOutsideTable: return "apogee outside the 200..1000 km table: give dP";
+    case BudgetError::kAltitudeOutsideTable:
+      return "apogee outside the 200..1000 km table: give dP";
     case BudgetError::kBadRange: return "range is not positive";
     case BudgetError::kBadWindow: return "window end before start, or step <= 0";
     case BudgetError::kBufferTooSmall: return "more samples than the buffer holds";
@@ -61,13 +62,16 @@ const char* to_string(Verdict v) {
 const char* explain(Verdict v) {
   switch (v) {
     case Verdict::kNegligible:
-      return "theta_mec << dtheta: the mechanical resolution is negligible against the prediction error";
+      return "theta_mec << dtheta: the mechanical resolution is negligible against the prediction "
+             "error";
     case Verdict::kSmall:
       return "theta_mec < dtheta: the mechanics add a little to the prediction error";
     case Verdict::kComparable:
-      return "theta_mec ~ dtheta: the mechanics add as much as the prediction error; finer steps would help";
+      return "theta_mec ~ dtheta: the mechanics add as much as the prediction error; finer steps "
+             "would help";
     case Verdict::kDominant:
-      return "theta_mec > dtheta: the steps are coarser than the prediction error; the mechanics limit the pointing";
+      return "theta_mec > dtheta: the steps are coarser than the prediction error; the mechanics "
+             "limit the pointing";
   }
   return "unknown";
 }
@@ -84,7 +88,8 @@ Result<double, BudgetError> dp_for_apogee_km(double apogee_alt_km) {
   for (std::size_t i = 0; i < kAltitudeBandCount; ++i) {
     const AltitudeBand& b = kAltitudeBands[i];
     const bool last = i + 1 == kAltitudeBandCount;
-    if (apogee_alt_km >= b.from_km && (apogee_alt_km < b.to_km || (last && apogee_alt_km <= b.to_km)))
+    if (apogee_alt_km >= b.from_km &&
+        (apogee_alt_km < b.to_km || (last && apogee_alt_km <= b.to_km)))
       return b.dp_km;
   }
   return fail(BudgetError::kAltitudeOutsideTable);
@@ -95,16 +100,26 @@ double clock_error_s(const ClockError& c) {
 }
 
 Result<void, BudgetError> validate(const BudgetSettings& s) {
-  const double v[] = {s.position.dp_km, s.position.radial_km, s.position.along_km, s.position.cross_km,
-                      s.clock.drift_ppm, s.clock.since_sync_h, s.clock.sync_ms,
-                      s.refraction_residual_fraction, s.step_az_deg, s.step_el_deg,
-                      s.interpolation_bound_deg, s.hold_interval_s, s.margin};
+  const double v[] = {s.position.dp_km,
+                      s.position.radial_km,
+                      s.position.along_km,
+                      s.position.cross_km,
+                      s.clock.drift_ppm,
+                      s.clock.since_sync_h,
+                      s.clock.sync_ms,
+                      s.refraction_residual_fraction,
+                      s.step_az_deg,
+                      s.step_el_deg,
+                      s.interpolation_bound_deg,
+                      s.hold_interval_s,
+                      s.margin};
   for (double x : v)
     if (!finite(x)) return fail(BudgetError::kNonFinite);
-  const double nonneg[] = {s.position.dp_km, s.position.radial_km, s.position.along_km,
-                           s.position.cross_km, s.clock.since_sync_h, s.refraction_residual_fraction,
-                           s.step_az_deg, s.step_el_deg, s.interpolation_bound_deg,
-                           s.hold_interval_s};
+  const double nonneg[] = {
+      s.position.dp_km,    s.position.radial_km, s.position.along_km,
+      s.position.cross_km, s.clock.since_sync_h, s.refraction_residual_fraction,
+      s.step_az_deg,       s.step_el_deg,        s.interpolation_bound_deg,
+      s.hold_interval_s};
   for (double x : nonneg)
     if (x < 0) return fail(BudgetError::kNegative);
   if (s.margin < 1.0 || s.margin > 100.0) return fail(BudgetError::kMarginRange);
@@ -149,8 +164,8 @@ Result<Sample, BudgetError> evaluate(Instant t, const Geometry& g, const BudgetS
   const auto ok = validate(s);
   if (!ok) return fail(ok.error());
   const double gv[] = {g.los_km.x, g.los_km.y, g.los_km.z, g.vel_km_s.x, g.vel_km_s.y, g.vel_km_s.z,
-                       g.radial.x, g.radial.y, g.radial.z, g.along.x, g.along.y, g.along.z,
-                       g.cross.x, g.cross.y, g.cross.z, g.speed_km_s};
+                       g.radial.x, g.radial.y, g.radial.z, g.along.x,    g.along.y,    g.along.z,
+                       g.cross.x,  g.cross.y,  g.cross.z,  g.speed_km_s};
   for (double x : gv)
     if (!finite(x)) return fail(BudgetError::kNonFinite);
   const double d = norm(g.los_km);
@@ -207,11 +222,13 @@ Result<Sample, BudgetError> evaluate(Instant t, const Geometry& g, const BudgetS
   // Clock: the mount points where the satellite was dt ago.
   out.clock_dt_s = clock_error_s(s.clock);
   out.clock_along_km = g.speed_km_s * out.clock_dt_s;
-  out.clock = SkyError{std::fabs(va) * out.clock_dt_s * to_deg, std::fabs(ve) * out.clock_dt_s * to_deg};
+  out.clock = SkyError{std::fabs(va) * out.clock_dt_s * to_deg,
+                       std::fabs(ve) * out.clock_dt_s * to_deg};
   out.clock_deg = hypot2(out.clock.az_sky_deg, out.clock.el_deg);
 
   // Refraction residual (elevation only).
-  out.refraction_deg = s.refraction_residual_fraction * refraction_from_geometric_deg(out.el_deg, s.refraction);
+  out.refraction_deg = s.refraction_residual_fraction *
+                       refraction_from_geometric_deg(out.el_deg, s.refraction);
 
   // Mechanics.
   out.mech_rms = SkyError{s.step_az_deg * kInvSqrt12 * cos_el, s.step_el_deg * kInvSqrt12};
@@ -220,13 +237,16 @@ Result<Sample, BudgetError> evaluate(Instant t, const Geometry& g, const BudgetS
   // Sampling / interpolation.
   out.sampling_deg = s.interpolation_bound_deg + out.rate_deg_s * s.hold_interval_s;
 
-  const double pos2 = out.position.az_sky_deg * out.position.az_sky_deg + out.position.el_deg * out.position.el_deg;
+  const double pos2 = out.position.az_sky_deg * out.position.az_sky_deg +
+                      out.position.el_deg * out.position.el_deg;
   const double clk2 = out.clock_deg * out.clock_deg;
   out.prediction_rss_deg = std::sqrt(pos2 + clk2);
   out.rss_deg = std::sqrt(pos2 + clk2 + out.refraction_deg * out.refraction_deg +
                           out.mech_rms.az_sky_deg * out.mech_rms.az_sky_deg +
-                          out.mech_rms.el_deg * out.mech_rms.el_deg + out.sampling_deg * out.sampling_deg);
-  out.worst_deg = out.position_worst_deg + out.clock_deg + out.refraction_deg + out.mech_worst_deg + out.sampling_deg;
+                          out.mech_rms.el_deg * out.mech_rms.el_deg +
+                          out.sampling_deg * out.sampling_deg);
+  out.worst_deg = out.position_worst_deg + out.clock_deg + out.refraction_deg + out.mech_worst_deg +
+                  out.sampling_deg;
   out.beam_full_angle_deg = 2.0 * s.margin * out.rss_deg;
   out.spot_diameter_km = d * out.beam_full_angle_deg * kDegToRad;
   return out;
@@ -238,8 +258,8 @@ std::size_t sample_count(Instant from, Instant to, std::int64_t step_us) {
 }
 
 namespace {
-Result<Sample, BudgetError> sample_at(const sgp4::Propagator& sat, const StationFrame& station, double dut1_s,
-                                      Instant t, const BudgetSettings& s) {
+Result<Sample, BudgetError> sample_at(const sgp4::Propagator& sat, const StationFrame& station,
+                                      double dut1_s, Instant t, const BudgetSettings& s) {
   sgp4::StateTeme st{};
   const sgp4::Status status = sat.propagate_at(t, &st);
   if (status != sgp4::Status::kOk) return fail(BudgetError::kPropagation);
@@ -281,9 +301,12 @@ Result<Summary, BudgetError> evaluate_pass(const sgp4::Propagator& sat, const St
       min_pred = x.prediction_rss_deg;
       sum.min_prediction_index = i;
     }
-    if (x.reference.az_deg > sum.max_reference_az_deg) sum.max_reference_az_deg = x.reference.az_deg;
-    if (x.beam_full_angle_deg > sum.max_beam_full_angle_deg) sum.max_beam_full_angle_deg = x.beam_full_angle_deg;
-    if (x.spot_diameter_km > sum.max_spot_diameter_km) sum.max_spot_diameter_km = x.spot_diameter_km;
+    if (x.reference.az_deg > sum.max_reference_az_deg)
+      sum.max_reference_az_deg = x.reference.az_deg;
+    if (x.beam_full_angle_deg > sum.max_beam_full_angle_deg)
+      sum.max_beam_full_angle_deg = x.beam_full_angle_deg;
+    if (x.spot_diameter_km > sum.max_spot_diameter_km)
+      sum.max_spot_diameter_km = x.spot_diameter_km;
   }
   sum.count = n;
   const auto c = sample_at(sat, station, dut1_s, tca, s);
@@ -292,7 +315,8 @@ Result<Summary, BudgetError> evaluate_pass(const sgp4::Propagator& sat, const St
   if (sum.theta_mec_deg <= 0) {
     sum.mec_ratio = 0;
   } else {
-    sum.mec_ratio = min_pred > 0 ? sum.theta_mec_deg / min_pred : std::numeric_limits<double>::infinity();
+    sum.mec_ratio = min_pred > 0 ? sum.theta_mec_deg / min_pred
+                                 : std::numeric_limits<double>::infinity();
   }
   sum.verdict = verdict_for(sum.mec_ratio);
   return sum;

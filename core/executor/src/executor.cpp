@@ -42,9 +42,12 @@ bool axis_limits_ok(const AxisConfig& cfg) {
 // motor and reaches its extreme only when dragged, so a motor inside the limits widened by b/2
 // keeps the load inside them (docs/mounts.md). Whole microsteps; false when they are not
 // finite, empty, or the start position is outside.
-bool motor_limits(const AxisConfig& cfg, std::int32_t start_usteps, double* lim_lo, double* lim_hi) {
+bool motor_limits(const AxisConfig& cfg, std::int32_t start_usteps, double* lim_lo,
+                  double* lim_hi) {
   const double lo = usteps_from_deg(cfg, cfg.min_deg), hi = usteps_from_deg(cfg, cfg.max_deg);
-  const double half_play = std::isfinite(cfg.backlash_deg) && cfg.backlash_deg > 0 ? 0.5 * usteps_from_deg(cfg, cfg.backlash_deg) : 0.0;
+  const double half_play = std::isfinite(cfg.backlash_deg) && cfg.backlash_deg > 0
+                               ? 0.5 * usteps_from_deg(cfg, cfg.backlash_deg)
+                               : 0.0;
   const double hp = half_play < 0 ? -half_play : half_play;
   *lim_lo = std::ceil((lo < hi ? lo : hi) - hp - 1e-9);
   *lim_hi = std::floor((lo < hi ? hi : lo) + hp + 1e-9);
@@ -84,7 +87,8 @@ const char* to_string(ExecutorErrorCode c) {
     case ExecutorErrorCode::kNonMonotonicKeyframes: return "keyframe times not strictly increasing";
     case ExecutorErrorCode::kBadLimits: return "axis max rate / acceleration / microstep unusable";
     case ExecutorErrorCode::kBadConfig: return "executor configuration out of range";
-    case ExecutorErrorCode::kStartOutsideLimits: return "start position outside the axis's soft limits";
+    case ExecutorErrorCode::kStartOutsideLimits:
+      return "start position outside the axis's soft limits";
   }
   return "unknown executor error";
 }
@@ -168,7 +172,8 @@ Result<void, ExecutorError> Executor::setup(const PlanHeader& header, const Keyf
   }
 
   for (int i = 0; i < 2; ++i) {
-    if (!motor_limits(header.mount.axis[i], start_usteps[i], &ex.ax_[i].lim_lo, &ex.ax_[i].lim_hi)) {
+    if (!motor_limits(header.mount.axis[i], start_usteps[i], &ex.ax_[i].lim_lo,
+                      &ex.ax_[i].lim_hi)) {
       ExecutorError e{ExecutorErrorCode::kStartOutsideLimits};
       e.axis = static_cast<std::uint8_t>(i);
       return fail(e);
@@ -222,8 +227,7 @@ Result<void, ExecutorError> Executor::setup(const PlanHeader& header, const Keyf
     }
 
     // The plan and the stop after it.
-    ax.cursor = stream != nullptr ? HermiteCursor(*stream, i)
-                                  : HermiteCursor(kf_, kf_n_, i);
+    ax.cursor = stream != nullptr ? HermiteCursor(*stream, i) : HermiteCursor(kf_, kf_n_, i);
     ax.t_first = first.t_us;
     ax.t_last = last.t_us;
     ax.p_last = static_cast<double>(last.pos_usteps[i]);
@@ -321,7 +325,8 @@ AxisSample Executor::reference_cursor(Axis& ax, std::int64_t t_plan_us) {
 AxisSample Executor::reference(int axis, std::int64_t t_us) const {
   if (streamed_) {
     HermiteCursor c = ax_[axis].cursor;  // a copy: rewinds its own reader when t is earlier
-    return piecewise_reference(ax_[axis], t_us + bias_us_, [&c](std::int64_t t) { return c.at(t); });
+    return piecewise_reference(ax_[axis], t_us + bias_us_,
+                               [&c](std::int64_t t) { return c.at(t); });
   }
   const Keyframe* kf = kf_;
   const std::size_t n = kf_n_;
@@ -370,7 +375,8 @@ void Executor::begin_tick(int i) {
   const double k = gain_k_;
   const double e_lin = ax.brake_a / (k * k);
   const double ae = std::fabs(e);
-  const double target = ae <= e_lin ? -k * e : -sign(e) * std::sqrt(2.0 * ax.brake_a * (ae - 0.5 * e_lin));
+  const double target = ae <= e_lin ? -k * e
+                                    : -sign(e) * std::sqrt(2.0 * ax.brake_a * (ae - 0.5 * e_lin));
   const double a_want = a_ff + (target - ev) * inv_tv_;
   double a = clamp(a_want, -ax.amax, ax.amax);
   double v1 = ax.v0 + a * ts;

@@ -8,7 +8,9 @@ namespace {
 
 constexpr bool is_blank(char c) { return c == ' ' || c == '\t'; }
 constexpr bool is_line_end(char c) { return c == '\n' || c == '\r'; }
-constexpr char upper(char c) { return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 'a' + 'A') : c; }
+constexpr char upper(char c) {
+  return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 'a' + 'A') : c;
+}
 
 bool token_is(const char* t, std::size_t n, const char* word) {
   std::size_t i = 0;
@@ -144,7 +146,8 @@ std::size_t format_tenths(double v, char* out, std::size_t cap) {
   return k;
 }
 
-std::size_t format_reply(const Request& r, Position p, const char* version, char* out, std::size_t cap) {
+std::size_t format_reply(const Request& r, Position p, const char* version, char* out,
+                         std::size_t cap) {
   std::size_t n = 0;
   char num[24];
   if (r.query_az || r.query_el) {
@@ -178,7 +181,8 @@ std::size_t format_reply(const Request& r, Position p, const char* version, char
 FirstByte classify_first_byte(std::uint8_t b) {
   if (b == 0x01) return FirstByte::kLegacyUpload;
   if (b >= 0x80) return FirstByte::kNativeBinary;
-  if ((b >= 'A' && b <= 'Z') || (b >= 'a' && b <= 'z') || b == ' ' || b == '\t' || b == '\r' || b == '\n')
+  if ((b >= 'A' && b <= 'Z') || (b >= 'a' && b <= 'z') || b == ' ' || b == '\t' || b == '\r' ||
+      b == '\n')
     return FirstByte::kEasycomm;
   return FirstByte::kOther;
 }

@@ -333,7 +333,8 @@ LinkServer::Event LinkServer::on_byte(std::uint8_t b) {
   const LinkReceiver::Result r = rx_.push(b);
   if (r == LinkReceiver::Result::kBadFrame) {
     std::uint8_t nak[kLinkMaxEncoded];
-    const std::size_t n = link_build_frame(static_cast<std::uint8_t>(LinkType::kNak), req_seq_, nullptr, 0, nak);
+    const std::size_t n = link_build_frame(static_cast<std::uint8_t>(LinkType::kNak), req_seq_,
+                                           nullptr, 0, nak);
     queue(nak, n);
     return Event::kNone;
   }

@@ -54,7 +54,8 @@ Fields split(const char* body, std::size_t n) {
   return out;
 }
 
-// digits[.digits] with at most max_dec decimals and 1..max_int integer digits, as value x 10^max_dec.
+// digits[.digits] with at most max_dec decimals and 1..max_int integer digits, as value x
+// 10^max_dec.
 bool parse_fixed(Field fd, int max_int, int max_dec, std::int64_t* out) {
   std::size_t i = 0;
   std::int64_t v = 0;
@@ -90,11 +91,13 @@ bool parse_signed_fixed(Field fd, int max_int, int max_dec, std::int64_t* out) {
   if (neg) *out = -*out;
   return true;
 }
-bool parse_uint(Field fd, int max_digits, std::int64_t* out) { return parse_fixed(fd, max_digits, 0, out) && fd.n > 0; }
+bool parse_uint(Field fd, int max_digits, std::int64_t* out) {
+  return parse_fixed(fd, max_digits, 0, out) && fd.n > 0;
+}
 
-constexpr int kFixedDecimals = 4;   // speed, course, variation, altitude, separation, HDOP, age
+constexpr int kFixedDecimals = 4;  // speed, course, variation, altitude, separation, HDOP, age
 constexpr int kFixedIntDigits = 9;
-constexpr int kAngleDecimals = 7;   // of arc minutes
+constexpr int kAngleDecimals = 7;  // of arc minutes
 constexpr int kTimeDecimals = 6;
 
 // hhmmss[.f]
@@ -104,7 +107,8 @@ Result<std::int64_t, NmeaError> parse_time(Field fd) {
   for (int i = 0; i < 6; ++i)
     if (!is_digit(fd.s[i])) return fail(bad);
   std::int64_t frac = 0;
-  if (fd.n > 6 && !parse_fixed(Field{fd.s + 5, fd.n - 5}, 1, kTimeDecimals, &frac)) return fail(bad);
+  if (fd.n > 6 && !parse_fixed(Field{fd.s + 5, fd.n - 5}, 1, kTimeDecimals, &frac))
+    return fail(bad);
   frac %= 1'000'000;  // parse_fixed read the last seconds digit with the fraction
   const int h = (fd.s[0] - '0') * 10 + (fd.s[1] - '0');
   const int m = (fd.s[2] - '0') * 10 + (fd.s[3] - '0');
@@ -121,15 +125,18 @@ Result<std::int64_t, NmeaError> parse_angle(Field fd, Field hemi, bool lat) {
   const int deg_digits = lat ? 2 : 3;
   std::size_t ndig = 0;
   while (ndig < fd.n && is_digit(fd.s[ndig])) ++ndig;
-  if (ndig != static_cast<std::size_t>(deg_digits + 2)) return fail(err(NmeaErrorCode::kBadField, fv));
+  if (ndig != static_cast<std::size_t>(deg_digits + 2))
+    return fail(err(NmeaErrorCode::kBadField, fv));
   std::int64_t deg = 0;
   for (int i = 0; i < deg_digits; ++i) deg = deg * 10 + (fd.s[i] - '0');
   std::int64_t min_e7 = 0;
-  if (!parse_fixed(Field{fd.s + deg_digits, fd.n - static_cast<std::size_t>(deg_digits)}, 2, kAngleDecimals, &min_e7))
+  if (!parse_fixed(Field{fd.s + deg_digits, fd.n - static_cast<std::size_t>(deg_digits)}, 2,
+                   kAngleDecimals, &min_e7))
     return fail(err(NmeaErrorCode::kBadField, fv));
   if (min_e7 >= 60 * pow10_i(kAngleDecimals)) return fail(err(NmeaErrorCode::kFieldRange, fv));
   const std::int64_t v = deg * 60 * pow10_i(kAngleDecimals) + min_e7;
-  if (v > (lat ? 90 : 180) * 60 * pow10_i(kAngleDecimals)) return fail(err(NmeaErrorCode::kFieldRange, fv));
+  if (v > (lat ? 90 : 180) * 60 * pow10_i(kAngleDecimals))
+    return fail(err(NmeaErrorCode::kFieldRange, fv));
   if (hemi.empty()) return fail(err(NmeaErrorCode::kMissingField, fh));
   const char pos = lat ? 'N' : 'E', neg = lat ? 'S' : 'W';
   if (hemi.is(pos)) return v;
@@ -146,7 +153,8 @@ struct OptionalPosition {
 
 // Both fields empty: absent; one without the other: the missing one.
 Result<OptionalPosition, NmeaError> parse_position(const Fields& f, std::size_t i) {
-  const bool any = !f.f[i].empty() || !f.f[i + 1].empty() || !f.f[i + 2].empty() || !f.f[i + 3].empty();
+  const bool any = !f.f[i].empty() || !f.f[i + 1].empty() || !f.f[i + 2].empty() ||
+                   !f.f[i + 3].empty();
   if (!any) return OptionalPosition{};
   if (f.f[i].empty()) return fail(err(NmeaErrorCode::kMissingField, NmeaField::kLatitude));
   if (f.f[i + 2].empty()) return fail(err(NmeaErrorCode::kMissingField, NmeaField::kLongitude));
@@ -325,7 +333,8 @@ std::size_t describe(const NmeaError& e, char* out, std::size_t cap) {
 
 std::uint8_t checksum(const char* body, std::size_t n) {
   std::uint8_t x = 0;
-  for (std::size_t i = 0; i < n; ++i) x = static_cast<std::uint8_t>(x ^ static_cast<std::uint8_t>(body[i]));
+  for (std::size_t i = 0; i < n; ++i)
+    x = static_cast<std::uint8_t>(x ^ static_cast<std::uint8_t>(body[i]));
   return x;
 }
 
@@ -359,12 +368,14 @@ SentenceAssembler::Event SentenceAssembler::push(std::uint8_t b) {
         return Event::kError;
       }
       if (line_end) return fail(NmeaErrorCode::kNoChecksum, NmeaField::kChecksum, State::kIdle);
-      if (b < 0x20 || b > 0x7E) return fail(NmeaErrorCode::kBadCharacter, NmeaField::kSentence, State::kSkip);
+      if (b < 0x20 || b > 0x7E)
+        return fail(NmeaErrorCode::kBadCharacter, NmeaField::kSentence, State::kSkip);
       if (b == '*') {
         state_ = State::kSum1;
         return Event::kNone;
       }
-      if (body_n_ == kMaxBodyChars) return fail(NmeaErrorCode::kTooLong, NmeaField::kSentence, State::kSkip);
+      if (body_n_ == kMaxBodyChars)
+        return fail(NmeaErrorCode::kTooLong, NmeaField::kSentence, State::kSkip);
       buf_[body_n_++] = static_cast<char>(b);
       buf_[body_n_] = '\0';
       xor_ = static_cast<std::uint8_t>(xor_ ^ b);
@@ -378,7 +389,8 @@ SentenceAssembler::Event SentenceAssembler::push(std::uint8_t b) {
           err_ = NmeaError{NmeaErrorCode::kBadChecksum, NmeaField::kChecksum};
           return Event::kError;
         }
-        return fail(NmeaErrorCode::kBadChecksum, NmeaField::kChecksum, line_end ? State::kIdle : State::kSkip);
+        return fail(NmeaErrorCode::kBadChecksum, NmeaField::kChecksum,
+                    line_end ? State::kIdle : State::kSkip);
       }
       sum_ = static_cast<std::uint8_t>(sum_ << 4 | h);
       state_ = state_ == State::kSum1 ? State::kSum2 : State::kEnd;
@@ -394,7 +406,8 @@ SentenceAssembler::Event SentenceAssembler::push(std::uint8_t b) {
         return fail(NmeaErrorCode::kBadChecksum, NmeaField::kChecksum, State::kSkip);
       }
       state_ = State::kIdle;
-      if (sum_ != xor_) return fail(NmeaErrorCode::kChecksumMismatch, NmeaField::kChecksum, State::kIdle);
+      if (sum_ != xor_)
+        return fail(NmeaErrorCode::kChecksumMismatch, NmeaField::kChecksum, State::kIdle);
       return Event::kSentence;
   }
   return Event::kNone;
@@ -406,7 +419,8 @@ Result<Address, NmeaError> parse_address(const char* body, std::size_t n) {
   if (len != 5) return fail(err(NmeaErrorCode::kBadAddress, NmeaField::kAddress));
   for (std::size_t i = 0; i < 5; ++i) {
     const char c = body[i];
-    if (!((c >= 'A' && c <= 'Z') || is_digit(c))) return fail(err(NmeaErrorCode::kBadAddress, NmeaField::kAddress));
+    if (!((c >= 'A' && c <= 'Z') || is_digit(c)))
+      return fail(err(NmeaErrorCode::kBadAddress, NmeaField::kAddress));
   }
   Address a;
   const char t0 = body[0], t1 = body[1];
@@ -424,9 +438,11 @@ Result<Address, NmeaError> parse_address(const char* body, std::size_t n) {
 Result<Rmc, NmeaError> parse_rmc(const char* body, std::size_t n) {
   const auto a = parse_address(body, n);
   if (!a) return fail(a.error());
-  if (a->type != SentenceType::kRmc) return fail(err(NmeaErrorCode::kWrongSentence, NmeaField::kAddress));
+  if (a->type != SentenceType::kRmc)
+    return fail(err(NmeaErrorCode::kWrongSentence, NmeaField::kAddress));
   const Fields f = split(body, n);
-  if (f.overflow || f.count < 12 || f.count > 14) return fail(err(NmeaErrorCode::kFieldCount, NmeaField::kSentence));
+  if (f.overflow || f.count < 12 || f.count > 14)
+    return fail(err(NmeaErrorCode::kFieldCount, NmeaField::kSentence));
   Rmc r;
   r.talker = a->talker;
   r.field_count = static_cast<std::uint8_t>(f.count - 1);
@@ -439,7 +455,9 @@ Result<Rmc, NmeaError> parse_rmc(const char* body, std::size_t n) {
   }
   // 2 status
   if (f.f[2].is('A')) r.valid = true;
-  else if (!f.f[2].is('V')) return fail(err(f.f[2].empty() ? NmeaErrorCode::kMissingField : NmeaErrorCode::kBadField, NmeaField::kStatus));
+  else if (!f.f[2].is('V'))
+    return fail(err(f.f[2].empty() ? NmeaErrorCode::kMissingField : NmeaErrorCode::kBadField,
+                    NmeaField::kStatus));
   // 3-6 position
   const auto p = parse_position(f, 3);
   if (!p) return fail(p.error());
@@ -449,9 +467,12 @@ Result<Rmc, NmeaError> parse_rmc(const char* body, std::size_t n) {
     r.lon_e7_min = p->lon;
   }
   // 7 speed, 8 course
-  if (!opt_fixed(f.f[7], false, &r.has_speed, &r.speed_e4_knots)) return fail(err(NmeaErrorCode::kBadField, NmeaField::kSpeed));
-  if (!opt_fixed(f.f[8], false, &r.has_course, &r.course_e4_deg)) return fail(err(NmeaErrorCode::kBadField, NmeaField::kCourse));
-  if (r.has_course && r.course_e4_deg >= 360 * pow10_i(kFixedDecimals)) return fail(err(NmeaErrorCode::kFieldRange, NmeaField::kCourse));
+  if (!opt_fixed(f.f[7], false, &r.has_speed, &r.speed_e4_knots))
+    return fail(err(NmeaErrorCode::kBadField, NmeaField::kSpeed));
+  if (!opt_fixed(f.f[8], false, &r.has_course, &r.course_e4_deg))
+    return fail(err(NmeaErrorCode::kBadField, NmeaField::kCourse));
+  if (r.has_course && r.course_e4_deg >= 360 * pow10_i(kFixedDecimals))
+    return fail(err(NmeaErrorCode::kFieldRange, NmeaField::kCourse));
   // 9 date ddmmyy
   if (!f.f[9].empty()) {
     const Field d = f.f[9];
@@ -471,7 +492,8 @@ Result<Rmc, NmeaError> parse_rmc(const char* body, std::size_t n) {
     return fail(err(NmeaErrorCode::kBadField, NmeaField::kMagVariation));
   if (r.has_mag_variation && r.mag_variation_e4_deg > 180 * pow10_i(kFixedDecimals))
     return fail(err(NmeaErrorCode::kFieldRange, NmeaField::kMagVariation));
-  if (!f.f[11].empty() && !f.f[11].is('E') && !f.f[11].is('W')) return fail(err(NmeaErrorCode::kBadField, NmeaField::kMagHemisphere));
+  if (!f.f[11].empty() && !f.f[11].is('E') && !f.f[11].is('W'))
+    return fail(err(NmeaErrorCode::kBadField, NmeaField::kMagHemisphere));
   if (r.has_mag_variation) {
     if (f.f[11].empty()) return fail(err(NmeaErrorCode::kMissingField, NmeaField::kMagHemisphere));
     if (f.f[11].is('W')) r.mag_variation_e4_deg = -r.mag_variation_e4_deg;
@@ -500,9 +522,11 @@ Result<Rmc, NmeaError> parse_rmc(const char* body, std::size_t n) {
 Result<Gga, NmeaError> parse_gga(const char* body, std::size_t n) {
   const auto a = parse_address(body, n);
   if (!a) return fail(a.error());
-  if (a->type != SentenceType::kGga) return fail(err(NmeaErrorCode::kWrongSentence, NmeaField::kAddress));
+  if (a->type != SentenceType::kGga)
+    return fail(err(NmeaErrorCode::kWrongSentence, NmeaField::kAddress));
   const Fields f = split(body, n);
-  if (f.overflow || f.count != 15) return fail(err(NmeaErrorCode::kFieldCount, NmeaField::kSentence));
+  if (f.overflow || f.count != 15)
+    return fail(err(NmeaErrorCode::kFieldCount, NmeaField::kSentence));
   Gga g;
   g.talker = a->talker;
   if (!f.f[1].empty()) {
@@ -520,27 +544,33 @@ Result<Gga, NmeaError> parse_gga(const char* body, std::size_t n) {
   }
   std::int64_t v = 0;
   if (f.f[6].empty()) return fail(err(NmeaErrorCode::kMissingField, NmeaField::kFixQuality));
-  if (f.f[6].n != 1 || !parse_uint(f.f[6], 1, &v)) return fail(err(NmeaErrorCode::kBadField, NmeaField::kFixQuality));
+  if (f.f[6].n != 1 || !parse_uint(f.f[6], 1, &v))
+    return fail(err(NmeaErrorCode::kBadField, NmeaField::kFixQuality));
   if (v > 8) return fail(err(NmeaErrorCode::kFieldRange, NmeaField::kFixQuality));
   g.quality = static_cast<std::uint8_t>(v);
   g.has_satellites = !f.f[7].empty();
   if (g.has_satellites) {
-    if (!parse_uint(f.f[7], 2, &v)) return fail(err(NmeaErrorCode::kBadField, NmeaField::kSatellites));
+    if (!parse_uint(f.f[7], 2, &v))
+      return fail(err(NmeaErrorCode::kBadField, NmeaField::kSatellites));
     g.satellites = static_cast<std::uint8_t>(v);
   }
-  if (!opt_fixed(f.f[8], false, &g.has_hdop, &g.hdop_e4)) return fail(err(NmeaErrorCode::kBadField, NmeaField::kHdop));
+  if (!opt_fixed(f.f[8], false, &g.has_hdop, &g.hdop_e4))
+    return fail(err(NmeaErrorCode::kBadField, NmeaField::kHdop));
   const auto alt = parse_metres(f.f[9], f.f[10], NmeaField::kAltitude, NmeaField::kAltitudeUnit);
   if (!alt) return fail(alt.error());
   g.has_altitude = alt->has;
   if (alt->has) g.altitude_e4_m = alt->value;
-  const auto sep = parse_metres(f.f[11], f.f[12], NmeaField::kGeoidSeparation, NmeaField::kGeoidUnit);
+  const auto sep = parse_metres(f.f[11], f.f[12], NmeaField::kGeoidSeparation,
+                                NmeaField::kGeoidUnit);
   if (!sep) return fail(sep.error());
   g.has_geoid = sep->has;
   if (sep->has) g.geoid_separation_e4_m = sep->value;
-  if (!opt_fixed(f.f[13], false, &g.has_dgps_age, &g.dgps_age_e4_s)) return fail(err(NmeaErrorCode::kBadField, NmeaField::kDgpsAge));
+  if (!opt_fixed(f.f[13], false, &g.has_dgps_age, &g.dgps_age_e4_s))
+    return fail(err(NmeaErrorCode::kBadField, NmeaField::kDgpsAge));
   g.has_dgps_station = !f.f[14].empty();
   if (g.has_dgps_station) {
-    if (!parse_uint(f.f[14], 4, &v)) return fail(err(NmeaErrorCode::kBadField, NmeaField::kDgpsStation));
+    if (!parse_uint(f.f[14], 4, &v))
+      return fail(err(NmeaErrorCode::kBadField, NmeaField::kDgpsStation));
     if (v > 1023) return fail(err(NmeaErrorCode::kFieldRange, NmeaField::kDgpsStation));
     g.dgps_station = static_cast<std::uint16_t>(v);
   }

@@ -213,8 +213,7 @@ Result<MountModel, MountError> MountModel::create(const MountConfig& config,
     if (!ok) return fail(MountError{MountErrorCode::kAxis, ok.error(), config.axis[i].min_deg});
   }
   const Alignment& al = config.alignment;
-  const double terms[4] = {al.az_offset_deg, al.el_index_deg, al.tilt_north_deg,
-                           al.tilt_east_deg};
+  const double terms[4] = {al.az_offset_deg, al.el_index_deg, al.tilt_north_deg, al.tilt_east_deg};
   for (double t : terms) {
     if (!finite(t)) return fail(MountError{MountErrorCode::kAlignment, {}, t});
   }
@@ -243,9 +242,9 @@ Result<MountModel, MountError> MountModel::create(const MountConfig& config,
       }
       const double sl = std::sin(station_lat_deg * kDegToRad);
       const double cl = std::cos(station_lat_deg * kDegToRad);
-      p = {0, cl, sl};     // north celestial pole
-      u0 = {0, -sl, cl};   // the celestial equator on the upper meridian
-      u90 = {-1, 0, 0};    // west: hour angle grows westwards
+      p = {0, cl, sl};    // north celestial pole
+      u0 = {0, -sl, cl};  // the celestial equator on the upper meridian
+      u90 = {-1, 0, 0};   // west: hour angle grows westwards
       break;
     }
     case MountType::kXyNorthSouth:
@@ -258,8 +257,7 @@ Result<MountModel, MountError> MountModel::create(const MountConfig& config,
       u0 = {0, 0, 1};
       u90 = {0, 1, 0};
       break;
-    default:
-      return fail(MountError{MountErrorCode::kType, {}, static_cast<double>(config.type)});
+    default: return fail(MountError{MountErrorCode::kType, {}, static_cast<double>(config.type)});
   }
   const Mat3 r = alignment_rotation(al);
   MountModel m;
@@ -278,8 +276,7 @@ Vec3 MountModel::forward(double a0_deg, double a1_deg) const {
   const double s0 = std::sin(a0);
   const double c1 = std::cos(a1);
   const double s1 = std::sin(a1);
-  return {c1 * (c0 * u0_.x + s0 * u90_.x) + s1 * p_.x,
-          c1 * (c0 * u0_.y + s0 * u90_.y) + s1 * p_.y,
+  return {c1 * (c0 * u0_.x + s0 * u90_.x) + s1 * p_.x, c1 * (c0 * u0_.y + s0 * u90_.y) + s1 * p_.y,
           c1 * (c0 * u0_.z + s0 * u90_.z) + s1 * p_.z};
 }
 

@@ -3,17 +3,18 @@
 
 #include <cmath>
 
+#include "lazo/base/text.hpp"
 #include "lazo/mount/mount.hpp"
 #include "lazo/plan/planner.hpp"
 #include "lazo/sky/refraction.hpp"
 #include "lazo/sky/sun.hpp"
-#include "lazo/base/text.hpp"
 
 namespace lazo {
 
 namespace {
 
-constexpr double kGrazingMarginDeg = 10.0;  // refine coarse local maxima this close under the threshold
+constexpr double kGrazingMarginDeg =
+    10.0;  // refine coarse local maxima this close under the threshold
 constexpr double kGolden = 0.38196601125010515;  // 2 - phi
 
 OnboardError make_error(OnboardErrorCode c) {
@@ -99,7 +100,8 @@ bool bisect(Sky& sky, Instant lo, Instant hi, double thr, std::int64_t tol_us, I
 }
 
 // Golden-section maximum of the elevation in [a, b] to within tol.
-bool golden_max(Sky& sky, Instant a, Instant b, std::int64_t tol_us, Instant* t_max, double* el_max) {
+bool golden_max(Sky& sky, Instant a, Instant b, std::int64_t tol_us, Instant* t_max,
+                double* el_max) {
   Instant c = a + static_cast<std::int64_t>(kGolden * static_cast<double>(b - a));
   Instant d = b - (c - a);
   double fc = 0, fd = 0;
@@ -147,7 +149,8 @@ bool settings_ok(const OnboardSettings& s, double* bad) {
   if (s.keyframe_step_us < 100'000 || s.keyframe_step_us > 1'000'000) {
     return out(static_cast<double>(s.keyframe_step_us));
   }
-  if (s.coarse_step_us < 0 || s.coarse_step_us > 600'000'000) return out(static_cast<double>(s.coarse_step_us));
+  if (s.coarse_step_us < 0 || s.coarse_step_us > 600'000'000)
+    return out(static_cast<double>(s.coarse_step_us));
   if (s.edge_tolerance_us < 1'000 || s.edge_tolerance_us > 100'000) {
     return out(static_cast<double>(s.edge_tolerance_us));
   }
@@ -156,7 +159,8 @@ bool settings_ok(const OnboardSettings& s, double* bad) {
   }
   if (!(s.rate_margin >= 0.5 && s.rate_margin <= 1.0)) return out(s.rate_margin);
   if (!(s.accel_margin >= 0.5 && s.accel_margin <= 1.0)) return out(s.accel_margin);
-  if (s.min_lead_in_us < 0 || s.min_lead_in_us > 60'000'000) return out(static_cast<double>(s.min_lead_in_us));
+  if (s.min_lead_in_us < 0 || s.min_lead_in_us > 60'000'000)
+    return out(static_cast<double>(s.min_lead_in_us));
   for (double v : s.current_axis_deg) {
     if (!std::isfinite(v)) return out(v);
   }
@@ -183,15 +187,18 @@ Result<OnboardPass, OnboardError> next_pass(Sky& sky, const StationRecord& stati
     bool rises = false;
     Instant search_from = t1;
     if (!above && e2 >= thr) {
-      if (!bisect(sky, t1, t2, thr, s.edge_tolerance_us, &aos)) return prop_failure<OnboardPass>(sky);
+      if (!bisect(sky, t1, t2, thr, s.edge_tolerance_us, &aos))
+        return prop_failure<OnboardPass>(sky);
       rises = true;
     } else if (!above && t0 < t1 && e1 > e0 && e1 > e2 && e1 >= thr - kGrazingMarginDeg) {
       // A maximum under the threshold between t0 and t2: is the true maximum above it?
       Instant tm{};
       double em = 0;
-      if (!golden_max(sky, t0, t2, s.edge_tolerance_us, &tm, &em)) return prop_failure<OnboardPass>(sky);
+      if (!golden_max(sky, t0, t2, s.edge_tolerance_us, &tm, &em))
+        return prop_failure<OnboardPass>(sky);
       if (em >= thr) {
-        if (!bisect(sky, t0, tm, thr, s.edge_tolerance_us, &aos)) return prop_failure<OnboardPass>(sky);
+        if (!bisect(sky, t0, tm, thr, s.edge_tolerance_us, &aos))
+          return prop_failure<OnboardPass>(sky);
         rises = true;
         search_from = tm;
       }
@@ -205,7 +212,8 @@ Result<OnboardPass, OnboardError> next_pass(Sky& sky, const StationRecord& stati
         if (!sky.elevation(b, &eb)) return prop_failure<OnboardPass>(sky);
         if (eb < thr) {
           Instant los{};
-          if (!bisect(sky, a, b, thr, s.edge_tolerance_us, &los)) return prop_failure<OnboardPass>(sky);
+          if (!bisect(sky, a, b, thr, s.edge_tolerance_us, &los))
+            return prop_failure<OnboardPass>(sky);
           // The last instant above is los - tolerance at worst; LOS = first instant below.
           OnboardPass p{aos, aos, los, 0.0};
           if (!golden_max(sky, aos, los, s.edge_tolerance_us, &p.tca, &p.max_elevation_deg)) {
@@ -246,8 +254,8 @@ struct Track {
 struct Generated {
   double min_deg[2];
   double max_deg[2];
-  double first_deg[2];     // axis angles at AOS (primary unwrapped, before the shift)
-  double first_rate[2];    // deg/s at AOS
+  double first_deg[2];   // axis angles at AOS (primary unwrapped, before the shift)
+  double first_rate[2];  // deg/s at AOS
   double last_deg[2];
   double last_rate[2];
   double peak_rate[2];
@@ -346,7 +354,8 @@ std::int64_t lead_us(const MountConfig& cfg, const Keyframe& k, const OnboardSet
   double t_s = static_cast<double>(s.min_lead_in_us) * 1e-6;
   for (int i = 0; i < 2; ++i) {
     const double accel = usteps_per_deg(cfg.axis[i]) * cfg.axis[i].max_accel_deg_s2;
-    const double need = std::fabs(static_cast<double>(k.rate_usteps_s[i])) / (s.accel_margin * accel);
+    const double need = std::fabs(static_cast<double>(k.rate_usteps_s[i])) /
+                        (s.accel_margin * accel);
     if (need > t_s) t_s = need;
   }
   return static_cast<std::int64_t>(std::ceil(t_s * 1e3)) * 1000;
@@ -396,8 +405,8 @@ bool emission_ok(Sky& sky, const StationRecord& st, double guard_deg, Instant t,
 }
 
 // Edge between a (state sa) and b (the other state), to within tol: first instant of b's state.
-bool emission_edge(Sky& sky, const StationRecord& st, double guard_deg, Instant a, Instant b, bool sa,
-                   std::int64_t tol_us, Instant* out) {
+bool emission_edge(Sky& sky, const StationRecord& st, double guard_deg, Instant a, Instant b,
+                   bool sa, std::int64_t tol_us, Instant* out) {
   while (b - a > tol_us) {
     const Instant mid = a + (b - a) / 2;
     bool m = false;
@@ -414,8 +423,8 @@ bool emission_edge(Sky& sky, const StationRecord& st, double guard_deg, Instant 
 
 // Out of line: the header (~250 B) is not in the frame that is live while SGP4 runs.
 [[gnu::noinline]] Result<void, PlanFormatError> begin_onboard_plan(
-    PlanEncoder* enc, const ElementSet& elements, const StationRecord& station, const MountConfig& mount,
-    Instant start, std::size_t keyframe_count, const PlanSink& sink) {
+    PlanEncoder* enc, const ElementSet& elements, const StationRecord& station,
+    const MountConfig& mount, Instant start, std::size_t keyframe_count, const PlanSink& sink) {
   PlanHeader h{};
   h.start = start;
   h.norad_id = elements.norad_id;
@@ -448,7 +457,8 @@ struct EndScan {
     Keyframe f = kf;
     f.t_us = sc->tr->at(static_cast<std::ptrdiff_t>(k) - 1) - sc->tr->aos;
     if (sc->k0 == 0) {
-      if (!rest_keyframe(*sc->mount, f, -lead_us(*sc->mount, f, *sc->settings), &sc->rest_in)) return;
+      if (!rest_keyframe(*sc->mount, f, -lead_us(*sc->mount, f, *sc->settings), &sc->rest_in))
+        return;
       sc->k0 = k;
     }
     for (int i = 0; i < 2 && !sc->outside; ++i) {
@@ -473,11 +483,11 @@ struct EndScan {
 
 // The stored keyframes verified with the host planner's segment_extrema (plan.hpp): the
 // cubic's acceleration is linear in each segment, so its extrema are at the ends; rates peak at
-// the ends or the vertex. At a high cadence the rounding of positions to whole microsteps alone gives
-// accelerations of order 6 * 0.5 usteps / h^2 (at 10 Hz: 300 usteps/s^2 = 17 deg/s^2 on the
+// the ends or the vertex. At a high cadence the rounding of positions to whole microsteps alone
+// gives accelerations of order 6 * 0.5 usteps / h^2 (at 10 Hz: 300 usteps/s^2 = 17 deg/s^2 on the
 // reference mount). false: *e is set.
-bool verify_segment(const MountConfig& mount, const Keyframe& a, const Keyframe& b, Instant plan_start,
-                    OnboardError* e) {
+bool verify_segment(const MountConfig& mount, const Keyframe& a, const Keyframe& b,
+                    Instant plan_start, OnboardError* e) {
   for (int i = 0; i < 2; ++i) {
     const SegmentExtrema seg = segment_extrema(a, b, i);
     const double amax = usteps_per_deg(mount.axis[i]) * mount.axis[i].max_accel_deg_s2;
@@ -503,13 +513,13 @@ struct PlanWriter {
   const MountConfig* mount;
   const Track* tr;
   PlanEncoder* enc;
-  Keyframe* kf_out;        // optional
+  Keyframe* kf_out;  // optional
   Instant plan_start;
   Instant track_start;
   std::int64_t lead_in = 0;
   std::size_t k0 = 0;
   std::size_t k1 = 0;
-  std::size_t index = 0;   // keyframes written
+  std::size_t index = 0;  // keyframes written
   Keyframe prev{};
   bool failed = false;
   OnboardError error{};
@@ -554,7 +564,7 @@ struct MemorySink {
 };
 
 struct PlanTarget {
-  Keyframe* keyframes;          // optional copy of the stored keyframes
+  Keyframe* keyframes;  // optional copy of the stored keyframes
   std::size_t keyframe_capacity;
   bool keyframes_required;
   EmissionWindow* windows;
@@ -563,9 +573,11 @@ struct PlanTarget {
   PlanPatch (*patches)[2];
 };
 
-Result<OnboardResult, OnboardError> plan_impl(const ElementSet& elements, const StationRecord& station,
+Result<OnboardResult, OnboardError> plan_impl(const ElementSet& elements,
+                                              const StationRecord& station,
                                               const MountConfig& mount, Instant now,
-                                              const OnboardSettings& settings, const PlanTarget& out);
+                                              const OnboardSettings& settings,
+                                              const PlanTarget& out);
 
 }  // namespace
 
@@ -603,7 +615,8 @@ struct Solution {
 // range fits no k*360 (a cable-wrap limit narrower than the pass), the second solution
 // (primary + 180, secondary mirrored over the top) may. The shift: choose_primary_turns, the
 // host planner's rule (planner.hpp).
-[[gnu::noinline]] Result<Solution, OnboardError> choose_solution(const Track& tr, const MountModel& model,
+[[gnu::noinline]] Result<Solution, OnboardError> choose_solution(const Track& tr,
+                                                                 const MountModel& model,
                                                                  const MountConfig& mount,
                                                                  const OnboardSettings& settings,
                                                                  Generated* g) {
@@ -616,10 +629,11 @@ struct Solution {
                                    park, &sol.turns);
   if (!fits && settings.allow_flip && model.second_branch_allowed()) {
     const Generated direct = *g;
-    if (!generate(tr, 1, 0.0, 0, settings, KeyframeOut{}, g)) return prop_failure<Solution>(*tr.sky);
+    if (!generate(tr, 1, 0.0, 0, settings, KeyframeOut{}, g))
+      return prop_failure<Solution>(*tr.sky);
     if (g->violates) return failure<Solution>(g->violation);
-    fits = choose_primary_turns(mount.axis[0], g->min_deg[0], g->max_deg[0], g->first_deg[0],
-                                park, &sol.turns);
+    fits = choose_primary_turns(mount.axis[0], g->min_deg[0], g->max_deg[0], g->first_deg[0], park,
+                                &sol.turns);
     sol.branch = 1;
     if (!fits) *g = direct;
   }
@@ -735,15 +749,13 @@ template <class T>
 // Emission windows over the track keyframes, edges bisected. Guard: how far the beam can move
 // within the edge tolerance (the faster axis at its full rate) -- the host planner's rule with
 // its grid. Returns the number of windows.
-[[gnu::noinline]] Result<std::size_t, OnboardError> emission_windows(Sky& sky, const StationRecord& station,
-                                                                     const MountConfig& mount,
-                                                                     const OnboardSettings& settings,
-                                                                     const Track& tr, const Span& sp,
-                                                                     const PlanTarget& out) {
-  const double guard_deg =
-      (mount.axis[0].max_rate_deg_s > mount.axis[1].max_rate_deg_s ? mount.axis[0].max_rate_deg_s
-                                                                   : mount.axis[1].max_rate_deg_s) *
-      static_cast<double>(settings.edge_tolerance_us) * 1e-6;
+[[gnu::noinline]] Result<std::size_t, OnboardError> emission_windows(
+    Sky& sky, const StationRecord& station, const MountConfig& mount,
+    const OnboardSettings& settings, const Track& tr, const Span& sp, const PlanTarget& out) {
+  const double guard_deg = (mount.axis[0].max_rate_deg_s > mount.axis[1].max_rate_deg_s
+                                ? mount.axis[0].max_rate_deg_s
+                                : mount.axis[1].max_rate_deg_s) *
+                           static_cast<double>(settings.edge_tolerance_us) * 1e-6;
   std::size_t nw = 0;
   bool open = false;
   Instant win_start{};
@@ -792,9 +804,11 @@ template <class T>
   return fail(e);
 }
 
-Result<OnboardResult, OnboardError> plan_impl(const ElementSet& elements, const StationRecord& station,
+Result<OnboardResult, OnboardError> plan_impl(const ElementSet& elements,
+                                              const StationRecord& station,
                                               const MountConfig& mount, Instant now,
-                                              const OnboardSettings& settings, const PlanTarget& out) {
+                                              const OnboardSettings& settings,
+                                              const PlanTarget& out) {
   OnboardError e{};
   double bad = 0;
   if (!settings_ok(settings, &bad)) {
@@ -825,8 +839,8 @@ Result<OnboardResult, OnboardError> plan_impl(const ElementSet& elements, const 
   if (!pass) return failure<OnboardResult>(pass.error());
   const std::int64_t h = settings.keyframe_step_us;
   const std::int64_t span = pass->los - pass->aos;
-  Track tr{&sky, &*model, pass->aos, pass->los, h,
-           static_cast<std::size_t>((span + h - 1) / h) + 1};
+  Track tr{&sky,      &*model, pass->aos,
+           pass->los, h,       static_cast<std::size_t>((span + h - 1) / h) + 1};
   const std::size_t needed = tr.n + 2;
   if (out.keyframes_required && (out.keyframes == nullptr || out.keyframe_capacity < needed)) {
     e = make_error(OnboardErrorCode::kKeyframeCapacity);
@@ -883,8 +897,9 @@ Result<OnboardResult, OnboardError> plan_onboard(const ElementSet& elements,
   sink.write = &MemorySink::write;
   sink.ctx = &mem;
   PlanPatch patches[2];
-  const PlanTarget t{buffers.keyframes, buffers.keyframe_capacity, true, buffers.windows, buffers.window_capacity,
-                     &sink, &patches};
+  const PlanTarget t{buffers.keyframes, buffers.keyframe_capacity, true,
+                     buffers.windows,   buffers.window_capacity,   &sink,
+                     &patches};
   auto r = plan_impl(elements, station, mount, now, settings, t);
   if (!r) return r;
   for (const PlanPatch& p : patches) {
@@ -898,7 +913,8 @@ Result<OnboardResult, OnboardError> plan_onboard_stream(const ElementSet& elemen
                                                         const MountConfig& mount, Instant now,
                                                         const OnboardSettings& settings,
                                                         OnboardStreamOutput* out) {
-  const PlanTarget t{nullptr, 0, false, out->windows, out->window_capacity, &out->sink, &out->patches};
+  const PlanTarget t{nullptr,      0, false, out->windows, out->window_capacity, &out->sink,
+                     &out->patches};
   return plan_impl(elements, station, mount, now, settings, t);
 }
 
@@ -929,24 +945,21 @@ std::size_t describe(const OnboardError& e, char* out, std::size_t cap) {
     case OnboardErrorCode::kStoredLimit:
       w.put(": axis ").put_uint(e.axis).put(e.accel ? " needs accel " : " needs rate ");
       w.put_int(static_cast<std::int64_t>(std::nearbyint(e.value * 1000.0))).put(" mdeg/s");
-      w.put(e.accel ? "^2 > " : " > ").put_int(static_cast<std::int64_t>(std::nearbyint(e.limit * 1000.0)));
+      w.put(e.accel ? "^2 > " : " > ")
+          .put_int(static_cast<std::int64_t>(std::nearbyint(e.limit * 1000.0)));
       w.put(" at utc_us ").put_int(e.at.utc_us);
       break;
     case OnboardErrorCode::kPositionLimit:
     case OnboardErrorCode::kNoShiftFits:
-      w.put(": axis ").put_uint(e.axis).put(" mdeg ").put_int(static_cast<std::int64_t>(std::nearbyint(e.value * 1000.0)));
+      w.put(": axis ").put_uint(e.axis).put(" mdeg ").put_int(
+          static_cast<std::int64_t>(std::nearbyint(e.value * 1000.0)));
       break;
-    case OnboardErrorCode::kKeyframeCapacity:
-      w.put(": needs ").put_uint(e.needed);
-      break;
+    case OnboardErrorCode::kKeyframeCapacity: w.put(": needs ").put_uint(e.needed); break;
     case OnboardErrorCode::kPropagation:
       w.put(": ").put(sgp4::to_string(e.status)).put(" at utc_us ").put_int(e.at.utc_us);
       break;
-    case OnboardErrorCode::kEncode:
-      w.put(": ").put(to_string(e.format_error.code));
-      break;
-    default:
-      break;
+    case OnboardErrorCode::kEncode: w.put(": ").put(to_string(e.format_error.code)); break;
+    default: break;
   }
   return w.size();
 }

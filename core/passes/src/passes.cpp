@@ -70,8 +70,10 @@ inline double fmin2(double a, double b) { return a < b ? a : b; }
 // search templates instead of one per functor (it halves the code size on Cortex-M3).
 template <class T>
 search::FunctionRef function_ref(T& f) {
-  return search::FunctionRef{
-      [](void* ctx, Instant t, search::Sample* out) { return (*static_cast<T*>(ctx))(t, out); }, &f};
+  return search::FunctionRef{[](void* ctx, Instant t, search::Sample* out) {
+                               return (*static_cast<T*>(ctx))(t, out);
+                             },
+                             &f};
 }
 struct EventRef {
   bool (*fn)(void* ctx, const search::Event& e);
@@ -80,7 +82,8 @@ struct EventRef {
 };
 template <class T>
 EventRef event_ref(T& on) {
-  return EventRef{[](void* ctx, const search::Event& e) { return (*static_cast<T*>(ctx))(e); }, &on};
+  return EventRef{[](void* ctx, const search::Event& e) { return (*static_cast<T*>(ctx))(e); },
+                  &on};
 }
 struct PolicyRef {
   search::StepAdvice (*fn)(void* ctx, const search::Point& p);
@@ -89,26 +92,27 @@ struct PolicyRef {
 };
 template <class T>
 PolicyRef policy_ref(T& policy) {
-  return PolicyRef{
-      [](void* ctx, const search::Point& p) { return (*static_cast<T*>(ctx))(p); }, &policy};
+  return PolicyRef{[](void* ctx, const search::Point& p) { return (*static_cast<T*>(ctx))(p); },
+                   &policy};
 }
 Result<std::size_t, search::SearchFailure> run_scan(search::FunctionRef f, Instant from, Instant to,
-                                                   PolicyRef policy, const search::ScanOptions& opt,
-                                                   EventRef on_event) {
+                                                    PolicyRef policy,
+                                                    const search::ScanOptions& opt,
+                                                    EventRef on_event) {
   return search::scan(f, from, to, policy, opt, on_event);
 }
 
 // Everything one sample of the elevation function computes.
 struct Look {
   double el_geometric_deg;
-  double el_rate_deg_s;  // d(el_geometric)/dt
+  double el_rate_deg_s;        // d(el_geometric)/dt
   double el_curvature_deg_s2;  // d2(el_geometric)/dt2 from the two-body acceleration
-  double east_km;   // topocentric east and north: the azimuth, computed for events only
+  double east_km;              // topocentric east and north: the azimuth, computed for events only
   double north_km;
   double range_km;
-  double cos_psi;   // geocentric angle station -> satellite (visibility cone test)
-  double sin_beta;  // station's angular distance from the osculating orbit plane
-  double phase_rad; // satellite's angle along its orbit from the station's projection, (-pi, pi]
+  double cos_psi;    // geocentric angle station -> satellite (visibility cone test)
+  double sin_beta;   // station's angular distance from the osculating orbit plane
+  double phase_rad;  // satellite's angle along its orbit from the station's projection, (-pi, pi]
   Vec3 r_teme_km;
   Vec3 v_teme_km_s;
 };
@@ -192,7 +196,11 @@ class PassSampler {
  public:
   PassSampler(const sgp4::Propagator& sat, const StationFrame& st, const PassSettings& s,
               Instant anchor)
-      : sat_(sat), st_(st), s_unit_(station_unit_pef(st)), settings_(s), anchor_(anchor),
+      : sat_(sat),
+        st_(st),
+        s_unit_(station_unit_pef(st)),
+        settings_(s),
+        anchor_(anchor),
         mu_km3_s2_(sgp4::gravity_model(sat.gravity()).mu_km3_s2) {}
 
   bool operator()(Instant t, search::Sample* out) {
@@ -270,17 +278,18 @@ class PassSampler {
   Instant failed_at_{};
 };
 
-// ---- Bounds from the orbit (docs/passes.md section 3) --------------------------------------------
+// ---- Bounds from the orbit (docs/passes.md section 3)
+// --------------------------------------------
 struct Bounds {
   double psi_vis_rad;      // outside this geocentric angle the satellite is below the threshold
   double psi_rate_rad_s;   // |d psi / dt| <= this
   double beta_rate_rad_s;  // |d beta / dt| <= this (beta: station's distance from orbit plane)
   double w_min_rad_s;      // the satellite's angular rate in its plane, bounds
   double w_max_rad_s;
-  double plane_rate_rad_s; // the osculating plane's turning rate, bound
-  std::int64_t step_us;    // step inside the cone: at most one extremum of elevation per step
+  double plane_rate_rad_s;  // the osculating plane's turning rate, bound
+  std::int64_t step_us;     // step inside the cone: at most one extremum of elevation per step
   std::int64_t shadow_step_us;
-  bool excluded;           // no pass is geometrically possible from this station
+  bool excluded;  // no pass is geometrically possible from this station
 };
 
 Bounds orbit_bounds(const sgp4::Propagator& sat, const StationFrame& st, const PassSettings& s,
@@ -304,21 +313,24 @@ Bounds orbit_bounds(const sgp4::Propagator& sat, const StationFrame& st, const P
   const double r_max = a_hi * (1.0 + e_hi) + 50.0;
   const double r_p = fmax2(a_lo * (1.0 - e_hi), g.radius_km);
   // Angular rate of the satellite's direction: h / r^2, largest at perigee, smallest at apogee.
-  const double w_max = 1.02 * n_hi * std::sqrt((1.0 + e_hi) / ((1.0 - e_hi) * (1.0 - e_hi) * (1.0 - e_hi)));
+  const double w_max = 1.02 * n_hi *
+                       std::sqrt((1.0 + e_hi) / ((1.0 - e_hi) * (1.0 - e_hi) * (1.0 - e_hi)));
   const double w_min = n_lo * std::sqrt(1.0 - e_hi * e_hi) / ((1.0 + e_hi) * (1.0 + e_hi)) / 1.02;
   const double di = (0.3 + (deep ? 0.02 : 0.005) * days) * kDegToRad;
   const double i_lo = fmax2(el.i0_rad - di, 0.0);
   const double i_hi = fmin2(el.i0_rad + di, kPi);
   // The osculating plane turns under J2 at up to ~1.5 J2 (R/r)^2 * (angular rate); 3x that.
-  const double plane_rate = 3.0 * std::fabs(g.j2) * (g.radius_km / r_p) * (g.radius_km / r_p) * w_max + 1e-8;
+  const double plane_rate =
+      3.0 * std::fabs(g.j2) * (g.radius_km / r_p) * (g.radius_km / r_p) * w_max + 1e-8;
   const double we = kEarthRateMaxRadS;
   auto rel = [&](double wsat) {
     return std::sqrt(fmax2(wsat * wsat + we * we - 2.0 * wsat * we * std::cos(i_hi), 0.0));
   };
   Bounds b{};
   b.psi_rate_rad_s = fmax2(rel(w_min), rel(w_max)) + plane_rate;
-  const double sin_i_max =
-      (i_lo <= 0.5 * kPi && i_hi >= 0.5 * kPi) ? 1.0 : fmax2(std::sin(i_lo), std::sin(i_hi));
+  const double sin_i_max = (i_lo <= 0.5 * kPi && i_hi >= 0.5 * kPi)
+                               ? 1.0
+                               : fmax2(std::sin(i_lo), std::sin(i_hi));
   b.beta_rate_rad_s = we * sin_i_max + plane_rate;
   b.w_min_rad_s = w_min;
   b.w_max_rad_s = w_max;
@@ -344,7 +356,8 @@ Bounds orbit_bounds(const sgp4::Propagator& sat, const StationFrame& st, const P
   // apart; Skyfield's find_events samples 1/20 of the mean period but needs three samples to
   // see a maximum, lazo uses the rate's sign); 1/16 for the shadow margins.
   const double fast_period_s = kTwoPi / w_max;
-  b.step_us = static_cast<std::int64_t>(clamp(fast_period_s / kStepsPerFastPeriod, 10.0, 3600.0) * 1e6);
+  b.step_us = static_cast<std::int64_t>(clamp(fast_period_s / kStepsPerFastPeriod, 10.0, 3600.0) *
+                                        1e6);
   b.shadow_step_us = static_cast<std::int64_t>(clamp(fast_period_s / 16.0, 10.0, 3600.0) * 1e6);
   return b;
 }
@@ -417,7 +430,8 @@ class ShadowMargin {
                         (rn * std::sqrt(rn * rn - kEarthShadowRadiusKm * kEarthShadowRadiusKm));
     const Vec3 ydot = (-1.0) * v;
     const double yndot = dot(y, ydot) / yn;
-    const double adot = -kSunRadiusKm * yndot / (yn * std::sqrt(yn * yn - kSunRadiusKm * kSunRadiusKm));
+    const double adot = -kSunRadiusKm * yndot /
+                        (yn * std::sqrt(yn * yn - kSunRadiusKm * kSunRadiusKm));
     const Vec3 u = (1.0 / rn) * x;
     const Vec3 wv = (1.0 / yn) * y;
     const Vec3 xdot = (-1.0) * v;
@@ -489,7 +503,8 @@ ShadowResult shadow_intervals(PassSampler& sampler, const Bounds& b, Instant aos
     return true;
   };
   search::FixedStep step{b.shadow_step_us};
-  const auto sr = run_scan(function_ref(penumbra), aos, los, policy_ref(step), opt, event_ref(on_pen));
+  const auto sr = run_scan(function_ref(penumbra), aos, los, policy_ref(step), opt,
+                           event_ref(on_pen));
   if (!sr) {
     res.ok = false;
     res.failure = sr.error();
@@ -526,8 +541,8 @@ ShadowResult shadow_intervals(PassSampler& sampler, const Bounds& b, Instant aos
       }
       return true;
     };
-    const auto ur =
-        run_scan(function_ref(umbra), iv.enter, iv.exit, policy_ref(step), opt, event_ref(on_umb));
+    const auto ur = run_scan(function_ref(umbra), iv.enter, iv.exit, policy_ref(step), opt,
+                             event_ref(on_umb));
     if (!ur) {
       res.ok = false;
       res.failure = ur.error();
@@ -655,13 +670,16 @@ struct PassBuilder {
       p.illumination_at_tca = sh.state;
       p.sunlit_fraction_at_tca = sh.sunlit_fraction;
       if (settings.compute_lighting || lighting) {
-        const ShadowResult sr =
-            shadow_intervals(sampler, bounds, aos.t, end.t, settings.tolerance_us);
+        const ShadowResult sr = shadow_intervals(sampler, bounds, aos.t, end.t,
+                                                 settings.tolerance_us);
         if (!sr.ok) {
           failed = true;
           error = PassError{sampler.status() != sgp4::Status::kOk ? PassErrorCode::kPropagation
-                                                                   : PassErrorCode::kSearch,
-                            sampler.status(), sr.failure.at, 0, {}};
+                                                                  : PassErrorCode::kSearch,
+                            sampler.status(),
+                            sr.failure.at,
+                            0,
+                            {}};
           return false;
         }
         p.shadow_count = sr.count;
@@ -674,15 +692,17 @@ struct PassBuilder {
     if (darkness && !(p.sun_elevation_at_tca_deg <= settings.max_sun_elevation_deg)) keep = false;
     if (settings.lighting == LightingFilter::kSunlit) {
       // Not sunlit at any time only if one shadow interval covers the whole pass.
-      const bool all_dark =
-          p.shadow_count == 1 && p.shadow[0].starts_at_aos && p.shadow[0].ends_at_los;
+      const bool all_dark = p.shadow_count == 1 && p.shadow[0].starts_at_aos &&
+                            p.shadow[0].ends_at_los;
       if (all_dark) keep = false;
     } else if (settings.lighting == LightingFilter::kEclipsed) {
       bool umbra = false;
       for (std::uint8_t k = 0; k < p.shadow_count; ++k) umbra = umbra || p.shadow[k].has_umbra;
       if (!umbra) keep = false;
     }
-    if (keep && settings.accept.fn != nullptr && !settings.accept.fn(settings.accept.ctx, sampler.satellite(), p)) keep = false;
+    if (keep && settings.accept.fn != nullptr &&
+        !settings.accept.fn(settings.accept.ctx, sampler.satellite(), p))
+      keep = false;
     if (!keep) {
       ++summary.filtered_out;
       return true;
@@ -742,7 +762,8 @@ struct PassPolicy {
       const double horizon_s = kTwoPi / b.w_max_rad_s;  // no phase skip is longer than this
       const double beta_max = beta + b.beta_rate_rad_s * horizon_s;
       if (beta_max < 1.3) {  // ~75 deg: the station's projection on the plane is well defined
-        const double proj_rate = (kEarthRateMaxRadS + 2.0 * b.plane_rate_rad_s) / std::cos(beta_max) +
+        const double proj_rate = (kEarthRateMaxRadS + 2.0 * b.plane_rate_rad_s) /
+                                     std::cos(beta_max) +
                                  2.0 * b.plane_rate_rad_s;
         if (b.w_min_rad_s - proj_rate > 0.0) {
           const double gap = phi > 0.0 ? kTwoPi - b.psi_vis_rad - phi : -b.psi_vis_rad - phi;
@@ -768,7 +789,7 @@ bool ElevationFunction::operator()(Instant t, search::Sample* out) const {
   sgp4::StateTeme state{};
   if (sat_->propagate_at(t, &state) != sgp4::Status::kOk) return false;
   const Look lk = look_of(*station_, station_unit_pef(*station_), earth_rotation_at(t, dut1_s_),
-                         sgp4::gravity_model(sat_->gravity()).mu_km3_s2, state);
+                          sgp4::gravity_model(sat_->gravity()).mu_km3_s2, state);
   *out = value_of(lk, refraction_, threshold_deg_);
   return true;
 }
@@ -789,8 +810,8 @@ Result<PassSummary, PassError> find_passes_impl(const sgp4::Propagator& sat,
     return fail(PassError{PassErrorCode::kInvalidSettings, sgp4::Status::kOk, window.from, 0, {}});
   }
   if (sat.regime() == sgp4::Regime::kUninitialized) {
-    return fail(PassError{PassErrorCode::kPropagation, sgp4::Status::kUninitialized, window.from,
-                          0, {}});
+    return fail(
+        PassError{PassErrorCode::kPropagation, sgp4::Status::kUninitialized, window.from, 0, {}});
   }
   PassSummary summary;
   const Bounds bounds = orbit_bounds(sat, station, settings, window);
@@ -818,8 +839,10 @@ Result<PassSummary, PassError> find_passes_impl(const sgp4::Propagator& sat,
   if (!r) {
     const bool prop = sampler.status() != sgp4::Status::kOk;
     return fail(PassError{prop ? PassErrorCode::kPropagation : PassErrorCode::kSearch,
-                          sampler.status(), prop ? sampler.failed_at() : r.error().at,
-                          summary.count, {}});
+                          sampler.status(),
+                          prop ? sampler.failed_at() : r.error().at,
+                          summary.count,
+                          {}});
   }
   if (builder.found == 0) {
     summary.kind = WindowKind::kNeverAbove;

@@ -24,8 +24,8 @@ void Planner::find_reversals() {
     const double b = a.backlash_deg;
     const double t_s = std::fmax(std::sqrt(6.0 * b / (kTakeUpLimitFraction * amax_[i])),
                                  1.5 * b / (kTakeUpLimitFraction * vmax_[i]));
-    take_up_us_[i] =
-        static_cast<std::int64_t>(std::ceil(t_s * 1e6 / static_cast<double>(grid_))) * grid_;
+    take_up_us_[i] = static_cast<std::int64_t>(std::ceil(t_s * 1e6 / static_cast<double>(grid_))) *
+                     grid_;
     // Reversals of the load trajectory, with a hysteresis against noise: the take-up starts at
     // the extreme.
     const std::size_t G = grid_count();
@@ -116,10 +116,12 @@ AxisAngles Planner::load_deg(const PlanResult& r, std::int64_t t_us) {
       for (std::int64_t t = load_t_us_ + kLoadFollowStepUs; t < t_us; t += kLoadFollowStepUs) {
         load_[i].follow(keyframe_state(buf_.keyframes, r.keyframe_count, ax, t).pos_usteps);
       }
-      out.deg[i] = deg_from_usteps(m_.axis(ax),
-                                   load_[i].follow(keyframe_state(buf_.keyframes, r.keyframe_count, ax, t_us).pos_usteps));
+      out.deg[i] = deg_from_usteps(
+          m_.axis(ax),
+          load_[i].follow(keyframe_state(buf_.keyframes, r.keyframe_count, ax, t_us).pos_usteps));
     } else {
-      out.deg[i] = deg_from_usteps(m_.axis(ax), keyframe_state(buf_.keyframes, r.keyframe_count, ax, t_us).pos_usteps);
+      out.deg[i] = deg_from_usteps(
+          m_.axis(ax), keyframe_state(buf_.keyframes, r.keyframe_count, ax, t_us).pos_usteps);
     }
   }
   load_t_us_ = t_us;

@@ -78,8 +78,8 @@ Result<bool, PlanError> Planner::emission(PlanResult* r) {
   er.min_sun_separation_deg = 180.0;
   er.min_elevation_deg = 90.0;
   // Guard: how far the beam can move between two checks (the faster axis at its full rate).
-  const double guard =
-      std::fmax(m_.axis(0).max_rate_deg_s, m_.axis(1).max_rate_deg_s) * us_to_s(grid_);
+  const double guard = std::fmax(m_.axis(0).max_rate_deg_s, m_.axis(1).max_rate_deg_s) *
+                       us_to_s(grid_);
   std::size_t count = 0;
   bool open = false;
   std::int64_t open_at = 0, last_ok = 0;
@@ -109,7 +109,8 @@ Result<bool, PlanError> Planner::emission(PlanResult* r) {
     if (b == EmissionBlock::kNone) {
       for (std::size_t d = 0; d < dev_count_; ++d) {
         const DeviationKind kd = dev_[d].kind;
-        if ((kd == DeviationKind::kLeadIn || kd == DeviationKind::kLeadOut || kd == DeviationKind::kRewind) &&
+        if ((kd == DeviationKind::kLeadIn || kd == DeviationKind::kLeadOut ||
+             kd == DeviationKind::kRewind) &&
             pt >= dev_[d].start_us && pt <= dev_[d].end_us) {
           b = EmissionBlock::kNotTracking;
         }
@@ -154,7 +155,7 @@ Result<bool, PlanError> Planner::emission(PlanResult* r) {
         PlanError e = error_of(PlanErrorCode::kEmissionUnsafe);
         e.block = EmissionBlock::kOutsideTrack;
         e.at = sf.requested[i].start < rq_.track_start ? sf.requested[i].start
-                                                        : sf.requested[i].end;
+                                                       : sf.requested[i].end;
         return fail(e);
       }
     }

@@ -217,8 +217,8 @@ Result<std::size_t, PlanError> Planner::smooth_secondary(const Violation& v,
     const std::size_t ib = v.k2 + w < n_ - 1 ? v.k2 + w : n_ - 1;
     detail::Profile p{};
     if (detail::solve_profile(s_[ia].ref_deg[1], ref_rate(ia, 1), s_[ib].ref_deg[1],
-                              ref_rate(ib, 1), track_t_s(ib) - track_t_s(ia), vmax_[1],
-                              amax_[1], &p)) {
+                              ref_rate(ib, 1), track_t_s(ib) - track_t_s(ia), vmax_[1], amax_[1],
+                              &p)) {
       double mn = 0, mx = 0;
       detail::profile_range(p, &mn, &mx);
       if (mn >= a1.min_deg && mx <= a1.max_deg) {

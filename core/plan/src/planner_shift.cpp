@@ -42,8 +42,8 @@ void Planner::size_leads(Leads* ld) {
     lead_s = std::fmax(lead_s, std::fabs(ld->v0[i]) / amax_[i]);
     lead_s = std::fmax(lead_s, std::fabs(ld->v1[i]) / amax_[i]);
   }
-  const auto lead_steps =
-      static_cast<std::int64_t>(std::ceil(lead_s * 1e6 / us_to_s(grid_) * 1e-6));
+  const auto lead_steps = static_cast<std::int64_t>(
+      std::ceil(lead_s * 1e6 / us_to_s(grid_) * 1e-6));
   n_in_ = static_cast<std::size_t>(lead_steps);
   n_out_ = n_in_;
   lead_in_us_ = lead_steps * grid_;
@@ -97,7 +97,8 @@ Result<bool, PlanError> Planner::catch_up_secondary(Leads* ld) {
 }
 
 // The k*360 shift that fits the primary's range and puts the pre-position nearest the current
-// (or home) position. None: one rewind if the policy allows, else kNoShiftFits. The secondary's range must fit its limits as it is.
+// (or home) position. None: one rewind if the policy allows, else kNoShiftFits. The secondary's
+// range must fit its limits as it is.
 Result<std::int32_t, PlanError> Planner::choose_turns(Leads* ld, PlanResult* r) {
   const AxisConfig& ax0 = m_.axis(0);
   const AxisConfig& ax1 = m_.axis(1);
@@ -182,7 +183,9 @@ void Planner::apply_shift(const Leads& ld, std::int32_t turns, PlanResult* r) {
 bool Planner::catch_up(bool at_end) {
   const AxisConfig& a = m_.axis(1);
   if (dev_count_ == kMaxDeviations || n_ < 3) return false;
-  auto clamp_lim = [&](double x) { return x < a.min_deg ? a.min_deg : (x > a.max_deg ? a.max_deg : x); };
+  auto clamp_lim = [&](double x) {
+    return x < a.min_deg ? a.min_deg : (x > a.max_deg ? a.max_deg : x);
+  };
   auto rate = [&](std::size_t k) {
     const std::size_t lo = k > 0 ? k - 1 : 0, hi = k + 1 < n_ ? k + 1 : n_ - 1;
     return (s_[hi].planned_deg[1] - s_[lo].planned_deg[1]) / (track_t_s(hi) - track_t_s(lo));
@@ -194,8 +197,10 @@ bool Planner::catch_up(bool at_end) {
     const std::size_t j = at_end ? n_ - 1 - w : w;  // where the profile meets the track
     const double T = at_end ? track_t_s(n_ - 1) - track_t_s(j) : track_t_s(j);
     detail::Profile p{};
-    const bool ok = at_end ? detail::solve_profile(s_[j].planned_deg[1], rate(j), xr, 0.0, T, vmax_[1], amax_[1], &p)
-                           : detail::solve_profile(xr, 0.0, s_[j].planned_deg[1], rate(j), T, vmax_[1], amax_[1], &p);
+    const bool ok = at_end ? detail::solve_profile(s_[j].planned_deg[1], rate(j), xr, 0.0, T,
+                                                   vmax_[1], amax_[1], &p)
+                           : detail::solve_profile(xr, 0.0, s_[j].planned_deg[1], rate(j), T,
+                                                   vmax_[1], amax_[1], &p);
     if (!ok) continue;
     double mn = 0, mx = 0;
     detail::profile_range(p, &mn, &mx);
@@ -207,7 +212,8 @@ bool Planner::catch_up(bool at_end) {
       const double t = at_end ? track_t_s(k) - track_t_s(j) : track_t_s(k);
       s_[k].planned_deg[1] = detail::profile_state(p, t).x;
     }
-    Deviation& d = add_deviation(at_end ? DeviationKind::kLeadOut : DeviationKind::kLeadIn, 1, k0, k1);
+    Deviation& d = add_deviation(at_end ? DeviationKind::kLeadOut : DeviationKind::kLeadIn, 1, k0,
+                                 k1);
     d.needed_rate_deg_s = need;
     return true;
   }
@@ -217,11 +223,12 @@ bool Planner::catch_up(bool at_end) {
 // RewindPolicy::kOutsideEmission: the primary's range does not fit the soft limits with any
 // k*360 shift. One 360 deg rewind, against the track's drift, over [ia, ib]: a bang-coast-bang
 // profile from the track's state at ia to the state 360 deg back at ib (the shortest feasible
-// duration), the track after ib shifted by that turn. Candidates every kRewindStepUs; one fits when the
-// whole primary range (lead-in/out included) then fits some k*360 shift. Preferred: a rewind
+// duration), the track after ib shifted by that turn. Candidates every kRewindStepUs; one fits when
+// the whole primary range (lead-in/out included) then fits some k*360 shift. Preferred: a rewind
 // where emission is blocked anyway (target below the minimum elevation or the mask, in the
-// Sun cone, or in a forbidden interval, checked kRewindBlockChecksPerStep times per candidate step); otherwise the latest that fits
-// (emission is off during every rewind: kNotTracking). Works in degrees, before the shift.
+// Sun cone, or in a forbidden interval, checked kRewindBlockChecksPerStep times per candidate
+// step); otherwise the latest that fits (emission is off during every rewind: kNotTracking). Works
+// in degrees, before the shift.
 bool Planner::plan_rewind(double pre0, double* post0, double* lo0, double* hi0) {
   const AxisConfig& a = m_.axis(0);
   if (dev_count_ == kMaxDeviations || n_ < 4) return false;
@@ -246,8 +253,8 @@ bool Planner::plan_rewind(double pre0, double* post0, double* lo0, double* hi0) 
     std::size_t ib = ia;
     bool ok = false;
     for (ib = ia + step; ib < n_; ib += step) {
-      if (detail::solve_profile(s_[ia].planned_deg[0], rate(ia), s_[ib].planned_deg[0] + turn, rate(ib),
-                                track_t_s(ib) - track_t_s(ia), vmax_[0], amax_[0], &p)) {
+      if (detail::solve_profile(s_[ia].planned_deg[0], rate(ia), s_[ib].planned_deg[0] + turn,
+                                rate(ib), track_t_s(ib) - track_t_s(ia), vmax_[0], amax_[0], &p)) {
         ok = true;
         break;
       }
@@ -267,9 +274,11 @@ bool Planner::plan_rewind(double pre0, double* post0, double* lo0, double* hi0) 
     const TurnRange turns = fitting_turns(a, lo, hi);
     if (turns.lo > turns.hi) continue;
     bool blocked = true;
-    for (std::size_t k = ia; k <= ib && blocked; k += step / kRewindBlockChecksPerStep > 0 ? step / kRewindBlockChecksPerStep : 1) {
+    for (std::size_t k = ia; k <= ib && blocked;
+         k += step / kRewindBlockChecksPerStep > 0 ? step / kRewindBlockChecksPerStep : 1) {
       double sep = 180;
-      blocked = block_at(rq_.track_start + track_t_us(k), s_[k].enu, s_[k].enu, 0.0, &sep) != EmissionBlock::kNone;
+      blocked = block_at(rq_.track_start + track_t_us(k), s_[k].enu, s_[k].enu, 0.0, &sep) !=
+                EmissionBlock::kNone;
     }
     if (found_blocked && !blocked) continue;
     found = true;
@@ -313,7 +322,8 @@ bool choose_primary_turns(const AxisConfig& primary, double lo_deg, double hi_de
   if (k_lo > k_hi) return false;
   std::int32_t best = k_lo;
   for (std::int32_t k = k_lo; k <= k_hi; ++k) {
-    if (std::fabs(from_deg + 360.0 * k - park_deg) < std::fabs(from_deg + 360.0 * best - park_deg)) {
+    if (std::fabs(from_deg + 360.0 * k - park_deg) <
+        std::fabs(from_deg + 360.0 * best - park_deg)) {
       best = k;
     }
   }

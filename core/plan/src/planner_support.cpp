@@ -2,8 +2,8 @@
 #include <cmath>
 #include <cstdint>
 
-#include "lazo/plan/planner.hpp"
 #include "lazo/base/text.hpp"
+#include "lazo/plan/planner.hpp"
 
 namespace lazo {
 
@@ -25,7 +25,8 @@ double seconds_between(Instant a, Instant b) { return static_cast<double>(b - a)
 Vec3 tangent(const SampledTrack& s, std::size_t k) {
   const std::size_t n = s.count;
   if (n < 2) return Vec3{};
-  if (n == 2) return (1.0 / seconds_between(s.t[0], s.t[1])) * (sample_vec(s, 1) - sample_vec(s, 0));
+  if (n == 2)
+    return (1.0 / seconds_between(s.t[0], s.t[1])) * (sample_vec(s, 1) - sample_vec(s, 0));
   std::size_t i0 = k == 0 ? 0 : (k == n - 1 ? n - 3 : k - 1);
   const Vec3 f0 = sample_vec(s, i0);
   const Vec3 f1 = sample_vec(s, i0 + 1);
@@ -147,7 +148,7 @@ double horizon_mask_elevation_deg(const HorizonMask& mask, double az_deg) {
   double az_a = mask.az_deg[a];
   double az_b = mask.az_deg[b];
   double x = az;
-  if (az_b <= az_a) az_b += 360.0;   // wrapping interval
+  if (az_b <= az_a) az_b += 360.0;  // wrapping interval
   if (x < az_a) x += 360.0;
   const double span = az_b - az_a;
   const double f = span > 0 ? (x - az_a) / span : 0.0;
@@ -201,7 +202,8 @@ AxisAngles keyframe_axis_deg(const MountModel& mount, const Keyframe* kf, std::s
   return a;
 }
 
-// ---- Names and text -------------------------------------------------------------------------------
+// ---- Names and text
+// -------------------------------------------------------------------------------
 
 const char* to_string(DeviationKind k) {
   switch (k) {
@@ -347,8 +349,7 @@ std::size_t describe(const PlanError& e, char* out, std::size_t cap) {
       w.put(" at ");
       put_instant(w, e.at);
       break;
-    case PlanErrorCode::kTooManyDeviations:
-      break;
+    case PlanErrorCode::kTooManyDeviations: break;
   }
   return w.size();
 }

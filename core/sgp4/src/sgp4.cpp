@@ -52,12 +52,12 @@ double epoch_days_1950(Instant epoch) {
 // AFSPC mode: the 1970-based formula of the operational code.
 double gmst_epoch(double epoch_days_1950, OpsMode ops) {
   if (ops == OpsMode::kAfspc) {
-    const double ts70 = epoch_days_1950 - 7305.0;             // days since 1970-01-01 00:00
-    const double ds70 = m_floor(ts70 + 1.0e-8);               // whole days
-    const double tfrac = ts70 - ds70;                         // fraction of the day
-    constexpr double c1 = 1.72027916940703639e-2;             // rad/day of the mean sun
-    constexpr double thgr70 = 1.7321343856509374;             // GMST at 1970-01-01 00:00
-    constexpr double fk5r = 5.07551419432269442e-15;          // rad/day^2
+    const double ts70 = epoch_days_1950 - 7305.0;     // days since 1970-01-01 00:00
+    const double ds70 = m_floor(ts70 + 1.0e-8);       // whole days
+    const double tfrac = ts70 - ds70;                 // fraction of the day
+    constexpr double c1 = 1.72027916940703639e-2;     // rad/day of the mean sun
+    constexpr double thgr70 = 1.7321343856509374;     // GMST at 1970-01-01 00:00
+    constexpr double fk5r = 5.07551419432269442e-15;  // rad/day^2
     constexpr double c1p2p = c1 + kTwoPi;
     const double gst = m_fmod(thgr70 + c1 * ds70 + c1p2p * tfrac + ts70 * ts70 * fk5r, kTwoPi);
     return gst < 0.0 ? gst + kTwoPi : gst;
@@ -74,14 +74,14 @@ double gmst_epoch(double epoch_days_1950, OpsMode ops) {
 
 // Kozai -> Brouwer mean motion (STR#3 eqs. for a1, delta1, a0, delta0, n0'', a0'').
 // cos2_i0 = cos^2 i0, beta0 = sqrt(1 - e0^2), beta0_sq = 1 - e0^2.
-UnKozai un_kozai_terms(double n0_kozai, double cos2_i0, double beta0, double beta0_sq,
-                       double xke, double j2) {
+UnKozai un_kozai_terms(double n0_kozai, double cos2_i0, double beta0, double beta0_sq, double xke,
+                       double j2) {
   const double a1 = m_pow(xke / n0_kozai, kTwoThirds);
   // d1 = (3/2) k2 (3 cos^2 i0 - 1) / beta0^3, with k2 = J2 / 2 (earth radii units)
   const double d1 = 0.75 * j2 * (3.0 * cos2_i0 - 1.0) / (beta0 * beta0_sq);
   const double delta1 = d1 / (a1 * a1);
-  const double a0 =
-      a1 * (1.0 - delta1 * delta1 - delta1 * (1.0 / 3.0 + 134.0 * delta1 * delta1 / 81.0));
+  const double a0 = a1 *
+                    (1.0 - delta1 * delta1 - delta1 * (1.0 / 3.0 + 134.0 * delta1 * delta1 / 81.0));
   const double delta0 = d1 / (a0 * a0);
   const double n0pp = n0_kozai / (1.0 + delta0);
   // Vallado 2006: a0'' from n0'' via Kepler's third law instead of a0 / (1 - delta0).
@@ -405,8 +405,8 @@ template <class T>
   for (int iter = 1;; ++iter) {
     const T denom = 1.0 - epw_sc.c * axn - epw_sc.s * ayn;
     const T newton = (u - ayn * epw_sc.c + axn * epw_sc.s - epw) / denom;
-    const T step =
-        sel(vabs(newton) >= 0.95, sel(newton > 0.0, splat<T>(0.95), splat<T>(-0.95)), newton);
+    const T step = sel(vabs(newton) >= 0.95, sel(newton > 0.0, splat<T>(0.95), splat<T>(-0.95)),
+                       newton);
     epw = sel(active, epw + step, epw);
     active = land(active, vabs(step) >= 1.0e-12);
     if (!any(active) || iter >= 10) break;
@@ -495,8 +495,8 @@ template <class T>
                                                       const detail::Secular& sec,
                                                       const detail::FullDrag* fd,
                                                       const detail::InclinationTerms& incl,
-                                                      double xke, const Earth& k,
-                                                      StateT<T>* out, LaneFallback& fb) {
+                                                      double xke, const Earth& k, StateT<T>* out,
+                                                      LaneFallback& fb) {
   // Secular gravity and atmospheric drag: M_DF, omega_DF, Omega_DF, Omega
   const T m_df = el.m0_rad + sec.mdot * t;
   const T omega_df = el.omega0_rad + sec.argpdot * t;
@@ -504,8 +504,8 @@ template <class T>
   const T t2 = t * t;
   const T node = node_df + sec.nodecf * t2;
 
-  T m_p = m_df;          // M_p
-  T omega = omega_df;    // omega
+  T m_p = m_df;        // M_p
+  T omega = omega_df;  // omega
   T tempa = 1.0 - sec.cc1 * t;
   T tempe = el.bstar * sec.cc4 * t;
   T templ = sec.t2cof * t2;
@@ -513,8 +513,8 @@ template <class T>
     const T delta_omega = fd->omgcof * t;
     const SinCosT<T> m_df_sc = sin_cos(m_df, fb);
     const T one_plus_eta_cos = 1.0 + fd->eta * m_df_sc.c;
-    const T delta_m =
-        fd->xmcof * (one_plus_eta_cos * one_plus_eta_cos * one_plus_eta_cos - fd->delmo);
+    const T delta_m = fd->xmcof *
+                      (one_plus_eta_cos * one_plus_eta_cos * one_plus_eta_cos - fd->delmo);
     const T delta = delta_omega + delta_m;
     m_p = m_df + delta;
     omega = omega_df - delta;
@@ -576,8 +576,8 @@ detail::InclinationTerms inclination_terms(double sin_i, double cos_i, double j3
   t.cos_i = cos_i;
   t.aycof = -0.5 * j3oj2 * sin_i;
   // sgp4fix (Vallado 2006): avoid the division by zero at i = 180 deg
-  const double one_plus_cos =
-      m_fabs(cos_i + 1.0) > kRetrogradeGuard ? 1.0 + cos_i : kRetrogradeGuard;
+  const double one_plus_cos = m_fabs(cos_i + 1.0) > kRetrogradeGuard ? 1.0 + cos_i
+                                                                     : kRetrogradeGuard;
   t.xlcof = -0.25 * j3oj2 * sin_i * (3.0 + 5.0 * cos_i) / one_plus_cos;
   t.con41 = 3.0 * cos2 - 1.0;
   t.x1mth2 = 1.0 - cos2;
@@ -678,12 +678,12 @@ Result<Propagator, InitError> Propagator::create(const ElementSet& es, OpsMode o
                           static_cast<double>(es.ephemeris_type)});
   }
   if (!(es.mean_motion_rev_day > 0.0)) {
-    return fail(InitError{InitErrorCode::kMeanMotion, ElementField::kMeanMotion,
-                          es.mean_motion_rev_day});
+    return fail(
+        InitError{InitErrorCode::kMeanMotion, ElementField::kMeanMotion, es.mean_motion_rev_day});
   }
   if (!(es.eccentricity >= 0.0 && es.eccentricity < 1.0)) {
-    return fail(InitError{InitErrorCode::kEccentricity, ElementField::kEccentricity,
-                          es.eccentricity});
+    return fail(
+        InitError{InitErrorCode::kEccentricity, ElementField::kEccentricity, es.eccentricity});
   }
 
   Propagator p;
@@ -724,19 +724,19 @@ Result<Propagator, InitError> Propagator::create(const ElementSet& es, OpsMode o
 
   // ---- Epoch quantities and un-Kozai (STR#3 theta = cos i0, beta0) ----
   const double cos_i0 = m_cos(i0);
-  const double theta2 = cos_i0 * cos_i0;   // cos^2 i0
+  const double theta2 = cos_i0 * cos_i0;  // cos^2 i0
   const double e0_sq = e0 * e0;
-  const double beta0_sq = 1.0 - e0_sq;     // beta0^2
+  const double beta0_sq = 1.0 - e0_sq;  // beta0^2
   const double beta0 = m_sqrt(beta0_sq);
   const UnKozai uk = un_kozai_terms(n0_kozai, theta2, beta0, beta0_sq, xke, j2);
-  const double n0pp = uk.n0_rad_min;       // n0''
-  const double a0pp = uk.a0_er;            // a0''
+  const double n0pp = uk.n0_rad_min;  // n0''
+  const double a0pp = uk.a0_er;       // a0''
   if (!(n0pp > 0.0) || !finite(n0pp) || !finite(a0pp)) {
-    return fail(InitError{InitErrorCode::kUnKozai, ElementField::kMeanMotion,
-                          es.mean_motion_rev_day});
+    return fail(
+        InitError{InitErrorCode::kUnKozai, ElementField::kMeanMotion, es.mean_motion_rev_day});
   }
   const double sin_i0 = m_sin(i0);
-  const double p0 = a0pp * beta0_sq;       // semi-latus rectum at epoch
+  const double p0 = a0pp * beta0_sq;  // semi-latus rectum at epoch
   const double con42 = 1.0 - 5.0 * theta2;
   const double con41 = -con42 - theta2 - theta2;  // 3 cos^2 i0 - 1
   const double p0_sq = p0 * p0;
@@ -758,8 +758,8 @@ Result<Propagator, InitError> Propagator::create(const ElementSet& es, OpsMode o
   const double eta2 = eta * eta;
   const double e0_eta = e0 * eta;
   const double psi2 = m_fabs(1.0 - eta2);
-  const double coef = q0ms4 * m_pow(xi, 4.0);      // (q0 - s)^4 xi^4
-  const double coef1 = coef / m_pow(psi2, 3.5);    // (q0 - s)^4 xi^4 / |1 - eta^2|^(7/2)
+  const double coef = q0ms4 * m_pow(xi, 4.0);    // (q0 - s)^4 xi^4
+  const double coef1 = coef / m_pow(psi2, 3.5);  // (q0 - s)^4 xi^4 / |1 - eta^2|^(7/2)
   const double c2 = coef1 * n0pp *
                     (a0pp * (1.0 + 1.5 * eta2 + e0_eta * (4.0 + eta2)) +
                      0.375 * j2 * xi / psi2 * con41 * (8.0 + 3.0 * eta2 * (8.0 + eta2)));
@@ -776,8 +776,8 @@ Result<Propagator, InitError> Propagator::create(const ElementSet& es, OpsMode o
 
   // ---- Secular gravity rates (STR#3 Mdot, omega dot, Omega dot incl. J4) ----
   const double theta4 = theta2 * theta2;
-  const double k_j2 = 1.5 * j2 * p0_inv2 * n0pp;         // 3 k2 n0'' / p0^2
-  const double k_j2sq = 0.5 * k_j2 * j2 * p0_inv2;       // (3/2) k2^2 n0'' ... / p0^4
+  const double k_j2 = 1.5 * j2 * p0_inv2 * n0pp;                 // 3 k2 n0'' / p0^2
+  const double k_j2sq = 0.5 * k_j2 * j2 * p0_inv2;               // (3/2) k2^2 n0'' ... / p0^4
   const double k_j4 = -0.46875 * j4 * p0_inv2 * p0_inv2 * n0pp;  // (15/32) ... A30/k4 term
   const double mdot = n0pp + 0.5 * k_j2 * beta0 * con41 +
                       0.0625 * k_j2sq * beta0 * (13.0 - 78.0 * theta2 + 137.0 * theta4);
@@ -785,9 +785,9 @@ Result<Propagator, InitError> Propagator::create(const ElementSet& es, OpsMode o
                          0.0625 * k_j2sq * (7.0 - 114.0 * theta2 + 395.0 * theta4) +
                          k_j4 * (3.0 - 36.0 * theta2 + 49.0 * theta4);
   const double node_dot_j2 = -k_j2 * cos_i0;
-  const double nodedot =
-      node_dot_j2 + (0.5 * k_j2sq * (4.0 - 19.0 * theta2) + 2.0 * k_j4 * (3.0 - 7.0 * theta2)) *
-                        cos_i0;
+  const double nodedot = node_dot_j2 + (0.5 * k_j2sq * (4.0 - 19.0 * theta2) +
+                                        2.0 * k_j4 * (3.0 - 7.0 * theta2)) *
+                                           cos_i0;
 
   p.sec_.mdot = mdot;
   p.sec_.argpdot = argpdot;
@@ -839,21 +839,16 @@ Result<Propagator, InitError> Propagator::create(const ElementSet& es, OpsMode o
 
 double Propagator::period_min() const { return kTwoPi / el_.n0_rad_min; }
 
-Status Propagator::propagate(double tsince_min, StateTeme* out,
-                             ResonanceState* resonance) const {
+Status Propagator::propagate(double tsince_min, StateTeme* out, ResonanceState* resonance) const {
   if (!finite(tsince_min)) {
     write_nan(out);
     return regime_ == Regime::kUninitialized ? Status::kUninitialized : Status::kNonFinite;
   }
   switch (regime_) {
-    case Regime::kNearEarth:
-      return finish(near_earth(tsince_min, out), out);
-    case Regime::kDeepSpace:
-      return finish(deep_space(tsince_min, out, resonance), out);
+    case Regime::kNearEarth: return finish(near_earth(tsince_min, out), out);
+    case Regime::kDeepSpace: return finish(deep_space(tsince_min, out, resonance), out);
     case Regime::kUninitialized:
-    default:
-      write_nan(out);
-      return Status::kUninitialized;
+    default: write_nan(out); return Status::kUninitialized;
   }
 }
 
@@ -903,8 +898,7 @@ Status Propagator::deep_space(double t, StateTeme* out, ResonanceState* resonanc
   const double m_w = m_fmod(l_w - omega_w - node_w, kTwoPi);
 
   const detail::MeanState periodic = detail::deep_space_periodics(
-      deep_.periodics, t, ops_,
-      detail::MeanState{e, secular.i_rad, node_w, omega_w, m_w, n});
+      deep_.periodics, t, ops_, detail::MeanState{e, secular.i_rad, node_w, omega_w, m_w, n});
   // A negative perturbed inclination is folded back (i -> -i, Omega + pi, omega - pi).
   const bool flip = periodic.i_rad < 0.0;
   const double incl = flip ? -periodic.i_rad : periodic.i_rad;
@@ -916,8 +910,8 @@ Status Propagator::deep_space(double t, StateTeme* out, ResonanceState* resonanc
   const detail::InclinationTerms it = inclination_terms(incl_sc.s, incl_sc.c, j3oj2_);
   const Earth k{radius_km_, inv_xke_, j2_, vkmpersec_};
   LaneFallback unused;
-  return short_period_state(a, sqrt_a, n, periodic.e, omega_p, node_p, periodic.m_rad, it, k,
-                            out, unused);
+  return short_period_state(a, sqrt_a, n, periodic.e, omega_p, node_p, periodic.m_rad, it, k, out,
+                            unused);
 }
 
 namespace {
@@ -938,9 +932,8 @@ struct NearEarthView {
 template <int N>
 [[gnu::always_inline]] inline std::size_t near_earth_groups(const Propagator& p,
                                                             const NearEarthView& v,
-                                                            const double* tsince_min,
-                                                            std::size_t n, const StateSoA& out,
-                                                            Status* status) {
+                                                            const double* tsince_min, std::size_t n,
+                                                            const StateSoA& out, Status* status) {
   using T = Lanes<N>;
   std::size_t in_lanes = 0;
   for (std::size_t k = 0; k + N <= n; k += N) {
@@ -948,10 +941,10 @@ template <int N>
     for (int l = 0; l < N; ++l) t[l] = tsince_min[k + static_cast<std::size_t>(l)];
     LaneState<T> s;
     LaneFallback fb;
-    const bool lanes_ok =
-        all(vabs(t) <= std::numeric_limits<double>::max()) &&
-        near_earth_state(t, v.el, v.sec, v.fd, v.incl, v.xke, v.earth, &s, fb) == Status::kOk &&
-        !fb.needed;
+    const bool lanes_ok = all(vabs(t) <= std::numeric_limits<double>::max()) &&
+                          near_earth_state(t, v.el, v.sec, v.fd, v.incl, v.xke, v.earth, &s, fb) ==
+                              Status::kOk &&
+                          !fb.needed;
     for (int l = 0; l < N; ++l) {
       const std::size_t j = k + static_cast<std::size_t>(l);
       StateTeme one;
@@ -980,9 +973,8 @@ template <int N>
 // The 4-lane groups compiled for AVX2 (selected at run time; no FMA: the bits stay the same).
 [[gnu::target("avx2")]] std::size_t near_earth_groups_avx2(const Propagator& p,
                                                            const NearEarthView& v,
-                                                           const double* tsince_min,
-                                                           std::size_t n, const StateSoA& out,
-                                                           Status* status) {
+                                                           const double* tsince_min, std::size_t n,
+                                                           const StateSoA& out, Status* status) {
   return near_earth_groups<4>(p, v, tsince_min, n, out, status);
 }
 bool cpu_has_avx2() {
@@ -1003,15 +995,15 @@ int Propagator::max_lanes() {
 #endif
 }
 
-std::size_t Propagator::propagate_many(const double* tsince_min, std::size_t n,
-                                       const StateSoA& out, Status* status, int lanes) const {
+std::size_t Propagator::propagate_many(const double* tsince_min, std::size_t n, const StateSoA& out,
+                                       Status* status, int lanes) const {
   std::size_t done = 0;
   std::size_t in_lanes = 0;
 #if defined(__x86_64__) || defined(__aarch64__)
   if (regime_ == Regime::kNearEarth) {
     const int width = lanes <= 0 ? max_lanes() : (lanes < max_lanes() ? lanes : max_lanes());
-    const NearEarthView v{el_, sec_, drag_ == Drag::kFull ? &full_drag_ : nullptr, incl_, xke_,
-                          Earth{radius_km_, inv_xke_, j2_, vkmpersec_}};
+    const NearEarthView v{el_,   sec_, drag_ == Drag::kFull ? &full_drag_ : nullptr,
+                          incl_, xke_, Earth{radius_km_, inv_xke_, j2_, vkmpersec_}};
 #if defined(__x86_64__)
     if (width >= 4) {
       in_lanes = near_earth_groups_avx2(*this, v, tsince_min, n, out, status);

@@ -11,16 +11,16 @@ namespace lazo::sgp4::detail {
 namespace {
 
 // Solar and lunar constants of STR#3 DEEP.
-constexpr double kZes = 0.01675;          // solar eccentricity
-constexpr double kZel = 0.05490;          // lunar eccentricity
-constexpr double kC1ss = 2.9864797e-6;    // solar perturbation coefficient
-constexpr double kC1l = 4.7968065e-7;     // lunar perturbation coefficient
-constexpr double kZsinis = 0.39785416;    // sin, cos of the ecliptic obliquity
+constexpr double kZes = 0.01675;        // solar eccentricity
+constexpr double kZel = 0.05490;        // lunar eccentricity
+constexpr double kC1ss = 2.9864797e-6;  // solar perturbation coefficient
+constexpr double kC1l = 4.7968065e-7;   // lunar perturbation coefficient
+constexpr double kZsinis = 0.39785416;  // sin, cos of the ecliptic obliquity
 constexpr double kZcosis = 0.91744867;
-constexpr double kZcosgs = 0.1945905;     // cos, sin of the solar perigee argument
+constexpr double kZcosgs = 0.1945905;  // cos, sin of the solar perigee argument
 constexpr double kZsings = -0.98088458;
-constexpr double kZns = 1.19459e-5;       // solar mean motion (rad/min)
-constexpr double kZnl = 1.5835218e-4;     // lunar mean motion (rad/min)
+constexpr double kZns = 1.19459e-5;    // solar mean motion (rad/min)
+constexpr double kZnl = 1.5835218e-4;  // lunar mean motion (rad/min)
 // Earth rotation rate, rad/min (7.29211514668855e-5 rad/s).
 constexpr double kRptim = 4.37526908801129966e-3;
 
@@ -228,12 +228,12 @@ DeepSpace deep_space_init(const EpochElements& el, const DeepSpaceEpoch& ep) {
   const double zcosgl = m_cos(zx);
   const double zsingl = m_sin(zx);
 
-  const ThirdBody sun = third_body(
-      BodyGeometry{kZcosgs, kZsings, kZcosis, kZsinis, cos_node, sin_node, kC1ss}, sat);
-  const ThirdBody moon = third_body(
-      BodyGeometry{zcosgl, zsingl, zcosil, zsinil, zcoshl * cos_node + zsinhl * sin_node,
-                   sin_node * zcoshl - cos_node * zsinhl, kC1l},
-      sat);
+  const ThirdBody sun =
+      third_body(BodyGeometry{kZcosgs, kZsings, kZcosis, kZsinis, cos_node, sin_node, kC1ss}, sat);
+  const ThirdBody moon = third_body(BodyGeometry{zcosgl, zsingl, zcosil, zsinil,
+                                                 zcoshl * cos_node + zsinhl * sin_node,
+                                                 sin_node * zcoshl - cos_node * zsinhl, kC1l},
+                                    sat);
 
   LunarSolarPeriodics& lp = ds.periodics;
   lp.zmol = m_fmod(4.7199672 + 0.22997150 * day - gam, kTwoPi);
@@ -267,8 +267,7 @@ DeepSpace deep_space_init(const EpochElements& el, const DeepSpaceEpoch& ep) {
   lp.xh3 = -2.0 * moon.s2 * (moon.z23 - moon.z21);
 
   // ---- dsinit: lunar-solar secular rates ----
-  const bool near_equatorial =
-      el.i0_rad < kEquatorialLimit || el.i0_rad > kPi - kEquatorialLimit;
+  const bool near_equatorial = el.i0_rad < kEquatorialLimit || el.i0_rad > kPi - kEquatorialLimit;
   const double sin_i = sat.sin_i;
   const double cos_i = sat.cos_i;
   const double ses = sun.s1 * kZns * sun.s5;
@@ -296,7 +295,7 @@ DeepSpace deep_space_init(const EpochElements& el, const DeepSpaceEpoch& ep) {
   }
   if (ds.resonance == Resonance::kNone) return ds;
 
-  const double theta = m_fmod(ep.gsto_rad, kTwoPi);  // sidereal time at epoch
+  const double theta = m_fmod(ep.gsto_rad, kTwoPi);           // sidereal time at epoch
   const double aonv = m_pow(n / ep.xke_per_min, kTwoThirds);  // 1 / a
   const double xpidot = ep.argpdot + ep.nodedot;
 
@@ -315,10 +314,10 @@ DeepSpace deep_space_init(const EpochElements& el, const DeepSpaceEpoch& ep) {
                               : -1052.797 + 4758.686 * e - 7193.992 * emsq + 3651.957 * eoc;
     const double g422 = low_e ? -146.407 + 841.8800 * e - 1629.014 * emsq + 1083.4350 * eoc
                               : -3581.690 + 16178.110 * e - 24462.770 * emsq + 12422.520 * eoc;
-    const double g520 =
-        low_e ? -532.114 + 3017.977 * e - 5740.032 * emsq + 3708.2760 * eoc
-              : (e > 0.715 ? -5149.66 + 29936.92 * e - 54087.36 * emsq + 31324.56 * eoc
-                           : 1464.74 - 4664.75 * e + 3763.64 * emsq);
+    const double g520 = low_e ? -532.114 + 3017.977 * e - 5740.032 * emsq + 3708.2760 * eoc
+                              : (e > 0.715
+                                     ? -5149.66 + 29936.92 * e - 54087.36 * emsq + 31324.56 * eoc
+                                     : 1464.74 - 4664.75 * e + 3763.64 * emsq);
     const bool below_07 = e < 0.7;
     const double g533 = below_07 ? -919.22770 + 4988.6100 * e - 9064.7700 * emsq + 5542.21 * eoc
                                  : -37995.780 + 161616.52 * e - 229838.20 * emsq + 109377.94 * eoc;
@@ -346,10 +345,10 @@ DeepSpace deep_space_init(const EpochElements& el, const DeepSpaceEpoch& ep) {
 
     const double xno2 = n * n;
     const double ainv2 = aonv * aonv;
-    const double k2 = 3.0 * xno2 * ainv2;      // temp1 of degree 2
-    const double k3 = k2 * aonv;               // degree 3
-    const double k4 = k3 * aonv;               // degree 4
-    const double k5 = k4 * aonv;               // degree 5
+    const double k2 = 3.0 * xno2 * ainv2;  // temp1 of degree 2
+    const double k3 = k2 * aonv;           // degree 3
+    const double k4 = k3 * aonv;           // degree 4
+    const double k5 = k4 * aonv;           // degree 5
     HalfDayResonance h{};
     const double c22 = k2 * kRoot22;
     h.d2201 = c22 * f220 * g201;
@@ -387,20 +386,18 @@ DeepSpace deep_space_init(const EpochElements& el, const DeepSpaceEpoch& ep) {
     ds.xfact_rad_min = ep.mdot + xpidot - kRptim + ds.dmdt + ds.domdt + ds.dnodt - n;
   }
   // The integrator's rates at its starting point (atime = 0, lambda = xlamo, n = n0'').
-  const ResonanceRates d0 =
-      ds.resonance == Resonance::kOneDay
-          ? one_day_rates(ds.one_day, ds.xfact_rad_min, ds.xlamo_rad, n)
-          : half_day_rates(ds.half_day, ds.xfact_rad_min, el.omega0_rad + ep.argpdot * 0.0,
-                           ds.xlamo_rad, n);
+  const ResonanceRates d0 = ds.resonance == Resonance::kOneDay
+                                ? one_day_rates(ds.one_day, ds.xfact_rad_min, ds.xlamo_rad, n)
+                                : half_day_rates(ds.half_day, ds.xfact_rad_min,
+                                                 el.omega0_rad + ep.argpdot * 0.0, ds.xlamo_rad, n);
   ds.ndot0 = d0.ndot;
   ds.ldot0 = d0.ldot;
   ds.nddot0 = d0.nddot;
   return ds;
 }
 
-
-MeanState deep_space_secular(const DeepSpace& ds, const EpochElements& el, double argpdot,
-                             double t, MeanState mean, ResonanceState* cache) {
+MeanState deep_space_secular(const DeepSpace& ds, const EpochElements& el, double argpdot, double t,
+                             MeanState mean, ResonanceState* cache) {
   // Lunar-solar secular rates
   MeanState m = mean;
   m.e = mean.e + ds.dedt * t;
@@ -438,19 +435,18 @@ MeanState deep_space_secular(const DeepSpace& ds, const EpochElements& el, doubl
     atime = atime + delt;
     d = ds.resonance == Resonance::kOneDay
             ? one_day_rates(ds.one_day, ds.xfact_rad_min, xli, xni)
-            : half_day_rates(ds.half_day, ds.xfact_rad_min, el.omega0_rad + argpdot * atime,
-                             xli, xni);
+            : half_day_rates(ds.half_day, ds.xfact_rad_min, el.omega0_rad + argpdot * atime, xli,
+                             xni);
   }
   if (cache != nullptr) {
-    *cache = ResonanceState{atime, xli, xni, ds.xlamo_rad, ds.xfact_rad_min,
+    *cache = ResonanceState{atime,  xli,    xni,    ds.xlamo_rad, ds.xfact_rad_min,
                             d.ndot, d.ldot, d.nddot};
   }
 
   const double n = xni + d.ndot * ft + d.nddot * ft * ft * 0.5;
   const double lambda = xli + d.ldot * ft + d.ndot * ft * ft * 0.5;
-  m.m_rad = ds.resonance == Resonance::kOneDay
-                ? lambda - m.node_rad - m.argp_rad + theta
-                : lambda - 2.0 * m.node_rad + 2.0 * theta;
+  m.m_rad = ds.resonance == Resonance::kOneDay ? lambda - m.node_rad - m.argp_rad + theta
+                                               : lambda - 2.0 * m.node_rad + 2.0 * theta;
   const double dndt = n - el.n0_rad_min;
   m.n_rad_min = el.n0_rad_min + dndt;
   return m;
@@ -458,12 +454,12 @@ MeanState deep_space_secular(const DeepSpace& ds, const EpochElements& el, doubl
 
 MeanState deep_space_periodics(const LunarSolarPeriodics& p, double t, OpsMode ops,
                                MeanState mean) {
-  const BodyPeriodics sun =
-      body_periodics(p.zmos + kZns * t, kZes, p.se2, p.se3, p.si2, p.si3, p.sl2, p.sl3, p.sl4,
-                     p.sgh2, p.sgh3, p.sgh4, p.sh2, p.sh3);
-  const BodyPeriodics moon =
-      body_periodics(p.zmol + kZnl * t, kZel, p.ee2, p.e3, p.xi2, p.xi3, p.xl2, p.xl3, p.xl4,
-                     p.xgh2, p.xgh3, p.xgh4, p.xh2, p.xh3);
+  const BodyPeriodics sun = body_periodics(p.zmos + kZns * t, kZes, p.se2, p.se3, p.si2, p.si3,
+                                           p.sl2, p.sl3, p.sl4, p.sgh2, p.sgh3, p.sgh4, p.sh2,
+                                           p.sh3);
+  const BodyPeriodics moon = body_periodics(p.zmol + kZnl * t, kZel, p.ee2, p.e3, p.xi2, p.xi3,
+                                            p.xl2, p.xl3, p.xl4, p.xgh2, p.xgh3, p.xgh4, p.xh2,
+                                            p.xh3);
   // The reference subtracts the values at epoch (peo, pinco, ...), which it always leaves
   // at zero; so do we (no subtraction).
   const double pe = sun.e + moon.e;
@@ -502,7 +498,7 @@ MeanState deep_space_periodics(const LunarSolarPeriodics& p, double t, OpsMode o
   const double xls = mean.m_rad + mean.argp_rad + pl + pgh + (cosip - pinc * sinip) * xnoh;
   const double node_atan = m_atan2(alfdp, betdp);
   const double node_a = (node_atan < 0.0 && ops == OpsMode::kAfspc) ? node_atan + kTwoPi
-                                                                      : node_atan;
+                                                                    : node_atan;
   // Keep the new node on the branch of the old one.
   const double node_new = m_fabs(xnoh - node_a) > kPi
                               ? (node_a < xnoh ? node_a + kTwoPi : node_a - kTwoPi)

@@ -76,8 +76,8 @@ LatLonTrig trig_of(const Geodetic& g) {
 
 Vec3 ecef_of(const Geodetic& g, const LatLonTrig& t) {
   // Prime-vertical radius of curvature N = a / sqrt(1 - e^2 sin^2(lat)).
-  const double n_km =
-      kWgs84EquatorialRadiusKm / m_sqrt(1.0 - kWgs84EccentricitySquared * t.sin_lat * t.sin_lat);
+  const double n_km = kWgs84EquatorialRadiusKm /
+                      m_sqrt(1.0 - kWgs84EccentricitySquared * t.sin_lat * t.sin_lat);
   const double h_km = g.height_m / 1000.0;
   const double rho = (n_km + h_km) * t.cos_lat;
   return {rho * t.cos_lon, rho * t.sin_lon,
@@ -171,8 +171,8 @@ EarthRotation earth_rotation_offset(const SiderealClock& clock, double offset_s)
 }
 
 EarthRotation earth_rotation(const SiderealClock& clock, Instant t) {
-  return earth_rotation_offset(clock,
-                               static_cast<double>(t - clock.t0) / static_cast<double>(kMicrosPerSecond));
+  return earth_rotation_offset(clock, static_cast<double>(t - clock.t0) /
+                                          static_cast<double>(kMicrosPerSecond));
 }
 
 StateVector teme_to_pef(const EarthRotation& rot, const StateVector& teme) {
@@ -213,8 +213,7 @@ Vec3 itrf_to_pef(const PolarMotion& pm, Vec3 r) {
   return {cx * q.x - sx * q.z, q.y, sx * q.x + cx * q.z};
 }
 
-StateVector teme_to_itrf(const EarthRotation& rot, const PolarMotion& pm,
-                         const StateVector& teme) {
+StateVector teme_to_itrf(const EarthRotation& rot, const PolarMotion& pm, const StateVector& teme) {
   const StateVector pef = teme_to_pef(rot, teme);
   return {pef_to_itrf(pm, pef.r_km), pef_to_itrf(pm, pef.v_km_s)};
 }
@@ -243,16 +242,16 @@ double atan2_fast(double y, double x) {
   // Zero, infinite or NaN input: the library handles the special cases.
   // (Written so that a NaN in either argument also takes this branch.)
   if (!(den > 0.0 && den <= 1.7976931348623157e308 && num >= 0.0)) return std::atan2(y, x);
-  const double t = num / den;                          // [0, 1]
-  const int j = static_cast<int>(t * 8.0 + 0.5);       // nearest eighth, 0..8
+  const double t = num / den;                     // [0, 1]
+  const int j = static_cast<int>(t * 8.0 + 0.5);  // nearest eighth, 0..8
   const double c = static_cast<double>(j) * 0.125;
-  const double u = (t - c) / (1.0 + t * c);            // atan t = atan c + atan u, |u| <= 1/16
+  const double u = (t - c) / (1.0 + t * c);  // atan t = atan c + atan u, |u| <= 1/16
   const double u2 = u * u;
   const double series =
       u + u * u2 *
               (-1.0 / 3.0 +
-               u2 * (1.0 / 5.0 +
-                     u2 * (-1.0 / 7.0 + u2 * (1.0 / 9.0 + u2 * (-1.0 / 11.0 + u2 * (1.0 / 13.0))))));
+               u2 * (1.0 / 5.0 + u2 * (-1.0 / 7.0 +
+                                       u2 * (1.0 / 9.0 + u2 * (-1.0 / 11.0 + u2 * (1.0 / 13.0))))));
   double a = kAtanEighths[j] + series;
   if (steep) a = 0.5 * kPi - a;
   if (x < 0.0) a = kPi - a;
@@ -351,8 +350,7 @@ void az_el_uniform(const StationFrame& st, const SiderealClock& clock, std::int6
   const Vec3 s = st.pef_km;
   const Vec3 e = st.east, nn = st.north, u = st.up;
   for (std::size_t start = 0; start < n; start += kBlock) {
-    const EarthRotation r0 =
-        earth_rotation_offset(clock, step_s * static_cast<double>(start));
+    const EarthRotation r0 = earth_rotation_offset(clock, step_s * static_cast<double>(start));
     double c = r0.cos_gmst;
     double sn = r0.sin_gmst;
     const std::size_t end = (n - start > kBlock) ? start + kBlock : n;

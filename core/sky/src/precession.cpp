@@ -140,7 +140,8 @@ double tt_centuries_j2000(Instant t) {
 Mat3 mat_mul(const Mat3& a, const Mat3& b) {
   Mat3 r{};
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) r.m[i][j] = a.m[i][0] * b.m[0][j] + a.m[i][1] * b.m[1][j] + a.m[i][2] * b.m[2][j];
+    for (int j = 0; j < 3; ++j)
+      r.m[i][j] = a.m[i][0] * b.m[0][j] + a.m[i][1] * b.m[1][j] + a.m[i][2] * b.m[2][j];
   return r;
 }
 
@@ -175,11 +176,24 @@ Mat3 precession76(double t) {
 Nutation80 nutation80(double t) {
   // Fundamental arguments (IAU 1980), arcseconds.
   const double t2 = t * t, t3 = t2 * t;
-  const double l = std::fmod(485866.733 + (1325.0 * kRevAs + 715922.633) * t + 31.310 * t2 + 0.064 * t3, kRevAs) * kAs;
-  const double lp = std::fmod(1287099.804 + (99.0 * kRevAs + 1292581.224) * t - 0.577 * t2 - 0.012 * t3, kRevAs) * kAs;
-  const double f = std::fmod(335778.877 + (1342.0 * kRevAs + 295263.137) * t - 13.257 * t2 + 0.011 * t3, kRevAs) * kAs;
-  const double d = std::fmod(1072261.307 + (1236.0 * kRevAs + 1105601.328) * t - 6.891 * t2 + 0.019 * t3, kRevAs) * kAs;
-  const double om = std::fmod(450160.280 - (5.0 * kRevAs + 482890.539) * t + 7.455 * t2 + 0.008 * t3, kRevAs) * kAs;
+  const double l = std::fmod(485866.733 + (1325.0 * kRevAs + 715922.633) * t + 31.310 * t2 +
+                                 0.064 * t3,
+                             kRevAs) *
+                   kAs;
+  const double lp =
+      std::fmod(1287099.804 + (99.0 * kRevAs + 1292581.224) * t - 0.577 * t2 - 0.012 * t3, kRevAs) *
+      kAs;
+  const double f = std::fmod(335778.877 + (1342.0 * kRevAs + 295263.137) * t - 13.257 * t2 +
+                                 0.011 * t3,
+                             kRevAs) *
+                   kAs;
+  const double d = std::fmod(1072261.307 + (1236.0 * kRevAs + 1105601.328) * t - 6.891 * t2 +
+                                 0.019 * t3,
+                             kRevAs) *
+                   kAs;
+  const double om =
+      std::fmod(450160.280 - (5.0 * kRevAs + 482890.539) * t + 7.455 * t2 + 0.008 * t3, kRevAs) *
+      kAs;
   // Smallest terms first: less rounding in the sum.
   double dpsi = 0, deps = 0;
   for (std::size_t k = kNut80Count; k-- > 0;) {
@@ -196,7 +210,8 @@ Nutation80 nutation80(double t) {
 }
 
 Mat3 nutation_matrix(const Nutation80& n) {
-  return mat_mul(rot1(-(n.eps_mean_rad + n.deps_rad)), mat_mul(rot3(-n.dpsi_rad), rot1(n.eps_mean_rad)));
+  return mat_mul(rot1(-(n.eps_mean_rad + n.deps_rad)),
+                 mat_mul(rot3(-n.dpsi_rad), rot1(n.eps_mean_rad)));
 }
 
 Mat3 teme_to_j2000_matrix(Instant t) {
@@ -204,7 +219,8 @@ Mat3 teme_to_j2000_matrix(Instant t) {
   const Nutation80 n = nutation80(tc);
   // r_tod = R3(-eqe) r_teme; r_mod = N^T r_tod; r_j2000 = P^T r_mod.
   const Mat3 tod_from_teme = rot3(-teme_equation_of_equinoxes_rad(n));
-  return mat_mul(mat_transpose(precession76(tc)), mat_mul(mat_transpose(nutation_matrix(n)), tod_from_teme));
+  return mat_mul(mat_transpose(precession76(tc)),
+                 mat_mul(mat_transpose(nutation_matrix(n)), tod_from_teme));
 }
 
 }  // namespace lazo

@@ -29,8 +29,7 @@ SunPosition sun_position(JulianDate tt) {
   // Equation of the centre.
   const double m = m_deg * kDegToRad;
   const double c_deg = (1.914602 - (0.004817 + 0.000014 * t) * t) * std::sin(m) +
-                       (0.019993 - 0.000101 * t) * std::sin(2.0 * m) +
-                       0.000289 * std::sin(3.0 * m);
+                       (0.019993 - 0.000101 * t) * std::sin(2.0 * m) + 0.000289 * std::sin(3.0 * m);
   const double true_longitude_deg = l0_deg + c_deg;
   const double true_anomaly = (m_deg + c_deg) * kDegToRad;
   // Radius vector, au (25.5).
@@ -41,8 +40,8 @@ SunPosition sun_position(JulianDate tt) {
   // Apparent longitude: aberration (-0.00569 deg) and nutation in longitude (-0.00478 sin Omega).
   const double lambda_deg = true_longitude_deg - 0.00569 - 0.00478 * sin_omega;
   // Mean obliquity (Meeus 22.2, arcsec terms) and the true obliquity's nutation approximation.
-  const double eps0_deg =
-      23.0 + 26.0 / 60.0 + (21.448 - (46.8150 + (0.00059 - 0.001813 * t) * t) * t) / 3600.0;
+  const double eps0_deg = 23.0 + 26.0 / 60.0 +
+                          (21.448 - (46.8150 + (0.00059 - 0.001813 * t) * t) * t) / 3600.0;
   const double eps = (eps0_deg + 0.00256 * std::cos(omega)) * kDegToRad;
   const double lambda = lambda_deg * kDegToRad;
 
@@ -88,7 +87,7 @@ Illumination shadow_cylindrical(Vec3 r_sat_km, Vec3 sun_unit) {
   if (along >= 0.0) return Illumination::kSunlit;  // on the day side of the terminator plane
   const Vec3 perp = r_sat_km - along * s;
   return dot(perp, perp) < kEarthShadowRadiusKm * kEarthShadowRadiusKm ? Illumination::kUmbra
-                                                                        : Illumination::kSunlit;
+                                                                       : Illumination::kSunlit;
 }
 
 ShadowDisks shadow_disks(Vec3 r_sat_km, Vec3 r_sun_km) {

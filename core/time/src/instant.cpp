@@ -15,20 +15,34 @@ struct LeapRow {
 };
 constexpr std::int64_t day_of(int y, int m, int d) { return days_from_civil(y, m, d); }
 constexpr LeapRow kLeapTable[] = {
-    {static_cast<std::int32_t>(day_of(1972, 1, 1)), 10},  {static_cast<std::int32_t>(day_of(1972, 7, 1)), 11},
-    {static_cast<std::int32_t>(day_of(1973, 1, 1)), 12},  {static_cast<std::int32_t>(day_of(1974, 1, 1)), 13},
-    {static_cast<std::int32_t>(day_of(1975, 1, 1)), 14},  {static_cast<std::int32_t>(day_of(1976, 1, 1)), 15},
-    {static_cast<std::int32_t>(day_of(1977, 1, 1)), 16},  {static_cast<std::int32_t>(day_of(1978, 1, 1)), 17},
-    {static_cast<std::int32_t>(day_of(1979, 1, 1)), 18},  {static_cast<std::int32_t>(day_of(1980, 1, 1)), 19},
-    {static_cast<std::int32_t>(day_of(1981, 7, 1)), 20},  {static_cast<std::int32_t>(day_of(1982, 7, 1)), 21},
-    {static_cast<std::int32_t>(day_of(1983, 7, 1)), 22},  {static_cast<std::int32_t>(day_of(1985, 7, 1)), 23},
-    {static_cast<std::int32_t>(day_of(1988, 1, 1)), 24},  {static_cast<std::int32_t>(day_of(1990, 1, 1)), 25},
-    {static_cast<std::int32_t>(day_of(1991, 1, 1)), 26},  {static_cast<std::int32_t>(day_of(1992, 7, 1)), 27},
-    {static_cast<std::int32_t>(day_of(1993, 7, 1)), 28},  {static_cast<std::int32_t>(day_of(1994, 7, 1)), 29},
-    {static_cast<std::int32_t>(day_of(1996, 1, 1)), 30},  {static_cast<std::int32_t>(day_of(1997, 7, 1)), 31},
-    {static_cast<std::int32_t>(day_of(1999, 1, 1)), 32},  {static_cast<std::int32_t>(day_of(2006, 1, 1)), 33},
-    {static_cast<std::int32_t>(day_of(2009, 1, 1)), 34},  {static_cast<std::int32_t>(day_of(2012, 7, 1)), 35},
-    {static_cast<std::int32_t>(day_of(2015, 7, 1)), 36},  {static_cast<std::int32_t>(day_of(2017, 1, 1)), 37},
+    {static_cast<std::int32_t>(day_of(1972, 1, 1)), 10},
+    {static_cast<std::int32_t>(day_of(1972, 7, 1)), 11},
+    {static_cast<std::int32_t>(day_of(1973, 1, 1)), 12},
+    {static_cast<std::int32_t>(day_of(1974, 1, 1)), 13},
+    {static_cast<std::int32_t>(day_of(1975, 1, 1)), 14},
+    {static_cast<std::int32_t>(day_of(1976, 1, 1)), 15},
+    {static_cast<std::int32_t>(day_of(1977, 1, 1)), 16},
+    {static_cast<std::int32_t>(day_of(1978, 1, 1)), 17},
+    {static_cast<std::int32_t>(day_of(1979, 1, 1)), 18},
+    {static_cast<std::int32_t>(day_of(1980, 1, 1)), 19},
+    {static_cast<std::int32_t>(day_of(1981, 7, 1)), 20},
+    {static_cast<std::int32_t>(day_of(1982, 7, 1)), 21},
+    {static_cast<std::int32_t>(day_of(1983, 7, 1)), 22},
+    {static_cast<std::int32_t>(day_of(1985, 7, 1)), 23},
+    {static_cast<std::int32_t>(day_of(1988, 1, 1)), 24},
+    {static_cast<std::int32_t>(day_of(1990, 1, 1)), 25},
+    {static_cast<std::int32_t>(day_of(1991, 1, 1)), 26},
+    {static_cast<std::int32_t>(day_of(1992, 7, 1)), 27},
+    {static_cast<std::int32_t>(day_of(1993, 7, 1)), 28},
+    {static_cast<std::int32_t>(day_of(1994, 7, 1)), 29},
+    {static_cast<std::int32_t>(day_of(1996, 1, 1)), 30},
+    {static_cast<std::int32_t>(day_of(1997, 7, 1)), 31},
+    {static_cast<std::int32_t>(day_of(1999, 1, 1)), 32},
+    {static_cast<std::int32_t>(day_of(2006, 1, 1)), 33},
+    {static_cast<std::int32_t>(day_of(2009, 1, 1)), 34},
+    {static_cast<std::int32_t>(day_of(2012, 7, 1)), 35},
+    {static_cast<std::int32_t>(day_of(2015, 7, 1)), 36},
+    {static_cast<std::int32_t>(day_of(2017, 1, 1)), 37},
 };
 
 constexpr std::int64_t floor_div(std::int64_t a, std::int64_t b) {
@@ -98,7 +112,8 @@ CivilTime to_civil(Instant t) {
 Result<Instant, TimeParseError> from_civil(const CivilTime& c) {
   if (c.year < -200000 || c.year > 200000) return fail(TimeParseError{TimeError::kOverflow, 1});
   if (c.month < 1 || c.month > 12) return fail(TimeParseError{TimeError::kFieldRange, 6});
-  if (c.day < 1 || c.day > days_in_month(c.year, c.month)) return fail(TimeParseError{TimeError::kFieldRange, 9});
+  if (c.day < 1 || c.day > days_in_month(c.year, c.month))
+    return fail(TimeParseError{TimeError::kFieldRange, 9});
   if (c.hour < 0 || c.hour > 23) return fail(TimeParseError{TimeError::kFieldRange, 12});
   if (c.minute < 0 || c.minute > 59) return fail(TimeParseError{TimeError::kFieldRange, 15});
   if (c.second == 60) return fail(TimeParseError{TimeError::kLeapSecond, 18});
@@ -131,13 +146,18 @@ Result<Instant, TimeParseError> parse_iso8601(const char* s, std::size_t len) {
   std::int32_t day_of_year = 0;  // > 0 for the YYYY-DDD form
   bool negative_year = false;
   bool signed_year = false;
-  if (p < len && (s[p] == '+' || s[p] == '-')) { negative_year = s[p] == '-'; signed_year = true; ++p; }
+  if (p < len && (s[p] == '+' || s[p] == '-')) {
+    negative_year = s[p] == '-';
+    signed_year = true;
+    ++p;
+  }
   // Four digits; with a sign (ISO 8601's expanded years, as format_iso8601 writes the years
   // outside 0..9999) four to six.
   std::size_t year_digits = 4;
   if (signed_year)
     while (year_digits < 6 && p + year_digits < len && is_digit(s[p + year_digits])) ++year_digits;
-  if (!read_digits(s, len, p, static_cast<int>(year_digits), &c.year)) return err(TimeError::kSyntax, p);
+  if (!read_digits(s, len, p, static_cast<int>(year_digits), &c.year))
+    return err(TimeError::kSyntax, p);
   if (negative_year) c.year = -c.year;
   p += year_digits;
   if (p >= len || s[p] != '-') return err(TimeError::kSyntax, p);
@@ -214,7 +234,8 @@ Result<Instant, TimeParseError> parse_iso8601(const char* s, std::size_t len) {
     c.day = 1;
   } else {
     if (c.month < 1 || c.month > 12) return err(TimeError::kFieldRange, date_col);
-    if (c.day < 1 || c.day > days_in_month(c.year, c.month)) return err(TimeError::kFieldRange, day_col);
+    if (c.day < 1 || c.day > days_in_month(c.year, c.month))
+      return err(TimeError::kFieldRange, day_col);
   }
   if (c.hour > 23) return err(TimeError::kFieldRange, hour_col);
   if (c.minute > 59) return err(TimeError::kFieldRange, min_col);
@@ -237,7 +258,10 @@ std::size_t format_iso8601(Instant t, int digits, char* out, std::size_t cap) {
     if (y < 0) y = -y;
     char tmp[8];
     int k = 0;
-    while (y > 0 || k < 4) { tmp[k++] = static_cast<char>('0' + y % 10); y /= 10; }
+    while (y > 0 || k < 4) {
+      tmp[k++] = static_cast<char>('0' + y % 10);
+      y /= 10;
+    }
     while (k > 0) buf[n++] = tmp[--k];
   } else {
     buf[n++] = static_cast<char>('0' + y / 1000);
@@ -245,16 +269,29 @@ std::size_t format_iso8601(Instant t, int digits, char* out, std::size_t cap) {
     buf[n++] = static_cast<char>('0' + (y / 10) % 10);
     buf[n++] = static_cast<char>('0' + y % 10);
   }
-  buf[n++] = '-'; put2(buf + n, c.month); n += 2;
-  buf[n++] = '-'; put2(buf + n, c.day); n += 2;
-  buf[n++] = 'T'; put2(buf + n, c.hour); n += 2;
-  buf[n++] = ':'; put2(buf + n, c.minute); n += 2;
-  buf[n++] = ':'; put2(buf + n, c.second); n += 2;
+  buf[n++] = '-';
+  put2(buf + n, c.month);
+  n += 2;
+  buf[n++] = '-';
+  put2(buf + n, c.day);
+  n += 2;
+  buf[n++] = 'T';
+  put2(buf + n, c.hour);
+  n += 2;
+  buf[n++] = ':';
+  put2(buf + n, c.minute);
+  n += 2;
+  buf[n++] = ':';
+  put2(buf + n, c.second);
+  n += 2;
   if (digits == 3 || digits == 6) {
     buf[n++] = '.';
     std::int32_t f = digits == 3 ? c.micro / 1000 : c.micro;
     char tmp[6];
-    for (int k = digits - 1; k >= 0; --k) { tmp[k] = static_cast<char>('0' + f % 10); f /= 10; }
+    for (int k = digits - 1; k >= 0; --k) {
+      tmp[k] = static_cast<char>('0' + f % 10);
+      f /= 10;
+    }
     for (int k = 0; k < digits; ++k) buf[n++] = tmp[k];
   }
   buf[n++] = 'Z';
@@ -268,7 +305,8 @@ std::int32_t tai_minus_utc_s(Instant t) {
   const std::int64_t day = floor_div(t.utc_us, kMicrosPerDay);
   std::int32_t offset = 10;  // before 1972 the offset was not a whole number: approximation
   for (const LeapRow& row : kLeapTable) {
-    if (day >= row.unix_day) offset = row.tai_minus_utc_s; else break;
+    if (day >= row.unix_day) offset = row.tai_minus_utc_s;
+    else break;
   }
   return offset;
 }
@@ -301,8 +339,14 @@ JulianDate julian_date_utc(Instant t) { return jd_from_us(t.utc_us); }
 JulianDate julian_date_ut1(Instant t, double dut1_s) {
   JulianDate jd = jd_from_us(t.utc_us);
   jd.fraction += dut1_s / 86400.0;
-  if (jd.fraction < 0) { jd.fraction += 1.0; jd.whole -= 1.0; }
-  if (jd.fraction >= 1) { jd.fraction -= 1.0; jd.whole += 1.0; }
+  if (jd.fraction < 0) {
+    jd.fraction += 1.0;
+    jd.whole -= 1.0;
+  }
+  if (jd.fraction >= 1) {
+    jd.fraction -= 1.0;
+    jd.whole += 1.0;
+  }
   return jd;
 }
 
@@ -310,7 +354,8 @@ JulianDate julian_date_tt(Instant t) {
   // TT - UTC = 32.184 + leap seconds; 32.184 s = 32,184,000 us exactly. Added to the time of
   // day, not to utc_us (which overflows int64 in the last minute before INT64_MAX): the same
   // days and remainder as jd_from_us(utc_us + offset) wherever that sum exists.
-  const std::int64_t offset_us = static_cast<std::int64_t>(tai_minus_utc_s(t)) * kMicrosPerSecond + 32'184'000;
+  const std::int64_t offset_us = static_cast<std::int64_t>(tai_minus_utc_s(t)) * kMicrosPerSecond +
+                                 32'184'000;
   std::int64_t days = 0;
   std::int64_t rem_us = 0;
   split_days(t.utc_us, &days, &rem_us);

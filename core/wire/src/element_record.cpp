@@ -5,9 +5,9 @@
 #include <cstring>
 
 #include "lazo/base/crc32.hpp"
+#include "lazo/base/text.hpp"
 #include "lazo/mount/mount.hpp"
 #include "lazo/wire/plan_format.hpp"
-#include "lazo/base/text.hpp"
 
 namespace lazo {
 
@@ -156,8 +156,10 @@ constexpr std::int64_t kMaxAbsEpochUs = std::int64_t{1} << 53;
 // The element checks shared by encoder and decoder; kNone when valid.
 RecordField check_elements(const ElementSet& e, const char* name, std::size_t name_len) {
   if (e.norad_id == 0 || e.norad_id > kMaxCatalogNumber) return RecordField::kCatalogNumber;
-  if (e.epoch.utc_us > kMaxAbsEpochUs || e.epoch.utc_us < -kMaxAbsEpochUs) return RecordField::kEpoch;
-  if (!finite(e.mean_motion_rev_day) || e.mean_motion_rev_day <= 0.0) return RecordField::kMeanMotion;
+  if (e.epoch.utc_us > kMaxAbsEpochUs || e.epoch.utc_us < -kMaxAbsEpochUs)
+    return RecordField::kEpoch;
+  if (!finite(e.mean_motion_rev_day) || e.mean_motion_rev_day <= 0.0)
+    return RecordField::kMeanMotion;
   if (!finite(e.eccentricity) || e.eccentricity < 0.0 || e.eccentricity >= 1.0) {
     return RecordField::kEccentricity;
   }
@@ -190,7 +192,8 @@ std::size_t element_field_offset(RecordField f) {
     case RecordField::kName: return kRecordFrameBytes + kElName;
     default:
       return kRecordFrameBytes + kElDoubles +
-             8 * static_cast<std::size_t>(static_cast<int>(f) - static_cast<int>(RecordField::kMeanMotion));
+             8 * static_cast<std::size_t>(static_cast<int>(f) -
+                                          static_cast<int>(RecordField::kMeanMotion));
   }
 }
 
@@ -201,8 +204,8 @@ std::size_t name_length(const char* s, std::size_t cap) {
 }
 
 // ---- Station -----------------------------------------------------------------------------------
-constexpr std::size_t kStModel = 0;     // u8, then 7 reserved
-constexpr std::size_t kStDoubles = 8;   // lat, lon, height, dut1, pressure, temperature, min el, sun
+constexpr std::size_t kStModel = 0;    // u8, then 7 reserved
+constexpr std::size_t kStDoubles = 8;  // lat, lon, height, dut1, pressure, temperature, min el, sun
 static_assert(kStDoubles + 8 * 8 == kStationPayloadBytes);
 
 RecordField check_station(const StationRecord& s) {
@@ -213,7 +216,8 @@ RecordField check_station(const StationRecord& s) {
     return RecordField::kHeight;
   }
   if (!finite(s.dut1_s) || std::fabs(s.dut1_s) >= 1.0) return RecordField::kDut1;
-  if (static_cast<std::uint8_t>(s.refraction.model) > static_cast<std::uint8_t>(RefractionModel::kCustom)) {
+  if (static_cast<std::uint8_t>(s.refraction.model) >
+      static_cast<std::uint8_t>(RefractionModel::kCustom)) {
     return RecordField::kRefraction;
   }
   const bool custom = s.refraction.model == RefractionModel::kCustom;
@@ -237,8 +241,9 @@ RecordField check_station(const StationRecord& s) {
 std::size_t station_field_offset(RecordField f) {
   if (f == RecordField::kRefraction) return kRecordFrameBytes + kStModel;
   return kRecordFrameBytes + kStDoubles +
-         8 * static_cast<std::size_t>(static_cast<int>(f) - static_cast<int>(RecordField::kLatitude) -
-                                      (static_cast<int>(f) > static_cast<int>(RecordField::kRefraction) ? 1 : 0));
+         8 * static_cast<std::size_t>(
+                 static_cast<int>(f) - static_cast<int>(RecordField::kLatitude) -
+                 (static_cast<int>(f) > static_cast<int>(RecordField::kRefraction) ? 1 : 0));
 }
 
 // ---- Mount: the plan HEAD's encoding (plan_format.cpp write_head, bytes 80..247) -------------
@@ -280,7 +285,8 @@ PlanField plan_field_of(AxisErrorCode c) {
 
 RecordError axis_error(std::uint8_t axis, PlanField f) {
   RecordError e = error(RecordErrorCode::kInvalidField, RecordField::kAxis,
-                        kRecordFrameBytes + kMtAxes + kMtAxisBytes * axis + axis_field_offset(f), 0, axis);
+                        kRecordFrameBytes + kMtAxes + kMtAxisBytes * axis + axis_field_offset(f), 0,
+                        axis);
   e.plan_field = static_cast<std::uint8_t>(f);
   return e;
 }
@@ -292,7 +298,8 @@ Result<void, RecordError> check_plan_rules(const MountConfig& m) {
   const auto v = validate_plan_header(h);
   if (v) return {};
   if (v.error().field == PlanField::kAlignment) {
-    return fail(error(RecordErrorCode::kInvalidField, RecordField::kAlignment, kRecordFrameBytes + kMtAlignment));
+    return fail(error(RecordErrorCode::kInvalidField, RecordField::kAlignment,
+                      kRecordFrameBytes + kMtAlignment));
   }
   return fail(axis_error(v.error().axis, v.error().field));
 }
@@ -300,15 +307,17 @@ Result<void, RecordError> check_plan_rules(const MountConfig& m) {
 // The native plan's header rules and the kinematic model's (tilt range, home inside limits).
 Result<void, RecordError> check_mount(const MountConfig& m) {
   if (static_cast<std::uint8_t>(m.type) > static_cast<std::uint8_t>(MountType::kXyEastWest)) {
-    return fail(error(RecordErrorCode::kInvalidField, RecordField::kMountType, kRecordFrameBytes + kMtType,
-                      static_cast<std::uint8_t>(m.type)));
+    return fail(error(RecordErrorCode::kInvalidField, RecordField::kMountType,
+                      kRecordFrameBytes + kMtType, static_cast<std::uint8_t>(m.type)));
   }
   if (auto rules = check_plan_rules(m); !rules) return rules;
   const auto model = MountModel::create(m, 0.0);
   if (!model) {
     const MountError& me = model.error();
-    if (me.code == MountErrorCode::kAxis) return fail(axis_error(me.axis_error.axis, plan_field_of(me.axis_error.code)));
-    return fail(error(RecordErrorCode::kInvalidField, RecordField::kAlignment, kRecordFrameBytes + kMtAlignment));
+    if (me.code == MountErrorCode::kAxis)
+      return fail(axis_error(me.axis_error.axis, plan_field_of(me.axis_error.code)));
+    return fail(error(RecordErrorCode::kInvalidField, RecordField::kAlignment,
+                      kRecordFrameBytes + kMtAlignment));
   }
   return {};
 }
@@ -319,13 +328,15 @@ Result<void, RecordError> check_mount(const MountConfig& m) {
 
 Result<std::size_t, RecordError> encode_element_record(const ElementSet& e, std::uint8_t* out,
                                                        std::size_t cap) {
-  const std::size_t name_len = name_length(e.name, kRecordNameMax < kNameCapacity ? kRecordNameMax : kNameCapacity);
+  const std::size_t name_len = name_length(e.name, kRecordNameMax < kNameCapacity ? kRecordNameMax
+                                                                                  : kNameCapacity);
   const RecordField bad = check_elements(e, e.name, name_len);
   if (bad != RecordField::kNone) {
     return fail(error(RecordErrorCode::kInvalidField, bad, element_field_offset(bad)));
   }
   if (out == nullptr || cap < kElementRecordBytes) {
-    return fail(error(RecordErrorCode::kBufferTooSmall, RecordField::kNone, 0, kElementRecordBytes));
+    return fail(
+        error(RecordErrorCode::kBufferTooSmall, RecordField::kNone, 0, kElementRecordBytes));
   }
   Out o{out};
   write_frame(o, kRecordKindElements, kElementRecordBytes);
@@ -354,12 +365,15 @@ Result<std::size_t, RecordError> encode_element_record(const ElementSet& e, std:
 
 Result<std::size_t, RecordError> decode_element_record(const std::uint8_t* data, std::size_t size,
                                                        ElementSet* out) {
-  if (auto frame = check_frame(data, size, kRecordKindElements, kElementRecordBytes); !frame) return fail(frame.error());
-  if (auto zero = check_reserved(data, kRecordFrameBytes + kElReserved, 2); !zero) return fail(zero.error());
+  if (auto frame = check_frame(data, size, kRecordKindElements, kElementRecordBytes); !frame)
+    return fail(frame.error());
+  if (auto zero = check_reserved(data, kRecordFrameBytes + kElReserved, 2); !zero)
+    return fail(zero.error());
   const std::uint8_t* name = data + kRecordFrameBytes + kElName;
   const std::size_t name_len = name_length(reinterpret_cast<const char*>(name), kRecordNameBytes);
   if (name_len == kRecordNameBytes) {
-    return fail(error(RecordErrorCode::kInvalidField, RecordField::kName, kRecordFrameBytes + kElName));
+    return fail(
+        error(RecordErrorCode::kInvalidField, RecordField::kName, kRecordFrameBytes + kElName));
   }
   if (auto zero = check_reserved(name, name_len, kRecordNameBytes - name_len); !zero) {
     RecordError err = zero.error();
@@ -401,7 +415,8 @@ Result<std::size_t, RecordError> encode_station_record(const StationRecord& s, s
     return fail(error(RecordErrorCode::kInvalidField, bad, station_field_offset(bad)));
   }
   if (out == nullptr || cap < kStationRecordBytes) {
-    return fail(error(RecordErrorCode::kBufferTooSmall, RecordField::kNone, 0, kStationRecordBytes));
+    return fail(
+        error(RecordErrorCode::kBufferTooSmall, RecordField::kNone, 0, kStationRecordBytes));
   }
   Out o{out};
   write_frame(o, kRecordKindStation, kStationRecordBytes);
@@ -421,8 +436,10 @@ Result<std::size_t, RecordError> encode_station_record(const StationRecord& s, s
 
 Result<std::size_t, RecordError> decode_station_record(const std::uint8_t* data, std::size_t size,
                                                        StationRecord* out) {
-  if (auto frame = check_frame(data, size, kRecordKindStation, kStationRecordBytes); !frame) return fail(frame.error());
-  if (auto zero = check_reserved(data, kRecordFrameBytes + kStModel + 1, 7); !zero) return fail(zero.error());
+  if (auto frame = check_frame(data, size, kRecordKindStation, kStationRecordBytes); !frame)
+    return fail(frame.error());
+  if (auto zero = check_reserved(data, kRecordFrameBytes + kStModel + 1, 7); !zero)
+    return fail(zero.error());
   In in{data, kRecordFrameBytes};
   const std::uint8_t model = in.u8();
   if (model > static_cast<std::uint8_t>(RefractionModel::kCustom)) {
@@ -488,8 +505,10 @@ void encode_mount_record_bytes(const MountConfig& m, std::uint8_t* out) {
 namespace {
 // The frame, the reserved bytes, the type and the fields; the caller checks the values.
 Result<MountConfig, RecordError> decode_mount_fields(const std::uint8_t* data, std::size_t size) {
-  if (auto frame = check_frame(data, size, kRecordKindMount, kMountRecordBytes); !frame) return fail(frame.error());
-  if (auto zero = check_reserved(data, kRecordFrameBytes + kMtType + 1, 7); !zero) return fail(zero.error());
+  if (auto frame = check_frame(data, size, kRecordKindMount, kMountRecordBytes); !frame)
+    return fail(frame.error());
+  if (auto zero = check_reserved(data, kRecordFrameBytes + kMtType + 1, 7); !zero)
+    return fail(zero.error());
   for (std::size_t a = 0; a < 2; ++a) {
     auto zero = check_reserved(data, kRecordFrameBytes + kMtAxes + kMtAxisBytes * a + 65, 3);
     if (!zero) return fail(zero.error());
@@ -498,7 +517,8 @@ Result<MountConfig, RecordError> decode_mount_fields(const std::uint8_t* data, s
   MountConfig m{};
   const std::uint8_t type = in.u8();
   if (type > static_cast<std::uint8_t>(MountType::kXyEastWest)) {
-    return fail(error(RecordErrorCode::kInvalidField, RecordField::kMountType, kRecordFrameBytes + kMtType, type));
+    return fail(error(RecordErrorCode::kInvalidField, RecordField::kMountType,
+                      kRecordFrameBytes + kMtType, type));
   }
   m.type = static_cast<MountType>(type);
   in.pos += 7;
@@ -532,7 +552,8 @@ Result<std::size_t, RecordError> decode_mount_record(const std::uint8_t* data, s
   return kMountRecordBytes;
 }
 
-Result<MountConfig, RecordError> decode_mount_record_plan_rules(const std::uint8_t* data, std::size_t size) {
+Result<MountConfig, RecordError> decode_mount_record_plan_rules(const std::uint8_t* data,
+                                                                std::size_t size) {
   const auto m = decode_mount_fields(data, size);
   if (!m) return m;
   if (auto rules = check_plan_rules(*m); !rules) return fail(rules.error());
@@ -600,8 +621,8 @@ std::size_t describe(const RecordError& e, char* out, std::size_t cap) {
   }
   w.put(" at offset ").put_uint(e.offset);
   if (e.code == RecordErrorCode::kBufferTooSmall || e.code == RecordErrorCode::kTruncated ||
-      e.code == RecordErrorCode::kUnsupportedVersion || e.code == RecordErrorCode::kLengthMismatch ||
-      e.code == RecordErrorCode::kWrongKind) {
+      e.code == RecordErrorCode::kUnsupportedVersion ||
+      e.code == RecordErrorCode::kLengthMismatch || e.code == RecordErrorCode::kWrongKind) {
     w.put(" (").put_uint(e.value).put(')');
   }
   return w.size();

@@ -50,7 +50,8 @@ std::size_t decimal(std::int64_t v, char* out) {
   char tmp[20];
   std::size_t k = 0;
   const bool negative = v < 0;
-  std::uint64_t u = negative ? static_cast<std::uint64_t>(-(v + 1)) + 1u : static_cast<std::uint64_t>(v);
+  std::uint64_t u = negative ? static_cast<std::uint64_t>(-(v + 1)) + 1u
+                             : static_cast<std::uint64_t>(v);
   do {
     tmp[k++] = static_cast<char>('0' + static_cast<int>(u % 10u));
     u /= 10u;
@@ -70,7 +71,8 @@ LabosatError bad_text(std::size_t at) {
 
 // A NUL-padded decimal field: [-]digits then only NULs (at least one); a bad one is kBadText
 // at the first byte that does not fit (index relative to the field).
-Result<std::int64_t, LabosatError> parse_field(const std::uint8_t* in, std::size_t width, std::size_t max_digits) {
+Result<std::int64_t, LabosatError> parse_field(const std::uint8_t* in, std::size_t width,
+                                               std::size_t max_digits) {
   std::size_t i = 0;
   bool negative = false;
   if (i < width && (in[i] == '-' || in[i] == '+')) {
@@ -106,7 +108,8 @@ const char* to_string(LabosatErrorCode c) {
     case LabosatErrorCode::kNonFinite: return "angle is not a finite number";
     case LabosatErrorCode::kAngleRange: return "angle out of range";
     case LabosatErrorCode::kTimeNotIncreasing: return "sample times are not strictly increasing";
-    case LabosatErrorCode::kReferenceTimeRange: return "reference time outside unsigned 32-bit unix seconds";
+    case LabosatErrorCode::kReferenceTimeRange:
+      return "reference time outside unsigned 32-bit unix seconds";
     case LabosatErrorCode::kTimeOverflow: return "time exceeds 2^24-1 ms after the reference time";
     case LabosatErrorCode::kTooManySteps: return "more than 15 steps between two samples";
     case LabosatErrorCode::kAzimuthReversal: return "azimuth direction reverses during the pass";
@@ -119,7 +122,8 @@ const char* to_string(LabosatErrorCode c) {
     case LabosatErrorCode::kBadDirection: return "azimuth direction must be +1 or -1";
     case LabosatErrorCode::kStartRange: return "start position beyond +-2146992127 steps";
     case LabosatErrorCode::kWordTimeOrder: return "word times decrease";
-    case LabosatErrorCode::kWordCountMismatch: return "header word count differs from the words given";
+    case LabosatErrorCode::kWordCountMismatch:
+      return "header word count differs from the words given";
   }
   return "unknown labosat error";
 }
@@ -130,9 +134,7 @@ std::size_t describe(const LabosatError& e, char* out, std::size_t cap) {
     case LabosatErrorCode::kEmptyTrack:
     case LabosatErrorCode::kBadStepSize:
     case LabosatErrorCode::kBadDirection:
-    case LabosatErrorCode::kStartRange:
-      w.put(to_string(e.code));
-      break;
+    case LabosatErrorCode::kStartRange: w.put(to_string(e.code)); break;
     case LabosatErrorCode::kStorageExceeded:
     case LabosatErrorCode::kBufferTooSmall:
       w.put(to_string(e.code)).put(": ").put_int(e.value).put(" needed");
@@ -231,8 +233,8 @@ Result<LabosatHeader, LabosatError> labosat_encode(const LabosatTrack& track,
     }
     const double az_mag = std::fabs(az_delta);
     if (az_mag > kLabosatMaxStepsPerWord) {
-      return fail(error_at(LabosatErrorCode::kTooManySteps, k, t[k],
-                           static_cast<std::int64_t>(az_mag), 0));
+      return fail(
+          error_at(LabosatErrorCode::kTooManySteps, k, t[k], static_cast<std::int64_t>(az_mag), 0));
     }
 
     if (!culminated && el[k] < el[k - 1]) {
@@ -248,8 +250,8 @@ Result<LabosatHeader, LabosatError> labosat_encode(const LabosatTrack& track,
     }
     const double el_mag = std::fabs(el_delta);
     if (el_mag > kLabosatMaxStepsPerWord) {
-      return fail(error_at(LabosatErrorCode::kTooManySteps, k, t[k],
-                           static_cast<std::int64_t>(el_mag), 1));
+      return fail(
+          error_at(LabosatErrorCode::kTooManySteps, k, t[k], static_cast<std::int64_t>(el_mag), 1));
     }
 
     az_pos = az_next;
@@ -264,15 +266,16 @@ Result<LabosatHeader, LabosatError> labosat_encode(const LabosatTrack& track,
   }
 
   if (n_words > kLabosatMaxWords) {
-    return fail(error_at(LabosatErrorCode::kStorageExceeded, 0, t[0],
-                         static_cast<std::int64_t>(n_words)));
+    return fail(
+        error_at(LabosatErrorCode::kStorageExceeded, 0, t[0], static_cast<std::int64_t>(n_words)));
   }
   if (n_words > capacity) {
-    return fail(error_at(LabosatErrorCode::kBufferTooSmall, 0, t[0],
-                         static_cast<std::int64_t>(n_words)));
+    return fail(
+        error_at(LabosatErrorCode::kBufferTooSmall, 0, t[0], static_cast<std::int64_t>(n_words)));
   }
   h.word_count = static_cast<std::uint32_t>(n_words);
-  h.az_direction = static_cast<std::int8_t>(az_dir != 0 ? az_dir : (az_track_dir != 0 ? az_track_dir : 1));
+  h.az_direction = static_cast<std::int8_t>(az_dir != 0 ? az_dir
+                                                        : (az_track_dir != 0 ? az_track_dir : 1));
   return h;
 }
 
@@ -349,8 +352,8 @@ Result<std::size_t, LabosatError> labosat_u32_payload(std::uint32_t v, std::uint
   return kLabosatU32Bytes;
 }
 
-Result<std::size_t, LabosatError> labosat_params_payload(const LabosatHeader& h,
-                                                         std::uint8_t* out, std::size_t cap) {
+Result<std::size_t, LabosatError> labosat_params_payload(const LabosatHeader& h, std::uint8_t* out,
+                                                         std::size_t cap) {
   if (h.start_el_steps < 0) return fail(LabosatError{LabosatErrorCode::kElevationBelowHome});
   if (cap < kLabosatParamsBytes) {
     return fail(error_at(LabosatErrorCode::kBufferTooSmall, 0, 0, kLabosatParamsBytes));
@@ -361,8 +364,8 @@ Result<std::size_t, LabosatError> labosat_params_payload(const LabosatHeader& h,
   return kLabosatParamsBytes;
 }
 
-Result<std::size_t, LabosatError> labosat_text_payload(const LabosatHeader& h,
-                                                       std::uint8_t* out, std::size_t cap) {
+Result<std::size_t, LabosatError> labosat_text_payload(const LabosatHeader& h, std::uint8_t* out,
+                                                       std::size_t cap) {
   if (h.az_direction != 1 && h.az_direction != -1) {
     return fail(LabosatError{LabosatErrorCode::kBadDirection});
   }
@@ -388,8 +391,8 @@ Result<std::size_t, LabosatError> labosat_words_payload(const std::uint32_t* wor
                                                         std::size_t first, std::size_t count,
                                                         std::uint8_t* out, std::size_t cap) {
   if (count > cap / 4u) {
-    return fail(error_at(LabosatErrorCode::kBufferTooSmall, 0, 0,
-                         static_cast<std::int64_t>(count) * 4));
+    return fail(
+        error_at(LabosatErrorCode::kBufferTooSmall, 0, 0, static_cast<std::int64_t>(count) * 4));
   }
   for (std::size_t i = 0; i < count; ++i) put_u32_be(words[first + i], out + 4u * i);
   return count * 4u;

@@ -48,7 +48,8 @@ using AxisPredictor = PlanAxisPredictor;
 // above, multiples of a power of two): the rates the encoder writes (R = round(float * 256)),
 // and so the rates the decoder accepts (docs/formats.md 2.4). Integer-only (no FPU on the M3).
 bool rate_fits_float(std::int64_t units) {
-  const std::uint64_t u = units < 0 ? static_cast<std::uint64_t>(-(units + 1)) + 1u : static_cast<std::uint64_t>(units);
+  const std::uint64_t u = units < 0 ? static_cast<std::uint64_t>(-(units + 1)) + 1u
+                                    : static_cast<std::uint64_t>(units);
   return u == 0 || (u >> std::countr_zero(u)) < (std::uint64_t{1} << 24);
 }
 
@@ -140,13 +141,15 @@ struct Reader {
   }
   std::uint32_t u32() {
     std::uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(data[pos + static_cast<std::size_t>(i)]) << (8 * i);
+    for (int i = 0; i < 4; ++i)
+      v |= static_cast<std::uint32_t>(data[pos + static_cast<std::size_t>(i)]) << (8 * i);
     pos += 4;
     return v;
   }
   std::uint64_t u64() {
     std::uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(data[pos + static_cast<std::size_t>(i)]) << (8 * i);
+    for (int i = 0; i < 8; ++i)
+      v |= static_cast<std::uint64_t>(data[pos + static_cast<std::size_t>(i)]) << (8 * i);
     pos += 8;
     return v;
   }
@@ -171,8 +174,9 @@ struct Reader {
 
 template <class T = void>
 [[gnu::noinline]] Result<T, PlanFormatError> plan_error(PlanFormatErrorCode c, std::size_t offset,
-                                                        PlanField f = PlanField::kNone, std::size_t item = 0,
-                                                        std::uint8_t axis = 0, std::uint64_t value = 0) {
+                                                        PlanField f = PlanField::kNone,
+                                                        std::size_t item = 0, std::uint8_t axis = 0,
+                                                        std::uint64_t value = 0) {
   return fail(make_error(c, offset, f, item, axis, value));
 }
 
@@ -265,10 +269,12 @@ Result<PlanHeader, PlanFormatError> read_head(Reader& r) {
   h.mount.alignment.tilt_north_deg = r.f64();
   h.mount.alignment.tilt_east_deg = r.f64();
   if (mount_type > static_cast<std::uint8_t>(MountType::kXyEastWest)) {
-    return plan_error<PlanHeader>(PlanFormatErrorCode::kInvalidField, base + 20, PlanField::kMountType);
+    return plan_error<PlanHeader>(PlanFormatErrorCode::kInvalidField, base + 20,
+                                  PlanField::kMountType);
   }
   if (refraction_model > static_cast<std::uint8_t>(RefractionModel::kCustom)) {
-    return plan_error<PlanHeader>(PlanFormatErrorCode::kInvalidField, base + 21, PlanField::kRefraction);
+    return plan_error<PlanHeader>(PlanFormatErrorCode::kInvalidField, base + 21,
+                                  PlanField::kRefraction);
   }
   h.mount.type = static_cast<MountType>(mount_type);
   h.refraction.model = static_cast<RefractionModel>(refraction_model);
@@ -291,21 +297,23 @@ Result<PlanHeader, PlanFormatError> read_head(Reader& r) {
   std::uint8_t axis = 0;
   const PlanField bad = check_header(h, &axis);
   if (bad != PlanField::kNone) {
-    return plan_error<PlanHeader>(PlanFormatErrorCode::kInvalidField, base + head_field_offset(bad, axis),
-                     bad, 0, axis);
+    return plan_error<PlanHeader>(PlanFormatErrorCode::kInvalidField,
+                                  base + head_field_offset(bad, axis), bad, 0, axis);
   }
   return h;
 }
 
 // ---- Keyframe and window checks shared by the encoder ----------------------------------------
 // Keyframe k (prev: keyframe k - 1 when k > 0).
-Result<void, PlanFormatError> validate_keyframe(std::size_t k, const Keyframe& kf, const Keyframe& prev) {
+Result<void, PlanFormatError> validate_keyframe(std::size_t k, const Keyframe& kf,
+                                                const Keyframe& prev) {
   using C = PlanFormatErrorCode;
   if (kf.t_us > kPlanMaxAbsTimeUs || kf.t_us < -kPlanMaxAbsTimeUs) {
     return plan_error(C::kValueRange, 0, PlanField::kKeyframeTime, k);
   }
   if (k > 0) {
-    if (kf.t_us <= prev.t_us) return plan_error(C::kNonMonotonicTime, 0, PlanField::kKeyframeTime, k);
+    if (kf.t_us <= prev.t_us)
+      return plan_error(C::kNonMonotonicTime, 0, PlanField::kKeyframeTime, k);
     if (kf.t_us - prev.t_us > kPlanMaxKeyframeStepUs) {
       return plan_error(C::kValueRange, 0, PlanField::kKeyframeTime, k);
     }
@@ -351,7 +359,8 @@ Result<void, PlanFormatError> validate_items(const PlanView& plan) {
 }
 
 // Keyframe k of a plan (prev: keyframe k - 1, unused for k = 0).
-void write_keyframe(Sink& s, AxisPredictor (&pred)[2], std::size_t k, const Keyframe& kf, const Keyframe& prev) {
+void write_keyframe(Sink& s, AxisPredictor (&pred)[2], std::size_t k, const Keyframe& kf,
+                    const Keyframe& prev) {
   if (k == 0) {
     s.svarint(kf.t_us);
     for (int a = 0; a < 2; ++a) {
@@ -383,7 +392,8 @@ void write_keys(Sink& s, const PlanView& plan) {
   const Keyframe* kf = plan.keyframes;
   s.varint(plan.keyframe_count);
   AxisPredictor pred[2];
-  for (std::size_t k = 0; k < plan.keyframe_count; ++k) write_keyframe(s, pred, k, kf[k], kf[k == 0 ? 0 : k - 1]);
+  for (std::size_t k = 0; k < plan.keyframe_count; ++k)
+    write_keyframe(s, pred, k, kf[k], kf[k == 0 ? 0 : k - 1]);
 }
 
 void write_windows(Sink& s, const EmissionWindow* windows, std::size_t count) {
@@ -431,7 +441,8 @@ bool src_read(const PlanSource& s, std::size_t off, std::uint8_t* out, std::size
 }
 
 // Both CRC states over [off, off + n) of the source, in chunks.
-bool src_crc(const PlanSource& s, std::size_t off, std::size_t n, std::uint32_t* a, std::uint32_t* b) {
+bool src_crc(const PlanSource& s, std::size_t off, std::size_t n, std::uint32_t* a,
+             std::uint32_t* b) {
   std::uint8_t buf[kPlanReaderCacheBytes];
   while (n > 0) {
     const std::size_t k = n < sizeof buf ? n : sizeof buf;
@@ -449,7 +460,8 @@ Result<Frame, PlanFormatError> walk_frame(const PlanSource& src) {
   using C = PlanFormatErrorCode;
   const std::size_t size = src.read == nullptr ? 0 : src.size;
   if (size < kPlanPreambleBytes) {
-    return plan_error<Frame>(C::kTruncated, size, PlanField::kNone, 0, 0, kPlanPreambleBytes - size);
+    return plan_error<Frame>(C::kTruncated, size, PlanField::kNone, 0, 0,
+                             kPlanPreambleBytes - size);
   }
   std::uint8_t pre[kPlanPreambleBytes];
   if (!src_read(src, 0, pre, sizeof pre)) return plan_error<Frame>(C::kReadFailed, 0);
@@ -460,12 +472,14 @@ Result<Frame, PlanFormatError> walk_frame(const PlanSource& src) {
   if (version != kPlanFormatVersion) {
     return plan_error<Frame>(C::kUnsupportedVersion, 8, PlanField::kNone, 0, 0, version);
   }
-  if (pre[10] != 0 || pre[11] != 0) return plan_error<Frame>(C::kReservedNotZero, pre[10] != 0 ? 10 : 11);
+  if (pre[10] != 0 || pre[11] != 0)
+    return plan_error<Frame>(C::kReservedNotZero, pre[10] != 0 ? 10 : 11);
   const std::size_t total = read_u32_le(pre + 12);
   if (total < kPlanPreambleBytes + kPlanTrailerBytes) {
     return plan_error<Frame>(C::kLengthMismatch, 12, PlanField::kNone, 0, 0, total);
   }
-  if (total > size) return plan_error<Frame>(C::kTruncated, size, PlanField::kNone, 0, 0, total - size);
+  if (total > size)
+    return plan_error<Frame>(C::kTruncated, size, PlanField::kNone, 0, 0, total - size);
   const std::size_t blocks_end = total - kPlanTrailerBytes;
   Frame f{};
   f.total = total;
@@ -499,7 +513,8 @@ Result<Frame, PlanFormatError> walk_frame(const PlanSource& src) {
     }
     std::uint32_t block_crc = crc32_init();
     std::uint8_t stored[4];
-    if (!src_crc(src, off, 6 + len, &plan_crc, &block_crc) || !src_read(src, off + 6 + len, stored, 4)) {
+    if (!src_crc(src, off, 6 + len, &plan_crc, &block_crc) ||
+        !src_read(src, off + 6 + len, stored, 4)) {
       ok = false;
       err = make_error(C::kReadFailed, off);
       break;
@@ -550,7 +565,8 @@ Result<Frame, PlanFormatError> walk_frame(const PlanSource& src) {
 
 template <class T = void>
 Result<T, PlanFormatError> varint_error(const PlanByteReader& r, std::size_t at) {
-  return plan_error<T>(r.io_failed ? PlanFormatErrorCode::kReadFailed : PlanFormatErrorCode::kBadVarint, at);
+  return plan_error<T>(
+      r.io_failed ? PlanFormatErrorCode::kReadFailed : PlanFormatErrorCode::kBadVarint, at);
 }
 
 // Reads a count varint at the start of a block; it must fit the payload at min_item_bytes
@@ -560,14 +576,15 @@ Result<std::size_t, PlanFormatError> read_count(PlanByteReader& r, std::size_t m
   std::uint64_t v = 0;
   if (!r.varint(&v)) return varint_error<std::size_t>(r, at);
   if (v > (r.end - r.pos) / min_item_bytes) {
-    return plan_error<std::size_t>(PlanFormatErrorCode::kBlockLength, at, PlanField::kCount, 0, 0, v);
+    return plan_error<std::size_t>(PlanFormatErrorCode::kBlockLength, at, PlanField::kCount, 0, 0,
+                                   v);
   }
   return static_cast<std::size_t>(v);
 }
 
 // Keyframe k (k = 0 first) at r.pos; the one keyframe step of every decoder.
-Result<Keyframe, PlanFormatError> decode_keyframe(PlanByteReader& r, std::size_t k, AxisPredictor (&pred)[2],
-                                                  std::int64_t* t_prev) {
+Result<Keyframe, PlanFormatError> decode_keyframe(PlanByteReader& r, std::size_t k,
+                                                  AxisPredictor (&pred)[2], std::int64_t* t_prev) {
   using C = PlanFormatErrorCode;
   Keyframe kf{};
   std::size_t at = r.pos;
@@ -579,12 +596,15 @@ Result<Keyframe, PlanFormatError> decode_keyframe(PlanByteReader& r, std::size_t
   } else {
     const bool in_us = (u & 1u) != 0;
     const std::uint64_t units = u >> 1;
-    if (units == 0) return plan_error<Keyframe>(C::kNonMonotonicTime, at, PlanField::kKeyframeTime, k);
-    if (units > static_cast<std::uint64_t>(in_us ? kPlanMaxKeyframeStepUs : kPlanMaxKeyframeStepUs / 1000)) {
+    if (units == 0)
+      return plan_error<Keyframe>(C::kNonMonotonicTime, at, PlanField::kKeyframeTime, k);
+    if (units > static_cast<std::uint64_t>(in_us ? kPlanMaxKeyframeStepUs
+                                                 : kPlanMaxKeyframeStepUs / 1000)) {
       return plan_error<Keyframe>(C::kValueRange, at, PlanField::kKeyframeTime, k);
     }
     // A whole number of milliseconds has one encoding, the even (millisecond) code.
-    if (in_us && units % 1000u == 0) return plan_error<Keyframe>(C::kNonCanonical, at, PlanField::kKeyframeTime, k);
+    if (in_us && units % 1000u == 0)
+      return plan_error<Keyframe>(C::kNonCanonical, at, PlanField::kKeyframeTime, k);
     h = static_cast<std::int64_t>(in_us ? units : units * 1000u);
     kf.t_us = *t_prev + h;
   }
@@ -600,8 +620,9 @@ Result<Keyframe, PlanFormatError> decode_keyframe(PlanByteReader& r, std::size_t
       // The residual's range first: only then is the sum with the prediction (|rate| <= 2^30)
       // inside int64 (a decoded residual can be any int64).
       if (v[q] > kMaxResidual || v[q] < -kMaxResidual) {
-        return plan_error<Keyframe>(C::kValueRange, at,
-                         q == 0 ? PlanField::kKeyframeRate : PlanField::kKeyframePosition, k, a);
+        return plan_error<Keyframe>(
+            C::kValueRange, at, q == 0 ? PlanField::kKeyframeRate : PlanField::kKeyframePosition, k,
+            a);
       }
       const std::int64_t value = q == 0 ? (k == 0 ? v[0] : pred[a].rate(h) + v[0]) : 0;
       if (q == 0 && (value > kPlanMaxRateUnits || value < -kPlanMaxRateUnits)) {
@@ -636,8 +657,8 @@ struct KeysBlock {
 
 // The whole KEYS block: every keyframe checked; out[0 .. cap) receives them when out is not
 // null (else, with `ends`, only the first and last are kept, for open_plan).
-Result<KeysBlock, PlanFormatError> decode_keys(const PlanSource& src, const BlockRef& b, Keyframe* out,
-                                               std::size_t cap, bool ends) {
+Result<KeysBlock, PlanFormatError> decode_keys(const PlanSource& src, const BlockRef& b,
+                                               Keyframe* out, std::size_t cap, bool ends) {
   using C = PlanFormatErrorCode;
   PlanByteReader r{src, b.payload, b.payload + b.length};
   const auto n = read_count(r, 5);  // every keyframe takes >= 5 bytes
@@ -657,14 +678,15 @@ Result<KeysBlock, PlanFormatError> decode_keys(const PlanSource& src, const Bloc
     if (k == 0) keys.first = *kf;
     keys.last = *kf;
   }
-  if (r.pos != r.end) return plan_error<KeysBlock>(C::kBlockLength, r.pos, PlanField::kNone, 0, 0, r.end - r.pos);
+  if (r.pos != r.end)
+    return plan_error<KeysBlock>(C::kBlockLength, r.pos, PlanField::kNone, 0, 0, r.end - r.pos);
   keys.count = *n;
   return keys;
 }
 
 // The WINDOWS block into out[0 .. cap); returns the window count.
-Result<std::size_t, PlanFormatError> decode_windows(const PlanSource& src, const BlockRef& b, EmissionWindow* out,
-                                                    std::size_t cap) {
+Result<std::size_t, PlanFormatError> decode_windows(const PlanSource& src, const BlockRef& b,
+                                                    EmissionWindow* out, std::size_t cap) {
   using C = PlanFormatErrorCode;
   PlanByteReader r{src, b.payload, b.payload + b.length};
   const auto count = read_count(r, 2);  // every window takes >= 2 bytes
@@ -681,18 +703,21 @@ Result<std::size_t, PlanFormatError> decode_windows(const PlanSource& src, const
     std::uint64_t len_u = 0;
     if (!r.varint(&gap_u) || !r.varint(&len_u)) return varint_error<std::size_t>(r, at);
     const std::int64_t gap = unzigzag(gap_u);
-    if (gap > static_cast<std::int64_t>(kLim) || gap < -static_cast<std::int64_t>(kLim) || len_u > kLim) {
+    if (gap > static_cast<std::int64_t>(kLim) || gap < -static_cast<std::int64_t>(kLim) ||
+        len_u > kLim) {
       return plan_error<std::size_t>(C::kValueRange, at, PlanField::kWindowTime, j);
     }
     const EmissionWindow w{prev_end + gap, prev_end + gap + static_cast<std::int64_t>(len_u)};
     if (w.start_us < -kPlanMaxAbsTimeUs || w.end_us > kPlanMaxAbsTimeUs) {
       return plan_error<std::size_t>(C::kValueRange, at, PlanField::kWindowTime, j);
     }
-    if (len_u == 0 || (j > 0 && gap < 0)) return plan_error<std::size_t>(C::kWindowOrder, at, PlanField::kWindowTime, j);
+    if (len_u == 0 || (j > 0 && gap < 0))
+      return plan_error<std::size_t>(C::kWindowOrder, at, PlanField::kWindowTime, j);
     out[j] = w;
     prev_end = w.end_us;
   }
-  if (r.pos != r.end) return plan_error<std::size_t>(C::kBlockLength, r.pos, PlanField::kNone, 0, 0, r.end - r.pos);
+  if (r.pos != r.end)
+    return plan_error<std::size_t>(C::kBlockLength, r.pos, PlanField::kNone, 0, 0, r.end - r.pos);
   return n;
 }
 
@@ -713,7 +738,8 @@ bool memory_read(const void* ctx, std::size_t offset, std::uint8_t* out, std::si
 Result<PlanHeader, PlanFormatError> decode_head(const PlanSource& src, const BlockRef& b) {
   std::uint8_t buf[kPlanHeadPayloadBytes];
   if (!src_read(src, b.payload, buf, sizeof buf)) {
-    return fail(in_block(make_error(PlanFormatErrorCode::kReadFailed, b.payload), b, kPlanBlockHead));
+    return fail(
+        in_block(make_error(PlanFormatErrorCode::kReadFailed, b.payload), b, kPlanBlockHead));
   }
   Reader r{buf, 0, sizeof buf};
   const auto h = read_head(r);
@@ -746,7 +772,8 @@ const char* to_string(PlanFormatErrorCode c) {
     case PlanFormatErrorCode::kInvalidField: return "invalid header field";
     case PlanFormatErrorCode::kCapacity: return "caller arrays too small";
     case PlanFormatErrorCode::kNoKeyframes: return "plan has no keyframe";
-    case PlanFormatErrorCode::kWindowOrder: return "emission windows empty, unsorted or overlapping";
+    case PlanFormatErrorCode::kWindowOrder:
+      return "emission windows empty, unsorted or overlapping";
     case PlanFormatErrorCode::kReadFailed: return "plan bytes could not be read";
     case PlanFormatErrorCode::kNonCanonical: return "non-canonical encoding";
   }
@@ -805,12 +832,14 @@ std::size_t describe(const PlanFormatError& e, char* out, std::size_t cap) {
       w.put(" (type ").put_uint(e.block_type).put(", ").put(block_name(e.block_type)).put(')');
       break;
     case PlanFormatErrorCode::kUnsupportedVersion:
-      w.put(' ').put_uint(e.value).put(" (this reader knows ").put_uint(kPlanFormatVersion).put(')');
+      w.put(' ')
+          .put_uint(e.value)
+          .put(" (this reader knows ")
+          .put_uint(kPlanFormatVersion)
+          .put(')');
       break;
     case PlanFormatErrorCode::kBufferTooSmall:
-    case PlanFormatErrorCode::kCapacity:
-      w.put(": ").put_uint(e.value).put(" needed");
-      break;
+    case PlanFormatErrorCode::kCapacity: w.put(": ").put_uint(e.value).put(" needed"); break;
     case PlanFormatErrorCode::kNonMonotonicTime:
     case PlanFormatErrorCode::kValueRange:
     case PlanFormatErrorCode::kWindowOrder:
@@ -830,12 +859,16 @@ std::size_t describe(const PlanFormatError& e, char* out, std::size_t cap) {
       }
       break;
     case PlanFormatErrorCode::kTruncated:
-      w.put(" at offset ").put_uint(e.offset).put(" (").put_uint(e.value).put(" more bytes needed)");
+      w.put(" at offset ")
+          .put_uint(e.offset)
+          .put(" (")
+          .put_uint(e.value)
+          .put(" more bytes needed)");
       return w.size();
-    default:
-      break;
+    default: break;
   }
-  if (e.code != PlanFormatErrorCode::kBufferTooSmall && e.code != PlanFormatErrorCode::kNoKeyframes) {
+  if (e.code != PlanFormatErrorCode::kBufferTooSmall &&
+      e.code != PlanFormatErrorCode::kNoKeyframes) {
     w.put(" at offset ").put_uint(e.offset);
   }
   return w.size();
@@ -863,8 +896,9 @@ PlanField check_header(const PlanHeader& h, std::uint8_t* axis) {
     return PlanField::kRefraction;
   }
   const Geodetic& g = h.station;
-  if (!finite(g.lat_deg) || !finite(g.lon_deg) || !finite(g.height_m) || std::fabs(g.lat_deg) > 90.0 ||
-      std::fabs(g.lon_deg) > 360.0 || g.height_m < kMinStationHeightM || g.height_m > kMaxStationHeightM) {
+  if (!finite(g.lat_deg) || !finite(g.lon_deg) || !finite(g.height_m) ||
+      std::fabs(g.lat_deg) > 90.0 || std::fabs(g.lon_deg) > 360.0 ||
+      g.height_m < kMinStationHeightM || g.height_m > kMaxStationHeightM) {
     return PlanField::kStation;
   }
   if (!finite(h.dut1_s) || std::fabs(h.dut1_s) > 1.0) return PlanField::kDut1;
@@ -876,7 +910,8 @@ PlanField check_header(const PlanHeader& h, std::uint8_t* axis) {
     if (a.microsteps == 0) return PlanField::kMicrosteps;
     if (!finite(a.gear_ratio) || a.gear_ratio <= 0.0) return PlanField::kGearRatio;
     if (a.direction != 1 && a.direction != -1) return PlanField::kDirection;
-    if (!finite(a.min_deg) || !finite(a.max_deg) || !(a.min_deg < a.max_deg)) return PlanField::kSoftLimits;
+    if (!finite(a.min_deg) || !finite(a.max_deg) || !(a.min_deg < a.max_deg))
+      return PlanField::kSoftLimits;
     if (!finite(a.max_rate_deg_s) || a.max_rate_deg_s <= 0.0) return PlanField::kMaxRate;
     if (!finite(a.max_accel_deg_s2) || a.max_accel_deg_s2 <= 0.0) return PlanField::kMaxAccel;
     if (!finite(a.backlash_deg) || a.backlash_deg < 0.0) return PlanField::kBacklash;
@@ -913,17 +948,20 @@ Result<std::size_t, PlanFormatError> encode_plan(const PlanView& plan, std::uint
   auto body = [&plan](Sink& k) {
     write_block(k, kPlanBlockHead, [&plan](Sink& p) { write_head(p, plan.header); });
     write_block(k, kPlanBlockKeyframes, [&plan](Sink& p) { write_keys(p, plan); });
-    write_block(k, kPlanBlockWindows, [&plan](Sink& p) { write_windows(p, plan.windows, plan.window_count); });
+    write_block(k, kPlanBlockWindows,
+                [&plan](Sink& p) { write_windows(p, plan.windows, plan.window_count); });
   };
   Sink counter{nullptr, 0};
   counter.st.pos = kPlanPreambleBytes;
   body(counter);
   const std::size_t total = counter.st.pos + kPlanTrailerBytes;
   if (total > 0xFFFFFFFFu) {
-    return plan_error<std::size_t>(PlanFormatErrorCode::kValueRange, 0, PlanField::kCount, 0, 0, total);
+    return plan_error<std::size_t>(PlanFormatErrorCode::kValueRange, 0, PlanField::kCount, 0, 0,
+                                   total);
   }
   if (total > s.st.cap) {
-    return plan_error<std::size_t>(PlanFormatErrorCode::kBufferTooSmall, 0, PlanField::kNone, 0, 0, total);
+    return plan_error<std::size_t>(PlanFormatErrorCode::kBufferTooSmall, 0, PlanField::kNone, 0, 0,
+                                   total);
   }
   for (std::uint8_t b : kPlanMagic) s.put(b);
   s.u16(kPlanFormatVersion);
@@ -946,8 +984,8 @@ Result<std::size_t, PlanFormatError> encoded_plan_size(const PlanView& plan) {
 
 // ---- Incremental encoder ----------------------------------------------------------------------
 
-Result<void, PlanFormatError> PlanEncoder::begin(const PlanHeader& header, std::size_t keyframe_count,
-                                                 const PlanSink& sink) {
+Result<void, PlanFormatError> PlanEncoder::begin(const PlanHeader& header,
+                                                 std::size_t keyframe_count, const PlanSink& sink) {
   *this = PlanEncoder{};
   std::uint8_t axis = 0;
   const PlanField bad = check_header(header, &axis);
@@ -1000,27 +1038,33 @@ Result<void, PlanFormatError> PlanEncoder::add(const Keyframe& k) {
   return {};
 }
 
-Result<std::size_t, PlanFormatError> PlanEncoder::finish(const EmissionWindow* windows, std::size_t window_count,
+Result<std::size_t, PlanFormatError> PlanEncoder::finish(const EmissionWindow* windows,
+                                                         std::size_t window_count,
                                                          PlanPatch (&patches)[2]) {
   if (!open_ || k_ != n_) {
-    return plan_error<std::size_t>(PlanFormatErrorCode::kCapacity, st_.pos, PlanField::kKeyframeTime, k_, 0, n_);
+    return plan_error<std::size_t>(PlanFormatErrorCode::kCapacity, st_.pos,
+                                   PlanField::kKeyframeTime, k_, 0, n_);
   }
   if (auto ok = validate_windows(windows, window_count); !ok) return fail(ok.error());
   Sink s{st_};
   const std::size_t keys_len = st_.pos - keys_payload_at_;
   if (keys_len > 0xFFFFFFF0u) {
-    return plan_error<std::size_t>(PlanFormatErrorCode::kValueRange, 0, PlanField::kCount, 0, 0, keys_len);
+    return plan_error<std::size_t>(PlanFormatErrorCode::kValueRange, 0, PlanField::kCount, 0, 0,
+                                   keys_len);
   }
   const auto klen = static_cast<std::uint32_t>(keys_len);
   st_.block ^= crc_patch_delta(klen, keys_len);  // the KEYS length, fed as zeros
   s.put_block_crc(crc32_final(st_.block));
-  write_block(s, kPlanBlockWindows, [windows, window_count](Sink& p) { write_windows(p, windows, window_count); });
+  write_block(s, kPlanBlockWindows,
+              [windows, window_count](Sink& p) { write_windows(p, windows, window_count); });
   const std::size_t total = st_.pos + kPlanTrailerBytes;
   if (total > 0xFFFFFFFFu) {
-    return plan_error<std::size_t>(PlanFormatErrorCode::kValueRange, 0, PlanField::kCount, 0, 0, total);
+    return plan_error<std::size_t>(PlanFormatErrorCode::kValueRange, 0, PlanField::kCount, 0, 0,
+                                   total);
   }
   const auto tlen = static_cast<std::uint32_t>(total);
-  st_.file ^= crc_patch_delta(tlen, st_.file_n - 16) ^ crc_patch_delta(klen, st_.file_n - keys_len_crc_n_ - 4);
+  st_.file ^= crc_patch_delta(tlen, st_.file_n - 16) ^
+              crc_patch_delta(klen, st_.file_n - keys_len_crc_n_ - 4);
   s.u32(crc32_final(st_.file));
   s.drain();
   open_ = false;
@@ -1181,7 +1225,8 @@ Result<PlanStream, PlanFormatError> open_plan(const PlanSource& src, EmissionWin
   ps.last = keys->last;
   ps.window_count = *window_count;
   ps.total_bytes = f.total;
-  KeyframeReaderAccess::init(&ps.keys, src, keys->first_at, f.keys.payload + f.keys.length, ps.keyframe_count);
+  KeyframeReaderAccess::init(&ps.keys, src, keys->first_at, f.keys.payload + f.keys.length,
+                             ps.keyframe_count);
   ps.windows = ps.window_count > 0 ? windows : nullptr;
   return ps;
 }
@@ -1244,8 +1289,7 @@ bool end_sample(const Keyframe* kf, std::size_t n, int axis, std::int64_t t_us, 
   if (t_us == last.t_us) {
     double accel = 0.0;
     if (n >= 2) accel = hermite_eval(hermite_segment(kf[n - 2], last, axis), t_us).accel_usteps_s2;
-    *out = AxisSample{last.pos_usteps[axis],
-                      static_cast<double>(last.rate_usteps_s[axis]), accel};
+    *out = AxisSample{last.pos_usteps[axis], static_cast<double>(last.rate_usteps_s[axis]), accel};
     return true;
   }
   return false;  // first.t_us <= t < last.t_us: n >= 2
@@ -1271,7 +1315,11 @@ void HermiteCursor::load(std::size_t k) {
 }
 
 HermiteCursor::HermiteCursor(const PlanStream& plan, int axis)
-    : n_(plan.keyframe_count), axis_(axis), stream_(true), keys_(plan.keys), first_(plan.first),
+    : n_(plan.keyframe_count),
+      axis_(axis),
+      stream_(true),
+      keys_(plan.keys),
+      first_(plan.first),
       last_(plan.last) {
   if (n_ >= 2) restart();
 }
@@ -1294,7 +1342,9 @@ AxisSample HermiteCursor::at(std::int64_t t_us) {
     if (n_ == 0) return AxisSample{0.0, 0.0, 0.0};
     if (t_us < first_.t_us) return AxisSample{first_.pos_usteps[axis_], 0.0, 0.0};
     if (t_us > last_.t_us) return AxisSample{last_.pos_usteps[axis_], 0.0, 0.0};
-    if (n_ < 2) return AxisSample{last_.pos_usteps[axis_], static_cast<double>(last_.rate_usteps_s[axis_]), 0.0};
+    if (n_ < 2)
+      return AxisSample{last_.pos_usteps[axis_], static_cast<double>(last_.rate_usteps_s[axis_]),
+                        0.0};
     if (failed_) return hermite_eval(seg_, t_us);
     if (t_us < seg_.t0_us && !restart()) return hermite_eval(seg_, t_us);
     const std::size_t k0 = k_;

@@ -26,7 +26,8 @@ bool decode_slot_header(const std::uint8_t* in, SlotHeader* h) {
   h->length = link_get_u32(in + 8);
   h->crc = link_get_u32(in + 12);
   h->kind = static_cast<PlanKind>(in[16]);
-  return h->kind == PlanKind::kNative || h->kind == PlanKind::kLabosat || h->kind == PlanKind::kElements;
+  return h->kind == PlanKind::kNative || h->kind == PlanKind::kLabosat ||
+         h->kind == PlanKind::kElements;
 }
 
 // Stored labosat plan: reference u32, words u32, start el i32, culmination u32, direction i32,

@@ -4,7 +4,9 @@
 namespace lazo::fw {
 
 namespace {
-std::int64_t floor_s(std::int64_t us) { return us - (((us % kMicrosPerSecond) + kMicrosPerSecond) % kMicrosPerSecond); }
+std::int64_t floor_s(std::int64_t us) {
+  return us - (((us % kMicrosPerSecond) + kMicrosPerSecond) % kMicrosPerSecond);
+}
 std::int64_t round_s(std::int64_t us) { return floor_s(us + kMicrosPerSecond / 2); }
 std::int64_t abs64(std::int64_t v) { return v < 0 ? -v : v; }
 }  // namespace
@@ -60,8 +62,8 @@ void GpsDiscipline::on_sentence(std::int64_t now_us) {
 
 bool GpsDiscipline::fix(std::int64_t now_us) const {
   return rmc_us_ >= 0 && gga_us_ >= 0 && now_us - rmc_us_ <= cfg_.fix_timeout_us &&
-         now_us - gga_us_ <= cfg_.fix_timeout_us && rmc_.valid && rmc_.has_time && gga_.quality >= 1 &&
-         gga_.time_of_day_us == rmc_.time_of_day_us;
+         now_us - gga_us_ <= cfg_.fix_timeout_us && rmc_.valid && rmc_.has_time &&
+         gga_.quality >= 1 && gga_.time_of_day_us == rmc_.time_of_day_us;
 }
 
 bool GpsDiscipline::position(std::int64_t now_us, Geodetic* out) const {
@@ -69,7 +71,8 @@ bool GpsDiscipline::position(std::int64_t now_us, Geodetic* out) const {
   out->lat_deg = gga_.lat_deg();
   out->lon_deg = gga_.lon_deg();
   // ellipsoidal height h = H (MSL) + N; a receiver without the separation gives H only
-  out->height_m = gga_.has_geoid ? gga_.ellipsoid_height_m() : static_cast<double>(gga_.altitude_e4_m) * 1e-4;
+  out->height_m = gga_.has_geoid ? gga_.ellipsoid_height_m()
+                                 : static_cast<double>(gga_.altitude_e4_m) * 1e-4;
   return true;
 }
 
@@ -77,7 +80,8 @@ GpsState GpsDiscipline::state(std::int64_t now_us) const {
   if (!any_bytes_) return GpsState::kNone;
   if (sentences_ == 0 || now_us - last_sentence_us_ > cfg_.fix_timeout_us) return GpsState::kNoData;
   if (!fix(now_us)) return GpsState::kNoFix;
-  if (last_corrected_us_ >= 0 && now_us - last_corrected_us_ <= cfg_.pps_timeout_us) return GpsState::kDisciplined;
+  if (last_corrected_us_ >= 0 && now_us - last_corrected_us_ <= cfg_.pps_timeout_us)
+    return GpsState::kDisciplined;
   return GpsState::kFix;
 }
 
@@ -94,14 +98,16 @@ void GpsDiscipline::timing_lost() {
   prev_assigned_ = false;
 }
 
-GpsDiscipline::Correction GpsDiscipline::on_pps(std::int64_t edge_us, Instant rtc_at_edge, bool rtc_valid, bool ambiguous) {
+GpsDiscipline::Correction GpsDiscipline::on_pps(std::int64_t edge_us, Instant rtc_at_edge,
+                                                bool rtc_valid, bool ambiguous) {
   ++edges_;
   Correction c{};
   const std::int64_t before = last_edge_us_;
   last_edge_us_ = edge_us;
   pending_ = false;
   // The sentence of this edge: the newest RMC, read after the previous edge and before this one.
-  const bool fresh = !ambiguous && rmc_us_ >= 0 && rmc_us_ <= edge_us && (before < 0 || rmc_us_ > before);
+  const bool fresh = !ambiguous && rmc_us_ >= 0 && rmc_us_ <= edge_us &&
+                     (before < 0 || rmc_us_ > before);
   if (!fix(edge_us)) {
     prev_assigned_ = false;
     return c;
@@ -127,7 +133,8 @@ GpsDiscipline::Correction GpsDiscipline::on_pps(std::int64_t edge_us, Instant rt
     prev_assigned_ = false;
   }
   const std::int64_t r = rtc_at_edge.utc_us;
-  const bool step = have_utc && consistent && (!rtc_valid || !rtc_set_ || abs64(r - g) >= kCoarseUs);
+  const bool step = have_utc && consistent &&
+                    (!rtc_valid || !rtc_set_ || abs64(r - g) >= kCoarseUs);
   if (rtc_valid && rtc_set_ && !step) {
     // Disciplined: the edge is the whole second nearest the RTC. A sentence that disagrees by
     // kCoarseUs or more is not followed until the next edge's sentence agrees with it.

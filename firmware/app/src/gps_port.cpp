@@ -16,7 +16,8 @@ LinkGpsStatus GpsPort::status_at(std::int64_t now) const {
   }
   g.rtc_ppm_milli = d_.ppm_milli();
   const std::int64_t e = d_.last_error_us();
-  g.last_error_us = static_cast<std::int32_t>(e > INT32_MAX ? INT32_MAX : (e < -INT32_MAX ? -INT32_MAX : e));
+  g.last_error_us = static_cast<std::int32_t>(e > INT32_MAX ? INT32_MAX
+                                                            : (e < -INT32_MAX ? -INT32_MAX : e));
   g.pps_edges = d_.pps_edges();
   Geodetic p;
   if (d_.position(now, &p)) {

@@ -28,20 +28,25 @@ void on_signal(int) { g_stop = 1; }
 using HostMemory = lazo::fw::TrackerMemory<65536, 16384, 256, true>;
 
 [[noreturn]] void usage(const char* msg) {
-  std::fprintf(stderr, "lazo-board: %s (see the header of firmware/boards/virtual/main.cpp or docs/board.md)\n", msg);
+  std::fprintf(
+      stderr,
+      "lazo-board: %s (see the header of firmware/boards/virtual/main.cpp or docs/board.md)\n",
+      msg);
   std::exit(2);
 }
 
 long long parse_int(const char* opt, const char* v, long long lo, long long hi) {
   char* end = nullptr;
   const long long x = std::strtoll(v, &end, 10);
-  if (end == v || *end != '\0' || x < lo || x > hi) usage((std::string(opt) + ": not an integer in range").c_str());
+  if (end == v || *end != '\0' || x < lo || x > hi)
+    usage((std::string(opt) + ": not an integer in range").c_str());
   return x;
 }
 double parse_double(const char* opt, const char* v) {
   char* end = nullptr;
   const double x = std::strtod(v, &end);
-  if (end == v || *end != '\0' || !(x >= 0)) usage((std::string(opt) + ": not a non-negative number").c_str());
+  if (end == v || *end != '\0' || !(x >= 0))
+    usage((std::string(opt) + ": not a non-negative number").c_str());
   return x;
 }
 
@@ -52,8 +57,8 @@ struct RunLimits {
 
 // The tracker with memory configuration Mem on the board until stopped; the exit status.
 template <class Mem>
-int run_tracker(lazo::vboard::VirtualBoard& board, const lazo::fw::TrackerConfig& tc, const lazo::fw::GpsConfig& gc,
-                const RunLimits& lim) {
+int run_tracker(lazo::vboard::VirtualBoard& board, const lazo::fw::TrackerConfig& tc,
+                const lazo::fw::GpsConfig& gc, const RunLimits& lim) {
   static lazo::fw::Tracker<lazo::vboard::VirtualBoard, Mem> tracker(board, tc, gc);
   tracker.boot();
   lazo::fw::TrackerState last = tracker.state();
@@ -67,12 +72,16 @@ int run_tracker(lazo::vboard::VirtualBoard& board, const lazo::fw::TrackerConfig
       std::fprintf(stderr, "lazo-board: %s state %s (error %s)\n", t, lazo::fw::to_string(last),
                    lazo::fw::to_string(tracker.last_error()));
     }
-    if (lim.exit_after_passes > 0 && tracker.passes_done() >= static_cast<std::uint64_t>(lim.exit_after_passes)) break;
-    if (lim.exit_after_s >= 0 && static_cast<double>(board.micros()) * 1e-6 >= lim.exit_after_s) break;
+    if (lim.exit_after_passes > 0 &&
+        tracker.passes_done() >= static_cast<std::uint64_t>(lim.exit_after_passes))
+      break;
+    if (lim.exit_after_s >= 0 && static_cast<double>(board.micros()) * 1e-6 >= lim.exit_after_s)
+      break;
     board.idle(tracker.next_deadline_us());
   }
   if (!board.powered()) {
-    std::fprintf(stderr, "lazo-board: simulated power cut after %lld page writes\n", static_cast<long long>(board.page_writes()));
+    std::fprintf(stderr, "lazo-board: simulated power cut after %lld page writes\n",
+                 static_cast<long long>(board.page_writes()));
     return 3;
   }
   return tracker.state() == lazo::fw::TrackerState::kError ? 1 : 0;
@@ -127,13 +136,20 @@ Options parse_options(int argc, char** argv) {
       }
     } else if (a == "--rtc-invalid") o.rtc_valid = false;
     else if (a == "--step-log") o.step_log = val();
-    else if (a == "--el-above-switch-steps") o.el_above_switch_steps = static_cast<std::int32_t>(parse_int(a.c_str(), val(), -100000000, 100000000));
-    else if (a == "--lead-s") tc.lead_s = static_cast<std::uint32_t>(parse_int(a.c_str(), val(), 5, 3600));
-    else if (a == "--board-id") o.board_id = static_cast<std::uint32_t>(parse_int(a.c_str(), val(), 0, 0xFFFFFFFFLL));
-    else if (a == "--exit-after-passes") lim.exit_after_passes = parse_int(a.c_str(), val(), 1, 1000000);
+    else if (a == "--el-above-switch-steps")
+      o.el_above_switch_steps = static_cast<std::int32_t>(
+          parse_int(a.c_str(), val(), -100000000, 100000000));
+    else if (a == "--lead-s")
+      tc.lead_s = static_cast<std::uint32_t>(parse_int(a.c_str(), val(), 5, 3600));
+    else if (a == "--board-id")
+      o.board_id = static_cast<std::uint32_t>(parse_int(a.c_str(), val(), 0, 0xFFFFFFFFLL));
+    else if (a == "--exit-after-passes")
+      lim.exit_after_passes = parse_int(a.c_str(), val(), 1, 1000000);
     else if (a == "--exit-after-s") lim.exit_after_s = parse_double(a.c_str(), val());
-    else if (a == "--power-cut-after-writes") o.power_cut_after_writes = parse_int(a.c_str(), val(), 0, 1LL << 40);
-    else if (a == "--home-timeout-s") tc.home_timeout_us = static_cast<std::int64_t>(parse_double(a.c_str(), val()) * 1e6);
+    else if (a == "--power-cut-after-writes")
+      o.power_cut_after_writes = parse_int(a.c_str(), val(), 0, 1LL << 40);
+    else if (a == "--home-timeout-s")
+      tc.home_timeout_us = static_cast<std::int64_t>(parse_double(a.c_str(), val()) * 1e6);
     else if (a == "--gps") {
       o.gps_lines = read_lines(val());
       if (o.gps_lines.empty()) usage("--gps: the file has no lines");
@@ -142,12 +158,14 @@ Options parse_options(int argc, char** argv) {
       const char* v = val();
       char* end = nullptr;
       o.gps_ppm = std::strtod(v, &end);
-      if (end == v || *end != '\0' || !(o.gps_ppm > -1000 && o.gps_ppm < 1000)) usage("--gps-ppm: not a number in -1000..1000");
+      if (end == v || *end != '\0' || !(o.gps_ppm > -1000 && o.gps_ppm < 1000))
+        usage("--gps-ppm: not a number in -1000..1000");
     } else if (a == "--gps-log") o.gps_log = val();
     else if (a == "--station-from-gps") opt.gps.station_from_gps = true;
     else if (a == "--memory") {
       opt.memory = val();
-      if (opt.memory != "host" && opt.memory != "c8" && opt.memory != "cb") usage("--memory: host, c8 or cb");
+      if (opt.memory != "host" && opt.memory != "c8" && opt.memory != "cb")
+        usage("--memory: host, c8 or cb");
     } else if (a == "-h" || a == "--help") {
       opt.help = true;
       return opt;
@@ -162,10 +180,14 @@ Options parse_options(int argc, char** argv) {
 int main(int argc, char** argv) {
   const Options opt = parse_options(argc, argv);
   if (opt.help) {
-    std::printf("lazo-board [--tcp PORT] [--eeprom FILE] [--speed X] [--start-time ISO|now] [--rtc-invalid]\n"
-                "           [--step-log FILE] [--el-above-switch-steps N] [--lead-s S] [--board-id N]\n"
-                "           [--exit-after-passes N] [--exit-after-s S] [--power-cut-after-writes N] [--home-timeout-s S]\n"
-                "           [--memory host|c8|cb] [--gps FILE | --gps-pty] [--gps-ppm P] [--gps-log FILE] [--station-from-gps]\n");
+    std::printf(
+        "lazo-board [--tcp PORT] [--eeprom FILE] [--speed X] [--start-time ISO|now] "
+        "[--rtc-invalid]\n"
+        "           [--step-log FILE] [--el-above-switch-steps N] [--lead-s S] [--board-id N]\n"
+        "           [--exit-after-passes N] [--exit-after-s S] [--power-cut-after-writes N] "
+        "[--home-timeout-s S]\n"
+        "           [--memory host|c8|cb] [--gps FILE | --gps-pty] [--gps-ppm P] [--gps-log FILE] "
+        "[--station-from-gps]\n");
     return 0;
   }
   std::signal(SIGINT, on_signal);
@@ -182,8 +204,10 @@ int main(int argc, char** argv) {
     if (opt.board.gps_pty) std::printf("gps %s\n", board.gps_pty_path().c_str());
     std::fflush(stdout);
     // c8 / cb: the STM32F103C8 / CB images' capacities (c8: plan mode only).
-    if (opt.memory == "c8") return run_tracker<lazo::fw::StmC8Memory>(board, opt.tracker, opt.gps, opt.limits);
-    if (opt.memory == "cb") return run_tracker<lazo::fw::StmCbMemory>(board, opt.tracker, opt.gps, opt.limits);
+    if (opt.memory == "c8")
+      return run_tracker<lazo::fw::StmC8Memory>(board, opt.tracker, opt.gps, opt.limits);
+    if (opt.memory == "cb")
+      return run_tracker<lazo::fw::StmCbMemory>(board, opt.tracker, opt.gps, opt.limits);
     return run_tracker<HostMemory>(board, opt.tracker, opt.gps, opt.limits);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "lazo-board: %s\n", e.what());

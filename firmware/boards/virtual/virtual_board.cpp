@@ -104,24 +104,30 @@ VirtualBoard::VirtualBoard(const VirtualBoardOptions& o) : opt_(o), mem_(o.eepro
       group_tod = -1;
     }
     if (tod >= 0) group_tod = tod;
-    if (utc >= 0 && gps_groups_.back().utc_us < 0) gps_groups_.back().utc_us = utc * kMicrosPerSecond;
+    if (utc >= 0 && gps_groups_.back().utc_us < 0)
+      gps_groups_.back().utc_us = utc * kMicrosPerSecond;
     gps_groups_.back().bytes += line + "\r\n";
   }
-  for (std::size_t k = 1; k < gps_groups_.size(); ++k)  // a second without an RMC date: the one before + 1 s
-    if (gps_groups_[k].utc_us < 0 && gps_groups_[k - 1].utc_us >= 0) gps_groups_[k].utc_us = gps_groups_[k - 1].utc_us + kMicrosPerSecond;
+  for (std::size_t k = 1; k < gps_groups_.size();
+       ++k)  // a second without an RMC date: the one before + 1 s
+    if (gps_groups_[k].utc_us < 0 && gps_groups_[k - 1].utc_us >= 0)
+      gps_groups_[k].utc_us = gps_groups_[k - 1].utc_us + kMicrosPerSecond;
   if (opt_.gps_pty) gps_pty_path_ = make_pty(&gps_master_, &gps_slave_);
   gps_on_ = !gps_groups_.empty() || opt_.gps_pty;
   if (!opt_.gps_log.empty()) {
     gps_log_ = std::fopen(opt_.gps_log.c_str(), "w");
     if (gps_log_ == nullptr) sys_fail(opt_.gps_log);
-    std::fprintf(gps_log_, "# lazo-board PPS log: pps k board_us gps_utc_us rtc_utc_us (RTC at the edge, before the app)\n");
+    std::fprintf(gps_log_,
+                 "# lazo-board PPS log: pps k board_us gps_utc_us rtc_utc_us (RTC at the edge, "
+                 "before the app)\n");
   }
 }
 
 VirtualBoard::~VirtualBoard() {
   if (step_log_ != nullptr) std::fclose(step_log_);
   if (gps_log_ != nullptr) std::fclose(gps_log_);
-  for (int fd : {eeprom_fd_, pty_master_, pty_slave_, listen_fd_, client_fd_, gps_master_, gps_slave_})
+  for (int fd :
+       {eeprom_fd_, pty_master_, pty_slave_, listen_fd_, client_fd_, gps_master_, gps_slave_})
     if (fd >= 0) ::close(fd);
 }
 
@@ -189,7 +195,8 @@ std::size_t VirtualBoard::serial_read(std::uint8_t* buf, std::size_t cap) {
   const ssize_t got = ::read(fd, buf, cap);
   if (got > 0) return static_cast<std::size_t>(got);
   if (got == 0 && fd == client_fd_) drop_client();
-  if (got < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EIO && fd == client_fd_) drop_client();
+  if (got < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EIO && fd == client_fd_)
+    drop_client();
   return 0;
 }
 
@@ -216,7 +223,9 @@ std::vector<std::uint8_t> VirtualBoard::take_output() {
   return o;
 }
 
-void VirtualBoard::feed_input(const std::uint8_t* data, std::size_t n) { in_.insert(in_.end(), data, data + n); }
+void VirtualBoard::feed_input(const std::uint8_t* data, std::size_t n) {
+  in_.insert(in_.end(), data, data + n);
+}
 
 bool VirtualBoard::eeprom_read(std::uint32_t addr, std::uint8_t* buf, std::size_t n) {
   if (!powered_ || eeprom_write_busy() || addr + n > mem_.size()) return false;
@@ -237,7 +246,8 @@ bool VirtualBoard::eeprom_write(std::uint32_t addr, const std::uint8_t* data, st
     powered_ = false;
   }
   std::memcpy(mem_.data() + addr, data, keep);
-  if (eeprom_fd_ >= 0 && keep > 0 && ::pwrite(eeprom_fd_, data, keep, addr) != static_cast<ssize_t>(keep))
+  if (eeprom_fd_ >= 0 && keep > 0 &&
+      ::pwrite(eeprom_fd_, data, keep, addr) != static_cast<ssize_t>(keep))
     sys_fail(opt_.eeprom_file);
   ++page_writes_;
   write_done_us_ = now_us_ + opt_.eeprom_write_us;
@@ -250,7 +260,8 @@ void VirtualBoard::rtc_set(Instant t) {
 }
 
 void VirtualBoard::rtc_set_alarm(Instant t) {
-  alarm_us_ = t.utc_us - t.utc_us % 1'000'000 - (t.utc_us % 1'000'000 < 0 ? 1'000'000 : 0);  // second resolution, down
+  alarm_us_ = t.utc_us - t.utc_us % 1'000'000 -
+              (t.utc_us % 1'000'000 < 0 ? 1'000'000 : 0);  // second resolution, down
   alarm_set_ = true;
   alarm_fired_ = rtc_now().utc_us >= alarm_us_;
 }
@@ -263,11 +274,14 @@ void VirtualBoard::rtc_clear_alarm() {
 void VirtualBoard::drivers_on(bool on) {
   drivers_ = on;
   if (!on) queue_.clear();
-  if (step_log_ != nullptr) std::fprintf(step_log_, "# %lld drivers %s\n", static_cast<long long>(rtc_now().utc_us), on ? "on" : "off");
+  if (step_log_ != nullptr)
+    std::fprintf(step_log_, "# %lld drivers %s\n", static_cast<long long>(rtc_now().utc_us),
+                 on ? "on" : "off");
 }
 
 bool VirtualBoard::step_push(fw::BoardStep ev) {
-  if (queue_.size() >= opt_.step_queue || ev.axis > 1 || (ev.dir != 1 && ev.dir != -1)) return false;
+  if (queue_.size() >= opt_.step_queue || ev.axis > 1 || (ev.dir != 1 && ev.dir != -1))
+    return false;
   if (ev.t_us < now_us_) ev.t_us = now_us_;
   if (!queue_.empty() && ev.t_us < queue_.back().t_us) ev.t_us = queue_.back().t_us;
   queue_.push_back(ev);
@@ -282,19 +296,22 @@ void VirtualBoard::issue_due_steps(std::int64_t upto_us) {
     if (!drivers_) ++steps_off_;
     motor_pos_[s.axis] += s.dir;
     if (step_log_ != nullptr)
-      std::fprintf(step_log_, "%lld %d %+d\n", static_cast<long long>(rtc_at_zero_us_ + s.t_us), s.axis, s.dir);
+      std::fprintf(step_log_, "%lld %d %+d\n", static_cast<long long>(rtc_at_zero_us_ + s.t_us),
+                   s.axis, s.dir);
   }
 }
 
 std::int64_t VirtualBoard::gps_edge_us(std::size_t k) const {
-  return opt_.gps_first_edge_us + std::llround(static_cast<double>(k) * 1e6 * (1.0 + opt_.gps_ppm * 1e-6));
+  return opt_.gps_first_edge_us +
+         std::llround(static_cast<double>(k) * 1e6 * (1.0 + opt_.gps_ppm * 1e-6));
 }
 
 std::int64_t VirtualBoard::gps_next_event_us() const {
   std::int64_t t = INT64_MAX;
   const bool more_edges = opt_.gps_pty || gps_next_edge_ < gps_groups_.size();
   if (gps_on_ && more_edges) t = gps_edge_us(gps_next_edge_);
-  if (gps_next_bytes_ < gps_groups_.size()) t = std::min(t, gps_edge_us(gps_next_bytes_) + opt_.gps_sentence_delay_us);
+  if (gps_next_bytes_ < gps_groups_.size())
+    t = std::min(t, gps_edge_us(gps_next_bytes_) + opt_.gps_sentence_delay_us);
   return t;
 }
 
@@ -303,15 +320,20 @@ void VirtualBoard::gps_fire(std::int64_t upto_us) {
   for (;;) {
     const bool more_edges = opt_.gps_pty || gps_next_edge_ < gps_groups_.size();
     const std::int64_t te = more_edges ? gps_edge_us(gps_next_edge_) : INT64_MAX;
-    const std::int64_t tb = gps_next_bytes_ < gps_groups_.size() ? gps_edge_us(gps_next_bytes_) + opt_.gps_sentence_delay_us : INT64_MAX;
+    const std::int64_t tb = gps_next_bytes_ < gps_groups_.size()
+                                ? gps_edge_us(gps_next_bytes_) + opt_.gps_sentence_delay_us
+                                : INT64_MAX;
     if (te <= upto_us && te <= tb) {
-      const std::int64_t truth = gps_next_edge_ < gps_groups_.size() ? gps_groups_[gps_next_edge_].utc_us : -1;
+      const std::int64_t truth = gps_next_edge_ < gps_groups_.size()
+                                     ? gps_groups_[gps_next_edge_].utc_us
+                                     : -1;
       gps_pps_pending_ = true;
       gps_pps_us_ = te;
       gps_edges_.push_back(GpsEdge{te, truth, rtc_at_zero_us_ + te});
       if (gps_log_ != nullptr)
-        std::fprintf(gps_log_, "pps %zu %lld %lld %lld\n", gps_next_edge_, static_cast<long long>(te),
-                     static_cast<long long>(truth), static_cast<long long>(rtc_at_zero_us_ + te));
+        std::fprintf(gps_log_, "pps %zu %lld %lld %lld\n", gps_next_edge_,
+                     static_cast<long long>(te), static_cast<long long>(truth),
+                     static_cast<long long>(rtc_at_zero_us_ + te));
       ++gps_next_edge_;
     } else if (tb <= upto_us) {
       const std::string& b = gps_groups_[gps_next_bytes_].bytes;
@@ -373,8 +395,9 @@ void VirtualBoard::wait_real(std::int64_t sim_wait_us) {
     return;
   }
   using clock = std::chrono::steady_clock;
-  const auto due = real_ref_ + std::chrono::nanoseconds(static_cast<std::int64_t>(
-                                   static_cast<double>(target - sim_ref_us_) * 1000.0 / opt_.speed));
+  const auto due = real_ref_ +
+                   std::chrono::nanoseconds(static_cast<std::int64_t>(
+                       static_cast<double>(target - sim_ref_us_) * 1000.0 / opt_.speed));
   const auto now = clock::now();
   if (due > now) {
     const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(due - now).count();
@@ -385,7 +408,8 @@ void VirtualBoard::wait_real(std::int64_t sim_wait_us) {
       ::nanosleep(&ts, nullptr);
     }
   }
-  const double real_us = std::chrono::duration<double, std::micro>(clock::now() - real_ref_).count();
+  const double real_us =
+      std::chrono::duration<double, std::micro>(clock::now() - real_ref_).count();
   std::int64_t sim = sim_ref_us_ + static_cast<std::int64_t>(real_us * opt_.speed);
   if (sim > target) sim = target;
   if (sim < now_us_) sim = now_us_;

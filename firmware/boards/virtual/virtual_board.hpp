@@ -33,16 +33,17 @@ struct VirtualBoardOptions {
   std::uint32_t eeprom_bytes = 4 * 32768;
   std::uint32_t eeprom_page = 64;
   std::int64_t eeprom_write_us = 5000;
-  std::string eeprom_file;             // empty: memory only
+  std::string eeprom_file;                   // empty: memory only
   std::vector<std::uint8_t> eeprom_initial;  // memory only: initial content (empty: erased)
-  double speed = 1.0;                  // simulated seconds per real second; 0: no pacing at all
+  double speed = 1.0;  // simulated seconds per real second; 0: no pacing at all
   bool rtc_valid = true;
-  Instant rtc_start{};                 // UTC at boot (when rtc_valid)
-  std::string step_log;                // empty: none
+  Instant rtc_start{};   // UTC at boot (when rtc_valid)
+  std::string step_log;  // empty: none
   std::int32_t el_above_switch_steps = 1000;
-  std::uint32_t board_id = 0x4C415A4Fu;  // "LAZO"
+  std::uint32_t board_id = 0x4C415A4Fu;      // "LAZO"
   std::int64_t power_cut_after_writes = -1;  // -1: never
-  std::int64_t fail_write_at = -1;  // this page write (0-based) is not acknowledged: nothing written, false; -1: never
+  std::int64_t fail_write_at =
+      -1;  // this page write (0-based) is not acknowledged: nothing written, false; -1: never
   std::size_t step_queue = 64;
   // GPS (see gps_seconds()): replayed NMEA, grouped into seconds by the time field of their
   // RMC / GGA sentences; the group of second k is readable gps_sentence_delay_us after edge k.
@@ -51,7 +52,7 @@ struct VirtualBoardOptions {
   double gps_ppm = 0;                  // the board's clock (micros and RTC) runs this fast vs GPS
   std::int64_t gps_first_edge_us = 437'000;  // board micros of the first PPS edge
   std::int64_t gps_sentence_delay_us = 120'000;
-  std::string gps_log;                 // "pps k board_us gps_utc_us rtc_utc_us" at every edge
+  std::string gps_log;  // "pps k board_us gps_utc_us rtc_utc_us" at every edge
 };
 
 class VirtualBoard {
@@ -62,9 +63,9 @@ class VirtualBoard {
   VirtualBoard& operator=(const VirtualBoard&) = delete;
 
   // Serial endpoints (pick one; without any, in-process queues are used).
-  std::string open_pty();              // returns the slave path
+  std::string open_pty();                                     // returns the slave path
   std::string gps_pty_path() const { return gps_pty_path_; }  // with gps_pty
-  void listen_tcp(int port);           // 0: any; returns via tcp_port()
+  void listen_tcp(int port);                                  // 0: any; returns via tcp_port()
   [[nodiscard]] int tcp_port() const { return tcp_port_; }
 
   // ---- Board concept --------------------------------------------------------------------------
@@ -131,11 +132,11 @@ class VirtualBoard {
   std::vector<std::uint8_t> mem_;
   int eeprom_fd_ = -1;
   std::int64_t now_us_ = 0;
-  std::int64_t rtc_at_zero_us_ = 0;   // UTC us at micros() == 0
+  std::int64_t rtc_at_zero_us_ = 0;  // UTC us at micros() == 0
   bool rtc_valid_ = true;
   bool alarm_set_ = false;
   bool alarm_fired_ = false;
-  std::int64_t alarm_us_ = 0;          // UTC
+  std::int64_t alarm_us_ = 0;  // UTC
   std::int64_t write_done_us_ = 0;
   std::int64_t page_writes_ = 0;
   bool powered_ = true;

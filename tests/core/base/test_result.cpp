@@ -9,23 +9,23 @@
 #include <string>
 #include <type_traits>
 
+#include "lazo/base/result.hpp"
+#include "lazo/elements/tle.hpp"
 #include "lazo/executor/budget.hpp"
-#include "lazo/wire/element_record.hpp"
 #include "lazo/executor/executor.hpp"
-#include "lazo/sky/frames.hpp"
-#include "lazo/time/instant.hpp"
-#include "lazo/wire/labosat.hpp"
 #include "lazo/link/link.hpp"
-#include "lazo/mount/mount.hpp"
 #include "lazo/link/nmea.hpp"
+#include "lazo/mount/mount.hpp"
 #include "lazo/onboard/onboard.hpp"
 #include "lazo/passes/passes.hpp"
-#include "lazo/wire/plan_format.hpp"
 #include "lazo/plan/planner.hpp"
-#include "lazo/sky/refraction.hpp"
-#include "lazo/base/result.hpp"
 #include "lazo/sgp4/sgp4.hpp"
-#include "lazo/elements/tle.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/sky/refraction.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/wire/element_record.hpp"
+#include "lazo/wire/labosat.hpp"
+#include "lazo/wire/plan_format.hpp"
 
 namespace {
 
@@ -76,7 +76,8 @@ TEST(Result, ErrorsPropagateThroughValueResults) {
 // Every value of E (0..last, or the listed ones) has a non-empty phrase of its own, not the
 // fallback text of a value outside the enum.
 template <class E, class F>
-void expect_every_code_named(std::initializer_list<unsigned> values, F name, const char* enum_name) {
+void expect_every_code_named(std::initializer_list<unsigned> values, F name,
+                             const char* enum_name) {
   const std::string fallback = name(static_cast<E>(255));
   std::set<std::string> seen;
   for (unsigned i : values) {
@@ -96,20 +97,22 @@ void expect_every_code_named(E last, F name, const char* enum_name) {
   // and no two share a phrase
   std::set<std::string> seen;
   for (unsigned i = 0; i <= static_cast<unsigned>(last); ++i) {
-    EXPECT_TRUE(seen.insert(name(static_cast<E>(i))).second) << enum_name << " " << i << " repeats a phrase";
+    EXPECT_TRUE(seen.insert(name(static_cast<E>(i))).second)
+        << enum_name << " " << i << " repeats a phrase";
   }
 }
 
 #define LAZO_EXPECT_NAMED(E, last) \
-  expect_every_code_named(E::last, [](E c) { return to_string(c); }, #E)
+  expect_every_code_named(         \
+      E::last, [](E c) { return to_string(c); }, #E)
 
 TEST(ErrorText, EveryErrorCodeHasItsOwnPhrase) {
   LAZO_EXPECT_NAMED(TimeError, kOverflow);
   LAZO_EXPECT_NAMED(TleErrorCode, kBadCharacter);
   LAZO_EXPECT_NAMED(sgp4::InitErrorCode, kEphemerisType);
   // sgp4::Status keeps the reference's numbers (5, 7-9 unused)
-  expect_every_code_named<sgp4::Status>({0, 1, 2, 3, 4, 6, 10, 11, 12},
-                                        [](sgp4::Status c) { return to_string(c); }, "sgp4::Status");
+  expect_every_code_named<sgp4::Status>(
+      {0, 1, 2, 3, 4, 6, 10, 11, 12}, [](sgp4::Status c) { return to_string(c); }, "sgp4::Status");
   LAZO_EXPECT_NAMED(StationError, kPolarMotionRange);
   LAZO_EXPECT_NAMED(PointAheadError, kNoConvergence);
   LAZO_EXPECT_NAMED(RefractionError, kTemperatureRange);

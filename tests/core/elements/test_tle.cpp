@@ -44,7 +44,8 @@ TEST(Tle, ParsesReferenceIss) {
   char iso[kIsoBufferSize];
   format_iso8601(e.epoch, 6, iso, sizeof iso);
   EXPECT_STREQ(iso, "2022-08-22T19:19:26.084928Z");
-  EXPECT_EQ(e.epoch.utc_us, (days_from_civil(2022, 8, 22) * 86400LL) * 1000000LL + 80516302LL * 864LL);
+  EXPECT_EQ(e.epoch.utc_us,
+            (days_from_civil(2022, 8, 22) * 86400LL) * 1000000LL + 80516302LL * 864LL);
   EXPECT_EQ(e.mean_motion_dot_rev_day2, 0.00007508);
   EXPECT_EQ(e.mean_motion_ddot_rev_day3, 0.0);
   EXPECT_EQ(e.bstar_per_earth_radii, 0.13799e-3);
@@ -80,7 +81,9 @@ TEST(Tle, ImpliedExponents) {
   EXPECT_EQ(r->bstar_per_earth_radii, 0.0);
   r = parse(replace(kIss1, 54, " 1x799-3"), kIss2);
   ASSERT_FALSE(r.has_value());
-  EXPECT_EQ(message(r.error()), "54-61: bstar: expected an implied-exponent number like \" 12345-3\", got \" 1x799-3\"");
+  EXPECT_EQ(
+      message(r.error()),
+      "54-61: bstar: expected an implied-exponent number like \" 12345-3\", got \" 1x799-3\"");
 }
 
 TEST(Tle, EpochYearPivotAndResolution) {
@@ -103,7 +106,8 @@ TEST(Tle, EpochYearPivotAndResolution) {
   // More than 8 decimals (short day field): rounded to the microsecond, no overflow.
   auto long_frac = parse(replace(kIss1, 19, "22 1.805163902"), kIss2, TleOptions{false, false});
   ASSERT_TRUE(long_frac.has_value()) << message(long_frac.error());
-  EXPECT_EQ(long_frac->epoch.utc_us - days_from_civil(2022, 1, 1) * kMicrosPerDay, 69566161133LL);  // 0.805163902 d = 69566161132.8 us
+  EXPECT_EQ(long_frac->epoch.utc_us - days_from_civil(2022, 1, 1) * kMicrosPerDay,
+            69566161133LL);  // 0.805163902 d = 69566161132.8 us
   auto bad_day = parse(replace(kIss1, 19, "23366.00000000"), kIss2);
   ASSERT_FALSE(bad_day.has_value());
   EXPECT_EQ(bad_day.error().code, TleErrorCode::kOutOfRange);
@@ -208,7 +212,8 @@ TEST(Tle, FormatRoundTripsExactly) {
     EXPECT_STREQ(out->line2, b);
   }
   // Negative exponents, Alpha-5, nddot
-  const std::string a = replace(replace(replace(kIss1, 3, "B1234"), 45, "-11606-4"), 54, "-12345-9");
+  const std::string a = replace(replace(replace(kIss1, 3, "B1234"), 45, "-11606-4"), 54,
+                                "-12345-9");
   const std::string b = replace(kIss2, 3, "B1234");
   auto r = parse(a, b);
   ASSERT_TRUE(r.has_value()) << message(r.error());
@@ -287,7 +292,8 @@ TEST(TleReader, TwoAndThreeLineSetsWithMixedLineEnds) {
 
 TEST(TleReader, ReportsFileLineOfErrorsAndContinues) {
   const std::string bad2 = replace(kIss2, 27, "00051x9");
-  const std::string text = std::string("ISS\n") + kIss1 + "\n" + bad2 + "\n" + "ARSAT\n" + kArsat1 + "\n" + kArsat2 + "\n";
+  const std::string text = std::string("ISS\n") + kIss1 + "\n" + bad2 + "\n" + "ARSAT\n" + kArsat1 +
+                           "\n" + kArsat2 + "\n";
   const ReadResult rr = read_all(text);
   ASSERT_EQ(rr.errors.size(), 1u);
   EXPECT_EQ(rr.errors[0].first, 3u);
@@ -307,10 +313,12 @@ TEST(TleReader, ReportsFileLineOfErrorsAndContinues) {
 
   const ReadResult stray = read_all(std::string(kIss2) + "\n");
   ASSERT_EQ(stray.errors.size(), 1u);
-  EXPECT_EQ(stray.errors[0].second, "1: line number: expected line 1, got \"" + std::string(kIss2).substr(0, 15) + "\"");
+  EXPECT_EQ(stray.errors[0].second,
+            "1: line number: expected line 1, got \"" + std::string(kIss2).substr(0, 15) + "\"");
   EXPECT_TRUE(read_all("").sets.empty());
   EXPECT_TRUE(read_all("\n\r\n  \n").errors.empty());
-  const ReadResult commented = read_all(std::string("# comment\n") + kIss1 + "\n#x\n" + kIss2 + "\n");
+  const ReadResult commented = read_all(std::string("# comment\n") + kIss1 + "\n#x\n" + kIss2 +
+                                        "\n");
   EXPECT_TRUE(commented.errors.empty());
   EXPECT_EQ(commented.sets.size(), 1u);
 }

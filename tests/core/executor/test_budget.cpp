@@ -1,14 +1,14 @@
-// Error budget (lazo/executor/budget.hpp): hand-computed geometry, the reference formula's blow-up, the
-// clock term, and one real pass (the ISS of data/reference.tle over San Martin).
+// Error budget (lazo/executor/budget.hpp): hand-computed geometry, the reference formula's blow-up,
+// the clock term, and one real pass (the ISS of data/reference.tle over San Martin).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include "lazo/elements/tle.hpp"
 #include "lazo/executor/budget.hpp"
 #include "lazo/passes/passes.hpp"
-#include "lazo/elements/tle.hpp"
 
 namespace {
 
@@ -186,17 +186,20 @@ TEST(budget, MechanicsRefractionSamplingAndTotals) {
   EXPECT_NEAR(r->mech_rms.el_deg, 0.05625 / std::sqrt(12.0), 1e-12);  // 0.01624
   EXPECT_NEAR(r->mech_rms.az_sky_deg, 0.05625 / std::sqrt(12.0) * std::cos(el), 1e-12);
   EXPECT_NEAR(r->mech_worst_deg, std::hypot(0.028125 * std::cos(el), 0.028125), 1e-12);
-  EXPECT_NEAR(r->refraction_deg, 0.1 * refraction_from_geometric_deg(10.0, refraction_standard()), 1e-15);
+  EXPECT_NEAR(r->refraction_deg, 0.1 * refraction_from_geometric_deg(10.0, refraction_standard()),
+              1e-15);
   EXPECT_NEAR(r->refraction_deg, 0.009, 0.0005);  // 10 % of ~0.09 deg
   EXPECT_NEAR(r->rate_deg_s, 7.0 / 1500 * kD, 1e-9);
   EXPECT_NEAR(r->sampling_deg, 0.001 + 0.1 * r->rate_deg_s, 1e-12);
   const double pos = 1.0 / std::sqrt(3.0) / 1500 * kD;
   const double rss = std::sqrt(2 * pos * pos + r->refraction_deg * r->refraction_deg +
                                r->mech_rms.az_sky_deg * r->mech_rms.az_sky_deg +
-                               r->mech_rms.el_deg * r->mech_rms.el_deg + r->sampling_deg * r->sampling_deg);
+                               r->mech_rms.el_deg * r->mech_rms.el_deg +
+                               r->sampling_deg * r->sampling_deg);
   EXPECT_NEAR(r->rss_deg, rss, 1e-12);
   EXPECT_NEAR(r->worst_deg,
-              std::asin(1.0 / 1500) * kD + r->refraction_deg + r->mech_worst_deg + r->sampling_deg, 1e-12);
+              std::asin(1.0 / 1500) * kD + r->refraction_deg + r->mech_worst_deg + r->sampling_deg,
+              1e-12);
   EXPECT_NEAR(r->prediction_rss_deg, std::sqrt(2.0) * pos, 1e-12);
   EXPECT_NEAR(r->beam_full_angle_deg, 6 * rss, 1e-12);
   EXPECT_NEAR(r->spot_diameter_km, 1500 * 6 * rss / kD, 1e-9);
@@ -237,7 +240,8 @@ TEST(budget, ReferenceIssPass) {
   ps.dut1_s = -0.0214;
   Pass passes[4];
   const Instant from = Instant::from_unix_s(1661195966);  // 2022-08-22T19:19:26Z
-  const auto found = find_passes(*sat, *st, PassWindow{from, from + 3 * 3600 * kMicrosPerSecond}, ps, passes, 4);
+  const auto found = find_passes(*sat, *st, PassWindow{from, from + 3 * 3600 * kMicrosPerSecond},
+                                 ps, passes, 4);
   ASSERT_TRUE(found.has_value());
   ASSERT_GE(found->count, 1u);
   const Pass& p = passes[0];
@@ -247,7 +251,8 @@ TEST(budget, ReferenceIssPass) {
   s.position.dp_km = *dp;
   s.step_az_deg = s.step_el_deg = 0.05625;
   std::vector<Sample> out(sample_count(p.aos.t, p.los.t, kMicrosPerSecond));
-  const auto r = evaluate_pass(*sat, *st, -0.0214, p.aos.t, p.los.t, kMicrosPerSecond, p.tca.t, s, out.data(), out.size());
+  const auto r = evaluate_pass(*sat, *st, -0.0214, p.aos.t, p.los.t, kMicrosPerSecond, p.tca.t, s,
+                               out.data(), out.size());
   ASSERT_TRUE(r.has_value()) << to_string(r.error());
   EXPECT_EQ(r->count, out.size());
   // The position term dominates and is largest where the range is smallest: at culmination.
@@ -257,7 +262,8 @@ TEST(budget, ReferenceIssPass) {
   const double tca_index = static_cast<double>(p.tca.t - p.aos.t) / 1e6;
   EXPECT_NEAR(static_cast<double>(r->max_rss_index), tca_index, 2.0);
   // Position RSS alone at TCA: 2.34 sqrt(2/3) / d.
-  EXPECT_NEAR(r->at_tca.prediction_rss_deg, 2.34 * std::sqrt(2.0 / 3.0) / p.tca.range_km * kD, 1e-9);
+  EXPECT_NEAR(r->at_tca.prediction_rss_deg, 2.34 * std::sqrt(2.0 / 3.0) / p.tca.range_km * kD,
+              1e-9);
   // The smallest prediction error is at the ends (longest range), where the 0.05625 deg steps
   // compare with it.
   EXPECT_TRUE(r->min_prediction_index == 0 || r->min_prediction_index == r->count - 1);

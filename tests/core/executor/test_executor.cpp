@@ -11,11 +11,11 @@
 #include <cstring>
 #include <vector>
 
+#include "lazo/elements/tle.hpp"
 #include "lazo/executor/executor.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 #include "lazo/sky/frames.hpp"
 #include "lazo/wire/plan_format.hpp"
-#include "lazo/sgp4/sgp4.hpp"
-#include "lazo/elements/tle.hpp"
 
 namespace {
 
@@ -52,7 +52,7 @@ struct ExecRun {
 
 // Runs to the end in windows of `window_us`, through a small buffer (the resumption path).
 ExecRun run(const Plan& p, std::int32_t sx, std::int32_t sy, std::int64_t start_us,
-        const ExecutorConfig& cfg = {}, std::int64_t window_us = 50'000) {
+            const ExecutorConfig& cfg = {}, std::int64_t window_us = 50'000) {
   auto ex = Executor::create(p.view(), {sx, sy}, start_us, cfg);
   EXPECT_TRUE(ex.has_value());
   ExecRun r;
@@ -113,8 +113,8 @@ LimitReport check_limits(const std::vector<StepEvent>& ev, int axis, double vmax
     const double gap = std::max({0.0, lo2 - hi1, lo1 - hi2});
     const double acc = gap / ((d1 + d2 + 2 * q) / 2 * 1e-6);
     r.worst_accel_ratio = std::max(r.worst_accel_ratio, acc / amax);
-    EXPECT_LE(acc, amax * (1 + 1e-9)) << "axis " << axis << " step " << i << " intervals " << d1
-                                      << " " << d2;
+    EXPECT_LE(acc, amax * (1 + 1e-9))
+        << "axis " << axis << " step " << i << " intervals " << d1 << " " << d2;
   }
   return r;
 }
@@ -145,8 +145,8 @@ Positions positions(const std::vector<StepEvent>& ev, std::int32_t sx, std::int3
 }
 
 struct TrackReport {
-  double keyframe_worst = 0;   // max |count - keyframe position| at keyframe times
-  double between_worst = 0;    // max |count - Hermite| on a 10 ms grid of the plan
+  double keyframe_worst = 0;        // max |count - keyframe position| at keyframe times
+  double between_worst = 0;         // max |count - Hermite| on a 10 ms grid of the plan
   double between_mean[2] = {0, 0};  // mean (count - Hermite) per axis on that grid
   double between_rms[2] = {0, 0};
 };
@@ -154,7 +154,8 @@ TrackReport check_tracking(const Plan& p, const Positions& pos, std::int64_t bia
   TrackReport r;
   for (const Keyframe& k : p.kf) {
     for (int a = 0; a < 2; ++a) {
-      const double e = std::fabs(static_cast<double>(pos.at(a, k.t_us - bias_us)) - k.pos_usteps[a]);
+      const double e = std::fabs(static_cast<double>(pos.at(a, k.t_us - bias_us)) -
+                                 k.pos_usteps[a]);
       r.keyframe_worst = std::max(r.keyframe_worst, e);
     }
   }
@@ -176,20 +177,21 @@ TrackReport check_tracking(const Plan& p, const Positions& pos, std::int64_t bia
   return r;
 }
 
-void print_run(const char* name, const ExecRun& r, const TrackReport& tr, const LimitReport (&lim)[2]) {
-  std::printf("[ exec ] %s: %zu events, keyframes within %.3f ustep, between %.3f; "
-              "rate <= %.4f x max, accel <= %.4f x max (raw integer intervals %.3f); "
-              "max lag %.3f / %.3f ustep, lag ticks %u / %u, limited ticks %u / %u, "
-              "delayed steps %llu / %llu, %.0f ns per event on this host\n",
-              name, r.ev.size(), tr.keyframe_worst, tr.between_worst,
-              std::max(lim[0].worst_rate_ratio, lim[1].worst_rate_ratio),
-              std::max(lim[0].worst_accel_ratio, lim[1].worst_accel_ratio),
-              std::max(lim[0].worst_accel_ratio_raw, lim[1].worst_accel_ratio_raw),
-              r.status.axis[0].max_lag_usteps, r.status.axis[1].max_lag_usteps,
-              r.status.axis[0].lag_ticks, r.status.axis[1].lag_ticks,
-              r.status.axis[0].limited_ticks, r.status.axis[1].limited_ticks,
-              static_cast<unsigned long long>(r.status.axis[0].delayed_steps),
-              static_cast<unsigned long long>(r.status.axis[1].delayed_steps), r.ns_per_event);
+void print_run(const char* name, const ExecRun& r, const TrackReport& tr,
+               const LimitReport (&lim)[2]) {
+  std::printf(
+      "[ exec ] %s: %zu events, keyframes within %.3f ustep, between %.3f; "
+      "rate <= %.4f x max, accel <= %.4f x max (raw integer intervals %.3f); "
+      "max lag %.3f / %.3f ustep, lag ticks %u / %u, limited ticks %u / %u, "
+      "delayed steps %llu / %llu, %.0f ns per event on this host\n",
+      name, r.ev.size(), tr.keyframe_worst, tr.between_worst,
+      std::max(lim[0].worst_rate_ratio, lim[1].worst_rate_ratio),
+      std::max(lim[0].worst_accel_ratio, lim[1].worst_accel_ratio),
+      std::max(lim[0].worst_accel_ratio_raw, lim[1].worst_accel_ratio_raw),
+      r.status.axis[0].max_lag_usteps, r.status.axis[1].max_lag_usteps, r.status.axis[0].lag_ticks,
+      r.status.axis[1].lag_ticks, r.status.axis[0].limited_ticks, r.status.axis[1].limited_ticks,
+      static_cast<unsigned long long>(r.status.axis[0].delayed_steps),
+      static_cast<unsigned long long>(r.status.axis[1].delayed_steps), r.ns_per_event);
 }
 
 double vmax_usteps(const Plan& p, int a) { return p.header.mount.axis[a].max_rate_deg_s / kPer; }
@@ -273,7 +275,8 @@ Plan iss_plan(int which, double every_s) {
     k.t_us = (tm - g) * 1000;
     k.pos_usteps[0] = plan_quantise_position(unwrapped / kPer);  // sub-microstep (format v2)
     k.pos_usteps[1] = plan_quantise_position(el / kPer);
-    k.rate_usteps_s[0] = static_cast<float>((std::fmod(a1 - a2 + 540.0, 360.0) - 180.0) / 0.1 / kPer);
+    k.rate_usteps_s[0] = static_cast<float>((std::fmod(a1 - a2 + 540.0, 360.0) - 180.0) / 0.1 /
+                                            kPer);
     k.rate_usteps_s[1] = static_cast<float>((e1 - e2) / 0.1 / kPer);
     p.kf.push_back(k);
   }
@@ -325,14 +328,14 @@ TEST(executor, IssReferencePass) {
   const LimitReport lim[2] = {check_limits(r.ev, 0, vmax_usteps(p, 0), amax_usteps(p, 0)),
                               check_limits(r.ev, 1, vmax_usteps(p, 1), amax_usteps(p, 1))};
   print_run("ISS reference pass", r, tr, lim);
-  std::printf("[ exec ]   count - Hermite: mean %.4f / %.4f, rms %.4f / %.4f usteps\n", tr.between_mean[0],
-              tr.between_mean[1], tr.between_rms[0], tr.between_rms[1]);
+  std::printf("[ exec ]   count - Hermite: mean %.4f / %.4f, rms %.4f / %.4f usteps\n",
+              tr.between_mean[0], tr.between_mean[1], tr.between_rms[0], tr.between_rms[1]);
   EXPECT_LE(tr.keyframe_worst, 1.0);
   // Round to nearest while an axis moves one way: |count - x| <= 1/2, x within the controller's
   // lag (< 0.05) of the plan; 1/2 + h (0.05) right after the elevation's reversal.
   EXPECT_LE(tr.between_worst, 0.5 + 0.05 + 0.05);
   for (int a = 0; a < 2; ++a) {
-    EXPECT_LT(std::fabs(tr.between_mean[a]), 0.02) << a;    // unbiased (was 0.125 with the
+    EXPECT_LT(std::fabs(tr.between_mean[a]), 0.02) << a;  // unbiased (was 0.125 with the
     EXPECT_LT(tr.between_rms[a], 1.0 / std::sqrt(12.0) + 0.02) << a;  // old hysteresis)
   }
   EXPECT_FALSE(r.status.lagged());
@@ -393,7 +396,8 @@ TEST(executor, PositionJumpIsFollowedAtTheLimits) {
   // and does not overshoot by more than the hysteresis band.
   EXPECT_EQ(pos.at(0, 8'100'000), 2000);
   std::int64_t overshoot = 0;
-  for (std::size_t i = 0; i < pos.pos[0].size(); ++i) overshoot = std::max(overshoot, pos.pos[0][i] - 2000);
+  for (std::size_t i = 0; i < pos.pos[0].size(); ++i)
+    overshoot = std::max(overshoot, pos.pos[0][i] - 2000);
   std::printf("[ exec ]   jump: overshoot %lld usteps, reversals %zu\n",
               static_cast<long long>(overshoot), lim[0].reversals);
   EXPECT_LE(overshoot, 1);
@@ -540,8 +544,11 @@ TEST(executor, DeterministicAndSameThroughEveryApi) {
   ASSERT_EQ(c.size(), a.ev.size());
   for (std::size_t i = 0; i < c.size(); ++i) ASSERT_EQ(c[i].t_us, a.ev[i].t_us);
   EXPECT_EQ(ex->status().axis[0].position_usteps,
-            100 + std::count_if(c.begin(), c.end(), [](const StepEvent& e) { return e.axis == 0 && e.dir > 0; }) -
-                std::count_if(c.begin(), c.end(), [](const StepEvent& e) { return e.axis == 0 && e.dir < 0; }));
+            100 + std::count_if(c.begin(), c.end(), [](const StepEvent& e) {
+              return e.axis == 0 && e.dir > 0;
+            }) - std::count_if(c.begin(), c.end(), [](const StepEvent& e) {
+              return e.axis == 0 && e.dir < 0;
+            }));
 }
 
 TEST(executor, TimeBiasShiftsTheEvents) {
@@ -603,7 +610,9 @@ TEST(executor, NeverCommandsBeyondSoftLimits) {
   Plan p;
   const auto us = [](double deg) { return static_cast<double>(std::lround(deg / kPer)); };
   for (int k = 0; k <= 10; ++k) {
-    p.kf.push_back(Keyframe{k * 1'000'000LL, {us(-1.0 * k), us(2.0 * k)}, {static_cast<float>(-1.0 / kPer), static_cast<float>(2.0 / kPer)}});
+    p.kf.push_back(Keyframe{k * 1'000'000LL,
+                            {us(-1.0 * k), us(2.0 * k)},
+                            {static_cast<float>(-1.0 / kPer), static_cast<float>(2.0 / kPer)}});
   }
   p.kf.front().rate_usteps_s[0] = p.kf.front().rate_usteps_s[1] = 0;
   p.kf.back().rate_usteps_s[0] = p.kf.back().rate_usteps_s[1] = 0;
@@ -629,9 +638,11 @@ TEST(executor, NeverCommandsBeyondSoftLimits) {
     lo[e.axis] = std::min(lo[e.axis], pos[e.axis]);
     hi[e.axis] = std::max(hi[e.axis], pos[e.axis]);
   }
-  std::printf("soft limits: axis 0 reaches %lld (limit -88), axis 1 %lld (limit 177); clipped ticks %u / %u\n",
-              static_cast<long long>(lo[0]), static_cast<long long>(hi[1]), r.status.axis[0].soft_limit_ticks,
-              r.status.axis[1].soft_limit_ticks);
+  std::printf(
+      "soft limits: axis 0 reaches %lld (limit -88), axis 1 %lld (limit 177); clipped ticks %u / "
+      "%u\n",
+      static_cast<long long>(lo[0]), static_cast<long long>(hi[1]),
+      r.status.axis[0].soft_limit_ticks, r.status.axis[1].soft_limit_ticks);
   EXPECT_GE(lo[0], -88);
   EXPECT_LE(hi[1], 177);
   EXPECT_GE(lo[1], 0);
@@ -657,8 +668,10 @@ TEST(executor, CostPerStepAndTick) {
   const Plan p = iss_plan(-1, 1.0);
   const ExecRun r = run(p, 0, 0, -60'000'000);
   const double ticks = 2.0 * static_cast<double>(r.end_us + 60'000'000) / 2000.0;
-  std::printf("[ exec ] cost: %zu events, %.0f axis-ticks, %.0f ns per event including ticks "
-              "(this host)\n", r.ev.size(), ticks, r.ns_per_event);
+  std::printf(
+      "[ exec ] cost: %zu events, %.0f axis-ticks, %.0f ns per event including ticks "
+      "(this host)\n",
+      r.ev.size(), ticks, r.ns_per_event);
   EXPECT_GT(r.ev.size(), 1000u);
 }
 

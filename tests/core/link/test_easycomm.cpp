@@ -78,7 +78,8 @@ TEST(Easycomm, EitherAxisMayBeSetAlone) {
 }
 
 TEST(Easycomm, StopParkVersion) {
-  const auto rs = feed_all("SA SE \nPARK\nVE\nSA\n");  // Hamlib 4.5.4: S -> "SA SE \n", K -> "PARK\n"
+  const auto rs = feed_all(
+      "SA SE \nPARK\nVE\nSA\n");  // Hamlib 4.5.4: S -> "SA SE \n", K -> "PARK\n"
   ASSERT_EQ(rs.size(), 4u);
   EXPECT_TRUE(rs[0].stop_az);
   EXPECT_TRUE(rs[0].stop_el);
@@ -90,7 +91,6 @@ TEST(Easycomm, StopParkVersion) {
   EXPECT_TRUE(rs[3].stop_az);
   EXPECT_FALSE(rs[3].stop_el);
 }
-
 
 // Hamlib 4.5.4, rotctl -m 202 (observed on a pty): `M 2 50` -> "MU\n", `M 4 50` -> "MD\n",
 // `M 8 50` -> "ML\n", `M 16 50` -> "MR\n" (the speed is not sent), `R 1` -> "RESET\n". No reply.
@@ -157,7 +157,8 @@ TEST(Easycomm, ByteAtATimeEqualsOneChunkAndLinesStaySeparate) {
   }
   ASSERT_EQ(whole.size(), 7u);  // blank lines and the CR of CR LF are no requests
   ASSERT_EQ(bytewise.size(), whole.size());
-  for (std::size_t i = 0; i < whole.size(); ++i) EXPECT_EQ(reply(whole[i]), reply(bytewise[i])) << i;
+  for (std::size_t i = 0; i < whole.size(); ++i)
+    EXPECT_EQ(reply(whole[i]), reply(bytewise[i])) << i;
   // Each request answers in its own single line: one write per reply.
   EXPECT_EQ(reply(whole[0]), "AZ123.4 EL45.6\n");
   EXPECT_EQ(reply(whole[2]), "AZ123.4\n");
@@ -174,7 +175,8 @@ TEST(Easycomm, PartialLineIsKeptAcrossFeeds) {
   ASSERT_TRUE(ready);
   EXPECT_DOUBLE_EQ(r.az_deg, 123.4);
   EXPECT_DOUBLE_EQ(r.el_deg, 5.0);
-  p.reset();  // the "AZ" left in the caller's buffer is fed again by the caller; reset drops a partial line
+  p.reset();  // the "AZ" left in the caller's buffer is fed again by the caller; reset drops a
+              // partial line
   EXPECT_EQ(p.feed("EL\n", 3, &r, &ready), 3u);
   ASSERT_TRUE(ready);
   EXPECT_TRUE(r.query_el);
@@ -210,9 +212,10 @@ TEST(Easycomm, TenthsAreRoundedHalfAwayFromZero) {
     double v;
     const char* s;
   };
-  for (const Case& c : {Case{0.0, "0.0"}, Case{-0.04, "0.0"}, Case{-0.05, "-0.1"}, Case{30.25, "30.3"}, Case{30.24, "30.2"},
-                        Case{359.96, "360.0"}, Case{-10.55, "-10.6"}, Case{450.0, "450.0"}, Case{-180.0, "-180.0"},
-                        Case{123456789.04, "123456789.0"}}) {
+  for (const Case& c :
+       {Case{0.0, "0.0"}, Case{-0.04, "0.0"}, Case{-0.05, "-0.1"}, Case{30.25, "30.3"},
+        Case{30.24, "30.2"}, Case{359.96, "360.0"}, Case{-10.55, "-10.6"}, Case{450.0, "450.0"},
+        Case{-180.0, "-180.0"}, Case{123456789.04, "123456789.0"}}) {
     char buf[32];
     const std::size_t n = format_tenths(c.v, buf, sizeof buf);
     EXPECT_EQ(std::string(buf, n), c.s) << c.v;
@@ -239,11 +242,14 @@ TEST(Easycomm, FirstByteSeparatesProtocols) {
   EXPECT_EQ(classify_first_byte(0x01), FirstByte::kLegacyUpload);
   EXPECT_EQ(classify_first_byte(0x89), FirstByte::kNativeBinary);  // lazo plan magic
   EXPECT_EQ(classify_first_byte(0xFF), FirstByte::kNativeBinary);
-  for (char c : std::string("AEPSVaepsv \r\n\t")) EXPECT_EQ(classify_first_byte(static_cast<std::uint8_t>(c)), FirstByte::kEasycomm) << c;
-  for (int b : {0x00, 0x02, 0x1B, int{'0'}, int{'9'}, int{'+'}, int{'-'}, 0x7F}) EXPECT_EQ(classify_first_byte(static_cast<std::uint8_t>(b)), FirstByte::kOther) << b;
+  for (char c : std::string("AEPSVaepsv \r\n\t"))
+    EXPECT_EQ(classify_first_byte(static_cast<std::uint8_t>(c)), FirstByte::kEasycomm) << c;
+  for (int b : {0x00, 0x02, 0x1B, int{'0'}, int{'9'}, int{'+'}, int{'-'}, 0x7F})
+    EXPECT_EQ(classify_first_byte(static_cast<std::uint8_t>(b)), FirstByte::kOther) << b;
   // No byte is two protocols at once.
   int counts[4] = {0, 0, 0, 0};
-  for (int b = 0; b < 256; ++b) ++counts[static_cast<int>(classify_first_byte(static_cast<std::uint8_t>(b)))];
+  for (int b = 0; b < 256; ++b)
+    ++counts[static_cast<int>(classify_first_byte(static_cast<std::uint8_t>(b)))];
   EXPECT_EQ(counts[0] + counts[1] + counts[2] + counts[3], 256);
   EXPECT_EQ(counts[1], 1);
   EXPECT_EQ(counts[2], 128);

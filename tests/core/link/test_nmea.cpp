@@ -1,5 +1,5 @@
-// NMEA 0183 assembler and RMC / GGA parsers (core/link/include/lazo/link/nmea.hpp). The sentences are
-// written here in the receivers' formats (u-blox 8 NMEA 4.1 with nav status, a NMEA 2.0
+// NMEA 0183 assembler and RMC / GGA parsers (core/link/include/lazo/link/nmea.hpp). The sentences
+// are written here in the receivers' formats (u-blox 8 NMEA 4.1 with nav status, a NMEA 2.0
 // 12-field RMC, GN/GL/GA/BD talkers); the checksums are computed by this test's own XOR.
 #include <gtest/gtest.h>
 
@@ -66,14 +66,16 @@ TEST(Nmea, ChecksumOfKnownSentence) {
 
 TEST(Nmea, AssemblerAcceptsSentencesWithAnyLineEnd) {
   const std::string s = with_checksum(kRmc);
-  std::string crlf_lf_cr = s + "noise" + s.substr(0, s.size() - 2) + "\n" + s.substr(0, s.size() - 2) + "\r";
+  std::string crlf_lf_cr = s + "noise" + s.substr(0, s.size() - 2) + "\n" +
+                           s.substr(0, s.size() - 2) + "\r";
   const Fed f = feed(crlf_lf_cr);
   ASSERT_EQ(f.bodies.size(), 3u);
   EXPECT_TRUE(f.errors.empty());
   for (const auto& b : f.bodies) EXPECT_EQ(b, kRmc);
   // lower-case hex is accepted
   std::string lower = s;
-  for (char& c : lower) if (c >= 'A' && c <= 'F' && &c > &lower[lower.size() - 5]) c = static_cast<char>(c - 'A' + 'a');
+  for (char& c : lower)
+    if (c >= 'A' && c <= 'F' && &c > &lower[lower.size() - 5]) c = static_cast<char>(c - 'A' + 'a');
   EXPECT_EQ(feed(lower).bodies.size(), 1u);
 }
 
@@ -96,8 +98,12 @@ TEST(Nmea, AssemblerErrorPaths) {
   one_error("$" + kGga + "\r\n", NmeaErrorCode::kNoChecksum, NmeaField::kChecksum);
   one_error("$" + kGga + "*4G\r\n", NmeaErrorCode::kBadChecksum, NmeaField::kChecksum);
   one_error("$" + kGga + "*4\r\n", NmeaErrorCode::kBadChecksum, NmeaField::kChecksum);
-  one_error(good.substr(0, good.size() - 2) + "7\r\n", NmeaErrorCode::kBadChecksum, NmeaField::kChecksum);
-  one_error("$GPGGA,1\x01" "2*00\r\n", NmeaErrorCode::kBadCharacter, NmeaField::kSentence);
+  one_error(good.substr(0, good.size() - 2) + "7\r\n", NmeaErrorCode::kBadChecksum,
+            NmeaField::kChecksum);
+  one_error(
+      "$GPGGA,1\x01"
+      "2*00\r\n",
+      NmeaErrorCode::kBadCharacter, NmeaField::kSentence);
   one_error("$GPGGA,\xC3\xA9*00\r\n", NmeaErrorCode::kBadCharacter, NmeaField::kSentence);
   // 82 characters are allowed, 83 are not
   const std::string body76 = "GPTXT," + std::string(70, 'x');
@@ -133,7 +139,8 @@ TEST(Nmea, Address) {
     expect_error(a.error(), NmeaErrorCode::kBadAddress, NmeaField::kAddress);
   }
   const std::string qz = "QZRMC,,V,,,,,,,,,,N";
-  expect_error(parse_address(qz.data(), qz.size()).error(), NmeaErrorCode::kUnknownTalker, NmeaField::kAddress);
+  expect_error(parse_address(qz.data(), qz.size()).error(), NmeaErrorCode::kUnknownTalker,
+               NmeaField::kAddress);
   expect_error(rmc_error(kGga), NmeaErrorCode::kWrongSentence, NmeaField::kAddress);
   expect_error(gga_error(kRmc), NmeaErrorCode::kWrongSentence, NmeaField::kAddress);
 }
@@ -199,41 +206,75 @@ TEST(Nmea, RmcErrorPaths) {
   expect_error(rmc_error(p + "126019" + tail), C::kFieldRange, F::kTime);
   expect_error(rmc_error(p + "123561" + tail), C::kFieldRange, F::kTime);
   expect_error(rmc_error(p + "235960" + tail), C::kLeapSecond, F::kTime);
-  expect_error(rmc_error("GPRMC,123519,X,4807.038,N,01131.000,E,,,230394,,,A"), C::kBadField, F::kStatus);
-  expect_error(rmc_error("GPRMC,123519,,4807.038,N,01131.000,E,,,230394,,,A"), C::kMissingField, F::kStatus);
-  expect_error(rmc_error("GPRMC,123519,A,480.038,N,01131.000,E,,,230394,,,A"), C::kBadField, F::kLatitude);
-  expect_error(rmc_error("GPRMC,123519,A,4860.000,N,01131.000,E,,,230394,,,A"), C::kFieldRange, F::kLatitude);
-  expect_error(rmc_error("GPRMC,123519,A,9000.001,N,01131.000,E,,,230394,,,A"), C::kFieldRange, F::kLatitude);
-  expect_error(rmc_error("GPRMC,123519,A,4807.03812345,N,01131.000,E,,,230394,,,A"), C::kBadField, F::kLatitude);
-  expect_error(rmc_error("GPRMC,123519,A,-807.038,N,01131.000,E,,,230394,,,A"), C::kBadField, F::kLatitude);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,X,01131.000,E,,,230394,,,A"), C::kBadField, F::kLatHemisphere);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,,01131.000,E,,,230394,,,A"), C::kMissingField, F::kLatHemisphere);
-  expect_error(rmc_error("GPRMC,123519,A,,N,01131.000,E,,,230394,,,A"), C::kMissingField, F::kLatitude);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,,E,,,230394,,,A"), C::kMissingField, F::kLongitude);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,1131.000,E,,,230394,,,A"), C::kBadField, F::kLongitude);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,18000.001,E,,,230394,,,A"), C::kFieldRange, F::kLongitude);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,,,,230394,,,A"), C::kMissingField, F::kLonHemisphere);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,N,,,230394,,,A"), C::kBadField, F::kLonHemisphere);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,-1,,230394,,,A"), C::kBadField, F::kSpeed);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,1,36O,230394,,,A"), C::kBadField, F::kCourse);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,1,360.0,230394,,,A"), C::kFieldRange, F::kCourse);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,23039,,,A"), C::kBadField, F::kDate);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,2303a4,,,A"), C::kBadField, F::kDate);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,231394,,,A"), C::kFieldRange, F::kDate);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,290201,,,A"), C::kFieldRange, F::kDate);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,000101,,,A"), C::kFieldRange, F::kDate);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,3.x,W,A"), C::kBadField, F::kMagVariation);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,181,W,A"), C::kFieldRange, F::kMagVariation);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,3.1,,A"), C::kMissingField, F::kMagHemisphere);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,3.1,S,A"), C::kBadField, F::kMagHemisphere);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,,,X"), C::kBadField, F::kMode);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,,,A,X"), C::kBadField, F::kNavStatus);
-  const std::string v20 = "GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,,";  // a valid 2.0 sentence
+  expect_error(rmc_error("GPRMC,123519,X,4807.038,N,01131.000,E,,,230394,,,A"), C::kBadField,
+               F::kStatus);
+  expect_error(rmc_error("GPRMC,123519,,4807.038,N,01131.000,E,,,230394,,,A"), C::kMissingField,
+               F::kStatus);
+  expect_error(rmc_error("GPRMC,123519,A,480.038,N,01131.000,E,,,230394,,,A"), C::kBadField,
+               F::kLatitude);
+  expect_error(rmc_error("GPRMC,123519,A,4860.000,N,01131.000,E,,,230394,,,A"), C::kFieldRange,
+               F::kLatitude);
+  expect_error(rmc_error("GPRMC,123519,A,9000.001,N,01131.000,E,,,230394,,,A"), C::kFieldRange,
+               F::kLatitude);
+  expect_error(rmc_error("GPRMC,123519,A,4807.03812345,N,01131.000,E,,,230394,,,A"), C::kBadField,
+               F::kLatitude);
+  expect_error(rmc_error("GPRMC,123519,A,-807.038,N,01131.000,E,,,230394,,,A"), C::kBadField,
+               F::kLatitude);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,X,01131.000,E,,,230394,,,A"), C::kBadField,
+               F::kLatHemisphere);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,,01131.000,E,,,230394,,,A"), C::kMissingField,
+               F::kLatHemisphere);
+  expect_error(rmc_error("GPRMC,123519,A,,N,01131.000,E,,,230394,,,A"), C::kMissingField,
+               F::kLatitude);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,,E,,,230394,,,A"), C::kMissingField,
+               F::kLongitude);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,1131.000,E,,,230394,,,A"), C::kBadField,
+               F::kLongitude);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,18000.001,E,,,230394,,,A"), C::kFieldRange,
+               F::kLongitude);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,,,,230394,,,A"), C::kMissingField,
+               F::kLonHemisphere);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,N,,,230394,,,A"), C::kBadField,
+               F::kLonHemisphere);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,-1,,230394,,,A"), C::kBadField,
+               F::kSpeed);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,1,36O,230394,,,A"), C::kBadField,
+               F::kCourse);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,1,360.0,230394,,,A"),
+               C::kFieldRange, F::kCourse);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,23039,,,A"), C::kBadField,
+               F::kDate);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,2303a4,,,A"), C::kBadField,
+               F::kDate);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,231394,,,A"), C::kFieldRange,
+               F::kDate);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,290201,,,A"), C::kFieldRange,
+               F::kDate);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,000101,,,A"), C::kFieldRange,
+               F::kDate);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,3.x,W,A"), C::kBadField,
+               F::kMagVariation);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,181,W,A"), C::kFieldRange,
+               F::kMagVariation);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,3.1,,A"), C::kMissingField,
+               F::kMagHemisphere);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,3.1,S,A"), C::kBadField,
+               F::kMagHemisphere);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,,,X"), C::kBadField,
+               F::kMode);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,,,A,X"), C::kBadField,
+               F::kNavStatus);
+  const std::string v20 =
+      "GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,,";  // a valid 2.0 sentence
   EXPECT_TRUE(parse_rmc(v20.data(), v20.size()).has_value());
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,"), C::kFieldCount, F::kSentence);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,,,A,V,"), C::kFieldCount, F::kSentence);
-  expect_error(rmc_error("GPRMC,,A,4807.038,N,01131.000,E,,,230394,,,A"), C::kMissingField, F::kTime);
-  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,,,,A"), C::kMissingField, F::kDate);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,"), C::kFieldCount,
+               F::kSentence);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,230394,,,A,V,"), C::kFieldCount,
+               F::kSentence);
+  expect_error(rmc_error("GPRMC,,A,4807.038,N,01131.000,E,,,230394,,,A"), C::kMissingField,
+               F::kTime);
+  expect_error(rmc_error("GPRMC,123519,A,4807.038,N,01131.000,E,,,,,,A"), C::kMissingField,
+               F::kDate);
   expect_error(rmc_error("GPRMC,123519,A,,,,,,,230394,,,A"), C::kMissingField, F::kLatitude);
 }
 
@@ -272,32 +313,55 @@ TEST(Nmea, GgaFieldsAndEllipsoidalHeight) {
 TEST(Nmea, GgaErrorPaths) {
   using C = NmeaErrorCode;
   using F = NmeaField;
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,,8,1.03,61.7,M,55.2,M,,"), C::kMissingField, F::kFixQuality);
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,x,8,1.03,61.7,M,55.2,M,,"), C::kBadField, F::kFixQuality);
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,11,8,1.03,61.7,M,55.2,M,,"), C::kBadField, F::kFixQuality);
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,9,8,1.03,61.7,M,55.2,M,,"), C::kFieldRange, F::kFixQuality);
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,123,1.03,61.7,M,55.2,M,,"), C::kBadField, F::kSatellites);
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.0.3,61.7,M,55.2,M,,"), C::kBadField, F::kHdop);
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.03,6 1.7,M,55.2,M,,"), C::kBadField, F::kAltitude);
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.03,61.7,F,55.2,M,,"), C::kBadField, F::kAltitudeUnit);
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.03,61.7,,55.2,M,,"), C::kMissingField, F::kAltitudeUnit);
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,--5,M,,"), C::kBadField, F::kGeoidSeparation);
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,m,,"), C::kBadField, F::kGeoidUnit);
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,,,"), C::kMissingField, F::kGeoidUnit);
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,2,8,1.03,61.7,M,55.2,M,1.23456,0001"), C::kBadField, F::kDgpsAge);
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,2,8,1.03,61.7,M,55.2,M,1,1024"), C::kFieldRange, F::kDgpsStation);
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,2,8,1.03,61.7,M,55.2,M,1,12a"), C::kBadField, F::kDgpsStation);
-  expect_error(gga_error("GPGGA,,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,,"), C::kMissingField, F::kTime);
-  expect_error(gga_error("GPGGA,092750,,,,,1,8,1.03,61.7,M,55.2,M,,"), C::kMissingField, F::kLatitude);
-  expect_error(gga_error("GPGGA,092760,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,,"), C::kLeapSecond, F::kTime);
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,"), C::kFieldCount, F::kSentence);
-  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,,,"), C::kFieldCount, F::kSentence);
+  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,,8,1.03,61.7,M,55.2,M,,"),
+               C::kMissingField, F::kFixQuality);
+  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,x,8,1.03,61.7,M,55.2,M,,"),
+               C::kBadField, F::kFixQuality);
+  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,11,8,1.03,61.7,M,55.2,M,,"),
+               C::kBadField, F::kFixQuality);
+  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,9,8,1.03,61.7,M,55.2,M,,"),
+               C::kFieldRange, F::kFixQuality);
+  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,123,1.03,61.7,M,55.2,M,,"),
+               C::kBadField, F::kSatellites);
+  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.0.3,61.7,M,55.2,M,,"),
+               C::kBadField, F::kHdop);
+  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.03,6 1.7,M,55.2,M,,"),
+               C::kBadField, F::kAltitude);
+  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.03,61.7,F,55.2,M,,"),
+               C::kBadField, F::kAltitudeUnit);
+  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.03,61.7,,55.2,M,,"),
+               C::kMissingField, F::kAltitudeUnit);
+  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,--5,M,,"),
+               C::kBadField, F::kGeoidSeparation);
+  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,m,,"),
+               C::kBadField, F::kGeoidUnit);
+  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,,,"),
+               C::kMissingField, F::kGeoidUnit);
+  expect_error(gga_error(
+                   "GPGGA,092750,5321.6802,N,00630.3372,W,2,8,1.03,61.7,M,55.2,M,1.23456,0001"),
+               C::kBadField, F::kDgpsAge);
+  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,2,8,1.03,61.7,M,55.2,M,1,1024"),
+               C::kFieldRange, F::kDgpsStation);
+  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,2,8,1.03,61.7,M,55.2,M,1,12a"),
+               C::kBadField, F::kDgpsStation);
+  expect_error(gga_error("GPGGA,,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,,"),
+               C::kMissingField, F::kTime);
+  expect_error(gga_error("GPGGA,092750,,,,,1,8,1.03,61.7,M,55.2,M,,"), C::kMissingField,
+               F::kLatitude);
+  expect_error(gga_error("GPGGA,092760,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,,"),
+               C::kLeapSecond, F::kTime);
+  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,"),
+               C::kFieldCount, F::kSentence);
+  expect_error(gga_error("GPGGA,092750,5321.6802,N,00630.3372,W,1,8,1.03,61.7,M,55.2,M,,,"),
+               C::kFieldCount, F::kSentence);
   expect_error(gga_error("GPGGA" + std::string(40, ',')), C::kFieldCount, F::kSentence);
 }
 
 TEST(Nmea, RoundTripThroughTheWriters) {
-  for (const std::string& b : {kRmc, std::string("GNRMC,235959.250,A,3435.2411812,S,05831.2069600,W,0.0,,311299,,"),
-                               std::string("GPRMC,,V,,,,,,,,,,N"), std::string("BDRMC,000001,V,0000.0000,S,00000.0,W,,,290224,0.5,E,N")}) {
+  for (const std::string& b :
+       {kRmc, std::string("GNRMC,235959.250,A,3435.2411812,S,05831.2069600,W,0.0,,311299,,"),
+        std::string("GPRMC,,V,,,,,,,,,,N"),
+        std::string("BDRMC,000001,V,0000.0000,S,00000.0,W,,,290224,0.5,E,N")}) {
     const auto r = parse_rmc(b.data(), b.size());
     ASSERT_TRUE(r.has_value()) << b;
     char out[128];
@@ -323,9 +387,12 @@ TEST(Nmea, RoundTripThroughTheWriters) {
   const auto r = parse_rmc(kRmc.data(), kRmc.size());
   char out[128];
   ASSERT_GT(format_rmc(*r, out, sizeof out), 0u);
-  EXPECT_EQ(std::string(out), with_checksum("GPRMC,123519,A,4807.038,N,01131,E,22.4,84.4,230394,3.1,W,A,V"));
-  for (const std::string& b : {kGga, std::string("GAGGA,001122.5,0655.5000,N,07951.0000,E,2,12,0.7,5.2,M,-102.3,M,2.5,0123"),
-                               std::string("GPGGA,,,,,,0,00,99.99,,,,,,")}) {
+  EXPECT_EQ(std::string(out),
+            with_checksum("GPRMC,123519,A,4807.038,N,01131,E,22.4,84.4,230394,3.1,W,A,V"));
+  for (const std::string& b :
+       {kGga,
+        std::string("GAGGA,001122.5,0655.5000,N,07951.0000,E,2,12,0.7,5.2,M,-102.3,M,2.5,0123"),
+        std::string("GPGGA,,,,,,0,00,99.99,,,,,,")}) {
     const auto g = parse_gga(b.data(), b.size());
     ASSERT_TRUE(g.has_value()) << b;
     const std::size_t n = format_gga(*g, out, sizeof out);
@@ -343,6 +410,8 @@ TEST(Nmea, RoundTripThroughTheWriters) {
   }
   EXPECT_EQ(format_gga(*parse_gga(kGga.data(), kGga.size()), out, 20), 0u);  // too small
   char msg[64];
-  EXPECT_GT(describe(NmeaError{NmeaErrorCode::kChecksumMismatch, NmeaField::kChecksum}, msg, sizeof msg), 0u);
+  EXPECT_GT(describe(NmeaError{NmeaErrorCode::kChecksumMismatch, NmeaField::kChecksum}, msg,
+                     sizeof msg),
+            0u);
   EXPECT_STREQ(msg, "checksum-mismatch in checksum");
 }

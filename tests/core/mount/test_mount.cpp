@@ -101,8 +101,8 @@ TEST(Mount, InverseOfForwardRecoversAxisAngles) {
 
 TEST(Mount, KnownDirections) {
   const MountModel azel = model(MountType::kAzEl, false);
-  EXPECT_LT(norm(azel.forward(0, 0) - Vec3{0, 1, 0}), 1e-15);   // north
-  EXPECT_LT(norm(azel.forward(90, 0) - Vec3{1, 0, 0}), 1e-15);  // east
+  EXPECT_LT(norm(azel.forward(0, 0) - Vec3{0, 1, 0}), 1e-15);     // north
+  EXPECT_LT(norm(azel.forward(90, 0) - Vec3{1, 0, 0}), 1e-15);    // east
   EXPECT_LT(norm(azel.forward(123, 90) - Vec3{0, 0, 1}), 1e-15);  // zenith, any azimuth
   const MountModel flip = model(MountType::kAzElFlip, false);
   // Over the top: azimuth 0, elevation 150 looks south at 30 deg.

@@ -16,16 +16,16 @@
 #include <cstring>
 #include <vector>
 
-#include "lazo/wire/element_record.hpp"
+#include "core/reference_iss.hpp"
+#include "lazo/elements/tle.hpp"
 #include "lazo/executor/executor.hpp"
 #include "lazo/mount/mount.hpp"
 #include "lazo/onboard/onboard.hpp"
 #include "lazo/passes/passes.hpp"
-#include "lazo/wire/plan_format.hpp"
 #include "lazo/plan/planner.hpp"
 #include "lazo/sky/refraction.hpp"
-#include "lazo/elements/tle.hpp"
-#include "core/reference_iss.hpp"
+#include "lazo/wire/element_record.hpp"
+#include "lazo/wire/plan_format.hpp"
 
 namespace lazo {
 namespace {
@@ -44,8 +44,8 @@ struct HostTrack {
   bool operator()(Instant t, Vec3* out) const {
     sgp4::StateTeme st{};
     if (prop->propagate_at(t, &st) != sgp4::Status::kOk) return false;
-    *out = sky_direction(frame, earth_rotation_at(t, dut1_s), StateVector{vec3_from(st.r_km), vec3_from(st.v_km_s)},
-                         refraction)
+    *out = sky_direction(frame, earth_rotation_at(t, dut1_s),
+                         StateVector{vec3_from(st.r_km), vec3_from(st.v_km_s)}, refraction)
                .unit;
     return true;
   }
@@ -106,13 +106,16 @@ void compare_with_host_planner(std::int64_t step_us, const MountConfig& mount, b
   EXPECT_LE(std::llabs(r->pass.aos - hp.aos.t), 100'000) << r->pass.aos - hp.aos.t;
   EXPECT_LE(std::llabs(r->pass.los - hp.los.t), 100'000) << r->pass.los - hp.los.t;
   std::printf("AOS diff %lld us, LOS diff %lld us, TCA diff %lld us; max el %.4f vs %.4f\n",
-              static_cast<long long>(r->pass.aos - hp.aos.t), static_cast<long long>(r->pass.los - hp.los.t),
-              static_cast<long long>(r->pass.tca - hp.tca.t), r->pass.max_elevation_deg, hp.tca.el_apparent_deg);
+              static_cast<long long>(r->pass.aos - hp.aos.t),
+              static_cast<long long>(r->pass.los - hp.los.t),
+              static_cast<long long>(r->pass.tca - hp.tca.t), r->pass.max_elevation_deg,
+              hp.tca.el_apparent_deg);
 
   // The bytes decode to the generated keyframes.
   std::vector<Keyframe> dk(r->keyframe_count);
   std::vector<EmissionWindow> dw(16);
-  const auto view = decode_plan(ob.plan.data(), r->plan_bytes, dk.data(), dk.size(), dw.data(), dw.size());
+  const auto view = decode_plan(ob.plan.data(), r->plan_bytes, dk.data(), dk.size(), dw.data(),
+                                dw.size());
   ASSERT_TRUE(view.has_value());
   ASSERT_EQ(view->keyframe_count, r->keyframe_count);
   for (std::size_t k = 0; k < dk.size(); ++k) {
@@ -151,7 +154,8 @@ void compare_with_host_planner(std::int64_t step_us, const MountConfig& mount, b
   }
   std::vector<Keyframe> hk(20000);
   std::vector<EmissionWindow> hw(64);
-  std::vector<PlanScratch> scratch(plan_scratch_count(rq.track_start, rq.track_end, 10'000) + 20000);
+  std::vector<PlanScratch> scratch(plan_scratch_count(rq.track_start, rq.track_end, 10'000) +
+                                   20000);
   const PlanBuffers pb{hk.data(), hk.size(), hw.data(), hw.size(), scratch.data(), scratch.size()};
   const auto hr = plan_pass(rq, pb);
   ASSERT_TRUE(hr.has_value()) << [&] {
@@ -173,7 +177,8 @@ void compare_with_host_planner(std::int64_t step_us, const MountConfig& mount, b
   for (int a = 0; a < 2; ++a) {
     EXPECT_LE(std::fabs(ob.kf[0].pos_usteps[a] - hr->preposition_usteps[a]), 2.0) << "axis " << a;
     EXPECT_LE(std::fabs(ob.kf[0].pos_usteps[a] - hk[0].pos_usteps[a]), 2.0) << "axis " << a;
-    EXPECT_LE(std::fabs(ob.kf[ob_last].pos_usteps[a] - hk[h_last].pos_usteps[a]), 2.0) << "axis " << a;
+    EXPECT_LE(std::fabs(ob.kf[ob_last].pos_usteps[a] - hk[h_last].pos_usteps[a]), 2.0)
+        << "axis " << a;
     EXPECT_EQ(ob.kf[0].rate_usteps_s[a], 0.0f);
     EXPECT_EQ(ob.kf[ob_last].rate_usteps_s[a], 0.0f);
   }
@@ -182,11 +187,13 @@ void compare_with_host_planner(std::int64_t step_us, const MountConfig& mount, b
   std::int64_t worst_at[2] = {0, 0};
   const Instant ob_from = r->start + r->track_start_us, ob_to = r->start + r->track_end_us;
   std::printf("on-board track %+.3f .. %+.3f s after AOS (LOS at %+.3f)\n",
-              static_cast<double>(ob_from - r->pass.aos) * 1e-6, static_cast<double>(ob_to - r->pass.aos) * 1e-6,
+              static_cast<double>(ob_from - r->pass.aos) * 1e-6,
+              static_cast<double>(ob_to - r->pass.aos) * 1e-6,
               static_cast<double>(r->pass.los - r->pass.aos) * 1e-6);
   for (std::size_t d = 0; d < hr->deviation_count; ++d) {
-    std::printf("host deviation %s axis %u: %+.3f .. %+.3f s after AOS\n", to_string(hr->deviations[d].kind),
-                hr->deviations[d].axis, static_cast<double>(hr->deviations[d].start - r->pass.aos) * 1e-6,
+    std::printf("host deviation %s axis %u: %+.3f .. %+.3f s after AOS\n",
+                to_string(hr->deviations[d].kind), hr->deviations[d].axis,
+                static_cast<double>(hr->deviations[d].start - r->pass.aos) * 1e-6,
                 static_cast<double>(hr->deviations[d].end - r->pass.aos) * 1e-6);
   }
   // Compared where both follow the track: the on-board track span minus the host's lead-in /
@@ -201,7 +208,8 @@ void compare_with_host_planner(std::int64_t step_us, const MountConfig& mount, b
     ++compared;
     for (int a = 0; a < 2; ++a) {
       const double p_ob = interpolate_axis(dk.data(), dk.size(), a, t - r->start).pos_usteps;
-      const double p_h = interpolate_axis(hk.data(), hr->keyframe_count, a, t - hr->start).pos_usteps;
+      const double p_h =
+          interpolate_axis(hk.data(), hr->keyframe_count, a, t - hr->start).pos_usteps;
       const double d = std::fabs(p_ob - p_h);
       if (d > max_diff[a]) {
         max_diff[a] = d;
@@ -210,11 +218,12 @@ void compare_with_host_planner(std::int64_t step_us, const MountConfig& mount, b
     }
   }
   EXPECT_GT(compared, (ob_to - ob_from) / 10'000 - 1000);
-  std::printf("step %lld ms: %zu keyframes, %zu plan bytes, %u SGP4 calls; max |onboard - host| "
-              "az %.3f usteps (at AOS+%.2f s), el %.3f usteps (at AOS+%.2f s); host %zu keyframes\n",
-              static_cast<long long>(step_us / 1000), r->keyframe_count, r->plan_bytes, r->evaluations,
-              max_diff[0], static_cast<double>(worst_at[0]) * 1e-6, max_diff[1],
-              static_cast<double>(worst_at[1]) * 1e-6, hr->keyframe_count);
+  std::printf(
+      "step %lld ms: %zu keyframes, %zu plan bytes, %u SGP4 calls; max |onboard - host| "
+      "az %.3f usteps (at AOS+%.2f s), el %.3f usteps (at AOS+%.2f s); host %zu keyframes\n",
+      static_cast<long long>(step_us / 1000), r->keyframe_count, r->plan_bytes, r->evaluations,
+      max_diff[0], static_cast<double>(worst_at[0]) * 1e-6, max_diff[1],
+      static_cast<double>(worst_at[1]) * 1e-6, hr->keyframe_count);
   EXPECT_LE(max_diff[0], 1.0);
   EXPECT_LE(max_diff[1], 1.0);
 
@@ -224,8 +233,10 @@ void compare_with_host_planner(std::int64_t step_us, const MountConfig& mount, b
     const Instant ob_a = r->start + ob.win[w].start_us, ob_b = r->start + ob.win[w].end_us;
     const Instant h_a = hr->start + hw[w].start_us, h_b = hr->start + hw[w].end_us;
     std::printf("window %zu: onboard %+.3f .. %+.3f s, host %+.3f .. %+.3f s after AOS\n", w,
-                static_cast<double>(ob_a - r->pass.aos) * 1e-6, static_cast<double>(ob_b - r->pass.aos) * 1e-6,
-                static_cast<double>(h_a - r->pass.aos) * 1e-6, static_cast<double>(h_b - r->pass.aos) * 1e-6);
+                static_cast<double>(ob_a - r->pass.aos) * 1e-6,
+                static_cast<double>(ob_b - r->pass.aos) * 1e-6,
+                static_cast<double>(h_a - r->pass.aos) * 1e-6,
+                static_cast<double>(h_b - r->pass.aos) * 1e-6);
     // The host applies the limits to the replayed beam of its stored plan as well as to the
     // target, the board to the target: <= 1 microstep (0.056 deg) apart, ~0.25 s at 5 deg.
     EXPECT_LE(std::llabs(ob_a - h_a), 300'000);
@@ -271,7 +282,8 @@ TEST(Onboard, ExecutorRunsTheOnboardPlan) {
   ASSERT_TRUE(r.has_value());
   std::vector<Keyframe> dk(r->keyframe_count);
   std::vector<EmissionWindow> dw(16);
-  const auto view = decode_plan(ob.plan.data(), r->plan_bytes, dk.data(), dk.size(), dw.data(), dw.size());
+  const auto view = decode_plan(ob.plan.data(), r->plan_bytes, dk.data(), dk.size(), dw.data(),
+                                dw.size());
   ASSERT_TRUE(view.has_value());
   static Executor ex;
   const std::int32_t start[2] = {dk[0].pos_usteps[0], dk[0].pos_usteps[1]};
@@ -311,7 +323,8 @@ TEST(Onboard, TenHertzNeedsAxesThatTakeTheRoundingNoise) {
   st.min_elevation_deg = 5.0;
   OnboardSettings s{};
   s.keyframe_step_us = 100'000;
-  const auto r = plan_onboard(iss(), st, reference_mount_config(), iso("2022-08-22T19:20:00Z"), s, ob.buffers());
+  const auto r = plan_onboard(iss(), st, reference_mount_config(), iso("2022-08-22T19:20:00Z"), s,
+                              ob.buffers());
   ASSERT_FALSE(r.has_value());
   EXPECT_EQ(r.error().code, OnboardErrorCode::kStoredLimit);
   EXPECT_TRUE(r.error().accel);
@@ -327,25 +340,34 @@ TEST(Onboard, ErrorsAreValues) {
   Onboard ob;
   OnboardSettings s{};
   s.keyframe_step_us = 50'000;  // 20 Hz: outside 1..10 Hz
-  EXPECT_EQ(plan_onboard(e, st, reference_mount_config(), iso("2022-08-22T19:20:00Z"), s, ob.buffers())
-                .error().code, OnboardErrorCode::kSettings);
+  EXPECT_EQ(plan_onboard(e, st, reference_mount_config(), iso("2022-08-22T19:20:00Z"), s,
+                         ob.buffers())
+                .error()
+                .code,
+            OnboardErrorCode::kSettings);
   s = OnboardSettings{};
   OnboardBuffers small = ob.buffers();
   small.keyframe_capacity = 10;
-  const auto r = plan_onboard(e, st, reference_mount_config(), iso("2022-08-22T19:20:00Z"), s, small);
+  const auto r = plan_onboard(e, st, reference_mount_config(), iso("2022-08-22T19:20:00Z"), s,
+                              small);
   ASSERT_EQ(r.error().code, OnboardErrorCode::kKeyframeCapacity);
   EXPECT_GT(r.error().needed, 600u);
   small = ob.buffers();
   small.plan_capacity = 100;
   EXPECT_EQ(plan_onboard(e, st, reference_mount_config(), iso("2022-08-22T19:20:00Z"), s, small)
-                .error().code, OnboardErrorCode::kEncode);
+                .error()
+                .code,
+            OnboardErrorCode::kEncode);
   // No pass: an equatorial GEO never rises over a station at 80 deg north (threshold 10 deg).
   StationRecord north = st;
   north.station.lat_deg = 85.0;
   north.min_elevation_deg = 10.0;
   s.search_span_us = 86'400'000'000LL;
-  EXPECT_EQ(plan_onboard(e, north, reference_mount_config(), iso("2022-08-22T19:20:00Z"), s, ob.buffers())
-                .error().code, OnboardErrorCode::kNoPass);
+  EXPECT_EQ(plan_onboard(e, north, reference_mount_config(), iso("2022-08-22T19:20:00Z"), s,
+                         ob.buffers())
+                .error()
+                .code,
+            OnboardErrorCode::kNoPass);
 }
 
 // The next pass search finds every pass find_passes finds over two days, in order.
@@ -414,7 +436,8 @@ TEST(Onboard, FlipWhenTheAzimuthRangeDoesNotFit) {
   const StationRecord st = unsam();
   Onboard ob;
   const Instant now = iso("2022-08-22T19:20:00Z");
-  const auto base = plan_onboard(e, st, reference_mount_config(), now, OnboardSettings{}, ob.buffers());
+  const auto base = plan_onboard(e, st, reference_mount_config(), now, OnboardSettings{},
+                                 ob.buffers());
   ASSERT_TRUE(base.has_value());
   double lo = 1e9, hi = -1e9;
   for (std::size_t k = 1; k + 1 < base->keyframe_count; ++k) {
@@ -460,7 +483,8 @@ TEST(Onboard, UnwrapChoosesTheShiftFromThePark) {
   const std::int32_t p0 = ob.kf[1].pos_usteps[0];
   const double first = deg_from_usteps(mc.axis[0], p0);
   for (int dk : {-1, 1}) {
-    const bool fits = lo + 360.0 * dk >= mc.axis[0].min_deg && hi + 360.0 * dk <= mc.axis[0].max_deg;
+    const bool fits = lo + 360.0 * dk >= mc.axis[0].min_deg &&
+                      hi + 360.0 * dk <= mc.axis[0].max_deg;
     s.has_current_position = true;
     s.current_axis_deg[0] = first + 360.0 * dk;
     const auto r = plan_onboard(e, st, mc, now, s, ob.buffers());

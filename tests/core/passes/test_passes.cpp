@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "lazo/passes/passes.hpp"
-#include "lazo/elements/tle.hpp"
 #include "core/vector_csv.hpp"
+#include "lazo/elements/tle.hpp"
+#include "lazo/passes/passes.hpp"
 
 namespace {
 
@@ -45,7 +45,8 @@ StationFrame station(double lat, double lon, double h) {
   return *s;
 }
 
-// The element sets of data/reference.tle (docs/reference.md) and a few from tests/data/passes/cases.csv.
+// The element sets of data/reference.tle (docs/reference.md) and a few from
+// tests/data/passes/cases.csv.
 const char* kIss1 = "1 25544U 98067A   22234.80516302  .00007508  00000+0  13799-3 0  9999";
 const char* kIss2 = "2 25544  51.6443   6.5497 0005169 147.0432 333.3572 15.50290805355518";
 const char* kArsat1 = "1 40941U 15054B   22204.47618715 -.00000223  00000+0  00000+0 0  9998";
@@ -219,11 +220,12 @@ TEST(passes, MatchesSkyfieldFindEvents) {
   n_sets = sets.size();
   EXPECT_GE(n_sets, 10u);
   EXPECT_GE(n_passes, 500u);
-  std::printf("[ skyfield ] %zu cases, %zu element sets, %zu passes: max |dAOS| %.4f s, |dLOS| %.4f s,"
-              " |dTCA| %.4f s (flat maxima: %.2f s), |dmax_el| %.2e deg, |daz AOS/LOS| %.2e deg;"
-              " %.0f evaluations per satellite-day\n",
-              cases.size(), n_sets, n_passes, max_aos_s, max_los_s, max_tca_s, max_tca_flat_s,
-              max_el_deg, max_az_deg, static_cast<double>(evaluations) / window_days);
+  std::printf(
+      "[ skyfield ] %zu cases, %zu element sets, %zu passes: max |dAOS| %.4f s, |dLOS| %.4f s,"
+      " |dTCA| %.4f s (flat maxima: %.2f s), |dmax_el| %.2e deg, |daz AOS/LOS| %.2e deg;"
+      " %.0f evaluations per satellite-day\n",
+      cases.size(), n_sets, n_passes, max_aos_s, max_los_s, max_tca_s, max_tca_flat_s, max_el_deg,
+      max_az_deg, static_cast<double>(evaluations) / window_days);
   RecordProperty("max_aos_error_s", std::to_string(max_aos_s));
   RecordProperty("max_los_error_s", std::to_string(max_los_s));
   RecordProperty("max_tca_error_s", std::to_string(max_tca_s));
@@ -330,8 +332,8 @@ TEST(passes, NeverMissesAgainstBruteForce) {
   const std::vector<BruteCase> sats = brute_cases();
   ASSERT_GE(sats.size(), 8u);
   const Geodetic stations[] = {{-34.587353, -58.520116, 25.0}, {78.229772, 15.407786, 500.0},
-                               {-0.2298, -78.5249, 2850.0},     {40.4314, -4.2481, 830.0},
-                               {-77.8463, 166.6683, 10.0},      {64.8378, -147.7164, 140.0}};
+                               {-0.2298, -78.5249, 2850.0},    {40.4314, -4.2481, 830.0},
+                               {-77.8463, 166.6683, 10.0},     {64.8378, -147.7164, 140.0}};
   std::size_t compared = 0;
   double max_dt = 0;
   for (const BruteCase& b : sats) {
@@ -354,7 +356,8 @@ TEST(passes, NeverMissesAgainstBruteForce) {
                                     std::fabs(seconds_between(got[k].los.t, want[k].los)));
           EXPECT_LE(d, 0.002);
           max_dt = std::max(max_dt, d);
-          EXPECT_NEAR(got[k].tca.el_geometric_deg, want[k].max_el, max_el_tolerance(want[k].max_el));
+          EXPECT_NEAR(got[k].tca.el_geometric_deg, want[k].max_el,
+                      max_el_tolerance(want[k].max_el));
           EXPECT_EQ(got[k].starts_before_window, want[k].start_flag);
           EXPECT_EQ(got[k].ends_after_window, want[k].end_flag);
           ++compared;
@@ -384,7 +387,8 @@ TEST(passes, NeverMissesRandomOrbits) {
   for (int k = 0; k < n_orbits; ++k) {
     ElementSet e{};
     e.norad_id = 90000u + static_cast<std::uint32_t>(k);
-    e.epoch = Instant{1700000000LL * kMicrosPerSecond + static_cast<std::int64_t>(uniform(0, 1e6)) * kMicrosPerSecond};
+    e.epoch = Instant{1700000000LL * kMicrosPerSecond +
+                      static_cast<std::int64_t>(uniform(0, 1e6)) * kMicrosPerSecond};
     double a_km = 0;
     switch (k % 4) {
       case 0:
@@ -421,7 +425,8 @@ TEST(passes, NeverMissesRandomOrbits) {
                    std::to_string(e.eccentricity) + " i " + std::to_string(e.inclination_deg) +
                    " lat " + std::to_string(lat) + " thr " + std::to_string(thr));
       const StationFrame st = station(lat, lon, 100.0);
-      const Instant from = e.epoch + static_cast<std::int64_t>(uniform(-0.5, 0.5) * 86400.0) * kMicrosPerSecond;
+      const Instant from = e.epoch + static_cast<std::int64_t>(uniform(-0.5, 0.5) * 86400.0) *
+                                         kMicrosPerSecond;
       const Instant to = from + 3 * kMicrosPerDay / 2;
       const auto want = brute_passes(*sat, st, thr, from, to);
       PassSettings s;
@@ -449,9 +454,10 @@ TEST(passes, NearThresholdPassesAreFoundAndOnlyThose) {
   const std::vector<CaseRow> cases = read_cases();
   const auto expected = read_passes();
   std::size_t tested = 0;
-  for (const char* id : {"iss2022/san_martin/0", "sso800/svalbard/0", "leo300/madrid/0",
-                         "retro/quito/0"}) {
-    const auto c = std::find_if(cases.begin(), cases.end(), [&](const CaseRow& r) { return r.id == id; });
+  for (const char* id :
+       {"iss2022/san_martin/0", "sso800/svalbard/0", "leo300/madrid/0", "retro/quito/0"}) {
+    const auto c = std::find_if(cases.begin(), cases.end(),
+                                [&](const CaseRow& r) { return r.id == id; });
     ASSERT_NE(c, cases.end()) << id;
     const sgp4::Propagator sat = propagator(c->l1, c->l2);
     const StationFrame st = station(c->lat, c->lon, c->h);
@@ -536,8 +542,8 @@ TEST(passes, InProgressAtWindowStartAndEndAreFlagged) {
   EXPECT_NEAR(seconds_between(got[1].aos.t, q.aos.t), 0.0, 0.002);
   // A window entirely inside a pass: always above.
   PassSummary sum;
-  const auto inside = all_passes(sat, st, PassWindow{q.aos.t + kMicrosPerSecond,
-                                                      q.los.t - kMicrosPerSecond}, s, &sum);
+  const auto inside = all_passes(
+      sat, st, PassWindow{q.aos.t + kMicrosPerSecond, q.los.t - kMicrosPerSecond}, s, &sum);
   ASSERT_EQ(inside.size(), 1u);
   EXPECT_EQ(sum.kind, WindowKind::kAlwaysAbove);
   EXPECT_NEAR(inside[0].tca.el_geometric_deg, q.tca.el_geometric_deg, 1e-6);
@@ -682,8 +688,8 @@ TEST(passes, ErrorsAreValues) {
   EXPECT_NE(dr.error().status, sgp4::Status::kOk);
   EXPECT_GT(dr.error().at, de->epoch);
   std::printf("[ decay ] SGP4 %s at +%.2f days, %zu passes before\n",
-              sgp4::to_string(dr.error().status), seconds_between(dr.error().at, de->epoch) / 86400.0,
-              dr.error().passes_written);
+              sgp4::to_string(dr.error().status),
+              seconds_between(dr.error().at, de->epoch) / 86400.0, dr.error().passes_written);
 }
 
 // ---- Refraction, lighting, filters --------------------------------------------------------------
@@ -826,7 +832,8 @@ TEST(passes, SoonestPassOverManySatellites) {
   // Element sets with 2022 epochs (the window is the ISS's), and leo300 (a 2025 epoch: SGP4
   // may refuse to propagate it back 2.5 years; then it is skipped and counted).
   for (const char* id : {"retro", "meo", "molniya", "leo300", "sso800"}) {
-    const auto c = std::find_if(cases.begin(), cases.end(), [&](const CaseRow& r) { return r.set == id; });
+    const auto c = std::find_if(cases.begin(), cases.end(),
+                                [&](const CaseRow& r) { return r.set == id; });
     ASSERT_NE(c, cases.end());
     sats.push_back(propagator(c->l1, c->l2));
   }
@@ -949,9 +956,11 @@ TEST(search, RefineCrossingAndMaximum) {
   EXPECT_LE(std::llabs(mn->t.utc_us - 75 * kMicrosPerSecond), 200);
   EXPECT_NEAR(mn->s.value, -1.0, 1e-9);
   // Errors.
-  EXPECT_EQ(search::refine_crossing(f, m0, m0, 10).error().code, search::SearchError::kInvalidArgument);
+  EXPECT_EQ(search::refine_crossing(f, m0, m0, 10).error().code,
+            search::SearchError::kInvalidArgument);
   search::Point p1{Instant{1}, {0.5}}, p2{Instant{2}, {0.7}};
-  EXPECT_EQ(search::refine_crossing(f, p1, p2, 10).error().code, search::SearchError::kNotBracketed);
+  EXPECT_EQ(search::refine_crossing(f, p1, p2, 10).error().code,
+            search::SearchError::kNotBracketed);
 }
 
 TEST(search, ScanFindsHiddenPeakBetweenSamples) {
@@ -964,19 +973,20 @@ TEST(search, ScanFindsHiddenPeakBetweenSamples) {
     opt.tolerance_us = 1000;
     // Samples at 123 s + k 900 s: the peaks (900 s + k 3600 s) fall between two of them.
     const Instant from{123 * kMicrosPerSecond};
-    const auto r = search::scan(f, from, from + 3 * 3600 * kMicrosPerSecond,
-                                900 * kMicrosPerSecond, opt, [&](const search::Event& e) {
+    const auto r = search::scan(f, from, from + 3 * 3600 * kMicrosPerSecond, 900 * kMicrosPerSecond,
+                                opt, [&](const search::Event& e) {
                                   ev.push_back(e);
                                   return true;
                                 });
-    ASSERT_TRUE(r.has_value()) << search::to_string(r.error().code) << " at "
-                               << r.error().at.utc_us << " with_rate " << with_rate;
+    ASSERT_TRUE(r.has_value()) << search::to_string(r.error().code) << " at " << r.error().at.utc_us
+                               << " with_rate " << with_rate;
     std::vector<search::EventKind> kinds;
     for (const auto& e : ev) kinds.push_back(e.kind);
     using K = search::EventKind;
-    const std::vector<K> want = {K::kWindowStart, K::kRising, K::kMaximum, K::kFalling, K::kMinimum,
-                                 K::kRising,      K::kMaximum, K::kFalling, K::kMinimum, K::kRising,
-                                 K::kMaximum,     K::kFalling, K::kMinimum, K::kWindowEnd};
+    const std::vector<K> want = {K::kWindowStart, K::kRising,   K::kMaximum, K::kFalling,
+                                 K::kMinimum,     K::kRising,   K::kMaximum, K::kFalling,
+                                 K::kMinimum,     K::kRising,   K::kMaximum, K::kFalling,
+                                 K::kMinimum,     K::kWindowEnd};
     ASSERT_EQ(kinds, want) << "with_rate " << with_rate;
     // The crossings: sin(x) = 0.999 at x = pi/2 -+ 0.04473 rad.
     const double half_width_s = std::acos(0.999) / kTwoPi * 3600.0;
@@ -1021,7 +1031,8 @@ TEST(search, FunctionRefPolicyAndStop) {
                           },
                           nullptr};
   const auto r3 = search::scan(bad, Instant{0}, Instant{100 * kMicrosPerSecond},
-                               20 * kMicrosPerSecond, opt, [](const search::Event&) { return true; });
+                               20 * kMicrosPerSecond, opt,
+                               [](const search::Event&) { return true; });
   ASSERT_FALSE(r3.has_value());
   EXPECT_EQ(r3.error().code, search::SearchError::kEvaluation);
   EXPECT_EQ(r3.error().at, Instant{60 * kMicrosPerSecond});

@@ -9,12 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "lazo/sky/frames.hpp"
+#include "core/reference_iss.hpp"
+#include "lazo/elements/tle.hpp"
 #include "lazo/plan/planner.hpp"
 #include "lazo/sgp4/sgp4.hpp"
+#include "lazo/sky/frames.hpp"
 #include "lazo/sky/sun.hpp"
-#include "lazo/elements/tle.hpp"
-#include "core/reference_iss.hpp"
 
 namespace lazo {
 namespace {
@@ -37,8 +37,8 @@ struct Buffers {
   std::vector<EmissionWindow> win = std::vector<EmissionWindow>(64);
   std::vector<PlanScratch> scratch = std::vector<PlanScratch>(200000);
   PlanBuffers view() {
-    return PlanBuffers{kf.data(), kf.size(), win.data(), win.size(), scratch.data(),
-                       scratch.size()};
+    return PlanBuffers{kf.data(),  kf.size(),      win.data(),
+                       win.size(), scratch.data(), scratch.size()};
   }
 };
 
@@ -76,16 +76,17 @@ TEST(Planner, IssPassReferenceMountAdaptiveKeyframes) {
   EXPECT_EQ(r->deviation_count, 0u);
   EXPECT_LE(r->axis[0].max_rate_deg_s, 30.0);
   const std::size_t bytes = r->keyframe_count * 12;
-  std::printf("ISS adaptive: %zu keyframes (%zu B at 12 B), spacing min %.3f max %.3f s, "
-              "stored-vs-planned max %.3f/%.3f usteps, knots over bound %zu, "
-              "tracking error %.5f deg, ref rule dt %.3f s dtheta %.4f/%.4f deg, "
-              "dt 1 s dtheta %.4f/%.4f\n",
-              r->keyframe_count, bytes, r->sampling.spacing_min_s, r->sampling.spacing_max_s,
-              r->sampling.max_error_usteps[0], r->sampling.max_error_usteps[1],
-              r->sampling.knots_over_bound, r->sampling.max_tracking_error_deg,
-              r->sampling.reference_rule_step_s, r->sampling.reference_rule_dtheta_max_deg[0],
-              r->sampling.reference_rule_dtheta_max_deg[1], r->sampling.compare_dtheta_max_deg[0],
-              r->sampling.compare_dtheta_max_deg[1]);
+  std::printf(
+      "ISS adaptive: %zu keyframes (%zu B at 12 B), spacing min %.3f max %.3f s, "
+      "stored-vs-planned max %.3f/%.3f usteps, knots over bound %zu, "
+      "tracking error %.5f deg, ref rule dt %.3f s dtheta %.4f/%.4f deg, "
+      "dt 1 s dtheta %.4f/%.4f\n",
+      r->keyframe_count, bytes, r->sampling.spacing_min_s, r->sampling.spacing_max_s,
+      r->sampling.max_error_usteps[0], r->sampling.max_error_usteps[1],
+      r->sampling.knots_over_bound, r->sampling.max_tracking_error_deg,
+      r->sampling.reference_rule_step_s, r->sampling.reference_rule_dtheta_max_deg[0],
+      r->sampling.reference_rule_dtheta_max_deg[1], r->sampling.compare_dtheta_max_deg[0],
+      r->sampling.compare_dtheta_max_deg[1]);
   EXPECT_LE(bytes, 8192u);
   EXPECT_NEAR(r->sampling.reference_rule_step_s, 0.225, 1e-12);
   // Every 1 ms: stored plan (interpolated) vs the exact axis angles of the track, in microsteps.
@@ -97,7 +98,8 @@ TEST(Planner, IssPassReferenceMountAdaptiveKeyframes) {
     for (int ax = 0; ax < 2; ++ax) {
       const double st = keyframe_state(b.kf.data(), r->keyframe_count, ax, t).pos_usteps;
       double deg = ex.deg[ax];
-      if (ax == 0) deg = deg + 360.0 * std::nearbyint((deg_from_usteps(mm.axis(0), st) - deg) / 360.0);
+      if (ax == 0)
+        deg = deg + 360.0 * std::nearbyint((deg_from_usteps(mm.axis(0), st) - deg) / 360.0);
       const double err = std::fabs(st - usteps_from_deg(mm.axis(ax), deg));
       worst_us[ax] = std::fmax(worst_us[ax], err);
     }
@@ -169,15 +171,14 @@ TEST(Planner, NorthCrossingPassNoRewind) {
   // Monotone primary over the track (it moves one way: through north, no rewind).
   const MountModel mm = *MountModel::create(rq.mount);
   double prev = keyframe_axis_deg(mm, b.kf.data(), r->keyframe_count, r->track_start_us).deg[0];
-  const double dir =
-      keyframe_axis_deg(mm, b.kf.data(), r->keyframe_count, r->track_end_us).deg[0] - prev;
+  const double dir = keyframe_axis_deg(mm, b.kf.data(), r->keyframe_count, r->track_end_us).deg[0] -
+                     prev;
   for (std::int64_t t = r->track_start_us; t <= r->track_end_us; t += 100'000) {
     const double x = keyframe_axis_deg(mm, b.kf.data(), r->keyframe_count, t).deg[0];
     EXPECT_GE((x - prev) * dir, -1e-6);
     prev = x;
   }
-  std::printf("north crossing: primary %.2f .. %.2f deg\n", r->axis[0].min_deg,
-              r->axis[0].max_deg);
+  std::printf("north crossing: primary %.2f .. %.2f deg\n", r->axis[0].min_deg, r->axis[0].max_deg);
   // South-crossing pass: two shifts fit -270..270; the one nearest the park position wins.
   GreatCircle south = great_circle(t0, 180.0, 35.0, 0.6);
   rq.track = track_function(south);
@@ -220,14 +221,14 @@ TEST(Planner, KeyholeAzEl895CornerCutStatedErrorMatchesReplay) {
   EXPECT_LE(r->axis[0].max_accel_deg_s2, 20.0);
   EXPECT_LE(r->axis[1].max_rate_deg_s, 30.0);
   const MountModel mm = *MountModel::create(rq.mount);
-  const double replayed =
-      replay_error(mm, *r, b.kf.data(), rq.track, d.start_us, d.end_us + 1000);
-  std::printf("keyhole az-el 89.5: interval %.3f s .. %.3f s (%.3f s), stated %.4f deg, "
-              "replayed %.4f deg, direct peak %.1f deg/s, %zu keyframes\n",
-              static_cast<double>(d.start_us - r->track_start_us) * 1e-6 - 75.0,
-              static_cast<double>(d.end_us - r->track_start_us) * 1e-6 - 75.0,
-              static_cast<double>(d.end_us - d.start_us) * 1e-6, d.max_error_deg, replayed,
-              d.needed_rate_deg_s, r->keyframe_count);
+  const double replayed = replay_error(mm, *r, b.kf.data(), rq.track, d.start_us, d.end_us + 1000);
+  std::printf(
+      "keyhole az-el 89.5: interval %.3f s .. %.3f s (%.3f s), stated %.4f deg, "
+      "replayed %.4f deg, direct peak %.1f deg/s, %zu keyframes\n",
+      static_cast<double>(d.start_us - r->track_start_us) * 1e-6 - 75.0,
+      static_cast<double>(d.end_us - r->track_start_us) * 1e-6 - 75.0,
+      static_cast<double>(d.end_us - d.start_us) * 1e-6, d.max_error_deg, replayed,
+      d.needed_rate_deg_s, r->keyframe_count);
   EXPECT_NEAR(replayed, d.max_error_deg, 1e-9);
   EXPECT_GT(d.max_error_deg, 0.5);
   // Outside the keyhole the beam follows.
@@ -300,8 +301,7 @@ TEST(Planner, EmissionSunConeRefusesRequestedWindowAndSplitsAutomatic) {
   for (std::size_t w = 0; w < r->window_count; ++w) {
     for (std::int64_t t = b.win[w].start_us; t < b.win[w].end_us; t += 1000) {
       const AxisAngles a = keyframe_axis_deg(mm, b.kf.data(), r->keyframe_count, t);
-      ASSERT_GE(sep_deg(mm.forward(a.deg[0], a.deg[1]), sun_enu(iss.station, r->start + t)),
-                30.0);
+      ASSERT_GE(sep_deg(mm.forward(a.deg[0], a.deg[1]), sun_enu(iss.station, r->start + t)), 30.0);
     }
   }
   EXPECT_GT(r->emission.blocked_s[static_cast<std::size_t>(EmissionBlock::kSun)], 100.0);
@@ -334,8 +334,8 @@ PlanRequest iss_request(IssTrack& iss) {
   return rq;
 }
 
-void expect_windows(const PlanResult& r, const Buffers& b, const PlanRequest& rq,
-                    double min_el, const HorizonMask* mask) {
+void expect_windows(const PlanResult& r, const Buffers& b, const PlanRequest& rq, double min_el,
+                    const HorizonMask* mask) {
   const MountModel mm = *MountModel::create(rq.mount);
   for (std::size_t w = 0; w < r.window_count; ++w) {
     for (std::int64_t t = b.win[w].start_us; t < b.win[w].end_us; t += 1000) {

@@ -12,12 +12,12 @@
 #include <cstring>
 #include <vector>
 
+#include "core/reference_iss.hpp"
+#include "lazo/elements/tle.hpp"
 #include "lazo/executor/executor.hpp"
-#include "lazo/sky/frames.hpp"
 #include "lazo/plan/planner.hpp"
 #include "lazo/sgp4/sgp4.hpp"
-#include "lazo/elements/tle.hpp"
-#include "core/reference_iss.hpp"
+#include "lazo/sky/frames.hpp"
 
 namespace lazo {
 namespace {
@@ -59,7 +59,8 @@ Outcome run_pass(double el_play_deg, double az_play_deg, bool compensate, int in
   std::vector<Keyframe> kf(4000);
   std::vector<EmissionWindow> win(64);
   std::vector<PlanScratch> scratch(200000);
-  const PlanBuffers bufs{kf.data(), kf.size(), win.data(), win.size(), scratch.data(), scratch.size()};
+  const PlanBuffers bufs{kf.data(),  kf.size(),      win.data(),
+                         win.size(), scratch.data(), scratch.size()};
   const auto res = plan_pass(rq, bufs);
   Outcome o;
   EXPECT_TRUE(res.has_value());
@@ -108,7 +109,8 @@ Outcome run_pass(double el_play_deg, double az_play_deg, bool compensate, int in
 
 double max_diff(const std::vector<double>& a, const std::vector<double>& b) {
   double m = 0;
-  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) m = std::fmax(m, std::fabs(a[i] - b[i]));
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i)
+    m = std::fmax(m, std::fabs(a[i] - b[i]));
   return m;
 }
 
@@ -122,10 +124,14 @@ TEST(Backlash, CompensatedLoadWithinOneMicrostepUncompensatedLags) {
   for (int engaged : {+1, -1}) {
     const Outcome with = run_pass(el_play, az_play, true, engaged);
     const Outcome without = run_pass(el_play, az_play, false, engaged);
-    const double d_with[2] = {max_diff(with.load[0], ideal.load[0]), max_diff(with.load[1], ideal.load[1])};
-    const double d_without[2] = {max_diff(without.load[0], ideal.load[0]), max_diff(without.load[1], ideal.load[1])};
-    std::printf("  load vs the no-play mount's motor: max %.3f / %.3f usteps with compensation, %.3f / %.3f without\n",
-                d_with[0], d_with[1], d_without[0], d_without[1]);
+    const double d_with[2] = {max_diff(with.load[0], ideal.load[0]),
+                              max_diff(with.load[1], ideal.load[1])};
+    const double d_without[2] = {max_diff(without.load[0], ideal.load[0]),
+                                 max_diff(without.load[1], ideal.load[1])};
+    std::printf(
+        "  load vs the no-play mount's motor: max %.3f / %.3f usteps with compensation, %.3f / "
+        "%.3f without\n",
+        d_with[0], d_with[1], d_without[0], d_without[1]);
     // Without compensation the load trails the play-free mount by about half the play
     // (4.4 / 2.7 usteps); with it, the difference is the two quantisations (the load is the
     // whole-step motor count minus a fractional half play), below 2 microsteps.
@@ -133,12 +139,15 @@ TEST(Backlash, CompensatedLoadWithinOneMicrostepUncompensatedLags) {
     EXPECT_LT(d_with[1], 2.0);
     EXPECT_GT(d_without[1], 0.5 * 8.9 - 1.0);
     EXPECT_GT(d_without[0], 0.5 * 5.3 - 1.0);
-    std::printf("backlash el %.2f / az %.2f deg, start engaged %+d: load vs track max %.3f / %.3f usteps with "
-                "compensation, %.3f / %.3f without; planner replay error %.5f / %.5f deg; reversals az %u el %u\n",
-                el_play, az_play, engaged, with.max_load_error_usteps[0], with.max_load_error_usteps[1],
-                without.max_load_error_usteps[0], without.max_load_error_usteps[1], with.r.sampling.max_tracking_error_deg,
-                without.r.sampling.max_tracking_error_deg, with.r.axis[0].backlash_reversals,
-                with.r.axis[1].backlash_reversals);
+    std::printf(
+        "backlash el %.2f / az %.2f deg, start engaged %+d: load vs track max %.3f / %.3f usteps "
+        "with "
+        "compensation, %.3f / %.3f without; planner replay error %.5f / %.5f deg; reversals az %u "
+        "el %u\n",
+        el_play, az_play, engaged, with.max_load_error_usteps[0], with.max_load_error_usteps[1],
+        without.max_load_error_usteps[0], without.max_load_error_usteps[1],
+        with.r.sampling.max_tracking_error_deg, without.r.sampling.max_tracking_error_deg,
+        with.r.axis[0].backlash_reversals, with.r.axis[1].backlash_reversals);
     EXPECT_EQ(with.r.axis[1].backlash_reversals, 1u);  // elevation turns once, at culmination
     EXPECT_EQ(with.r.axis[0].backlash_reversals, 0u);  // azimuth never turns on this pass
     // Against the track itself: as close as the mount without play (within 0.1 microstep).

@@ -10,12 +10,12 @@
 #include <cstring>
 #include <vector>
 
+#include "core/reference_iss.hpp"
+#include "lazo/elements/tle.hpp"
 #include "lazo/executor/executor.hpp"
-#include "lazo/sky/frames.hpp"
 #include "lazo/plan/planner.hpp"
 #include "lazo/sgp4/sgp4.hpp"
-#include "lazo/elements/tle.hpp"
-#include "core/reference_iss.hpp"
+#include "lazo/sky/frames.hpp"
 
 namespace lazo {
 namespace {
@@ -37,7 +37,8 @@ TEST(PlannerLimits, ElevationZeroToNinetyCatchesUpInsideTheTrack) {
   std::vector<Keyframe> kf(4000);
   std::vector<EmissionWindow> win(64);
   std::vector<PlanScratch> scratch(200000);
-  const PlanBuffers bufs{kf.data(), kf.size(), win.data(), win.size(), scratch.data(), scratch.size()};
+  const PlanBuffers bufs{kf.data(),  kf.size(),      win.data(),
+                         win.size(), scratch.data(), scratch.size()};
   const auto r = plan_pass(rq, bufs);
   ASSERT_TRUE(r.has_value()) << static_cast<int>(r.error().code);
   const Deviation* in = nullptr;
@@ -48,11 +49,14 @@ TEST(PlannerLimits, ElevationZeroToNinetyCatchesUpInsideTheTrack) {
   }
   ASSERT_NE(in, nullptr);
   ASSERT_NE(out, nullptr);
-  std::printf("elevation 0..90: lead-in catch-up %.2f s (max error %.4f deg), lead-out %.2f s (max error %.4f deg); "
-              "el range %.4f..%.4f deg; tracking error elsewhere %.5f deg; emission %.1f s\n",
-              static_cast<double>(in->end_us - in->start_us) * 1e-6, in->max_error_deg,
-              static_cast<double>(out->end_us - out->start_us) * 1e-6, out->max_error_deg, r->axis[1].min_deg,
-              r->axis[1].max_deg, r->sampling.max_tracking_error_deg, r->emission.emission_s);
+  std::printf(
+      "elevation 0..90: lead-in catch-up %.2f s (max error %.4f deg), lead-out %.2f s (max error "
+      "%.4f deg); "
+      "el range %.4f..%.4f deg; tracking error elsewhere %.5f deg; emission %.1f s\n",
+      static_cast<double>(in->end_us - in->start_us) * 1e-6, in->max_error_deg,
+      static_cast<double>(out->end_us - out->start_us) * 1e-6, out->max_error_deg,
+      r->axis[1].min_deg, r->axis[1].max_deg, r->sampling.max_tracking_error_deg,
+      r->emission.emission_s);
   EXPECT_EQ(in->axis, 1);
   EXPECT_EQ(in->start_us, r->track_start_us);
   EXPECT_LT(in->end_us - in->start_us, 5'000'000);  // joins the track within seconds
@@ -79,12 +83,13 @@ TEST(PlannerLimits, ElevationZeroToNinetyCatchesUpInsideTheTrack) {
   // (the stored plan touches -0.16 microstep at rest on the horizon: the executor holds 0 there,
   // counted as soft-limit ticks, well inside the lag threshold)
   std::printf("executor: el steps from %lld, soft-limit ticks %u, max lag %.3f usteps\n",
-              static_cast<long long>(ex->status().axis[1].min_position_usteps), ex->status().axis[1].soft_limit_ticks,
-              ex->status().axis[1].max_lag_usteps);
+              static_cast<long long>(ex->status().axis[1].min_position_usteps),
+              ex->status().axis[1].soft_limit_ticks, ex->status().axis[1].max_lag_usteps);
   EXPECT_GE(ex->status().axis[1].min_position_usteps, 0);
-  EXPECT_FALSE(ex->status().lagged()) << "max lag " << ex->status().axis[1].max_lag_usteps << " usteps at "
-                                      << ex->status().axis[1].max_lag_t_us << " us, limited ticks "
-                                      << ex->status().axis[1].limited_ticks;
+  EXPECT_FALSE(ex->status().lagged())
+      << "max lag " << ex->status().axis[1].max_lag_usteps << " usteps at "
+      << ex->status().axis[1].max_lag_t_us << " us, limited ticks "
+      << ex->status().axis[1].limited_ticks;
 }
 
 // With backlash the motor may pass the elevation limit by half the play while the load (the
@@ -102,10 +107,11 @@ TEST(PlannerLimits, BacklashAtTheHorizonKeepsTheLoadInside) {
   std::vector<Keyframe> kf(4000);
   std::vector<EmissionWindow> win(64);
   std::vector<PlanScratch> scratch(200000);
-  const PlanBuffers bufs{kf.data(), kf.size(), win.data(), win.size(), scratch.data(), scratch.size()};
+  const PlanBuffers bufs{kf.data(),  kf.size(),      win.data(),
+                         win.size(), scratch.data(), scratch.size()};
   const auto r = plan_pass(rq, bufs);
   ASSERT_TRUE(r.has_value()) << static_cast<int>(r.error().code);
-  EXPECT_LT(r->axis[1].min_deg, -0.1);   // the motor, compensated, below the limit
+  EXPECT_LT(r->axis[1].min_deg, -0.1);  // the motor, compensated, below the limit
   EXPECT_GE(r->axis[1].min_deg, -0.15 - 0.03);
   PlanHeader h{};
   h.mount = rq.mount;
@@ -119,15 +125,17 @@ TEST(PlannerLimits, BacklashAtTheHorizonKeepsTheLoadInside) {
     motor += e.dir;
     min_load = std::fmin(min_load, load.follow(motor));
   });
-  std::printf("backlash 0.3 deg at the horizon: motor down to %lld usteps, load down to %.3f usteps\n",
-              static_cast<long long>(ex->status().axis[1].min_position_usteps), min_load);
+  std::printf(
+      "backlash 0.3 deg at the horizon: motor down to %lld usteps, load down to %.3f usteps\n",
+      static_cast<long long>(ex->status().axis[1].min_position_usteps), min_load);
   EXPECT_GE(ex->status().axis[1].min_position_usteps, -3);  // floor of half the play (2.67)
   EXPECT_GE(min_load, 0.0 - 1e-9);
   // Since plan format v2 the stored motor track reaches -2.67 usteps (the exact compensation)
   // while the executor's command band is whole microsteps (-2): the executor clips there,
   // which its status reports as lag of at most the fraction cut off, never more.
   const lazo::AxisExecStatus& el = ex->status().axis[1];
-  std::printf("elevation lag at the band: max %.3f usteps, %u ticks\n", el.max_lag_usteps, el.lag_ticks);
+  std::printf("elevation lag at the band: max %.3f usteps, %u ticks\n", el.max_lag_usteps,
+              el.lag_ticks);
   EXPECT_LE(el.max_lag_usteps, play / 2 - 2.0 + 0.05);
   EXPECT_EQ(ex->status().axis[0].lag_ticks, 0u);
 }
@@ -139,7 +147,8 @@ struct Bump {
   Instant t0;
   bool operator()(Instant t, Vec3* out) const {
     const double s = static_cast<double>(t - t0) * 1e-6 - 30.0;
-    const double el = (30.0 + 5.0 * std::exp(-s * s / (2 * 0.1225))) * kDegToRad, az = 100.0 * kDegToRad;
+    const double el = (30.0 + 5.0 * std::exp(-s * s / (2 * 0.1225))) * kDegToRad,
+                 az = 100.0 * kDegToRad;
     *out = Vec3{std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el)};
     return true;
   }
@@ -156,7 +165,8 @@ TEST(PlannerLimits, SecondaryAxisSmoothed) {
   std::vector<Keyframe> kf(4000);
   std::vector<EmissionWindow> win(64);
   std::vector<PlanScratch> scratch(20000);
-  const PlanBuffers bufs{kf.data(), kf.size(), win.data(), win.size(), scratch.data(), scratch.size()};
+  const PlanBuffers bufs{kf.data(),  kf.size(),      win.data(),
+                         win.size(), scratch.data(), scratch.size()};
   const auto r = plan_pass(rq, bufs);
   ASSERT_TRUE(r.has_value()) << static_cast<int>(r.error().code);
   ASSERT_EQ(r->deviation_count, 1u);
@@ -171,11 +181,14 @@ TEST(PlannerLimits, SecondaryAxisSmoothed) {
     Vec3 v{};
     ASSERT_TRUE(rq.track(r->start + t, &v));
     const AxisAngles a = keyframe_axis_deg(mm, kf.data(), r->keyframe_count, t);
-    worst = std::fmax(worst, angle_between_rad(mm.forward(a.deg[0], a.deg[1]), (1.0 / norm(v)) * v) * kRadToDeg);
+    worst = std::fmax(
+        worst, angle_between_rad(mm.forward(a.deg[0], a.deg[1]), (1.0 / norm(v)) * v) * kRadToDeg);
   }
-  std::printf("secondary smoothing: %.2f s, needed %.1f deg/s^2, max error %.4f deg (replay %.4f), el accel %.2f of 20\n",
-              static_cast<double>(d.end_us - d.start_us) * 1e-6, d.needed_accel_deg_s2, d.max_error_deg, worst,
-              r->axis[1].max_accel_deg_s2);
+  std::printf(
+      "secondary smoothing: %.2f s, needed %.1f deg/s^2, max error %.4f deg (replay %.4f), el "
+      "accel %.2f of 20\n",
+      static_cast<double>(d.end_us - d.start_us) * 1e-6, d.needed_accel_deg_s2, d.max_error_deg,
+      worst, r->axis[1].max_accel_deg_s2);
   EXPECT_NEAR(d.max_error_deg, worst, 1e-6);
   EXPECT_GT(d.max_error_deg, 0.05);
   EXPECT_LT(d.max_error_deg, 5.0);
@@ -228,7 +241,8 @@ struct RewindCase {
     }
   }
   Result<PlanResult, PlanError> plan() {
-    return plan_pass(rq, PlanBuffers{kf.data(), kf.size(), win.data(), win.size(), scratch.data(), scratch.size()});
+    return plan_pass(rq, PlanBuffers{kf.data(), kf.size(), win.data(), win.size(), scratch.data(),
+                                     scratch.size()});
   }
 };
 
@@ -266,9 +280,12 @@ TEST(PlannerLimits, RewindScheduledWhereEmissionIsOffAnyway) {
   const Deviation* rw = nullptr;
   check_rewind(c, *r, &rw);
   ASSERT_NE(rw, nullptr);
-  std::printf("rewind inside the forbidden interval: %.1f .. %.1f s of the track (%.1f s), max error %.1f deg\n",
-              static_cast<double>(rw->start_us - r->track_start_us) * 1e-6, static_cast<double>(rw->end_us - r->track_start_us) * 1e-6,
-              static_cast<double>(rw->end_us - rw->start_us) * 1e-6, rw->max_error_deg);
+  std::printf(
+      "rewind inside the forbidden interval: %.1f .. %.1f s of the track (%.1f s), max error %.1f "
+      "deg\n",
+      static_cast<double>(rw->start_us - r->track_start_us) * 1e-6,
+      static_cast<double>(rw->end_us - r->track_start_us) * 1e-6,
+      static_cast<double>(rw->end_us - rw->start_us) * 1e-6, rw->max_error_deg);
   EXPECT_GE(rw->start, c.forbidden[0].start);
   EXPECT_LE(rw->end, c.forbidden[0].end);
 }
@@ -280,9 +297,12 @@ TEST(PlannerLimits, RewindWithEmissionOffDuringIt) {
   const Deviation* rw = nullptr;
   check_rewind(c, *r, &rw);
   ASSERT_NE(rw, nullptr);
-  std::printf("rewind (no blocked time): %.1f .. %.1f s of the track, %zu emission windows, blocked not-tracking %.1f s\n",
-              static_cast<double>(rw->start_us - r->track_start_us) * 1e-6, static_cast<double>(rw->end_us - r->track_start_us) * 1e-6,
-              r->window_count, r->emission.blocked_s[static_cast<std::size_t>(EmissionBlock::kNotTracking)]);
+  std::printf(
+      "rewind (no blocked time): %.1f .. %.1f s of the track, %zu emission windows, blocked "
+      "not-tracking %.1f s\n",
+      static_cast<double>(rw->start_us - r->track_start_us) * 1e-6,
+      static_cast<double>(rw->end_us - r->track_start_us) * 1e-6, r->window_count,
+      r->emission.blocked_s[static_cast<std::size_t>(EmissionBlock::kNotTracking)]);
   EXPECT_EQ(r->window_count, 2u);
   EXPECT_GT(r->emission.blocked_s[static_cast<std::size_t>(EmissionBlock::kNotTracking)], 10.0);
 }

@@ -4,17 +4,17 @@
 // 1e-9 km/s) or from python-sgp4 2.15 (satrec attributes, as noted).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <algorithm>
 #include <limits>
 #include <random>
 #include <thread>
 #include <vector>
 
 #include "lazo/elements/elements.hpp"
-#include "lazo/sgp4/sgp4.hpp"
 #include "lazo/elements/tle.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 
 namespace {
 
@@ -272,8 +272,7 @@ TEST(sgp4_propagate, ResonanceStateBackwardsAndForeign) {
 }
 
 TEST(sgp4_batch, ManyTimesAndFleet) {
-  const Propagator sats[] = {make(k00005), make(k28057), make(k28626), make(k08195),
-                             make(k28872)};
+  const Propagator sats[] = {make(k00005), make(k28057), make(k28626), make(k08195), make(k28872)};
   constexpr std::size_t kN = 7;
   const double times[kN] = {-1440.0, -60.0, 0.0, 60.0, 720.0, 1440.0, 4320.0};
   double buf[6][kN];

@@ -21,8 +21,8 @@
 
 #include <unistd.h>
 
-#include "lazo/sgp4/sgp4.hpp"
 #include "lazo/elements/tle.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 
 namespace {
 
@@ -101,8 +101,8 @@ std::vector<TestCase> load_cases(std::string* error) {
     lazo::TleOptions opt;
     opt.verify_checksum = false;
     opt.allow_trailing_text = true;
-    auto parsed = lazo::parse_tle(c.line1.c_str(), c.line1.size(), c.line2.c_str(),
-                                  c.line2.size(), opt);
+    auto parsed = lazo::parse_tle(c.line1.c_str(), c.line1.size(), c.line2.c_str(), c.line2.size(),
+                                  opt);
     if (!parsed) {
       char buf[200];
       lazo::describe(parsed.error(), buf, sizeof buf);
@@ -335,8 +335,8 @@ TEST_F(sgp4_vallado, TcppverIsImprovedNotAfspc) {
       }
     }
   }
-  std::printf("AFSPC mode vs tcppver.out: 23599 max |dr| %.3f km, others %.3e km\n",
-              max_dr_23599, max_dr_others);
+  std::printf("AFSPC mode vs tcppver.out: 23599 max |dr| %.3f km, others %.3e km\n", max_dr_23599,
+              max_dr_others);
   EXPECT_GT(max_dr_23599, 0.1);
   EXPECT_LE(max_dr_others, kTolR_km);
 }
@@ -407,15 +407,16 @@ TEST_F(sgp4_vallado, AfspcModeMatchesPythonSgp4) {
 
 }  // namespace
 
-// propagate_many() runs near-earth times in groups of 2 (SSE2) or 4 (AVX2) vector lanes: every lane must give
-// exactly the bits and the status of propagate() at the same time. Per case: the driver's
+// propagate_many() runs near-earth times in groups of 2 (SSE2) or 4 (AVX2) vector lanes: every lane
+// must give exactly the bits and the status of propagate() at the same time. Per case: the driver's
 // times, a dense grid over +-3 days (so that groups straddle every stop: decay, eccentricity,
 // semi-latus rectum), and groups holding a NaN, an infinity or a huge time (the libm path).
 class sgp4_vallado_lanes : public sgp4_vallado, public ::testing::WithParamInterface<int> {};
 
 TEST_P(sgp4_vallado_lanes, BatchIsBitIdenticalToOneByOne) {
   const int width = GetParam();
-  if (width > Propagator::max_lanes()) GTEST_SKIP() << "this CPU runs at most " << Propagator::max_lanes() << " lanes";
+  if (width > Propagator::max_lanes())
+    GTEST_SKIP() << "this CPU runs at most " << Propagator::max_lanes() << " lanes";
   std::size_t lane_times = 0;
   std::size_t failing = 0;
   for (std::size_t k = 0; k < cases_->size(); ++k) {
@@ -425,15 +426,15 @@ TEST_P(sgp4_vallado_lanes, BatchIsBitIdenticalToOneByOne) {
     std::vector<double> t;
     for (const DriverStep& s : run_driver(*p, c, false)) t.push_back(s.t_min);
     for (double m = -4320.0; m <= 4320.0; m += 7.3) t.push_back(m);
-    const double odd[] = {0.5, std::nan(""), 1.0, 2.0, 3.0, HUGE_VAL, 4.0, 5.0, 6.0, 1.0e7,
-                          7.0, 8.0, -1.0e6, 9.0, 10.0};
+    const double odd[] = {0.5, std::nan(""), 1.0, 2.0, 3.0,    HUGE_VAL, 4.0, 5.0,
+                          6.0, 1.0e7,        7.0, 8.0, -1.0e6, 9.0,      10.0};
     t.insert(t.end(), std::begin(odd), std::end(odd));
     const std::size_t n = t.size();
     std::vector<double> rx(n), ry(n), rz(n), vx(n), vy(n), vz(n);
     std::vector<Status> st(n);
     const std::size_t in_lanes = p->propagate_many(
-        t.data(), n, {rx.data(), ry.data(), rz.data(), vx.data(), vy.data(), vz.data()},
-        st.data(), width);
+        t.data(), n, {rx.data(), ry.data(), rz.data(), vx.data(), vy.data(), vz.data()}, st.data(),
+        width);
     const auto same = [](double a, double b) {
       return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
     };
@@ -442,12 +443,11 @@ TEST_P(sgp4_vallado_lanes, BatchIsBitIdenticalToOneByOne) {
       const Status s1 = p->propagate(t[j], &one);
       ASSERT_EQ(st[j], s1) << "case " << k << " t " << t[j];
       const double got[6] = {rx[j], ry[j], rz[j], vx[j], vy[j], vz[j]};
-      const double want[6] = {one.r_km[0], one.r_km[1], one.r_km[2],
+      const double want[6] = {one.r_km[0],   one.r_km[1],   one.r_km[2],
                               one.v_km_s[0], one.v_km_s[1], one.v_km_s[2]};
       for (int i = 0; i < 6; ++i) {
-        ASSERT_TRUE(same(got[i], want[i]))
-            << "case " << k << " t " << t[j] << " component " << i << ": " << got[i]
-            << " != " << want[i];
+        ASSERT_TRUE(same(got[i], want[i])) << "case " << k << " t " << t[j] << " component " << i
+                                           << ": " << got[i] << " != " << want[i];
       }
       if (s1 != Status::kOk) ++failing;
     }
@@ -472,7 +472,7 @@ TEST_P(sgp4_vallado_lanes, BatchIsBitIdenticalToOneByOne) {
   if (width > 1) {
     EXPECT_GT(lane_times, 5000u);  // the lanes ran, not only the fallback
   }
-  EXPECT_GT(failing, 100u);                     // and so did groups with failing lanes
+  EXPECT_GT(failing, 100u);  // and so did groups with failing lanes
 }
 INSTANTIATE_TEST_SUITE_P(Widths, sgp4_vallado_lanes, ::testing::Values(1, 2, 4),
                          [](const ::testing::TestParamInfo<int>& i) {

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "lazo/sky/frames.hpp"
 #include "core/vector_csv.hpp"
+#include "lazo/sky/frames.hpp"
 
 namespace {
 
@@ -38,12 +38,11 @@ TEST(frames, TopocentricMatchesSkyfield) {
   const Csv csv = read_csv("topocentric.csv");
   ASSERT_GE(csv.rows.size(), 500u);
   const std::size_t c_case = csv.col("case"), c_lat = csv.col("lat_deg"),
-                    c_lon = csv.col("lon_deg"), c_h = csv.col("height_m"),
-                    c_t = csv.col("unix_us"), c_dut1 = csv.col("dut1_s"),
-                    c_xp = csv.col("xp_arcsec"), c_yp = csv.col("yp_arcsec"),
-                    c_rx = csv.col("rx_km"), c_vx = csv.col("vx_km_s"), c_az = csv.col("az_deg"),
-                    c_el = csv.col("el_deg"), c_range = csv.col("range_km"),
-                    c_rr = csv.col("range_rate_km_s");
+                    c_lon = csv.col("lon_deg"), c_h = csv.col("height_m"), c_t = csv.col("unix_us"),
+                    c_dut1 = csv.col("dut1_s"), c_xp = csv.col("xp_arcsec"),
+                    c_yp = csv.col("yp_arcsec"), c_rx = csv.col("rx_km"), c_vx = csv.col("vx_km_s"),
+                    c_az = csv.col("az_deg"), c_el = csv.col("el_deg"),
+                    c_range = csv.col("range_km"), c_rr = csv.col("range_rate_km_s");
   double max_el_arcsec = 0, max_az_sky_arcsec = 0, max_az_arcsec = 0, max_range_m = 0,
          max_rr_mm_s = 0, max_rr_no_pm_mm_s = 0;
   std::map<std::string, int> cases;
@@ -79,10 +78,10 @@ TEST(frames, TopocentricMatchesSkyfield) {
   }
   std::printf("  %zu samples, %zu element sets, %d above the horizon\n", csv.rows.size(),
               cases.size(), above);
-  std::printf("  max |d el| %.3g arcsec, max |d az|cos(el) %.3g arcsec, max |d az| (el<89) %.3g "
-              "arcsec, max |d range| %.3g m, max |d range rate| %.3g mm/s (%.3g without polar motion)\n",
-              max_el_arcsec, max_az_sky_arcsec, max_az_arcsec, max_range_m, max_rr_mm_s,
-              max_rr_no_pm_mm_s);
+  std::printf(
+      "  max |d el| %.3g arcsec, max |d az|cos(el) %.3g arcsec, max |d az| (el<89) %.3g "
+      "arcsec, max |d range| %.3g m, max |d range rate| %.3g mm/s (%.3g without polar motion)\n",
+      max_el_arcsec, max_az_sky_arcsec, max_az_arcsec, max_range_m, max_rr_mm_s, max_rr_no_pm_mm_s);
   EXPECT_GE(cases.size(), 10u);
   EXPECT_LE(max_el_arcsec, 1.0);
   EXPECT_LE(max_az_sky_arcsec, 1.0);
@@ -100,8 +99,8 @@ TEST(frames, TemeToItrfMatchesSkyfield) {
   ASSERT_GE(csv.rows.size(), 100u);
   const std::size_t c_t = csv.col("unix_us"), c_dut1 = csv.col("dut1_s"),
                     c_xp = csv.col("xp_arcsec"), c_yp = csv.col("yp_arcsec"),
-                    c_rx = csv.col("rx_km"), c_vx = csv.col("vx_km_s"),
-                    c_ix = csv.col("itrf_x_km"), c_ivx = csv.col("itrf_vx_km_s");
+                    c_rx = csv.col("rx_km"), c_vx = csv.col("vx_km_s"), c_ix = csv.col("itrf_x_km"),
+                    c_ivx = csv.col("itrf_vx_km_s");
   double max_r_mm = 0, max_v_um_s = 0;
   for (const auto& row : csv.rows) {
     const EarthRotation rot = earth_rotation_at(Instant{int64(row, c_t)}, num(row, c_dut1));
@@ -126,12 +125,13 @@ TEST(frames, VectorsRegenerateIdentically) {
   const std::string py = LAZO_PYTHON;
   if (py.empty()) GTEST_SKIP() << "no system python";
   const std::string probe =
-      py + " -c \"import skyfield, erfa, sys; sys.exit(0 if skyfield.__version__ == '1.45' else 3)\"";
+      py +
+      " -c \"import skyfield, erfa, sys; sys.exit(0 if skyfield.__version__ == '1.45' else 3)\"";
   if (std::system((probe + " > /dev/null 2>&1").c_str()) != 0) {
     GTEST_SKIP() << "python3-skyfield 1.45 / python3-erfa not available";
   }
-  const std::string cmd =
-      py + " " + std::string(LAZO_SOURCE_DIR) + "/scripts/gen_geometry_vectors.py --check";
+  const std::string cmd = py + " " + std::string(LAZO_SOURCE_DIR) +
+                          "/scripts/gen_geometry_vectors.py --check";
   EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
 }
 
@@ -260,8 +260,9 @@ TEST(frames, AzimuthConventionAndInverse) {
   struct Case {
     Vec3 enu;
     double az, el;
-  } cases[] = {{{0, 1000, 0}, 0, 0},   {{1000, 0, 0}, 90, 0},  {{0, -1000, 0}, 180, 0},
-               {{-1000, 0, 0}, 270, 0}, {{0, 0, 500}, 0, 90}, {{500, 500, 707.1067811865476}, 45, 45}};
+  } cases[] = {{{0, 1000, 0}, 0, 0},    {{1000, 0, 0}, 90, 0},
+               {{0, -1000, 0}, 180, 0}, {{-1000, 0, 0}, 270, 0},
+               {{0, 0, 500}, 0, 90},    {{500, 500, 707.1067811865476}, 45, 45}};
   for (const Case& c : cases) {
     const Vec3 r_teme = pef_to_teme(rot, st.pef_km + enu_to_pef(st, c.enu));
     const AzEl ae = az_el(st, rot, r_teme);
@@ -360,7 +361,9 @@ TEST(frames, SkyDirectionIsTheLookAnglesAndTheApparentDirection) {
   EXPECT_NEAR(norm(d.unit), 1.0, 1e-15);
   EXPECT_NEAR(d.horizontal_km, std::hypot(d.enu_km.x, d.enu_km.y), 1e-9);
   const double h = 0.01;
-  auto enu_at = [&](double dt) { return enu_km(st, earth_rotation_offset(clock, dt), s.r_km + dt * s.v_km_s); };
+  auto enu_at = [&](double dt) {
+    return enu_km(st, earth_rotation_offset(clock, dt), s.r_km + dt * s.v_km_s);
+  };
   const Vec3 fd = (1.0 / (2 * h)) * (enu_at(h) - enu_at(-h));
   EXPECT_NEAR(d.enu_rate_km_s.x, fd.x, 1e-7);
   EXPECT_NEAR(d.enu_rate_km_s.y, fd.y, 1e-7);
@@ -419,9 +422,9 @@ TEST(frames, PointAheadForLeoIsAFewArcsec) {
   // The ISS state of the first visible sample of the Skyfield vectors.
   const Csv csv = read_csv("topocentric.csv");
   const std::size_t c_lat = csv.col("lat_deg"), c_lon = csv.col("lon_deg"),
-                    c_h = csv.col("height_m"), c_t = csv.col("unix_us"),
-                    c_dut1 = csv.col("dut1_s"), c_rx = csv.col("rx_km"), c_vx = csv.col("vx_km_s"),
-                    c_el = csv.col("el_deg"), c_case = csv.col("case");
+                    c_h = csv.col("height_m"), c_t = csv.col("unix_us"), c_dut1 = csv.col("dut1_s"),
+                    c_rx = csv.col("rx_km"), c_vx = csv.col("vx_km_s"), c_el = csv.col("el_deg"),
+                    c_case = csv.col("case");
   int checked = 0;
   double min_corr = 1e9, max_corr = 0;
   for (const auto& row : csv.rows) {

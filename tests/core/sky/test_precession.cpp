@@ -61,8 +61,8 @@ TEST(precession, AgreesWithErfaAndSkyfield) {
   if (py.empty()) GTEST_SKIP() << "no system python";
   if (std::system((py + " -c 'import erfa, skyfield' > /dev/null 2>&1").c_str()) != 0)
     GTEST_SKIP() << "python3-erfa / python3-skyfield not available";
-  const char* epochs[] = {"1990-03-01T00:00:00Z", "2000-01-01T12:00:00Z", "2006-06-30T18:30:00Z",
-                          "2022-08-22T19:39:57Z", "2023-01-29T11:24:42Z", "2025-02-26T12:00:00Z",
+  const char* epochs[] = {"1990-03-01T00:00:00Z",   "2000-01-01T12:00:00Z", "2006-06-30T18:30:00Z",
+                          "2022-08-22T19:39:57Z",   "2023-01-29T11:24:42Z", "2025-02-26T12:00:00Z",
                           "2026-08-22T03:00:00.5Z", "2040-12-31T23:59:59Z"};
   std::ostringstream cmd_text;
   cmd_text << py << ' ' << LAZO_SOURCE_DIR << "/scripts/teme_j2000_oracle.py";
@@ -81,7 +81,8 @@ TEST(precession, AgreesWithErfaAndSkyfield) {
     ASSERT_TRUE(in) << line;
     const Mat3 m = teme_to_j2000_matrix(at(epochs[k]));
     const double de = max_abs_diff(m, v.data()), ds = max_abs_diff(m, v.data() + 9);
-    std::printf("  %s: |M - ERFA| %.2e, |M - Skyfield GCRS| %.2e (%.2f m at 7000 km)\n", epochs[k], de, ds, ds * 7.0e6);
+    std::printf("  %s: |M - ERFA| %.2e, |M - Skyfield GCRS| %.2e (%.2f m at 7000 km)\n", epochs[k],
+                de, ds, ds * 7.0e6);
     worst_erfa = std::fmax(worst_erfa, de);
     worst_sky = std::fmax(worst_sky, ds);
     ++k;

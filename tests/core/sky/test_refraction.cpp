@@ -59,7 +59,7 @@ TEST(refraction, AgreesWithTheAstronomicalAlmanacFormulae) {
     worst_high = std::fmax(worst_high, std::fabs(bennett_arcmin(a) - aa_high_arcmin(a)));
   }
   std::printf("  Bennett vs AA: <15 deg max %.3f', >=15 deg max %.3f'\n", worst_low, worst_high);
-  EXPECT_LT(worst_low, 0.36);   // largest at the horizon (34.48' vs 34.13')
+  EXPECT_LT(worst_low, 0.36);  // largest at the horizon (34.48' vs 34.13')
   EXPECT_LT(worst_high, 0.05);
 }
 

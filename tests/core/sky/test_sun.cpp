@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "core/vector_csv.hpp"
 #include "lazo/sky/frames.hpp"
 #include "lazo/sky/sun.hpp"
-#include "core/vector_csv.hpp"
 
 namespace {
 
@@ -62,9 +62,10 @@ TEST(sun, DirectionMatchesErfa1950To2050) {
     sum += err;
     worst_au = std::fmax(worst_au, std::fabs(s.distance_au - num(row, c_d)));
   }
-  std::printf("  Sun direction vs ERFA (TEME), %zu instants 1950-2050: max %.4f deg, mean %.4f deg;"
-              " distance max %.2e au\n",
-              csv.rows.size(), worst_deg, sum / static_cast<double>(csv.rows.size()), worst_au);
+  std::printf(
+      "  Sun direction vs ERFA (TEME), %zu instants 1950-2050: max %.4f deg, mean %.4f deg;"
+      " distance max %.2e au\n",
+      csv.rows.size(), worst_deg, sum / static_cast<double>(csv.rows.size()), worst_au);
   EXPECT_LE(worst_deg, 0.01);
   EXPECT_LE(worst_au, 1e-4);
 }
@@ -73,8 +74,8 @@ TEST(sun, ElevationAtStationsMatchesErfaPlusSkyfield) {
   const Csv csv = read_csv("sun_topocentric.csv");
   ASSERT_GE(csv.rows.size(), 600u);
   const std::size_t c_t = csv.col("unix_us"), c_lat = csv.col("lat_deg"),
-                    c_lon = csv.col("lon_deg"), c_h = csv.col("height_m"),
-                    c_az = csv.col("az_deg"), c_el = csv.col("el_deg");
+                    c_lon = csv.col("lon_deg"), c_h = csv.col("height_m"), c_az = csv.col("az_deg"),
+                    c_el = csv.col("el_deg");
   double worst_el = 0, worst_az = 0;
   for (const auto& row : csv.rows) {
     const Instant t{std::strtoll(row[c_t].c_str(), nullptr, 10)};
@@ -86,9 +87,10 @@ TEST(sun, ElevationAtStationsMatchesErfaPlusSkyfield) {
     worst_az = std::fmax(worst_az, std::fabs(wrap180(ae.az_deg - num(row, c_az))) *
                                        std::cos(el_ref * kDegToRad));
   }
-  std::printf("  Sun at 6 stations, %zu samples 1972-2050: max |d el| %.4f deg, max |d az|cos(el) "
-              "%.4f deg\n",
-              csv.rows.size(), worst_el, worst_az);
+  std::printf(
+      "  Sun at 6 stations, %zu samples 1972-2050: max |d el| %.4f deg, max |d az|cos(el) "
+      "%.4f deg\n",
+      csv.rows.size(), worst_el, worst_az);
   EXPECT_LE(worst_el, 0.01);
   EXPECT_LE(worst_az, 0.01);
 }
@@ -180,9 +182,10 @@ TEST(sun_shadow, ConicalFractionMatchesBruteForceAcrossThePenumbra) {
       worst = std::fmax(worst, std::fabs(s.sunlit_fraction - bf));
     }
   }
-  std::printf("  conical sunlit fraction vs brute-force disk integration: max %.4f (%d penumbra "
-              "samples)\n",
-              worst, penumbra);
+  std::printf(
+      "  conical sunlit fraction vs brute-force disk integration: max %.4f (%d penumbra "
+      "samples)\n",
+      worst, penumbra);
   EXPECT_GT(penumbra, 10);
   EXPECT_LT(worst, 0.01);
 }

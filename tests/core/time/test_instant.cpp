@@ -61,7 +61,8 @@ TEST(Instant, FormatRoundTripsEveryDigitCount) {
   EXPECT_EQ(fmt(t, 6), "2022-08-22T19:39:57.824123Z");
   EXPECT_EQ(fmt(Instant{-1}, 6), "1969-12-31T23:59:59.999999Z");
   // Round trip over a spread of instants, negative included.
-  for (std::int64_t us = -5'000'000'000'000'000; us < 5'000'000'000'000'000; us += 123'456'789'012'345) {
+  for (std::int64_t us = -5'000'000'000'000'000; us < 5'000'000'000'000'000;
+       us += 123'456'789'012'345) {
     const std::string s = fmt(Instant{us}, 6);
     EXPECT_EQ(parse(s.c_str()).utc_us, us) << s;
   }
@@ -122,8 +123,10 @@ TEST(Instant, JulianDatesAtTheEndsOfInt64) {
     i128 days = us / d;
     if (us % d < 0) --days;
     const i128 rem = us - days * d;
-    EXPECT_EQ(jd.whole, kJulianDateUnixEpoch + static_cast<double>(static_cast<std::int64_t>(days)));
-    EXPECT_EQ(jd.fraction, static_cast<double>(static_cast<std::int64_t>(rem)) / static_cast<double>(kMicrosPerDay));
+    EXPECT_EQ(jd.whole,
+              kJulianDateUnixEpoch + static_cast<double>(static_cast<std::int64_t>(days)));
+    EXPECT_EQ(jd.fraction, static_cast<double>(static_cast<std::int64_t>(rem)) /
+                               static_cast<double>(kMicrosPerDay));
   };
   constexpr std::int64_t kMin = std::numeric_limits<std::int64_t>::min();
   constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
@@ -135,10 +138,12 @@ TEST(Instant, JulianDatesAtTheEndsOfInt64) {
     expect_split(julian_date_tt(Instant{us}), i128{us} + tt_offset);
   }
   // Unchanged in range: TT is UTC + the offset, across midnight too.
-  for (const char* s : {"2000-01-01T11:58:55.816", "2024-12-31T23:59:00", "2024-12-31T23:58:50.816001"}) {
+  for (const char* s :
+       {"2000-01-01T11:58:55.816", "2024-12-31T23:59:00", "2024-12-31T23:58:50.816001"}) {
     const Instant t = parse(s);
     const JulianDate a = julian_date_tt(t);
-    const JulianDate b = julian_date_utc(Instant{t.utc_us + tai_minus_utc_s(t) * kMicrosPerSecond + 32'184'000});
+    const JulianDate b = julian_date_utc(
+        Instant{t.utc_us + tai_minus_utc_s(t) * kMicrosPerSecond + 32'184'000});
     EXPECT_EQ(a.whole, b.whole) << s;
     EXPECT_EQ(a.fraction, b.fraction) << s;
   }

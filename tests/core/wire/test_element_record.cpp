@@ -13,10 +13,10 @@
 #include <vector>
 
 #include "lazo/base/crc32.hpp"
-#include "lazo/wire/element_record.hpp"
-#include "lazo/mount/mount.hpp"
-#include "lazo/wire/plan_format.hpp"
 #include "lazo/elements/tle.hpp"
+#include "lazo/mount/mount.hpp"
+#include "lazo/wire/element_record.hpp"
+#include "lazo/wire/plan_format.hpp"
 
 namespace lazo {
 namespace {
@@ -97,7 +97,8 @@ TEST(ElementRecord, RandomSetsRoundTripBitExact) {
   for (int i = 0; i < 5000; ++i) {
     ElementSet e{};
     e.norad_id = 1 + static_cast<std::uint32_t>(rng() % kMaxCatalogNumber);
-    e.epoch = Instant{static_cast<std::int64_t>(rng() % (std::uint64_t{1} << 52)) - (std::int64_t{1} << 51)};
+    e.epoch = Instant{static_cast<std::int64_t>(rng() % (std::uint64_t{1} << 52)) -
+                      (std::int64_t{1} << 51)};
     e.mean_motion_rev_day = 0.05 + 17.0 * u01(rng);
     e.eccentricity = u01(rng) * 0.999;
     e.inclination_deg = 180.0 * u01(rng);
@@ -173,14 +174,19 @@ TEST(ElementRecord, CorruptionIsRejectedWithContext) {
   EXPECT_EQ(r.error().code, RecordErrorCode::kCrc);
   EXPECT_EQ(r.error().offset, kElementRecordBytes - 4);
 
-  EXPECT_EQ(decode_element_record(good, sizeof good - 1, &out).error().code, RecordErrorCode::kTruncated);
+  EXPECT_EQ(decode_element_record(good, sizeof good - 1, &out).error().code,
+            RecordErrorCode::kTruncated);
   EXPECT_EQ(decode_element_record(good, 3, &out).error().code, RecordErrorCode::kTruncated);
   std::uint8_t st[kStationRecordBytes];
   ASSERT_TRUE(encode_station_record(StationRecord{}, st, sizeof st).has_value());
   EXPECT_EQ(decode_element_record(st, sizeof st, &out).error().code, RecordErrorCode::kWrongKind);
 
   // A field out of range with a valid CRC: the field and its offset are named.
-  struct Case { std::size_t at; double v; RecordField f; };
+  struct Case {
+    std::size_t at;
+    double v;
+    RecordField f;
+  };
   const Case cases[] = {
       {kRecordFrameBytes + 12, -1.0, RecordField::kMeanMotion},
       {kRecordFrameBytes + 20, 1.0, RecordField::kEccentricity},
@@ -241,7 +247,11 @@ TEST(StationRecord, RoundTripAndFieldErrors) {
   EXPECT_EQ(bits(b.min_elevation_deg), bits(s.min_elevation_deg));
   EXPECT_EQ(bits(b.sun_exclusion_deg), bits(s.sun_exclusion_deg));
 
-  struct Case { std::size_t at; double v; RecordField f; };
+  struct Case {
+    std::size_t at;
+    double v;
+    RecordField f;
+  };
   const Case cases[] = {
       {kRecordFrameBytes + 8, 91.0, RecordField::kLatitude},
       {kRecordFrameBytes + 16, 400.0, RecordField::kLongitude},

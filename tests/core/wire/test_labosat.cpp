@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "lazo/elements/tle.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 #include "lazo/sky/frames.hpp"
 #include "lazo/wire/labosat.hpp"
-#include "lazo/sgp4/sgp4.hpp"
-#include "lazo/elements/tle.hpp"
 
 namespace {
 
@@ -242,24 +242,27 @@ Encoded encode_ok(const Track& tr, LabosatSettings s = {}) {
   return e;
 }
 
-LabosatError encode_err(const Track& tr, LabosatSettings s = {}, std::size_t cap = kLabosatMaxWords) {
+LabosatError encode_err(const Track& tr, LabosatSettings s = {},
+                        std::size_t cap = kLabosatMaxWords) {
   std::vector<std::uint32_t> words(cap + 1);
   auto r = labosat_encode(tr.view(), s, words.data(), cap);
   EXPECT_FALSE(r.has_value());
   return r.has_value() ? LabosatError{LabosatErrorCode::kEmptyTrack} : r.error();
 }
 
-// ---- Acceptance -----------------------------------------------------------------------------------
+// ---- Acceptance
+// -----------------------------------------------------------------------------------
 
 TEST(labosat, IssPassIsRealistic) {
   const Track& tr = iss_pass_100ms();
   ASSERT_GT(tr.t_ms.size(), 2000u);
   const double peak = *std::max_element(tr.el.begin(), tr.el.end());
   const double minutes = static_cast<double>(tr.t_ms.back() - tr.t_ms.front()) / 60000.0;
-  std::printf("[ pass ] ISS over San Martin: %zu samples at 100 ms, %.2f min, peak %.2f deg, "
-              "rise az %.2f, set az %.2f, first sample unix ms %lld\n",
-              tr.t_ms.size(), minutes, peak, tr.az.front(), tr.az.back(),
-              static_cast<long long>(tr.t_ms.front()));
+  std::printf(
+      "[ pass ] ISS over San Martin: %zu samples at 100 ms, %.2f min, peak %.2f deg, "
+      "rise az %.2f, set az %.2f, first sample unix ms %lld\n",
+      tr.t_ms.size(), minutes, peak, tr.az.front(), tr.az.back(),
+      static_cast<long long>(tr.t_ms.front()));
   EXPECT_GT(peak, 1.0);
   EXPECT_GT(tr.el.front(), 0.0);
   EXPECT_GT(tr.el.back(), 0.0);
@@ -273,7 +276,8 @@ TEST(labosat, AcceptanceIndependentReplayWithinOneStep) {
 
   // Start values, computed independently.
   EXPECT_EQ(enc.h.reference_time_s, static_cast<std::uint32_t>(tr.t_ms[0] / 1000));
-  EXPECT_EQ(enc.h.start_az_steps, static_cast<std::int32_t>(std::floor(map180(tr.az[0]) / kStep + 0.5)));
+  EXPECT_EQ(enc.h.start_az_steps,
+            static_cast<std::int32_t>(std::floor(map180(tr.az[0]) / kStep + 0.5)));
   EXPECT_EQ(enc.h.start_el_steps, static_cast<std::int32_t>(std::floor(tr.el[0] / kStep + 0.5)));
   EXPECT_LE(std::fabs(enc.h.start_az_steps * kStep - map180(tr.az[0])), kStep / 2 + 1e-12);
   EXPECT_LE(std::fabs(enc.h.start_el_steps * kStep - tr.el[0]), kStep / 2 + 1e-12);
@@ -282,14 +286,16 @@ TEST(labosat, AcceptanceIndependentReplayWithinOneStep) {
   while (kc < tr.el.size() && !(tr.el[kc] < tr.el[kc - 1])) ++kc;
   ASSERT_LT(kc, tr.el.size());
   EXPECT_EQ(enc.h.culmination_ms,
-            static_cast<std::uint32_t>(tr.t_ms[kc] - static_cast<std::int64_t>(enc.h.reference_time_s) * 1000));
+            static_cast<std::uint32_t>(tr.t_ms[kc] -
+                                       static_cast<std::int64_t>(enc.h.reference_time_s) * 1000));
   const std::vector<double> ua = unwrapped_azimuth(tr);
   EXPECT_EQ(enc.h.az_direction, ua.back() > ua.front() ? 1 : -1);
 
   const Errors e = replay_errors(header_of(enc.h), enc.words, tr, kStep);
-  std::printf("[ labosat ] lazo: %zu words, max replay error az %.4f steps, el %.4f steps "
-              "(before culmination %.4f, after %.4f)\n",
-              enc.words.size(), e.az_max, e.el_max, e.el_max_before_culm, e.el_max_after_culm);
+  std::printf(
+      "[ labosat ] lazo: %zu words, max replay error az %.4f steps, el %.4f steps "
+      "(before culmination %.4f, after %.4f)\n",
+      enc.words.size(), e.az_max, e.el_max, e.el_max_before_culm, e.el_max_after_culm);
   EXPECT_LE(e.az_max, 0.5 + 1e-9);
   EXPECT_LE(e.el_max, 0.5 + 1e-9);
 
@@ -316,14 +322,15 @@ TEST(labosat, LiteralReferenceAlgorithmDriftsAfterCulmination) {
   const Errors el = replay_errors(header_of(enc.h), enc.words, tr, kStep);
   const double e0 = tr.el[0] / kStep - static_cast<double>(lit.h.start_el);
   const double f = lit.el_remainder_at_peak;
-  std::printf("[ labosat ] reference literal algorithm on the ISS pass: %zu words; start "
-              "rounding e0 %.3f, remainder at the peak f %.3f steps\n"
-              "[ labosat ]   signed el error (track - commanded), steps: before culmination "
-              "[%.3f, %.3f], after [%.3f, %.3f] -> drift 2f = %.3f; max |error| %.3f\n"
-              "[ labosat ]   lazo: before [%.3f, %.3f], after [%.3f, %.3f]; max |error| %.3f\n",
-              lit.words.size(), e0, f, eo.el_lo_before, eo.el_hi_before, eo.el_lo_after,
-              eo.el_hi_after, 2 * f, eo.el_max, el.el_lo_before, el.el_hi_before, el.el_lo_after,
-              el.el_hi_after, el.el_max);
+  std::printf(
+      "[ labosat ] reference literal algorithm on the ISS pass: %zu words; start "
+      "rounding e0 %.3f, remainder at the peak f %.3f steps\n"
+      "[ labosat ]   signed el error (track - commanded), steps: before culmination "
+      "[%.3f, %.3f], after [%.3f, %.3f] -> drift 2f = %.3f; max |error| %.3f\n"
+      "[ labosat ]   lazo: before [%.3f, %.3f], after [%.3f, %.3f]; max |error| %.3f\n",
+      lit.words.size(), e0, f, eo.el_lo_before, eo.el_hi_before, eo.el_lo_after, eo.el_hi_after,
+      2 * f, eo.el_max, el.el_lo_before, el.el_hi_before, el.el_lo_after, el.el_hi_after,
+      el.el_max);
   EXPECT_EQ(lit.h.culm_ms, enc.h.culmination_ms);
   EXPECT_EQ(lit.h.dir, enc.h.az_direction);
   // Before culmination: [e0, e0 + 1).
@@ -352,9 +359,10 @@ TEST(labosat, LiteralDriftApproachesTwoSteps) {
   const Errors eo = replay_errors(lit.h, lit.words, tr, kStep);
   const Encoded enc = encode_ok(tr);
   const Errors el = replay_errors(header_of(enc.h), enc.words, tr, kStep);
-  std::printf("[ labosat ] synthetic pass, remainder at the peak %.3f steps: literal el error "
-              "after culmination up to %.3f steps, lazo %.3f\n", lit.el_remainder_at_peak,
-              eo.el_max_after_culm, el.el_max);
+  std::printf(
+      "[ labosat ] synthetic pass, remainder at the peak %.3f steps: literal el error "
+      "after culmination up to %.3f steps, lazo %.3f\n",
+      lit.el_remainder_at_peak, eo.el_max_after_culm, el.el_max);
   EXPECT_NEAR(lit.el_remainder_at_peak, 0.9, 1e-6);
   EXPECT_GT(eo.el_max_after_culm, 1.7);
   EXPECT_LE(eo.el_max_after_culm, 1.8 + 1e-9);
@@ -379,8 +387,8 @@ TEST(labosat, CoarserSamplingStillWithinOneStepOrRefused) {
 
 // ---- Refusals --------------------------------------------------------------------------------
 
-Track line_track(std::size_t n, double daz, double del, std::int64_t dt_ms = 100,
-                 double az0 = 10.0, double el0 = 5.0) {
+Track line_track(std::size_t n, double daz, double del, std::int64_t dt_ms = 100, double az0 = 10.0,
+                 double el0 = 5.0) {
   Track tr;
   for (std::size_t k = 0; k < n; ++k) {
     tr.t_ms.push_back(1'661'000'000'123 + static_cast<std::int64_t>(k) * dt_ms);
@@ -445,7 +453,8 @@ TEST(labosat, RefusesAzimuthReversal) {
   const Encoded enc = encode_ok(wrap);
   EXPECT_EQ(enc.h.az_direction, 1);
   EXPECT_EQ(enc.h.start_az_steps, static_cast<std::int32_t>(std::floor(-2.0 / kStep + 0.5)));
-  const LabosatPosition end = labosat_position_at(enc.h, enc.words.data(), enc.words.size(), 1u << 23);
+  const LabosatPosition end = labosat_position_at(enc.h, enc.words.data(), enc.words.size(),
+                                                  1u << 23);
   EXPECT_NEAR(end.az_steps * kStep, -2.0 + 3.9, kStep / 2 + 1e-9);
   // Counter-clockwise pass.
   const Encoded ccw = encode_ok(line_track(40, -0.1, 0.0, 100, 20.0));
@@ -549,7 +558,8 @@ TEST(labosat, ReplayMatchesIndependentDecoderAndRandomAccess) {
   LabosatReplay rp(enc.h, enc.words.data(), enc.words.size());
   LabosatPosition sum{0, 0};
   for (std::size_t k = 0; k < tr.t_ms.size(); k += 7) {
-    const auto t = static_cast<std::uint32_t>(tr.t_ms[k] - static_cast<std::int64_t>(enc.h.reference_time_s) * 1000);
+    const auto t = static_cast<std::uint32_t>(
+        tr.t_ms[k] - static_cast<std::int64_t>(enc.h.reference_time_s) * 1000);
     rp.advance(t, &sum);
     EXPECT_EQ(rp.position().az_steps, ind.az[k]) << k;
     EXPECT_EQ(rp.position().el_steps, ind.el[k]) << k;
@@ -589,7 +599,8 @@ TEST(labosat, ValidateCatchesBadWords) {
   EXPECT_EQ(labosat_validate(h, w, 3).error().code, LabosatErrorCode::kBadDirection);
   static_assert(labosat_pack(0xFFFFFF, 15, 15) == 0xFFFFFFFFu);
   static_assert(labosat_unpack(0x12345678u).time_ms == 0x123456u);
-  static_assert(labosat_unpack(0x12345678u).az_steps == 7 && labosat_unpack(0x12345678u).el_steps == 8);
+  static_assert(labosat_unpack(0x12345678u).az_steps == 7 &&
+                labosat_unpack(0x12345678u).el_steps == 8);
 }
 
 // ---- Upload payloads -------------------------------------------------------------------------
@@ -605,7 +616,8 @@ TEST(labosat, UploadPayloads) {
 
   std::uint8_t b[16] = {};
   ASSERT_EQ(*labosat_u32_payload(h.reference_time_s, b, 4), 4u);
-  EXPECT_EQ(std::vector<std::uint8_t>(b, b + 4), (std::vector<std::uint8_t>{0x63, 0x04, 0x8A, 0xBC}));
+  EXPECT_EQ(std::vector<std::uint8_t>(b, b + 4),
+            (std::vector<std::uint8_t>{0x63, 0x04, 0x8A, 0xBC}));
   EXPECT_EQ(labosat_u32_payload(1, b, 3).error().code, LabosatErrorCode::kBufferTooSmall);
 
   ASSERT_EQ(*labosat_params_payload(h, b, 12), 12u);
@@ -680,7 +692,9 @@ TEST(labosat, UploadBlocksPauseWhereTheReferenceHostWaits) {
     EXPECT_EQ(labosat_block_size(n, labosat_block_count(n)), 0u);
     EXPECT_EQ(ours, pauses) << n;
     for (std::size_t i = 0; i < n; ++i) {
-      ASSERT_EQ(labosat_host_waits_before(i), std::find(pauses.begin(), pauses.end(), i) != pauses.end()) << i;
+      ASSERT_EQ(labosat_host_waits_before(i),
+                std::find(pauses.begin(), pauses.end(), i) != pauses.end())
+          << i;
     }
   }
   EXPECT_EQ(labosat_block_size(1000, 0), 999u);  // 999 words, then the first pause
@@ -710,7 +724,8 @@ TEST(labosat, UploadWordsInBlocksOfThousand) {
   }
   ASSERT_EQ(bytes.size(), 10000u);
   for (std::size_t i = 0; i < words.size(); ++i) {
-    const std::uint32_t w = (std::uint32_t{bytes[4 * i]} << 24) | (std::uint32_t{bytes[4 * i + 1]} << 16) |
+    const std::uint32_t w = (std::uint32_t{bytes[4 * i]} << 24) |
+                            (std::uint32_t{bytes[4 * i + 1]} << 16) |
                             (std::uint32_t{bytes[4 * i + 2]} << 8) | bytes[4 * i + 3];
     ASSERT_EQ(w, words[i]) << i;
   }

@@ -15,10 +15,10 @@
 #include <vector>
 
 #include "lazo/base/crc32.hpp"
+#include "lazo/elements/tle.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 #include "lazo/sky/frames.hpp"
 #include "lazo/wire/plan_format.hpp"
-#include "lazo/sgp4/sgp4.hpp"
-#include "lazo/elements/tle.hpp"
 
 namespace {
 
@@ -113,8 +113,9 @@ Plan random_plan(std::uint32_t seed, std::size_t n, std::size_t windows) {
 
 bool same_header(const PlanHeader& a, const PlanHeader& b) {
   auto eq = [](double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; };
-  bool ok = a.start == b.start && a.norad_id == b.norad_id && a.elements_epoch == b.elements_epoch &&
-            eq(a.station.lat_deg, b.station.lat_deg) && eq(a.station.lon_deg, b.station.lon_deg) &&
+  bool ok = a.start == b.start && a.norad_id == b.norad_id &&
+            a.elements_epoch == b.elements_epoch && eq(a.station.lat_deg, b.station.lat_deg) &&
+            eq(a.station.lon_deg, b.station.lon_deg) &&
             eq(a.station.height_m, b.station.height_m) && a.mount.type == b.mount.type &&
             eq(a.mount.alignment.az_offset_deg, b.mount.alignment.az_offset_deg) &&
             eq(a.mount.alignment.el_index_deg, b.mount.alignment.el_index_deg) &&
@@ -166,7 +167,7 @@ struct In {
   }
 };
 __extension__ typedef __int128 i128;  // exact arithmetic, independent of lazo's
-i128 rdiv(i128 n, i128 d) {  // nearest, halves away from zero
+i128 rdiv(i128 n, i128 d) {           // nearest, halves away from zero
   const i128 q = (2 * (n < 0 ? -n : n) + d) / (2 * d);
   return n < 0 ? -q : q;
 }
@@ -179,7 +180,7 @@ Result read(const Bytes& b) {
   Result r;
   In in{b, 0};
   EXPECT_EQ(in.le(8), 0x0A1A0A0D505A4C89ull);  // 89 'L' 'Z' 'P' 0D 0A 1A 0A
-  EXPECT_EQ(in.le(2), 2u);  // format version 2
+  EXPECT_EQ(in.le(2), 2u);                     // format version 2
   EXPECT_EQ(in.le(2), 0u);
   const std::size_t total = in.le(4);
   EXPECT_EQ(total, b.size());
@@ -288,7 +289,8 @@ void refresh_crcs(Bytes& b) {
            std::uint32_t{b[at + 3]} << 24;
   };
   auto put32 = [&b](std::size_t at, std::uint32_t v) {
-    for (int i = 0; i < 4; ++i) b[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v >> (8 * i));
+    for (int i = 0; i < 4; ++i)
+      b[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v >> (8 * i));
   };
   const std::size_t total = le32(12);
   std::size_t p = 16;
@@ -335,7 +337,8 @@ struct Sky {
 const Sky& sky() {
   static const Sky s = [] {
     auto e = parse_tle(kIss1, std::strlen(kIss1), kIss2, std::strlen(kIss2));
-    return Sky{*sgp4::Propagator::create(*e), *make_station_frame(Geodetic{-34.587353, -58.520116, 0.0})};
+    return Sky{*sgp4::Propagator::create(*e),
+               *make_station_frame(Geodetic{-34.587353, -58.520116, 0.0})};
   }();
   return s;
 }
@@ -480,10 +483,12 @@ TEST(plan_format, RoundTripRandomPlans) {
       for (int a = 0; a < 2; ++a) {
         // the 1/256 ustep grid
         ASSERT_EQ(y.pos_usteps[a], plan_quantise_position(x.pos_usteps[a])) << seed << " " << k;
-        ASSERT_LE(std::fabs(y.pos_usteps[a] - x.pos_usteps[a]), 1.0 / 512 + 1e-12) << seed << " " << k;
+        ASSERT_LE(std::fabs(y.pos_usteps[a] - x.pos_usteps[a]), 1.0 / 512 + 1e-12)
+            << seed << " " << k;
         ASSERT_EQ(y.pos_usteps[a] * 256.0, std::nearbyint(y.pos_usteps[a] * 256.0));
         // the 1/256 ustep/s grid
-        ASSERT_LE(std::fabs(static_cast<double>(y.rate_usteps_s[a]) - static_cast<double>(x.rate_usteps_s[a])),
+        ASSERT_LE(std::fabs(static_cast<double>(y.rate_usteps_s[a]) -
+                            static_cast<double>(x.rate_usteps_s[a])),
                   1.0 / 512 + 1e-6 * std::fabs(static_cast<double>(x.rate_usteps_s[a])));
         ASSERT_EQ(y.rate_usteps_s[a], plan_quantise_rate(x.rate_usteps_s[a]));
       }
@@ -522,8 +527,10 @@ TEST(plan_format, RoundTripExtremeValues) {
   const float big = static_cast<float>(kPlanMaxRateUnits / 256);  // 4,194,304 usteps/s
   p.kf.push_back(Keyframe{-kPlanMaxAbsTimeUs, {INT32_MIN, INT32_MAX}, {big, -big}});
   p.kf.push_back(Keyframe{-kPlanMaxAbsTimeUs + 1, {INT32_MAX, INT32_MIN}, {-big, big}});
-  p.kf.push_back(Keyframe{-kPlanMaxAbsTimeUs + 1 + kPlanMaxKeyframeStepUs, {2147483648.0, -2147483648.0}, {big, big}});
-  p.kf.push_back(Keyframe{-kPlanMaxAbsTimeUs + 2 + kPlanMaxKeyframeStepUs, {INT32_MIN, INT32_MIN}, {-big, -big}});
+  p.kf.push_back(Keyframe{
+      -kPlanMaxAbsTimeUs + 1 + kPlanMaxKeyframeStepUs, {2147483648.0, -2147483648.0}, {big, big}});
+  p.kf.push_back(Keyframe{
+      -kPlanMaxAbsTimeUs + 2 + kPlanMaxKeyframeStepUs, {INT32_MIN, INT32_MIN}, {-big, -big}});
   p.kf.push_back(Keyframe{kPlanMaxAbsTimeUs - 5, {1.0 / 256, -1.0 / 256}, {1.0f / 256, -0.0f}});
   p.kf.push_back(Keyframe{kPlanMaxAbsTimeUs, {INT32_MAX, INT32_MAX}, {0.0f, 0.0f}});
   // (the last two are 2^54 us apart: not a valid step) -> take them out of the middle
@@ -582,14 +589,16 @@ TEST(plan_format, InspectThenDecodeIntoExactArrays) {
 TEST(plan_format, SizeReportTenMinuteIssPass) {
   const AxisTrack& tr = iss_track();
   const double minutes = static_cast<double>(tr.t_us.back() - tr.t_us.front()) / 60e6;
-  std::printf("[ size ] ISS pass %.2f min, reference mount 0.05625 deg/ustep; fixed part %zu bytes\n",
-              minutes, kPlanFixedBytes);
+  std::printf(
+      "[ size ] ISS pass %.2f min, reference mount 0.05625 deg/ustep; fixed part %zu bytes\n",
+      minutes, kPlanFixedBytes);
   for (std::size_t n : {100u, 200u, 300u, 400u, 600u, 1000u, 2000u}) {
     const Plan p = iss_plan_uniform(n);
     const Bytes b = encode(p);
     const double per = static_cast<double>(b.size() - kPlanFixedBytes) / static_cast<double>(n);
-    std::printf("[ size ]   uniform %4zu keyframes (every %.2f s): %5zu bytes, %.2f bytes/keyframe\n",
-                n, minutes * 60 / static_cast<double>(n - 1), b.size(), per);
+    std::printf(
+        "[ size ]   uniform %4zu keyframes (every %.2f s): %5zu bytes, %.2f bytes/keyframe\n", n,
+        minutes * 60 / static_cast<double>(n - 1), b.size(), per);
     if (n <= 600) {
       EXPECT_LE(b.size(), 8192u) << n;
       EXPECT_LE(per, 12.0) << n;
@@ -599,18 +608,20 @@ TEST(plan_format, SizeReportTenMinuteIssPass) {
     double worst = 0;
     const Plan p = iss_plan_greedy(bound, &worst);
     const Bytes b = encode(p);
-    std::printf("[ size ]   greedy, Hermite within %.2f ustep of the track (positions on the "
-                "1/256 grid): %4zu keyframes, %5zu bytes, %.2f bytes/keyframe\n",
-                bound, p.kf.size(), b.size(),
-                static_cast<double>(b.size() - kPlanFixedBytes) / static_cast<double>(p.kf.size()));
+    std::printf(
+        "[ size ]   greedy, Hermite within %.2f ustep of the track (positions on the "
+        "1/256 grid): %4zu keyframes, %5zu bytes, %.2f bytes/keyframe\n",
+        bound, p.kf.size(), b.size(),
+        static_cast<double>(b.size() - kPlanFixedBytes) / static_cast<double>(p.kf.size()));
     EXPECT_LE(b.size(), 8192u);
     EXPECT_LE(worst, bound);
     // Check the greedy plan against every sample with the library's interpolation.
     double all = 0;
     for (std::size_t k = 0; k < tr.t_us.size(); ++k) {
       for (int axis = 0; axis < 2; ++axis) {
-        all = std::max(all, std::fabs(interpolate_axis(p.kf.data(), p.kf.size(), axis, tr.t_us[k]).pos_usteps -
-                                      tr.pos[axis][k]));
+        all = std::max(
+            all, std::fabs(interpolate_axis(p.kf.data(), p.kf.size(), axis, tr.t_us[k]).pos_usteps -
+                           tr.pos[axis][k]));
       }
     }
     EXPECT_LE(all, bound);
@@ -622,21 +633,25 @@ TEST(plan_format, SizeReportHighestIssPass) {
   const double minutes = static_cast<double>(tr.t_us.back() - tr.t_us.front()) / 60e6;
   double max_rate = 0;
   for (double r : tr.rate[0]) max_rate = std::max(max_rate, std::fabs(r));
-  std::printf("[ size ] highest ISS pass in 4 days: peak %.2f deg, %.2f min, max azimuth rate "
-              "%.2f deg/s\n", tr.peak_deg, minutes, max_rate * 0.05625);
+  std::printf(
+      "[ size ] highest ISS pass in 4 days: peak %.2f deg, %.2f min, max azimuth rate "
+      "%.2f deg/s\n",
+      tr.peak_deg, minutes, max_rate * 0.05625);
   for (double bound : {0.1, 0.25, 0.55, 1.0}) {
     double worst = 0;
     const Plan p = iss_plan_greedy(bound, &worst, tr);
     const Bytes b = encode(p);
-    std::printf("[ size ]   greedy within %.2f ustep: %4zu keyframes, %5zu bytes, %.2f bytes/keyframe\n",
-                bound, p.kf.size(), b.size(),
-                static_cast<double>(b.size() - kPlanFixedBytes) / static_cast<double>(p.kf.size()));
+    std::printf(
+        "[ size ]   greedy within %.2f ustep: %4zu keyframes, %5zu bytes, %.2f bytes/keyframe\n",
+        bound, p.kf.size(), b.size(),
+        static_cast<double>(b.size() - kPlanFixedBytes) / static_cast<double>(p.kf.size()));
     EXPECT_LE(b.size(), 8192u);
     double all = 0;
     for (std::size_t k = 0; k < tr.t_us.size(); ++k) {
       for (int axis = 0; axis < 2; ++axis) {
-        all = std::max(all, std::fabs(interpolate_axis(p.kf.data(), p.kf.size(), axis, tr.t_us[k]).pos_usteps -
-                                      tr.pos[axis][k]));
+        all = std::max(
+            all, std::fabs(interpolate_axis(p.kf.data(), p.kf.size(), axis, tr.t_us[k]).pos_usteps -
+                           tr.pos[axis][k]));
       }
     }
     EXPECT_LE(all, bound);
@@ -667,16 +682,19 @@ TEST(plan_format, EverySingleByteFlipIsRejected) {
   d.kf.assign(400, Keyframe{});
   d.win.assign(4, EmissionWindow{});
   for (std::size_t i = 0; i < good.size(); ++i) {
-    for (std::uint8_t mask : {std::uint8_t{0x01}, std::uint8_t{0x80}, std::uint8_t{0xFF}, std::uint8_t{0x5A}}) {
+    for (std::uint8_t mask :
+         {std::uint8_t{0x01}, std::uint8_t{0x80}, std::uint8_t{0xFF}, std::uint8_t{0x5A}}) {
       Bytes b = good;
       b[i] ^= mask;
-      auto r = decode_plan(b.data(), b.size(), d.kf.data(), d.kf.size(), d.win.data(), d.win.size());
+      auto r = decode_plan(b.data(), b.size(), d.kf.data(), d.kf.size(), d.win.data(),
+                           d.win.size());
       ASSERT_FALSE(r.has_value()) << "byte " << i << " mask " << int{mask};
       ++seen[r.error().code];
       if (mask == 0x01 && i >= kPlanPreambleBytes && i < good.size() - kPlanTrailerBytes) {
         // inside a block: the CRCs name it (or a length change breaks the frame)
         const auto c = r.error().code;
-        EXPECT_TRUE(c == PlanFormatErrorCode::kBlockCrc || c == PlanFormatErrorCode::kLengthMismatch)
+        EXPECT_TRUE(c == PlanFormatErrorCode::kBlockCrc ||
+                    c == PlanFormatErrorCode::kLengthMismatch)
             << i << " " << to_string(c);
       }
       EXPECT_FALSE(inspect_plan(b.data(), b.size()).has_value()) << i;
@@ -723,10 +741,13 @@ TEST(plan_format, RandomGarbageWithValidCrcsNeverCrashes) {
     auto r = decode_plan(b.data(), b.size(), d.kf.data(), d.kf.size(), d.win.data(), d.win.size());
     if (r.has_value()) {
       ++accepted;
-      for (std::size_t k = 1; k < r->keyframe_count; ++k) ASSERT_GT(r->keyframes[k].t_us, r->keyframes[k - 1].t_us);
+      for (std::size_t k = 1; k < r->keyframe_count; ++k)
+        ASSERT_GT(r->keyframes[k].t_us, r->keyframes[k - 1].t_us);
     }
   }
-  std::printf("[ corrupt ] 3000 re-CRC'd garbage payloads: %d decoded as (different, valid) plans\n", accepted);
+  std::printf(
+      "[ corrupt ] 3000 re-CRC'd garbage payloads: %d decoded as (different, valid) plans\n",
+      accepted);
 }
 
 // ---- Precise errors ----------------------------------------------------------------------------
@@ -759,7 +780,9 @@ TEST(plan_format, DecoderErrorsNameWhatAndWhere) {
       EXPECT_EQ(e.code, PlanFormatErrorCode::kUnsupportedVersion);
       EXPECT_EQ(e.value, v);
       describe(e, msg, sizeof msg);
-      EXPECT_NE(std::string(msg).find("version " + std::to_string(v) + " (this reader knows 2)"), std::string::npos) << msg;
+      EXPECT_NE(std::string(msg).find("version " + std::to_string(v) + " (this reader knows 2)"),
+                std::string::npos)
+          << msg;
     }
   }
   {
@@ -773,7 +796,9 @@ TEST(plan_format, DecoderErrorsNameWhatAndWhere) {
     EXPECT_EQ(e.code, PlanFormatErrorCode::kTruncated);
     EXPECT_EQ(e.offset, good.size() - 9);
     describe(e, msg, sizeof msg);
-    EXPECT_NE(std::string(msg).find("truncated at offset " + std::to_string(good.size() - 9)), std::string::npos) << msg;
+    EXPECT_NE(std::string(msg).find("truncated at offset " + std::to_string(good.size() - 9)),
+              std::string::npos)
+        << msg;
   }
   {
     // A byte of the KEYS payload: CRC mismatch in block 1 (type 2).
@@ -798,8 +823,11 @@ TEST(plan_format, DecoderErrorsNameWhatAndWhere) {
     refresh_crcs(fixed);
     const std::size_t n = good.size();
     const std::uint32_t trailer = std::uint32_t{good[n - 4]} | std::uint32_t{good[n - 3]} << 8 |
-                                  std::uint32_t{good[n - 2]} << 16 | std::uint32_t{good[n - 1]} << 24;
-    for (int i = 0; i < 4; ++i) fixed[fixed.size() - 4 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(trailer >> (8 * i));
+                                  std::uint32_t{good[n - 2]} << 16 |
+                                  std::uint32_t{good[n - 1]} << 24;
+    for (int i = 0; i < 4; ++i)
+      fixed[fixed.size() - 4 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(trailer >>
+                                                                                        (8 * i));
     EXPECT_EQ(decode_err(fixed).code, PlanFormatErrorCode::kFileCrc);
   }
   {
@@ -833,7 +861,7 @@ TEST(plan_format, DecoderErrorsNameWhatAndWhere) {
     nm.insert(nm.begin() + static_cast<std::ptrdiff_t>(k5 + 1), 0x00);
     nm[k5] = 0x82;
     nm[keys - 4] = static_cast<std::uint8_t>(nm[keys - 4] + 1);  // KEYS length + 1
-    nm[12] = static_cast<std::uint8_t>(nm[12] + 1);  // total length + 1 (no carry here)
+    nm[12] = static_cast<std::uint8_t>(nm[12] + 1);              // total length + 1 (no carry here)
     ASSERT_NE(nm[12], 0);
     refresh_crcs(nm);
     const auto ev = decode_err(nm);
@@ -858,7 +886,8 @@ TEST(plan_format, DecoderErrorsNameWhatAndWhere) {
     x.insert(x.end(), std::begin(extra), std::end(extra));
     x.resize(x.size() + 4);
     const auto total = static_cast<std::uint32_t>(x.size());
-    for (int i = 0; i < 4; ++i) x[12 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(total >> (8 * i));
+    for (int i = 0; i < 4; ++i)
+      x[12 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(total >> (8 * i));
     refresh_crcs(x);
     Decoded d;
     EXPECT_TRUE(decode(x, &d).has_value());
@@ -869,7 +898,8 @@ TEST(plan_format, DecoderErrorsNameWhatAndWhere) {
     const double lat = 95.0;
     std::uint64_t u;
     std::memcpy(&u, &lat, 8);
-    for (int i = 0; i < 8; ++i) b[16 + 6 + 24 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(u >> (8 * i));
+    for (int i = 0; i < 8; ++i)
+      b[16 + 6 + 24 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(u >> (8 * i));
     refresh_crcs(b);
     const auto e = decode_err(b);
     EXPECT_EQ(e.code, PlanFormatErrorCode::kInvalidField);
@@ -901,7 +931,9 @@ struct KeysWriter {
     for (; v >= 0x80u; v >>= 7) b.push_back(static_cast<std::uint8_t>(v | 0x80u));
     b.push_back(static_cast<std::uint8_t>(v));
   }
-  void svar(std::int64_t v) { var((static_cast<std::uint64_t>(v) << 1) ^ static_cast<std::uint64_t>(v >> 63)); }
+  void svar(std::int64_t v) {
+    var((static_cast<std::uint64_t>(v) << 1) ^ static_cast<std::uint64_t>(v >> 63));
+  }
 };
 
 // `plan` with its KEYS payload replaced by `keys` (lengths and CRCs made consistent).
@@ -911,7 +943,8 @@ Bytes with_keys(const Bytes& plan, const Bytes& keys) {
            std::uint32_t{b[at + 3]} << 24;
   };
   auto put32 = [](Bytes& b, std::size_t at, std::size_t v) {
-    for (int i = 0; i < 4; ++i) b[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v >> (8 * i));
+    for (int i = 0; i < 4; ++i)
+      b[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v >> (8 * i));
   };
   const std::size_t old_n = le32(plan, kKeysPayload - 4);
   Bytes b = plan;
@@ -935,7 +968,8 @@ TEST(plan_format, DecoderRefusesEncodingsTheEncoderNeverWrites) {
   const Bytes base = encode(p);
   const std::size_t keys = kKeysPayload;
   char msg[200];
-  auto refused = [&](const Bytes& b, PlanField field, std::size_t item, std::uint8_t axis, std::size_t at) {
+  auto refused = [&](const Bytes& b, PlanField field, std::size_t item, std::uint8_t axis,
+                     std::size_t at) {
     const auto e = decode_err(b);
     EXPECT_EQ(e.code, PlanFormatErrorCode::kNonCanonical) << to_string(e.code);
     EXPECT_EQ(e.field, field);
@@ -962,7 +996,8 @@ TEST(plan_format, DecoderRefusesEncodingsTheEncoderNeverWrites) {
     again.resize(*n);
     EXPECT_EQ(again, b);
   };
-  constexpr std::int64_t kBig = 25'600'000;  // 100,000 usteps/s: 25 significant bits, 10 trailing zeros
+  constexpr std::int64_t kBig =
+      25'600'000;  // 100,000 usteps/s: 25 significant bits, 10 trailing zeros
   {
     // keyframe 0, axis 0: R = kBig (a float holds it) decodes and re-encodes; kBig + 1 does not fit
     // a float (it decoded to kBig's rate) and is refused at its varint.
@@ -1023,7 +1058,8 @@ TEST(plan_format, DecoderRefusesEncodingsTheEncoderNeverWrites) {
     // The encoder's own plans with rates beyond 2^16 usteps/s (R >= 2^24) still decode and
     // re-encode to the same bytes, and decode to exactly the rates given.
     Plan q = p;
-    const float rates[3][2] = {{65536.5f, -100000.0f}, {4'000'000.0f, -3'999'999.75f}, {131071.9921875f, 0.0f}};
+    const float rates[3][2] = {
+        {65536.5f, -100000.0f}, {4'000'000.0f, -3'999'999.75f}, {131071.9921875f, 0.0f}};
     for (std::size_t k = 0; k < 3; ++k) {
       for (int a = 0; a < 2; ++a) q.kf[k].rate_usteps_s[a] = rates[k][a];
     }
@@ -1033,7 +1069,8 @@ TEST(plan_format, DecoderRefusesEncodingsTheEncoderNeverWrites) {
     const auto v = decode(b, &d);
     ASSERT_TRUE(v.has_value());
     for (std::size_t k = 0; k < 3; ++k) {
-      for (int a = 0; a < 2; ++a) EXPECT_EQ(v->keyframes[k].rate_usteps_s[a], rates[k][a]) << k << " " << a;
+      for (int a = 0; a < 2; ++a)
+        EXPECT_EQ(v->keyframes[k].rate_usteps_s[a], rates[k][a]) << k << " " << a;
     }
   }
 }
@@ -1088,15 +1125,17 @@ TEST(plan_format, DecoderChecksTheRateResidualBeforeAddingIt) {
     std::size_t at = 0;
     const Bytes b = plan(c.r0, c.res, &at);
     const auto e = decode_err(b);
-    EXPECT_EQ(e.code, PlanFormatErrorCode::kValueRange) << c.r0 << " + " << c.res << ": " << to_string(e.code);
+    EXPECT_EQ(e.code, PlanFormatErrorCode::kValueRange)
+        << c.r0 << " + " << c.res << ": " << to_string(e.code);
     EXPECT_EQ(e.field, PlanField::kKeyframeRate);
     EXPECT_EQ(e.item, 1u);
     EXPECT_EQ(e.axis, 1u);
     EXPECT_EQ(e.offset, keys + at);
     EXPECT_EQ(e.block_type, kPlanBlockKeyframes);
     describe(e, msg, sizeof msg);
-    EXPECT_EQ(std::string(msg), "value outside the format's range: keyframe rate of keyframe 1, axis 1 at offset " +
-                                    std::to_string(keys + at));
+    EXPECT_EQ(std::string(msg),
+              "value outside the format's range: keyframe rate of keyframe 1, axis 1 at offset " +
+                  std::to_string(keys + at));
     EmissionWindow wb[4];
     const auto o = open_plan(plan_source_memory(b.data(), b.size()), wb, 4);
     ASSERT_FALSE(o.has_value());
@@ -1199,7 +1238,8 @@ TEST(plan_format, HermiteReproducesCubicsAndEndpoints) {
   std::vector<Keyframe> kf;
   for (double t : {0.0, 2.0, 5.0, 6.0}) {
     kf.push_back(Keyframe{static_cast<std::int64_t>(t * 1e6),
-                          {static_cast<double>(static_cast<std::int32_t>(p(t))), -static_cast<double>(static_cast<std::int32_t>(p(t)))},
+                          {static_cast<double>(static_cast<std::int32_t>(p(t))),
+                           -static_cast<double>(static_cast<std::int32_t>(p(t)))},
                           {static_cast<float>(v(t)), -static_cast<float>(v(t))}});
   }
   for (std::int64_t t = 0; t <= 6'000'000; t += 12'345) {
@@ -1252,11 +1292,13 @@ TEST(plan_format, CursorEqualsRandomAccess) {
   double worst = 0;
   for (std::size_t k = 0; k < tr.t_us.size(); ++k) {
     for (int axis = 0; axis < 2; ++axis) {
-      worst = std::max(worst, std::fabs(interpolate_axis(p.kf.data(), p.kf.size(), axis, tr.t_us[k]).pos_usteps -
-                                        tr.pos[axis][k]));
+      worst = std::max(
+          worst, std::fabs(interpolate_axis(p.kf.data(), p.kf.size(), axis, tr.t_us[k]).pos_usteps -
+                           tr.pos[axis][k]));
     }
   }
-  std::printf("[ hermite ] 300 uniform keyframes (2.1 s apart): max |Hermite - track| %.3f ustep\n", worst);
+  std::printf("[ hermite ] 300 uniform keyframes (2.1 s apart): max |Hermite - track| %.3f ustep\n",
+              worst);
   EXPECT_LT(worst, 1.0);
 }
 

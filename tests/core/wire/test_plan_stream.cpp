@@ -10,12 +10,12 @@
 #include <cstring>
 #include <vector>
 
+#include "core/reference_iss.hpp"
+#include "lazo/elements/tle.hpp"
 #include "lazo/executor/executor.hpp"
+#include "lazo/sgp4/sgp4.hpp"
 #include "lazo/sky/frames.hpp"
 #include "lazo/wire/plan_format.hpp"
-#include "lazo/sgp4/sgp4.hpp"
-#include "lazo/elements/tle.hpp"
-#include "core/reference_iss.hpp"
 
 namespace {
 
@@ -65,7 +65,8 @@ std::vector<Keyframe> iss_keyframes(std::int64_t step_ms) {
     k.t_us = t - aos + 60'000'000;
     k.pos_usteps[0] = plan_quantise_position(unwrapped / kPer);
     k.pos_usteps[1] = plan_quantise_position(el / kPer);
-    k.rate_usteps_s[0] = plan_quantise_rate(static_cast<float>((std::fmod(a1 - a0 + 540.0, 360.0) - 180.0) / 0.1 / kPer));
+    k.rate_usteps_s[0] = plan_quantise_rate(
+        static_cast<float>((std::fmod(a1 - a0 + 540.0, 360.0) - 180.0) / 0.1 / kPer));
     k.rate_usteps_s[1] = plan_quantise_rate(static_cast<float>((e1 - e0) / 0.1 / kPer));
     kf.push_back(k);
   }
@@ -83,7 +84,8 @@ std::vector<Keyframe> irregular_keyframes() {
     const bool still = k > 120 && k < 150;
     f.pos_usteps[0] = plan_quantise_position(still ? 800.0 : 800.0 + 300.0 * std::sin(0.3 * s));
     f.pos_usteps[1] = plan_quantise_position(500.0 + 120.0 * std::cos(0.7 * s));
-    f.rate_usteps_s[0] = plan_quantise_rate(static_cast<float>(still ? 0.0 : 90.0 * std::cos(0.3 * s)));
+    f.rate_usteps_s[0] = plan_quantise_rate(
+        static_cast<float>(still ? 0.0 : 90.0 * std::cos(0.3 * s)));
     f.rate_usteps_s[1] = plan_quantise_rate(static_cast<float>(-84.0 * std::sin(0.7 * s)));
     kf.push_back(f);
     t += (k % 3 == 0) ? 1'000'000 : (k % 3 == 1 ? 333'337 : 250'000);
@@ -176,13 +178,14 @@ void expect_same_events(const PlanHeader& h, const std::vector<Keyframe>& kf, co
       EXPECT_EQ(ra.accel_usteps_s2, rb.accel_usteps_s2) << name << " t " << t;
     }
   }
-  std::printf("[ stream ] %s: %zu keyframes, %zu bytes, %zu events identical, %zu source reads\n", name,
-              kf.size(), bytes.size(), ea.size(), cs.reads);
+  std::printf("[ stream ] %s: %zu keyframes, %zu bytes, %zu events identical, %zu source reads\n",
+              name, kf.size(), bytes.size(), ea.size(), cs.reads);
 }
 
 TEST(plan_stream, ReaderReturnsTheDecodedKeyframesInOrder) {
   const std::vector<Keyframe> kf = irregular_keyframes();
-  const std::vector<std::uint8_t> bytes = encode(reference_header(), kf, {{1'000, 2'000}, {5'000, 9'000}});
+  const std::vector<std::uint8_t> bytes = encode(reference_header(), kf,
+                                                 {{1'000, 2'000}, {5'000, 9'000}});
   std::vector<Keyframe> arr(kf.size());
   EmissionWindow wa[4], wb[4];
   const auto view = decode_plan(bytes.data(), bytes.size(), arr.data(), arr.size(), wa, 4);
@@ -292,7 +295,8 @@ struct CollectSink {
 };
 
 std::vector<std::uint8_t> encode_incrementally(const PlanHeader& h, const std::vector<Keyframe>& kf,
-                                               const std::vector<EmissionWindow>& win, CollectSink* c) {
+                                               const std::vector<EmissionWindow>& win,
+                                               CollectSink* c) {
   PlanSink sink;
   sink.write = &CollectSink::write;
   sink.ctx = c;
@@ -338,8 +342,9 @@ TEST(plan_encoder, IncrementalBytesEqualEncodePlan) {
     ASSERT_EQ(inc.size(), ref.size()) << c.name;
     EXPECT_TRUE(inc == ref) << c.name;
     EXPECT_LE(cs.max_write, kPlanEncoderStageBytes) << c.name;
-    std::printf("[ encoder ] %s: %zu bytes identical to encode_plan, in %zu writes of <= %zu bytes\n", c.name,
-                ref.size(), cs.writes, cs.max_write);
+    std::printf(
+        "[ encoder ] %s: %zu bytes identical to encode_plan, in %zu writes of <= %zu bytes\n",
+        c.name, ref.size(), cs.writes, cs.max_write);
   }
 }
 
@@ -377,9 +382,9 @@ TEST(plan_encoder, RefusesWhatEncodePlanRefuses) {
 }  // namespace
 
 #include "lazo/base/crc32.hpp"
-#include "lazo/wire/element_record.hpp"
 #include "lazo/mount/mount.hpp"
 #include "lazo/onboard/onboard.hpp"
+#include "lazo/wire/element_record.hpp"
 
 namespace {
 
@@ -484,7 +489,8 @@ TEST(plan_onboard_stream, SameBytesAsTheArrayPlannerBeforeStreaming) {
     EmissionWindow w2[16];
     out.windows = w2;
     out.window_capacity = 16;
-    const auto s = plan_onboard_stream(iss_elements(), unsam_station(), oc.mount, now, oc.settings, &out);
+    const auto s = plan_onboard_stream(iss_elements(), unsam_station(), oc.mount, now, oc.settings,
+                                       &out);
     ASSERT_TRUE(s.has_value()) << oc.name;
     ASSERT_EQ(vs.bytes.size(), r->plan_bytes) << oc.name;
     for (const PlanPatch& p : out.patches) {
@@ -494,11 +500,13 @@ TEST(plan_onboard_stream, SameBytesAsTheArrayPlannerBeforeStreaming) {
     EXPECT_LE(vs.max_write, kPlanEncoderStageBytes);
     // The stored keyframes decode to the planner's keyframes.
     std::vector<Keyframe> dec(r->keyframe_count);
-    const auto v = decode_plan(vs.bytes.data(), vs.bytes.size(), dec.data(), dec.size(), win.data(), win.size());
+    const auto v = decode_plan(vs.bytes.data(), vs.bytes.size(), dec.data(), dec.size(), win.data(),
+                               win.size());
     ASSERT_TRUE(v.has_value()) << oc.name;
     EXPECT_EQ(std::memcmp(dec.data(), kf.data(), dec.size() * sizeof(Keyframe)), 0) << oc.name;
-    std::printf("[ onboard ] %s: %zu keyframes, %zu bytes identical (array / stream), %u SGP4 calls\n", oc.name,
-                r->keyframe_count, r->plan_bytes, s->evaluations);
+    std::printf(
+        "[ onboard ] %s: %zu keyframes, %zu bytes identical (array / stream), %u SGP4 calls\n",
+        oc.name, r->keyframe_count, r->plan_bytes, s->evaluations);
   }
 }
 

@@ -26,8 +26,7 @@ bool Output::open(const char* path) {
   return handle_ >= 0;
 }
 void Output::flush() {
-  if (len_ > 0 &&
-      (handle_ < 0 || semihost::write(static_cast<int>(handle_), buf_, len_) != 0)) {
+  if (len_ > 0 && (handle_ < 0 || semihost::write(static_cast<int>(handle_), buf_, len_) != 0)) {
     failed_ = true;
   }
   len_ = 0;
@@ -115,8 +114,8 @@ void stack_repaint() {
   extern std::uint32_t __stack_top __asm__("__stack_top");
   std::uint32_t sp = 0;
   __asm__ volatile("mov %0, sp" : "=r"(sp));
-  auto* p = reinterpret_cast<volatile std::uint32_t*>(reinterpret_cast<std::uintptr_t>(&__stack_top) -
-                                                      kStackPaintBytes);
+  auto* p = reinterpret_cast<volatile std::uint32_t*>(
+      reinterpret_cast<std::uintptr_t>(&__stack_top) - kStackPaintBytes);
   for (; reinterpret_cast<std::uintptr_t>(p) + 256 < sp; ++p) *p = kStackPaint;
 }
 

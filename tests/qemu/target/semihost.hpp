@@ -19,8 +19,8 @@ enum Op : std::uint32_t {
   kExit = 0x18,
   kExitExtended = 0x20,
 };
-inline constexpr std::uint32_t kModeReadBinary = 1;   // "rb"
-inline constexpr std::uint32_t kModeWriteBinary = 5;  // "wb"
+inline constexpr std::uint32_t kModeReadBinary = 1;         // "rb"
+inline constexpr std::uint32_t kModeWriteBinary = 5;        // "wb"
 inline constexpr std::uint32_t kApplicationExit = 0x20026;  // ADP_Stopped_ApplicationExit
 
 inline std::intptr_t call(std::uint32_t op, const void* arg) {

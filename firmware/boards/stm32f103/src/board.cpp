@@ -10,7 +10,7 @@ extern std::uint32_t __stack_top;
 
 namespace lazo::fw::stm32 {
 namespace {
-volatile bool g_switch = false;       // debounced: pressed
+volatile bool g_switch = false;           // debounced: pressed
 volatile std::uint32_t g_switch_run = 0;  // consecutive samples differing from g_switch
 
 bool switch_raw() { return detail::pin_read(kHomeSwitch) != kHomeSwitchActiveLow; }
@@ -36,7 +36,7 @@ BootInfo Stm32Board::init() {
   const ClockTree& c = detail::clock_init();
   RCC().apb2enr = RCC().apb2enr | rcc::kApb2Afio | rcc::kApb2Gpioa | rcc::kApb2Gpiob |
                   rcc::kApb2Gpioc;
-  detail::steps_init();  // driver pins to their safe levels first
+  detail::steps_init();                    // driver pins to their safe levels first
   detail::pin_write(kLed, kLedActiveLow);  // off
   detail::pin_mode(kLed, gpio::kOutPushPull2MHz);
   detail::pin_mode(kHomeSwitch, gpio::kInPull);
@@ -48,7 +48,7 @@ BootInfo Stm32Board::init() {
   st.rvr = c.hclk_hz() / kSysTickHz - 1;
   st.cvr = 0;
   SCB().shpr[2] = (SCB().shpr[2] & 0x00FFFFFFu) | (2u << 28);  // SysTick priority 2
-  st.csr = 0x7;  // processor clock, interrupt, enable
+  st.csr = 0x7;                                                // processor clock, interrupt, enable
   detail::serial_init(c);
   detail::i2c_init(c);
   const detail::RtcInit r = detail::rtc_init();

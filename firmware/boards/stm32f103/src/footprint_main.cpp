@@ -14,16 +14,16 @@
 #include <cstdint>
 
 #include "lazo/base/crc32.hpp"
-#include "lazo/wire/element_record.hpp"
 #include "lazo/executor/executor.hpp"
-#include "lazo/sky/frames.hpp"
 #include "lazo/fw/stm32f103/stm32_board.hpp"
-#include "lazo/wire/labosat.hpp"
 #include "lazo/onboard/onboard.hpp"
 #include "lazo/passes/passes.hpp"
-#include "lazo/wire/plan_format.hpp"
 #include "lazo/plan/planner.hpp"
 #include "lazo/sgp4/sgp4.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/wire/element_record.hpp"
+#include "lazo/wire/labosat.hpp"
+#include "lazo/wire/plan_format.hpp"
 
 namespace {
 using Fn = void (*)();

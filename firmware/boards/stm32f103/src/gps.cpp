@@ -51,9 +51,7 @@ BootInfo Stm32GpsBoard::init() {
 }
 static_assert(usart_brr(36'000'000, 9'600) == 3750);
 
-extern "C" void USART2_IRQHandler() {
-  g_rx.on_usart_irq(USART2());
-}
+extern "C" void USART2_IRQHandler() { g_rx.on_usart_irq(USART2()); }
 
 extern "C" void EXTI1_IRQHandler() {
   const std::int64_t t = detail::micros_now();

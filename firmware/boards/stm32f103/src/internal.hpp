@@ -74,8 +74,8 @@ inline void delay_cycles(std::uint32_t cycles) {
   }
 }
 inline std::uint32_t ns_to_cycles(std::uint32_t ns) {
-  return static_cast<std::uint32_t>((static_cast<std::uint64_t>(ns) * clock().hclk_hz() +
-                                     999'999'999ull) / 1'000'000'000ull);
+  return static_cast<std::uint32_t>(
+      (static_cast<std::uint64_t>(ns) * clock().hclk_hz() + 999'999'999ull) / 1'000'000'000ull);
 }
 
 // Per-driver init entry points, called by Stm32Board::init() in this order.

@@ -56,7 +56,8 @@ std::int64_t raw_us() {
     if ((r.cnth & 0xFFFF) == hi && (r.cntl & 0xFFFF) == lo) break;
   }
   const std::int64_t s = static_cast<std::int64_t>((hi << 16) | lo);
-  const std::int64_t ticks = static_cast<std::int64_t>(kPrescaler - (div > kPrescaler ? kPrescaler : div));
+  const std::int64_t ticks = static_cast<std::int64_t>(kPrescaler -
+                                                       (div > kPrescaler ? kPrescaler : div));
   return s * 1'000'000 + ticks * 1'000'000 / static_cast<std::int64_t>(kLseHz);
 }
 

@@ -6,11 +6,11 @@
 // reports limit-switch changes; 's' prints the status again (time, stack high-water mark).
 #include <cstring>
 
+#include "lazo/base/text.hpp"
+#include "lazo/elements/tle.hpp"
 #include "lazo/fw/stm32f103/regs.hpp"
 #include "lazo/fw/stm32f103/stm32_board.hpp"
 #include "lazo/sgp4/sgp4.hpp"
-#include "lazo/base/text.hpp"
-#include "lazo/elements/tle.hpp"
 
 namespace {
 using lazo::fw::stm32::Stm32Board;
@@ -47,8 +47,10 @@ bool eeprom_round_trip(std::uint32_t device) {
   return g_board.eeprom_read(addr, in, page) && std::memcmp(in, out, page) == 0;
 }
 
-constexpr char kIssLine1[] = "1 25544U 98067A   22234.80516302  .00007508  00000+0  13799-3 0  9999";
-constexpr char kIssLine2[] = "2 25544  51.6443   6.5497 0005169 147.0432 333.3572 15.50290805355518";
+constexpr char kIssLine1[] =
+    "1 25544U 98067A   22234.80516302  .00007508  00000+0  13799-3 0  9999";
+constexpr char kIssLine2[] =
+    "2 25544  51.6443   6.5497 0005169 147.0432 333.3572 15.50290805355518";
 
 void sgp4_cycles() {
   const auto el = lazo::parse_tle(kIssLine1, sizeof kIssLine1 - 1, kIssLine2, sizeof kIssLine2 - 1);

@@ -22,7 +22,7 @@ void Default_Handler();
 namespace lazo::fw::stm32 {
 extern const std::uint32_t kStackPaint;
 const std::uint32_t kStackPaint = 0x5A5AA5A5u;
-}
+}  // namespace lazo::fw::stm32
 
 extern "C" __attribute__((naked, noreturn)) void Reset_Handler() {
   // Naked: no stack frame yet; the real work is in reset_body, called on the initial SP.
@@ -53,7 +53,7 @@ extern "C" void Default_Handler() {
   }
   std::uint32_t ipsr = 0;
   __asm__ volatile("mrs %0, ipsr" : "=r"(ipsr));
-  BKP().dr[5] = 0xFA00u | (ipsr & 0xFFu);  // BKP_DR6 (writable once rtc_init ran)
+  BKP().dr[5] = 0xFA00u | (ipsr & 0xFFu);     // BKP_DR6 (writable once rtc_init ran)
   SCB().aircr = (0x05FAu << 16) | (1u << 2);  // VECTKEY, SYSRESETREQ
   for (;;) {
   }

@@ -11,9 +11,9 @@ namespace lazo::fw::stm32 {
 namespace {
 constexpr std::uint32_t kQueueSize = 64;  // power of two
 BoardStep g_queue[kQueueSize];
-volatile std::uint32_t g_head = 0;  // written by step_push (main loop)
-volatile std::uint32_t g_tail = 0;  // written by the TIM2 handler (and step_clear, irq off)
-volatile std::uint32_t g_wraps = 0;  // TIM2 update events: micros = wraps * 65536 + CNT
+volatile std::uint32_t g_head = 0;    // written by step_push (main loop)
+volatile std::uint32_t g_tail = 0;    // written by the TIM2 handler (and step_clear, irq off)
+volatile std::uint32_t g_wraps = 0;   // TIM2 update events: micros = wraps * 65536 + CNT
 std::int8_t g_dir_level[2] = {0, 0};  // last DIR written per axis (0: never)
 
 // micros with interrupts off or from the handler: accounts for a pending, unserviced wrap.

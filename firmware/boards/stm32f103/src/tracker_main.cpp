@@ -12,8 +12,8 @@
 //
 // LAZO_STM32_GPS (the lazo_stm32_tracker_gps image): the board is Stm32GpsBoard (NMEA on
 // USART2, PPS on PA1) and the tracker disciplines the RTC from the GPS (firmware/app gps.hpp).
-#include "lazo/fw/stm32f103/stm32_board.hpp"
 #include "lazo/fw/memory_configs.hpp"
+#include "lazo/fw/stm32f103/stm32_board.hpp"
 #include "lazo/fw/tracker.hpp"
 #if LAZO_STM32_GPS
 #include "lazo/fw/stm32f103/stm32_gps_board.hpp"
@@ -40,8 +40,8 @@ BoardType g_board;
 
 bool moving(lazo::fw::TrackerState s) {
   using lazo::fw::TrackerState;
-  return s == TrackerState::kHoming || s == TrackerState::kTracking || s == TrackerState::kParking ||
-         s == TrackerState::kSlewing;
+  return s == TrackerState::kHoming || s == TrackerState::kTracking ||
+         s == TrackerState::kParking || s == TrackerState::kSlewing;
 }
 }  // namespace
 

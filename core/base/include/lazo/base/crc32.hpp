@@ -40,8 +40,7 @@ inline constexpr Crc32Table kCrc32Table = make_crc32_table();
 
 // The running state is the register before the final XOR.
 constexpr std::uint32_t crc32_init() { return 0xFFFFFFFFu; }
-constexpr std::uint32_t crc32_update(std::uint32_t state, const std::uint8_t* data,
-                                     std::size_t n) {
+constexpr std::uint32_t crc32_update(std::uint32_t state, const std::uint8_t* data, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     state = kCrc32Table.v[(state ^ data[i]) & 0xFFu] ^ (state >> 8);
   }

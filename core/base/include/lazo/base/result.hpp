@@ -22,14 +22,16 @@ struct Unexpected {
   E error;
 };
 template <class E>
-constexpr Unexpected<E> fail(E e) { return Unexpected<E>{e}; }
+constexpr Unexpected<E> fail(E e) {
+  return Unexpected<E>{e};
+}
 
 template <class T, class E>
 class [[nodiscard]] Result {
  public:
   static_assert(std::is_trivially_destructible_v<T> && std::is_trivially_destructible_v<E>,
                 "core Result holds trivially destructible types only");
-  constexpr Result(const T& v) : ok_(true), value_(v) {}          // NOLINT: implicit by design
+  constexpr Result(const T& v) : ok_(true), value_(v) {}              // NOLINT: implicit by design
   constexpr Result(Unexpected<E> e) : ok_(false), error_(e.error) {}  // NOLINT
 
   [[nodiscard]] constexpr bool has_value() const { return ok_; }
@@ -53,8 +55,9 @@ class [[nodiscard]] Result {
 template <class E>
 class [[nodiscard]] Result<void, E> {
  public:
-  static_assert(std::is_trivially_destructible_v<E>, "core Result holds trivially destructible types only");
-  constexpr Result() : ok_(true) {}                                    // success: `return {};`
+  static_assert(std::is_trivially_destructible_v<E>,
+                "core Result holds trivially destructible types only");
+  constexpr Result() : ok_(true) {}                                   // success: `return {};`
   constexpr Result(Unexpected<E> e) : ok_(false), error_(e.error) {}  // NOLINT: implicit by design
 
   [[nodiscard]] constexpr bool has_value() const { return ok_; }

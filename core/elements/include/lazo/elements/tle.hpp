@@ -5,50 +5,50 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "lazo/elements/elements.hpp"
 #include "lazo/base/result.hpp"
+#include "lazo/elements/elements.hpp"
 
 namespace lazo {
 
 enum class TleField : std::uint8_t {
-  kLine,              // the line as a whole (length, line number)
-  kLineNumber,        // column 1: '1' or '2'
-  kCatalogNumber,     // columns 3-7
-  kClassification,    // column 8
-  kIntlDesignator,    // columns 10-17
-  kEpochYear,         // columns 19-20
-  kEpochDay,          // columns 21-32
-  kMeanMotionDot,     // columns 34-43
-  kMeanMotionDdot,    // columns 45-52
-  kBstar,             // columns 54-61
-  kEphemerisType,     // column 63
-  kElementSetNo,      // columns 65-68
-  kChecksum,          // column 69
-  kInclination,       // line 2, columns 9-16
-  kRaan,              // 18-25
-  kEccentricity,      // 27-33
-  kArgPerigee,        // 35-42
-  kMeanAnomaly,       // 44-51
-  kMeanMotion,        // 53-63
-  kRevNumber,         // 64-68
-  kCatalogMismatch,   // line 2 columns 3-7 differ from line 1
-  kName,              // line 0
+  kLine,             // the line as a whole (length, line number)
+  kLineNumber,       // column 1: '1' or '2'
+  kCatalogNumber,    // columns 3-7
+  kClassification,   // column 8
+  kIntlDesignator,   // columns 10-17
+  kEpochYear,        // columns 19-20
+  kEpochDay,         // columns 21-32
+  kMeanMotionDot,    // columns 34-43
+  kMeanMotionDdot,   // columns 45-52
+  kBstar,            // columns 54-61
+  kEphemerisType,    // column 63
+  kElementSetNo,     // columns 65-68
+  kChecksum,         // column 69
+  kInclination,      // line 2, columns 9-16
+  kRaan,             // 18-25
+  kEccentricity,     // 27-33
+  kArgPerigee,       // 35-42
+  kMeanAnomaly,      // 44-51
+  kMeanMotion,       // 53-63
+  kRevNumber,        // 64-68
+  kCatalogMismatch,  // line 2 columns 3-7 differ from line 1
+  kName,             // line 0
 };
 const char* to_string(TleField f);
 
 enum class TleErrorCode : std::uint8_t {
-  kTooShort,         // fewer than 69 columns
-  kTrailingText,     // non-blank text after column 69
+  kTooShort,      // fewer than 69 columns
+  kTrailingText,  // non-blank text after column 69
   kBadLineNumber,
-  kExpectedDigits,   // "expected N digits"
-  kBadNumber,        // not a number of the field's form
-  kBadExponent,      // implied-exponent field malformed
-  kOutOfRange,       // a value outside the field's physical range
-  kChecksum,         // mod-10 checksum mismatch
-  kMismatch,         // catalog numbers of line 1 and 2 differ
-  kMissingLine2,     // line 1 without line 2
-  kUnexpectedLine,   // a line that is neither name, 1 nor 2 where one was expected
-  kBadCharacter,     // a control or non-ASCII byte in a text field (the designator)
+  kExpectedDigits,  // "expected N digits"
+  kBadNumber,       // not a number of the field's form
+  kBadExponent,     // implied-exponent field malformed
+  kOutOfRange,      // a value outside the field's physical range
+  kChecksum,        // mod-10 checksum mismatch
+  kMismatch,        // catalog numbers of line 1 and 2 differ
+  kMissingLine2,    // line 1 without line 2
+  kUnexpectedLine,  // a line that is neither name, 1 nor 2 where one was expected
+  kBadCharacter,    // a control or non-ASCII byte in a text field (the designator)
 };
 const char* to_string(TleErrorCode c);
 
@@ -56,12 +56,12 @@ inline constexpr std::size_t kTleGotCapacity = 16;
 struct TleError {
   TleErrorCode code;
   TleField field;
-  std::uint8_t line;         // 0 (name), 1 or 2 within the element set
-  std::uint8_t col_first;    // 1-based inclusive columns of the field
+  std::uint8_t line;       // 0 (name), 1 or 2 within the element set
+  std::uint8_t col_first;  // 1-based inclusive columns of the field
   std::uint8_t col_last;
-  std::uint8_t expected;     // e.g. expected digit count, expected checksum
-  std::uint8_t actual;       // e.g. the checksum found
-  char got[kTleGotCapacity]; // the offending text (truncated, NUL-terminated)
+  std::uint8_t expected;      // e.g. expected digit count, expected checksum
+  std::uint8_t actual;        // e.g. the checksum found
+  char got[kTleGotCapacity];  // the offending text (truncated, NUL-terminated)
 };
 
 // Writes a one-line description "COLUMNS: field: problem" without file or line prefix, e.g.

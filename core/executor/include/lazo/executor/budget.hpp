@@ -30,23 +30,23 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "lazo/sky/frames.hpp"
-#include "lazo/time/instant.hpp"
-#include "lazo/sky/refraction.hpp"
 #include "lazo/base/result.hpp"
 #include "lazo/sgp4/sgp4.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/sky/refraction.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo::budget {
 
 enum class BudgetError : std::uint8_t {
-  kNonFinite,          // a NaN or infinite setting or geometry
-  kNegative,           // a size that must be >= 0 is negative (dP, steps, margin, times...)
+  kNonFinite,             // a NaN or infinite setting or geometry
+  kNegative,              // a size that must be >= 0 is negative (dP, steps, margin, times...)
   kAltitudeOutsideTable,  // dp_for_apogee_km: apogee outside 200..1000 km (give dP yourself)
-  kBadRange,           // range <= 0 (satellite at the station)
-  kBadWindow,          // to < from, or step <= 0
-  kBufferTooSmall,     // more samples than capacity
-  kPropagation,        // SGP4 failed inside the window
-  kMarginRange,        // margin factor < 1 or > 100
+  kBadRange,              // range <= 0 (satellite at the station)
+  kBadWindow,             // to < from, or step <= 0
+  kBufferTooSmall,        // more samples than capacity
+  kPropagation,           // SGP4 failed inside the window
+  kMarginRange,           // margin factor < 1 or > 100
 };
 const char* to_string(BudgetError e);
 
@@ -70,8 +70,8 @@ enum class PositionModel : std::uint8_t {
 };
 struct PositionError {
   PositionModel model = PositionModel::kIsotropic;
-  double dp_km = 0;         // kIsotropic
-  double radial_km = 0;     // kRsw
+  double dp_km = 0;      // kIsotropic
+  double radial_km = 0;  // kRsw
   double along_km = 0;
   double cross_km = 0;
 };
@@ -90,7 +90,7 @@ struct BudgetSettings {
   // Refraction residual = fraction x refraction(el) of this model (1 = not corrected at all).
   RefractionSettings refraction = refraction_standard();
   double refraction_residual_fraction = 0.1;
-  double step_az_deg = 0;   // mechanical resolution theta_mec per axis (one step), deg
+  double step_az_deg = 0;  // mechanical resolution theta_mec per axis (one step), deg
   double step_el_deg = 0;
   double interpolation_bound_deg = 0;  // any interpolation/sampling error bound, deg on the sky
   double hold_interval_s = 0;          // a mount holding each point this long lags rate x this
@@ -100,12 +100,12 @@ Result<void, BudgetError> validate(const BudgetSettings& s);
 
 // The geometry of one instant, in the station's ENU frame (east, north, up).
 struct Geometry {
-  Vec3 los_km;          // station -> satellite
-  Vec3 vel_km_s;        // d(los)/dt, Earth-fixed (what the station sees move)
-  Vec3 radial;          // unit vectors of the satellite's RSW frame (TEME-built), in ENU
+  Vec3 los_km;    // station -> satellite
+  Vec3 vel_km_s;  // d(los)/dt, Earth-fixed (what the station sees move)
+  Vec3 radial;    // unit vectors of the satellite's RSW frame (TEME-built), in ENU
   Vec3 along;
   Vec3 cross;
-  double speed_km_s;    // inertial speed |v_TEME|, for the along-track error |v| dt
+  double speed_km_s;  // inertial speed |v_TEME|, for the along-track error |v| dt
 };
 Geometry geometry(const StationFrame& station, const EarthRotation& rot, const StateVector& teme);
 
@@ -134,10 +134,10 @@ ReferenceFormula reference_formula(double dp_km, double range_km, double h_km);
 struct Sample {
   Instant t;
   double az_deg;
-  double el_deg;        // geometric
+  double el_deg;  // geometric
   double range_km;
-  double rate_deg_s;    // on-sky angular rate of the line of sight
-  SkyError position;    // RMS
+  double rate_deg_s;  // on-sky angular rate of the line of sight
+  SkyError position;  // RMS
   double position_worst_deg;
   ReferenceFormula reference;  // the design's formula with the full dP (isotropic: dp_km;
                                // RSW: the RSS of the three components)
@@ -149,9 +149,9 @@ struct Sample {
   SkyError mech_rms;      // step/sqrt(12), az x cos el
   double mech_worst_deg;  // corner of the half-step box
   double sampling_deg;
-  double rss_deg;         // RSS of all RMS components (clock, refraction, sampling at bound)
-  double worst_deg;       // sum of worst cases
-  double prediction_rss_deg;  // position + clock only: the "dtheta" of the reference design
+  double rss_deg;              // RSS of all RMS components (clock, refraction, sampling at bound)
+  double worst_deg;            // sum of worst cases
+  double prediction_rss_deg;   // position + clock only: the "dtheta" of the reference design
   double beam_full_angle_deg;  // 2 x margin x rss
   double spot_diameter_km;     // range x beam full angle
 };
@@ -159,28 +159,28 @@ Result<Sample, BudgetError> evaluate(Instant t, const Geometry& g, const BudgetS
 
 // ---- A whole pass ---------------------------------------------------------------------------
 enum class Verdict : std::uint8_t {
-  kNegligible,   // theta_mec / dtheta <= 0.1: the prediction, not the mechanics, limits
-  kSmall,        // <= 0.3
-  kComparable,   // <= 1
-  kDominant,     // > 1: the steps are coarser than the prediction error
+  kNegligible,  // theta_mec / dtheta <= 0.1: the prediction, not the mechanics, limits
+  kSmall,       // <= 0.3
+  kComparable,  // <= 1
+  kDominant,    // > 1: the steps are coarser than the prediction error
 };
 const char* to_string(Verdict v);
 // One sentence for a report (describe() is kept for the error structs).
 const char* explain(Verdict v);
 
 struct Summary {
-  std::size_t count;        // samples written
+  std::size_t count;  // samples written
   std::size_t max_rss_index;
   std::size_t max_worst_index;
   std::size_t min_prediction_index;  // where dtheta is smallest (largest range)
-  Sample at_tca;            // at the culmination instant given
+  Sample at_tca;                     // at the culmination instant given
   double max_rss_deg;
   double max_worst_deg;
   double max_reference_az_deg;  // of the design's formula over the pass
   double max_beam_full_angle_deg;
   double max_spot_diameter_km;
-  double theta_mec_deg;     // max(step az, step el)
-  double mec_ratio;         // theta_mec / min over the pass of prediction_rss
+  double theta_mec_deg;  // max(step az, step el)
+  double mec_ratio;      // theta_mec / min over the pass of prediction_rss
   Verdict verdict;
 };
 

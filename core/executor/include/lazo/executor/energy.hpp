@@ -16,8 +16,8 @@ inline constexpr double kDefaultLeadS = 60.0;  // wake-up before the pass (homin
 inline constexpr double kPassTailS = 2.0;
 
 struct EnergyEstimate {
-  double motor_on_s;   // drivers enabled
-  double charge_mah;   // kMotorCount x kMotorCurrentA x motor_on_s, in mAh
+  double motor_on_s;  // drivers enabled
+  double charge_mah;  // kMotorCount x kMotorCurrentA x motor_on_s, in mAh
 };
 
 // pass_s: first to last keyframe (or labosat word), lead_s: the wake-up lead.

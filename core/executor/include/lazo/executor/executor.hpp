@@ -45,9 +45,9 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "lazo/base/result.hpp"
 #include "lazo/plan/plan.hpp"
 #include "lazo/wire/plan_format.hpp"
-#include "lazo/base/result.hpp"
 
 namespace lazo {
 
@@ -61,27 +61,27 @@ struct StepEvent {
 constexpr int motor_direction(const AxisConfig& a, int dir) { return dir * a.direction; }
 
 struct ExecutorConfig {
-  std::int64_t tick_us = 2000;          // control period, 100 .. 100000 us
-  double preposition_rate = 0.8;        // fraction of max rate for the pre-positioning move
-  double preposition_accel = 0.8;       // fraction of max accel for pre-positioning, run-up, stop
-  double hysteresis_usteps = 0.05;      // dead band against a reversal, (0, 0.5]
-  double lag_threshold_usteps = 0.5;    // |x - r| above this, during the plan, counts as lag
-  std::int64_t settle_us = 200000;      // kept running after the final stop
+  std::int64_t tick_us = 2000;        // control period, 100 .. 100000 us
+  double preposition_rate = 0.8;      // fraction of max rate for the pre-positioning move
+  double preposition_accel = 0.8;     // fraction of max accel for pre-positioning, run-up, stop
+  double hysteresis_usteps = 0.05;    // dead band against a reversal, (0, 0.5]
+  double lag_threshold_usteps = 0.5;  // |x - r| above this, during the plan, counts as lag
+  std::int64_t settle_us = 200000;    // kept running after the final stop
 };
 
 struct AxisExecStatus {
-  std::int64_t position_usteps = 0;    // issued steps: the count the driver has
-  std::uint64_t steps = 0;             // steps issued so far
-  std::uint64_t delayed_steps = 0;     // steps the minimum-interval guard moved later
-  double max_lag_usteps = 0;           // max |x - r| at tick starts within [t_first, t_last]
+  std::int64_t position_usteps = 0;  // issued steps: the count the driver has
+  std::uint64_t steps = 0;           // steps issued so far
+  std::uint64_t delayed_steps = 0;   // steps the minimum-interval guard moved later
+  double max_lag_usteps = 0;         // max |x - r| at tick starts within [t_first, t_last]
   std::int64_t max_lag_t_us = 0;
-  std::uint32_t lag_ticks = 0;         // ticks of the plan with |x - r| > lag threshold
-  std::int64_t first_lag_t_us = 0;     // valid when lag_ticks > 0
-  std::uint32_t limited_ticks = 0;     // ticks of the plan where a limit clipped the demand
-  std::uint32_t soft_limit_ticks = 0;  // ticks (any phase) where a soft limit clipped it
+  std::uint32_t lag_ticks = 0;           // ticks of the plan with |x - r| > lag threshold
+  std::int64_t first_lag_t_us = 0;       // valid when lag_ticks > 0
+  std::uint32_t limited_ticks = 0;       // ticks of the plan where a limit clipped the demand
+  std::uint32_t soft_limit_ticks = 0;    // ticks (any phase) where a soft limit clipped it
   std::int64_t min_position_usteps = 0;  // range of the issued step count
   std::int64_t max_position_usteps = 0;
-  double max_abs_rate_usteps_s = 0;    // of the commanded trajectory
+  double max_abs_rate_usteps_s = 0;  // of the commanded trajectory
   double max_abs_accel_usteps_s2 = 0;
 };
 
@@ -133,7 +133,9 @@ class Executor {
                                                 const ExecutorConfig& config = {});
   Result<void, ExecutorError> reset(const PlanStream& plan, const std::int32_t (&start_usteps)[2],
                                     std::int64_t start_t_us, const ExecutorConfig& config = {});
-  [[nodiscard]] bool stream_failed() const { return ax_[0].cursor.failed() || ax_[1].cursor.failed(); }
+  [[nodiscard]] bool stream_failed() const {
+    return ax_[0].cursor.failed() || ax_[1].cursor.failed();
+  }
 
   // Every event with t_us < until_us, into out[0 .. cap): returns the count written. If the
   // buffer fills, the remaining events stay queued for the next call.
@@ -167,7 +169,9 @@ class Executor {
   // axis, in microsteps.
   [[nodiscard]] double max_rate_usteps_s(int axis) const { return ax_[axis].vmax; }
   [[nodiscard]] double max_accel_usteps_s2(int axis) const { return ax_[axis].amax; }
-  [[nodiscard]] std::int64_t min_step_interval_us(int axis) const { return ax_[axis].min_interval_us; }
+  [[nodiscard]] std::int64_t min_step_interval_us(int axis) const {
+    return ax_[axis].min_interval_us;
+  }
 
  private:
   // One trapezoidal move from rest to rest (seconds after its start).
@@ -186,7 +190,7 @@ class Executor {
     std::int64_t t_pp0 = 0;
     double x_start = 0;
     double x_runup = 0;
-    PreLeg leg[2];          // to the run-up point, via an approach point when backlash needs one
+    PreLeg leg[2];  // to the run-up point, via an approach point when backlash needs one
     double pp_total = 0;
     // run-up: from x_runup at rest at t_run (us, plan time) with acceleration run_a
     double t_run = 0;
@@ -197,24 +201,24 @@ class Executor {
     std::int64_t t_last = 0;
     double p_last = 0;
     double r_last = 0;
-    double stop_a = 0;      // signed deceleration after the last keyframe
-    double stop_s = 0;      // its duration
+    double stop_a = 0;         // signed deceleration after the last keyframe
+    double stop_s = 0;         // its duration
     std::int64_t t_final = 0;  // clock time when the axis stops ticking
     // controller state at the start of the current tick, and the tick's motion
     std::int64_t tick_t = 0;  // clock time
     double x0 = 0;
     double v0 = 0;
     double a = 0;
-    double x_end = 0;         // x and v at the end of the tick
+    double x_end = 0;  // x and v at the end of the tick
     double v_end = 0;
-    double t_vertex = 0;      // where v crosses 0 inside the tick (= tick length if it does not)
+    double t_vertex = 0;  // where v crosses 0 inside the tick (= tick length if it does not)
     double x_vertex = 0;
     AxisSample ref0{};
     AxisSample ref1{};
     // stepping
     std::int64_t count = 0;
-    double tau = 0;          // seconds into the tick of the last crossing
-    double x_tau = 0;        // x there (the level crossed, or x0 at the tick start)
+    double tau = 0;    // seconds into the tick of the last crossing
+    double x_tau = 0;  // x there (the level crossed, or x0 at the tick start)
     bool pending = false;
     StepEvent ev{};
     bool stepped = false;
@@ -240,9 +244,9 @@ class Executor {
   ExecutorConfig cfg_{};
   std::int64_t bias_us_ = 0;
   double tick_s_ = 0;
-  double gain_k_ = 0;       // linear catch-up gain (1/s)
-  double inv_tv_ = 0;       // 1 / velocity-loop time constant
-  double hyst_ = 0;         // hysteresis (microsteps) against the last step's direction
+  double gain_k_ = 0;  // linear catch-up gain (1/s)
+  double inv_tv_ = 0;  // 1 / velocity-loop time constant
+  double hyst_ = 0;    // hysteresis (microsteps) against the last step's direction
   Axis ax_[2];
   ExecutorStatus status_{};
 };

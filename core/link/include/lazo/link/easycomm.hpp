@@ -29,7 +29,7 @@
 
 namespace lazo::easycomm {
 
-inline constexpr std::size_t kMaxLineBytes = 96;  // a longer line is discarded (too_long)
+inline constexpr std::size_t kMaxLineBytes = 96;   // a longer line is discarded (too_long)
 inline constexpr std::size_t kMaxReplyBytes = 48;  // "AZ-123456.7 EL-123456.7\n" fits; VE is cut
 
 // What one line asks. Several parts may be present at once ("AZ10 EL20", "SA SE").
@@ -53,8 +53,8 @@ struct Request {
   std::uint8_t bad_values = 0;      // "AZ12x": a set with an unreadable value (not applied)
   bool too_long = false;            // the line exceeded kMaxLineBytes and was discarded
   [[nodiscard]] bool any_action() const {
-    return set_az || set_el || query_az || query_el || stop_az || stop_el || park || move_up || move_down ||
-           move_left || move_right || reset || version;
+    return set_az || set_el || query_az || query_el || stop_az || stop_el || park || move_up ||
+           move_down || move_left || move_right || reset || version;
   }
 };
 
@@ -66,7 +66,10 @@ class Parser {
   // it). Call again with the rest. Bytes of an unfinished line are kept for the next call.
   std::size_t feed(const char* data, std::size_t n, Request* out, bool* ready);
   // Discards a partial line (e.g. after a protocol switch or a timeout).
-  void reset() { len_ = 0; overflow_ = false; }
+  void reset() {
+    len_ = 0;
+    overflow_ = false;
+  }
 
  private:
   char line_[kMaxLineBytes];
@@ -88,7 +91,8 @@ struct Position {
 //   version -> "VE<version>\n" (when the line asked nothing else)
 // Returns its length without the NUL; 0 when the request asks for no reply (or cap is too
 // small: a reply is never cut).
-std::size_t format_reply(const Request& r, Position p, const char* version, char* out, std::size_t cap);
+std::size_t format_reply(const Request& r, Position p, const char* version, char* out,
+                         std::size_t cap);
 
 // Formats v with one decimal, rounded half away from zero ("-0.0" is written "0.0"); returns
 // the length, 0 if it does not fit (or |v| >= 1e9, or v is not finite).

@@ -19,7 +19,7 @@ namespace lazo {
 
 inline constexpr std::uint16_t kLinkProtocolVersion = 1;
 inline constexpr std::size_t kLinkMaxPayload = 240;
-inline constexpr std::size_t kLinkMaxRaw = 2 + kLinkMaxPayload + 4;      // type, seq, CRC
+inline constexpr std::size_t kLinkMaxRaw = 2 + kLinkMaxPayload + 4;  // type, seq, CRC
 inline constexpr std::size_t kLinkMaxEncoded = kLinkMaxRaw + kLinkMaxRaw / 254 + 2;  // + 00
 inline constexpr std::size_t kLinkPlanChunk = 224;  // PLAN_DATA bytes per frame (+ u32 offset)
 
@@ -53,23 +53,23 @@ const char* to_string(LinkType t);
 
 enum class LinkStatus : std::uint8_t {
   kOk = 0,
-  kBadRequest = 1,      // payload length or a field out of range
+  kBadRequest = 1,  // payload length or a field out of range
   kUnknownType = 2,
-  kBusy = 3,            // the board moves (body: u8 its state; PLAN_DATA: after the offset)
-  kTooLarge = 4,        // the plan does not fit a storage slot
-  kBadOffset = 5,       // PLAN_DATA not at the next expected offset
-  kNoTransfer = 6,      // PLAN_DATA / COMMIT without a PLAN_BEGIN
-  kCrcMismatch = 7,     // COMMIT: the received bytes do not match the announced CRC
-  kBadPlan = 8,         // COMMIT: the plan does not decode (or the app cannot run it)
-  kStorageFailed = 9,   // an EEPROM write failed
-  kNoPlan = 10,         // START / status: no stored plan
-  kClockNotSet = 11,    // the RTC has no valid time: set it first
-  kPlanInPast = 12,     // START: the pass is over
-  kIncomplete = 13,     // COMMIT before every byte arrived
-  kBadRecord = 14,      // RECORD: the record does not decode (body: RecordErrorCode, RecordField)
-  kNoRecords = 15,      // PLAN_ELEMENTS before the element, station and mount records arrived
-  kNoPass = 16,         // PLAN_ELEMENTS: no complete pass within the board's search window
-  kPlanFailed = 17,     // PLAN_ELEMENTS: the on-board planner refused (body: OnboardErrorCode)
+  kBusy = 3,           // the board moves (body: u8 its state; PLAN_DATA: after the offset)
+  kTooLarge = 4,       // the plan does not fit a storage slot
+  kBadOffset = 5,      // PLAN_DATA not at the next expected offset
+  kNoTransfer = 6,     // PLAN_DATA / COMMIT without a PLAN_BEGIN
+  kCrcMismatch = 7,    // COMMIT: the received bytes do not match the announced CRC
+  kBadPlan = 8,        // COMMIT: the plan does not decode (or the app cannot run it)
+  kStorageFailed = 9,  // an EEPROM write failed
+  kNoPlan = 10,        // START / status: no stored plan
+  kClockNotSet = 11,   // the RTC has no valid time: set it first
+  kPlanInPast = 12,    // START: the pass is over
+  kIncomplete = 13,    // COMMIT before every byte arrived
+  kBadRecord = 14,     // RECORD: the record does not decode (body: RecordErrorCode, RecordField)
+  kNoRecords = 15,     // PLAN_ELEMENTS before the element, station and mount records arrived
+  kNoPass = 16,        // PLAN_ELEMENTS: no complete pass within the board's search window
+  kPlanFailed = 17,    // PLAN_ELEMENTS: the on-board planner refused (body: OnboardErrorCode)
 };
 const char* to_string(LinkStatus s);
 // What a board in STATUS state `state` is doing, for a status-3 (busy) answer: "the board is
@@ -144,16 +144,16 @@ struct LinkBoardStatus {
   std::uint32_t board_id = 0;
   std::int64_t clock_utc_us = 0;
   std::uint8_t clock_valid = 0;
-  std::uint8_t state = 0;          // firmware TrackerState
-  std::uint8_t last_error = 0;     // firmware TrackerError
-  std::uint8_t plan_kind = 0;      // PlanKind of the stored plan
-  std::uint32_t plan_id = 0;       // CRC-32 of the stored plan bytes
-  std::uint32_t plan_seq = 0;      // storage sequence number
+  std::uint8_t state = 0;              // firmware TrackerState
+  std::uint8_t last_error = 0;         // firmware TrackerError
+  std::uint8_t plan_kind = 0;          // PlanKind of the stored plan
+  std::uint32_t plan_id = 0;           // CRC-32 of the stored plan bytes
+  std::uint32_t plan_seq = 0;          // storage sequence number
   std::int64_t pass_start_utc_us = 0;  // the plan's first keyframe / reference time
   std::int64_t pass_end_utc_us = 0;
-  std::int64_t alarm_utc_us = 0;   // 0: no alarm armed
+  std::int64_t alarm_utc_us = 0;  // 0: no alarm armed
   std::uint32_t lead_s = 0;
-  std::uint32_t motor_on_ms = 0;   // drivers-on time the stored plan needs (estimate)
+  std::uint32_t motor_on_ms = 0;  // drivers-on time the stored plan needs (estimate)
   std::int32_t position_usteps[2] = {0, 0};
   std::uint32_t storage_bytes = 0;
 };
@@ -165,21 +165,22 @@ LinkBoardStatus link_decode_status(const std::uint8_t* in);
 // (firmware >= 0.1.0 of the gps branch); a 72-byte STATUS body is a board without it. Old
 // hosts read the first 72 bytes and ignore the rest.
 struct LinkGpsStatus {
-  std::uint8_t state = 0;        // firmware GpsState: 0 none, 1 no data, 2 no fix, 3 fix, 4 disciplined
-  std::uint8_t quality = 0;      // GGA fix quality of the last GGA
+  std::uint8_t state = 0;    // firmware GpsState: 0 none, 1 no data, 2 no fix, 3 fix, 4 disciplined
+  std::uint8_t quality = 0;  // GGA fix quality of the last GGA
   std::uint8_t satellites = 0;
-  std::uint8_t flags = 0;        // kGpsFlag*
-  std::uint32_t pps_age_ms = 0xFFFFFFFFu;   // since the last PPS edge; 0xFFFFFFFF: none seen
-  std::int32_t rtc_ppm_milli = INT32_MIN;   // RTC rate error vs GPS, 1e-3 ppm (+: fast); INT32_MIN: unknown
-  std::int32_t last_error_us = 0;           // RTC - GPS at the last edge, before its correction (saturated)
-  std::uint32_t pps_edges = 0;              // since boot
-  std::int32_t lat_e7_deg = 0;              // the last fix (kGpsFlagPosition)
+  std::uint8_t flags = 0;                  // kGpsFlag*
+  std::uint32_t pps_age_ms = 0xFFFFFFFFu;  // since the last PPS edge; 0xFFFFFFFF: none seen
+  std::int32_t rtc_ppm_milli =
+      INT32_MIN;                   // RTC rate error vs GPS, 1e-3 ppm (+: fast); INT32_MIN: unknown
+  std::int32_t last_error_us = 0;  // RTC - GPS at the last edge, before its correction (saturated)
+  std::uint32_t pps_edges = 0;     // since boot
+  std::int32_t lat_e7_deg = 0;     // the last fix (kGpsFlagPosition)
   std::int32_t lon_e7_deg = 0;
-  std::int32_t height_mm = 0;               // ellipsoidal
+  std::int32_t height_mm = 0;  // ellipsoidal
 };
-inline constexpr std::uint8_t kGpsFlagPosition = 1;       // lat/lon/height hold a current fix
-inline constexpr std::uint8_t kGpsFlagRtcFromGps = 2;     // the RTC was set from the GPS since boot
-inline constexpr std::uint8_t kGpsFlagStationFromGps = 4; // the elements-mode station is the fix
+inline constexpr std::uint8_t kGpsFlagPosition = 1;    // lat/lon/height hold a current fix
+inline constexpr std::uint8_t kGpsFlagRtcFromGps = 2;  // the RTC was set from the GPS since boot
+inline constexpr std::uint8_t kGpsFlagStationFromGps = 4;  // the elements-mode station is the fix
 inline constexpr std::size_t kLinkStatusGpsOffset = 72;
 inline constexpr std::size_t kLinkStatusGpsBytes = 32;
 void link_encode_status_gps(const LinkGpsStatus& g, std::uint8_t* out);  // kLinkStatusGpsBytes
@@ -196,7 +197,8 @@ struct LinkMotionStatus {
 inline constexpr std::int32_t kLinkNoAngle = INT32_MIN;
 inline constexpr std::size_t kLinkStatusMotionOffset = kLinkStatusGpsOffset + kLinkStatusGpsBytes;
 inline constexpr std::size_t kLinkStatusMotionBytes = 16;
-void link_encode_status_motion(const LinkMotionStatus& m, std::uint8_t* out);  // kLinkStatusMotionBytes
+void link_encode_status_motion(const LinkMotionStatus& m,
+                               std::uint8_t* out);  // kLinkStatusMotionBytes
 LinkMotionStatus link_decode_status_motion(const std::uint8_t* in);
 
 // ---- Frame assembly (both ends) --------------------------------------------------------------
@@ -219,7 +221,10 @@ class LinkReceiver {
   // One byte in; kFrame: frame() holds a valid frame; kBadFrame: a damaged frame ended here.
   Result push(std::uint8_t b);
   [[nodiscard]] const LinkFrame& frame() const { return frame_; }
-  void reset() { n_ = 0; overflow_ = false; }
+  void reset() {
+    n_ = 0;
+    overflow_ = false;
+  }
   [[nodiscard]] std::uint32_t bad_frames() const { return bad_; }
 
  private:
@@ -242,7 +247,8 @@ class LinkClient {
   explicit LinkClient(LinkClientConfig cfg = {}) : cfg_(cfg) {}
 
   // Starts a request (the previous one must be finished). false: payload too long / busy.
-  [[nodiscard]] bool send(LinkType type, const std::uint8_t* payload, std::size_t n, std::int64_t now_us);
+  [[nodiscard]] bool send(LinkType type, const std::uint8_t* payload, std::size_t n,
+                          std::int64_t now_us);
   // Bytes waiting to go out (after send, a NAK, a timeout); call consume() once written.
   [[nodiscard]] const std::uint8_t* tx_data() const { return tx_; }
   [[nodiscard]] std::size_t tx_size() const { return tx_n_; }

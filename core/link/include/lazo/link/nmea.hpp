@@ -22,8 +22,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "lazo/time/instant.hpp"
 #include "lazo/base/result.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo::nmea {
 
@@ -38,26 +38,26 @@ enum class SentenceType : std::uint8_t { kOther = 0, kRmc, kGga };
 
 enum class NmeaErrorCode : std::uint8_t {
   kNone = 0,
-  kTooLong,          // more than 82 characters (the rest up to the line end is dropped)
-  kBadCharacter,     // a control or 8-bit byte inside the sentence
-  kInterrupted,      // a new '$' before the line end of the previous sentence
-  kNoChecksum,       // the line ended without "*hh"
-  kBadChecksum,      // "*hh" not two hex digits followed by the line end
-  kChecksumMismatch, // the XOR does not match hh
-  kBadAddress,       // not 5 letters/digits (e.g. a proprietary "$PUBX")
-  kUnknownTalker,    // a talker other than GP GN GL GA BD
-  kWrongSentence,    // parse_rmc on a GGA and the like
-  kFieldCount,       // fewer or more fields than the sentence has
-  kMissingField,     // an empty field that must be present (status A needs time, date, position)
-  kBadField,         // a field that does not have its syntax
-  kFieldRange,       // minute 60, latitude 91 deg, month 13, fix quality 9 ...
-  kLeapSecond,       // 23:59:60 (a real UTC second, not representable as a lazo::Instant)
+  kTooLong,           // more than 82 characters (the rest up to the line end is dropped)
+  kBadCharacter,      // a control or 8-bit byte inside the sentence
+  kInterrupted,       // a new '$' before the line end of the previous sentence
+  kNoChecksum,        // the line ended without "*hh"
+  kBadChecksum,       // "*hh" not two hex digits followed by the line end
+  kChecksumMismatch,  // the XOR does not match hh
+  kBadAddress,        // not 5 letters/digits (e.g. a proprietary "$PUBX")
+  kUnknownTalker,     // a talker other than GP GN GL GA BD
+  kWrongSentence,     // parse_rmc on a GGA and the like
+  kFieldCount,        // fewer or more fields than the sentence has
+  kMissingField,      // an empty field that must be present (status A needs time, date, position)
+  kBadField,          // a field that does not have its syntax
+  kFieldRange,        // minute 60, latitude 91 deg, month 13, fix quality 9 ...
+  kLeapSecond,        // 23:59:60 (a real UTC second, not representable as a lazo::Instant)
 };
 const char* to_string(NmeaErrorCode c);
 
 enum class NmeaField : std::uint8_t {
   kNone = 0,
-  kSentence,     // the whole sentence (assembler errors)
+  kSentence,  // the whole sentence (assembler errors)
   kChecksum,
   kAddress,
   kTime,
@@ -124,7 +124,8 @@ std::uint8_t checksum(const char* body, std::size_t n);
 // ---- Address --------------------------------------------------------------------------------
 struct Address {
   Talker talker = Talker::kGP;
-  SentenceType type = SentenceType::kOther;  // kOther: a valid address the tracker ignores (GSV ...)
+  SentenceType type =
+      SentenceType::kOther;  // kOther: a valid address the tracker ignores (GSV ...)
 };
 Result<Address, NmeaError> parse_address(const char* body, std::size_t n);
 
@@ -135,25 +136,25 @@ Result<Address, NmeaError> parse_address(const char* body, std::size_t n);
 // Two-digit years: 80..99 -> 1980..1999, 00..79 -> 2000..2079 (GPS began in 1980).
 struct Rmc {
   Talker talker = Talker::kGP;
-  bool valid = false;               // status A
+  bool valid = false;  // status A
   bool has_time_of_day = false;
-  std::int64_t time_of_day_us = 0;  // microseconds after 00:00:00 UTC
+  std::int64_t time_of_day_us = 0;            // microseconds after 00:00:00 UTC
   std::int32_t day = 0, month = 0, year = 0;  // has_date
   bool has_date = false;
-  bool has_time = false;            // time of day and date both present
-  Instant utc{};                    // has_time: the UTC instant the sentence gives
+  bool has_time = false;  // time of day and date both present
+  Instant utc{};          // has_time: the UTC instant the sentence gives
   bool has_position = false;
-  std::int64_t lat_e7_min = 0;      // + north, 1e-7 arc minute
-  std::int64_t lon_e7_min = 0;      // + east
+  std::int64_t lat_e7_min = 0;  // + north, 1e-7 arc minute
+  std::int64_t lon_e7_min = 0;  // + east
   bool has_speed = false;
   std::int64_t speed_e4_knots = 0;
   bool has_course = false;
-  std::int64_t course_e4_deg = 0;   // true course, 0 <= course < 360
+  std::int64_t course_e4_deg = 0;  // true course, 0 <= course < 360
   bool has_mag_variation = false;
   std::int64_t mag_variation_e4_deg = 0;  // + east
-  std::uint8_t field_count = 11;    // 11, 12 or 13 fields after the address (kept for formatting)
-  char mode = '\0';                 // A D E F M N P R S (12+ fields), '\0' empty
-  char nav_status = '\0';           // S C U V (13 fields), '\0' empty
+  std::uint8_t field_count = 11;  // 11, 12 or 13 fields after the address (kept for formatting)
+  char mode = '\0';               // A D E F M N P R S (12+ fields), '\0' empty
+  char nav_status = '\0';         // S C U V (13 fields), '\0' empty
   [[nodiscard]] double lat_deg() const { return static_cast<double>(lat_e7_min) / 6.0e8; }
   [[nodiscard]] double lon_deg() const { return static_cast<double>(lon_e7_min) / 6.0e8; }
 };
@@ -172,17 +173,17 @@ struct Gga {
   std::int64_t lon_e7_min = 0;
   std::uint8_t quality = 0;
   bool has_satellites = false;
-  std::uint8_t satellites = 0;      // 0..99
+  std::uint8_t satellites = 0;  // 0..99
   bool has_hdop = false;
   std::int64_t hdop_e4 = 0;
   bool has_altitude = false;
-  std::int64_t altitude_e4_m = 0;   // above mean sea level
+  std::int64_t altitude_e4_m = 0;  // above mean sea level
   bool has_geoid = false;
   std::int64_t geoid_separation_e4_m = 0;  // geoid above the WGS-84 ellipsoid
   bool has_dgps_age = false;
   std::int64_t dgps_age_e4_s = 0;
   bool has_dgps_station = false;
-  std::uint16_t dgps_station = 0;   // 0..1023
+  std::uint16_t dgps_station = 0;  // 0..1023
   [[nodiscard]] bool has_ellipsoid_height() const { return has_altitude && has_geoid; }
   [[nodiscard]] double ellipsoid_height_m() const {
     return static_cast<double>(altitude_e4_m + geoid_separation_e4_m) * 1e-4;

@@ -65,7 +65,7 @@ struct AxisConfig {
   double max_rate_deg_s = 30;
   double max_accel_deg_s2 = 20;
   double backlash_deg = 0;
-  double home_deg = 0;                     // axis angle at the home switch
+  double home_deg = 0;  // axis angle at the home switch
   // Microsteps per axis revolution (reference mount: 400 * 16 * 1 = 6400 -> 0.05625 deg).
   [[nodiscard]] double microsteps_per_rev() const {
     return static_cast<double>(full_steps_per_rev) * static_cast<double>(microsteps) * gear_ratio;
@@ -74,15 +74,15 @@ struct AxisConfig {
 };
 
 struct Alignment {
-  double az_offset_deg = 0;    // mount azimuth zero relative to true north (east positive)
-  double el_index_deg = 0;     // elevation encoder/home index error
-  double tilt_north_deg = 0;   // base tilt: rotation of the base about the east axis
-  double tilt_east_deg = 0;    // base tilt: rotation of the base about the north axis
+  double az_offset_deg = 0;   // mount azimuth zero relative to true north (east positive)
+  double el_index_deg = 0;    // elevation encoder/home index error
+  double tilt_north_deg = 0;  // base tilt: rotation of the base about the east axis
+  double tilt_east_deg = 0;   // base tilt: rotation of the base about the north axis
 };
 
 struct MountConfig {
   MountType type = MountType::kAzEl;
-  AxisConfig axis[2];          // [0] primary (az / HA / X), [1] secondary (el / dec / Y)
+  AxisConfig axis[2];  // [0] primary (az / HA / X), [1] secondary (el / dec / Y)
   Alignment alignment;
 };
 
@@ -96,7 +96,8 @@ struct BacklashLoad {
   double load = 0;
   // At rest with the motor at `motor`, last moved in direction last_dir (+1 / -1).
   static BacklashLoad engaged(double play_usteps, double motor, int last_dir) {
-    return BacklashLoad{0.5 * play_usteps, motor - static_cast<double>(last_dir) * 0.5 * play_usteps};
+    return BacklashLoad{0.5 * play_usteps,
+                        motor - static_cast<double>(last_dir) * 0.5 * play_usteps};
   }
   // The load after the motor moved (monotonically) to `motor`.
   double follow(double motor) {
@@ -163,11 +164,11 @@ struct LimitCheck {
 LimitCheck check_axis_position(const AxisConfig& a, double deg);
 LimitCheck check_axis_motion(const AxisConfig& a, double rate_deg_s, double accel_deg_s2);
 
-// ---- The reference mount (docs/reference.md "The mount") ------------------------------------------
-// 0.9 deg motors (400 steps/rev), 1/16 microstepping, direct drive: 6400 microsteps/rev =
-// 0.05625 deg per microstep on both axes. Azimuth aligned to north by hand (home 0), elevation
-// homed on a switch at 0 deg. Soft limits: azimuth -270..270 (a 540 deg cable wrap), elevation
-// 0..90. Rate 30 deg/s (533 microsteps/s), acceleration 20 deg/s^2.
+// ---- The reference mount (docs/reference.md "The mount")
+// ------------------------------------------ 0.9 deg motors (400 steps/rev), 1/16 microstepping,
+// direct drive: 6400 microsteps/rev = 0.05625 deg per microstep on both axes. Azimuth aligned to
+// north by hand (home 0), elevation homed on a switch at 0 deg. Soft limits: azimuth -270..270 (a
+// 540 deg cable wrap), elevation 0..90. Rate 30 deg/s (533 microsteps/s), acceleration 20 deg/s^2.
 MountConfig reference_mount_config();
 
 // ---- Kinematics ---------------------------------------------------------------------------------

@@ -49,27 +49,27 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "lazo/wire/element_record.hpp"
-#include "lazo/sky/frames.hpp"
-#include "lazo/time/instant.hpp"
+#include "lazo/base/result.hpp"
 #include "lazo/mount/mount.hpp"
 #include "lazo/plan/plan.hpp"
-#include "lazo/wire/plan_format.hpp"
-#include "lazo/base/result.hpp"
 #include "lazo/sgp4/sgp4.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/wire/element_record.hpp"
+#include "lazo/wire/plan_format.hpp"
 
 namespace lazo {
 
 struct OnboardSettings {
-  std::int64_t keyframe_step_us = 1'000'000;    // 100 ms .. 1 s (10 .. 1 Hz)
-  std::int64_t coarse_step_us = 0;              // pass search step; 0: period / 100 (10..300 s)
-  std::int64_t edge_tolerance_us = 10'000;      // AOS, LOS, window edges; 1 ms .. 100 ms
+  std::int64_t keyframe_step_us = 1'000'000;  // 100 ms .. 1 s (10 .. 1 Hz)
+  std::int64_t coarse_step_us = 0;            // pass search step; 0: period / 100 (10..300 s)
+  std::int64_t edge_tolerance_us = 10'000;    // AOS, LOS, window edges; 1 ms .. 100 ms
   std::int64_t search_span_us = 2 * 86'400'000'000LL;  // look this far ahead of now
-  double rate_margin = 0.95;                    // fractions of each axis limit (0.5 .. 1)
+  double rate_margin = 0.95;                           // fractions of each axis limit (0.5 .. 1)
   double accel_margin = 0.90;
   std::int64_t min_lead_in_us = 1'000'000;
   bool allow_flip = true;
-  bool has_current_position = false;            // false: park = home
+  bool has_current_position = false;  // false: park = home
   double current_axis_deg[2] = {0.0, 0.0};
 };
 
@@ -82,18 +82,18 @@ struct OnboardPass {
 
 struct OnboardResult {
   OnboardPass pass;
-  Instant start;                 // plan time 0 (lead-in start)
-  std::int64_t track_start_us;   // plan time of AOS
-  std::int64_t track_end_us;     // plan time of LOS
-  std::int64_t end_us;           // plan time of the last keyframe (at rest)
+  Instant start;                // plan time 0 (lead-in start)
+  std::int64_t track_start_us;  // plan time of AOS
+  std::int64_t track_end_us;    // plan time of LOS
+  std::int64_t end_us;          // plan time of the last keyframe (at rest)
   std::size_t keyframe_count;
   std::size_t window_count;
-  int solution;                  // 0 direct, 1 second (flipped) solution
-  std::int32_t turns;            // k of the k*360 shift of the primary
-  double peak_rate_deg_s[2];     // of the track (finite differences at the keyframes)
+  int solution;               // 0 direct, 1 second (flipped) solution
+  std::int32_t turns;         // k of the k*360 shift of the primary
+  double peak_rate_deg_s[2];  // of the track (finite differences at the keyframes)
   double peak_accel_deg_s2[2];
-  std::size_t plan_bytes;        // bytes written to OnboardBuffers::plan
-  std::uint32_t evaluations;     // SGP4 propagations spent (search + track + windows)
+  std::size_t plan_bytes;     // bytes written to OnboardBuffers::plan
+  std::uint32_t evaluations;  // SGP4 propagations spent (search + track + windows)
 };
 
 enum class OnboardErrorCode : std::uint8_t {
@@ -118,7 +118,7 @@ const char* to_string(OnboardErrorCode c);
 struct OnboardError {
   OnboardErrorCode code;
   std::uint8_t axis = 0;
-  bool accel = false;            // kKeyhole: the acceleration (not the rate) is exceeded
+  bool accel = false;  // kKeyhole: the acceleration (not the rate) is exceeded
   Instant at{};
   double value = 0;
   double value2 = 0;

@@ -40,12 +40,12 @@
 #include <limits>
 #include <type_traits>
 
-#include "lazo/sky/frames.hpp"
-#include "lazo/time/instant.hpp"
-#include "lazo/sky/refraction.hpp"
 #include "lazo/base/result.hpp"
 #include "lazo/sgp4/sgp4.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/sky/refraction.hpp"
 #include "lazo/sky/sun.hpp"
+#include "lazo/time/instant.hpp"
 
 // =============================================================================================
 // Generic search over a function of time
@@ -57,7 +57,7 @@ inline constexpr double kUnknownRate = std::numeric_limits<double>::quiet_NaN();
 // One evaluation of f at an instant: its value and, when f knows it, its time derivative.
 struct Sample {
   double value = 0.0;
-  double rate_per_s = kUnknownRate;       // d(value)/dt per second; NaN = unknown
+  double rate_per_s = kUnknownRate;        // d(value)/dt per second; NaN = unknown
   double curvature_per_s2 = kUnknownRate;  // d2(value)/dt2, may be approximate; NaN = unknown
 };
 struct Point {
@@ -121,7 +121,9 @@ struct Bracket {
 // three steps failed to halve the bracket. Every trial point keeps tol/2 away from the ends, so
 // once the root is located to better than tol the next evaluation closes the bracket.
 enum class Key : std::uint8_t { kValue, kRate };
-inline double key_of(const Point& p, Key k) { return k == Key::kValue ? p.s.value : p.s.rate_per_s; }
+inline double key_of(const Point& p, Key k) {
+  return k == Key::kValue ? p.s.value : p.s.rate_per_s;
+}
 inline double slope_of(const Point& p, Key k) {
   return k == Key::kValue ? p.s.rate_per_s : p.s.curvature_per_s2;
 }
@@ -137,7 +139,8 @@ inline double newton_target(const Point& p, Key key, Instant base) {
 // carries the bracket reached so far in `at` (the caller falls back to a key-free method).
 template <class F>
 Result<Bracket, SearchFailure> shrink_bracket(F& f, Point a, Point b, std::int64_t tol_us, Key key,
-                                              bool* key_missing = nullptr, Bracket* reached = nullptr) {
+                                              bool* key_missing = nullptr,
+                                              Bracket* reached = nullptr) {
   double fa = key_of(a, key);
   double fb = key_of(b, key);
   const bool a_below = below(fa);
@@ -269,8 +272,9 @@ inline Point negate(Point p) {
 
 // The zero crossing of f between two samples of opposite sign ("above" = value >= 0), to within
 // tol_us: the returned point is an evaluated point, either the end with the smaller |value| of a
-// final bracket no wider than tol_us or a point whose Newton step is below tol_us / 2. With a known rate this is a safeguarded Newton iteration
-// (typically 3-5 evaluations from a few minutes to 1 ms); without, Illinois regula falsi.
+// final bracket no wider than tol_us or a point whose Newton step is below tol_us / 2. With a known
+// rate this is a safeguarded Newton iteration (typically 3-5 evaluations from a few minutes to 1
+// ms); without, Illinois regula falsi.
 template <FunctionOfTime F>
 Result<Point, SearchFailure> refine_crossing(F& f, Point a, Point b, std::int64_t tol_us) {
   if (!(a.t < b.t) || tol_us <= 0) return fail(SearchFailure{SearchError::kInvalidArgument, a.t});
@@ -284,7 +288,8 @@ Result<Point, SearchFailure> refine_crossing(F& f, Point a, Point b, std::int64_
 
 // The local maximum of f on [a, b] to within tol_us. When both ends carry a known rate with
 // rate(a) > 0 >= rate(b), it is the root of the rate (Newton on the curvature when f gives one,
-// Illinois otherwise); else golden-section search on the value. The returned point is the best evaluated (its value is exact, not interpolated).
+// Illinois otherwise); else golden-section search on the value. The returned point is the best
+// evaluated (its value is exact, not interpolated).
 template <FunctionOfTime F>
 Result<Point, SearchFailure> refine_maximum(F& f, Point a, Point b, std::int64_t tol_us) {
   if (!(a.t < b.t) || tol_us <= 0) return fail(SearchFailure{SearchError::kInvalidArgument, a.t});
@@ -388,7 +393,8 @@ Result<std::size_t, SearchFailure> scan(F& f, Instant from, Instant to, Policy&&
     return on_event(Event{k, p});
   };
   Point a;
-  if (!sample_with_rate(f, from, tol, &a)) return fail(SearchFailure{SearchError::kEvaluation, from});
+  if (!sample_with_rate(f, from, tol, &a))
+    return fail(SearchFailure{SearchError::kEvaluation, from});
   if (!emit(EventKind::kWindowStart, a)) return count;
   while (a.t < to) {
     const StepAdvice adv = policy(a);
@@ -464,15 +470,19 @@ namespace lazo {
 // The elevation of a satellite at a station as a function of time, for lazo::search:
 // value = elevation - threshold_deg (apparent elevation if `refraction` names a model,
 // geometric otherwise), rate in deg/s from the SGP4 velocity, curvature in deg/s^2 from the
-// two-body acceleration (approximate: J2 is left out; used only to speed up Newton steps). Stateless: every call propagates
-// and rotates with earth_rotation_at(t, dut1_s). The pass finder uses an equivalent, faster
-// internal sampler; this one is for callers' own searches and for checking it.
+// two-body acceleration (approximate: J2 is left out; used only to speed up Newton steps).
+// Stateless: every call propagates and rotates with earth_rotation_at(t, dut1_s). The pass finder
+// uses an equivalent, faster internal sampler; this one is for callers' own searches and for
+// checking it.
 class ElevationFunction {
  public:
   ElevationFunction(const sgp4::Propagator& sat, const StationFrame& station, double dut1_s = 0.0,
                     const RefractionSettings& refraction = refraction_none(),
                     double threshold_deg = 0.0)
-      : sat_(&sat), station_(&station), dut1_s_(dut1_s), refraction_(refraction),
+      : sat_(&sat),
+        station_(&station),
+        dut1_s_(dut1_s),
+        refraction_(refraction),
         threshold_deg_(threshold_deg) {}
   bool operator()(Instant t, search::Sample* out) const;
 
@@ -492,9 +502,9 @@ struct PassWindow {
 // The look at one event of a pass.
 struct PassEvent {
   Instant t;
-  double az_deg;            // [0, 360), from north through east
+  double az_deg;  // [0, 360), from north through east
   double el_geometric_deg;
-  double el_apparent_deg;   // = el_geometric_deg when PassSettings::refraction is kNone
+  double el_apparent_deg;  // = el_geometric_deg when PassSettings::refraction is kNone
   double range_km;
 };
 
@@ -502,8 +512,8 @@ struct PassEvent {
 // sun.hpp: penumbra or umbra), with the umbra part of it. Clipped to the pass: an interval that
 // began before AOS starts at AOS with starts_at_aos set, likewise ends_at_los.
 struct ShadowInterval {
-  Instant enter;        // the Sun's disk starts to be covered (or AOS if starts_at_aos)
-  Instant exit;         // the Sun's disk is whole again (or LOS if ends_at_los)
+  Instant enter;  // the Sun's disk starts to be covered (or AOS if starts_at_aos)
+  Instant exit;   // the Sun's disk is whole again (or LOS if ends_at_los)
   bool starts_at_aos;
   bool ends_at_los;
   bool has_umbra;       // the satellite is in umbra between umbra_enter and umbra_exit
@@ -517,17 +527,17 @@ struct Pass {
   PassEvent tca;  // the highest elevation of the pass inside the window (max elevation)
   PassEvent los;  // set through the threshold, or the window end if ends_after_window
   double duration_s;
-  bool starts_before_window;       // in progress at the window start: aos is the window start
-  bool ends_after_window;          // in progress at the window end: los is the window end
-  bool culmination_at_window_edge; // elevation was still rising at the end (or falling at the
-                                   // start): the true culmination lies outside the window
+  bool starts_before_window;        // in progress at the window start: aos is the window start
+  bool ends_after_window;           // in progress at the window end: los is the window end
+  bool culmination_at_window_edge;  // elevation was still rising at the end (or falling at the
+                                    // start): the true culmination lies outside the window
   // Lighting (when PassSettings::compute_lighting or a lighting/darkness filter is set;
   // otherwise NaN / kSunlit / 0).
   double sun_elevation_at_tca_deg;  // geometric elevation of the Sun's centre at the station
   Illumination illumination_at_tca;
-  double sunlit_fraction_at_tca;    // 1 sunlit .. 0 umbra
-  std::uint8_t shadow_count;        // entries of `shadow` used
-  bool shadow_truncated;            // more than kMaxShadowIntervals (long always-up windows)
+  double sunlit_fraction_at_tca;  // 1 sunlit .. 0 umbra
+  std::uint8_t shadow_count;      // entries of `shadow` used
+  bool shadow_truncated;          // more than kMaxShadowIntervals (long always-up windows)
   ShadowInterval shadow[kMaxShadowIntervals];
 };
 
@@ -544,9 +554,9 @@ struct PassSettings {
   // kNone: the threshold is on the geometric elevation. Otherwise it is on the apparent
   // elevation for this refraction model (refraction.hpp).
   RefractionSettings refraction = refraction_none();
-  double dut1_s = 0.0;             // UT1 - UTC, seconds (IERS); |dut1| < 1
+  double dut1_s = 0.0;               // UT1 - UTC, seconds (IERS); |dut1| < 1
   std::int64_t tolerance_us = 1000;  // AOS, TCA, LOS to within this; 1 .. 100,000 (0.1 s)
-  bool compute_lighting = true;    // Sun elevation, illumination and shadow intervals
+  bool compute_lighting = true;      // Sun elevation, illumination and shadow intervals
   // Darkness filter: keep a pass only if the Sun's geometric elevation at the station AT TCA is
   // <= this (e.g. -6 civil, -12 nautical, -18 astronomical twilight). 90 = no filter.
   double max_sun_elevation_deg = 90.0;
@@ -569,10 +579,10 @@ enum class WindowKind : std::uint8_t {
 const char* to_string(WindowKind k);
 
 struct PassSummary {
-  std::size_t count = 0;          // passes delivered (buffer entries written / callbacks made)
-  std::size_t filtered_out = 0;   // passes found but rejected by the darkness/lighting filters
+  std::size_t count = 0;         // passes delivered (buffer entries written / callbacks made)
+  std::size_t filtered_out = 0;  // passes found but rejected by the darkness/lighting filters
   WindowKind kind = WindowKind::kNeverAbove;  // geometry over the searched span, before filters
-  bool excluded_by_geometry = false;  // the orbit can never reach the threshold from this
+  bool excluded_by_geometry = false;          // the orbit can never reach the threshold from this
                                       // station (latitude vs inclination): nothing propagated
   bool stopped = false;           // the callback asked to stop
   std::uint32_t evaluations = 0;  // SGP4 propagations spent (cost diagnostics)
@@ -592,7 +602,7 @@ const char* to_string(PassErrorCode c);
 struct PassError {
   PassErrorCode code;
   sgp4::Status status = sgp4::Status::kOk;  // for kPropagation
-  Instant at{};                 // where SGP4 failed / where the search stopped
+  Instant at{};                             // where SGP4 failed / where the search stopped
   std::size_t passes_written = 0;
   // kBufferFull: an instant between the last stored pass and the next one (below the threshold):
   // search again from here to get the rest.
@@ -649,8 +659,8 @@ struct SoonestOptions {
 
 struct SoonestPass {
   bool found = false;
-  std::size_t satellite_index = 0;  // into sats[]
-  Pass pass{};                      // the full pass (TCA and LOS searched up to window.to)
+  std::size_t satellite_index = 0;    // into sats[]
+  Pass pass{};                        // the full pass (TCA and LOS searched up to window.to)
   std::size_t satellites_failed = 0;  // skipped: SGP4 failed for them inside the window
   std::size_t first_failed_index = 0;
 };

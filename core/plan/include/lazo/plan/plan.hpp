@@ -88,14 +88,14 @@ struct EmissionWindow {
 };
 
 struct PlanHeader {
-  Instant start;                  // instant of keyframe t_us = 0 (UTC)
+  Instant start;  // instant of keyframe t_us = 0 (UTC)
   std::uint32_t norad_id;
   Instant elements_epoch;
   Geodetic station;
   MountConfig mount;
   RefractionSettings refraction;
   double dut1_s;
-  double time_bias_s;             // added to the clock when executing (calibration)
+  double time_bias_s;  // added to the clock when executing (calibration)
 };
 
 // A plan refers to caller-owned storage: the core never allocates.

@@ -48,11 +48,11 @@
 #include <cstdint>
 #include <type_traits>
 
-#include "lazo/sky/frames.hpp"
-#include "lazo/time/instant.hpp"
+#include "lazo/base/result.hpp"
 #include "lazo/mount/mount.hpp"
 #include "lazo/plan/plan.hpp"
-#include "lazo/base/result.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo {
 
@@ -72,9 +72,10 @@ template <class F>
   requires std::is_invocable_r_v<bool, F&, Instant, Vec3*>
 TrackFunction track_function(F& f) {
   // clang-format on
-  return TrackFunction{
-      [](void* ctx, Instant t, Vec3* out) -> bool { return (*static_cast<F*>(ctx))(t, out); },
-      static_cast<void*>(&f)};
+  return TrackFunction{[](void* ctx, Instant t, Vec3* out) -> bool {
+                         return (*static_cast<F*>(ctx))(t, out);
+                       },
+                       static_cast<void*>(&f)};
 }
 
 // A track given as samples at strictly increasing instants, as ENU vectors (enu != nullptr) or
@@ -103,15 +104,15 @@ enum class RewindPolicy : std::uint8_t {
 
 struct PlannerSettings {
   SamplingMode sampling = SamplingMode::kAdaptive;
-  double error_bound_usteps = 0.25;               // stored plan vs planned trajectory, per axis
-  std::int64_t fixed_step_us = 1'000'000;         // kFixed
+  double error_bound_usteps = 0.25;                 // stored plan vs planned trajectory, per axis
+  std::int64_t fixed_step_us = 1'000'000;           // kFixed
   std::int64_t max_keyframe_step_us = 120'000'000;  // longest keyframe segment (kAdaptive)
-  std::int64_t grid_step_us = 10'000;             // dense grid of every check, 1 ms .. 100 ms
-  std::int64_t replay_step_us = 1'000;            // the planner's own replay of its keyframes
-  double rate_margin = 0.95;   // plan within this fraction of each rate limit (0.5 .. 1)
-  double accel_margin = 0.90;  // ... and of each acceleration limit (0.5 .. 1)
-  bool allow_flip = true;          // use the second solution where the mount type allows it
-  bool allow_corner_cut = true;    // false: a keyhole is refused (kKeyhole) instead of cut
+  std::int64_t grid_step_us = 10'000;               // dense grid of every check, 1 ms .. 100 ms
+  std::int64_t replay_step_us = 1'000;              // the planner's own replay of its keyframes
+  double rate_margin = 0.95;             // plan within this fraction of each rate limit (0.5 .. 1)
+  double accel_margin = 0.90;            // ... and of each acceleration limit (0.5 .. 1)
+  bool allow_flip = true;                // use the second solution where the mount type allows it
+  bool allow_corner_cut = true;          // false: a keyhole is refused (kKeyhole) instead of cut
   double max_keyhole_error_deg = 180.0;  // refuse plans whose keyhole error is larger
   RewindPolicy rewind = RewindPolicy::kRefuse;
   std::int64_t min_lead_in_us = 1'000'000;  // lead-in from rest / lead-out to rest, at least
@@ -137,7 +138,7 @@ struct TimeInterval {
 struct SafetySettings {
   const StationFrame* station = nullptr;  // where the Sun is computed; required if the cone > 0
   double dut1_s = 0.0;
-  double sun_exclusion_deg = 30.0;        // half-angle of the cone around the Sun; 0 disables
+  double sun_exclusion_deg = 30.0;  // half-angle of the cone around the Sun; 0 disables
   double min_emission_elevation_deg = 0.0;
   HorizonMask horizon{};
   const TimeInterval* forbidden = nullptr;  // emission never inside these
@@ -172,8 +173,7 @@ struct PlanScratch {
   double planned_usteps[2];  // the same after the shift, in microsteps (without backlash offset)
 };
 // Scratch entries needed for a track span at a grid step.
-std::size_t plan_scratch_count(Instant track_start, Instant track_end,
-                               std::int64_t grid_step_us);
+std::size_t plan_scratch_count(Instant track_start, Instant track_end, std::int64_t grid_step_us);
 
 struct PlanBuffers {
   Keyframe* keyframes = nullptr;
@@ -199,28 +199,28 @@ const char* to_string(DeviationKind k);
 struct Deviation {
   DeviationKind kind;
   std::uint8_t axis;
-  bool switches_solution;       // ends on the other solution (a flip)
-  std::int64_t start_us;        // plan time
+  bool switches_solution;  // ends on the other solution (a flip)
+  std::int64_t start_us;   // plan time
   std::int64_t end_us;
   Instant start;
   Instant end;
-  double max_error_deg;         // beam vs target, replayed from the stored keyframes
+  double max_error_deg;  // beam vs target, replayed from the stored keyframes
   std::int64_t max_error_at_us;
-  double needed_rate_deg_s;     // what the direct track asked for in the interval (peak)
+  double needed_rate_deg_s;  // what the direct track asked for in the interval (peak)
   double needed_accel_deg_s2;
 };
 inline constexpr std::size_t kMaxDeviations = 12;
 
 struct AxisUsage {
-  double max_rate_deg_s;        // of the stored plan (exact per-segment maxima)
+  double max_rate_deg_s;  // of the stored plan (exact per-segment maxima)
   double rate_limit_deg_s;
   double max_accel_deg_s2;
   double accel_limit_deg_s2;
-  double min_deg;               // range of axis angles of the stored plan
+  double min_deg;  // range of axis angles of the stored plan
   double max_deg;
   double min_limit_deg;
   double max_limit_deg;
-  double direct_peak_rate_deg_s;    // what the direct track (chosen solution) asks for
+  double direct_peak_rate_deg_s;  // what the direct track (chosen solution) asks for
   double direct_peak_accel_deg_s2;
   std::uint32_t backlash_reversals;
 };
@@ -232,9 +232,9 @@ struct SamplingReport {
   double spacing_min_s;
   double spacing_median_s;
   double spacing_max_s;
-  double max_error_usteps[2];   // stored plan vs planned trajectory, on the grid
+  double max_error_usteps[2];    // stored plan vs planned trajectory, on the grid
   std::size_t knots_over_bound;  // knots whose rounding alone exceeds bound / 2
-  double theta_mec_deg[2];      // the axis step (deg per microstep)
+  double theta_mec_deg[2];       // the axis step (deg per microstep)
   // The reference design's rule dt = (200 ms / 0.05 deg) * theta_mec and the largest axis
   // motion between two points at that dt, and at compare_step_us.
   double reference_rule_step_s;
@@ -260,30 +260,30 @@ inline constexpr std::size_t kEmissionBlockCount = 8;
 struct EmissionReport {
   std::size_t windows;
   double emission_s;
-  double min_sun_separation_deg;   // beam, inside the windows (180 if no Sun check)
-  double min_elevation_deg;        // beam, inside the windows
-  double max_error_deg;            // beam vs target, inside the windows
+  double min_sun_separation_deg;          // beam, inside the windows (180 if no Sun check)
+  double min_elevation_deg;               // beam, inside the windows
+  double max_error_deg;                   // beam vs target, inside the windows
   double blocked_s[kEmissionBlockCount];  // time of the track blocked, by first reason
 };
 
 struct PlanResult {
-  Instant start;                 // the instant of keyframe time 0 (lead-in start)
+  Instant start;  // the instant of keyframe time 0 (lead-in start)
   Instant track_start;
   Instant track_end;
-  std::int64_t track_start_us;   // plan time of track_start (the lead-in length)
+  std::int64_t track_start_us;  // plan time of track_start (the lead-in length)
   std::int64_t track_end_us;
-  std::int64_t end_us;           // plan time of the last keyframe
+  std::int64_t end_us;  // plan time of the last keyframe
   std::size_t keyframe_count;
   std::size_t window_count;
-  int start_solution;            // 0 first solution, 1 second (flip) at the track start
+  int start_solution;  // 0 first solution, 1 second (flip) at the track start
   int end_solution;
-  std::int32_t turns;            // k of the k*360 shift of the primary
-  double primary_offset_deg;     // total offset of the primary vs the first solution at start
-  double preposition_deg[2];     // axis angles at plan time 0 (at rest)
+  std::int32_t turns;         // k of the k*360 shift of the primary
+  double primary_offset_deg;  // total offset of the primary vs the first solution at start
+  double preposition_deg[2];  // axis angles at plan time 0 (at rest)
   std::int32_t preposition_usteps[2];
   double preposition_move_deg[2];  // from the current (or home) position
-  double preposition_slew_s;     // estimated duration of that move at the axis limits
-  int preposition_approach[2];   // +1/-1: finish the pre-positioning move moving this way
+  double preposition_slew_s;       // estimated duration of that move at the axis limits
+  int preposition_approach[2];     // +1/-1: finish the pre-positioning move moving this way
   AxisUsage axis[2];
   std::size_t deviation_count;
   Deviation deviations[kMaxDeviations];
@@ -357,7 +357,8 @@ KeyframeState keyframe_state(const Keyframe* kf, std::size_t n, int axis, std::i
 AxisAngles keyframe_axis_deg(const MountModel& mount, const Keyframe* kf, std::size_t n,
                              std::int64_t t_us);
 
-// ---- Internals, exposed for tests -----------------------------------------------------------------
+// ---- Internals, exposed for tests
+// -----------------------------------------------------------------
 namespace detail {
 
 // One axis from (x0, v0) at t = 0 to (x1, v1) at t = duration_s: acceleration a1 for ta, coast

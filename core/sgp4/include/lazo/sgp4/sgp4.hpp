@@ -18,9 +18,9 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "lazo/base/result.hpp"
 #include "lazo/elements/elements.hpp"
 #include "lazo/time/instant.hpp"
-#include "lazo/base/result.hpp"
 
 namespace lazo::sgp4 {
 
@@ -32,11 +32,11 @@ enum class OpsMode : std::uint8_t { kImproved, kAfspc };
 enum class Gravity : std::uint8_t { kWgs72, kWgs72Old, kWgs84 };
 
 struct GravityModel {
-  double mu_km3_s2;     // gravitational parameter
-  double radius_km;     // equatorial radius: the SGP4 distance unit ("earth radius", er)
-  double xke_per_min;   // sqrt(mu / radius^3) in 1/min: ke of STR#3 (er^1.5 / min)
-  double tumin_min;     // 1 / xke: minutes in one time unit
-  double j2, j3, j4;    // un-normalised zonal harmonics
+  double mu_km3_s2;    // gravitational parameter
+  double radius_km;    // equatorial radius: the SGP4 distance unit ("earth radius", er)
+  double xke_per_min;  // sqrt(mu / radius^3) in 1/min: ke of STR#3 (er^1.5 / min)
+  double tumin_min;    // 1 / xke: minutes in one time unit
+  double j2, j3, j4;   // un-normalised zonal harmonics
   double j3_over_j2;
 };
 GravityModel gravity_model(Gravity g);
@@ -48,11 +48,11 @@ enum class Status : std::uint8_t {
   kPerturbedEccentricity = 3,  // e after lunar-solar periodics outside [0, 1]
   kSemiLatusRectum = 4,        // semi-latus rectum < 0
   // 5 is the reference's "epoch elements are sub-orbital", which it no longer raises.
-  kDecayed = 6,                // radius < 1 earth radius; the state IS written (as reference)
+  kDecayed = 6,  // radius < 1 earth radius; the state IS written (as reference)
   // lazo's own checks, after the reference ones succeeded:
-  kNonFinite = 10,             // non-finite tsince or a non-finite component in the state
-  kRadiusTooLarge = 11,        // |r| > kMaxRadiusKm (a blown-up propagation)
-  kUninitialized = 12,         // a default-constructed Propagator
+  kNonFinite = 10,       // non-finite tsince or a non-finite component in the state
+  kRadiusTooLarge = 11,  // |r| > kMaxRadiusKm (a blown-up propagation)
+  kUninitialized = 12,   // a default-constructed Propagator
 };
 const char* to_string(Status s);
 
@@ -64,11 +64,11 @@ inline constexpr double kMaxRadiusKm = 1.5e6;
 // trouble only when propagating; lazo refuses elements for which the initialisation itself is
 // undefined (division by zero, root of a negative number, NaN).
 enum class InitErrorCode : std::uint8_t {
-  kNonFinite,         // a used field is NaN or infinite
-  kEccentricity,      // e0 outside [0, 1)
-  kMeanMotion,        // n0 <= 0
-  kUnKozai,           // un-Kozai'd mean motion not positive and finite (e0 too close to 1)
-  kEphemerisType,     // ephemeris type 4 (SGP4-XP elements): not SGP4 mean elements
+  kNonFinite,      // a used field is NaN or infinite
+  kEccentricity,   // e0 outside [0, 1)
+  kMeanMotion,     // n0 <= 0
+  kUnKozai,        // un-Kozai'd mean motion not positive and finite (e0 too close to 1)
+  kEphemerisType,  // ephemeris type 4 (SGP4-XP elements): not SGP4 mean elements
 };
 const char* to_string(InitErrorCode c);
 
@@ -127,9 +127,9 @@ enum class Resonance : std::uint8_t {
 // last 720-minute step instead of integrating from epoch again. Results are bit-identical
 // either way; a zero-initialised (or foreign) state simply restarts from epoch.
 struct ResonanceState {
-  double t_min = 0;        // time of the last integrator step (atime)
-  double lambda_rad = 0;   // resonance longitude there (xli)
-  double n_rad_min = 0;    // mean motion there (xni)
+  double t_min = 0;       // time of the last integrator step (atime)
+  double lambda_rad = 0;  // resonance longitude there (xli)
+  double n_rad_min = 0;   // mean motion there (xni)
   // Which propagator wrote it: its lambda at epoch (xlamo) and dlambda/dt term (xfact).
   double owner_lambda0 = 0;
   double owner_xfact = 0;
@@ -180,12 +180,12 @@ struct Secular {
 
 // Drag terms used only when Drag::kFull (near-earth, perigee above 220 km).
 struct FullDrag {
-  double cc5;      // C5
-  double omgcof;   // B* C3 cos(omega0)
-  double xmcof;    // -2/3 coef B* / (e0 eta)
+  double cc5;     // C5
+  double omgcof;  // B* C3 cos(omega0)
+  double xmcof;   // -2/3 coef B* / (e0 eta)
   double eta;
-  double delmo;    // (1 + eta cos M0)^3
-  double sinmao;   // sin M0
+  double delmo;   // (1 + eta cos M0)^3
+  double sinmao;  // sin M0
   double d2, d3, d4;
   double t3cof, t4cof, t5cof;
 };

@@ -43,8 +43,7 @@ inline constexpr double kSpeedOfLightKmS = 299'792.458;  // exact (SI)
 inline constexpr double kWgs84EquatorialRadiusKm = 6378.137;
 inline constexpr double kWgs84InverseFlattening = 298.257223563;
 inline constexpr double kWgs84Flattening = 1.0 / kWgs84InverseFlattening;
-inline constexpr double kWgs84EccentricitySquared =
-    kWgs84Flattening * (2.0 - kWgs84Flattening);
+inline constexpr double kWgs84EccentricitySquared = kWgs84Flattening * (2.0 - kWgs84Flattening);
 
 // ---- Stations -------------------------------------------------------------------------------
 struct Geodetic {
@@ -62,10 +61,10 @@ struct PolarMotion {
 };
 
 enum class StationError : std::uint8_t {
-  kNonFinite,       // a NaN or infinite input
-  kLatitudeRange,   // |lat| > 90 deg
-  kLongitudeRange,  // |lon| > 360 deg
-  kHeightRange,     // height outside -11,000 m .. +100,000 m
+  kNonFinite,         // a NaN or infinite input
+  kLatitudeRange,     // |lat| > 90 deg
+  kLongitudeRange,    // |lon| > 360 deg
+  kHeightRange,       // height outside -11,000 m .. +100,000 m
   kPolarMotionRange,  // |xp| or |yp| > 2 arcsec (physically ~0.6 arcsec at most)
 };
 const char* to_string(StationError e);
@@ -87,7 +86,7 @@ struct StationFrame {
   Vec3 pef_km;   // station position, PEF
   Vec3 east;     // unit axes of the horizon frame, in PEF
   Vec3 north;
-  Vec3 up;       // ellipsoid normal
+  Vec3 up;  // ellipsoid normal
 };
 Result<StationFrame, StationError> make_station_frame(const Geodetic& g,
                                                       const PolarMotion& pm = {});
@@ -143,8 +142,7 @@ StateVector pef_to_teme(const EarthRotation& rot, const StateVector& pef);
 // PEF <-> ITRF: r_itrf = W r_pef, W = R1(-yp) R2(-xp) (IERS TN36 eq. 5.3 without s').
 Vec3 pef_to_itrf(const PolarMotion& pm, Vec3 r_pef);
 Vec3 itrf_to_pef(const PolarMotion& pm, Vec3 r_itrf);
-StateVector teme_to_itrf(const EarthRotation& rot, const PolarMotion& pm,
-                         const StateVector& teme);
+StateVector teme_to_itrf(const EarthRotation& rot, const PolarMotion& pm, const StateVector& teme);
 
 // ---- Look angles ----------------------------------------------------------------------------
 // Geometric look angles: no refraction (see refraction.hpp), no light time (see
@@ -158,8 +156,8 @@ struct LookAngles {
   double az_deg;            // from north through east, [0, 360)
   double el_geometric_deg;  // -90..90
   double range_km;
-  double range_rate_km_s;   // d(range)/dt, positive when receding
-  Vec3 enu_km;              // topocentric vector: x east, y north, z up
+  double range_rate_km_s;  // d(range)/dt, positive when receding
+  Vec3 enu_km;             // topocentric vector: x east, y north, z up
 };
 
 // The station->satellite direction: the one place where a TEME state becomes what the station
@@ -191,10 +189,9 @@ Vec3 enu_km(const StationFrame& station, const EarthRotation& rot, Vec3 r_teme_k
 
 // Many samples of one pass, structure-of-arrays (the layout of sgp4::StateSoA): sample k is at
 // clock.t0 + k * step_us. Output arrays must hold n entries; range_km may be null.
-void az_el_uniform(const StationFrame& station, const SiderealClock& clock,
-                   std::int64_t step_us, std::size_t n, const double* rx_km,
-                   const double* ry_km, const double* rz_km, double* az_deg,
-                   double* el_geometric_deg, double* range_km);
+void az_el_uniform(const StationFrame& station, const SiderealClock& clock, std::int64_t step_us,
+                   std::size_t n, const double* rx_km, const double* ry_km, const double* rz_km,
+                   double* az_deg, double* el_geometric_deg, double* range_km);
 
 // ENU -> SEZ relabelling (south = -north, east, zenith = up), and back.
 constexpr Vec3 sez_from_enu(Vec3 enu) { return {-enu.y, enu.x, enu.z}; }
@@ -215,19 +212,19 @@ void az_el_of_enu(Vec3 enu, double* az_deg, double* el_deg);
 // offset by the aberration of the station velocity, -v_station/c (<= 0.32 arcsec). For LEO the
 // total correction is ~ v_transverse / c: a few arcsec up to ~10 arcsec.
 struct PointAhead {
-  double az_deg;            // where to aim the beam, geometric (no refraction)
+  double az_deg;  // where to aim the beam, geometric (no refraction)
   double el_geometric_deg;
-  Vec3 enu_unit;            // the same as a unit vector
-  double light_time_s;      // tau
+  Vec3 enu_unit;               // the same as a unit vector
+  double light_time_s;         // tau
   double range_at_arrival_km;  // |r_sat(t + tau) - r_station(t)|
-  double correction_arcsec; // angle between the aim and the instantaneous line of sight
-  double aberration_arcsec; // the part of it due to the station velocity
-  AzEl geometric;           // instantaneous geometric line of sight at t
+  double correction_arcsec;    // angle between the aim and the instantaneous line of sight
+  double aberration_arcsec;    // the part of it due to the station velocity
+  AzEl geometric;              // instantaneous geometric line of sight at t
   int iterations;
 };
 enum class PointAheadError : std::uint8_t {
-  kPropagation,   // the position functor reported failure
-  kNoConvergence, // the light time did not settle (non-physical input, e.g. NaN)
+  kPropagation,    // the position functor reported failure
+  kNoConvergence,  // the light time did not settle (non-physical input, e.g. NaN)
 };
 const char* to_string(PointAheadError e);
 
@@ -277,7 +274,6 @@ Result<PointAhead, PointAheadError> point_ahead(const StationFrame& station,
 // r + v tau + a tau^2 / 2 with the two-body acceleration a = -mu r / |r|^3 (the neglected
 // J2/drag part of the acceleration moves a LEO < 1 um over 10 ms).
 Result<PointAhead, PointAheadError> point_ahead(const StationFrame& station,
-                                                const EarthRotation& rot,
-                                                const StateVector& teme);
+                                                const EarthRotation& rot, const StateVector& teme);
 
 }  // namespace lazo

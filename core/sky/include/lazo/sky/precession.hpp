@@ -15,17 +15,17 @@
 // Velocity: the same matrix. The matrix turns at ~1e-11 rad/s (precession) and ~4e-12 rad/s
 // (nutation), which changes a LEO velocity by < 1e-7 km/s: neglected and documented.
 //
-// Agreement (tests/core/sky/test_precession.cpp): with ERFA's pmat76/nut80/obl80/numat to ~1e-15 rad;
-// with Skyfield's TEME -> GCRS (IAU 2000A/2006, frame bias, GAST94 complementary terms) to
+// Agreement (tests/core/sky/test_precession.cpp): with ERFA's pmat76/nut80/obl80/numat to ~1e-15
+// rad; with Skyfield's TEME -> GCRS (IAU 2000A/2006, frame bias, GAST94 complementary terms) to
 // ~3e-7 rad in 2022 -- the IAU 2000 precession-rate correction (-0.30"/century) and the frame bias
 // (0.023") make GCRS and EME2000 differ by that much, ~2 m at LEO radius.
 //
 // Freestanding: no heap, no exceptions, no I/O.
 #pragma once
 
+#include "lazo/base/math.hpp"  // Mat3, mul, mul_transposed
 #include "lazo/sky/frames.hpp"
 #include "lazo/time/instant.hpp"
-#include "lazo/base/math.hpp"  // Mat3, mul, mul_transposed
 
 namespace lazo {
 
@@ -44,7 +44,9 @@ Nutation80 nutation80(double tt_centuries);
 // Mean of date -> true of date: r_tod = N r_mod.
 Mat3 nutation_matrix(const Nutation80& n);
 // dpsi cos(eps_mean): the TEME equation of the equinoxes (no kinematic terms), rad.
-inline double teme_equation_of_equinoxes_rad(const Nutation80& n) { return n.dpsi_rad * std::cos(n.eps_mean_rad); }
+inline double teme_equation_of_equinoxes_rad(const Nutation80& n) {
+  return n.dpsi_rad * std::cos(n.eps_mean_rad);
+}
 
 // The whole rotation at instant t: r_j2000 = M r_teme (M orthonormal; its transpose goes back).
 Mat3 teme_to_j2000_matrix(Instant t);

@@ -30,14 +30,14 @@ namespace lazo {
 
 inline constexpr double kAstronomicalUnitKm = 149'597'870.7;  // IAU 2012, exact
 inline constexpr double kSunRadiusKm = 696'000.0;
-inline constexpr double kEarthShadowRadiusKm = 6378.137;     // WGS-84 equatorial radius
+inline constexpr double kEarthShadowRadiusKm = 6378.137;  // WGS-84 equatorial radius
 
 struct SunPosition {
-  Vec3 teme_unit;           // unit vector from the geocentre to the apparent Sun, TEME
-  double distance_km;       // geocentric distance
+  Vec3 teme_unit;      // unit vector from the geocentre to the apparent Sun, TEME
+  double distance_km;  // geocentric distance
   double distance_au;
-  double ra_tod_deg;        // apparent right ascension, true equator and equinox of date, [0, 360)
-  double dec_deg;           // apparent declination (same in TEME and true of date)
+  double ra_tod_deg;  // apparent right ascension, true equator and equinox of date, [0, 360)
+  double dec_deg;     // apparent declination (same in TEME and true of date)
   double apparent_longitude_deg;  // ecliptic longitude, true equinox of date, [0, 360)
 };
 // Geocentric vector in km: teme_unit * distance_km.

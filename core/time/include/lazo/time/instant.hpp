@@ -73,10 +73,10 @@ CivilTime to_civil(Instant t);
 // Errors are values: an out-of-range field yields TimeError::kFieldRange.
 enum class TimeError : std::uint8_t {
   kOk = 0,
-  kSyntax,        // text does not match the ISO-8601 shape
-  kFieldRange,    // month 13, day 31 in April, hour 24, ...
-  kLeapSecond,    // 23:59:60 is not representable as an Instant
-  kTooManyDigits, // fraction longer than microseconds
+  kSyntax,         // text does not match the ISO-8601 shape
+  kFieldRange,     // month 13, day 31 in April, hour 24, ...
+  kLeapSecond,     // 23:59:60 is not representable as an Instant
+  kTooManyDigits,  // fraction longer than microseconds
   kOverflow,
 };
 const char* to_string(TimeError e);

@@ -21,11 +21,11 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "lazo/elements/elements.hpp"
-#include "lazo/sky/frames.hpp"
-#include "lazo/plan/plan.hpp"
-#include "lazo/sky/refraction.hpp"
 #include "lazo/base/result.hpp"
+#include "lazo/elements/elements.hpp"
+#include "lazo/plan/plan.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/sky/refraction.hpp"
 
 namespace lazo {
 
@@ -41,21 +41,21 @@ inline constexpr std::size_t kRecordNameMax = kRecordNameBytes - 1;
 inline constexpr std::size_t kElementPayloadBytes = 120;
 inline constexpr std::size_t kStationPayloadBytes = 72;
 inline constexpr std::size_t kMountPayloadBytes = 176;
-inline constexpr std::size_t kElementRecordBytes =
-    kRecordFrameBytes + kElementPayloadBytes + kRecordCrcBytes;  // 136
-inline constexpr std::size_t kStationRecordBytes =
-    kRecordFrameBytes + kStationPayloadBytes + kRecordCrcBytes;  // 88
-inline constexpr std::size_t kMountRecordBytes =
-    kRecordFrameBytes + kMountPayloadBytes + kRecordCrcBytes;  // 192
+inline constexpr std::size_t kElementRecordBytes = kRecordFrameBytes + kElementPayloadBytes +
+                                                   kRecordCrcBytes;  // 136
+inline constexpr std::size_t kStationRecordBytes = kRecordFrameBytes + kStationPayloadBytes +
+                                                   kRecordCrcBytes;  // 88
+inline constexpr std::size_t kMountRecordBytes = kRecordFrameBytes + kMountPayloadBytes +
+                                                 kRecordCrcBytes;  // 192
 inline constexpr std::uint32_t kMaxCatalogNumber = 999'999'999;
 
 // The station and the emission rules of the elements mode.
 struct StationRecord {
   Geodetic station;
-  double dut1_s = 0.0;                  // UT1 - UTC, |dut1| < 1 s
-  RefractionSettings refraction{};      // kNone, kStandard or kCustom (pressure, temperature)
-  double min_elevation_deg = 0.0;       // the pass threshold and minimum emission elevation
-  double sun_exclusion_deg = 30.0;      // half-angle of the Sun cone; 0 disables
+  double dut1_s = 0.0;              // UT1 - UTC, |dut1| < 1 s
+  RefractionSettings refraction{};  // kNone, kStandard or kCustom (pressure, temperature)
+  double min_elevation_deg = 0.0;   // the pass threshold and minimum emission elevation
+  double sun_exclusion_deg = 30.0;  // half-angle of the Sun cone; 0 disables
 };
 
 enum class RecordErrorCode : std::uint8_t {
@@ -136,6 +136,7 @@ Result<std::size_t, RecordError> decode_mount_record(const std::uint8_t* data, s
 // kMountRecordBytes into out unchecked; the decoder checks the frame, CRC, reserved bytes, the
 // type and the plan header's rules (validate_plan_header), as the board checks a plan's mount.
 void encode_mount_record_bytes(const MountConfig& m, std::uint8_t* out);
-Result<MountConfig, RecordError> decode_mount_record_plan_rules(const std::uint8_t* data, std::size_t size);
+Result<MountConfig, RecordError> decode_mount_record_plan_rules(const std::uint8_t* data,
+                                                                std::size_t size);
 
 }  // namespace lazo

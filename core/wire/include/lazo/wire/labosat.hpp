@@ -41,13 +41,13 @@
 namespace lazo {
 
 // ---- Limits of the format and of the board --------------------------------------------------
-inline constexpr std::uint32_t kLabosatMaxTimeMs = (1u << 24) - 1u;    // ~279.6 min
+inline constexpr std::uint32_t kLabosatMaxTimeMs = (1u << 24) - 1u;  // ~279.6 min
 inline constexpr std::uint32_t kLabosatMaxStepsPerWord = 15;
-inline constexpr std::size_t kLabosatStorageBytes = 4u * 32768u;       // 4 x AT24C256
+inline constexpr std::size_t kLabosatStorageBytes = 4u * 32768u;            // 4 x AT24C256
 inline constexpr std::size_t kLabosatMaxWords = kLabosatStorageBytes / 4u;  // 32768
-inline constexpr std::size_t kLabosatWordsPerBlock = 1000;             // RAM buffer of the board
-inline constexpr std::uint32_t kLabosatNoCulmination = 0xFFFFFFFFu;   // elevation never falls
-inline constexpr double kLabosatDefaultDegPerStep = 0.05625;           // 0.9 deg / 16
+inline constexpr std::size_t kLabosatWordsPerBlock = 1000;           // RAM buffer of the board
+inline constexpr std::uint32_t kLabosatNoCulmination = 0xFFFFFFFFu;  // elevation never falls
+inline constexpr double kLabosatDefaultDegPerStep = 0.05625;         // 0.9 deg / 16
 // |start position| (steps) a plan may have: the replay of 32768 words of 15 steps from it
 // stays inside int32 (labosat_validate refuses more: kStartRange).
 inline constexpr std::int32_t kLabosatMaxStartSteps =
@@ -80,8 +80,8 @@ struct LabosatHeader {
   std::uint32_t word_count = 0;        // "number of points"
   std::int32_t start_el_steps = 0;     // elevation at the first sample, steps above home (>= 0)
   std::uint32_t culmination_ms = kLabosatNoCulmination;  // ms after reference_time_s
-  std::int8_t az_direction = 1;        // +1 clockwise (azimuth increasing), -1 counter-clockwise
-  std::int32_t start_az_steps = 0;     // azimuth at the first sample mapped to -180..180, steps
+  std::int8_t az_direction = 1;     // +1 clockwise (azimuth increasing), -1 counter-clockwise
+  std::int32_t start_az_steps = 0;  // azimuth at the first sample mapped to -180..180, steps
 };
 
 struct LabosatWord {
@@ -124,10 +124,10 @@ const char* to_string(LabosatErrorCode c);
 
 struct LabosatError {
   LabosatErrorCode code;
-  std::size_t index = 0;    // sample index (encoder), word index (decoder), byte (text)
-  std::int64_t time_ms = 0; // unix ms of that sample (encoder) / ms after reference (decoder)
-  std::uint8_t axis = 0;    // 0 azimuth, 1 elevation (kTooManySteps)
-  std::int64_t value = 0;   // steps needed, words needed, field length
+  std::size_t index = 0;     // sample index (encoder), word index (decoder), byte (text)
+  std::int64_t time_ms = 0;  // unix ms of that sample (encoder) / ms after reference (decoder)
+  std::uint8_t axis = 0;     // 0 azimuth, 1 elevation (kTooManySteps)
+  std::int64_t value = 0;    // steps needed, words needed, field length
 };
 // "sample 123 (unix ms 1661...): needs 17 azimuth steps (max 15)" into out (NUL-terminated);
 // returns the length.
@@ -137,8 +137,8 @@ std::size_t describe(const LabosatError& e, char* out, std::size_t cap);
 // Writes the words into words[0 .. capacity) and returns the header (word_count included).
 // On error nothing useful is in `words`.
 //
-//   step position of sample k:  Az_k = floor(A_k / az_step + 1/2),  El_k = floor(e_k / el_step + 1/2)
-//   A_0 = az_deg[0] mapped to (-180, 180], A_k = A_{k-1} + (az_k - az_{k-1} wrapped to
+//   step position of sample k:  Az_k = floor(A_k / az_step + 1/2),  El_k = floor(e_k / el_step +
+//   1/2) A_0 = az_deg[0] mapped to (-180, 180], A_k = A_{k-1} + (az_k - az_{k-1} wrapped to
 //   (-180, 180]); e_k = el_deg[k]. Sample k >= 1 yields the word
 //   (unix_ms[k] - 1000 * reference_time_s, |Az_k - Az_{k-1}|, |El_k - El_{k-1}|), dropped when
 //   both are 0. culmination_ms = time of the first sample whose elevation is lower than its
@@ -217,12 +217,12 @@ constexpr LabosatAngles labosat_angles(const LabosatPosition& p, const LabosatSe
 // ---- Upload payloads (reference design "Upload") ---------------------------------------------
 // Every function writes into out[0 .. cap) and returns the number of bytes written, or
 // kBufferTooSmall (value = bytes needed). Multi-byte integers are big-endian.
-inline constexpr std::size_t kLabosatU32Bytes = 4;            // stages 2 (clock) and 3 (alarm)
-inline constexpr std::size_t kLabosatParamsBytes = 12;        // stage 4
-inline constexpr std::size_t kLabosatDirectionFieldBytes = 4; // stage 5, first field
-inline constexpr std::size_t kLabosatStartAzFieldBytes = 7;   // stage 5, second field
-inline constexpr std::size_t kLabosatTextBytes =
-    kLabosatDirectionFieldBytes + kLabosatStartAzFieldBytes;  // stage 5: 11 bytes
+inline constexpr std::size_t kLabosatU32Bytes = 4;             // stages 2 (clock) and 3 (alarm)
+inline constexpr std::size_t kLabosatParamsBytes = 12;         // stage 4
+inline constexpr std::size_t kLabosatDirectionFieldBytes = 4;  // stage 5, first field
+inline constexpr std::size_t kLabosatStartAzFieldBytes = 7;    // stage 5, second field
+inline constexpr std::size_t kLabosatTextBytes = kLabosatDirectionFieldBytes +
+                                                 kLabosatStartAzFieldBytes;  // stage 5: 11 bytes
 
 constexpr void put_u32_be(std::uint32_t v, std::uint8_t* out) {
   out[0] = static_cast<std::uint8_t>(v >> 24);
@@ -240,14 +240,14 @@ constexpr std::uint32_t get_u32_be(const std::uint8_t* in) {
 Result<std::size_t, LabosatError> labosat_u32_payload(std::uint32_t v, std::uint8_t* out,
                                                       std::size_t cap);
 // Stage 4: word count, start elevation (steps), culmination (ms): three u32.
-Result<std::size_t, LabosatError> labosat_params_payload(const LabosatHeader& h,
-                                                         std::uint8_t* out, std::size_t cap);
+Result<std::size_t, LabosatError> labosat_params_payload(const LabosatHeader& h, std::uint8_t* out,
+                                                         std::size_t cap);
 // Stage 5: the azimuth direction as ASCII decimal ("1" or "-1") NUL-padded to 4 bytes, then
 // the start azimuth as ASCII decimal ("-3199", "0", "150") NUL-padded to 7 bytes. At least one
 // NUL ends each field (so the board's C string functions stop inside it): the start azimuth
 // has at most 6 characters, -99999..999999 steps; beyond that kFieldTooLong.
-Result<std::size_t, LabosatError> labosat_text_payload(const LabosatHeader& h,
-                                                       std::uint8_t* out, std::size_t cap);
+Result<std::size_t, LabosatError> labosat_text_payload(const LabosatHeader& h, std::uint8_t* out,
+                                                       std::size_t cap);
 // Stage 6: words[first .. first + count) as big-endian u32 (4 * count bytes).
 Result<std::size_t, LabosatError> labosat_words_payload(const std::uint32_t* words,
                                                         std::size_t first, std::size_t count,

@@ -31,8 +31,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "lazo/plan/plan.hpp"  // the plan model and its grids
 #include "lazo/base/result.hpp"
+#include "lazo/plan/plan.hpp"  // the plan model and its grids
 
 namespace lazo {
 
@@ -40,7 +40,7 @@ namespace lazo {
 inline constexpr std::uint8_t kPlanMagic[8] = {0x89, 'L', 'Z', 'P', 0x0D, 0x0A, 0x1A, 0x0A};
 inline constexpr std::uint16_t kPlanFormatVersion = 2;
 inline constexpr std::size_t kPlanPreambleBytes = 16;
-inline constexpr std::size_t kPlanBlockFrameBytes = 10;   // type + length + CRC
+inline constexpr std::size_t kPlanBlockFrameBytes = 10;  // type + length + CRC
 inline constexpr std::size_t kPlanTrailerBytes = 4;
 inline constexpr std::size_t kPlanHeadPayloadBytes = 248;
 inline constexpr std::uint16_t kPlanBlockHead = 1;
@@ -133,11 +133,10 @@ Result<std::size_t, PlanFormatError> encode_plan(const PlanView& plan, std::uint
 // The encoded size alone.
 Result<std::size_t, PlanFormatError> encoded_plan_size(const PlanView& plan);
 
-
 // ---- Decoder --------------------------------------------------------------------------------
 struct PlanInfo {
   std::uint16_t version;
-  std::size_t total_bytes;      // the plan's length (the data may continue after it)
+  std::size_t total_bytes;  // the plan's length (the data may continue after it)
   std::size_t keyframe_count;
   std::size_t window_count;
 };
@@ -176,7 +175,8 @@ inline constexpr std::size_t kPlanReaderCacheBytes = 32;
 class PlanByteReader {
  public:
   PlanByteReader() = default;
-  PlanByteReader(const PlanSource& src, std::size_t from, std::size_t to) : src_(src), pos(from), end(to) {}
+  PlanByteReader(const PlanSource& src, std::size_t from, std::size_t to)
+      : src_(src), pos(from), end(to) {}
   // LEB128, at most 10 bytes, minimal. false: malformed, past end, or a read failure (io_failed).
   [[nodiscard]] bool varint(std::uint64_t* out);
   void seek(std::size_t p) { pos = p; }
@@ -235,8 +235,8 @@ struct PlanStream {
   std::size_t keyframe_count;
   Keyframe first;
   Keyframe last;
-  KeyframeReader keys;             // positioned at keyframe 0
-  const EmissionWindow* windows;   // decoded into the caller's array (null when none)
+  KeyframeReader keys;            // positioned at keyframe 0
+  const EmissionWindow* windows;  // decoded into the caller's array (null when none)
   std::size_t window_count;
 };
 // Checks the plan exactly as decode_plan() does (frame, CRCs, header, every keyframe, windows)
@@ -259,8 +259,8 @@ struct PlanSink {
   void* ctx = nullptr;
 };
 struct PlanPatch {
-  std::size_t offset;        // in the plan
-  std::uint8_t bytes[4];     // u32 little-endian
+  std::size_t offset;     // in the plan
+  std::uint8_t bytes[4];  // u32 little-endian
 };
 inline constexpr std::size_t kPlanEncoderStageBytes = 64;
 
@@ -268,12 +268,12 @@ inline constexpr std::size_t kPlanEncoderStageBytes = 64;
 struct PlanSinkState {
   std::uint8_t* out = nullptr;
   std::size_t cap = 0;
-  std::size_t pos = 0;            // bytes produced so far
+  std::size_t pos = 0;  // bytes produced so far
   std::uint32_t block = 0xFFFFFFFFu;
   std::uint32_t file = 0xFFFFFFFFu;
-  std::size_t file_n = 0;         // bytes fed to the plan CRC
-  const PlanSink* sink = nullptr; // set: out[0 .. cap) is a staging buffer drained into it
-  std::size_t base = 0;           // pos of out[0] when staging
+  std::size_t file_n = 0;          // bytes fed to the plan CRC
+  const PlanSink* sink = nullptr;  // set: out[0 .. cap) is a staging buffer drained into it
+  std::size_t base = 0;            // pos of out[0] when staging
   bool failed = false;
 };
 
@@ -286,8 +286,8 @@ class PlanEncoder {
   Result<void, PlanFormatError> add(const Keyframe& k);
   // After keyframe_count add()s: the windows, the CRCs, the trailer. Returns the plan's length;
   // patches[0] (the total length) and patches[1] (the KEYS length) must then be written.
-  Result<std::size_t, PlanFormatError> finish(const EmissionWindow* windows, std::size_t window_count,
-                                              PlanPatch (&patches)[2]);
+  Result<std::size_t, PlanFormatError> finish(const EmissionWindow* windows,
+                                              std::size_t window_count, PlanPatch (&patches)[2]);
   [[nodiscard]] std::size_t bytes_written() const { return st_.pos; }
   [[nodiscard]] std::size_t keyframes_added() const { return k_; }
 
@@ -299,8 +299,8 @@ class PlanEncoder {
   Keyframe prev_{};
   std::size_t n_ = 0;
   std::size_t k_ = 0;
-  std::size_t keys_len_at_ = 0;      // offset of the KEYS length field
-  std::size_t keys_len_crc_n_ = 0;   // plan-CRC bytes before it
+  std::size_t keys_len_at_ = 0;     // offset of the KEYS length field
+  std::size_t keys_len_crc_n_ = 0;  // plan-CRC bytes before it
   std::size_t keys_payload_at_ = 0;
   bool open_ = false;
 };
@@ -324,10 +324,10 @@ struct HermiteSegment {
   double inv_h_us;  // 1 / (t1 - t0) in 1/us (0: a held position)
   double inv_h_s;   // 1 / (t1 - t0) in 1/s
   double p0;
-  double c1;        // position: p0 + s (c1 + s (c2 + s c3))
+  double c1;  // position: p0 + s (c1 + s (c2 + s c3))
   double c2;
   double c3;
-  double r1;        // rate: r1 + s (r2 + s r3) = (c1 + 2 c2 s + 3 c3 s^2) / h
+  double r1;  // rate: r1 + s (r2 + s r3) = (c1 + 2 c2 s + 3 c3 s^2) / h
   double r2;
   double r3;
 };
@@ -361,7 +361,7 @@ class HermiteCursor {
   const Keyframe* kf_ = nullptr;
   std::size_t n_ = 0;
   int axis_ = 0;
-  std::size_t k_ = 0;        // current segment index
+  std::size_t k_ = 0;  // current segment index
   HermiteSegment seg_{};
   // streaming
   bool stream_ = false;

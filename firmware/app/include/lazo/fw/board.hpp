@@ -145,7 +145,8 @@ concept Board = requires(B& b, const B& cb, std::uint8_t* buf, const std::uint8_
 
 // A Board with a GPS receiver (interface v2).
 template <class B>
-concept GpsBoard = Board<B> && requires(B& b, std::uint8_t* buf, std::size_t n, std::int64_t* edge_us) {
+concept GpsBoard = Board<B> &&
+    requires(B& b, std::uint8_t* buf, std::size_t n, std::int64_t* edge_us) {
   { b.gps_read(buf, n) } -> std::same_as<std::size_t>;
   { b.gps_pps(edge_us) } -> std::same_as<bool>;
 };

@@ -8,8 +8,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "lazo/link/easycomm.hpp"
 #include "lazo/fw/state_machine.hpp"
+#include "lazo/link/easycomm.hpp"
 
 namespace lazo::fw {
 
@@ -36,8 +36,8 @@ class EasycommPort {
     if (!ready) return;
     act(r, m);
     char out[easycomm::kMaxReplyBytes];
-    const std::size_t k = easycomm::format_reply(r, easycomm_position(m.mount(), m.position()), kFirmwareVersionText,
-                                                 out, sizeof out);
+    const std::size_t k = easycomm::format_reply(r, easycomm_position(m.mount(), m.position()),
+                                                 kFirmwareVersionText, out, sizeof out);
     for (std::size_t i = 0; i < k; ++i) tx_[i] = static_cast<std::uint8_t>(out[i]);
     tx_n_ = k;
   }
@@ -55,7 +55,8 @@ class EasycommPort {
     const bool pass = m.in_pass();
     const bool jog = r.move_up || r.move_down || r.move_left || r.move_right;
     const TrackerState s = m.state();
-    if ((r.stop_az || r.stop_el || r.reset) && (s == TrackerState::kSlewing || s == TrackerState::kParking)) {
+    if ((r.stop_az || r.stop_el || r.reset) &&
+        (s == TrackerState::kSlewing || s == TrackerState::kParking)) {
       if (m.jogging() && !r.reset && r.stop_az != r.stop_el) m.stop_jog_axis(r.stop_az ? 0 : 1);
       else m.halt();  // RESET stops too (docs)
     }

@@ -9,11 +9,11 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "lazo/wire/element_record.hpp"
 #include "lazo/elements/elements.hpp"
 #include "lazo/fw/state_machine.hpp"
 #include "lazo/link/link.hpp"
 #include "lazo/onboard/onboard.hpp"
+#include "lazo/wire/element_record.hpp"
 
 namespace lazo::fw {
 
@@ -64,8 +64,9 @@ class ElementsMode {
     }
     if (!r || *r != f.size) {
       have_records_ = static_cast<std::uint8_t>(have_records_ & ~bit);
-      const std::uint8_t body[2] = {static_cast<std::uint8_t>(r ? RecordErrorCode::kLengthMismatch : r.error().code),
-                                    static_cast<std::uint8_t>(r ? RecordField::kNone : r.error().field)};
+      const std::uint8_t body[2] = {
+          static_cast<std::uint8_t>(r ? RecordErrorCode::kLengthMismatch : r.error().code),
+          static_cast<std::uint8_t>(r ? RecordField::kNone : r.error().field)};
       return server.reply(LinkStatus::kBadRecord, body, sizeof body);
     }
     have_records_ = static_cast<std::uint8_t>(have_records_ | bit);
@@ -82,7 +83,8 @@ class ElementsMode {
     if (f.size != 0) return server.reply(LinkStatus::kBadRequest);
     if (m.moving()) return server.reply_busy(m.state());
     if (server.transfer_busy()) return server.reply(LinkStatus::kBusy);
-    if (have_records_ != (kHaveElements | kHaveStation | kHaveMount)) return server.reply(LinkStatus::kNoRecords);
+    if (have_records_ != (kHaveElements | kHaveStation | kHaveMount))
+      return server.reply(LinkStatus::kNoRecords);
     if (!m.board().rtc_valid()) return server.reply(LinkStatus::kClockNotSet);
     if (!store.begin_stream(PlanKind::kElements)) return server.reply(LinkStatus::kStorageFailed);
     OnboardStreamOutput out;
@@ -90,7 +92,8 @@ class ElementsMode {
     out.sink.ctx = &m;
     out.windows = m.windows();
     out.window_capacity = Mem::windows;
-    const auto r = plan_onboard_stream(elements_, station_rec_, mount_rec_, m.board().rtc_now(), OnboardSettings{}, &out);
+    const auto r = plan_onboard_stream(elements_, station_rec_, mount_rec_, m.board().rtc_now(),
+                                       OnboardSettings{}, &out);
     if (!r) {
       m.load_active();
       if (store.failed()) {
@@ -99,13 +102,15 @@ class ElementsMode {
       }
       m.set_error(TrackerError::kElementsPlan);
       const std::uint8_t body[1] = {static_cast<std::uint8_t>(r.error().code)};
-      return server.reply(r.error().code == OnboardErrorCode::kNoPass ? LinkStatus::kNoPass : LinkStatus::kPlanFailed,
+      return server.reply(r.error().code == OnboardErrorCode::kNoPass ? LinkStatus::kNoPass
+                                                                      : LinkStatus::kPlanFailed,
                           body, sizeof body);
     }
     // The last partial page, then the two length fields the encoder could only know at the end.
     bool stored = store.finish_stream(static_cast<std::uint32_t>(r->plan_bytes)) && wait_store(m);
     for (const PlanPatch& pt : out.patches) {
-      stored = stored && store.patch(static_cast<std::uint32_t>(pt.offset), pt.bytes, 4) && wait_store(m);
+      stored = stored && store.patch(static_cast<std::uint32_t>(pt.offset), pt.bytes, 4) &&
+               wait_store(m);
     }
     if (!stored) {
       m.load_active();
@@ -119,7 +124,8 @@ class ElementsMode {
     link_put_i64(pass + 8, r->pass.tca.utc_us);
     link_put_i64(pass + 16, r->pass.los.utc_us);
     const double mdeg = r->pass.max_elevation_deg * 1000.0;
-    link_put_u32(pass + 24, static_cast<std::uint32_t>(static_cast<std::int32_t>(mdeg < 0 ? mdeg - 0.5 : mdeg + 0.5)));
+    link_put_u32(pass + 24, static_cast<std::uint32_t>(
+                                static_cast<std::int32_t>(mdeg < 0 ? mdeg - 0.5 : mdeg + 0.5)));
     server.commit_stored(pass, sizeof pass, m);
   }
   // The on-board planner's sink: appends to the new slot and waits for the page writes

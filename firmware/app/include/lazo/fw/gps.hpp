@@ -35,15 +35,16 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "lazo/link/nmea.hpp"
 #include "lazo/sky/frames.hpp"
 #include "lazo/time/instant.hpp"
-#include "lazo/link/nmea.hpp"
 
 namespace lazo::fw {
 
 struct GpsConfig {
-  bool station_from_gps = false;      // the elements-mode station position comes from the fix
-  std::int8_t edge_after_sentence_s = 1;  // the edge after a sentence of time T is floor_s(T) + this
+  bool station_from_gps = false;  // the elements-mode station position comes from the fix
+  std::int8_t edge_after_sentence_s =
+      1;  // the edge after a sentence of time T is floor_s(T) + this
   std::int64_t fix_timeout_us = 3'000'000;  // a fix older than this is no fix
   std::int64_t pps_timeout_us = 2'500'000;  // no edge for this long: not disciplined
 };
@@ -99,7 +100,9 @@ class GpsDiscipline {
   [[nodiscard]] bool pps_seen() const { return edges_ > 0; }
   [[nodiscard]] std::int64_t last_pps_us() const { return last_edge_us_; }
   [[nodiscard]] std::int32_t ppm_milli() const;  // RTC rate error, 1e-3 ppm; kPpmUnknown
-  [[nodiscard]] std::int64_t last_error_us() const { return last_error_us_; }  // before its correction
+  [[nodiscard]] std::int64_t last_error_us() const {
+    return last_error_us_;
+  }  // before its correction
   [[nodiscard]] bool rtc_set_by_gps() const { return rtc_set_; }
   [[nodiscard]] std::uint32_t sentences() const { return sentences_; }
   [[nodiscard]] std::uint32_t bad_sentences() const { return bad_; }
@@ -124,13 +127,13 @@ class GpsDiscipline {
   std::uint32_t edges_ = 0;
   std::uint32_t outliers_ = 0;
   std::int64_t last_edge_us_ = -1;
-  bool prev_assigned_ = false;       // the previous edge got a GPS time
+  bool prev_assigned_ = false;  // the previous edge got a GPS time
   Instant prev_edge_utc_{};
   std::int64_t last_error_us_ = 0;
-  bool residual_known_ = false;      // the RTC error right after the reference edge is known
+  bool residual_known_ = false;  // the RTC error right after the reference edge is known
   std::int64_t residual_us_ = 0;
-  std::int64_t ref_utc_us_ = 0;      // GPS time of that reference edge
-  bool pending_ = false;             // on_pps returned a correction not yet applied()
+  std::int64_t ref_utc_us_ = 0;  // GPS time of that reference edge
+  bool pending_ = false;         // on_pps returned a correction not yet applied()
   std::int64_t pending_error_us_ = 0;
   std::int64_t last_corrected_us_ = -1;  // board time of the last applied correction
   bool rtc_set_ = false;

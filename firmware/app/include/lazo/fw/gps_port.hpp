@@ -32,7 +32,8 @@ class GpsPort {
     std::size_t got = b.gps_read(buf, sizeof buf);
     if (edge) {
       const std::int64_t since = b.micros() - edge_us;
-      const GpsDiscipline::Correction c = d_.on_pps(edge_us, b.rtc_now() - since, b.rtc_valid(), got > 0 || stalled);
+      const GpsDiscipline::Correction c = d_.on_pps(edge_us, b.rtc_now() - since, b.rtc_valid(),
+                                                    got > 0 || stalled);
       // A step of the clock is refused while the mount moves (as TIME_SET is); a phase
       // correction is not (the motion runs on micros(), anchored when homing ended).
       const bool ok = c.set && !(c.coarse && m.moving());

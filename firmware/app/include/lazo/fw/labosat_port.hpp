@@ -19,7 +19,8 @@ template <Board B, class Mem>
 class LabosatPort {
  public:
   using Machine = TrackerMachine<B, Mem>;
-  static_assert(Mem::plan_bytes >= LegacyBoard::kBlockBytes, "the legacy upload's block buffer is the plan buffer");
+  static_assert(Mem::plan_bytes >= LegacyBoard::kBlockBytes,
+                "the legacy upload's block buffer is the plan buffer");
 
   LabosatPort() { legacy_.use_buffer(block_); }
   LabosatPort(const LabosatPort&) = delete;
@@ -64,7 +65,8 @@ class LabosatPort {
     // The original protocol has no timeout; ours ends a session whose host went silent (with a
     // 02, so that a host waiting for a byte learns it failed), so that line noise that looked
     // like a labosat-v1 start never locks the native protocol out.
-    if (legacy_.active() && !legacy_.waiting_for_app() && b.micros() - last_us_ > m.config().legacy_idle_timeout_us) {
+    if (legacy_.active() && !legacy_.waiting_for_app() &&
+        b.micros() - last_us_ > m.config().legacy_idle_timeout_us) {
       legacy_.time_out();
       emit();
     }
@@ -128,7 +130,8 @@ class LabosatPort {
   void service(Machine& m) {
     if (!legacy_.waiting_for_app()) return emit();
     const LegacyBoard::Need need = legacy_.need();
-    if (need == LegacyBoard::Need::kBegin || need == LegacyBoard::Need::kWords) return store_words(m.store());
+    if (need == LegacyBoard::Need::kBegin || need == LegacyBoard::Need::kWords)
+      return store_words(m.store());
     if (need == LegacyBoard::Need::kFinish) finish(m);
   }
   // kBegin / kWords: the slot header or the block's words appended, page by page.

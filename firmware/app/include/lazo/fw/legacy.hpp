@@ -53,11 +53,15 @@ class LegacyBoard {
   void use_buffer(std::uint8_t* block) { block_ = block; }
   enum class Need : std::uint8_t { kNothing, kSetClock, kBegin, kWords, kFinish };
 
-  void start();                        // a lone 0x01 arrived: the session begins
-  void on_byte(std::uint8_t b);        // the next byte from the host
+  void start();                  // a lone 0x01 arrived: the session begins
+  void on_byte(std::uint8_t b);  // the next byte from the host
   // The host went silent mid-session: the session ends with a 02 (the original had no timeout
   // and hung; a host waiting for a byte learns that the upload failed).
-  void time_out() { stage_ = Stage::kOff; need_ = Need::kNothing; reply_ = kLabosatStoreFailed; }
+  void time_out() {
+    stage_ = Stage::kOff;
+    need_ = Need::kNothing;
+    reply_ = kLabosatStoreFailed;
+  }
   // At a block boundary: the block is stored and no byte has come since; the app calls
   // hold_over() once the hold time has passed, and the board answers 01.
   [[nodiscard]] bool holding() const { return stage_ == Stage::kHold; }
@@ -65,7 +69,7 @@ class LegacyBoard {
   [[nodiscard]] bool active() const { return stage_ != Stage::kOff; }
   [[nodiscard]] bool waiting_for_app() const { return need_ != Need::kNothing; }
   [[nodiscard]] Need need() const { return need_; }
-  void done(bool ok);                  // the app finished need()
+  void done(bool ok);  // the app finished need()
   // The byte to send now (0x01 / 0x02), or -1; reply_sent() once it is queued.
   [[nodiscard]] int reply_byte() const { return reply_; }
   void reply_sent() { reply_ = -1; }

@@ -29,7 +29,9 @@ class NativeServer {
   [[nodiscard]] std::size_t tx_size() const { return link_.tx_size(); }
   void consume_tx(std::size_t n) { link_.consume_tx(n); }
 
-  void reply(LinkStatus st, const std::uint8_t* body = nullptr, std::size_t n = 0) { link_.reply(st, body, n); }
+  void reply(LinkStatus st, const std::uint8_t* body = nullptr, std::size_t n = 0) {
+    link_.reply(st, body, n);
+  }
   void reply_u32(LinkStatus st, std::uint32_t v) {
     std::uint8_t b[4];
     link_put_u32(b, v);
@@ -95,8 +97,9 @@ class NativeServer {
     }
   }
 
-  // ---- the plan transfer (every poll) ------------------------------------------------------------
-  // PLAN_DATA's pages being written: replied when they are.
+  // ---- the plan transfer (every poll)
+  // ------------------------------------------------------------ PLAN_DATA's pages being written:
+  // replied when they are.
   void poll_transfer(Machine& m) {
     if (transfer_writing_) service_transfer(m);
   }
@@ -123,8 +126,8 @@ class NativeServer {
     h.board_id = m.board().board_id();
     h.storage_bytes = m.store().slot_data_capacity();
     h.firmware_version = kFirmwareVersion;
-    h.capabilities = kCapNativePlan | kCapLabosatPlan | kCapTimeSync | kCapResume | kCapLegacyProtocol |
-                     (Mem::elements_mode ? kCapElements : 0u);
+    h.capabilities = kCapNativePlan | kCapLabosatPlan | kCapTimeSync | kCapResume |
+                     kCapLegacyProtocol | (Mem::elements_mode ? kCapElements : 0u);
     std::uint8_t body[kLinkHelloBytes];
     link_encode_hello(h, body);
     reply(LinkStatus::kOk, body, sizeof body);
@@ -146,10 +149,12 @@ class NativeServer {
     if (m.moving()) return reply_busy(m.state());
     const std::uint32_t len = link_get_u32(p), crc = link_get_u32(p + 4);
     const auto kind = static_cast<PlanKind>(p[8]);
-    if (kind != PlanKind::kNative && kind != PlanKind::kLabosat) return reply(LinkStatus::kBadRequest);
+    if (kind != PlanKind::kNative && kind != PlanKind::kLabosat)
+      return reply(LinkStatus::kBadRequest);
     if (len > store.slot_data_capacity()) return reply(LinkStatus::kTooLarge);
     // The same plan again after a disconnect: resume where the acknowledged data ended.
-    if (transfer_ && store.length() == len && store.crc() == crc && store.kind() == kind && !store.failed()) {
+    if (transfer_ && store.length() == len && store.crc() == crc && store.kind() == kind &&
+        !store.failed()) {
       return reply_u32(LinkStatus::kOk, acked_);
     }
     if (!store.begin(len, crc, kind)) return reply(LinkStatus::kTooLarge);

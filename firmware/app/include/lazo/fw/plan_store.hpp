@@ -33,9 +33,9 @@
 #include <cstdint>
 
 #include "lazo/base/crc32.hpp"
-#include "lazo/wire/element_record.hpp"
 #include "lazo/fw/board.hpp"
 #include "lazo/link/link.hpp"
+#include "lazo/wire/element_record.hpp"
 
 namespace lazo::fw {
 
@@ -60,8 +60,11 @@ class PlanStore {
     page_ = board.eeprom_page_bytes();
     if (page_ > kMaxPageBytes) page_ = 0;  // unusable: every operation fails
     slot_bytes_ = page_ == 0 ? 0 : (board.eeprom_capacity() / 2) / page_ * page_;
-    mount_copy_ = page_ == 0 ? 0 : (static_cast<std::uint32_t>(kMountRecordBytes) + page_ - 1) / page_ * page_;
-    if (slot_bytes_ < page_ + 2 * mount_copy_ + page_) page_ = slot_bytes_ = mount_copy_ = 0;  // too small
+    mount_copy_ = page_ == 0
+                      ? 0
+                      : (static_cast<std::uint32_t>(kMountRecordBytes) + page_ - 1) / page_ * page_;
+    if (slot_bytes_ < page_ + 2 * mount_copy_ + page_)
+      page_ = slot_bytes_ = mount_copy_ = 0;  // too small
   }
 
   // Scans both slots (reads everything back: CRC of the data). Returns the active slot or -1.
@@ -117,7 +120,9 @@ class PlanStore {
       for (std::size_t i = 0; i < sizeof rec; ++i) same = same && have[i] == rec[i];
       if (same) continue;
       for (std::uint32_t off = 0; off < sizeof rec; off += page_) {
-        const std::uint32_t n = static_cast<std::uint32_t>(sizeof rec) - off < page_ ? static_cast<std::uint32_t>(sizeof rec) - off : page_;
+        const std::uint32_t n = static_cast<std::uint32_t>(sizeof rec) - off < page_
+                                    ? static_cast<std::uint32_t>(sizeof rec) - off
+                                    : page_;
         while (b_.eeprom_write_busy()) b_.idle(b_.micros() + 1000);  // a plan page in flight
         if (!b_.eeprom_write(mount_addr(c) + off, rec + off, n)) return false;
         while (b_.eeprom_write_busy()) b_.idle(b_.micros() + 1000);
@@ -145,7 +150,8 @@ class PlanStore {
   }
   bool read_mark() {
     std::uint8_t m[kMarkBytes];
-    if (active_ < 0 || page_ < kMarkOffset + kMarkBytes || !b_.eeprom_read(slot_addr(1 - active_) + kMarkOffset, m, kMarkBytes))
+    if (active_ < 0 || page_ < kMarkOffset + kMarkBytes ||
+        !b_.eeprom_read(slot_addr(1 - active_) + kMarkOffset, m, kMarkBytes))
       return false;
     for (int i = 0; i < 4; ++i) {
       if (m[i] != kMarkMagic[i]) return false;
@@ -181,7 +187,8 @@ class PlanStore {
   // Rewrites n (<= the page) bytes at data offset off of the new plan, inside one page already
   // written; the write starts here (wait for !busy() before the next operation).
   bool patch(std::uint32_t off, const std::uint8_t* data, std::size_t n) {
-    if (page_ == 0 || n == 0 || off + n > written_ || off / page_ != (off + n - 1) / page_) return false;
+    if (page_ == 0 || n == 0 || off + n > written_ || off / page_ != (off + n - 1) / page_)
+      return false;
     if (b_.eeprom_write_busy()) return false;
     return b_.eeprom_write(data_addr(target_) + off, data, n);
   }
@@ -203,7 +210,8 @@ class PlanStore {
       pending_pos_ = pending_n_ = 0;
       return false;
     }
-    while (pending_pos_ < pending_n_ && fill_ < page_) page_buf_[fill_++] = pending_[pending_pos_++];
+    while (pending_pos_ < pending_n_ && fill_ < page_)
+      page_buf_[fill_++] = pending_[pending_pos_++];
     const bool last = written_ + fill_ == new_hdr_.length;
     if (fill_ == page_ || (last && fill_ > 0)) {
       if (!b_.eeprom_write(data_addr(target_) + written_, page_buf_, fill_)) {
@@ -216,7 +224,9 @@ class PlanStore {
     }
     return pending_pos_ < pending_n_;
   }
-  [[nodiscard]] bool busy() { return b_.eeprom_write_busy() || pending_pos_ < pending_n_ || (fill_ == page_); }
+  [[nodiscard]] bool busy() {
+    return b_.eeprom_write_busy() || pending_pos_ < pending_n_ || (fill_ == page_);
+  }
   [[nodiscard]] bool failed() const { return failed_; }
   [[nodiscard]] std::uint32_t received() const {
     return written_ + fill_ + static_cast<std::uint32_t>(pending_n_ - pending_pos_);
@@ -226,13 +236,16 @@ class PlanStore {
   // For a stream whose CRC is only known at its end (the legacy upload): set before commit.
   void set_crc(std::uint32_t crc) { new_hdr_.crc = crc; }
   [[nodiscard]] PlanKind kind() const { return new_hdr_.kind; }
-  [[nodiscard]] bool all_written() const { return written_ == new_hdr_.length && !b_.eeprom_write_busy(); }
+  [[nodiscard]] bool all_written() const {
+    return written_ == new_hdr_.length && !b_.eeprom_write_busy();
+  }
   // After all_written(): CRC of what the EEPROM now holds (read back).
   std::uint32_t readback_crc() {
     std::uint32_t st = crc32_init();
     std::uint8_t buf[64];
     for (std::uint32_t off = 0; off < new_hdr_.length; off += sizeof buf) {
-      const std::uint32_t n = new_hdr_.length - off < sizeof buf ? new_hdr_.length - off : sizeof buf;
+      const std::uint32_t n = new_hdr_.length - off < sizeof buf ? new_hdr_.length - off
+                                                                 : sizeof buf;
       if (!b_.eeprom_read(data_addr(target_) + off, buf, n)) return ~new_hdr_.crc;
       st = crc32_update(st, buf, n);
     }
@@ -264,13 +277,17 @@ class PlanStore {
   }
 
  private:
-  [[nodiscard]] std::uint32_t slot_addr(int s) const { return static_cast<std::uint32_t>(s) * slot_bytes_; }
+  [[nodiscard]] std::uint32_t slot_addr(int s) const {
+    return static_cast<std::uint32_t>(s) * slot_bytes_;
+  }
   [[nodiscard]] std::uint32_t data_addr(int s) const { return slot_addr(s) + page_; }
   [[nodiscard]] std::uint32_t mount_addr(std::uint32_t copy) const {
     return 2 * slot_bytes_ - (2 - copy) * mount_copy_;  // A, then B: the region's last pages
   }
   // A stored plan may be as long as layout 1 allowed (the whole slot but its header page).
-  [[nodiscard]] std::uint32_t readable_capacity() const { return slot_bytes_ > page_ ? slot_bytes_ - page_ : 0; }
+  [[nodiscard]] std::uint32_t readable_capacity() const {
+    return slot_bytes_ > page_ ? slot_bytes_ - page_ : 0;
+  }
   bool read_valid(int s, SlotHeader* h) {
     if (page_ == 0) return false;
     std::uint8_t raw[kSlotHeaderBytes];

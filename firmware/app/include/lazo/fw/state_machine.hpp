@@ -22,8 +22,8 @@
 #include "lazo/fw/board.hpp"
 #include "lazo/fw/plan_store.hpp"
 #include "lazo/fw/tracker_types.hpp"
-#include "lazo/wire/labosat.hpp"
 #include "lazo/link/link.hpp"
+#include "lazo/wire/labosat.hpp"
 #include "lazo/wire/plan_format.hpp"
 
 namespace lazo::fw {
@@ -50,7 +50,8 @@ class TrackerMachine {
   void boot() {
     store_.scan();
     load_active();
-    // An aborted plan stays disarmed across a reset or power cycle (the abort mark, plan_store.hpp).
+    // An aborted plan stays disarmed across a reset or power cycle (the abort mark,
+    // plan_store.hpp).
     disarmed_ = kind_ != PlanKind::kNone && store_.read_mark();
     if (disarmed_) {
       b_.rtc_clear_alarm();  // a latched alarm flag (STM32: ALRF survives a reset) is not a wake-up
@@ -116,13 +117,16 @@ class TrackerMachine {
     LinkMotionStatus m;
     const auto udeg = [](double deg) {
       const double u = deg * 1e6;
-      return u > 2.1e9 || u < -2.1e9 ? kLinkNoAngle : static_cast<std::int32_t>(u < 0 ? u - 0.5 : u + 0.5);
+      return u > 2.1e9 || u < -2.1e9 ? kLinkNoAngle
+                                     : static_cast<std::int32_t>(u < 0 ? u - 0.5 : u + 0.5);
     };
     const bool plan_running = state_ == TrackerState::kTracking && kind_ == PlanKind::kNative;
     const std::int64_t now_plan = b_.micros() - offset_;
     for (int i = 0; i < 2; ++i) {
       m.position_udeg[i] = udeg(deg_from_usteps(axis_cfg(i), static_cast<double>(pos_[i])));
-      if (plan_running) m.target_udeg[i] = udeg(deg_from_usteps(axis_cfg(i), exec_.reference(i, now_plan).pos_usteps));
+      if (plan_running)
+        m.target_udeg[i] = udeg(
+            deg_from_usteps(axis_cfg(i), exec_.reference(i, now_plan).pos_usteps));
     }
     return m;
   }
@@ -142,8 +146,8 @@ class TrackerMachine {
     s.alarm_utc_us = state_ == TrackerState::kArmed ? alarm_utc_.utc_us : 0;
     s.lead_s = cfg_.lead_s;
     if (kind_ != PlanKind::kNone) {
-      const EnergyEstimate e = estimate_pass_energy(static_cast<double>(pass_end_ - pass_start_) * 1e-6,
-                                                    static_cast<double>(cfg_.lead_s));
+      const EnergyEstimate e = estimate_pass_energy(
+          static_cast<double>(pass_end_ - pass_start_) * 1e-6, static_cast<double>(cfg_.lead_s));
       s.motor_on_ms = static_cast<std::uint32_t>(e.motor_on_s * 1000.0);
     }
     s.position_usteps[0] = pos_[0];
@@ -154,7 +158,8 @@ class TrackerMachine {
 
   // A native plan is being executed from the EEPROM (the bus must stay free for its reads).
   [[nodiscard]] bool streaming() const {
-    return kind_ == PlanKind::kNative && (state_ == TrackerState::kHoming || state_ == TrackerState::kTracking);
+    return kind_ == PlanKind::kNative &&
+           (state_ == TrackerState::kHoming || state_ == TrackerState::kTracking);
   }
   [[nodiscard]] bool moving() const {
     return state_ == TrackerState::kHoming || state_ == TrackerState::kTracking ||
@@ -348,7 +353,8 @@ class TrackerMachine {
     }
     const std::int64_t horizon = b_.micros() - offset_ + cfg_.lookahead_us;
     StepEvent ev{};
-    while (b_.step_queue_free() > 0 && exec_.next(horizon, &ev)) push_step(ev.axis, ev.dir, ev.t_us + offset_);
+    while (b_.step_queue_free() > 0 && exec_.next(horizon, &ev))
+      push_step(ev.axis, ev.dir, ev.t_us + offset_);
     if (exec_.done() && b_.step_queue_empty()) end_move();
   }
   void run_parking() {
@@ -388,7 +394,8 @@ class TrackerMachine {
     while (b_.eeprom_write_busy() && b_.micros() < until) b_.idle(until);
     bool ok = store_.write_mark(disarmed_);
     while (ok && b_.eeprom_write_busy() && b_.micros() < until) b_.idle(until);
-    ok = ok && !b_.eeprom_write_busy() && !b_.eeprom_write_failed() && store_.read_mark() == disarmed_;
+    ok = ok && !b_.eeprom_write_busy() && !b_.eeprom_write_failed() &&
+         store_.read_mark() == disarmed_;
     if (!ok) error_ = TrackerError::kStorage;
   }
   // A stop (ABORT, Easycomm SA/SE): the stored plan, if any, is disarmed.
@@ -458,7 +465,8 @@ class TrackerMachine {
       pass_end_ = plan_.header.start + plan_.last.t_us;
     } else if (kind == PlanKind::kLabosat) {
       std::uint8_t hdr[kLabosatSlotHeaderBytes];
-      if (!read_plan(active, 0, hdr, sizeof hdr) || !parse_labosat_slot_header(hdr, len, &lab_)) return false;
+      if (!read_plan(active, 0, hdr, sizeof hdr) || !parse_labosat_slot_header(hdr, len, &lab_))
+        return false;
       // Word times must not decrease (the replay relies on it).
       std::uint8_t buf[64];
       std::uint32_t prev = 0;
@@ -542,12 +550,16 @@ class TrackerMachine {
     // The mount's soft limits bound every move (a step towards the inside is always allowed),
     // but homing (the elevation is unknown until the switch) and a native pass (its executor
     // keeps the plan's limits, which are this mount's).
-    if (state_ != TrackerState::kHoming && !(state_ == TrackerState::kTracking && kind_ == PlanKind::kNative)) {
+    if (state_ != TrackerState::kHoming &&
+        !(state_ == TrackerState::kTracking && kind_ == PlanKind::kNative)) {
       const std::int32_t to = pos_[axis] + dir;
-      if ((dir > 0 && to > limit_usteps(axis, true)) || (dir < 0 && to < limit_usteps(axis, false))) return false;
+      if ((dir > 0 && to > limit_usteps(axis, true)) || (dir < 0 && to < limit_usteps(axis, false)))
+        return false;
     }
     const int mdir = motor_direction(axis_cfg(axis), dir);
-    if (!b_.step_push(BoardStep{t_us, static_cast<std::uint8_t>(axis), static_cast<std::int8_t>(mdir)})) return false;
+    if (!b_.step_push(
+            BoardStep{t_us, static_cast<std::uint8_t>(axis), static_cast<std::int8_t>(mdir)}))
+      return false;
     pos_[axis] += dir;
     return true;
   }
@@ -630,7 +642,8 @@ class TrackerMachine {
       moved = true;
     }
     if (!moved) return pos_[0] == target_[0] && pos_[1] == target_[1];
-    next_step_us_ = now + (step_interval_us(0) > step_interval_us(1) ? step_interval_us(0) : step_interval_us(1));
+    next_step_us_ = now + (step_interval_us(0) > step_interval_us(1) ? step_interval_us(0)
+                                                                     : step_interval_us(1));
     return false;
   }
 
@@ -657,7 +670,8 @@ class TrackerMachine {
         lab_pending_[0] = s.az;
         lab_pending_[1] = s.el;
         lab_next_t_ = static_cast<std::int64_t>(s.time_ms) * 1000;
-        if (s.az == 0 && s.el == 0) continue;  // a word without steps: the next one (it held the replay a poll)
+        if (s.az == 0 && s.el == 0)
+          continue;  // a word without steps: the next one (it held the replay a poll)
       }
       if (lab_next_t_ > now_plan + cfg_.lookahead_us) return;
       bool pushed = false;
@@ -699,8 +713,8 @@ class TrackerMachine {
 
   // the plan: none is held in RAM (tracker_types.hpp, TrackerMemory)
   EmissionWindow win_[Mem::windows] = {};
-  PlanStream plan_{};        // the native plan, streamed from the EEPROM; its header's mount is
-                             // the board's mount when no native plan is loaded (load_mount)
+  PlanStream plan_{};          // the native plan, streamed from the EEPROM; its header's mount is
+                               // the board's mount when no native plan is loaded (load_mount)
   bool stream_active_ = true;  // plan_ reads the active slot (false: the new one, at commit)
   PlanKind kind_ = PlanKind::kNone;
   PlanKind source_kind_ = PlanKind::kNone;  // kElements: planned on the board (STATUS)
@@ -714,8 +728,8 @@ class TrackerMachine {
   TrackerState before_move_ = TrackerState::kNoPlan;  // the state a park / slew returns to
   bool disarmed_ = false;  // the stored plan was aborted: armed only by START or a new plan
   TrackerError error_ = TrackerError::kNone;
-  bool jog_ = false;            // the kSlewing move is a jog (constant rate to target_)
-  bool deferred_ = false;       // defer_ waits for the queued steps of the present move
+  bool jog_ = false;       // the kSlewing move is a jog (constant rate to target_)
+  bool deferred_ = false;  // defer_ waits for the queued steps of the present move
   SetPoint defer_{};
   Keyframe slew_kf_{};
   PlanView slew_plan_{};

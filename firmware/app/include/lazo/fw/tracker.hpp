@@ -21,7 +21,6 @@
 #include <cstdint>
 #include <type_traits>
 
-#include "lazo/link/easycomm.hpp"
 #include "lazo/fw/board.hpp"
 #include "lazo/fw/easycomm_port.hpp"
 #include "lazo/fw/elements_mode.hpp"
@@ -31,8 +30,9 @@
 #include "lazo/fw/plan_store.hpp"
 #include "lazo/fw/state_machine.hpp"
 #include "lazo/fw/tracker_types.hpp"
-#include "lazo/wire/labosat.hpp"
+#include "lazo/link/easycomm.hpp"
 #include "lazo/link/link.hpp"
+#include "lazo/wire/labosat.hpp"
 
 namespace lazo::fw {
 
@@ -40,7 +40,8 @@ template <Board B, class Mem>
 class Tracker {
  public:
   // gps: the optional GPS's configuration (used on a GpsBoard only; gps.hpp, docs/board.md).
-  Tracker(B& board, const TrackerConfig& cfg, const GpsConfig& gps = GpsConfig{}) : m_(board, cfg), gps_(gps) {}
+  Tracker(B& board, const TrackerConfig& cfg, const GpsConfig& gps = GpsConfig{})
+      : m_(board, cfg), gps_(gps) {}
   Tracker(const Tracker&) = delete;
   Tracker& operator=(const Tracker&) = delete;
 
@@ -52,7 +53,8 @@ class Tracker {
     service_serial();
     server_.poll_transfer(m_);
     labosat_.poll(m_);
-    if (port_ != Port::kIdle && !labosat_.active() && b.micros() - port_last_us_ > m_.config().port_idle_timeout_us) {
+    if (port_ != Port::kIdle && !labosat_.active() &&
+        b.micros() - port_last_us_ > m_.config().port_idle_timeout_us) {
       port_ = Port::kIdle;
       easycomm_.reset();
     }
@@ -127,8 +129,8 @@ class Tracker {
       easycomm_.reset();
       port_ = Port::kIdle;
     }
-    if (byte == kLabosatAck && (port_ == Port::kIdle || (port_ == Port::kNative && at_frame_start_)) &&
-        !m_.in_pass()) {
+    if (byte == kLabosatAck &&
+        (port_ == Port::kIdle || (port_ == Port::kNative && at_frame_start_)) && !m_.in_pass()) {
       port_ = Port::kIdle;  // the port is idle again when the session ends
       labosat_.start(b.micros());
       return true;
@@ -211,7 +213,8 @@ class Tracker {
   NativeServer<B, Mem> server_;
   EasycommPort easycomm_;
   LabosatPort<B, Mem> labosat_;
-  [[no_unique_address]] std::conditional_t<Mem::elements_mode, ElementsMode<B, Mem>, NoElementsMode> elements_;
+  [[no_unique_address]] std::conditional_t<Mem::elements_mode, ElementsMode<B, Mem>, NoElementsMode>
+      elements_;
   [[no_unique_address]] std::conditional_t<GpsBoard<B>, GpsPort, NoGpsPort> gps_;
 
   std::uint8_t rx_[64] = {};

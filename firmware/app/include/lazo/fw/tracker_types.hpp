@@ -19,10 +19,10 @@ enum class TrackerState : std::uint8_t {
   kTracking = 3,  // executor running: pre-positioning, waiting for the start, the pass
   kDone = 4,      // the pass was executed; drivers off
   kParking = 5,
-  kError = 6,     // see last_error; drivers off
-  kAborted = 7,   // stopped by the host: the stored plan is disarmed (kept across a move and a
-                  // reboot) until START or a new plan (docs/board.md "State machine")
-  kSlewing = 8,   // an Easycomm set-point move (executor), not a pass
+  kError = 6,    // see last_error; drivers off
+  kAborted = 7,  // stopped by the host: the stored plan is disarmed (kept across a move and a
+                 // reboot) until START or a new plan (docs/board.md "State machine")
+  kSlewing = 8,  // an Easycomm set-point move (executor), not a pass
 };
 const char* to_string(TrackerState s);
 
@@ -39,11 +39,11 @@ enum class TrackerError : std::uint8_t {
 const char* to_string(TrackerError e);
 
 struct TrackerConfig {
-  std::uint32_t lead_s = 60;            // alarm this long before the first keyframe
-  double home_rate_deg_s = 5.0;         // homing / parking speed (constant rate)
+  std::uint32_t lead_s = 60;     // alarm this long before the first keyframe
+  double home_rate_deg_s = 5.0;  // homing / parking speed (constant rate)
   std::int64_t home_timeout_us = 60'000'000;
-  std::int64_t lookahead_us = 20'000;   // steps queued this far ahead of their time
-  std::uint32_t legacy_step_gap_us = 200;  // spacing of the steps of one labosat word
+  std::int64_t lookahead_us = 20'000;               // steps queued this far ahead of their time
+  std::uint32_t legacy_step_gap_us = 200;           // spacing of the steps of one labosat word
   std::int64_t legacy_idle_timeout_us = 5'000'000;  // a silent labosat-v1 host: 02, back to native
   // A native (COBS) session or a partial Easycomm line that went silent this long: the port is
   // idle again and the next byte is classified anew (docs/protocol-easycomm.md).
@@ -59,7 +59,8 @@ inline constexpr const char* kFirmwareVersionText = "lazo-0.1.0";
 // windows; kKeyframes: unused since plans are streamed (kept so that existing configurations
 // compile). kElementsMode: the board also plans its own passes from element records (RECORD +
 // PLAN_ELEMENTS; core onboard.hpp).
-template <std::size_t kPlanBytes, std::size_t kKeyframes, std::size_t kWindows, bool kElementsMode = false>
+template <std::size_t kPlanBytes, std::size_t kKeyframes, std::size_t kWindows,
+          bool kElementsMode = false>
 struct TrackerMemory {
   static constexpr std::size_t plan_bytes = kPlanBytes;
   static constexpr std::size_t keyframes = kKeyframes;

@@ -27,8 +27,8 @@ const host::TimeZone& output_zone();
 std::string shown(Instant t, int digits = 3);
 // A table heading for a time column: "aos_utc" in UTC, "aos_local" in another zone.
 std::string time_heading(const char* what);
-// The length of a span of time, unsigned, as a person reads it ("9 min 36 s"; host::format_duration):
-// the messages say "before"/"after" themselves.
+// The length of a span of time, unsigned, as a person reads it ("9 min 36 s";
+// host::format_duration): the messages say "before"/"after" themselves.
 std::string human_span(double seconds);
 // The output zone as a figure's time axes take it (its name, its offset at t).
 struct PlotZone {

@@ -17,7 +17,7 @@ struct DpAgeBand {
   double dp0_km = 0;
   double k_km = 0;
   double p = 1;
-  std::string source;  // the command that produced it
+  std::string source;                                  // the command that produced it
   [[nodiscard]] double growth_km(double age_h) const;  // k |age|^p (the part that grows)
 };
 
@@ -29,6 +29,7 @@ std::vector<DpAgeBand> load_dp_age_csv(const std::filesystem::path& path);
 std::string_view builtin_dp_age_csv();
 const std::vector<DpAgeBand>& builtin_dp_age_bands();
 // The band holding the apogee altitude, else the nearest band (and *outside = true).
-const DpAgeBand& dp_age_band(const std::vector<DpAgeBand>& bands, double apogee_alt_km, bool* outside = nullptr);
+const DpAgeBand& dp_age_band(const std::vector<DpAgeBand>& bands, double apogee_alt_km,
+                             bool* outside = nullptr);
 
 }  // namespace lazo::host

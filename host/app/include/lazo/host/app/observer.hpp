@@ -7,11 +7,11 @@
 #include <optional>
 #include <string>
 
-#include "lazo/sky/frames.hpp"
+#include "lazo/host/app/satellite.hpp"
 #include "lazo/host/io/config.hpp"
 #include "lazo/host/io/eop.hpp"
+#include "lazo/sky/frames.hpp"
 #include "lazo/sky/refraction.hpp"
-#include "lazo/host/app/satellite.hpp"
 
 namespace lazo::app {
 
@@ -47,7 +47,9 @@ class Observer {
     return it->second;
   }
   // check_element_age of e over [from, to] with that policy (satellite.hpp).
-  void check_elements(const ElementSet& e, Instant from, Instant to) const { check_element_age(e, from, to, age_policy_); }
+  void check_elements(const ElementSet& e, Instant from, Instant to) const {
+    check_element_age(e, from, to, age_policy_);
+  }
 
  private:
   host::StationConfig station_;

@@ -26,9 +26,9 @@
 #include <vector>
 
 #include "lazo/elements/elements.hpp"
+#include "lazo/host/app/observer.hpp"
 #include "lazo/passes/passes.hpp"
 #include "lazo/sgp4/sgp4.hpp"
-#include "lazo/host/app/observer.hpp"
 
 namespace lazo::app {
 
@@ -69,8 +69,8 @@ struct LightingContext {
 // Sunlit/shadow and visible boundaries are found by root finding to 1 ms (lazo::search), on a
 // scan with a 30 s step (at most one extremum of either margin per 30 s for any orbit above
 // ~8 min period; LEO passes have one shadow crossing at most).
-PassLighting pass_lighting(const sgp4::Propagator& sat, const Pass& pass, const LightingContext& ctx,
-                           std::optional<double> standard_magnitude);
+PassLighting pass_lighting(const sgp4::Propagator& sat, const Pass& pass,
+                           const LightingContext& ctx, std::optional<double> standard_magnitude);
 
 // Apparent magnitude of a diffusely reflecting sphere: standard magnitude std_mag (at 1000 km,
 // phase angle 90 deg), range in km, phase angle (Sun-satellite-observer) in radians:
@@ -78,7 +78,8 @@ PassLighting pass_lighting(const sgp4::Propagator& sat, const Pass& pass, const 
 // NaN when the phase function is 0 (phi = 180 deg, the unlit side).
 double satellite_magnitude(double std_mag, double range_km, double phase_rad);
 
-// ---- Filters -------------------------------------------------------------------------------------
+// ---- Filters
+// -------------------------------------------------------------------------------------
 struct FilterArgs {
   double min_el_deg = 0.0;
   std::optional<double> dark_sun_el_deg;  // --dark DEG: the station's Sun <= DEG at TCA
@@ -89,7 +90,8 @@ struct FilterArgs {
 };
 // The search settings: threshold, refraction, dut1 (the filters themselves are PassFilter's).
 // The ranges of the values are the options' (host/cli add_filter_options).
-PassSettings make_pass_settings(const FilterArgs& a, const RefractionSettings& refraction, double dut1_s);
+PassSettings make_pass_settings(const FilterArgs& a, const RefractionSettings& refraction,
+                                double dut1_s);
 double twilight_limit(const FilterArgs& a);
 
 // Applies the filters in a fixed order (--dark, --sunlit/--eclipsed, --visible); a pass removed
@@ -124,7 +126,8 @@ struct FilterHook {
   static bool accept(void* self, const sgp4::Propagator& sat, const Pass& p);
 };
 
-// ---- The one pass of plan / budget / track -------------------------------------------------------
+// ---- The one pass of plan / budget / track
+// -------------------------------------------------------
 struct PassChoice {
   std::string pass_at;  // --pass-at T (exclusive with next)
   bool next = false;    // --next
@@ -137,7 +140,7 @@ struct PassChoice {
 // search settings (threshold, refraction); dut1 is taken from the observer at that instant.
 // InputError (exit 2) naming the option when there is no such pass (and which filters removed
 // the passes there were).
-Pass select_pass(const sgp4::Propagator& sat, const ElementSet& e, const Observer& obs, PassSettings settings,
-                 const PassChoice& choice, Instant* reference = nullptr);
+Pass select_pass(const sgp4::Propagator& sat, const ElementSet& e, const Observer& obs,
+                 PassSettings settings, const PassChoice& choice, Instant* reference = nullptr);
 
 }  // namespace lazo::app

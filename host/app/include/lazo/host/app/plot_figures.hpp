@@ -24,9 +24,9 @@
 #include <vector>
 
 #include "lazo/executor/budget.hpp"
-#include "lazo/host/plot/plot.hpp"
 #include "lazo/host/app/simulate.hpp"
 #include "lazo/host/app/tle_age.hpp"
+#include "lazo/host/plot/plot.hpp"
 #include "lazo/plan/planner.hpp"
 
 namespace lazo::host {
@@ -54,8 +54,9 @@ struct PassPlotData {
 // keyframes through the backlash model, i.e. where the load points), the axes (the stored motor
 // positions) over the whole plan, the Sun at culmination (when station != nullptr
 // and the cone is > 0). Angles of axis 0 are shown as planned (unwrapped, k*360 included).
-PassPlotData pass_plot_data(const PlanResult& r, const Keyframe* keyframes, const EmissionWindow* windows,
-                            const MountModel& mount, const TrackFunction& track, const SafetySettings& safety,
+PassPlotData pass_plot_data(const PlanResult& r, const Keyframe* keyframes,
+                            const EmissionWindow* windows, const MountModel& mount,
+                            const TrackFunction& track, const SafetySettings& safety,
                             std::int64_t step_us = 100'000);
 
 plot::Figure pass_figure(const PassPlotData& d);
@@ -70,14 +71,16 @@ plot::Figure budget_figure(const budget::Sample* samples, std::size_t count, dou
 // (the min and max of each run of samples, the worst sample always included), drawn as min..max
 // envelopes. microstep_deg: the step line (0: none). The time axis is in
 // `zone` (UTC by default).
-plot::Figure simulate_figure(const SimulationReport& rep, double microstep_deg, const std::string& title,
-                             std::size_t max_points = 6000, const plot::TimeZone& zone = {});
+plot::Figure simulate_figure(const SimulationReport& rep, double microstep_deg,
+                             const std::string& title, std::size_t max_points = 6000,
+                             const plot::TimeZone& zone = {});
 
 // x = |age_h| (log), y = km (log); dots: at most ~max_points per panel (every k-th pair, in
 // the pairs' order). The bins' curves are drawn at each bin's median |age|; bins with fewer than
 // min_count pairs are left out of the curves. The model is drawn only when it was fitted
 // (model.bins >= 2).
-plot::Figure tle_age_figure(const std::vector<AgePair>& pairs, const std::vector<AgeBin>& bins, const DpAgeModel& model,
-                            const std::string& title, std::size_t max_points = 5000, std::size_t min_count = 5);
+plot::Figure tle_age_figure(const std::vector<AgePair>& pairs, const std::vector<AgeBin>& bins,
+                            const DpAgeModel& model, const std::string& title,
+                            std::size_t max_points = 5000, std::size_t min_count = 5);
 
 }  // namespace lazo::host

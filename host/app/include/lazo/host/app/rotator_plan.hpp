@@ -17,14 +17,16 @@ namespace lazo::app {
 // An az-el gimbal (az-el-flip when the elevation goes past 90) with the rotator's soft limits, a
 // 0.001 deg virtual resolution and its slew limits as the run sees them: a run at time scale X
 // sees the rotator X times slower.
-MountConfig rotator_mount(const host::RotatorLimits& l, double rate_deg_s, double accel_deg_s2, double time_scale);
+MountConfig rotator_mount(const host::RotatorLimits& l, double rate_deg_s, double accel_deg_s2,
+                          double time_scale);
 
 struct RotatorPlan {
   PlanRequest rq{};
   PlanStorage storage;
   PlanResult plan{};
   MountModel mount_model;
-  double start_el_deg = 0;  // where the track starts: the threshold, or raised (see plan_rotator_pass)
+  double start_el_deg =
+      0;  // where the track starts: the threshold, or raised (see plan_rotator_pass)
 
   // The planned axes at t (clamped to the plan: before it, the pre-position).
   [[nodiscard]] AxisAngles axes_at(Instant t) const;
@@ -38,11 +40,11 @@ struct RotatorPlan {
 struct RotatorPass {
   const SkyTrack* sky;
   Pass pass;
-  Instant track_end;        // LOS, or --to when earlier
-  double threshold_deg;     // --min-el (default 0)
+  Instant track_end;     // LOS, or --to when earlier
+  double threshold_deg;  // --min-el (default 0)
   host::RotatorLimits limits;
   host::RotatorPosition position;  // the rotator at the start
-  std::string rotator;      // its description, for the refusal
+  std::string rotator;             // its description, for the refusal
 };
 
 // The track starts where the pass rises through start_el: at AOS, or -- as lazo plan does --

@@ -11,8 +11,8 @@
 #include "lazo/elements/elements.hpp"
 #include "lazo/host/io/config.hpp"
 #include "lazo/host/io/elements_io.hpp"
-#include "lazo/time/instant.hpp"
 #include "lazo/sgp4/sgp4.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo::app {
 
@@ -21,14 +21,16 @@ namespace lazo::app {
 // skipped: recorded in *skipped when given (select_satellite warns), else warned about here
 // (warn_skipped: one line, the count and the first FILE:LINE:COLS: reason); strict
 // (--strict): the first one is the error.
-std::vector<ElementSet> read_element_file(const std::string& path, bool no_checksum, bool strict = true,
+std::vector<ElementSet> read_element_file(const std::string& path, bool no_checksum,
+                                          bool strict = true,
                                           std::vector<host::SkippedSet>* skipped = nullptr);
 // The one warning line for skipped sets (nothing when there are none); good: the sets read.
 void warn_skipped(const std::vector<host::SkippedSet>& skipped, std::size_t good);
-// host::select (then warn_skipped), except that a selector matching a skipped set (and no good set of the same
-// object) is an InputError quoting why that set was skipped: asking for the bad one is an error.
-// warn = false: no warning (several selectors: the last one warns).
-const ElementSet& select_satellite(const std::vector<ElementSet>& sets, const std::vector<host::SkippedSet>& skipped,
+// host::select (then warn_skipped), except that a selector matching a skipped set (and no good set
+// of the same object) is an InputError quoting why that set was skipped: asking for the bad one is
+// an error. warn = false: no warning (several selectors: the last one warns).
+const ElementSet& select_satellite(const std::vector<ElementSet>& sets,
+                                   const std::vector<host::SkippedSet>& skipped,
                                    const std::string& selector, bool warn = true);
 
 // The propagator of e, or InputError "NAME (ID): cannot initialise SGP4: CODE" (exit 2).
@@ -40,7 +42,8 @@ struct Satellite {
 };
 
 // read_element_file + host::select(sets, selector) + make_propagator.
-Satellite load_satellite(const std::string& path, const std::string& selector, bool no_checksum, bool strict = true);
+Satellite load_satellite(const std::string& path, const std::string& selector, bool no_checksum,
+                         bool strict = true);
 
 // The first instant in [from, to] at which SGP4 fails (any status but kOk, decay included), to
 // 1 ms: a scan at 1 min steps finds the first failing sample, bisection the transition before
@@ -57,8 +60,8 @@ std::string sgp4_failure_text(const ElementSet& e, const Sgp4Failure& f);
 // first_sgp4_failure(p, from, to) as a RuntimeError (exit 1) of sgp4_failure_text + suffix;
 // `seen` (a failing instant the caller saw, in [from, to]) when the scan finds none (a failure
 // shorter than its step).
-[[noreturn]] void throw_sgp4_failure(const sgp4::Propagator& p, const ElementSet& e, Instant from, Instant seen, sgp4::Status status,
-                                     const std::string& suffix);
+[[noreturn]] void throw_sgp4_failure(const sgp4::Propagator& p, const ElementSet& e, Instant from,
+                                     Instant seen, sgp4::Status status, const std::string& suffix);
 
 // ---- Element age ----------------------------------------------------------------------------
 // Every command that computes from elements checks their age at the times it computes, here:
@@ -78,19 +81,21 @@ double element_age_days(const ElementSet& e, Instant t);
 
 // The age of e over [from, to] (the larger |t - epoch| of the two ends) against the limits.
 // Prints the warning (once per call) or throws as described above.
-void check_element_age(const ElementSet& e, Instant from, Instant to, const ElementAgePolicy& policy);
+void check_element_age(const ElementSet& e, Instant from, Instant to,
+                       const ElementAgePolicy& policy);
 
 // The same for a catalog: sets past the hard limit are dropped (unless allow_old) with one
 // warning naming the count and the oldest; one warning for those past the soft limit. When
 // every set is past the hard limit, the refusal of check_element_age for the oldest.
-std::vector<const ElementSet*> check_element_ages(const std::vector<const ElementSet*>& sets, Instant from, Instant to,
+std::vector<const ElementSet*> check_element_ages(const std::vector<const ElementSet*>& sets,
+                                                  Instant from, Instant to,
                                                   const ElementAgePolicy& policy);
 // The same with a window per set (propagate --tsince: minutes since each set's epoch).
 struct AgeWindow {
   Instant from, to;
 };
-std::vector<const ElementSet*> check_element_ages(const std::vector<const ElementSet*>& sets,
-                                                  const std::function<AgeWindow(const ElementSet&)>& window,
-                                                  const ElementAgePolicy& policy);
+std::vector<const ElementSet*> check_element_ages(
+    const std::vector<const ElementSet*>& sets,
+    const std::function<AgeWindow(const ElementSet&)>& window, const ElementAgePolicy& policy);
 
 }  // namespace lazo::app

@@ -1,7 +1,7 @@
 // Whole-chain simulation of a native plan (docs/simulate.md): the plan runs through the core
-// executor (lazo/executor/executor.hpp, the firmware's code) in simulated time; each step event moves a
-// motor; the motor drives its axis through a backlash dead band; the axis angles go through the
-// physical mount model (the plan's mount with its alignment plus any alignment error) to a beam
+// executor (lazo/executor/executor.hpp, the firmware's code) in simulated time; each step event
+// moves a motor; the motor drives its axis through a backlash dead band; the axis angles go through
+// the physical mount model (the plan's mount with its alignment plus any alignment error) to a beam
 // direction, which is compared every `step_us` (1 ms) with the true direction of the satellite.
 //
 // Time: the board's clock c (microseconds after the plan start, what the executor is given)
@@ -32,10 +32,10 @@
 
 #include "lazo/executor/budget.hpp"
 #include "lazo/executor/executor.hpp"
-#include "lazo/sky/frames.hpp"
-#include "lazo/time/instant.hpp"
 #include "lazo/plan/plan.hpp"
 #include "lazo/sgp4/sgp4.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo::host {
 
@@ -48,10 +48,10 @@ struct SimulationSettings {
   std::optional<double> backlash_deg[2];  // physical backlash; default the plan's mount
   Alignment alignment_error{};            // added to the plan's alignment
   std::int64_t step_us = 1000;
-  double min_el_deg = 0;                  // evaluated where the true satellite is above this
-  double beam_half_angle_deg = 0;         // 0: the budget's (margin x max RSS)
+  double min_el_deg = 0;           // evaluated where the true satellite is above this
+  double beam_half_angle_deg = 0;  // 0: the budget's (margin x max RSS)
   ExecutorConfig executor{};
-  budget::BudgetSettings budget{};        // for the prediction printed side by side
+  budget::BudgetSettings budget{};  // for the prediction printed side by side
 };
 
 struct ErrorStats {
@@ -61,17 +61,24 @@ struct ErrorStats {
   std::size_t count = 0;
 };
 
-enum class Contribution : std::uint8_t { kPrediction, kClock, kInterpolation, kQuantisation, kBacklash, kAlignment };
+enum class Contribution : std::uint8_t {
+  kPrediction,
+  kClock,
+  kInterpolation,
+  kQuantisation,
+  kBacklash,
+  kAlignment
+};
 inline constexpr int kContributionCount = 6;
 const char* to_string(Contribution c);
 
 struct SimulationSample {
   Instant t;
-  double sep_deg;          // beam vs truth
-  double along_deg;        // signed, along the satellite's apparent motion (+ ahead)
-  double cross_deg;        // signed, perpendicular (+ to the left of the motion)
-  double az_sky_deg;       // (az_beam - az_true) cos el
-  double el_deg;           // el_beam - el_true
+  double sep_deg;     // beam vs truth
+  double along_deg;   // signed, along the satellite's apparent motion (+ ahead)
+  double cross_deg;   // signed, perpendicular (+ to the left of the motion)
+  double az_sky_deg;  // (az_beam - az_true) cos el
+  double el_deg;      // el_beam - el_true
   double true_az_deg;
   double true_el_deg;
   double contrib_deg[kContributionCount];
@@ -89,7 +96,7 @@ struct SimulationReport {
   Instant plan_start;
   Instant eval_start;
   Instant eval_end;
-  Instant tca;                 // max true elevation in the evaluated interval
+  Instant tca;  // max true elevation in the evaluated interval
   double max_el_deg = 0;
   std::int64_t executor_start_us = 0;  // board clock at which the executor began (pre-positioning)
   ExecutorStatus executor{};
@@ -106,19 +113,21 @@ struct SimulationReport {
   std::string worst_reason;
   // The budget over the same interval (1 s samples) and the comparable measured numbers.
   budget::Summary budget{};
-  double budget_mech_rms_deg = 0;      // RMS over the samples of hypot(mech az, mech el)
-  double budget_interp_deg = 0;        // the interpolation bound given to the budget
+  double budget_mech_rms_deg = 0;  // RMS over the samples of hypot(mech az, mech el)
+  double budget_interp_deg = 0;    // the interpolation bound given to the budget
   double budget_mech_interp_rms_deg = 0;
   double budget_clock_max_deg = 0;
   double budget_position_rms_deg = 0;  // RMS of hypot(position az, el)
-  double measured_mech_interp_rms_deg = 0;  // quantisation + interpolation + backlash, outside keyholes
-  double mech_ratio = 0;               // measured / predicted
+  double measured_mech_interp_rms_deg =
+      0;                  // quantisation + interpolation + backlash, outside keyholes
+  double mech_ratio = 0;  // measured / predicted
   std::vector<SimulationSample> samples;  // kept when keep_samples
 };
 
 // Runs the simulation. `plan` must have been decoded from a native plan; `plan_sat` is the
 // plan's own element set (for the decomposition and the budget).
-SimulationReport simulate_plan(const PlanView& plan, const sgp4::Propagator& plan_sat, const TruthFunction& truth,
-                               const SimulationSettings& settings, bool keep_samples);
+SimulationReport simulate_plan(const PlanView& plan, const sgp4::Propagator& plan_sat,
+                               const TruthFunction& truth, const SimulationSettings& settings,
+                               bool keep_samples);
 
 }  // namespace lazo::host

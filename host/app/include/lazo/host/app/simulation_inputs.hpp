@@ -10,11 +10,11 @@
 #include <vector>
 
 #include "lazo/elements/elements.hpp"
-#include "lazo/host/io/ephemeris.hpp"
-#include "lazo/host/app/simulate.hpp"
 #include "lazo/host/app/satellite.hpp"
-#include "lazo/wire/plan_format.hpp"
+#include "lazo/host/app/simulate.hpp"
+#include "lazo/host/io/ephemeris.hpp"
 #include "lazo/sgp4/sgp4.hpp"
+#include "lazo/wire/plan_format.hpp"
 
 namespace lazo::app {
 
@@ -41,8 +41,9 @@ struct PlanElements {
   const ElementSet* set = nullptr;  // into sets
   std::optional<sgp4::Propagator> prop;
 };
-void load_plan_elements(const NativePlan& plan, const std::string& elements, const std::string& sat, bool no_checksum, bool strict,
-                        const ElementAgePolicy& policy, PlanElements* out);
+void load_plan_elements(const NativePlan& plan, const std::string& elements, const std::string& sat,
+                        bool no_checksum, bool strict, const ElementAgePolicy& policy,
+                        PlanElements* out);
 
 // The truth and how it is described (the report's "truth", the plot's title). The function
 // points into this object: it stays where it was loaded.
@@ -60,7 +61,8 @@ struct Truth {
 };
 // path empty: the plan's own set. Else an OEM/MEME ephemeris, or an element file whose set
 // `truth_sat` selects (default the plan's NORAD id), its age and SGP4 checked over the plan.
-void load_truth(const std::string& path, const std::string& truth_sat, bool no_checksum, const NativePlan& plan,
-                const PlanElements& pe, const ElementAgePolicy& policy, Truth* out);
+void load_truth(const std::string& path, const std::string& truth_sat, bool no_checksum,
+                const NativePlan& plan, const PlanElements& pe, const ElementAgePolicy& policy,
+                Truth* out);
 
 }  // namespace lazo::app

@@ -7,11 +7,11 @@
 #include <functional>
 #include <vector>
 
-#include "lazo/sky/frames.hpp"
-#include "lazo/time/instant.hpp"
 #include "lazo/plan/planner.hpp"
-#include "lazo/sky/refraction.hpp"
 #include "lazo/sgp4/sgp4.hpp"
+#include "lazo/sky/frames.hpp"
+#include "lazo/sky/refraction.hpp"
+#include "lazo/time/instant.hpp"
 
 namespace lazo::app {
 
@@ -42,7 +42,8 @@ struct PlanStorage {
 // request's grid needs) and grow whenever plan_pass reports a capacity error, at most
 // `attempts` calls. Any other error goes to `retry` (if given), which may change the request
 // and return true to try again; otherwise that error is the result.
-Result<PlanResult, PlanError> plan_pass_growing(PlanRequest& rq, std::size_t kf_cap, int attempts, PlanStorage* st,
-                                                const std::function<bool(const PlanError&)>& retry = {});
+Result<PlanResult, PlanError> plan_pass_growing(
+    PlanRequest& rq, std::size_t kf_cap, int attempts, PlanStorage* st,
+    const std::function<bool(const PlanError&)>& retry = {});
 
 }  // namespace lazo::app

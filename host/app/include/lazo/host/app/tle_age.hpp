@@ -35,7 +35,8 @@ struct AgePair {
 
 // Pairs of a history (one object; any order). Sets with an equal epoch, or where SGP4 fails,
 // are skipped (failures are counted in *failed when given).
-std::vector<AgePair> age_pairs(const std::vector<const ElementSet*>& history, double max_age_h, std::size_t* failed = nullptr);
+std::vector<AgePair> age_pairs(const std::vector<const ElementSet*>& history, double max_age_h,
+                               std::size_t* failed = nullptr);
 
 struct AgeBin {
   double lo_h;
@@ -54,8 +55,8 @@ struct DpAgeModel {
   double dp0_km = 0;
   double k_km = 0;
   double p = 1;
-  double rms_log = 0;     // fit residual, natural-log units
-  std::size_t bins = 0;   // bins used (count >= min_count)
+  double rms_log = 0;    // fit residual, natural-log units
+  std::size_t bins = 0;  // bins used (count >= min_count)
   [[nodiscard]] double at(double age_h) const;
 };
 DpAgeModel fit_dp_age(const std::vector<AgeBin>& bins, std::size_t min_count = 5);
@@ -63,10 +64,13 @@ DpAgeModel fit_dp_age(const std::vector<AgeBin>& bins, std::size_t min_count = 5
 // Against a truth ephemeris instead of the other sets: every set propagated to the truth's
 // instants from .. to every step_us; age = instant - the set's epoch; RSW of the truth state.
 class EphemerisInterpolator;
-std::vector<AgePair> truth_pairs(const std::vector<const ElementSet*>& history, const EphemerisInterpolator& truth, Instant from, Instant to,
-                                 std::int64_t step_us, double max_age_h, std::size_t* failed = nullptr);
+std::vector<AgePair> truth_pairs(const std::vector<const ElementSet*>& history,
+                                 const EphemerisInterpolator& truth, Instant from, Instant to,
+                                 std::int64_t step_us, double max_age_h,
+                                 std::size_t* failed = nullptr);
 
 // Median |total| of the pairs whose age is within +-half_width_h of age_h (0 when none).
-double median_near(const std::vector<AgePair>& pairs, double age_h, double half_width_h, std::size_t* count = nullptr);
+double median_near(const std::vector<AgePair>& pairs, double age_h, double half_width_h,
+                   std::size_t* count = nullptr);
 
 }  // namespace lazo::host

@@ -1,6 +1,6 @@
 // The host side of the board protocols over a Transport (docs/protocol.md):
-//   BoardSession   the lazo native protocol (core/link/include/lazo/link/link.hpp's LinkClient, blocking)
-//   labosat_upload the reference design's labosat-v1 upload, byte for byte
+//   BoardSession   the lazo native protocol (core/link/include/lazo/link/link.hpp's LinkClient,
+//   blocking) labosat_upload the reference design's labosat-v1 upload, byte for byte
 // and the plan files `lazo upload` sends (lazo native, or labosat-v1 "LABOSAT1" files).
 #pragma once
 
@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "lazo/wire/labosat.hpp"
-#include "lazo/time/instant.hpp"
+#include "lazo/host/io/transport.hpp"
 #include "lazo/link/link.hpp"
 #include "lazo/mount/mount.hpp"
-#include "lazo/host/io/transport.hpp"
+#include "lazo/time/instant.hpp"
+#include "lazo/wire/labosat.hpp"
 
 namespace lazo::host {
 
@@ -60,7 +60,9 @@ class BoardSession {
   // The GPS block of the last status() answer (boards with GPS support; none from older ones).
   [[nodiscard]] const std::optional<LinkGpsStatus>& last_gps_status() const { return gps_; }
   // The axes in degrees of the last status() answer (boards that send them; none from older ones).
-  [[nodiscard]] const std::optional<LinkMotionStatus>& last_motion_status() const { return motion_; }
+  [[nodiscard]] const std::optional<LinkMotionStatus>& last_motion_status() const {
+    return motion_;
+  }
   void set_lead(std::uint32_t lead_s);
   UploadResult upload(const std::vector<std::uint8_t>& plan, PlanKind kind,
                       const std::function<void(std::size_t done, std::size_t total)>& progress);
@@ -78,9 +80,9 @@ class BoardSession {
 // ---- Plan files ---------------------------------------------------------------------------------
 struct PlanFile {
   PlanKind kind;
-  std::vector<std::uint8_t> bytes;    // what goes over the native link (native plan / slot form)
-  LabosatHeader labosat{};            // kind == kLabosat
-  std::vector<std::uint32_t> words;   // kind == kLabosat
+  std::vector<std::uint8_t> bytes;   // what goes over the native link (native plan / slot form)
+  LabosatHeader labosat{};           // kind == kLabosat
+  std::vector<std::uint32_t> words;  // kind == kLabosat
   Instant pass_start{};
   Instant pass_end{};
   // Where the board must be at pass_start (lazo upload's "can it get there in time" check):

@@ -35,7 +35,8 @@
 
 namespace lazo::host {
 
-inline constexpr std::string_view kCelestrakDefaultBaseUrl = "https://celestrak.org/NORAD/elements/gp.php";
+inline constexpr std::string_view kCelestrakDefaultBaseUrl =
+    "https://celestrak.org/NORAD/elements/gp.php";
 inline constexpr std::int64_t kCelestrakMinIntervalS = 2 * 3600;  // CelesTrak updates every 2 h
 inline constexpr std::string_view kCelestrakSourcePrefix = "celestrak:";
 
@@ -61,11 +62,11 @@ enum class FetchOutcome : std::uint8_t {
 struct FetchResult {
   FetchOutcome outcome;
   std::string url;
-  std::filesystem::path file;       // the cached element file
+  std::filesystem::path file;  // the cached element file
   ElementFormat format;
-  std::size_t bytes = 0;            // size of the cached file
-  Instant checked;                  // when the server was last asked (now, for a request)
-  std::vector<ElementSet> sets;     // parsed from the cached file
+  std::size_t bytes = 0;         // size of the cached file
+  Instant checked;               // when the server was last asked (now, for a request)
+  std::vector<ElementSet> sets;  // parsed from the cached file
 };
 
 // $XDG_CACHE_HOME/lazo, else $HOME/.cache/lazo. RuntimeError when neither is set.

@@ -15,9 +15,9 @@
 //   [defaults]                # what a command uses when its option is not given (docs/passes.md)
 //   station = "unsam"         # --station: a [station.X] name or "LAT,LON[,ALT_M]"
 //   satellites = ["ISS", 25544]  # --sat: favourites, NORAD ids or names
-//   elements = "active.tle"   # --elements: a file (relative: to this file's directory) or celestrak:GROUP
-//   min_el = 10               # --min-el, deg (-5..89)
-//   tz = "Europe/Madrid"      # output time zone: UTC (default), local or an IANA name (--tz)
+//   elements = "active.tle"   # --elements: a file (relative: to this file's directory) or
+//   celestrak:GROUP min_el = 10               # --min-el, deg (-5..89) tz = "Europe/Madrid"      #
+//   output time zone: UTC (default), local or an IANA name (--tz)
 // Default file: $XDG_CONFIG_HOME/lazo/lazo.toml, else $HOME/.config/lazo/lazo.toml.
 #pragma once
 
@@ -33,7 +33,7 @@
 namespace lazo::host {
 
 struct StationConfig {
-  std::string name;            // "unsam", or the text of a LAT,LON[,ALT_M] spec
+  std::string name;  // "unsam", or the text of a LAT,LON[,ALT_M] spec
   Geodetic geodetic;
   std::optional<double> pressure_hpa;
   std::optional<double> temperature_c;
@@ -52,9 +52,10 @@ struct ElementAgeLimits {
 struct Defaults {
   std::optional<std::string> station;   // a station name of the config or "LAT,LON[,ALT_M]"
   std::vector<std::string> satellites;  // favourites: selectors (NORAD id or name), none = empty
-  std::optional<std::string> elements;  // a path (made relative to the config's directory) or celestrak:GROUP
-  std::optional<double> min_el;         // deg
-  std::optional<std::string> tz;        // --tz: "UTC", "local" or a zone of the system database
+  std::optional<std::string>
+      elements;  // a path (made relative to the config's directory) or celestrak:GROUP
+  std::optional<double> min_el;   // deg
+  std::optional<std::string> tz;  // --tz: "UTC", "local" or a zone of the system database
 };
 
 struct Config {
@@ -78,6 +79,7 @@ Config parse_config(std::string_view toml_text, const std::string& display_name)
 // "LAT,LON[,ALT_M]" (degrees, east-positive longitude, metres) or a station name from the
 // config. Latitude must be within -90..90, longitude within -180..360, height -11..100 km.
 // InputError names the option and the problem.
-StationConfig resolve_station(const std::string& spec, const Config& config, const std::string& option = "--station");
+StationConfig resolve_station(const std::string& spec, const Config& config,
+                              const std::string& option = "--station");
 
 }  // namespace lazo::host

@@ -7,8 +7,8 @@
 #include <string_view>
 #include <vector>
 
-#include "lazo/wire/element_record.hpp"
 #include "lazo/elements/elements.hpp"
+#include "lazo/wire/element_record.hpp"
 
 namespace lazo::host {
 

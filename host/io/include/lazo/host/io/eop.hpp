@@ -14,11 +14,11 @@
 namespace lazo::host {
 
 struct EopRow {
-  double mjd_utc;        // 0h UTC of the day
+  double mjd_utc;  // 0h UTC of the day
   double xp_arcsec;
   double yp_arcsec;
   double ut1_minus_utc_s;
-  bool predicted;        // Bulletin A prediction ('P' flag) rather than an observed value
+  bool predicted;  // Bulletin A prediction ('P' flag) rather than an observed value
 };
 
 struct EopSample {

@@ -40,18 +40,18 @@ const char* to_string(EphemerisFrame f);
 struct EphemerisSegment {
   std::string object_name;
   std::string object_id;
-  std::string ref_frame;         // as written in the file ("EME2000", "MEME")
+  std::string ref_frame;  // as written in the file ("EME2000", "MEME")
   EphemerisFrame frame = EphemerisFrame::kEme2000;
-  std::string frame_note;        // non-empty when the frame was taken as an equivalent
-  std::vector<Instant> t;        // strictly increasing
+  std::string frame_note;          // non-empty when the frame was taken as an equivalent
+  std::vector<Instant> t;          // strictly increasing
   std::vector<StateVector> state;  // km, km/s
-  std::vector<std::size_t> line; // source line of each state (1-based)
+  std::vector<std::size_t> line;   // source line of each state (1-based)
 };
 
 struct Ephemeris {
-  std::string source;            // display name (the path)
-  std::string format;            // "OEM KVN", "OEM XML", "MEME"
-  std::string object_name;       // of the first segment
+  std::string source;       // display name (the path)
+  std::string format;       // "OEM KVN", "OEM XML", "MEME"
+  std::string object_name;  // of the first segment
   std::vector<EphemerisSegment> segments;
   [[nodiscard]] Instant start() const { return segments.front().t.front(); }
   [[nodiscard]] Instant stop() const { return segments.back().t.back(); }
@@ -97,6 +97,7 @@ class EphemerisInterpolator {
 
 // Interpolation of n (time, state) nodes at at_s (seconds on any common origin): Hermite with
 // the velocities or Lagrange of the positions alone; position and its derivative. n <= 16.
-void interpolate_nodes(const double* t_s, const StateVector* s, int n, bool use_velocity, double at_s, StateVector* out);
+void interpolate_nodes(const double* t_s, const StateVector* s, int n, bool use_velocity,
+                       double at_s, StateVector* out);
 
 }  // namespace lazo::host

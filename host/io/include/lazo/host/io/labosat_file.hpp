@@ -30,5 +30,4 @@ std::vector<std::uint8_t> encode_labosat_file(const LabosatFile& f);
 // InputError naming `name` and the byte offset otherwise.
 LabosatFile decode_labosat_file(const std::vector<std::uint8_t>& d, const std::string& name);
 
-
 }  // namespace lazo::host

@@ -32,13 +32,13 @@
 namespace lazo::host {
 
 struct NamedMount {
-  std::string name;     // "labosat"
-  std::string source;   // the file it came from ("" for built-ins)
+  std::string name;    // "labosat"
+  std::string source;  // the file it came from ("" for built-ins)
   MountConfig config;
 };
 
 struct MountSet {
-  std::string source;   // empty when no file was read
+  std::string source;  // empty when no file was read
   std::map<std::string, NamedMount> mounts;
 };
 
@@ -55,7 +55,8 @@ MountSet load_mounts(const std::filesystem::path& path);
 // --mount NAME|FILE: an existing file (or a spec ending in .toml or holding a '/') is read and
 // must hold exactly one [mount.X]; otherwise NAME is looked up in the config file (explicit
 // --config, else the default config path). InputError names the option and what is known.
-NamedMount resolve_mount(const std::string& spec, const std::optional<std::filesystem::path>& config_path,
+NamedMount resolve_mount(const std::string& spec,
+                         const std::optional<std::filesystem::path>& config_path,
                          const std::string& option = "--mount");
 
 }  // namespace lazo::host

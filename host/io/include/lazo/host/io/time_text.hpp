@@ -1,10 +1,11 @@
 // Times as people type and read them (docs/passes.md, "Times").
-//   Input:  ISO-8601 with a zone (Z or +HH:MM); now, today, tomorrow, yesterday, optionally followed
-//           by +DURATION or -DURATION; or a bare +DURATION / -DURATION (from now). DURATION is one or
-//           more <integer><unit>, unit w, d, h, m (or min), s: "+1d2h", "now-30m", "tomorrow+18h".
-//           today / tomorrow / yesterday are 00:00 of that day in the output zone; a duration is
-//           elapsed time (tomorrow+18h on a DST-change day is not 18:00 on the wall clock).
-//           A time without a zone ("2025-01-01T00:00:00") is refused, not taken as UTC.
+//   Input:  ISO-8601 with a zone (Z or +HH:MM); now, today, tomorrow, yesterday, optionally
+//   followed
+//           by +DURATION or -DURATION; or a bare +DURATION / -DURATION (from now). DURATION is one
+//           or more <integer><unit>, unit w, d, h, m (or min), s: "+1d2h", "now-30m",
+//           "tomorrow+18h". today / tomorrow / yesterday are 00:00 of that day in the output zone;
+//           a duration is elapsed time (tomorrow+18h on a DST-change day is not 18:00 on the wall
+//           clock). A time without a zone ("2025-01-01T00:00:00") is refused, not taken as UTC.
 //   Output: UTC ("...Z") by default; a TimeZone from the system database (POSIX TZ, tzdata)
 //           prints the local time with its offset ("2025-03-30T03:15:00+02:00").
 #pragma once
@@ -42,7 +43,8 @@ class TimeZone {
 };
 
 // Parses a time as above; `now` is the instant "now" means. InputError "<option>: ..." otherwise.
-Instant parse_time(const std::string& option, std::string_view text, Instant now, const TimeZone& zone);
+Instant parse_time(const std::string& option, std::string_view text, Instant now,
+                   const TimeZone& zone);
 
 // ISO-8601 in the zone: "...Z" for UTC, else the local time and its offset ("+02:00").
 // digits: 0, 3 or 6 fractional digits.

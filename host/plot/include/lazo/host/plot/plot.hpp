@@ -37,7 +37,15 @@ enum class LineStyle : std::uint8_t { kSolid, kDashed, kDotted };
 // kAuto: inside the plot area where it covers no data (the free spot nearest a corner), else a
 // strip above the plot area. kFigure: the entries go in the figure's legend, a strip under the
 // figure's title shared by every panel that asks for it (entries with the same label once).
-enum class Legend : std::uint8_t { kTopRight, kTopLeft, kBottomRight, kBottomLeft, kNone, kAuto, kFigure };
+enum class Legend : std::uint8_t {
+  kTopRight,
+  kTopLeft,
+  kBottomRight,
+  kBottomLeft,
+  kNone,
+  kAuto,
+  kFigure
+};
 
 // Time zone of a time axis's labels: the name shown in the axis label and the offset from UTC
 // (s) applied to the clock times. The default is UTC; a --tz option fills in another zone (the
@@ -145,11 +153,11 @@ struct PlacedPanel {
 struct Figure {
   double width = 1200;  // page units: PNG pixels, SVG/PDF points
   double height = 800;
-  std::string title;    // above every panel
+  std::string title;  // above every panel
   std::vector<PlacedPanel> panels;
   // Places `panel` in cell (row, col) of a rows x cols grid of the body (cells may span).
-  void add_cell(Panel panel, int rows, int cols, int row, int col, int row_span = 1, int col_span = 1,
-                double left = 0.0, double right = 1.0);
+  void add_cell(Panel panel, int rows, int cols, int row, int col, int row_span = 1,
+                int col_span = 1, double left = 0.0, double right = 1.0);
 };
 
 enum class Format : std::uint8_t { kPng, kSvg, kPdf };
@@ -163,16 +171,18 @@ struct Rect {
   [[nodiscard]] bool intersects(const Rect& o) const {
     return !empty() && !o.empty() && x < o.x + o.w && o.x < x + w && y < o.y + o.h && o.y < y + h;
   }
-  [[nodiscard]] bool inside(const Rect& o) const { return x >= o.x && y >= o.y && x + w <= o.x + o.w && y + h <= o.y + o.h; }
+  [[nodiscard]] bool inside(const Rect& o) const {
+    return x >= o.x && y >= o.y && x + w <= o.x + o.w && y + h <= o.y + o.h;
+  }
 };
 
 // Where the renderer put things (for tests): the ink extents of the texts as measured by cairo.
 struct RenderInfo {
   struct PanelInfo {
-    Rect area;    // the panel's rectangle
-    Rect plot;    // the plot area (x-y) or the square around the sky circle
-    Rect title;   // the panel title's ink (empty: no title)
-    Rect legend;  // the legend box (empty: no legend in this panel)
+    Rect area;                 // the panel's rectangle
+    Rect plot;                 // the plot area (x-y) or the square around the sky circle
+    Rect title;                // the panel title's ink (empty: no title)
+    Rect legend;               // the legend box (empty: no legend in this panel)
     std::vector<Rect> labels;  // limit labels, marker labels
     // The colours the data is drawn in, as they appear over white (translucent ones blended).
     std::vector<Color> data_colors;
@@ -188,7 +198,8 @@ struct RenderOptions {
 };
 
 // The figure as the bytes of a file of that format; RuntimeError if cairo fails.
-std::vector<std::uint8_t> render_bytes(const Figure& fig, Format format, RenderInfo* info = nullptr, RenderOptions options = {});
+std::vector<std::uint8_t> render_bytes(const Figure& fig, Format format, RenderInfo* info = nullptr,
+                                       RenderOptions options = {});
 // ... written to `path` (format by extension).
 void render_file(const Figure& fig, const std::string& path);
 

@@ -51,15 +51,16 @@ class Rotator {
 // Opens a rotator from its specification (above). timeout applies to every exchange. verbose:
 // an in-process Hamlib backend writes its debug trace to stderr (off otherwise: a failure is
 // one line).
-std::unique_ptr<Rotator> open_rotator(std::string_view spec,
-                                      std::chrono::milliseconds timeout = std::chrono::milliseconds(3000), bool verbose = false);
+std::unique_ptr<Rotator> open_rotator(
+    std::string_view spec, std::chrono::milliseconds timeout = std::chrono::milliseconds(3000),
+    bool verbose = false);
 
 // ---- rotctld client, exposed for tests --------------------------------------------------------
 
 // Splits an extended-protocol reply ("cmd:\nKey: value\n...\nRPRT n\n") into its records and the
 // RPRT code. false when the text is not a complete reply.
 struct RotctldReply {
-  std::string echo;                                   // "get_pos:" line without the colon
+  std::string echo;                                          // "get_pos:" line without the colon
   std::vector<std::pair<std::string, std::string>> records;  // "Azimuth" -> "9.62"
   int rprt = 0;
   [[nodiscard]] const std::string* find(std::string_view key) const;

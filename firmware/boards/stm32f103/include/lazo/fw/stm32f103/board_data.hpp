@@ -14,11 +14,11 @@ struct Pin {
 };
 
 // ---- Pins -----------------------------------------------------------------------------------
-inline constexpr Pin kUsart1Tx{Port::kA, 9};    // to the FT232RL RXD
-inline constexpr Pin kUsart1Rx{Port::kA, 10};   // from the FT232RL TXD
-inline constexpr Pin kI2c1Scl{Port::kB, 6};     // AT24C256 x 4, 4.7 kOhm pull-ups to 3.3 V
+inline constexpr Pin kUsart1Tx{Port::kA, 9};   // to the FT232RL RXD
+inline constexpr Pin kUsart1Rx{Port::kA, 10};  // from the FT232RL TXD
+inline constexpr Pin kI2c1Scl{Port::kB, 6};    // AT24C256 x 4, 4.7 kOhm pull-ups to 3.3 V
 inline constexpr Pin kI2c1Sda{Port::kB, 7};
-inline constexpr Pin kLed{Port::kC, 13};        // Blue Pill LED, lit when low
+inline constexpr Pin kLed{Port::kC, 13};  // Blue Pill LED, lit when low
 inline constexpr bool kLedActiveLow = true;
 inline constexpr Pin kHomeSwitch{Port::kB, 1};  // elevation limit switch to GND, internal pull-up
 inline constexpr bool kHomeSwitchActiveLow = true;
@@ -38,8 +38,8 @@ inline constexpr DriverPins kDriver[2] = {
 // RX (PA3; PA2, USART2 TX, stays an input: the firmware sends nothing to the receiver), PPS on
 // PA1 (EXTI line 1, rising edge). Reserved: PA13/PA14 SWD, PC14/PC15 the 32.768 kHz LSE
 // crystal, PD0/PD1 the 8 MHz HSE crystal.
-inline constexpr Pin kUsart2Rx{Port::kA, 3};    // from the GPS TXD (3.3 V level)
-inline constexpr Pin kGpsPps{Port::kA, 1};      // GPS 1PPS, rising edge = start of the UTC second
+inline constexpr Pin kUsart2Rx{Port::kA, 3};  // from the GPS TXD (3.3 V level)
+inline constexpr Pin kGpsPps{Port::kA, 1};    // GPS 1PPS, rising edge = start of the UTC second
 
 // ---- A4988 timing (datasheet: STEP high >= 1 us, low >= 1 us, DIR set-up/hold >= 200 ns,
 //      1 ms after leaving sleep before the first step) --------------------------------------
@@ -49,9 +49,9 @@ inline constexpr std::uint32_t kDirSetupNs = 500;   // over the 200 ns minimum
 // ---- Clocks ---------------------------------------------------------------------------------
 struct ClockTree {
   std::uint32_t sysclk_hz;
-  std::uint32_t pll_mul;       // 2..16
-  bool pll_from_hse;           // else HSI / 2
-  std::uint32_t apb1_div;      // 1, 2, 4, 8, 16 (APB1 <= 36 MHz)
+  std::uint32_t pll_mul;   // 2..16
+  bool pll_from_hse;       // else HSI / 2
+  std::uint32_t apb1_div;  // 1, 2, 4, 8, 16 (APB1 <= 36 MHz)
   std::uint32_t apb2_div;
   std::uint32_t flash_wait_states;  // 0: <= 24 MHz, 1: <= 48 MHz, 2: <= 72 MHz (3.3.3)
 
@@ -76,10 +76,10 @@ static_assert(kClockHse72.pclk1_hz() <= 36'000'000 && kClockHsi64.pclk1_hz() <= 
 
 // ---- Peripheral settings --------------------------------------------------------------------
 inline constexpr std::uint32_t kBaud = 115'200;
-inline constexpr std::uint32_t kGpsBaud = 9'600;          // NMEA 0183 default (u-blox, MTK)
-inline constexpr std::uint32_t kI2cHz = 400'000;          // AT24C256: 400 kHz at 2.7..5.5 V
-inline constexpr std::uint32_t kTimebaseHz = 1'000'000;   // TIM2 tick: 1 us
-inline constexpr std::uint32_t kSysTickHz = 1'000;        // debounce + idle wake-up
+inline constexpr std::uint32_t kGpsBaud = 9'600;         // NMEA 0183 default (u-blox, MTK)
+inline constexpr std::uint32_t kI2cHz = 400'000;         // AT24C256: 400 kHz at 2.7..5.5 V
+inline constexpr std::uint32_t kTimebaseHz = 1'000'000;  // TIM2 tick: 1 us
+inline constexpr std::uint32_t kSysTickHz = 1'000;       // debounce + idle wake-up
 inline constexpr std::uint32_t kDebounceMs = 5;
 
 // BRR of USART (27.3.4): USARTDIV = f / (16 baud), mantissa.fraction(4 bits), rounded.

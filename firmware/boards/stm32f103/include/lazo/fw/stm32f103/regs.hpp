@@ -16,8 +16,8 @@ struct Rcc {
 namespace rcc {
 inline constexpr std::uint32_t kCrHsion = 1u << 0, kCrHsirdy = 1u << 1, kCrHseon = 1u << 16,
                                kCrHserdy = 1u << 17, kCrPllon = 1u << 24, kCrPllrdy = 1u << 25;
-inline constexpr std::uint32_t kCfgrSwMask = 3u << 0, kCfgrSwPll = 2u << 0,
-                               kCfgrSwsMask = 3u << 2, kCfgrSwsPll = 2u << 2;
+inline constexpr std::uint32_t kCfgrSwMask = 3u << 0, kCfgrSwPll = 2u << 0, kCfgrSwsMask = 3u << 2,
+                               kCfgrSwsPll = 2u << 2;
 inline constexpr unsigned kCfgrHprePos = 4, kCfgrPpre1Pos = 8, kCfgrPpre2Pos = 11,
                           kCfgrAdcprePos = 14, kCfgrPllmulPos = 18;
 inline constexpr std::uint32_t kCfgrPllsrcHse = 1u << 16, kCfgrPllxtpre = 1u << 17,
@@ -49,9 +49,9 @@ struct Gpio {
 namespace gpio {
 // CNF[1:0] MODE[1:0] nibbles of CRL/CRH (9.2.1)
 inline constexpr std::uint32_t kOutPushPull2MHz = 0x2, kOutPushPull50MHz = 0x3,
-                               kAfPushPull50MHz = 0xB, kAfOpenDrain50MHz = 0xF,
-                               kInFloating = 0x4, kInPull = 0x8;
-}
+                               kAfPushPull50MHz = 0xB, kAfOpenDrain50MHz = 0xF, kInFloating = 0x4,
+                               kInPull = 0x8;
+}  // namespace gpio
 
 // ---- USART (27.6) -------------------------------------------------------------------------
 struct Usart {
@@ -101,8 +101,7 @@ inline constexpr std::uint32_t kCrDbp = 1u << 8;
 
 // ---- General-purpose timer TIM2 (15.4) ----------------------------------------------------
 struct Tim {
-  reg cr1, cr2, smcr, dier, sr, egr, ccmr1, ccmr2, ccer, cnt, psc, arr, rcr, ccr1, ccr2, ccr3,
-      ccr4;
+  reg cr1, cr2, smcr, dier, sr, egr, ccmr1, ccmr2, ccer, cnt, psc, arr, rcr, ccr1, ccr2, ccr3, ccr4;
 };
 namespace tim {
 inline constexpr std::uint32_t kCr1Cen = 1u << 0, kCr1Urs = 1u << 2;

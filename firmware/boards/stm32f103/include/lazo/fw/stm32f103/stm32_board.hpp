@@ -29,9 +29,9 @@
 namespace lazo::fw::stm32 {
 
 struct BootInfo {
-  const ClockTree* clock;      // kClockHse72, or kClockHsi64 when the HSE did not start
-  bool lse_ok;                 // the 32.768 kHz crystal runs (else the RTC is not valid)
-  bool backup_domain_kept;     // the RTC was already running (kept by VBAT)
+  const ClockTree* clock;   // kClockHse72, or kClockHsi64 when the HSE did not start
+  bool lse_ok;              // the 32.768 kHz crystal runs (else the RTC is not valid)
+  bool backup_domain_kept;  // the RTC was already running (kept by VBAT)
 };
 
 class Stm32Board {
@@ -43,7 +43,9 @@ class Stm32Board {
   std::size_t serial_write(const std::uint8_t* data, std::size_t n);
   [[nodiscard]] bool serial_tx_idle() const;
 
-  [[nodiscard]] std::uint32_t eeprom_capacity() const { return kEepromDevices * kEepromDeviceBytes; }
+  [[nodiscard]] std::uint32_t eeprom_capacity() const {
+    return kEepromDevices * kEepromDeviceBytes;
+  }
   [[nodiscard]] std::uint32_t eeprom_page_bytes() const { return kEepromPageBytes; }
   bool eeprom_read(std::uint32_t addr, std::uint8_t* buf, std::size_t n);
   bool eeprom_write(std::uint32_t addr, const std::uint8_t* data, std::size_t n);
