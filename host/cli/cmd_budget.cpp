@@ -408,10 +408,7 @@ Command add_budget(CLI::App& app) {
   sub->add_option(
       "--plot", a->plot,
       "Also draw the budget vs elevation (reference figure 2.6 style; .png, .svg or .pdf)");
-  sub->add_flag("--no-checksum", a->no_checksum, "Accept TLE lines with wrong checksums");
-  sub->add_flag("--strict", a->strict,
-                "Refuse the whole element file when one set in it is malformed (default: skip it "
-                "with a warning)");
+  add_element_file_flags(sub, a->no_checksum, a->strict);
   add_number(sub, "--dp-age-h", a->dp_age_h,
              "Element age at the pass, hours: adds the band's dP(age) growth k|age|^p to dP",
              Range{-24.0 * 366, 24.0 * 366});

@@ -199,10 +199,7 @@ Command add_look(CLI::App& app) {
              Range{1, 366.0 * 86'400'000, false, false, "", kWholeMillisecondsMessage})
       ->required();
   sub->add_option("--format", args->format, "csv or json")->check(CLI::IsMember({"csv", "json"}));
-  sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
-  sub->add_flag("--strict", args->strict,
-                "Refuse the whole element file when one set in it is malformed (default: skip it "
-                "with a warning)");
+  add_element_file_flags(sub, args->no_checksum, args->strict);
   add_observer_options(sub, args->observer, true);
   return {sub, [args] { return run(*args); }};
 }

@@ -507,10 +507,7 @@ Command add_passes(CLI::App& app) {
   sub->add_option("--format", args->format, "table, csv or json")
       ->check(CLI::IsMember({"table", "csv", "json"}));
   sub->add_option("--threads", args->threads, "Worker threads (default: all cores)");
-  sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
-  sub->add_flag("--strict", args->strict,
-                "Refuse the whole element file when one set in it is malformed (default: skip it "
-                "with a warning)");
+  add_element_file_flags(sub, args->no_checksum, args->strict);
   return {sub, [args] { return run_passes(*args); }};
 }
 
@@ -530,10 +527,7 @@ Command add_next(CLI::App& app) {
   sub->add_option("--format", args->format, "table, csv or json")
       ->check(CLI::IsMember({"table", "csv", "json"}));
   sub->add_option("--threads", args->threads, "Worker threads (default: all cores)");
-  sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
-  sub->add_flag("--strict", args->strict,
-                "Refuse the whole element file when one set in it is malformed (default: skip it "
-                "with a warning)");
+  add_element_file_flags(sub, args->no_checksum, args->strict);
   return {sub, [args] { return run_next(*args); }};
 }
 

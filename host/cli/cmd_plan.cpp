@@ -760,10 +760,7 @@ Command add_plan(CLI::App& app) {
   sub->add_option(
       "--plot", args->plot,
       "Also draw the sky plot and the axes vs their limits (.png, .svg or .pdf; --format lazo)");
-  sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
-  sub->add_flag("--strict", args->strict,
-                "Refuse the whole element file when one set in it is malformed (default: skip it "
-                "with a warning)");
+  add_element_file_flags(sub, args->no_checksum, args->strict);
   add_observer_options(sub, args->observer, true);
   return {sub, [args] { return run_plan(*args); }};
 }

@@ -260,10 +260,7 @@ Command add_propagate(CLI::App& app) {
   sub->add_option("--format", args->format, "csv or json")->check(CLI::IsMember({"csv", "json"}));
   sub->add_option("--opsmode", args->opsmode, "SGP4 mode: i (improved, default) or a (AFSPC)")
       ->check(CLI::IsMember({"i", "a"}));
-  sub->add_flag("--no-checksum", args->no_checksum, "Accept TLE lines with wrong checksums");
-  sub->add_flag("--strict", args->strict,
-                "Refuse the whole element file when one set in it is malformed (default: skip it "
-                "with a warning)");
+  add_element_file_flags(sub, args->no_checksum, args->strict);
   sub->add_flag("--status-rows", args->status_rows,
                 "Go on after an SGP4 failure: every sample with its status code (default: stop at "
                 "the first failure, exit 1)");

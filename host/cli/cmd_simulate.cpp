@@ -386,10 +386,7 @@ Command add_simulate(CLI::App& app) {
   sub->add_option("--csv", a->csv, "Write every sample (1 ms) as CSV");
   sub->add_option("--plot", a->plot,
                   "Plot the pointing error against time (PNG, SVG or PDF by extension)");
-  sub->add_flag("--no-checksum", a->no_checksum, "Accept TLE lines with wrong checksums");
-  sub->add_flag("--strict", a->strict,
-                "Refuse the whole element file when one set in it is malformed (default: skip it "
-                "with a warning)");
+  add_element_file_flags(sub, a->no_checksum, a->strict);
   sub->add_flag("--allow-old-elements", a->allow_old_elements,
                 "Compute from elements past the age limit (config [elements]; default 30 d LEO, 90 "
                 "d deep space)");

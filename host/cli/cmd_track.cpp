@@ -614,10 +614,7 @@ Command add_track(CLI::App& app) {
   sub->add_flag("--no-park", a->no_park, "Leave the rotator at the end position");
   add_number(sub, "--timeout-ms", a->timeout_ms, "Per-exchange rotator timeout (default 3000)",
              Range{10, 60000});
-  sub->add_flag("--no-checksum", a->no_checksum, "Accept TLE lines with wrong checksums");
-  sub->add_flag("--strict", a->strict,
-                "Refuse the whole element file when one set in it is malformed (default: skip it "
-                "with a warning)");
+  add_element_file_flags(sub, a->no_checksum, a->strict);
   sub->add_flag("--force", a->force,
                 "Run even when the pass is over or ends before the rotator can reach it");
   sub->add_flag("--verbose", a->verbose, "hamlib: rotator backend's debug trace on stderr");

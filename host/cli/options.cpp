@@ -65,4 +65,11 @@ void add_filter_options(CLI::App* sub, FilterArgs& a, bool with_min_el) {
              kSunElevationRange);
 }
 
+void add_element_file_flags(CLI::App* sub, bool& no_checksum, bool& strict) {
+  sub->add_flag("--no-checksum", no_checksum, "Accept TLE lines with wrong checksums");
+  sub->add_flag("--strict", strict,
+                "Refuse the whole element file when one set in it is malformed (default: skip it "
+                "with a warning)");
+}
+
 }  // namespace lazo::cli

@@ -29,4 +29,7 @@ void add_satellite_options(CLI::App* sub, std::string& elements, std::string& sa
 // --eclipsed, --visible, --twilight.
 void add_filter_options(CLI::App* sub, FilterArgs& a, bool with_min_el = true);
 
+// --no-checksum and --strict: how an element file is read (read_element_file).
+void add_element_file_flags(CLI::App* sub, bool& no_checksum, bool& strict);
+
 }  // namespace lazo::cli
