@@ -2,7 +2,6 @@
 # constructors. One folder per module, declared in the order of the data flow; a module sees only
 # the modules it names (cmake/LazoModule.cmake, docs/architecture.md).
 include(${CMAKE_CURRENT_LIST_DIR}/../cmake/LazoModule.cmake)
-set(CMAKE_CXX_STANDARD 20)
 
 lazo_module(base)                                    # Result, text, CRC-32, kPi/Vec3/Mat3
 lazo_module(time     DEPS base)                      # Instant, leap seconds, ISO 8601
