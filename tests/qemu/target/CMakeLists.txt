@@ -42,3 +42,7 @@ target_include_directories(lazo_stm32_isr_su PRIVATE ${stm32}/include ${LAZO_ROO
 target_compile_options(lazo_stm32_isr_su PRIVATE -fno-exceptions -fno-rtti -fno-threadsafe-statics
   -fno-use-cxa-atexit -fstack-usage -fcallgraph-info=su)
 target_link_libraries(lazo_stm32_isr_su PRIVATE lazo::core lazo_warnings)
+# Not through ccache: a cache hit restores the object but not the .su/.ci files beside it, and
+# the stack check reads those (a clone with a warm cache found no call graph).
+set_target_properties(lazo_stm32_isr_su lazo_tracker_stack_m3 PROPERTIES
+  C_COMPILER_LAUNCHER "" CXX_COMPILER_LAUNCHER "")
