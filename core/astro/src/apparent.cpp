@@ -11,10 +11,12 @@ namespace lazo {
 const char* to_string(AstroError e) {
   switch (e) {
     case AstroError::kNonFinite: return "non-finite input";
-    case AstroError::kDut1Range: return "|UT1-UTC| above 1 s";
+    case AstroError::kDut1Range: return "|UT1-UTC| above 200 s";
     case AstroError::kDecRange: return "declination outside -90..90 deg";
     case AstroError::kParallaxRange: return "parallax outside 0..1000 mas";
     case AstroError::kElevationRange: return "elevation outside -90..90 deg";
+    case AstroError::kDateRange: return "date outside 1900..2100";
+    case AstroError::kUnknownBody: return "unknown body (moon, venus, mars, jupiter, saturn)";
   }
   return "unknown astro error";
 }
@@ -48,11 +50,8 @@ Mat3 frame_bias() {
 
 Result<AstroEpoch, AstroError> astro_epoch_steps(Instant utc, double dut1_s, const Steps& steps) {
   if (!std::isfinite(dut1_s)) return fail(AstroError::kNonFinite);
-  if (std::fabs(dut1_s) > 1.0) return fail(AstroError::kDut1Range);
-  return epoch_for_any_dut1(utc, dut1_s, steps);
-}
-
-AstroEpoch epoch_for_any_dut1(Instant utc, double dut1_s, const Steps& steps) {
+  if (std::fabs(dut1_s) > kMaxDut1S) return fail(AstroError::kDut1Range);
+  if (utc < kAstroFirstInstant || utc > kAstroLastInstant) return fail(AstroError::kDateRange);
   AstroEpoch ep;
   ep.utc = utc;
   ep.dut1_s = dut1_s;

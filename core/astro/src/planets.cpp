@@ -119,15 +119,6 @@ const char* to_string(Body b) {
   return "unknown";
 }
 
-const char* to_string(AstroError e) {
-  switch (e) {
-    case AstroError::kUnknownBody: return "unknown body (moon, venus, mars, jupiter, saturn)";
-    case AstroError::kDateRange: return "date outside 1900..2100";
-    case AstroError::kDut1Range: return "UT1-UTC not finite or beyond 200 s";
-  }
-  return "unknown";
-}
-
 Result<Body, AstroError> body_from_name(std::string_view name) {
   for (Body b : kBodies) {
     if (iequals(name, to_string(b))) return b;
@@ -149,14 +140,14 @@ Result<ObservedAzEl, AstroError> observed_az_el(Body b, Instant t, double dut1_s
                                                 const StationFrame& station,
                                                 const RefractionSettings& refraction,
                                                 const ApparentCorrections& c) {
-  if (!std::isfinite(dut1_s) || std::fabs(dut1_s) > kMaxDut1S) return fail(AstroError::kDut1Range);
-  const auto r = apparent_gcrs_km(b, t, c);
-  if (!r) return fail(r.error());
   lazo::astro_detail::Steps steps;
   steps.nutation = c.nutation;
   steps.diurnal_aberration = c.diurnal_aberration;
-  const AstroEpoch epoch = lazo::astro_detail::epoch_for_any_dut1(t, dut1_s, steps);
-  return lazo::astro_detail::observe_apparent(*r, true, epoch, station, refraction);
+  const auto epoch = lazo::astro_detail::astro_epoch_steps(t, dut1_s, steps);
+  if (!epoch) return fail(epoch.error());
+  const auto r = apparent_gcrs_km(b, t, c);
+  if (!r) return fail(r.error());
+  return lazo::astro_detail::observe_apparent(*r, true, *epoch, station, refraction);
 }
 
 }  // namespace lazo::astro

@@ -315,7 +315,11 @@ TEST_F(AstroErfa, InverseAgainstAtoc13AndRoundTrip) {
 
 TEST(apparent, ErrorsAreValues) {
   const StationFrame st = *make_station_frame({48.0, 11.0, 500.0});
-  EXPECT_EQ(astro_epoch(at("2025-01-01T00:00:00Z"), 1.5).error(), AstroError::kDut1Range);
+  EXPECT_EQ(astro_epoch(at("2025-01-01T00:00:00Z"), 200.5).error(), AstroError::kDut1Range);
+  EXPECT_TRUE(astro_epoch(at("2060-01-01T00:00:00Z"), -40.0));  // a UT1 of decades ahead
+  // The Earth's series, and so every apparent place, are refused outside 1900..2100.
+  EXPECT_EQ(astro_epoch(at("1899-12-31T23:59:59Z"), 0.0).error(), AstroError::kDateRange);
+  EXPECT_EQ(astro_epoch(at("2100-01-01T00:00:01Z"), 0.0).error(), AstroError::kDateRange);
   EXPECT_EQ(astro_epoch(at("2025-01-01T00:00:00Z"), NAN).error(), AstroError::kNonFinite);
   const AstroEpoch ep = *astro_epoch(at("2025-01-01T00:00:00Z"), 0.1);
   EXPECT_EQ(observe_icrs(10.0, 91.0, ep, st, refraction_none()).error(), AstroError::kDecRange);

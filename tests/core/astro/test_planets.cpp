@@ -137,7 +137,7 @@ void worst_errors(Removed removed, Worst (&worst)[5]) {
     if (removed == Removed::kParallax) {
       // The geocentric direction: the same route with the target at infinity.
       const Vec3 r = *apparent_gcrs_km(c.body, c.t, corr);
-      const AstroEpoch ep = lazo::astro_detail::epoch_for_any_dut1(c.t, c.dut1_s, {});
+      const AstroEpoch ep = *lazo::astro_detail::astro_epoch_steps(c.t, c.dut1_s, {});
       const lazo::ObservedAzEl look = lazo::astro_detail::observe_apparent(
           (1.0 / norm(r)) * r, false, ep, frame, refraction_none());
       az = look.az_deg;
@@ -198,7 +198,7 @@ TEST(astro, BodyNames) {
   for (const char* bad : {"", "sun", "mars ", "venu", "earth", "moons"}) {
     const auto r = body_from_name(bad);
     ASSERT_FALSE(r) << bad;
-    EXPECT_EQ(r.error(), lazo::astro::AstroError::kUnknownBody);
+    EXPECT_EQ(r.error(), lazo::AstroError::kUnknownBody);
   }
 }
 
@@ -206,14 +206,15 @@ TEST(astro, ErrorsAreValues) {
   const StationFrame frame = *make_station_frame({48.15, 11.57, 520.0});
   const auto early = observed_az_el(Body::kMars, at("1899-12-31T23:59:59Z"), 0.0, frame);
   ASSERT_FALSE(early);
-  EXPECT_EQ(early.error(), lazo::astro::AstroError::kDateRange);
+  EXPECT_EQ(early.error(), lazo::AstroError::kDateRange);
   EXPECT_FALSE(apparent_gcrs_km(Body::kMoon, at("2100-01-01T00:00:01Z")));
   EXPECT_TRUE(apparent_gcrs_km(Body::kMoon, at("2100-01-01T00:00:00Z")));
   const double bad_dut1[] = {NAN, INFINITY, 200.5, -201.0};
   for (double dut1 : bad_dut1) {
     const auto r = observed_az_el(Body::kVenus, at("2026-01-01T00:00:00Z"), dut1, frame);
     ASSERT_FALSE(r);
-    EXPECT_EQ(r.error(), lazo::astro::AstroError::kDut1Range);
+    EXPECT_EQ(r.error(),
+              std::isfinite(dut1) ? lazo::AstroError::kDut1Range : lazo::AstroError::kNonFinite);
   }
   EXPECT_TRUE(observed_az_el(Body::kVenus, at("2026-01-01T00:00:00Z"), -40.0, frame));
 }

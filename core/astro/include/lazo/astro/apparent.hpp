@@ -46,14 +46,26 @@
 
 namespace lazo {
 
+// The errors of the whole module (stars, the Moon, the planets).
 enum class AstroError : std::uint8_t {
   kNonFinite,       // a NaN or infinite input
-  kDut1Range,       // |UT1 - UTC| > 1 s (IERS keeps it under 0.9 s)
+  kDut1Range,       // |UT1 - UTC| > kMaxDut1S
   kDecRange,        // |dec| > 90 deg
   kParallaxRange,   // parallax negative or > 1000 mas (no star is nearer than 1.3 pc)
   kElevationRange,  // inverse: |el| > 90 deg
+  kDateRange,       // outside kAstroFirstInstant..kAstroLastInstant
+  kUnknownBody,     // a name that is none of planets.hpp's bodies
 };
 const char* to_string(AstroError e);
+
+// The span every target of the module is computed in: the truncated VSOP87 series (the Earth
+// of every apparent place, the planets) and ELP (the Moon) were checked 1990..2050 and their
+// truncation chosen for 1900..2100; outside it an instant is refused.
+inline constexpr Instant kAstroFirstInstant = Instant::from_unix_s(-2208988800);  // 1900-01-01
+inline constexpr Instant kAstroLastInstant = Instant::from_unix_s(4102444800);    // 2100-01-01
+// |UT1 - UTC| allowed: wider than the +-0.9 s of today's UTC, because UTC will stop following
+// UT1 (leap seconds end by 2035) and dates decades ahead need a UT1 - UTC of tens of seconds.
+inline constexpr double kMaxDut1S = 200.0;
 
 // Everything of the apparent place that depends only on the instant (not on the star or the
 // station): build it once per instant and use it for every star.
@@ -141,9 +153,6 @@ struct Steps {
 };
 // The epoch with the steps of `steps` (diurnal_aberration acts through epoch.omega_rad_s).
 Result<AstroEpoch, AstroError> astro_epoch_steps(Instant utc, double dut1_s, const Steps& steps);
-// The same without the |dUT1| <= 1 s check: planets.hpp allows a dUT1 of tens of seconds for
-// dates decades ahead (its own limit, kMaxDut1S); dut1_s must be finite.
-AstroEpoch epoch_for_any_dut1(Instant utc, double dut1_s, const Steps& steps);
 Result<ObservedAzEl, AstroError> observe_star_steps(const CatalogStar& star,
                                                     const AstroEpoch& epoch,
                                                     const StationFrame& station,

@@ -48,22 +48,8 @@ inline constexpr Body kBodies[] = {Body::kMoon, Body::kVenus, Body::kMars, Body:
 // "moon", "venus", "mars", "jupiter", "saturn".
 const char* to_string(Body b);
 
-enum class AstroError : std::uint8_t {
-  kUnknownBody,  // a name that is none of the bodies
-  kDateRange,    // t outside 1900-01-01 .. 2100-01-01, where the truncation was not checked
-  kDut1Range,    // dUT1 not finite or |dUT1| > kMaxDut1S
-};
-const char* to_string(AstroError e);
-
 // Case-insensitive: "Mars", "MOON", ...
 Result<Body, AstroError> body_from_name(std::string_view name);
-
-// The span the series are used in; the accuracy is measured 1990..2050.
-inline constexpr Instant kAstroFirstInstant = Instant::from_unix_s(-2208988800);  // 1900-01-01
-inline constexpr Instant kAstroLastInstant = Instant::from_unix_s(4102444800);    // 2100-01-01
-// |UT1 - UTC| allowed: wider than the +-0.9 s of today's UTC, because UTC will stop following
-// UT1 (leap seconds end by 2035) and dates decades ahead need a UT1 - UTC of tens of seconds.
-inline constexpr double kMaxDut1S = 200.0;
 
 // Which corrections make the apparent place (all on for pointing; each flag exists so that the
 // tests can show what leaving it out costs).
