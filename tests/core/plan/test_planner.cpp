@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/plan/planner_fixtures.hpp"
 #include "core/reference_iss.hpp"
 #include "lazo/elements/tle.hpp"
 #include "lazo/plan/planner.hpp"
@@ -19,57 +20,23 @@
 namespace lazo {
 namespace {
 
+using test::Buffers;
+using test::great_circle;
+using test::GreatCircle;
 using test::iso;
+using test::iss_request;
 using test::iss_track;
 using test::IssTrack;
+using test::replay_error;
+using test::sep_deg;
+using test::test_mount;
+using test::unit;
 
-Vec3 unit(Vec3 v) { return (1.0 / norm(v)) * v; }
 std::string describe_error(const Result<PlanResult, PlanError>& r) {
   if (r.has_value()) return "ok";
   char text[300];
   describe(r.error(), text, sizeof text);
   return text;
-}
-double sep_deg(Vec3 a, Vec3 b) { return angle_between_rad(a, b) * kRadToDeg; }
-
-struct Buffers {
-  std::vector<Keyframe> kf = std::vector<Keyframe>(4000);
-  std::vector<EmissionWindow> win = std::vector<EmissionWindow>(64);
-  std::vector<PlanScratch> scratch = std::vector<PlanScratch>(200000);
-  PlanBuffers view() {
-    return PlanBuffers{kf.data(),  kf.size(),      win.data(),
-                       win.size(), scratch.data(), scratch.size()};
-  }
-};
-
-MountConfig test_mount() {
-  MountConfig m = reference_mount_config();
-  m.axis[1].min_deg = -5;  // room for the lead-in below the horizon
-  return m;
-}
-
-// Max separation (deg) of the replayed keyframes vs the track at 1 ms over [a, b) plan time.
-double replay_error(const MountModel& mm, const PlanResult& r, const Keyframe* kf,
-                    const TrackFunction& tr, std::int64_t a_us, std::int64_t b_us) {
-  double worst = 0;
-  for (std::int64_t t = a_us; t < b_us; t += 1000) {
-    Vec3 d{};
-    if (!tr(r.start + t, &d)) continue;
-    const AxisAngles a = keyframe_axis_deg(mm, kf, r.keyframe_count, t);
-    worst = std::fmax(worst, sep_deg(mm.forward(a.deg[0], a.deg[1]), unit(d)));
-  }
-  return worst;
-}
-
-// The reference ISS pass (AOS to LOS) on the test mount, the Sun cone from the station.
-PlanRequest iss_request(IssTrack& iss) {
-  PlanRequest rq{};
-  rq.mount = test_mount();
-  rq.track = track_function(iss);
-  rq.track_start = iso("2022-08-22T19:39:58Z");
-  rq.track_end = iso("2022-08-22T19:50:23Z");
-  rq.safety.station = &iss.station;
-  return rq;
 }
 
 TEST(Planner, IssPassReferenceMountAdaptiveKeyframes) {
@@ -135,23 +102,6 @@ TEST(Planner, FixedStepCountsAndError) {
               r->keyframe_count, r->sampling.max_error_usteps[0], r->sampling.max_error_usteps[1]);
   EXPECT_GT(r->keyframe_count, 620u);
   EXPECT_LT(r->keyframe_count, 640u);
-}
-
-// Synthetic pass along a great circle: culmination at elevation max_el_deg towards azimuth
-// cul_az_deg, angular rate omega_deg_s, t = 0 at culmination.
-struct GreatCircle {
-  Instant t0;
-  Vec3 a, c;  // a: horizontal, along the motion; c: culmination direction
-  double omega_deg_s;
-  bool operator()(Instant t, Vec3* out) const {
-    const double th = static_cast<double>(t - t0) * 1e-6 * omega_deg_s * kDegToRad;
-    *out = std::sin(th) * a + std::cos(th) * c;
-    return true;
-  }
-};
-GreatCircle great_circle(Instant t0, double cul_az_deg, double max_el_deg, double omega) {
-  return GreatCircle{t0, enu_unit_from_az_el(cul_az_deg - 90.0, 0.0),
-                     enu_unit_from_az_el(cul_az_deg, max_el_deg), omega};
 }
 
 TEST(Planner, NorthCrossingPassNoRewind) {

@@ -9,28 +9,22 @@
 #include <cstring>
 #include <vector>
 
+#include "core/plan/planner_fixtures.hpp"
 #include "core/reference_iss.hpp"
 #include "lazo/plan/planner.hpp"
 
 namespace lazo {
 namespace {
 
+using test::Buffers;
+using test::great_circle;
+using test::GreatCircle;
 using test::iso;
+using test::iss_request;
 using test::iss_track;
 using test::IssTrack;
-
-Vec3 unit(Vec3 v) { return (1.0 / norm(v)) * v; }
-double sep_deg(Vec3 a, Vec3 b) { return angle_between_rad(a, b) * kRadToDeg; }
-
-struct Buffers {
-  std::vector<Keyframe> kf = std::vector<Keyframe>(4000);
-  std::vector<EmissionWindow> win = std::vector<EmissionWindow>(64);
-  std::vector<PlanScratch> scratch = std::vector<PlanScratch>(200000);
-  PlanBuffers view() {
-    return PlanBuffers{kf.data(),  kf.size(),      win.data(),
-                       win.size(), scratch.data(), scratch.size()};
-  }
-};
+using test::replay_error;
+using test::test_mount;
 
 PointingModel test_model() {
   PointingModel pm;
@@ -42,31 +36,6 @@ PointingModel test_model() {
   pm.set(PointingTerm::kNonPerp, 0.03);
   pm.set(PointingTerm::kFlexure, 0.02);
   return pm;
-}
-
-PlanRequest iss_request(IssTrack& iss) {
-  PlanRequest rq{};
-  rq.mount = reference_mount_config();
-  rq.mount.axis[1].min_deg = -5;
-  rq.track = track_function(iss);
-  rq.track_start = iso("2022-08-22T19:39:58Z");
-  rq.track_end = iso("2022-08-22T19:50:23Z");
-  rq.safety.station = &iss.station;
-  return rq;
-}
-
-// Max separation (deg) of the replayed keyframes, through the mount's own forward (its model),
-// from the track at 1 ms over [a, b) plan time.
-double replay_error(const MountModel& mm, const PlanResult& r, const Keyframe* kf,
-                    const TrackFunction& tr, std::int64_t a_us, std::int64_t b_us) {
-  double worst = 0;
-  for (std::int64_t t = a_us; t < b_us; t += 1000) {
-    Vec3 d{};
-    if (!tr(r.start + t, &d)) continue;
-    const AxisAngles a = keyframe_axis_deg(mm, kf, r.keyframe_count, t);
-    worst = std::fmax(worst, sep_deg(mm.forward(a.deg[0], a.deg[1]), unit(d)));
-  }
-  return worst;
 }
 
 TEST(PlannerModel, EmptyModelPlanIsBitIdenticalAndAModelChangesIt) {
@@ -114,28 +83,11 @@ TEST(PlannerModel, EmptyModelPlanIsBitIdenticalAndAModelChangesIt) {
   EXPECT_GT(moved, 1.0);  // the azimuth readings carry the index
 }
 
-// A pass along a great circle culminating at max_el_deg towards cul_az_deg, omega deg/s.
-struct GreatCircle {
-  Instant t0;
-  Vec3 a, c;  // a: horizontal, along the motion; c: culmination direction
-  double omega_deg_s;
-  bool operator()(Instant t, Vec3* out) const {
-    const double th = static_cast<double>(t - t0) * 1e-6 * omega_deg_s * kDegToRad;
-    *out = std::sin(th) * a + std::cos(th) * c;
-    return true;
-  }
-};
-GreatCircle great_circle(Instant t0, double cul_az_deg, double max_el_deg, double omega) {
-  return GreatCircle{t0, enu_unit_from_az_el(cul_az_deg - 90.0, 0.0),
-                     enu_unit_from_az_el(cul_az_deg, max_el_deg), omega};
-}
-
 TEST(PlannerModel, KeyholeCornerCutWithAModelStatesItsReplayedError) {
   const Instant t0 = iso("2022-08-22T19:45:00Z");
   GreatCircle gc = great_circle(t0, 90.0, 89.5, 1.05);
   PlanRequest rq{};
-  rq.mount = reference_mount_config();
-  rq.mount.axis[1].min_deg = -5;
+  rq.mount = test_mount();
   rq.mount.model = test_model();
   rq.track = track_function(gc);
   rq.track_start = t0 - 75'000'000;
