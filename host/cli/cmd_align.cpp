@@ -122,6 +122,28 @@ std::vector<std::string> fit_lines(const AlignFit& f, MountType type,
   return out;
 }
 
+// Which of the model's terms a power cycle of the board keeps (pointing_term_persistence): with
+// a home switch on the primary axis every one; without, all but the primary index, which
+// `lazo align --sync` refits after a power-up.
+std::string holds_line(const PointingModel& m, MountType type, bool primary_home_switch) {
+  std::string lost;
+  for (int i = 0; i < kPointingTermCount; ++i) {
+    const auto t = static_cast<PointingTerm>(i);
+    if (m.has(t) &&
+        pointing_term_persistence(t, primary_home_switch) == TermPersistence::kLostAtPowerCycle)
+      lost += fmt::format("{}{}", lost.empty() ? "" : ",", pointing_term_name(t, type));
+  }
+  const std::string axis = host::axis_table_name(type, 0);
+  if (primary_home_switch)
+    return fmt::format("holds       every term across power cycles (home switch on the {} axis)",
+                       axis);
+  if (lost.empty()) return "holds       every term across power cycles";
+  return fmt::format(
+      "holds       every term but {} across power cycles (no home switch on the {} axis: "
+      "lazo align --sync after a power-up)",
+      lost, axis);
+}
+
 // Stores the model in the mount's TOML file (its [mount.NAME.model] replaced).
 std::string write_model(const host::NamedMount& m, const AlignFit& f, std::size_t n) {
   if (m.source.empty())
@@ -161,6 +183,8 @@ int run_sightings(const AlignArgs& a) {
               shown(rows.front().utc, 0).c_str(), shown(rows.back().utc, 0).c_str());
   for (const std::string& l : fit_lines(f, mount.config.type, s)) std::printf("%s\n", l.c_str());
   std::printf("model       %s\n", host::format_term_list(f.model, mount.config.type).c_str());
+  std::printf("%s\n",
+              holds_line(f.model, mount.config.type, mount.model.primary_home_switch).c_str());
   if (a.write) std::printf("written     %s\n", write_model(mount, f, s.size()).c_str());
   return 0;
 }

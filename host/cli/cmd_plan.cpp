@@ -160,7 +160,7 @@ void summarize_native(const PlanArgs& a, const PlanResult& r,
                       const std::vector<EmissionWindow>& win, const host::NamedMount& mount,
                       double emission_limit_deg, std::size_t bytes, Summary& sum) {
   sum.add("plan        lazo v{}, {} keyframes ({}), {} bytes -> {}",
-          mount.config.model.empty() ? kPlanFormatVersion : kPlanFormatVersionModel,
+          pointing_model_on_wire(mount.config.model) ? kPlanFormatVersionModel : kPlanFormatVersion,
           r.keyframe_count,
           r.sampling.mode == SamplingMode::kFixed
               ? fmt::format("fixed {} ms", *a.dt_ms)
@@ -457,7 +457,11 @@ void plan_labosat(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e,
 // The mount's pointing model in one line: its terms, the fit, and what a power cycle loses.
 std::string model_summary(const host::NamedMount& m) {
   const PointingModel& pm = m.config.model;
-  if (pm.empty()) return "empty [model] table: the mount as uncalibrated";
+  if (pm.empty())
+    return m.model.primary_home_switch
+               ? fmt::format("no term yet; the board homes the {} axis on its switch",
+                             host::axis_table_name(m.config.type, 0))
+               : "empty [model] table: the mount as uncalibrated";
   std::string s = fmt::format("{} terms ({})", std::popcount(pm.present),
                               host::format_term_list(pm, m.config.type));
   const host::ModelInfo& i = m.model;
@@ -471,6 +475,9 @@ std::string model_summary(const host::NamedMount& m) {
         fmt::format("; {} holds until the board's next power cycle (no home switch on the {} axis)",
                     pointing_term_name(PointingTerm::kIndex0, m.config.type),
                     host::axis_table_name(m.config.type, 0));
+  if (i.primary_home_switch)
+    s += fmt::format("; every term holds across power cycles (home switch on the {} axis)",
+                     host::axis_table_name(m.config.type, 0));
   return s;
 }
 
@@ -576,11 +583,17 @@ void print_energy(const InfoArgs& a, double pass_s, nlohmann::ordered_json* j) {
 
 // The pointing model a plan's header carries (none: nothing shown), as JSON or a table line.
 void show_model(const PlanHeader& h, nlohmann::ordered_json* j) {
-  if (h.mount.model.empty()) return;
+  if (!pointing_model_on_wire(h.mount.model)) return;
   const int n = std::popcount(h.mount.model.present);
   const std::string list = host::format_term_list(h.mount.model, h.mount.type);
-  if (j != nullptr) (*j)["mount"]["model"] = {{"terms", n}, {"list", list}};
-  else std::printf("model       %d terms (%s)\n", n, list.c_str());
+  const bool sw = h.mount.model.primary_home_switch();
+  if (j != nullptr) {
+    (*j)["mount"]["model"] = {{"terms", n}, {"list", list}};
+    if (sw) (*j)["mount"]["model"]["primary_home_switch"] = true;
+  } else {
+    std::printf("model       %d terms (%s)%s\n", n, list.c_str(),
+                sw ? "; the board homes the primary axis on its switch" : "");
+  }
 }
 
 int info_native(const std::vector<std::uint8_t>& d, const InfoArgs& a) {

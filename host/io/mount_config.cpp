@@ -228,6 +228,8 @@ void parse_model(const toml::node& node, const std::string& file, const std::str
       const auto b = v.value<bool>();
       if (!v.is_boolean() || !b) throw InputError(w + ": expected true or false");
       info->primary_home_switch = *b;
+      // on the wire with the model (the board homes the primary axis on its switch)
+      if (*b) model->flags = static_cast<std::uint16_t>(model->flags | kModelFlagPrimaryHomeSwitch);
     } else {
       PointingTerm term{};
       if (!pointing_term_from_name(field.c_str(), type, &term))

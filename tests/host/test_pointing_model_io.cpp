@@ -95,6 +95,8 @@ TEST(ModelTable, ReadsTermsAndFitData) {
   EXPECT_EQ(m.model.rms_arcsec, 11.8);
   EXPECT_EQ(m.model.sightings, 12u);
   EXPECT_TRUE(m.model.primary_home_switch);
+  // on the wire with the model (the board homes the primary axis on it)
+  EXPECT_EQ(m.config.model.flags, kModelFlagPrimaryHomeSwitch);
   EXPECT_EQ(m.config.model.present, (1u << 0) | (1u << 5));
   EXPECT_EQ(m.config.model.value[0], 1.3F);
 }

@@ -178,7 +178,8 @@ if(MODE STREQUAL "stack")
   # method runs): an upper bound.
   set(board_api serial_read serial_write serial_tx_idle eeprom_read eeprom_write eeprom_write_busy
       rtc_valid rtc_now rtc_set rtc_set_alarm rtc_clear_alarm rtc_alarm_fired micros drivers_on
-      step_push step_queue_free step_queue_empty step_clear home_switch board_id idle)
+      step_push step_queue_free step_queue_empty step_clear home_switch primary_home_switch
+      board_id idle)
   set(board_worst 0)
   set(board_worst_name "")
   set(board_seen "")

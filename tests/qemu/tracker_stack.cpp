@@ -139,6 +139,8 @@ class QemuBoard {
 
   // inputs, identity, power
   [[nodiscard]] bool home_switch() const { return el_pos_ <= 0; }
+  // No primary home switch wired (the stack's mounts have none: the app never asks).
+  [[nodiscard]] bool primary_home_switch() const { return false; }
   [[nodiscard]] std::uint32_t board_id() const { return 0x4C415A4Fu; }
   void idle(std::int64_t until_us) {
     if (in_pos_ < in_len_) return;

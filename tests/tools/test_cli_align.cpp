@@ -119,6 +119,21 @@ TEST_F(AlignCli, WriteStoresTheModelInTheMountsToml) {
   const auto st = terms_of(sync.out);
   EXPECT_EQ(st.size(), 2U) << sync.out;
   EXPECT_TRUE(st.count("IA") && st.count("IE")) << sync.out;
+  // which terms a power cycle keeps: no azimuth home switch on this mount, so not IA
+  EXPECT_NE(sync.out.find("holds       every term but IA across power cycles (no home switch on "
+                          "the az axis: lazo align --sync after a power-up)"),
+            std::string::npos)
+      << sync.out;
+  // with the switch (primary_home_switch = true in the model table) every term holds
+  const std::string sw = write("switch.toml",
+                               lazo::test::slurp(kMounts) +
+                                   "\n[mount.labosat.model]\nprimary_home_switch = true\n");
+  const auto s2 = run_lazo("align --sightings " + csv + " --mount " + sw + " --station " +
+                           n.station);
+  ASSERT_EQ(s2.rc, 0) << s2.err;
+  EXPECT_NE(s2.out.find("holds       every term across power cycles (home switch on the az axis)"),
+            std::string::npos)
+      << s2.out;
 }
 
 TEST_F(AlignCli, BadSightingsNameTheLine) {

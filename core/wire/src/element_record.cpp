@@ -491,7 +491,8 @@ std::size_t mount_record_bytes(const MountConfig& m) {
 std::size_t encode_mount_record_bytes(const MountConfig& m, std::uint8_t* out) {
   Out o{out};
   const std::size_t n = mount_record_bytes(m);
-  write_frame(o, kRecordKindMount, n, m.model.empty() ? kRecordVersion : kMountRecordVersionModel);
+  write_frame(o, kRecordKindMount, n,
+              pointing_model_on_wire(m.model) ? kMountRecordVersionModel : kRecordVersion);
   o.u8(static_cast<std::uint8_t>(m.type));
   o.zeros(7);
   o.f64(m.alignment.az_offset_deg);
@@ -528,7 +529,7 @@ Result<void, RecordError> decode_mount_fields(const std::uint8_t* data, std::siz
       (data[4] | data[5] << 8) == kMountRecordVersionModel) {
     version = kMountRecordVersionModel;
     const std::size_t len = static_cast<std::size_t>(data[6] | data[7] << 8);
-    if (len >= kMountRecordBytes + kPointingModelFixedBytes + 4 && len <= kMountRecordMaxBytes)
+    if (len >= kMountRecordBytes + kPointingModelFixedBytes && len <= kMountRecordMaxBytes)
       *total = len;
     else *total = 0;  // check_frame reports the length field
   }

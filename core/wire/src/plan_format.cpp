@@ -553,7 +553,7 @@ Result<Frame, PlanFormatError> walk_frame(const PlanSource& src) {
       } else if (type == kPlanBlockHead &&
                  (version == kPlanFormatVersion
                       ? len != kPlanHeadPayloadBytes
-                      : len < kPlanHeadPayloadBytes + kPointingModelFixedBytes + 4 ||
+                      : len < kPlanHeadPayloadBytes + kPointingModelFixedBytes ||
                             len > kPlanHeadPayloadMaxBytes)) {
         ok = false;
         err = make_error(C::kBlockLength, off + 2, PlanField::kNone, 0, 0, len);
@@ -945,7 +945,8 @@ PlanField check_mount_axes(const MountConfig& m, std::uint8_t* axis) {
   }
   *axis = 0;
   const PointingModel& pm = m.model;
-  if (pm.present >> kPointingTermCount != 0) return PlanField::kModel;
+  if (pm.present >> kPointingTermCount != 0 || (pm.flags & ~kModelFlagsKnown) != 0)
+    return PlanField::kModel;
   for (int i = 0; i < kPointingTermCount; ++i) {
     if ((pm.present >> i & 1U) != 0 &&
         !pointing_term_in_range(static_cast<PointingTerm>(i), static_cast<double>(pm.value[i])))
@@ -990,22 +991,24 @@ bool pointing_term_in_range(PointingTerm t, double value) {
 }
 
 std::uint16_t plan_format_version(const PlanHeader& h) {
-  return h.mount.model.empty() ? kPlanFormatVersion : kPlanFormatVersionModel;
+  return pointing_model_on_wire(h.mount.model) ? kPlanFormatVersionModel : kPlanFormatVersion;
 }
 
+bool pointing_model_on_wire(const PointingModel& m) { return !m.empty() || m.flags != 0; }
+
 std::size_t pointing_model_bytes(const PointingModel& m) {
-  if (m.empty()) return 0;
+  if (!pointing_model_on_wire(m)) return 0;
   return kPointingModelFixedBytes + 4 * static_cast<std::size_t>(std::popcount(m.present));
 }
 
 void encode_pointing_model(const PointingModel& m, std::uint8_t* out) {
-  if (m.empty()) return;
+  if (!pointing_model_on_wire(m)) return;
   std::size_t k = 0;
   const auto put = [out, &k](std::uint32_t v, int bytes) {
     for (int i = 0; i < bytes; ++i) out[k++] = static_cast<std::uint8_t>(v >> (8 * i));
   };
   put(m.present, 2);
-  put(0, 2);
+  put(m.flags, 2);
   for (int i = 0; i < kPointingTermCount; ++i) {
     if ((m.present >> i & 1U) != 0) put(std::bit_cast<std::uint32_t>(m.value[i]), 4);
   }
@@ -1023,12 +1026,14 @@ bool decode_pointing_model(const std::uint8_t* in, std::size_t n, PointingModel*
   };
   PointingModel m{};
   m.present = static_cast<std::uint16_t>(in[0] | (in[1] << 8));
-  if (m.empty() || m.present >> kPointingTermCount != 0 || pointing_model_bytes(m) != n)
-    return false;
-  if (in[2] != 0 || in[3] != 0) {
+  m.flags = static_cast<std::uint16_t>(in[2] | (in[3] << 8));
+  if ((m.flags & ~kModelFlagsKnown) != 0) {
     *bad_at = 2;
     return false;
   }
+  if (!pointing_model_on_wire(m) || m.present >> kPointingTermCount != 0 ||
+      pointing_model_bytes(m) != n)
+    return false;
   std::size_t at = kPointingModelFixedBytes;
   for (int i = 0; i < kPointingTermCount; ++i) {
     if ((m.present >> i & 1U) == 0) continue;

@@ -1,6 +1,7 @@
 // lazo-board: the tracker firmware (firmware/app) on the virtual board, as a host program.
 //   lazo-board [--tcp PORT] [--eeprom FILE] [--speed X] [--start-time ISO|now] [--rtc-invalid]
 //              [--step-log FILE] [--el-above-switch-steps N] [--lead-s S] [--board-id N]
+//              [--az-switch-steps N] [--az-start-steps N]
 //              [--exit-after-passes N] [--exit-after-s S] [--power-cut-after-writes N]
 //              [--memory host|c8|cb]
 //              [--gps FILE | --gps-pty] [--gps-ppm P] [--gps-log FILE] [--station-from-gps]
@@ -103,8 +104,10 @@ struct Eyepiece {
     } catch (const lazo::host::InputError& e) {
       problem = e.what();
     }
-    // The axis readings the motor positions mean, as the tracker counts them: the azimuth 0 at
-    // boot, the elevation at its home angle on the switch (motor position 0).
+    // The axis readings the motor positions mean: the azimuth its motor count from where it
+    // stood at the first boot (the truth mount's zero there; a board that homes it on a switch
+    // counts from the switch, and the difference is an index the model fits), the elevation at
+    // its home angle on the switch (motor position 0).
     const double pos[2] = {static_cast<double>(mount.axis[0].direction) * at[0],
                            static_cast<double>(lazo::home_usteps(mount.axis[1])) +
                                static_cast<double>(mount.axis[1].direction) * at[1]};
@@ -230,6 +233,13 @@ Options parse_options(int argc, char** argv) {
     else if (a == "--el-above-switch-steps")
       o.el_above_switch_steps = static_cast<std::int32_t>(
           parse_int(a.c_str(), val(), -100000000, 100000000));
+    else if (a == "--az-switch-steps") {
+      o.az_switch = true;
+      o.az_switch_steps = static_cast<std::int32_t>(
+          parse_int(a.c_str(), val(), -100000000, 100000000));
+    } else if (a == "--az-start-steps")
+      o.az_start_steps = static_cast<std::int32_t>(
+          parse_int(a.c_str(), val(), -100000000, 100000000));
     else if (a == "--lead-s")
       tc.lead_s = static_cast<std::uint32_t>(parse_int(a.c_str(), val(), 5, 3600));
     else if (a == "--board-id")
@@ -290,6 +300,7 @@ int main(int argc, char** argv) {
         "lazo-board [--tcp PORT] [--eeprom FILE] [--speed X] [--start-time ISO|now] "
         "[--rtc-invalid]\n"
         "           [--step-log FILE] [--el-above-switch-steps N] [--lead-s S] [--board-id N]\n"
+        "           [--az-switch-steps N] [--az-start-steps N]\n"
         "           [--exit-after-passes N] [--exit-after-s S] [--power-cut-after-writes N] "
         "[--home-timeout-s S]\n"
         "           [--memory host|c8|cb] [--gps FILE | --gps-pty] [--gps-ppm P] [--gps-log FILE] "

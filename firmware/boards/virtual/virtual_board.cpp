@@ -84,6 +84,7 @@ VirtualBoard::VirtualBoard(const VirtualBoardOptions& o) : opt_(o), mem_(o.eepro
   }
   rtc_valid_ = opt_.rtc_valid;
   rtc_at_zero_us_ = opt_.rtc_start.utc_us;
+  motor_pos_[0] = opt_.az_start_steps;
   motor_pos_[1] = opt_.el_above_switch_steps;
   if (!opt_.step_log.empty()) {
     step_log_ = std::fopen(opt_.step_log.c_str(), "w");

@@ -11,7 +11,11 @@
 //            idle() does not sleep but moves the clock 1 us
 //   steps    issued at their time into a step log "utc_us axis dir" and a position counter
 //   switch   the elevation limit switch closes when the elevation motor position reaches 0;
-//            the axis starts `el_above_switch_steps` above it
+//            the axis starts `el_above_switch_steps` above it. Optional primary home switch
+//            (`az_switch`): closed while the azimuth motor position is at or below
+//            `az_switch_steps` (board.hpp: closed from home down); the azimuth motor starts at
+//            `az_start_steps` (motor positions count from where the axis stood at the first
+//            boot: a power cycle that left the axis elsewhere restarts with that position)
 //   GPS      optional (fw::GpsBoard): NMEA replayed from lines (one second of sentences per
 //            PPS edge) or written by a user to a second pty; PPS edges once per GPS second,
 //            on a board clock that runs `gps_ppm` fast (docs/board.md "GPS")
@@ -40,6 +44,9 @@ struct VirtualBoardOptions {
   Instant rtc_start{};   // UTC at boot (when rtc_valid)
   std::string step_log;  // empty: none
   std::int32_t el_above_switch_steps = 1000;
+  bool az_switch = false;  // a primary home switch is wired
+  std::int32_t az_switch_steps = 0;
+  std::int32_t az_start_steps = 0;
   std::uint32_t board_id = 0x4C415A4Fu;      // "LAZO"
   std::int64_t power_cut_after_writes = -1;  // -1: never
   std::int64_t fail_write_at =
@@ -91,6 +98,9 @@ class VirtualBoard {
   [[nodiscard]] bool step_queue_empty() const { return queue_.empty(); }
   void step_clear() { queue_.clear(); }
   [[nodiscard]] bool home_switch() const { return motor_pos_[1] <= 0; }
+  [[nodiscard]] bool primary_home_switch() const {
+    return opt_.az_switch && motor_pos_[0] <= opt_.az_switch_steps;
+  }
   [[nodiscard]] std::uint32_t board_id() const { return opt_.board_id; }
   void idle(std::int64_t until_us);
   // GPS (fw::GpsBoard)

@@ -383,6 +383,47 @@ TEST(MountRecord, BoardCopyCodecIsTheRecordWithThePlanRules) {
 // A mount with a pointing model: record version 2, the version-1 payload byte for byte, then
 // the model as the plan's version-3 HEAD carries it; both decoders read it back bit for bit.
 // Without a model the record stays version 1, 192 bytes (whatever the unused values hold).
+// The primary home switch (PointingModel::flags) is on the wire with the model: a mount with the
+// switch and no term is a version-2 record with the 4 fixed model bytes (present 0, flags 1);
+// the same mount without it is the version-1 record, byte for byte. Both decoders keep it.
+TEST(MountRecord, PrimaryHomeSwitchFlagRoundTrips) {
+  MountConfig m = reference_mount_config();
+  m.axis[1].min_deg = 0;
+  m.axis[1].max_deg = 90;
+  std::uint8_t v1[kMountRecordMaxBytes];
+  ASSERT_EQ(*encode_mount_record(m, v1, sizeof v1), kMountRecordBytes);
+  MountConfig sw = m;
+  sw.model.flags = kModelFlagPrimaryHomeSwitch;
+  std::uint8_t v2[kMountRecordMaxBytes];
+  const std::size_t n = kMountRecordBytes + 4;
+  ASSERT_EQ(*encode_mount_record(sw, v2, sizeof v2), n);
+  EXPECT_EQ(v2[4] | v2[5] << 8, 2);
+  EXPECT_EQ(std::memcmp(v1 + 8, v2 + 8, kRecordFrameBytes - 8 + kMountPayloadBytes), 0);
+  const std::uint8_t* model = v2 + kRecordFrameBytes + kMountPayloadBytes;
+  EXPECT_EQ(model[0] | model[1] << 8, 0);
+  EXPECT_EQ(model[2] | model[3] << 8, 1);
+  MountConfig back{};
+  ASSERT_EQ(*decode_mount_record(v2, sizeof v2, &back), n);
+  EXPECT_TRUE(back.model.empty());
+  EXPECT_TRUE(back.model.primary_home_switch());
+  const auto board = decode_mount_record_plan_rules(v2, n);
+  ASSERT_TRUE(board);
+  EXPECT_TRUE(board->model.primary_home_switch());
+  // with terms too
+  sw.model.set(PointingTerm::kIndex0, 1.3);
+  std::uint8_t v3[kMountRecordMaxBytes];
+  ASSERT_EQ(*encode_mount_record(sw, v3, sizeof v3), n + 4);
+  ASSERT_EQ(*decode_mount_record(v3, sizeof v3, &back), n + 4);
+  EXPECT_TRUE(back.model.primary_home_switch());
+  EXPECT_EQ(back.model.get(PointingTerm::kIndex0), static_cast<double>(1.3F));
+  // present 0 and flags 0 in a version-2 record: no model, refused
+  std::uint8_t x[kMountRecordMaxBytes];
+  std::memcpy(x, v2, n);
+  x[kRecordFrameBytes + kMountPayloadBytes + 2] = 0;
+  reseal(x, n);
+  EXPECT_FALSE(decode_mount_record(x, n, &back));
+}
+
 TEST(MountRecord, AModelIsVersionTwoAfterTheVersionOnePayload) {
   MountConfig m = reference_mount_config();
   m.axis[1].min_deg = 0;
@@ -426,7 +467,7 @@ TEST(MountRecord, AModelIsVersionTwoAfterTheVersionOnePayload) {
   EXPECT_EQ(r.error().field, RecordField::kModel);
   EXPECT_EQ(r.error().offset, kRecordFrameBytes + kMountPayloadBytes + 8);
   std::memcpy(x, v2, n);
-  x[kRecordFrameBytes + kMountPayloadBytes + 2] = 1;
+  x[kRecordFrameBytes + kMountPayloadBytes + 2] = 2;  // a flag bit with no meaning
   reseal(x, n);
   EXPECT_EQ(decode_mount_record(x, n, &back).error().code, RecordErrorCode::kReservedNotZero);
   std::memcpy(x, v2, n);

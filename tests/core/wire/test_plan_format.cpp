@@ -1400,6 +1400,59 @@ TEST(plan_format, AnEmptyModelLeavesVersionTwoBytes) {
   EXPECT_TRUE(r->header.mount.model.empty());
 }
 
+// The primary home switch rides in the model's flags u16: a mount with the switch and no term is
+// version 3 with the 4 fixed model bytes (present 0, flags 1), with terms the flags sit before
+// them; both round trip. A mount without the flag keeps the bytes it had (the test above).
+TEST(plan_format, PrimaryHomeSwitchFlagRoundTrips) {
+  const Plan p = random_plan(6, 20, 1);
+  Plan q = p;
+  q.header.mount.model.flags = kModelFlagPrimaryHomeSwitch;
+  const Bytes a = encode(p), b = encode(q);
+  EXPECT_EQ(a[8], 2);
+  EXPECT_EQ(b[8], 3);
+  EXPECT_EQ(le32_at(b, 18), 252u);
+  EXPECT_EQ(b.size(), a.size() + 4);
+  const std::size_t at = kHeadAt + 248;
+  EXPECT_EQ(b[at], 0);
+  EXPECT_EQ(b[at + 1], 0);
+  EXPECT_EQ(b[at + 2], 1);
+  EXPECT_EQ(b[at + 3], 0);
+  Decoded d;
+  auto r = decode(b, &d);
+  ASSERT_TRUE(r.has_value()) << to_string(r.error().code);
+  EXPECT_TRUE(r->header.mount.model.empty());
+  EXPECT_EQ(r->header.mount.model.flags, kModelFlagPrimaryHomeSwitch);
+  // with terms: the flags after the mask, the terms as before
+  Plan c = p;
+  c.header.mount.model = sample_model();
+  Plan cs = c;
+  cs.header.mount.model.flags = kModelFlagPrimaryHomeSwitch;
+  const Bytes e = encode(c), f = encode(cs);
+  ASSERT_EQ(e.size(), f.size());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < e.size(); ++i) differ += e[i] != f[i] ? 1U : 0U;
+  EXPECT_EQ(f[at + 2], 1);
+  EXPECT_EQ(e[at + 2], 0);
+  EXPECT_LE(differ, 1U + 8U + 4U);  // the flag byte, two CRCs (HEAD, file)
+  r = decode(f, &d);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->header.mount.model.present, c.header.mount.model.present);
+  EXPECT_TRUE(r->header.mount.model.primary_home_switch());
+  // the streamed reader (the board's) sees it too
+  std::vector<EmissionWindow> w(8);
+  PlanStream ps{};
+  ASSERT_TRUE(open_plan(plan_source_memory(f.data(), f.size()), w.data(), w.size(), &ps));
+  EXPECT_TRUE(ps.header.mount.model.primary_home_switch());
+  // a flag bit without a meaning is refused at the flags' byte
+  Plan bad = p;
+  bad.header.mount.model.flags = 2;
+  EXPECT_FALSE(encoded_plan_size(bad.view()).has_value());
+  Bytes g = b;
+  g[at + 2] = 3;
+  refresh_crcs(g);
+  EXPECT_EQ(decode_err(g).code, PlanFormatErrorCode::kReservedNotZero);
+}
+
 // What the decoder refuses in a model: each case names the field and the byte.
 TEST(plan_format, DecoderRefusesBadModels) {
   Plan p = random_plan(7, 10, 0);
@@ -1458,14 +1511,25 @@ TEST(plan_format, DecoderRefusesBadModels) {
     refresh_crcs(c);
     EXPECT_EQ(decode_err(c).code, PlanFormatErrorCode::kBlockLength);
   }
-  {  // an all-zero mask in a version-3 HEAD of the fixed 4 bytes only
+  {  // an all-zero mask and no flag in a version-3 HEAD of the fixed 4 bytes only: no model
     Bytes b(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(at + 4));
     b.insert(b.end(), good.begin() + static_cast<std::ptrdiff_t>(at + 4 + 20), good.end());
     put32(b, 18, 252);
     put32(b, 12, static_cast<std::uint32_t>(b.size()));
     b[at] = b[at + 1] = 0;
+    b[at + 2] = b[at + 3] = 0;
     refresh_crcs(b);
-    EXPECT_EQ(decode_err(b).code, PlanFormatErrorCode::kBlockLength);
+    const auto e = decode_err(b);
+    EXPECT_EQ(e.code, PlanFormatErrorCode::kInvalidField);
+    EXPECT_EQ(e.field, PlanField::kModel);
+    // the same 4 bytes with the home-switch flag: a mount with a switch and no term yet
+    b[at + 2] = 1;
+    refresh_crcs(b);
+    Decoded d;
+    const auto r = decode(b, &d);
+    ASSERT_TRUE(r.has_value()) << to_string(r.error().code);
+    EXPECT_TRUE(r->header.mount.model.empty());
+    EXPECT_TRUE(r->header.mount.model.primary_home_switch());
   }
   {  // a scale beyond 0.05 (5 % of gear ratio), the same bytes as a valid angle
     Bytes b = good;

@@ -1,4 +1,4 @@
-// Stm32Board::init and the small parts: SysTick (1 ms: limit-switch debounce, idle wake-up),
+// Stm32Board::init and the small parts: SysTick (1 ms: the two switches' debounce, idle wake-up),
 // board id, idle, LED, stack high-water mark.
 #include "internal.hpp"
 #include "lazo/fw/stm32f103/stm32_board.hpp"
@@ -10,10 +10,13 @@ extern std::uint32_t __stack_top;
 
 namespace lazo::fw::stm32 {
 namespace {
-volatile bool g_switch = false;           // debounced: pressed
-volatile std::uint32_t g_switch_run = 0;  // consecutive samples differing from g_switch
+volatile bool g_switch = false;            // debounced: pressed
+volatile std::uint32_t g_switch_run = 0;   // consecutive samples differing from g_switch
+volatile bool g_primary = false;           // the primary home switch, debounced: closed
+volatile std::uint32_t g_primary_run = 0;  // consecutive samples differing from g_primary
 
 bool switch_raw() { return detail::pin_read(kHomeSwitch) != kHomeSwitchActiveLow; }
+bool primary_raw() { return detail::pin_read(kPrimaryHomeSwitch) != kPrimaryHomeSwitchActiveLow; }
 }  // namespace
 
 // Startup fills the stack reserve with this pattern (startup.cpp).
@@ -30,6 +33,16 @@ extern "C" void SysTick_Handler() {
       g_switch_run = 0;
     }
   }
+  const bool praw = primary_raw();  // the same rule: kDebounceMs samples in a row
+  if (praw == g_primary) {
+    g_primary_run = 0;
+  } else {
+    g_primary_run = g_primary_run + 1;
+    if (g_primary_run >= kDebounceMs) {
+      g_primary = praw;
+      g_primary_run = 0;
+    }
+  }
 }
 
 BootInfo Stm32Board::init() {
@@ -41,9 +54,12 @@ BootInfo Stm32Board::init() {
   detail::pin_mode(kLed, gpio::kOutPushPull2MHz);
   detail::pin_mode(kHomeSwitch, gpio::kInPull);
   detail::pin_write(kHomeSwitch, kHomeSwitchActiveLow);  // pull-up for a switch to GND
+  detail::pin_mode(kPrimaryHomeSwitch, gpio::kInPull);
+  detail::pin_write(kPrimaryHomeSwitch, kPrimaryHomeSwitchActiveLow);
   detail::timebase_init(c);
   __asm__ volatile("cpsie i" ::: "memory");
   g_switch = switch_raw();
+  g_primary = primary_raw();
   SysTick& st = SYSTICK();
   st.rvr = c.hclk_hz() / kSysTickHz - 1;
   st.cvr = 0;
@@ -56,6 +72,7 @@ BootInfo Stm32Board::init() {
 }
 
 bool Stm32Board::home_switch() const { return g_switch; }
+bool Stm32Board::primary_home_switch() const { return g_primary; }
 
 std::uint32_t Stm32Board::board_id() const {
   std::uint32_t h = 2166136261u;  // FNV-1a over the 12 bytes of the unique ID

@@ -52,6 +52,7 @@ void use_board(lazo::fw::stm32::Stm32Board* b, std::uint8_t* buf) {
   (void)b->step_queue_empty();
   b->step_clear();
   (void)b->home_switch();
+  (void)b->primary_home_switch();
   (void)b->board_id();
   (void)b->stack_used_bytes();
 }

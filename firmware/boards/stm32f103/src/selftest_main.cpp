@@ -84,6 +84,7 @@ void status(const lazo::fw::stm32::BootInfo& boot) {
   say_kv("rtc_unix_ms", g_board.rtc_now().utc_us / 1000);
   say_kv("board_id", g_board.board_id());
   say_kv("home_switch", g_board.home_switch());
+  say_kv("primary_home_switch", g_board.primary_home_switch());
   say_kv("stack_used_bytes", g_board.stack_used_bytes());
   say_kv("stack_reserved_bytes", g_board.stack_reserved_bytes());
 }
@@ -98,6 +99,7 @@ int main() {
   }
   sgp4_cycles();
   bool sw = g_board.home_switch();
+  bool psw = g_board.primary_home_switch();
   std::int64_t next_blink = g_board.micros();
   bool led = false;
   for (;;) {
@@ -110,6 +112,10 @@ int main() {
     if (g_board.home_switch() != sw) {
       sw = !sw;
       say_kv("home_switch", sw);
+    }
+    if (g_board.primary_home_switch() != psw) {
+      psw = !psw;
+      say_kv("primary_home_switch", psw);
     }
     if (g_board.micros() >= next_blink) {
       led = !led;

@@ -53,13 +53,25 @@ inline constexpr int kPointingTermCount = 13;
 // primary axis is taken as 0 at every wake-up, so its index is lost; every other term holds.
 enum class TermPersistence : std::uint8_t { kHolds, kLostAtPowerCycle };
 
+// PointingModel::flags: what the mount has that decides which terms a power cycle keeps.
+// kModelFlagPrimaryHomeSwitch: the primary axis homes on a switch at every pass (its home angle,
+// AxisConfig::home_deg of axis 0), so the switch's offset from the true zero is what kIndex0
+// measures and it holds; without it the primary axis is taken as 0 at every wake-up.
+inline constexpr std::uint16_t kModelFlagPrimaryHomeSwitch = 1;
+inline constexpr std::uint16_t kModelFlagsKnown = kModelFlagPrimaryHomeSwitch;
+
 // Stored as float (the board keeps several copies of its mount in 20 KiB of RAM): terms stay
 // under 10 deg, so storage rounds them by < 1e-6 deg; every computation with them is double.
 struct PointingModel {
   float value[kPointingTermCount] = {};  // deg, but kScale0/1 dimensionless
   std::uint16_t present = 0;             // bit i: term i takes part
+  std::uint16_t flags = 0;               // kModelFlag* (no effect on the terms' arithmetic)
 
+  // No term: MountModel as without a model (the flags may still be set).
   [[nodiscard]] bool empty() const { return present == 0; }
+  [[nodiscard]] bool primary_home_switch() const {
+    return (flags & kModelFlagPrimaryHomeSwitch) != 0;
+  }
   [[nodiscard]] bool has(PointingTerm t) const {
     return (present >> static_cast<int>(t) & 1U) != 0;
   }

@@ -49,9 +49,11 @@ inline constexpr std::size_t kPlanPreambleBytes = 16;
 inline constexpr std::size_t kPlanBlockFrameBytes = 10;  // type + length + CRC
 inline constexpr std::size_t kPlanTrailerBytes = 4;
 inline constexpr std::size_t kPlanHeadPayloadBytes = 248;  // version 2
-// The pointing model's bytes: present u16, reserved u16 = 0, then the float32 of every present
-// term in term order (pointing.hpp), IEEE-754 bit patterns, little-endian. Shared by the HEAD
-// of version 3 and the mount record of version 2 (element_record.hpp).
+// The pointing model's bytes: present u16, flags u16 (pointing.hpp kModelFlag*: bit 0 the
+// primary axis has a home switch; other bits 0), then the float32 of every present term in term
+// order (pointing.hpp), IEEE-754 bit patterns, little-endian. Written when the model has a term
+// or a flag (a mount with a home switch and no term yet: 4 bytes). Shared by the HEAD of
+// version 3 and the mount record of version 2 (element_record.hpp).
 inline constexpr std::size_t kPointingModelFixedBytes = 4;
 inline constexpr std::size_t kPointingModelMaxBytes =
     kPointingModelFixedBytes + 4 * static_cast<std::size_t>(kPointingTermCount);  // 56
@@ -180,15 +182,21 @@ Result<void, PlanFormatError> validate_plan_header(const PlanHeader& h);
 // The mount's part of those rules alone (a mount record: no header to build around it).
 Result<void, PlanFormatError> validate_plan_mount(const MountConfig& m);
 
-// The format version a plan of this header is written in: 2, or 3 when the mount has a model.
+// The format version a plan of this header is written in: 2, or 3 when the mount's model is on
+// the wire (pointing_model_on_wire).
 std::uint16_t plan_format_version(const PlanHeader& h);
-// The model's encoded size: 0 for an empty model, else kPointingModelFixedBytes + 4 per term.
+// The model has bytes on the wire: a term, or a flag. Neither: the plan and the mount record are
+// written as before the model existed (version 2 / 1), byte for byte.
+bool pointing_model_on_wire(const PointingModel& m);
+// The model's encoded size: 0 when it is not on the wire, else kPointingModelFixedBytes + 4 per
+// term.
 std::size_t pointing_model_bytes(const PointingModel& m);
-// Writes pointing_model_bytes(m) bytes (nothing for an empty model).
+// Writes pointing_model_bytes(m) bytes (nothing for a model not on the wire).
 void encode_pointing_model(const PointingModel& m, std::uint8_t* out);
-// Reads a model of exactly n bytes: the present mask non-zero with no bit >= kPointingTermCount,
-// the reserved u16 zero, n matching the mask, every value finite and in range
-// (pointing_term_in_range). false: *bad_at is the offending byte's offset in [0, n).
+// Reads a model of exactly n bytes: the present mask with no bit >= kPointingTermCount, no flag
+// bit outside kModelFlagsKnown (else *bad_at = 2), a term or a flag, n matching the mask, every
+// value finite and in range (pointing_term_in_range). false: *bad_at is the offending byte's
+// offset in [0, n).
 bool decode_pointing_model(const std::uint8_t* in, std::size_t n, PointingModel* out,
                            std::size_t* bad_at);
 

@@ -3,7 +3,9 @@
 // compile time. Implementations: firmware/boards/stm32f103 (register level) and
 // firmware/boards/virtual (host build: pty / TCP serial, file EEPROM, simulated clock, step log).
 //
-// Interface version 2. Changes are listed here, newest first:
+// Interface version 3. Changes are listed here, newest first:
+//   v3  primary_home_switch(): the primary (azimuth) axis's home switch. Every board has the
+//       call; a board without the switch wired returns false (the input's pull-up level).
 //   v2  the optional GPS (GpsBoard below): receiver bytes and PPS edge timestamps. Additive:
 //       a board without them is a Board as before and the app leaves the GPS out.
 //   v1  first version.
@@ -73,6 +75,13 @@
 // ---- Inputs -----------------------------------------------------------------------------------
 //   home_switch()           the elevation limit switch, debounced (>= 5 ms stable); true
 //                           = pressed (the axis is at its home position).
+//   primary_home_switch()   the primary (azimuth) axis's home switch, debounced (>= 5 ms
+//                           stable); true = closed. It is closed from the axis's home angle
+//                           down to its lower soft limit and open above (a cam or flag over
+//                           that sector), so its state tells the app which way home is; the
+//                           app homes on it only when the mount says it has one
+//                           (PointingModel::flags, kModelFlagPrimaryHomeSwitch). false when
+//                           the board has none wired.
 //
 // ---- Identity, power --------------------------------------------------------------------------
 //   board_id()              a number unique to the board (STM32: hash of the 96-bit UID).
@@ -139,6 +148,7 @@ concept Board = requires(B& b, const B& cb, std::uint8_t* buf, const std::uint8_
   { b.step_clear() } -> std::same_as<void>;
   // inputs, identity, power
   { cb.home_switch() } -> std::same_as<bool>;
+  { cb.primary_home_switch() } -> std::same_as<bool>;
   { cb.board_id() } -> std::same_as<std::uint32_t>;
   { b.idle(until_us) } -> std::same_as<void>;
 };

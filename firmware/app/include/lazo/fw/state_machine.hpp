@@ -3,8 +3,9 @@
 //   boot: scan the two EEPROM slots, load the newest consistent plan, arm the RTC alarm
 //         `lead_s` before its first keyframe.
 //   pass: at the alarm - drivers on, home elevation on the switch (timeout: error, motors
-//         off), then the core executor pre-positions both axes, waits for the start instant
-//         and executes the plan (a labosat-v1 plan: its words replayed); drivers off, done.
+//         off), then, when the mount has a primary home switch, the primary axis on its own
+//         (run_primary_homing), then the core executor pre-positions both axes, waits for the start
+//         instant and executes the plan (a labosat-v1 plan: its words replayed); drivers off, done.
 //   moves: park, an Easycomm set point (the executor's pre-positioning to a one-keyframe
 //         plan), a jog (constant rate towards a soft limit); each returns to the state it
 //         began in.
@@ -535,6 +536,7 @@ class TrackerMachine {
     b_.drivers_on(true);
     motion_t0_ = b_.micros() + kDriverWakeUs;
     next_step_us_ = motion_t0_;
+    homing_primary_ = false;
     state_ = TrackerState::kHoming;
   }
 
@@ -546,8 +548,8 @@ class TrackerMachine {
     const double us = per / cfg_.home_rate_deg_s * 1e6;
     return us < 50.0 ? 50 : static_cast<std::int64_t>(us);
   }
-  [[nodiscard]] std::int32_t home_usteps() const {
-    const AxisConfig& a = axis_cfg(1);
+  [[nodiscard]] std::int32_t home_usteps(int axis = 1) const {
+    const AxisConfig& a = axis_cfg(axis);
     const double s = a.home_deg / a.deg_per_microstep();
     return static_cast<std::int32_t>(s < 0 ? s - 0.5 : s + 0.5);
   }
@@ -571,9 +573,21 @@ class TrackerMachine {
 
   void run_homing() {
     const std::int64_t now = b_.micros();
+    if (homing_primary_) {
+      run_primary_homing(now);
+      return;
+    }
     if (b_.home_switch()) {
       if (!b_.step_queue_empty()) return;  // the step in flight lands first
       pos_[1] = home_usteps();
+      if (mount().model.primary_home_switch()) {  // then the primary axis on its switch
+        homing_primary_ = true;
+        home_dir_ = b_.primary_home_switch() ? 1 : -1;
+        home_travel_ = 0;
+        motion_t0_ = now;
+        next_step_us_ = now;
+        return;
+      }
       begin_tracking();
       return;
     }
@@ -586,6 +600,38 @@ class TrackerMachine {
     if (now < next_step_us_ || !b_.step_queue_empty()) return;
     push_step(1, -1, now);
     next_step_us_ = now + step_interval_us(1);
+  }
+
+  // The primary axis on its home switch (board.hpp primary_home_switch()): the switch is closed
+  // from the home angle down to the lower soft limit and open above it, so its state says which
+  // way home is. Open: down until it closes. Closed: up until it opens, then down onto the edge,
+  // so the edge is always found moving down (the same backlash side). The axis is then at its
+  // home angle (AxisConfig::home_deg of axis 0). Bounded like the elevation's seek (the homing
+  // timeout, counted from the start of this seek) and by the travel: an axis inside its soft
+  // limits finds the edge within their span plus one step; more is a switch that never
+  // changes (broken, unwired): error kHomeTimeout, motors off.
+  void run_primary_homing(std::int64_t now) {
+    const bool closed = b_.primary_home_switch();
+    if (closed == (home_dir_ < 0)) {
+      if (!b_.step_queue_empty()) return;  // the step in flight lands first
+      if (home_dir_ < 0) {
+        pos_[0] = home_usteps(0);
+        begin_tracking();
+        return;
+      }
+      home_dir_ = -1;  // off the closed side: back onto the edge
+    }
+    const AxisConfig& a = axis_cfg(0);
+    const double span = (a.max_deg - a.min_deg) / a.deg_per_microstep() + 1.0;
+    if (now - motion_t0_ > cfg_.home_timeout_us || static_cast<double>(home_travel_) > span) {
+      stop_motion();
+      error_ = TrackerError::kHomeTimeout;
+      state_ = TrackerState::kError;
+      return;
+    }
+    if (now < next_step_us_ || !b_.step_queue_empty()) return;
+    if (push_step(0, home_dir_, now)) ++home_travel_;
+    next_step_us_ = now + step_interval_us(0);
   }
 
   void begin_tracking() {
@@ -740,6 +786,10 @@ class TrackerMachine {
   Executor exec_{};
   std::int64_t offset_ = 0;
   std::int64_t motion_t0_ = 0;
+  bool homing_primary_ =
+      false;           // kHoming: the elevation is home, the primary axis seeks its switch
+  int home_dir_ = -1;  // the primary seek's direction (+1 up, -1 down)
+  std::int64_t home_travel_ = 0;  // microsteps of the primary seek so far
   std::int64_t next_step_us_ = 0;
   std::int32_t pos_[2] = {0, 0};
   std::int32_t target_[2] = {0, 0};

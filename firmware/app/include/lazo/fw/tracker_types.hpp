@@ -15,7 +15,8 @@ inline constexpr std::uint32_t kFirmwareVersion = (0u << 16) | (1u << 8) | 0u;  
 enum class TrackerState : std::uint8_t {
   kNoPlan = 0,    // nothing stored (or the stored pass is over)
   kArmed = 1,     // alarm set, waiting
-  kHoming = 2,    // drivers on, elevation moving down to the switch
+  kHoming = 2,    // drivers on, elevation moving down to the switch (then the primary axis to
+                  // its switch, on a mount with one)
   kTracking = 3,  // executor running: pre-positioning, waiting for the start, the pass
   kDone = 4,      // the pass was executed; drivers off
   kParking = 5,
@@ -28,7 +29,7 @@ const char* to_string(TrackerState s);
 
 enum class TrackerError : std::uint8_t {
   kNone = 0,
-  kHomeTimeout = 1,    // the limit switch did not close in time
+  kHomeTimeout = 1,    // a home switch (elevation, primary) was not found in time / travel
   kStorage = 2,        // EEPROM failure while storing
   kBadStoredPlan = 3,  // the stored plan does not decode / does not fit RAM
   kClockNotSet = 4,    // RTC invalid: cannot arm

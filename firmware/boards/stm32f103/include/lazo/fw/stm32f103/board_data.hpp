@@ -22,6 +22,9 @@ inline constexpr Pin kLed{Port::kC, 13};  // Blue Pill LED, lit when low
 inline constexpr bool kLedActiveLow = true;
 inline constexpr Pin kHomeSwitch{Port::kB, 1};  // elevation limit switch to GND, internal pull-up
 inline constexpr bool kHomeSwitchActiveLow = true;
+// Primary (azimuth) home switch to GND, internal pull-up: open (unwired) reads not closed.
+inline constexpr Pin kPrimaryHomeSwitch{Port::kB, 0};
+inline constexpr bool kPrimaryHomeSwitchActiveLow = true;
 
 // One A4988 per axis. ENABLE is active low, SLEEP is active low (low = asleep).
 struct DriverPins {

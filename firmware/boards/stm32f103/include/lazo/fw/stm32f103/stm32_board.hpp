@@ -68,6 +68,7 @@ class Stm32Board {
   void step_clear();
 
   [[nodiscard]] bool home_switch() const;
+  [[nodiscard]] bool primary_home_switch() const;
   [[nodiscard]] std::uint32_t board_id() const;
   void idle(std::int64_t until_us);
 
