@@ -37,8 +37,8 @@ std::vector<std::uint8_t> flagged_plan(Instant start, std::uint16_t flags, doubl
   std::vector<Keyframe> kf(40);
   for (std::size_t i = 0; i < kf.size(); ++i) {
     const auto t = static_cast<std::int64_t>(i) * kS;
-    kf[i] = Keyframe{t, {200.0 + 3.0 * static_cast<double>(i), 10.0 + static_cast<double>(i)},
-                     {3.0F, 1.0F}};
+    kf[i] = Keyframe{
+        t, {200.0 + 3.0 * static_cast<double>(i), 10.0 + static_cast<double>(i)}, {3.0F, 1.0F}};
   }
   PlanView v{};
   v.header.start = start;
@@ -68,7 +68,7 @@ struct PassRun {
 // One pass (plan starting 90 s after boot, lead 60 s) on a board whose azimuth starts at
 // az_start with a switch closing at or below az_switch (none when !wired).
 PassRun pass_on_board(const std::vector<std::uint8_t>& plan, bool wired, std::int32_t az_switch,
-                  std::int32_t az_start, std::int64_t home_timeout_us = 60 * kS) {
+                      std::int32_t az_start, std::int64_t home_timeout_us = 60 * kS) {
   vboard::VirtualBoardOptions o;
   o.el_above_switch_steps = 300;
   o.az_switch = wired;
@@ -110,7 +110,8 @@ const Instant kPassAt = kBoot + 90 * kS;
 
 TEST(PrimaryHome, BothAxesHomeFromAboveTheSwitch) {
   // open at the start: down onto the switch, the count there is the home angle (0)
-  const PassRun r = pass_on_board(flagged_plan(kPassAt, kModelFlagPrimaryHomeSwitch), true, 500, 2000);
+  const PassRun r = pass_on_board(flagged_plan(kPassAt, kModelFlagPrimaryHomeSwitch), true, 500,
+                                  2000);
   EXPECT_EQ(r.end_state, fw::TrackerState::kDone) << fw::to_string(r.error);
   EXPECT_TRUE(r.az_moved_while_homing);
   EXPECT_EQ(r.motor_minus_count, 500);  // the motor at the switch counted as home
@@ -121,7 +122,8 @@ TEST(PrimaryHome, BothAxesHomeFromAboveTheSwitch) {
 
 TEST(PrimaryHome, BothAxesHomeFromBelowTheSwitch) {
   // closed at the start: up off the switch, then down onto its edge (the same edge as above)
-  const PassRun r = pass_on_board(flagged_plan(kPassAt, kModelFlagPrimaryHomeSwitch), true, 500, -700);
+  const PassRun r = pass_on_board(flagged_plan(kPassAt, kModelFlagPrimaryHomeSwitch), true, 500,
+                                  -700);
   EXPECT_EQ(r.end_state, fw::TrackerState::kDone) << fw::to_string(r.error);
   EXPECT_EQ(r.motor_minus_count, 500);
   EXPECT_GE(r.homing_us, (300 + 1201 + 1) * 11'000);
@@ -140,8 +142,8 @@ TEST(PrimaryHome, WithoutTheFlagTheAzimuthIsZeroWhereItStands) {
 TEST(PrimaryHome, ASwitchThatNeverClosesIsTheHomingErrorWithinTheSpan) {
   // the mount says it has a switch, the board has none wired: open for ever. The seek goes down
   // at most the soft limits' span (here 180 deg = 3200 microsteps, 36 s), then the error.
-  const PassRun r = pass_on_board(flagged_plan(kPassAt, kModelFlagPrimaryHomeSwitch, -90, 90), false,
-                              0, 0);
+  const PassRun r = pass_on_board(flagged_plan(kPassAt, kModelFlagPrimaryHomeSwitch, -90, 90),
+                                  false, 0, 0);
   EXPECT_EQ(r.end_state, fw::TrackerState::kError);
   EXPECT_EQ(r.error, fw::TrackerError::kHomeTimeout);
   EXPECT_GE(r.homing_us, (300 + 3200) * 11'000);
@@ -150,8 +152,8 @@ TEST(PrimaryHome, ASwitchThatNeverClosesIsTheHomingErrorWithinTheSpan) {
 
 TEST(PrimaryHome, TheSeekTimesOut) {
   // 1500 microsteps to go (17 s), a 5 s timeout counted from the start of the azimuth seek
-  const PassRun r = pass_on_board(flagged_plan(kPassAt, kModelFlagPrimaryHomeSwitch), true, 500, 2000,
-                              5 * kS);
+  const PassRun r = pass_on_board(flagged_plan(kPassAt, kModelFlagPrimaryHomeSwitch), true, 500,
+                                  2000, 5 * kS);
   EXPECT_EQ(r.end_state, fw::TrackerState::kError);
   EXPECT_EQ(r.error, fw::TrackerError::kHomeTimeout);
   EXPECT_GE(r.homing_us, 300 * 11'000 + 5 * kS);
@@ -214,7 +216,8 @@ Cycles two_wake_ups(const std::string& tag, const std::string& model_table) {
   {
     BoardProcess up({"--eeprom", eeprom, "--speed", "1", "--start-time", iso}, tag + "_up");
     EXPECT_FALSE(up.endpoint().empty()) << up.log();
-    const auto u = test::run_lazo("upload " + plan + " --port " + up.endpoint() + " --no-time-sync");
+    const auto u = test::run_lazo("upload " + plan + " --port " + up.endpoint() +
+                                  " --no-time-sync");
     EXPECT_EQ(u.rc, 0) << u.err;
   }  // stopped: the plan is in the EEPROM file
   format_iso8601(first - 65 * kS, 3, iso, sizeof iso);

@@ -13,9 +13,10 @@
 // (at most kRecordNameMax characters; longer names are truncated by the encoder). The mount
 // record reuses the native plan's HEAD encoding of the mount (plan_format.hpp, docs/formats.md
 // 2.3): its payload bytes 8..175 are byte for byte HEAD bytes 80..247 (alignment, both axes).
-// A mount with a pointing model is a mount record of version 2: the version-1 payload, then the
-// model as plan format version 3 carries it (4 + 4 bytes per term); a mount without one is
-// written as version 1, byte for byte as before. Decoders take both.
+// A mount with a pointing model (a term, or a flag such as the azimuth home switch) is a mount
+// record of version 2: the version-1 payload, then the model as plan format version 3 carries it
+// (4 + 4 bytes per term); a mount without one is written as version 1, byte for byte as before.
+// Decoders take both.
 //
 // Freestanding: no heap, no exceptions, no I/O. Errors are values naming the field, the axis and
 // the byte offset.

@@ -5,8 +5,8 @@
 // Layout (all integers little-endian, doubles IEEE-754 binary64 bit patterns, little-endian):
 //
 //   preamble  16 bytes: magic 89 4C 5A 50 0D 0A 1A 0A ("\x89LZP\r\n\x1A\n"), version u16 = 2
-//             (3: the mount has a pointing model), flags u16 = 0, total length u32 (bytes of the
-//             whole plan, trailer included)
+//             (3: the mount has a pointing model: a term or a model flag), flags u16 = 0, total
+//             length u32 (bytes of the whole plan, trailer included)
 //   blocks    each: type u16, payload length u32, payload, CRC-32 u32 of type+length+payload
 //             1 HEAD (248 bytes: start instant, element set, station, mount, refraction, ...;
 //               version 3: then the mount's pointing model, 4 + 4 per term)
