@@ -591,8 +591,11 @@ void show_model(const PlanHeader& h, nlohmann::ordered_json* j) {
     (*j)["mount"]["model"] = {{"terms", n}, {"list", list}};
     if (sw) (*j)["mount"]["model"]["primary_home_switch"] = true;
   } else {
-    std::printf("model       %d terms (%s)%s\n", n, list.c_str(),
-                sw ? "; the board homes the primary axis on its switch" : "");
+    const char* homes = "the board homes the primary axis on its switch";
+    if (n == 0) std::printf("model       no term; %s\n", homes);
+    else
+      std::printf("model       %d terms (%s)%s%s\n", n, list.c_str(), sw ? "; " : "",
+                  sw ? homes : "");
   }
 }
 

@@ -210,6 +210,16 @@ Cycles two_wake_ups(const std::string& tag, const std::string& model_table) {
   EXPECT_EQ(info->version, sw ? kPlanFormatVersionModel : kPlanFormatVersion);
   EXPECT_EQ(v->header.mount.model.primary_home_switch(), sw);
   EXPECT_TRUE(v->header.mount.model.empty());
+  // and the commands say so: lazo plan's summary, plan-info's model line (none without)
+  EXPECT_EQ(
+      p.out.find("no term yet; the board homes the az axis on its switch") != std::string::npos, sw)
+      << p.out;
+  const auto pi = test::run_lazo("plan-info " + plan);
+  EXPECT_EQ(pi.rc, 0) << pi.err;
+  EXPECT_EQ(pi.out.find("model       no term; the board homes the primary axis on its switch") !=
+                std::string::npos,
+            sw)
+      << pi.out;
   const Instant first = v->header.start + kf.front().t_us;
   char iso[40];
   format_iso8601(first - 300 * kS, 3, iso, sizeof iso);

@@ -786,9 +786,9 @@ class TrackerMachine {
   Executor exec_{};
   std::int64_t offset_ = 0;
   std::int64_t motion_t0_ = 0;
-  bool homing_primary_ =
-      false;           // kHoming: the elevation is home, the primary axis seeks its switch
-  int home_dir_ = -1;  // the primary seek's direction (+1 up, -1 down)
+  // kHoming with the elevation home: the primary axis seeks its switch
+  bool homing_primary_ = false;
+  int home_dir_ = -1;             // the primary seek's direction (+1 up, -1 down)
   std::int64_t home_travel_ = 0;  // microsteps of the primary seek so far
   std::int64_t next_step_us_ = 0;
   std::int32_t pos_[2] = {0, 0};
