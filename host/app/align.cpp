@@ -186,7 +186,12 @@ void AlignSession::jog(int axis, double delta_deg) {
                            : std::max(limits_.min_el_deg, mount_.axis[1].min_deg);
   const double hi = i == 0 ? limits_.max_az_deg
                            : std::min(limits_.max_el_deg, mount_.axis[1].max_deg);
-  a.deg[i] = std::clamp(round_to(a.deg[i] + delta_deg, settings_.setpoint_step_deg), lo, hi);
+  // On the grid a jog moves whole steps of it, at least one (a microstep grid finer than the
+  // jog, or coarser: 0.1 deg on a 0.05625 deg grid moves two microsteps).
+  const double g = settings_.setpoint_step_deg;
+  if (g > 0 && delta_deg != 0)
+    delta_deg = std::copysign(std::max(1.0, std::round(std::fabs(delta_deg) / g)) * g, delta_deg);
+  a.deg[i] = std::clamp(round_to(a.deg[i] + delta_deg, g), lo, hi);
   command(a);
 }
 

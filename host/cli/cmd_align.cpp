@@ -415,6 +415,8 @@ int run_session(const AlignArgs& a) {
   const CatalogSky sky(obs, a.max_mag, !a.no_bodies);
   std::unique_ptr<host::Rotator> rot =
       host::open_rotator(a.rotator, std::chrono::milliseconds(a.timeout_ms), false);
+  // A rotator that sets to its microstep (the lazo board's native link): that is the grid.
+  if (const double g = rot->setpoint_step_deg(); g > 0) s.setpoint_step_deg = g;
   const std::int64_t offset_us = a.sky_offset_us;
   AlignSession session(mount.config, obs.station().geodetic.lat_deg, *rot, sky, fit_pointing, s,
                        [offset_us] { return Instant{now_utc().utc_us + offset_us}; });
@@ -452,8 +454,9 @@ Command add_align(CLI::App& app) {
                   "A mount name from the config, or a TOML file holding one [mount.X]")
       ->required();
   sub->add_option("--rotator", a->rotator,
-                  "The mount as a rotator: hamlib:MODEL[:DEVICE[:SPEED]] or rotctld:HOST:PORT "
-                  "(interactive session)");
+                  "The mount as a rotator: hamlib:MODEL[:DEVICE[:SPEED]], rotctld:HOST:PORT, "
+                  "or a lazo board over its native link, lazo:DEVICE[:BAUD] or "
+                  "lazo-tcp:HOST:PORT (interactive session)");
   sub->add_option("--sightings", a->sightings,
                   "Fit the sightings of this CSV file (utc,target,ra_j2000_deg,dec_j2000_deg,"
                   "axis0_deg,axis1_deg) with no mount attached");

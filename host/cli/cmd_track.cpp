@@ -623,7 +623,9 @@ Command add_track(CLI::App& app) {
                   "NORAD id or name (default: [defaults] satellites when it lists one)")
       ->multi_option_policy(CLI::MultiOptionPolicy::Join);
   satellite_defaults(sub, SatCount::kOne, true);
-  sub->add_option("--rotator", a->rotator, "hamlib:MODEL[:DEVICE[:SPEED]] or rotctld:HOST:PORT")
+  sub->add_option("--rotator", a->rotator,
+                  "hamlib:MODEL[:DEVICE[:SPEED]], rotctld:HOST:PORT, lazo:DEVICE[:BAUD] or "
+                  "lazo-tcp:HOST:PORT")
       ->required();
   sub->add_option("--pass-at", a->pass_at,
                   "The pass in progress at this instant (default: the next pass after --from)");

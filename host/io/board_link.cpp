@@ -17,6 +17,12 @@
 namespace lazo::host {
 
 std::string refusal_text(LinkType request, const BoardResponse& r) {
+  if (r.status == LinkStatus::kOutsideLimits && r.body.size() >= kLinkPointRefusalBytes) {
+    const LinkPointRefusal f = link_decode_point_refusal(r.body.data());
+    return fmt::format("{}: axis {} {} (limits {:.6f}..{:.6f} deg)", to_string(r.status), f.axis,
+                       f.position != 0 ? "stands outside them (PARK brings it back)" : "target",
+                       f.min_udeg * 1e-6, f.max_udeg * 1e-6);
+  }
   if (r.status != LinkStatus::kBusy) return to_string(r.status);
   const int state = link_busy_state(request, r.body.data(), r.body.size());
   return state < 0 ? std::string("busy")
@@ -130,9 +136,20 @@ LinkBoardStatus BoardSession::status() {
   motion_.reset();
   if (r.body.size() >= kLinkStatusMotionOffset + kLinkStatusMotionBytes)
     motion_ = link_decode_status_motion(r.body.data() + kLinkStatusMotionOffset);
+  mount_.reset();
+  if (r.body.size() >= kLinkStatusMountOffset + kLinkStatusMountBytes)
+    mount_ = link_decode_status_mount(r.body.data() + kLinkStatusMountOffset);
   LinkBoardStatus s = link_decode_status(r.body.data());
   s.clock_utc_us = board_clock(t_.name(), s.clock_utc_us);  // lazo board status computes the offset
   return s;
+}
+
+LinkPointTarget BoardSession::point(const LinkPoint& p) {
+  std::vector<std::uint8_t> payload(kLinkPointBytes);
+  link_encode_point(p, payload.data());
+  const BoardResponse r = request_ok(LinkType::kPoint, payload);
+  if (r.body.size() < kLinkPointTargetBytes) throw RuntimeError(t_.name() + ": short POINT answer");
+  return link_decode_point_target(r.body.data());
 }
 
 void BoardSession::set_lead(std::uint32_t lead_s) {

@@ -273,8 +273,13 @@ std::unique_ptr<Rotator> open_rotator(std::string_view spec, std::chrono::millis
   }
   if (spec.starts_with("hamlib:"))
     return detail::open_hamlib_rotator(spec.substr(7), timeout, verbose);
-  throw InputError(fmt::format(
-      "--rotator: \"{}\": expected hamlib:MODEL[:DEVICE[:SPEED]] or rotctld:HOST:PORT", spec));
+  if (spec.starts_with("lazo:")) return detail::open_lazo_rotator(spec.substr(5), false, timeout);
+  if (spec.starts_with("lazo-tcp:"))
+    return detail::open_lazo_rotator(spec.substr(9), true, timeout);
+  throw InputError(
+      fmt::format("--rotator: \"{}\": expected hamlib:MODEL[:DEVICE[:SPEED]], rotctld:HOST:PORT, "
+                  "lazo:DEVICE[:BAUD] or lazo-tcp:HOST:PORT",
+                  spec));
 }
 
 }  // namespace lazo::host

@@ -76,6 +76,7 @@ std::string status_token(LinkStatus s) {
     case LinkStatus::kNoRecords: return "no-records";
     case LinkStatus::kNoPass: return "no-pass";
     case LinkStatus::kPlanFailed: return "plan-failed";
+    case LinkStatus::kOutsideLimits: return "outside-limits";
   }
   return "?";
 }
@@ -466,6 +467,11 @@ std::map<std::string, EventFn> events() {
   e["START"] = simple(LinkType::kStart);
   e["ABORT"] = simple(LinkType::kAbort);
   e["PARK"] = simple(LinkType::kPark);
+  e["POINT"] = simple(LinkType::kPoint, [](Sm&) {
+    std::vector<std::uint8_t> p(kLinkPointBytes);
+    link_encode_point(LinkPoint{{40'000'000, 25'000'000}}, p.data());  // reachable, as AZx ELy
+    return p;
+  });
   e["RECORD"] = simple(LinkType::kRecord, [](Sm&) { return station_record(); });
   e["PLAN_ELEMENTS"] = simple(LinkType::kPlanElements);
   auto line = [](const std::string& text) {

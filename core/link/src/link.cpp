@@ -63,6 +63,7 @@ const char* to_string(LinkType t) {
     case LinkType::kStart: return "START";
     case LinkType::kAbort: return "ABORT";
     case LinkType::kPark: return "PARK";
+    case LinkType::kPoint: return "POINT";
     case LinkType::kRecord: return "RECORD";
     case LinkType::kPlanElements: return "PLAN_ELEMENTS";
     case LinkType::kNak: return "NAK";
@@ -90,6 +91,7 @@ const char* to_string(LinkStatus s) {
     case LinkStatus::kNoRecords: return "element, station and mount records not all received";
     case LinkStatus::kNoPass: return "no pass within the board's search window";
     case LinkStatus::kPlanFailed: return "the on-board planner cannot plan this pass";
+    case LinkStatus::kOutsideLimits: return "outside the mount's soft limits";
   }
   return "unknown status";
 }
@@ -214,6 +216,66 @@ LinkMotionStatus link_decode_status_motion(const std::uint8_t* in) {
     m.target_udeg[i] = static_cast<std::int32_t>(link_get_u32(in + 8 + 4 * i));
   }
   return m;
+}
+
+void link_encode_status_mount(const LinkMountStatus& m, std::uint8_t* out) {
+  for (int i = 0; i < 2; ++i) {
+    link_put_u32(out + 8 * i, static_cast<std::uint32_t>(m.min_udeg[i]));
+    link_put_u32(out + 8 * i + 4, static_cast<std::uint32_t>(m.max_udeg[i]));
+    link_put_u32(out + 16 + 4 * i, m.microstep_ndeg[i]);
+  }
+}
+
+LinkMountStatus link_decode_status_mount(const std::uint8_t* in) {
+  LinkMountStatus m;
+  for (int i = 0; i < 2; ++i) {
+    m.min_udeg[i] = static_cast<std::int32_t>(link_get_u32(in + 8 * i));
+    m.max_udeg[i] = static_cast<std::int32_t>(link_get_u32(in + 8 * i + 4));
+    m.microstep_ndeg[i] = link_get_u32(in + 16 + 4 * i);
+  }
+  return m;
+}
+
+void link_encode_point(const LinkPoint& p, std::uint8_t* out) {
+  for (int i = 0; i < 2; ++i) link_put_u32(out + 4 * i, static_cast<std::uint32_t>(p.axis_udeg[i]));
+}
+
+LinkPoint link_decode_point(const std::uint8_t* in) {
+  LinkPoint p;
+  for (int i = 0; i < 2; ++i) p.axis_udeg[i] = static_cast<std::int32_t>(link_get_u32(in + 4 * i));
+  return p;
+}
+
+void link_encode_point_target(const LinkPointTarget& t, std::uint8_t* out) {
+  for (int i = 0; i < 2; ++i) {
+    link_put_u32(out + 4 * i, static_cast<std::uint32_t>(t.usteps[i]));
+    link_put_u32(out + 8 + 4 * i, static_cast<std::uint32_t>(t.udeg[i]));
+  }
+}
+
+LinkPointTarget link_decode_point_target(const std::uint8_t* in) {
+  LinkPointTarget t;
+  for (int i = 0; i < 2; ++i) {
+    t.usteps[i] = static_cast<std::int32_t>(link_get_u32(in + 4 * i));
+    t.udeg[i] = static_cast<std::int32_t>(link_get_u32(in + 8 + 4 * i));
+  }
+  return t;
+}
+
+void link_encode_point_refusal(const LinkPointRefusal& r, std::uint8_t* out) {
+  out[0] = r.axis;
+  out[1] = r.position;
+  link_put_u32(out + 2, static_cast<std::uint32_t>(r.min_udeg));
+  link_put_u32(out + 6, static_cast<std::uint32_t>(r.max_udeg));
+}
+
+LinkPointRefusal link_decode_point_refusal(const std::uint8_t* in) {
+  LinkPointRefusal r;
+  r.axis = in[0];
+  r.position = in[1];
+  r.min_udeg = static_cast<std::int32_t>(link_get_u32(in + 2));
+  r.max_udeg = static_cast<std::int32_t>(link_get_u32(in + 6));
+  return r;
 }
 
 std::size_t link_build_frame(std::uint8_t type, std::uint8_t seq, const std::uint8_t* payload,

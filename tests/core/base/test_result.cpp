@@ -128,7 +128,7 @@ TEST(ErrorText, EveryErrorCodeHasItsOwnPhrase) {
   LAZO_EXPECT_NAMED(LabosatErrorCode, kStartRange);
   LAZO_EXPECT_NAMED(RecordErrorCode, kInvalidField);
   LAZO_EXPECT_NAMED(OnboardErrorCode, kEncode);
-  LAZO_EXPECT_NAMED(LinkStatus, kPlanFailed);
+  LAZO_EXPECT_NAMED(LinkStatus, kOutsideLimits);
   LAZO_EXPECT_NAMED(nmea::NmeaErrorCode, kLeapSecond);
   LAZO_EXPECT_NAMED(ExecutorErrorCode, kStartOutsideLimits);
   LAZO_EXPECT_NAMED(budget::BudgetError, kMarginRange);

@@ -44,6 +44,7 @@ enum class LinkType : std::uint8_t {
   kStart = 0x20,
   kAbort = 0x21,
   kPark = 0x22,
+  kPoint = 0x23,         // move the axes to given axis angles (LinkPoint)
   kRecord = 0x30,        // one element / station / mount record (element_record.hpp)
   kPlanElements = 0x31,  // plan the next pass on the board from the records, store it
   kNak = 0x7F,
@@ -55,21 +56,23 @@ enum class LinkStatus : std::uint8_t {
   kOk = 0,
   kBadRequest = 1,  // payload length or a field out of range
   kUnknownType = 2,
-  kBusy = 3,           // the board moves (body: u8 its state; PLAN_DATA: after the offset)
-  kTooLarge = 4,       // the plan does not fit a storage slot
-  kBadOffset = 5,      // PLAN_DATA not at the next expected offset
-  kNoTransfer = 6,     // PLAN_DATA / COMMIT without a PLAN_BEGIN
-  kCrcMismatch = 7,    // COMMIT: the received bytes do not match the announced CRC
-  kBadPlan = 8,        // COMMIT: the plan does not decode (or the app cannot run it)
-  kStorageFailed = 9,  // an EEPROM write failed
-  kNoPlan = 10,        // START / status: no stored plan
-  kClockNotSet = 11,   // the RTC has no valid time: set it first
-  kPlanInPast = 12,    // START: the pass is over
-  kIncomplete = 13,    // COMMIT before every byte arrived
-  kBadRecord = 14,     // RECORD: the record does not decode (body: RecordErrorCode, RecordField)
-  kNoRecords = 15,     // PLAN_ELEMENTS before the element, station and mount records arrived
-  kNoPass = 16,        // PLAN_ELEMENTS: no complete pass within the board's search window
-  kPlanFailed = 17,    // PLAN_ELEMENTS: the on-board planner refused (body: OnboardErrorCode)
+  kBusy = 3,            // the board moves (body: u8 its state; PLAN_DATA: after the offset)
+  kTooLarge = 4,        // the plan does not fit a storage slot
+  kBadOffset = 5,       // PLAN_DATA not at the next expected offset
+  kNoTransfer = 6,      // PLAN_DATA / COMMIT without a PLAN_BEGIN
+  kCrcMismatch = 7,     // COMMIT: the received bytes do not match the announced CRC
+  kBadPlan = 8,         // COMMIT: the plan does not decode (or the app cannot run it)
+  kStorageFailed = 9,   // an EEPROM write failed
+  kNoPlan = 10,         // START / status: no stored plan
+  kClockNotSet = 11,    // the RTC has no valid time: set it first
+  kPlanInPast = 12,     // START: the pass is over
+  kIncomplete = 13,     // COMMIT before every byte arrived
+  kBadRecord = 14,      // RECORD: the record does not decode (body: RecordErrorCode, RecordField)
+  kNoRecords = 15,      // PLAN_ELEMENTS before the element, station and mount records arrived
+  kNoPass = 16,         // PLAN_ELEMENTS: no complete pass within the board's search window
+  kPlanFailed = 17,     // PLAN_ELEMENTS: the on-board planner refused (body: OnboardErrorCode)
+  kOutsideLimits = 18,  // POINT: a target (or the present position) outside the soft limits
+                        // (body: LinkPointRefusal)
 };
 const char* to_string(LinkStatus s);
 // What a board in STATUS state `state` is doing, for a status-3 (busy) answer: "the board is
@@ -93,6 +96,7 @@ inline constexpr std::uint32_t kCapTimeSync = 1u << 2;
 inline constexpr std::uint32_t kCapResume = 1u << 3;
 inline constexpr std::uint32_t kCapLegacyProtocol = 1u << 4;  // also answers labosat-v1
 inline constexpr std::uint32_t kCapElements = 1u << 5;        // RECORD + PLAN_ELEMENTS
+inline constexpr std::uint32_t kCapPoint = 1u << 6;           // POINT, and the STATUS mount block
 
 // PLAN_ELEMENTS response body (after the status byte) on success: the PLAN_COMMIT body
 // (plan id u32, slot seq u32), then AOS, TCA, LOS (i64 us UTC) and the maximum elevation
@@ -200,6 +204,52 @@ inline constexpr std::size_t kLinkStatusMotionBytes = 16;
 void link_encode_status_motion(const LinkMotionStatus& m,
                                std::uint8_t* out);  // kLinkStatusMotionBytes
 LinkMotionStatus link_decode_status_motion(const std::uint8_t* in);
+
+// STATUS, bytes 120..143: the board's mount as POINT needs it (docs/protocol.md 2.5), from
+// boards with kCapPoint: each axis's soft limits and its microstep, the units POINT and the
+// motion block use (the stored plan's mount, else the board's).
+struct LinkMountStatus {
+  std::int32_t min_udeg[2] = {0, 0};  // soft limits, 1e-6 deg
+  std::int32_t max_udeg[2] = {0, 0};
+  std::uint32_t microstep_ndeg[2] = {0, 0};  // one microstep, 1e-9 deg (0.05625 deg: 56250000)
+};
+inline constexpr std::size_t kLinkStatusMountOffset = kLinkStatusMotionOffset +
+                                                      kLinkStatusMotionBytes;
+inline constexpr std::size_t kLinkStatusMountBytes = 24;
+void link_encode_status_mount(const LinkMountStatus& m,
+                              std::uint8_t* out);  // kLinkStatusMountBytes
+LinkMountStatus link_decode_status_mount(const std::uint8_t* in);
+
+// POINT request: the axis angles to move to, the mount's own (no sky conversion, no turn of the
+// azimuth taken: the angle itself, inside the soft limits), 1e-6 deg; kLinkNoAngle leaves that
+// axis where it is. The board moves there as for an Easycomm set point, to the nearest
+// microstep; the ok answer's body is where it goes (LinkPointTarget).
+struct LinkPoint {
+  std::int32_t axis_udeg[2] = {kLinkNoAngle, kLinkNoAngle};
+};
+inline constexpr std::size_t kLinkPointBytes = 8;
+void link_encode_point(const LinkPoint& p, std::uint8_t* out);  // kLinkPointBytes
+LinkPoint link_decode_point(const std::uint8_t* in);
+// POINT ok body: the target of each axis in microsteps and as an angle (1e-6 deg).
+struct LinkPointTarget {
+  std::int32_t usteps[2] = {0, 0};
+  std::int32_t udeg[2] = {0, 0};
+};
+inline constexpr std::size_t kLinkPointTargetBytes = 16;
+void link_encode_point_target(const LinkPointTarget& t, std::uint8_t* out);
+LinkPointTarget link_decode_point_target(const std::uint8_t* in);
+// POINT status 18 body: which axis, whether its target (0) or its present position (1: after a
+// homing timeout the elevation is lost; PARK brings it back) is outside, and that axis's soft
+// limits, 1e-6 deg.
+struct LinkPointRefusal {
+  std::uint8_t axis = 0;
+  std::uint8_t position = 0;
+  std::int32_t min_udeg = 0;
+  std::int32_t max_udeg = 0;
+};
+inline constexpr std::size_t kLinkPointRefusalBytes = 10;
+void link_encode_point_refusal(const LinkPointRefusal& r, std::uint8_t* out);
+LinkPointRefusal link_decode_point_refusal(const std::uint8_t* in);
 
 // ---- Frame assembly (both ends) --------------------------------------------------------------
 // Builds the wire bytes of one frame (COBS + 00) into out (>= kLinkMaxEncoded); returns the

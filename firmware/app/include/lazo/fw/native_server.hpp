@@ -2,8 +2,9 @@
 // over the board's serial port. HELLO, TIME_GET / TIME_SET, STATUS, CONFIG, the plan transfer
 // (PLAN_BEGIN, PLAN_DATA into the inactive EEPROM slot page by page, resumable after a
 // disconnect; PLAN_COMMIT: read-back CRC, the plan opened, the slot header written, armed),
-// START, ABORT and PARK, acted on through the state machine (state_machine.hpp). The frames'
-// bytes come from the tracker (tracker.hpp), which decides which bytes of the port are native.
+// START, ABORT, PARK and POINT (the axes to given angles: an Easycomm set point's move), acted on
+// through the state machine (state_machine.hpp). The frames' bytes come from the tracker
+// (tracker.hpp), which decides which bytes of the port are native.
 #pragma once
 
 #include <cstddef>
@@ -66,10 +67,11 @@ class NativeServer {
         return reply(LinkStatus::kOk);
       }
       case LinkType::kStatus: {
-        std::uint8_t body[kLinkStatusMotionOffset + kLinkStatusMotionBytes];
+        std::uint8_t body[kLinkStatusMountOffset + kLinkStatusMountBytes];
         link_encode_status(m.status(), body);
         link_encode_status_gps(gps.status(b), body + kLinkStatusGpsOffset);
         link_encode_status_motion(m.motion_status(), body + kLinkStatusMotionOffset);
+        link_encode_status_mount(mount_status(m), body + kLinkStatusMountOffset);
         return reply(LinkStatus::kOk, body, sizeof body);
       }
       case LinkType::kConfig: {
@@ -93,6 +95,7 @@ class NativeServer {
         m.start_park();
         return reply(LinkStatus::kOk);
       }
+      case LinkType::kPoint: return point(f, m);
       default: return reply(LinkStatus::kUnknownType);
     }
   }
@@ -127,7 +130,7 @@ class NativeServer {
     h.storage_bytes = m.store().slot_data_capacity();
     h.firmware_version = kFirmwareVersion;
     h.capabilities = kCapNativePlan | kCapLabosatPlan | kCapTimeSync | kCapResume |
-                     kCapLegacyProtocol | (Mem::elements_mode ? kCapElements : 0u);
+                     kCapLegacyProtocol | kCapPoint | (Mem::elements_mode ? kCapElements : 0u);
     std::uint8_t body[kLinkHelloBytes];
     link_encode_hello(h, body);
     reply(LinkStatus::kOk, body, sizeof body);
@@ -140,6 +143,65 @@ class NativeServer {
     if (b.rtc_now() >= m.pass_end()) return reply(LinkStatus::kPlanInPast);
     m.start_stored_plan();
     reply(LinkStatus::kOk);
+  }
+
+  // An angle in 1e-6 deg (saturating: every soft limit is far inside the int32 range).
+  static std::int32_t udeg(double deg) {
+    const double u = deg * 1e6;
+    return u >= 2147483647.0    ? INT32_MAX
+           : u <= -2147483647.0 ? -INT32_MAX
+                                : static_cast<std::int32_t>(u < 0 ? u - 0.5 : u + 0.5);
+  }
+  // STATUS bytes 120..143: the soft limits and microsteps POINT works in.
+  static LinkMountStatus mount_status(const Machine& m) {
+    LinkMountStatus s;
+    for (int i = 0; i < 2; ++i) {
+      const AxisConfig& a = m.mount().axis[i];
+      s.min_udeg[i] = udeg(a.min_deg);
+      s.max_udeg[i] = udeg(a.max_deg);
+      const double n = a.deg_per_microstep() * 1e9 + 0.5;
+      s.microstep_ndeg[i] = n < 4294967295.0 ? static_cast<std::uint32_t>(n) : 0xFFFFFFFFu;
+    }
+    return s;
+  }
+  // POINT: the axis angles as a set point (SetPoint::axes, start_slew's move: the executor's
+  // pre-positioning at 80 % of the axis limits, a set point during a move waits for its end).
+  // Refused during a pass (busy), with an angle outside the soft limits or an axis standing
+  // outside them (status 18), with no axis given (bad request). A microstep outside the limit
+  // by rounding goes to the last one inside.
+  void point(const LinkFrame& f, Machine& m) {
+    if (f.size != kLinkPointBytes) return reply(LinkStatus::kBadRequest);
+    const LinkPoint p = link_decode_point(f.payload);
+    if (p.axis_udeg[0] == kLinkNoAngle && p.axis_udeg[1] == kLinkNoAngle)
+      return reply(LinkStatus::kBadRequest);
+    if (m.in_pass()) return reply_busy(m.state());
+    SetPoint sp;
+    sp.axes = true;
+    LinkPointTarget t;
+    for (int i = 0; i < 2; ++i) {
+      const AxisConfig& a = m.mount().axis[i];
+      LinkPointRefusal r{static_cast<std::uint8_t>(i), 1, udeg(a.min_deg), udeg(a.max_deg)};
+      const std::int32_t at = m.position()[i];
+      bool outside = at < m.limit_usteps(i, false) || at > m.limit_usteps(i, true);
+      t.usteps[i] = at;
+      if (!outside && p.axis_udeg[i] != kLinkNoAngle) {
+        sp.set[i] = true;
+        sp.deg[i] = static_cast<double>(p.axis_udeg[i]) * 1e-6;
+        r.position = 0;
+        outside = !(sp.deg[i] >= a.min_deg && sp.deg[i] <= a.max_deg);
+        t.usteps[i] = m.setpoint_usteps(i, sp.deg[i]);
+      }
+      if (outside) {
+        std::uint8_t body[kLinkPointRefusalBytes];
+        link_encode_point_refusal(r, body);
+        return reply(LinkStatus::kOutsideLimits, body, sizeof body);
+      }
+      t.udeg[i] = udeg(static_cast<double>(t.usteps[i]) * a.deg_per_microstep());
+    }
+    m.set_point(sp);
+    std::uint8_t body[kLinkPointTargetBytes];
+    link_encode_point_target(t, body);
+    reply(LinkStatus::kOk, body, sizeof body);
   }
 
   void plan_begin(const LinkFrame& f, Machine& m) {

@@ -29,10 +29,12 @@
 namespace lazo::fw {
 
 // A set-point move (Easycomm AZ/EL): the axes to move and their angles in degrees (the
-// azimuth any turn: the nearest equivalent inside the soft limits is taken).
+// azimuth any turn: the nearest equivalent inside the soft limits is taken). axes (native
+// POINT): the angles are the axes' own, the azimuth's turn included (none is chosen).
 struct SetPoint {
   bool set[2] = {false, false};
   double deg[2] = {0.0, 0.0};
+  bool axes = false;
 };
 // A jog (Easycomm MU/MD/ML/MR) per axis: +1 towards the upper soft limit (right, up), -1
 // towards the lower one, 0 no change.
@@ -265,6 +267,14 @@ class TrackerMachine {
     if (!hi && static_cast<double>(k) < c - 1e-9) ++k;
     return k;
   }
+  // The microstep a set point of axis i at deg goes to: the nearest, inside the soft limits.
+  [[nodiscard]] std::int32_t setpoint_usteps(int i, double deg) const {
+    const double u = deg / axis_cfg(i).deg_per_microstep();
+    const auto k = static_cast<std::int32_t>(u < 0 ? u - 0.5 : u + 0.5);
+    if (k > limit_usteps(i, true)) return limit_usteps(i, true);
+    if (k < limit_usteps(i, false)) return limit_usteps(i, false);
+    return k;
+  }
   // A jog (Hamlib M: MU/MD/ML/MR): constant rate (the park rate, home_rate_deg_s) towards the
   // axis's soft limit, until SA/SE/RESET, a set point, PARK or the limit. A second jog while one
   // runs adds or turns that axis; one during a set-point move or a park stops it first.
@@ -317,12 +327,10 @@ class TrackerMachine {
       if (!sp.set[i]) continue;
       const AxisConfig& a = axis_cfg(i);
       double want = sp.deg[i];
-      if (i == 0 && !azimuth_target(sp.deg[i], &want)) continue;  // any turn: the nearest inside
+      // any turn: the nearest inside (POINT's axis angles: as given)
+      if (i == 0 && !sp.axes && !azimuth_target(sp.deg[i], &want)) continue;
       if (!(want >= a.min_deg && want <= a.max_deg)) continue;
-      const double u = want / a.deg_per_microstep();
-      target[i] = static_cast<std::int32_t>(u < 0 ? u - 0.5 : u + 0.5);
-      if (target[i] > limit_usteps(i, true)) target[i] = limit_usteps(i, true);
-      if (target[i] < limit_usteps(i, false)) target[i] = limit_usteps(i, false);
+      target[i] = setpoint_usteps(i, want);
       // time of the trapezoid at 80 % rate / accel, bounded above: d / v + v / a
       const double v = 0.8 * a.max_rate_deg_s, acc = 0.8 * a.max_accel_deg_s2;
       const double d = (want - static_cast<double>(pos_[i]) * a.deg_per_microstep());

@@ -2,8 +2,8 @@
 // host/cli/cmd_align.cpp drives it; the tests drive it with a fake rotator and a fake sky).
 //
 // The mount is driven through any Rotator (rotator.hpp): its (az, el) are the mount's own axis
-// angles (axis0, axis1) -- for the lazo board over Easycomm exactly its step counts, for an
-// az-el Hamlib rotator its readings. A session:
+// angles (axis0, axis1) -- for the lazo board (over Easycomm or its native link) exactly its
+// step counts, for an az-el Hamlib rotator its readings. A session:
 //   1. proposes a target (propose): among the sky's targets above the horizon mask, below the
 //      keyhole limit, outside the Sun cone and inside the mount's soft limits, the one farthest
 //      (proposal_distance_deg) from every target already sighted, a brighter one preferred by
@@ -11,8 +11,8 @@
 //   2. slews to where the model predicts it (slew): the observed az/el -> the mount's inverse
 //      with the current model (from the mount's TOML, then refitted after every sighting once
 //      there are model_after of them), rounded to the set-point grid (Easycomm carries one
-//      decimal: 0.1 deg);
-//   3. jogs (jog) while the operator centres the target;
+//      decimal: 0.1 deg; the board's native link its microstep);
+//   3. jogs (jog) while the operator centres the target, by whole steps of that grid;
 //   4. records (record): the time, the target and the axis angles -- the set point as the
 //      mount's step counts hold it (rounded to its microstep), once the read-back agrees with it
 //      within arrive_tolerance_deg (the read-back itself has one decimal over Easycomm);

@@ -26,7 +26,7 @@ struct BoardResponse {
 };
 
 // A refusal in words: the status, and for busy what the board is doing ("busy: the board is
-// parking (ABORT stops it)").
+// parking (ABORT stops it)"), for POINT's status 18 which axis and its limits.
 std::string refusal_text(LinkType request, const BoardResponse& r);
 
 struct ClockSync {
@@ -64,6 +64,11 @@ class BoardSession {
   [[nodiscard]] const std::optional<LinkMotionStatus>& last_motion_status() const {
     return motion_;
   }
+  // The soft limits and microsteps of the last status() answer (boards with POINT, kCapPoint).
+  [[nodiscard]] const std::optional<LinkMountStatus>& last_mount_status() const { return mount_; }
+  // POINT (docs/protocol.md 2.3): the axes to these angles; where they go. RuntimeError when
+  // refused (busy in a pass, outside the soft limits: refusal_text says which).
+  LinkPointTarget point(const LinkPoint& p);
   void set_lead(std::uint32_t lead_s);
   UploadResult upload(const std::vector<std::uint8_t>& plan, PlanKind kind,
                       const std::function<void(std::size_t done, std::size_t total)>& progress);
@@ -76,6 +81,7 @@ class BoardSession {
   LinkClient client_;
   std::optional<LinkGpsStatus> gps_;
   std::optional<LinkMotionStatus> motion_;
+  std::optional<LinkMountStatus> mount_;
 };
 
 // ---- Plan files ---------------------------------------------------------------------------------

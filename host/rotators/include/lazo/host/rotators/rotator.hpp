@@ -5,6 +5,10 @@
 //                                is always known, so no reply is ever mistaken for another)
 //   hamlib:MODEL[:DEVICE[:SPEED]] a Hamlib backend in this process (libhamlib), e.g. hamlib:1
 //                                (the dummy), hamlib:202:/dev/ttyUSB0:9600 (Easycomm II)
+//   lazo:DEVICE[:BAUD]           a lazo board over its native link (docs/protocol.md, POINT):
+//   lazo-tcp:HOST:PORT           its serial port (default 115200 baud), or TCP (a Wi-Fi bridge,
+//                                `lazo-board --tcp`); az/el are the board's axis angles, set and
+//                                read to the microstep
 // Every failure is a RuntimeError whose one line names the rotator and the command (a bad
 // specification is an InputError).
 #pragma once
@@ -46,6 +50,9 @@ class Rotator {
   virtual RotatorPosition position() = 0;
   virtual void stop() = 0;
   virtual void park() = 0;
+  // The grid its set points land on, deg (a lazo board: its microstep, when both axes have the
+  // same); 0: not known (a Hamlib backend rounds as its protocol does).
+  [[nodiscard]] virtual double setpoint_step_deg() const { return 0; }
 };
 
 // Opens a rotator from its specification (above). timeout applies to every exchange. verbose:
