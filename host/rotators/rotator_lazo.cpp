@@ -75,15 +75,15 @@ class LazoRotator final : public Rotator {
   }
   [[nodiscard]] std::int32_t udeg(const char* what, double deg) const {
     if (!(std::fabs(deg) < 2000.0))
-      throw RuntimeError(fmt::format("{}: POINT: {} {} deg is not an axis angle", t_->name(), what,
-                                     deg));
+      throw RuntimeError(
+          fmt::format("{}: POINT: {} {} deg is not an axis angle", t_->name(), what, deg));
     return static_cast<std::int32_t>(std::llround(deg * 1e6));
   }
   void read_status() {
     position_ = s_.status();
     if (!s_.last_mount_status())
-      throw RuntimeError(fmt::format("{}: STATUS without the mount block (bytes 120..143)",
-                                     t_->name()));
+      throw RuntimeError(
+          fmt::format("{}: STATUS without the mount block (bytes 120..143)", t_->name()));
   }
   [[nodiscard]] double axis_deg(int i) const {
     return static_cast<double>(position_.position_usteps[i]) *
@@ -105,7 +105,8 @@ std::unique_ptr<Rotator> open_lazo_rotator(std::string_view spec, bool tcp,
   if (tcp) {
     const std::size_t c = spec.rfind(':');
     if (c == std::string_view::npos || c == 0 || c + 1 == spec.size())
-      throw InputError(fmt::format("--rotator: \"lazo-tcp:{}\": expected lazo-tcp:HOST:PORT", spec));
+      throw InputError(
+          fmt::format("--rotator: \"lazo-tcp:{}\": expected lazo-tcp:HOST:PORT", spec));
     return std::make_unique<LazoRotator>(open_tcp(std::string(spec)), timeout);
   }
   std::string device(spec);
@@ -115,7 +116,8 @@ std::unique_ptr<Rotator> open_lazo_rotator(std::string_view spec, bool tcp,
     const std::string_view b = spec.substr(c + 1);
     const auto r = std::from_chars(b.data(), b.data() + b.size(), baud);
     if (r.ec != std::errc{} || r.ptr != b.data() + b.size())
-      throw InputError(fmt::format("--rotator: \"lazo:{}\": speed \"{}\" is not a number", spec, b));
+      throw InputError(
+          fmt::format("--rotator: \"lazo:{}\": speed \"{}\" is not a number", spec, b));
     device = std::string(spec.substr(0, c));
   }
   if (device.empty())

@@ -5,14 +5,16 @@
 // within kMaxPassErrorDeg (the plan without a model: > 1 deg).
 //
 // The operator centres a star to the set-point grid (0.1 deg: Easycomm carries one decimal),
-// i.e. within +-0.05 deg per axis, the sighting noise of this test. Needs tmux (skipped
-// without it); runs in real time, about two minutes.
+// i.e. within +-0.05 deg per axis, the sighting noise of this test; through the board's native
+// link (POINT) the grid is the microstep, 0.05625 deg (+-0.028 deg). Needs tmux (skipped
+// without it); runs in real time, about two minutes a case.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -36,6 +38,8 @@ const std::string kSrc = LAZO_SOURCE_DIR;
 const char* kTruth = "IA=1.3,IE=-0.4,AN=0.2,AW=-0.15,CA=0.05,NPAE=0.03,TF=0.02";
 const std::string kStation = "-34.587353,-58.520116,25";
 constexpr double kMaxPassErrorDeg = 0.10;
+// Through the native link: the issue's bound.
+constexpr double kMaxPassErrorDegNative = 0.08;
 
 std::string sh(const std::string& cmd) {
   std::string out;
@@ -120,11 +124,11 @@ class Tmux {
   std::string name_;
 };
 
-// The keys that move an axis by n steps: Shift+arrow (coarse, 1 deg) for whole degrees, then
-// plain arrows (fine, 0.1 deg).
-std::string jog_keys(double d_deg, const char* plus, const char* minus) {
+// The keys that move an axis by d_deg: Shift+arrow (coarse, ten fine steps) for whole coarse
+// steps, then plain arrows (fine: 0.1 deg over Easycomm, one microstep over the native link).
+std::string jog_keys(double d_deg, const char* plus, const char* minus, double fine_deg) {
   std::string k;
-  const long tenths = std::lround(d_deg / 0.1);
+  const long tenths = std::lround(d_deg / fine_deg);
   const long whole = tenths / 10, rest = tenths % 10;
   for (long i = 0; i < std::labs(whole); ++i) k += std::string(" S-") + (whole > 0 ? plus : minus);
   for (long i = 0; i < std::labs(rest); ++i) k += std::string(" ") + (rest > 0 ? plus : minus);
@@ -132,14 +136,26 @@ std::string jog_keys(double d_deg, const char* plus, const char* minus) {
 }
 
 // The whole calibration through the board's Easycomm port: Hamlib in lazo's process
-// (hamlib:202:PTY), or a `rotctld -m 202` in front of the board (rotctld:HOST:PORT).
+// (hamlib:202:PTY), or a `rotctld -m 202` in front of the board (rotctld:HOST:PORT); or
+// through its native link (lazo:PTY, POINT).
 // The sky of one fixed evening, so that every run sights the same stars (with the wall clock
 // the stars of the moment, and the model's quality with them, changed from run to run).
 const std::string kSkyTime = "2026-12-24T22:15:00Z";
+enum class Path { kHamlib, kRotctld, kNative };
 
-void calibrate(bool via_rotctld) {
+// LAZO_ALIGN_SKY_TIME (measurements only, docs/align.md): another evening's sky.
+std::string sky_time() {
+  const char* e = std::getenv("LAZO_ALIGN_SKY_TIME");
+  return e != nullptr && *e != 0 ? std::string(e) : kSkyTime;
+}
+
+void calibrate(Path path) {
+  const bool via_rotctld = path == Path::kRotctld, native = path == Path::kNative;
+  const double fine = native ? 0.05625 : 0.1;  // the set-point grid of the path
   const std::string dir = ::testing::TempDir() + "lazo_align_op_" + std::to_string(::getpid()) +
-                          (via_rotctld ? "_rotctld" : "_hamlib");
+                          (via_rotctld ? "_rotctld"
+                           : native    ? "_native"
+                                       : "_hamlib");
   fs::create_directories(dir);
   const std::string eye = dir + "/eyepiece.json", mount = dir + "/mount.toml",
                     csv = dir + "/night.csv";
@@ -153,10 +169,13 @@ void calibrate(bool via_rotctld) {
     daemon.emplace("", 202, board.endpoint());
     ASSERT_TRUE(daemon->up());
   }
-  const std::string rotator = via_rotctld ? daemon->spec() : "hamlib:202:" + board.endpoint();
+  const std::string rotator = via_rotctld ? daemon->spec()
+                              : native    ? "lazo:" + board.endpoint()
+                                          : "hamlib:202:" + board.endpoint();
+  const std::string jog = native ? " --fine-deg 0.05625 --coarse-deg 0.5625" : "";
   const Tmux tui(std::string(LAZO_CLI) + " align --mount " + mount + " --station " + kStation +
                  " --rotator " + rotator + " --save " + csv + " --min-el 10 --max-el 85" +
-                 " --sky-time " + kSkyTime);
+                 " --sky-time " + sky_time() + jog);
   const auto t0 = std::chrono::steady_clock::now();
   int recorded = 0, rounds = 0;
   std::string last_target;
@@ -175,7 +194,7 @@ void calibrate(bool via_rotctld) {
       last_target = s.target;
     }
     const double d0 = wrap180(s.az - e.beam_az), d1 = s.el - e.beam_el;
-    const std::string k = jog_keys(d0, "Right", "Left") + jog_keys(d1, "Up", "Down");
+    const std::string k = jog_keys(d0, "Right", "Left", fine) + jog_keys(d1, "Up", "Down", fine);
     ++rounds;
     if (!k.empty()) {
       tui.keys(k);
@@ -223,18 +242,25 @@ void calibrate(bool via_rotctld) {
   // to the 0.1 deg set-point grid (+-0.05 deg per axis), and the pass's maximum was measured at
   // 0.070..0.084 deg over 8 runs (docs/align.md). The bound here is that spread with margin;
   // without a model the pass is 1.54 deg off.
-  EXPECT_LE(std::stod(mt[1]), kMaxPassErrorDeg) << sim.out;
+  // Through the native link a centring is good to the microstep (+-0.028 deg per axis): the
+  // issue's 0.08 deg (measured: docs/align.md).
+  EXPECT_LE(std::stod(mt[1]), native ? kMaxPassErrorDegNative : kMaxPassErrorDeg) << sim.out;
   fs::remove_all(dir);
 }
 
 TEST(AlignOperator, TwelveStarsThroughHamlibThenTheIssPassWithinTheBudget) {
   if (sh("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
-  calibrate(false);
+  calibrate(Path::kHamlib);
 }
 
 TEST(AlignOperator, TwelveStarsThroughRotctldThenTheIssPassWithinTheBudget) {
   if (sh("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
-  calibrate(true);
+  calibrate(Path::kRotctld);
+}
+
+TEST(AlignOperator, TwelveStarsThroughTheNativeLinkThenTheIssPassWithinTheIssuesBound) {
+  if (sh("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
+  calibrate(Path::kNative);
 }
 
 }  // namespace

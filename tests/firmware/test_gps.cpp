@@ -119,8 +119,8 @@ TEST(Gps, StatusCarriesTheGpsBlockAfterTheOldBody) {
   Rig r(o, gc);
   r.run_until(20'500'000);
   const std::vector<std::uint8_t> body = r.request(LinkType::kStatus);
-  ASSERT_EQ(body.size(), kLinkStatusMotionOffset +
-                             kLinkStatusMotionBytes);  // the GPS block, then the motion block
+  // the GPS block, then the motion block and the mount block
+  ASSERT_EQ(body.size(), kLinkStatusMountOffset + kLinkStatusMountBytes);
   const LinkBoardStatus s = link_decode_status(body.data());  // what an old host reads
   EXPECT_EQ(s.clock_valid, 1);
   EXPECT_LT(std::llabs(s.clock_utc_us - (kGps0.utc_us + 20'500'000 - 437'000)), 2000);
@@ -145,8 +145,8 @@ TEST(Gps, WithoutReceiverBytesTheBlockSaysNone) {
   Rig r(o);
   r.run_until(3'000'000);
   const std::vector<std::uint8_t> body = r.request(LinkType::kStatus);
-  ASSERT_EQ(body.size(), kLinkStatusMotionOffset +
-                             kLinkStatusMotionBytes);  // the GPS block, then the motion block
+  // the GPS block, then the motion block and the mount block
+  ASSERT_EQ(body.size(), kLinkStatusMountOffset + kLinkStatusMountBytes);
   const LinkGpsStatus g = link_decode_status_gps(body.data() + kLinkStatusGpsOffset);
   EXPECT_EQ(g.state, static_cast<std::uint8_t>(fw::GpsState::kNone));
   EXPECT_EQ(g.pps_age_ms, 0xFFFFFFFFu);

@@ -16,6 +16,7 @@
 #include "lazo/host/rotators/rotator.hpp"
 #include "lazo/link/link.hpp"
 #include "link_rig.hpp"
+#include "tools/cli_runner.hpp"
 
 namespace lazo {
 namespace {
@@ -32,7 +33,8 @@ std::vector<std::uint8_t> point_payload(std::int32_t a0, std::int32_t a1) {
   return out;
 }
 
-// ---- bytes ---------------------------------------------------------------------------------------
+// ---- bytes
+// ---------------------------------------------------------------------------------------
 
 TEST(Point, BytesAsDocumented) {
   EXPECT_EQ(static_cast<int>(LinkType::kPoint), 0x23);
@@ -178,8 +180,7 @@ TEST(Point, RefusesOutsideTheSoftLimitsAndMalformedRequests) {
 TEST(Point, ASecondPointDuringTheMoveGoesToTheNewTarget) {
   Rig r;
   LinkClient c;
-  ASSERT_EQ(r.request(c, LinkType::kPoint, point_payload(90'000'000, 45'000'000)),
-            LinkStatus::kOk);
+  ASSERT_EQ(r.request(c, LinkType::kPoint, point_payload(90'000'000, 45'000'000)), LinkStatus::kOk);
   for (int i = 0; i < 300; ++i) {  // 0.3 s into the move
     r.tracker->poll();
     r.board->advance_to(r.board->micros() + 1000);
@@ -247,9 +248,25 @@ TEST(PointRotator, SerialLinkOfALazoBoardProcess) {
 TEST(PointRotator, TcpLinkOfALazoBoardProcess) {
   test::BoardProcess board({"--tcp", "0", "--speed", "10"}, "point_tcp");
   ASSERT_FALSE(board.endpoint().empty()) << board.output();
-  const auto rot =
-      host::open_rotator("lazo-tcp:127.0.0.1:" + board.endpoint(), std::chrono::milliseconds(3000));
+  const auto rot = host::open_rotator("lazo-tcp:127.0.0.1:" + board.endpoint(),
+                                      std::chrono::milliseconds(3000));
   drive(*rot);
+}
+
+// lazo track drives the board over its native link like any rotator: planned into the board's
+// limits (az -270..270), commanded, read back, parked.
+TEST(PointRotator, LazoTrackThroughTheNativeLink) {
+  test::BoardProcess board({"--speed", "1"}, "point_track");
+  ASSERT_FALSE(board.endpoint().empty()) << board.output();
+  const auto r = test::run_lazo(std::string("track --elements ") + LAZO_SOURCE_DIR +
+                                "/data/reference.tle --sat 25544 --station 40.4,-3.7,650 "
+                                "--pass-at 2022-08-23T07:30:00Z --from 2022-08-23T07:31:00Z "
+                                "--to 2022-08-23T07:31:30Z --time-scale 6 --rotator lazo:" +
+                                board.endpoint());
+  ASSERT_EQ(r.rc, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("native link), limits az -270.0..270.0 el 0.0..90.0"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("; parked"), std::string::npos) << r.out;
 }
 
 TEST(PointRotator, BadSpecificationsAreInputErrors) {

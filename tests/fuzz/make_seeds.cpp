@@ -287,6 +287,20 @@ void board_seeds(const std::string& labosat) {
   native += wire_frame(static_cast<std::uint8_t>(LinkType::kAbort), 3, "");
   native += wire_frame(static_cast<std::uint8_t>(LinkType::kPark), 4, "");
   seed("board_stream", "native", chunks(native, 1));
+  // POINT (docs/protocol.md 2.3): a move to the microstep, a second during it, refusals (an
+  // elevation above the limit, no axis, a short payload), STATUS with its mount block, ABORT.
+  const auto point = [&](std::uint8_t seq, std::uint32_t a0, std::uint32_t a1) {
+    return wire_frame(static_cast<std::uint8_t>(LinkType::kPoint), seq, le32(a0) + le32(a1));
+  };
+  const std::uint32_t none = 0x80000000u;
+  std::string pt = point(1, 200'000'000u, 393'750u);
+  pt += point(2, static_cast<std::uint32_t>(-45'000'000), none);
+  pt += point(3, 10'000'000u, 90'000'001u);
+  pt += point(4, none, none);
+  pt += wire_frame(static_cast<std::uint8_t>(LinkType::kPoint), 5, le32(1));
+  pt += wire_frame(static_cast<std::uint8_t>(LinkType::kStatus), 6, "");
+  pt += wire_frame(static_cast<std::uint8_t>(LinkType::kAbort), 7, "");
+  seed("board_stream", "native_point", chunks(pt, 2));
   if (labosat.size() >= 68) {
     // A labosat-v1 session (docs/protocol.md section 3): 01, clock, reference, stage 4, stage 5,
     // words.

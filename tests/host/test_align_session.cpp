@@ -140,6 +140,26 @@ TEST(AlignSession, HorizonMaskAndSunCone) {
   EXPECT_FALSE(s.propose());  // B is 20 deg from the Sun
 }
 
+// A microstep grid (the board's native link, Rotator::setpoint_step_deg): the slew lands on a
+// microstep, and a jog moves whole microsteps, at least one (a jog finer than the grid used to
+// round back to the same set point and not move at all).
+TEST(AlignSession, OnAMicrostepGridJogsMoveWholeMicrosteps) {
+  Fixture f;
+  f.settings.setpoint_step_deg = 0.05625;
+  f.sky.add("Vega", 301.23, 40.27, 0.0);
+  AlignSession s = f.session();
+  ASSERT_TRUE(s.propose());
+  s.slew();
+  EXPECT_NEAR(f.rot.sets.back().az_deg, 5355 * 0.05625, 1e-9);  // 301.23 / 0.05625 = 5355.2
+  EXPECT_NEAR(f.rot.sets.back().el_deg, 716 * 0.05625, 1e-9);   // 40.27 / 0.05625 = 715.9
+  s.jog(0, 0.01);
+  EXPECT_NEAR(s.setpoint()->deg[0], 5356 * 0.05625, 1e-9);
+  s.jog(0, -0.1);  // two microsteps
+  EXPECT_NEAR(s.setpoint()->deg[0], 5354 * 0.05625, 1e-9);
+  s.jog(1, 0.5625);  // ten
+  EXPECT_NEAR(s.setpoint()->deg[1], 726 * 0.05625, 1e-9);
+}
+
 TEST(AlignSession, JogRecordUndoAndTheSavedFile) {
   Fixture f;
   const std::filesystem::path csv = std::filesystem::temp_directory_path() /
