@@ -6,6 +6,7 @@
 
 #include "lazo/calib/fit.hpp"
 #include "lazo/host/app/align_sky.hpp"
+#include "lazo/host/app/plot_figures.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/time/instant.hpp"
 
@@ -101,6 +102,50 @@ std::vector<SessionSighting> observe_sightings(const AlignSky& sky,
     out.push_back(SessionSighting{s, *p});
   }
   return out;
+}
+
+std::vector<FitResidual> sighting_offsets(const MountConfig& mount, double station_lat_deg,
+                                          const std::vector<FitSighting>& sightings) {
+  const auto m = MountModel::create(mount, station_lat_deg);
+  if (!m) throw host::InputError("fit: the mount's configuration is not usable");
+  std::vector<FitResidual> out;
+  for (const FitSighting& s : sightings) {
+    const Vec3 t = (1.0 / norm(s.enu)) * s.enu;
+    const Vec3 pointed = m->forward(s.axis0_deg, s.axis1_deg);
+    const Vec3 d = t - pointed;
+    // The tangent plane at the target: increasing azimuth (any horizontal at the zenith), and
+    // elevation.
+    Vec3 az{t.y, -t.x, 0.0};
+    const double h = norm(az);
+    az = h > 1e-12 ? (1.0 / h) * az : Vec3{1.0, 0.0, 0.0};
+    const double d0 = dot(d, az) * kRadToDeg, d1 = dot(d, cross(az, t)) * kRadToDeg;
+    out.push_back(FitResidual{d0, d1, angle_between_rad(t, pointed) * kRadToDeg});
+  }
+  return out;
+}
+
+host::plot::Figure fit_residual_figure(const AlignFit& fit, const MountConfig& mount,
+                                       double station_lat_deg,
+                                       const std::vector<SessionSighting>& sightings, bool sync,
+                                       const std::string& title) {
+  MountConfig start = mount;
+  if (!sync) start.model = PointingModel{};
+  std::vector<FitSighting> in;
+  for (const SessionSighting& s : sightings)
+    in.push_back(fit_sighting(s.place, s.sighting.axis0_deg, s.sighting.axis1_deg));
+  const std::vector<FitResidual> before = sighting_offsets(start, station_lat_deg, in);
+  std::vector<host::ResidualPoint> points;
+  for (std::size_t i = 0; i < sightings.size() && i < fit.residuals.size(); ++i) {
+    host::ResidualPoint p;
+    p.az_deg = sightings[i].place.az_deg;
+    p.el_deg = sightings[i].place.el_deg;
+    p.across_deg = fit.residuals[i].d0_deg;
+    p.el_residual_deg = fit.residuals[i].d1_deg;
+    p.before_across_deg = before[i].d0_deg;
+    p.before_el_deg = before[i].d1_deg;
+    points.push_back(p);
+  }
+  return host::residual_figure(points, title);
 }
 
 }  // namespace lazo::app

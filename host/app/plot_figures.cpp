@@ -644,4 +644,100 @@ plot::Figure tle_age_figure(const std::vector<AgePair>& pairs, const std::vector
   return fig;
 }
 
+double residual_arrow_sample_deg(double largest_deg, double max_arrow) {
+  if (!(largest_deg > 0) || !std::isfinite(largest_deg) || !(max_arrow > 0)) return 1.0 / 3600;
+  const double need = largest_deg * plot::kLegendArrowLength / max_arrow;
+  double decade = std::pow(10.0, std::floor(std::log10(need)));
+  for (;; decade *= 10) {
+    for (const double m : {1.0, 2.0, 5.0})
+      if (m * decade >= need * (1 - 1e-12)) return m * decade;
+  }
+}
+
+namespace {
+
+// "0.02° = 72″": an arrow sample's value in both units.
+std::string sample_text(double deg) {
+  return fmt::format("{:g}° = {:g}″", deg, std::round(deg * 3600 * 1000) / 1000);
+}
+
+plot::Series residual_dots(std::string label, plot::Color c) {
+  plot::Series s;
+  s.label = std::move(label);
+  s.color = c;
+  s.marker_radius = 3.5;
+  return s;
+}
+
+}  // namespace
+
+plot::Figure residual_figure(const std::vector<ResidualPoint>& points, const std::string& title) {
+  using namespace plot;
+  Figure fig;
+  fig.width = 1400;
+  fig.height = 720;
+  fig.title = title;
+  const Color after_c = palette(5), before_c{0.55, 0.55, 0.55, 0.75};
+  double largest = 0, largest_before = 0;
+  bool any_before = false;
+  for (const ResidualPoint& p : points) {
+    largest = std::max(largest, std::hypot(p.across_deg, p.el_residual_deg));
+    if (std::isfinite(p.before_across_deg) && std::isfinite(p.before_el_deg)) {
+      any_before = true;
+      largest_before = std::max(largest_before, std::hypot(p.before_across_deg, p.before_el_deg));
+    }
+  }
+  SkyPanel sky;
+  sky.title = "Residuals on the sky (target − model; azimuth clockwise from north)";
+  // The offsets before the fit first (under the residuals): a degree where the residuals are
+  // hundredths, so at their own scale.
+  if (any_before) {
+    const double sample = residual_arrow_sample_deg(largest_before);
+    SkyArrows b;
+    b.label = fmt::format("offset before the fit (arrow shown: {})", sample_text(sample));
+    b.scale = kLegendArrowLength / sample;
+    b.color = before_c;
+    b.width = 1.2;
+    for (const ResidualPoint& p : points)
+      b.arrows.push_back({p.az_deg, p.el_deg, p.before_across_deg, p.before_el_deg});
+    sky.arrows.push_back(std::move(b));
+  }
+  const double sample = residual_arrow_sample_deg(largest);
+  SkyArrows a;
+  a.label = fmt::format("residual after the fit (arrow shown: {})", sample_text(sample));
+  a.scale = kLegendArrowLength / sample;
+  a.color = after_c;
+  a.width = 1.8;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const ResidualPoint& p = points[i];
+    a.arrows.push_back({p.az_deg, p.el_deg, p.across_deg, p.el_residual_deg});
+    sky.markers.push_back({p.az_deg, p.el_deg, fmt::format("{}", i + 1), kBlack, 2.5, true});
+  }
+  sky.arrows.push_back(std::move(a));
+  sky.legend = Legend::kFigure;
+  fig.add_cell(sky, 1, 1, 0, 0, 1, 1, 0.0, 0.44);
+
+  for (int k = 0; k < 2; ++k) {
+    XyPanel xy;
+    xy.title = k == 0 ? "Residual against azimuth" : "Residual against elevation";
+    xy.x = k == 0 ? AxisSpec{"azimuth (deg)", Scale::kLinear, 0.0, 360.0, std::nullopt}
+                  : AxisSpec{"elevation (deg)", Scale::kLinear, 0.0, 90.0, std::nullopt};
+    xy.y.label = "residual (arcsec)";
+    Series across = residual_dots("along the azimuth (dA cos el)", palette(0));
+    Series el = residual_dots("in elevation (dE)", palette(2));
+    for (const ResidualPoint& p : points) {
+      const double x = k == 0 ? p.az_deg : p.el_deg;
+      across.x.push_back(x);
+      across.y.push_back(p.across_deg * 3600);
+      el.x.push_back(x);
+      el.y.push_back(p.el_residual_deg * 3600);
+    }
+    xy.series.push_back(std::move(across));
+    xy.series.push_back(std::move(el));
+    xy.legend = Legend::kFigure;
+    fig.add_cell(std::move(xy), 2, 1, k, 0, 1, 1, 0.44, 1.0);
+  }
+  return fig;
+}
+
 }  // namespace lazo::host

@@ -1,6 +1,7 @@
 // lazo align --mount NAME|FILE --station S (--rotator SPEC | --sightings FILE.csv) [--write]
 //            [--sync] [--save FILE] [--min-el D] [--max-el D] [--mask AZ:EL,...]
 //            [--sun-cone-deg D] [--max-mag M] [--no-bodies] [--fine-deg D] [--coarse-deg D]
+//            [--plot FILE.png|svg|pdf]
 // The pointing-model calibration (docs/pointing-model.md):
 //   --rotator: the interactive session in the terminal (host/app/align.hpp): a target proposed
 //     and slewed to, the operator centres it with the arrow keys (fine; Shift or Tab: coarse),
@@ -9,6 +10,9 @@
 //     saved (--save) after every change.
 //   --sightings: fits recorded sightings without a mount attached and prints the terms, their
 //     standard errors and correlations and every residual; --write stores the model.
+//   --plot: the residual figure of the fit (sky plot of residual arrows, residual against az
+//     and el; plot_figures.hpp residual_figure), with --sightings at the end of the run, in a
+//     session each time w writes the model.
 #include <fmt/format.h>
 #include <poll.h>
 #include <termios.h>
@@ -24,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "atomic_outputs.hpp"
 #include "cli.hpp"
 #include "lazo/host/app/align.hpp"
 #include "lazo/host/app/align_fit.hpp"
@@ -33,6 +38,7 @@
 #include "lazo/host/io/mount_config.hpp"
 #include "lazo/host/io/pointing_model_io.hpp"
 #include "lazo/host/io/sightings.hpp"
+#include "lazo/host/plot/plot.hpp"
 #include "lazo/host/rotators/rotator.hpp"
 #include "lazo/mount/pointing.hpp"
 #include "options.hpp"
@@ -42,6 +48,7 @@ namespace {
 
 struct AlignArgs {
   std::string mount, rotator, sightings, save, mask, sky_time;
+  std::string plot;                // --plot: the residual figure
   std::int64_t sky_offset_us = 0;  // --sky-time: the session's clock minus the wall clock
   bool write = false;
   bool sync = false;
@@ -139,6 +146,18 @@ std::string write_model(const host::NamedMount& m, const AlignFit& f, std::size_
                      host::format_term_list(f.model, m.config.type));
 }
 
+// The residual figure's bytes (format by the --plot extension), titled with the mount and fit.
+std::vector<std::uint8_t> residual_plot(const AlignArgs& a, const host::NamedMount& m,
+                                        double lat_deg, const AlignFit& f,
+                                        const std::vector<SessionSighting>& s) {
+  const std::string title = fmt::format(
+      "Pointing-model residuals: mount {} ({}), {} sightings, {} terms fitted, RMS {:.4f}° "
+      "({:.1f}″) on the sky",
+      m.name, to_string(m.config.type), s.size(), f.terms.size(), f.rms_deg, f.rms_deg * 3600);
+  return host::plot::render_bytes(fit_residual_figure(f, m.config, lat_deg, s, a.sync, title),
+                                  host::plot::format_for_path(a.plot));
+}
+
 AlignSettings settings_of(const AlignArgs& a);
 
 int run_sightings(const AlignArgs& a) {
@@ -146,6 +165,8 @@ int run_sightings(const AlignArgs& a) {
     throw host::InputError(
         "--sightings excludes --rotator (it fits recorded sightings with no mount attached)");
   (void)settings_of(a);
+  if (!a.plot.empty() && a.plot == a.sightings)
+    throw host::InputError("--plot names the sightings file");
   const Observer obs(a.observer);
   const host::NamedMount mount = load_mount(a);
   const std::vector<host::Sighting> rows = host::read_sightings(a.sightings);
@@ -155,6 +176,14 @@ int run_sightings(const AlignArgs& a) {
   for (const SessionSighting& x : s)
     in.push_back(fit_sighting(x.place, x.sighting.axis0_deg, x.sighting.axis1_deg));
   const AlignFit f = fit_pointing(mount.config, obs.station().geodetic.lat_deg, in, a.sync);
+  // The figure is written (to a temporary) before the model, so an unwritable --plot leaves the
+  // mount's TOML as it was; it is renamed into place once the model is stored.
+  AtomicOutputs outputs;
+  if (!a.plot.empty()) {
+    const std::vector<std::uint8_t> fig = residual_plot(a, mount, obs.station().geodetic.lat_deg, f,
+                                                        s);
+    outputs.add(a.plot, fig.data(), fig.size());
+  }
   std::printf("mount       %s (%s)%s\n", mount.name.c_str(), to_string(mount.config.type),
               mount.source.empty() ? "" : fmt::format(", {}", mount.source).c_str());
   std::printf("sightings   %zu from %s, %s .. %s\n", s.size(), a.sightings.c_str(),
@@ -162,6 +191,8 @@ int run_sightings(const AlignArgs& a) {
   for (const std::string& l : fit_lines(f, mount.config.type, s)) std::printf("%s\n", l.c_str());
   std::printf("model       %s\n", host::format_term_list(f.model, mount.config.type).c_str());
   if (a.write) std::printf("written     %s\n", write_model(mount, f, s.size()).c_str());
+  outputs.commit();
+  if (!a.plot.empty()) std::printf("plot        %s\n", a.plot.c_str());
   return 0;
 }
 
@@ -257,6 +288,7 @@ struct Tui {
   std::string message;
   std::vector<std::string> panel;  // the fit, after f
   std::string written;
+  double lat_deg = 0;  // the station's latitude (the residual figure's mount)
 
   void next_target() {
     if (!session.propose()) {
@@ -306,8 +338,18 @@ struct Tui {
       case 'f': show_fit(); return;
       case 'w': {
         const AlignFit f = session.fit();
+        // The figure first (to a temporary), as with --sightings: one that cannot be written
+        // leaves the TOML as it was.
+        AtomicOutputs out;
+        if (!a.plot.empty()) {
+          const std::vector<std::uint8_t> fig = residual_plot(a, mount, lat_deg, f,
+                                                              session.sightings());
+          out.add(a.plot, fig.data(), fig.size());
+        }
         written = write_model(mount, f, session.sightings().size());
-        message = "written: " + written;
+        out.commit();
+        message = (a.plot.empty() ? std::string() : "residual plot " + a.plot + "; ") +
+                  "written: " + written;
         return;
       }
       case 'q':
@@ -345,9 +387,10 @@ struct Tui {
     line(fmt::format("jog         {} {:.2f} deg (Tab: {} {:.2f}; Shift+arrow: coarse)",
                      coarse ? "coarse" : "fine", coarse ? a.coarse : a.fine,
                      coarse ? "fine" : "coarse", coarse ? a.fine : a.coarse));
-    line(
+    line(fmt::format(
         "keys        arrows jog, Enter record, u undo, n next target, s slew again, f fit, "
-        "w write model, q quit");
+        "w write model{}, q quit",
+        a.plot.empty() ? "" : " and residual plot"));
     line("message     " + message);
     for (const std::string& l : panel) line(l);
     std::fputs(o.c_str(), stdout);
@@ -389,6 +432,7 @@ void require_below(const char* lo_name, double lo, const char* hi_name, double h
 AlignSettings settings_of(const AlignArgs& a) {
   AlignSettings s;
   parse_mask(a.mask, &s);
+  if (!a.plot.empty()) (void)host::plot::format_for_path(a.plot);  // before any work
   require_below("--fine-deg", a.fine, "--coarse-deg", a.coarse, a.coarse != AlignArgs{}.coarse);
   require_below("--min-el", a.min_el, "--max-el", a.max_el, a.max_el != AlignArgs{}.max_el);
   s.min_el_deg = a.min_el;
@@ -412,13 +456,14 @@ int run_session(const AlignArgs& a) {
   const std::string save = a.save.empty() ? fmt::format("lazo-align-{}.csv", iso(now_utc(), 0))
                                           : a.save;
   s.save_path = save;
+  if (!a.plot.empty() && a.plot == save) throw host::InputError("--plot names the --save file");
   const CatalogSky sky(obs, a.max_mag, !a.no_bodies);
   std::unique_ptr<host::Rotator> rot =
       host::open_rotator(a.rotator, std::chrono::milliseconds(a.timeout_ms), false);
   const std::int64_t offset_us = a.sky_offset_us;
   AlignSession session(mount.config, obs.station().geodetic.lat_deg, *rot, sky, fit_pointing, s,
                        [offset_us] { return Instant{now_utc().utc_us + offset_us}; });
-  Tui tui{a, mount, *rot, session, save, false, false, {}, {}, {}};
+  Tui tui{a, mount, *rot, session, save, false, false, {}, {}, {}, obs.station().geodetic.lat_deg};
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
@@ -458,6 +503,9 @@ Command add_align(CLI::App& app) {
                   "Fit the sightings of this CSV file (utc,target,ra_j2000_deg,dec_j2000_deg,"
                   "axis0_deg,axis1_deg) with no mount attached");
   sub->add_flag("--write", a->write, "With --sightings: store the model in the mount's TOML");
+  sub->add_option("--plot", a->plot,
+                  "The fit's residual figure (sky plot of residual arrows, residual against az "
+                  "and el), .png, .svg or .pdf; in a session written by w with the model");
   sub->add_flag(
       "--sync", a->sync,
       "Refit only the index terms, the mount's other model terms held (start of a night)");

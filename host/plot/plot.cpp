@@ -292,9 +292,28 @@ struct LegendEntry {
   LineStyle style;
   bool band;                 // a filled square instead of a line
   double marker_radius = 0;  // > 0: a dot instead of a line
+  bool arrow = false;        // a line with an arrowhead at its right end
 };
 
-constexpr double kLegendLine = 16, kLegendSample = 26, kLegendPad = 6, kLegendGap = 18;
+constexpr double kLegendLine = 16, kLegendSample = kLegendArrowLength, kLegendPad = 6,
+                 kLegendGap = 18;
+
+// An arrow from (x0, y0) to (x1, y1) as one stroked path: the shaft and an open head whose size
+// follows the line width (a zero-length arrow is a dot of the round cap).
+void arrow_path(cairo_t* cr, double x0, double y0, double x1, double y1, double width) {
+  cairo_move_to(cr, x0, y0);
+  cairo_line_to(cr, x1, y1);
+  const double len = std::hypot(x1 - x0, y1 - y0);
+  if (len > 1e-9) {
+    const double head = std::min(3.0 + 2.5 * width, 0.45 * len);
+    const double ux = (x1 - x0) / len, uy = (y1 - y0) / len;
+    constexpr double kSpread = 0.45;  // half-angle of the head, rad
+    const double c = std::cos(kSpread), sn = std::sin(kSpread);
+    cairo_move_to(cr, x1 - head * (ux * c - uy * sn), y1 - head * (uy * c + ux * sn));
+    cairo_line_to(cr, x1, y1);
+    cairo_line_to(cr, x1 - head * (ux * c + uy * sn), y1 - head * (uy * c - ux * sn));
+  }
+}
 
 // The size of a legend box of the entries in `cols` columns.
 struct LegendLayout {
@@ -356,6 +375,13 @@ void draw_legend_at(cairo_t* cr, const std::vector<LegendEntry>& entries, const 
         cairo_arc(cr, x + 4 + 9 * i, y, std::max(e.marker_radius, 2.0), 0, 2 * kPi);
       }
       cairo_fill(cr);
+    } else if (e.arrow) {
+      set_color(cr, e.color);
+      set_style(cr, LineStyle::kSolid, e.width);
+      cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+      cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+      arrow_path(cr, x, y, x + kLegendSample, y, e.width);
+      cairo_stroke(cr);
     } else {
       set_color(cr, e.color);
       set_style(cr, e.style, e.width);
@@ -428,6 +454,9 @@ std::vector<LegendEntry> entries_of(const SkyPanel& p) {
     if (path.label.empty()) continue;
     le.push_back({path.label, path.color, path.fill ? 0 : path.width, path.style, path.fill});
   }
+  for (const SkyArrows& a : p.arrows)
+    if (!a.label.empty())
+      le.push_back({a.label, a.color, a.width, LineStyle::kSolid, false, 0, true});
   return le;
 }
 
@@ -445,6 +474,7 @@ std::vector<Color> colors_of(const SkyPanel& p) {
   std::vector<Color> c;
   for (const SkyPath& path : p.paths) c.push_back(over_white(path.color));
   for (const SkyMarker& m : p.markers) c.push_back(over_white(m.color));
+  for (const SkyArrows& a : p.arrows) c.push_back(over_white(a.color));
   return c;
 }
 
@@ -971,6 +1001,34 @@ std::vector<Rect> draw_sky_rim(cairo_t* cr, const Sky& s) {
   return texts;
 }
 
+// The arrows, each at its place in the local directions of the plot there: increasing azimuth
+// is clockwise (d/daz of the place, (cos az, sin az) on the page), increasing elevation is
+// towards the centre ((-sin az, cos az)); both unit vectors, so the page length is the scale
+// times the displacement's size. Their ink is marked; each is reported.
+void draw_sky_arrows(cairo_t* cr, const SkyPanel& p, const Sky& s, Occupancy* occ, PanelOut* out) {
+  cairo_set_dash(cr, nullptr, 0, 0);
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  for (const SkyArrows& set : p.arrows) {
+    for (const SkyArrow& a : set.arrows) {
+      if (!std::isfinite(a.az_deg) || !std::isfinite(a.el_deg) || !std::isfinite(a.d_across_deg) ||
+          !std::isfinite(a.d_el_deg) || a.el_deg < -1e-9)
+        continue;
+      const double x0 = s.X(a.az_deg, a.el_deg), y0 = s.Y(a.az_deg, a.el_deg);
+      const double sa = std::sin(a.az_deg * kDeg), ca = std::cos(a.az_deg * kDeg);
+      const double x1 = x0 + set.scale * (a.d_across_deg * ca - a.d_el_deg * sa);
+      const double y1 = y0 + set.scale * (a.d_across_deg * sa + a.d_el_deg * ca);
+      cairo_new_path(cr);
+      arrow_path(cr, x0, y0, x1, y1, set.width);
+      set_color(cr, set.color);
+      cairo_set_line_width(cr, set.width);
+      cairo_stroke(cr);
+      occ->mark_segment(x0, y0, x1, y1, set.width / 2 + 2);
+      out->info.arrows.push_back({x0, y0, x1, y1});
+    }
+  }
+}
+
 bool on_sky(const SkyMarker& mk) {
   return std::isfinite(mk.az_deg) && std::isfinite(mk.el_deg) && mk.el_deg >= -1e-9;
 }
@@ -1048,6 +1106,7 @@ void draw_sky(cairo_t* cr, const SkyPanel& p, Rect area, bool legends, PanelOut*
   draw_sky_paths(cr, p, s, &occ);
   std::vector<Rect> texts = draw_sky_rim(cr,
                                          s);  // every label so far: the marker labels avoid them
+  draw_sky_arrows(cr, p, s, &occ, out);
   draw_sky_markers(cr, p, s, &occ);
   label_sky_markers(cr, p, s, occ, &texts, out);
 

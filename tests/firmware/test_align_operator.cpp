@@ -142,7 +142,7 @@ void calibrate(bool via_rotctld) {
                           (via_rotctld ? "_rotctld" : "_hamlib");
   fs::create_directories(dir);
   const std::string eye = dir + "/eyepiece.json", mount = dir + "/mount.toml",
-                    csv = dir + "/night.csv";
+                    csv = dir + "/night.csv", plot = dir + "/residuals.png";
   std::ofstream(mount) << lazo::test::slurp(kSrc + "/data/mounts.toml");
   BoardProcess board({"--eeprom", dir + "/ee.bin", "--el-above-switch-steps", "0", "--speed", "4",
                       "--truth-model", kTruth, "--eyepiece-file", eye},
@@ -156,7 +156,7 @@ void calibrate(bool via_rotctld) {
   const std::string rotator = via_rotctld ? daemon->spec() : "hamlib:202:" + board.endpoint();
   const Tmux tui(std::string(LAZO_CLI) + " align --mount " + mount + " --station " + kStation +
                  " --rotator " + rotator + " --save " + csv + " --min-el 10 --max-el 85" +
-                 " --sky-time " + kSkyTime);
+                 " --sky-time " + kSkyTime + " --plot " + plot);
   const auto t0 = std::chrono::steady_clock::now();
   int recorded = 0, rounds = 0;
   std::string last_target;
@@ -194,6 +194,10 @@ void calibrate(bool via_rotctld) {
   for (int i = 0; i < 50 && tui.screen().text.find("written:") == std::string::npos; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   ASSERT_NE(tui.screen().text.find("written:"), std::string::npos) << tui.screen().text;
+  // With --plot, w writes the fit's residual figure beside the model.
+  EXPECT_NE(tui.screen().text.find("residual plot " + plot + "; written:"), std::string::npos)
+      << tui.screen().text;
+  EXPECT_EQ(lazo::test::slurp(plot).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
   tui.keys("q");
   std::printf("operator: %d rounds of keys for 12 sightings\n", rounds);
 

@@ -584,5 +584,129 @@ TEST(PlotLayout, TleAgeFigureReadableLegendOffTheDots) {
   save("tle_age_layout.png", expect_readable(fig, "tle-age"));
 }
 
+// ---- the residual figure (lazo align --plot)
+// -----------------------------------------------------
+
+// Twelve sightings spread over the sky with residuals of different sizes and directions (one of
+// them zero), and offsets before the fit of an azimuth index and an elevation index.
+std::vector<ResidualPoint> residual_points() {
+  std::vector<ResidualPoint> pts;
+  for (int i = 0; i < 12; ++i) {
+    ResidualPoint p;
+    p.az_deg = 10.0 + 30.0 * i;
+    p.el_deg = 20.0 + 5.0 * i;
+    p.across_deg = i == 5 ? 0.0 : 0.004 * std::sin(1.7 * i + 0.3);
+    p.el_residual_deg = i == 5 ? 0.0 : 0.003 * std::cos(2.3 * i);
+    p.before_across_deg = 1.3 * std::cos(p.el_deg * kDegToRad);
+    p.before_el_deg = -0.4;
+    pts.push_back(p);
+  }
+  return pts;
+}
+
+TEST(Plot, ResidualArrowSampleIsARoundValueThatFits) {
+  EXPECT_DOUBLE_EQ(residual_arrow_sample_deg(0.0123), 0.005);  // needs 0.00457
+  EXPECT_DOUBLE_EQ(residual_arrow_sample_deg(1.3), 0.5);       // needs 0.483
+  EXPECT_DOUBLE_EQ(residual_arrow_sample_deg(0.7), 0.5);       // needs 0.26
+  EXPECT_DOUBLE_EQ(residual_arrow_sample_deg(0.2), 0.1);       // needs 0.0743
+  EXPECT_DOUBLE_EQ(residual_arrow_sample_deg(0.0), 1.0 / 3600);
+  for (double r : {1e-4, 3e-3, 0.051, 0.9, 4.0}) {
+    const double v = residual_arrow_sample_deg(r);
+    const double longest = r * plot::kLegendArrowLength / v;
+    EXPECT_LE(longest, 70.0 + 1e-9) << r;
+    EXPECT_GT(longest, 70.0 / 2.5 - 1e-9) << r;  // 1, 2, 5: never more than 2.5x too short
+  }
+}
+
+TEST(Plot, ResidualFigureOneArrowPerSightingToScale) {
+  const std::vector<ResidualPoint> pts = residual_points();
+  const plot::Figure fig = residual_figure(pts, "Pointing-model residuals: mount test (az-el)");
+  ASSERT_EQ(fig.panels.size(), 3u);  // the sky, residual vs azimuth, residual vs elevation
+  ASSERT_TRUE(std::holds_alternative<plot::SkyPanel>(fig.panels[0].panel));
+  ASSERT_TRUE(std::holds_alternative<plot::XyPanel>(fig.panels[1].panel));
+  ASSERT_TRUE(std::holds_alternative<plot::XyPanel>(fig.panels[2].panel));
+  EXPECT_EQ(std::get<plot::XyPanel>(fig.panels[1].panel).x.label, "azimuth (deg)");
+  EXPECT_EQ(std::get<plot::XyPanel>(fig.panels[2].panel).x.label, "elevation (deg)");
+
+  plot::RenderInfo info;
+  const auto png = plot::render_bytes(fig, plot::Format::kPng, &info);
+  expect_png(png, 1400, 720);
+  save("residuals.png", png);
+  ASSERT_EQ(info.panels.size(), 3u);
+  const auto& arrows = info.panels[0].arrows;
+  ASSERT_EQ(arrows.size(), 2 * pts.size());  // the offsets before the fit, then the residuals
+  // Each arrow: page length = scale * |residual|, one scale per set (the legend's sample over
+  // its round value), pointing along +azimuth (clockwise) and +elevation (inwards) there.
+  for (int set = 0; set < 2; ++set) {
+    double largest = 0;
+    for (const ResidualPoint& p : pts)
+      largest = std::max(largest, set == 0 ? std::hypot(p.before_across_deg, p.before_el_deg)
+                                           : std::hypot(p.across_deg, p.el_residual_deg));
+    const double scale = plot::kLegendArrowLength / residual_arrow_sample_deg(largest);
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const ResidualPoint& p = pts[i];
+      const double da = set == 0 ? p.before_across_deg : p.across_deg;
+      const double de = set == 0 ? p.before_el_deg : p.el_residual_deg;
+      const auto& a = arrows[set * pts.size() + i];
+      const double sa = std::sin(p.az_deg * kDegToRad), ca = std::cos(p.az_deg * kDegToRad);
+      EXPECT_NEAR(a.x1 - a.x0, scale * (da * ca - de * sa), 1e-9) << set << " " << i;
+      EXPECT_NEAR(a.y1 - a.y0, scale * (da * sa + de * ca), 1e-9) << set << " " << i;
+      EXPECT_NEAR(std::hypot(a.x1 - a.x0, a.y1 - a.y0), scale * std::hypot(da, de), 1e-9);
+      EXPECT_LE(std::hypot(a.x1 - a.x0, a.y1 - a.y0), 70.0 + 1e-9);
+    }
+  }
+  // The residual arrows share their tails with the offsets (the sightings' places), and the one
+  // with no residual is a dot.
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    EXPECT_DOUBLE_EQ(arrows[i].x0, arrows[pts.size() + i].x0);
+    EXPECT_DOUBLE_EQ(arrows[i].y0, arrows[pts.size() + i].y0);
+  }
+  EXPECT_DOUBLE_EQ(arrows[pts.size() + 5].x1, arrows[pts.size() + 5].x0);
+  // Directions on the page (north up, east right): near north (az 10) a +elevation residual
+  // points down the page, towards the zenith; near east (az 100) a -azimuth residual points up
+  // the page (anticlockwise).
+  ASSERT_GT(pts[0].el_residual_deg, 2 * std::fabs(pts[0].across_deg));
+  EXPECT_GT(arrows[pts.size()].y1 - arrows[pts.size()].y0, 0.0);
+  ASSERT_LT(pts[3].across_deg, 0.0);
+  EXPECT_LT(arrows[pts.size() + 3].y1 - arrows[pts.size() + 3].y0, 0.0);
+
+  // The vector output: one path per arrow in the residual colour (and the legend's sample).
+  // cairo writes a stroke's colour as an attribute or in the style, with or without spaces.
+  const auto svg = plot::render_bytes(fig, plot::Format::kSvg);
+  const std::string x(svg.begin(), svg.end());
+  const plot::Color c = plot::palette(5);
+  const std::string rgb = fmt::format("rgb({:g}%,{:g}%,{:g}%)", c.r * 100, c.g * 100, c.b * 100);
+  std::size_t paths = 0;
+  for (std::size_t p = x.find("<path"); p != std::string::npos; p = x.find("<path", p + 1)) {
+    std::string el = x.substr(p, x.find('>', p) - p);
+    el.erase(std::remove(el.begin(), el.end(), ' '), el.end());
+    if (el.find("stroke:" + rgb) != std::string::npos ||
+        el.find("stroke=\"" + rgb + "\"") != std::string::npos)
+      ++paths;
+  }
+  EXPECT_EQ(paths, pts.size() + 1) << "residual-coloured paths in the SVG";
+  save("residuals.svg", svg);
+
+  // The residual panels: dots of both components in each.
+  const test::Image img = test::decode_png(png);
+  for (int k = 1; k <= 2; ++k) {
+    const plot::Color across = plot::palette(0), el = plot::palette(2);
+    EXPECT_GT(test::count_in(img, info.panels[static_cast<std::size_t>(k)].plot, &across, 30),
+              12u * 10u)
+        << k;
+    EXPECT_GT(test::count_in(img, info.panels[static_cast<std::size_t>(k)].plot, &el, 30),
+              11u * 10u)
+        << k;
+  }
+}
+
+TEST(PlotLayout, ResidualFigureReadable) {
+  save("residuals_layout.png",
+       expect_readable(residual_figure(residual_points(),
+                                       "Pointing-model residuals: mount labosat (az-el), 12 "
+                                       "sightings, 7 terms fitted, RMS 0.0093° (33.5″) on the sky"),
+                       "residuals"));
+}
+
 }  // namespace
 }  // namespace lazo::host

@@ -518,7 +518,10 @@ std::vector<Command> commands() {
   // ---- align: fitting a night's sightings (the session needs a terminal: not in the table) ----
   c.push_back(
       {"align",
-       {{"--sightings", files().sightings}, {"--mount", kMounts}, {"--station", kGoodStation}},
+       {{"--sightings", files().sightings},
+        {"--mount", kMounts},
+        {"--station", kGoodStation},
+        {"--plot", "{OUT}/new.png"}},
        with({{"--sightings", Kind::kOnly,
               [] {
                 auto v = file_values(kTle);
@@ -529,6 +532,9 @@ std::vector<Command> commands() {
                 return v;
               }()},
              {"--mount", Kind::kMount},
+             {"--plot",
+              Kind::kPlotFile,
+              {{"same_as_sightings", files().sightings, "--plot names the sightings file"}}},
              {"--rotator",
               Kind::kOnly,
               {{"with_sightings", "hamlib:1", "--sightings excludes --rotator"}}},

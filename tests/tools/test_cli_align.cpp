@@ -6,13 +6,16 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <regex>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "lazo/host/io/mount_config.hpp"
 #include "lazo/host/io/pointing_model_io.hpp"
@@ -119,6 +122,106 @@ TEST_F(AlignCli, WriteStoresTheModelInTheMountsToml) {
   const auto st = terms_of(sync.out);
   EXPECT_EQ(st.size(), 2U) << sync.out;
   EXPECT_TRUE(st.count("IA") && st.count("IE")) << sync.out;
+}
+
+// The paths of an SVG whose stroke is `rgb` ("rgb(84%,37%,0%)"; cairo writes it as an attribute
+// or in the style, with or without spaces), each as its first segment's tail and head (page
+// units).
+struct SvgSegment {
+  double x0, y0, x1, y1;
+};
+std::vector<SvgSegment> stroked_segments(const std::string& svg, const std::string& rgb) {
+  std::vector<SvgSegment> out;
+  const std::regex first(R"(d="\s*M\s*([-0-9.e]+)\s+([-0-9.e]+)\s+L\s*([-0-9.e]+)\s+([-0-9.e]+))");
+  for (std::size_t p = svg.find("<path"); p != std::string::npos; p = svg.find("<path", p + 1)) {
+    const std::string el = svg.substr(p, svg.find('>', p) - p);
+    std::string packed = el;
+    packed.erase(std::remove(packed.begin(), packed.end(), ' '), packed.end());
+    if (packed.find("stroke:" + rgb) == std::string::npos &&
+        packed.find("stroke=\"" + rgb + "\"") == std::string::npos)
+      continue;
+    std::smatch m;
+    if (!std::regex_search(el, m, first)) {
+      out.push_back({NAN, NAN, NAN, NAN});
+      continue;
+    }
+    out.push_back({std::stod(m[1]), std::stod(m[2]), std::stod(m[3]), std::stod(m[4])});
+  }
+  return out;
+}
+
+// --plot: the residual figure of the fit, one arrow per sighting in the residual colour (after
+// the legend's sample), each as long as its printed residual times one scale.
+TEST_F(AlignCli, PlotDrawsOneArrowPerSightingToScale) {
+  lazo::test::SyntheticNight n;
+  n.truth = kTruth;
+  const std::string csv = write("night.csv", lazo::test::synthetic_sightings_csv(n));
+  const std::string svg = dir_ + "/residuals.svg";
+  const auto r = run_lazo("align --sightings " + csv + " --mount " + kMounts + " --station " +
+                          n.station + " --plot " + svg);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("plot        " + svg + "\n"), std::string::npos) << r.out;
+  const std::string text = lazo::test::slurp(svg);
+  ASSERT_NE(text.find("<svg"), std::string::npos);
+  // The printed residuals (arcsec), in the order of the rows.
+  std::vector<double> printed;
+  const std::regex row(R"(^\s+[0-9]+  20[0-9-]+T.*\s([-+0-9.]+)\s+([-+0-9.]+)\s*$)");
+  std::istringstream lines(r.out);
+  for (std::string l; std::getline(lines, l);) {
+    std::smatch m;
+    if (std::regex_match(l, m, row))
+      printed.push_back(std::hypot(std::stod(m[1]), std::stod(m[2])));
+  }
+  ASSERT_EQ(printed.size(), 12U) << r.out;
+  const std::vector<SvgSegment> seg = stroked_segments(text, "rgb(84%,37%,0%)");
+  ASSERT_EQ(seg.size(), 13U) << "the legend's sample and one arrow per sighting";
+  EXPECT_NEAR(std::hypot(seg[0].x1 - seg[0].x0, seg[0].y1 - seg[0].y0), 26.0, 1e-3);
+  std::vector<double> ratio;
+  for (std::size_t i = 0; i < 12; ++i) {
+    const double len = std::hypot(seg[i + 1].x1 - seg[i + 1].x0, seg[i + 1].y1 - seg[i + 1].y0);
+    EXPECT_GT(len, 0.5) << i;
+    EXPECT_LE(len, 70.0 + 1e-3) << i;
+    if (printed[i] > 5) ratio.push_back(len / printed[i]);
+  }
+  ASSERT_GE(ratio.size(), 8U);
+  const double lo = *std::min_element(ratio.begin(), ratio.end()),
+               hi = *std::max_element(ratio.begin(), ratio.end());
+  EXPECT_LT(hi / lo, 1.02) << "arrow lengths are proportional to the residuals";
+
+  // PNG by the extension; with --write, an unwritable --plot leaves the TOML as it was.
+  const std::string png = dir_ + "/residuals.png";
+  const auto rp = run_lazo("align --sightings " + csv + " --mount " + kMounts + " --station " +
+                           n.station + " --plot " + png);
+  ASSERT_EQ(rp.rc, 0) << rp.err;
+  const std::string bytes = lazo::test::slurp(png);
+  EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  const std::string toml = write("mount.toml", lazo::test::slurp(kMounts));
+  const auto bad = run_lazo("align --sightings " + csv + " --mount " + toml + " --station " +
+                            n.station + " --write --plot " + dir_ + "/nodir/x.png");
+  EXPECT_EQ(bad.rc, 2) << bad.err;
+  EXPECT_NE(bad.err.find(dir_ + "/nodir/x.png"), std::string::npos) << bad.err;
+  EXPECT_EQ(lazo::test::slurp(toml), lazo::test::slurp(kMounts));
+}
+
+// The night of docs/pointing-model.md's figure (data/align-night.csv) is this generator's: the
+// test fails when they differ, and LAZO_UPDATE_DOCS=1 rewrites the file.
+TEST_F(AlignCli, DocsNightIsTheSyntheticGenerators) {
+  lazo::test::SyntheticNight n;
+  n.truth = kTruth;
+  const std::string text =
+      std::string(
+          "# A synthetic night for docs/pointing-model.md, written by tests/tools/"
+          "test_cli_align.cpp\n# (LAZO_UPDATE_DOCS=1 tools_test_cli_align "
+          "--gtest_filter='*DocsNight*'): 12 catalog stars seen\n# from the reference "
+          "station 3 min apart from 2026-12-31T00:00:00Z by the reference mount with\n# ") +
+      kTruth + " deg, 0.01 deg Gaussian noise per axis (seed 1).\n" +
+      lazo::test::synthetic_sightings_csv(n);
+  const std::string path = kSrc + "/data/align-night.csv";
+  if (const char* u = std::getenv("LAZO_UPDATE_DOCS"); u != nullptr && std::string(u) == "1") {
+    std::ofstream(path, std::ios::binary) << text;
+    GTEST_SKIP() << "rewrote " << path;
+  }
+  EXPECT_EQ(lazo::test::slurp(path), text) << "regenerate with LAZO_UPDATE_DOCS=1";
 }
 
 TEST_F(AlignCli, BadSightingsNameTheLine) {

@@ -7,6 +7,7 @@
 
 #include "lazo/host/app/align.hpp"
 #include "lazo/host/io/sightings.hpp"
+#include "lazo/host/plot/plot.hpp"
 
 namespace lazo::app {
 
@@ -22,5 +23,19 @@ AlignFit fit_pointing(const MountConfig& mount, double station_lat_deg,
 std::vector<SessionSighting> observe_sightings(const AlignSky& sky,
                                                const std::vector<host::Sighting>& rows,
                                                const std::string& file);
+
+// Each sighting's offset from a mount, target minus where its readings point, on the sky (deg):
+// along increasing azimuth (dA cos E) and in elevation, as calib states its residuals. With the
+// mount the fit starts from (its alignment and no model; with sync its own model) these are the
+// errors the fit removes.
+std::vector<FitResidual> sighting_offsets(const MountConfig& mount, double station_lat_deg,
+                                          const std::vector<FitSighting>& sightings);
+
+// The residual figure of a fit (host::residual_figure): every sighting's place and residual, and
+// its offset from the mount the fit started from (`mount` as fit_pointing got it, with sync).
+host::plot::Figure fit_residual_figure(const AlignFit& fit, const MountConfig& mount,
+                                       double station_lat_deg,
+                                       const std::vector<SessionSighting>& sightings, bool sync,
+                                       const std::string& title);
 
 }  // namespace lazo::app

@@ -17,9 +17,15 @@
 //    over |age| (forward and backward propagation told apart by colour), in four panels (total,
 //    |along|, |radial|, |cross|): a dot per pair, the per-bin median and 90 % curves, and on the
 //    total the fitted dP(age) model (the form data/dp-age.csv ships and lazo budget uses).
+//  * residual_figure: `lazo align --plot`: the pointing model's residual per sighting -- a sky
+//    plot with each sighting's place and its residual (target minus model) as an arrow, the
+//    offsets from the mount before the fit as fainter arrows at their own scale, each scale
+//    stated in the legend -- beside the residual's two components (along the azimuth times
+//    cos el, and in elevation, arcsec) against azimuth and against elevation.
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -82,5 +88,24 @@ plot::Figure simulate_figure(const SimulationReport& rep, double microstep_deg,
 plot::Figure tle_age_figure(const std::vector<AgePair>& pairs, const std::vector<AgeBin>& bins,
                             const DpAgeModel& model, const std::string& title,
                             std::size_t max_points = 5000, std::size_t min_count = 5);
+
+// One sighting of the residual figure: the target's observed place, its residual after the fit
+// and its offset from the mount before the fit (NaN: not shown), both target minus model on the
+// sky (deg): along increasing azimuth times cos el, and in elevation.
+struct ResidualPoint {
+  double az_deg = 0, el_deg = 0;
+  double across_deg = 0, el_residual_deg = 0;
+  double before_across_deg = std::numeric_limits<double>::quiet_NaN();
+  double before_el_deg = std::numeric_limits<double>::quiet_NaN();
+};
+
+// The arrow scale of a set of displacements: the round value (1, 2 or 5 x 10^k deg) that the
+// legend's arrow sample (plot::kLegendArrowLength) stands for, chosen so the largest arrow is at
+// most max_arrow page units long (largest_deg <= 0: 1 arcsec).
+double residual_arrow_sample_deg(double largest_deg, double max_arrow = 70.0);
+
+// The sky plot (sightings numbered 1.. in the given order, as `lazo align` lists them) and the
+// two residual panels; title above.
+plot::Figure residual_figure(const std::vector<ResidualPoint>& points, const std::string& title);
 
 }  // namespace lazo::host

@@ -134,10 +134,30 @@ struct SkyMarker {
   bool filled = true;
 };
 
+// Arrows on the sky, e.g. pointing residuals: each from (az, el), a displacement on the sky
+// (deg) along increasing azimuth (d_across_deg = dA cos E) and in elevation, drawn in the plot's
+// local directions there at `scale` page units per degree, so an arrow's page length is
+// scale * |displacement| wherever it is (the plot's own distortion does not enter). The legend
+// entry's sample is an arrow kLegendArrowLength long: a label stating what that length is at
+// this scale states the scale.
+struct SkyArrow {
+  double az_deg = 0, el_deg = 0;
+  double d_across_deg = 0, d_el_deg = 0;
+};
+struct SkyArrows {
+  std::string label;
+  std::vector<SkyArrow> arrows;
+  double scale = 1;  // page units per degree of displacement
+  Color color{};
+  double width = 1.5;
+};
+inline constexpr double kLegendArrowLength = 26;  // page units (the legend's line sample)
+
 struct SkyPanel {
   std::string title;
   std::vector<SkyPath> paths;
   std::vector<SkyMarker> markers;
+  std::vector<SkyArrows> arrows;  // drawn over the paths, under the markers
   Legend legend = Legend::kBottomRight;
 };
 
@@ -186,6 +206,11 @@ struct RenderInfo {
     std::vector<Rect> labels;  // limit labels, marker labels
     // The colours the data is drawn in, as they appear over white (translucent ones blended).
     std::vector<Color> data_colors;
+    // Sky panels: every arrow drawn (SkyPanel::arrows in order, set by set), tail to head.
+    struct Segment {
+      double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    };
+    std::vector<Segment> arrows;
   };
   Rect title;          // the figure title's ink
   Rect figure_legend;  // the figure's legend strip (Legend::kFigure)
