@@ -164,9 +164,9 @@ int run_sightings(const AlignArgs& a) {
   if (!a.rotator.empty())
     throw host::InputError(
         "--sightings excludes --rotator (it fits recorded sightings with no mount attached)");
-  (void)settings_of(a);
   if (!a.plot.empty() && a.plot == a.sightings)
     throw host::InputError("--plot names the sightings file");
+  (void)settings_of(a);
   const Observer obs(a.observer);
   const host::NamedMount mount = load_mount(a);
   const std::vector<host::Sighting> rows = host::read_sightings(a.sightings);
