@@ -137,9 +137,10 @@ struct SkyMarker {
 // Arrows on the sky, e.g. pointing residuals: each from (az, el), a displacement on the sky
 // (deg) along increasing azimuth (d_across_deg = dA cos E) and in elevation, drawn in the plot's
 // local directions there at `scale` page units per degree, so an arrow's page length is
-// scale * |displacement| wherever it is (the plot's own distortion does not enter). The legend
-// entry's sample is an arrow kLegendArrowLength long: a label stating what that length is at
-// this scale states the scale.
+// scale * |displacement| wherever it is (the plot's own distortion does not enter); an arrow
+// from below the horizon or with a non-finite value is not drawn, one of zero length is a dot.
+// The legend entry's sample is an arrow kLegendArrowLength long: a label stating what that
+// length is at this scale states the scale.
 struct SkyArrow {
   double az_deg = 0, el_deg = 0;
   double d_across_deg = 0, d_el_deg = 0;
