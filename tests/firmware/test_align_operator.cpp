@@ -158,7 +158,7 @@ void calibrate(Path path) {
                                        : "_hamlib");
   fs::create_directories(dir);
   const std::string eye = dir + "/eyepiece.json", mount = dir + "/mount.toml",
-                    csv = dir + "/night.csv";
+                    csv = dir + "/night.csv", plot = dir + "/residuals.png";
   std::ofstream(mount) << lazo::test::slurp(kSrc + "/data/mounts.toml");
   BoardProcess board({"--eeprom", dir + "/ee.bin", "--el-above-switch-steps", "0", "--speed", "4",
                       "--truth-model", kTruth, "--eyepiece-file", eye},
@@ -175,7 +175,7 @@ void calibrate(Path path) {
   const std::string jog = native ? " --fine-deg 0.05625 --coarse-deg 0.5625" : "";
   const Tmux tui(std::string(LAZO_CLI) + " align --mount " + mount + " --station " + kStation +
                  " --rotator " + rotator + " --save " + csv + " --min-el 10 --max-el 85" +
-                 " --sky-time " + sky_time() + jog);
+                 " --sky-time " + sky_time() + jog + " --plot " + plot);
   const auto t0 = std::chrono::steady_clock::now();
   int recorded = 0, rounds = 0;
   std::string last_target;
@@ -213,6 +213,10 @@ void calibrate(Path path) {
   for (int i = 0; i < 50 && tui.screen().text.find("written:") == std::string::npos; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   ASSERT_NE(tui.screen().text.find("written:"), std::string::npos) << tui.screen().text;
+  // With --plot, w writes the fit's residual figure beside the model.
+  EXPECT_NE(tui.screen().text.find("residual plot " + plot + "; written:"), std::string::npos)
+      << tui.screen().text;
+  EXPECT_EQ(lazo::test::slurp(plot).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
   tui.keys("q");
   std::printf("operator: %d rounds of keys for 12 sightings\n", rounds);
 
