@@ -647,7 +647,7 @@ TEST(Plot, ResidualFigureOneArrowPerSightingToScale) {
       const ResidualPoint& p = pts[i];
       const double da = set == 0 ? p.before_across_deg : p.across_deg;
       const double de = set == 0 ? p.before_el_deg : p.el_residual_deg;
-      const auto& a = arrows[set * pts.size() + i];
+      const auto& a = arrows[static_cast<std::size_t>(set) * pts.size() + i];
       const double sa = std::sin(p.az_deg * kDegToRad), ca = std::cos(p.az_deg * kDegToRad);
       EXPECT_NEAR(a.x1 - a.x0, scale * (da * ca - de * sa), 1e-9) << set << " " << i;
       EXPECT_NEAR(a.y1 - a.y0, scale * (da * sa + de * ca), 1e-9) << set << " " << i;
