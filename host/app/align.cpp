@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <utility>
+#include <vector>
 
+#include "lazo/calib/design.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/plan/planner.hpp"
 #include "lazo/sky/frames.hpp"
@@ -109,12 +112,44 @@ std::optional<AxisAngles> AlignSession::axes_for(const SkyPlace& p) const {
   return std::nullopt;
 }
 
+std::optional<PointingDesign> AlignSession::design() const {
+  DesignRequest rq;
+  rq.mount = mount_;
+  rq.mount.model = model_;  // linearised where the slews are
+  rq.station_lat_deg = lat_deg_;
+  rq.terms = settings_.sync ? kIndexTerms : kBasicTerms;
+  rq.sigma_deg = std::max(settings_.setpoint_step_deg / std::sqrt(12.0), kAlignMinSigmaDeg);
+  auto d = PointingDesign::create(rq);
+  if (!d) return std::nullopt;
+  for (const SessionSighting& s : sightings_)
+    d->add(enu_unit_from_az_el(s.place.az_deg, s.place.el_deg));
+  return *d;
+}
+
 std::optional<SkyTarget> AlignSession::propose() {
   const Instant t = clock_();
+  const Instant later{t.utc_us + static_cast<std::int64_t>(settings_.lookahead_s * 1e6)};
   const SkyPlace sun = sky_.sun(t);
-  std::optional<SkyTarget> best;
-  double best_score = -std::numeric_limits<double>::infinity();
-  for (const SkyTarget& c : sky_.targets()) {
+  const std::optional<PointingDesign> d = design();
+  // The sky where the mount is used: from the horizon (a pass is tracked from its rise) to the
+  // keyhole limit, every 15 deg of azimuth.
+  std::vector<PointingDesign::Row> sky;
+  if (d && !sightings_.empty()) {
+    for (double el = 0; el < settings_.max_el_deg + 5.0; el += 10.0) {
+      const double e = std::min(el, settings_.max_el_deg);
+      for (double az = 0; az < 360.0; az += 15.0) {
+        PointingDesign::Row r;
+        if (d->partials(enu_unit_from_az_el(az, e), &r)) sky.push_back(r);
+      }
+    }
+  }
+  struct Candidate {
+    const SkyTarget* target;
+    double worst_sd_deg;  // the worst prediction over the sky after sighting it
+  };
+  std::vector<Candidate> qualify;
+  const std::vector<SkyTarget> all = sky_.targets();
+  for (const SkyTarget& c : all) {
     const auto named = [&](const std::string& n) {
       return !c.name.empty() && same_name(n, c.name);
     };
@@ -124,15 +159,22 @@ std::optional<SkyTarget> AlignSession::propose() {
       continue;
     const std::optional<SkyPlace> p = sky_.observe(c, t);
     if (!p || !above_mask(*p) || separation_deg(*p, sun) < settings_.sun_cone_deg) continue;
+    // Still inside the mask and the keyhole limit when the operator will have centred it.
+    const std::optional<SkyPlace> q = sky_.observe(c, later);
+    if (!q || !above_mask(*q)) continue;
     if (!axes_for(*p)) continue;
-    double spread = 360.0;
-    for (const SessionSighting& s : sightings_)
-      spread = std::min(spread, proposal_distance_deg(*p, s.place));
-    const double score = spread - kAlignMagnitudeWeightDeg * c.mag;
-    if (score > best_score) {
-      best_score = score;
-      best = c;
-    }
+    double sd = 0;
+    PointingDesign::Row r;
+    if (!sky.empty() && d->partials(enu_unit_from_az_el(p->az_deg, p->el_deg), &r))
+      sd = d->max_prediction_sd_deg(sky.data(), sky.size(), &r);
+    qualify.push_back(Candidate{&c, sd});
+  }
+  double best_sd = std::numeric_limits<double>::infinity();
+  for (const Candidate& c : qualify) best_sd = std::min(best_sd, c.worst_sd_deg);
+  std::optional<SkyTarget> best;
+  for (const Candidate& c : qualify) {
+    if (c.worst_sd_deg > kAlignShortlist * best_sd) continue;
+    if (!best || c.target->mag < best->mag) best = *c.target;
   }
   target_ = best;
   return target_;

@@ -46,7 +46,7 @@ struct AlignArgs {
   bool write = false;
   bool sync = false;
   bool no_bodies = false;
-  double min_el = 15, max_el = 80, sun_cone = 30, max_mag = 2.5;
+  double min_el = 15, max_el = 80, sun_cone = 30, max_mag = app::kAlignDefaultMaxMag;
   double fine = 0.1, coarse = 1.0;
   int timeout_ms = 3000;
   ObserverArgs observer;
@@ -477,8 +477,8 @@ Command add_align(CLI::App& app) {
   add_number(sub, "--sun-cone-deg", a->sun_cone,
              "Session: propose no target this close to the Sun, deg (default 30)",
              Range{0, 180, false, false, " deg"});
-  add_number(sub, "--max-mag", a->max_mag, "Session: the faintest star proposed (default 2.5)",
-             Range{-2, 6});
+  add_number(sub, "--max-mag", a->max_mag,
+             "Session: the faintest star proposed (default 3.2: the whole catalog)", Range{-2, 6});
   sub->add_flag("--no-bodies", a->no_bodies, "Session: propose stars only (no Moon or planets)");
   add_number(sub, "--fine-deg", a->fine, "Session: the fine jog step, deg (default 0.1)",
              Range{0.001, 5, false, false, " deg"});

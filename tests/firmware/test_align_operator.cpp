@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -135,7 +136,12 @@ std::string jog_keys(double d_deg, const char* plus, const char* minus) {
 // (hamlib:202:PTY), or a `rotctld -m 202` in front of the board (rotctld:HOST:PORT).
 // The sky of one fixed evening, so that every run sights the same stars (with the wall clock
 // the stars of the moment, and the model's quality with them, changed from run to run).
+// LAZO_ALIGN_SKY_TIME replaces it for measuring over many skies (docs/align.md "Measured").
 const std::string kSkyTime = "2026-12-24T22:15:00Z";
+std::string sky_time() {
+  const char* e = std::getenv("LAZO_ALIGN_SKY_TIME");
+  return e != nullptr && *e != '\0' ? std::string(e) : kSkyTime;
+}
 
 void calibrate(bool via_rotctld) {
   const std::string dir = ::testing::TempDir() + "lazo_align_op_" + std::to_string(::getpid()) +
@@ -156,7 +162,7 @@ void calibrate(bool via_rotctld) {
   const std::string rotator = via_rotctld ? daemon->spec() : "hamlib:202:" + board.endpoint();
   const Tmux tui(std::string(LAZO_CLI) + " align --mount " + mount + " --station " + kStation +
                  " --rotator " + rotator + " --save " + csv + " --min-el 10 --max-el 85" +
-                 " --sky-time " + kSkyTime);
+                 " --sky-time " + sky_time());
   const auto t0 = std::chrono::steady_clock::now();
   int recorded = 0, rounds = 0;
   std::string last_target;

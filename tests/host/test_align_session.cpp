@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -54,7 +55,14 @@ class FakeSky : public AlignSky {
       if (t.name == name) return t;
     return std::nullopt;
   }
-  [[nodiscard]] std::optional<SkyPlace> observe(const SkyTarget& t, Instant) const override {
+  // Where a target is from later_from on (a setting or rising one); else places.
+  std::map<std::string, SkyPlace> later;
+  Instant later_from{INT64_MAX};
+  [[nodiscard]] std::optional<SkyPlace> observe(const SkyTarget& t, Instant at) const override {
+    if (at.utc_us >= later_from.utc_us) {
+      const auto l = later.find(t.name);
+      if (l != later.end()) return l->second;
+    }
     const auto it = places.find(t.name);
     if (it == places.end()) return std::nullopt;
     return it->second;
@@ -138,6 +146,42 @@ TEST(AlignSession, HorizonMaskAndSunCone) {
   EXPECT_EQ(s.propose()->name, "B");  // A is behind the 35 deg mask at az 90
   f.sky.sun_place = SkyPlace{270, 10};
   EXPECT_FALSE(s.propose());  // B is 20 deg from the Sun
+}
+
+TEST(AlignSession, NotATargetThatLeavesTheLimitsBeforeItIsCentred) {
+  Fixture f;
+  f.sky.add("Setting", 200, 16, -1.0);  // under the 15 deg floor within the lookahead
+  f.sky.add("Rising", 20, 79, -0.5);    // into the 80 deg keyhole limit
+  f.sky.add("Staying", 100, 40, 1.0);
+  f.sky.later["Setting"] = SkyPlace{201, 14.5};
+  f.sky.later["Rising"] = SkyPlace{25, 80.5};
+  f.sky.later_from = Instant{t0().utc_us + 299'000'000};
+  f.settings.lookahead_s = 300;
+  AlignSession s = f.session();
+  EXPECT_EQ(s.propose()->name, "Staying");
+  f.settings.lookahead_s = 200;  // both still inside 200 s from now
+  AlignSession t = f.session();
+  EXPECT_EQ(t.propose()->name, "Setting");
+}
+
+// After sightings at one elevation the next target is the one that tells the elevation terms
+// apart (the worst prediction over the sky is far from the sighted band), not a brighter one
+// at the same elevation farther away in azimuth.
+TEST(AlignSession, TheNextTargetIsWhereTheModelIsLeastKnown) {
+  Fixture f;
+  f.sky.add("R0", 0, 20, 0.0);
+  f.sky.add("R1", 90, 20, 0.1);
+  f.sky.add("R2", 180, 20, 0.2);
+  f.sky.add("R3", 270, 20, 0.3);
+  AlignSession s = f.session();
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(s.propose());
+    s.slew();
+    s.record();
+  }
+  f.sky.add("High", 300, 72, 2.4);
+  f.sky.add("Low", 45, 22, -1.0);
+  EXPECT_EQ(s.propose()->name, "High");
 }
 
 TEST(AlignSession, JogRecordUndoAndTheSavedFile) {

@@ -48,8 +48,8 @@ inline std::string synthetic_sightings_csv(const SyntheticNight& n) {
   std::vector<app::SkyPlace> done;
   for (std::size_t i = 0; i < n.count; ++i) {
     const Instant t{n.start.utc_us + static_cast<std::int64_t>(i) * n.step_us};
-    // The star the session would propose (align.hpp): farthest from every one sighted so far,
-    // the brightest first.
+    // A spread of stars (align.hpp proposal_distance_deg): farthest from every one sighted so
+    // far, the brightest first.
     double best = -1e9;
     app::SkyTarget pick;
     app::SkyPlace place;

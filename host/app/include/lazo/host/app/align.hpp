@@ -4,10 +4,12 @@
 // The mount is driven through any Rotator (rotator.hpp): its (az, el) are the mount's own axis
 // angles (axis0, axis1) -- for the lazo board over Easycomm exactly its step counts, for an
 // az-el Hamlib rotator its readings. A session:
-//   1. proposes a target (propose): among the sky's targets above the horizon mask, below the
-//      keyhole limit, outside the Sun cone and inside the mount's soft limits, the one farthest
-//      (proposal_distance_deg) from every target already sighted, a brighter one preferred by
-//      kAlignMagnitudeWeightDeg per magnitude; the first is the brightest;
+//   1. proposes a target (propose): among the sky's targets above the horizon mask and below
+//      the keyhole limit (now and lookahead_s later), outside the Sun cone and inside the
+//      mount's soft limits, the first the brightest, each next the one after whose sighting the
+//      fitted model's worst prediction over the sky (horizon to keyhole limit) is smallest
+//      (lazo/calib/design.hpp: greedy G-optimal over the basic terms), the brightest of those
+//      within kAlignShortlist of the best;
 //   2. slews to where the model predicts it (slew): the observed az/el -> the mount's inverse
 //      with the current model (from the mount's TOML, then refitted after every sighting once
 //      there are model_after of them), rounded to the set-point grid (Easycomm carries one
@@ -28,6 +30,7 @@
 #include <vector>
 
 #include "lazo/base/math.hpp"
+#include "lazo/calib/design.hpp"
 #include "lazo/host/io/sightings.hpp"
 #include "lazo/host/rotators/rotator.hpp"
 #include "lazo/mount/mount.hpp"
@@ -99,8 +102,12 @@ struct AlignFit {
 using AlignFitter = std::function<AlignFit(const MountConfig& mount, double station_lat_deg,
                                            const std::vector<FitSighting>& sightings, bool sync)>;
 
-// Weight of a magnitude in the proposal: one magnitude brighter is worth this much less spread.
-inline constexpr double kAlignMagnitudeWeightDeg = 5.0;
+// The proposal: the brightest of the targets after whose sighting the worst prediction over
+// the sky is within this factor of the best one's (a bright star is found faster).
+inline constexpr double kAlignShortlist = 1.05;
+// A sighting's uncertainty for the design is the set-point grid's rounding, step / sqrt(12),
+// but never below this (a centring by eye).
+inline constexpr double kAlignMinSigmaDeg = 0.01;
 
 struct AlignSettings {
   std::vector<double> mask_az_deg;  // horizon mask (planner.hpp HorizonMask); empty: min_el_deg
@@ -108,6 +115,7 @@ struct AlignSettings {
   double min_el_deg = 15;    // never propose lower (refraction grows uncertain)
   double max_el_deg = 80;    // nor higher (the keyhole of an az-el mount)
   double sun_cone_deg = 30;  // nor this close to the Sun
+  double lookahead_s = 300;  // nor a target that leaves those limits within this time (setting)
   double setpoint_step_deg = 0.1;
   double arrive_tolerance_deg = 0.15;
   std::size_t model_after = 3;      // sightings before the fitted model drives the slews
@@ -165,6 +173,9 @@ class AlignSession {
  private:
   [[nodiscard]] std::optional<AxisAngles> axes_for(const SkyPlace& p) const;
   [[nodiscard]] bool above_mask(const SkyPlace& p) const;
+  // The design of the sightings so far, for the proposal (nullopt: the mount cannot be moved
+  // by a term's step -- never for a valid mount).
+  [[nodiscard]] std::optional<PointingDesign> design() const;
   void command(const AxisAngles& a);
   void save() const;
   void refit();
@@ -187,11 +198,12 @@ class AlignSession {
 
 // The angle between two az/el directions, deg.
 double separation_deg(const SkyPlace& a, const SkyPlace& b);
-// How far apart two places count for spreading the sightings, deg: the azimuth difference
-// times the cosine of the mean elevation, and the elevation difference times
-// kAlignElevationWeight (the terms that grow with elevation -- collimation ~ sec E,
-// non-perpendicularity ~ tan E -- are told from the azimuth index only by sightings at
-// different elevations, and the sky above 60 deg is a small cap).
+// A plain spread of places, deg (the synthetic nights of the CLI tests spread their stars by
+// it; the session proposes by the design instead): the azimuth difference times the cosine of
+// the mean elevation, and the elevation difference times kAlignElevationWeight (the terms that
+// grow with elevation -- collimation ~ sec E, non-perpendicularity ~ tan E -- are told from the
+// azimuth index only by sightings at different elevations, and the sky above 60 deg is a small
+// cap).
 inline constexpr double kAlignElevationWeight = 2.0;
 double proposal_distance_deg(const SkyPlace& a, const SkyPlace& b);
 // The FitSighting of an observed place and axis readings (the refracted direction: the beam's).

@@ -13,6 +13,11 @@
 
 namespace lazo::app {
 
+// The faintest star proposed by default: every star of the bundled catalog (V <= 3.15). The
+// more stars, the more often the sky offers one where the model is least known (the high cap
+// above 65 deg holds no star to V 2.5 on some evenings: docs/align.md "Which target").
+inline constexpr double kAlignDefaultMaxMag = 3.2;
+
 // The planets' magnitudes are typical values (the ordering of proposals only).
 class CatalogSky : public AlignSky {
  public:
