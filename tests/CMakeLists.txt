@@ -37,7 +37,7 @@ set(LAZO_TEST_SHARDS
   tools_test_bad_input=4:60 tools_test_cli_track=2:60 tools_test_cli_simulate=2:40 tools_test_cli_plan=2:20
   firmware_test_board_e2e=2:30 firmware_test_legacy=1:30 firmware_test_labosat_boundary=2:40
   firmware_test_board_elements=1:20 firmware_test_easycomm_board=1:30 firmware_test_board_cli=2:30
-  firmware_test_board_gps=1:20 extended_test_simulate_truth=1:20)
+  firmware_test_board_gps=1:20 extended_test_simulate_truth=1:20 host_test_align_targets=2:120)
 
 # What the release step of CI builds and runs (scripts/run-tests): the tests whose results are
 # about the optimized reference build -- core numerics, the extended accuracy tier, the QEMU

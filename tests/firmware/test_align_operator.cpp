@@ -226,9 +226,11 @@ void calibrate(bool via_rotctld) {
   std::printf("ISS pass vs the truth mount: max %s deg, rms %s deg\n", mt[1].str().c_str(),
               mt[2].str().c_str());
   // The 0.08 deg assumes sightings good to 0.01 deg; over Easycomm a centring is good
-  // to the 0.1 deg set-point grid (+-0.05 deg per axis), and the pass's maximum was measured at
-  // 0.070..0.084 deg over 8 runs (docs/align.md). The bound here is that spread with margin;
-  // without a model the pass is 1.54 deg off.
+  // to the 0.1 deg set-point grid (+-0.05 deg per axis): with 12 such sightings the fitted
+  // model's 1-sigma prediction over this pass is 0.034..0.048 deg however the targets are
+  // chosen, and the pass's maximum over ten skies was 0.060..0.129 deg, median 0.085
+  // (docs/align.md "Measured"). 0.08 is not reliable over this interface: the bound stays 0.10
+  // at the fixed sky; without a model the pass is 1.54 deg off.
   EXPECT_LE(std::stod(mt[1]), kMaxPassErrorDeg) << sim.out;
   fs::remove_all(dir);
 }

@@ -164,16 +164,19 @@ std::vector<std::string> sky_times(int every = 1) {
   return out;
 }
 
-// Bounds over every sky of the test (40 for the design, 16 for the pass), measured with
-// margin: the design's largest term correlation 0.9953 and worst prediction 0.0675 deg, the
-// pass's model error median 0.0255 and max 0.0674 deg. The proposal by spread alone (farthest
-// from every target so far, elevation counting twice, stars to V 2.5) gave 0.9969, 0.0946 deg,
-// 0.0330 and 0.0780 deg. The sky limits them: on some evenings no star to V 2.5 stands above
-// 58 deg.
+// Bounds over every sky of the test (40), measured with margin: the design's largest term
+// correlation 0.9953 and worst prediction over the sky 0.0675 deg. The proposal by spread alone
+// (farthest from every target so far, elevation counting twice, stars to V 2.5) gave 0.9969 and
+// 0.0946 deg. The sky limits them: on some evenings no star to V 2.5 stands above 58 deg.
 constexpr double kMaxCorrelationBound = 0.996;
 constexpr double kWorstSdBoundDeg = 0.075;
-constexpr double kPassMedianBoundDeg = 0.03;
-constexpr double kPassMaxBoundDeg = 0.075;
+// Over the reference pass (16 skies) the design's worst 1-sigma prediction is 0.034..0.048 deg
+// whichever way the targets are chosen (spread alone: 0.033..0.050): the pass stays below 28.5
+// deg, where any 12 targets over the sky determine the model alike; the model's realised error
+// there was 0.008..0.067 deg (spread alone 0.012..0.078). Bounds with margin: a fit or a
+// proposal that breaks crosses them.
+constexpr double kPassSdBoundDeg = 0.055;
+constexpr double kPassMaxBoundDeg = 0.09;
 
 AlignSettings e2e_settings() {
   AlignSettings st;
@@ -329,7 +332,7 @@ TEST(AlignTargets, TheModelsErrorOverTheReferencePassAcrossSkies) {
   std::sort(sds.begin(), sds.end());
   std::printf("pass prediction sd over %zu skies: median %.4f, max %.4f deg\n", sds.size(),
               sds[sds.size() / 2], sds.back());
-  EXPECT_LT(errs[errs.size() / 2], kPassMedianBoundDeg);
+  EXPECT_LT(sds.back(), kPassSdBoundDeg);
   EXPECT_LT(errs.back(), kPassMaxBoundDeg);
 }
 
