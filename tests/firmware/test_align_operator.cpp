@@ -140,10 +140,10 @@ std::string jog_keys(double d_deg, const char* plus, const char* minus, double f
 // through its native link (lazo:PTY, POINT).
 // The sky of one fixed evening, so that every run sights the same stars (with the wall clock
 // the stars of the moment, and the model's quality with them, changed from run to run).
+// LAZO_ALIGN_SKY_TIME replaces it for measuring over many skies (docs/align.md "Measured").
 const std::string kSkyTime = "2026-12-24T22:15:00Z";
 enum class Path { kHamlib, kRotctld, kNative };
 
-// LAZO_ALIGN_SKY_TIME (measurements only, docs/align.md): another evening's sky.
 std::string sky_time() {
   const char* e = std::getenv("LAZO_ALIGN_SKY_TIME");
   return e != nullptr && *e != 0 ? std::string(e) : kSkyTime;
@@ -243,9 +243,11 @@ void calibrate(Path path) {
   std::printf("ISS pass vs the truth mount: max %s deg, rms %s deg\n", mt[1].str().c_str(),
               mt[2].str().c_str());
   // The 0.08 deg assumes sightings good to 0.01 deg; over Easycomm a centring is good
-  // to the 0.1 deg set-point grid (+-0.05 deg per axis), and the pass's maximum was measured at
-  // 0.070..0.084 deg over 8 runs (docs/align.md). The bound here is that spread with margin;
-  // without a model the pass is 1.54 deg off.
+  // to the 0.1 deg set-point grid (+-0.05 deg per axis): with 12 such sightings the fitted
+  // model's 1-sigma prediction over this pass is 0.034..0.048 deg however the targets are
+  // chosen, and the pass's maximum over ten skies was 0.060..0.129 deg, median 0.085
+  // (docs/align.md "Measured"). 0.08 is not reliable over this interface: the bound stays 0.10
+  // at the fixed sky; without a model the pass is 1.54 deg off.
   // Through the native link a centring is good to the microstep (+-0.028 deg per axis): the
   // issue's 0.08 deg (measured: docs/align.md).
   EXPECT_LE(std::stod(mt[1]), native ? kMaxPassErrorDegNative : kMaxPassErrorDeg) << sim.out;
