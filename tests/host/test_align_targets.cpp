@@ -155,7 +155,17 @@ Determined determined(const std::vector<SkyPlace>& places, double lat_deg, doubl
 
 // The sky times: four nights a year, four hours each (UTC; the reference station is UTC-3);
 // `every` takes every n-th of them.
+// Under AddressSanitizer (the proposal runs ~13 times slower there) each test takes every 4th
+// sky: what the sanitizer checks (memory) is the same code path on every sky, and the release
+// suite holds the bounds over all of them.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kSkyStride = 4;
+#else
+constexpr int kSkyStride = 1;
+#endif
+
 std::vector<std::string> sky_times(int every = 1) {
+  every *= kSkyStride;
   std::vector<std::string> out;
   int i = 0;
   for (const char* day : {"2027-01-10", "2027-04-10", "2027-07-10", "2027-10-10"})
