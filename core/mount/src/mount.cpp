@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "lazo/base/text.hpp"
+
 namespace lazo {
 
 namespace {
@@ -83,6 +85,12 @@ const char* to_string(AxisErrorCode c) {
     case AxisErrorCode::kMicrostepRange: return "soft limit beyond the int32 microstep range";
   }
   return "unknown axis error";
+}
+
+std::size_t describe(const AxisError& e, char* out, std::size_t cap) {
+  TextWriter w(out, cap);
+  w.put_uint(e.axis).put(": ").put(to_string(e.code)).put(" (").put_fixed(e.value, 6).put(")");
+  return w.size();
 }
 
 Result<void, AxisError> validate_axis(const AxisConfig& a, std::uint8_t axis) {
@@ -218,6 +226,19 @@ const char* to_string(MountErrorCode c) {
       return "pointing-model terms must be finite, angles <= 10 deg, step scales <= 0.05";
   }
   return "unknown mount error";
+}
+
+std::size_t describe(const MountError& e, char* out, std::size_t cap) {
+  TextWriter w(out, cap);
+  w.put(to_string(e.code));
+  if (e.code != MountErrorCode::kAxis) {
+    w.put(" (").put_fixed(e.value, 6).put(")");
+    return w.size();
+  }
+  w.put(" ");
+  const std::size_t n = w.size();
+  if (n + 1 < cap) return n + describe(e.axis_error, out + n, cap - n);
+  return n;
 }
 
 double wrap180_deg(double deg) {

@@ -216,19 +216,11 @@ std::size_t describe(const PlanError& e, char* out, std::size_t cap) {
   TextWriter w(out, cap);
   w.put(to_string(e.code));
   switch (e.code) {
-    case PlanErrorCode::kInvalidMount:
-      w.put(": ").put(to_string(e.mount.code));
-      if (e.mount.code == MountErrorCode::kAxis) {
-        w.put(" ").put_uint(e.mount.axis_error.axis).put(": ");
-        w.put(to_string(e.mount.axis_error.code)).put(" (");
-        w.put_fixed(e.mount.axis_error.value, 6);
-        w.put(")");
-      } else {
-        w.put(" (");
-        w.put_fixed(e.mount.value, 6);
-        w.put(")");
-      }
-      break;
+    case PlanErrorCode::kInvalidMount: {
+      w.put(": ");
+      const std::size_t n = w.size();
+      return n + 1 < cap ? n + describe(e.mount, out + n, cap - n) : n;
+    }
     case PlanErrorCode::kInvalidSettings:
     case PlanErrorCode::kInvalidSafety:
     case PlanErrorCode::kInvalidRequest:

@@ -174,6 +174,21 @@ TEST(ErrorText, DescribeExecutorErrorNamesAxisOrKeyframe) {
             "plan has no keyframe");
 }
 
+TEST(ErrorText, DescribeAxisAndMountErrorsNameAxisAndValue) {
+  const AxisError axis{AxisErrorCode::kDirection, 1, 0.0};
+  EXPECT_EQ(described(axis), "1: direction must be +1 or -1 (0.000000)");
+  EXPECT_EQ(described(MountError{MountErrorCode::kAxis, axis, 0.0}),
+            "invalid axis 1: direction must be +1 or -1 (0.000000)");
+  EXPECT_EQ(described(MountError{MountErrorCode::kLatitude, {}, 91.5}),
+            "equatorial mount needs a latitude in -90..90 deg (91.500000)");
+  // The planner's error says the mount's through the same text.
+  PlanError plan{};
+  plan.code = PlanErrorCode::kInvalidMount;
+  plan.mount = MountError{MountErrorCode::kAxis, AxisError{AxisErrorCode::kRate, 0, -2.0}, 0.0};
+  EXPECT_EQ(described(plan),
+            "invalid mount: invalid axis 0: rate limit must be a finite number > 0 (-2.000000)");
+}
+
 TEST(ErrorText, DescribeSearchAndPassErrorsNameTheInstant) {
   EXPECT_EQ(described(search::SearchFailure{search::SearchError::kEvaluation, kAt}),
             "the function could not be evaluated at 2024-03-01T12:00:00.250Z");

@@ -130,6 +130,8 @@ struct AxisError {
   std::uint8_t axis;  // 0 primary, 1 secondary
   double value;       // the offending value (in the field's own unit)
 };
+// "1: direction must be +1 or -1 (0.000000)": the axis, the phrase, the value.
+std::size_t describe(const AxisError& e, char* out, std::size_t cap);
 
 inline constexpr double kMaxBacklashDeg = 5.0;
 
@@ -190,6 +192,8 @@ struct MountError {
   AxisError axis_error;  // for kAxis
   double value;          // the offending alignment term / latitude
 };
+// "invalid axis 1: direction must be +1 or -1 (0.000000)", "unknown mount type (3.000000)".
+std::size_t describe(const MountError& e, char* out, std::size_t cap);
 
 inline constexpr double kMaxTiltDeg = 10.0;
 // Bounds of a present pointing-model term: every angle term (index, tilt, collimation,
