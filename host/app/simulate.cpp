@@ -74,9 +74,9 @@ struct Directions {
   const sgp4::Propagator& plan_sat;
   const TruthFunction& truth;
   bool of_plan(Instant t, Vec3* out) const {
-    sgp4::StateTeme s{};
-    if (plan_sat.propagate_at(t, &s) != sgp4::Status::kOk) return false;
-    *out = sky.direction(t, vec3_from(s.r_km));
+    const auto s = plan_sat.propagate_at(t);
+    if (!s) return false;
+    *out = sky.direction(t, vec3_from(s->r_km));
     return true;
   }
   bool of_truth(Instant t, Vec3* out) const {

@@ -245,14 +245,9 @@ TEST(sgp4_propagate, AtInstantUsesMinutesSinceEpoch) {
   const auto b = p.propagate(lazo::minutes_since(p.epoch(), t));
   ASSERT_TRUE(a);
   ASSERT_TRUE(b);
-  // The status + out form of propagate_at gives the same bits.
-  StateTeme c{};
-  EXPECT_EQ(p.propagate_at(t, &c), Status::kOk);
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(a->r_km[i], b->r_km[i]);
     EXPECT_EQ(a->v_km_s[i], b->v_km_s[i]);
-    EXPECT_EQ(a->r_km[i], c.r_km[i]);
-    EXPECT_EQ(a->v_km_s[i], c.v_km_s[i]);
   }
 }
 

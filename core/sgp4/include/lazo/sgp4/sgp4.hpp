@@ -277,11 +277,6 @@ class Propagator {
                                                    ResonanceState* resonance = nullptr) const {
     return propagate(minutes_since(epoch_, t), resonance);
   }
-  // The status + out form of propagate_at (kOk and kDecayed write the state, every other
-  // status quiet NaNs), for the caller that still uses it (host/app/simulate.cpp).
-  Status propagate_at(Instant t, StateTeme* out, ResonanceState* resonance = nullptr) const {
-    return state_at(minutes_since(epoch_, t), out, resonance);
-  }
 
   // Many times for this satellite: out arrays and status hold n entries each. Each entry is
   // bit-identical to propagate() at that time (no resonance continuation needed: the
