@@ -303,8 +303,7 @@ Measured run_in_true_time(const Chain& c, const SimulationSettings& st, const Bo
   for (Instant t = clock.true_at(static_cast<double>(rep->executor_start_us)); t <= t_end;
        t = t + st.step_us) {
     const auto c_us = static_cast<std::int64_t>(std::floor(clock.at(t)));
-    StepEvent ev{};
-    while (ex.next(c_us + 1, &ev)) mo.step(ev);
+    while (const auto ev = ex.next(c_us + 1)) mo.step(*ev);
     const std::int64_t p_us = c_us + plan_bias_us;  // the plan's time the executor is at
     if (t < span0 || t > span1) continue;
     Beams b{};
@@ -452,8 +451,7 @@ SimulationReport simulate_plan(const PlanView& plan, const sgp4::Propagator& pla
   Measured v = run_in_true_time(Chain{plan, dir, *nominal, *physical}, st, clock, *ex, mo, t_end,
                                 keep_samples, &rep);
   // Drain the executor (its status covers the whole plan).
-  StepEvent ev{};
-  while (ex->next(ex->end_time_us() + 1, &ev)) mo.count[ev.axis] += ev.dir;
+  while (const auto ev = ex->next(ex->end_time_us() + 1)) mo.count[ev->axis] += ev->dir;
   rep.executor = ex->status();
   rep.steps[0] = rep.executor.axis[0].steps;
   rep.steps[1] = rep.executor.axis[1].steps;

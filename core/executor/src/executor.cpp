@@ -106,6 +106,14 @@ const char* to_string(ExecutorErrorCode c) {
   return "unknown executor error";
 }
 
+const char* to_string(NoStep c) {
+  switch (c) {
+    case NoStep::kHorizon: return "no event before the horizon";
+    case NoStep::kDone: return "the plan is done";
+  }
+  return "unknown executor stop";
+}
+
 std::size_t describe(const ExecutorError& e, char* out, std::size_t cap) {
   TextWriter w(out, cap);
   w.put(to_string(e.code));
@@ -571,7 +579,7 @@ bool Executor::ensure_pending(int i, std::int64_t horizon_us) {
   return ax.pending;
 }
 
-bool Executor::next(std::int64_t horizon_us, StepEvent* ev) {
+Result<StepEvent, NoStep> Executor::next(std::int64_t horizon_us) {
   ensure_pending(0, horizon_us);
   ensure_pending(1, horizon_us);
   int best = -1;
@@ -580,21 +588,24 @@ bool Executor::next(std::int64_t horizon_us, StepEvent* ev) {
     if (!ax.pending || ax.ev.t_us >= horizon_us) continue;
     if (best < 0 || ax.ev.t_us < ax_[best].ev.t_us) best = i;
   }
-  if (best < 0) return false;
+  if (best < 0) return fail(done() ? NoStep::kDone : NoStep::kHorizon);
   Axis& ax = ax_[best];
-  *ev = ax.ev;
   ax.pending = false;
   AxisExecStatus& st = status_.axis[best];
-  st.position_usteps += ev->dir;
+  st.position_usteps += ax.ev.dir;
   if (st.position_usteps < st.min_position_usteps) st.min_position_usteps = st.position_usteps;
   if (st.position_usteps > st.max_position_usteps) st.max_position_usteps = st.position_usteps;
   ++st.steps;
-  return true;
+  return ax.ev;
 }
 
 std::size_t Executor::run_until(std::int64_t until_us, StepEvent* out, std::size_t cap) {
   std::size_t n = 0;
-  while (n < cap && next(until_us, &out[n])) ++n;
+  for (; n < cap; ++n) {
+    const auto ev = next(until_us);
+    if (!ev) break;
+    out[n] = *ev;
+  }
   return n;
 }
 

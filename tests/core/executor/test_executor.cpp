@@ -600,11 +600,12 @@ TEST(executor, RefusesBadInput) {
   EXPECT_FALSE(ex->done());
   EXPECT_FALSE(ex->reset(p.view(), {0, 0}, 0).has_value());
   EXPECT_TRUE(ex->done());
-  StepEvent ev{};
-  EXPECT_FALSE(ex->next(INT64_MAX, &ev));
+  const auto none = ex->next(INT64_MAX);
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error(), NoStep::kDone);
   ASSERT_TRUE(ex->reset(good.view(), {0, 800}, -5'000'000).has_value());
   std::size_t n = 0;
-  while (ex->next(INT64_MAX, &ev)) ++n;
+  while (ex->next(INT64_MAX)) ++n;
   const ExecRun ref = run(good, 0, 800, -5'000'000);
   EXPECT_EQ(n, ref.ev.size());
 }
@@ -666,6 +667,29 @@ TEST(executor, NeverCommandsBeyondSoftLimits) {
   ASSERT_FALSE(out.has_value());
   EXPECT_EQ(out.error().code, ExecutorErrorCode::kStartOutsideLimits);
   EXPECT_EQ(out.error().axis, 1);
+}
+
+// next() without an event says why: nothing before the horizon yet, or the plan is done.
+TEST(executor, NextSaysHorizonOrDone) {
+  const Plan p = sine_plan(0.5, 0.3, 500'000, 5.0);
+  auto ex = Executor::create(p.view(), {0, 800}, -5'000'000);
+  ASSERT_TRUE(ex.has_value());
+  const auto early = ex->next(-5'000'000);
+  ASSERT_FALSE(early);
+  EXPECT_EQ(early.error(), NoStep::kHorizon);
+  std::size_t n = 0;
+  std::int64_t last_t = INT64_MIN;
+  while (const auto ev = ex->next(INT64_MAX)) {
+    EXPECT_GE(ev->t_us, last_t);
+    last_t = ev->t_us;
+    ++n;
+  }
+  EXPECT_GT(n, 0u);
+  EXPECT_TRUE(ex->done());
+  const auto after = ex->next(INT64_MAX);
+  ASSERT_FALSE(after);
+  EXPECT_EQ(after.error(), NoStep::kDone);
+  EXPECT_STRNE(to_string(NoStep::kHorizon), to_string(NoStep::kDone));
 }
 
 TEST(executor, CostPerStepAndTick) {

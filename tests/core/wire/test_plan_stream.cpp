@@ -129,9 +129,8 @@ struct CountingSource {
 
 std::vector<StepEvent> run_all(Executor& ex) {
   std::vector<StepEvent> ev;
-  StepEvent e{};
   for (std::int64_t h = -60'000'000; !ex.done(); h += 37'000) {
-    while (ex.next(h, &e)) ev.push_back(e);
+    while (const auto e = ex.next(h)) ev.push_back(*e);
   }
   return ev;
 }
@@ -264,9 +263,8 @@ TEST(plan_stream, ReadFailureWhileExecutingIsReportedAndHeld) {
   const std::int32_t start[2] = {0, 0};
   auto ex = Executor::create(*s, start, -60'000'000);
   ASSERT_TRUE(ex.has_value());
-  StepEvent e{};
   for (std::int64_t h = -60'000'000; h < kf.back().t_us && !ex->stream_failed(); h += 20'000) {
-    while (ex->next(h, &e)) {
+    while (ex->next(h)) {
     }
   }
   EXPECT_TRUE(ex->stream_failed());

@@ -70,8 +70,7 @@ const volatile Fn kEntryPoints[] = {
     keep(+[](lazo::Executor* e, const lazo::PlanView* p) {
       const std::int32_t start[2] = {0, 0};
       (void)e->reset(*p, start, 0);
-      lazo::StepEvent ev{};
-      while (e->next(1'000'000, &ev)) {
+      while (e->next(1'000'000)) {
       }
     }),
 #ifdef LAZO_FOOTPRINT_ELEMENTS

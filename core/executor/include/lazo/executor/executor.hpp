@@ -108,6 +108,11 @@ struct ExecutorError {
 // "keyframe times not strictly increasing: keyframe 7", "...: axis 1"
 std::size_t describe(const ExecutorError& e, char* out, std::size_t cap);
 
+// Why Executor::next() gave no event: none before the horizon (the normal end of a call), or
+// the plan is done (every event issued). Neither is a failure.
+enum class NoStep : std::uint8_t { kHorizon, kDone };
+const char* to_string(NoStep c);
+
 class Executor {
  public:
   // start_usteps: where the axes are now; start_t_us: the clock now (normally before the
@@ -123,8 +128,8 @@ class Executor {
                                     std::int64_t start_t_us, const ExecutorConfig& config = {});
 
   // The next event with t_us < horizon_us, in time order over both axes (axis 0 first at
-  // equal times). false: none before the horizon (call again with a later horizon) or done.
-  [[nodiscard]] bool next(std::int64_t horizon_us, StepEvent* ev);
+  // equal times), or why there is none: kHorizon (call again with a later horizon) or kDone.
+  Result<StepEvent, NoStep> next(std::int64_t horizon_us);
 
   // The same over a streamed plan (open_plan): keyframes are decoded from its source as the
   // plan is executed, so RAM does not grow with the plan's length. The source must stay
@@ -147,9 +152,8 @@ class Executor {
   template <class F>
   std::size_t for_each_until(std::int64_t until_us, F&& on_step) {
     std::size_t n = 0;
-    StepEvent ev{};
-    while (next(until_us, &ev)) {
-      on_step(ev);
+    while (const auto ev = next(until_us)) {
+      on_step(*ev);
       ++n;
     }
     return n;

@@ -358,9 +358,11 @@ class TrackerMachine {
       return;
     }
     const std::int64_t horizon = b_.micros() - offset_ + cfg_.lookahead_us;
-    StepEvent ev{};
-    while (b_.step_queue_free() > 0 && exec_.next(horizon, &ev))
-      push_step(ev.axis, ev.dir, ev.t_us + offset_);
+    while (b_.step_queue_free() > 0) {
+      const auto ev = exec_.next(horizon);
+      if (!ev) break;
+      push_step(ev->axis, ev->dir, ev->t_us + offset_);
+    }
     if (exec_.done() && b_.step_queue_empty()) end_move();
   }
   void run_parking() {
@@ -617,9 +619,10 @@ class TrackerMachine {
   void run_tracking() {
     if (kind_ == PlanKind::kNative) {
       const std::int64_t horizon = b_.micros() - offset_ + cfg_.lookahead_us;
-      StepEvent ev{};
-      while (b_.step_queue_free() > 0 && exec_.next(horizon, &ev)) {
-        push_step(ev.axis, ev.dir, ev.t_us + offset_);
+      while (b_.step_queue_free() > 0) {
+        const auto ev = exec_.next(horizon);
+        if (!ev) break;
+        push_step(ev->axis, ev->dir, ev->t_us + offset_);
       }
       if (exec_.stream_failed()) {  // an EEPROM read of the running plan failed
         stop_motion();
