@@ -70,13 +70,14 @@ double first_motion(const Keyframe* kf, std::size_t n, int axis) {
 // The same over a stream (a copy of its reader, from keyframe 0).
 double first_motion(KeyframeReader keys, int axis) {
   keys.rewind();
-  Keyframe k{};
-  if (!keys.next(&k)) return 1.0;
-  const double p0 = k.pos_usteps[axis];
+  auto k = keys.next();
+  if (!k) return 1.0;
+  const double p0 = k->pos_usteps[axis];
   do {
-    if (k.rate_usteps_s[axis] != 0.0f) return k.rate_usteps_s[axis] > 0.0f ? 1.0 : -1.0;
-    if (k.pos_usteps[axis] != p0) return k.pos_usteps[axis] > p0 ? 1.0 : -1.0;
-  } while (keys.next(&k));
+    if (k->rate_usteps_s[axis] != 0.0f) return k->rate_usteps_s[axis] > 0.0f ? 1.0 : -1.0;
+    if (k->pos_usteps[axis] != p0) return k->pos_usteps[axis] > p0 ? 1.0 : -1.0;
+    k = keys.next();
+  } while (k);
   return 1.0;
 }
 

@@ -585,18 +585,13 @@ Result<Frame, PlanFormatError> walk_frame(const PlanSource& src) {
   return f;
 }
 
-template <class T = void>
-Result<T, PlanFormatError> varint_error(const PlanByteReader& r, std::size_t at) {
-  return plan_error<T>(
-      r.io_failed ? PlanFormatErrorCode::kReadFailed : PlanFormatErrorCode::kBadVarint, at);
-}
-
 // Reads a count varint at the start of a block; it must fit the payload at min_item_bytes
 // per item.
 Result<std::size_t, PlanFormatError> read_count(PlanByteReader& r, std::size_t min_item_bytes) {
   const std::size_t at = r.pos;
-  std::uint64_t v = 0;
-  if (!r.varint(&v)) return varint_error<std::size_t>(r, at);
+  const auto got = r.varint();
+  if (!got) return plan_error<std::size_t>(got.error(), at);
+  const std::uint64_t v = *got;
   if (v > (r.end - r.pos) / min_item_bytes) {
     return plan_error<std::size_t>(PlanFormatErrorCode::kBlockLength, at, PlanField::kCount, 0, 0,
                                    v);
@@ -610,9 +605,10 @@ Result<Keyframe, PlanFormatError> decode_keyframe(PlanByteReader& r, std::size_t
   using C = PlanFormatErrorCode;
   Keyframe kf{};
   std::size_t at = r.pos;
-  std::uint64_t u = 0;
   std::int64_t h = 0;
-  if (!r.varint(&u)) return varint_error<Keyframe>(r, at);
+  const auto first = r.varint();
+  if (!first) return plan_error<Keyframe>(first.error(), at);
+  const std::uint64_t u = *first;
   if (k == 0) {
     kf.t_us = unzigzag(u);
   } else {
@@ -637,8 +633,9 @@ Result<Keyframe, PlanFormatError> decode_keyframe(PlanByteReader& r, std::size_t
     std::int64_t v[2];  // rate, position residuals
     for (int q = 0; q < 2; ++q) {
       at = r.pos;
-      if (!r.varint(&u)) return varint_error<Keyframe>(r, at);
-      v[q] = unzigzag(u);
+      const auto got = r.varint();
+      if (!got) return plan_error<Keyframe>(got.error(), at);
+      v[q] = unzigzag(*got);
       // The residual's range first: only then is the sum with the prediction (|rate| <= 2^30)
       // inside int64 (a decoded residual can be any int64).
       if (v[q] > kMaxResidual || v[q] < -kMaxResidual) {
@@ -721,9 +718,12 @@ Result<std::size_t, PlanFormatError> decode_windows(const PlanSource& src, const
   constexpr std::uint64_t kLim = static_cast<std::uint64_t>(kPlanMaxAbsTimeUs) * 2u;
   for (std::size_t j = 0; j < n; ++j) {
     const std::size_t at = r.pos;
-    std::uint64_t gap_u = 0;
-    std::uint64_t len_u = 0;
-    if (!r.varint(&gap_u) || !r.varint(&len_u)) return varint_error<std::size_t>(r, at);
+    const auto gap_r = r.varint();
+    if (!gap_r) return plan_error<std::size_t>(gap_r.error(), at);
+    const auto len_r = r.varint();
+    if (!len_r) return plan_error<std::size_t>(len_r.error(), at);
+    const std::uint64_t gap_u = *gap_r;
+    const std::uint64_t len_u = *len_r;
     const std::int64_t gap = unzigzag(gap_u);
     if (gap > static_cast<std::int64_t>(kLim) || gap < -static_cast<std::int64_t>(kLim) ||
         len_u > kLim) {
@@ -1268,37 +1268,36 @@ PlanSource plan_source_memory(const std::uint8_t* data, std::size_t size) {
   return s;
 }
 
-bool PlanByteReader::byte(std::uint8_t* b) {
-  if (pos >= end) return false;
+Result<std::uint8_t, PlanFormatErrorCode> PlanByteReader::byte() {
+  if (pos >= end) return fail(PlanFormatErrorCode::kBadVarint);
   if (pos < cache_off_ || pos >= cache_off_ + cache_n_) {
     const std::size_t n = end - pos < kPlanReaderCacheBytes ? end - pos : kPlanReaderCacheBytes;
     if (!src_read(src_, pos, cache_, n)) {
       io_failed = true;
       cache_n_ = 0;
-      return false;
+      return fail(PlanFormatErrorCode::kReadFailed);
     }
     cache_off_ = pos;
     cache_n_ = n;
   }
-  *b = cache_[pos - cache_off_];
-  ++pos;
-  return true;
+  return cache_[pos++ - cache_off_];
 }
 
-bool PlanByteReader::varint(std::uint64_t* out) {
+Result<std::uint64_t, PlanFormatErrorCode> PlanByteReader::varint() {
+  constexpr auto kBad = PlanFormatErrorCode::kBadVarint;
   std::uint64_t v = 0;
   for (int i = 0; i < 10; ++i) {
-    std::uint8_t b = 0;
-    if (!byte(&b)) return false;
-    if (i == 9 && b > 0x01u) return false;
+    const auto got = byte();
+    if (!got) return fail(got.error());
+    const std::uint8_t b = *got;
+    if (i == 9 && b > 0x01u) return fail(kBad);
     v |= static_cast<std::uint64_t>(b & 0x7Fu) << (7 * i);
     if ((b & 0x80u) == 0) {
-      if (b == 0 && i > 0) return false;  // non-minimal
-      *out = v;
-      return true;
+      if (b == 0 && i > 0) return fail(kBad);  // non-minimal
+      return v;
     }
   }
-  return false;
+  return fail(kBad);
 }
 
 std::int64_t PlanAxisPredictor::rate(std::int64_t h) const {
@@ -1334,17 +1333,25 @@ void KeyframeReader::rewind() {
   failed_ = false;
 }
 
-bool KeyframeReader::next(Keyframe* out) {
-  if (failed_ || k_ >= n_) return false;
-  const auto kf = decode_keyframe(r_, k_, pred_, &t_prev_);
-  if (!kf) {
+std::size_t describe(const KeyframeReadError& e, char* out, std::size_t cap) {
+  if (!e.end) return describe(e.error, out, cap);
+  TextWriter w(out, cap);
+  w.put("end of the keyframes");
+  return w.size();
+}
+
+Result<Keyframe, KeyframeReadError> KeyframeReader::next() {
+  if (!failed_ && k_ < n_) {
+    const auto kf = decode_keyframe(r_, k_, pred_, &t_prev_);
+    if (kf) {
+      ++k_;
+      return *kf;
+    }
     err_ = kf.error();
     failed_ = true;
-    return false;
   }
-  *out = *kf;
-  ++k_;
-  return true;
+  // One way out for the end and the error (the error struct is built once: flash).
+  return fail(KeyframeReadError{!failed_, err_});
 }
 
 Result<void, PlanFormatError> open_plan(const PlanSource& src, EmissionWindow* windows,
@@ -1472,9 +1479,13 @@ HermiteCursor::HermiteCursor(const PlanStream& plan, int axis)
 // Streaming: back to the first segment (keyframes 0 and 1).
 bool HermiteCursor::restart() {
   keys_.rewind();
-  if (!keys_.next(&a_) || !keys_.next(&b_)) {
-    failed_ = true;
-    return false;
+  for (Keyframe* k : {&a_, &b_}) {
+    const auto got = keys_.next();
+    if (!got) {
+      failed_ = true;
+      return false;
+    }
+    *k = *got;
   }
   k_ = 0;
   seg_ = hermite_segment(a_, b_, axis_);
@@ -1495,10 +1506,12 @@ AxisSample HermiteCursor::at(std::int64_t t_us) {
     const std::size_t k0 = k_;
     while (b_.t_us <= t_us && b_.t_us < last_.t_us) {
       a_ = b_;
-      if (!keys_.next(&b_)) {
+      const auto b = keys_.next();
+      if (!b) {
         failed_ = true;
         break;
       }
+      b_ = *b;
       ++k_;
     }
     if (k_ != k0 && !failed_) seg_ = hermite_segment(a_, b_, axis_);

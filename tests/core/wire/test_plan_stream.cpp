@@ -195,14 +195,15 @@ TEST(plan_stream, ReaderReturnsTheDecodedKeyframesInOrder) {
   EXPECT_EQ(wb[1].end_us, wa[1].end_us);
   EXPECT_EQ(std::memcmp(&s->header, &view->header, sizeof(PlanHeader)), 0);
   for (int pass = 0; pass < 2; ++pass) {  // the second time after a rewind
-    Keyframe k{};
     std::size_t i = 0;
-    while (s->keys.next(&k)) {
+    auto k = s->keys.next();
+    for (; k; k = s->keys.next()) {
       ASSERT_LT(i, arr.size());
-      EXPECT_EQ(std::memcmp(&k, &arr[i], sizeof k), 0) << i;
+      EXPECT_EQ(std::memcmp(&*k, &arr[i], sizeof(Keyframe)), 0) << i;
       ++i;
     }
     EXPECT_EQ(i, arr.size());
+    EXPECT_TRUE(k.error().end);
     EXPECT_FALSE(s->keys.failed());
     s->keys.rewind();
   }
@@ -251,6 +252,32 @@ TEST(plan_stream, OpenChecksLikeDecode) {
   const auto o = open_plan(cs.source(), nullptr, 0);
   ASSERT_FALSE(o.has_value());
   EXPECT_EQ(o.error().code, PlanFormatErrorCode::kReadFailed);
+}
+
+// A read failure part-way: next() says the error (not the end), and keeps saying it.
+TEST(plan_stream, ReaderReadFailureIsAnErrorNotTheEnd) {
+  const std::vector<Keyframe> kf = iss_keyframes(1000);
+  const std::vector<std::uint8_t> bytes = encode(reference_header(), kf);
+  CountingSource cs{&bytes};
+  auto s = open_plan(cs.source(), nullptr, 0);
+  ASSERT_TRUE(s.has_value());
+  cs.fail_after = cs.reads + 5;
+  std::size_t n = 0;
+  auto k = s->keys.next();
+  for (; k; k = s->keys.next()) ++n;
+  EXPECT_GT(n, 0u);
+  EXPECT_LT(n, kf.size());
+  EXPECT_FALSE(k.error().end);
+  EXPECT_EQ(k.error().error.code, PlanFormatErrorCode::kReadFailed);
+  EXPECT_TRUE(s->keys.failed());
+  const auto again = s->keys.next();
+  ASSERT_FALSE(again);
+  EXPECT_EQ(again.error().error.code, PlanFormatErrorCode::kReadFailed);
+  char text[96];
+  EXPECT_EQ(describe(k.error(), text, sizeof text), describe(k.error().error, text, sizeof text));
+  EXPECT_EQ(describe(KeyframeReadError{true, {}}, text, sizeof text),
+            std::strlen("end of the keyframes"));
+  EXPECT_STREQ(text, "end of the keyframes");
 }
 
 TEST(plan_stream, ReadFailureWhileExecutingIsReportedAndHeld) {

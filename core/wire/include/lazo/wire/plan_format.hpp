@@ -215,12 +215,13 @@ class PlanByteReader {
   PlanByteReader() = default;
   PlanByteReader(const PlanSource& src, std::size_t from, std::size_t to)
       : src_(src), pos(from), end(to) {}
-  // LEB128, at most 10 bytes, minimal. false: malformed, past end, or a read failure (io_failed).
-  [[nodiscard]] bool varint(std::uint64_t* out);
+  // LEB128, at most 10 bytes, minimal; or kBadVarint (malformed, or past end) or kReadFailed
+  // (the source could not read; io_failed is set).
+  Result<std::uint64_t, PlanFormatErrorCode> varint();
   void seek(std::size_t p) { pos = p; }
 
  private:
-  bool byte(std::uint8_t* b);
+  Result<std::uint8_t, PlanFormatErrorCode> byte();
   PlanSource src_{};
   std::uint8_t cache_[kPlanReaderCacheBytes] = {};
   std::size_t cache_off_ = 0;
@@ -243,14 +244,23 @@ struct PlanAxisPredictor {
   void push(std::int64_t h, std::int64_t p_now, std::int64_t r_now);
 };
 
+// Why KeyframeReader::next() has no keyframe: the end of the block, or a decoding error.
+struct KeyframeReadError {
+  bool end;               // every keyframe read (error unused)
+  PlanFormatError error;  // the reader's error() (a read failure of a streamed source)
+};
+// "end of the keyframes", or describe(error).
+std::size_t describe(const KeyframeReadError& e, char* out, std::size_t cap);
+
 // Sequential decoder of the KEYS block (made by open_plan, which has checked the whole block).
 class KeyframeReader {
  public:
   KeyframeReader() = default;
   [[nodiscard]] std::size_t count() const { return n_; }
   [[nodiscard]] std::size_t index() const { return k_; }  // keyframes returned so far
-  // The next keyframe; false at the end (index() == count()) or on an error (failed()).
-  [[nodiscard]] bool next(Keyframe* out);
+  // The next keyframe, or why there is none: `end` (index() == count()), or an error (then
+  // failed() and error() say it too; the reader stays failed until rewind()).
+  Result<Keyframe, KeyframeReadError> next();
   void rewind();
   [[nodiscard]] bool failed() const { return failed_; }
   [[nodiscard]] const PlanFormatError& error() const { return err_; }
