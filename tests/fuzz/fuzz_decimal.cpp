@@ -13,8 +13,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const int extra = static_cast<int>(data[0] % 64) - 32;
   const char* s = reinterpret_cast<const char*>(data + 1);
   const std::size_t n = size - 1;
-  double v = 0;
-  if (!lazo::parse_decimal(s, n, extra, &v)) return 0;
+  const auto parsed = lazo::parse_decimal(s, n, extra);
+  if (!parsed) return 0;
+  const double v = *parsed;
   // The shape it promises: blanks, optional sign, digits with at most one '.', blanks.
   std::string body;
   std::size_t b = 0, e = n;

@@ -90,10 +90,10 @@ double pick(std::uint8_t b) {
 double number_at(const char* s, std::size_t n, std::size_t at, std::size_t* end) {
   std::size_t e = at;
   while (e < n && s[e] != ' ' && s[e] != '\n') ++e;
-  double v = 0;
-  FUZZ_CHECK(parse_decimal(s + at, e - at, 0, &v));
+  const auto v = parse_decimal(s + at, e - at, 0);
+  FUZZ_CHECK(v.has_value());
   *end = e;
-  return v;
+  return *v;
 }
 
 void check_reply(const Request& r, easycomm::Position p) {

@@ -86,7 +86,10 @@ bool parse_range(const char* s, std::size_t n, double* v) {
     while (i < n && s[i] == ' ') ++i;
     const std::size_t b = i;
     while (i < n && s[i] != ' ') ++i;
-    if (i == b || !lazo::parse_decimal(s + b, i - b, 0, &v[k])) return false;
+    if (i == b) return false;
+    const auto got = lazo::parse_decimal(s + b, i - b, 0);
+    if (!got) return false;
+    v[k] = *got;
   }
   return true;
 }
@@ -446,9 +449,9 @@ int run_profile(const char* path, Output& o) {
 
 int lazo_numerics_main(int argc, char** argv) {
   if (argc >= 3 && std::strcmp(argv[1], "exit") == 0) {
-    double v = 0;
-    if (!lazo::parse_decimal(argv[2], std::strlen(argv[2]), 0, &v)) return fail("bad N");
-    return static_cast<int>(v);
+    const auto v = lazo::parse_decimal(argv[2], std::strlen(argv[2]), 0);
+    if (!v) return fail("bad N");
+    return static_cast<int>(*v);
   }
   if (argc != 4)
     return fail("usage: lazo_numerics sgp4|azel|onboard|exec|count|profile IN OUT | exit N");

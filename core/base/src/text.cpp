@@ -79,11 +79,22 @@ double exact_pow10(int k) {
   return (k >= 0 && k <= 22) ? kPow10[k] : 0.0;
 }
 
-bool parse_decimal(const char* s, std::size_t n, int extra_exp10, double* out) {
+const char* to_string(DecimalError e) {
+  switch (e) {
+    case DecimalError::kEmpty: return "no number";
+    case DecimalError::kSyntax: return "not a plain decimal number";
+    case DecimalError::kTooManyDigits: return "more than 15 significant digits";
+    case DecimalError::kExponentRange: return "decimal exponent beyond +-22";
+  }
+  return "unknown decimal error";
+}
+
+Result<double, DecimalError> parse_decimal(const char* s, std::size_t n, int extra_exp10) {
+  constexpr auto kSyntax = DecimalError::kSyntax;
   std::size_t b = 0, e = n;
   while (b < e && s[b] == ' ') ++b;
   while (e > b && s[e - 1] == ' ') --e;
-  if (b == e) return false;
+  if (b == e) return fail(DecimalError::kEmpty);
   bool negative = false;
   if (s[b] == '+' || s[b] == '-') {
     negative = s[b] == '-';
@@ -97,29 +108,28 @@ bool parse_decimal(const char* s, std::size_t n, int extra_exp10, double* out) {
   for (std::size_t i = b; i < e; ++i) {
     const char c = s[i];
     if (c == '.') {
-      if (seen_dot) return false;
+      if (seen_dot) return fail(kSyntax);
       seen_dot = true;
       continue;
     }
-    if (c < '0' || c > '9') return false;
+    if (c < '0' || c > '9') return fail(kSyntax);
     seen_digit = true;
     if (mantissa == 0 && c == '0') {
       if (seen_dot) ++frac_digits;
       continue;  // leading zeros are not significant
     }
-    if (++significant > 15) return false;
+    if (++significant > 15) return fail(DecimalError::kTooManyDigits);
     mantissa = mantissa * 10 + static_cast<std::uint64_t>(c - '0');
     if (seen_dot) ++frac_digits;
   }
-  if (!seen_digit) return false;
+  if (!seen_digit) return fail(kSyntax);
   const int exp10 = extra_exp10 - frac_digits;
   double v = static_cast<double>(mantissa);  // exact: < 10^15 < 2^53
   if (mantissa != 0) {
-    if (exp10 > 22 || exp10 < -22) return false;
+    if (exp10 > 22 || exp10 < -22) return fail(DecimalError::kExponentRange);
     v = exp10 >= 0 ? v * exact_pow10(exp10) : v / exact_pow10(-exp10);
   }
-  *out = negative ? -v : v;
-  return true;
+  return negative ? -v : v;
 }
 
 }  // namespace lazo

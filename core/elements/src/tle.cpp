@@ -110,9 +110,9 @@ bool parse_implied_exponent(const char* s, double* out) {
   const char edig = s[7];
   if ((esign != '+' && esign != '-' && esign != ' ') || !is_digit(edig)) return false;
   const int exponent = (esign == '-' ? -1 : 1) * (edig - '0');
-  double v = 0;
-  if (!parse_decimal(mant, 5, exponent - 5, &v)) return false;
-  *out = sign == '-' ? -v : v;
+  const auto v = parse_decimal(mant, 5, exponent - 5);
+  if (!v) return false;
+  *out = sign == '-' ? -*v : *v;
   return true;
 }
 
@@ -404,7 +404,9 @@ Result<void, TleError> parse_line1(const Line& l1, ElementSet& e) {
 
   if (auto ep = parse_epoch(l1); ep) e.epoch = *ep;
   else return fail(ep.error());
-  if (!parse_decimal(l1.at(kColNdot), Line::width(kColNdot), 0, &e.mean_motion_dot_rev_day2))
+  if (const auto v = parse_decimal(l1.at(kColNdot), Line::width(kColNdot), 0))
+    e.mean_motion_dot_rev_day2 = *v;
+  else
     return fail(make_error(TleErrorCode::kBadNumber, TleField::kMeanMotionDot, 1, kColNdot,
                            l1.at(kColNdot), 10));
   if (!parse_implied_exponent(l1.at(kColNddot), &e.mean_motion_ddot_rev_day3))
@@ -451,7 +453,8 @@ Result<void, TleError> parse_line2(const Line& l2, ElementSet& e) {
       {kColMeanAnom, TleField::kMeanAnomaly, &e.mean_anomaly_deg, 360.0},
   };
   for (const AngleField& a : angles) {
-    if (!parse_decimal(l2.at(a.span), Line::width(a.span), 0, a.dst))
+    if (const auto v = parse_decimal(l2.at(a.span), Line::width(a.span), 0)) *a.dst = *v;
+    else
       return fail(make_error(TleErrorCode::kBadNumber, a.field, 2, a.span, l2.at(a.span),
                              Line::width(a.span)));
     if (*a.dst < 0.0 || *a.dst > a.max)
@@ -479,9 +482,12 @@ Result<void, TleError> parse_line2(const Line& l2, ElementSet& e) {
       er.expected = 7;
       return fail(er);
     }
-    (void)parse_decimal(digits, 7, -7, &e.eccentricity);
+    // 7 digits, checked above: always a number.
+    if (const auto v = parse_decimal(digits, 7, -7)) e.eccentricity = *v;
   }
-  if (!parse_decimal(l2.at(kColMeanMotion), Line::width(kColMeanMotion), 0, &e.mean_motion_rev_day))
+  if (const auto v = parse_decimal(l2.at(kColMeanMotion), Line::width(kColMeanMotion), 0))
+    e.mean_motion_rev_day = *v;
+  else
     return fail(make_error(TleErrorCode::kBadNumber, TleField::kMeanMotion, 2, kColMeanMotion,
                            l2.at(kColMeanMotion), 11));
   if (e.mean_motion_rev_day <= 0.0)

@@ -30,7 +30,9 @@ bool parse_value(const char* s, std::size_t n, double* out) {
   }
   if (seps > 1) return false;
   if (buf[n - 1] == '.') buf[n++] = '0';  // "AZ12." reads as 12
-  return parse_decimal(buf, n, 0, out);
+  const auto v = parse_decimal(buf, n, 0);
+  if (v) *out = *v;
+  return v.has_value();
 }
 
 // Any other token (radio fields UP/DN/UM/DM/UR/DR, AO/LO, IO commands, the "XXX" of Hamlib's

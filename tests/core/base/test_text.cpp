@@ -44,3 +44,23 @@ TEST(text, IequalsFoldsAsciiLettersOnly) {
 }
 
 }  // namespace
+
+// parse_decimal: the value, or which rule the text breaks.
+TEST(text, ParseDecimalGivesTheValueOrTheReason) {
+  const auto parse = [](std::string_view s, int extra = 0) {
+    return lazo::parse_decimal(s.data(), s.size(), extra);
+  };
+  const auto v = parse("  -12.5 ");
+  ASSERT_TRUE(v);
+  EXPECT_EQ(*v, -12.5);
+  const auto scaled = parse("0001234", -7);
+  ASSERT_TRUE(scaled);
+  EXPECT_EQ(*scaled, 0.0001234);
+  EXPECT_EQ(parse("   ").error(), lazo::DecimalError::kEmpty);
+  EXPECT_EQ(parse("1.2.3").error(), lazo::DecimalError::kSyntax);
+  EXPECT_EQ(parse("1e5").error(), lazo::DecimalError::kSyntax);
+  EXPECT_EQ(parse("-").error(), lazo::DecimalError::kSyntax);
+  EXPECT_EQ(parse("1234567890123456").error(), lazo::DecimalError::kTooManyDigits);
+  EXPECT_EQ(parse("5", 23).error(), lazo::DecimalError::kExponentRange);
+  EXPECT_TRUE(parse("0", 23));  // zero has no scale to overflow
+}

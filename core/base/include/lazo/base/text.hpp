@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <string_view>
 
+#include "lazo/base/result.hpp"
+
 namespace lazo {
 
 // Appends into a caller buffer, always NUL-terminated, silently truncating at capacity.
@@ -36,8 +38,15 @@ class TextWriter {
 // Parses a plain decimal number "[+-]digits[.digits]" (blanks around it allowed) exactly:
 // the result is the double nearest to the decimal value when it has at most 15 significant
 // digits and |exponent| <= 22 (Clinger's fast path), which covers every TLE field.
-// extra_exp10 scales the value by 10^extra_exp10. Returns false on any other text.
-[[nodiscard]] bool parse_decimal(const char* s, std::size_t n, int extra_exp10, double* out);
+// extra_exp10 scales the value by 10^extra_exp10. Any other text is a DecimalError.
+enum class DecimalError : std::uint8_t {
+  kEmpty,          // only blanks
+  kSyntax,         // not "[+-]digits[.digits]"
+  kTooManyDigits,  // more than 15 significant digits
+  kExponentRange,  // the scale 10^k with |k| > 22
+};
+const char* to_string(DecimalError e);
+Result<double, DecimalError> parse_decimal(const char* s, std::size_t n, int extra_exp10);
 
 // Exact 10^k for 0 <= k <= 22 as a double.
 double exact_pow10(int k);
