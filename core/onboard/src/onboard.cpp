@@ -715,7 +715,7 @@ struct Span {
 }
 
 // Pass 3: the stored keyframes -- rest, track k0..k1, rest -- verified and encoded in order.
-[[gnu::noinline]] Result<bool, OnboardError> write_keyframes(const Track& tr, const Solution& sol,
+[[gnu::noinline]] Result<void, OnboardError> write_keyframes(const Track& tr, const Solution& sol,
                                                              const OnboardSettings& settings,
                                                              const Span& sp, const EndScan& scan,
                                                              Keyframe* kf_out, PlanEncoder* enc,
@@ -729,13 +729,13 @@ struct Span {
   w.put(rest);
   if (!generate(tr, sol.branch, sol.shift_deg, sol.shift_n, settings,
                 KeyframeOut{&PlanWriter::on_keyframe, &w}, g)) {
-    return prop_failure<bool>(*tr.sky);
+    return prop_failure<void>(*tr.sky);
   }
   rest = scan.rest_out;
   rest.t_us = sp.track_end_us + sp.lead_out;
   w.put(rest);
-  if (w.failed) return failure<bool>(w.error);
-  return true;
+  if (w.failed) return failure<void>(w.error);
+  return {};
 }
 
 template <class T>

@@ -43,7 +43,7 @@ Deviation& Planner::add_deviation(DeviationKind kind, int axis, std::size_t ka, 
   return d;
 }
 
-Result<bool, PlanError> Planner::check_buffers_and_safety() {
+Result<void, PlanError> Planner::check_buffers_and_safety() {
   if (n_ > buf_.scratch_capacity || s_ == nullptr) {
     PlanError e = error_of(PlanErrorCode::kScratchCapacity);
     e.needed = n_;
@@ -77,11 +77,11 @@ Result<bool, PlanError> Planner::check_buffers_and_safety() {
       return fail(e);
     }
   }
-  return true;
+  return {};
 }
 
 // Step 1: the target direction at every grid point.
-Result<bool, PlanError> Planner::sample_track() {
+Result<void, PlanError> Planner::sample_track() {
   for (std::size_t k = 0; k < n_; ++k) {
     const Instant t = rq_.track_start + track_t_us(k);
     Vec3 v{};
@@ -92,7 +92,7 @@ Result<bool, PlanError> Planner::sample_track() {
     }
     s_[k].enu = unit(v);
   }
-  return true;
+  return {};
 }
 
 // The reference design's rule and the largest axis motion of the direct track between two
@@ -131,7 +131,7 @@ void Planner::direct_peaks(PlanResult* r) const {
 }
 
 // Steps 6-8: keyframes, verification, replay, emission.
-Result<bool, PlanError> Planner::finish(PlanResult* r) {
+Result<void, PlanError> Planner::finish(PlanResult* r) {
   auto kr = place_keyframes(r);
   if (!kr) return fail(kr.error());
   auto vr = verify(r);

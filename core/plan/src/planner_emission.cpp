@@ -71,7 +71,7 @@ EmissionBlock Planner::block_at(Instant t, Vec3 beam, Vec3 target, double guard_
   return EmissionBlock::kNone;
 }
 
-Result<bool, PlanError> Planner::emission(PlanResult* r) {
+Result<void, PlanError> Planner::emission(PlanResult* r) {
   const SafetySettings& sf = rq_.safety;
   EmissionReport& er = r->emission;
   er = EmissionReport{};
@@ -167,7 +167,7 @@ Result<bool, PlanError> Planner::emission(PlanResult* r) {
   }
   er.windows = count;
   r->window_count = count;
-  return true;
+  return {};
 }
 
 }  // namespace lazo::planner_impl

@@ -137,11 +137,11 @@ class Planner {
 
  private:
   // planner.cpp: checks and step 1.
-  Result<bool, PlanError> check_buffers_and_safety();
-  Result<bool, PlanError> sample_track();
+  Result<void, PlanError> check_buffers_and_safety();
+  Result<void, PlanError> sample_track();
   void reference_rule(SamplingReport* sr) const;
   void direct_peaks(PlanResult* r) const;
-  Result<bool, PlanError> finish(PlanResult* r);
+  Result<void, PlanError> finish(PlanResult* r);
   // Track grid.
   [[nodiscard]] std::int64_t track_t_us(std::size_t k) const {
     const std::int64_t t = static_cast<std::int64_t>(k) * grid_;
@@ -157,7 +157,7 @@ class Planner {
   [[nodiscard]] bool violates(std::size_t k, int axis) const;
   [[nodiscard]] Violation violation_at(std::size_t k1) const;
   [[nodiscard]] PlanError keyhole_error(const Violation& v) const;
-  Result<bool, PlanError> replace_keyholes(int* branch);
+  Result<void, PlanError> replace_keyholes(int* branch);
   Result<std::size_t, PlanError> smooth_secondary(const Violation& v, std::size_t lo_allowed);
   Result<std::size_t, PlanError> cut_keyhole(const Violation& v, std::size_t lo_allowed,
                                              int* branch);
@@ -165,9 +165,9 @@ class Planner {
   bool evaluate_cut(std::size_t ia, std::size_t ib, int branch, bool flip, Cut* out);
   void apply_cut(const Cut& c, int branch);
   // planner_shift.cpp: steps 3-4.
-  Result<bool, PlanError> lead_and_shift(PlanResult* r);
+  Result<void, PlanError> lead_and_shift(PlanResult* r);
   void size_leads(Leads* ld);
-  Result<bool, PlanError> catch_up_secondary(Leads* ld);
+  Result<void, PlanError> catch_up_secondary(Leads* ld);
   Result<std::int32_t, PlanError> choose_turns(Leads* ld, PlanResult* r);
   void apply_shift(const Leads& ld, std::int32_t turns, PlanResult* r);
   bool catch_up(bool at_end);
@@ -199,11 +199,11 @@ class Planner {
   [[nodiscard]] bool segment_ok(std::size_t a, std::size_t b, double bound) const;
   [[nodiscard]] double knot_rounding(std::size_t g) const;
   [[nodiscard]] std::size_t next_adaptive_knot(std::size_t a, double bound) const;
-  Result<bool, PlanError> place_keyframes(PlanResult* r);
-  Result<bool, PlanError> verify(PlanResult* r);
+  Result<void, PlanError> place_keyframes(PlanResult* r);
+  Result<void, PlanError> verify(PlanResult* r);
   // planner_emission.cpp: step 8.
   void replay(PlanResult* r);
-  Result<bool, PlanError> emission(PlanResult* r);
+  Result<void, PlanError> emission(PlanResult* r);
   EmissionBlock block_at(Instant t, Vec3 beam, Vec3 target, double guard_deg,
                          double* sun_sep_deg) const;
 

@@ -135,7 +135,7 @@ std::size_t Planner::next_adaptive_knot(std::size_t a, double bound) const {
   return b;
 }
 
-Result<bool, PlanError> Planner::place_keyframes(PlanResult* r) {
+Result<void, PlanError> Planner::place_keyframes(PlanResult* r) {
   const std::size_t G = grid_count();
   const double bound = set_.error_bound_usteps;
   const std::size_t fixed_span = grid_points(set_.fixed_step_us, grid_);
@@ -194,10 +194,10 @@ Result<bool, PlanError> Planner::place_keyframes(PlanResult* r) {
       sr.max_error_usteps[i] = std::fmax(sr.max_error_usteps[i], std::fabs(st - g_pos(g, ax)));
     }
   }
-  return true;
+  return {};
 }
 
-Result<bool, PlanError> Planner::verify(PlanResult* r) {
+Result<void, PlanError> Planner::verify(PlanResult* r) {
   const Keyframe* kf = buf_.keyframes;
   const std::size_t n = r->keyframe_count;
   for (int ax = 0; ax < 2; ++ax) {
@@ -249,7 +249,7 @@ Result<bool, PlanError> Planner::verify(PlanResult* r) {
       return fail(e);
     }
   }
-  return true;
+  return {};
 }
 
 }  // namespace lazo::planner_impl

@@ -171,7 +171,7 @@ PlanError Planner::keyhole_error(const Violation& v) const {
 
 // Copies the current solution's direct track into the planned trajectory up to each
 // violation and replaces the violation; *branch: the solution the track ends on.
-Result<bool, PlanError> Planner::replace_keyholes(int* branch) {
+Result<void, PlanError> Planner::replace_keyholes(int* branch) {
   for (std::size_t k = 0; k < n_; ++k) {
     s_[k].planned_deg[0] = s_[k].ref_deg[0];
     s_[k].planned_deg[1] = s_[k].ref_deg[1];
@@ -196,7 +196,7 @@ Result<bool, PlanError> Planner::replace_keyholes(int* branch) {
     lo_allowed = *end;
     k = *end + 1;
   }
-  return true;
+  return {};
 }
 
 // The secondary alone: [ia, ib] around the violation replaced by the bang-coast-bang profile

@@ -10,7 +10,7 @@
 
 namespace lazo::planner_impl {
 
-Result<bool, PlanError> Planner::lead_and_shift(PlanResult* r) {
+Result<void, PlanError> Planner::lead_and_shift(PlanResult* r) {
   Leads ld{};
   size_leads(&ld);
   if (auto ok = catch_up_secondary(&ld); !ok) return fail(ok.error());
@@ -23,7 +23,7 @@ Result<bool, PlanError> Planner::lead_and_shift(PlanResult* r) {
   const auto turns = choose_turns(&ld, r);
   if (!turns) return fail(turns.error());
   apply_shift(ld, *turns, r);
-  return true;
+  return {};
 }
 
 // The rates at the track's ends, the lead-in = lead-out length (constant acceleration from
@@ -65,7 +65,7 @@ void Planner::size_leads(Leads* ld) {
 // leave the soft limits -- elevation 0..90 with a pass that starts at 0 -- the axis waits at
 // rest at the track's first point instead and catches up inside the track (a kLeadIn
 // deviation, emission off), or slows down to rest at its last point (kLeadOut).
-Result<bool, PlanError> Planner::catch_up_secondary(Leads* ld) {
+Result<void, PlanError> Planner::catch_up_secondary(Leads* ld) {
   const AxisConfig& a1 = m_.axis(1);
   const double pre1 = s_[0].planned_deg[1] - ld->v0[1] * ld->T / 2;
   const double post1 = s_[n_ - 1].planned_deg[1] + ld->v1[1] * ld->T / 2;
@@ -93,7 +93,7 @@ Result<bool, PlanError> Planner::catch_up_secondary(Leads* ld) {
     ld->lo[1] = std::fmin(ld->lo[1], s_[j].planned_deg[1]);
     ld->hi[1] = std::fmax(ld->hi[1], s_[j].planned_deg[1]);
   }
-  return true;
+  return {};
 }
 
 // The k*360 shift that fits the primary's range and puts the pre-position nearest the current
