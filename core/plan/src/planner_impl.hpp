@@ -106,6 +106,20 @@ struct Cut {
   double max_error_deg = 0;
 };
 
+// Why a corner cut over [ia, ib] does not work: no primary profile joins the ends in the time,
+// the secondary would exceed its rate or acceleration limit, or it would not land on the track.
+enum class CutRejection : std::uint8_t { kNoProfile, kSecondaryRate, kSecondaryAccel, kLanding };
+
+// The primary's range after a rewind: its end position (post-track) and the whole range.
+struct RewindRange {
+  double post_deg;
+  double lo_deg;
+  double hi_deg;
+};
+// Why no rewind was planned: the deviation table is full or the track too short, or no
+// candidate fits the soft limits.
+enum class RewindFailure : std::uint8_t { kNoRoom, kNoneFits };
+
 // Where the direct track first needs more than the planning limits: [k1, k2] on `axis`, with
 // the peaks it needs there.
 struct Violation {
@@ -162,7 +176,7 @@ class Planner {
   Result<std::size_t, PlanError> cut_keyhole(const Violation& v, std::size_t lo_allowed,
                                              int* branch);
   Cut search_cut(std::size_t lo_allowed, std::size_t k1, std::size_t k2, int branch, bool flip);
-  bool evaluate_cut(std::size_t ia, std::size_t ib, int branch, bool flip, Cut* out);
+  Result<Cut, CutRejection> evaluate_cut(std::size_t ia, std::size_t ib, int branch, bool flip);
   void apply_cut(const Cut& c, int branch);
   // planner_shift.cpp: steps 3-4.
   Result<void, PlanError> lead_and_shift(PlanResult* r);
@@ -171,7 +185,7 @@ class Planner {
   Result<std::int32_t, PlanError> choose_turns(Leads* ld, PlanResult* r);
   void apply_shift(const Leads& ld, std::int32_t turns, PlanResult* r);
   bool catch_up(bool at_end);
-  bool plan_rewind(double pre0, double* post0, double* lo0, double* hi0);
+  Result<RewindRange, RewindFailure> plan_rewind(double pre0, double post0);
   // planner_keyframes.cpp: virtual grid over lead-in, track and lead-out, in microsteps of
   // the shifted plan.
   [[nodiscard]] std::size_t grid_count() const { return n_in_ + n_ + n_out_; }

@@ -50,7 +50,8 @@ bool Planner::violates(std::size_t k, int axis) const {
   return std::fabs(ref_rate(k, axis)) > vmax_[i] || std::fabs(ref_accel(k, axis)) > amax_[i];
 }
 
-bool Planner::evaluate_cut(std::size_t ia, std::size_t ib, int branch, bool flip, Cut* out) {
+Result<Cut, CutRejection> Planner::evaluate_cut(std::size_t ia, std::size_t ib, int branch,
+                                                bool flip) {
   const double xa = s_[ia].ref_deg[0];
   const double va = ref_rate(ia, 0);
   double xb = s_[ib].ref_deg[0];
@@ -63,7 +64,8 @@ bool Planner::evaluate_cut(std::size_t ia, std::size_t ib, int branch, bool flip
   }
   const double T = track_t_s(ib) - track_t_s(ia);
   detail::Profile p{};
-  if (!detail::solve_profile(xa, va, xb, vb, T, vmax_[0], amax_[0], &p)) return false;
+  if (!detail::solve_profile(xa, va, xb, vb, T, vmax_[0], amax_[0], &p))
+    return fail(CutRejection::kNoProfile);
   // Secondary: the closest the beam can get with the primary on the profile, inside the
   // secondary's soft limits; its motion must respect the planning limits too.
   const AxisConfig& ax1 = m_.axis(1);
@@ -84,8 +86,9 @@ bool Planner::evaluate_cut(std::size_t ia, std::size_t ib, int branch, bool flip
     if (k >= ia + 2) {
       const double r1 = (sec_m1 - sec_m2) / (t_m1 - t_m2);
       const double r2 = (a1 - sec_m1) / (tk - t_m1);
-      if (std::fabs(r2) > vmax_[1]) return false;
-      if (std::fabs(2.0 * (r2 - r1) / (tk - t_m2)) > amax_[1]) return false;
+      if (std::fabs(r2) > vmax_[1]) return fail(CutRejection::kSecondaryRate);
+      if (std::fabs(2.0 * (r2 - r1) / (tk - t_m2)) > amax_[1])
+        return fail(CutRejection::kSecondaryAccel);
     }
     sec_m2 = sec_m1;
     t_m2 = t_m1;
@@ -94,14 +97,16 @@ bool Planner::evaluate_cut(std::size_t ia, std::size_t ib, int branch, bool flip
     prev = a1;
   }
   // The secondary must land on the track it continues on (same or other solution).
-  if (std::fabs(wrap180_deg(prev - sec_b)) > kFlipLandingToleranceDeg) return false;
-  out->found = true;
-  out->ia = ia;
-  out->ib = ib;
-  out->flip = flip;
-  out->profile = p;
-  out->max_error_deg = worst;
-  return true;
+  if (std::fabs(wrap180_deg(prev - sec_b)) > kFlipLandingToleranceDeg)
+    return fail(CutRejection::kLanding);
+  Cut c{};
+  c.found = true;
+  c.ia = ia;
+  c.ib = ib;
+  c.flip = flip;
+  c.profile = p;
+  c.max_error_deg = worst;
+  return c;
 }
 
 Cut Planner::search_cut(std::size_t lo_allowed, std::size_t k1, std::size_t k2, int branch,
@@ -113,9 +118,8 @@ Cut Planner::search_cut(std::size_t lo_allowed, std::size_t k1, std::size_t k2, 
     const std::size_t w = tr * step;
     const std::size_t ia = (k1 >= lo_allowed + w) ? k1 - w : lo_allowed;
     const std::size_t ib = (k2 + w < n_ - 1) ? k2 + w : n_ - 1;
-    Cut c{};
-    if (evaluate_cut(ia, ib, branch, flip, &c)) {
-      if (!best.found || c.max_error_deg < best.max_error_deg) best = c;
+    if (const auto c = evaluate_cut(ia, ib, branch, flip)) {
+      if (!best.found || c->max_error_deg < best.max_error_deg) best = *c;
     }
     if (best.found && ++extra_after_found > kExtraWindowSteps) break;
     if (ia == lo_allowed && ib == n_ - 1) break;

@@ -105,10 +105,14 @@ Result<std::int32_t, PlanError> Planner::choose_turns(Leads* ld, PlanResult* r) 
   const double cur0 = rq_.has_current_position ? rq_.current_axis_deg[0] : ax0.home_deg;
   std::int32_t turns = 0;
   bool fits = choose_primary_turns(ax0, ld->lo[0], ld->hi[0], ld->pre[0], cur0, &turns);
-  if (!fits && set_.rewind == RewindPolicy::kOutsideEmission &&
-      plan_rewind(ld->pre[0], &ld->post[0], &ld->lo[0], &ld->hi[0])) {
-    fits = choose_primary_turns(ax0, ld->lo[0], ld->hi[0], ld->pre[0], cur0, &turns);
-    r->rewind_count = 1;
+  if (!fits && set_.rewind == RewindPolicy::kOutsideEmission) {
+    if (const auto rw = plan_rewind(ld->pre[0], ld->post[0])) {
+      ld->post[0] = rw->post_deg;
+      ld->lo[0] = rw->lo_deg;
+      ld->hi[0] = rw->hi_deg;
+      fits = choose_primary_turns(ax0, ld->lo[0], ld->hi[0], ld->pre[0], cur0, &turns);
+      r->rewind_count = 1;
+    }
   }
   if (!fits) {
     PlanError e = error_of(PlanErrorCode::kNoShiftFits);
@@ -229,9 +233,9 @@ bool Planner::catch_up(bool at_end) {
 // Sun cone, or in a forbidden interval, checked kRewindBlockChecksPerStep times per candidate
 // step); otherwise the latest that fits (emission is off during every rewind: kNotTracking). Works
 // in degrees, before the shift.
-bool Planner::plan_rewind(double pre0, double* post0, double* lo0, double* hi0) {
+Result<RewindRange, RewindFailure> Planner::plan_rewind(double pre0, double post0) {
   const AxisConfig& a = m_.axis(0);
-  if (dev_count_ == kMaxDeviations || n_ < 4) return false;
+  if (dev_count_ == kMaxDeviations || n_ < 4) return fail(RewindFailure::kNoRoom);
   const double drift = s_[n_ - 1].planned_deg[0] - s_[0].planned_deg[0];
   const double turn = drift >= 0 ? -360.0 : 360.0;  // the rewind's displacement vs the track
   auto rate = [&](std::size_t k) {
@@ -268,8 +272,8 @@ bool Planner::plan_rewind(double pre0, double* post0, double* lo0, double* hi0) 
       lo = std::fmin(lo, s_[k].planned_deg[0] + turn);
       hi = std::fmax(hi, s_[k].planned_deg[0] + turn);
     }
-    lo = std::fmin(lo, *post0 + turn);
-    hi = std::fmax(hi, *post0 + turn);
+    lo = std::fmin(lo, post0 + turn);
+    hi = std::fmax(hi, post0 + turn);
     if (hi - lo > span) continue;
     const TurnRange turns = fitting_turns(a, lo, hi);
     if (turns.lo > turns.hi) continue;
@@ -287,7 +291,7 @@ bool Planner::plan_rewind(double pre0, double* post0, double* lo0, double* hi0) 
     best_b = ib;
     best_p = p;
   }
-  if (!found) return false;
+  if (!found) return fail(RewindFailure::kNoneFits);
   double need = 0;
   for (std::size_t k = best_a; k < n_; ++k) {
     if (k <= best_b) {
@@ -297,17 +301,15 @@ bool Planner::plan_rewind(double pre0, double* post0, double* lo0, double* hi0) 
       s_[k].planned_deg[0] += turn;
     }
   }
-  *post0 += turn;
+  const double post = post0 + turn;
   double lo = pre0, hi = pre0;
   for (std::size_t k = 0; k < n_; ++k) {
     lo = std::fmin(lo, s_[k].planned_deg[0]);
     hi = std::fmax(hi, s_[k].planned_deg[0]);
   }
-  *lo0 = std::fmin(lo, *post0);
-  *hi0 = std::fmax(hi, *post0);
   Deviation& d = add_deviation(DeviationKind::kRewind, 0, best_a, best_b);
   d.needed_rate_deg_s = need;
-  return true;
+  return RewindRange{post, std::fmin(lo, post), std::fmax(hi, post)};
 }
 
 }  // namespace lazo::planner_impl
