@@ -229,12 +229,13 @@ void parse_model(const toml::node& node, const std::string& file, const std::str
       if (!v.is_boolean() || !b) throw InputError(w + ": expected true or false");
       info->primary_home_switch = *b;
     } else {
-      PointingTerm term{};
-      if (!pointing_term_from_name(field.c_str(), type, &term))
+      const auto named = pointing_term_from_name(field.c_str(), type);
+      if (!named)
         throw InputError(fmt::format(
             "{}: unknown key for a {} mount's model (fitted_utc, rms_arcsec, sightings, "
             "primary_home_switch, or a term: {})",
             w, to_string(type), term_names(type)));
+      const PointingTerm term = *named;
       if (model->has(term))
         throw InputError(fmt::format("{}: term {} given twice", w, pointing_term_name(term, type)));
       const double x = number(v, w);

@@ -238,10 +238,11 @@ PointingModel terms_for_type(const std::vector<std::pair<std::string, double>>& 
                              MountType type, const std::string& option) {
   PointingModel m;
   for (const auto& [name, v] : terms) {
-    PointingTerm t{};
-    if (!pointing_term_from_name(name.c_str(), type, &t))
+    const auto named = pointing_term_from_name(name.c_str(), type);
+    if (!named)
       throw InputError(fmt::format("{}: unknown term \"{}\" for a {} mount ({})", option, name,
                                    to_string(type), term_names(type)));
+    const PointingTerm t = *named;
     const std::string why = model_term_problem(t, v);
     if (!why.empty())
       throw InputError(fmt::format("{}: {}={}: {}", option, pointing_term_name(t, type), v, why));

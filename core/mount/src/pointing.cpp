@@ -36,16 +36,21 @@ const char* pointing_term_name(PointingTerm t, MountType type) {
   return kNames[i][static_cast<int>(family_of(type))];
 }
 
-bool pointing_term_from_name(const char* name, MountType type, PointingTerm* out) {
-  if (name == nullptr) return false;
+const char* to_string(TermNameError e) {
+  switch (e) {
+    case TermNameError::kNoName: return "no term name";
+    case TermNameError::kUnknown: return "not a term of this mount type";
+  }
+  return "unknown term name error";
+}
+
+Result<PointingTerm, TermNameError> pointing_term_from_name(const char* name, MountType type) {
+  if (name == nullptr || name[0] == '\0') return fail(TermNameError::kNoName);
   const int f = static_cast<int>(family_of(type));
   for (int i = 0; i < kPointingTermCount; ++i) {
-    if (iequals(name, kNames[i][f])) {
-      if (out != nullptr) *out = static_cast<PointingTerm>(i);
-      return true;
-    }
+    if (iequals(name, kNames[i][f])) return static_cast<PointingTerm>(i);
   }
-  return false;
+  return fail(TermNameError::kUnknown);
 }
 
 const char* pointing_term_unit(PointingTerm t) {

@@ -7,16 +7,21 @@
 
 namespace lazo {
 
+const char* to_string(GridError e) {
+  switch (e) {
+    case GridError::kOffGrid: return "not finite or beyond the plan grid's range";
+  }
+  return "unknown grid error";
+}
+
 double plan_quantise_position(double pos_usteps) {
-  std::int64_t u = 0;
-  if (!plan_pos_units(pos_usteps, &u)) return pos_usteps;
-  return plan_pos_from_units(u);
+  const auto u = plan_pos_units(pos_usteps);
+  return u ? plan_pos_from_units(*u) : pos_usteps;
 }
 
 float plan_quantise_rate(float rate_usteps_s) {
-  std::int64_t u = 0;
-  if (!plan_rate_units(rate_usteps_s, &u)) return rate_usteps_s;
-  return plan_rate_from_units(u);
+  const auto u = plan_rate_units(rate_usteps_s);
+  return u ? plan_rate_from_units(*u) : rate_usteps_s;
 }
 
 SegmentExtrema segment_extrema(const Keyframe& a, const Keyframe& b, int axis) {

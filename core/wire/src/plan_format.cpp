@@ -335,11 +335,10 @@ Result<void, PlanFormatError> validate_keyframe(std::size_t k, const Keyframe& k
     }
   }
   for (std::uint8_t a = 0; a < 2; ++a) {
-    std::int64_t units = 0;
-    if (!plan_rate_units(kf.rate_usteps_s[a], &units)) {
+    if (!plan_rate_units(kf.rate_usteps_s[a])) {
       return plan_error(C::kValueRange, 0, PlanField::kKeyframeRate, k, a);
     }
-    if (!plan_pos_units(kf.pos_usteps[a], &units)) {
+    if (!plan_pos_units(kf.pos_usteps[a])) {
       return plan_error(C::kValueRange, 0, PlanField::kKeyframePosition, k, a);
     }
   }
@@ -374,17 +373,26 @@ Result<void, PlanFormatError> validate_items(const PlanView& plan) {
   return validate_windows(plan.windows, plan.window_count);
 }
 
+// A keyframe's rate and position on the grids; 0 off the grid (validate_keyframe refuses those
+// before anything is written).
+std::int64_t rate_units_or_0(float rate) {
+  const auto u = plan_rate_units(rate);
+  return u ? *u : 0;
+}
+std::int64_t pos_units_or_0(double pos) {
+  const auto u = plan_pos_units(pos);
+  return u ? *u : 0;
+}
+
 // Keyframe k of a plan (prev: keyframe k - 1, unused for k = 0).
 void write_keyframe(Sink& s, AxisPredictor (&pred)[2], std::size_t k, const Keyframe& kf,
                     const Keyframe& prev) {
   if (k == 0) {
     s.svarint(kf.t_us);
     for (int a = 0; a < 2; ++a) {
-      std::int64_t r = 0;
-      plan_rate_units(kf.rate_usteps_s[a], &r);
+      const std::int64_t r = rate_units_or_0(kf.rate_usteps_s[a]);
       s.svarint(r);
-      std::int64_t p = 0;
-      plan_pos_units(kf.pos_usteps[a], &p);
+      const std::int64_t p = pos_units_or_0(kf.pos_usteps[a]);
       s.svarint(p);
       pred[a].push(0, p, r);
     }
@@ -394,10 +402,8 @@ void write_keyframe(Sink& s, AxisPredictor (&pred)[2], std::size_t k, const Keyf
   const std::uint64_t uh = static_cast<std::uint64_t>(h);
   s.varint(h % 1000 == 0 ? (uh / 1000u) << 1 : (uh << 1) | 1u);
   for (int a = 0; a < 2; ++a) {
-    std::int64_t r = 0;
-    plan_rate_units(kf.rate_usteps_s[a], &r);
-    std::int64_t p = 0;
-    plan_pos_units(kf.pos_usteps[a], &p);
+    const std::int64_t r = rate_units_or_0(kf.rate_usteps_s[a]);
+    const std::int64_t p = pos_units_or_0(kf.pos_usteps[a]);
     s.svarint(r - pred[a].rate(h));
     s.svarint(p - pred[a].position(h, r));
     pred[a].push(h, p, r);

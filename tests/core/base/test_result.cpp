@@ -112,6 +112,8 @@ void expect_every_code_named(E last, F name, const char* enum_name) {
 TEST(ErrorText, EveryErrorCodeHasItsOwnPhrase) {
   LAZO_EXPECT_NAMED(TimeError, kOverflow);
   LAZO_EXPECT_NAMED(DecimalError, kExponentRange);
+  LAZO_EXPECT_NAMED(TermNameError, kUnknown);
+  LAZO_EXPECT_NAMED(GridError, kOffGrid);
   LAZO_EXPECT_NAMED(TleErrorCode, kBadCharacter);
   LAZO_EXPECT_NAMED(sgp4::InitErrorCode, kEphemerisType);
   // sgp4::Status keeps the reference's numbers (5, 7-9 unused)

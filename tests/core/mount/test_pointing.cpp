@@ -22,13 +22,14 @@ TEST(PointingTerms, NamesAreUniqueWithinATypeAndRoundTrip) {
       const auto t = static_cast<PointingTerm>(i);
       const std::string name = pointing_term_name(t, type);
       EXPECT_TRUE(seen.insert(name).second) << name << " twice for " << to_string(type);
-      PointingTerm back{};
-      ASSERT_TRUE(pointing_term_from_name(name.c_str(), type, &back)) << name;
-      EXPECT_EQ(back, t);
+      const auto back = pointing_term_from_name(name.c_str(), type);
+      ASSERT_TRUE(back) << name;
+      EXPECT_EQ(*back, t);
       std::string lower = name;
       for (char& c : lower) c = c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c;
-      ASSERT_TRUE(pointing_term_from_name(lower.c_str(), type, &back)) << lower;
-      EXPECT_EQ(back, t);
+      const auto back_lower = pointing_term_from_name(lower.c_str(), type);
+      ASSERT_TRUE(back_lower) << lower;
+      EXPECT_EQ(*back_lower, t);
     }
   }
 }
@@ -40,10 +41,10 @@ TEST(PointingTerms, TpointNamesPerMountType) {
   EXPECT_STREQ(pointing_term_name(PointingTerm::kTilt1, MountType::kEquatorial), "MA");
   EXPECT_STREQ(pointing_term_name(PointingTerm::kCollimation, MountType::kEquatorial), "CH");
   EXPECT_STREQ(pointing_term_name(PointingTerm::kIndex1, MountType::kXyEastWest), "IY");
-  PointingTerm t{};
-  EXPECT_FALSE(pointing_term_from_name("IH", MountType::kAzEl, &t));  // not an az-el name
-  EXPECT_FALSE(pointing_term_from_name("", MountType::kAzEl, &t));
-  EXPECT_FALSE(pointing_term_from_name(nullptr, MountType::kAzEl, &t));
+  // "IH" is not an az-el name.
+  EXPECT_EQ(pointing_term_from_name("IH", MountType::kAzEl).error(), TermNameError::kUnknown);
+  EXPECT_EQ(pointing_term_from_name("", MountType::kAzEl).error(), TermNameError::kNoName);
+  EXPECT_EQ(pointing_term_from_name(nullptr, MountType::kAzEl).error(), TermNameError::kNoName);
 }
 
 TEST(PointingTerms, OnlyThePrimaryIndexIsLostWithoutAHomeSwitch) {

@@ -28,6 +28,8 @@
 
 #include <cstdint>
 
+#include "lazo/base/result.hpp"
+
 namespace lazo {
 
 enum class MountType : std::uint8_t;
@@ -79,8 +81,11 @@ struct PointingModel {
 // The term's name for a mount type (TPOINT's where it has one), e.g. kIndex0 -> "IA" (az-el),
 // "IH" (equatorial), "IX" (X-Y). Names are upper case and unique within a type.
 const char* pointing_term_name(PointingTerm t, MountType type);
-// The term of a name for a mount type, case-insensitive; false when the type has no such term.
-bool pointing_term_from_name(const char* name, MountType type, PointingTerm* out);
+// The term of a name for a mount type, case-insensitive; or no name at all (null or empty), or
+// a name the type has no term of.
+enum class TermNameError : std::uint8_t { kNoName, kUnknown };
+const char* to_string(TermNameError e);
+Result<PointingTerm, TermNameError> pointing_term_from_name(const char* name, MountType type);
 // "deg" or "" (dimensionless: the scale terms).
 const char* pointing_term_unit(PointingTerm t);
 // Whether a term survives a power cycle (kIndex0 is lost without a primary home switch).

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "lazo/base/result.hpp"
 #include "lazo/mount/mount.hpp"
 #include "lazo/sky/frames.hpp"
 #include "lazo/sky/refraction.hpp"
@@ -22,22 +23,25 @@ inline constexpr std::int64_t kPlanMaxRateUnits = std::int64_t{1} << 30;
 // Position grid: P = round(pos * 256); |P| <= 2^39 (|pos| <= 2^31 microsteps).
 inline constexpr std::int64_t kPlanPosUnitsPerUstep = 256;
 inline constexpr std::int64_t kPlanMaxPosUnits = std::int64_t{1} << 39;
-// Rate and position on their grids (false when not finite or beyond the grid's range) and back.
+// Rate and position on their grids (kOffGrid when not finite or beyond the grid's range) and
+// back.
+enum class GridError : std::uint8_t { kOffGrid };
+const char* to_string(GridError e);
 // R = round(rate * 256), |R| <= 2^30.
-inline bool plan_rate_units(float rate, std::int64_t* out) {
+inline Result<std::int64_t, GridError> plan_rate_units(float rate) {
   const double v = static_cast<double>(rate) * static_cast<double>(kPlanRateUnitsPerUstepS);
-  if (!std::isfinite(v) || std::fabs(v) > static_cast<double>(kPlanMaxRateUnits)) return false;
+  if (!std::isfinite(v) || std::fabs(v) > static_cast<double>(kPlanMaxRateUnits))
+    return fail(GridError::kOffGrid);
   const double r = v >= 0.0 ? std::floor(v + 0.5) : -std::floor(-v + 0.5);
-  *out = static_cast<std::int64_t>(r);
-  return true;
+  return static_cast<std::int64_t>(r);
 }
 // P = round(pos * 256), |P| <= 2^39.
-inline bool plan_pos_units(double pos, std::int64_t* out) {
+inline Result<std::int64_t, GridError> plan_pos_units(double pos) {
   const double v = pos * static_cast<double>(kPlanPosUnitsPerUstep);
-  if (!std::isfinite(v) || std::fabs(v) > static_cast<double>(kPlanMaxPosUnits)) return false;
+  if (!std::isfinite(v) || std::fabs(v) > static_cast<double>(kPlanMaxPosUnits))
+    return fail(GridError::kOffGrid);
   const double r = v >= 0.0 ? std::floor(v + 0.5) : -std::floor(-v + 0.5);
-  *out = static_cast<std::int64_t>(r);
-  return true;
+  return static_cast<std::int64_t>(r);
 }
 inline double plan_pos_from_units(std::int64_t units) {
   return static_cast<double>(units) / static_cast<double>(kPlanPosUnitsPerUstep);
