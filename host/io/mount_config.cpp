@@ -231,12 +231,13 @@ void parse_model(const toml::node& node, const std::string& file, const std::str
       // on the wire with the model (the board homes the primary axis on its switch)
       if (*b) model->flags = static_cast<std::uint16_t>(model->flags | kModelFlagPrimaryHomeSwitch);
     } else {
-      PointingTerm term{};
-      if (!pointing_term_from_name(field.c_str(), type, &term))
+      const auto named = pointing_term_from_name(field.c_str(), type);
+      if (!named)
         throw InputError(fmt::format(
             "{}: unknown key for a {} mount's model (fitted_utc, rms_arcsec, sightings, "
             "primary_home_switch, or a term: {})",
             w, to_string(type), term_names(type)));
+      const PointingTerm term = *named;
       if (model->has(term))
         throw InputError(fmt::format("{}: term {} given twice", w, pointing_term_name(term, type)));
       const double x = number(v, w);

@@ -111,6 +111,9 @@ void expect_every_code_named(E last, F name, const char* enum_name) {
 
 TEST(ErrorText, EveryErrorCodeHasItsOwnPhrase) {
   LAZO_EXPECT_NAMED(TimeError, kOverflow);
+  LAZO_EXPECT_NAMED(DecimalError, kExponentRange);
+  LAZO_EXPECT_NAMED(TermNameError, kUnknown);
+  LAZO_EXPECT_NAMED(GridError, kOffGrid);
   LAZO_EXPECT_NAMED(TleErrorCode, kBadCharacter);
   LAZO_EXPECT_NAMED(sgp4::InitErrorCode, kEphemerisType);
   // sgp4::Status keeps the reference's numbers (5, 7-9 unused)
@@ -131,6 +134,7 @@ TEST(ErrorText, EveryErrorCodeHasItsOwnPhrase) {
   LAZO_EXPECT_NAMED(LinkStatus, kOutsideLimits);
   LAZO_EXPECT_NAMED(nmea::NmeaErrorCode, kLeapSecond);
   LAZO_EXPECT_NAMED(ExecutorErrorCode, kStartOutsideLimits);
+  LAZO_EXPECT_NAMED(NoStep, kDone);
   LAZO_EXPECT_NAMED(budget::BudgetError, kMarginRange);
 }
 
@@ -172,6 +176,21 @@ TEST(ErrorText, DescribeExecutorErrorNamesAxisOrKeyframe) {
             "axis max rate / acceleration / microstep unusable: axis 0");
   EXPECT_EQ(described(ExecutorError{ExecutorErrorCode::kNoKeyframes, 0, 0}),
             "plan has no keyframe");
+}
+
+TEST(ErrorText, DescribeAxisAndMountErrorsNameAxisAndValue) {
+  const AxisError axis{AxisErrorCode::kDirection, 1, 0.0};
+  EXPECT_EQ(described(axis), "1: direction must be +1 or -1 (0.000000)");
+  EXPECT_EQ(described(MountError{MountErrorCode::kAxis, axis, 0.0}),
+            "invalid axis 1: direction must be +1 or -1 (0.000000)");
+  EXPECT_EQ(described(MountError{MountErrorCode::kLatitude, {}, 91.5}),
+            "equatorial mount needs a latitude in -90..90 deg (91.500000)");
+  // The planner's error says the mount's through the same text.
+  PlanError plan{};
+  plan.code = PlanErrorCode::kInvalidMount;
+  plan.mount = MountError{MountErrorCode::kAxis, AxisError{AxisErrorCode::kRate, 0, -2.0}, 0.0};
+  EXPECT_EQ(described(plan),
+            "invalid mount: invalid axis 0: rate limit must be a finite number > 0 (-2.000000)");
 }
 
 TEST(ErrorText, DescribeSearchAndPassErrorsNameTheInstant) {

@@ -129,9 +129,8 @@ struct CountingSource {
 
 std::vector<StepEvent> run_all(Executor& ex) {
   std::vector<StepEvent> ev;
-  StepEvent e{};
   for (std::int64_t h = -60'000'000; !ex.done(); h += 37'000) {
-    while (ex.next(h, &e)) ev.push_back(e);
+    while (const auto e = ex.next(h)) ev.push_back(*e);
   }
   return ev;
 }
@@ -196,14 +195,15 @@ TEST(plan_stream, ReaderReturnsTheDecodedKeyframesInOrder) {
   EXPECT_EQ(wb[1].end_us, wa[1].end_us);
   EXPECT_EQ(std::memcmp(&s->header, &view->header, sizeof(PlanHeader)), 0);
   for (int pass = 0; pass < 2; ++pass) {  // the second time after a rewind
-    Keyframe k{};
     std::size_t i = 0;
-    while (s->keys.next(&k)) {
+    auto k = s->keys.next();
+    for (; k; k = s->keys.next()) {
       ASSERT_LT(i, arr.size());
-      EXPECT_EQ(std::memcmp(&k, &arr[i], sizeof k), 0) << i;
+      EXPECT_EQ(std::memcmp(&*k, &arr[i], sizeof(Keyframe)), 0) << i;
       ++i;
     }
     EXPECT_EQ(i, arr.size());
+    EXPECT_TRUE(k.error().end);
     EXPECT_FALSE(s->keys.failed());
     s->keys.rewind();
   }
@@ -254,6 +254,32 @@ TEST(plan_stream, OpenChecksLikeDecode) {
   EXPECT_EQ(o.error().code, PlanFormatErrorCode::kReadFailed);
 }
 
+// A read failure part-way: next() says the error (not the end), and keeps saying it.
+TEST(plan_stream, ReaderReadFailureIsAnErrorNotTheEnd) {
+  const std::vector<Keyframe> kf = iss_keyframes(1000);
+  const std::vector<std::uint8_t> bytes = encode(reference_header(), kf);
+  CountingSource cs{&bytes};
+  auto s = open_plan(cs.source(), nullptr, 0);
+  ASSERT_TRUE(s.has_value());
+  cs.fail_after = cs.reads + 5;
+  std::size_t n = 0;
+  auto k = s->keys.next();
+  for (; k; k = s->keys.next()) ++n;
+  EXPECT_GT(n, 0u);
+  EXPECT_LT(n, kf.size());
+  EXPECT_FALSE(k.error().end);
+  EXPECT_EQ(k.error().error.code, PlanFormatErrorCode::kReadFailed);
+  EXPECT_TRUE(s->keys.failed());
+  const auto again = s->keys.next();
+  ASSERT_FALSE(again);
+  EXPECT_EQ(again.error().error.code, PlanFormatErrorCode::kReadFailed);
+  char text[96];
+  EXPECT_EQ(describe(k.error(), text, sizeof text), describe(k.error().error, text, sizeof text));
+  EXPECT_EQ(describe(KeyframeReadError{true, {}}, text, sizeof text),
+            std::strlen("end of the keyframes"));
+  EXPECT_STREQ(text, "end of the keyframes");
+}
+
 TEST(plan_stream, ReadFailureWhileExecutingIsReportedAndHeld) {
   const std::vector<Keyframe> kf = iss_keyframes(1000);
   const std::vector<std::uint8_t> bytes = encode(reference_header(), kf);
@@ -264,9 +290,8 @@ TEST(plan_stream, ReadFailureWhileExecutingIsReportedAndHeld) {
   const std::int32_t start[2] = {0, 0};
   auto ex = Executor::create(*s, start, -60'000'000);
   ASSERT_TRUE(ex.has_value());
-  StepEvent e{};
   for (std::int64_t h = -60'000'000; h < kf.back().t_us && !ex->stream_failed(); h += 20'000) {
-    while (ex->next(h, &e)) {
+    while (ex->next(h)) {
     }
   }
   EXPECT_TRUE(ex->stream_failed());
