@@ -32,12 +32,14 @@ option(LAZO_CTEST_PER_CASE "One ctest entry per GoogleTest case instead of per p
 # ctest -j 2 overlaps their halves instead of waiting for one long process, with the seconds a
 # shard takes under ASan + UBSan as COST: ctest starts the highest COST first, so the long ones
 # overlap the short ones instead of forming a tail (a fresh clone has no timing history).
+# host_test_decimal_format is one process of ~3.3 million fmt comparisons (its RandomValues
+# case alone ~140 s CPU under ASan + UBSan): started first, it runs beside the rest.
 # Programs not listed: one shard, COST 1.
 set(LAZO_TEST_SHARDS
   tools_test_bad_input=4:60 tools_test_cli_track=2:60 tools_test_cli_simulate=2:40 tools_test_cli_plan=2:20
   firmware_test_board_e2e=2:30 firmware_test_legacy=1:30 firmware_test_labosat_boundary=2:40
   firmware_test_board_elements=1:20 firmware_test_easycomm_board=1:30 firmware_test_board_cli=2:30
-  firmware_test_board_gps=1:20 extended_test_simulate_truth=1:20)
+  firmware_test_board_gps=1:20 extended_test_simulate_truth=1:20 host_test_decimal_format=1:150)
 
 # What the release step of CI builds and runs (scripts/run-tests): the tests whose results are
 # about the optimized reference build -- core numerics, the extended accuracy tier, the QEMU
@@ -49,6 +51,23 @@ add_dependencies(lazo_reference_tests lazo)
 # (tests/tools/test_bad_input.cpp), with lazo for the table's real-process cases.
 add_custom_target(lazo_check_tests)
 add_dependencies(lazo_check_tests lazo)
+# The paths the tests use (tests/test_paths.hpp: LAZO_SOURCE_DIR, LAZO_CLI, LAZO_BOARD, ...), in
+# this one object instead of in every test's compile definitions, so that a test object carries
+# no path of the checkout and a clone at another path hits the ccache for it.
+add_library(lazo_test_paths STATIC test_paths.cpp)
+if(TARGET lazo-board)
+  set(LAZO_TEST_BOARD "$<TARGET_FILE:lazo-board>")
+else()
+  set(LAZO_TEST_BOARD "")
+endif()
+target_compile_definitions(lazo_test_paths PRIVATE
+  LAZO_PATH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  LAZO_PATH_BINARY_DIR="${CMAKE_BINARY_DIR}"
+  LAZO_PATH_CLI="$<TARGET_FILE:lazo>"
+  LAZO_PATH_BOARD="${LAZO_TEST_BOARD}"
+  LAZO_PATH_DATA_DIR="${LAZO_DATA_DIR}"
+  LAZO_PATH_PYTHON="${LAZO_SYSTEM_PYTHON}")
+target_link_libraries(lazo_test_paths PRIVATE lazo_warnings)
 foreach(dir ${LAZO_TEST_DIRS})
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*/test_*.cpp)  # tests/core/<module>/
@@ -57,6 +76,8 @@ foreach(dir ${LAZO_TEST_DIRS})
     set(target ${dir}_${name})
     add_executable(${target} ${src})
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_options(${target} PRIVATE "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/test_paths.hpp")
+    target_link_libraries(${target} PRIVATE lazo_test_paths)
     # Core tests link only the core: a change in host/ does not relink them.
     if(dir STREQUAL "core")
       target_link_libraries(${target} PRIVATE lazo::core GTest::gtest GTest::gtest_main lazo_warnings)
@@ -64,12 +85,6 @@ foreach(dir ${LAZO_TEST_DIRS})
       target_link_libraries(${target} PRIVATE lazo::host GTest::gtest GTest::gtest_main lazo_warnings)
       add_dependencies(${target} lazo)
     endif()
-    target_compile_definitions(${target} PRIVATE
-      LAZO_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-      LAZO_BINARY_DIR="${CMAKE_BINARY_DIR}"
-      LAZO_CLI="$<TARGET_FILE:lazo>"
-      LAZO_DATA_DIR="${LAZO_DATA_DIR}"
-      LAZO_PYTHON="${LAZO_SYSTEM_PYTHON}")
     if(target STREQUAL "tools_test_visibility")
       # Calls the lighting/magnitude functions of the commands directly (host/app pass_select.hpp).
       target_link_libraries(${target} PRIVATE lazo_host_app)
@@ -80,7 +95,6 @@ foreach(dir ${LAZO_TEST_DIRS})
     endif()
     if(dir STREQUAL "firmware")
       target_link_libraries(${target} PRIVATE lazo_virtual_board)
-      target_compile_definitions(${target} PRIVATE LAZO_BOARD="$<TARGET_FILE:lazo-board>")
       add_dependencies(${target} lazo-board)
     endif()
     set(shards 1)

@@ -65,6 +65,12 @@ class BoardProcess {
   BoardProcess& operator=(const BoardProcess&) = delete;
 
   [[nodiscard]] const std::string& endpoint() const { return endpoint_; }
+  // The test is done talking to the board: it runs unpaced from now on (SIGUSR1, lazo-board's
+  // --speed 0), so what is left of a pass takes no real time. The steps, the alarm and the
+  // GPS edges stay on the same simulated microseconds (the clock never jumps over them).
+  void unpace() const {
+    if (pid_ > 0 && !exited_) ::kill(pid_, SIGUSR1);
+  }
   // Everything it printed on stdout so far ("serial ...", "gps /dev/pts/N" ...).
   [[nodiscard]] std::string output() const {
     std::ifstream f(out_);

@@ -240,10 +240,13 @@ TEST(BoardCli, UploadOfAPassInProgressPlaysFromNowAndStatusShowsDegrees) {
 
 // A pass that starts before the board can home and reach it (6 s after the upload; homing from
 // the top of the elevation range alone takes 18 s): stored, played from there, and said.
+// The board's clock at a fifth of real time: the seconds printed are those from its boot, and a
+// sanitizer build on a loaded machine may take a second of real time to get the upload there.
 TEST(BoardCli, UploadOfAPassStartingTooSoonSaysItJoinsLate) {
   const std::string plan = temp("soon.lzp");
   ASSERT_EQ(run_lazo(kPlanArgs + " -o " + plan).rc, 0);
-  BoardProcess board({"--tcp", "0", "--start-time", "2022-08-22T19:39:50Z"}, "soon");
+  BoardProcess board({"--tcp", "0", "--start-time", "2022-08-22T19:39:50Z", "--speed", "0.2"},
+                     "soon");
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
   const auto r = run_lazo("upload " + plan + " --tcp 127.0.0.1:" + board.endpoint() +
                           " --no-time-sync");
@@ -251,7 +254,8 @@ TEST(BoardCli, UploadOfAPassStartingTooSoonSaysItJoinsLate) {
   EXPECT_NE(r.out.find("late        the pass starts in 6."), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("plays it from there"), std::string::npos) << r.out;
   // ... and a pass ending sooner than that is refused.
-  BoardProcess end({"--tcp", "0", "--start-time", "2022-08-22T19:50:10Z"}, "ending");
+  BoardProcess end({"--tcp", "0", "--start-time", "2022-08-22T19:50:10Z", "--speed", "0.2"},
+                   "ending");
   ASSERT_FALSE(end.endpoint().empty()) << end.log();
   const auto e = run_lazo("upload " + plan + " --tcp 127.0.0.1:" + end.endpoint() +
                           " --no-time-sync");
@@ -264,9 +268,11 @@ TEST(BoardCli, UploadOfAPassStartingTooSoonSaysItJoinsLate) {
 }
 
 // --elements: the board plans the next pass after its clock (7 s before the reference pass's
-// AOS); it cannot be over, but it starts before the board can home: said, exit 0.
+// AOS); it cannot be over, but it starts before the board can home: said, exit 0. The board's
+// clock at a fifth of real time, as above (at real time a slow upload printed "6.8 s").
 TEST(BoardCli, UploadElementsOfAPassStartingTooSoonSaysSo) {
-  BoardProcess board({"--tcp", "0", "--start-time", "2022-08-22T19:39:50Z"}, "elements_soon");
+  BoardProcess board({"--tcp", "0", "--start-time", "2022-08-22T19:39:50Z", "--speed", "0.2"},
+                     "elements_soon");
   ASSERT_FALSE(board.endpoint().empty()) << board.log();
   const auto r = run_lazo(
       "upload --elements " + kSrc + "/data/reference.tle --sat iss --station unsam --config " +

@@ -68,7 +68,8 @@ TEST(BoardE2E, PlanUploadOverPtyWakeHomeExecuteWithinOneMicrostep) {
   const Instant start = d.view.header.start;
 
   // The board's clock starts 500 s before the plan (440 s before its alarm: 4.4 s of real time
-  // for the upload, also under ASan on a loaded machine) and runs 100x.
+  // for the upload, also under ASan on a loaded machine) and runs 100x while the host talks to
+  // it; then unpaced (the step log is in simulated time, the same at any pace).
   const Instant boot = start + d.kf.front().t_us - 500 * kMicrosPerSecond;
   char boot_iso[40];
   format_iso8601(boot, 3, boot_iso, sizeof boot_iso);
@@ -87,7 +88,8 @@ TEST(BoardE2E, PlanUploadOverPtyWakeHomeExecuteWithinOneMicrostep) {
   ASSERT_EQ(st.rc, 0) << st.err;
   EXPECT_NE(st.out.find("\"state\": \"armed\""), std::string::npos) << st.out;
 
-  // ~1,120 simulated seconds at 100x.
+  // ~1,120 simulated seconds, the rest of them unpaced.
+  board.unpace();
   ASSERT_EQ(board.wait(180.0), 0) << board.log();
   const std::string log = board.log();
   EXPECT_NE(log.find("state homing"), std::string::npos) << log;
@@ -177,6 +179,7 @@ void fixed_step_pass_on_c8_memory(int dt_ms, std::size_t min_keyframes) {
   const auto up = run_lazo("upload " + plan + " --port " + board.endpoint() + " --no-time-sync");
   ASSERT_EQ(up.rc, 0) << up.err;
   EXPECT_NE(up.out.find("board armed"), std::string::npos) << up.out;
+  board.unpace();
   ASSERT_EQ(board.wait(180.0), 0) << board.log();
   const std::string log = board.log();
   EXPECT_NE(log.find("state done"), std::string::npos) << log;

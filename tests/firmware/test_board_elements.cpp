@@ -85,7 +85,8 @@ TEST(BoardElements, ElementsInPassFoundStoredTrackedWithinOneMicrostep) {
   ASSERT_GE(found->count, 1u);
   const Pass& ref = passes[passes[0].starts_before_window ? 1 : 0];
 
-  // Board clock: 600 s before AOS at 100x (6 s of real time for the upload before the alarm).
+  // Board clock: 600 s before AOS at 100x (6 s of real time for the upload before the alarm),
+  // unpaced once the host has stopped talking to it.
   const Instant boot = ref.aos.t - 600 * kMicrosPerSecond;
   std::vector<Keyframe> kf(16384);
   std::vector<EmissionWindow> win(256);
@@ -115,6 +116,7 @@ TEST(BoardElements, ElementsInPassFoundStoredTrackedWithinOneMicrostep) {
   EXPECT_NE(bs.out.find("\"state\": \"armed\""), std::string::npos) << bs.out;
   EXPECT_NE(bs.out.find("\"kind\": \"elements\""), std::string::npos) << bs.out;
 
+  board.unpace();
   ASSERT_EQ(board.wait(240.0), 0) << board.log();
 
   // The plan the board stored (slot 0 of its EEPROM file: header page, then the plan) against the

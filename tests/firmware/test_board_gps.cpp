@@ -70,6 +70,7 @@ TEST(BoardGps, WrongDriftingClockIsDisciplinedAndStatusShowsTheFix) {
                 "gps fix     -34.5873530, -58.5201160, 25.000 m (ellipsoid), the board's station"),
             std::string::npos)
       << text.out;
+  board.unpace();  // the rest of the 62 s (the PPS log is in board time) at full speed
   ASSERT_EQ(board.wait(30), 0) << board.log();
 
   std::ifstream f(log);

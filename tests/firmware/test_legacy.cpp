@@ -334,6 +334,7 @@ TEST(Legacy, IndependentHostAgainstOurBoardThenExecutes) {
   }
   ack("stage 7 (stored)");
   ::close(fd);
+  board.unpace();  // the pass on the simulated clock, unpaced: the step log is the same
   ASSERT_EQ(board.wait(180.0), 0) << board.log();
 
   // Replay: azimuth from 0 (aligned by hand), elevation from the switch (0 steps); at each word's

@@ -6,7 +6,9 @@
 //              [--gps FILE | --gps-pty] [--gps-ppm P] [--gps-log FILE] [--station-from-gps]
 //              [--truth-model LIST] [--truth-lat DEG] [--eyepiece-file PATH]
 // Prints "serial /dev/pts/N" (or "tcp PORT") on stdout, then runs until stopped or an exit
-// condition; its state changes go to stderr. docs/board.md describes every option.
+// condition; its state changes go to stderr. SIGUSR1 stops the pacing (--speed 0 from then on):
+// a test that has finished talking to the board lets the rest of a pass run at full speed.
+// docs/board.md describes every option.
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -31,6 +33,8 @@ namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
+volatile std::sig_atomic_t g_unpaced = 0;
+void on_unpace(int) { g_unpaced = 1; }
 
 // Large enough for any plan a slot holds (64 KiB): the host build has RAM to spare.
 using HostMemory = lazo::fw::TrackerMemory<65536, 16384, 256, true>;
@@ -167,6 +171,7 @@ int run_tracker(lazo::vboard::VirtualBoard& board, const lazo::fw::TrackerConfig
     if (lim.exit_after_s >= 0 && static_cast<double>(board.micros()) * 1e-6 >= lim.exit_after_s)
       break;
     eye.poll(board, tracker.mount());
+    if (g_unpaced != 0 && board.speed() != 0) board.set_speed(0);
     board.idle(std::min(tracker.next_deadline_us(), eye.due_us(board)));
   }
   if (!board.powered()) {
@@ -299,6 +304,7 @@ int main(int argc, char** argv) {
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::signal(SIGUSR1, on_unpace);
   std::signal(SIGPIPE, SIG_IGN);
   try {
     lazo::vboard::VirtualBoard board(opt.board);

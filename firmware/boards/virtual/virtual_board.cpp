@@ -380,6 +380,13 @@ void VirtualBoard::advance_to(std::int64_t t_us) {
   if (alarm_set_ && rtc_now().utc_us >= alarm_us_) alarm_fired_ = true;
 }
 
+void VirtualBoard::set_speed(double speed) {
+  opt_.speed = speed;
+  // A new pacing reference: simulated time now_us_ is due now.
+  real_ref_ = std::chrono::steady_clock::now();
+  sim_ref_us_ = now_us_;
+}
+
 void VirtualBoard::wait_real(std::int64_t sim_wait_us) {
   // Paced against an absolute reference: simulated time T is due at real time
   // real_ref_ + (T - sim_ref_us_) / speed. Sleep until then (or until serial input arrives);

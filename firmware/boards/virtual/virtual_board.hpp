@@ -111,6 +111,10 @@ class VirtualBoard {
   void feed_input(const std::uint8_t* data, std::size_t n);
   // Advance the simulated clock directly (tests without pacing).
   void advance_to(std::int64_t t_us);
+  // Change the pacing from now on (0: unpaced); the clock keeps its time, so the steps, the
+  // alarm and the GPS edges fall on the same simulated microseconds at any speed.
+  void set_speed(double speed);
+  [[nodiscard]] double speed() const { return opt_.speed; }
   // The PPS edges so far: board micros, the GPS time the edge marks, and the RTC at the edge
   // (before the app saw it). The truth the discipline tests compare against.
   struct GpsEdge {
