@@ -373,16 +373,10 @@ Result<void, PlanFormatError> validate_items(const PlanView& plan) {
   return validate_windows(plan.windows, plan.window_count);
 }
 
-// A keyframe's rate and position on the grids; 0 off the grid (validate_keyframe refuses those
+// A keyframe's rate and position in grid units (validate_keyframe has checked both ranges
 // before anything is written).
-std::int64_t rate_units_or_0(float rate) {
-  const auto u = plan_rate_units(rate);
-  return u ? *u : 0;
-}
-std::int64_t pos_units_or_0(double pos) {
-  const auto u = plan_pos_units(pos);
-  return u ? *u : 0;
-}
+std::int64_t rate_units(float rate) { return plan_round_units(plan_rate_scaled(rate)); }
+std::int64_t pos_units(double pos) { return plan_round_units(plan_pos_scaled(pos)); }
 
 // Keyframe k of a plan (prev: keyframe k - 1, unused for k = 0).
 void write_keyframe(Sink& s, AxisPredictor (&pred)[2], std::size_t k, const Keyframe& kf,
@@ -390,9 +384,9 @@ void write_keyframe(Sink& s, AxisPredictor (&pred)[2], std::size_t k, const Keyf
   if (k == 0) {
     s.svarint(kf.t_us);
     for (int a = 0; a < 2; ++a) {
-      const std::int64_t r = rate_units_or_0(kf.rate_usteps_s[a]);
+      const std::int64_t r = rate_units(kf.rate_usteps_s[a]);
       s.svarint(r);
-      const std::int64_t p = pos_units_or_0(kf.pos_usteps[a]);
+      const std::int64_t p = pos_units(kf.pos_usteps[a]);
       s.svarint(p);
       pred[a].push(0, p, r);
     }
@@ -402,8 +396,8 @@ void write_keyframe(Sink& s, AxisPredictor (&pred)[2], std::size_t k, const Keyf
   const std::uint64_t uh = static_cast<std::uint64_t>(h);
   s.varint(h % 1000 == 0 ? (uh / 1000u) << 1 : (uh << 1) | 1u);
   for (int a = 0; a < 2; ++a) {
-    const std::int64_t r = rate_units_or_0(kf.rate_usteps_s[a]);
-    const std::int64_t p = pos_units_or_0(kf.pos_usteps[a]);
+    const std::int64_t r = rate_units(kf.rate_usteps_s[a]);
+    const std::int64_t p = pos_units(kf.pos_usteps[a]);
     s.svarint(r - pred[a].rate(h));
     s.svarint(p - pred[a].position(h, r));
     pred[a].push(h, p, r);
@@ -1344,14 +1338,15 @@ void KeyframeReader::rewind() {
   failed_ = false;
 }
 
-std::size_t describe(const KeyframeReadError& e, char* out, std::size_t cap) {
-  if (!e.end) return describe(e.error, out, cap);
-  TextWriter w(out, cap);
-  w.put("end of the keyframes");
-  return w.size();
+const char* to_string(NoKeyframe c) {
+  switch (c) {
+    case NoKeyframe::kEnd: return "end of the keyframes";
+    case NoKeyframe::kError: return "keyframe decoding failed";
+  }
+  return "unknown keyframe reader state";
 }
 
-Result<Keyframe, KeyframeReadError> KeyframeReader::next() {
+Result<Keyframe, NoKeyframe> KeyframeReader::next() {
   if (!failed_ && k_ < n_) {
     const auto kf = decode_keyframe(r_, k_, pred_, &t_prev_);
     if (kf) {
@@ -1361,8 +1356,7 @@ Result<Keyframe, KeyframeReadError> KeyframeReader::next() {
     err_ = kf.error();
     failed_ = true;
   }
-  // One way out for the end and the error (the error struct is built once: flash).
-  return fail(KeyframeReadError{!failed_, err_});
+  return fail(failed_ ? NoKeyframe::kError : NoKeyframe::kEnd);
 }
 
 Result<void, PlanFormatError> open_plan(const PlanSource& src, EmissionWindow* windows,

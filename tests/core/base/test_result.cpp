@@ -135,6 +135,7 @@ TEST(ErrorText, EveryErrorCodeHasItsOwnPhrase) {
   LAZO_EXPECT_NAMED(nmea::NmeaErrorCode, kLeapSecond);
   LAZO_EXPECT_NAMED(ExecutorErrorCode, kStartOutsideLimits);
   LAZO_EXPECT_NAMED(NoStep, kDone);
+  LAZO_EXPECT_NAMED(NoKeyframe, kError);
   LAZO_EXPECT_NAMED(budget::BudgetError, kMarginRange);
 }
 

@@ -203,7 +203,7 @@ TEST(plan_stream, ReaderReturnsTheDecodedKeyframesInOrder) {
       ++i;
     }
     EXPECT_EQ(i, arr.size());
-    EXPECT_TRUE(k.error().end);
+    EXPECT_EQ(k.error(), NoKeyframe::kEnd);
     EXPECT_FALSE(s->keys.failed());
     s->keys.rewind();
   }
@@ -267,17 +267,14 @@ TEST(plan_stream, ReaderReadFailureIsAnErrorNotTheEnd) {
   for (; k; k = s->keys.next()) ++n;
   EXPECT_GT(n, 0u);
   EXPECT_LT(n, kf.size());
-  EXPECT_FALSE(k.error().end);
-  EXPECT_EQ(k.error().error.code, PlanFormatErrorCode::kReadFailed);
+  EXPECT_EQ(k.error(), NoKeyframe::kError);
   EXPECT_TRUE(s->keys.failed());
+  EXPECT_EQ(s->keys.error().code, PlanFormatErrorCode::kReadFailed);
   const auto again = s->keys.next();
   ASSERT_FALSE(again);
-  EXPECT_EQ(again.error().error.code, PlanFormatErrorCode::kReadFailed);
-  char text[96];
-  EXPECT_EQ(describe(k.error(), text, sizeof text), describe(k.error().error, text, sizeof text));
-  EXPECT_EQ(describe(KeyframeReadError{true, {}}, text, sizeof text),
-            std::strlen("end of the keyframes"));
-  EXPECT_STREQ(text, "end of the keyframes");
+  EXPECT_EQ(again.error(), NoKeyframe::kError);
+  EXPECT_EQ(s->keys.error().code, PlanFormatErrorCode::kReadFailed);
+  EXPECT_STREQ(to_string(NoKeyframe::kEnd), "end of the keyframes");
 }
 
 TEST(plan_stream, ReadFailureWhileExecutingIsReportedAndHeld) {

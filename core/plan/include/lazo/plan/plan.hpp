@@ -27,21 +27,32 @@ inline constexpr std::int64_t kPlanMaxPosUnits = std::int64_t{1} << 39;
 // back.
 enum class GridError : std::uint8_t { kOffGrid };
 const char* to_string(GridError e);
+// A value scaled to its grid (rate * 256, pos * 256), and its grid units: round half away from
+// zero, for a value inside the grid's range (plan_rate_units / plan_pos_units check that; the
+// plan writer uses these two directly on keyframes it has validated).
+inline double plan_rate_scaled(float rate) {
+  return static_cast<double>(rate) * static_cast<double>(kPlanRateUnitsPerUstepS);
+}
+inline double plan_pos_scaled(double pos) {
+  return pos * static_cast<double>(kPlanPosUnitsPerUstep);
+}
+inline std::int64_t plan_round_units(double scaled) {
+  const double r = scaled >= 0.0 ? std::floor(scaled + 0.5) : -std::floor(-scaled + 0.5);
+  return static_cast<std::int64_t>(r);
+}
 // R = round(rate * 256), |R| <= 2^30.
 inline Result<std::int64_t, GridError> plan_rate_units(float rate) {
-  const double v = static_cast<double>(rate) * static_cast<double>(kPlanRateUnitsPerUstepS);
+  const double v = plan_rate_scaled(rate);
   if (!std::isfinite(v) || std::fabs(v) > static_cast<double>(kPlanMaxRateUnits))
     return fail(GridError::kOffGrid);
-  const double r = v >= 0.0 ? std::floor(v + 0.5) : -std::floor(-v + 0.5);
-  return static_cast<std::int64_t>(r);
+  return plan_round_units(v);
 }
 // P = round(pos * 256), |P| <= 2^39.
 inline Result<std::int64_t, GridError> plan_pos_units(double pos) {
-  const double v = pos * static_cast<double>(kPlanPosUnitsPerUstep);
+  const double v = plan_pos_scaled(pos);
   if (!std::isfinite(v) || std::fabs(v) > static_cast<double>(kPlanMaxPosUnits))
     return fail(GridError::kOffGrid);
-  const double r = v >= 0.0 ? std::floor(v + 0.5) : -std::floor(-v + 0.5);
-  return static_cast<std::int64_t>(r);
+  return plan_round_units(v);
 }
 inline double plan_pos_from_units(std::int64_t units) {
   return static_cast<double>(units) / static_cast<double>(kPlanPosUnitsPerUstep);

@@ -252,13 +252,12 @@ struct PlanAxisPredictor {
   void push(std::int64_t h, std::int64_t p_now, std::int64_t r_now);
 };
 
-// Why KeyframeReader::next() has no keyframe: the end of the block, or a decoding error.
-struct KeyframeReadError {
-  bool end;               // every keyframe read (error unused)
-  PlanFormatError error;  // the reader's error() (a read failure of a streamed source)
-};
-// "end of the keyframes", or describe(error).
-std::size_t describe(const KeyframeReadError& e, char* out, std::size_t cap);
+// Why KeyframeReader::next() has no keyframe: the end of the block, or a decoding error (a
+// read failure of a streamed source), which the reader's error() gives with its context. A
+// one-byte code, not the error struct: next() runs per keyframe on the board, and the struct
+// would be copied through every Result of the loop.
+enum class NoKeyframe : std::uint8_t { kEnd, kError };
+const char* to_string(NoKeyframe c);
 
 // Sequential decoder of the KEYS block (made by open_plan, which has checked the whole block).
 class KeyframeReader {
@@ -266,9 +265,9 @@ class KeyframeReader {
   KeyframeReader() = default;
   [[nodiscard]] std::size_t count() const { return n_; }
   [[nodiscard]] std::size_t index() const { return k_; }  // keyframes returned so far
-  // The next keyframe, or why there is none: `end` (index() == count()), or an error (then
-  // failed() and error() say it too; the reader stays failed until rewind()).
-  Result<Keyframe, KeyframeReadError> next();
+  // The next keyframe, or why there is none: kEnd (index() == count()), or kError (then
+  // failed(), and error() says which; the reader stays failed until rewind()).
+  Result<Keyframe, NoKeyframe> next();
   void rewind();
   [[nodiscard]] bool failed() const { return failed_; }
   [[nodiscard]] const PlanFormatError& error() const { return err_; }
