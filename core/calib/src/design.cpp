@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include "scaled_cholesky.hpp"
+
 namespace lazo {
 namespace {
 
@@ -27,39 +29,16 @@ void sky_axes(Vec3 t, Vec3* az, Vec3* el) {
 
 bool finite(Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
-// The inverse of the symmetric positive-definite k x k matrix a, by Cholesky on its Jacobi
-// scaling; false when it is not positive definite to rounding.
+// The inverse of the symmetric positive-definite k x k matrix a (scaled_cholesky.hpp), column
+// by column; false when it is not positive definite to rounding.
 bool invert_spd(const double a[kN][kN], int k, double out[kN][kN]) {
-  double d[kN], l[kN][kN] = {};
-  for (int i = 0; i < k; ++i) {
-    if (!(a[i][i] > 0)) return false;
-    d[i] = 1.0 / std::sqrt(a[i][i]);
-  }
-  for (int i = 0; i < k; ++i) {
-    for (int j = 0; j <= i; ++j) {
-      double s = a[i][j] * d[i] * d[j];
-      for (int m = 0; m < j; ++m) s -= l[i][m] * l[j][m];
-      if (i == j) {
-        if (!(s > 1e-13)) return false;
-        l[i][i] = std::sqrt(s);
-      } else {
-        l[i][j] = s / l[j][j];
-      }
-    }
-  }
-  for (int c = 0; c < k; ++c) {
-    double y[kN], x[kN];
-    for (int i = 0; i < k; ++i) {
-      double s = i == c ? 1.0 : 0.0;
-      for (int m = 0; m < i; ++m) s -= l[i][m] * y[m];
-      y[i] = s / l[i][i];
-    }
-    for (int i = k - 1; i >= 0; --i) {
-      double s = y[i];
-      for (int m = i + 1; m < k; ++m) s -= l[m][i] * x[m];
-      x[i] = s / l[i][i];
-    }
-    for (int i = 0; i < k; ++i) out[i][c] = x[i] * d[i] * d[c];
+  const auto c = calib_detail::factor_scaled(a, k, 0.0);
+  if (!c) return false;
+  for (int col = 0; col < k; ++col) {
+    double e[kN] = {}, x[kN];
+    e[col] = 1.0;
+    calib_detail::solve_scaled(*c, e, x);
+    for (int i = 0; i < k; ++i) out[i][col] = x[i] * c->d[i] * c->d[col];
   }
   return true;
 }

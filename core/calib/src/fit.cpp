@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "scaled_cholesky.hpp"
+
 namespace lazo {
 namespace {
 
@@ -167,38 +169,15 @@ class Fitter {
   bool all_known_ = false;
 };
 
-// Cholesky of the Jacobi-scaled (a + lambda diag a); false when not positive definite.
-// x = -(a + lambda diag a)^-1 b.
+// x = -(a + lambda diag a)^-1 b, by Cholesky of the Jacobi-scaled matrix (scaled_cholesky.hpp);
+// false when it is not positive definite.
 bool solve(const Normal& nq, int k, double lambda, double* x) {
-  double d[kN], l[kN][kN] = {};
-  for (int i = 0; i < k; ++i) {
-    if (!(nq.a[i][i] > 0)) return false;
-    d[i] = 1.0 / std::sqrt(nq.a[i][i]);
-  }
-  for (int i = 0; i < k; ++i) {
-    for (int j = 0; j <= i; ++j) {
-      double s = nq.a[i][j] * d[i] * d[j] + (i == j ? lambda : 0.0);
-      for (int m = 0; m < j; ++m) s -= l[i][m] * l[j][m];
-      if (i == j) {
-        if (!(s > 1e-13)) return false;
-        l[i][i] = std::sqrt(s);
-      } else {
-        l[i][j] = s / l[j][j];
-      }
-    }
-  }
-  double y[kN];
-  for (int i = 0; i < k; ++i) {
-    double s = -nq.b[i] * d[i];
-    for (int m = 0; m < i; ++m) s -= l[i][m] * y[m];
-    y[i] = s / l[i][i];
-  }
-  for (int i = k - 1; i >= 0; --i) {
-    double s = y[i];
-    for (int m = i + 1; m < k; ++m) s -= l[m][i] * x[m];
-    x[i] = s / l[i][i];
-  }
-  for (int i = 0; i < k; ++i) x[i] *= d[i];
+  const auto c = calib_detail::factor_scaled(nq.a, k, lambda);
+  if (!c) return false;
+  double r[kN] = {};
+  for (int i = 0; i < k; ++i) r[i] = -nq.b[i] * c->d[i];
+  calib_detail::solve_scaled(*c, r, x);
+  for (int i = 0; i < k; ++i) x[i] *= c->d[i];
   return true;
 }
 
