@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "core/mount/hand_aligned_model.hpp"
 #include "lazo/calib/design.hpp"
 #include "lazo/host/app/align.hpp"
 #include "lazo/host/app/align_fit.hpp"
@@ -36,17 +37,7 @@ namespace {
 const std::string kSrc = LAZO_SOURCE_DIR;
 const std::string kReference = "-34.587353,-58.520116,25";
 
-PointingModel truth_model() {
-  PointingModel m;
-  m.set(PointingTerm::kIndex0, 1.3);
-  m.set(PointingTerm::kIndex1, -0.4);
-  m.set(PointingTerm::kTilt0, 0.2);
-  m.set(PointingTerm::kTilt1, -0.15);
-  m.set(PointingTerm::kCollimation, 0.05);
-  m.set(PointingTerm::kNonPerp, 0.03);
-  m.set(PointingTerm::kFlexure, 0.02);
-  return m;
-}
+PointingModel truth_model() { return test::hand_aligned_model(); }
 
 MountConfig mount() {
   MountConfig m = reference_mount_config();

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/mount/hand_aligned_model.hpp"
 #include "lazo/mount/mount.hpp"
 #include "tools/cli_runner.hpp"
 
@@ -428,13 +429,7 @@ TEST(CliPlan, PointingModelOfTheMountChangesThePlanAndAnEmptyOneDoesNot) {
   const auto [az0, el0] = start(kSrc + "/data/mounts.toml");
   const auto [az1, el1] = start(cal);
   lazo::MountConfig m = lazo::reference_mount_config();
-  m.model.set(lazo::PointingTerm::kIndex0, 1.3);
-  m.model.set(lazo::PointingTerm::kIndex1, -0.4);
-  m.model.set(lazo::PointingTerm::kTilt0, 0.2);
-  m.model.set(lazo::PointingTerm::kTilt1, -0.15);
-  m.model.set(lazo::PointingTerm::kCollimation, 0.05);
-  m.model.set(lazo::PointingTerm::kNonPerp, 0.03);
-  m.model.set(lazo::PointingTerm::kFlexure, 0.02);
+  m.model = lazo::test::hand_aligned_model();
   const auto model = lazo::MountModel::create(m, -34.587353);
   ASSERT_TRUE(model.has_value());
   const double a = az0 * lazo::kDegToRad, e = el0 * lazo::kDegToRad;

@@ -6,6 +6,7 @@
 #include <set>
 #include <string>
 
+#include "core/mount/hand_aligned_model.hpp"
 #include "lazo/mount/mount.hpp"
 #include "lazo/mount/pointing.hpp"
 
@@ -87,15 +88,8 @@ MountModel make(MountType type, const PointingModel& pm, double lat = 47.0,
 
 // Every term present, sizes of a badly aligned hand-built mount.
 PointingModel full_model() {
-  PointingModel pm;
+  PointingModel pm = test::hand_aligned_model();
   using T = PointingTerm;
-  pm.set(T::kIndex0, 1.3);
-  pm.set(T::kIndex1, -0.4);
-  pm.set(T::kTilt0, 0.2);
-  pm.set(T::kTilt1, -0.15);
-  pm.set(T::kCollimation, 0.05);
-  pm.set(T::kNonPerp, 0.03);
-  pm.set(T::kFlexure, 0.02);
   pm.set(T::kScale0, 2e-3);
   pm.set(T::kScale1, -1e-3);
   pm.set(T::kHarm0Sin2, 0.01);

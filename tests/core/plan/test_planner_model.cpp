@@ -9,6 +9,7 @@
 #include <cstring>
 #include <vector>
 
+#include "core/mount/hand_aligned_model.hpp"
 #include "core/plan/planner_fixtures.hpp"
 #include "core/reference_iss.hpp"
 #include "lazo/plan/planner.hpp"
@@ -26,17 +27,7 @@ using test::IssTrack;
 using test::replay_error;
 using test::test_mount;
 
-PointingModel test_model() {
-  PointingModel pm;
-  pm.set(PointingTerm::kIndex0, 1.3);
-  pm.set(PointingTerm::kIndex1, -0.4);
-  pm.set(PointingTerm::kTilt0, 0.2);
-  pm.set(PointingTerm::kTilt1, -0.15);
-  pm.set(PointingTerm::kCollimation, 0.05);
-  pm.set(PointingTerm::kNonPerp, 0.03);
-  pm.set(PointingTerm::kFlexure, 0.02);
-  return pm;
-}
+PointingModel test_model() { return test::hand_aligned_model(); }
 
 TEST(PlannerModel, EmptyModelPlanIsBitIdenticalAndAModelChangesIt) {
   IssTrack iss = iss_track();
