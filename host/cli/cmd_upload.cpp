@@ -239,8 +239,10 @@ struct UploadArgs {
   bool strict = false;  // --strict: a malformed set anywhere in --elements refuses the file
 };
 
-// The mount's record (version 2 with its pointing model). A RECORD is one link frame: a mount
-// record with a model of more than 11 terms does not fit.
+// The mount's record (version 2 with its pointing model). A RECORD is one link frame, so a
+// model of more than this many terms (float32 each after the model's fixed bytes) does not fit.
+constexpr std::size_t kMaxModelTermsInAFrame =
+    (kLinkMaxPayload - kMountRecordBytes - kPointingModelFixedBytes) / sizeof(float);
 std::vector<std::uint8_t> mount_record_for_link(const host::NamedMount& mount) {
   std::vector<std::uint8_t> mr(kMountRecordMaxBytes);
   char why[160];
@@ -253,8 +255,8 @@ std::vector<std::uint8_t> mount_record_for_link(const host::NamedMount& mount) {
   if (mr.size() > kLinkMaxPayload) {
     throw host::InputError(fmt::format(
         "mount {}: its pointing model has too many terms for elements mode (the mount record is "
-        "{} bytes, a link frame carries {}: at most 11 terms)",
-        mount.name, mr.size(), kLinkMaxPayload));
+        "{} bytes, a link frame carries {}: at most {} terms)",
+        mount.name, mr.size(), kLinkMaxPayload, kMaxModelTermsInAFrame));
   }
   return mr;
 }

@@ -91,6 +91,7 @@ struct Files {
   std::string toml_soft_above_hard = path("soft_above_hard.toml");
   std::string toml_no_age_limit = path("no_age_limit.toml");
   std::string mount_bad_model = path("bad_model.toml");  // a mount whose model has an unknown term
+  std::string mount_big_model = path("big_model.toml");  // 12 terms: too many for a RECORD frame
   std::string sightings = path("night.csv");  // 12 synthetic sightings (tools/align_sightings.hpp)
   std::string sightings_bad_row = path("bad_row_night.csv");  // row 3's axis0_deg not a number
   std::string sightings_unknown = path("unknown_night.csv");  // row 2 names no known target
@@ -611,7 +612,11 @@ std::vector<Command> commands() {
         {"--config", files().toml_no_age_limit}},
        with({{"--elements", Kind::kCatalogFile},
              {"--sat", Kind::kSelector},
-             {"--mount", Kind::kMount},
+             // a valid model that plan and track take, but whose mount record is longer than
+             // one link frame (elements mode)
+             {"--mount",
+              Kind::kMount,
+              {{"model_too_big_for_a_frame", files().mount_big_model, "at most 11 terms"}}},
              {"--min-el", Kind::kDouble, {{"above_90", "95"}, {"below_minus_90", "-95"}}},
              {"--sun-exclusion-deg", Kind::kDouble, {{"negative", "-1"}, {"above_180", "181"}}},
              {"", Kind::kOnly, {{"with_elements", files().plan, "plan file"}}},
@@ -1118,6 +1123,10 @@ void ensure_fixture() {
   {
     std::string m = slurp(kMounts);
     write(at(f.mount_bad_model), m + "\n[mount.labosat.model]\nrms_arcsec = 10\nIH = 1.3\n");
+    write(at(f.mount_big_model), m + "\n[mount.labosat.model]\nrms_arcsec = 10\nIA = 1.3\n"
+                                     "IE = -0.4\nAN = 0.2\nAW = -0.15\nCA = 0.05\nNPAE = 0.03\n"
+                                     "TF = 0.02\nSA = 0.001\nSE = -0.001\nHASA2 = 0.01\n"
+                                     "HACA2 = -0.01\nHESA2 = 0.01\n");
   }
   {
     lazo::test::SyntheticNight night;
