@@ -2,6 +2,8 @@
 // (host/app star_targets.hpp).
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <string>
 
 #include "lazo/host/app/star_targets.hpp"
@@ -63,8 +65,12 @@ TEST(StarTargets, StarsAboveAreAboveAndBrightestFirst) {
     EXPECT_STRNE(s.star->name, "Polaris");
 }
 
+// The astro module's UT1 - UTC bound (apparent.hpp kMaxDut1S: tens of seconds are real for dates
+// decades ahead, after leap seconds end) reaches the host as a one-line input error.
 TEST(StarTargets, BadDut1IsAnInputError) {
   const StationFrame st = *make_station_frame({48.15, 11.58, 520.0});
-  EXPECT_THROW(app::stars_above(at("2026-12-24T21:00:00Z"), 2.0, st, refraction_none(), 0.0),
-               host::InputError);
+  const Instant t = at("2026-12-24T21:00:00Z");
+  EXPECT_THROW(app::stars_above(t, kMaxDut1S + 1.0, st, refraction_none(), 0.0), host::InputError);
+  EXPECT_THROW(app::stars_above(t, std::nan(""), st, refraction_none(), 0.0), host::InputError);
+  EXPECT_FALSE(app::stars_above(t, 2.0, st, refraction_none(), 0.0).empty());
 }
