@@ -158,8 +158,7 @@ void identify(std::string_view text, std::uint32_t line, SkippedSet* s) {
   if ((starts_tle_line(l1, '1') || starts_tle_line(l1, '2')) && l1.size() >= 7) {
     char five[5];
     for (std::size_t i = 0; i < 5; ++i) five[i] = l1[2 + i] == ' ' ? '0' : l1[2 + i];
-    std::uint32_t id = 0;
-    if (parse_alpha5(five, &id)) s->norad_id = id;
+    if (const auto id = parse_alpha5(five)) s->norad_id = *id;
   }
   if (first > 1) {
     std::string_view n = trim(line_of(text, first - 1));

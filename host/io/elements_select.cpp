@@ -73,10 +73,11 @@ Selector parse_selector(std::string_view raw) {
   if (s.text.size() == 5 && !is_digit(s.text[0])) {
     char five[5];
     for (std::size_t i = 0; i < 5; ++i) five[i] = ascii_upper(s.text[i]);
-    std::uint32_t v = 0;
     bool rest_digits = true;
     for (std::size_t i = 1; i < 5; ++i) rest_digits = rest_digits && is_digit(five[i]);
-    if (rest_digits && five[0] >= 'A' && five[0] <= 'Z' && parse_alpha5(five, &v)) s.id = v;
+    if (rest_digits && five[0] >= 'A' && five[0] <= 'Z') {
+      if (const auto v = parse_alpha5(five)) s.id = *v;
+    }
   }
   return s;
 }

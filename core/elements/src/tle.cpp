@@ -236,7 +236,17 @@ int tle_checksum(const char* line, std::size_t len) {
   return sum % 10;
 }
 
-bool parse_alpha5(const char* five, std::uint32_t* out) {
+const char* to_string(Alpha5Error e) {
+  switch (e) {
+    case Alpha5Error::kBadLead: return "first character not a blank, a digit or a letter but I, O";
+    case Alpha5Error::kBadDigit: return "expected a digit after the first character";
+    case Alpha5Error::kBlank: return "all blank";
+    case Alpha5Error::kOutOfRange: return "catalog number above 339999 (Z9999)";
+  }
+  return "unknown Alpha-5 error";
+}
+
+Result<std::uint32_t, Alpha5Error> parse_alpha5(const char* five) {
   char first = five[0];
   std::uint32_t lead = 0;
   if (first == ' ') {
@@ -250,7 +260,7 @@ bool parse_alpha5(const char* five, std::uint32_t* out) {
     if (first > 'O') --v;
     lead = v;
   } else {
-    return false;
+    return fail(Alpha5Error::kBadLead);
   }
   std::uint32_t rest = 0;
   bool leading_blank = first == ' ';
@@ -258,16 +268,15 @@ bool parse_alpha5(const char* five, std::uint32_t* out) {
     const char c = five[i];
     if (c == ' ' && leading_blank) continue;
     leading_blank = false;
-    if (!is_digit(c)) return false;
+    if (!is_digit(c)) return fail(Alpha5Error::kBadDigit);
     rest = rest * 10 + static_cast<std::uint32_t>(c - '0');
   }
-  if (leading_blank) return false;  // all blank
-  *out = lead * 10000 + rest;
-  return true;
+  if (leading_blank) return fail(Alpha5Error::kBlank);
+  return lead * 10000 + rest;
 }
 
-bool format_alpha5(std::uint32_t id, char* five) {
-  if (id > 339999) return false;
+Result<void, Alpha5Error> format_alpha5(std::uint32_t id, char* five) {
+  if (id > 339999) return fail(Alpha5Error::kOutOfRange);
   std::uint32_t lead = id / 10000;
   std::uint32_t rest = id % 10000;
   if (lead < 10) {
@@ -283,7 +292,7 @@ bool format_alpha5(std::uint32_t id, char* five) {
     five[i] = static_cast<char>('0' + rest % 10);
     rest /= 10;
   }
-  return true;
+  return {};
 }
 
 namespace {
@@ -384,9 +393,11 @@ Result<Instant, TleError> parse_epoch(const Line& l1) {
 
 // Line 1: catalog number, classification, designator, epoch, drag terms, element set number.
 Result<void, TleError> parse_line1(const Line& l1, ElementSet& e) {
-  if (!parse_alpha5(l1.at(kColCatalog), &e.norad_id))
+  const auto id1 = parse_alpha5(l1.at(kColCatalog));
+  if (!id1)
     return fail(make_error(TleErrorCode::kBadNumber, TleField::kCatalogNumber, 1, kColCatalog,
                            l1.at(kColCatalog), 5));
+  e.norad_id = *id1;
   e.classification = l1.col(8) == ' ' ? 'U' : l1.col(8);
   if (e.classification != 'U' && e.classification != 'C' && e.classification != 'S')
     return fail(make_error(TleErrorCode::kOutOfRange, TleField::kClassification, 1, kColClass,
@@ -432,11 +443,11 @@ Result<void, TleError> parse_line1(const Line& l1, ElementSet& e) {
 
 // Line 2: catalog number (must match line 1), the angles, eccentricity, mean motion, revolution.
 Result<void, TleError> parse_line2(const Line& l2, ElementSet& e) {
-  std::uint32_t id2 = 0;
-  if (!parse_alpha5(l2.at(kColCatalog), &id2))
+  const auto id2 = parse_alpha5(l2.at(kColCatalog));
+  if (!id2)
     return fail(make_error(TleErrorCode::kBadNumber, TleField::kCatalogNumber, 2, kColCatalog,
                            l2.at(kColCatalog), 5));
-  if (id2 != e.norad_id)
+  if (*id2 != e.norad_id)
     return fail(make_error(TleErrorCode::kMismatch, TleField::kCatalogMismatch, 2, kColCatalog,
                            l2.at(kColCatalog), 5));
 

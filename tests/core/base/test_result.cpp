@@ -115,6 +115,7 @@ TEST(ErrorText, EveryErrorCodeHasItsOwnPhrase) {
   LAZO_EXPECT_NAMED(TermNameError, kUnknown);
   LAZO_EXPECT_NAMED(GridError, kOffGrid);
   LAZO_EXPECT_NAMED(TleErrorCode, kBadCharacter);
+  LAZO_EXPECT_NAMED(Alpha5Error, kOutOfRange);
   LAZO_EXPECT_NAMED(sgp4::InitErrorCode, kEphemerisType);
   // sgp4::Status keeps the reference's numbers (5, 7-9 unused)
   expect_every_code_named<sgp4::Status>(

@@ -169,30 +169,26 @@ TEST(Tle, ErrorsNameLineColumnsAndField) {
 }
 
 TEST(Tle, Alpha5CatalogNumbers) {
-  std::uint32_t id = 0;
-  ASSERT_TRUE(parse_alpha5("A0000", &id));
-  EXPECT_EQ(id, 100000u);
-  ASSERT_TRUE(parse_alpha5("H9999", &id));
-  EXPECT_EQ(id, 179999u);
-  ASSERT_TRUE(parse_alpha5("J0000", &id));
-  EXPECT_EQ(id, 180000u);
-  ASSERT_TRUE(parse_alpha5("P0000", &id));
-  EXPECT_EQ(id, 230000u);
-  ASSERT_TRUE(parse_alpha5("Z9999", &id));
-  EXPECT_EQ(id, 339999u);
-  ASSERT_TRUE(parse_alpha5("    5", &id));
-  EXPECT_EQ(id, 5u);
-  EXPECT_FALSE(parse_alpha5("I0000", &id));
-  EXPECT_FALSE(parse_alpha5("O0000", &id));
-  EXPECT_FALSE(parse_alpha5("a0000", &id));
-  EXPECT_FALSE(parse_alpha5("     ", &id));
-  EXPECT_FALSE(parse_alpha5("1 345", &id));
+  const auto id = [](const char* five) {
+    const auto r = parse_alpha5(five);
+    EXPECT_TRUE(r.has_value()) << five << ": " << to_string(r.error());
+    return r ? *r : 0u;
+  };
+  EXPECT_EQ(id("A0000"), 100000u);
+  EXPECT_EQ(id("H9999"), 179999u);
+  EXPECT_EQ(id("J0000"), 180000u);
+  EXPECT_EQ(id("P0000"), 230000u);
+  EXPECT_EQ(id("Z9999"), 339999u);
+  EXPECT_EQ(id("    5"), 5u);
+  EXPECT_FALSE(parse_alpha5("I0000"));
+  EXPECT_FALSE(parse_alpha5("O0000"));
+  EXPECT_FALSE(parse_alpha5("a0000"));
+  EXPECT_FALSE(parse_alpha5("     "));
+  EXPECT_FALSE(parse_alpha5("1 345"));
   for (std::uint32_t v : {0u, 5u, 99999u, 100000u, 179999u, 180000u, 229999u, 230000u, 339999u}) {
     char five[5];
     ASSERT_TRUE(format_alpha5(v, five));
-    std::uint32_t back = 0;
-    ASSERT_TRUE(parse_alpha5(five, &back));
-    EXPECT_EQ(back, v);
+    EXPECT_EQ(id(std::string(five, 5).c_str()), v);
   }
   char five[5];
   EXPECT_FALSE(format_alpha5(340000, five));
@@ -200,6 +196,29 @@ TEST(Tle, Alpha5CatalogNumbers) {
   auto r = parse(replace(kIss1, 3, "T1234"), replace(kIss2, 3, "T1234"));
   ASSERT_TRUE(r.has_value()) << message(r.error());
   EXPECT_EQ(r->norad_id, 271234u);
+}
+
+TEST(Tle, Alpha5ErrorsNameTheCause) {
+  for (const char* five : {"I0000", "O0000", "a0000", "-1234",
+                           "\x01"
+                           "0000"}) {
+    const auto r = parse_alpha5(five);
+    ASSERT_FALSE(r) << five;
+    EXPECT_EQ(r.error(), Alpha5Error::kBadLead) << five;
+  }
+  for (const char* five : {"1 345", "A000x", "  1 2", "B-123"}) {
+    const auto r = parse_alpha5(five);
+    ASSERT_FALSE(r) << five;
+    EXPECT_EQ(r.error(), Alpha5Error::kBadDigit) << five;
+  }
+  const auto blank = parse_alpha5("     ");
+  ASSERT_FALSE(blank);
+  EXPECT_EQ(blank.error(), Alpha5Error::kBlank);
+  char five[5] = {'x', 'x', 'x', 'x', 'x'};
+  const auto big = format_alpha5(340000, five);
+  ASSERT_FALSE(big);
+  EXPECT_EQ(big.error(), Alpha5Error::kOutOfRange);
+  EXPECT_EQ(std::string(five, 5), "xxxxx");  // nothing written
 }
 
 TEST(Tle, FormatRoundTripsExactly) {

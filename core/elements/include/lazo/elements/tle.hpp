@@ -76,11 +76,21 @@ struct TleOptions {
 // The modulo-10 checksum of columns 1-68 (digits count their value, '-' counts 1).
 int tle_checksum(const char* line, std::size_t len);
 
+// Why 5 characters are not an Alpha-5 catalog number, or an id has none.
+enum class Alpha5Error : std::uint8_t {
+  kBadLead,     // the first character is not a blank, a digit or an upper-case letter but I, O
+  kBadDigit,    // a character after the first is not a digit (blanks only lead, before any digit)
+  kBlank,       // all 5 characters are blank
+  kOutOfRange,  // format_alpha5: the id is above 339999 ("Z9999")
+};
+const char* to_string(Alpha5Error e);
+
 // Alpha-5: "25544" -> 25544, "A0000" -> 100000 ... "Z9999" -> 339999 (I and O are skipped).
-// Returns false if the 5 characters are not a valid catalog number.
-bool parse_alpha5(const char* five, std::uint32_t* out);
-// Writes 5 characters (no NUL) for ids up to 339999; false if not representable.
-bool format_alpha5(std::uint32_t id, char* five);
+// Leading blanks stand for zeros ("    5" -> 5).
+Result<std::uint32_t, Alpha5Error> parse_alpha5(const char* five);
+// Writes 5 characters (no NUL) into five[0..5) for ids up to 339999; kOutOfRange (nothing
+// written) above.
+Result<void, Alpha5Error> format_alpha5(std::uint32_t id, char* five);
 
 // Parses lines 1 and 2 (without line terminators; a trailing '\r' is tolerated).
 Result<ElementSet, TleError> parse_tle(const char* line1, std::size_t len1, const char* line2,
