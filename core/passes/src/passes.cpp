@@ -20,6 +20,13 @@ const char* to_string(SearchError e) {
   }
   return "unknown search error";
 }
+const char* to_string(EvaluationError e) {
+  switch (e) {
+    case EvaluationError::kFailed: return "the function failed";
+    case EvaluationError::kNonFinite: return "the function's value is not finite";
+  }
+  return "unknown evaluation error";
+}
 std::size_t describe(const SearchFailure& e, char* out, std::size_t cap) {
   TextWriter w(out, cap);
   w.put(to_string(e.code)).put(" at ");

@@ -124,6 +124,7 @@ TEST(ErrorText, EveryErrorCodeHasItsOwnPhrase) {
   LAZO_EXPECT_NAMED(PointAheadError, kNoConvergence);
   LAZO_EXPECT_NAMED(RefractionError, kTemperatureRange);
   LAZO_EXPECT_NAMED(search::SearchError, kNoConvergence);
+  LAZO_EXPECT_NAMED(search::EvaluationError, kNonFinite);
   LAZO_EXPECT_NAMED(PassErrorCode, kNoSatellites);
   LAZO_EXPECT_NAMED(AxisErrorCode, kMicrostepRange);
   LAZO_EXPECT_NAMED(MountErrorCode, kLatitude);

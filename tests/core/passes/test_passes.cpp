@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
@@ -1037,6 +1038,49 @@ TEST(search, FunctionRefPolicyAndStop) {
   ASSERT_FALSE(r3.has_value());
   EXPECT_EQ(r3.error().code, search::SearchError::kEvaluation);
   EXPECT_EQ(r3.error().at, Instant{60 * kMicrosPerSecond});
+}
+
+TEST(search, SampleWithRateNamesWhyThereIsNoPoint) {
+  const Instant t{10 * kMicrosPerSecond};
+  // f fails at t.
+  auto fails = [](Instant, search::Sample* s) {
+    s->value = 1.0;
+    return false;
+  };
+  const auto a = search::sample_with_rate(fails, t, 1000);
+  ASSERT_FALSE(a);
+  EXPECT_EQ(a.error(), search::EvaluationError::kFailed);
+  // f gives a value that is not finite.
+  auto nan = [](Instant, search::Sample* s) {
+    s->value = std::nan("");
+    s->rate_per_s = 0.0;
+    return true;
+  };
+  const auto b = search::sample_with_rate(nan, t, 1000);
+  ASSERT_FALSE(b);
+  EXPECT_EQ(b.error(), search::EvaluationError::kNonFinite);
+  // f has no rate: the forward difference's sample (at t + max(tol, 1 ms)) fails, or is not
+  // finite.
+  auto cut = [t](Instant at, search::Sample* s) {
+    s->value = at == t ? 1.0 : std::numeric_limits<double>::infinity();
+    return at <= t + 1000;
+  };
+  const auto c = search::sample_with_rate(cut, t, 5000);
+  ASSERT_FALSE(c);
+  EXPECT_EQ(c.error(), search::EvaluationError::kFailed);
+  const auto d = search::sample_with_rate(cut, t, 1000);
+  ASSERT_FALSE(d);
+  EXPECT_EQ(d.error(), search::EvaluationError::kNonFinite);
+  // Else the point at t, with the forward-difference rate.
+  auto ramp = [](Instant at, search::Sample* s) {
+    s->value = 2.0 * static_cast<double>(at.utc_us) * 1e-6;
+    return true;
+  };
+  const auto e = search::sample_with_rate(ramp, t, 2000);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->t, t);
+  EXPECT_DOUBLE_EQ(e->s.value, 20.0);
+  EXPECT_NEAR(e->s.rate_per_s, 2.0, 1e-9);
 }
 
 TEST(passes, ElevationFunctionMatchesLookAngles) {

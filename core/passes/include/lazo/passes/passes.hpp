@@ -92,6 +92,13 @@ struct SearchFailure {
 // "the function could not be evaluated at 2024-03-01T12:00:00.000Z"
 std::size_t describe(const SearchFailure& e, char* out, std::size_t cap);
 
+// Why f has no point at an instant (detail::evaluate, sample_with_rate).
+enum class EvaluationError : std::uint8_t {
+  kFailed,     // f returned false (the pass finder's f: SGP4 failed there, e.g. the orbit decayed)
+  kNonFinite,  // f returned a value that is not finite
+};
+const char* to_string(EvaluationError e);
+
 // Iteration cap of one refinement. Bisection alone halves the bracket every step, so 64 steps
 // take any int64 microsecond bracket to 1 us; the cap is a guard, not a tuning knob.
 inline constexpr int kMaxRefineIterations = 200;
@@ -104,11 +111,14 @@ inline std::int64_t round_to_us(double us) {
 }
 inline bool below(double v) { return v < 0.0; }  // "above" is value >= 0
 
+// One Result object returned on every path (f writes into it), so that it is constructed in
+// the caller's place: this is on the hot path of every search.
 template <class F>
-bool evaluate(F& f, Instant t, Point* p) {
-  p->t = t;
-  p->s = Sample{};
-  return f(t, &p->s) && std::isfinite(p->s.value);
+Result<Point, EvaluationError> evaluate(F& f, Instant t) {
+  Result<Point, EvaluationError> p = Point{t, Sample{}};
+  if (!f(t, &p->s)) p = fail(EvaluationError::kFailed);
+  else if (!std::isfinite(p->s.value)) p = fail(EvaluationError::kNonFinite);
+  return p;
 }
 
 struct Bracket {
@@ -184,8 +194,9 @@ Result<Bracket, SearchFailure> shrink_bracket(F& f, Point a, Point b, std::int64
     std::int64_t dx = round_to_us(x);
     if (dx <= 0) dx = 1;
     if (dx >= width) dx = width - 1;
-    Point m;
-    if (!evaluate(f, a.t + dx, &m)) return fail(SearchFailure{SearchError::kEvaluation, a.t + dx});
+    const auto em = evaluate(f, a.t + dx);
+    if (!em) return fail(SearchFailure{SearchError::kEvaluation, a.t + dx});
+    const Point& m = *em;
     const double fm = key_of(m, key);
     if (!std::isfinite(fm)) {
       if (key_missing != nullptr) *key_missing = true;
@@ -222,11 +233,14 @@ Result<Point, SearchFailure> golden_maximum(F& f, Point a, Point b, std::int64_t
   std::int64_t lo = 0;
   std::int64_t hi = b.t - a.t;
   const Instant t0 = a.t;
-  Point c, d;
   std::int64_t xc = hi - round_to_us(kInvPhi * static_cast<double>(hi));
   std::int64_t xd = round_to_us(kInvPhi * static_cast<double>(hi));
-  if (!evaluate(f, t0 + xc, &c)) return fail(SearchFailure{SearchError::kEvaluation, t0 + xc});
-  if (!evaluate(f, t0 + xd, &d)) return fail(SearchFailure{SearchError::kEvaluation, t0 + xd});
+  const auto ec = evaluate(f, t0 + xc);
+  if (!ec) return fail(SearchFailure{SearchError::kEvaluation, t0 + xc});
+  const auto ed = evaluate(f, t0 + xd);
+  if (!ed) return fail(SearchFailure{SearchError::kEvaluation, t0 + xd});
+  Point c = *ec;
+  Point d = *ed;
   for (int it = 0; it < kMaxRefineIterations && hi - lo > tol_us; ++it) {
     if (c.s.value >= d.s.value) {
       hi = xd;
@@ -235,7 +249,9 @@ Result<Point, SearchFailure> golden_maximum(F& f, Point a, Point b, std::int64_t
       xc = hi - round_to_us(kInvPhi * static_cast<double>(hi - lo));
       if (xc >= xd) xc = xd - 1;
       if (xc <= lo) break;
-      if (!evaluate(f, t0 + xc, &c)) return fail(SearchFailure{SearchError::kEvaluation, t0 + xc});
+      const auto e = evaluate(f, t0 + xc);
+      if (!e) return fail(SearchFailure{SearchError::kEvaluation, t0 + xc});
+      c = *e;
     } else {
       lo = xc;
       xc = xd;
@@ -243,7 +259,9 @@ Result<Point, SearchFailure> golden_maximum(F& f, Point a, Point b, std::int64_t
       xd = lo + round_to_us(kInvPhi * static_cast<double>(hi - lo));
       if (xd <= xc) xd = xc + 1;
       if (xd >= hi) break;
-      if (!evaluate(f, t0 + xd, &d)) return fail(SearchFailure{SearchError::kEvaluation, t0 + xd});
+      const auto e = evaluate(f, t0 + xd);
+      if (!e) return fail(SearchFailure{SearchError::kEvaluation, t0 + xd});
+      d = *e;
     }
   }
   if (c.s.value > best.s.value) best = c;
@@ -355,16 +373,18 @@ struct ScanOptions {
 };
 
 // Sample f at t; if f does not provide the rate, estimate it by a forward difference over
-// max(tol_us, 1 ms) (one more evaluation).
+// h = max(tol_us, 1 ms) (one more evaluation). The error is that of the sample at t, or of the
+// one at t + h when only that one fails.
 template <FunctionOfTime F>
-bool sample_with_rate(F& f, Instant t, std::int64_t tol_us, Point* p) {
-  if (!detail::evaluate(f, t, p)) return false;
-  if (std::isfinite(p->s.rate_per_s)) return true;
-  const std::int64_t h = tol_us > 1000 ? tol_us : 1000;
-  Point q;
-  if (!detail::evaluate(f, t + h, &q)) return false;
-  p->s.rate_per_s = (q.s.value - p->s.value) / detail::to_s(h);
-  return true;
+Result<Point, EvaluationError> sample_with_rate(F& f, Instant t, std::int64_t tol_us) {
+  Result<Point, EvaluationError> p = detail::evaluate(f, t);
+  if (p && !std::isfinite(p->s.rate_per_s)) {
+    const std::int64_t h = tol_us > 1000 ? tol_us : 1000;
+    const auto q = detail::evaluate(f, t + h);
+    if (q) p->s.rate_per_s = (q->s.value - p->s.value) / detail::to_s(h);
+    else p = fail(q.error());
+  }
+  return p;  // one object on every path, as in detail::evaluate
 }
 
 // Walks [from, to] taking the steps `policy(point)` advises, and reports to `on_event(const
@@ -394,17 +414,18 @@ Result<std::size_t, SearchFailure> scan(F& f, Instant from, Instant to, Policy&&
     ++count;
     return on_event(Event{k, p});
   };
-  Point a;
-  if (!sample_with_rate(f, from, tol, &a))
-    return fail(SearchFailure{SearchError::kEvaluation, from});
+  const auto first = sample_with_rate(f, from, tol);
+  if (!first) return fail(SearchFailure{SearchError::kEvaluation, from});
+  Point a = *first;
   if (!emit(EventKind::kWindowStart, a)) return count;
   while (a.t < to) {
     const StepAdvice adv = policy(a);
     if (adv.stop) return count;
     const std::int64_t step = adv.step_us > 0 ? adv.step_us : 1;
     const Instant tb = (to - a.t <= step) ? to : a.t + step;
-    Point b;
-    if (!sample_with_rate(f, tb, tol, &b)) return fail(SearchFailure{SearchError::kEvaluation, tb});
+    const auto next = sample_with_rate(f, tb, tol);
+    if (!next) return fail(SearchFailure{SearchError::kEvaluation, tb});
+    const Point b = *next;
     const bool a_below = below(a.s.value);
     const bool b_below = below(b.s.value);
     if (!(adv.no_event && a_below == b_below)) {
