@@ -569,13 +569,15 @@ Result<void, RecordError> decode_mount_fields(const std::uint8_t* data, std::siz
     in.pos += 3;
   }
   if (*total > kMountRecordBytes) {
-    std::size_t bad_at = 0;
     const std::size_t at = kRecordFrameBytes + kMountPayloadBytes;
-    if (!decode_pointing_model(data + at, *total - kMountRecordBytes, &m.model, &bad_at)) {
-      return fail(
-          error(bad_at == 2 ? RecordErrorCode::kReservedNotZero : RecordErrorCode::kInvalidField,
-                bad_at == 2 ? RecordField::kNone : RecordField::kModel, at + bad_at));
+    const auto model = decode_pointing_model(data + at, *total - kMountRecordBytes);
+    if (!model) {
+      const bool flags = model.error().code == PlanFormatErrorCode::kReservedNotZero;
+      return fail(error(flags ? RecordErrorCode::kReservedNotZero : RecordErrorCode::kInvalidField,
+                        flags ? RecordField::kNone : RecordField::kModel,
+                        at + model.error().offset));
     }
+    m.model = *model;
   }
   return {};
 }

@@ -302,12 +302,12 @@ Result<void, PlanFormatError> read_head(Reader& r, PlanHeader* out) {
     }
   }
   if (r.pos < r.end) {  // version 3: the model
-    std::size_t bad_at = 0;
-    if (!decode_pointing_model(r.data + r.pos, r.end - r.pos, &h.mount.model, &bad_at)) {
-      return plan_error(bad_at == 2 ? PlanFormatErrorCode::kReservedNotZero
-                                    : PlanFormatErrorCode::kInvalidField,
-                        r.pos + bad_at, bad_at == 2 ? PlanField::kNone : PlanField::kModel);
+    const auto model = decode_pointing_model(r.data + r.pos, r.end - r.pos);
+    if (!model) {
+      const PlanFormatError& e = model.error();
+      return plan_error(e.code, r.pos + e.offset, e.field);
     }
+    h.mount.model = *model;
     r.pos = r.end;
   }
   std::uint8_t axis = 0;
@@ -1020,38 +1020,41 @@ void encode_pointing_model(const PointingModel& m, std::uint8_t* out) {
   }
 }
 
-bool decode_pointing_model(const std::uint8_t* in, std::size_t n, PointingModel* out,
-                           std::size_t* bad_at) {
-  *bad_at = 0;
-  *out = PointingModel{};
-  if (n < kPointingModelFixedBytes) return false;
+Result<PointingModel, PlanFormatError> decode_pointing_model(const std::uint8_t* in,
+                                                             std::size_t n) {
+  constexpr std::size_t kGood = ~std::size_t{0};
   const auto u32 = [in](std::size_t at) {
     std::uint32_t v = 0;
     for (std::size_t i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(in[at + i]) << (8 * i);
     return v;
   };
   PointingModel m{};
-  m.present = static_cast<std::uint16_t>(in[0] | (in[1] << 8));
-  m.flags = static_cast<std::uint16_t>(in[2] | (in[3] << 8));
-  if ((m.flags & ~kModelFlagsKnown) != 0) {
-    *bad_at = 2;
-    return false;
-  }
-  if (!pointing_model_on_wire(m) || m.present >> kPointingTermCount != 0 ||
-      pointing_model_bytes(m) != n)
-    return false;
-  std::size_t at = kPointingModelFixedBytes;
-  for (int i = 0; i < kPointingTermCount; ++i) {
-    if ((m.present >> i & 1U) == 0) continue;
-    m.value[i] = std::bit_cast<float>(u32(at));
-    if (!pointing_term_in_range(static_cast<PointingTerm>(i), static_cast<double>(m.value[i]))) {
-      *bad_at = at;
-      return false;
+  // The offending byte, or kGood; one error exit below (at -Os GCC copies the error into its
+  // Result at every exit: one keeps the decoder small on the Cortex-M3). Only the flags give
+  // offset 2: the mask and the size fail at 0, the values from 4 on.
+  const std::size_t bad = [&]() -> std::size_t {
+    if (n < kPointingModelFixedBytes) return 0;
+    m.present = static_cast<std::uint16_t>(in[0] | (in[1] << 8));
+    m.flags = static_cast<std::uint16_t>(in[2] | (in[3] << 8));
+    if ((m.flags & ~kModelFlagsKnown) != 0) return 2;
+    if (!pointing_model_on_wire(m) || m.present >> kPointingTermCount != 0 ||
+        pointing_model_bytes(m) != n)
+      return 0;
+    std::size_t at = kPointingModelFixedBytes;
+    for (int i = 0; i < kPointingTermCount; ++i) {
+      if ((m.present >> i & 1U) == 0) continue;
+      m.value[i] = std::bit_cast<float>(u32(at));
+      if (!pointing_term_in_range(static_cast<PointingTerm>(i), static_cast<double>(m.value[i])))
+        return at;
+      at += 4;
     }
-    at += 4;
-  }
-  *out = m;
-  return true;
+    return kGood;
+  }();
+  if (bad == kGood) return m;
+  const bool flags = bad == 2;
+  return fail(
+      make_error(flags ? PlanFormatErrorCode::kReservedNotZero : PlanFormatErrorCode::kInvalidField,
+                 bad, flags ? PlanField::kNone : PlanField::kModel));
 }
 
 namespace {

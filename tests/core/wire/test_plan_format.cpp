@@ -1555,3 +1555,46 @@ TEST(plan_format, DecoderRefusesBadModels) {
     EXPECT_EQ(r.error().field, PlanField::kModel);
   }
 }
+
+// decode_pointing_model alone: the model, or the code and the byte (from the model's start).
+TEST(plan_format, DecodePointingModelNamesTheByte) {
+  const PointingModel m = sample_model();
+  const std::size_t n = pointing_model_bytes(m);
+  ASSERT_EQ(n, kPointingModelFixedBytes + 4 * 5);
+  Bytes good(n);
+  encode_pointing_model(m, good.data());
+  const auto ok = decode_pointing_model(good.data(), n);
+  ASSERT_TRUE(ok) << to_string(ok.error().code);
+  EXPECT_EQ(ok->present, m.present);
+  EXPECT_EQ(ok->flags, m.flags);
+  for (int i = 0; i < kPointingTermCount; ++i) EXPECT_EQ(ok->value[i], m.value[i]) << i;
+  const auto expect_bad = [](const Bytes& b, std::size_t size, PlanFormatErrorCode code,
+                             PlanField field, std::size_t offset) {
+    const auto r = decode_pointing_model(b.data(), size);
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, code);
+    EXPECT_EQ(r.error().field, field);
+    EXPECT_EQ(r.error().offset, offset);
+  };
+  // fewer than the fixed 4 bytes
+  expect_bad(good, 3, PlanFormatErrorCode::kInvalidField, PlanField::kModel, 0);
+  // a flag bit without a meaning: the flags' byte
+  Bytes flags = good;
+  flags[2] = 2;
+  expect_bad(flags, n, PlanFormatErrorCode::kReservedNotZero, PlanField::kNone, 2);
+  // no term and no flag
+  const Bytes none(4, 0);
+  expect_bad(none, 4, PlanFormatErrorCode::kInvalidField, PlanField::kModel, 0);
+  // a mask bit beyond the terms
+  Bytes beyond = good;
+  beyond[1] = static_cast<std::uint8_t>(beyond[1] | 0x40);
+  beyond.resize(n + 4);
+  expect_bad(beyond, n + 4, PlanFormatErrorCode::kInvalidField, PlanField::kModel, 0);
+  // n disagrees with the mask
+  expect_bad(good, n - 4, PlanFormatErrorCode::kInvalidField, PlanField::kModel, 0);
+  // the third term's value (kTilt0) out of range: its first byte
+  Bytes range = good;
+  const float big = 10.5F;
+  std::memcpy(range.data() + 4 + 8, &big, 4);
+  expect_bad(range, n, PlanFormatErrorCode::kInvalidField, PlanField::kModel, 4 + 8);
+}

@@ -194,11 +194,12 @@ std::size_t pointing_model_bytes(const PointingModel& m);
 // Writes pointing_model_bytes(m) bytes (nothing for a model not on the wire).
 void encode_pointing_model(const PointingModel& m, std::uint8_t* out);
 // Reads a model of exactly n bytes: the present mask with no bit >= kPointingTermCount, no flag
-// bit outside kModelFlagsKnown (else *bad_at = 2), a term or a flag, n matching the mask, every
-// value finite and in range (pointing_term_in_range). false: *bad_at is the offending byte's
-// offset in [0, n).
-bool decode_pointing_model(const std::uint8_t* in, std::size_t n, PointingModel* out,
-                           std::size_t* bad_at);
+// bit outside kModelFlagsKnown, a term or a flag, n matching the mask, every value finite and in
+// range (pointing_term_in_range). The error's offset is the offending byte's in [0, n) (the
+// caller adds where the model starts): kReservedNotZero at 2 for an unknown flag bit, else
+// kInvalidField of PlanField::kModel (at 0 for the size or the mask, at the term's value for a
+// value out of range). Shared by the plan's HEAD and the mount record, which names it its way.
+Result<PointingModel, PlanFormatError> decode_pointing_model(const std::uint8_t* in, std::size_t n);
 
 // ---- Streaming decoder ------------------------------------------------------------------------
 // The same decoder as decode_plan() (decode_plan is this code over a memory source), for plans
