@@ -138,8 +138,7 @@ std::optional<SkyTarget> AlignSession::propose() {
     for (double el = 0; el < settings_.max_el_deg + 5.0; el += 10.0) {
       const double e = std::min(el, settings_.max_el_deg);
       for (double az = 0; az < 360.0; az += 15.0) {
-        PointingDesign::Row r;
-        if (d->partials(enu_unit_from_az_el(az, e), &r)) sky.push_back(r);
+        if (const auto r = d->partials(enu_unit_from_az_el(az, e))) sky.push_back(*r);
       }
     }
   }
@@ -164,9 +163,10 @@ std::optional<SkyTarget> AlignSession::propose() {
     if (!q || !above_mask(*q)) continue;
     if (!axes_for(*p)) continue;
     double sd = 0;
-    PointingDesign::Row r;
-    if (!sky.empty() && d->partials(enu_unit_from_az_el(p->az_deg, p->el_deg), &r))
-      sd = d->max_prediction_sd_deg(sky.data(), sky.size(), &r);
+    if (!sky.empty()) {
+      const auto r = d->partials(enu_unit_from_az_el(p->az_deg, p->el_deg));
+      if (r) sd = d->max_prediction_sd_deg(sky.data(), sky.size(), &*r);
+    }
     qualify.push_back(Candidate{&c, sd});
   }
   double best_sd = std::numeric_limits<double>::infinity();

@@ -146,8 +146,7 @@ Determined determined(const std::vector<SkyPlace>& places, double lat_deg, doubl
   std::vector<PointingDesign::Row> sky;
   for (double el = 0; el <= max_el_deg; el += 5) {
     for (double az = 0; az < 360; az += 15) {
-      PointingDesign::Row r;
-      if (d.partials(enu_unit_from_az_el(az, el), &r)) sky.push_back(r);
+      if (const auto r = d.partials(enu_unit_from_az_el(az, el))) sky.push_back(*r);
     }
   }
   return Determined{d.max_correlation(), d.max_prediction_sd_deg(sky.data(), sky.size())};
@@ -262,8 +261,7 @@ double pass_sd_deg(const std::vector<SkyPlace>& places, const std::vector<Vec3>&
   for (const SkyPlace& p : places) d.add(enu_unit_from_az_el(p.az_deg, p.el_deg));
   std::vector<PointingDesign::Row> rows;
   for (const Vec3& v : track) {
-    PointingDesign::Row r;
-    if (d.partials(v, &r)) rows.push_back(r);
+    if (const auto r = d.partials(v)) rows.push_back(*r);
   }
   return d.max_prediction_sd_deg(rows.data(), rows.size());
 }

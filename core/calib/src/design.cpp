@@ -99,22 +99,33 @@ Result<PointingDesign, DesignErrorCode> PointingDesign::create(const DesignReque
   return d;
 }
 
-bool PointingDesign::partials(Vec3 target_enu, Row* out) const {
-  if (!finite(target_enu) || !(norm(target_enu) > 0)) return false;
+const char* to_string(SightingError e) {
+  switch (e) {
+    case SightingError::kNotFinite: return "direction not finite";
+    case SightingError::kZero: return "direction of zero length";
+    case SightingError::kNoAxisAngles: return "no finite axis angles for the direction";
+  }
+  return "unknown sighting error";
+}
+
+Result<PointingDesign::Row, SightingError> PointingDesign::partials(Vec3 target_enu) const {
+  if (!finite(target_enu)) return fail(SightingError::kNotFinite);
+  if (!(norm(target_enu) > 0)) return fail(SightingError::kZero);
   const Vec3 t = (1.0 / norm(target_enu)) * target_enu;
   const AxisAngles a = base_.inverse(t, 0);
-  if (!std::isfinite(a.deg[0]) || !std::isfinite(a.deg[1])) return false;
+  if (!std::isfinite(a.deg[0]) || !std::isfinite(a.deg[1]))
+    return fail(SightingError::kNoAxisAngles);
   Vec3 az, el;
   sky_axes(t, &az, &el);
   const Vec3 f0 = base_.forward(a.deg[0], a.deg[1]);
-  *out = Row{};
+  Row out{};
   for (int i = 0; i < k_; ++i) {
     // The residual is target minus model: a term that moves the beam by +x moves it by -x.
     const Vec3 df = f0 - moved_[i].forward(a.deg[0], a.deg[1]);
-    out->j[0][i] = dot(df, az) * kRadToDeg / step_[i];
-    out->j[1][i] = dot(df, el) * kRadToDeg / step_[i];
+    out.j[0][i] = dot(df, az) * kRadToDeg / step_[i];
+    out.j[1][i] = dot(df, el) * kRadToDeg / step_[i];
   }
-  return true;
+  return out;
 }
 
 bool PointingDesign::update_covariance() {
@@ -126,8 +137,9 @@ bool PointingDesign::update_covariance() {
 }
 
 bool PointingDesign::add(Vec3 target_enu) {
-  Row r;
-  if (!partials(target_enu, &r)) return false;
+  const auto row = partials(target_enu);
+  if (!row) return false;
+  const Row& r = *row;
   const double w = 1.0 / (sigma_deg_ * sigma_deg_);
   for (int a = 0; a < k_; ++a) {
     for (int b = 0; b < k_; ++b) info_[a][b] += w * (r.j[0][a] * r.j[0][b] + r.j[1][a] * r.j[1][b]);

@@ -13,6 +13,7 @@
 
 #include "lazo/base/result.hpp"
 #include "lazo/base/text.hpp"
+#include "lazo/calib/design.hpp"
 #include "lazo/elements/tle.hpp"
 #include "lazo/executor/budget.hpp"
 #include "lazo/executor/executor.hpp"
@@ -114,6 +115,7 @@ TEST(ErrorText, EveryErrorCodeHasItsOwnPhrase) {
   LAZO_EXPECT_NAMED(DecimalError, kExponentRange);
   LAZO_EXPECT_NAMED(TermNameError, kUnknown);
   LAZO_EXPECT_NAMED(GridError, kOffGrid);
+  LAZO_EXPECT_NAMED(SightingError, kNoAxisAngles);
   LAZO_EXPECT_NAMED(TleErrorCode, kBadCharacter);
   LAZO_EXPECT_NAMED(Alpha5Error, kOutOfRange);
   LAZO_EXPECT_NAMED(sgp4::InitErrorCode, kEphemerisType);

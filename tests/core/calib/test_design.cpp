@@ -73,17 +73,16 @@ std::vector<PointingDesign::Row> sky_rows(const PointingDesign& d) {
   std::vector<PointingDesign::Row> rows;
   for (double el : {0.0, 10.0, 20.0, 30.0, 45.0, 60.0, 75.0, 85.0}) {
     for (double az = 0; az < 360; az += 15) {
-      PointingDesign::Row r;
-      if (d.partials(dir_of(az, el), &r)) rows.push_back(r);
+      if (const auto r = d.partials(dir_of(az, el))) rows.push_back(*r);
     }
   }
   return rows;
 }
 
 PointingDesign::Row row_of(const PointingDesign& d, double az, double el) {
-  PointingDesign::Row r;
-  EXPECT_TRUE(d.partials(dir_of(az, el), &r));
-  return r;
+  const auto r = d.partials(dir_of(az, el));
+  EXPECT_TRUE(r) << to_string(r.error());
+  return r ? *r : PointingDesign::Row{};
 }
 
 TEST(PointingDesign, OneElevationLeavesIndexAndCollimationTogetherAndTheNextGoesHigh) {
@@ -119,8 +118,22 @@ TEST(PointingDesign, OneElevationLeavesIndexAndCollimationTogetherAndTheNextGoes
   ASSERT_TRUE(e.add(dir_of(200, best_el < 75 ? 80.0 : 50.0)));
   EXPECT_LT(e.max_correlation(), 0.999);
   EXPECT_FALSE(e.add(Vec3{NAN, 0, 1}));
-  PointingDesign::Row r;
-  EXPECT_FALSE(e.partials(Vec3{0, 0, 0}, &r));
+  const auto zero = e.partials(Vec3{0, 0, 0});
+  ASSERT_FALSE(zero);
+  EXPECT_EQ(zero.error(), SightingError::kZero);
+  for (const Vec3 v : {Vec3{NAN, 0, 1}, Vec3{0, INFINITY, 0}, Vec3{0, 0, -INFINITY}}) {
+    const auto bad = e.partials(v);
+    ASSERT_FALSE(bad);
+    EXPECT_EQ(bad.error(), SightingError::kNotFinite);
+  }
+  // any length > 0
+  const auto unit = e.partials(dir_of(30, 40));
+  const auto longer = e.partials(1e3 * dir_of(30, 40));
+  ASSERT_TRUE(unit && longer);
+  for (int i = 0; i < e.terms(); ++i) {
+    EXPECT_NEAR(longer->j[0][i], unit->j[0][i], 1e-9) << i;
+    EXPECT_NEAR(longer->j[1][i], unit->j[1][i], 1e-9) << i;
+  }
 }
 
 // Greedy G-optimal over a 5 deg grid of the sky between 15 and 80 deg: 12 picks.

@@ -38,17 +38,25 @@ enum class DesignErrorCode : std::uint8_t {
   kMount,       // the mount (or it moved by a finite-difference step) fails MountModel::create
 };
 
+// Why a direction gives no partials.
+enum class SightingError : std::uint8_t {
+  kNotFinite,     // a component is not finite
+  kZero,          // the direction has no length
+  kNoAxisAngles,  // the model's inverse has no finite axis angles there (a guard, not expected)
+};
+const char* to_string(SightingError e);
+
 class PointingDesign {
  public:
   PointingDesign() = default;
   static Result<PointingDesign, DesignErrorCode> create(const DesignRequest& rq);
 
-  // The 2 x k partials of a sighting at the direction (deg per unit term, the design's terms
-  // in increasing PointingTerm order); false when the direction is not finite or zero.
+  // The 2 x k partials of a sighting at the direction (ENU, any length > 0; deg per unit term,
+  // the design's terms in increasing PointingTerm order), or why there are none.
   struct Row {
     double j[2][kPointingTermCount];
   };
-  bool partials(Vec3 target_enu, Row* out) const;
+  Result<Row, SightingError> partials(Vec3 target_enu) const;
   // Adds a sighting of the direction (ENU, any length > 0); false when it is not finite.
   bool add(Vec3 target_enu);
   // The model's prediction uncertainty at a direction (deg): sqrt of the trace of J C J^T, the
