@@ -121,8 +121,9 @@ std::optional<PointingDesign> AlignSession::design() const {
   rq.sigma_deg = std::max(settings_.setpoint_step_deg / std::sqrt(12.0), kAlignMinSigmaDeg);
   auto d = PointingDesign::create(rq);
   if (!d) return std::nullopt;
+  // A sighting the design cannot take is left out of it: the proposal still weighs the rest.
   for (const SessionSighting& s : sightings_)
-    d->add(enu_unit_from_az_el(s.place.az_deg, s.place.el_deg));
+    static_cast<void>(d->add(enu_unit_from_az_el(s.place.az_deg, s.place.el_deg)));
   return *d;
 }
 

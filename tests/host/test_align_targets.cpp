@@ -142,7 +142,7 @@ Determined determined(const std::vector<SkyPlace>& places, double lat_deg, doubl
   rq.station_lat_deg = lat_deg;
   rq.sigma_deg = 0.1 / std::sqrt(12.0);
   PointingDesign d = *PointingDesign::create(rq);
-  for (const SkyPlace& p : places) d.add(enu_unit_from_az_el(p.az_deg, p.el_deg));
+  for (const SkyPlace& p : places) EXPECT_TRUE(d.add(enu_unit_from_az_el(p.az_deg, p.el_deg)));
   std::vector<PointingDesign::Row> sky;
   for (double el = 0; el <= max_el_deg; el += 5) {
     for (double az = 0; az < 360; az += 15) {
@@ -258,7 +258,7 @@ double pass_sd_deg(const std::vector<SkyPlace>& places, const std::vector<Vec3>&
   rq.station_lat_deg = -34.587353;
   rq.sigma_deg = 0.1 / std::sqrt(12.0);
   PointingDesign d = *PointingDesign::create(rq);
-  for (const SkyPlace& p : places) d.add(enu_unit_from_az_el(p.az_deg, p.el_deg));
+  for (const SkyPlace& p : places) EXPECT_TRUE(d.add(enu_unit_from_az_el(p.az_deg, p.el_deg)));
   std::vector<PointingDesign::Row> rows;
   for (const Vec3& v : track) {
     if (const auto r = d.partials(v)) rows.push_back(*r);

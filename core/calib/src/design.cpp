@@ -104,6 +104,7 @@ const char* to_string(SightingError e) {
     case SightingError::kNotFinite: return "direction not finite";
     case SightingError::kZero: return "direction of zero length";
     case SightingError::kNoAxisAngles: return "no finite axis angles for the direction";
+    case SightingError::kNotPositiveDefinite: return "information not positive definite";
   }
   return "unknown sighting error";
 }
@@ -136,16 +137,17 @@ bool PointingDesign::update_covariance() {
   return invert_spd(m, k_, covariance_);
 }
 
-bool PointingDesign::add(Vec3 target_enu) {
+Result<void, SightingError> PointingDesign::add(Vec3 target_enu) {
   const auto row = partials(target_enu);
-  if (!row) return false;
+  if (!row) return fail(row.error());
   const Row& r = *row;
   const double w = 1.0 / (sigma_deg_ * sigma_deg_);
   for (int a = 0; a < k_; ++a) {
     for (int b = 0; b < k_; ++b) info_[a][b] += w * (r.j[0][a] * r.j[0][b] + r.j[1][a] * r.j[1][b]);
   }
   ++n_;
-  return update_covariance();
+  if (!update_covariance()) return fail(SightingError::kNotPositiveDefinite);
+  return {};
 }
 
 namespace {

@@ -117,7 +117,12 @@ TEST(PointingDesign, OneElevationLeavesIndexAndCollimationTogetherAndTheNextGoes
   EXPECT_GT(e.max_correlation(), 0.9999);
   ASSERT_TRUE(e.add(dir_of(200, best_el < 75 ? 80.0 : 50.0)));
   EXPECT_LT(e.max_correlation(), 0.999);
-  EXPECT_FALSE(e.add(Vec3{NAN, 0, 1}));
+  const std::size_t before_nan = e.sightings();
+  const auto nan = e.add(Vec3{NAN, 0, 1});
+  ASSERT_FALSE(nan);
+  EXPECT_EQ(nan.error(), SightingError::kNotFinite);
+  EXPECT_EQ(e.add(Vec3{0, 0, 0}).error(), SightingError::kZero);
+  EXPECT_EQ(e.sightings(), before_nan);  // nothing added
   const auto zero = e.partials(Vec3{0, 0, 0});
   ASSERT_FALSE(zero);
   EXPECT_EQ(zero.error(), SightingError::kZero);
@@ -159,7 +164,7 @@ Picks greedy(const DesignRequest& rq, int n) {
         }
       }
     }
-    d.add(dir_of(baz, bel));
+    EXPECT_TRUE(d.add(dir_of(baz, bel)));
     p.el.push_back(bel);
   }
   p.max_correlation = d.max_correlation();
@@ -197,6 +202,21 @@ TEST(PointingDesign, BadRequests) {
   rq = request();
   rq.mount.model.set(T::kIndex0, 50.0);  // outside the model's bounds
   EXPECT_EQ(PointingDesign::create(rq).error(), DesignErrorCode::kMount);
+}
+
+// A sighting whose information does not fit a double (sigma so small that 1 / sigma^2
+// overflows) leaves a matrix the Cholesky refuses: counted, the covariance unchanged.
+TEST(PointingDesign, AnAddThatBreaksTheCovarianceSaysSo) {
+  DesignRequest rq = request();
+  rq.sigma_deg = 1e-200;
+  PointingDesign d = *PointingDesign::create(rq);
+  const PointingDesign::Row row = row_of(d, 100, 40);
+  const double before = d.prediction_sd_deg(row);
+  const auto r = d.add(dir_of(100, 40));
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error(), SightingError::kNotPositiveDefinite);
+  EXPECT_EQ(d.sightings(), 1U);
+  EXPECT_EQ(d.prediction_sd_deg(row), before);
 }
 
 }  // namespace

@@ -38,11 +38,13 @@ enum class DesignErrorCode : std::uint8_t {
   kMount,       // the mount (or it moved by a finite-difference step) fails MountModel::create
 };
 
-// Why a direction gives no partials.
+// Why a direction gives no partials, or a sighting of it did not update the design.
 enum class SightingError : std::uint8_t {
   kNotFinite,     // a component is not finite
   kZero,          // the direction has no length
   kNoAxisAngles,  // the model's inverse has no finite axis angles there (a guard, not expected)
+  kNotPositiveDefinite,  // add: the information with the sighting is not positive definite to
+                         // rounding (the sighting is counted; the covariance is the one before)
 };
 const char* to_string(SightingError e);
 
@@ -57,8 +59,9 @@ class PointingDesign {
     double j[2][kPointingTermCount];
   };
   Result<Row, SightingError> partials(Vec3 target_enu) const;
-  // Adds a sighting of the direction (ENU, any length > 0); false when it is not finite.
-  bool add(Vec3 target_enu);
+  // Adds a sighting of the direction (ENU, any length > 0), or why not (the errors of partials:
+  // nothing added).
+  Result<void, SightingError> add(Vec3 target_enu);
   // The model's prediction uncertainty at a direction (deg): sqrt of the trace of J C J^T, the
   // prior included (it bounds what the terms not yet determined can do).
   [[nodiscard]] double prediction_sd_deg(const Row& row) const;
