@@ -99,6 +99,14 @@ Result<PointingDesign, DesignErrorCode> PointingDesign::create(const DesignReque
   return d;
 }
 
+const char* to_string(DesignErrorCode c) {
+  switch (c) {
+    case DesignErrorCode::kBadRequest: return "bad design request";
+    case DesignErrorCode::kMount: return "the mount (or a term's step of it) is not valid";
+  }
+  return "unknown design error";
+}
+
 const char* to_string(SightingError e) {
   switch (e) {
     case SightingError::kNotFinite: return "direction not finite";

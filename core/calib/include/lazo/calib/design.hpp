@@ -37,6 +37,7 @@ enum class DesignErrorCode : std::uint8_t {
   kBadRequest,  // no term, or a sigma / prior not finite and > 0
   kMount,       // the mount (or it moved by a finite-difference step) fails MountModel::create
 };
+const char* to_string(DesignErrorCode c);
 
 // Why a direction gives no partials, or a sighting of it did not update the design.
 enum class SightingError : std::uint8_t {
