@@ -624,19 +624,19 @@ struct Solution {
   if (g->violates) return failure<Solution>(g->violation);
   const double park = settings.has_current_position ? settings.current_axis_deg[0]
                                                     : mount.axis[0].home_deg;
-  bool fits = choose_primary_turns(mount.axis[0], g->min_deg[0], g->max_deg[0], g->first_deg[0],
-                                   park, &sol.turns);
-  if (!fits && settings.allow_flip && model.second_branch_allowed()) {
+  auto turns = choose_primary_turns(mount.axis[0], g->min_deg[0], g->max_deg[0], g->first_deg[0],
+                                    park);
+  if (!turns && settings.allow_flip && model.second_branch_allowed()) {
     const Generated direct = *g;
     if (!generate(tr, 1, 0.0, 0, settings, KeyframeOut{}, g))
       return prop_failure<Solution>(*tr.sky);
     if (g->violates) return failure<Solution>(g->violation);
-    fits = choose_primary_turns(mount.axis[0], g->min_deg[0], g->max_deg[0], g->first_deg[0], park,
-                                &sol.turns);
+    turns = choose_primary_turns(mount.axis[0], g->min_deg[0], g->max_deg[0], g->first_deg[0],
+                                 park);
     sol.branch = 1;
-    if (!fits) *g = direct;
+    if (!turns) *g = direct;
   }
-  if (!fits) {
+  if (!turns) {
     OnboardError e = make_error(OnboardErrorCode::kNoShiftFits);
     e.value = g->min_deg[0];
     e.value2 = g->max_deg[0];
@@ -644,6 +644,7 @@ struct Solution {
     e.limit2 = mount.axis[0].max_deg;
     return failure<Solution>(e);
   }
+  sol.turns = *turns;
   if (sol.turns != 0) {
     const double shift = 360.0 * sol.turns;
     const double shift_usteps = usteps_from_deg(mount.axis[0], shift);

@@ -103,18 +103,17 @@ Result<std::int32_t, PlanError> Planner::choose_turns(Leads* ld, PlanResult* r) 
   const AxisConfig& ax0 = m_.axis(0);
   const AxisConfig& ax1 = m_.axis(1);
   const double cur0 = rq_.has_current_position ? rq_.current_axis_deg[0] : ax0.home_deg;
-  std::int32_t turns = 0;
-  bool fits = choose_primary_turns(ax0, ld->lo[0], ld->hi[0], ld->pre[0], cur0, &turns);
-  if (!fits && set_.rewind == RewindPolicy::kOutsideEmission) {
+  auto turns = choose_primary_turns(ax0, ld->lo[0], ld->hi[0], ld->pre[0], cur0);
+  if (!turns && set_.rewind == RewindPolicy::kOutsideEmission) {
     if (const auto rw = plan_rewind(ld->pre[0], ld->post[0])) {
       ld->post[0] = rw->post_deg;
       ld->lo[0] = rw->lo_deg;
       ld->hi[0] = rw->hi_deg;
-      fits = choose_primary_turns(ax0, ld->lo[0], ld->hi[0], ld->pre[0], cur0, &turns);
+      turns = choose_primary_turns(ax0, ld->lo[0], ld->hi[0], ld->pre[0], cur0);
       r->rewind_count = 1;
     }
   }
-  if (!fits) {
+  if (!turns) {
     PlanError e = error_of(PlanErrorCode::kNoShiftFits);
     e.value = ld->lo[0];
     e.value2 = ld->hi[0];
@@ -134,7 +133,7 @@ Result<std::int32_t, PlanError> Planner::choose_turns(Leads* ld, PlanResult* r) 
     }
     return fail(e);
   }
-  return turns;
+  return *turns;
 }
 
 // The shift applied: the pre-position (and the move to it), the end rates and the planned
@@ -316,12 +315,20 @@ Result<RewindRange, RewindFailure> Planner::plan_rewind(double pre0, double post
 
 namespace lazo {
 
-bool choose_primary_turns(const AxisConfig& primary, double lo_deg, double hi_deg, double from_deg,
-                          double park_deg, std::int32_t* turns) {
+const char* to_string(ShiftError e) {
+  switch (e) {
+    case ShiftError::kNoneFits: return "no k*360 shift fits the primary's range in its limits";
+  }
+  return "unknown shift error";
+}
+
+Result<std::int32_t, ShiftError> choose_primary_turns(const AxisConfig& primary, double lo_deg,
+                                                      double hi_deg, double from_deg,
+                                                      double park_deg) {
   const planner_impl::TurnRange fit = planner_impl::fitting_turns(primary, lo_deg, hi_deg);
   const auto k_lo = static_cast<std::int32_t>(fit.lo);
   const auto k_hi = static_cast<std::int32_t>(fit.hi);
-  if (k_lo > k_hi) return false;
+  if (k_lo > k_hi) return fail(ShiftError::kNoneFits);
   std::int32_t best = k_lo;
   for (std::int32_t k = k_lo; k <= k_hi; ++k) {
     if (std::fabs(from_deg + 360.0 * k - park_deg) <
@@ -329,8 +336,7 @@ bool choose_primary_turns(const AxisConfig& primary, double lo_deg, double hi_de
       best = k;
     }
   }
-  *turns = best;
-  return true;
+  return best;
 }
 
 }  // namespace lazo

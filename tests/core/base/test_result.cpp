@@ -115,6 +115,7 @@ TEST(ErrorText, EveryErrorCodeHasItsOwnPhrase) {
   LAZO_EXPECT_NAMED(DecimalError, kExponentRange);
   LAZO_EXPECT_NAMED(TermNameError, kUnknown);
   LAZO_EXPECT_NAMED(GridError, kOffGrid);
+  LAZO_EXPECT_NAMED(ShiftError, kNoneFits);
   LAZO_EXPECT_NAMED(DesignErrorCode, kMount);
   LAZO_EXPECT_NAMED(SightingError, kNotPositiveDefinite);
   LAZO_EXPECT_NAMED(TleErrorCode, kBadCharacter);

@@ -24,6 +24,25 @@ using test::iso;
 using test::iss_track;
 using test::IssTrack;
 
+// The k*360 shift alone: the fitting k nearest the park position (the lowest on a tie), or none.
+TEST(PlannerLimits, PrimaryTurnsNearestTheParkOrNone) {
+  AxisConfig a = reference_mount_config().axis[0];
+  a.min_deg = -180.0;
+  a.max_deg = 540.0;  // [0, 100] fits at k = 0 and k = 1
+  const auto near_home = choose_primary_turns(a, 0.0, 100.0, 0.0, 0.0);
+  ASSERT_TRUE(near_home);
+  EXPECT_EQ(*near_home, 0);
+  const auto near_park = choose_primary_turns(a, 0.0, 100.0, 0.0, 400.0);
+  ASSERT_TRUE(near_park);
+  EXPECT_EQ(*near_park, 1);
+  const auto tie = choose_primary_turns(a, 0.0, 100.0, 0.0, 180.0);
+  ASSERT_TRUE(tie);
+  EXPECT_EQ(*tie, 0);
+  const auto too_wide = choose_primary_turns(a, 0.0, 800.0, 0.0, 0.0);
+  ASSERT_FALSE(too_wide);
+  EXPECT_EQ(too_wide.error(), ShiftError::kNoneFits);
+}
+
 TEST(PlannerLimits, ElevationZeroToNinetyCatchesUpInsideTheTrack) {
   IssTrack iss = iss_track();
   PlanRequest rq{};

@@ -335,10 +335,13 @@ std::size_t describe(const PlanError& e, char* out, std::size_t cap);
 Result<PlanResult, PlanError> plan_pass(const PlanRequest& request, const PlanBuffers& buffers);
 
 // The k*360 shift of the primary that keeps its range [lo_deg, hi_deg] inside the axis's soft
-// limits and brings from_deg + 360 k nearest park_deg (the lowest such k on a tie). false: no k
-// fits. The planner's step 3 and the on-board planner (onboard.hpp) both choose with it.
-bool choose_primary_turns(const AxisConfig& primary, double lo_deg, double hi_deg, double from_deg,
-                          double park_deg, std::int32_t* turns);
+// limits and brings from_deg + 360 k nearest park_deg (the lowest such k on a tie), or kNoneFits.
+// The planner's step 3 and the on-board planner (onboard.hpp) both choose with it.
+enum class ShiftError : std::uint8_t { kNoneFits };
+const char* to_string(ShiftError e);
+Result<std::int32_t, ShiftError> choose_primary_turns(const AxisConfig& primary, double lo_deg,
+                                                      double hi_deg, double from_deg,
+                                                      double park_deg);
 
 // The plan for the formats and the executor: header fields of the result (start, mount) over
 // the caller's other header fields.
