@@ -63,9 +63,9 @@ Result<Cut, CutRejection> Planner::evaluate_cut(std::size_t ia, std::size_t ib, 
     sec_b = o.deg[1];
   }
   const double T = track_t_s(ib) - track_t_s(ia);
-  detail::Profile p{};
-  if (!detail::solve_profile(xa, va, xb, vb, T, vmax_[0], amax_[0], &p))
-    return fail(CutRejection::kNoProfile);
+  const auto solved = detail::solve_profile(xa, va, xb, vb, T, vmax_[0], amax_[0]);
+  if (!solved) return fail(CutRejection::kNoProfile);
+  const detail::Profile& p = *solved;
   // Secondary: the closest the beam can get with the primary on the profile, inside the
   // secondary's soft limits; its motion must respect the planning limits too.
   const AxisConfig& ax1 = m_.axis(1);
@@ -219,10 +219,11 @@ Result<std::size_t, PlanError> Planner::smooth_secondary(const Violation& v,
   for (std::size_t w = step; w <= kMaxWindowSteps * step; w += step) {
     const std::size_t ia = v.k1 >= lo_allowed + w ? v.k1 - w : lo_allowed;
     const std::size_t ib = v.k2 + w < n_ - 1 ? v.k2 + w : n_ - 1;
-    detail::Profile p{};
-    if (detail::solve_profile(s_[ia].ref_deg[1], ref_rate(ia, 1), s_[ib].ref_deg[1],
-                              ref_rate(ib, 1), track_t_s(ib) - track_t_s(ia), vmax_[1], amax_[1],
-                              &p)) {
+    const auto solved = detail::solve_profile(s_[ia].ref_deg[1], ref_rate(ia, 1), s_[ib].ref_deg[1],
+                                              ref_rate(ib, 1), track_t_s(ib) - track_t_s(ia),
+                                              vmax_[1], amax_[1]);
+    if (solved) {
+      const detail::Profile& p = *solved;
       double mn = 0, mx = 0;
       detail::profile_range(p, &mn, &mx);
       if (mn >= a1.min_deg && mx <= a1.max_deg) {

@@ -34,25 +34,36 @@ double distance(double v0, double v1, double vc, double duration_s, double amax)
 
 }  // namespace
 
-bool solve_profile(double x0, double v0, double x1, double v1, double duration_s, double vmax,
-                   double amax, Profile* out) {
-  if (!(duration_s > 0) || !(vmax > 0) || !(amax > 0)) return false;
+const char* to_string(ProfileError e) {
+  switch (e) {
+    case ProfileError::kInvalidArgument: return "invalid profile argument";
+    case ProfileError::kEndRate: return "an end rate above the maximum rate";
+    case ProfileError::kRateChange: return "the rate cannot change that much in the time";
+    case ProfileError::kDistance: return "the distance is out of reach in the time";
+  }
+  return "unknown profile error";
+}
+
+Result<Profile, ProfileError> solve_profile(double x0, double v0, double x1, double v1,
+                                            double duration_s, double vmax, double amax) {
+  if (!(duration_s > 0) || !(vmax > 0) || !(amax > 0)) return fail(ProfileError::kInvalidArgument);
   if (!std::isfinite(x0) || !std::isfinite(x1) || !std::isfinite(v0) || !std::isfinite(v1)) {
-    return false;
+    return fail(ProfileError::kInvalidArgument);
   }
   const double vtol = vmax * 1e-12;
-  if (std::fabs(v0) > vmax + vtol || std::fabs(v1) > vmax + vtol) return false;
-  if (std::fabs(v0 - v1) > amax * duration_s) return false;
+  if (std::fabs(v0) > vmax + vtol || std::fabs(v1) > vmax + vtol)
+    return fail(ProfileError::kEndRate);
+  if (std::fabs(v0 - v1) > amax * duration_s) return fail(ProfileError::kRateChange);
   double lo = 0.5 * (v0 + v1 - amax * duration_s);
   double hi = 0.5 * (v0 + v1 + amax * duration_s);
   if (lo < -vmax) lo = -vmax;
   if (hi > vmax) hi = vmax;
-  if (lo > hi) return false;
+  if (lo > hi) return fail(ProfileError::kEndRate);  // the end rates within vtol above vmax
   const double target = x1 - x0;
   const double d_lo = distance(v0, v1, lo, duration_s, amax);
   const double d_hi = distance(v0, v1, hi, duration_s, amax);
   const double tol = 1e-12 * (1.0 + std::fabs(target));
-  if (target < d_lo - tol || target > d_hi + tol) return false;
+  if (target < d_lo - tol || target > d_hi + tol) return fail(ProfileError::kDistance);
   double vc;
   if (target <= d_lo) {
     vc = lo;
@@ -80,8 +91,7 @@ bool solve_profile(double x0, double v0, double x1, double v1, double duration_s
   p.tc = ph.tc;
   p.td = ph.td;
   p.a2 = ph.td > 0 ? (v1 > vc ? amax : -amax) : 0.0;
-  *out = p;
-  return true;
+  return p;
 }
 
 ProfileState profile_state(const Profile& p, double t) {

@@ -199,12 +199,12 @@ bool Planner::catch_up(bool at_end) {
   for (std::size_t w = step; w < n_ - 1; w += step) {
     const std::size_t j = at_end ? n_ - 1 - w : w;  // where the profile meets the track
     const double T = at_end ? track_t_s(n_ - 1) - track_t_s(j) : track_t_s(j);
-    detail::Profile p{};
-    const bool ok = at_end ? detail::solve_profile(s_[j].planned_deg[1], rate(j), xr, 0.0, T,
-                                                   vmax_[1], amax_[1], &p)
-                           : detail::solve_profile(xr, 0.0, s_[j].planned_deg[1], rate(j), T,
-                                                   vmax_[1], amax_[1], &p);
-    if (!ok) continue;
+    const auto solved =
+        at_end
+            ? detail::solve_profile(s_[j].planned_deg[1], rate(j), xr, 0.0, T, vmax_[1], amax_[1])
+            : detail::solve_profile(xr, 0.0, s_[j].planned_deg[1], rate(j), T, vmax_[1], amax_[1]);
+    if (!solved) continue;
+    const detail::Profile& p = *solved;
     double mn = 0, mx = 0;
     detail::profile_range(p, &mn, &mx);
     if (mn < a.min_deg || mx > a.max_deg) continue;
@@ -256,8 +256,11 @@ Result<RewindRange, RewindFailure> Planner::plan_rewind(double pre0, double post
     std::size_t ib = ia;
     bool ok = false;
     for (ib = ia + step; ib < n_; ib += step) {
-      if (detail::solve_profile(s_[ia].planned_deg[0], rate(ia), s_[ib].planned_deg[0] + turn,
-                                rate(ib), track_t_s(ib) - track_t_s(ia), vmax_[0], amax_[0], &p)) {
+      const auto solved = detail::solve_profile(s_[ia].planned_deg[0], rate(ia),
+                                                s_[ib].planned_deg[0] + turn, rate(ib),
+                                                track_t_s(ib) - track_t_s(ia), vmax_[0], amax_[0]);
+      if (solved) {
+        p = *solved;
         ok = true;
         break;
       }

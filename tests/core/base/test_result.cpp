@@ -116,6 +116,7 @@ TEST(ErrorText, EveryErrorCodeHasItsOwnPhrase) {
   LAZO_EXPECT_NAMED(TermNameError, kUnknown);
   LAZO_EXPECT_NAMED(GridError, kOffGrid);
   LAZO_EXPECT_NAMED(ShiftError, kNoneFits);
+  LAZO_EXPECT_NAMED(detail::ProfileError, kDistance);
   LAZO_EXPECT_NAMED(DesignErrorCode, kMount);
   LAZO_EXPECT_NAMED(SightingError, kNotPositiveDefinite);
   LAZO_EXPECT_NAMED(TleErrorCode, kBadCharacter);

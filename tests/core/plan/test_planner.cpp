@@ -350,6 +350,23 @@ TEST(Planner, EmissionForbiddenInterval) {
   EXPECT_EQ(r2.error().block, EmissionBlock::kForbidden);
 }
 
+// The bang-coast-bang profile between two states: it reaches them, or says why not.
+TEST(Planner, ProfileReachesItsEndsOrSaysWhy) {
+  const auto p = detail::solve_profile(0.0, 0.0, 10.0, 1.0, 20.0, 2.0, 0.5);
+  ASSERT_TRUE(p) << to_string(p.error());
+  const detail::ProfileState end = detail::profile_state(*p, 20.0);
+  EXPECT_NEAR(end.x, 10.0, 1e-9);
+  EXPECT_NEAR(end.v, 1.0, 1e-12);
+  using E = detail::ProfileError;
+  const auto code = [](const Result<detail::Profile, E>& r) { return r ? E{0xff} : r.error(); };
+  EXPECT_EQ(code(detail::solve_profile(0, 0, 1, 0, 0.0, 1, 1)), E::kInvalidArgument);
+  EXPECT_EQ(code(detail::solve_profile(0, 0, 1, 0, 1, -1, 1)), E::kInvalidArgument);
+  EXPECT_EQ(code(detail::solve_profile(NAN, 0, 1, 0, 1, 1, 1)), E::kInvalidArgument);
+  EXPECT_EQ(code(detail::solve_profile(0, 3, 1, 0, 10, 2, 1)), E::kEndRate);
+  EXPECT_EQ(code(detail::solve_profile(0, -1, 1, 1, 1, 2, 1)), E::kRateChange);
+  EXPECT_EQ(code(detail::solve_profile(0, 0, 100, 0, 10, 2, 1)), E::kDistance);
+}
+
 TEST(Planner, ErrorsAreValues) {
   IssTrack iss = iss_track();
   PlanRequest rq = iss_request(iss);

@@ -376,10 +376,18 @@ struct Profile {
 struct ProfileState {
   double x, v, a;
 };
+// Why no profile of this family joins the two states in the time.
+enum class ProfileError : std::uint8_t {
+  kInvalidArgument,  // duration, vmax or amax not > 0, or a state not finite
+  kEndRate,          // |v0| or |v1| above vmax (beyond rounding), so no coast rate is left
+  kRateChange,       // |v1 - v0| > amax * duration: the rate cannot change that much in the time
+  kDistance,         // x1 - x0 outside the distances the profiles of the duration cover
+};
+const char* to_string(ProfileError e);
 // The profile with |v| <= vmax, |a| <= amax reaching (x1, v1) exactly at duration_s, if one of
-// this family exists (false otherwise).
-bool solve_profile(double x0, double v0, double x1, double v1, double duration_s, double vmax,
-                   double amax, Profile* out);
+// this family exists.
+Result<Profile, ProfileError> solve_profile(double x0, double v0, double x1, double v1,
+                                            double duration_s, double vmax, double amax);
 // State at t seconds (before 0 / after the end: the first / last phase extended).
 ProfileState profile_state(const Profile& p, double t_s);
 // Range of positions over [0, duration].
