@@ -321,16 +321,25 @@ LinkReceiver::Result LinkReceiver::push(std::uint8_t b) {
 
 // ---- client -----------------------------------------------------------------------------------
 
-bool LinkClient::send(LinkType type, const std::uint8_t* payload, std::size_t n,
-                      std::int64_t now_us) {
-  if (busy_ || n > kLinkMaxPayload) return false;
+const char* to_string(LinkSendError e) {
+  switch (e) {
+    case LinkSendError::kBusy: return "a request is in progress";
+    case LinkSendError::kTooLong: return "payload longer than a frame holds";
+  }
+  return "unknown send error";
+}
+
+Result<void, LinkSendError> LinkClient::send(LinkType type, const std::uint8_t* payload,
+                                             std::size_t n, std::int64_t now_us) {
+  if (busy_) return fail(LinkSendError::kBusy);
+  if (n > kLinkMaxPayload) return fail(LinkSendError::kTooLong);
   seq_ = static_cast<std::uint8_t>(seq_ + 1);
   type_ = static_cast<std::uint8_t>(type);
   frame_n_ = link_build_frame(type_, seq_, payload, n, frame_);
   busy_ = true;
   tries_ = 0;
   transmit(now_us);
-  return true;
+  return {};
 }
 
 void LinkClient::transmit(std::int64_t now_us) {

@@ -139,6 +139,7 @@ TEST(ErrorText, EveryErrorCodeHasItsOwnPhrase) {
   LAZO_EXPECT_NAMED(RecordErrorCode, kInvalidField);
   LAZO_EXPECT_NAMED(OnboardErrorCode, kEncode);
   LAZO_EXPECT_NAMED(LinkStatus, kOutsideLimits);
+  LAZO_EXPECT_NAMED(LinkSendError, kTooLong);
   LAZO_EXPECT_NAMED(nmea::NmeaErrorCode, kLeapSecond);
   LAZO_EXPECT_NAMED(ExecutorErrorCode, kStartOutsideLimits);
   LAZO_EXPECT_NAMED(NoStep, kDone);

@@ -15,6 +15,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "lazo/base/result.hpp"
+
 namespace lazo {
 
 inline constexpr std::uint16_t kLinkProtocolVersion = 1;
@@ -291,14 +293,21 @@ struct LinkClientConfig {
   std::uint32_t max_tries = 8;       // transmissions of one request before giving up
 };
 
+// Why LinkClient::send started no request.
+enum class LinkSendError : std::uint8_t {
+  kBusy,     // the previous request is not finished
+  kTooLong,  // the payload is longer than kLinkMaxPayload
+};
+const char* to_string(LinkSendError e);
+
 class LinkClient {
  public:
   enum class Event : std::uint8_t { kNone, kResponse, kFailed };
   explicit LinkClient(LinkClientConfig cfg = {}) : cfg_(cfg) {}
 
-  // Starts a request (the previous one must be finished). false: payload too long / busy.
-  [[nodiscard]] bool send(LinkType type, const std::uint8_t* payload, std::size_t n,
-                          std::int64_t now_us);
+  // Starts a request (the previous one must be finished), or why not.
+  Result<void, LinkSendError> send(LinkType type, const std::uint8_t* payload, std::size_t n,
+                                   std::int64_t now_us);
   // Bytes waiting to go out (after send, a NAK, a timeout); call consume() once written.
   [[nodiscard]] const std::uint8_t* tx_data() const { return tx_; }
   [[nodiscard]] std::size_t tx_size() const { return tx_n_; }
