@@ -121,8 +121,9 @@ std::optional<PointingDesign> AlignSession::design() const {
   rq.sigma_deg = std::max(settings_.setpoint_step_deg / std::sqrt(12.0), kAlignMinSigmaDeg);
   auto d = PointingDesign::create(rq);
   if (!d) return std::nullopt;
+  // A sighting the design cannot take is left out of it: the proposal still weighs the rest.
   for (const SessionSighting& s : sightings_)
-    d->add(enu_unit_from_az_el(s.place.az_deg, s.place.el_deg));
+    static_cast<void>(d->add(enu_unit_from_az_el(s.place.az_deg, s.place.el_deg)));
   return *d;
 }
 
@@ -138,8 +139,7 @@ std::optional<SkyTarget> AlignSession::propose() {
     for (double el = 0; el < settings_.max_el_deg + 5.0; el += 10.0) {
       const double e = std::min(el, settings_.max_el_deg);
       for (double az = 0; az < 360.0; az += 15.0) {
-        PointingDesign::Row r;
-        if (d->partials(enu_unit_from_az_el(az, e), &r)) sky.push_back(r);
+        if (const auto r = d->partials(enu_unit_from_az_el(az, e))) sky.push_back(*r);
       }
     }
   }
@@ -164,9 +164,10 @@ std::optional<SkyTarget> AlignSession::propose() {
     if (!q || !above_mask(*q)) continue;
     if (!axes_for(*p)) continue;
     double sd = 0;
-    PointingDesign::Row r;
-    if (!sky.empty() && d->partials(enu_unit_from_az_el(p->az_deg, p->el_deg), &r))
-      sd = d->max_prediction_sd_deg(sky.data(), sky.size(), &r);
+    if (!sky.empty()) {
+      const auto r = d->partials(enu_unit_from_az_el(p->az_deg, p->el_deg));
+      if (r) sd = d->max_prediction_sd_deg(sky.data(), sky.size(), &*r);
+    }
     qualify.push_back(Candidate{&c, sd});
   }
   double best_sd = std::numeric_limits<double>::infinity();

@@ -133,12 +133,11 @@ Determined determined(const std::vector<SkyPlace>& places, double lat_deg, doubl
   rq.station_lat_deg = lat_deg;
   rq.sigma_deg = 0.1 / std::sqrt(12.0);
   PointingDesign d = *PointingDesign::create(rq);
-  for (const SkyPlace& p : places) d.add(enu_unit_from_az_el(p.az_deg, p.el_deg));
+  for (const SkyPlace& p : places) EXPECT_TRUE(d.add(enu_unit_from_az_el(p.az_deg, p.el_deg)));
   std::vector<PointingDesign::Row> sky;
   for (double el = 0; el <= max_el_deg; el += 5) {
     for (double az = 0; az < 360; az += 15) {
-      PointingDesign::Row r;
-      if (d.partials(enu_unit_from_az_el(az, el), &r)) sky.push_back(r);
+      if (const auto r = d.partials(enu_unit_from_az_el(az, el))) sky.push_back(*r);
     }
   }
   return Determined{d.max_correlation(), d.max_prediction_sd_deg(sky.data(), sky.size())};
@@ -250,11 +249,10 @@ double pass_sd_deg(const std::vector<SkyPlace>& places, const std::vector<Vec3>&
   rq.station_lat_deg = -34.587353;
   rq.sigma_deg = 0.1 / std::sqrt(12.0);
   PointingDesign d = *PointingDesign::create(rq);
-  for (const SkyPlace& p : places) d.add(enu_unit_from_az_el(p.az_deg, p.el_deg));
+  for (const SkyPlace& p : places) EXPECT_TRUE(d.add(enu_unit_from_az_el(p.az_deg, p.el_deg)));
   std::vector<PointingDesign::Row> rows;
   for (const Vec3& v : track) {
-    PointingDesign::Row r;
-    if (d.partials(v, &r)) rows.push_back(r);
+    if (const auto r = d.partials(v)) rows.push_back(*r);
   }
   return d.max_prediction_sd_deg(rows.data(), rows.size());
 }

@@ -103,18 +103,17 @@ Result<std::int32_t, PlanError> Planner::choose_turns(Leads* ld, PlanResult* r) 
   const AxisConfig& ax0 = m_.axis(0);
   const AxisConfig& ax1 = m_.axis(1);
   const double cur0 = rq_.has_current_position ? rq_.current_axis_deg[0] : ax0.home_deg;
-  std::int32_t turns = 0;
-  bool fits = choose_primary_turns(ax0, ld->lo[0], ld->hi[0], ld->pre[0], cur0, &turns);
-  if (!fits && set_.rewind == RewindPolicy::kOutsideEmission) {
+  auto turns = choose_primary_turns(ax0, ld->lo[0], ld->hi[0], ld->pre[0], cur0);
+  if (!turns && set_.rewind == RewindPolicy::kOutsideEmission) {
     if (const auto rw = plan_rewind(ld->pre[0], ld->post[0])) {
       ld->post[0] = rw->post_deg;
       ld->lo[0] = rw->lo_deg;
       ld->hi[0] = rw->hi_deg;
-      fits = choose_primary_turns(ax0, ld->lo[0], ld->hi[0], ld->pre[0], cur0, &turns);
+      turns = choose_primary_turns(ax0, ld->lo[0], ld->hi[0], ld->pre[0], cur0);
       r->rewind_count = 1;
     }
   }
-  if (!fits) {
+  if (!turns) {
     PlanError e = error_of(PlanErrorCode::kNoShiftFits);
     e.value = ld->lo[0];
     e.value2 = ld->hi[0];
@@ -134,7 +133,7 @@ Result<std::int32_t, PlanError> Planner::choose_turns(Leads* ld, PlanResult* r) 
     }
     return fail(e);
   }
-  return turns;
+  return *turns;
 }
 
 // The shift applied: the pre-position (and the move to it), the end rates and the planned
@@ -200,12 +199,12 @@ bool Planner::catch_up(bool at_end) {
   for (std::size_t w = step; w < n_ - 1; w += step) {
     const std::size_t j = at_end ? n_ - 1 - w : w;  // where the profile meets the track
     const double T = at_end ? track_t_s(n_ - 1) - track_t_s(j) : track_t_s(j);
-    detail::Profile p{};
-    const bool ok = at_end ? detail::solve_profile(s_[j].planned_deg[1], rate(j), xr, 0.0, T,
-                                                   vmax_[1], amax_[1], &p)
-                           : detail::solve_profile(xr, 0.0, s_[j].planned_deg[1], rate(j), T,
-                                                   vmax_[1], amax_[1], &p);
-    if (!ok) continue;
+    const auto solved =
+        at_end
+            ? detail::solve_profile(s_[j].planned_deg[1], rate(j), xr, 0.0, T, vmax_[1], amax_[1])
+            : detail::solve_profile(xr, 0.0, s_[j].planned_deg[1], rate(j), T, vmax_[1], amax_[1]);
+    if (!solved) continue;
+    const detail::Profile& p = *solved;
     double mn = 0, mx = 0;
     detail::profile_range(p, &mn, &mx);
     if (mn < a.min_deg || mx > a.max_deg) continue;
@@ -257,8 +256,11 @@ Result<RewindRange, RewindFailure> Planner::plan_rewind(double pre0, double post
     std::size_t ib = ia;
     bool ok = false;
     for (ib = ia + step; ib < n_; ib += step) {
-      if (detail::solve_profile(s_[ia].planned_deg[0], rate(ia), s_[ib].planned_deg[0] + turn,
-                                rate(ib), track_t_s(ib) - track_t_s(ia), vmax_[0], amax_[0], &p)) {
+      const auto solved = detail::solve_profile(s_[ia].planned_deg[0], rate(ia),
+                                                s_[ib].planned_deg[0] + turn, rate(ib),
+                                                track_t_s(ib) - track_t_s(ia), vmax_[0], amax_[0]);
+      if (solved) {
+        p = *solved;
         ok = true;
         break;
       }
@@ -316,12 +318,20 @@ Result<RewindRange, RewindFailure> Planner::plan_rewind(double pre0, double post
 
 namespace lazo {
 
-bool choose_primary_turns(const AxisConfig& primary, double lo_deg, double hi_deg, double from_deg,
-                          double park_deg, std::int32_t* turns) {
+const char* to_string(ShiftError e) {
+  switch (e) {
+    case ShiftError::kNoneFits: return "no k*360 shift fits the primary's range in its limits";
+  }
+  return "unknown shift error";
+}
+
+Result<std::int32_t, ShiftError> choose_primary_turns(const AxisConfig& primary, double lo_deg,
+                                                      double hi_deg, double from_deg,
+                                                      double park_deg) {
   const planner_impl::TurnRange fit = planner_impl::fitting_turns(primary, lo_deg, hi_deg);
   const auto k_lo = static_cast<std::int32_t>(fit.lo);
   const auto k_hi = static_cast<std::int32_t>(fit.hi);
-  if (k_lo > k_hi) return false;
+  if (k_lo > k_hi) return fail(ShiftError::kNoneFits);
   std::int32_t best = k_lo;
   for (std::int32_t k = k_lo; k <= k_hi; ++k) {
     if (std::fabs(from_deg + 360.0 * k - park_deg) <
@@ -329,8 +339,7 @@ bool choose_primary_turns(const AxisConfig& primary, double lo_deg, double hi_de
       best = k;
     }
   }
-  *turns = best;
-  return true;
+  return best;
 }
 
 }  // namespace lazo

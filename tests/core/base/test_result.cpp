@@ -13,6 +13,7 @@
 
 #include "lazo/base/result.hpp"
 #include "lazo/base/text.hpp"
+#include "lazo/calib/design.hpp"
 #include "lazo/elements/tle.hpp"
 #include "lazo/executor/budget.hpp"
 #include "lazo/executor/executor.hpp"
@@ -114,7 +115,12 @@ TEST(ErrorText, EveryErrorCodeHasItsOwnPhrase) {
   LAZO_EXPECT_NAMED(DecimalError, kExponentRange);
   LAZO_EXPECT_NAMED(TermNameError, kUnknown);
   LAZO_EXPECT_NAMED(GridError, kOffGrid);
+  LAZO_EXPECT_NAMED(ShiftError, kNoneFits);
+  LAZO_EXPECT_NAMED(detail::ProfileError, kDistance);
+  LAZO_EXPECT_NAMED(DesignErrorCode, kMount);
+  LAZO_EXPECT_NAMED(SightingError, kNotPositiveDefinite);
   LAZO_EXPECT_NAMED(TleErrorCode, kBadCharacter);
+  LAZO_EXPECT_NAMED(Alpha5Error, kOutOfRange);
   LAZO_EXPECT_NAMED(sgp4::InitErrorCode, kEphemerisType);
   // sgp4::Status keeps the reference's numbers (5, 7-9 unused)
   expect_every_code_named<sgp4::Status>(
@@ -123,6 +129,7 @@ TEST(ErrorText, EveryErrorCodeHasItsOwnPhrase) {
   LAZO_EXPECT_NAMED(PointAheadError, kNoConvergence);
   LAZO_EXPECT_NAMED(RefractionError, kTemperatureRange);
   LAZO_EXPECT_NAMED(search::SearchError, kNoConvergence);
+  LAZO_EXPECT_NAMED(search::EvaluationError, kNonFinite);
   LAZO_EXPECT_NAMED(PassErrorCode, kNoSatellites);
   LAZO_EXPECT_NAMED(AxisErrorCode, kMicrostepRange);
   LAZO_EXPECT_NAMED(MountErrorCode, kLatitude);
@@ -132,6 +139,7 @@ TEST(ErrorText, EveryErrorCodeHasItsOwnPhrase) {
   LAZO_EXPECT_NAMED(RecordErrorCode, kInvalidField);
   LAZO_EXPECT_NAMED(OnboardErrorCode, kEncode);
   LAZO_EXPECT_NAMED(LinkStatus, kOutsideLimits);
+  LAZO_EXPECT_NAMED(LinkSendError, kTooLong);
   LAZO_EXPECT_NAMED(nmea::NmeaErrorCode, kLeapSecond);
   LAZO_EXPECT_NAMED(ExecutorErrorCode, kStartOutsideLimits);
   LAZO_EXPECT_NAMED(NoStep, kDone);

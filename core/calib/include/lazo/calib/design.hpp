@@ -37,20 +37,32 @@ enum class DesignErrorCode : std::uint8_t {
   kBadRequest,  // no term, or a sigma / prior not finite and > 0
   kMount,       // the mount (or it moved by a finite-difference step) fails MountModel::create
 };
+const char* to_string(DesignErrorCode c);
+
+// Why a direction gives no partials, or a sighting of it did not update the design.
+enum class SightingError : std::uint8_t {
+  kNotFinite,     // a component is not finite
+  kZero,          // the direction has no length
+  kNoAxisAngles,  // the model's inverse has no finite axis angles there (a guard, not expected)
+  kNotPositiveDefinite,  // add: the information with the sighting is not positive definite to
+                         // rounding (the sighting is counted; the covariance is the one before)
+};
+const char* to_string(SightingError e);
 
 class PointingDesign {
  public:
   PointingDesign() = default;
   static Result<PointingDesign, DesignErrorCode> create(const DesignRequest& rq);
 
-  // The 2 x k partials of a sighting at the direction (deg per unit term, the design's terms
-  // in increasing PointingTerm order); false when the direction is not finite or zero.
+  // The 2 x k partials of a sighting at the direction (ENU, any length > 0; deg per unit term,
+  // the design's terms in increasing PointingTerm order), or why there are none.
   struct Row {
     double j[2][kPointingTermCount];
   };
-  bool partials(Vec3 target_enu, Row* out) const;
-  // Adds a sighting of the direction (ENU, any length > 0); false when it is not finite.
-  bool add(Vec3 target_enu);
+  Result<Row, SightingError> partials(Vec3 target_enu) const;
+  // Adds a sighting of the direction (ENU, any length > 0), or why not (the errors of partials:
+  // nothing added).
+  Result<void, SightingError> add(Vec3 target_enu);
   // The model's prediction uncertainty at a direction (deg): sqrt of the trace of J C J^T, the
   // prior included (it bounds what the terms not yet determined can do).
   [[nodiscard]] double prediction_sd_deg(const Row& row) const;

@@ -335,10 +335,13 @@ std::size_t describe(const PlanError& e, char* out, std::size_t cap);
 Result<PlanResult, PlanError> plan_pass(const PlanRequest& request, const PlanBuffers& buffers);
 
 // The k*360 shift of the primary that keeps its range [lo_deg, hi_deg] inside the axis's soft
-// limits and brings from_deg + 360 k nearest park_deg (the lowest such k on a tie). false: no k
-// fits. The planner's step 3 and the on-board planner (onboard.hpp) both choose with it.
-bool choose_primary_turns(const AxisConfig& primary, double lo_deg, double hi_deg, double from_deg,
-                          double park_deg, std::int32_t* turns);
+// limits and brings from_deg + 360 k nearest park_deg (the lowest such k on a tie), or kNoneFits.
+// The planner's step 3 and the on-board planner (onboard.hpp) both choose with it.
+enum class ShiftError : std::uint8_t { kNoneFits };
+const char* to_string(ShiftError e);
+Result<std::int32_t, ShiftError> choose_primary_turns(const AxisConfig& primary, double lo_deg,
+                                                      double hi_deg, double from_deg,
+                                                      double park_deg);
 
 // The plan for the formats and the executor: header fields of the result (start, mount) over
 // the caller's other header fields.
@@ -373,10 +376,18 @@ struct Profile {
 struct ProfileState {
   double x, v, a;
 };
+// Why no profile of this family joins the two states in the time.
+enum class ProfileError : std::uint8_t {
+  kInvalidArgument,  // duration, vmax or amax not > 0, or a state not finite
+  kEndRate,          // |v0| or |v1| above vmax (beyond rounding), so no coast rate is left
+  kRateChange,       // |v1 - v0| > amax * duration: the rate cannot change that much in the time
+  kDistance,         // x1 - x0 outside the distances the profiles of the duration cover
+};
+const char* to_string(ProfileError e);
 // The profile with |v| <= vmax, |a| <= amax reaching (x1, v1) exactly at duration_s, if one of
-// this family exists (false otherwise).
-bool solve_profile(double x0, double v0, double x1, double v1, double duration_s, double vmax,
-                   double amax, Profile* out);
+// this family exists.
+Result<Profile, ProfileError> solve_profile(double x0, double v0, double x1, double v1,
+                                            double duration_s, double vmax, double amax);
 // State at t seconds (before 0 / after the end: the first / last phase extended).
 ProfileState profile_state(const Profile& p, double t_s);
 // Range of positions over [0, duration].
