@@ -21,7 +21,7 @@ enum class SpdError : std::uint8_t { kNotPositiveDefinite };
 
 struct ScaledCholesky {
   int k = 0;
-  double d[kMaxOrder] = {};              // the scaling D
+  double d[kMaxOrder] = {};             // the scaling D
   double l[kMaxOrder][kMaxOrder] = {};  // S = L L^T, lower triangle
 };
 
