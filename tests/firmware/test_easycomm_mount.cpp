@@ -423,6 +423,96 @@ TEST(EasycommMount, MovesJogAtTheParkRateUntilStopLimitOrSetPoint) {
   EXPECT_GE(min_gap[1], 11'250);
 }
 
+// ---- set points during a move ----------------------------------------------------------------
+
+// Feeds a line and lets the main loop take it at once (no board time passes).
+void feed(Rig& r, const std::string& line) {
+  r.board->feed_input(reinterpret_cast<const std::uint8_t*>(line.data()), line.size());
+  r.tracker->poll();
+}
+
+// The main loop in 100 us ticks until pred() holds (at most max_s board seconds).
+template <class Pred>
+bool poll_until(Rig& r, Pred pred, double max_s = 5) {
+  const std::int64_t end = r.board->micros() + static_cast<std::int64_t>(max_s * 1e6);
+  while (!pred()) {
+    if (r.board->micros() >= end) return false;
+    r.tracker->poll();
+    r.board->advance_to(r.board->micros() + 100);
+  }
+  return true;
+}
+
+// An operator's jogs in quick succession (lazo align: one set point per arrow key). The second
+// comes while steps are queued and waits for them; the third finds the queue empty between two
+// slow steps of the ramp and starts at once. The mount must end at the third, the newest: the
+// one waiting is older and must not be started once the third is there (the mount then stood
+// 0.1 deg from the host's set point for good).
+TEST(EasycommMount, ASetPointWaitingForQueuedStepsIsDroppedByANewerOneThatStarts) {
+  Rig r;
+  say(r, "AZ10.0 EL20.0\n");
+  settle(r);
+  ASSERT_EQ(r.tracker->position()[0], 178);  // 10 / 0.05625 = 177.8
+  ASSERT_EQ(r.tracker->position()[1], 356);  // 20 / 0.05625 = 355.6
+  const auto slewing = [&r] { return r.tracker->state() == fw::TrackerState::kSlewing; };
+  feed(r, "AZ11.0 EL20.0\n");
+  ASSERT_TRUE(slewing());
+  ASSERT_TRUE(poll_until(r, [&] { return !r.board->step_queue_empty(); }));
+  feed(r, "AZ11.1 EL20.0\n");  // waits for the queued step
+  ASSERT_TRUE(slewing());
+  // The first steps of the ramp are further apart than the look-ahead: the queue runs empty.
+  ASSERT_TRUE(poll_until(r, [&] { return r.board->step_queue_empty(); }));
+  ASSERT_TRUE(slewing());
+  ASSERT_LT(r.tracker->position()[0], 190);  // early in the ramp, far from 11.0 (196)
+  feed(r, "AZ11.2 EL20.0\n");                // starts from here, now
+  settle(r);
+  EXPECT_EQ(r.tracker->position()[0], 199);  // 11.2 / 0.05625 = 199.1; 11.1 would be 197
+  EXPECT_EQ(r.tracker->position()[1], 356);
+  EXPECT_EQ(r.board->motor_position(0), 199);
+  EXPECT_FALSE(r.board->drivers());
+}
+
+// A set point at the microstep the axes are on, between two queued steps of a move: the move
+// ends there (it went on to its older target).
+TEST(EasycommMount, ASetPointAtThePresentPositionDuringAMoveEndsItThere) {
+  Rig r;
+  say(r, "AZ10.0 EL20.0\n");
+  settle(r);
+  feed(r, "AZ20.0 EL20.0\n");
+  const auto slewing = [&r] { return r.tracker->state() == fw::TrackerState::kSlewing; };
+  ASSERT_TRUE(poll_until(r, [&] { return r.tracker->position()[0] > 178; }));
+  ASSERT_TRUE(poll_until(r, [&] { return r.board->step_queue_empty(); }));
+  ASSERT_TRUE(slewing());
+  feed(r, "EL95.0\n");  // outside the soft limits: ignored, the move goes on
+  ASSERT_TRUE(slewing());
+  const std::int32_t here = r.tracker->position()[0];
+  ASSERT_LT(here, 190);
+  char line[48];
+  std::snprintf(line, sizeof line, "AZ%.5f EL20.0\n", static_cast<double>(here) * kDeg);
+  feed(r, line);
+  EXPECT_FALSE(slewing());
+  EXPECT_FALSE(r.board->drivers());
+  settle(r);
+  EXPECT_EQ(r.tracker->position()[0], here);
+  EXPECT_EQ(r.board->motor_position(0), here);
+}
+
+// PARK during a move replaces a set point that waited for the queued steps: the park's end
+// does not start it.
+TEST(EasycommMount, ParkDropsASetPointWaitingForQueuedSteps) {
+  Rig r;
+  say(r, "AZ10.0 EL20.0\n");
+  settle(r);
+  feed(r, "AZ30.0 EL20.0\n");
+  ASSERT_TRUE(poll_until(r, [&] { return !r.board->step_queue_empty(); }));
+  feed(r, "AZ40.0 EL30.0\n");  // waits for the queued step
+  feed(r, "PARK\n");
+  ASSERT_EQ(r.tracker->state(), fw::TrackerState::kParking);
+  settle(r);
+  EXPECT_EQ(r.tracker->position()[0], 0);
+  EXPECT_EQ(r.tracker->position()[1], 0);
+}
+
 // ---- the port's idle time after a native session -----------------------------------------------
 
 TEST(EasycommMount, EasycommAnswersTwoSecondsAfterANativeSessionOnAnArmedBoard) {

@@ -193,6 +193,41 @@ TEST(Point, ASecondPointDuringTheMoveGoesToTheNewTarget) {
   EXPECT_EQ(r.tracker->position()[1], 178);
 }
 
+// POINTs in quick succession (lazo align's jogs over the native link): the second waits for a
+// queued step, the third finds the queue empty between two slow steps of the ramp and starts at
+// once. The axes must end at the third; the one waiting is older and is dropped.
+TEST(Point, APointWaitingForQueuedStepsIsDroppedByANewerOneThatStarts) {
+  Rig r;
+  LinkClient c;
+  ASSERT_EQ(r.request(c, LinkType::kPoint, point_payload(10'012'500, 20'025'000)),
+            LinkStatus::kOk);  // microsteps 178 and 356
+  settle(r);
+  ASSERT_EQ(r.tracker->position()[0], 178);
+  const auto until = [&r](auto pred) {
+    for (int i = 0; i < 50'000 && !pred(); ++i) {
+      r.tracker->poll();
+      r.board->advance_to(r.board->micros() + 100);
+    }
+    return pred();
+  };
+  const auto slewing = [&r] { return r.tracker->state() == fw::TrackerState::kSlewing; };
+  ASSERT_EQ(r.request(c, LinkType::kPoint, point_payload(11'025'000, kLinkNoAngle)),
+            LinkStatus::kOk);  // 196
+  ASSERT_TRUE(until([&] { return !r.board->step_queue_empty(); }));
+  ASSERT_EQ(r.request(c, LinkType::kPoint, point_payload(11'081'250, kLinkNoAngle)),
+            LinkStatus::kOk);  // 197: waits for the queued step
+  ASSERT_FALSE(r.board->step_queue_empty());
+  ASSERT_TRUE(until([&] { return r.board->step_queue_empty(); }));
+  ASSERT_TRUE(slewing());
+  ASSERT_LT(r.tracker->position()[0], 190);
+  ASSERT_EQ(r.request(c, LinkType::kPoint, point_payload(11'193'750, kLinkNoAngle)),
+            LinkStatus::kOk);  // 199: starts from here, now
+  settle(r);
+  EXPECT_EQ(r.tracker->position()[0], 199);
+  EXPECT_EQ(r.board->motor_position(0), 199);
+  EXPECT_EQ(r.tracker->position()[1], 356);
+}
+
 // ---- the host rotator against a lazo-board process ----------------------------------------------
 
 // Reads until the rotator stands at (az, el) to 1e-9 deg, or 30 s.

@@ -236,6 +236,7 @@ class TrackerMachine {
     if (state_ != TrackerState::kSlewing && state_ != TrackerState::kParking) before_move_ = state_;
     b_.drivers_on(true);
     jog_ = false;
+    deferred_ = false;  // a set point waiting for the queued steps: PARK is newer
     target_[0] = 0;
     target_[1] = home_usteps();
     next_step_us_ = b_.micros() + kDriverWakeUs;
@@ -338,7 +339,16 @@ class TrackerMachine {
       const double t = (d < 0 ? -d : d) / v + v / acc;
       if (t > t_s) t_s = t;
     }
-    if (target[0] == pos_[0] && target[1] == pos_[1]) return;
+    // No axis took its angle (each that does adds v / acc > 0): ignored, whatever moves goes on.
+    if (!(t_s > 0)) return;
+    // This set point is the newest: one still waiting for queued steps must not follow it (at
+    // the end of this move end_move would start it, and the axes would stop at the older one).
+    deferred_ = false;
+    if (target[0] == pos_[0] && target[1] == pos_[1]) {
+      // There already: a move under way ends here (else it goes on to its older target).
+      if (state_ == TrackerState::kSlewing || state_ == TrackerState::kParking) end_move();
+      return;
+    }
     slew_kf_.t_us = static_cast<std::int64_t>(t_s * 1e6) + 100'000;
     slew_kf_.pos_usteps[0] = target[0];
     slew_kf_.pos_usteps[1] = target[1];
