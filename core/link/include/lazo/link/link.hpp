@@ -334,7 +334,7 @@ class LinkClient {
   LinkReceiver rx_;
   std::uint8_t frame_[kLinkMaxEncoded] = {};  // the request, for retransmission
   std::size_t frame_n_ = 0;
-  std::uint8_t tx_[kLinkMaxEncoded] = {};
+  std::uint8_t tx_[1 + kLinkMaxEncoded] = {};  // a leading 00, then the frame
   std::size_t tx_n_ = 0;
   std::uint8_t seq_ = 0;
   std::uint8_t type_ = 0;
