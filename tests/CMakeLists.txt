@@ -32,15 +32,15 @@ option(LAZO_CTEST_PER_CASE "One ctest entry per GoogleTest case instead of per p
 # ctest -j 2 overlaps their halves instead of waiting for one long process, with the seconds a
 # shard takes under ASan + UBSan as COST: ctest starts the highest COST first, so the long ones
 # overlap the short ones instead of forming a tail (a fresh clone has no timing history).
-# host_test_decimal_format is one process of ~3.3 million fmt comparisons (its RandomValues
-# case alone ~140 s CPU under ASan + UBSan): started first, it runs beside the rest.
+# host_test_decimal_format (~3.3 million fmt comparisons, all of them in the release step, a
+# tenth under ASan + UBSan) is started early so that it runs beside the rest.
 # Programs not listed: one shard, COST 1.
 set(LAZO_TEST_SHARDS
   tools_test_bad_input=4:60 tools_test_cli_track=2:60 tools_test_cli_simulate=2:40 tools_test_cli_plan=2:20
   firmware_test_board_e2e=2:30 firmware_test_legacy=1:30 firmware_test_labosat_boundary=2:40
   firmware_test_board_elements=1:20 firmware_test_easycomm_board=1:30 firmware_test_board_cli=2:30
   firmware_test_board_gps=1:20 extended_test_simulate_truth=1:20 host_test_align_targets=2:120
-  host_test_decimal_format=1:150)
+  host_test_decimal_format=1:30)
 
 # What the release step of CI builds and runs (scripts/run-tests): the tests whose results are
 # about the optimized reference build -- core numerics, the extended accuracy tier, the QEMU
@@ -127,7 +127,9 @@ foreach(dir ${LAZO_TEST_DIRS})
     if(dir STREQUAL "core" OR dir STREQUAL "host" OR target STREQUAL "tools_test_bad_input")
       add_dependencies(lazo_check_tests ${target})
     endif()
-    if(dir STREQUAL "core" OR dir STREQUAL "extended")
+    # host_test_decimal_format's draws are numerics (put_fixed against fmt): all of them in the
+    # release step, a tenth under the sanitizers.
+    if(dir STREQUAL "core" OR dir STREQUAL "extended" OR target STREQUAL "host_test_decimal_format")
       add_dependencies(lazo_reference_tests ${target})
     endif()
   endforeach()

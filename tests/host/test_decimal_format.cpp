@@ -23,6 +23,16 @@
 
 namespace {
 
+// How many of the random and boundary values a case draws: all of them in the release build,
+// which CI runs this program in (scripts/run-tests, the reference tests: ~4 s); a tenth under
+// AddressSanitizer (~30 times slower there: what it checks, the formatter's memory use, is the
+// same code path for every value).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kDraws = 10;
+#else
+constexpr int kDraws = 1;
+#endif
+
 std::string fixed(double v, int d) {
   char buf[lazo::host::kFixedMaxChars + 1];
   char* e = lazo::host::put_fixed(buf, v, d);
@@ -105,7 +115,7 @@ TEST(DecimalFormat, ExactTies) {
 TEST(DecimalFormat, RoundingBoundaries) {
   std::mt19937_64 rng(20261224);
   int bad = 0;
-  for (int i = 0; i < 200000; ++i) {
+  for (int i = 0; i < 200000 / kDraws; ++i) {
     const double mag = std::pow(10.0, static_cast<double>(rng() % 12) - 3.0);
     const double base = std::floor(static_cast<double>(rng() % 1000000) * mag) / 1e6 * 1e6;
     const double mid = (std::floor(base * 1e6 / 1e6 * 1e6) + 0.5) / 1e6 +
@@ -126,7 +136,7 @@ TEST(DecimalFormat, RoundingBoundaries) {
 TEST(DecimalFormat, RandomValues) {
   std::mt19937_64 rng(15);
   int bad = 0;
-  for (int i = 0; i < 300000; ++i) {
+  for (int i = 0; i < 300000 / kDraws; ++i) {
     const std::uint64_t bits = rng();
     double v = 0;
     std::memcpy(&v, &bits, sizeof v);
@@ -138,7 +148,7 @@ TEST(DecimalFormat, RandomValues) {
   }
   std::uniform_real_distribution<double> az(0.0, 360.0), el(-90.0, 90.0), range(100.0, 50000.0),
       rate(-8.0, 8.0);
-  for (int i = 0; i < 300000; ++i) {
+  for (int i = 0; i < 300000 / kDraws; ++i) {
     for (double v : {az(rng), el(rng), range(rng), rate(rng)}) {
       if (fixed(v, 6) != reference(v, 6)) {
         if (++bad <= 10)
@@ -163,7 +173,7 @@ TEST(DecimalFormat, Integers) {
                                       -1661197060400,
                                       std::numeric_limits<std::int64_t>::max(),
                                       std::numeric_limits<std::int64_t>::min()};
-  for (int i = 0; i < 100000; ++i)
+  for (int i = 0; i < 100000 / kDraws; ++i)
     values.push_back(static_cast<std::int64_t>(rng() >> (rng() % 64)) * ((i & 1) ? -1 : 1));
   for (std::int64_t v : values) {
     char buf[24];
