@@ -169,26 +169,33 @@ class Fitter {
   bool all_known_ = false;
 };
 
-// x = -(a + lambda diag a)^-1 b, by Cholesky of the Jacobi-scaled matrix (scaled_cholesky.hpp);
-// false when it is not positive definite.
+// x = -(a + lambda diag a)^-1 b, given that matrix's Cholesky on its Jacobi scaling
+// (scaled_cholesky.hpp).
+void solve_factored(const calib_detail::ScaledCholesky& c, const double* b, double* x) {
+  double r[kN] = {};
+  for (int i = 0; i < c.k; ++i) r[i] = -b[i] * c.d[i];
+  calib_detail::solve_scaled(c, r, x);
+  for (int i = 0; i < c.k; ++i) x[i] *= c.d[i];
+}
+
+// The same from the normal equations; false when the matrix is not positive definite.
 bool solve(const Normal& nq, int k, double lambda, double* x) {
   const auto c = calib_detail::factor_scaled(nq.a, k, lambda);
   if (!c) return false;
-  double r[kN] = {};
-  for (int i = 0; i < k; ++i) r[i] = -nq.b[i] * c->d[i];
-  calib_detail::solve_scaled(*c, r, x);
-  for (int i = 0; i < k; ++i) x[i] *= c->d[i];
+  solve_factored(*c, nq.b, x);
   return true;
 }
 
-// The inverse of the normal matrix (the unscaled covariance), column by column.
+// The inverse of the normal matrix (the unscaled covariance), column by column from one
+// factorisation.
 bool inverse(const Normal& nq, int k, double inv[kN][kN]) {
-  for (int c = 0; c < k; ++c) {
-    Normal e = nq;
-    for (int i = 0; i < k; ++i) e.b[i] = i == c ? -1.0 : 0.0;
-    double x[kN];
-    if (!solve(e, k, 0.0, x)) return false;
-    for (int i = 0; i < k; ++i) inv[i][c] = x[i];
+  const auto c = calib_detail::factor_scaled(nq.a, k, 0.0);
+  if (!c) return false;
+  for (int col = 0; col < k; ++col) {
+    double b[kN] = {}, x[kN];
+    for (int i = 0; i < k; ++i) b[i] = i == col ? -1.0 : 0.0;
+    solve_factored(*c, b, x);
+    for (int i = 0; i < k; ++i) inv[i][col] = x[i];
   }
   return true;
 }
