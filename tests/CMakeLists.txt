@@ -40,7 +40,11 @@ set(LAZO_TEST_SHARDS
   firmware_test_board_e2e=2:30 firmware_test_legacy=1:30 firmware_test_labosat_boundary=2:40
   firmware_test_board_elements=1:20 firmware_test_easycomm_board=1:30 firmware_test_board_cli=2:30
   firmware_test_board_gps=1:20 extended_test_simulate_truth=1:20 host_test_align_targets=2:120
-  host_test_decimal_format=1:30)
+  host_test_decimal_format=1:30 firmware_test_align_operator=3:1)
+# Programs that run in real time and mostly wait (the scripted operator of lazo align waits for
+# stars to drift across the wires: minutes a case at little CPU): labelled realtime, so that
+# scripts/run-tests runs them beside the rest of the suite instead of in its two slots.
+set(LAZO_REALTIME_TESTS firmware_test_align_operator)
 
 # What the release step of CI builds and runs (scripts/run-tests): the tests whose results are
 # about the optimized reference build -- core numerics, the extended accuracy tier, the QEMU
@@ -106,24 +110,32 @@ foreach(dir ${LAZO_TEST_DIRS})
         set(cost ${CMAKE_MATCH_2})
       endif()
     endforeach()
+    set(labels ${dir})
+    set(timeout 1500)
+    if(target IN_LIST LAZO_REALTIME_TESTS)
+      list(APPEND labels realtime)
+      set(timeout 1800)
+    endif()
     if(LAZO_CTEST_PER_CASE)
       gtest_discover_tests(${target} TEST_PREFIX "${dir}." DISCOVERY_TIMEOUT 60
-        PROPERTIES LABELS ${dir} COST ${cost})
+        PROPERTIES LABELS "${labels}" COST ${cost} TIMEOUT ${timeout})
     else()
       string(REGEX REPLACE "^test_" "" short ${name})  # tests/core/sgp4/test_sgp4.cpp: core.sgp4
       if(shards EQUAL 1)
         add_test(NAME ${dir}.${short} COMMAND ${target} --gtest_brief=1 --gtest_also_run_disabled_tests)
-        set_tests_properties(${dir}.${short} PROPERTIES LABELS ${dir} COST ${cost})
+        set_tests_properties(${dir}.${short} PROPERTIES LABELS "${labels}" COST ${cost}
+          TIMEOUT ${timeout})
       else()
         math(EXPR last "${shards} - 1")
         foreach(k RANGE ${last})
           math(EXPR n "${k} + 1")
           add_test(NAME ${dir}.${short}.${n}of${shards} COMMAND ${target} --gtest_brief=1 --gtest_also_run_disabled_tests)
-          set_tests_properties(${dir}.${short}.${n}of${shards} PROPERTIES LABELS ${dir} COST ${cost}
-            ENVIRONMENT "GTEST_TOTAL_SHARDS=${shards};GTEST_SHARD_INDEX=${k}")
+          set_tests_properties(${dir}.${short}.${n}of${shards} PROPERTIES LABELS "${labels}"
+            COST ${cost} TIMEOUT ${timeout} ENVIRONMENT "GTEST_TOTAL_SHARDS=${shards};GTEST_SHARD_INDEX=${k}")
         endforeach()
       endif()
     endif()
+
     if(dir STREQUAL "core" OR dir STREQUAL "host" OR target STREQUAL "tools_test_bad_input")
       add_dependencies(lazo_check_tests ${target})
     endif()

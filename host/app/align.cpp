@@ -177,6 +177,8 @@ std::optional<SkyTarget> AlignSession::propose() {
     if (c.worst_sd_deg > kAlignShortlist * best_sd) continue;
     if (!best || c.target->mag < best->mag) best = *c.target;
   }
+  crossing_[0].reset();  // marks belong to the target they were made on
+  crossing_[1].reset();
   target_ = best;
   return target_;
 }
@@ -248,33 +250,82 @@ bool AlignSession::arrived(const host::RotatorPosition& p) const {
          std::fabs(d1) <= settings_.arrive_tolerance_deg;
 }
 
-const SessionSighting& AlignSession::record() {
-  if (!target_) throw host::InputError("align: no target to record");
+void AlignSession::check_at_setpoint(const char* what) {
+  if (!target_) throw host::InputError(fmt::format("align: no target to {}", what));
   if (!setpoint_) throw host::InputError("align: the mount has not been moved to the target yet");
   const host::RotatorPosition p = rotator_.position();
   if (!arrived(p))
     throw host::InputError(fmt::format(
         "align: the mount is not at its set point yet (set {:.2f} {:.2f}, read {:.2f} {:.2f})",
         setpoint_->deg[0], setpoint_->deg[1], p.az_deg, p.el_deg));
-  const Instant t = clock_();
-  const std::optional<SkyPlace> place = sky_.observe(*target_, t);
-  if (!place)
-    throw host::InputError(fmt::format("align: {}: not in the sky's catalog", target_->name));
+}
+
+double AlignSession::carry_deg(int axis, const SkyPlace& from, const SkyPlace& to) const {
+  MountConfig cfg = mount_;
+  cfg.model = model_;
+  const auto m = MountModel::create(cfg, lat_deg_);
+  if (!m) return 0;  // never: the session's models are valid (the constructor, the fitter)
+  const Vec3 a = enu_unit_from_az_el(from.az_deg, from.el_deg),
+             b = enu_unit_from_az_el(to.az_deg, to.el_deg);
+  int branch = 0;
+  if (m->second_branch_allowed() && setpoint_) {
+    const auto off = [&](int br) {
+      const AxisAngles x = m->inverse(a, br);
+      return std::fabs(wrap180_deg(x.deg[0] - setpoint_->deg[0])) +
+             std::fabs(x.deg[1] - setpoint_->deg[1]);
+    };
+    if (off(1) < off(0)) branch = 1;
+  }
+  const double d = m->inverse(b, branch).deg[axis] - m->inverse(a, branch).deg[axis];
+  return axis == 0 ? wrap180_deg(d) : d;
+}
+
+const SessionSighting& AlignSession::record_at(Instant t, const SkyPlace& place) {
   SessionSighting s;
   s.sighting.utc = t;
   s.sighting.target = target_->name;
   s.sighting.ra_j2000_deg = target_->ra_j2000_deg;
   s.sighting.dec_j2000_deg = target_->dec_j2000_deg;
-  s.sighting.axis0_deg = on_microstep(mount_.axis[0], setpoint_->deg[0]);
-  s.sighting.axis1_deg = on_microstep(mount_.axis[1], setpoint_->deg[1]);
-  s.place = *place;
+  double* out[2] = {&s.sighting.axis0_deg, &s.sighting.axis1_deg};
+  for (int k = 0; k < 2; ++k) {
+    const std::optional<WireCrossing>& c = crossing_[k];
+    *out[k] = c ? c->axis_deg + carry_deg(k, c->place, place)
+                : on_microstep(mount_.axis[k], setpoint_->deg[k]);
+  }
+  s.place = place;
+  crossing_[0].reset();
+  crossing_[1].reset();
   sightings_.push_back(s);
   save();
   refit();
   return sightings_.back();
 }
 
+const SessionSighting& AlignSession::record() {
+  check_at_setpoint("record");
+  const Instant t = clock_();
+  const std::optional<SkyPlace> place = sky_.observe(*target_, t);
+  if (!place)
+    throw host::InputError(fmt::format("align: {}: not in the sky's catalog", target_->name));
+  return record_at(t, *place);
+}
+
+const SessionSighting* AlignSession::mark(int axis) {
+  check_at_setpoint("mark");
+  const int k = axis == 0 ? 0 : 1;
+  const Instant t = clock_();
+  const std::optional<SkyPlace> place = sky_.observe(*target_, t);
+  if (!place)
+    throw host::InputError(fmt::format("align: {}: not in the sky's catalog", target_->name));
+  crossing_[k] = WireCrossing{t, on_microstep(mount_.axis[k], setpoint_->deg[k]), *place};
+  if (!crossing_[1 - k]) return nullptr;
+  // Both crossed: the sighting at the later crossing (this one), the other axis carried to it.
+  return &record_at(t, *place);
+}
+
 bool AlignSession::undo() {
+  crossing_[0].reset();
+  crossing_[1].reset();
   if (sightings_.empty()) return false;
   sightings_.pop_back();
   save();

@@ -5,9 +5,10 @@
 // The pointing-model calibration (docs/pointing-model.md):
 //   --rotator: the interactive session in the terminal (host/app/align.hpp): a target proposed
 //     and slewed to, the operator centres it with the arrow keys (fine; Shift or Tab: coarse),
-//     Enter records, u undoes, n skips the target, s slews to it again, f fits and shows the
-//     terms and residuals, w writes the model into the mount's TOML, q quits. The sightings are
-//     saved (--save) after every change.
+//     Enter records (or, finer than the set-point grid, v and h mark the moments the target
+//     crosses the vertical and the horizontal wire), u undoes, n skips the target, s slews to
+//     it again, f fits and shows the terms and residuals, w writes the model into the mount's
+//     TOML, q quits. The sightings are saved (--save) after every change.
 //   --sightings: fits recorded sightings without a mount attached and prints the terms, their
 //     standard errors and correlations and every residual; --write stores the model.
 //   --plot: the residual figure of the fit (sky plot of residual arrows, residual against az
@@ -359,6 +360,21 @@ struct Tui {
         else session.slew();
         return;
       case 's': session.slew(); return;
+      case 'v':
+      case 'h': {
+        const int axis = c == 'v' ? 0 : 1;
+        if (const SessionSighting* s = session.mark(axis)) {
+          message = fmt::format("both wires crossed: recorded {} at axis {:.4f} {:.4f}",
+                                target_text(s->sighting), s->sighting.axis0_deg,
+                                s->sighting.axis1_deg);
+          next_target();
+        } else {
+          message = fmt::format("axis {} crossed at {}; {} when it crosses the {} wire (or Enter)",
+                                axis, iso(session.crossing(axis)->utc, 3), axis == 0 ? 'h' : 'v',
+                                axis == 0 ? "horizontal" : "vertical");
+        }
+        return;
+      }
       case 'f': show_fit(); return;
       case 'w': {
         const AlignFit f = session.fit();
@@ -408,12 +424,20 @@ struct Tui {
                      sp ? fmt::format("axis0 {:.2f} axis1 {:.2f}", sp->deg[0], sp->deg[1]) : "-",
                      rb ? fmt::format("{:.2f} {:.2f}", rb->az_deg, rb->el_deg) : "-",
                      rb && session.arrived(*rb) ? "arrived" : "moving"));
+    const auto crossed = [&](int k) {
+      const std::optional<WireCrossing>& c = session.crossing(k);
+      return c ? fmt::format("axis{} {} at {:.4f}", k, iso(c->utc, 3), c->axis_deg)
+               : fmt::format("axis{} -", k);
+    };
+    line(fmt::format("crossings   {}  {}", crossed(0), crossed(1)));
     line(fmt::format("jog         {} {:.2f} deg (Tab: {} {:.2f}; Shift+arrow: coarse)",
                      coarse ? "coarse" : "fine", coarse ? a.coarse : a.fine,
                      coarse ? "fine" : "coarse", coarse ? a.fine : a.coarse));
+    line(
+        "keys        arrows jog, Enter record, v/h the target crosses the vertical/horizontal "
+        "wire now");
     line(fmt::format(
-        "keys        arrows jog, Enter record, u undo, n next target, s slew again, f fit, "
-        "w write model{}, q quit",
+        "            u undo, n next target, s slew again, f fit, w write model{}, q quit",
         a.plot.empty() ? "" : " and residual plot"));
     line("message     " + message);
     for (const std::string& l : panel) line(l);

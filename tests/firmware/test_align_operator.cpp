@@ -1,13 +1,16 @@
 // The acceptance of lazo align on the virtual board: a scripted operator (tmux send-keys on the
-// real `lazo align` TUI) centres 12 stars, reading where the truth mount's beam points from the
+// real `lazo align` TUI) sights 12 stars, reading where the truth mount's beam points from the
 // board's eyepiece file (docs/board.md "Eyepiece file"), then fits and writes the model; the
 // reference ISS pass planned with that model and simulated against the truth mount must stay
 // within kMaxPassErrorDeg (the plan without a model: > 1 deg).
 //
-// The operator centres a star to the set-point grid (0.1 deg: Easycomm carries one decimal),
-// i.e. within +-0.05 deg per axis, the sighting noise of this test; through the board's native
-// link (POINT) the grid is the microstep, 0.05625 deg (+-0.028 deg). Needs tmux (skipped
-// without it); runs in real time, about two minutes a case.
+// The set points are on a grid (0.1 deg over Easycomm, which carries one decimal; the microstep,
+// 0.05625 deg, through the board's native link), so a centring by the arrows alone is good to
+// half a step per axis. The operator does what an observer does with a coarse mount: parks each
+// axis's wire just ahead of the drifting star and marks the moment it crosses (v: the vertical
+// wire, h: the horizontal one), which is good to the drift during the key's latency. A star that
+// would take over kMaxCrossingWaitS to cross a wire is skipped (n). Needs tmux (skipped without
+// it); runs in real time, several minutes a case.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -37,9 +40,7 @@ namespace {
 const std::string kSrc = LAZO_SOURCE_DIR;
 const char* kTruth = "IA=1.3,IE=-0.4,AN=0.2,AW=-0.15,CA=0.05,NPAE=0.03,TF=0.02";
 const std::string kStation = "-34.587353,-58.520116,25";
-constexpr double kMaxPassErrorDeg = 0.10;
-// Through the native link: the issue's bound.
-constexpr double kMaxPassErrorDegNative = 0.08;
+constexpr double kMaxPassErrorDeg = 0.08;
 
 std::string sh(const std::string& cmd) {
   std::string out;
@@ -65,6 +66,7 @@ struct Screen {
   double set0 = NAN, set1 = NAN;  // the set point
   bool arrived = false;
   int sightings = -1;
+  bool crossed[2] = {false, false};  // the crossing of the axis's wire is marked
 };
 
 Screen parse_screen(const std::string& t) {
@@ -83,6 +85,10 @@ Screen parse_screen(const std::string& t) {
     s.arrived = m[3] == "arrived";
   }
   if (std::regex_search(t, m, std::regex(R"(sightings (\d+))"))) s.sightings = std::stoi(m[1]);
+  if (std::regex_search(t, m, std::regex(R"(crossings\s+axis0 (\S+).*axis1 (\S+))"))) {
+    s.crossed[0] = m[1] != "-";
+    s.crossed[1] = m[2] != "-";
+  }
   return s;
 }
 
@@ -123,6 +129,30 @@ class Tmux {
  private:
   std::string name_;
 };
+
+// The target's drift across the parked field, from the places the screen shows (deg/s; the
+// first 1.5 s of a target give its rate).
+struct Drift {
+  std::chrono::steady_clock::time_point t0{};
+  double az0 = NAN, el0 = NAN;
+  double dt_s = 0, daz = 0, del = 0;
+  bool slew_reported = false;
+  void see(std::chrono::steady_clock::time_point t, double az, double el) {
+    if (std::isnan(az0)) {
+      t0 = t;
+      az0 = az;
+      el0 = el;
+      return;
+    }
+    dt_s = std::chrono::duration<double>(t - t0).count();
+    daz = wrap180(az - az0);
+    del = el - el0;
+  }
+  [[nodiscard]] bool rated() const { return dt_s >= 1.5; }
+  [[nodiscard]] double rate(int axis) const { return (axis == 0 ? daz : del) / dt_s; }
+};
+// A target that would take longer than this to cross a wire is skipped.
+constexpr double kMaxCrossingWaitS = 60;
 
 // The keys that move an axis by d_deg: Shift+arrow (coarse, ten fine steps) for whole coarse
 // steps, then plain arrows (fine: 0.1 deg over Easycomm, one microstep over the native link).
@@ -177,34 +207,78 @@ void calibrate(Path path) {
                  " --rotator " + rotator + " --save " + csv + " --min-el 10 --max-el 85" +
                  " --sky-time " + sky_time() + jog + " --plot " + plot);
   const auto t0 = std::chrono::steady_clock::now();
-  int recorded = 0, rounds = 0;
+  int recorded = 0, rounds = 0, skipped = 0;
   std::string last_target;
-  while (recorded < 12 && std::chrono::steady_clock::now() - t0 < std::chrono::minutes(6)) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  Drift drift;
+  while (recorded < 12 && std::chrono::steady_clock::now() - t0 < std::chrono::minutes(20)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
     const Screen s = tui.screen();
-    if (s.sightings < 0 || s.target.empty() || !s.arrived) continue;
+    if (s.sightings < 0 || s.target.empty()) continue;
+    const auto now = std::chrono::steady_clock::now();
+    if (s.target != last_target) {
+      drift = Drift{};
+      last_target = s.target;
+    }
+    drift.see(now, s.az, s.el);
+    if (!s.arrived) continue;
     const Eyepiece e = read_eyepiece(eye);
     // The eyepiece is rewritten once the axes stop: it must be at the set point first.
     if (!e.ok || std::fabs(wrap180(e.axis0 - s.set0)) > 0.04 || std::fabs(e.axis1 - s.set1) > 0.04)
       continue;
-    if (s.target != last_target) {
+    if (!drift.slew_reported) {
       // How far the model's slew landed from the star, before any jog.
       std::printf("slew %2d %-12s beam off by az %+.3f el %+.3f deg\n", recorded + 1,
                   s.target.c_str(), wrap180(s.az - e.beam_az), s.el - e.beam_el);
-      last_target = s.target;
+      drift.slew_reported = true;
     }
-    const double d0 = wrap180(s.az - e.beam_az), d1 = s.el - e.beam_el;
-    const std::string k = jog_keys(d0, "Right", "Left", fine) + jog_keys(d1, "Up", "Down", fine);
+    if (!drift.rated()) continue;
+    // The target's offset from the beam (what the eyepiece shows), per axis, and how fast it
+    // changes (the target's own motion: the beam is parked).
+    const double d[2] = {wrap180(s.az - e.beam_az), s.el - e.beam_el};
+    const double v[2] = {drift.rate(0), drift.rate(1)};
+    std::string k;
+    bool too_slow = false;
+    for (int a = 0; a < 2; ++a) {
+      if (s.crossed[a]) continue;
+      // Park the axis's wire just ahead of the target: the offset then shrinks to 0 within one
+      // grid step (a jog moves the beam by whole steps of the grid).
+      const double ahead = v[a] > 0 ? std::ceil(d[a] / fine - 1e-6)
+                                    : std::floor(d[a] / fine + 1e-6);
+      const double left = d[a] - ahead * fine;
+      if (std::fabs(left) / std::max(std::fabs(v[a]), 1e-9) > kMaxCrossingWaitS) too_slow = true;
+      if (ahead != 0)
+        k += a == 0 ? jog_keys(ahead * fine, "Right", "Left", fine)
+                    : jog_keys(ahead * fine, "Up", "Down", fine);
+    }
     ++rounds;
+    if (too_slow) {
+      // The target moves too slowly along an axis to cross its wire soon (near the meridian the
+      // elevation stands still): the next one.
+      std::printf("skip    %-12s rate az %+.5f el %+.5f deg/s\n", s.target.c_str(), v[0], v[1]);
+      ++skipped;
+      tui.keys("n");
+      last_target.clear();
+      continue;
+    }
     if (!k.empty()) {
       tui.keys(k);
       continue;
     }
-    tui.keys("Enter");
-    for (int i = 0; i < 40 && tui.screen().sightings == s.sightings; ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    // Parked ahead on both axes: mark each crossing at the moment it comes.
+    for (int a = 0; a < 2; ++a) {
+      if (s.crossed[a]) continue;
+      const double wait_s = -d[a] / v[a];
+      if (wait_s > 0.3) continue;
+      std::this_thread::sleep_for(std::chrono::duration<double>(std::max(0.0, wait_s)));
+      tui.keys(a == 0 ? "v" : "h");
+      for (int i = 0; i < 20 && !tui.screen().crossed[a] && tui.screen().sightings == s.sightings;
+           ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      break;
+    }
     recorded = tui.screen().sightings;
   }
+  std::printf("operator: %d skipped for their slow drift\n", skipped);
   ASSERT_EQ(recorded, 12) << tui.screen().text;
   tui.keys("f");
   std::this_thread::sleep_for(std::chrono::seconds(1));
@@ -218,7 +292,7 @@ void calibrate(Path path) {
       << tui.screen().text;
   EXPECT_EQ(lazo::test::slurp(plot).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
   tui.keys("q");
-  std::printf("operator: %d rounds of keys for 12 sightings\n", rounds);
+  std::printf("operator: %d looks at the screen for 12 sightings\n", rounds);
 
   // The model on file, and the reference pass planned with it against the truth mount.
   const lazo::host::NamedMount m = lazo::host::resolve_mount(mount, std::nullopt);
@@ -242,15 +316,10 @@ void calibrate(Path path) {
       << sim.out;
   std::printf("ISS pass vs the truth mount: max %s deg, rms %s deg\n", mt[1].str().c_str(),
               mt[2].str().c_str());
-  // The issue's 0.08 deg assumes sightings good to 0.01 deg; over Easycomm a centring is good
-  // to the 0.1 deg set-point grid (+-0.05 deg per axis): with 12 such sightings the fitted
-  // model's 1-sigma prediction over this pass is 0.034..0.048 deg however the targets are
-  // chosen, and the pass's maximum over ten skies was 0.060..0.129 deg, median 0.085
-  // (docs/align.md "Measured"). 0.08 is not reliable over this interface: the bound stays 0.10
-  // at the fixed sky; without a model the pass is 1.54 deg off.
-  // Through the native link a centring is good to the microstep (+-0.028 deg per axis): the
-  // issue's 0.08 deg (measured: docs/align.md).
-  EXPECT_LE(std::stod(mt[1]), native ? kMaxPassErrorDegNative : kMaxPassErrorDeg) << sim.out;
+  // The operator marks wire crossings, so a sighting is good to the target's drift during the
+  // key's latency (~0.004 deg/s x ~0.1 s), not to the set-point grid: the issue's 0.08 deg on
+  // every path (without a model the pass is 1.54 deg off).
+  EXPECT_LE(std::stod(mt[1]), kMaxPassErrorDeg) << sim.out;
   fs::remove_all(dir);
 }
 
@@ -264,7 +333,7 @@ TEST(AlignOperator, TwelveStarsThroughRotctldThenTheIssPassWithinTheBudget) {
   calibrate(Path::kRotctld);
 }
 
-TEST(AlignOperator, TwelveStarsThroughTheNativeLinkThenTheIssPassWithinTheIssuesBound) {
+TEST(AlignOperator, TwelveStarsThroughTheNativeLinkThenTheIssPassWithinTheBudget) {
   if (sh("command -v tmux").empty()) GTEST_SKIP() << "tmux is not installed";
   calibrate(Path::kNative);
 }

@@ -58,6 +58,9 @@ class FakeSky : public AlignSky {
   // Where a target is from later_from on (a setting or rising one); else places.
   std::map<std::string, SkyPlace> later;
   Instant later_from{INT64_MAX};
+  // A target that drifts from its place at drift_from by these deg/s (the diurnal motion).
+  std::map<std::string, SkyPlace> drift_deg_s;
+  Instant drift_from{0};
   [[nodiscard]] std::optional<SkyPlace> observe(const SkyTarget& t, Instant at) const override {
     if (at.utc_us >= later_from.utc_us) {
       const auto l = later.find(t.name);
@@ -65,7 +68,13 @@ class FakeSky : public AlignSky {
     }
     const auto it = places.find(t.name);
     if (it == places.end()) return std::nullopt;
-    return it->second;
+    SkyPlace p = it->second;
+    if (const auto d = drift_deg_s.find(t.name); d != drift_deg_s.end()) {
+      const double dt_s = static_cast<double>(at.utc_us - drift_from.utc_us) * 1e-6;
+      p.az_deg += d->second.az_deg * dt_s;
+      p.el_deg += d->second.el_deg * dt_s;
+    }
+    return p;
   }
   [[nodiscard]] SkyPlace sun(Instant) const override { return sun_place; }
 };
@@ -238,6 +247,92 @@ TEST(AlignSession, JogRecordUndoAndTheSavedFile) {
   EXPECT_TRUE(s.sightings().empty());
   EXPECT_THROW(host::read_sightings(csv), host::InputError);  // header only: no sightings
   std::filesystem::remove(csv);
+}
+
+// The wire crossings: the mount parked one microstep grid line ahead of a drifting star on
+// each axis, v when the star's azimuth reaches axis 0, h when its elevation reaches axis 1; the
+// sighting, at the later crossing, holds the star's own angles there (the ideal mount: the axis
+// angles are the azimuth and elevation), not the grid's.
+TEST(AlignSession, WireCrossingsGiveTheTargetsAnglesBetweenTheGridsLines) {
+  Fixture f;
+  constexpr double kUstep = 360.0 / 6400;  // the reference mount's microstep
+  f.settings.setpoint_step_deg = kUstep;
+  const double az0 = 1778.3 * kUstep, el0 = 712.1 * kUstep;  // 100.03 and 40.06 deg
+  f.sky.add("Vega", az0, el0, 0.0);
+  f.sky.drift_deg_s["Vega"] = SkyPlace{0.004, 0.003};
+  f.sky.drift_from = t0();
+  AlignSession s = f.session();
+  ASSERT_TRUE(s.propose());
+  s.slew();
+  EXPECT_NEAR(s.setpoint()->deg[0], 1778 * kUstep, 1e-9);  // on the grid
+  EXPECT_NEAR(s.setpoint()->deg[1], 712 * kUstep, 1e-9);
+  s.jog(0, kUstep);  // both wires ahead of the star
+  s.jog(1, kUstep);
+  const double a0 = 1779 * kUstep, a1 = 713 * kUstep;
+  ASSERT_NEAR(s.setpoint()->deg[0], a0, 1e-9);
+  ASSERT_NEAR(s.setpoint()->deg[1], a1, 1e-9);
+  f.rot.at = {a0, a1};
+  const auto at = [](double dt_s) {
+    return Instant{t0().utc_us + static_cast<std::int64_t>(std::llround(dt_s * 1e6))};
+  };
+  const double ta_s = (a0 - az0) / 0.004;
+  const double tb_s = (a1 - el0) / 0.003;
+  ASSERT_GT(ta_s, 0);
+  ASSERT_GT(tb_s, ta_s);
+  f.now = at(ta_s);
+  EXPECT_EQ(s.mark(0), nullptr);
+  ASSERT_TRUE(s.crossing(0));
+  EXPECT_EQ(s.crossing(0)->utc.utc_us, f.now.utc_us);
+  EXPECT_NEAR(s.crossing(0)->axis_deg, a0, 1e-9);
+  EXPECT_FALSE(s.crossing(1));
+  EXPECT_TRUE(s.sightings().empty());
+  f.now = at(tb_s);
+  const SessionSighting* r = s.mark(1);
+  ASSERT_NE(r, nullptr);
+  ASSERT_EQ(s.sightings().size(), 1U);
+  EXPECT_EQ(r->sighting.utc.utc_us, f.now.utc_us);
+  // Axis 0 carried from its crossing by the star's azimuth drift since: the star's azimuth at
+  // the sighting, 0.004 * (tb - ta) past the grid line.
+  EXPECT_NEAR(r->sighting.axis0_deg, a0 + 0.004 * (tb_s - ta_s), 1e-6);
+  EXPECT_NEAR(r->sighting.axis0_deg, r->place.az_deg, 1e-6);
+  EXPECT_NEAR(r->sighting.axis1_deg, a1, 1e-9);
+  EXPECT_NEAR(r->sighting.axis1_deg, r->place.el_deg, 1e-6);
+  EXPECT_FALSE(s.crossing(0));  // the marks are used up
+  EXPECT_FALSE(s.crossing(1));
+}
+
+// Enter after one mark: the marked axis from its crossing, the other at the set point; marks are
+// refused until the mount is at its set point, and a new target, an undo, drop them.
+TEST(AlignSession, OneMarkThenEnterAndWhatDropsMarks) {
+  Fixture f;
+  f.sky.add("Vega", 301.23, 40.27, 0.0);
+  f.sky.add("Deneb", 20.0, 50.0, 1.2);
+  f.sky.drift_deg_s["Vega"] = SkyPlace{-0.002, 0.001};
+  f.sky.drift_from = t0();
+  AlignSession s = f.session();
+  ASSERT_TRUE(s.propose());
+  EXPECT_THROW((void)s.mark(0), host::InputError);  // never moved
+  s.slew();
+  f.rot.at = {300.9, 40.3};  // 0.3 deg short
+  EXPECT_THROW((void)s.mark(0), host::InputError);
+  f.rot.at = {301.2, 40.3};
+  EXPECT_EQ(s.mark(0), nullptr);
+  const double a0 = s.crossing(0)->axis_deg;
+  f.now = Instant{t0().utc_us + 10'000'000};
+  const SessionSighting& r = s.record();
+  EXPECT_NEAR(r.sighting.axis0_deg, a0 - 0.002 * 10, 1e-6);
+  EXPECT_NEAR(r.sighting.axis1_deg, std::round(40.3 * 6400 / 360) * 360 / 6400, 1e-9);
+  // A mark, then an undo: gone; a mark, then the next target: gone.
+  ASSERT_TRUE(s.propose());
+  ASSERT_EQ(s.target()->name, "Deneb");
+  s.slew();
+  f.rot.at = {20.0, 50.0};
+  EXPECT_EQ(s.mark(1), nullptr);
+  EXPECT_TRUE(s.undo());
+  EXPECT_FALSE(s.crossing(1));
+  EXPECT_EQ(s.mark(1), nullptr);
+  ASSERT_TRUE(s.skip());
+  EXPECT_FALSE(s.crossing(1));
 }
 
 TEST(AlignSession, RecordRefusedUntilTheMountArrives) {

@@ -18,6 +18,10 @@
 //   4. records (record): the time, the target and the axis angles -- the set point as the
 //      mount's step counts hold it (rounded to its microstep), once the read-back agrees with it
 //      within arrive_tolerance_deg (the read-back itself has one decimal over Easycomm);
+//      or, finer than the grid (mark): the operator parks the mount just ahead of the target
+//      and marks the moment the target crosses each axis's wire (the axis then matches the set
+//      point exactly); the sighting takes each marked axis from its crossing, carried to the
+//      sighting's time along the target's own motion through the model (carry_deg);
 //   5. undo drops the last sighting; fit fits every sighting (AlignFitter); the sightings go to
 //      save_path after every change.
 #pragma once
@@ -129,6 +133,15 @@ struct SessionSighting {
   SkyPlace place;  // observed at sighting.utc
 };
 
+// A wire crossing: at utc the target crossed the wire of one axis (the line along which the
+// other axis moves the field: for an az-el mount axis 0's wire is the vertical one), so that
+// axis's true angle for the target was axis_deg, the set point as the step counts hold it.
+struct WireCrossing {
+  Instant utc{};
+  double axis_deg = 0;
+  SkyPlace place;  // the target, observed at utc
+};
+
 class AlignSession {
  public:
   // mount: the mount as configured (its model, if any, predicts the first slews); the clock
@@ -156,9 +169,17 @@ class AlignSession {
   host::RotatorPosition read();
   [[nodiscard]] bool arrived(const host::RotatorPosition& p) const;
 
-  // Record the current target at the set point now. InputError when there is no target or
-  // set point, or the mount has not arrived.
+  // Record the current target now: each axis whose crossing is marked from its crossing, the
+  // others at the set point. InputError when there is no target or set point, or the mount has
+  // not arrived.
   const SessionSighting& record();
+  // Mark that the current target crosses the wire of axis (0 or 1) now (same errors as record).
+  // Once both axes are marked the sighting is recorded at the later crossing and returned;
+  // until then nullptr. A new target, a record or an undo clears the marks.
+  const SessionSighting* mark(int axis);
+  [[nodiscard]] const std::optional<WireCrossing>& crossing(int axis) const {
+    return crossing_[axis == 0 ? 0 : 1];
+  }
   // Drop the last sighting (false when there is none).
   bool undo();
   [[nodiscard]] const std::vector<SessionSighting>& sightings() const { return sightings_; }
@@ -172,6 +193,13 @@ class AlignSession {
 
  private:
   [[nodiscard]] std::optional<AxisAngles> axes_for(const SkyPlace& p) const;
+  // How far axis moves for the target to go from one place to the other, through the present
+  // model's inverse (on the branch of the set point): the target's own motion in axis angles.
+  [[nodiscard]] double carry_deg(int axis, const SkyPlace& from, const SkyPlace& to) const;
+  // The current target's sighting at t (place: where it is then), from the marks and the set
+  // point; requires the set point and, for an axis not marked, the arrival at it.
+  const SessionSighting& record_at(Instant t, const SkyPlace& place);
+  void check_at_setpoint(const char* what);
   [[nodiscard]] bool above_mask(const SkyPlace& p) const;
   // The design of the sightings so far, for the proposal (nullopt: the mount cannot be moved
   // by a term's step -- never for a valid mount).
@@ -192,6 +220,7 @@ class AlignSession {
   std::optional<SkyTarget> target_;
   std::vector<std::string> skipped_;
   std::optional<AxisAngles> setpoint_;
+  std::optional<WireCrossing> crossing_[2];
   std::vector<SessionSighting> sightings_;
   std::optional<AlignFit> fit_;
 };
