@@ -1,9 +1,10 @@
 // Which targets lazo align proposes, and what the model fitted from them is worth: the session
 // (lazo/host/app/align.hpp) on the real sky (the bundled catalog, the Moon and the planets) with
-// the real fit, and a simulated operator who centres each target on a truth mount (the
-// acceptance's IA 1.3, IE -0.4, AN 0.2, AW -0.15, CA 0.05, NPAE 0.03, TF 0.02 deg) to the
-// Easycomm set-point grid (0.1 deg: the +-0.05 deg per axis of the scripted operator of
-// tests/firmware/test_align_operator.cpp, which this mirrors without a terminal or a board).
+// the real fit, and a simulated operator who sights each target on a truth mount (the
+// acceptance's IA 1.3, IE -0.4, AN 0.2, AW -0.15, CA 0.05, NPAE 0.03, TF 0.02 deg): centred to
+// the Easycomm set-point grid (0.1 deg: +-0.05 deg per axis), or by wire crossings as the
+// scripted operator of tests/firmware/test_align_operator.cpp sights them (which this mirrors on
+// a simulated clock, without a terminal or a board).
 //
 // Over many skies (sky times across a year's nights, several stations) the 12 proposed targets
 // reach the low band and determine every basic term (the largest correlation of their design and
@@ -17,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -115,6 +117,118 @@ Night calibrate(const std::string& station, Instant start, const AlignSettings& 
     }
     n.places.push_back(s.record().place);
     now = Instant{now.utc_us + 30'000'000};
+  }
+  n.model = s.model();
+  return n;
+}
+
+// 12 sightings by wire crossings (the scripted operator's way): each axis parked one grid step
+// or less ahead of the target on its path, through the truth mount, then the crossings marked
+// kMarkLatencyS after the target reaches each wire (a key pressed late by that much); a target
+// that would take over 60 s to cross a wire is skipped.
+constexpr double kMarkLatencyS = 0.15;
+
+// The axis angles the truth mount needs for the target at t.
+AxisAngles truth_axes(const MountModel& truth, const AlignSky& sky, const SkyTarget& target,
+                      Instant t) {
+  const SkyPlace p = *sky.observe(target, t);
+  return truth.inverse(enu_unit_from_az_el(p.az_deg, p.el_deg), 0);
+}
+
+// The first moment in (t0, t0 + max_s] at which the target's truth angle on axis k reaches
+// angle_deg (to 1 ms), or nullopt.
+std::optional<Instant> crossing_time(const MountModel& truth, const AlignSky& sky,
+                                     const SkyTarget& target, int k, double angle_deg, Instant t0,
+                                     double max_s) {
+  const auto off = [&](Instant t) {
+    const double d = truth_axes(truth, sky, target, t).deg[k] - angle_deg;
+    return k == 0 ? wrap180_deg(d) : d;
+  };
+  const auto later = [](Instant t, double s) {
+    return Instant{t.utc_us + static_cast<std::int64_t>(std::llround(s * 1e6))};
+  };
+  Instant lo = t0;
+  double f_lo = off(lo);
+  for (double dt = 1; dt <= max_s; dt += 1) {
+    const Instant hi = later(t0, dt);
+    const double f_hi = off(hi);
+    if ((f_lo <= 0) != (f_hi <= 0)) {
+      Instant a = lo, b = hi;
+      while (b.utc_us - a.utc_us > 1000) {
+        const Instant m{a.utc_us + (b.utc_us - a.utc_us) / 2};
+        if ((off(m) <= 0) == (f_lo <= 0)) a = m;
+        else b = m;
+      }
+      return b;
+    }
+    lo = hi;
+    f_lo = f_hi;
+  }
+  return std::nullopt;
+}
+
+Night calibrate_by_crossings(const std::string& station, Instant start,
+                             const AlignSettings& settings, int* skipped) {
+  ObserverArgs oa;
+  oa.station = station;
+  oa.config = kSrc + "/data/lazo.toml";
+  oa.dut1_s = 0.0;
+  oa.refraction = "standard";
+  const Observer obs(oa);
+  const CatalogSky sky(obs, kAlignDefaultMaxMag, true);
+  GridRotator rot;
+  MountConfig truth_cfg = mount();
+  truth_cfg.model = truth_model();
+  const MountModel truth = *MountModel::create(truth_cfg, obs.station().geodetic.lat_deg);
+  Instant now = start;
+  AlignSession s(mount(), obs.station().geodetic.lat_deg, rot, sky, fit_pointing, settings,
+                 [&now] { return now; });
+  const MountConfig m = mount();
+  const double g = settings.setpoint_step_deg;
+  Night n;
+  for (int tries = 0; n.places.size() < 12 && tries < 40; ++tries) {
+    if (!s.propose()) break;
+    s.slew();
+    const SkyTarget target = *s.target();
+    // Where the axes physically are: the set point on the microstep (the board rounds to it).
+    const auto phys = [&](int k) {
+      return deg_from_usteps(m.axis[k],
+                             std::round(usteps_from_deg(m.axis[k], s.setpoint()->deg[k])));
+    };
+    for (int round = 0; round < 20; ++round) {
+      const AxisAngles a = truth_axes(truth, sky, target, now);
+      const AxisAngles b = truth_axes(truth, sky, target, Instant{now.utc_us + 1'000'000});
+      bool moved = false;
+      for (int k = 0; k < 2; ++k) {
+        const double off = k == 0 ? wrap180_deg(a.deg[0] - phys(0)) : a.deg[1] - phys(1);
+        const double rate = k == 0 ? wrap180_deg(b.deg[0] - a.deg[0]) : b.deg[1] - a.deg[1];
+        const double ahead = rate > 0 ? std::ceil(off / g - 1e-9) : std::floor(off / g + 1e-9);
+        if (ahead != 0) {
+          s.jog(k, ahead * g);
+          moved = true;
+        }
+      }
+      if (!moved) break;
+    }
+    std::optional<Instant> tc[2];
+    for (int k = 0; k < 2; ++k) tc[k] = crossing_time(truth, sky, target, k, phys(k), now, 60);
+    if (!tc[0] || !tc[1]) {
+      ++*skipped;
+      now = Instant{now.utc_us + 5'000'000};
+      (void)s.skip();  // the next propose() proposes past it
+      continue;
+    }
+    const int first = tc[0]->utc_us <= tc[1]->utc_us ? 0 : 1;
+    now = Instant{tc[first]->utc_us + static_cast<std::int64_t>(kMarkLatencyS * 1e6)};
+    EXPECT_EQ(s.mark(first), nullptr);
+    now = Instant{tc[1 - first]->utc_us + static_cast<std::int64_t>(kMarkLatencyS * 1e6)};
+    const SessionSighting* r = s.mark(1 - first);
+    if (r == nullptr) {
+      ADD_FAILURE() << "the second crossing recorded no sighting";
+      break;
+    }
+    n.places.push_back(r->place);
+    now = Instant{now.utc_us + 10'000'000};  // the slew to the next
   }
   n.model = s.model();
   return n;
@@ -333,6 +447,36 @@ TEST(AlignTargets, TheModelsErrorOverTheReferencePassAcrossSkies) {
               sds[sds.size() / 2], sds.back());
   EXPECT_LT(sds.back(), kPassSdBoundDeg);
   EXPECT_LT(errs.back(), kPassMaxBoundDeg);
+}
+
+// The wire crossings (align.hpp mark) over the same 16 skies: the sightings are good to the
+// drift during the key's latency instead of the 0.1 deg grid, and the fitted model's error over
+// the reference pass falls accordingly (measured: 0.0005..0.0025 deg, median 0.0007, with
+// 2..12 targets skipped a night for a slow drift; the grid sightings above: up to 0.067 deg).
+// The bound, with margin: a carry of the earlier axis left out costs ~0.1 deg.
+constexpr double kCrossingsPassMaxBoundDeg = 0.01;
+
+TEST(AlignTargets, WireCrossingsBringTheModelsErrorOverThePassToTheLatency) {
+  const std::vector<Vec3> track = pass_track();
+  ASSERT_GT(track.size(), 100U);
+  std::vector<double> errs;
+  int skipped_max = 0;
+  for (const std::string& t : sky_times()) {
+    int skipped = 0;
+    const Night n = calibrate_by_crossings(kReference, at(t.c_str()), e2e_settings(), &skipped);
+    ASSERT_EQ(n.places.size(), 12U) << t;
+    const double e = pass_model_error_deg(n.model, track);
+    std::printf("%s  crossings: %d targets skipped, pass model error %.4f deg\n", t.c_str(),
+                skipped, e);
+    errs.push_back(e);
+    skipped_max = std::max(skipped_max, skipped);
+    EXPECT_LT(e, kCrossingsPassMaxBoundDeg) << t;
+  }
+  std::sort(errs.begin(), errs.end());
+  std::printf(
+      "crossings: pass model error over %zu skies: median %.4f, max %.4f deg; at most %d "
+      "targets skipped a night\n",
+      errs.size(), errs[errs.size() / 2], errs.back(), skipped_max);
 }
 
 }  // namespace
