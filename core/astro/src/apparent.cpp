@@ -148,7 +148,8 @@ ObservedAzEl observe_apparent(Vec3 r_gcrs, bool finite_distance, const AstroEpoc
   p_pef = diurnal_aberration(unit_of(p_pef), epoch, station);
   out.enu_unit = pef_to_enu(station, p_pef);
   az_el_of_enu(out.enu_unit, &out.az_deg, &out.el_unrefracted_deg);
-  out.el_deg = apparent_from_geometric_deg(out.el_unrefracted_deg, refraction);
+  out.el_deg = out.el_unrefracted_deg + tan_z_refraction_from_geometric_deg(
+                                            out.el_unrefracted_deg, tan_z_refraction(refraction));
   return out;
 }
 
@@ -204,9 +205,10 @@ Result<IcrsDirection, AstroError> icrs_from_observed(double az_deg, double el_de
   if (std::fabs(el_deg) > 90.0) return fail(AstroError::kElevationRange);
   // Refraction: solve h + R(h) = el (R of the geometric elevation, as the forward direction
   // applies it); |dR/dh| < 0.25 makes the fixed point contract.
+  const TanZRefraction tz = tan_z_refraction(refraction);
   double h = el_deg;
   for (int k = 0; k < 60; ++k) {
-    const double next = el_deg - refraction_from_geometric_deg(h, refraction);
+    const double next = el_deg - tan_z_refraction_from_geometric_deg(h, tz);
     const double change = std::fabs(next - h);
     h = next;
     if (change < 1e-13) break;

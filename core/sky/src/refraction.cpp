@@ -7,6 +7,7 @@ namespace lazo {
 
 namespace {
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 constexpr double kMinPressureHpa = 0.0;
 constexpr double kMaxPressureHpa = 1200.0;
 constexpr double kMinTemperatureC = -90.0;
@@ -83,6 +84,27 @@ double apparent_from_geometric_deg(double el_geometric_deg, const RefractionSett
 
 double geometric_from_apparent_deg(double el_apparent_deg, const RefractionSettings& s) {
   return el_apparent_deg - refraction_from_apparent_deg(el_apparent_deg, s);
+}
+
+TanZRefraction tan_z_refraction(const RefractionSettings& s) {
+  if (s.model == RefractionModel::kNone) return {};
+  constexpr double kWavelengthUm = 0.55;
+  constexpr double kWl2 = kWavelengthUm * kWavelengthUm;
+  const double t_k = s.temperature_c + 273.15;
+  const double gamma = (77.53484e-6 + (4.39108e-7 + 3.666e-9 / kWl2) / kWl2) * s.pressure_hpa / t_k;
+  const double beta = 4.4474e-6 * t_k;
+  return TanZRefraction{gamma * (1.0 - beta), -gamma * (beta - 0.5 * gamma)};
+}
+
+double tan_z_refraction_from_geometric_deg(double el_geometric_deg, const TanZRefraction& k) {
+  if (std::isnan(el_geometric_deg)) return el_geometric_deg;
+  constexpr double kMinCosZ = 0.05;
+  const double e = el_geometric_deg * kDegToRad;
+  const double cos_z = std::fmax(std::sin(e), kMinCosZ);
+  const double sin_z = std::fmax(std::cos(e), 1e-6);
+  const double tan_z = sin_z / cos_z;
+  const double w = k.b_rad * tan_z * tan_z;
+  return (k.a_rad + w) * tan_z / (1.0 + (k.a_rad + 3.0 * w) / (cos_z * cos_z)) * kRadToDeg;
 }
 
 }  // namespace lazo

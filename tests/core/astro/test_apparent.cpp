@@ -2,6 +2,7 @@
 // run through scripts/astro_oracle.py): 20 catalog stars x 5 stations (both hemispheres, 19 to
 // 70 deg latitude, 10 m to 4200 m) x 7 dates 1990-2050.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -57,7 +58,10 @@ const CatalogStar* find(const char* name) {
 // One oracle call: the lines go to a scratch file, the answers come back as numbers.
 std::vector<std::vector<double>> oracle(const char* mode, const std::vector<std::string>& lines,
                                         std::size_t fields) {
-  const std::string path = ::testing::TempDir() + "lazo_astro_oracle_" + mode + ".txt";
+  // The process id in the name: two runs at once (release and sanitizer builds, two checkouts)
+  // must not read each other's lines.
+  const std::string path = ::testing::TempDir() + "lazo_astro_oracle_" + mode + "_" +
+                           std::to_string(::getpid()) + ".txt";
   {
     std::ofstream out(path);
     for (const std::string& l : lines) out << l << '\n';
@@ -206,38 +210,45 @@ TEST_F(AstroErfa, EveryStepMatters) {
   EXPECT_GT(e_px.max_arcsec, all.max_arcsec + 0.2);
 }
 
-// Refraction: lazo's (Saemundsson, scaled by pressure and temperature) against ERFA's
-// A tan z + B tan^3 z (refco, dry air, 0.55 um). The models differ by 3-7" between 15 and 45 deg
-// (Saemundsson is a 0.1' formula; measured max 8.0") and by < 1" only above ~75 deg: compared to
-// 1" above 75 deg, to 10" from 15 to 75 deg, not below 15 deg.
-TEST_F(AstroErfa, RefractedAgreesWhereTheModelsAgree) {
+// Refraction: the targets' A tan z + B tan^3 z (tan_z_refraction, refraction.hpp) is ERFA's
+// model (refco with dry air at 0.55 um, applied as atioq does), so the refracted place is
+// atco13's within the issue's 1" at every elevation of the cases above 5 deg (measured: 0.06"
+// max, the unrefracted steps' 0.063"). Below ~2.9 deg both hold the refraction at its value
+// there; lazo's satellites keep Saemundsson, 3-5 % more (refraction.hpp).
+TEST_F(AstroErfa, RefractedWithinOneArcsecOfAtco13) {
   const std::vector<Case> cases = all_cases();
   std::vector<std::string> lines;
   for (const Case& c : cases) lines.push_back(oracle_line(c, true));
   const auto erfa = oracle("observe", lines, 2);
   ASSERT_EQ(erfa.size(), cases.size());
-  double worst_high = 0, worst_mid = 0;
-  int n_high = 0, n_mid = 0;
+  double worst_high = 0, worst_low = 0, lowest = 90;
+  int n_high = 0, n_low = 0;
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    if (erfa[i][1] < 15.0) continue;
+    if (erfa[i][1] < 5.0) continue;
     const ObservedAzEl p = lazo_place(cases[i], true);
     const double d = separation_arcsec(p.az_deg, p.el_deg, erfa[i][0], erfa[i][1]);
-    if (erfa[i][1] >= 75.0) {
+    lowest = std::fmin(lowest, erfa[i][1]);
+    if (erfa[i][1] >= 15.0) {
       worst_high = std::fmax(worst_high, d);
       ++n_high;
     } else {
-      worst_mid = std::fmax(worst_mid, d);
-      ++n_mid;
+      worst_low = std::fmax(worst_low, d);
+      ++n_low;
+    }
+    // The refraction itself is there (58" tan z at 1010 hPa, less at a high station's
+    // pressure: > 5" below 70 deg at every station of the cases).
+    if (erfa[i][1] < 70.0) {
+      EXPECT_GT(p.el_deg - p.el_unrefracted_deg, 5.0 / 3600) << i;
     }
   }
   std::printf(
-      "refracted vs erfa.atco13: el >= 75: %d cases, max %.2f\"; 15..75: %d cases, "
-      "max %.2f\"\n",
-      n_high, worst_high, n_mid, worst_mid);
-  EXPECT_GT(n_high, 5);
-  EXPECT_GT(n_mid, 100);
+      "refracted vs erfa.atco13: el >= 15: %d cases, max %.3f\"; 5..15: %d cases, max %.3f\" "
+      "(lowest %.1f deg)\n",
+      n_high, worst_high, n_low, worst_low, lowest);
+  EXPECT_GT(n_high, 200);
+  EXPECT_GT(n_low, 10);
   EXPECT_LT(worst_high, 1.0);
-  EXPECT_LT(worst_mid, 10.0);
+  EXPECT_LT(worst_low, 1.0);
 }
 
 TEST_F(AstroErfa, EarthVelocityAgainstEpv00) {

@@ -180,4 +180,33 @@ TEST(refraction, BelowTheHorizonIsClampedAndFinite) {
   EXPECT_TRUE(std::isnan(geometric_from_apparent_deg(std::nan(""), refraction_none())));
 }
 
+// The targets' model (tan_z_refraction): refco's constants at 1010 hPa / 10 C are A = 58.07",
+// B = -0.065" (Green's dry air at 0.55 um); R = A tan z + B tan^3 z from the observed z, so at a
+// geometric 45 deg ~A - a little; scaled by P/T; none is 0; held below cos z = 0.05; NaN stays.
+TEST(Refraction, TanZModelConstantsAndShape) {
+  const TanZRefraction k = tan_z_refraction(refraction_standard());
+  EXPECT_NEAR(k.a_rad * 206264.806, 58.07, 0.01);
+  EXPECT_NEAR(k.b_rad * 206264.806, -0.065, 0.001);
+  const double r45 = tan_z_refraction_from_geometric_deg(45.0, k) * 3600;
+  EXPECT_NEAR(r45, 57.9, 0.1);
+  // Against Saemundsson: 2.9-4.8 % less above 10 deg.
+  for (double el : {10.0, 15.0, 30.0, 45.0, 60.0}) {
+    const double ratio = tan_z_refraction_from_geometric_deg(el, k) /
+                         refraction_from_geometric_deg(el, refraction_standard());
+    EXPECT_GT(ratio, 0.95) << el;
+    EXPECT_LT(ratio, 0.972) << el;
+  }
+  const TanZRefraction low = tan_z_refraction(*refraction_custom(505.0, 10.0));
+  EXPECT_NEAR(low.a_rad / k.a_rad, 0.5, 1e-3);
+  EXPECT_EQ(tan_z_refraction(refraction_none()).a_rad, 0.0);
+  EXPECT_EQ(tan_z_refraction_from_geometric_deg(30.0, tan_z_refraction(refraction_none())), 0.0);
+  // Below cos z = 0.05 (2.87 deg) the zenith distance's cosine is held: finite, near the value
+  // there (only sin z still moves).
+  const double r_hold = tan_z_refraction_from_geometric_deg(std::asin(0.05) * 57.29577951, k);
+  for (double el : {-10.0, -3.0, 0.0, 2.0})
+    EXPECT_NEAR(tan_z_refraction_from_geometric_deg(el, k), r_hold, 0.005) << el;
+  EXPECT_NEAR(tan_z_refraction_from_geometric_deg(90.0, k), 0.0, 1e-7);
+  EXPECT_TRUE(std::isnan(tan_z_refraction_from_geometric_deg(std::nan(""), k)));
+}
+
 }  // namespace

@@ -13,7 +13,8 @@
 //      equinoxes with its 1994 terms (IAU 1982/1994), then the station's horizon frame in PEF
 //      with polar motion (StationFrame of lazo/sky/frames.hpp);
 //   6. diurnal aberration from the station's velocity omega x r (<= 0.32");
-//   7. refraction with the station's pressure and temperature (lazo/sky/refraction.hpp).
+//   7. refraction with the station's pressure and temperature: the A tan z + B tan^3 z model
+//      of SOFA / ERFA (tan_z_refraction of lazo/sky/refraction.hpp, dry air at 0.55 um).
 //
 // The Earth is the planets' (planets.hpp): the truncated VSOP87B Earth, heliocentric, made
 // barycentric by the Sun's reflex on Jupiter and Saturn (VSOP87 too); its velocity by a central
@@ -112,9 +113,9 @@ Result<ObservedAzEl, AstroError> observe_icrs(double ra_deg, double dec_deg,
 
 // The inverse of observe_icrs: the ICRS direction whose observed place is (az, el) -- where a
 // mount's pointing is on the sky, to compare with a plate solve. el_deg is observed (refracted
-// with `refraction`); the refraction is inverted exactly (the same Saemundsson formula, solved by
-// iteration), the aberrations and deflection by fixed-point iteration: the round trip closes to
-// < 1e-6".
+// with `refraction`); the refraction is inverted exactly (the same A tan z + B tan^3 z model,
+// solved by iteration), the aberrations and deflection by fixed-point iteration: the round trip
+// closes to < 1e-6".
 struct IcrsDirection {
   double ra_deg;  // [0, 360)
   double dec_deg;

@@ -83,4 +83,27 @@ double refraction_from_apparent_deg(double el_apparent_deg, const RefractionSett
 double apparent_from_geometric_deg(double el_geometric_deg, const RefractionSettings& s);
 double geometric_from_apparent_deg(double el_apparent_deg, const RefractionSettings& s);
 
+// The astrometric model of the alignment targets (stars, planets, the Moon: core astro), the
+// one of the IAU SOFA / ERFA libraries, so that a star's observed place is ERFA's atco13 to the
+// arcsecond (tests/core/astro/test_apparent.cpp):
+//   R = A tan z + B tan^3 z,   z the observed zenith distance,
+// with the constants of dry air at 0.55 um (Green, "Spherical Astronomy", 1987, section 4.31;
+// Hohenkerk & Sinclair 1985):
+//   gamma = (77.53484e-6 + (4.39108e-7 + 3.666e-9 / wl^2) / wl^2) * P / T     (P hPa, T K)
+//   beta  = 4.4474e-6 * T
+//   A = gamma (1 - beta),   B = -gamma (beta - gamma / 2)            (radians; 58.07" and -0.065"
+//                                                                     at 1010 hPa, 10 C)
+// applied from the geometric zenith distance z0 by one Newton step of z0 = z + R(z):
+//   R = (A + B tan^2 z0) tan z0 / (1 + (A + 3 B tan^2 z0) sec^2 z0),
+// with cos z0 held >= 0.05 (below ~2.9 deg of elevation the refraction stays at that value; the
+// model is meant for z < 75 deg, where it is good to ~1", and is 3-5 % below Saemundsson's
+// formula, which the satellites keep: a 0.1' formula with the right shape down to the horizon).
+struct TanZRefraction {
+  double a_rad = 0;
+  double b_rad = 0;
+};
+TanZRefraction tan_z_refraction(const RefractionSettings& s);
+// R in degrees at a geometric elevation (0 for RefractionModel::kNone; NaN in, NaN out).
+double tan_z_refraction_from_geometric_deg(double el_geometric_deg, const TanZRefraction& k);
+
 }  // namespace lazo
