@@ -71,31 +71,31 @@ std::size_t strip_eol(const char* s, std::size_t n) {
   return n;
 }
 
-// Integer of a fixed field: leading blanks allowed, then digits only.
-bool parse_uint_field(const char* s, std::size_t n, std::uint32_t* out, bool allow_blank_as_zero) {
+// Integer of a fixed field: leading blanks allowed, then digits only. An all-blank field is
+// kEmpty unless allow_blank_as_zero; any other character is kSyntax.
+Result<std::uint32_t, DecimalError> parse_uint_field(const char* s, std::size_t n,
+                                                     bool allow_blank_as_zero) {
   std::size_t i = 0;
   while (i < n && s[i] == ' ') ++i;
   if (i == n) {
-    if (!allow_blank_as_zero) return false;
-    *out = 0;
-    return true;
+    if (!allow_blank_as_zero) return fail(DecimalError::kEmpty);
+    return 0u;
   }
   std::uint32_t v = 0;
   for (; i < n; ++i) {
-    if (!is_digit(s[i])) return false;
+    if (!is_digit(s[i])) return fail(DecimalError::kSyntax);
     v = v * 10 + static_cast<std::uint32_t>(s[i] - '0');
   }
-  *out = v;
-  return true;
+  return v;
 }
 
 // Implied-decimal, implied-exponent field of 8 columns: [sign]ddddd[sign]d, value
 // = +-0.ddddd * 10^(+-d). Blanks inside the mantissa count as leading zeros.
-bool parse_implied_exponent(const char* s, double* out) {
+Result<double, DecimalError> parse_implied_exponent(const char* s) {
   char mant[6];
   int k = 0;
   const char sign = s[0];
-  if (sign != ' ' && sign != '+' && sign != '-') return false;
+  if (sign != ' ' && sign != '+' && sign != '-') return fail(DecimalError::kSyntax);
   for (int i = 1; i <= 5; ++i) {
     const char c = s[i];
     if (c == ' ') {
@@ -103,17 +103,17 @@ bool parse_implied_exponent(const char* s, double* out) {
     } else if (is_digit(c)) {
       mant[k++] = c;
     } else {
-      return false;
+      return fail(DecimalError::kSyntax);
     }
   }
   const char esign = s[6];
   const char edig = s[7];
-  if ((esign != '+' && esign != '-' && esign != ' ') || !is_digit(edig)) return false;
+  if ((esign != '+' && esign != '-' && esign != ' ') || !is_digit(edig))
+    return fail(DecimalError::kSyntax);
   const int exponent = (esign == '-' ? -1 : 1) * (edig - '0');
   const auto v = parse_decimal(mant, 5, exponent - 5);
-  if (!v) return false;
-  *out = sign == '-' ? -*v : *v;
-  return true;
+  if (!v) return fail(v.error());
+  return sign == '-' ? -*v : *v;
 }
 
 void trim_copy(const char* s, std::size_t n, char* out, std::size_t cap) {
@@ -336,14 +336,14 @@ Result<void, TleError> check_line_shape(const Line& l, std::uint8_t no, const Tl
 
 // Epoch: two-digit year (57..99 -> 19xx) and day of year with fraction, to the microsecond.
 Result<Instant, TleError> parse_epoch(const Line& l1) {
-  std::uint32_t yy = 0;
-  if (!is_digit(l1.col(19)) || !is_digit(l1.col(20)) ||
-      !parse_uint_field(l1.at(kColEpochYear), 2, &yy, false)) {
+  const auto yy_field = parse_uint_field(l1.at(kColEpochYear), 2, false);
+  if (!is_digit(l1.col(19)) || !is_digit(l1.col(20)) || !yy_field) {
     TleError er = make_error(TleErrorCode::kExpectedDigits, TleField::kEpochYear, 1, kColEpochYear,
                              l1.at(kColEpochYear), 2);
     er.expected = 2;
     return fail(er);
   }
+  const std::uint32_t yy = *yy_field;
   const std::int32_t year = static_cast<std::int32_t>(yy < 57 ? 2000 + yy : 1900 + yy);
   {
     // Day of year with fraction, DDD.DDDDDDDD: integer microseconds, exact for <= 8 decimals
@@ -420,10 +420,12 @@ Result<void, TleError> parse_line1(const Line& l1, ElementSet& e) {
   else
     return fail(make_error(TleErrorCode::kBadNumber, TleField::kMeanMotionDot, 1, kColNdot,
                            l1.at(kColNdot), 10));
-  if (!parse_implied_exponent(l1.at(kColNddot), &e.mean_motion_ddot_rev_day3))
+  if (const auto v = parse_implied_exponent(l1.at(kColNddot))) e.mean_motion_ddot_rev_day3 = *v;
+  else
     return fail(make_error(TleErrorCode::kBadExponent, TleField::kMeanMotionDdot, 1, kColNddot,
                            l1.at(kColNddot), 8));
-  if (!parse_implied_exponent(l1.at(kColBstar), &e.bstar_per_earth_radii))
+  if (const auto v = parse_implied_exponent(l1.at(kColBstar))) e.bstar_per_earth_radii = *v;
+  else
     return fail(make_error(TleErrorCode::kBadExponent, TleField::kBstar, 1, kColBstar,
                            l1.at(kColBstar), 8));
   {
@@ -434,7 +436,8 @@ Result<void, TleError> parse_line1(const Line& l1, ElementSet& e) {
       return fail(make_error(TleErrorCode::kBadNumber, TleField::kEphemerisType, 1, kColEphem,
                              l1.at(kColEphem), 1));
   }
-  if (!parse_uint_field(l1.at(kColElsetNo), 4, &e.element_set_no, true))
+  if (const auto v = parse_uint_field(l1.at(kColElsetNo), 4, true)) e.element_set_no = *v;
+  else
     return fail(make_error(TleErrorCode::kBadNumber, TleField::kElementSetNo, 1, kColElsetNo,
                            l1.at(kColElsetNo), 4));
 
@@ -504,7 +507,8 @@ Result<void, TleError> parse_line2(const Line& l2, ElementSet& e) {
   if (e.mean_motion_rev_day <= 0.0)
     return fail(make_error(TleErrorCode::kOutOfRange, TleField::kMeanMotion, 2, kColMeanMotion,
                            l2.at(kColMeanMotion), 11));
-  if (!parse_uint_field(l2.at(kColRev), 5, &e.rev_at_epoch, true))
+  if (const auto v = parse_uint_field(l2.at(kColRev), 5, true)) e.rev_at_epoch = *v;
+  else
     return fail(
         make_error(TleErrorCode::kBadNumber, TleField::kRevNumber, 2, kColRev, l2.at(kColRev), 5));
   return {};
@@ -529,11 +533,13 @@ Result<ElementSet, TleError> parse_tle(const char* line1, std::size_t len1, cons
 // ---- Writing -------------------------------------------------------------------------------
 namespace {
 
-// Writes |v| rounded to `decimals` places right-aligned into width columns ("%*.*f").
-bool put_fixed(char* dst, int width, int decimals, double v, bool keep_leading_zero) {
+// Writes |v| rounded to `decimals` places right-aligned into width columns ("%*.*f"); fails
+// with `field` (nothing written) when the number does not fit.
+Result<void, TleField> put_fixed(char* dst, int width, int decimals, double v,
+                                 bool keep_leading_zero, TleField field) {
   const bool negative = v < 0;
   double scaled = std::fabs(v) * exact_pow10(decimals);
-  if (!(scaled < 9.0e15)) return false;
+  if (!(scaled < 9.0e15)) return fail(field);
   std::uint64_t q = static_cast<std::uint64_t>(std::llround(scaled));
   char tmp[32];
   int n = 0;
@@ -548,21 +554,22 @@ bool put_fixed(char* dst, int width, int decimals, double v, bool keep_leading_z
     q /= 10;
   }
   if (negative && std::llround(scaled) != 0) tmp[n++] = '-';
-  if (n > width) return false;
+  if (n > width) return fail(field);
   for (int i = 0; i < width - n; ++i) dst[i] = ' ';
   for (int i = 0; i < n; ++i) dst[width - 1 - i] = tmp[i];
-  return true;
+  return {};
 }
 
-// " 12345-3" form: sign, 5 mantissa digits, exponent sign and digit.
-bool put_implied_exponent(char* dst, double v) {
+// " 12345-3" form: sign, 5 mantissa digits, exponent sign and digit; fails with `field` when the
+// exponent is beyond one digit.
+Result<void, TleField> put_implied_exponent(char* dst, double v, TleField field) {
   dst[0] = v < 0 ? '-' : ' ';
   double a = std::fabs(v);
   if (a == 0.0 || std::llround(a * 1e14) == 0) {
     const char zero[] = "00000+0";
     for (int i = 0; i < 7; ++i) dst[1 + i] = zero[i];
     dst[0] = ' ';
-    return true;
+    return {};
   }
   int exponent = static_cast<int>(std::floor(std::log10(a))) + 1;  // a = 0.m * 10^exponent
   std::int64_t mant = 0;
@@ -580,14 +587,14 @@ bool put_implied_exponent(char* dst, double v) {
     }
     break;
   }
-  if (exponent < -9 || exponent > 9) return false;
+  if (exponent < -9 || exponent > 9) return fail(field);
   for (int i = 5; i >= 1; --i) {
     dst[i] = static_cast<char>('0' + mant % 10);
     mant /= 10;
   }
   dst[6] = exponent < 0 ? '-' : '+';
   dst[7] = static_cast<char>('0' + (exponent < 0 ? -exponent : exponent));
-  return true;
+  return {};
 }
 
 void put_uint_right(char* dst, int width, std::uint32_t v, bool zero_pad) {
@@ -668,14 +675,17 @@ Result<TleLines, TleField> format_tle(const ElementSet& e) {
   {
     // " .00007508": sign column then ".dddddddd" (no leading zero, as in the format).
     char tmp[10];
-    if (!put_fixed(tmp, 10, 8, e.mean_motion_dot_rev_day2, false))
-      return fail(TleField::kMeanMotionDot);
+    if (auto r = put_fixed(tmp, 10, 8, e.mean_motion_dot_rev_day2, false, TleField::kMeanMotionDot);
+        !r)
+      return fail(r.error());
     // put_fixed right-aligns "-.00000223" or ".00007508"; the sign column stays blank for +.
     for (int i = 0; i < 10; ++i) a[33 + i] = tmp[i];
   }
-  if (!put_implied_exponent(a + 44, e.mean_motion_ddot_rev_day3))
-    return fail(TleField::kMeanMotionDdot);
-  if (!put_implied_exponent(a + 53, e.bstar_per_earth_radii)) return fail(TleField::kBstar);
+  if (auto r = put_implied_exponent(a + 44, e.mean_motion_ddot_rev_day3, TleField::kMeanMotionDdot);
+      !r)
+    return fail(r.error());
+  if (auto r = put_implied_exponent(a + 53, e.bstar_per_earth_radii, TleField::kBstar); !r)
+    return fail(r.error());
   a[62] = static_cast<char>('0' + (e.ephemeris_type % 10));
   put_uint_right(a + 64, 4, e.element_set_no % 10000, false);
   a[68] = static_cast<char>('0' + tle_checksum(a, 68));
@@ -684,8 +694,10 @@ Result<TleLines, TleField> format_tle(const ElementSet& e) {
   for (int i = 0; i < 5; ++i) b[2 + i] = cat[i];
   if (!(e.inclination_deg >= 0.0 && e.inclination_deg <= 180.0))
     return fail(TleField::kInclination);
-  if (!put_fixed(b + 8, 8, 4, e.inclination_deg, true)) return fail(TleField::kInclination);
-  if (!put_fixed(b + 17, 8, 4, tle_angle_deg(e.raan_deg), true)) return fail(TleField::kRaan);
+  if (auto r = put_fixed(b + 8, 8, 4, e.inclination_deg, true, TleField::kInclination); !r)
+    return fail(r.error());
+  if (auto r = put_fixed(b + 17, 8, 4, tle_angle_deg(e.raan_deg), true, TleField::kRaan); !r)
+    return fail(r.error());
   if (!(e.eccentricity >= 0.0 && e.eccentricity < 1.0)) return fail(TleField::kEccentricity);
   {
     std::int64_t ecc = std::llround(e.eccentricity * 1e7);
@@ -695,11 +707,16 @@ Result<TleLines, TleField> format_tle(const ElementSet& e) {
       ecc /= 10;
     }
   }
-  if (!put_fixed(b + 34, 8, 4, tle_angle_deg(e.arg_perigee_deg), true))
-    return fail(TleField::kArgPerigee);
-  if (!put_fixed(b + 43, 8, 4, tle_angle_deg(e.mean_anomaly_deg), true))
-    return fail(TleField::kMeanAnomaly);
-  if (!put_fixed(b + 52, 11, 8, e.mean_motion_rev_day, true)) return fail(TleField::kMeanMotion);
+  if (auto r = put_fixed(b + 34, 8, 4, tle_angle_deg(e.arg_perigee_deg), true,
+                         TleField::kArgPerigee);
+      !r)
+    return fail(r.error());
+  if (auto r = put_fixed(b + 43, 8, 4, tle_angle_deg(e.mean_anomaly_deg), true,
+                         TleField::kMeanAnomaly);
+      !r)
+    return fail(r.error());
+  if (auto r = put_fixed(b + 52, 11, 8, e.mean_motion_rev_day, true, TleField::kMeanMotion); !r)
+    return fail(r.error());
   put_uint_right(b + 63, 5, e.rev_at_epoch % 100000, false);
   b[68] = static_cast<char>('0' + tle_checksum(b, 68));
   return out;
@@ -709,13 +726,11 @@ Result<TleLines, TleField> format_tle(const ElementSet& e) {
 TleReader::TleReader(const char* text, std::size_t len, const TleOptions& opt)
     : text_(text), len_(len), opt_(opt) {}
 
-bool TleReader::read_line(const char** begin, std::size_t* len) {
+Result<std::string_view, TleReader::NoLine> TleReader::read_line() {
   if (has_pending_) {
     has_pending_ = false;
-    *begin = pending_;
-    *len = pending_len_;
     line_no_ = pending_no_;
-    return true;
+    return std::string_view(pending_, pending_len_);
   }
   while (pos_ < len_) {
     const char* b = text_ + pos_;
@@ -734,11 +749,9 @@ bool TleReader::read_line(const char** begin, std::size_t* len) {
     while (m > 0 && (b[m - 1] == ' ' || b[m - 1] == '\t')) --m;
     if (m == 0) continue;       // blank line
     if (b[0] == '#') continue;  // comment line (as in Vallado's SGP4-VER.TLE)
-    *begin = b;
-    *len = n;
-    return true;
+    return std::string_view(b, n);
   }
-  return false;
+  return fail(NoLine::kEndOfText);
 }
 
 namespace {
@@ -765,7 +778,12 @@ Result<ElementSet, TleReadError> TleReader::next() {
   };
   const char* a = nullptr;
   std::size_t an = 0;
-  if (!read_line(&a, &an)) return fail(TleReadError{true, 0, {}});
+  if (const auto l = read_line()) {
+    a = l->data();
+    an = l->size();
+  } else {
+    return fail(TleReadError{true, 0, {}});
+  }
   const std::uint32_t first_no = line_no_;
 
   char name[kNameCapacity] = {};
@@ -789,7 +807,10 @@ Result<ElementSet, TleReadError> TleReader::next() {
     for (std::size_t i = 0; i < nn && name_nul_col == 0; ++i)
       if (nm[i] == '\0') name_nul_col = static_cast<std::size_t>(nm - a) + i + 1;
     trim_copy(nm, nn, name, kNameCapacity);
-    if (!read_line(&a, &an)) {
+    if (const auto l = read_line()) {
+      a = l->data();
+      an = l->size();
+    } else {
       return stop(make_error(TleErrorCode::kMissingLine2, TleField::kLine, 1, Span{1, 69}),
                   first_no);
     }
@@ -808,7 +829,10 @@ Result<ElementSet, TleReadError> TleReader::next() {
   const std::uint32_t l1_no = line_no_;
   const char* b = nullptr;
   std::size_t bn = 0;
-  if (!read_line(&b, &bn)) {
+  if (const auto l = read_line()) {
+    b = l->data();
+    bn = l->size();
+  } else {
     return stop(make_error(TleErrorCode::kMissingLine2, TleField::kLine, 1, Span{1, 69}), l1_no);
   }
   const std::uint32_t l2_no = line_no_;

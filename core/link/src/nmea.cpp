@@ -55,44 +55,45 @@ Fields split(const char* body, std::size_t n) {
 }
 
 // digits[.digits] with at most max_dec decimals and 1..max_int integer digits, as value x
-// 10^max_dec.
-bool parse_fixed(Field fd, int max_int, int max_dec, std::int64_t* out) {
+// 10^max_dec. Any other text is kBadField (the caller names the field).
+Result<std::int64_t, NmeaErrorCode> parse_fixed(Field fd, int max_int, int max_dec) {
+  constexpr auto bad = NmeaErrorCode::kBadField;
   std::size_t i = 0;
   std::int64_t v = 0;
   int nint = 0;
   while (i < fd.n && is_digit(fd.s[i])) {
-    if (++nint > max_int) return false;
+    if (++nint > max_int) return fail(bad);
     v = v * 10 + (fd.s[i] - '0');
     ++i;
   }
-  if (nint == 0) return false;
+  if (nint == 0) return fail(bad);
   int ndec = 0;
   if (i < fd.n && fd.s[i] == '.') {
     ++i;
     while (i < fd.n && is_digit(fd.s[i])) {
-      if (++ndec > max_dec) return false;
+      if (++ndec > max_dec) return fail(bad);
       v = v * 10 + (fd.s[i] - '0');
       ++i;
     }
-    if (ndec == 0) return false;
+    if (ndec == 0) return fail(bad);
   }
-  if (i != fd.n) return false;
-  *out = v * pow10_i(max_dec - ndec);
-  return true;
+  if (i != fd.n) return fail(bad);
+  return v * pow10_i(max_dec - ndec);
 }
 // An optional leading '-' (altitude, geoid separation).
-bool parse_signed_fixed(Field fd, int max_int, int max_dec, std::int64_t* out) {
+Result<std::int64_t, NmeaErrorCode> parse_signed_fixed(Field fd, int max_int, int max_dec) {
   const bool neg = fd.n > 0 && fd.s[0] == '-';
   if (neg) {
     ++fd.s;
     --fd.n;
   }
-  if (!parse_fixed(fd, max_int, max_dec, out)) return false;
-  if (neg) *out = -*out;
-  return true;
+  const auto v = parse_fixed(fd, max_int, max_dec);
+  if (!v) return v;
+  return neg ? -*v : *v;
 }
-bool parse_uint(Field fd, int max_digits, std::int64_t* out) {
-  return parse_fixed(fd, max_digits, 0, out) && fd.n > 0;
+// Digits only (parse_fixed refuses an empty field).
+Result<std::int64_t, NmeaErrorCode> parse_uint(Field fd, int max_digits) {
+  return parse_fixed(fd, max_digits, 0);
 }
 
 constexpr int kFixedDecimals = 4;  // speed, course, variation, altitude, separation, HDOP, age
@@ -107,8 +108,11 @@ Result<std::int64_t, NmeaError> parse_time(Field fd) {
   for (int i = 0; i < 6; ++i)
     if (!is_digit(fd.s[i])) return fail(bad);
   std::int64_t frac = 0;
-  if (fd.n > 6 && !parse_fixed(Field{fd.s + 5, fd.n - 5}, 1, kTimeDecimals, &frac))
-    return fail(bad);
+  if (fd.n > 6) {
+    const auto f = parse_fixed(Field{fd.s + 5, fd.n - 5}, 1, kTimeDecimals);
+    if (!f) return fail(bad);
+    frac = *f;
+  }
   frac %= 1'000'000;  // parse_fixed read the last seconds digit with the fraction
   const int h = (fd.s[0] - '0') * 10 + (fd.s[1] - '0');
   const int m = (fd.s[2] - '0') * 10 + (fd.s[3] - '0');
@@ -129,10 +133,10 @@ Result<std::int64_t, NmeaError> parse_angle(Field fd, Field hemi, bool lat) {
     return fail(err(NmeaErrorCode::kBadField, fv));
   std::int64_t deg = 0;
   for (int i = 0; i < deg_digits; ++i) deg = deg * 10 + (fd.s[i] - '0');
-  std::int64_t min_e7 = 0;
-  if (!parse_fixed(Field{fd.s + deg_digits, fd.n - static_cast<std::size_t>(deg_digits)}, 2,
-                   kAngleDecimals, &min_e7))
-    return fail(err(NmeaErrorCode::kBadField, fv));
+  const auto minutes = parse_fixed(
+      Field{fd.s + deg_digits, fd.n - static_cast<std::size_t>(deg_digits)}, 2, kAngleDecimals);
+  if (!minutes) return fail(err(minutes.error(), fv));
+  const std::int64_t min_e7 = *minutes;
   if (min_e7 >= 60 * pow10_i(kAngleDecimals)) return fail(err(NmeaErrorCode::kFieldRange, fv));
   const std::int64_t v = deg * 60 * pow10_i(kAngleDecimals) + min_e7;
   if (v > (lat ? 90 : 180) * 60 * pow10_i(kAngleDecimals))
@@ -165,27 +169,27 @@ Result<OptionalPosition, NmeaError> parse_position(const Fields& f, std::size_t 
   return OptionalPosition{true, *a, *o};
 }
 
-// An optional fixed-point field: empty -> *has = false.
-bool opt_fixed(Field fd, bool is_signed, bool* has, std::int64_t* v) {
-  *has = !fd.empty();
-  if (!*has) return true;
-  return is_signed ? parse_signed_fixed(fd, kFixedIntDigits, kFixedDecimals, v)
-                   : parse_fixed(fd, kFixedIntDigits, kFixedDecimals, v);
-}
-
 // A fixed-point value that may be absent (an empty field).
 struct OptionalFixed {
   bool has = false;
   std::int64_t value = 0;
 };
 
+// An optional fixed-point field: 0 when empty (the caller tells absence by the field, so the
+// value alone goes back). Out of line: inlined in its six callers it costs the M3 flash.
+[[gnu::noinline]] Result<std::int64_t, NmeaErrorCode> opt_fixed(Field fd, bool is_signed) {
+  if (fd.empty()) return std::int64_t{0};
+  return is_signed ? parse_signed_fixed(fd, kFixedIntDigits, kFixedDecimals)
+                   : parse_fixed(fd, kFixedIntDigits, kFixedDecimals);
+}
+
 // Value + unit 'M' (GGA altitude, separation).
 Result<OptionalFixed, NmeaError> parse_metres(Field v, Field unit, NmeaField fv, NmeaField fu) {
-  OptionalFixed m;
-  if (!opt_fixed(v, true, &m.has, &m.value)) return fail(err(NmeaErrorCode::kBadField, fv));
+  const auto m = opt_fixed(v, true);
+  if (!m) return fail(err(m.error(), fv));
   if (!unit.empty() && !unit.is('M')) return fail(err(NmeaErrorCode::kBadField, fu));
-  if (m.has && unit.empty()) return fail(err(NmeaErrorCode::kMissingField, fu));
-  return m;
+  if (!v.empty() && unit.empty()) return fail(err(NmeaErrorCode::kMissingField, fu));
+  return OptionalFixed{!v.empty(), *m};
 }
 
 bool one_of(Field fd, const char* set) {
@@ -467,10 +471,14 @@ Result<Rmc, NmeaError> parse_rmc(const char* body, std::size_t n) {
     r.lon_e7_min = p->lon;
   }
   // 7 speed, 8 course
-  if (!opt_fixed(f.f[7], false, &r.has_speed, &r.speed_e4_knots))
-    return fail(err(NmeaErrorCode::kBadField, NmeaField::kSpeed));
-  if (!opt_fixed(f.f[8], false, &r.has_course, &r.course_e4_deg))
-    return fail(err(NmeaErrorCode::kBadField, NmeaField::kCourse));
+  const auto speed = opt_fixed(f.f[7], false);
+  if (!speed) return fail(err(speed.error(), NmeaField::kSpeed));
+  r.has_speed = !f.f[7].empty();
+  r.speed_e4_knots = *speed;  // 0 when absent, as the default
+  const auto course = opt_fixed(f.f[8], false);
+  if (!course) return fail(err(course.error(), NmeaField::kCourse));
+  r.has_course = !f.f[8].empty();
+  r.course_e4_deg = *course;  // 0 when absent, as the default
   if (r.has_course && r.course_e4_deg >= 360 * pow10_i(kFixedDecimals))
     return fail(err(NmeaErrorCode::kFieldRange, NmeaField::kCourse));
   // 9 date ddmmyy
@@ -488,8 +496,10 @@ Result<Rmc, NmeaError> parse_rmc(const char* body, std::size_t n) {
     r.has_date = true;
   }
   // 10, 11 magnetic variation
-  if (!opt_fixed(f.f[10], false, &r.has_mag_variation, &r.mag_variation_e4_deg))
-    return fail(err(NmeaErrorCode::kBadField, NmeaField::kMagVariation));
+  const auto mag_variation = opt_fixed(f.f[10], false);
+  if (!mag_variation) return fail(err(mag_variation.error(), NmeaField::kMagVariation));
+  r.has_mag_variation = !f.f[10].empty();
+  r.mag_variation_e4_deg = *mag_variation;  // 0 when absent, as the default
   if (r.has_mag_variation && r.mag_variation_e4_deg > 180 * pow10_i(kFixedDecimals))
     return fail(err(NmeaErrorCode::kFieldRange, NmeaField::kMagVariation));
   if (!f.f[11].empty() && !f.f[11].is('E') && !f.f[11].is('W'))
@@ -542,37 +552,40 @@ Result<Gga, NmeaError> parse_gga(const char* body, std::size_t n) {
     g.lat_e7_min = p->lat;
     g.lon_e7_min = p->lon;
   }
-  std::int64_t v = 0;
   if (f.f[6].empty()) return fail(err(NmeaErrorCode::kMissingField, NmeaField::kFixQuality));
-  if (f.f[6].n != 1 || !parse_uint(f.f[6], 1, &v))
-    return fail(err(NmeaErrorCode::kBadField, NmeaField::kFixQuality));
-  if (v > 8) return fail(err(NmeaErrorCode::kFieldRange, NmeaField::kFixQuality));
-  g.quality = static_cast<std::uint8_t>(v);
+  const auto quality = parse_uint(f.f[6], 1);
+  if (f.f[6].n != 1 || !quality) return fail(err(NmeaErrorCode::kBadField, NmeaField::kFixQuality));
+  if (*quality > 8) return fail(err(NmeaErrorCode::kFieldRange, NmeaField::kFixQuality));
+  g.quality = static_cast<std::uint8_t>(*quality);
   g.has_satellites = !f.f[7].empty();
   if (g.has_satellites) {
-    if (!parse_uint(f.f[7], 2, &v))
-      return fail(err(NmeaErrorCode::kBadField, NmeaField::kSatellites));
-    g.satellites = static_cast<std::uint8_t>(v);
+    const auto satellites = parse_uint(f.f[7], 2);
+    if (!satellites) return fail(err(satellites.error(), NmeaField::kSatellites));
+    g.satellites = static_cast<std::uint8_t>(*satellites);
   }
-  if (!opt_fixed(f.f[8], false, &g.has_hdop, &g.hdop_e4))
-    return fail(err(NmeaErrorCode::kBadField, NmeaField::kHdop));
+  const auto hdop = opt_fixed(f.f[8], false);
+  if (!hdop) return fail(err(hdop.error(), NmeaField::kHdop));
+  g.has_hdop = !f.f[8].empty();
+  g.hdop_e4 = *hdop;  // 0 when absent, as the default
   const auto alt = parse_metres(f.f[9], f.f[10], NmeaField::kAltitude, NmeaField::kAltitudeUnit);
   if (!alt) return fail(alt.error());
   g.has_altitude = alt->has;
-  if (alt->has) g.altitude_e4_m = alt->value;
+  g.altitude_e4_m = alt->value;  // 0 when absent, as the default
   const auto sep = parse_metres(f.f[11], f.f[12], NmeaField::kGeoidSeparation,
                                 NmeaField::kGeoidUnit);
   if (!sep) return fail(sep.error());
   g.has_geoid = sep->has;
-  if (sep->has) g.geoid_separation_e4_m = sep->value;
-  if (!opt_fixed(f.f[13], false, &g.has_dgps_age, &g.dgps_age_e4_s))
-    return fail(err(NmeaErrorCode::kBadField, NmeaField::kDgpsAge));
+  g.geoid_separation_e4_m = sep->value;  // 0 when absent, as the default
+  const auto dgps_age = opt_fixed(f.f[13], false);
+  if (!dgps_age) return fail(err(dgps_age.error(), NmeaField::kDgpsAge));
+  g.has_dgps_age = !f.f[13].empty();
+  g.dgps_age_e4_s = *dgps_age;  // 0 when absent, as the default
   g.has_dgps_station = !f.f[14].empty();
   if (g.has_dgps_station) {
-    if (!parse_uint(f.f[14], 4, &v))
-      return fail(err(NmeaErrorCode::kBadField, NmeaField::kDgpsStation));
-    if (v > 1023) return fail(err(NmeaErrorCode::kFieldRange, NmeaField::kDgpsStation));
-    g.dgps_station = static_cast<std::uint16_t>(v);
+    const auto station = parse_uint(f.f[14], 4);
+    if (!station) return fail(err(station.error(), NmeaField::kDgpsStation));
+    if (*station > 1023) return fail(err(NmeaErrorCode::kFieldRange, NmeaField::kDgpsStation));
+    g.dgps_station = static_cast<std::uint16_t>(*station);
   }
   if (g.quality >= 1) {
     if (!g.has_time_of_day) return fail(err(NmeaErrorCode::kMissingField, NmeaField::kTime));

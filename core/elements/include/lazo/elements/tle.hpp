@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string_view>
 
 #include "lazo/base/result.hpp"
 #include "lazo/elements/elements.hpp"
@@ -127,7 +128,11 @@ class TleReader {
   [[nodiscard]] Result<ElementSet, TleReadError> next();
 
  private:
-  bool read_line(const char** begin, std::size_t* len);
+  // Why read_line() has no line: only the end of the text.
+  enum class NoLine : std::uint8_t { kEndOfText };
+  // The next line that is neither blank nor a comment (the look-ahead line first), without
+  // its line end.
+  Result<std::string_view, NoLine> read_line();
   const char* text_;
   std::size_t len_;
   std::size_t pos_ = 0;
