@@ -30,17 +30,18 @@ void sky_axes(Vec3 t, Vec3* az, Vec3* el) {
 bool finite(Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 // The inverse of the symmetric positive-definite k x k matrix a (scaled_cholesky.hpp), column
-// by column; false when it is not positive definite to rounding.
-bool invert_spd(const double a[kN][kN], int k, double out[kN][kN]) {
+// by column; kNotPositiveDefinite when it is not positive definite to rounding.
+Result<calib_detail::Matrix, calib_detail::SpdError> invert_spd(const double a[kN][kN], int k) {
   const auto c = calib_detail::factor_scaled(a, k, 0.0);
-  if (!c) return false;
+  if (!c) return fail(c.error());
+  calib_detail::Matrix out;
   for (int col = 0; col < k; ++col) {
     double e[kN] = {}, x[kN];
     e[col] = 1.0;
     calib_detail::solve_scaled(*c, e, x);
-    for (int i = 0; i < k; ++i) out[i][col] = x[i] * c->d[i] * c->d[col];
+    for (int i = 0; i < k; ++i) out.m[i][col] = x[i] * c->d[i] * c->d[col];
   }
-  return true;
+  return out;
 }
 
 }  // namespace
@@ -116,12 +117,18 @@ Result<PointingDesign::Row, SightingError> PointingDesign::partials(Vec3 target_
   return out;
 }
 
-bool PointingDesign::update_covariance() {
+Result<void, SightingError> PointingDesign::update_covariance() {
   double m[kN][kN] = {};
   for (int a = 0; a < k_; ++a) {
     for (int b = 0; b < k_; ++b) m[a][b] = info_[a][b] + (a == b ? prior_info_[a] : 0.0);
   }
-  return invert_spd(m, k_, covariance_);
+  const auto inv = invert_spd(m, k_);
+  if (!inv) return fail(SightingError::kNotPositiveDefinite);
+  // Only the first k_ rows and columns are written, as the covariance had them.
+  for (int a = 0; a < k_; ++a) {
+    for (int b = 0; b < k_; ++b) covariance_[a][b] = inv->m[a][b];
+  }
+  return {};
 }
 
 Result<void, SightingError> PointingDesign::add(Vec3 target_enu) {
@@ -133,7 +140,7 @@ Result<void, SightingError> PointingDesign::add(Vec3 target_enu) {
     for (int b = 0; b < k_; ++b) info_[a][b] += w * (r.j[0][a] * r.j[0][b] + r.j[1][a] * r.j[1][b]);
   }
   ++n_;
-  if (!update_covariance()) return fail(SightingError::kNotPositiveDefinite);
+  if (auto u = update_covariance(); !u) return fail(u.error());
   return {};
 }
 
@@ -203,8 +210,9 @@ double PointingDesign::max_prediction_sd_deg(const Row* rows, std::size_t n,
 }
 
 double PointingDesign::max_correlation() const {
-  double c[kN][kN];
-  if (!invert_spd(info_, k_, c)) return 1.0;
+  const auto inv = invert_spd(info_, k_);
+  if (!inv) return 1.0;
+  const auto& c = inv->m;
   double worst = 0;
   for (int a = 0; a < k_; ++a) {
     for (int b = 0; b < a; ++b) {
@@ -218,9 +226,9 @@ double PointingDesign::max_correlation() const {
 double PointingDesign::std_error(PointingTerm t) const {
   for (int a = 0; a < k_; ++a) {
     if (term_[a] != t) continue;
-    double c[kN][kN];
-    if (!invert_spd(info_, k_, c)) return INFINITY;
-    return std::sqrt(c[a][a]);
+    const auto inv = invert_spd(info_, k_);
+    if (!inv) return INFINITY;
+    return std::sqrt(inv->m[a][a]);
   }
   return 0.0;
 }

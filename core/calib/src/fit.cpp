@@ -104,19 +104,18 @@ class Fitter {
     return m;
   }
 
-  bool create(const TermSet& ts, const double* p, MountModel* out) const {
+  Result<MountModel, MountError> create(const TermSet& ts, const double* p) const {
     MountConfig c = rq_.mount;
     c.model = model_of(ts, p);
-    const auto r = MountModel::create(c, rq_.station_lat_deg);
-    if (!r) return false;
-    *out = *r;
-    return true;
+    return MountModel::create(c, rq_.station_lat_deg);
   }
 
-  // One pass: the weighted sum of squares and, with jac, the normal equations.
-  bool accumulate(const TermSet& ts, const double* p, bool jac, Normal* nq) const {
-    MountModel base;
-    if (!create(ts, p, &base)) return false;
+  // One pass: the weighted sum of squares and, with jac, the normal equations; fails when a
+  // model of the pass is invalid.
+  Result<Normal, MountError> accumulate(const TermSet& ts, const double* p, bool jac) const {
+    const auto created = create(ts, p);
+    if (!created) return fail(created.error());
+    const MountModel& base = *created;
     MountModel moved[kN];
     double h[kN] = {};
     if (jac) {
@@ -127,16 +126,18 @@ class Fitter {
         // Step away from the bound so that the moved model stays valid.
         if (q[j] + h[j] > (is_scale(ts.t[j]) ? kMaxModelScale : kMaxModelAngleDeg)) h[j] = -h[j];
         q[j] += h[j];
-        if (!create(ts, q, &moved[j])) return false;
+        const auto m = create(ts, q);
+        if (!m) return fail(m.error());
+        moved[j] = *m;
       }
     }
-    *nq = Normal{};
+    Normal nq{};
     for (std::size_t i = 0; i < n_; ++i) {
       const double w = weight(i);
       double r0[2];
       residual(base, s_[i], r0);
-      nq->ssr += w * (r0[0] * r0[0] + r0[1] * r0[1]);
-      nq->wsum += w;
+      nq.ssr += w * (r0[0] * r0[0] + r0[1] * r0[1]);
+      nq.wsum += w;
       if (!jac) continue;
       double jm[2][kN];
       for (int j = 0; j < ts.k; ++j) {
@@ -147,18 +148,18 @@ class Fitter {
       }
       for (int a = 0; a < ts.k; ++a) {
         for (int b = 0; b < ts.k; ++b) {
-          nq->a[a][b] += w * (jm[0][a] * jm[0][b] + jm[1][a] * jm[1][b]);
+          nq.a[a][b] += w * (jm[0][a] * jm[0][b] + jm[1][a] * jm[1][b]);
         }
-        nq->b[a] += w * (jm[0][a] * r0[0] + jm[1][a] * r0[1]);
+        nq.b[a] += w * (jm[0][a] * r0[0] + jm[1][a] * r0[1]);
       }
     }
-    return true;
+    return nq;
   }
 
-  double sightings_ssr_of(const TermSet& ts, const double* p, bool* ok) const {
-    Normal nq;
-    *ok = accumulate(ts, p, false, &nq);
-    return nq.ssr;
+  Result<double, MountError> sightings_ssr_of(const TermSet& ts, const double* p) const {
+    const auto nq = accumulate(ts, p, false);
+    if (!nq) return fail(nq.error());
+    return nq->ssr;
   }
 
   const FitRequest& rq_;
@@ -178,39 +179,51 @@ void solve_factored(const calib_detail::ScaledCholesky& c, const double* b, doub
   for (int i = 0; i < c.k; ++i) x[i] *= c.d[i];
 }
 
-// The same from the normal equations; false when the matrix is not positive definite.
-bool solve(const Normal& nq, int k, double lambda, double* x) {
+using calib_detail::Matrix;
+using calib_detail::SpdError;
+using calib_detail::Vector;
+
+// The same from the normal equations.
+Result<Vector, SpdError> solve(const Normal& nq, int k, double lambda) {
   const auto c = calib_detail::factor_scaled(nq.a, k, lambda);
-  if (!c) return false;
-  solve_factored(*c, nq.b, x);
-  return true;
+  if (!c) return fail(c.error());
+  Vector x;
+  solve_factored(*c, nq.b, x.v);
+  return x;
 }
 
 // The inverse of the normal matrix (the unscaled covariance), column by column from one
 // factorisation.
-bool inverse(const Normal& nq, int k, double inv[kN][kN]) {
+Result<Matrix, SpdError> inverse(const Normal& nq, int k) {
   const auto c = calib_detail::factor_scaled(nq.a, k, 0.0);
-  if (!c) return false;
+  if (!c) return fail(c.error());
+  Matrix inv;
   for (int col = 0; col < k; ++col) {
     double b[kN] = {}, x[kN];
     for (int i = 0; i < k; ++i) b[i] = i == col ? -1.0 : 0.0;
     solve_factored(*c, b, x);
-    for (int i = 0; i < k; ++i) inv[i][col] = x[i];
+    for (int i = 0; i < k; ++i) inv.m[i][col] = x[i];
   }
-  return true;
+  return inv;
 }
 
 struct SetFit {
   double p[kN] = {};
   double ssr = 0;
   double wsum = 0;
-  double cov[kN][kN] = {};  // (J^T W J)^-1
+  Matrix cov;  // (J^T W J)^-1
   double worst_corr = 0;
   int worst_term = 0;
   int iterations = 0;
 };
 
-enum class SetFitStatus : std::uint8_t { kOk, kDegenerate, kMount, kNotConverged };
+// Why a term set has no fit: kMount, kNotConverged or kDegenerate; when its terms are too
+// correlated, the worst term (its index in the set) and that correlation, else 0 and 0.
+struct SetFitError {
+  FitErrorCode code;
+  int worst_term;
+  double worst_corr;
+};
 
 bool settled(const TermSet& ts, const double* dx) {
   for (int j = 0; j < ts.k; ++j) {
@@ -219,23 +232,25 @@ bool settled(const TermSet& ts, const double* dx) {
   return true;
 }
 
-SetFitStatus fit_set(const Fitter& f, const TermSet& ts, const double* p0, SetFit* out) {
+Result<SetFit, SetFitError> fit_set(const Fitter& f, const TermSet& ts, const double* p0) {
+  const auto stop = [](FitErrorCode c) { return fail(SetFitError{c, 0, 0.0}); };
   SetFit r;
   for (int j = 0; j < ts.k; ++j) r.p[j] = p0[j];
   double lambda = 0;
   bool done = false;
   for (int it = 0; it < kMaxIterations && !done; ++it) {
-    Normal nq;
-    if (!f.accumulate(ts, r.p, true, &nq)) return SetFitStatus::kMount;
+    const auto normal = f.accumulate(ts, r.p, true);
+    if (!normal) return stop(FitErrorCode::kMount);
+    const Normal& nq = *normal;
     r.iterations = it + 1;
     for (;;) {
-      double dx[kN];
-      if (!solve(nq, ts.k, lambda, dx)) return SetFitStatus::kDegenerate;
+      const auto step = solve(nq, ts.k, lambda);
+      if (!step) return stop(FitErrorCode::kDegenerate);
+      const double* dx = step->v;
       double q[kN];
       for (int j = 0; j < ts.k; ++j) q[j] = r.p[j] + dx[j];
-      bool ok = false;
-      const double ssr = f.sightings_ssr_of(ts, q, &ok);
-      if (ok && ssr <= nq.ssr * (1.0 + 1e-12)) {
+      const auto ssr = f.sightings_ssr_of(ts, q);
+      if (ssr && *ssr <= nq.ssr * (1.0 + 1e-12)) {
         for (int j = 0; j < ts.k; ++j) r.p[j] = q[j];
         lambda *= 0.1;
         if (lambda < 1e-9) lambda = 0;
@@ -249,33 +264,28 @@ SetFitStatus fit_set(const Fitter& f, const TermSet& ts, const double* p0, SetFi
       }
     }
   }
-  if (!done) return SetFitStatus::kNotConverged;
-  Normal nq;
-  if (!f.accumulate(ts, r.p, true, &nq)) return SetFitStatus::kMount;
-  r.ssr = nq.ssr;
-  r.wsum = nq.wsum;
-  if (ts.k > 0 && !inverse(nq, ts.k, r.cov)) return SetFitStatus::kDegenerate;
+  if (!done) return stop(FitErrorCode::kNotConverged);
+  const auto nq = f.accumulate(ts, r.p, true);
+  if (!nq) return stop(FitErrorCode::kMount);
+  r.ssr = nq->ssr;
+  r.wsum = nq->wsum;
+  if (ts.k > 0) {
+    const auto inv = inverse(*nq, ts.k);
+    if (!inv) return stop(FitErrorCode::kDegenerate);
+    r.cov = *inv;
+  }
   for (int i = 0; i < ts.k; ++i) {
     for (int j = 0; j < i; ++j) {
-      const double c = r.cov[i][j] / std::sqrt(r.cov[i][i] * r.cov[j][j]);
+      const double c = r.cov.m[i][j] / std::sqrt(r.cov.m[i][i] * r.cov.m[j][j]);
       if (std::fabs(c) > r.worst_corr) {
         r.worst_corr = std::fabs(c);
         r.worst_term = i;
       }
     }
   }
-  *out = r;
-  return r.worst_corr > kMaxCorrelation ? SetFitStatus::kDegenerate : SetFitStatus::kOk;
-}
-
-FitErrorCode code_of(SetFitStatus s) {
-  switch (s) {
-    case SetFitStatus::kMount: return FitErrorCode::kMount;
-    case SetFitStatus::kNotConverged: return FitErrorCode::kNotConverged;
-    case SetFitStatus::kDegenerate:
-    case SetFitStatus::kOk: break;
-  }
-  return FitErrorCode::kDegenerate;
+  if (r.worst_corr > kMaxCorrelation)
+    return fail(SetFitError{FitErrorCode::kDegenerate, r.worst_term, r.worst_corr});
+  return r;
 }
 
 // The starting value of a term: the request's model where it has the term, else 0.
@@ -324,11 +334,11 @@ Result<void, FitError> check_input(const FitRequest& rq, const Sighting* s, std:
 
 // A trial set: the request's starting values, or (prev) the current fit's for the terms it
 // extends.
-SetFitStatus try_set(const FitRequest& rq, const Fitter& f, const TermSet& trial,
-                     const SetFit* prev, SetFit* out) {
+Result<SetFit, SetFitError> try_set(const FitRequest& rq, const Fitter& f, const TermSet& trial,
+                                    const SetFit* prev) {
   double p0[kN] = {};
   start_values(rq, trial, prev, p0);
-  return fit_set(f, trial, p0, out);
+  return fit_set(f, trial, p0);
 }
 
 // The empirical terms, one at a time, while significant (fit.hpp): the F-test of the step's
@@ -347,8 +357,9 @@ void add_empirical_terms(const FitRequest& rq, const Fitter& f, std::uint16_t fr
       if (in || !has_bit(free_terms, t)) continue;
       ++m;
       const TermSet trial = ts->with(t);
-      SetFit tf;
-      if (try_set(rq, f, trial, fit, &tf) != SetFitStatus::kOk) continue;
+      const auto trial_fit = try_set(rq, f, trial, fit);
+      if (!trial_fit) continue;
+      const SetFit& tf = *trial_fit;
       const int nu = n_obs - trial.k;
       if (nu <= 0 || !(tf.ssr > 0)) continue;
       const double fstat = (fit->ssr - tf.ssr) / (tf.ssr / static_cast<double>(nu));
@@ -441,11 +452,12 @@ Result<FitResult, FitError> fit_pointing_model(const FitRequest& rq, const Sight
         distinct_targets(sightings, n) < 3) {
       return fail(FitError{FitErrorCode::kDegenerate, 0, 0});
     }
-    const SetFitStatus st = try_set(rq, f, ts, nullptr, &fit);
-    if (st != SetFitStatus::kOk) {
-      return fail(
-          FitError{code_of(st), static_cast<std::size_t>(ts.t[fit.worst_term]), fit.worst_corr});
+    const auto all = try_set(rq, f, ts, nullptr);
+    if (!all) {
+      const SetFitError& e = all.error();
+      return fail(FitError{e.code, static_cast<std::size_t>(ts.t[e.worst_term]), e.worst_corr});
     }
+    fit = *all;
   } else {
     if (n < 3) return fail(FitError{FitErrorCode::kTooFewSightings, 0, static_cast<double>(n)});
     if (distinct_targets(sightings, n) < 3) return fail(FitError{FitErrorCode::kDegenerate, 0, 0});
@@ -453,14 +465,15 @@ Result<FitResult, FitError> fit_pointing_model(const FitRequest& rq, const Sight
     for (PointingTerm t : kBasicOrder) {
       if (!has_bit(free_terms, t) || ts.k + 1 > max_terms) continue;
       const TermSet trial = ts.with(t);
-      SetFit tf;
-      const SetFitStatus st = try_set(rq, f, trial, ts.k > 0 ? &fit : nullptr, &tf);
-      if (st == SetFitStatus::kMount || st == SetFitStatus::kNotConverged) {
-        return fail(FitError{code_of(st), static_cast<std::size_t>(t), 0});
+      const auto tf = try_set(rq, f, trial, ts.k > 0 ? &fit : nullptr);
+      if (!tf) {
+        const FitErrorCode c = tf.error().code;
+        if (c != FitErrorCode::kDegenerate)
+          return fail(FitError{c, static_cast<std::size_t>(t), 0});
+        continue;  // degenerate with the terms before it
       }
-      if (st != SetFitStatus::kOk) continue;  // degenerate with the terms before it
       ts = trial;
-      fit = tf;
+      fit = *tf;
     }
     if (ts.k == 0) return fail(FitError{FitErrorCode::kDegenerate, 0, 0});
     add_empirical_terms(rq, f, free_terms, n_obs, max_terms, &ts, &fit);
@@ -482,10 +495,10 @@ Result<FitResult, FitError> fit_pointing_model(const FitRequest& rq, const Sight
     const int ti = static_cast<int>(ts.t[i]);
     out.fitted = static_cast<std::uint16_t>(out.fitted | term_bit(ts.t[i]));
     out.value[ti] = fit.p[i];
-    out.std_error[ti] = std::sqrt(fit.cov[i][i] * s2);
+    out.std_error[ti] = std::sqrt(fit.cov.m[i][i] * s2);
     for (int j = 0; j < ts.k; ++j) {
-      out.correlation[ti][static_cast<int>(ts.t[j])] = fit.cov[i][j] /
-                                                       std::sqrt(fit.cov[i][i] * fit.cov[j][j]);
+      out.correlation[ti][static_cast<int>(ts.t[j])] = fit.cov.m[i][j] /
+                                                       std::sqrt(fit.cov.m[i][i] * fit.cov.m[j][j]);
     }
   }
   const double rms_deg = fit.wsum > 0 ? std::sqrt(fit.ssr / fit.wsum) : 0.0;
@@ -494,11 +507,11 @@ Result<FitResult, FitError> fit_pointing_model(const FitRequest& rq, const Sight
                                                             static_cast<double>(out.dof))
                                : 0.0;
   if (residuals != nullptr) {
-    MountModel m;
-    if (!f.create(ts, fit.p, &m)) return fail(FitError{FitErrorCode::kMount, 0, 0});
+    const auto m = f.create(ts, fit.p);
+    if (!m) return fail(FitError{FitErrorCode::kMount, 0, 0});
     for (std::size_t i = 0; i < n; ++i) {
       double r[2];
-      residual(m, sightings[i], r);
+      residual(*m, sightings[i], r);
       residuals[i] = SightingResidual{r[0] * 3600.0, r[1] * 3600.0};
     }
   }

@@ -18,6 +18,21 @@ inline constexpr int kMaxOrder = kPointingTermCount;
 inline constexpr double kMinScaledPivot = 1e-13;
 
 enum class SpdError : std::uint8_t { kNotPositiveDefinite };
+inline const char* to_string(SpdError e) {
+  switch (e) {
+    case SpdError::kNotPositiveDefinite: return "the matrix is not positive definite";
+  }
+  return "unknown matrix error";
+}
+
+// What the solver hands back by value: a vector and a square matrix of the first k terms
+// (the rest zero).
+struct Vector {
+  double v[kMaxOrder] = {};
+};
+struct Matrix {
+  double m[kMaxOrder][kMaxOrder] = {};
+};
 
 struct ScaledCholesky {
   int k = 0;

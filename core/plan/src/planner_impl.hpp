@@ -109,6 +109,7 @@ struct Cut {
 // Why a corner cut over [ia, ib] does not work: no primary profile joins the ends in the time,
 // the secondary would exceed its rate or acceleration limit, or it would not land on the track.
 enum class CutRejection : std::uint8_t { kNoProfile, kSecondaryRate, kSecondaryAccel, kLanding };
+const char* to_string(CutRejection r);
 
 // The primary's range after a rewind: its end position (post-track) and the whole range.
 struct RewindRange {
@@ -119,6 +120,11 @@ struct RewindRange {
 // Why no rewind was planned: the deviation table is full or the track too short, or no
 // candidate fits the soft limits.
 enum class RewindFailure : std::uint8_t { kNoRoom, kNoneFits };
+const char* to_string(RewindFailure f);
+// Why the secondary cannot wait at rest and catch up with the track (catch_up): the deviation
+// table is full or the track too short, or no profile stays inside the soft limits.
+enum class CatchUpFailure : std::uint8_t { kNoRoom, kNoneFits };
+const char* to_string(CatchUpFailure f);
 
 // Where the direct track first needs more than the planning limits: [k1, k2] on `axis`, with
 // the peaks it needs there.
@@ -184,7 +190,7 @@ class Planner {
   Result<void, PlanError> catch_up_secondary(Leads* ld);
   Result<std::int32_t, PlanError> choose_turns(Leads* ld, PlanResult* r);
   void apply_shift(const Leads& ld, std::int32_t turns, PlanResult* r);
-  bool catch_up(bool at_end);
+  Result<void, CatchUpFailure> catch_up(bool at_end);
   Result<RewindRange, RewindFailure> plan_rewind(double pre0, double post0);
   // planner_keyframes.cpp: virtual grid over lead-in, track and lead-out, in microsteps of
   // the shifted plan.

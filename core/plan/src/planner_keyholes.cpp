@@ -10,6 +10,16 @@
 
 namespace lazo::planner_impl {
 
+const char* to_string(CutRejection r) {
+  switch (r) {
+    case CutRejection::kNoProfile: return "no primary profile joins the cut's ends in its time";
+    case CutRejection::kSecondaryRate: return "the secondary would exceed its rate limit";
+    case CutRejection::kSecondaryAccel: return "the secondary would exceed its acceleration limit";
+    case CutRejection::kLanding: return "the cut would not land on the track";
+  }
+  return "unknown cut rejection";
+}
+
 void Planner::unwrap_from(std::size_t k0, int branch, double first_primary_deg) {
   double prev = first_primary_deg;
   double prev1 = 0;

@@ -10,6 +10,25 @@
 
 namespace lazo::planner_impl {
 
+const char* to_string(RewindFailure f) {
+  switch (f) {
+    case RewindFailure::kNoRoom:
+      return "no room for a rewind (deviation table full or track too short)";
+    case RewindFailure::kNoneFits: return "no rewind candidate fits the primary's soft limits";
+  }
+  return "unknown rewind failure";
+}
+
+const char* to_string(CatchUpFailure f) {
+  switch (f) {
+    case CatchUpFailure::kNoRoom:
+      return "no room for a catch-up (deviation table full or track too short)";
+    case CatchUpFailure::kNoneFits:
+      return "no catch-up profile stays inside the secondary's soft limits";
+  }
+  return "unknown catch-up failure";
+}
+
 Result<void, PlanError> Planner::lead_and_shift(PlanResult* r) {
   Leads ld{};
   size_leads(&ld);
@@ -72,7 +91,7 @@ Result<void, PlanError> Planner::catch_up_secondary(Leads* ld) {
   for (int end = 0; end < 2; ++end) {
     const double p = end == 0 ? pre1 : post1;
     if (p >= a1.min_deg && p <= a1.max_deg) continue;
-    if (!catch_up(end == 1)) {
+    if (!catch_up(end == 1)) {  // either failure: the lead's limit is the error
       PlanError e = error_of(PlanErrorCode::kPositionLimit);
       e.axis = 1;
       e.value = p;
@@ -182,10 +201,10 @@ void Planner::apply_shift(const Leads& ld, std::int32_t turns, PlanResult* r) {
 // Secondary axis at rest at the track's first point (clamped into the soft limits) until the
 // track starts, then the profile that joins the track (position and rate) soonest while
 // staying inside the limits; at_end: the mirror image, leaving the track to stop at its last
-// point. Works in degrees (before the microstep conversion). false: nothing fits.
-bool Planner::catch_up(bool at_end) {
+// point. Works in degrees (before the microstep conversion).
+Result<void, CatchUpFailure> Planner::catch_up(bool at_end) {
   const AxisConfig& a = m_.axis(1);
-  if (dev_count_ == kMaxDeviations || n_ < 3) return false;
+  if (dev_count_ == kMaxDeviations || n_ < 3) return fail(CatchUpFailure::kNoRoom);
   auto clamp_lim = [&](double x) {
     return x < a.min_deg ? a.min_deg : (x > a.max_deg ? a.max_deg : x);
   };
@@ -218,9 +237,9 @@ bool Planner::catch_up(bool at_end) {
     Deviation& d = add_deviation(at_end ? DeviationKind::kLeadOut : DeviationKind::kLeadIn, 1, k0,
                                  k1);
     d.needed_rate_deg_s = need;
-    return true;
+    return {};
   }
-  return false;
+  return fail(CatchUpFailure::kNoneFits);
 }
 
 // RewindPolicy::kOutsideEmission: the primary's range does not fit the soft limits with any

@@ -82,8 +82,8 @@ class PointingDesign {
 
  private:
   static constexpr int kN = kPointingTermCount;
-  // covariance_ = (prior + info)^-1.
-  bool update_covariance();
+  // covariance_ = (prior + info)^-1, or kNotPositiveDefinite (covariance_ unchanged).
+  Result<void, SightingError> update_covariance();
 
   MountModel base_{};
   MountModel moved_[kN] = {};
