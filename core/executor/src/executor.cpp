@@ -41,20 +41,25 @@ bool axis_limits_ok(const AxisConfig& cfg) {
 
 // The soft limits bound the axis (the load). With backlash b the load stays within b/2 of the
 // motor and reaches its extreme only when dragged, so a motor inside the limits widened by b/2
-// keeps the load inside them (docs/mounts.md). Whole microsteps; false when they are not
-// finite, empty, or the start position is outside.
-bool motor_limits(const AxisConfig& cfg, std::int32_t start_usteps, double* lim_lo,
-                  double* lim_hi) {
+// keeps the load inside them (docs/mounts.md). Whole microsteps; kStartOutsideLimits when they
+// are not finite, empty, or the start position is outside.
+struct MotorLimits {
+  double lo;
+  double hi;
+};
+Result<MotorLimits, ExecutorErrorCode> motor_limits(const AxisConfig& cfg,
+                                                    std::int32_t start_usteps) {
   const double lo = usteps_from_deg(cfg, cfg.min_deg), hi = usteps_from_deg(cfg, cfg.max_deg);
   const double half_play = std::isfinite(cfg.backlash_deg) && cfg.backlash_deg > 0
                                ? 0.5 * usteps_from_deg(cfg, cfg.backlash_deg)
                                : 0.0;
   const double hp = half_play < 0 ? -half_play : half_play;
-  *lim_lo = std::ceil((lo < hi ? lo : hi) - hp - 1e-9);
-  *lim_hi = std::floor((lo < hi ? hi : lo) + hp + 1e-9);
+  const MotorLimits m{std::ceil((lo < hi ? lo : hi) - hp - 1e-9),
+                      std::floor((lo < hi ? hi : lo) + hp + 1e-9)};
   const auto s0 = static_cast<double>(start_usteps);
-  return !(!std::isfinite(lo) || !std::isfinite(hi) || !(*lim_lo < *lim_hi) || s0 < *lim_lo ||
-           s0 > *lim_hi);
+  if (!std::isfinite(lo) || !std::isfinite(hi) || !(m.lo < m.hi) || s0 < m.lo || s0 > m.hi)
+    return fail(ExecutorErrorCode::kStartOutsideLimits);
+  return m;
 }
 
 // The direction (+1 / -1) an axis first moves in a plan: the first non-zero keyframe rate or
@@ -201,12 +206,14 @@ Result<void, ExecutorError> Executor::setup(const PlanHeader& header, const Keyf
   }
 
   for (int i = 0; i < 2; ++i) {
-    if (!motor_limits(header.mount.axis[i], start_usteps[i], &ex.ax_[i].lim_lo,
-                      &ex.ax_[i].lim_hi)) {
-      ExecutorError e{ExecutorErrorCode::kStartOutsideLimits};
+    const auto lim = motor_limits(header.mount.axis[i], start_usteps[i]);
+    if (!lim) {
+      ExecutorError e{lim.error()};
       e.axis = static_cast<std::uint8_t>(i);
       return fail(e);
     }
+    ex.ax_[i].lim_lo = lim->lo;
+    ex.ax_[i].lim_hi = lim->hi;
   }
 
   for (int i = 0; i < 2; ++i) {

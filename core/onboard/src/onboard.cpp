@@ -34,29 +34,34 @@ struct Sky {
   sgp4::Status status = sgp4::Status::kOk;
   Instant failed_at{};
 
-  // Unit ENU direction and elevation (apparent when refraction is on), deg.
-  bool look(Instant t, Vec3* enu_unit, double* el_deg) {
+  // Unit ENU direction and elevation (apparent when refraction is on), deg; or the SGP4
+  // status, which is also kept (with the instant) for propagation_error.
+  struct Look {
+    Vec3 unit;
+    double el_deg;
+  };
+  Result<Look, sgp4::Status> look(Instant t) {
     ++evaluations;
     const auto st = sat->propagate_at(t);
     if (!st) {
       status = st.error().code;
       failed_at = t;
-      return false;
+      return fail(status);
     }
     const SkyDirection d = sky_direction(*frame, earth_rotation_at(t, dut1_s),
                                          StateVector{vec3_from(st->r_km), vec3_from(st->v_km_s)},
                                          refraction);
-    *enu_unit = d.unit;
-    *el_deg = d.el_deg;
-    return true;
+    return Look{d.unit, d.el_deg};
   }
-  bool elevation(Instant t, double* el_deg) {
-    Vec3 u{};
-    return look(t, &u, el_deg);
+  Result<double, sgp4::Status> elevation(Instant t) {
+    const auto l = look(t);
+    if (!l) return fail(l.error());
+    return l->el_deg;
   }
 };
 
-OnboardError propagation_error(const Sky& sky) {
+// Out of line: built once for every prop_failure<T> below.
+[[gnu::noinline]] OnboardError propagation_error(const Sky& sky) {
   OnboardError e = make_error(OnboardErrorCode::kPropagation);
   e.status = sky.status;
   e.at = sky.failed_at;
@@ -69,55 +74,66 @@ template <class T>
 [[gnu::noinline]] Result<T, OnboardError> failure(const OnboardError& e) {
   return fail(e);
 }
+// Through failure<T>: the OnboardError is copied into the Result once, by one shared body per T.
 template <class T>
 [[gnu::noinline]] Result<T, OnboardError> prop_failure(const Sky& sky) {
-  return fail(propagation_error(sky));
+  return failure<T>(propagation_error(sky));
 }
 template <class T>
 [[gnu::noinline]] Result<T, OnboardError> code_failure(OnboardErrorCode c) {
-  return fail(make_error(c));
+  return failure<T>(make_error(c));
 }
 
 // The crossing of the threshold in (lo, hi]: lo on one side, hi on the other; returns the first
 // instant on hi's side to within tol.
-bool bisect(Sky& sky, Instant lo, Instant hi, double thr, std::int64_t tol_us, Instant* out) {
-  double el_lo = 0;
-  if (!sky.elevation(lo, &el_lo)) return false;
-  const bool lo_above = el_lo >= thr;
+Result<Instant, sgp4::Status> bisect(Sky& sky, Instant lo, Instant hi, double thr,
+                                     std::int64_t tol_us) {
+  const auto el_lo = sky.elevation(lo);
+  if (!el_lo) return fail(el_lo.error());
+  const bool lo_above = *el_lo >= thr;
   while (hi - lo > tol_us) {
     const Instant mid = lo + (hi - lo) / 2;
-    double el = 0;
-    if (!sky.elevation(mid, &el)) return false;
-    if ((el >= thr) == lo_above) {
+    const auto el = sky.elevation(mid);
+    if (!el) return fail(el.error());
+    if ((*el >= thr) == lo_above) {
       lo = mid;
     } else {
       hi = mid;
     }
   }
-  *out = hi;
-  return true;
+  return hi;
 }
 
+// The highest point of the elevation found by golden_max.
+struct Peak {
+  Instant t;
+  double el_deg;
+};
+
 // Golden-section maximum of the elevation in [a, b] to within tol.
-bool golden_max(Sky& sky, Instant a, Instant b, std::int64_t tol_us, Instant* t_max,
-                double* el_max) {
+Result<Peak, sgp4::Status> golden_max(Sky& sky, Instant a, Instant b, std::int64_t tol_us) {
   Instant c = a + static_cast<std::int64_t>(kGolden * static_cast<double>(b - a));
   Instant d = b - (c - a);
   double fc = 0, fd = 0;
-  if (!sky.elevation(c, &fc) || !sky.elevation(d, &fd)) return false;
+  if (const auto e = sky.elevation(c)) fc = *e;
+  else return fail(e.error());
+  if (const auto e = sky.elevation(d)) fd = *e;
+  else return fail(e.error());
   while (b - a > tol_us) {
     if (fc >= fd) {
       b = d;
       d = c;
       fd = fc;
       c = a + (b - d);
-      if (!sky.elevation(c, &fc)) return false;
+      if (const auto e = sky.elevation(c)) fc = *e;
+      else return fail(e.error());
     } else {
       a = c;
       c = d;
       fc = fd;
       d = b - (c - a);
-      if (!sky.elevation(d, &fd)) return false;
+      if (const auto e = sky.elevation(d)) fd = *e;
+      else return fail(e.error());
     }
     if (c > d) {  // integer rounding of a tiny bracket
       const Instant t = c;
@@ -128,9 +144,7 @@ bool golden_max(Sky& sky, Instant a, Instant b, std::int64_t tol_us, Instant* t_
       fd = f;
     }
   }
-  *t_max = fc >= fd ? c : d;
-  *el_max = fc >= fd ? fc : fd;
-  return true;
+  return Peak{fc >= fd ? c : d, fc >= fd ? fc : fd};
 }
 
 std::int64_t coarse_step(const sgp4::Propagator& sat, const OnboardSettings& s) {
@@ -140,11 +154,9 @@ std::int64_t coarse_step(const sgp4::Propagator& sat, const OnboardSettings& s) 
   return static_cast<std::int64_t>(clamped * 1e6);
 }
 
-bool settings_ok(const OnboardSettings& s, double* bad) {
-  const auto out = [&](double v) {
-    *bad = v;
-    return false;
-  };
+// The settings in their ranges, or the first value that is not (the kSettings error's value).
+Result<void, double> settings_ok(const OnboardSettings& s) {
+  const auto out = [](double v) -> Result<void, double> { return fail(v); };
   if (s.keyframe_step_us < 100'000 || s.keyframe_step_us > 1'000'000) {
     return out(static_cast<double>(s.keyframe_step_us));
   }
@@ -163,7 +175,7 @@ bool settings_ok(const OnboardSettings& s, double* bad) {
   for (double v : s.current_axis_deg) {
     if (!std::isfinite(v)) return out(v);
   }
-  return true;
+  return {};
 }
 
 Result<OnboardPass, OnboardError> next_pass(Sky& sky, const StationRecord& station, Instant now,
@@ -174,32 +186,34 @@ Result<OnboardPass, OnboardError> next_pass(Sky& sky, const StationRecord& stati
   // Coarse samples: the last three (t0 < t1 < t2) for the local-maximum test.
   Instant t1 = now;
   double e1 = 0;
-  if (!sky.elevation(t1, &e1)) return prop_failure<OnboardPass>(sky);
+  if (const auto e = sky.elevation(t1)) e1 = *e;
+  else return prop_failure<OnboardPass>(sky);
   bool above = e1 >= thr;  // in progress at now: skipped until it sets
   Instant t0 = t1;
   double e0 = e1;
   while (t1 < end) {
     const Instant t2 = t1 + step;
     double e2 = 0;
-    if (!sky.elevation(t2, &e2)) return prop_failure<OnboardPass>(sky);
+    if (const auto e = sky.elevation(t2)) e2 = *e;
+    else return prop_failure<OnboardPass>(sky);
     Instant aos{};
     bool rises = false;
     Instant search_from = t1;
     if (!above && e2 >= thr) {
-      if (!bisect(sky, t1, t2, thr, s.edge_tolerance_us, &aos))
-        return prop_failure<OnboardPass>(sky);
+      const auto edge = bisect(sky, t1, t2, thr, s.edge_tolerance_us);
+      if (!edge) return prop_failure<OnboardPass>(sky);
+      aos = *edge;
       rises = true;
     } else if (!above && t0 < t1 && e1 > e0 && e1 > e2 && e1 >= thr - kGrazingMarginDeg) {
       // A maximum under the threshold between t0 and t2: is the true maximum above it?
-      Instant tm{};
-      double em = 0;
-      if (!golden_max(sky, t0, t2, s.edge_tolerance_us, &tm, &em))
-        return prop_failure<OnboardPass>(sky);
-      if (em >= thr) {
-        if (!bisect(sky, t0, tm, thr, s.edge_tolerance_us, &aos))
-          return prop_failure<OnboardPass>(sky);
+      const auto peak = golden_max(sky, t0, t2, s.edge_tolerance_us);
+      if (!peak) return prop_failure<OnboardPass>(sky);
+      if (peak->el_deg >= thr) {
+        const auto edge = bisect(sky, t0, peak->t, thr, s.edge_tolerance_us);
+        if (!edge) return prop_failure<OnboardPass>(sky);
+        aos = *edge;
         rises = true;
-        search_from = tm;
+        search_from = peak->t;
       }
     }
     if (rises) {
@@ -207,18 +221,15 @@ Result<OnboardPass, OnboardError> next_pass(Sky& sky, const StationRecord& stati
       Instant a = search_from < aos ? aos : search_from;
       for (;;) {
         const Instant b = a + step;
-        double eb = 0;
-        if (!sky.elevation(b, &eb)) return prop_failure<OnboardPass>(sky);
-        if (eb < thr) {
-          Instant los{};
-          if (!bisect(sky, a, b, thr, s.edge_tolerance_us, &los))
-            return prop_failure<OnboardPass>(sky);
+        const auto eb = sky.elevation(b);
+        if (!eb) return prop_failure<OnboardPass>(sky);
+        if (*eb < thr) {
+          const auto los = bisect(sky, a, b, thr, s.edge_tolerance_us);
+          if (!los) return prop_failure<OnboardPass>(sky);
           // The last instant above is los - tolerance at worst; LOS = first instant below.
-          OnboardPass p{aos, aos, los, 0.0};
-          if (!golden_max(sky, aos, los, s.edge_tolerance_us, &p.tca, &p.max_elevation_deg)) {
-            return prop_failure<OnboardPass>(sky);
-          }
-          return p;
+          const auto peak = golden_max(sky, aos, *los, s.edge_tolerance_us);
+          if (!peak) return prop_failure<OnboardPass>(sky);
+          return OnboardPass{aos, peak->t, *los, peak->el_deg};
         }
         a = b;
         if (a - aos > s.search_span_us) return code_failure<OnboardPass>(OnboardErrorCode::kNoPass);
@@ -263,17 +274,17 @@ struct Generated {
   OnboardError violation;  // the first one
 };
 
-// Axis angles at keyframe k of solution `branch`, primary continued from *prev_primary.
-bool angles(const Track& tr, std::ptrdiff_t k, int branch, double* prev_primary, bool first,
-            double out[2]) {
-  Vec3 u{};
-  double el = 0;
-  if (!tr.sky->look(tr.at(k), &u, &el)) return false;
-  const AxisAngles a = tr.mount->inverse(u, branch);
-  out[0] = first ? a.deg[0] : *prev_primary + wrap180_deg(a.deg[0] - *prev_primary);
-  out[1] = a.deg[1];
-  *prev_primary = out[0];
-  return true;
+// Axis angles at keyframe k of solution `branch`, primary continued from prev_primary (the
+// previous keyframe's; unused for the first).
+struct Angles {
+  double deg[2];
+};
+Result<Angles, sgp4::Status> angles(const Track& tr, std::ptrdiff_t k, int branch,
+                                    double prev_primary, bool first) {
+  const auto l = tr.sky->look(tr.at(k));
+  if (!l) return fail(l.error());
+  const AxisAngles a = tr.mount->inverse(l->unit, branch);
+  return Angles{{first ? a.deg[0] : prev_primary + wrap180_deg(a.deg[0] - prev_primary), a.deg[1]}};
 }
 
 // Receives track keyframe k (1..n; t_us not set) as it is generated (null: ranges only).
@@ -288,12 +299,15 @@ struct KeyframeOut {
 bool generate(const Track& tr, int branch, double shift_deg, std::int32_t shift_usteps,
               const OnboardSettings& s, const KeyframeOut& emit, Generated* g) {
   const MountConfig& cfg = tr.mount->config();
-  double prev = 0;
-  double a_prev[2], a_cur[2], a_next[2];
+  const auto first = angles(tr, -1, branch, 0.0, true);
+  if (!first) return false;
+  const auto second = angles(tr, 0, branch, first->deg[0], false);
+  if (!second) return false;
+  Angles prev = *first;
+  Angles cur = *second;
+  double* a_prev = prev.deg;
+  double* a_cur = cur.deg;
   double rate_prev[2] = {0, 0};
-  if (!angles(tr, -1, branch, &prev, true, a_prev) || !angles(tr, 0, branch, &prev, false, a_cur)) {
-    return false;
-  }
   g->violates = false;
   for (int i = 0; i < 2; ++i) {
     g->min_deg[i] = a_cur[i];
@@ -303,7 +317,10 @@ bool generate(const Track& tr, int branch, double shift_deg, std::int32_t shift_
   }
   for (std::size_t k = 0; k < tr.n; ++k) {
     const auto ks = static_cast<std::ptrdiff_t>(k);
-    if (!angles(tr, ks + 1, branch, &prev, false, a_next)) return false;
+    // a_cur[0]: the primary of the keyframe before (a_next moves there below).
+    const auto next = angles(tr, ks + 1, branch, a_cur[0], false);
+    if (!next) return false;
+    const double* a_next = next->deg;
     const double h1 = static_cast<double>(tr.at(ks) - tr.at(ks - 1)) * 1e-6;
     const double h2 = static_cast<double>(tr.at(ks + 1) - tr.at(ks)) * 1e-6;
     Keyframe out{};  // t_us: set by the caller (plan time)
@@ -369,8 +386,9 @@ void limits_usteps(const AxisConfig& ax, double* lo, double* hi) {
 }
 
 // The rest keyframe reached from/to keyframe k with constant acceleration over dt_us (negative:
-// a lead-in before k): position p + r dt / 2, rate 0. false when it leaves a soft limit.
-bool rest_keyframe(const MountConfig& cfg, const Keyframe& k, std::int64_t dt_us, Keyframe* out) {
+// a lead-in before k): position p + r dt / 2, rate 0; or the soft limit it leaves.
+Result<Keyframe, LimitKind> rest_keyframe(const MountConfig& cfg, const Keyframe& k,
+                                          std::int64_t dt_us) {
   Keyframe r{};
   r.t_us = k.t_us + dt_us;
   for (int i = 0; i < 2; ++i) {
@@ -379,45 +397,44 @@ bool rest_keyframe(const MountConfig& cfg, const Keyframe& k, std::int64_t dt_us
     double lo = 0, hi = 0;
     limits_usteps(cfg.axis[i], &lo, &hi);
     const double q = std::nearbyint(p);
-    if (q < lo || q > hi) return false;
+    if (q < lo) return fail(LimitKind::kBelowMin);
+    if (q > hi) return fail(LimitKind::kAboveMax);
     r.pos_usteps[i] = static_cast<std::int32_t>(q);
     r.rate_usteps_s[i] = 0.0f;
   }
-  *out = r;
-  return true;
+  return r;
 }
 
 // Emission allowed at t: target at or above the minimum elevation, outside the Sun cone.
 // guard_deg widens both limits, as the host planner does (planner_emission.cpp block_at).
-bool emission_ok(Sky& sky, const StationRecord& st, double guard_deg, Instant t, bool* ok) {
-  Vec3 u{};
-  double el = 0;
-  if (!sky.look(t, &u, &el)) return false;
-  bool allowed = el >= st.min_elevation_deg + guard_deg;
+Result<bool, sgp4::Status> emission_ok(Sky& sky, const StationRecord& st, double guard_deg,
+                                       Instant t) {
+  const auto l = sky.look(t);
+  if (!l) return fail(l.error());
+  const Vec3 u = l->unit;
+  bool allowed = l->el_deg >= st.min_elevation_deg + guard_deg;
   if (allowed && st.sun_exclusion_deg > 0.0) {
     const SunPosition sun = sun_position_at(t);
     const Vec3 s = enu_km(*sky.frame, earth_rotation_at(t, sky.dut1_s), sun_teme_km(sun));
     allowed = angle_between_rad(u, s) * kRadToDeg >= st.sun_exclusion_deg + guard_deg;
   }
-  *ok = allowed;
-  return true;
+  return allowed;
 }
 
 // Edge between a (state sa) and b (the other state), to within tol: first instant of b's state.
-bool emission_edge(Sky& sky, const StationRecord& st, double guard_deg, Instant a, Instant b,
-                   bool sa, std::int64_t tol_us, Instant* out) {
+Result<Instant, sgp4::Status> emission_edge(Sky& sky, const StationRecord& st, double guard_deg,
+                                            Instant a, Instant b, bool sa, std::int64_t tol_us) {
   while (b - a > tol_us) {
     const Instant mid = a + (b - a) / 2;
-    bool m = false;
-    if (!emission_ok(sky, st, guard_deg, mid, &m)) return false;
-    if (m == sa) {
+    const auto m = emission_ok(sky, st, guard_deg, mid);
+    if (!m) return fail(m.error());
+    if (*m == sa) {
       a = mid;
     } else {
       b = mid;
     }
   }
-  *out = b;
-  return true;
+  return b;
 }
 
 // Out of line: the header (~250 B) is not in the frame that is live while SGP4 runs.
@@ -456,8 +473,9 @@ struct EndScan {
     Keyframe f = kf;
     f.t_us = sc->tr->at(static_cast<std::ptrdiff_t>(k) - 1) - sc->tr->aos;
     if (sc->k0 == 0) {
-      if (!rest_keyframe(*sc->mount, f, -lead_us(*sc->mount, f, *sc->settings), &sc->rest_in))
-        return;
+      const auto rest = rest_keyframe(*sc->mount, f, -lead_us(*sc->mount, f, *sc->settings));
+      if (!rest) return;
+      sc->rest_in = *rest;
       sc->k0 = k;
     }
     for (int i = 0; i < 2 && !sc->outside; ++i) {
@@ -472,10 +490,11 @@ struct EndScan {
         sc->outside_t_us = f.t_us;
       }
     }
-    Keyframe out{};
-    if (k > sc->k0 && rest_keyframe(*sc->mount, f, lead_us(*sc->mount, f, *sc->settings), &out)) {
-      sc->k1 = k;
-      sc->rest_out = out;
+    if (k > sc->k0) {
+      if (const auto out = rest_keyframe(*sc->mount, f, lead_us(*sc->mount, f, *sc->settings))) {
+        sc->k1 = k;
+        sc->rest_out = *out;
+      }
     }
   }
 };
@@ -585,10 +604,9 @@ Result<OnboardPass, OnboardError> onboard_next_pass(const sgp4::Propagator& sat,
                                                     const StationRecord& station, Instant now,
                                                     const OnboardSettings& settings,
                                                     std::uint32_t* evaluations) {
-  double bad = 0;
-  if (!settings_ok(settings, &bad)) {
+  if (const auto ok = settings_ok(settings); !ok) {
     OnboardError e = make_error(OnboardErrorCode::kSettings);
-    e.value = bad;
+    e.value = ok.error();
     return fail(e);
   }
   Sky sky{&sat, &frame, station.dut1_s, station.refraction};
@@ -743,7 +761,7 @@ template <class T>
 [[gnu::noinline]] Result<T, OnboardError> window_capacity_failure(std::size_t capacity) {
   OnboardError e = make_error(OnboardErrorCode::kWindowCapacity);
   e.needed = capacity;
-  return fail(e);
+  return failure<T>(e);
 }
 
 // Emission windows over the track keyframes, edges bisected. Guard: how far the beam can move
@@ -763,14 +781,14 @@ template <class T>
   Instant prev_t{};
   for (std::size_t k = 0; k < sp.m; ++k) {
     const Instant t = tr.at(static_cast<std::ptrdiff_t>(sp.k0 + k) - 1);
-    bool ok = false;
-    if (!emission_ok(sky, station, guard_deg, t, &ok)) return prop_failure<std::size_t>(sky);
+    const auto allowed = emission_ok(sky, station, guard_deg, t);
+    if (!allowed) return prop_failure<std::size_t>(sky);
+    const bool ok = *allowed;
     if (k > 0 && ok != prev_ok) {
-      Instant edge{};
-      if (!emission_edge(sky, station, guard_deg, prev_t, t, prev_ok, settings.edge_tolerance_us,
-                         &edge)) {
-        return prop_failure<std::size_t>(sky);
-      }
+      const auto found = emission_edge(sky, station, guard_deg, prev_t, t, prev_ok,
+                                       settings.edge_tolerance_us);
+      if (!found) return prop_failure<std::size_t>(sky);
+      const Instant edge = *found;
       if (ok) {
         open = true;
         win_start = edge;
@@ -801,7 +819,7 @@ template <class T>
 [[gnu::noinline]] Result<T, OnboardError> encode_failure(const PlanFormatError& f) {
   OnboardError e = make_error(OnboardErrorCode::kEncode);
   e.format_error = f;
-  return fail(e);
+  return failure<T>(e);
 }
 
 Result<OnboardResult, OnboardError> plan_impl(const ElementSet& elements,
@@ -810,10 +828,9 @@ Result<OnboardResult, OnboardError> plan_impl(const ElementSet& elements,
                                               const OnboardSettings& settings,
                                               const PlanTarget& out) {
   OnboardError e{};
-  double bad = 0;
-  if (!settings_ok(settings, &bad)) {
+  if (const auto ok = settings_ok(settings); !ok) {
     e = make_error(OnboardErrorCode::kSettings);
-    e.value = bad;
+    e.value = ok.error();
     return failure<OnboardResult>(e);
   }
   const auto sat = sgp4::Propagator::create(elements);
