@@ -453,23 +453,33 @@ std::uint32_t read_u32_le(const std::uint8_t* p) {
          (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
 }
 
-bool src_read(const PlanSource& s, std::size_t off, std::uint8_t* out, std::size_t n) {
-  return s.read != nullptr && off <= s.size && n <= s.size - off && s.read(s.ctx, off, out, n);
+// n bytes at off into out, or kReadFailed (outside the source, or its read callback failed).
+Result<void, PlanFormatErrorCode> src_read(const PlanSource& s, std::size_t off, std::uint8_t* out,
+                                           std::size_t n) {
+  if (s.read != nullptr && off <= s.size && n <= s.size - off && s.read(s.ctx, off, out, n))
+    return {};
+  return fail(PlanFormatErrorCode::kReadFailed);
 }
 
-// Both CRC states over [off, off + n) of the source, in chunks.
-bool src_crc(const PlanSource& s, std::size_t off, std::size_t n, std::uint32_t* a,
-             std::uint32_t* b) {
+// The plan's and the block's CRC states, running.
+struct CrcPair {
+  std::uint32_t plan;
+  std::uint32_t block;
+};
+
+// Both CRC states continued over [off, off + n) of the source, in chunks.
+Result<CrcPair, PlanFormatErrorCode> src_crc(const PlanSource& s, std::size_t off, std::size_t n,
+                                             CrcPair crc) {
   std::uint8_t buf[kPlanReaderCacheBytes];
   while (n > 0) {
     const std::size_t k = n < sizeof buf ? n : sizeof buf;
-    if (!src_read(s, off, buf, k)) return false;
-    *a = crc32_update(*a, buf, k);
-    *b = crc32_update(*b, buf, k);
+    if (auto r = src_read(s, off, buf, k); !r) return fail(r.error());
+    crc.plan = crc32_update(crc.plan, buf, k);
+    crc.block = crc32_update(crc.block, buf, k);
     off += k;
     n -= k;
   }
-  return true;
+  return crc;
 }
 
 // Preamble, block frames and every CRC; on success the three mandatory blocks located.
@@ -529,15 +539,15 @@ Result<Frame, PlanFormatError> walk_frame(const PlanSource& src) {
       err = make_error(C::kLengthMismatch, off + 2, PlanField::kNone, 0, 0, total);
       break;
     }
-    std::uint32_t block_crc = crc32_init();
+    const auto crc = src_crc(src, off, 6 + len, CrcPair{plan_crc, crc32_init()});
     std::uint8_t stored[4];
-    if (!src_crc(src, off, 6 + len, &plan_crc, &block_crc) ||
-        !src_read(src, off + 6 + len, stored, 4)) {
+    if (!crc || !src_read(src, off + 6 + len, stored, 4)) {
       ok = false;
       err = make_error(C::kReadFailed, off);
       break;
     }
-    if (crc32_final(block_crc) != read_u32_le(stored)) {
+    plan_crc = crc->plan;
+    if (crc32_final(crc->block) != read_u32_le(stored)) {
       ok = false;
       err = make_error(C::kBlockCrc, off);
       break;
@@ -1434,32 +1444,28 @@ AxisSample hermite_eval(const HermiteSegment& seg, std::int64_t t_us) {
 }
 
 namespace {
-// t outside (t_first, t_last): the held or exact end values; false when t is inside.
-bool end_sample(const Keyframe* kf, std::size_t n, int axis, std::int64_t t_us, AxisSample* out) {
+// Why end_sample has no value: t is inside, where the segments interpolate.
+enum class NotAnEnd : std::uint8_t { kInside };
+
+// t outside (t_first, t_last): the held or exact end values.
+Result<AxisSample, NotAnEnd> end_sample(const Keyframe* kf, std::size_t n, int axis,
+                                        std::int64_t t_us) {
   const Keyframe& first = kf[0];
   const Keyframe& last = kf[n - 1];
-  if (t_us < first.t_us) {
-    *out = AxisSample{first.pos_usteps[axis], 0.0, 0.0};
-    return true;
-  }
-  if (t_us > last.t_us) {
-    *out = AxisSample{last.pos_usteps[axis], 0.0, 0.0};
-    return true;
-  }
+  if (t_us < first.t_us) return AxisSample{first.pos_usteps[axis], 0.0, 0.0};
+  if (t_us > last.t_us) return AxisSample{last.pos_usteps[axis], 0.0, 0.0};
   if (t_us == last.t_us) {
     double accel = 0.0;
     if (n >= 2) accel = hermite_eval(hermite_segment(kf[n - 2], last, axis), t_us).accel_usteps_s2;
-    *out = AxisSample{last.pos_usteps[axis], static_cast<double>(last.rate_usteps_s[axis]), accel};
-    return true;
+    return AxisSample{last.pos_usteps[axis], static_cast<double>(last.rate_usteps_s[axis]), accel};
   }
-  return false;  // first.t_us <= t < last.t_us: n >= 2
+  return fail(NotAnEnd::kInside);  // first.t_us <= t < last.t_us: n >= 2
 }
 }  // namespace
 
 AxisSample interpolate_axis(const Keyframe* kf, std::size_t n, int axis, std::int64_t t_us) {
   if (n == 0 || kf == nullptr) return AxisSample{0.0, 0.0, 0.0};
-  AxisSample out{};
-  if (end_sample(kf, n, axis, t_us, &out)) return out;
+  if (const auto end = end_sample(kf, n, axis, t_us)) return *end;
   const std::size_t k = find_keyframe_segment(kf, n, t_us);
   return hermite_eval(hermite_segment(kf[k], kf[k + 1], axis), t_us);
 }
@@ -1481,23 +1487,23 @@ HermiteCursor::HermiteCursor(const PlanStream& plan, int axis)
       keys_(plan.keys),
       first_(plan.first),
       last_(plan.last) {
-  if (n_ >= 2) restart();
+  if (n_ >= 2) static_cast<void>(restart());  // a failure is kept in failed_
 }
 
-// Streaming: back to the first segment (keyframes 0 and 1).
-bool HermiteCursor::restart() {
+// Streaming: back to the first segment (keyframes 0 and 1); on failure failed_ is set.
+Result<void, NoKeyframe> HermiteCursor::restart() {
   keys_.rewind();
   for (Keyframe* k : {&a_, &b_}) {
     const auto got = keys_.next();
     if (!got) {
       failed_ = true;
-      return false;
+      return fail(got.error());
     }
     *k = *got;
   }
   k_ = 0;
   seg_ = hermite_segment(a_, b_, axis_);
-  return true;
+  return {};
 }
 
 AxisSample HermiteCursor::at(std::int64_t t_us) {
@@ -1530,8 +1536,7 @@ AxisSample HermiteCursor::at(std::int64_t t_us) {
     return hermite_eval(seg_, t_us);
   }
   if (n_ == 0 || kf_ == nullptr) return AxisSample{0.0, 0.0, 0.0};
-  AxisSample out{};
-  if (end_sample(kf_, n_, axis_, t_us, &out)) return out;
+  if (const auto end = end_sample(kf_, n_, axis_, t_us)) return *end;
   if (t_us < seg_.t0_us) {
     load(find_keyframe_segment(kf_, n_, t_us));
   } else {

@@ -59,7 +59,11 @@ class [[nodiscard]] Result<void, E> {
  public:
   static_assert(std::is_trivially_destructible_v<E>,
                 "core Result holds trivially destructible types only");
-  constexpr Result() : ok_(true) {}  // success: `return {};`
+  // Success: `return {};`. A small error code is zeroed too, so that the two bytes are built
+  // in a register (GCC spills a half-set small struct to the stack to return it); a larger
+  // error struct is left unset.
+  constexpr Result() requires(sizeof(E) <= sizeof(int)) : ok_(true), error_{} {}
+  constexpr Result() requires(sizeof(E) > sizeof(int)) : ok_(true) {}
   constexpr Result(const Unexpected<E>& e) : ok_(false), error_(e.error) {}  // NOLINT: implicit
 
   [[nodiscard]] constexpr bool has_value() const { return ok_; }
@@ -68,7 +72,7 @@ class [[nodiscard]] Result<void, E> {
 
  private:
   bool ok_;
-  union {  // left unset on success, as Result<T, E> leaves the unused alternative
+  union {  // unset on success (a small code: zero), as Result<T, E> leaves the unused alternative
     E error_;
   };
 };

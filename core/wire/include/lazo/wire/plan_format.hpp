@@ -417,7 +417,7 @@ class HermiteCursor {
 
  private:
   void load(std::size_t k);
-  bool restart();
+  Result<void, NoKeyframe> restart();
   const Keyframe* kf_ = nullptr;
   std::size_t n_ = 0;
   int axis_ = 0;
