@@ -19,20 +19,20 @@ bool token_is(const char* t, std::size_t n, const char* word) {
   return i == n;
 }
 
-// A value: "[+-]digits[.,digits]" (a comma is a decimal separator from a localised printf).
-bool parse_value(const char* s, std::size_t n, double* out) {
+// A value: "[+-]digits[.,digits]" (a comma is a decimal separator from a localised printf);
+// a token too long for the buffer is kTooManyDigits, a second separator kSyntax.
+Result<double, DecimalError> parse_value(const char* s, std::size_t n) {
   char buf[24];
-  if (n == 0 || n >= sizeof buf) return false;
+  if (n == 0) return fail(DecimalError::kEmpty);
+  if (n >= sizeof buf) return fail(DecimalError::kTooManyDigits);
   std::size_t seps = 0;
   for (std::size_t i = 0; i < n; ++i) {
     buf[i] = s[i] == ',' ? '.' : s[i];
     seps += buf[i] == '.';
   }
-  if (seps > 1) return false;
+  if (seps > 1) return fail(DecimalError::kSyntax);
   if (buf[n - 1] == '.') buf[n++] = '0';  // "AZ12." reads as 12
-  const auto v = parse_decimal(buf, n, 0);
-  if (v) *out = *v;
-  return v.has_value();
+  return parse_decimal(buf, n, 0);
 }
 
 // Any other token (radio fields UP/DN/UM/DM/UR/DR, AO/LO, IO commands, the "XXX" of Hamlib's
@@ -41,7 +41,8 @@ void apply_token(const char* t, std::size_t n, Request* r) {
   if (n >= 2 && (upper(t[0]) == 'A' && upper(t[1]) == 'Z')) {
     if (n == 2) {
       r->query_az = true;
-    } else if (parse_value(t + 2, n - 2, &r->az_deg)) {
+    } else if (const auto v = parse_value(t + 2, n - 2)) {
+      r->az_deg = *v;
       r->set_az = true;
     } else {
       ++r->bad_values;
@@ -51,7 +52,8 @@ void apply_token(const char* t, std::size_t n, Request* r) {
   if (n >= 2 && (upper(t[0]) == 'E' && upper(t[1]) == 'L')) {
     if (n == 2) {
       r->query_el = true;
-    } else if (parse_value(t + 2, n - 2, &r->el_deg)) {
+    } else if (const auto v = parse_value(t + 2, n - 2)) {
+      r->el_deg = *v;
       r->set_el = true;
     } else {
       ++r->bad_values;
