@@ -652,15 +652,15 @@ struct PassBuilder {
   bool failed = false;
   PassError error{};
 
-  bool look_at(Instant t, Look* out) {
+  // The look at t, or kPropagation (also recorded in failed / error for after the scan).
+  Result<Look, PassErrorCode> look_at(Instant t) {
     const Look* lk = sampler.look(t);
     if (lk == nullptr) {
       failed = true;
       error = PassError{PassErrorCode::kPropagation, sampler.status(), sampler.failed_at(), 0, {}};
-      return false;
+      return fail(PassErrorCode::kPropagation);
     }
-    *out = *lk;
-    return true;
+    return *lk;
   }
 
   bool begin(const search::Point& p, bool at_window_start) {
@@ -669,7 +669,9 @@ struct PassBuilder {
     aos = p;
     best = p;
     best_is_edge = at_window_start;
-    if (!look_at(p.t, &aos_look)) return false;
+    const auto l = look_at(p.t);
+    if (!l) return false;
+    aos_look = *l;
     best_look = aos_look;
     return true;
   }
@@ -677,7 +679,10 @@ struct PassBuilder {
   bool new_best(const search::Point& p, bool edge) {
     best = p;
     best_is_edge = edge;
-    return look_at(p.t, &best_look);
+    const auto l = look_at(p.t);
+    if (!l) return false;
+    best_look = *l;
+    return true;
   }
 
   // Completes the pass ending at `end`; returns false to stop the scan.
@@ -689,8 +694,9 @@ struct PassBuilder {
     p.ends_after_window = at_window_end;
     p.culmination_at_window_edge = best_is_edge;
     if (found == 1) first_always_above = start_flag && at_window_end;
-    Look end_look{};
-    if (!look_at(end.t, &end_look)) return false;
+    const auto l = look_at(end.t);
+    if (!l) return false;
+    const Look& end_look = *l;
     p.aos = event_of(aos_look, aos.t, settings.refraction);
     p.tca = event_of(best_look, best.t, settings.refraction);
     p.los = event_of(end_look, end.t, settings.refraction);

@@ -37,38 +37,39 @@ void Planner::replay(PlanResult* r) {
   r->sampling.max_tracking_error_deg = outside;
 }
 
-EmissionBlock Planner::block_at(Instant t, Vec3 beam, Vec3 target, double guard_deg,
-                                double* sun_sep_deg) const {
+Planner::BlockCheck Planner::block_at(Instant t, Vec3 beam, Vec3 target, double guard_deg) const {
   const SafetySettings& sf = rq_.safety;
   for (std::size_t i = 0; i < sf.forbidden_count; ++i) {
-    if (t >= sf.forbidden[i].start && t < sf.forbidden[i].end) return EmissionBlock::kForbidden;
+    if (t >= sf.forbidden[i].start && t < sf.forbidden[i].end)
+      return {EmissionBlock::kForbidden, 180.0};
   }
-  *sun_sep_deg = 180.0;
+  double sun_sep_deg = 180.0;
   if (sf.sun_exclusion_deg > 0) {
     const SunPosition sun = sun_position_at(t);
     const EarthRotation rot = earth_rotation_at(t, sf.dut1_s);
     const Vec3 sun_enu = unit(pef_to_enu(station_, teme_to_pef(rot, sun.teme_unit)));
-    *sun_sep_deg = std::fmin(sep_deg(beam, sun_enu), sep_deg(target, sun_enu));
-    if (*sun_sep_deg < sf.sun_exclusion_deg + guard_deg) return EmissionBlock::kSun;
+    sun_sep_deg = std::fmin(sep_deg(beam, sun_enu), sep_deg(target, sun_enu));
+    if (sun_sep_deg < sf.sun_exclusion_deg + guard_deg) return {EmissionBlock::kSun, sun_sep_deg};
   }
   const double el_beam = std::asin(std::fmax(-1.0, std::fmin(1.0, beam.z))) * kRadToDeg;
   const double el_tgt = std::asin(std::fmax(-1.0, std::fmin(1.0, target.z))) * kRadToDeg;
   if (std::fmin(el_beam, el_tgt) < sf.min_emission_elevation_deg + guard_deg) {
-    return EmissionBlock::kElevation;
+    return {EmissionBlock::kElevation, sun_sep_deg};
   }
   if (sf.horizon.count > 0) {
     double az = 0, el = 0;
     az_el_of_enu(beam, &az, &el);
     if (el < horizon_mask_elevation_deg(sf.horizon, az) + guard_deg) {
-      return EmissionBlock::kHorizonMask;
+      return {EmissionBlock::kHorizonMask, sun_sep_deg};
     }
     az_el_of_enu(target, &az, &el);
     if (el < horizon_mask_elevation_deg(sf.horizon, az) + guard_deg) {
-      return EmissionBlock::kHorizonMask;
+      return {EmissionBlock::kHorizonMask, sun_sep_deg};
     }
   }
-  if (sep_deg(beam, target) > sf.max_emission_error_deg) return EmissionBlock::kPointingError;
-  return EmissionBlock::kNone;
+  if (sep_deg(beam, target) > sf.max_emission_error_deg)
+    return {EmissionBlock::kPointingError, sun_sep_deg};
+  return {EmissionBlock::kNone, sun_sep_deg};
 }
 
 Result<void, PlanError> Planner::emission(PlanResult* r) {
@@ -104,8 +105,9 @@ Result<void, PlanError> Planner::emission(PlanResult* r) {
     const std::int64_t pt = lead_in_us_ + track_t_us(k);
     const AxisAngles a = load_deg(*r, pt);
     const Vec3 beam = m_.forward(a.deg[0], a.deg[1]);
-    double sun_sep = 180;
-    EmissionBlock b = block_at(t, beam, s_[k].enu, guard, &sun_sep);
+    const BlockCheck check = block_at(t, beam, s_[k].enu, guard);
+    const double sun_sep = check.sun_sep_deg;
+    EmissionBlock b = check.block;
     if (b == EmissionBlock::kNone) {
       for (std::size_t d = 0; d < dev_count_; ++d) {
         const DeviationKind kd = dev_[d].kind;

@@ -224,8 +224,14 @@ class Planner {
   // planner_emission.cpp: step 8.
   void replay(PlanResult* r);
   Result<void, PlanError> emission(PlanResult* r);
-  EmissionBlock block_at(Instant t, Vec3 beam, Vec3 target, double guard_deg,
-                         double* sun_sep_deg) const;
+  // What blocks emission at t (kNone: nothing) and the Sun's separation from the beam or the
+  // target, whichever is nearer (180 when the Sun is not checked or a forbidden interval
+  // decides first).
+  struct BlockCheck {
+    EmissionBlock block;
+    double sun_sep_deg;
+  };
+  BlockCheck block_at(Instant t, Vec3 beam, Vec3 target, double guard_deg) const;
 
   const PlanRequest& rq_;
   const PlanBuffers& buf_;

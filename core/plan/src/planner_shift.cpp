@@ -301,8 +301,7 @@ Result<RewindRange, RewindFailure> Planner::plan_rewind(double pre0, double post
     bool blocked = true;
     for (std::size_t k = ia; k <= ib && blocked;
          k += step / kRewindBlockChecksPerStep > 0 ? step / kRewindBlockChecksPerStep : 1) {
-      double sep = 180;
-      blocked = block_at(rq_.track_start + track_t_us(k), s_[k].enu, s_[k].enu, 0.0, &sep) !=
+      blocked = block_at(rq_.track_start + track_t_us(k), s_[k].enu, s_[k].enu, 0.0).block !=
                 EmissionBlock::kNone;
     }
     if (found_blocked && !blocked) continue;
