@@ -503,9 +503,9 @@ struct EndScan {
 // cubic's acceleration is linear in each segment, so its extrema are at the ends; rates peak at
 // the ends or the vertex. At a high cadence the rounding of positions to whole microsteps alone
 // gives accelerations of order 6 * 0.5 usteps / h^2 (at 10 Hz: 300 usteps/s^2 = 17 deg/s^2 on the
-// reference mount). false: *e is set.
-bool verify_segment(const MountConfig& mount, const Keyframe& a, const Keyframe& b,
-                    Instant plan_start, OnboardError* e) {
+// reference mount). Fails with the kStoredLimit error of the first axis over a limit.
+Result<void, OnboardError> verify_segment(const MountConfig& mount, const Keyframe& a,
+                                          const Keyframe& b, Instant plan_start) {
   for (int i = 0; i < 2; ++i) {
     const SegmentExtrema seg = segment_extrema(a, b, i);
     const double amax = usteps_per_deg(mount.axis[i]) * mount.axis[i].max_accel_deg_s2;
@@ -513,16 +513,16 @@ bool verify_segment(const MountConfig& mount, const Keyframe& a, const Keyframe&
     const double rmax = seg.peak_rate;
     const double vmax = usteps_per_deg(mount.axis[i]) * mount.axis[i].max_rate_deg_s;
     if (worst > amax || rmax > vmax) {
-      *e = make_error(OnboardErrorCode::kStoredLimit);
-      e->axis = static_cast<std::uint8_t>(i);
-      e->accel = worst > amax;
-      e->at = plan_start + a.t_us;
-      e->value = (e->accel ? worst : rmax) / usteps_per_deg(mount.axis[i]);
-      e->limit = e->accel ? mount.axis[i].max_accel_deg_s2 : mount.axis[i].max_rate_deg_s;
-      return false;
+      OnboardError e = make_error(OnboardErrorCode::kStoredLimit);
+      e.axis = static_cast<std::uint8_t>(i);
+      e.accel = worst > amax;
+      e.at = plan_start + a.t_us;
+      e.value = (e.accel ? worst : rmax) / usteps_per_deg(mount.axis[i]);
+      e.limit = e.accel ? mount.axis[i].max_accel_deg_s2 : mount.axis[i].max_rate_deg_s;
+      return failure<void>(e);
     }
   }
-  return true;
+  return {};
 }
 
 // Pass 3: the stored keyframes in order -- verified, encoded, and copied to the caller's array
@@ -544,9 +544,12 @@ struct PlanWriter {
 
   void put(const Keyframe& f) {
     if (failed) return;
-    if (index > 0 && !verify_segment(*mount, prev, f, plan_start, &error)) {
-      failed = true;
-      return;
+    if (index > 0) {
+      if (const auto v = verify_segment(*mount, prev, f, plan_start); !v) {
+        failed = true;
+        error = v.error();
+        return;
+      }
     }
     const auto r = enc->add(f);
     if (!r) {
