@@ -80,19 +80,28 @@ struct Night {
 
 // 12 sightings by an operator who jogs by the grid step until the truth mount's beam is within
 // half a step of the target on both axes (the scripted operator's rule), 30 s apart.
-Night calibrate(const std::string& station, Instant start, const AlignSettings& settings) {
+// The station of a night (the bundled config, no dUT1, standard refraction).
+ObserverArgs night_observer(const std::string& station) {
   ObserverArgs oa;
   oa.station = station;
   oa.config = kSrc + "/data/lazo.toml";
   oa.dut1_s = 0.0;
   oa.refraction = "standard";
-  const Observer obs(oa);
+  return oa;
+}
+
+MountModel truth_mount(double lat_deg) {
+  MountConfig truth_cfg = mount();
+  truth_cfg.model = truth_model();
+  return *MountModel::create(truth_cfg, lat_deg);
+}
+
+Night calibrate(const std::string& station, Instant start, const AlignSettings& settings) {
+  const Observer obs(night_observer(station));
   const char* mag = std::getenv("LAZO_ALIGN_MAX_MAG");  // to measure other catalog depths
   const CatalogSky sky(obs, mag != nullptr ? std::stod(mag) : kAlignDefaultMaxMag, true);
   GridRotator rot;
-  MountConfig truth_cfg = mount();
-  truth_cfg.model = truth_model();
-  const MountModel truth = *MountModel::create(truth_cfg, obs.station().geodetic.lat_deg);
+  const MountModel truth = truth_mount(obs.station().geodetic.lat_deg);
   const MountModel own = *MountModel::create(mount(), obs.station().geodetic.lat_deg);
   Instant now = start;
   AlignSession s(mount(), obs.station().geodetic.lat_deg, rot, sky, fit_pointing, settings,
@@ -169,17 +178,10 @@ std::optional<Instant> crossing_time(const MountModel& truth, const AlignSky& sk
 
 Night calibrate_by_crossings(const std::string& station, Instant start,
                              const AlignSettings& settings, int* skipped) {
-  ObserverArgs oa;
-  oa.station = station;
-  oa.config = kSrc + "/data/lazo.toml";
-  oa.dut1_s = 0.0;
-  oa.refraction = "standard";
-  const Observer obs(oa);
+  const Observer obs(night_observer(station));
   const CatalogSky sky(obs, kAlignDefaultMaxMag, true);
   GridRotator rot;
-  MountConfig truth_cfg = mount();
-  truth_cfg.model = truth_model();
-  const MountModel truth = *MountModel::create(truth_cfg, obs.station().geodetic.lat_deg);
+  const MountModel truth = truth_mount(obs.station().geodetic.lat_deg);
   Instant now = start;
   AlignSession s(mount(), obs.station().geodetic.lat_deg, rot, sky, fit_pointing, settings,
                  [&now] { return now; });
