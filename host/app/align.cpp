@@ -280,6 +280,15 @@ double AlignSession::carry_deg(int axis, const SkyPlace& from, const SkyPlace& t
   return axis == 0 ? wrap180_deg(d) : d;
 }
 
+std::optional<AxisAngles> AlignSession::drift_deg_s() const {
+  if (!target_) return std::nullopt;
+  const Instant t = clock_();
+  const std::optional<SkyPlace> a = sky_.observe(*target_, t),
+                                b = sky_.observe(*target_, Instant{t.utc_us + 1'000'000});
+  if (!a || !b) return std::nullopt;
+  return AxisAngles{{carry_deg(0, *a, *b), carry_deg(1, *a, *b)}};
+}
+
 const SessionSighting& AlignSession::record_at(Instant t, const SkyPlace& place) {
   SessionSighting s;
   s.sighting.utc = t;

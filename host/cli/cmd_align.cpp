@@ -430,6 +430,10 @@ struct Tui {
                : fmt::format("axis{} -", k);
     };
     line(fmt::format("crossings   {}  {}", crossed(0), crossed(1)));
+    if (const auto d = session.drift_deg_s())
+      line(fmt::format(
+          "drift       axis0 {:+.4f} axis1 {:+.4f} deg/s: park the wires ahead with {} and {}",
+          d->deg[0], d->deg[1], d->deg[0] >= 0 ? "Right" : "Left", d->deg[1] >= 0 ? "Up" : "Down"));
     line(fmt::format("jog         {} {:.2f} deg (Tab: {} {:.2f}; Shift+arrow: coarse)",
                      coarse ? "coarse" : "fine", coarse ? a.coarse : a.fine,
                      coarse ? "fine" : "coarse", coarse ? a.fine : a.coarse));

@@ -85,7 +85,7 @@ Screen parse_screen(const std::string& t) {
     s.arrived = m[3] == "arrived";
   }
   if (std::regex_search(t, m, std::regex(R"(sightings (\d+))"))) s.sightings = std::stoi(m[1]);
-  if (std::regex_search(t, m, std::regex(R"(crossings\s+axis0 (\S+).*axis1 (\S+))"))) {
+  if (std::regex_search(t, m, std::regex(R"(crossings\s+axis0 (\S+).*?axis1 (\S+))"))) {
     s.crossed[0] = m[1] != "-";
     s.crossed[1] = m[2] != "-";
   }

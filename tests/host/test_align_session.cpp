@@ -266,6 +266,10 @@ TEST(AlignSession, WireCrossingsGiveTheTargetsAnglesBetweenTheGridsLines) {
   s.slew();
   EXPECT_NEAR(s.setpoint()->deg[0], 1778 * kUstep, 1e-9);  // on the grid
   EXPECT_NEAR(s.setpoint()->deg[1], 712 * kUstep, 1e-9);
+  // The drift the screen shows (where to park the wires): the star's own rates on the axes.
+  ASSERT_TRUE(s.drift_deg_s());
+  EXPECT_NEAR(s.drift_deg_s()->deg[0], 0.004, 1e-7);
+  EXPECT_NEAR(s.drift_deg_s()->deg[1], 0.003, 1e-7);
   s.jog(0, kUstep);  // both wires ahead of the star
   s.jog(1, kUstep);
   const double a0 = 1779 * kUstep, a1 = 713 * kUstep;

@@ -180,6 +180,9 @@ class AlignSession {
   [[nodiscard]] const std::optional<WireCrossing>& crossing(int axis) const {
     return crossing_[axis == 0 ? 0 : 1];
   }
+  // How fast the current target drifts along each axis now (deg/s, through the model's inverse
+  // over the next second): where to park a wire ahead of it. nullopt without a target.
+  [[nodiscard]] std::optional<AxisAngles> drift_deg_s() const;
   // Drop the last sighting (false when there is none).
   bool undo();
   [[nodiscard]] const std::vector<SessionSighting>& sightings() const { return sightings_; }
