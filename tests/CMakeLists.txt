@@ -135,7 +135,6 @@ foreach(dir ${LAZO_TEST_DIRS})
         endforeach()
       endif()
     endif()
-
     if(dir STREQUAL "core" OR dir STREQUAL "host" OR target STREQUAL "tools_test_bad_input")
       add_dependencies(lazo_check_tests ${target})
     endif()

@@ -83,10 +83,20 @@ bool AlignSession::above_mask(const SkyPlace& p) const {
 // The set point of a place: the model's inverse, the primary angle taken to the turn inside the
 // rotator's limits nearest the present set point, both on the set-point grid; nullopt when the
 // limits (the rotator's, the mount's secondary) cannot hold it.
-std::optional<AxisAngles> AlignSession::axes_for(const SkyPlace& p) const {
+Result<MountModel, MountError> AlignSession::slew_model() const {
   MountConfig cfg = mount_;
   cfg.model = model_;
-  const auto m = MountModel::create(cfg, lat_deg_);
+  return MountModel::create(cfg, lat_deg_);
+}
+
+SkyPlace AlignSession::place_at(Instant t) const {
+  const std::optional<SkyPlace> p = sky_.observe(*target_, t);
+  if (!p) throw host::InputError(fmt::format("align: {}: not in the sky's catalog", target_->name));
+  return *p;
+}
+
+std::optional<AxisAngles> AlignSession::axes_for(const SkyPlace& p) const {
+  const auto m = slew_model();
   if (!m) return std::nullopt;
   const Vec3 enu = enu_unit_from_az_el(p.az_deg, p.el_deg);
   const int branches = m->second_branch_allowed() ? 2 : 1;
@@ -177,8 +187,7 @@ std::optional<SkyTarget> AlignSession::propose() {
     if (c.worst_sd_deg > kAlignShortlist * best_sd) continue;
     if (!best || c.target->mag < best->mag) best = *c.target;
   }
-  crossing_[0].reset();  // marks belong to the target they were made on
-  crossing_[1].reset();
+  clear_marks();  // marks belong to the target they were made on
   target_ = best;
   return target_;
 }
@@ -206,14 +215,13 @@ void AlignSession::command(const AxisAngles& a) {
 
 void AlignSession::slew() {
   if (!target_) throw host::InputError("align: no target to slew to");
-  const std::optional<SkyPlace> p = target_place();
-  if (!p) throw host::InputError(fmt::format("align: {}: not in the sky's catalog", target_->name));
-  const std::optional<AxisAngles> a = axes_for(*p);
+  const SkyPlace p = place_at(clock_());
+  const std::optional<AxisAngles> a = axes_for(p);
   if (!a)
     throw host::InputError(
         fmt::format("align: {} (az {:.2f} el {:.2f}) is outside the limits of "
                     "the rotator or the mount",
-                    target_->name, p->az_deg, p->el_deg));
+                    target_->name, p.az_deg, p.el_deg));
   command(*a);
 }
 
@@ -260,11 +268,9 @@ void AlignSession::check_at_setpoint(const char* what) {
         setpoint_->deg[0], setpoint_->deg[1], p.az_deg, p.el_deg));
 }
 
-double AlignSession::carry_deg(int axis, const SkyPlace& from, const SkyPlace& to) const {
-  MountConfig cfg = mount_;
-  cfg.model = model_;
-  const auto m = MountModel::create(cfg, lat_deg_);
-  if (!m) return 0;  // never: the session's models are valid (the constructor, the fitter)
+AxisAngles AlignSession::motion_deg(const SkyPlace& from, const SkyPlace& to) const {
+  const auto m = slew_model();
+  if (!m) return {};  // never: the session's models are valid (the constructor, the fitter)
   const Vec3 a = enu_unit_from_az_el(from.az_deg, from.el_deg),
              b = enu_unit_from_az_el(to.az_deg, to.el_deg);
   int branch = 0;
@@ -276,8 +282,8 @@ double AlignSession::carry_deg(int axis, const SkyPlace& from, const SkyPlace& t
     };
     if (off(1) < off(0)) branch = 1;
   }
-  const double d = m->inverse(b, branch).deg[axis] - m->inverse(a, branch).deg[axis];
-  return axis == 0 ? wrap180_deg(d) : d;
+  const AxisAngles x = m->inverse(a, branch), y = m->inverse(b, branch);
+  return AxisAngles{{wrap180_deg(y.deg[0] - x.deg[0]), y.deg[1] - x.deg[1]}};
 }
 
 std::optional<AxisAngles> AlignSession::drift_deg_s() const {
@@ -286,7 +292,12 @@ std::optional<AxisAngles> AlignSession::drift_deg_s() const {
   const std::optional<SkyPlace> a = sky_.observe(*target_, t),
                                 b = sky_.observe(*target_, Instant{t.utc_us + 1'000'000});
   if (!a || !b) return std::nullopt;
-  return AxisAngles{{carry_deg(0, *a, *b), carry_deg(1, *a, *b)}};
+  return motion_deg(*a, *b);
+}
+
+void AlignSession::clear_marks() {
+  crossing_[0].reset();
+  crossing_[1].reset();
 }
 
 const SessionSighting& AlignSession::record_at(Instant t, const SkyPlace& place) {
@@ -298,12 +309,11 @@ const SessionSighting& AlignSession::record_at(Instant t, const SkyPlace& place)
   double* out[2] = {&s.sighting.axis0_deg, &s.sighting.axis1_deg};
   for (int k = 0; k < 2; ++k) {
     const std::optional<WireCrossing>& c = crossing_[k];
-    *out[k] = c ? c->axis_deg + carry_deg(k, c->place, place)
+    *out[k] = c ? c->axis_deg + motion_deg(c->place, place).deg[k]
                 : on_microstep(mount_.axis[k], setpoint_->deg[k]);
   }
   s.place = place;
-  crossing_[0].reset();
-  crossing_[1].reset();
+  clear_marks();
   sightings_.push_back(s);
   save();
   refit();
@@ -313,28 +323,22 @@ const SessionSighting& AlignSession::record_at(Instant t, const SkyPlace& place)
 const SessionSighting& AlignSession::record() {
   check_at_setpoint("record");
   const Instant t = clock_();
-  const std::optional<SkyPlace> place = sky_.observe(*target_, t);
-  if (!place)
-    throw host::InputError(fmt::format("align: {}: not in the sky's catalog", target_->name));
-  return record_at(t, *place);
+  return record_at(t, place_at(t));
 }
 
 const SessionSighting* AlignSession::mark(int axis) {
   check_at_setpoint("mark");
   const int k = axis == 0 ? 0 : 1;
   const Instant t = clock_();
-  const std::optional<SkyPlace> place = sky_.observe(*target_, t);
-  if (!place)
-    throw host::InputError(fmt::format("align: {}: not in the sky's catalog", target_->name));
-  crossing_[k] = WireCrossing{t, on_microstep(mount_.axis[k], setpoint_->deg[k]), *place};
+  const SkyPlace place = place_at(t);
+  crossing_[k] = WireCrossing{t, on_microstep(mount_.axis[k], setpoint_->deg[k]), place};
   if (!crossing_[1 - k]) return nullptr;
   // Both crossed: the sighting at the later crossing (this one), the other axis carried to it.
-  return &record_at(t, *place);
+  return &record_at(t, place);
 }
 
 bool AlignSession::undo() {
-  crossing_[0].reset();
-  crossing_[1].reset();
+  clear_marks();
   if (sightings_.empty()) return false;
   sightings_.pop_back();
   save();

@@ -78,8 +78,6 @@ struct Night {
   PointingModel model;               // the session's model after the last sighting
 };
 
-// 12 sightings by an operator who jogs by the grid step until the truth mount's beam is within
-// half a step of the target on both axes (the scripted operator's rule), 30 s apart.
 // The station of a night (the bundled config, no dUT1, standard refraction).
 ObserverArgs night_observer(const std::string& station) {
   ObserverArgs oa;
@@ -96,6 +94,9 @@ MountModel truth_mount(double lat_deg) {
   return *MountModel::create(truth_cfg, lat_deg);
 }
 
+// 12 sightings by an operator who jogs by the grid step until the truth mount's beam is within
+// half a step of the target on both axes (the scripted operator's rule before the wire
+// crossings), 30 s apart.
 Night calibrate(const std::string& station, Instant start, const AlignSettings& settings) {
   const Observer obs(night_observer(station));
   const char* mag = std::getenv("LAZO_ALIGN_MAX_MAG");  // to measure other catalog depths

@@ -21,7 +21,7 @@
 //      or, finer than the grid (mark): the operator parks the mount just ahead of the target
 //      and marks the moment the target crosses each axis's wire (the axis then matches the set
 //      point exactly); the sighting takes each marked axis from its crossing, carried to the
-//      sighting's time along the target's own motion through the model (carry_deg);
+//      sighting's time along the target's own motion through the model (motion_deg);
 //   5. undo drops the last sighting; fit fits every sighting (AlignFitter); the sightings go to
 //      save_path after every change.
 #pragma once
@@ -195,10 +195,15 @@ class AlignSession {
   [[nodiscard]] const PointingModel& model() const { return model_; }
 
  private:
+  // The mount with the model the slews use now.
+  [[nodiscard]] Result<MountModel, MountError> slew_model() const;
+  // Where the current target is at t (InputError when the sky does not know it).
+  [[nodiscard]] SkyPlace place_at(Instant t) const;
   [[nodiscard]] std::optional<AxisAngles> axes_for(const SkyPlace& p) const;
-  // How far axis moves for the target to go from one place to the other, through the present
+  // How far the axes move for the target to go from one place to the other, through the slews'
   // model's inverse (on the branch of the set point): the target's own motion in axis angles.
-  [[nodiscard]] double carry_deg(int axis, const SkyPlace& from, const SkyPlace& to) const;
+  [[nodiscard]] AxisAngles motion_deg(const SkyPlace& from, const SkyPlace& to) const;
+  void clear_marks();
   // The current target's sighting at t (place: where it is then), from the marks and the set
   // point; requires the set point and, for an axis not marked, the arrival at it.
   const SessionSighting& record_at(Instant t, const SkyPlace& place);
