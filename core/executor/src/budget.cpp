@@ -4,13 +4,13 @@
 #include <cmath>
 #include <limits>
 
+#include "lazo/base/range.hpp"
+
 namespace lazo::budget {
 namespace {
 
 constexpr double kInvSqrt3 = 0.57735026918962576451;
 constexpr double kInvSqrt12 = 0.28867513459481288225;
-
-bool finite(double x) { return std::isfinite(x); }
 
 double hypot2(double a, double b) { return std::sqrt(a * a + b * b); }
 

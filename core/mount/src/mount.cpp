@@ -4,13 +4,12 @@
 #include <cmath>
 #include <cstdint>
 
+#include "lazo/base/range.hpp"
 #include "lazo/base/text.hpp"
 
 namespace lazo {
 
 namespace {
-
-inline bool finite(double x) { return std::isfinite(x); }
 
 constexpr double kInt32Max = 2147483647.0;
 constexpr double kInt32Min = -2147483648.0;
@@ -99,7 +98,7 @@ Result<void, AxisError> validate_axis(const AxisConfig& a, std::uint8_t axis) {
                           static_cast<double>(a.full_steps_per_rev == 0 ? a.full_steps_per_rev
                                                                         : a.microsteps)});
   }
-  if (!finite(a.gear_ratio) || a.gear_ratio <= 0) {
+  if (!positive(a.gear_ratio)) {
     return fail(AxisError{AxisErrorCode::kGearRatio, axis, a.gear_ratio});
   }
   if (a.direction != 1 && a.direction != -1) {
@@ -108,16 +107,16 @@ Result<void, AxisError> validate_axis(const AxisConfig& a, std::uint8_t axis) {
   if (!finite(a.min_deg) || !finite(a.max_deg) || !(a.min_deg < a.max_deg)) {
     return fail(AxisError{AxisErrorCode::kLimits, axis, finite(a.min_deg) ? a.max_deg : a.min_deg});
   }
-  if (!finite(a.max_rate_deg_s) || a.max_rate_deg_s <= 0) {
+  if (!positive(a.max_rate_deg_s)) {
     return fail(AxisError{AxisErrorCode::kRate, axis, a.max_rate_deg_s});
   }
-  if (!finite(a.max_accel_deg_s2) || a.max_accel_deg_s2 <= 0) {
+  if (!positive(a.max_accel_deg_s2)) {
     return fail(AxisError{AxisErrorCode::kAccel, axis, a.max_accel_deg_s2});
   }
-  if (!finite(a.backlash_deg) || a.backlash_deg < 0 || a.backlash_deg > kMaxBacklashDeg) {
+  if (!within(a.backlash_deg, 0.0, kMaxBacklashDeg)) {
     return fail(AxisError{AxisErrorCode::kBacklash, axis, a.backlash_deg});
   }
-  if (!finite(a.home_deg) || a.home_deg < a.min_deg || a.home_deg > a.max_deg) {
+  if (!within(a.home_deg, a.min_deg, a.max_deg)) {
     return fail(AxisError{AxisErrorCode::kHome, axis, a.home_deg});
   }
   // Leave room for the backlash offset and rounding: |limit| + 10 deg must fit in int32.
@@ -264,14 +263,10 @@ Result<MountModel, MountError> MountModel::create(const MountConfig& config,
   for (double t : terms) {
     if (!finite(t)) return fail(MountError{MountErrorCode::kAlignment, {}, t});
   }
-  if (std::fabs(al.el_index_deg) > kMaxTiltDeg) {
-    return fail(MountError{MountErrorCode::kAlignment, {}, al.el_index_deg});
-  }
-  if (std::fabs(al.tilt_north_deg) > kMaxTiltDeg) {
-    return fail(MountError{MountErrorCode::kAlignment, {}, al.tilt_north_deg});
-  }
-  if (std::fabs(al.tilt_east_deg) > kMaxTiltDeg) {
-    return fail(MountError{MountErrorCode::kAlignment, {}, al.tilt_east_deg});
+  for (int k = 1; k < 4; ++k) {  // the azimuth offset is any angle, the tilts are small
+    if (!within(terms[k], -kMaxTiltDeg, kMaxTiltDeg)) {
+      return fail(MountError{MountErrorCode::kAlignment, {}, terms[k]});
+    }
   }
 
   const PointingModel& pm = config.model;
@@ -282,7 +277,7 @@ Result<MountModel, MountError> MountModel::create(const MountConfig& config,
     const bool scale = t == PointingTerm::kScale0 || t == PointingTerm::kScale1;
     // The bound as the model stores it (float): a term set to the bound is accepted.
     const double bound = static_cast<float>(scale ? kMaxModelScale : kMaxModelAngleDeg);
-    if (!finite(v) || std::fabs(v) > bound) {
+    if (!within(v, -bound, bound)) {
       return fail(MountError{MountErrorCode::kModel, {}, v});
     }
   }
@@ -297,7 +292,7 @@ Result<MountModel, MountError> MountModel::create(const MountConfig& config,
       u90 = {1, 0, 0};
       break;
     case MountType::kEquatorial: {
-      if (!finite(station_lat_deg) || station_lat_deg < -90.0 || station_lat_deg > 90.0) {
+      if (!within(station_lat_deg, -90.0, 90.0)) {
         return fail(MountError{MountErrorCode::kLatitude, {}, station_lat_deg});
       }
       const double sl = std::sin(station_lat_deg * kDegToRad);

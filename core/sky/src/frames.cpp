@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "lazo/base/range.hpp"
 #include "lazo/sky/refraction.hpp"
 
 namespace lazo {
@@ -22,8 +23,6 @@ constexpr double kJ2000 = 2451545.0;  // JD of 2000-01-01T12:00 (here: of UT1)
 
 // Fractional part in [0, 1), floor-based like Python's `% 1.0` (theta_GMST1982 uses it).
 inline double frac(double x) { return x - m_floor(x); }
-
-inline bool finite(double x) { return std::isfinite(x); }
 
 // sin and cos of two angles: the station's latitude and longitude, the polar motion's xp and yp.
 struct SinCos2 {

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "lazo/base/crc32.hpp"
+#include "lazo/base/range.hpp"
 #include "lazo/base/text.hpp"
 #include "lazo/mount/mount.hpp"
 #include "lazo/wire/plan_format.hpp"
@@ -75,8 +76,6 @@ RecordError error(RecordErrorCode c, RecordField f = RecordField::kNone, std::si
   e.axis = axis;
   return e;
 }
-
-bool finite(double v) { return std::isfinite(v); }
 
 // ---- Frame -------------------------------------------------------------------------------------
 void write_frame(Out& o, std::uint8_t kind, std::size_t total,
@@ -159,14 +158,9 @@ RecordField check_elements(const ElementSet& e, const char* name, std::size_t na
   if (e.norad_id == 0 || e.norad_id > kMaxCatalogNumber) return RecordField::kCatalogNumber;
   if (e.epoch.utc_us > kMaxAbsEpochUs || e.epoch.utc_us < -kMaxAbsEpochUs)
     return RecordField::kEpoch;
-  if (!finite(e.mean_motion_rev_day) || e.mean_motion_rev_day <= 0.0)
-    return RecordField::kMeanMotion;
-  if (!finite(e.eccentricity) || e.eccentricity < 0.0 || e.eccentricity >= 1.0) {
-    return RecordField::kEccentricity;
-  }
-  if (!finite(e.inclination_deg) || e.inclination_deg < 0.0 || e.inclination_deg > 180.0) {
-    return RecordField::kInclination;
-  }
+  if (!positive(e.mean_motion_rev_day)) return RecordField::kMeanMotion;
+  if (!within(e.eccentricity, 0.0, kBelowOne)) return RecordField::kEccentricity;
+  if (!within(e.inclination_deg, 0.0, 180.0)) return RecordField::kInclination;
   if (!finite(e.raan_deg)) return RecordField::kRaan;
   if (!finite(e.arg_perigee_deg)) return RecordField::kArgPerigee;
   if (!finite(e.mean_anomaly_deg)) return RecordField::kMeanAnomaly;
@@ -211,31 +205,24 @@ static_assert(kStDoubles + 8 * 8 == kStationPayloadBytes);
 
 RecordField check_station(const StationRecord& s) {
   const Geodetic& g = s.station;
-  if (!finite(g.lat_deg) || std::fabs(g.lat_deg) > 90.0) return RecordField::kLatitude;
-  if (!finite(g.lon_deg) || std::fabs(g.lon_deg) > 360.0) return RecordField::kLongitude;
-  if (!finite(g.height_m) || g.height_m < kMinStationHeightM || g.height_m > kMaxStationHeightM) {
-    return RecordField::kHeight;
-  }
-  if (!finite(s.dut1_s) || std::fabs(s.dut1_s) >= 1.0) return RecordField::kDut1;
+  if (!within(g.lat_deg, -90.0, 90.0)) return RecordField::kLatitude;
+  if (!within(g.lon_deg, -360.0, 360.0)) return RecordField::kLongitude;
+  if (!within(g.height_m, kMinStationHeightM, kMaxStationHeightM)) return RecordField::kHeight;
+  if (!within(s.dut1_s, -kBelowOne, kBelowOne)) return RecordField::kDut1;
   if (static_cast<std::uint8_t>(s.refraction.model) >
       static_cast<std::uint8_t>(RefractionModel::kCustom)) {
     return RecordField::kRefraction;
   }
+  // The standard models ignore pressure and temperature: any finite value passes there.
   const bool custom = s.refraction.model == RefractionModel::kCustom;
-  if (!finite(s.refraction.pressure_hpa) ||
-      (custom && (s.refraction.pressure_hpa < 0.0 || s.refraction.pressure_hpa > 1200.0))) {
+  if (!within(s.refraction.pressure_hpa, custom ? 0.0 : -DBL_MAX, custom ? 1200.0 : DBL_MAX)) {
     return RecordField::kPressure;
   }
-  if (!finite(s.refraction.temperature_c) ||
-      (custom && (s.refraction.temperature_c < -90.0 || s.refraction.temperature_c > 60.0))) {
+  if (!within(s.refraction.temperature_c, custom ? -90.0 : -DBL_MAX, custom ? 60.0 : DBL_MAX)) {
     return RecordField::kTemperature;
   }
-  if (!finite(s.min_elevation_deg) || s.min_elevation_deg < -5.0 || s.min_elevation_deg > 89.0) {
-    return RecordField::kMinElevation;
-  }
-  if (!finite(s.sun_exclusion_deg) || s.sun_exclusion_deg < 0.0 || s.sun_exclusion_deg > 90.0) {
-    return RecordField::kSunExclusion;
-  }
+  if (!within(s.min_elevation_deg, -5.0, 89.0)) return RecordField::kMinElevation;
+  if (!within(s.sun_exclusion_deg, 0.0, 90.0)) return RecordField::kSunExclusion;
   return RecordField::kNone;
 }
 

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "lazo/base/range.hpp"
 #include "lazo/base/text.hpp"
 
 namespace lazo {
@@ -33,7 +34,7 @@ std::int64_t floor_div_1000(std::int64_t v) {
   return v % 1000 < 0 ? q - 1 : q;
 }
 
-bool good_step(double s) { return std::isfinite(s) && s >= kMinDegPerStep && s <= kMaxDegPerStep; }
+bool good_step(double s) { return within(s, kMinDegPerStep, kMaxDegPerStep); }
 
 LabosatError error_at(LabosatErrorCode c, std::size_t index, std::int64_t t_ms,
                       std::int64_t value = 0, std::uint8_t axis = 0) {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "lazo/base/crc32.hpp"
+#include "lazo/base/range.hpp"
 #include "lazo/base/text.hpp"
 
 namespace lazo {
@@ -180,8 +181,6 @@ template <class T = void>
   return fail(make_error(c, offset, f, item, axis, value));
 }
 
-bool finite(double v) { return std::isfinite(v); }
-
 // ---- HEAD payload layout (docs/formats.md 2.3) -----------------------------------------------
 constexpr std::size_t kAxisBytes = 68;
 constexpr std::size_t kAxisOffset = 112;
@@ -249,8 +248,13 @@ void write_head(Sink& s, const PlanHeader& h) {
   for (std::size_t i = 0; i < n; ++i) s.put(model[i]);
 }
 
-// The header rules; kNone when valid (else the field, and *axis for per-axis fields).
-PlanField check_header(const PlanHeader& h, std::uint8_t* axis);
+// A header field that breaks the rules, and for a per-axis field which axis.
+struct BadField {
+  PlanField field;
+  std::uint8_t axis = 0;
+};
+// The header rules (the decoder's and the encoders').
+Result<void, BadField> check_header(const PlanHeader& h);
 
 // Reads a HEAD payload at r.pos (kPlanHeadPayloadBytes, then for version 3 the model up to
 // r.end) into *out; reserved bytes must be 0.
@@ -310,11 +314,10 @@ Result<void, PlanFormatError> read_head(Reader& r, PlanHeader* out) {
     h.mount.model = *model;
     r.pos = r.end;
   }
-  std::uint8_t axis = 0;
-  const PlanField bad = check_header(h, &axis);
-  if (bad != PlanField::kNone) {
-    return plan_error(PlanFormatErrorCode::kInvalidField, base + head_field_offset(bad, axis), bad,
-                      0, axis);
+  if (const auto ok = check_header(h); !ok) {
+    const BadField bad = ok.error();
+    return plan_error(PlanFormatErrorCode::kInvalidField,
+                      base + head_field_offset(bad.field, bad.axis), bad.field, 0, bad.axis);
   }
   return {};
 }
@@ -925,73 +928,74 @@ std::size_t describe(const PlanFormatError& e, char* out, std::size_t cap) {
 
 namespace {
 // The mount's type and alignment (checked first, as before the mount had a check of its own).
-PlanField check_mount_head(const MountConfig& m) {
+Result<void, BadField> check_mount_head(const MountConfig& m) {
   if (static_cast<std::uint8_t>(m.type) > static_cast<std::uint8_t>(MountType::kXyEastWest)) {
-    return PlanField::kMountType;
+    return fail(BadField{PlanField::kMountType});
   }
   const Alignment& al = m.alignment;
   if (!finite(al.az_offset_deg) || !finite(al.el_index_deg) || !finite(al.tilt_north_deg) ||
       !finite(al.tilt_east_deg)) {
-    return PlanField::kAlignment;
+    return fail(BadField{PlanField::kAlignment});
   }
+  return {};
+}
+
+// The first field of one axis that breaks the header's rules, or kNone.
+PlanField bad_axis_field(const AxisConfig& a) {
+  if (a.full_steps_per_rev == 0) return PlanField::kFullStepsPerRev;
+  if (a.microsteps == 0) return PlanField::kMicrosteps;
+  if (!positive(a.gear_ratio)) return PlanField::kGearRatio;
+  if (a.direction != 1 && a.direction != -1) return PlanField::kDirection;
+  if (!finite(a.min_deg) || !finite(a.max_deg) || !(a.min_deg < a.max_deg))
+    return PlanField::kSoftLimits;
+  if (!positive(a.max_rate_deg_s)) return PlanField::kMaxRate;
+  if (!positive(a.max_accel_deg_s2)) return PlanField::kMaxAccel;
+  if (!within(a.backlash_deg, 0.0, DBL_MAX)) return PlanField::kBacklash;
+  if (!finite(a.home_deg)) return PlanField::kHome;
   return PlanField::kNone;
 }
 
 // The mount's axes and model.
-PlanField check_mount_axes(const MountConfig& m, std::uint8_t* axis) {
+Result<void, BadField> check_mount_axes(const MountConfig& m) {
   for (std::uint8_t i = 0; i < 2; ++i) {
-    *axis = i;
-    const AxisConfig& a = m.axis[i];
-    if (a.full_steps_per_rev == 0) return PlanField::kFullStepsPerRev;
-    if (a.microsteps == 0) return PlanField::kMicrosteps;
-    if (!finite(a.gear_ratio) || a.gear_ratio <= 0.0) return PlanField::kGearRatio;
-    if (a.direction != 1 && a.direction != -1) return PlanField::kDirection;
-    if (!finite(a.min_deg) || !finite(a.max_deg) || !(a.min_deg < a.max_deg))
-      return PlanField::kSoftLimits;
-    if (!finite(a.max_rate_deg_s) || a.max_rate_deg_s <= 0.0) return PlanField::kMaxRate;
-    if (!finite(a.max_accel_deg_s2) || a.max_accel_deg_s2 <= 0.0) return PlanField::kMaxAccel;
-    if (!finite(a.backlash_deg) || a.backlash_deg < 0.0) return PlanField::kBacklash;
-    if (!finite(a.home_deg)) return PlanField::kHome;
+    const PlanField f = bad_axis_field(m.axis[i]);
+    if (f != PlanField::kNone) return fail(BadField{f, i});
   }
-  *axis = 0;
   const PointingModel& pm = m.model;
-  if (pm.present >> kPointingTermCount != 0 || (pm.flags & ~kModelFlagsKnown) != 0)
-    return PlanField::kModel;
-  for (int i = 0; i < kPointingTermCount; ++i) {
-    if ((pm.present >> i & 1U) != 0 &&
-        !pointing_term_in_range(static_cast<PointingTerm>(i), static_cast<double>(pm.value[i])))
-      return PlanField::kModel;
+  bool model_ok = pm.present >> kPointingTermCount == 0 && (pm.flags & ~kModelFlagsKnown) == 0;
+  for (int i = 0; i < kPointingTermCount && model_ok; ++i) {
+    model_ok = (pm.present >> i & 1U) == 0 ||
+               pointing_term_in_range(static_cast<PointingTerm>(i),
+                                      static_cast<double>(pm.value[i]));
   }
-  return PlanField::kNone;
+  if (!model_ok) return fail(BadField{PlanField::kModel});
+  return {};
 }
 
 // The mount's rules alone (validate_plan_mount), in the header's order.
-PlanField check_mount_fields(const MountConfig& m, std::uint8_t* axis) {
-  *axis = 0;
-  const PlanField head = check_mount_head(m);
-  return head != PlanField::kNone ? head : check_mount_axes(m, axis);
+Result<void, BadField> check_mount_fields(const MountConfig& m) {
+  if (const auto head = check_mount_head(m); !head) return head;
+  return check_mount_axes(m);
 }
 
-PlanField check_header(const PlanHeader& h, std::uint8_t* axis) {
-  *axis = 0;
-  if (const PlanField head = check_mount_head(h.mount); head != PlanField::kNone) return head;
+Result<void, BadField> check_header(const PlanHeader& h) {
+  if (const auto head = check_mount_head(h.mount); !head) return head;
   const RefractionSettings& rf = h.refraction;
+  // The standard models ignore pressure and temperature: any finite value passes there.
+  const bool custom = rf.model == RefractionModel::kCustom;
   if (static_cast<std::uint8_t>(rf.model) > static_cast<std::uint8_t>(RefractionModel::kCustom) ||
-      !finite(rf.pressure_hpa) || !finite(rf.temperature_c) ||
-      (rf.model == RefractionModel::kCustom &&
-       (rf.pressure_hpa < 0.0 || rf.pressure_hpa > 1200.0 || rf.temperature_c < -90.0 ||
-        rf.temperature_c > 60.0))) {
-    return PlanField::kRefraction;
+      !within(rf.pressure_hpa, custom ? 0.0 : -DBL_MAX, custom ? 1200.0 : DBL_MAX) ||
+      !within(rf.temperature_c, custom ? -90.0 : -DBL_MAX, custom ? 60.0 : DBL_MAX)) {
+    return fail(BadField{PlanField::kRefraction});
   }
   const Geodetic& g = h.station;
-  if (!finite(g.lat_deg) || !finite(g.lon_deg) || !finite(g.height_m) ||
-      std::fabs(g.lat_deg) > 90.0 || std::fabs(g.lon_deg) > 360.0 ||
-      g.height_m < kMinStationHeightM || g.height_m > kMaxStationHeightM) {
-    return PlanField::kStation;
+  if (!within(g.lat_deg, -90.0, 90.0) || !within(g.lon_deg, -360.0, 360.0) ||
+      !within(g.height_m, kMinStationHeightM, kMaxStationHeightM)) {
+    return fail(BadField{PlanField::kStation});
   }
-  if (!finite(h.dut1_s) || std::fabs(h.dut1_s) > 1.0) return PlanField::kDut1;
-  if (!finite(h.time_bias_s) || std::fabs(h.time_bias_s) > 86400.0) return PlanField::kTimeBias;
-  return check_mount_axes(h.mount, axis);
+  if (!within(h.dut1_s, -1.0, 1.0)) return fail(BadField{PlanField::kDut1});
+  if (!within(h.time_bias_s, -86400.0, 86400.0)) return fail(BadField{PlanField::kTimeBias});
+  return check_mount_axes(h.mount);
 }
 }  // namespace
 
@@ -1062,36 +1066,28 @@ Result<PointingModel, PlanFormatError> decode_pointing_model(const std::uint8_t*
 }
 
 namespace {
-Result<void, PlanFormatError> invalid_field(PlanField bad, std::uint8_t axis) {
-  if (bad == PlanField::kNone) return {};
+Result<void, PlanFormatError> invalid_field(const Result<void, BadField>& check) {
+  if (check) return {};
   PlanFormatError e{PlanFormatErrorCode::kInvalidField};
-  e.field = bad;
-  e.axis = axis;
+  e.field = check.error().field;
+  e.axis = check.error().axis;
   return fail(e);
 }
 }  // namespace
 
 Result<void, PlanFormatError> validate_plan_header(const PlanHeader& h) {
-  std::uint8_t axis = 0;
-  const PlanField bad = check_header(h, &axis);
-  return invalid_field(bad, axis);
+  return invalid_field(check_header(h));
 }
 
 Result<void, PlanFormatError> validate_plan_mount(const MountConfig& m) {
-  std::uint8_t axis = 0;
-  const PlanField bad = check_mount_fields(m, &axis);
-  return invalid_field(bad, axis);
+  return invalid_field(check_mount_fields(m));
 }
 
 // ---- Encoder --------------------------------------------------------------------------------
 
 Result<std::size_t, PlanFormatError> encode_plan(const PlanView& plan, std::uint8_t* out,
                                                  std::size_t cap) {
-  std::uint8_t axis = 0;
-  const PlanField bad = check_header(plan.header, &axis);
-  if (bad != PlanField::kNone) {
-    return plan_error<std::size_t>(PlanFormatErrorCode::kInvalidField, 0, bad, 0, axis);
-  }
+  if (auto ok = invalid_field(check_header(plan.header)); !ok) return fail(ok.error());
   if (auto items = validate_items(plan); !items) return fail(items.error());
 
   // Size first (so that the preamble can carry it), then the real pass.
@@ -1138,11 +1134,7 @@ Result<std::size_t, PlanFormatError> encoded_plan_size(const PlanView& plan) {
 Result<void, PlanFormatError> PlanEncoder::begin(const PlanHeader& header,
                                                  std::size_t keyframe_count, const PlanSink& sink) {
   *this = PlanEncoder{};
-  std::uint8_t axis = 0;
-  const PlanField bad = check_header(header, &axis);
-  if (bad != PlanField::kNone) {
-    return plan_error(PlanFormatErrorCode::kInvalidField, 0, bad, 0, axis);
-  }
+  if (auto ok = invalid_field(check_header(header)); !ok) return ok;
   if (keyframe_count == 0) {
     return plan_error(PlanFormatErrorCode::kNoKeyframes, 0);
   }

@@ -223,6 +223,10 @@ TEST(ElementRecord, CorruptionIsRejectedWithContext) {
   r = decode_element_record(d, sizeof d, &out);
   describe(r.error(), text, sizeof text);
   EXPECT_STREQ(text, "invalid field: eccentricity at offset 32");
+  std::memcpy(d, good, sizeof d);
+  put_f64(d + kRecordFrameBytes + 20, 1.0);  // 0 <= e < 1, open at 1
+  reseal(d, sizeof d);
+  EXPECT_EQ(decode_element_record(d, sizeof d, &out).error().field, RecordField::kEccentricity);
   EXPECT_EQ(encode_element_record(e, good, 10).error().code, RecordErrorCode::kBufferTooSmall);
 }
 
@@ -256,7 +260,11 @@ TEST(StationRecord, RoundTripAndFieldErrors) {
       {kRecordFrameBytes + 8, 91.0, RecordField::kLatitude},
       {kRecordFrameBytes + 16, 400.0, RecordField::kLongitude},
       {kRecordFrameBytes + 24, 2e5, RecordField::kHeight},
+      {kRecordFrameBytes + 8, std::nan(""), RecordField::kLatitude},
       {kRecordFrameBytes + 32, 1.5, RecordField::kDut1},
+      {kRecordFrameBytes + 32, 1.0, RecordField::kDut1},  // |DUT1| < 1 s, open
+      {kRecordFrameBytes + 32, -1.0, RecordField::kDut1},
+      {kRecordFrameBytes + 40, -0.5, RecordField::kPressure},
       {kRecordFrameBytes + 40, 5000.0, RecordField::kPressure},
       {kRecordFrameBytes + 48, 99.0, RecordField::kTemperature},
       {kRecordFrameBytes + 56, 90.0, RecordField::kMinElevation},
@@ -271,6 +279,17 @@ TEST(StationRecord, RoundTripAndFieldErrors) {
     ASSERT_FALSE(r.has_value());
     EXPECT_EQ(r.error().field, c.f);
     EXPECT_EQ(r.error().offset, c.at);
+  }
+  // The closed bounds pass.
+  for (const Case& c : {Case{kRecordFrameBytes + 8, 90.0, RecordField::kNone},
+                        Case{kRecordFrameBytes + 16, -360.0, RecordField::kNone},
+                        Case{kRecordFrameBytes + 32, -0.9999999, RecordField::kNone},
+                        Case{kRecordFrameBytes + 56, 89.0, RecordField::kNone}}) {
+    std::uint8_t y[kStationRecordBytes];
+    std::memcpy(y, d, sizeof y);
+    put_f64(y + c.at, c.v);
+    reseal(y, sizeof y);
+    EXPECT_TRUE(decode_station_record(y, sizeof y, &b).has_value()) << c.at;
   }
   std::uint8_t x[kStationRecordBytes];
   std::memcpy(x, d, sizeof x);
