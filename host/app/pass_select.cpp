@@ -27,13 +27,30 @@ struct Sky {
   EarthRotation rot;
 };
 
-bool sky_at(const sgp4::Propagator& sat, const LightingContext& c, Instant t, Sky* out) {
+// None where SGP4 fails.
+std::optional<Sky> sky_at(const sgp4::Propagator& sat, const LightingContext& c, Instant t) {
   const auto st = sat.propagate_at(t);
-  if (!st) return false;
-  out->r_teme = vec3_from(st->r_km);
-  out->sun_teme = sun_teme_km(sun_position_at(t));
-  out->rot = earth_rotation_at(t, c.dut1_s);
-  return true;
+  if (!st) return std::nullopt;
+  return Sky{vec3_from(st->r_km), sun_teme_km(sun_position_at(t)), earth_rotation_at(t, c.dut1_s)};
+}
+
+// SGP4 failing inside a pass is a runtime failure.
+Sky sky_in_pass(const sgp4::Propagator& sat, const LightingContext& c, Instant t) {
+  const auto s = sky_at(sat, c, t);
+  if (!s) throw host::RuntimeError(fmt::format("SGP4 fails at {} inside a pass", iso(t, 3)));
+  return *s;
+}
+
+// margin(t) as a function of time for the core's search (no rate: the search estimates it).
+template <class Margin>
+auto margin_function(const sgp4::Propagator& sat, const LightingContext& c, Margin margin) {
+  return [&sat, &c, margin](Instant t) -> Result<search::Sample, search::EvaluationError> {
+    const auto s = sky_at(sat, c, t);
+    if (!s) return fail(search::EvaluationError::kFailed);
+    search::Sample smp;
+    smp.value = margin(*s);
+    return smp;
+  };
 }
 
 // >= 0: sunlit (rad: separation of the Sun's and the Earth's centres minus the Earth's apparent
@@ -56,9 +73,7 @@ double dark_margin(const Sky& s, const LightingContext& c) {
 
 PassEvent event_at(const sgp4::Propagator& sat, const LightingContext& c, Instant t,
                    Sky* sky_out = nullptr) {
-  Sky s{};
-  if (!sky_at(sat, c, t, &s))
-    throw host::RuntimeError(fmt::format("SGP4 fails at {} inside a pass", iso(t, 3)));
+  const Sky s = sky_in_pass(sat, c, t);
   const AzEl ae = az_el(*c.frame, s.rot, s.r_teme);
   PassEvent e{};
   e.t = t;
@@ -78,16 +93,11 @@ std::vector<LitSpan> spans_where(const sgp4::Propagator& sat, const LightingCont
                                  Instant b, Margin margin) {
   std::vector<LitSpan> out;
   if (!(a < b)) {
-    Sky s{};
-    if (sky_at(sat, c, a, &s) && margin(s) >= 0.0) out.push_back({a, b, true, true});
+    const auto s = sky_at(sat, c, a);
+    if (s && margin(*s) >= 0.0) out.push_back({a, b, true, true});
     return out;
   }
-  auto f = [&](Instant t, search::Sample* smp) {
-    Sky s{};
-    if (!sky_at(sat, c, t, &s)) return false;
-    smp->value = margin(s);
-    return true;
-  };
+  auto f = margin_function(sat, c, margin);
   search::ScanOptions opt;
   opt.tolerance_us = kLightToleranceUs;
   opt.report_maxima = false;
@@ -155,12 +165,9 @@ double phase_angle_rad(const Sky& s, const StationFrame& frame) {
 template <class Margin>
 search::Point margin_point(const sgp4::Propagator& sat, const LightingContext& c, Instant t,
                            Margin margin) {
-  Sky s{};
-  if (!sky_at(sat, c, t, &s))
-    throw host::RuntimeError(fmt::format("SGP4 fails at {} inside a pass", iso(t, 3)));
   search::Point p;
   p.t = t;
-  p.s.value = margin(s);
+  p.s.value = margin(sky_in_pass(sat, c, t));
   return p;
 }
 
@@ -168,12 +175,7 @@ search::Point margin_point(const sgp4::Propagator& sat, const LightingContext& c
 template <class Margin>
 Instant crossing_in(const sgp4::Propagator& sat, const LightingContext& c, const search::Point& lo,
                     const search::Point& hi, Margin margin) {
-  auto f = [&](Instant t, search::Sample* smp) {
-    Sky s{};
-    if (!sky_at(sat, c, t, &s)) return false;
-    smp->value = margin(s);
-    return true;
-  };
+  auto f = margin_function(sat, c, margin);
   const auto r = search::refine_crossing(f, lo, hi, kLightToleranceUs);
   if (!r)
     throw host::RuntimeError(fmt::format("lighting search failed at {}: {}", iso(r.error().at, 3),
@@ -288,12 +290,7 @@ PassLighting pass_lighting(const sgp4::Propagator& sat, const Pass& pass, const 
                            std::optional<double> std_mag) {
   PassLighting l;
   const Instant a = pass.aos.t, b = pass.los.t;
-  {
-    Sky s{};
-    if (!sky_at(sat, c, pass.tca.t, &s))
-      throw host::RuntimeError(fmt::format("SGP4 fails at {} inside a pass", iso(pass.tca.t, 3)));
-    l.sunlit_at_tca = sunlit_margin(s) >= 0.0;
-  }
+  { l.sunlit_at_tca = sunlit_margin(sky_in_pass(sat, c, pass.tca.t)) >= 0.0; }
   const auto sunlit = sunlit_spans(sat, pass, c);
   l.sunlit_some_time = !sunlit.empty();
   // The shadow spans: the complement of the sunlit ones in [a, b].

@@ -261,19 +261,6 @@ struct Track {
   }
 };
 
-struct Generated {
-  double min_deg[2];
-  double max_deg[2];
-  double first_deg[2];   // axis angles at AOS (primary unwrapped, before the shift)
-  double first_rate[2];  // deg/s at AOS
-  double last_deg[2];
-  double last_rate[2];
-  double peak_rate[2];
-  double peak_accel[2];
-  bool violates;           // rate or accel over the planning limits
-  OnboardError violation;  // the first one
-};
-
 // Axis angles at keyframe k of solution `branch`, primary continued from prev_primary (the
 // previous keyframe's; unused for the first).
 struct Angles {
@@ -293,33 +280,52 @@ struct KeyframeOut {
   void* ctx = nullptr;
 };
 
-// Generates keyframes 1..n of the track (index 0 is the lead-in keyframe) with the primary
-// shifted by shift_deg (plus shift_usteps whole microsteps), in order, into `out`; collects
-// ranges, end states and limit violations.
-bool generate(const Track& tr, int branch, double shift_deg, std::int32_t shift_usteps,
-              const OnboardSettings& s, const KeyframeOut& emit, Generated* g) {
+struct Generated {
+  double min_deg[2];
+  double max_deg[2];
+  double first_deg[2];   // axis angles at AOS (primary unwrapped, before the shift)
+  double first_rate[2];  // deg/s at AOS
+  double last_deg[2];
+  double last_rate[2];
+  double peak_rate[2];
+  double peak_accel[2];
+  bool violates;           // rate or accel over the planning limits
+  OnboardError violation;  // the first one
+
+  // Generates keyframes 1..n of the track (index 0 is the lead-in keyframe) with the primary
+  // shifted by shift_deg (plus shift_usteps whole microsteps), in order, into `emit`, and
+  // collects the ranges, end states and limit violations above. The failure: SGP4's (the Sky
+  // keeps when and why for the plan's error).
+  Result<void, sgp4::Status> generate(const Track& tr, int branch, double shift_deg,
+                                      std::int32_t shift_usteps, const OnboardSettings& s,
+                                      const KeyframeOut& emit);
+};
+
+Result<void, sgp4::Status> Generated::generate(const Track& tr, int branch, double shift_deg,
+                                               std::int32_t shift_usteps, const OnboardSettings& s,
+                                               const KeyframeOut& emit) {
   const MountConfig& cfg = tr.mount->config();
   const auto first = angles(tr, -1, branch, 0.0, true);
-  if (!first) return false;
+  if (!first) return fail(first.error());
   const auto second = angles(tr, 0, branch, first->deg[0], false);
-  if (!second) return false;
+  if (!second) return fail(second.error());
   Angles prev = *first;
   Angles cur = *second;
   double* a_prev = prev.deg;
   double* a_cur = cur.deg;
   double rate_prev[2] = {0, 0};
-  g->violates = false;
+  violates = false;
   for (int i = 0; i < 2; ++i) {
-    g->min_deg[i] = a_cur[i];
-    g->max_deg[i] = a_cur[i];
-    g->peak_rate[i] = 0;
-    g->peak_accel[i] = 0;
+    min_deg[i] = a_cur[i];
+    max_deg[i] = a_cur[i];
+    peak_rate[i] = 0;
+    peak_accel[i] = 0;
   }
   for (std::size_t k = 0; k < tr.n; ++k) {
     const auto ks = static_cast<std::ptrdiff_t>(k);
     // a_cur[0]: the primary of the keyframe before (a_next moves there below).
     const auto next = angles(tr, ks + 1, branch, a_cur[0], false);
-    if (!next) return false;
+    if (!next) return fail(next.error());
     const double* a_next = next->deg;
     const double h1 = static_cast<double>(tr.at(ks) - tr.at(ks - 1)) * 1e-6;
     const double h2 = static_cast<double>(tr.at(ks + 1) - tr.at(ks)) * 1e-6;
@@ -332,37 +338,37 @@ bool generate(const Track& tr, int branch, double shift_deg, std::int32_t shift_
       const AxisConfig& ax = cfg.axis[i];
       out.pos_usteps[i] = round_usteps(usteps_from_deg(ax, deg)) + (i == 0 ? shift_usteps : 0);
       out.rate_usteps_s[i] = plan_quantise_rate(static_cast<float>(usteps_from_deg(ax, rate)));
-      if (deg < g->min_deg[i]) g->min_deg[i] = deg;
-      if (deg > g->max_deg[i]) g->max_deg[i] = deg;
+      if (deg < min_deg[i]) min_deg[i] = deg;
+      if (deg > max_deg[i]) max_deg[i] = deg;
       if (k == 0) {
-        g->min_deg[i] = g->max_deg[i] = deg;
-        g->first_deg[i] = deg;
-        g->first_rate[i] = rate;
+        min_deg[i] = max_deg[i] = deg;
+        first_deg[i] = deg;
+        first_rate[i] = rate;
       }
-      g->last_deg[i] = deg;
-      g->last_rate[i] = rate;
+      last_deg[i] = deg;
+      last_rate[i] = rate;
       const double accel = k == 0 ? 0.0 : (rate - rate_prev[i]) / h1;
       rate_prev[i] = rate;
-      if (std::fabs(rate) > g->peak_rate[i]) g->peak_rate[i] = std::fabs(rate);
-      if (std::fabs(accel) > g->peak_accel[i]) g->peak_accel[i] = std::fabs(accel);
+      if (std::fabs(rate) > peak_rate[i]) peak_rate[i] = std::fabs(rate);
+      if (std::fabs(accel) > peak_accel[i]) peak_accel[i] = std::fabs(accel);
       const double rate_lim = s.rate_margin * ax.max_rate_deg_s;
       const double accel_lim = s.accel_margin * ax.max_accel_deg_s2;
-      if (!g->violates && (std::fabs(rate) > rate_lim || std::fabs(accel) > accel_lim)) {
-        g->violates = true;
+      if (!violates && (std::fabs(rate) > rate_lim || std::fabs(accel) > accel_lim)) {
+        violates = true;
         OnboardError e = make_error(OnboardErrorCode::kKeyhole);
         e.axis = static_cast<std::uint8_t>(i);
         e.at = tr.at(ks);
         e.accel = std::fabs(rate) <= rate_lim;
         e.value = e.accel ? std::fabs(accel) : std::fabs(rate);
         e.limit = e.accel ? accel_lim : rate_lim;
-        g->violation = e;
+        violation = e;
       }
       a_prev[i] = a_cur[i];
       a_cur[i] = a_next[i];
     }
     if (emit.fn != nullptr) emit.fn(emit.ctx, k + 1, out);
   }
-  return true;
+  return {};
 }
 
 // Lead-in/out duration (whole ms) for keyframe rates: max(min_lead_in, |rate| / (margin * accel)).
@@ -641,7 +647,7 @@ struct Solution {
                                                                  const OnboardSettings& settings,
                                                                  Generated* g) {
   Solution sol{};
-  if (!generate(tr, 0, 0.0, 0, settings, KeyframeOut{}, g)) return prop_failure<Solution>(*tr.sky);
+  if (!g->generate(tr, 0, 0.0, 0, settings, KeyframeOut{})) return prop_failure<Solution>(*tr.sky);
   if (g->violates) return failure<Solution>(g->violation);
   const double park = settings.has_current_position ? settings.current_axis_deg[0]
                                                     : mount.axis[0].home_deg;
@@ -649,7 +655,7 @@ struct Solution {
                                     park);
   if (!turns && settings.allow_flip && model.second_branch_allowed()) {
     const Generated direct = *g;
-    if (!generate(tr, 1, 0.0, 0, settings, KeyframeOut{}, g))
+    if (!g->generate(tr, 1, 0.0, 0, settings, KeyframeOut{}))
       return prop_failure<Solution>(*tr.sky);
     if (g->violates) return failure<Solution>(g->violation);
     turns = choose_primary_turns(mount.axis[0], g->min_deg[0], g->max_deg[0], g->first_deg[0],
@@ -700,8 +706,8 @@ struct Span {
                                                        const OnboardPass& pass, Generated* g,
                                                        EndScan* scan) {
   const MountConfig& mount = *scan->mount;
-  if (!generate(tr, sol.branch, sol.shift_deg, sol.shift_n, settings,
-                KeyframeOut{&EndScan::on_keyframe, scan}, g)) {
+  if (!g->generate(tr, sol.branch, sol.shift_deg, sol.shift_n, settings,
+                   KeyframeOut{&EndScan::on_keyframe, scan})) {
     return prop_failure<Span>(*tr.sky);
   }
   if (scan->k0 == 0 || scan->k1 == 0) {
@@ -749,8 +755,8 @@ struct Span {
   Keyframe rest = scan.rest_in;
   rest.t_us = 0;
   w.put(rest);
-  if (!generate(tr, sol.branch, sol.shift_deg, sol.shift_n, settings,
-                KeyframeOut{&PlanWriter::on_keyframe, &w}, g)) {
+  if (!g->generate(tr, sol.branch, sol.shift_deg, sol.shift_n, settings,
+                   KeyframeOut{&PlanWriter::on_keyframe, &w})) {
     return prop_failure<void>(*tr.sky);
   }
   rest = scan.rest_out;

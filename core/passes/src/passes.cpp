@@ -109,10 +109,7 @@ inline double fmin2(double a, double b) { return a < b ? a : b; }
 // search templates instead of one per functor (it halves the code size on Cortex-M3).
 template <class T>
 search::FunctionRef function_ref(T& f) {
-  return search::FunctionRef{[](void* ctx, Instant t, search::Sample* out) {
-                               return (*static_cast<T*>(ctx))(t, out);
-                             },
-                             &f};
+  return search::FunctionRef{[](void* ctx, Instant t) { return (*static_cast<T*>(ctx))(t); }, &f};
 }
 struct EventRef {
   bool (*fn)(void* ctx, const search::Event& e);
@@ -242,11 +239,10 @@ class PassSampler {
         anchor_(anchor),
         mu_km3_s2_(sgp4::gravity_model(sat.gravity()).mu_km3_s2) {}
 
-  bool operator()(Instant t, search::Sample* out) {
+  Result<search::Sample, search::EvaluationError> operator()(Instant t) {
     const Look* lk = look(t);
-    if (lk == nullptr) return false;
-    *out = value_of(*lk, settings_.refraction, settings_.min_elevation_deg);
-    return true;
+    if (lk == nullptr) return fail(search::EvaluationError::kFailed);
+    return value_of(*lk, settings_.refraction, settings_.min_elevation_deg);
   }
 
   // The look at t, from the cache or computed; nullptr when SGP4 fails (status()).
@@ -442,22 +438,23 @@ class ShadowMargin {
  public:
   ShadowMargin(PassSampler& sampler, SunTrack& sun, bool umbra)
       : sampler_(sampler), sun_(sun), umbra_(umbra) {}
-  bool operator()(Instant t, search::Sample* out) {
+  Result<search::Sample, search::EvaluationError> operator()(Instant t) {
     const Look* lk = sampler_.look(t);
-    if (lk == nullptr) return false;
+    if (lk == nullptr) return fail(search::EvaluationError::kFailed);
     const Vec3 sun = sun_.at(t);
     const Vec3 r = lk->r_teme_km;
     const Vec3 v = lk->v_teme_km_s;
     const ShadowDisks disks = shadow_disks(r, sun);
+    search::Sample out{};
     if (disks.inside_earth) {
-      out->value = -1.0;
-      out->rate_per_s = 0.0;
-      return true;
+      out.value = -1.0;
+      out.rate_per_s = 0.0;
+      return out;
     }
     const double a = disks.sun_rad;
     const double b = disks.earth_rad;
     const double c = disks.separation_rad;
-    out->value = umbra_ ? c - (b - a) : c - (a + b);
+    out.value = umbra_ ? c - (b - a) : c - (a + b);
     // Rates: x = -r (to the Earth's centre), y = sun - r (to the Sun's).
     const double rn = norm(r);
     const Vec3 y = sun - r;
@@ -478,8 +475,8 @@ class ShadowMargin {
     const double sin_c = std::sin(c);
     double cdot = search::kUnknownRate;
     if (sin_c > 1e-9) cdot = -(dot(udot, wv) + dot(u, wdot)) / sin_c;
-    out->rate_per_s = umbra_ ? cdot - (bdot - adot) : cdot - (adot + bdot);
-    return true;
+    out.rate_per_s = umbra_ ? cdot - (bdot - adot) : cdot - (adot + bdot);
+    return out;
   }
 
  private:
@@ -829,13 +826,12 @@ struct PassPolicy {
 
 // ---- ElevationFunction ------------------------------------------------------------------------
 
-bool ElevationFunction::operator()(Instant t, search::Sample* out) const {
+Result<search::Sample, search::EvaluationError> ElevationFunction::operator()(Instant t) const {
   const auto state = sat_->propagate_at(t);
-  if (!state) return false;
+  if (!state) return fail(search::EvaluationError::kFailed);
   const Look lk = look_of(*station_, station_unit_pef(*station_), earth_rotation_at(t, dut1_s_),
                           sgp4::gravity_model(sat_->gravity()).mu_km3_s2, *state);
-  *out = value_of(lk, refraction_, threshold_deg_);
-  return true;
+  return value_of(lk, refraction_, threshold_deg_);
 }
 
 // ---- find_passes ------------------------------------------------------------------------------

@@ -185,8 +185,9 @@ TEST(passes, MatchesSkyfieldFindEvents) {
       // apogee dwells, where only the elevation is compared).
       if (!g.culmination_at_window_edge) {
         ElevationFunction f(sat, st, c.dut1);
-        search::Sample at_tca;
-        ASSERT_TRUE(f(g.tca.t, &at_tca));
+        const auto tca_sample = f(g.tca.t);
+        ASSERT_TRUE(tca_sample);
+        const search::Sample& at_tca = *tca_sample;
         const double dtca = std::fabs(seconds_between(g.tca.t, w.tca));
         if (std::fabs(at_tca.curvature_per_s2) >= 1e-5) {
           EXPECT_LE(dtca, 1.0);
@@ -918,32 +919,28 @@ struct Sine {
   double period_s, amplitude, offset;
   bool with_rate = true;
   int calls = 0;
-  bool operator()(Instant t, search::Sample* s) {
+  Result<search::Sample, search::EvaluationError> operator()(Instant t) {
     ++calls;
     const double x = kTwoPi * static_cast<double>(t - t0) * 1e-6 / period_s;
-    s->value = amplitude * std::sin(x) + offset;
-    s->rate_per_s = with_rate ? amplitude * std::cos(x) * kTwoPi / period_s : search::kUnknownRate;
-    return true;
+    search::Sample s;
+    s.value = amplitude * std::sin(x) + offset;
+    s.rate_per_s = with_rate ? amplitude * std::cos(x) * kTwoPi / period_s : search::kUnknownRate;
+    return s;
   }
+  search::Point point(Instant t) { return search::Point{t, *(*this)(t)}; }
 };
 
 TEST(search, RefineCrossingAndMaximum) {
   Sine f{Instant{0}, 100.0, 1.0, 0.0};
-  search::Point a, b;
-  ASSERT_TRUE(f(Instant{-10 * kMicrosPerSecond}, &a.s));
-  a.t = Instant{-10 * kMicrosPerSecond};
-  ASSERT_TRUE(f(Instant{20 * kMicrosPerSecond}, &b.s));
-  b.t = Instant{20 * kMicrosPerSecond};
+  const search::Point a = f.point(Instant{-10 * kMicrosPerSecond});
+  const search::Point b = f.point(Instant{20 * kMicrosPerSecond});
   const auto c = search::refine_crossing(f, a, b, 1000);
   ASSERT_TRUE(c.has_value());
   EXPECT_LE(std::llabs(c->t.utc_us), 1000);
   EXPECT_LE(f.calls, 8);
   // The maximum at t = 25 s, by the rate (Illinois) and without it (golden section).
-  search::Point m0, m1;
-  m0.t = Instant{10 * kMicrosPerSecond};
-  m1.t = Instant{40 * kMicrosPerSecond};
-  ASSERT_TRUE(f(m0.t, &m0.s));
-  ASSERT_TRUE(f(m1.t, &m1.s));
+  const search::Point m0 = f.point(Instant{10 * kMicrosPerSecond});
+  const search::Point m1 = f.point(Instant{40 * kMicrosPerSecond});
   const auto m = search::refine_maximum(f, m0, m1, 100);
   ASSERT_TRUE(m.has_value());
   EXPECT_LE(std::llabs(m->t.utc_us - 25 * kMicrosPerSecond), 100);
@@ -999,7 +996,9 @@ TEST(search, ScanFindsHiddenPeakBetweenSamples) {
   }
 }
 
-bool sine_fn(void* ctx, Instant t, search::Sample* s) { return (*static_cast<Sine*>(ctx))(t, s); }
+Result<search::Sample, search::EvaluationError> sine_fn(void* ctx, Instant t) {
+  return (*static_cast<Sine*>(ctx))(t);
+}
 
 TEST(search, FunctionRefPolicyAndStop) {
   Sine f{Instant{0}, 100.0, 1.0, 0.0};
@@ -1027,9 +1026,10 @@ TEST(search, FunctionRefPolicyAndStop) {
   ASSERT_TRUE(r2.has_value());
   EXPECT_EQ(steps, 6);
   // Evaluation failure is reported with the instant.
-  search::FunctionRef bad{[](void*, Instant t, search::Sample* s) {
-                            s->value = 1.0;
-                            return t.utc_us < 50 * kMicrosPerSecond;
+  search::FunctionRef bad{[](void*, Instant t) -> Result<search::Sample, search::EvaluationError> {
+                            if (t.utc_us >= 50 * kMicrosPerSecond)
+                              return fail(search::EvaluationError::kFailed);
+                            return search::Sample{1.0};
                           },
                           nullptr};
   const auto r3 = search::scan(bad, Instant{0}, Instant{100 * kMicrosPerSecond},
@@ -1043,27 +1043,24 @@ TEST(search, FunctionRefPolicyAndStop) {
 TEST(search, SampleWithRateNamesWhyThereIsNoPoint) {
   const Instant t{10 * kMicrosPerSecond};
   // f fails at t.
-  auto fails = [](Instant, search::Sample* s) {
-    s->value = 1.0;
-    return false;
+  auto fails = [](Instant) -> Result<search::Sample, search::EvaluationError> {
+    return fail(search::EvaluationError::kFailed);
   };
   const auto a = search::sample_with_rate(fails, t, 1000);
   ASSERT_FALSE(a);
   EXPECT_EQ(a.error(), search::EvaluationError::kFailed);
   // f gives a value that is not finite.
-  auto nan = [](Instant, search::Sample* s) {
-    s->value = std::nan("");
-    s->rate_per_s = 0.0;
-    return true;
+  auto nan = [](Instant) -> Result<search::Sample, search::EvaluationError> {
+    return search::Sample{std::nan(""), 0.0};
   };
   const auto b = search::sample_with_rate(nan, t, 1000);
   ASSERT_FALSE(b);
   EXPECT_EQ(b.error(), search::EvaluationError::kNonFinite);
   // f has no rate: the forward difference's sample (at t + max(tol, 1 ms)) fails, or is not
   // finite.
-  auto cut = [t](Instant at, search::Sample* s) {
-    s->value = at == t ? 1.0 : std::numeric_limits<double>::infinity();
-    return at <= t + 1000;
+  auto cut = [t](Instant at) -> Result<search::Sample, search::EvaluationError> {
+    if (at > t + 1000) return fail(search::EvaluationError::kFailed);
+    return search::Sample{at == t ? 1.0 : std::numeric_limits<double>::infinity()};
   };
   const auto c = search::sample_with_rate(cut, t, 5000);
   ASSERT_FALSE(c);
@@ -1072,9 +1069,8 @@ TEST(search, SampleWithRateNamesWhyThereIsNoPoint) {
   ASSERT_FALSE(d);
   EXPECT_EQ(d.error(), search::EvaluationError::kNonFinite);
   // Else the point at t, with the forward-difference rate.
-  auto ramp = [](Instant at, search::Sample* s) {
-    s->value = 2.0 * static_cast<double>(at.utc_us) * 1e-6;
-    return true;
+  auto ramp = [](Instant at) -> Result<search::Sample, search::EvaluationError> {
+    return search::Sample{2.0 * static_cast<double>(at.utc_us) * 1e-6};
   };
   const auto e = search::sample_with_rate(ramp, t, 2000);
   ASSERT_TRUE(e);
@@ -1089,17 +1085,20 @@ TEST(passes, ElevationFunctionMatchesLookAngles) {
   ElevationFunction f(sat, st, 0.1, refraction_none(), 5.0);
   for (int k = 0; k < 50; ++k) {
     const Instant t = sat.epoch() + k * 600 * kMicrosPerSecond;
-    search::Sample s;
-    ASSERT_TRUE(f(t, &s));
+    const auto here = f(t);
+    ASSERT_TRUE(here);
+    const search::Sample& s = *here;
     sgp4::StateTeme x{};
     ASSERT_EQ(sgp4::testing::propagate_into(sat, t, &x), sgp4::Status::kOk);
     const LookAngles la = look_angles(st, earth_rotation_at(t, 0.1),
                                       StateVector{vec3_from(x.r_km), vec3_from(x.v_km_s)});
     EXPECT_NEAR(s.value, la.el_geometric_deg - 5.0, 1e-10);
     // The rate against a central difference of the elevation.
-    search::Sample p, m;
-    ASSERT_TRUE(f(t + 50000, &p));
-    ASSERT_TRUE(f(t - 50000, &m));
+    const auto after = f(t + 50000);
+    const auto before = f(t - 50000);
+    ASSERT_TRUE(after && before);
+    const search::Sample& p = *after;
+    const search::Sample& m = *before;
     EXPECT_NEAR(s.rate_per_s, (p.value - m.value) / 0.1, 2e-5);
     // The curvature (two-body only) against a difference of the rates.
     EXPECT_NEAR(s.curvature_per_s2, (p.rate_per_s - m.rate_per_s) / 0.1,

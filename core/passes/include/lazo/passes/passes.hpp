@@ -65,16 +65,27 @@ struct Point {
   Sample s;
 };
 
-// f is any callable bool(Instant, Sample*): false (or a non-finite value) means "cannot be
-// evaluated at t" and aborts the search with kEvaluation at that instant.
+// Why f has no point at an instant (f's own answer, or detail::evaluate's check of it).
+enum class EvaluationError : std::uint8_t {
+  kFailed,     // f cannot be evaluated there (the pass finder's f: SGP4 failed, e.g. the orbit
+               // decayed)
+  kNonFinite,  // f returned a value that is not finite
+};
+const char* to_string(EvaluationError e);
+
+// f is any callable Result<Sample, EvaluationError>(Instant): an error (or a non-finite value)
+// means "cannot be evaluated at t" and aborts the search with kEvaluation at that instant.
 template <class F>
-concept FunctionOfTime = std::is_invocable_r_v<bool, F&, Instant, Sample*>;
+concept FunctionOfTime = std::is_invocable_r_v<Result<Sample, EvaluationError>, F&, Instant>;
 
 // The C form of a function of time: a function pointer and a context pointer.
 struct FunctionRef {
-  bool (*fn)(void* ctx, Instant t, Sample* out) = nullptr;
+  Result<Sample, EvaluationError> (*fn)(void* ctx, Instant t) = nullptr;
   void* ctx = nullptr;
-  bool operator()(Instant t, Sample* out) const { return fn != nullptr && fn(ctx, t, out); }
+  Result<Sample, EvaluationError> operator()(Instant t) const {
+    if (fn == nullptr) return fail(EvaluationError::kFailed);
+    return fn(ctx, t);
+  }
 };
 
 enum class SearchError : std::uint8_t {
@@ -92,13 +103,6 @@ struct SearchFailure {
 // "the function could not be evaluated at 2024-03-01T12:00:00.000Z"
 std::size_t describe(const SearchFailure& e, char* out, std::size_t cap);
 
-// Why f has no point at an instant (detail::evaluate, sample_with_rate).
-enum class EvaluationError : std::uint8_t {
-  kFailed,     // f returned false (the pass finder's f: SGP4 failed there, e.g. the orbit decayed)
-  kNonFinite,  // f returned a value that is not finite
-};
-const char* to_string(EvaluationError e);
-
 // Iteration cap of one refinement. Bisection alone halves the bracket every step, so 64 steps
 // take any int64 microsecond bracket to 1 us; the cap is a guard, not a tuning knob.
 inline constexpr int kMaxRefineIterations = 200;
@@ -111,14 +115,13 @@ inline std::int64_t round_to_us(double us) {
 }
 inline bool below(double v) { return v < 0.0; }  // "above" is value >= 0
 
-// One Result object returned on every path (f writes into it), so that it is constructed in
-// the caller's place: this is on the hot path of every search.
+// f at t as a point, or why there is none.
 template <class F>
 Result<Point, EvaluationError> evaluate(F& f, Instant t) {
-  Result<Point, EvaluationError> p = Point{t, Sample{}};
-  if (!f(t, &p->s)) p = fail(EvaluationError::kFailed);
-  else if (!std::isfinite(p->s.value)) p = fail(EvaluationError::kNonFinite);
-  return p;
+  const Result<Sample, EvaluationError> s = f(t);
+  if (!s) return fail(s.error());
+  if (!std::isfinite(s->value)) return fail(EvaluationError::kNonFinite);
+  return Point{t, *s};
 }
 
 struct Bracket {
@@ -273,19 +276,14 @@ Result<Point, SearchFailure> golden_maximum(F& f, Point a, Point b, std::int64_t
 template <class F>
 struct Negated {
   F& f;
-  bool operator()(Instant t, Sample* s) {
-    if (!f(t, s)) return false;
-    s->value = -s->value;
-    s->rate_per_s = -s->rate_per_s;
-    s->curvature_per_s2 = -s->curvature_per_s2;
-    return true;
+  Result<Sample, EvaluationError> operator()(Instant t) {
+    const Result<Sample, EvaluationError> s = f(t);
+    if (!s) return s;
+    return Sample{-s->value, -s->rate_per_s, -s->curvature_per_s2};
   }
 };
 inline Point negate(Point p) {
-  p.s.value = -p.s.value;
-  p.s.rate_per_s = -p.s.rate_per_s;
-  p.s.curvature_per_s2 = -p.s.curvature_per_s2;
-  return p;
+  return Point{p.t, Sample{-p.s.value, -p.s.rate_per_s, -p.s.curvature_per_s2}};
 }
 
 }  // namespace detail
@@ -384,7 +382,7 @@ Result<Point, EvaluationError> sample_with_rate(F& f, Instant t, std::int64_t to
     if (q) p->s.rate_per_s = (q->s.value - p->s.value) / detail::to_s(h);
     else p = fail(q.error());
   }
-  return p;  // one object on every path, as in detail::evaluate
+  return p;  // one object on every path: built in the caller's place
 }
 
 // Walks [from, to] taking the steps `policy(point)` advises, and reports to `on_event(const
@@ -507,7 +505,7 @@ class ElevationFunction {
         dut1_s_(dut1_s),
         refraction_(refraction),
         threshold_deg_(threshold_deg) {}
-  bool operator()(Instant t, search::Sample* out) const;
+  Result<search::Sample, search::EvaluationError> operator()(Instant t) const;
 
  private:
   const sgp4::Propagator* sat_;
