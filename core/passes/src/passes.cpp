@@ -485,17 +485,16 @@ class ShadowMargin {
   bool umbra_;
 };
 
-struct ShadowResult {
+struct ShadowSet {
   std::uint8_t count = 0;
   bool truncated = false;
   ShadowInterval iv[kMaxShadowIntervals]{};
-  bool ok = true;
-  search::SearchFailure failure{};
 };
 
-ShadowResult shadow_intervals(PassSampler& sampler, const Bounds& b, Instant aos, Instant los,
-                              std::int64_t tol_us) {
-  ShadowResult res;
+Result<ShadowSet, search::SearchFailure> shadow_intervals(PassSampler& sampler, const Bounds& b,
+                                                          Instant aos, Instant los,
+                                                          std::int64_t tol_us) {
+  ShadowSet res;
   if (!(aos < los)) return res;
   search::ScanOptions opt;
   opt.tolerance_us = tol_us;
@@ -540,11 +539,7 @@ ShadowResult shadow_intervals(PassSampler& sampler, const Bounds& b, Instant aos
   search::FixedStep step{b.shadow_step_us};
   const auto sr = run_scan(function_ref(penumbra), aos, los, policy_ref(step), opt,
                            event_ref(on_pen));
-  if (!sr) {
-    res.ok = false;
-    res.failure = sr.error();
-    return res;
-  }
+  if (!sr) return fail(sr.error());
   // The umbra inside each interval.
   ShadowMargin umbra(sampler, sun, true);
   for (std::uint8_t k = 0; k < res.count; ++k) {
@@ -578,11 +573,7 @@ ShadowResult shadow_intervals(PassSampler& sampler, const Bounds& b, Instant aos
     };
     const auto ur = run_scan(function_ref(umbra), iv.enter, iv.exit, policy_ref(step), opt,
                              event_ref(on_umb));
-    if (!ur) {
-      res.ok = false;
-      res.failure = ur.error();
-      return res;
-    }
+    if (!ur) return fail(ur.error());
   }
   return res;
 }
@@ -711,21 +702,20 @@ struct PassBuilder {
       p.illumination_at_tca = sh.state;
       p.sunlit_fraction_at_tca = sh.sunlit_fraction;
       if (settings.compute_lighting || lighting) {
-        const ShadowResult sr = shadow_intervals(sampler, bounds, aos.t, end.t,
-                                                 settings.tolerance_us);
-        if (!sr.ok) {
+        const auto sr = shadow_intervals(sampler, bounds, aos.t, end.t, settings.tolerance_us);
+        if (!sr) {
           failed = true;
           error = PassError{sampler.status() != sgp4::Status::kOk ? PassErrorCode::kPropagation
                                                                   : PassErrorCode::kSearch,
                             sampler.status(),
-                            sr.failure.at,
+                            sr.error().at,
                             0,
                             {}};
           return false;
         }
-        p.shadow_count = sr.count;
-        p.shadow_truncated = sr.truncated;
-        for (std::uint8_t k = 0; k < sr.count; ++k) p.shadow[k] = sr.iv[k];
+        p.shadow_count = sr->count;
+        p.shadow_truncated = sr->truncated;
+        for (std::uint8_t k = 0; k < sr->count; ++k) p.shadow[k] = sr->iv[k];
       }
     }
     // Filters.
