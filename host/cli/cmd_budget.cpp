@@ -45,9 +45,7 @@ struct BudgetArgs {
   FilterArgs filter;  // --dark, --sunlit, --eclipsed, --visible, --twilight (pass_select.hpp)
   std::string elements;
   std::string sat;
-  std::string pass_at;
-  bool next = false;
-  std::string from;
+  PassChoice choice;  // --pass-at | --next [--from]
   double min_el_deg = 0.0;
   std::optional<double> dp_km;
   std::string dp_rsw_km;
@@ -346,10 +344,7 @@ void BudgetReport::print_text() const {
 }
 
 int run(const BudgetArgs& a) {
-  if (a.pass_at.empty() == !a.next)
-    throw host::InputError("give exactly one of --pass-at T and --next");
-  if (!a.pass_at.empty() && !a.from.empty())
-    throw host::InputError("--from goes with --next, not --pass-at");
+  check_pass_choice(a.choice);
   if (a.dp_km && !a.dp_rsw_km.empty())
     throw host::InputError("give only one of --dp-km and --dp-rsw-km");
   if (a.table && a.format == "json")
@@ -377,7 +372,8 @@ int run(const BudgetArgs& a) {
   ps.compute_lighting = false;
   Instant t_ref{};
   const Pass pass = select_pass(
-      sat.prop, e, obs, ps, PassChoice{a.pass_at, a.next, a.from, a.min_el_deg, &a.filter}, &t_ref);
+      sat.prop, e, obs, ps,
+      PassChoice{a.choice.pass_at, a.choice.next, a.choice.from, a.min_el_deg, &a.filter}, &t_ref);
   const StationFrame frame = obs.frame_at(t_ref);
   const double dut1 = obs.dut1_at(t_ref);
 
@@ -421,11 +417,7 @@ Command add_budget(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("budget",
                                      "Pointing error budget of one pass, term by term over time");
   add_satellite_options(sub, a->elements, a->sat, true);
-  sub->add_option("--pass-at", a->pass_at,
-                  "The pass in progress at T, or the first after T (ISO-8601 with Z or an offset, "
-                  "now, +2h, tomorrow, ...)");
-  sub->add_flag("--next", a->next, "The first pass that rises after --from");
-  sub->add_option("--from", a->from, "With --next: search from here (default now)");
+  add_pass_choice_options(sub, a->choice, "The first pass that rises after --from");
   add_number(sub, "--min-el", a->min_el_deg,
              "Budget the part of the pass above this elevation, deg (default 0)", Range{-5, 89});
   add_filter_options(sub, a->filter, false);

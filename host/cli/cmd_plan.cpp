@@ -78,9 +78,7 @@ struct PlanArgs {
   FilterArgs filter;  // --dark, --sunlit, --eclipsed, --visible, --twilight (pass_select.hpp)
   std::string elements;
   std::string sat;
-  std::string pass_at;
-  bool next = false;
-  std::string from;
+  PassChoice choice;  // --pass-at | --next [--from]
   std::optional<double> min_el;
   std::string mount;
   std::string format = "lazo";
@@ -482,9 +480,7 @@ std::string model_summary(const host::NamedMount& m) {
 }
 
 int run_plan(const PlanArgs& a) {
-  if (a.pass_at.empty() == !a.next)
-    throw host::InputError("give exactly one of --pass-at T and --next");
-  if (!a.from.empty() && !a.next) throw host::InputError("--from goes with --next, not --pass-at");
+  check_pass_choice(a.choice);
   if (a.dt_ms && a.max_err_deg)
     throw host::InputError("give only one of --dt-ms and --max-interp-error-deg");
   if (a.out.empty()) throw host::InputError("-o FILE: the output file is required");
@@ -512,9 +508,9 @@ int run_plan(const PlanArgs& a) {
   PassSettings ps;
   ps.refraction = obs.refraction();
   ps.compute_lighting = false;
-  const Pass pass =
-      select_pass(sat.prop, e, obs, ps,
-                  PassChoice{a.pass_at, a.next, a.from, a.min_el.value_or(0.0), &a.filter});
+  const Pass pass = select_pass(sat.prop, e, obs, ps,
+                                PassChoice{a.choice.pass_at, a.choice.next, a.choice.from,
+                                           a.min_el.value_or(0.0), &a.filter});
   const SkyTrack tr{&sat.prop, obs.frame_at(pass.tca.t), obs.dut1_at(pass.tca.t), obs.refraction()};
   // The part of the pass above --start-el-deg (default: the pass threshold).
   const double start_el = a.start_el.value_or(a.min_el.value_or(0.0));
@@ -792,11 +788,7 @@ Command add_plan(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "plan", "Plan one pass for a mount and write it (lazo native or labosat-v1)");
   add_satellite_options(sub, args->elements, args->sat, true);
-  sub->add_option("--pass-at", args->pass_at,
-                  "The pass in progress at T, or the first after T (ISO-8601 with Z or an offset, "
-                  "now, +2h, tomorrow, ...)");
-  sub->add_flag("--next", args->next, "The next complete pass after --from (default now)");
-  sub->add_option("--from", args->from, "With --next: search from here (default now)");
+  add_pass_choice_options(sub, args->choice, "The next complete pass after --from (default now)");
   add_min_el_option(sub, args->min_el, "Pass threshold, deg (default 0)");
   add_filter_options(sub, args->filter, false);
   sub->add_option("--mount", args->mount,

@@ -1,5 +1,7 @@
 #include "options.hpp"
 
+#include "lazo/host/io/errors.hpp"
+
 namespace lazo::cli {
 
 // --dark and --twilight: a Sun elevation, deg.
@@ -63,6 +65,20 @@ void add_filter_options(CLI::App* sub, FilterArgs& a, bool with_min_el) {
   add_number(sub, "--twilight", a.twilight_deg,
              "Sun elevation limit of the visible interval, deg (default: --dark if given, else -6)",
              kSunElevationRange);
+}
+
+void add_pass_choice_options(CLI::App* sub, PassChoice& c, const char* next_help) {
+  sub->add_option("--pass-at", c.pass_at,
+                  "The pass in progress at T, or the first after T (ISO-8601 with Z or an offset, "
+                  "now, +2h, tomorrow, ...)");
+  sub->add_flag("--next", c.next, next_help);
+  sub->add_option("--from", c.from, "With --next: search from here (default now)");
+}
+
+void check_pass_choice(const PassChoice& c) {
+  if (c.pass_at.empty() == !c.next)
+    throw host::InputError("give exactly one of --pass-at T and --next");
+  if (!c.next && !c.from.empty()) throw host::InputError("--from goes with --next, not --pass-at");
 }
 
 void add_element_file_flags(CLI::App* sub, bool& no_checksum, bool& strict) {

@@ -1,6 +1,7 @@
 // The options every command shares, defined once: the station and Earth orientation
-// (add_observer_options), the element file and --sat (add_satellite_options), and the pass
-// filters (add_filter_options). They fill the argument structs of host/app.
+// (add_observer_options), the element file and --sat (add_satellite_options), the pass
+// filters (add_filter_options) and the choice of one pass (add_pass_choice_options). They fill
+// the argument structs of host/app.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -28,6 +29,12 @@ void add_satellite_options(CLI::App* sub, std::string& elements, std::string& sa
 // --min-el (when with_min_el: the commands of one pass have their own), --dark, --sunlit,
 // --eclipsed, --visible, --twilight.
 void add_filter_options(CLI::App* sub, FilterArgs& a, bool with_min_el = true);
+
+// --pass-at T | --next [--from T]: which pass, into the choice's pass_at, next and from;
+// next_help: what --next means to the command.
+void add_pass_choice_options(CLI::App* sub, PassChoice& c, const char* next_help);
+// Exactly one of --pass-at and --next, --from only with --next (InputError: exit 2).
+void check_pass_choice(const PassChoice& c);
 
 // --no-checksum and --strict: how an element file is read (read_element_file).
 void add_element_file_flags(CLI::App* sub, bool& no_checksum, bool& strict);
