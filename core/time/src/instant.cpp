@@ -52,21 +52,204 @@ constexpr std::int64_t floor_div(std::int64_t a, std::int64_t b) {
 
 constexpr bool is_digit(char c) { return c >= '0' && c <= '9'; }
 
-// Reads exactly n digits at text[pos]; false if any is not a digit or the text ends.
-bool read_digits(const char* text, std::size_t len, std::size_t pos, int n, std::int32_t* out) {
-  if (pos + static_cast<std::size_t>(n) > len) return false;
-  std::int32_t v = 0;
-  for (int i = 0; i < n; ++i) {
-    const char c = text[pos + static_cast<std::size_t>(i)];
-    if (!is_digit(c)) return false;
-    v = v * 10 + (c - '0');
-  }
-  *out = v;
-  return true;
+// The trimmed text being parsed: s[0, len), columns counted from s.
+struct IsoText {
+  const char* s;
+  std::size_t len;
+  [[nodiscard]] bool at(std::size_t p, char c) const { return p < len && s[p] == c; }
+};
+
+// An error at offset col0 of the text (TimeParseError's columns are 1-based).
+Unexpected<TimeParseError> stop(TimeError e, std::size_t col0) {
+  return fail(TimeParseError{e, static_cast<std::uint16_t>(col0 + 1)});
 }
 
-Result<Instant, TimeParseError> err(TimeError e, std::size_t col0) {
-  return fail(TimeParseError{e, static_cast<std::uint16_t>(col0 + 1)});
+// Exactly n digits at pos; kSyntax at pos if any is not a digit or the text ends.
+Result<std::int32_t, TimeParseError> read_digits(IsoText t, std::size_t pos, int n) {
+  if (pos + static_cast<std::size_t>(n) > t.len) return stop(TimeError::kSyntax, pos);
+  std::int32_t v = 0;
+  for (int i = 0; i < n; ++i) {
+    const char c = t.s[pos + static_cast<std::size_t>(i)];
+    if (!is_digit(c)) return stop(TimeError::kSyntax, pos);
+    v = v * 10 + (c - '0');
+  }
+  return v;
+}
+
+// The parts of an ISO-8601 text as read, each with the offset just after it. The ranges of
+// the month, day and time fields are checked once the whole text has been read (a syntax error
+// later in the text is the one reported), at the columns kept here (0-based).
+struct IsoDate {
+  std::int32_t year;
+  std::int32_t month;
+  std::int32_t day;
+  std::int32_t day_of_year;  // > 0 for the YYYY-DDD form (month and day then unused)
+  std::size_t month_col;
+  std::size_t day_col;
+  std::size_t end;
+};
+struct IsoTime {
+  std::int32_t hour;
+  std::int32_t minute;
+  std::int32_t second;
+  std::int32_t micro;
+  std::size_t hour_col;
+  std::size_t min_col;
+  std::size_t sec_col;
+  std::size_t end;
+};
+struct IsoFraction {
+  std::int32_t micro;
+  std::size_t end;
+};
+struct IsoZone {
+  std::int64_t offset_s;
+  std::size_t end;
+};
+
+// Two 2-digit fields joined by `sep` from p (MM-DD, HH:MM): their values, the offset of the
+// second and the offset after it.
+struct IsoPair {
+  std::int32_t first;
+  std::int32_t second;
+  std::size_t second_col;
+  std::size_t end;
+};
+Result<IsoPair, TimeParseError> read_pair(IsoText t, std::size_t p, char sep) {
+  const auto first = read_digits(t, p, 2);
+  if (!first) return fail(first.error());
+  p += 2;
+  if (!t.at(p, sep)) return stop(TimeError::kSyntax, p);
+  ++p;
+  const auto second = read_digits(t, p, 2);
+  if (!second) return fail(second.error());
+  return IsoPair{*first, *second, p, p + 2};
+}
+
+// [+-]YYYY[YY]-MM-DD or [+-]YYYY[YY]-DDD from p. The day of year's range is checked here.
+Result<IsoDate, TimeParseError> read_date(IsoText t, std::size_t p) {
+  const bool signed_year = t.at(p, '+') || t.at(p, '-');
+  const bool negative_year = t.at(p, '-');
+  if (signed_year) ++p;
+  // Four digits; with a sign (ISO 8601's expanded years, as format_iso8601 writes the years
+  // outside 0..9999) four to six.
+  std::size_t year_digits = 4;
+  if (signed_year)
+    while (year_digits < 6 && p + year_digits < t.len && is_digit(t.s[p + year_digits]))
+      ++year_digits;
+  const auto year = read_digits(t, p, static_cast<int>(year_digits));
+  if (!year) return fail(year.error());
+  IsoDate d{};
+  d.year = negative_year ? -*year : *year;
+  p += year_digits;
+  if (!t.at(p, '-')) return stop(TimeError::kSyntax, p);
+  ++p;
+  std::size_t ndigits = 0;
+  while (p + ndigits < t.len && is_digit(t.s[p + ndigits])) ++ndigits;
+  d.month_col = p;
+  d.day_col = p;
+  if (ndigits == 3) {                       // YYYY-DDD
+    d.day_of_year = *read_digits(t, p, 3);  // the three digits counted above
+    if (d.day_of_year < 1 || d.day_of_year > (is_leap_year(d.year) ? 366 : 365))
+      return stop(TimeError::kFieldRange, p);
+    d.end = p + 3;
+    return d;
+  }
+  const auto month_day = read_pair(t, p, '-');  // YYYY-MM-DD
+  if (!month_day) return fail(month_day.error());
+  d.month = month_day->first;
+  d.day = month_day->second;
+  d.day_col = month_day->second_col;
+  d.end = month_day->end;
+  return d;
+}
+
+// The fraction of a second from p (after its '.' or ','): 1 to 6 digits, in microseconds.
+Result<IsoFraction, TimeParseError> read_fraction(IsoText t, std::size_t p) {
+  std::int32_t frac = 0;
+  int nd = 0;
+  while (p < t.len && is_digit(t.s[p])) {
+    if (nd == 6) return stop(TimeError::kTooManyDigits, p);
+    frac = frac * 10 + (t.s[p] - '0');
+    ++nd;
+    ++p;
+  }
+  if (nd == 0) return stop(TimeError::kSyntax, p);
+  for (int k = nd; k < 6; ++k) frac *= 10;
+  return IsoFraction{frac, p};
+}
+
+// HH:MM[:SS[.f]] from p (after the date's 'T' or ' ').
+Result<IsoTime, TimeParseError> read_time(IsoText t, std::size_t p) {
+  IsoTime tm{};
+  tm.hour_col = p;
+  const auto hour_minute = read_pair(t, p, ':');
+  if (!hour_minute) return fail(hour_minute.error());
+  tm.hour = hour_minute->first;
+  tm.minute = hour_minute->second;
+  tm.min_col = hour_minute->second_col;
+  p = hour_minute->end;
+  tm.sec_col = p;
+  if (t.at(p, ':')) {
+    ++p;
+    tm.sec_col = p;
+    const auto second = read_digits(t, p, 2);
+    if (!second) return fail(second.error());
+    tm.second = *second;
+    p += 2;
+    if (t.at(p, '.') || t.at(p, ',')) {
+      const auto fraction = read_fraction(t, p + 1);
+      if (!fraction) return fail(fraction.error());
+      tm.micro = fraction->micro;
+      p = fraction->end;
+    }
+  }
+  tm.end = p;
+  return tm;
+}
+
+// The zone designator from p: Z, +HH:MM or -HH:MM (the colon optional), or none (UTC).
+Result<IsoZone, TimeParseError> read_zone(IsoText t, std::size_t p) {
+  if (t.at(p, 'Z') || t.at(p, 'z')) return IsoZone{0, p + 1};
+  if (!t.at(p, '+') && !t.at(p, '-')) return IsoZone{0, p};
+  const bool neg = t.at(p, '-');
+  ++p;
+  const auto zh = read_digits(t, p, 2);
+  if (!zh) return fail(zh.error());
+  p += 2;
+  if (t.at(p, ':')) ++p;
+  const auto zm = read_digits(t, p, 2);
+  if (!zm) return fail(zm.error());
+  // A range error points two characters before the minutes (with the colon: the hours' second
+  // digit).
+  if (*zh > 23 || *zm > 59) return stop(TimeError::kFieldRange, p - 2);
+  return IsoZone{(neg ? -1 : 1) * (*zh * 3600 + *zm * 60), p + 2};
+}
+
+// The date and time, their ranges checked, at the zone's offset from UTC.
+Result<Instant, TimeParseError> to_instant(const IsoDate& d, const IsoTime& tm,
+                                           std::int64_t zone_offset_s) {
+  CivilTime c;
+  c.year = d.year;
+  if (d.day_of_year == 0) {
+    if (d.month < 1 || d.month > 12) return stop(TimeError::kFieldRange, d.month_col);
+    if (d.day < 1 || d.day > days_in_month(d.year, d.month))
+      return stop(TimeError::kFieldRange, d.day_col);
+    c.month = d.month;
+    c.day = d.day;
+  }
+  if (tm.hour > 23) return stop(TimeError::kFieldRange, tm.hour_col);
+  if (tm.minute > 59) return stop(TimeError::kFieldRange, tm.min_col);
+  if (tm.second == 60) return stop(TimeError::kLeapSecond, tm.sec_col);
+  if (tm.second > 59) return stop(TimeError::kFieldRange, tm.sec_col);
+  c.hour = tm.hour;
+  c.minute = tm.minute;
+  c.second = tm.second;
+  c.micro = tm.micro;
+  auto t = from_civil(c);
+  if (!t) return stop(t.error().code, 0);
+  const std::int64_t doy_shift_us = d.day_of_year > 0 ? (d.day_of_year - 1) * kMicrosPerDay : 0;
+  return Instant{t->utc_us + doy_shift_us - zone_offset_s * kMicrosPerSecond};
 }
 
 void put2(char* p, std::int32_t v) {
@@ -145,112 +328,25 @@ std::size_t describe(const TimeParseError& e, char* out, std::size_t cap) {
 Result<Instant, TimeParseError> parse_iso8601(const char* s, std::size_t len) {
   // Trim surrounding blanks; columns in errors refer to the untrimmed text.
   const std::string_view body = trim(std::string_view(s, len));
-  std::size_t p = body.empty() ? 0 : static_cast<std::size_t>(body.data() - s);
-  len = p + body.size();
-
-  CivilTime c;
-  std::int32_t day_of_year = 0;  // > 0 for the YYYY-DDD form
-  bool negative_year = false;
-  bool signed_year = false;
-  if (p < len && (s[p] == '+' || s[p] == '-')) {
-    negative_year = s[p] == '-';
-    signed_year = true;
-    ++p;
-  }
-  // Four digits; with a sign (ISO 8601's expanded years, as format_iso8601 writes the years
-  // outside 0..9999) four to six.
-  std::size_t year_digits = 4;
-  if (signed_year)
-    while (year_digits < 6 && p + year_digits < len && is_digit(s[p + year_digits])) ++year_digits;
-  if (!read_digits(s, len, p, static_cast<int>(year_digits), &c.year))
-    return err(TimeError::kSyntax, p);
-  if (negative_year) c.year = -c.year;
-  p += year_digits;
-  if (p >= len || s[p] != '-') return err(TimeError::kSyntax, p);
-  ++p;
-  std::size_t ndigits = 0;
-  while (p + ndigits < len && is_digit(s[p + ndigits])) ++ndigits;
-  const std::size_t date_col = p;
-  std::size_t day_col = p;
-  if (ndigits == 3) {  // YYYY-DDD
-    (void)read_digits(s, len, p, 3, &day_of_year);
-    if (day_of_year < 1 || day_of_year > (is_leap_year(c.year) ? 366 : 365))
-      return err(TimeError::kFieldRange, p);
-    p += 3;
-  } else {  // YYYY-MM-DD
-    if (!read_digits(s, len, p, 2, &c.month)) return err(TimeError::kSyntax, p);
-    p += 2;
-    if (p >= len || s[p] != '-') return err(TimeError::kSyntax, p);
-    ++p;
-    day_col = p;
-    if (!read_digits(s, len, p, 2, &c.day)) return err(TimeError::kSyntax, p);
-    p += 2;
-  }
-  std::size_t hour_col = p, min_col = p, sec_col = p;
+  const std::size_t p = body.empty() ? 0 : static_cast<std::size_t>(body.data() - s);
+  const IsoText text{s, p + body.size()};
+  const auto date = read_date(text, p);
+  if (!date) return fail(date.error());
+  IsoTime time{};
   std::int64_t zone_offset_s = 0;
-  if (p < len) {
-    if (s[p] != 'T' && s[p] != 't' && s[p] != ' ') return err(TimeError::kSyntax, p);
-    ++p;
-    hour_col = p;
-    if (!read_digits(s, len, p, 2, &c.hour)) return err(TimeError::kSyntax, p);
-    p += 2;
-    if (p >= len || s[p] != ':') return err(TimeError::kSyntax, p);
-    ++p;
-    min_col = p;
-    if (!read_digits(s, len, p, 2, &c.minute)) return err(TimeError::kSyntax, p);
-    p += 2;
-    if (p < len && s[p] == ':') {
-      ++p;
-      sec_col = p;
-      if (!read_digits(s, len, p, 2, &c.second)) return err(TimeError::kSyntax, p);
-      p += 2;
-      if (p < len && (s[p] == '.' || s[p] == ',')) {
-        ++p;
-        std::int32_t frac = 0;
-        int nd = 0;
-        while (p < len && is_digit(s[p])) {
-          if (nd == 6) return err(TimeError::kTooManyDigits, p);
-          frac = frac * 10 + (s[p] - '0');
-          ++nd;
-          ++p;
-        }
-        if (nd == 0) return err(TimeError::kSyntax, p);
-        for (int k = nd; k < 6; ++k) frac *= 10;
-        c.micro = frac;
-      }
-    }
-    if (p < len && (s[p] == 'Z' || s[p] == 'z')) {
-      ++p;
-    } else if (p < len && (s[p] == '+' || s[p] == '-')) {
-      const bool neg = s[p] == '-';
-      ++p;
-      std::int32_t zh = 0, zm = 0;
-      if (!read_digits(s, len, p, 2, &zh)) return err(TimeError::kSyntax, p);
-      p += 2;
-      if (p < len && s[p] == ':') ++p;
-      if (!read_digits(s, len, p, 2, &zm)) return err(TimeError::kSyntax, p);
-      if (zh > 23 || zm > 59) return err(TimeError::kFieldRange, p - 2);
-      p += 2;
-      zone_offset_s = (neg ? -1 : 1) * (zh * 3600 + zm * 60);
-    }
-    if (p != len) return err(TimeError::kSyntax, p);
+  const std::size_t q = date->end;
+  if (q < text.len) {
+    if (!text.at(q, 'T') && !text.at(q, 't') && !text.at(q, ' '))
+      return stop(TimeError::kSyntax, q);
+    const auto tm = read_time(text, q + 1);
+    if (!tm) return fail(tm.error());
+    const auto zone = read_zone(text, tm->end);
+    if (!zone) return fail(zone.error());
+    if (zone->end != text.len) return stop(TimeError::kSyntax, zone->end);
+    time = *tm;
+    zone_offset_s = zone->offset_s;
   }
-  if (day_of_year > 0) {
-    c.month = 1;
-    c.day = 1;
-  } else {
-    if (c.month < 1 || c.month > 12) return err(TimeError::kFieldRange, date_col);
-    if (c.day < 1 || c.day > days_in_month(c.year, c.month))
-      return err(TimeError::kFieldRange, day_col);
-  }
-  if (c.hour > 23) return err(TimeError::kFieldRange, hour_col);
-  if (c.minute > 59) return err(TimeError::kFieldRange, min_col);
-  if (c.second == 60) return err(TimeError::kLeapSecond, sec_col);
-  if (c.second > 59) return err(TimeError::kFieldRange, sec_col);
-  auto t = from_civil(c);
-  if (!t) return err(t.error().code, 0);
-  const std::int64_t doy_shift_us = day_of_year > 0 ? (day_of_year - 1) * kMicrosPerDay : 0;
-  return Instant{t->utc_us + doy_shift_us - zone_offset_s * kMicrosPerSecond};
+  return to_instant(*date, time, zone_offset_s);
 }
 
 std::size_t format_iso8601(Instant t, int digits, char* out, std::size_t cap) {
@@ -329,20 +425,22 @@ namespace {
 // Whole days since the Unix epoch and the microseconds into the day (0 .. 1 day), both
 // exact in integers. The remainder from %, not us - days * day: that product overflows int64
 // in the first day above INT64_MIN (as in to_civil).
-void split_days(std::int64_t us, std::int64_t* days, std::int64_t* rem_us) {
-  *days = floor_div(us, kMicrosPerDay);
-  *rem_us = us % kMicrosPerDay;
-  if (*rem_us < 0) *rem_us += kMicrosPerDay;
+struct DaySplit {
+  std::int64_t days;
+  std::int64_t rem_us;
+};
+DaySplit split_days(std::int64_t us) {
+  DaySplit d{floor_div(us, kMicrosPerDay), us % kMicrosPerDay};
+  if (d.rem_us < 0) d.rem_us += kMicrosPerDay;
+  return d;
 }
 JulianDate jd_from_days(std::int64_t days, std::int64_t rem_us) {
   return JulianDate{kJulianDateUnixEpoch + static_cast<double>(days),
                     static_cast<double>(rem_us) / static_cast<double>(kMicrosPerDay)};
 }
 JulianDate jd_from_us(std::int64_t us) {
-  std::int64_t days = 0;
-  std::int64_t rem_us = 0;
-  split_days(us, &days, &rem_us);
-  return jd_from_days(days, rem_us);
+  const DaySplit d = split_days(us);
+  return jd_from_days(d.days, d.rem_us);
 }
 }  // namespace
 
@@ -368,15 +466,13 @@ JulianDate julian_date_tt(Instant t) {
   // days and remainder as jd_from_us(utc_us + offset) wherever that sum exists.
   const std::int64_t offset_us = static_cast<std::int64_t>(tai_minus_utc_s(t)) * kMicrosPerSecond +
                                  32'184'000;
-  std::int64_t days = 0;
-  std::int64_t rem_us = 0;
-  split_days(t.utc_us, &days, &rem_us);
-  rem_us += offset_us;  // 0 .. 1 day + 70 s
-  if (rem_us >= kMicrosPerDay) {
-    rem_us -= kMicrosPerDay;
-    ++days;
+  DaySplit d = split_days(t.utc_us);
+  d.rem_us += offset_us;  // 0 .. 1 day + 70 s
+  if (d.rem_us >= kMicrosPerDay) {
+    d.rem_us -= kMicrosPerDay;
+    ++d.days;
   }
-  return jd_from_days(days, rem_us);
+  return jd_from_days(d.days, d.rem_us);
 }
 
 }  // namespace lazo
