@@ -28,6 +28,8 @@ constexpr std::int64_t kMaxGridStepUs = 100'000;
 // this many times: the first retry fixes it in practice, five bound the work.
 constexpr double kMarginRetryFactor = 0.97;
 constexpr int kMaxMarginRetries = 5;
+// The direct track starts on the mount's first solution (a flip may end it on the second).
+constexpr int kStartSolution = 0;
 
 }  // namespace
 
@@ -96,14 +98,15 @@ Result<void, PlanError> Planner::sample_track() {
 }
 
 // The reference design's rule and the largest axis motion of the direct track between two
-// grid points at its step and at compare_step_us.
-void Planner::reference_rule(SamplingReport* sr) const {
-  for (int ax = 0; ax < 2; ++ax) sr->theta_mec_deg[ax] = m_.axis(ax).deg_per_microstep();
-  const double theta = std::fmin(sr->theta_mec_deg[0], sr->theta_mec_deg[1]);
-  sr->reference_rule_step_s = (kReferenceRuleDtS / kReferenceRuleDthetaDeg) * theta;
-  sr->compare_step_s = us_to_s(set_.compare_step_us);
-  const double steps_s[2] = {sr->reference_rule_step_s, sr->compare_step_s};
-  double* outs[2] = {sr->reference_rule_dtheta_max_deg, sr->compare_dtheta_max_deg};
+// grid points at its step and at compare_step_us (the rest of the report: steps 6 and 8).
+SamplingReport Planner::reference_rule() const {
+  SamplingReport sr{};
+  for (int ax = 0; ax < 2; ++ax) sr.theta_mec_deg[ax] = m_.axis(ax).deg_per_microstep();
+  const double theta = std::fmin(sr.theta_mec_deg[0], sr.theta_mec_deg[1]);
+  sr.reference_rule_step_s = (kReferenceRuleDtS / kReferenceRuleDthetaDeg) * theta;
+  sr.compare_step_s = us_to_s(set_.compare_step_us);
+  const double steps_s[2] = {sr.reference_rule_step_s, sr.compare_step_s};
+  double* outs[2] = {sr.reference_rule_dtheta_max_deg, sr.compare_dtheta_max_deg};
   for (int w = 0; w < 2; ++w) {
     auto lag = static_cast<std::size_t>(std::nearbyint(steps_s[w] / us_to_s(grid_)));
     if (lag == 0) lag = 1;
@@ -115,33 +118,38 @@ void Planner::reference_rule(SamplingReport* sr) const {
       outs[w][ax] = mx;
     }
   }
+  return sr;
 }
 
-// What the direct track (of the solution it ends on) asks of each axis.
-void Planner::direct_peaks(PlanResult* r) const {
+// The axes' usage with what the direct track (of the solution it ends on) asks of each axis.
+AxisUsages Planner::with_direct_peaks(AxisUsages u) const {
   for (std::size_t i = 0; i < 2; ++i) {
     double pr = 0, pa = 0;
     for (std::size_t j = 1; j + 1 < n_; ++j) {
       pr = std::fmax(pr, std::fabs(ref_rate(j, static_cast<int>(i))));
       pa = std::fmax(pa, std::fabs(ref_accel(j, static_cast<int>(i))));
     }
-    r->axis[i].direct_peak_rate_deg_s = pr;
-    r->axis[i].direct_peak_accel_deg_s2 = pa;
+    u.axis[i].direct_peak_rate_deg_s = pr;
+    u.axis[i].direct_peak_accel_deg_s2 = pa;
   }
+  return u;
 }
 
-// Steps 6-8: keyframes, verification, replay, emission.
-Result<void, PlanError> Planner::finish(PlanResult* r) {
-  auto kr = place_keyframes(r);
-  if (!kr) return fail(kr.error());
-  auto vr = verify(r);
-  if (!vr) {
-    PlanError e = vr.error();
-    e.at = r->start;
+// Steps 6-8: keyframes, verification, replay, emission; `rule`: step 2's part of the sampling
+// report.
+Result<Finished, PlanError> Planner::finish(const SamplingReport& rule) {
+  auto sampling = place_keyframes(rule);
+  if (!sampling) return fail(sampling.error());
+  auto usage = verify();
+  if (!usage) {
+    PlanError e = usage.error();
+    e.at = plan_start();
     return fail(e);
   }
-  direct_peaks(r);
-  replay(r);
+  Finished f{};
+  f.usage = with_direct_peaks(*usage);
+  f.sampling = *sampling;
+  f.sampling.max_tracking_error_deg = replay();
   for (std::size_t d = 0; d < dev_count_; ++d) {
     if (dev_[d].max_error_deg > set_.max_keyhole_error_deg) {
       PlanError ke = error_of(PlanErrorCode::kKeyholeError);
@@ -151,9 +159,41 @@ Result<void, PlanError> Planner::finish(PlanResult* r) {
       return fail(ke);
     }
   }
-  r->deviation_count = dev_count_;
-  for (std::size_t d = 0; d < dev_count_; ++d) r->deviations[d] = dev_[d];
-  return emission(r);
+  const auto emission_report = emission();
+  if (!emission_report) return fail(emission_report.error());
+  f.emission = *emission_report;
+  return f;
+}
+
+// The PlanResult of the steps' parts, the keyframes and the deviations the planner holds.
+PlanResult Planner::result(int end_solution, const Preposition& pp, const Finished& f) const {
+  PlanResult r{};
+  r.start = plan_start();
+  r.track_start = rq_.track_start;
+  r.track_end = rq_.track_end;
+  r.track_start_us = lead_in_us_;
+  r.track_end_us = lead_in_us_ + dur_;
+  r.end_us = buf_.keyframes[kf_count_ - 1].t_us;
+  r.keyframe_count = kf_count_;
+  r.window_count = f.emission.windows;
+  r.start_solution = kStartSolution;
+  r.end_solution = end_solution;
+  r.turns = pp.turns;
+  r.primary_offset_deg = pp.primary_offset_deg;
+  for (std::size_t i = 0; i < 2; ++i) {
+    r.preposition_deg[i] = pp.deg[i];
+    r.preposition_usteps[i] = pp.usteps[i];
+    r.preposition_move_deg[i] = pp.move_deg[i];
+    r.preposition_approach[i] = pp.approach[i];
+    r.axis[i] = f.usage.axis[i];
+  }
+  r.preposition_slew_s = pp.slew_s;
+  r.deviation_count = dev_count_;
+  for (std::size_t d = 0; d < dev_count_; ++d) r.deviations[d] = dev_[d];
+  r.rewind_count = pp.rewind_count;
+  r.sampling = f.sampling;
+  r.emission = f.emission;
+  return r;
 }
 
 Result<PlanResult, PlanError> Planner::run() {
@@ -169,25 +209,22 @@ Result<PlanResult, PlanError> Planner::run() {
   }
   // 1. Sample the track.
   if (auto ok = sample_track(); !ok) return fail(ok.error());
-  PlanResult r{};
-  r.track_start = rq_.track_start;
-  r.track_end = rq_.track_end;
   // 2. The direct track on the first solution (the reference rule's numbers from it), then
-  // its keyholes replaced.
-  int branch = 0;
-  unwrap_from(0, branch, m_.inverse(s_[0].enu, 0).deg[0]);
-  reference_rule(&r.sampling);
-  r.start_solution = 0;
-  if (auto ok = replace_keyholes(&branch); !ok) return fail(ok.error());
-  r.end_solution = branch;
+  // its keyholes replaced; the solution the track ends on.
+  unwrap_from(0, kStartSolution, m_.inverse(s_[0].enu, kStartSolution).deg[0]);
+  const SamplingReport rule = reference_rule();
+  const auto end_solution = replace_keyholes(kStartSolution);
+  if (!end_solution) return fail(end_solution.error());
   // 3-4. Lead-in / lead-out from and to rest, the k*360 shift of the primary, microsteps.
-  if (auto ok = lead_and_shift(&r); !ok) return fail(ok.error());
+  const auto shifted = lead_and_shift();
+  if (!shifted) return fail(shifted.error());
   // 5. Backlash: the take-up at every reversal (the pre-position moves by the first offset).
   find_reversals();
-  compensate_preposition(&r);
+  const Preposition pp = compensate_preposition(*shifted);
   // 6-8. Keyframes, verification, replay, emission.
-  if (auto ok = finish(&r); !ok) return fail(ok.error());
-  return r;
+  const auto finished = finish(rule);
+  if (!finished) return fail(finished.error());
+  return result(*end_solution, pp, *finished);
 }
 
 }  // namespace planner_impl

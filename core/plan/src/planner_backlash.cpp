@@ -67,22 +67,23 @@ void Planner::find_reversals() {
   }
 }
 
-// The pre-position moves by the first offset (the motor starts on the side of the play the
-// plan's first motion takes up).
-void Planner::compensate_preposition(PlanResult* r) {
+// Returns the pre-position `pp` moved by the first offset (the motor starts on the side of the
+// play the plan's first motion takes up).
+Preposition Planner::compensate_preposition(Preposition pp) const {
   for (int ax = 0; ax < 2; ++ax) {
     const auto i = static_cast<std::size_t>(ax);
-    const double o = backlash_offset(ax, 0, nullptr);
-    r->preposition_usteps[i] = round_usteps(g_pos(0, ax));
-    r->preposition_deg[i] += deg_from_usteps(m_.axis(ax), o);
-    r->preposition_move_deg[i] += deg_from_usteps(m_.axis(ax), o);
+    const double o = backlash_offset(ax, 0).usteps;
+    pp.usteps[i] = round_usteps(g_pos(0, ax));
+    pp.deg[i] += deg_from_usteps(m_.axis(ax), o);
+    pp.move_deg[i] += deg_from_usteps(m_.axis(ax), o);
   }
+  return pp;
 }
 
-double Planner::backlash_offset(int axis, std::int64_t t_us, double* rate) const {
+BacklashOffset Planner::backlash_offset(int axis, std::int64_t t_us) const {
   const auto i = static_cast<std::size_t>(axis);
-  if (rate != nullptr) *rate = 0;
-  if (!compensate_[i]) return 0;
+  double rate = 0;
+  if (!compensate_[i]) return {0, 0};
   const double hp = 0.5 * play_[i];
   double o = dir0_[i] * hp;
   int prev = dir0_[i];
@@ -93,35 +94,35 @@ double Planner::backlash_offset(int axis, std::int64_t t_us, double* rate) const
     const double u = std::fmin(1.0, us_to_s(t_us - rv.start_us) / T);
     const double jump = static_cast<double>(rv.dir - prev) * hp;
     o = prev * hp + jump * u * u * (3.0 - 2.0 * u);
-    if (rate != nullptr) *rate = u < 1.0 ? jump * 6.0 * u * (1.0 - u) / T : 0.0;
+    rate = u < 1.0 ? jump * 6.0 * u * (1.0 - u) / T : 0.0;
     prev = rv.dir;
   }
-  return o;
+  return {o, rate};
 }
 
-void Planner::reset_load(const PlanResult& r) {
+void Planner::reset_load() {
   load_t_us_ = 0;
   for (int ax = 0; ax < 2; ++ax) {
     const auto i = static_cast<std::size_t>(ax);
-    const double m0 = keyframe_state(buf_.keyframes, r.keyframe_count, ax, 0).pos_usteps;
+    const double m0 = keyframe_state(buf_.keyframes, kf_count_, ax, 0).pos_usteps;
     load_[i] = BacklashLoad::engaged(play_[i], m0, dir0_[i]);
   }
 }
 
-AxisAngles Planner::load_deg(const PlanResult& r, std::int64_t t_us) {
+AxisAngles Planner::load_deg(std::int64_t t_us) {
   AxisAngles out{};
   for (int ax = 0; ax < 2; ++ax) {
     const auto i = static_cast<std::size_t>(ax);
     if (play_[i] > 0) {
       for (std::int64_t t = load_t_us_ + kLoadFollowStepUs; t < t_us; t += kLoadFollowStepUs) {
-        load_[i].follow(keyframe_state(buf_.keyframes, r.keyframe_count, ax, t).pos_usteps);
+        load_[i].follow(keyframe_state(buf_.keyframes, kf_count_, ax, t).pos_usteps);
       }
       out.deg[i] = deg_from_usteps(
           m_.axis(ax),
-          load_[i].follow(keyframe_state(buf_.keyframes, r.keyframe_count, ax, t_us).pos_usteps));
+          load_[i].follow(keyframe_state(buf_.keyframes, kf_count_, ax, t_us).pos_usteps));
     } else {
-      out.deg[i] = deg_from_usteps(
-          m_.axis(ax), keyframe_state(buf_.keyframes, r.keyframe_count, ax, t_us).pos_usteps);
+      out.deg[i] = deg_from_usteps(m_.axis(ax),
+                                   keyframe_state(buf_.keyframes, kf_count_, ax, t_us).pos_usteps);
     }
   }
   load_t_us_ = t_us;

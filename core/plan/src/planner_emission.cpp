@@ -11,15 +11,16 @@
 
 namespace lazo::planner_impl {
 
-void Planner::replay(PlanResult* r) {
+// The deviations' replayed errors (kept in the planner); returns the largest error outside them.
+double Planner::replay() {
   const std::int64_t step = set_.replay_step_us;
   double outside = 0;
   for (std::size_t d = 0; d < dev_count_; ++d) dev_[d].max_error_deg = 0;
-  reset_load(*r);
+  reset_load();
   for (std::int64_t t = 0; t <= dur_; t += step) {
     Vec3 target{};
     const std::int64_t pt = lead_in_us_ + t;
-    const AxisAngles a = load_deg(*r, pt);
+    const AxisAngles a = load_deg(pt);
     if (!rq_.track(rq_.track_start + t, &target)) continue;
     const double e = sep_deg(m_.forward(a.deg[0], a.deg[1]), unit(target));
     bool in_dev = false;
@@ -34,7 +35,7 @@ void Planner::replay(PlanResult* r) {
     }
     if (!in_dev) outside = std::fmax(outside, e);
   }
-  r->sampling.max_tracking_error_deg = outside;
+  return outside;
 }
 
 Planner::BlockCheck Planner::block_at(Instant t, Vec3 beam, Vec3 target, double guard_deg) const {
@@ -72,10 +73,10 @@ Planner::BlockCheck Planner::block_at(Instant t, Vec3 beam, Vec3 target, double 
   return {EmissionBlock::kNone, sun_sep_deg};
 }
 
-Result<void, PlanError> Planner::emission(PlanResult* r) {
+// The emission windows in buf_.windows and their report.
+Result<EmissionReport, PlanError> Planner::emission() {
   const SafetySettings& sf = rq_.safety;
-  EmissionReport& er = r->emission;
-  er = EmissionReport{};
+  EmissionReport er{};
   er.min_sun_separation_deg = 180.0;
   er.min_elevation_deg = 90.0;
   // Guard: how far the beam can move between two checks (the faster axis at its full rate).
@@ -99,11 +100,11 @@ Result<void, PlanError> Planner::emission(PlanResult* r) {
     }
     return false;
   };
-  reset_load(*r);
+  reset_load();
   for (std::size_t k = 0; k < n_; ++k) {
     const Instant t = rq_.track_start + track_t_us(k);
     const std::int64_t pt = lead_in_us_ + track_t_us(k);
-    const AxisAngles a = load_deg(*r, pt);
+    const AxisAngles a = load_deg(pt);
     const Vec3 beam = m_.forward(a.deg[0], a.deg[1]);
     const BlockCheck check = block_at(t, beam, s_[k].enu, guard);
     const double sun_sep = check.sun_sep_deg;
@@ -168,8 +169,7 @@ Result<void, PlanError> Planner::emission(PlanResult* r) {
     return fail(e);
   }
   er.windows = count;
-  r->window_count = count;
-  return {};
+  return er;
 }
 
 }  // namespace lazo::planner_impl

@@ -1,6 +1,7 @@
 // The host planner's internals (planner.hpp), shared by its step files:
-//   planner.cpp           plan_pass, the order of the steps (Planner::run), the request checks,
-//                         step 1 (sampling) and the reference rule's numbers
+//   planner.cpp           plan_pass, the order of the steps (Planner::run) and the PlanResult
+//                         of their parts, the request checks, step 1 (sampling) and the
+//                         reference rule's numbers
 //   planner_keyholes.cpp  step 2: the direct track, keyhole corner cuts, flips, secondary
 //                         smoothing
 //   planner_shift.cpp     steps 3-4: lead-in/out, the secondary's catch-up, the k*360 shift,
@@ -148,6 +149,45 @@ struct Leads {
   double post[2];
 };
 
+// Step 3's choice: the k of the k*360 shift, the leads with the primary's range after a rewind,
+// and how many rewinds that took (0 or 1).
+struct Shift {
+  Leads leads;
+  std::int32_t turns;
+  std::size_t rewind_count;
+};
+
+// Steps 3-5's part of the PlanResult: the shift and the rest point the plan starts from (the
+// PlanResult fields of the same names, preposition_ dropped).
+struct Preposition {
+  std::int32_t turns;
+  double primary_offset_deg;
+  double deg[2];
+  std::int32_t usteps[2];
+  double move_deg[2];
+  double slew_s;
+  int approach[2];
+  std::size_t rewind_count;
+};
+
+// Step 7's part: what the stored plan uses of each axis.
+struct AxisUsages {
+  AxisUsage axis[2];
+};
+
+// Steps 6-8's part: the reports of the keyframes, the axes and the emission windows.
+struct Finished {
+  SamplingReport sampling;
+  AxisUsages usage;
+  EmissionReport emission;
+};
+
+// The backlash offset of an axis at a plan time (microsteps) and its rate (microsteps/s).
+struct BacklashOffset {
+  double usteps;
+  double rate;
+};
+
 class Planner {
  public:
   Planner(const PlanRequest& rq, const PlanBuffers& buf, const MountModel& m)
@@ -159,9 +199,12 @@ class Planner {
   // planner.cpp: checks and step 1.
   Result<void, PlanError> check_buffers_and_safety();
   Result<void, PlanError> sample_track();
-  void reference_rule(SamplingReport* sr) const;
-  void direct_peaks(PlanResult* r) const;
-  Result<void, PlanError> finish(PlanResult* r);
+  [[nodiscard]] SamplingReport reference_rule() const;
+  [[nodiscard]] AxisUsages with_direct_peaks(AxisUsages u) const;
+  Result<Finished, PlanError> finish(const SamplingReport& rule);
+  [[nodiscard]] PlanResult result(int end_solution, const Preposition& pp, const Finished& f) const;
+  // The instant of plan time 0 (the lead-in start; known after step 4).
+  [[nodiscard]] Instant plan_start() const { return rq_.track_start - lead_in_us_; }
   // Track grid.
   [[nodiscard]] std::int64_t track_t_us(std::size_t k) const {
     const std::int64_t t = static_cast<std::int64_t>(k) * grid_;
@@ -177,19 +220,18 @@ class Planner {
   [[nodiscard]] bool violates(std::size_t k, int axis) const;
   [[nodiscard]] Violation violation_at(std::size_t k1) const;
   [[nodiscard]] PlanError keyhole_error(const Violation& v) const;
-  Result<void, PlanError> replace_keyholes(int* branch);
+  Result<int, PlanError> replace_keyholes(int branch);
   Result<std::size_t, PlanError> smooth_secondary(const Violation& v, std::size_t lo_allowed);
-  Result<std::size_t, PlanError> cut_keyhole(const Violation& v, std::size_t lo_allowed,
-                                             int* branch);
+  Result<Cut, PlanError> cut_keyhole(const Violation& v, std::size_t lo_allowed, int branch);
   Cut search_cut(std::size_t lo_allowed, std::size_t k1, std::size_t k2, int branch, bool flip);
   Result<Cut, CutRejection> evaluate_cut(std::size_t ia, std::size_t ib, int branch, bool flip);
   void apply_cut(const Cut& c, int branch);
   // planner_shift.cpp: steps 3-4.
-  Result<void, PlanError> lead_and_shift(PlanResult* r);
-  void size_leads(Leads* ld);
-  Result<void, PlanError> catch_up_secondary(Leads* ld);
-  Result<std::int32_t, PlanError> choose_turns(Leads* ld, PlanResult* r);
-  void apply_shift(const Leads& ld, std::int32_t turns, PlanResult* r);
+  Result<Preposition, PlanError> lead_and_shift();
+  Leads size_leads();
+  Result<Leads, PlanError> catch_up_secondary(Leads ld);
+  Result<Shift, PlanError> choose_turns(Leads ld);
+  Preposition apply_shift(const Shift& sh);
   Result<void, CatchUpFailure> catch_up(bool at_end);
   Result<RewindRange, RewindFailure> plan_rewind(double pre0, double post0);
   // planner_keyframes.cpp: virtual grid over lead-in, track and lead-out, in microsteps of
@@ -200,30 +242,28 @@ class Planner {
   [[nodiscard]] double g_rate_raw(std::size_t g, int axis) const;
   // The planned motor trajectory: the load's (raw) plus the backlash offset.
   [[nodiscard]] double g_pos(std::size_t g, int axis) const {
-    return g_pos_raw(g, axis) + backlash_offset(axis, g_time_us(g), nullptr);
+    return g_pos_raw(g, axis) + backlash_offset(axis, g_time_us(g)).usteps;
   }
   [[nodiscard]] double g_rate(std::size_t g, int axis) const {
-    double r = 0;
-    backlash_offset(axis, g_time_us(g), &r);
-    return g_rate_raw(g, axis) + r;
+    return g_rate_raw(g, axis) + backlash_offset(axis, g_time_us(g)).rate;
   }
   // planner_backlash.cpp: step 5.
   void find_reversals();
-  void compensate_preposition(PlanResult* r);
-  double backlash_offset(int axis, std::int64_t t_us, double* rate) const;
+  [[nodiscard]] Preposition compensate_preposition(Preposition pp) const;
+  [[nodiscard]] BacklashOffset backlash_offset(int axis, std::int64_t t_us) const;
   // The load's axis angles at plan time t_us, replayed from the stored keyframes through the
   // backlash model; calls must come in increasing t_us (after reset_load()).
-  void reset_load(const PlanResult& r);
-  AxisAngles load_deg(const PlanResult& r, std::int64_t t_us);
+  void reset_load();
+  AxisAngles load_deg(std::int64_t t_us);
   // planner_keyframes.cpp: steps 6-7.
   [[nodiscard]] bool segment_ok(std::size_t a, std::size_t b, double bound) const;
   [[nodiscard]] double knot_rounding(std::size_t g) const;
   [[nodiscard]] std::size_t next_adaptive_knot(std::size_t a, double bound) const;
-  Result<void, PlanError> place_keyframes(PlanResult* r);
-  Result<void, PlanError> verify(PlanResult* r);
+  Result<SamplingReport, PlanError> place_keyframes(SamplingReport sr);
+  Result<AxisUsages, PlanError> verify() const;
   // planner_emission.cpp: step 8.
-  void replay(PlanResult* r);
-  Result<void, PlanError> emission(PlanResult* r);
+  double replay();
+  Result<EmissionReport, PlanError> emission();
   // What blocks emission at t (kNone: nothing) and the Sun's separation from the beam or the
   // target, whichever is nearer (180 when the Sun is not checked or a forbidden interval
   // decides first).
@@ -247,6 +287,7 @@ class Planner {
   double v_start_[2]{}, v_end_[2]{};  // usteps/s at the track start / end
   Deviation dev_[kMaxDeviations]{};
   std::size_t dev_count_ = 0;
+  std::size_t kf_count_ = 0;  // keyframes stored in buf_.keyframes (step 6)
   StationFrame station_{};
   // Backlash: per axis the play (microsteps), the first direction of motion, and the
   // reversals of the load trajectory with the take-up transition that starts at each.

@@ -135,7 +135,8 @@ std::size_t Planner::next_adaptive_knot(std::size_t a, double bound) const {
   return b;
 }
 
-Result<void, PlanError> Planner::place_keyframes(PlanResult* r) {
+// Stores the keyframes in buf_.keyframes (kf_count_ of them); returns `sr` with their numbers.
+Result<SamplingReport, PlanError> Planner::place_keyframes(SamplingReport sr) {
   const std::size_t G = grid_count();
   const double bound = set_.error_bound_usteps;
   const std::size_t fixed_span = grid_points(set_.fixed_step_us, grid_);
@@ -175,15 +176,14 @@ Result<void, PlanError> Planner::place_keyframes(PlanResult* r) {
     e.needed = count;
     return fail(e);
   }
-  r->keyframe_count = count;
-  r->end_us = buf_.keyframes[count - 1].t_us;
-  SamplingReport& sr = r->sampling;
+  kf_count_ = count;
+  const std::int64_t end_us = buf_.keyframes[count - 1].t_us;
   sr.mode = set_.sampling;
   sr.keyframes = count;
   sr.bound_usteps = bound;
   sr.spacing_min_s = count > 1 ? spacing_min : 0;
   sr.spacing_max_s = spacing_max;
-  sr.spacing_median_s = count > 1 ? us_to_s(r->end_us) / static_cast<double>(count - 1) : 0;
+  sr.spacing_median_s = count > 1 ? us_to_s(end_us) / static_cast<double>(count - 1) : 0;
   sr.knots_over_bound = knots_over;
   // Stored plan (rounded, quantised) vs the planned trajectory on the grid.
   for (int ax = 0; ax < 2; ++ax) sr.max_error_usteps[ax] = 0;
@@ -194,12 +194,15 @@ Result<void, PlanError> Planner::place_keyframes(PlanResult* r) {
       sr.max_error_usteps[i] = std::fmax(sr.max_error_usteps[i], std::fabs(st - g_pos(g, ax)));
     }
   }
-  return {};
+  return sr;
 }
 
-Result<void, PlanError> Planner::verify(PlanResult* r) {
+// The stored keyframes' usage of each axis (the direct peaks left 0), or the first limit they
+// pass.
+Result<AxisUsages, PlanError> Planner::verify() const {
   const Keyframe* kf = buf_.keyframes;
-  const std::size_t n = r->keyframe_count;
+  const std::size_t n = kf_count_;
+  AxisUsages usages{};
   for (int ax = 0; ax < 2; ++ax) {
     const auto i = static_cast<std::size_t>(ax);
     const AxisConfig& a = m_.axis(ax);
@@ -212,7 +215,7 @@ Result<void, PlanError> Planner::verify(PlanResult* r) {
       vpk = std::fmax(vpk, se.peak_rate);
       apk = std::fmax(apk, se.peak_accel);
     }
-    AxisUsage& u = r->axis[i];
+    AxisUsage& u = usages.axis[i];
     const double dmin = deg_from_usteps(a, a.direction > 0 ? pmin : pmax);
     const double dmax = deg_from_usteps(a, a.direction > 0 ? pmax : pmin);
     u.min_deg = dmin;
@@ -229,7 +232,7 @@ Result<void, PlanError> Planner::verify(PlanResult* r) {
     const double tol_deg = 0.5 / k + 0.5 * a.backlash_deg;
     PlanError e = error_of(PlanErrorCode::kVerification);
     e.axis = static_cast<std::uint8_t>(ax);
-    e.at = r->start;
+    e.at = plan_start();
     if (dmin < a.min_deg - tol_deg || dmax > a.max_deg + tol_deg) {
       e.limit_kind = dmin < a.min_deg - tol_deg ? LimitKind::kBelowMin : LimitKind::kAboveMax;
       e.value = dmin < a.min_deg - tol_deg ? dmin : dmax;
@@ -249,7 +252,7 @@ Result<void, PlanError> Planner::verify(PlanResult* r) {
       return fail(e);
     }
   }
-  return {};
+  return usages;
 }
 
 }  // namespace lazo::planner_impl

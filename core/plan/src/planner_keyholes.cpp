@@ -184,8 +184,9 @@ PlanError Planner::keyhole_error(const Violation& v) const {
 }
 
 // Copies the current solution's direct track into the planned trajectory up to each
-// violation and replaces the violation; *branch: the solution the track ends on.
-Result<void, PlanError> Planner::replace_keyholes(int* branch) {
+// violation and replaces the violation. Returns the solution the track ends on (`branch`: the
+// one it starts on).
+Result<int, PlanError> Planner::replace_keyholes(int branch) {
   for (std::size_t k = 0; k < n_; ++k) {
     s_[k].planned_deg[0] = s_[k].ref_deg[0];
     s_[k].planned_deg[1] = s_[k].ref_deg[1];
@@ -205,12 +206,21 @@ Result<void, PlanError> Planner::replace_keyholes(int* branch) {
     if (k1 == kNoIndex) break;
     const Violation v = violation_at(k1);
     if (!set_.allow_corner_cut) return fail(keyhole_error(v));
-    auto end = v.axis == 1 ? smooth_secondary(v, lo_allowed) : cut_keyhole(v, lo_allowed, branch);
-    if (!end) return fail(end.error());
-    lo_allowed = *end;
-    k = *end + 1;
+    std::size_t end = 0;
+    if (v.axis == 1) {
+      const auto smoothed = smooth_secondary(v, lo_allowed);
+      if (!smoothed) return fail(smoothed.error());
+      end = *smoothed;
+    } else {
+      const auto cut = cut_keyhole(v, lo_allowed, branch);
+      if (!cut) return fail(cut.error());
+      end = cut->ib;
+      if (cut->flip) branch = 1 - branch;
+    }
+    lo_allowed = end;
+    k = end + 1;
   }
-  return {};
+  return branch;
 }
 
 // The secondary alone: [ia, ib] around the violation replaced by the bang-coast-bang profile
@@ -234,9 +244,8 @@ Result<std::size_t, PlanError> Planner::smooth_secondary(const Violation& v,
                                               vmax_[1], amax_[1]);
     if (solved) {
       const detail::Profile& p = *solved;
-      double mn = 0, mx = 0;
-      detail::profile_range(p, &mn, &mx);
-      if (mn >= a1.min_deg && mx <= a1.max_deg) {
+      const detail::ProfileRange range = detail::profile_range(p);
+      if (range.min_x >= a1.min_deg && range.max_x <= a1.max_deg) {
         double err = 0;
         for (std::size_t j = ia; j <= ib; ++j) {
           const double a1_deg = detail::profile_state(p, track_t_s(j) - track_t_s(ia)).x;
@@ -271,13 +280,14 @@ Result<std::size_t, PlanError> Planner::smooth_secondary(const Violation& v,
   return best_b;
 }
 
-// The primary: the best corner cut, or flip where the mount allows it. Returns the cut's last
-// track point; *branch becomes the solution after it.
-Result<std::size_t, PlanError> Planner::cut_keyhole(const Violation& v, std::size_t lo_allowed,
-                                                    int* branch) {
-  Cut best = search_cut(lo_allowed, v.k1, v.k2, *branch, false);
+// The primary: the best corner cut, or flip where the mount allows it, from solution `branch`.
+// Returns the cut applied (its last track point ib; flip: the track goes on on the other
+// solution).
+Result<Cut, PlanError> Planner::cut_keyhole(const Violation& v, std::size_t lo_allowed,
+                                            int branch) {
+  Cut best = search_cut(lo_allowed, v.k1, v.k2, branch, false);
   if (set_.allow_flip && m_.second_branch_allowed()) {
-    const Cut f = search_cut(lo_allowed, v.k1, v.k2, *branch, true);
+    const Cut f = search_cut(lo_allowed, v.k1, v.k2, branch, true);
     if (f.found && (!best.found || f.max_error_deg < best.max_error_deg)) best = f;
   }
   if (!best.found) {
@@ -293,14 +303,13 @@ Result<std::size_t, PlanError> Planner::cut_keyhole(const Violation& v, std::siz
     return fail(ke);
   }
   if (dev_count_ == kMaxDeviations) return fail(error_of(PlanErrorCode::kTooManyDeviations));
-  apply_cut(best, *branch);
+  apply_cut(best, branch);
   Deviation& d = add_deviation(DeviationKind::kKeyhole, 0, best.ia, best.ib);
   d.switches_solution = best.flip;
   d.max_error_deg = best.max_error_deg;
   d.needed_rate_deg_s = v.need_rate;
   d.needed_accel_deg_s2 = v.need_accel;
-  if (best.flip) *branch = 1 - *branch;
-  return best.ib;
+  return best;
 }
 
 }  // namespace lazo::planner_impl

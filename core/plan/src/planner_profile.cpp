@@ -113,7 +113,7 @@ ProfileState profile_state(const Profile& p, double t) {
   return {xb + p.vc * u + 0.5 * p.a2 * u * u, p.vc + p.a2 * u, p.a2};
 }
 
-void profile_range(const Profile& p, double* min_x, double* max_x) {
+ProfileRange profile_range(const Profile& p) {
   double lo = profile_state(p, 0).x;
   double hi = lo;
   auto take = [&](double t) {
@@ -130,8 +130,7 @@ void profile_range(const Profile& p, double* min_x, double* max_x) {
     const double u = -p.vc / p.a2;
     if (u > 0 && u < p.td) take(p.ta + p.tc + u);
   }
-  *min_x = lo;
-  *max_x = hi;
+  return ProfileRange{lo, hi};
 }
 
 float quantise_rate(double rate_usteps_s) {

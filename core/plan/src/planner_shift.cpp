@@ -29,37 +29,37 @@ const char* to_string(CatchUpFailure f) {
   return "unknown catch-up failure";
 }
 
-Result<void, PlanError> Planner::lead_and_shift(PlanResult* r) {
-  Leads ld{};
-  size_leads(&ld);
-  if (auto ok = catch_up_secondary(&ld); !ok) return fail(ok.error());
+Result<Preposition, PlanError> Planner::lead_and_shift() {
+  const auto caught_up = catch_up_secondary(size_leads());
+  if (!caught_up) return fail(caught_up.error());
+  Leads ld = *caught_up;
   for (std::size_t i = 0; i < 2; ++i) {
     ld.pre[i] = s_[0].planned_deg[i] - ld.v0[i] * ld.T / 2;
     ld.post[i] = s_[n_ - 1].planned_deg[i] + ld.v1[i] * ld.T / 2;
     ld.lo[i] = std::fmin(ld.lo[i], std::fmin(ld.pre[i], ld.post[i]));
     ld.hi[i] = std::fmax(ld.hi[i], std::fmax(ld.pre[i], ld.post[i]));
   }
-  const auto turns = choose_turns(&ld, r);
-  if (!turns) return fail(turns.error());
-  apply_shift(ld, *turns, r);
-  return {};
+  const auto shift = choose_turns(ld);
+  if (!shift) return fail(shift.error());
+  return apply_shift(*shift);
 }
 
 // The rates at the track's ends, the lead-in = lead-out length (constant acceleration from
-// rest within the planning limits, at least min_lead_in_us, whole grid steps) and the planned
-// ranges.
-void Planner::size_leads(Leads* ld) {
+// rest within the planning limits, at least min_lead_in_us, whole grid steps; the planner's
+// lead members) and the planned ranges.
+Leads Planner::size_leads() {
+  Leads ld{};
   for (int ax = 0; ax < 2; ++ax) {
     const auto i = static_cast<std::size_t>(ax);
     const double h0 = track_t_s(1);
     const double h1 = track_t_s(n_ - 1) - track_t_s(n_ - 2);
-    ld->v0[i] = (s_[1].planned_deg[i] - s_[0].planned_deg[i]) / h0;
-    ld->v1[i] = (s_[n_ - 1].planned_deg[i] - s_[n_ - 2].planned_deg[i]) / h1;
+    ld.v0[i] = (s_[1].planned_deg[i] - s_[0].planned_deg[i]) / h0;
+    ld.v1[i] = (s_[n_ - 1].planned_deg[i] - s_[n_ - 2].planned_deg[i]) / h1;
   }
   double lead_s = us_to_s(set_.min_lead_in_us);
   for (std::size_t i = 0; i < 2; ++i) {
-    lead_s = std::fmax(lead_s, std::fabs(ld->v0[i]) / amax_[i]);
-    lead_s = std::fmax(lead_s, std::fabs(ld->v1[i]) / amax_[i]);
+    lead_s = std::fmax(lead_s, std::fabs(ld.v0[i]) / amax_[i]);
+    lead_s = std::fmax(lead_s, std::fabs(ld.v1[i]) / amax_[i]);
   }
   const auto lead_steps = static_cast<std::int64_t>(
       std::ceil(lead_s * 1e6 / us_to_s(grid_) * 1e-6));
@@ -67,27 +67,29 @@ void Planner::size_leads(Leads* ld) {
   n_out_ = n_in_;
   lead_in_us_ = lead_steps * grid_;
   lead_out_us_ = lead_in_us_;
-  ld->T = us_to_s(lead_in_us_);
+  ld.T = us_to_s(lead_in_us_);
   for (std::size_t i = 0; i < 2; ++i) {
-    ld->lo[i] = 1e300;
-    ld->hi[i] = -1e300;
+    ld.lo[i] = 1e300;
+    ld.hi[i] = -1e300;
   }
   for (std::size_t j = 0; j < n_; ++j) {
     for (std::size_t i = 0; i < 2; ++i) {
-      ld->lo[i] = std::fmin(ld->lo[i], s_[j].planned_deg[i]);
-      ld->hi[i] = std::fmax(ld->hi[i], s_[j].planned_deg[i]);
+      ld.lo[i] = std::fmin(ld.lo[i], s_[j].planned_deg[i]);
+      ld.hi[i] = std::fmax(ld.hi[i], s_[j].planned_deg[i]);
     }
   }
+  return ld;
 }
 
 // Secondary axis: where a lead-in from rest (or a lead-out to rest) outside the track would
 // leave the soft limits -- elevation 0..90 with a pass that starts at 0 -- the axis waits at
 // rest at the track's first point instead and catches up inside the track (a kLeadIn
-// deviation, emission off), or slows down to rest at its last point (kLeadOut).
-Result<void, PlanError> Planner::catch_up_secondary(Leads* ld) {
+// deviation, emission off), or slows down to rest at its last point (kLeadOut). Returns the
+// leads with the secondary's end rates and range after that.
+Result<Leads, PlanError> Planner::catch_up_secondary(Leads ld) {
   const AxisConfig& a1 = m_.axis(1);
-  const double pre1 = s_[0].planned_deg[1] - ld->v0[1] * ld->T / 2;
-  const double post1 = s_[n_ - 1].planned_deg[1] + ld->v1[1] * ld->T / 2;
+  const double pre1 = s_[0].planned_deg[1] - ld.v0[1] * ld.T / 2;
+  const double post1 = s_[n_ - 1].planned_deg[1] + ld.v1[1] * ld.T / 2;
   for (int end = 0; end < 2; ++end) {
     const double p = end == 0 ? pre1 : post1;
     if (p >= a1.min_deg && p <= a1.max_deg) continue;
@@ -101,50 +103,51 @@ Result<void, PlanError> Planner::catch_up_secondary(Leads* ld) {
       return fail(e);
     }
     if (end == 0) {
-      ld->v0[1] = 0;
+      ld.v0[1] = 0;
     } else {
-      ld->v1[1] = 0;
+      ld.v1[1] = 0;
     }
   }
-  ld->lo[1] = 1e300;
-  ld->hi[1] = -1e300;
+  ld.lo[1] = 1e300;
+  ld.hi[1] = -1e300;
   for (std::size_t j = 0; j < n_; ++j) {
-    ld->lo[1] = std::fmin(ld->lo[1], s_[j].planned_deg[1]);
-    ld->hi[1] = std::fmax(ld->hi[1], s_[j].planned_deg[1]);
+    ld.lo[1] = std::fmin(ld.lo[1], s_[j].planned_deg[1]);
+    ld.hi[1] = std::fmax(ld.hi[1], s_[j].planned_deg[1]);
   }
-  return {};
+  return ld;
 }
 
 // The k*360 shift that fits the primary's range and puts the pre-position nearest the current
 // (or home) position. None: one rewind if the policy allows, else kNoShiftFits. The secondary's
 // range must fit its limits as it is.
-Result<std::int32_t, PlanError> Planner::choose_turns(Leads* ld, PlanResult* r) {
+Result<Shift, PlanError> Planner::choose_turns(Leads ld) {
   const AxisConfig& ax0 = m_.axis(0);
   const AxisConfig& ax1 = m_.axis(1);
   const double cur0 = rq_.has_current_position ? rq_.current_axis_deg[0] : ax0.home_deg;
-  auto turns = choose_primary_turns(ax0, ld->lo[0], ld->hi[0], ld->pre[0], cur0);
+  std::size_t rewind_count = 0;
+  auto turns = choose_primary_turns(ax0, ld.lo[0], ld.hi[0], ld.pre[0], cur0);
   if (!turns && set_.rewind == RewindPolicy::kOutsideEmission) {
-    if (const auto rw = plan_rewind(ld->pre[0], ld->post[0])) {
-      ld->post[0] = rw->post_deg;
-      ld->lo[0] = rw->lo_deg;
-      ld->hi[0] = rw->hi_deg;
-      turns = choose_primary_turns(ax0, ld->lo[0], ld->hi[0], ld->pre[0], cur0);
-      r->rewind_count = 1;
+    if (const auto rw = plan_rewind(ld.pre[0], ld.post[0])) {
+      ld.post[0] = rw->post_deg;
+      ld.lo[0] = rw->lo_deg;
+      ld.hi[0] = rw->hi_deg;
+      turns = choose_primary_turns(ax0, ld.lo[0], ld.hi[0], ld.pre[0], cur0);
+      rewind_count = 1;
     }
   }
   if (!turns) {
     PlanError e = error_of(PlanErrorCode::kNoShiftFits);
-    e.value = ld->lo[0];
-    e.value2 = ld->hi[0];
+    e.value = ld.lo[0];
+    e.value2 = ld.hi[0];
     e.limit = ax0.max_deg - ax0.min_deg;
     e.at = rq_.track_start;
     return fail(e);
   }
-  if (ld->lo[1] < ax1.min_deg || ld->hi[1] > ax1.max_deg) {
+  if (ld.lo[1] < ax1.min_deg || ld.hi[1] > ax1.max_deg) {
     PlanError e = error_of(PlanErrorCode::kPositionLimit);
     e.axis = 1;
-    const bool below = ld->lo[1] < ax1.min_deg;
-    e.value = below ? ld->lo[1] : ld->hi[1];
+    const bool below = ld.lo[1] < ax1.min_deg;
+    e.value = below ? ld.lo[1] : ld.hi[1];
     e.limit = below ? ax1.min_deg : ax1.max_deg;
     e.limit_kind = below ? LimitKind::kBelowMin : LimitKind::kAboveMax;
     for (std::size_t j = 0; j < n_; ++j) {
@@ -152,50 +155,52 @@ Result<std::int32_t, PlanError> Planner::choose_turns(Leads* ld, PlanResult* r) 
     }
     return fail(e);
   }
-  return *turns;
+  return Shift{ld, *turns, rewind_count};
 }
 
-// The shift applied: the pre-position (and the move to it), the end rates and the planned
-// trajectory in microsteps, the plan's time origin at the lead-in start.
-void Planner::apply_shift(const Leads& ld, std::int32_t turns, PlanResult* r) {
-  const double shift = 360.0 * turns;
-  r->turns = turns;
-  r->primary_offset_deg = shift + (s_[0].planned_deg[0] - m_.inverse(s_[0].enu, 0).deg[0]);
+// The shift applied: the pre-position (and the move to it) returned; the end rates and the
+// planned trajectory in microsteps, the deviations in plan time (origin at the lead-in start)
+// kept in the planner.
+Preposition Planner::apply_shift(const Shift& sh) {
+  const Leads& ld = sh.leads;
+  const double shift = 360.0 * sh.turns;
+  Preposition pp{};
+  pp.turns = sh.turns;
+  pp.rewind_count = sh.rewind_count;
+  pp.primary_offset_deg = shift + (s_[0].planned_deg[0] - m_.inverse(s_[0].enu, 0).deg[0]);
   double cur[2];
   for (std::size_t i = 0; i < 2; ++i) {
     const AxisConfig& a = m_.axis(static_cast<int>(i));
     cur[i] = rq_.has_current_position ? rq_.current_axis_deg[i] : a.home_deg;
   }
   for (std::size_t i = 0; i < 2; ++i) {
-    const double sh = i == 0 ? shift : 0.0;
+    const double axis_shift = i == 0 ? shift : 0.0;
     const AxisConfig& a = m_.axis(static_cast<int>(i));
-    r->preposition_deg[i] = ld.pre[i] + sh;
-    r->preposition_usteps[i] = round_usteps(usteps_from_deg(a, ld.pre[i] + sh));
-    r->preposition_move_deg[i] = ld.pre[i] + sh - cur[i];
-    r->preposition_approach[i] = ld.v0[i] >= 0 ? 1 : -1;
+    pp.deg[i] = ld.pre[i] + axis_shift;
+    pp.usteps[i] = round_usteps(usteps_from_deg(a, ld.pre[i] + axis_shift));
+    pp.move_deg[i] = ld.pre[i] + axis_shift - cur[i];
+    pp.approach[i] = ld.v0[i] >= 0 ? 1 : -1;
     v_start_[i] = usteps_from_deg(a, ld.v0[i]);
     v_end_[i] = usteps_from_deg(a, ld.v1[i]);
     for (std::size_t j = 0; j < n_; ++j) {
-      s_[j].planned_usteps[i] = usteps_from_deg(a, s_[j].planned_deg[i] + sh);
+      s_[j].planned_usteps[i] = usteps_from_deg(a, s_[j].planned_deg[i] + axis_shift);
     }
   }
   double slew = 0;
   for (int i = 0; i < 2; ++i) {
     const AxisConfig& a = m_.axis(i);
-    const double dx = std::fabs(r->preposition_move_deg[i]);
+    const double dx = std::fabs(pp.move_deg[i]);
     const double tv = a.max_rate_deg_s / a.max_accel_deg_s2;
     const double t = dx < a.max_rate_deg_s * tv ? 2 * std::sqrt(dx / a.max_accel_deg_s2)
                                                 : dx / a.max_rate_deg_s + tv;
     slew = std::fmax(slew, t);
   }
-  r->preposition_slew_s = slew;
-  r->start = rq_.track_start - lead_in_us_;
-  r->track_start_us = lead_in_us_;
-  r->track_end_us = lead_in_us_ + dur_;
+  pp.slew_s = slew;
   for (std::size_t d = 0; d < dev_count_; ++d) {
     dev_[d].start_us += lead_in_us_;
     dev_[d].end_us += lead_in_us_;
   }
+  return pp;
 }
 
 // Secondary axis at rest at the track's first point (clamped into the soft limits) until the
@@ -224,9 +229,8 @@ Result<void, CatchUpFailure> Planner::catch_up(bool at_end) {
             : detail::solve_profile(xr, 0.0, s_[j].planned_deg[1], rate(j), T, vmax_[1], amax_[1]);
     if (!solved) continue;
     const detail::Profile& p = *solved;
-    double mn = 0, mx = 0;
-    detail::profile_range(p, &mn, &mx);
-    if (mn < a.min_deg || mx > a.max_deg) continue;
+    const detail::ProfileRange range = detail::profile_range(p);
+    if (range.min_x < a.min_deg || range.max_x > a.max_deg) continue;
     const std::size_t k0 = at_end ? j : 0, k1 = at_end ? n_ - 1 : j;
     double need = 0;
     for (std::size_t k = k0; k <= k1; ++k) {
@@ -285,10 +289,9 @@ Result<RewindRange, RewindFailure> Planner::plan_rewind(double pre0, double post
       }
     }
     if (!ok) break;  // later starts have even less time
-    double lo = pre_lo, hi = pre_hi, pmin = 0, pmax = 0;
-    detail::profile_range(p, &pmin, &pmax);
-    lo = std::fmin(lo, pmin);
-    hi = std::fmax(hi, pmax);
+    const detail::ProfileRange range = detail::profile_range(p);
+    double lo = std::fmin(pre_lo, range.min_x);
+    double hi = std::fmax(pre_hi, range.max_x);
     for (std::size_t k = ib; k < n_; ++k) {
       lo = std::fmin(lo, s_[k].planned_deg[0] + turn);
       hi = std::fmax(hi, s_[k].planned_deg[0] + turn);

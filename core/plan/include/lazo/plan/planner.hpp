@@ -391,7 +391,10 @@ Result<Profile, ProfileError> solve_profile(double x0, double v0, double x1, dou
 // State at t seconds (before 0 / after the end: the first / last phase extended).
 ProfileState profile_state(const Profile& p, double t_s);
 // Range of positions over [0, duration].
-void profile_range(const Profile& p, double* min_x, double* max_x);
+struct ProfileRange {
+  double min_x, max_x;
+};
+ProfileRange profile_range(const Profile& p);
 
 // The rate the native plan format stores (round to 1/256 microstep/s, as a float).
 float quantise_rate(double rate_usteps_s);
