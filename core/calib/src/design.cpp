@@ -19,12 +19,15 @@ bool is_scale(PointingTerm t) { return t == PointingTerm::kScale0 || t == Pointi
 
 // The unit vectors along increasing azimuth and elevation at a direction (at the zenith: any
 // horizontal pair), the axes of fit.hpp's SightingResidual.
-void sky_axes(Vec3 t, Vec3* az, Vec3* el) {
+struct SkyAxes {
+  Vec3 az;
+  Vec3 el;
+};
+SkyAxes sky_axes(Vec3 t) {
   Vec3 a{t.y, -t.x, 0.0};
   const double h = norm(a);
   a = h > 1e-12 ? (1.0 / h) * a : Vec3{1.0, 0.0, 0.0};
-  *az = a;
-  *el = cross(a, t);
+  return SkyAxes{a, cross(a, t)};
 }
 
 bool finite(Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
@@ -104,8 +107,7 @@ Result<PointingDesign::Row, SightingError> PointingDesign::partials(Vec3 target_
   const AxisAngles a = base_.inverse(t, 0);
   if (!std::isfinite(a.deg[0]) || !std::isfinite(a.deg[1]))
     return fail(SightingError::kNoAxisAngles);
-  Vec3 az, el;
-  sky_axes(t, &az, &el);
+  const auto [az, el] = sky_axes(t);
   const Vec3 f0 = base_.forward(a.deg[0], a.deg[1]);
   Row out{};
   for (int i = 0; i < k_; ++i) {

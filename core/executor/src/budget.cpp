@@ -22,14 +22,14 @@ Vec3 unit(Vec3 v) {
 // The two directions across the line of sight u (ENU): e_az horizontal, towards increasing
 // azimuth; e_el vertical, towards increasing elevation. At the zenith azimuth is undefined:
 // e_az is then east (and e_el = e_az x u is north... whichever, the RSS is unaffected).
-void sky_axes(Vec3 u, Vec3* e_az, Vec3* e_el) {
+struct SkyAxes {
+  Vec3 e_az;
+  Vec3 e_el;
+};
+SkyAxes sky_axes(Vec3 u) {
   const double h = hypot2(u.x, u.y);
-  if (h > 1e-12) {
-    *e_az = Vec3{u.y / h, -u.x / h, 0.0};
-  } else {
-    *e_az = Vec3{1.0, 0.0, 0.0};
-  }
-  *e_el = cross(*e_az, u);
+  const Vec3 e_az = h > 1e-12 ? Vec3{u.y / h, -u.x / h, 0.0} : Vec3{1.0, 0.0, 0.0};
+  return SkyAxes{e_az, cross(e_az, u)};
 }
 
 }  // namespace
@@ -177,8 +177,7 @@ Result<Sample, BudgetError> evaluate(Instant t, const Geometry& g, const BudgetS
   out.range_km = d;
   az_el_of_enu(g.los_km, &out.az_deg, &out.el_deg);
   const Vec3 u = (1.0 / d) * g.los_km;
-  Vec3 e_az{}, e_el{};
-  sky_axes(u, &e_az, &e_el);
+  const auto [e_az, e_el] = sky_axes(u);
   const double cos_el = hypot2(u.x, u.y);
   const double to_deg = kRadToDeg / d;  // km across the line of sight -> deg
 

@@ -390,7 +390,7 @@ double MountModel::best_secondary_ideal(double a0_deg, Vec3 enu, double* residua
 
 // ---- The pointing model (pointing.hpp) --------------------------------------------------------
 
-void MountModel::true_angles(double r0_deg, double r1_deg, double* t0_deg, double* t1_deg) const {
+AxisAngles MountModel::true_angles(double r0_deg, double r1_deg) const {
   const PointingModel& pm = cfg_.model;
   using T = PointingTerm;
   double h0 = 0, h1 = 0;
@@ -401,14 +401,15 @@ void MountModel::true_angles(double r0_deg, double r1_deg, double* t0_deg, doubl
     h0 = pm.get(T::kHarm0Sin2) * s2 + pm.get(T::kHarm0Cos2) * c2;
     h1 = pm.get(T::kHarm1Sin2) * s2 + pm.get(T::kHarm1Cos2) * c2;
   }
-  *t0_deg = r0_deg * (1.0 + pm.get(T::kScale0)) + pm.get(T::kIndex0) + h0;
-  *t1_deg = r1_deg * (1.0 + pm.get(T::kScale1)) + pm.get(T::kIndex1) + index_deg_ + h1;
+  return AxisAngles{{r0_deg * (1.0 + pm.get(T::kScale0)) + pm.get(T::kIndex0) + h0,
+                     r1_deg * (1.0 + pm.get(T::kScale1)) + pm.get(T::kIndex1) + index_deg_ + h1}};
 }
 
 Vec3 MountModel::forward_model(double a0_deg, double a1_deg) const {
   const PointingModel& pm = cfg_.model;
-  double t0 = 0, t1 = 0;
-  true_angles(a0_deg, a1_deg, &t0, &t1);
+  const AxisAngles t = true_angles(a0_deg, a1_deg);
+  const double t0 = t.deg[0];
+  const double t1 = t.deg[1];
   const double c0 = std::cos(t0 * kDegToRad);
   const double s0 = std::sin(t0 * kDegToRad);
   const Vec3 u = c0 * u0_ + s0 * u90_;
@@ -469,8 +470,10 @@ double MountModel::best_secondary_model(double a0_deg, Vec3 enu, double* residua
   const PointingModel& pm = cfg_.model;
   using T = PointingTerm;
   const Vec3 d = scaled_unit(enu);
-  double t0 = 0, t1_of_zero = 0;
-  true_angles(a0_deg, 0.0, &t0, &t1_of_zero);  // t0 does not depend on the secondary
+  // The true primary angle (it does not depend on the secondary) and the secondary's at 0.
+  const AxisAngles t_of_zero = true_angles(a0_deg, 0.0);
+  const double t0 = t_of_zero.deg[0];
+  const double t1_of_zero = t_of_zero.deg[1];
   // Start: the ideal gimbal's best true angle at t0, read back through index and scale.
   const double ideal = best_secondary_ideal(t0, d, nullptr) + index_deg_;
   double r1 = (ideal - t1_of_zero) / (1.0 + pm.get(T::kScale1));

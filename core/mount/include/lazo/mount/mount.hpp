@@ -255,7 +255,7 @@ class MountModel {
   double index_deg_ = 0;
 
   // The pointing-model paths (config.model not empty).
-  void true_angles(double r0_deg, double r1_deg, double* t0_deg, double* t1_deg) const;
+  [[nodiscard]] AxisAngles true_angles(double r0_deg, double r1_deg) const;
   [[nodiscard]] Vec3 forward_model(double a0_deg, double a1_deg) const;
   [[nodiscard]] AxisAngles inverse_ideal(Vec3 enu, int branch) const;
   [[nodiscard]] AxisAngles inverse_model(Vec3 enu, int branch) const;
