@@ -39,10 +39,10 @@ Result<calib_detail::Matrix, calib_detail::SpdError> invert_spd(const double a[k
   if (!c) return fail(c.error());
   calib_detail::Matrix out;
   for (int col = 0; col < k; ++col) {
-    double e[kN] = {}, x[kN];
+    double e[kN] = {};
     e[col] = 1.0;
-    calib_detail::solve_scaled(*c, e, x);
-    for (int i = 0; i < k; ++i) out.m[i][col] = x[i] * c->d[i] * c->d[col];
+    const calib_detail::Vector x = calib_detail::solve_scaled(*c, e);
+    for (int i = 0; i < k; ++i) out.m[i][col] = x.v[i] * c->d[i] * c->d[col];
   }
   return out;
 }

@@ -172,11 +172,12 @@ class Fitter {
 
 // x = -(a + lambda diag a)^-1 b, given that matrix's Cholesky on its Jacobi scaling
 // (scaled_cholesky.hpp).
-void solve_factored(const calib_detail::ScaledCholesky& c, const double* b, double* x) {
+calib_detail::Vector solve_factored(const calib_detail::ScaledCholesky& c, const double* b) {
   double r[kN] = {};
   for (int i = 0; i < c.k; ++i) r[i] = -b[i] * c.d[i];
-  calib_detail::solve_scaled(c, r, x);
-  for (int i = 0; i < c.k; ++i) x[i] *= c.d[i];
+  calib_detail::Vector x = calib_detail::solve_scaled(c, r);
+  for (int i = 0; i < c.k; ++i) x.v[i] *= c.d[i];
+  return x;
 }
 
 using calib_detail::Matrix;
@@ -187,9 +188,7 @@ using calib_detail::Vector;
 Result<Vector, SpdError> solve(const Normal& nq, int k, double lambda) {
   const auto c = calib_detail::factor_scaled(nq.a, k, lambda);
   if (!c) return fail(c.error());
-  Vector x;
-  solve_factored(*c, nq.b, x.v);
-  return x;
+  return solve_factored(*c, nq.b);
 }
 
 // The inverse of the normal matrix (the unscaled covariance), column by column from one
@@ -199,10 +198,10 @@ Result<Matrix, SpdError> inverse(const Normal& nq, int k) {
   if (!c) return fail(c.error());
   Matrix inv;
   for (int col = 0; col < k; ++col) {
-    double b[kN] = {}, x[kN];
+    double b[kN] = {};
     for (int i = 0; i < k; ++i) b[i] = i == col ? -1.0 : 0.0;
-    solve_factored(*c, b, x);
-    for (int i = 0; i < k; ++i) inv.m[i][col] = x[i];
+    const Vector x = solve_factored(*c, b);
+    for (int i = 0; i < k; ++i) inv.m[i][col] = x.v[i];
   }
   return inv;
 }
@@ -289,11 +288,13 @@ Result<SetFit, SetFitError> fit_set(const Fitter& f, const TermSet& ts, const do
 }
 
 // The starting value of a term: the request's model where it has the term, else 0.
-void start_values(const FitRequest& rq, const TermSet& ts, const SetFit* prev, double* p) {
+Vector start_values(const FitRequest& rq, const TermSet& ts, const SetFit* prev) {
+  Vector p;
   for (int j = 0; j < ts.k; ++j) {
-    p[j] = rq.mount.model.get(ts.t[j]);
-    if (prev != nullptr && j < ts.k - 1) p[j] = prev->p[j];
+    p.v[j] = rq.mount.model.get(ts.t[j]);
+    if (prev != nullptr && j < ts.k - 1) p.v[j] = prev->p[j];
   }
+  return p;
 }
 
 std::size_t distinct_targets(const Sighting* s, std::size_t n) {
@@ -336,33 +337,38 @@ Result<void, FitError> check_input(const FitRequest& rq, const Sighting* s, std:
 // extends.
 Result<SetFit, SetFitError> try_set(const FitRequest& rq, const Fitter& f, const TermSet& trial,
                                     const SetFit* prev) {
-  double p0[kN] = {};
-  start_values(rq, trial, prev, p0);
-  return fit_set(f, trial, p0);
+  const Vector p0 = start_values(rq, trial, prev);
+  return fit_set(f, trial, p0.v);
 }
 
-// The empirical terms, one at a time, while significant (fit.hpp): the F-test of the step's
-// best candidate at alpha divided among the step's m candidates.
-void add_empirical_terms(const FitRequest& rq, const Fitter& f, std::uint16_t free_terms, int n_obs,
-                         int max_terms, TermSet* ts, SetFit* fit) {
+// A term set and its fit.
+struct FittedSet {
+  TermSet ts;
+  SetFit fit;
+};
+
+// `cur` with the empirical terms added, one at a time, while significant (fit.hpp): the F-test
+// of the step's best candidate at alpha divided among the step's m candidates.
+FittedSet add_empirical_terms(const FitRequest& rq, const Fitter& f, std::uint16_t free_terms,
+                              int n_obs, int max_terms, FittedSet cur) {
   for (;;) {
-    if (ts->k + 1 > max_terms) break;
+    if (cur.ts.k + 1 > max_terms) break;
     int m = 0;
     double best_f = 0;
     TermSet best_set;
     SetFit best_fit;
     for (PointingTerm t : kEmpiricalOrder) {
       bool in = false;
-      for (int j = 0; j < ts->k; ++j) in = in || ts->t[j] == t;
+      for (int j = 0; j < cur.ts.k; ++j) in = in || cur.ts.t[j] == t;
       if (in || !has_bit(free_terms, t)) continue;
       ++m;
-      const TermSet trial = ts->with(t);
-      const auto trial_fit = try_set(rq, f, trial, fit);
+      const TermSet trial = cur.ts.with(t);
+      const auto trial_fit = try_set(rq, f, trial, &cur.fit);
       if (!trial_fit) continue;
       const SetFit& tf = *trial_fit;
       const int nu = n_obs - trial.k;
       if (nu <= 0 || !(tf.ssr > 0)) continue;
-      const double fstat = (fit->ssr - tf.ssr) / (tf.ssr / static_cast<double>(nu));
+      const double fstat = (cur.fit.ssr - tf.ssr) / (tf.ssr / static_cast<double>(nu));
       if (fstat > best_f) {
         best_f = fstat;
         best_set = trial;
@@ -371,9 +377,10 @@ void add_empirical_terms(const FitRequest& rq, const Fitter& f, std::uint16_t fr
     }
     if (m == 0 || best_set.k == 0) break;
     if (!(f_test_p_value(best_f, n_obs - best_set.k) < rq.alpha / static_cast<double>(m))) break;
-    *ts = best_set;
-    *fit = best_fit;
+    cur.ts = best_set;
+    cur.fit = best_fit;
   }
+  return cur;
 }
 
 }  // namespace
@@ -476,7 +483,9 @@ Result<FitResult, FitError> fit_pointing_model(const FitRequest& rq, const Sight
       fit = *tf;
     }
     if (ts.k == 0) return fail(FitError{FitErrorCode::kDegenerate, 0, 0});
-    add_empirical_terms(rq, f, free_terms, n_obs, max_terms, &ts, &fit);
+    const FittedSet grown = add_empirical_terms(rq, f, free_terms, n_obs, max_terms, {ts, fit});
+    ts = grown.ts;
+    fit = grown.fit;
   }
 
   FitResult out;

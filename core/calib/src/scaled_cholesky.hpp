@@ -67,18 +67,20 @@ inline Result<ScaledCholesky, SpdError> factor_scaled(const double a[kMaxOrder][
 
 // x = S^-1 r (forward substitution through L, then back through L^T); r is in S's scaled
 // coordinates.
-inline void solve_scaled(const ScaledCholesky& c, const double* r, double* x) {
+inline Vector solve_scaled(const ScaledCholesky& c, const double* r) {
   double y[kMaxOrder];
   for (int i = 0; i < c.k; ++i) {
     double s = r[i];
     for (int m = 0; m < i; ++m) s -= c.l[i][m] * y[m];
     y[i] = s / c.l[i][i];
   }
+  Vector x;
   for (int i = c.k - 1; i >= 0; --i) {
     double s = y[i];
-    for (int m = i + 1; m < c.k; ++m) s -= c.l[m][i] * x[m];
-    x[i] = s / c.l[i][i];
+    for (int m = i + 1; m < c.k; ++m) s -= c.l[m][i] * x.v[m];
+    x.v[i] = s / c.l[i][i];
   }
+  return x;
 }
 
 }  // namespace lazo::calib_detail
