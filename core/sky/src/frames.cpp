@@ -445,9 +445,8 @@ Result<PointAhead, PointAheadError> point_ahead(const StationFrame& st, const Ea
     return fail(PointAheadError::kPropagation);
   }
   const Vec3 a0 = (-kMuEarthKm3S2 / (rn * rn * rn)) * r0;
-  return point_ahead(st, rot, [&](double dt_s, Vec3* r) {
-    *r = r0 + dt_s * v0 + (0.5 * dt_s * dt_s) * a0;
-    return true;
+  return point_ahead(st, rot, [&](double dt_s) -> Result<Vec3, PointAheadError> {
+    return r0 + dt_s * v0 + (0.5 * dt_s * dt_s) * a0;
   });
 }
 

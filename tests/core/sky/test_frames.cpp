@@ -477,10 +477,9 @@ TEST(frames, PointAheadWithAFunctor) {
   const Vec3 east_v = pef_to_teme(rot, 7.45 * st.east);
   const Vec3 r0 = pef_to_teme(rot, up_pef);
   int calls = 0;
-  const auto pa = point_ahead(st, rot, [&](double dt_s, Vec3* r) {
+  const auto pa = point_ahead(st, rot, [&](double dt_s) -> Result<Vec3, PointAheadError> {
     ++calls;
-    *r = r0 + dt_s * east_v;
-    return true;
+    return r0 + dt_s * east_v;
   });
   ASSERT_TRUE(pa.has_value());
   EXPECT_NEAR(pa->geometric.el_geometric_deg, 90.0, 1e-9);
@@ -492,12 +491,13 @@ TEST(frames, PointAheadWithAFunctor) {
   EXPECT_GT(pa->enu_unit.x, 0.0);  // leads towards the east
   EXPECT_EQ(calls, 1 + pa->iterations);
   // A failing propagator is an error value.
-  const auto bad = point_ahead(st, rot, [](double, Vec3*) { return false; });
+  const auto bad = point_ahead(st, rot, [](double) -> Result<Vec3, PointAheadError> {
+    return fail(PointAheadError::kPropagation);
+  });
   ASSERT_FALSE(bad.has_value());
   EXPECT_EQ(bad.error(), PointAheadError::kPropagation);
-  const auto nan = point_ahead(st, rot, [](double, Vec3* r) {
-    *r = Vec3{std::nan(""), 0, 0};
-    return true;
+  const auto nan = point_ahead(st, rot, [](double) -> Result<Vec3, PointAheadError> {
+    return Vec3{std::nan(""), 0, 0};
   });
   ASSERT_FALSE(nan.has_value());
   EXPECT_EQ(nan.error(), PointAheadError::kNoConvergence);

@@ -242,29 +242,30 @@ inline constexpr int kMaxLightTimeIterations = 6;
 inline constexpr double kLightTimeTolS = 1e-12;
 }  // namespace detail
 
-// position_teme_at(double dt_s, Vec3* r_teme_km) -> bool: the satellite's TEME position dt_s
-// seconds after the emission instant (dt_s >= 0, a few ms for LEO, ~0.12 s for GEO); return
-// false on propagation failure. `rot` is the Earth rotation at the emission instant.
+// position_teme_at(double dt_s) -> Result<Vec3, PointAheadError>: the satellite's TEME
+// position (km) dt_s seconds after the emission instant (dt_s >= 0, a few ms for LEO, ~0.12 s
+// for GEO), or kPropagation when it cannot be propagated (the error is passed on). `rot` is the
+// Earth rotation at the emission instant.
 // (clang-format 14 would join the requires-clause and the declaration into one line.)
 // clang-format off
 template <class PositionFn>
-  requires std::is_invocable_r_v<bool, PositionFn&, double, Vec3*>
+  requires std::is_invocable_r_v<Result<Vec3, PointAheadError>, PositionFn&, double>
 Result<PointAhead, PointAheadError> point_ahead(const StationFrame& station,
                                                 const EarthRotation& rot,
                                                 PositionFn&& position_teme_at) {
   // clang-format on
-  Vec3 r_now{};
-  if (!position_teme_at(0.0, &r_now)) return fail(PointAheadError::kPropagation);
+  const Result<Vec3, PointAheadError> r_now = position_teme_at(0.0);
+  if (!r_now) return fail(r_now.error());
   const Vec3 s_teme = pef_to_teme(rot, station.pef_km);
-  double tau = norm(r_now - s_teme) / kSpeedOfLightKmS;
-  Vec3 r_arr = r_now;
+  double tau = norm(*r_now - s_teme) / kSpeedOfLightKmS;
   for (int k = 1; k <= detail::kMaxLightTimeIterations; ++k) {
-    if (!position_teme_at(tau, &r_arr)) return fail(PointAheadError::kPropagation);
-    const double next = norm(r_arr - s_teme) / kSpeedOfLightKmS;
+    const Result<Vec3, PointAheadError> r_arr = position_teme_at(tau);
+    if (!r_arr) return fail(r_arr.error());
+    const double next = norm(*r_arr - s_teme) / kSpeedOfLightKmS;
     const double change = std::fabs(next - tau);
     tau = next;
     if (change <= detail::kLightTimeTolS) {
-      return detail::finish_point_ahead(station, rot, r_now, r_arr, tau, k);
+      return detail::finish_point_ahead(station, rot, *r_now, *r_arr, tau, k);
     }
   }
   return fail(PointAheadError::kNoConvergence);
