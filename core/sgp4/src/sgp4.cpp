@@ -30,12 +30,12 @@ constexpr double pow4(double x) { return x * x * x * x; }
 
 bool finite(double x) { return std::isfinite(x); }
 
-void write_nan(StateTeme* out) {
+// A failed propagation: its code, and quiet NaNs for the state.
+// LAZO-DEVIATION: a failed propagation (any code but kDecayed) carries NaNs, where the C++
+// reference leaves its output untouched (python-sgp4 also returns NaNs).
+Result<StateTeme, PropagationError> failure(Status code) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (int k = 0; k < 3; ++k) {
-    out->r_km[k] = nan;
-    out->v_km_s[k] = nan;
-  }
+  return fail(PropagationError{code, StateTeme{{nan, nan, nan}, {nan, nan, nan}}});
 }
 
 double epoch_days_1950(Instant epoch) {
@@ -361,26 +361,79 @@ struct LaneState {
   T r_km[3];
   T v_km_s[3];
 };
+// What the kernels below return: one propagation's state or its PropagationError; for lanes,
+// every lane's state or the Status some lane has (the caller then redoes the group one by
+// one, so a failed group keeps no state).
 template <class T>
 struct StateOf {
   using type = LaneState<T>;
+  using error = Status;
 };
 template <>
 struct StateOf<double> {
   using type = StateTeme;
+  using error = PropagationError;
 };
 template <class T>
 using StateT = typename StateOf<T>::type;
+template <class T>
+using KernelResult = Result<StateT<T>, typename StateOf<T>::error>;
+
+// A reference error status of the kernels (the state: NaNs, or none for lanes).
+template <class T>
+[[gnu::always_inline]] inline KernelResult<T> failed(Status code) {
+  if constexpr (kScalar<T>) {
+    return failure(code);
+  } else {
+    return fail(code);
+  }
+}
+
+// x^2 + y^2 + z^2 of one vector, or of a vector in every lane.
+template <class T>
+[[gnu::always_inline]] inline T norm2(const T (&x)[3]) {
+  return x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+}
+
+// lazo's checks after the reference's: every component finite, radius plausible. The Status
+// of the first check a state fails, kOk if none.
+Status sanity(const StateTeme& s) {
+  const double r2 = norm2(s.r_km);
+  const double v2 = norm2(s.v_km_s);
+  // A sum of squares is finite exactly when every term is, unless it overflowed (a component
+  // beyond 1e154): the slow path below tells those apart.
+  if (finite(r2 + v2)) {
+    return r2 > kMaxRadiusKm * kMaxRadiusKm ? Status::kRadiusTooLarge : Status::kOk;
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (!finite(s.r_km[k]) || !finite(s.v_km_s[k])) return Status::kNonFinite;
+  }
+  return finite(r2) ? Status::kNonFinite : Status::kRadiusTooLarge;  // |v| overflowed: absurd
+}
+
+// LAZO-DEVIATION: statuses 10..12 are lazo's own, checked only after the reference's checks
+// passed: a state the reference accepts, as propagate() reports it. Out of line on the
+// vector hosts: inlined into short_period_state() it costs ~3 % near earth on x86-64
+// (bench_sgp4); inlined on the Cortex-M3 it saves 16 B of flash.
+#if defined(__x86_64__) || defined(__aarch64__)
+[[gnu::noinline]]
+#endif
+Result<StateTeme, PropagationError>
+checked(const StateTeme& s) {
+  const Status st = sanity(s);
+  if (st != Status::kOk) return failure(st);
+  return s;
+}
 
 // Kepler's equation, short-period periodics and the TEME state (STR#3 eqs. after "solve
 // Kepler's equation"). Shared by both regimes; `it` holds the inclination terms at i.
-// The angles need not be reduced to [0, 2pi): every use below is periodic. With lanes any
-// status other than kOk means "some lane has it": the caller redoes the lanes one by one.
+// The angles need not be reduced to [0, 2pi): every use below is periodic. With lanes an
+// error means "some lane has it": the caller redoes the lanes one by one.
 template <class T>
-[[gnu::always_inline]] inline Status short_period_state(T a, T sqrt_a, T n, T e, T omega, T node,
-                                                        T m, const detail::InclinationTerms& it,
-                                                        const Earth& k, StateT<T>* out,
-                                                        LaneFallback& fb) {
+[[gnu::always_inline]] inline KernelResult<T> short_period_state(T a, T sqrt_a, T n, T e, T omega,
+                                                                 T node, T m,
+                                                                 const detail::InclinationTerms& it,
+                                                                 const Earth& k, LaneFallback& fb) {
   using M = MaskOf<T>;
   // Long-period periodics (a_xN, a_yNL, L_T)
   const SinCosT<T> omega_sc = sin_cos(omega, fb);
@@ -421,7 +474,7 @@ template <class T>
   const T esine = axn * sin_epw - ayn * cos_epw;
   const T e_l2 = axn * axn + ayn * ayn;
   const T p_l = a * (1.0 - e_l2);
-  if (any(p_l < 0.0)) return Status::kSemiLatusRectum;
+  if (any(p_l < 0.0)) return failed<T>(Status::kSemiLatusRectum);
   const T r = a * (1.0 - ecose);
   // LAZO-DEVIATION: one reciprocal 1/r for rdot, r fdot and a/r (and 1/ke precomputed
   // below) instead of four divisions; equal to about an ulp.
@@ -468,36 +521,42 @@ template <class T>
   const T vz = ik.s * uk.c;
 
   const T r_km = r_k * k.radius_km;
-  out->r_km[0] = r_km * ux;
-  out->r_km[1] = r_km * uy;
-  out->r_km[2] = r_km * uz;
-  out->v_km_s[0] = (r_dot_k * ux + r_fdot_k * vx) * k.vkmpersec;
-  out->v_km_s[1] = (r_dot_k * uy + r_fdot_k * vy) * k.vkmpersec;
-  out->v_km_s[2] = (r_dot_k * uz + r_fdot_k * vz) * k.vkmpersec;
-
-  if (any(r_k < 1.0)) return Status::kDecayed;  // the state is still written, as the reference
-  return Status::kOk;
+  const StateT<T> state{{r_km * ux, r_km * uy, r_km * uz},
+                        {(r_dot_k * ux + r_fdot_k * vx) * k.vkmpersec,
+                         (r_dot_k * uy + r_fdot_k * vy) * k.vkmpersec,
+                         (r_dot_k * uz + r_fdot_k * vz) * k.vkmpersec}};
+  if constexpr (kScalar<T>) {
+    // kDecayed keeps the state, as the reference writes it.
+    if (r_k < 1.0) return fail(PropagationError{Status::kDecayed, state});
+    return checked(state);
+  } else {
+    // sanity()'s checks in every lane, with its operations; a lane that fails one fails the
+    // group (its redo finds each lane's status).
+    const T r2 = norm2(state.r_km);
+    const T v2 = norm2(state.v_km_s);
+    const M plausible = land(vabs(r2 + v2) <= std::numeric_limits<double>::max(),
+                             r2 <= kMaxRadiusKm * kMaxRadiusKm);
+    if (any(r_k < 1.0)) return fail(Status::kDecayed);
+    if (!all(plausible)) return fail(Status::kNonFinite);
+    return state;
+  }
 }
 
 // The scalar instance out of line: one copy serves near earth and deep space (on a Cortex-M3
 // the soft-float body is ~8 KiB; the lanes inline their own).
-[[gnu::noinline]] Status short_period_state(double a, double sqrt_a, double n, double e,
-                                            double omega, double node, double m,
-                                            const detail::InclinationTerms& it, const Earth& k,
-                                            StateTeme* out, LaneFallback& fb) {
-  return short_period_state<double>(a, sqrt_a, n, e, omega, node, m, it, k, out, fb);
+[[gnu::noinline]] Result<StateTeme, PropagationError> short_period_state(
+    double a, double sqrt_a, double n, double e, double omega, double node, double m,
+    const detail::InclinationTerms& it, const Earth& k, LaneFallback& fb) {
+  return short_period_state<double>(a, sqrt_a, n, e, omega, node, m, it, k, fb);
 }
 
 // Near earth (SGP4 proper) at tsince t: the secular part, then short_period_state(). One
 // source for one propagation (T = double) and for a group of them in lanes. `fd` is null for
 // Drag::kSimplified.
 template <class T>
-[[gnu::always_inline]] inline Status near_earth_state(T t, const detail::EpochElements& el,
-                                                      const detail::Secular& sec,
-                                                      const detail::FullDrag* fd,
-                                                      const detail::InclinationTerms& incl,
-                                                      double xke, const Earth& k, StateT<T>* out,
-                                                      LaneFallback& fb) {
+[[gnu::always_inline]] inline KernelResult<T> near_earth_state(
+    T t, const detail::EpochElements& el, const detail::Secular& sec, const detail::FullDrag* fd,
+    const detail::InclinationTerms& incl, double xke, const Earth& k, LaneFallback& fb) {
   // Secular gravity and atmospheric drag: M_DF, omega_DF, Omega_DF, Omega
   const T m_df = el.m0_rad + sec.mdot * t;
   const T omega_df = el.omega0_rad + sec.argpdot * t;
@@ -535,39 +594,13 @@ template <class T>
   const T sqrt_a = vsqrt(a);
   const T n = xke / (a * sqrt_a);
   const T e_drag = el.e0 - tempe;
-  if (any(e_drag >= 1.0) || any(e_drag < -0.001)) return Status::kMeanEccentricity;
+  if (any(e_drag >= 1.0) || any(e_drag < -0.001)) return failed<T>(Status::kMeanEccentricity);
   const T e = sel(e_drag < 1.0e-6, splat<T>(1.0e-6), e_drag);
   const T m_l = m_p + el.n0_rad_min * templ;
   // LAZO-DEVIATION: near earth, Omega, omega, L and M are not reduced to [0, 2pi) (the
   // reference's fmod calls): nothing on this path uses them other than through sin/cos or
   // through U, which is reduced; the results agree to rounding.
-  return short_period_state(a, sqrt_a, n, e, omega, node, m_l, incl, k, out, fb);
-}
-// lazo's checks after the reference's: every component finite, radius plausible.
-Status sanity(Status s, const StateTeme* out) {
-  if (s != Status::kOk) return s;
-  const double r2 = out->r_km[0] * out->r_km[0] + out->r_km[1] * out->r_km[1] +
-                    out->r_km[2] * out->r_km[2];
-  const double v2 = out->v_km_s[0] * out->v_km_s[0] + out->v_km_s[1] * out->v_km_s[1] +
-                    out->v_km_s[2] * out->v_km_s[2];
-  // A sum of squares is finite exactly when every term is, unless it overflowed (a component
-  // beyond 1e154): the slow path below tells those apart.
-  if (finite(r2 + v2)) {
-    return r2 > kMaxRadiusKm * kMaxRadiusKm ? Status::kRadiusTooLarge : Status::kOk;
-  }
-  for (int k = 0; k < 3; ++k) {
-    if (!finite(out->r_km[k]) || !finite(out->v_km_s[k])) return Status::kNonFinite;
-  }
-  return finite(r2) ? Status::kNonFinite : Status::kRadiusTooLarge;  // |v| overflowed: absurd
-}
-
-// LAZO-DEVIATION: statuses 10..12 are lazo's own, checked only after the reference's checks
-// passed; and a failed propagation (anything but kOk and kDecayed) writes NaNs, where the C++
-// reference leaves the output untouched (python-sgp4 also returns NaNs).
-Status finish(Status s, StateTeme* out) {
-  const Status checked = sanity(s, out);
-  if (checked != Status::kOk && checked != Status::kDecayed) write_nan(out);
-  return checked;
+  return short_period_state(a, sqrt_a, n, e, omega, node, m_l, incl, k, fb);
 }
 
 detail::InclinationTerms inclination_terms(double sin_i, double cos_i, double j3oj2) {
@@ -842,36 +875,29 @@ double Propagator::period_min() const { return kTwoPi / el_.n0_rad_min; }
 
 Result<StateTeme, PropagationError> Propagator::propagate(double tsince_min,
                                                           ResonanceState* resonance) const {
-  StateTeme s;
-  const Status st = state_at(tsince_min, &s, resonance);
-  if (st != Status::kOk) return fail(PropagationError{st, s});
-  return s;
-}
-
-Status Propagator::state_at(double tsince_min, StateTeme* out, ResonanceState* resonance) const {
   if (!finite(tsince_min)) {
-    write_nan(out);
-    return regime_ == Regime::kUninitialized ? Status::kUninitialized : Status::kNonFinite;
+    return failure(regime_ == Regime::kUninitialized ? Status::kUninitialized : Status::kNonFinite);
   }
   switch (regime_) {
-    case Regime::kNearEarth: return finish(near_earth(tsince_min, out), out);
-    case Regime::kDeepSpace: return finish(deep_space(tsince_min, out, resonance), out);
+    case Regime::kNearEarth: return near_earth(tsince_min);
+    case Regime::kDeepSpace: return deep_space(tsince_min, resonance);
     case Regime::kUninitialized:
-    default: write_nan(out); return Status::kUninitialized;
+    default: return failure(Status::kUninitialized);
   }
 }
 
 // Near earth (SGP4 proper). No deep-space branch on this path.
-Status Propagator::near_earth(double t, StateTeme* out) const {
+Result<StateTeme, PropagationError> Propagator::near_earth(double t) const {
   const Earth k{radius_km_, inv_xke_, j2_, vkmpersec_};
   LaneFallback unused;
   return near_earth_state(t, el_, sec_, drag_ == Drag::kFull ? &full_drag_ : nullptr, incl_, xke_,
-                          k, out, unused);
+                          k, unused);
 }
 
 // Deep space (SDP4): the same secular part with lunar-solar secular terms and resonances,
 // then lunar-solar periodics, then the common short-period part.
-Status Propagator::deep_space(double t, StateTeme* out, ResonanceState* resonance) const {
+Result<StateTeme, PropagationError> Propagator::deep_space(double t,
+                                                           ResonanceState* resonance) const {
   const detail::EpochElements& el = el_;
   const detail::Secular& sec = sec_;
 
@@ -887,13 +913,13 @@ Status Propagator::deep_space(double t, StateTeme* out, ResonanceState* resonanc
   const detail::MeanState secular = detail::deep_space_secular(
       deep_, el, sec.argpdot, t,
       detail::MeanState{el.e0, el.i0_rad, node, omega_df, m_df, el.n0_rad_min}, resonance);
-  if (secular.n_rad_min <= 0.0) return Status::kMeanMotion;
+  if (secular.n_rad_min <= 0.0) return failure(Status::kMeanMotion);
 
   const double a = m_pow(xke_ / secular.n_rad_min, kTwoThirds) * tempa * tempa;
   const double sqrt_a = m_sqrt(a);
   const double n = xke_ / (a * sqrt_a);  // LAZO-DEVIATION: as near earth, not pow(a, 1.5)
   const double e_drag = secular.e - tempe;
-  if (e_drag >= 1.0 || e_drag < -0.001) return Status::kMeanEccentricity;
+  if (e_drag >= 1.0 || e_drag < -0.001) return failure(Status::kMeanEccentricity);
   const double e = e_drag < 1.0e-6 ? 1.0e-6 : e_drag;
   const double m_l = secular.m_rad + el.n0_rad_min * templ;
   const double l = m_l + secular.argp_rad + secular.node_rad;
@@ -909,13 +935,13 @@ Status Propagator::deep_space(double t, StateTeme* out, ResonanceState* resonanc
   const double incl = flip ? -periodic.i_rad : periodic.i_rad;
   const double node_p = flip ? periodic.node_rad + kPi : periodic.node_rad;
   const double omega_p = flip ? periodic.argp_rad - kPi : periodic.argp_rad;
-  if (periodic.e < 0.0 || periodic.e > 1.0) return Status::kPerturbedEccentricity;
+  if (periodic.e < 0.0 || periodic.e > 1.0) return failure(Status::kPerturbedEccentricity);
 
   const SinCos incl_sc = sin_cos(incl);
   const detail::InclinationTerms it = inclination_terms(incl_sc.s, incl_sc.c, j3oj2_);
   const Earth k{radius_km_, inv_xke_, j2_, vkmpersec_};
   LaneFallback unused;
-  return short_period_state(a, sqrt_a, n, periodic.e, omega_p, node_p, periodic.m_rad, it, k, out,
+  return short_period_state(a, sqrt_a, n, periodic.e, omega_p, node_p, periodic.m_rad, it, k,
                             unused);
 }
 
@@ -931,6 +957,27 @@ struct NearEarthView {
   Earth earth;
 };
 
+// Entry j of a batch: a state into out, its status into status[j].
+[[gnu::always_inline]] inline void store(Status st, const StateTeme& s, std::size_t j,
+                                         const StateSoA& out, Status* status) {
+  status[j] = st;
+  out.rx_km[j] = s.r_km[0];
+  out.ry_km[j] = s.r_km[1];
+  out.rz_km[j] = s.r_km[2];
+  out.vx_km_s[j] = s.v_km_s[0];
+  out.vy_km_s[j] = s.v_km_s[1];
+  out.vz_km_s[j] = s.v_km_s[2];
+}
+// The same of one propagate(): an error's state is the reference's for kDecayed, NaNs otherwise.
+[[gnu::always_inline]] inline void store(const Result<StateTeme, PropagationError>& r,
+                                         std::size_t j, const StateSoA& out, Status* status) {
+  if (r) {
+    store(Status::kOk, *r, j, out, status);
+  } else {
+    store(r.error().code, r.error().state, j, out, status);
+  }
+}
+
 // Entries [0, n - n % N) of propagate_many() in groups of N lanes; a group the lanes cannot
 // finish exactly as propagate() would (see "Lanes") is redone by propagate(). Returns the
 // number of entries computed in lanes.
@@ -944,32 +991,23 @@ template <int N>
   for (std::size_t k = 0; k + N <= n; k += N) {
     T t;
     for (int l = 0; l < N; ++l) t[l] = tsince_min[k + static_cast<std::size_t>(l)];
-    LaneState<T> s;
-    LaneFallback fb;
-    const bool lanes_ok = all(vabs(t) <= std::numeric_limits<double>::max()) &&
-                          near_earth_state(t, v.el, v.sec, v.fd, v.incl, v.xke, v.earth, &s, fb) ==
-                              Status::kOk &&
-                          !fb.needed;
-    for (int l = 0; l < N; ++l) {
-      const std::size_t j = k + static_cast<std::size_t>(l);
-      StateTeme one;
-      if (lanes_ok) {
+    bool lanes_ok = false;
+    if (all(vabs(t) <= std::numeric_limits<double>::max())) {
+      LaneFallback fb;
+      const KernelResult<T> s = near_earth_state(t, v.el, v.sec, v.fd, v.incl, v.xke, v.earth, fb);
+      lanes_ok = s.has_value() && !fb.needed;
+      for (int l = 0; lanes_ok && l < N; ++l) {
+        StateTeme one;
         for (int c = 0; c < 3; ++c) {
-          one.r_km[c] = s.r_km[c][l];
-          one.v_km_s[c] = s.v_km_s[c][l];
+          one.r_km[c] = s->r_km[c][l];
+          one.v_km_s[c] = s->v_km_s[c][l];
         }
-        status[j] = finish(Status::kOk, &one);
-      } else {
-        const auto r = p.propagate(tsince_min[j]);
-        status[j] = r ? Status::kOk : r.error().code;
-        one = r ? *r : r.error().state;
+        store(Status::kOk, one, k + static_cast<std::size_t>(l), out, status);
       }
-      out.rx_km[j] = one.r_km[0];
-      out.ry_km[j] = one.r_km[1];
-      out.rz_km[j] = one.r_km[2];
-      out.vx_km_s[j] = one.v_km_s[0];
-      out.vy_km_s[j] = one.v_km_s[1];
-      out.vz_km_s[j] = one.v_km_s[2];
+    }
+    for (int l = 0; !lanes_ok && l < N; ++l) {
+      const std::size_t j = k + static_cast<std::size_t>(l);
+      store(p.propagate(tsince_min[j]), j, out, status);
     }
     if (lanes_ok) in_lanes += N;
   }
@@ -1026,31 +1064,13 @@ std::size_t Propagator::propagate_many(const double* tsince_min, std::size_t n, 
   (void)lanes;  // no vector unit: one by one
 #endif
   ResonanceState cache{};  // local: resumes the integrator across consecutive times
-  for (std::size_t k = done; k < n; ++k) {
-    StateTeme s;
-    status[k] = state_at(tsince_min[k], &s, &cache);
-    out.rx_km[k] = s.r_km[0];
-    out.ry_km[k] = s.r_km[1];
-    out.rz_km[k] = s.r_km[2];
-    out.vx_km_s[k] = s.v_km_s[0];
-    out.vy_km_s[k] = s.v_km_s[1];
-    out.vz_km_s[k] = s.v_km_s[2];
-  }
+  for (std::size_t k = done; k < n; ++k) store(propagate(tsince_min[k], &cache), k, out, status);
   return in_lanes;
 }
 
 void propagate_fleet(const Propagator* sats, std::size_t n, Instant t, const StateSoA& out,
                      Status* status) {
-  for (std::size_t k = 0; k < n; ++k) {
-    StateTeme s;
-    status[k] = sats[k].state_at(minutes_since(sats[k].epoch_, t), &s, nullptr);
-    out.rx_km[k] = s.r_km[0];
-    out.ry_km[k] = s.r_km[1];
-    out.rz_km[k] = s.r_km[2];
-    out.vx_km_s[k] = s.v_km_s[0];
-    out.vy_km_s[k] = s.v_km_s[1];
-    out.vz_km_s[k] = s.v_km_s[2];
-  }
+  for (std::size_t k = 0; k < n; ++k) store(sats[k].propagate_at(t), k, out, status);
 }
 
 const char* to_string(Status s) {

@@ -269,7 +269,8 @@ class Propagator {
 
   // State at tsince_min minutes after epoch (negative: before epoch), or why there is none
   // (PropagationError). `resonance` is an optional caller-owned integrator continuation
-  // (ignored outside resonant deep space).
+  // (ignored outside resonant deep space). The one implementation behind propagate_many's
+  // scalar entries and propagate_fleet.
   Result<StateTeme, PropagationError> propagate(double tsince_min,
                                                 ResonanceState* resonance = nullptr) const;
   // Same at an instant: tsince from the integer microsecond difference to the epoch.
@@ -305,14 +306,9 @@ class Propagator {
   [[nodiscard]] double period_min() const;
 
  private:
-  friend void propagate_fleet(const Propagator* sats, std::size_t n, Instant t, const StateSoA& out,
-                              Status* status);
-  // What propagate() computes, written into *out: the one implementation behind propagate,
-  // propagate_many's scalar entries and propagate_fleet (kOk and kDecayed write the state,
-  // every other status quiet NaNs).
-  Status state_at(double tsince_min, StateTeme* out, ResonanceState* resonance) const;
-  Status near_earth(double t, StateTeme* out) const;
-  Status deep_space(double t, StateTeme* out, ResonanceState* resonance) const;
+  // propagate() of each regime.
+  Result<StateTeme, PropagationError> near_earth(double t) const;
+  Result<StateTeme, PropagationError> deep_space(double t, ResonanceState* resonance) const;
 
   Regime regime_ = Regime::kUninitialized;
   Drag drag_ = Drag::kSimplified;
