@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "lazo/executor/budget.hpp"
 #include "lazo/executor/executor.hpp"
@@ -40,6 +41,13 @@ BacklashLoad engaged_load(const PlanResult& r, const Keyframe* kf, const AxisCon
   }
   return BacklashLoad::engaged(a.backlash_deg * usteps_per_deg(a),
                                keyframe_state(kf, r.keyframe_count, ax, 0).pos_usteps, dir0);
+}
+
+// The track's direction at t; none where it has none (or gives a zero vector).
+std::optional<Vec3> direction_at(const TrackFunction& track, Instant t) {
+  const auto v = track(t);
+  if (!v || !(norm(*v) > 0)) return std::nullopt;
+  return *v;
 }
 }  // namespace
 
@@ -86,10 +94,9 @@ PassPlotData pass_plot_data(const PlanResult& r, const Keyframe* kf, const Emiss
   for (std::int64_t t = r.track_start_us;; t += step_us) {
     const std::int64_t tt = std::min(t, r.track_end_us);
     const AxisAngles a = load_deg(tt);
-    Vec3 v{};
-    if (track(r.start + tt, &v) && norm(v) > 0) {
+    if (const auto v = direction_at(track, r.start + tt)) {
       double az = 0, el = 0;
-      az_el(v, &az, &el);
+      az_el(*v, &az, &el);
       double baz = 0, bel = 0;
       az_el(mount.forward(a.deg[0], a.deg[1]), &baz, &bel);
       d.t_s.push_back(static_cast<double>(tt) * 1e-6);
@@ -116,13 +123,12 @@ PassPlotData pass_plot_data(const PlanResult& r, const Keyframe* kf, const Emiss
       d.axis_deg[ax].push_back(deg);
       d.rate_deg_s[ax].push_back(deg_from_usteps(a, s.rate_usteps_s));
     }
-    Vec3 v{};
-    const bool in_track = tt >= r.track_start_us && tt <= r.track_end_us &&
-                          track(r.start + tt, &v) && norm(v) > 0;
+    std::optional<Vec3> v;
+    if (tt >= r.track_start_us && tt <= r.track_end_us) v = direction_at(track, r.start + tt);
     for (int ax = 0; ax < 2; ++ax) {
       double deg = kNaN;
-      if (in_track) {
-        const AxisAngles a = mount.inverse(v, r.start_solution);
+      if (v) {
+        const AxisAngles a = mount.inverse(*v, r.start_solution);
         deg = a.deg[ax];
         const double ref = d.axis_deg[ax].back();
         deg += 360.0 * std::nearbyint((ref - deg) / 360.0);

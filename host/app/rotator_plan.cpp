@@ -52,7 +52,7 @@ void plan_rotator_pass(const RotatorPass& p, const MountConfig& mount, RotatorPl
   PlanRequest& rq = out->rq;
   rq.mount = mount;
   rq.station_lat_deg = sky.frame.geodetic.lat_deg;
-  auto fn = [&sky](Instant t, Vec3* v) { return sky.enu(t, v); };
+  auto fn = [&sky](Instant t) { return sky.enu(t); };
   rq.track = track_function(fn);  // fn lives until the planning below is done
   double& start_el = out->start_el_deg;
   start_el = std::max(p.threshold_deg, lim.min_el_deg);

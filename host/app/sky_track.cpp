@@ -6,34 +6,30 @@
 
 namespace lazo::app {
 
-bool SkyTrack::direction(Instant t, SkyDirection* out) const {
+std::optional<SkyDirection> SkyTrack::direction(Instant t) const {
   const auto st = prop->propagate_at(t);
-  if (!st) return false;
-  *out = sky_direction(frame, earth_rotation_at(t, dut1_s),
+  if (!st) return std::nullopt;
+  return sky_direction(frame, earth_rotation_at(t, dut1_s),
                        StateVector{vec3_from(st->r_km), vec3_from(st->v_km_s)}, refraction);
-  return true;
 }
 
-bool SkyTrack::enu(Instant t, Vec3* out) const {
-  SkyDirection d{};
-  if (!direction(t, &d)) return false;
-  *out = d.unit;
-  return true;
+Result<Vec3, TrackGap> SkyTrack::enu(Instant t) const {
+  const auto d = direction(t);
+  if (!d) return fail(TrackGap::kUnavailable);
+  return d->unit;
 }
 
-bool SkyTrack::az_el(Instant t, double* az_deg, double* el_deg) const {
-  SkyDirection d{};
-  if (!direction(t, &d)) return false;
-  *az_deg = azimuth_deg(d.enu_km.x, d.enu_km.y);
-  *el_deg = d.el_deg;
-  return true;
+std::optional<AzElDeg> SkyTrack::az_el(Instant t) const {
+  const auto d = direction(t);
+  if (!d) return std::nullopt;
+  return AzElDeg{azimuth_deg(d->enu_km.x, d->enu_km.y), d->el_deg};
 }
 
 Instant crossing(const SkyTrack& sky, Instant lo, Instant hi, double el_deg) {
   const auto elevation = [&sky](Instant t) {
-    double az = 0, el = 0;
-    if (!sky.az_el(t, &az, &el)) throw host::RuntimeError("SGP4 failed inside the pass");
-    return el;
+    const auto ae = sky.az_el(t);
+    if (!ae) throw host::RuntimeError("SGP4 failed inside the pass");
+    return ae->el_deg;
   };
   const bool lo_below = elevation(lo) < el_deg;
   while (hi - lo > 1000) {

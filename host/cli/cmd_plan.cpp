@@ -224,7 +224,7 @@ void plan_native(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e,
   PlanRequest rq{};
   rq.mount = mount.config;
   rq.station_lat_deg = tr.frame.geodetic.lat_deg;
-  auto fn = [&tr](Instant t, Vec3* out) { return tr.enu(t, out); };
+  auto fn = [&tr](Instant t) { return tr.enu(t); };
   rq.track = track_function(fn);
   rq.track_start = t0;
   rq.track_end = t1;
@@ -323,13 +323,11 @@ void labosat_samples(const SkyTrack& tr, const host::NamedMount& mount, std::int
     model = *m;
   }
   for (std::int64_t m = first_ms; m <= last_ms; m += dt_ms) {
-    double x = 0, y = 0;
-    if (!tr.az_el(Instant::from_unix_ms(m), &x, &y))
-      throw host::RuntimeError("SGP4 failed inside the pass");
+    const auto ae = tr.az_el(Instant::from_unix_ms(m));
+    if (!ae) throw host::RuntimeError("SGP4 failed inside the pass");
+    double x = ae->az_deg, y = ae->el_deg;
     if (model) {
-      Vec3 u{};
-      (void)tr.enu(Instant::from_unix_ms(m), &u);
-      const AxisAngles r = model->inverse(u, 0);
+      const AxisAngles r = model->inverse(*tr.enu(Instant::from_unix_ms(m)), 0);
       x = r.deg[0] - 360.0 * std::floor(r.deg[0] / 360.0);  // 0..360, as the sky azimuth
       y = r.deg[1];
     }
@@ -358,8 +356,9 @@ void plan_labosat(const PlanArgs& a, const SkyTrack& tr, const ElementSet& e,
     double peak = 0, paz = 0, pel = 0;
     bool first = true;
     for (Instant t = t0; t <= t1; t = t + 100'000) {
-      double az = 0, el = 0;
-      if (!tr.az_el(t, &az, &el)) throw host::RuntimeError("SGP4 failed inside the pass");
+      const auto ae = tr.az_el(t);
+      if (!ae) throw host::RuntimeError("SGP4 failed inside the pass");
+      const double az = ae->az_deg, el = ae->el_deg;
       if (!first) {
         double daz = az - paz;
         daz -= 360.0 * std::nearbyint(daz / 360.0);

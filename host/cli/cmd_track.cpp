@@ -152,10 +152,9 @@ void az_el_of(const Vec3& v, double* az, double* el) {
 }
 // The satellite's azimuth and elevation at t (NaN when SGP4 fails there).
 void sky_az_el(const SkyTrack& sky, Instant t, double* az, double* el) {
-  Vec3 v{};
   *az = NAN;
   *el = NAN;
-  if (sky.enu(t, &v)) az_el_of(v, az, el);
+  if (const auto v = sky.enu(t)) az_el_of(*v, az, el);
 }
 
 // A refusal that --force turns into a warning.
@@ -386,9 +385,9 @@ void command_once(TrackRun& r, bool tty, Instant t, Instant t_cmd, const std::st
   r.latency_s = 0.8 * r.latency_s + 0.2 * set_rtt;  // follows the rotator's answer time
   double target_az = NAN, target_el = NAN;          // the satellite at the instant commanded for
   sky_az_el(sky, t_cmd, &target_az, &target_el);
-  Vec3 sat{};
   double true_az = NAN, true_el = NAN, err = NAN;
-  if (sky.enu(t_read, &sat)) {
+  if (const auto dir = sky.enu(t_read)) {
+    const Vec3 sat = *dir;
     az_el_of(sat, &true_az, &true_el);
     // With --mount the read-back is the rotator's axis readings: its beam is the mount model's.
     const Vec3 beam = r.a.mount.empty() ? direction(rb.az_deg, rb.el_deg)

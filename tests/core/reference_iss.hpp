@@ -8,6 +8,7 @@
 
 #include "core/sgp4_status.hpp"
 #include "lazo/elements/tle.hpp"
+#include "lazo/plan/planner.hpp"
 #include "lazo/sgp4/sgp4.hpp"
 #include "lazo/sky/frames.hpp"
 #include "lazo/sky/refraction.hpp"
@@ -49,11 +50,11 @@ inline StationRecord unsam_station() {
 struct IssTrack {
   sgp4::Propagator prop;
   StationFrame station;
-  bool operator()(Instant t, Vec3* out) const {
+  Result<Vec3, TrackGap> operator()(Instant t) const {
     sgp4::StateTeme st{};
-    if (sgp4::testing::propagate_into(prop, t, &st) != sgp4::Status::kOk) return false;
-    *out = enu_km(station, earth_rotation_at(t, 0.0), vec3_from(st.r_km));
-    return true;
+    if (sgp4::testing::propagate_into(prop, t, &st) != sgp4::Status::kOk)
+      return fail(TrackGap::kUnavailable);
+    return enu_km(station, earth_rotation_at(t, 0.0), vec3_from(st.r_km));
   }
 };
 

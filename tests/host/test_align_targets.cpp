@@ -353,8 +353,8 @@ std::vector<Vec3> pass_track() {
   const SkyTrack track{&sat.prop, obs.frame_at(t0), obs.dut1_at(t0), obs.refraction()};
   std::vector<Vec3> out;
   for (int k = 0; k < 900; ++k) {
-    Vec3 d;
-    if (track.enu(Instant{t0.utc_us + k * 2'000'000LL}, &d) && d.z > 0) out.push_back(d);
+    const auto d = track.enu(Instant{t0.utc_us + k * 2'000'000LL});
+    if (d && d->z > 0) out.push_back(*d);
   }
   return out;
 }

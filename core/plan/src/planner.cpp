@@ -86,13 +86,13 @@ Result<void, PlanError> Planner::check_buffers_and_safety() {
 Result<void, PlanError> Planner::sample_track() {
   for (std::size_t k = 0; k < n_; ++k) {
     const Instant t = rq_.track_start + track_t_us(k);
-    Vec3 v{};
-    if (!rq_.track(t, &v) || !(norm(v) > 0)) {
+    const auto v = rq_.track(t);
+    if (!v || !(norm(*v) > 0)) {
       PlanError e = error_of(PlanErrorCode::kTrack);
       e.at = t;
       return fail(e);
     }
-    s_[k].enu = unit(v);
+    s_[k].enu = unit(*v);
   }
   return {};
 }

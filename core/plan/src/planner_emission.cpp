@@ -18,11 +18,11 @@ double Planner::replay() {
   for (std::size_t d = 0; d < dev_count_; ++d) dev_[d].max_error_deg = 0;
   reset_load();
   for (std::int64_t t = 0; t <= dur_; t += step) {
-    Vec3 target{};
     const std::int64_t pt = lead_in_us_ + t;
     const AxisAngles a = load_deg(pt);
-    if (!rq_.track(rq_.track_start + t, &target)) continue;
-    const double e = sep_deg(m_.forward(a.deg[0], a.deg[1]), unit(target));
+    const auto target = rq_.track(rq_.track_start + t);
+    if (!target) continue;
+    const double e = sep_deg(m_.forward(a.deg[0], a.deg[1]), unit(*target));
     bool in_dev = false;
     for (std::size_t d = 0; d < dev_count_; ++d) {
       if (pt >= dev_[d].start_us && pt <= dev_[d].end_us) {

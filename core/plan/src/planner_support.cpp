@@ -52,15 +52,12 @@ Vec3 tangent(const SampledTrack& s, std::size_t k) {
 
 }  // namespace
 
-bool SampledTrack::operator()(Instant at, Vec3* out) const {
+Result<Vec3, TrackGap> SampledTrack::operator()(Instant at) const {
   if (t == nullptr || count == 0 || (enu == nullptr && (az_deg == nullptr || el_deg == nullptr))) {
-    return false;
+    return fail(TrackGap::kUnavailable);
   }
-  if (at < t[0] || at > t[count - 1]) return false;
-  if (count == 1) {
-    *out = sample_vec(*this, 0);
-    return true;
-  }
+  if (at < t[0] || at > t[count - 1]) return fail(TrackGap::kOutside);
+  if (count == 1) return sample_vec(*this, 0);
   // The interval [t[k], t[k+1]] holding `at`.
   std::size_t lo = 0;
   std::size_t hi = count - 1;
@@ -73,7 +70,7 @@ bool SampledTrack::operator()(Instant at, Vec3* out) const {
     }
   }
   const double h = seconds_between(t[lo], t[lo + 1]);
-  if (!(h > 0)) return false;
+  if (!(h > 0)) return fail(TrackGap::kUnavailable);
   const double s = seconds_between(t[lo], at) / h;
   const double s2 = s * s;
   const double s3 = s2 * s;
@@ -83,8 +80,16 @@ bool SampledTrack::operator()(Instant at, Vec3* out) const {
   const double h11 = s3 - s2;
   const Vec3 p = h00 * sample_vec(*this, lo) + (h10 * h) * tangent(*this, lo) +
                  h01 * sample_vec(*this, lo + 1) + (h11 * h) * tangent(*this, lo + 1);
-  *out = unit(p);
-  return norm(p) > 0;
+  if (!(norm(p) > 0)) return fail(TrackGap::kUnavailable);
+  return unit(p);
+}
+
+const char* to_string(TrackGap g) {
+  switch (g) {
+    case TrackGap::kOutside: return "outside the track's span";
+    case TrackGap::kUnavailable: return "no direction there";
+  }
+  return "unknown track gap";
 }
 
 double horizon_mask_elevation_deg(const HorizonMask& mask, double az_deg) {

@@ -134,6 +134,7 @@ TEST(ErrorText, EveryErrorCodeHasItsOwnPhrase) {
   LAZO_EXPECT_NAMED(AxisErrorCode, kMicrostepRange);
   LAZO_EXPECT_NAMED(MountErrorCode, kLatitude);
   LAZO_EXPECT_NAMED(PlanErrorCode, kTooManyDeviations);
+  LAZO_EXPECT_NAMED(TrackGap, kUnavailable);
   LAZO_EXPECT_NAMED(PlanFormatErrorCode, kNonCanonical);
   LAZO_EXPECT_NAMED(LabosatErrorCode, kStartRange);
   LAZO_EXPECT_NAMED(RecordErrorCode, kInvalidField);

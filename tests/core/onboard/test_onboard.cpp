@@ -42,13 +42,13 @@ struct HostTrack {
   StationFrame frame;
   double dut1_s;
   RefractionSettings refraction;
-  bool operator()(Instant t, Vec3* out) const {
+  Result<Vec3, TrackGap> operator()(Instant t) const {
     sgp4::StateTeme st{};
-    if (sgp4::testing::propagate_into(*prop, t, &st) != sgp4::Status::kOk) return false;
-    *out = sky_direction(frame, earth_rotation_at(t, dut1_s),
+    if (sgp4::testing::propagate_into(*prop, t, &st) != sgp4::Status::kOk)
+      return fail(TrackGap::kUnavailable);
+    return sky_direction(frame, earth_rotation_at(t, dut1_s),
                          StateVector{vec3_from(st.r_km), vec3_from(st.v_km_s)}, refraction)
-               .unit;
-    return true;
+        .unit;
   }
 };
 

@@ -48,10 +48,10 @@ inline double replay_error(const MountModel& mm, const PlanResult& r, const Keyf
                            const TrackFunction& tr, std::int64_t a_us, std::int64_t b_us) {
   double worst = 0;
   for (std::int64_t t = a_us; t < b_us; t += 1000) {
-    Vec3 d{};
-    if (!tr(r.start + t, &d)) continue;
+    const auto d = tr(r.start + t);
+    if (!d) continue;
     const AxisAngles a = keyframe_axis_deg(mm, kf, r.keyframe_count, t);
-    worst = std::fmax(worst, sep_deg(mm.forward(a.deg[0], a.deg[1]), unit(d)));
+    worst = std::fmax(worst, sep_deg(mm.forward(a.deg[0], a.deg[1]), unit(*d)));
   }
   return worst;
 }
@@ -62,10 +62,9 @@ struct GreatCircle {
   Instant t0;
   Vec3 a, c;  // a: horizontal, along the motion; c: culmination direction
   double omega_deg_s;
-  bool operator()(Instant t, Vec3* out) const {
+  Result<Vec3, TrackGap> operator()(Instant t) const {
     const double th = static_cast<double>(t - t0) * 1e-6 * omega_deg_s * kDegToRad;
-    *out = std::sin(th) * a + std::cos(th) * c;
-    return true;
+    return std::sin(th) * a + std::cos(th) * c;
   }
 };
 inline GreatCircle great_circle(Instant t0, double cul_az_deg, double max_el_deg, double omega) {

@@ -65,9 +65,9 @@ TEST(Planner, IssPassReferenceMountAdaptiveKeyframes) {
   // Every 1 ms: stored plan (interpolated) vs the exact axis angles of the track, in microsteps.
   double worst_us[2] = {0, 0};
   for (std::int64_t t = r->track_start_us; t <= r->track_end_us; t += 1000) {
-    Vec3 d{};
-    ASSERT_TRUE(rq.track(r->start + t, &d));
-    const AxisAngles ex = mm.inverse(d, 0);
+    const auto dir = rq.track(r->start + t);
+    ASSERT_TRUE(dir);
+    const AxisAngles ex = mm.inverse(*dir, 0);
     for (int ax = 0; ax < 2; ++ax) {
       const double st = keyframe_state(b.kf.data(), r->keyframe_count, ax, t).pos_usteps;
       double deg = ex.deg[ax];

@@ -90,9 +90,9 @@ Outcome run_pass(double el_play_deg, double az_play_deg, bool compensate, int in
       motor[ev[next].axis] += ev[next].dir;
       load[ev[next].axis].follow(motor[ev[next].axis]);
     }
-    Vec3 d{};
-    if (!rq.track(o.r.start + t, &d)) continue;
-    const AxisAngles want = mm.inverse(d, 0);
+    const auto d = rq.track(o.r.start + t);
+    if (!d) continue;
+    const AxisAngles want = mm.inverse(*d, 0);
     for (int ax = 0; ax < 2; ++ax) {
       double deg = want.deg[ax];
       if (ax == 0) {

@@ -164,12 +164,11 @@ TEST(PlannerLimits, BacklashAtTheHorizonKeepsTheLoadInside) {
 // error is the replayed one, the stored plan within the limits.
 struct Bump {
   Instant t0;
-  bool operator()(Instant t, Vec3* out) const {
+  Result<Vec3, TrackGap> operator()(Instant t) const {
     const double s = static_cast<double>(t - t0) * 1e-6 - 30.0;
     const double el = (30.0 + 5.0 * std::exp(-s * s / (2 * 0.1225))) * kDegToRad,
                  az = 100.0 * kDegToRad;
-    *out = Vec3{std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el)};
-    return true;
+    return Vec3{std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el)};
   }
 };
 
@@ -197,8 +196,9 @@ TEST(PlannerLimits, SecondaryAxisSmoothed) {
   const MountModel mm = *MountModel::create(rq.mount);
   double worst = 0;
   for (std::int64_t t = d.start_us; t <= d.end_us; t += 1000) {
-    Vec3 v{};
-    ASSERT_TRUE(rq.track(r->start + t, &v));
+    const auto dir = rq.track(r->start + t);
+    ASSERT_TRUE(dir);
+    const Vec3 v = *dir;
     const AxisAngles a = keyframe_axis_deg(mm, kf.data(), r->keyframe_count, t);
     worst = std::fmax(
         worst, angle_between_rad(mm.forward(a.deg[0], a.deg[1]), (1.0 / norm(v)) * v) * kRadToDeg);
@@ -226,11 +226,10 @@ TEST(PlannerLimits, SecondaryAxisSmoothed) {
 // azimuth spans 410 deg (-10..400): no k*360 shift fits, a rewind does.
 struct Circle {
   Instant t0;
-  bool operator()(Instant t, Vec3* out) const {
+  Result<Vec3, TrackGap> operator()(Instant t) const {
     const double s = static_cast<double>(t - t0) * 1e-6;
     const double az = s * kDegToRad, el = 30.0 * kDegToRad;
-    *out = Vec3{std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el)};
-    return true;
+    return Vec3{std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el)};
   }
 };
 

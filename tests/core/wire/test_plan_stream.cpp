@@ -41,8 +41,9 @@ PlanHeader reference_header() {
 std::vector<Keyframe> iss_keyframes(std::int64_t step_ms) {
   const test::IssTrack track = test::iss_track();
   auto look = [&](Instant t, double* az, double* el) {
-    Vec3 enu{};
-    EXPECT_TRUE(track(t, &enu));
+    const auto dir = track(t);
+    EXPECT_TRUE(dir);
+    const Vec3 enu = dir ? *dir : Vec3{};
     const double h = std::sqrt(enu.x * enu.x + enu.y * enu.y);
     *az = std::atan2(enu.x, enu.y) * 180.0 / M_PI;
     *el = std::atan2(enu.z, h) * 180.0 / M_PI;

@@ -58,22 +58,32 @@ namespace lazo {
 
 // ---- Tracks -----------------------------------------------------------------------------------
 
-// The direction to point at instant t, as an ENU vector (any length > 0). false: not available.
+// Why a track has no direction at an instant.
+enum class TrackGap : std::uint8_t {
+  kOutside,  // outside the track's span (a SampledTrack before its first or after its last sample)
+  kUnavailable,  // the source has none there (SGP4 failed; a degenerate sample)
+};
+const char* to_string(TrackGap g);
+
+// The direction to point at instant t, as an ENU vector (any length > 0), or why there is none.
 struct TrackFunction {
-  bool (*fn)(void* ctx, Instant t, Vec3* enu) = nullptr;
+  Result<Vec3, TrackGap> (*fn)(void* ctx, Instant t) = nullptr;
   void* ctx = nullptr;
-  bool operator()(Instant t, Vec3* enu) const { return fn != nullptr && fn(ctx, t, enu); }
+  Result<Vec3, TrackGap> operator()(Instant t) const {
+    if (fn == nullptr) return fail(TrackGap::kUnavailable);
+    return fn(ctx, t);
+  }
 };
 
-// Wraps any callable bool(Instant, Vec3*) (which must outlive the TrackFunction).
+// Wraps any callable Result<Vec3, TrackGap>(Instant) (which must outlive the TrackFunction).
 // (clang-format 14 would join the requires-clause and the declaration into one line.)
 // clang-format off
 template <class F>
-  requires std::is_invocable_r_v<bool, F&, Instant, Vec3*>
+  requires std::is_invocable_r_v<Result<Vec3, TrackGap>, F&, Instant>
 TrackFunction track_function(F& f) {
   // clang-format on
-  return TrackFunction{[](void* ctx, Instant t, Vec3* out) -> bool {
-                         return (*static_cast<F*>(ctx))(t, out);
+  return TrackFunction{[](void* ctx, Instant t) -> Result<Vec3, TrackGap> {
+                         return (*static_cast<F*>(ctx))(t);
                        },
                        static_cast<void*>(&f)};
 }
@@ -88,7 +98,7 @@ struct SampledTrack {
   const double* az_deg = nullptr;
   const double* el_deg = nullptr;
   std::size_t count = 0;
-  bool operator()(Instant at, Vec3* out) const;
+  Result<Vec3, TrackGap> operator()(Instant at) const;
 };
 
 // ---- Settings -----------------------------------------------------------------------------------

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "lazo/plan/planner.hpp"
@@ -15,17 +16,22 @@
 
 namespace lazo::app {
 
+struct AzElDeg {
+  double az_deg;  // 0..360
+  double el_deg;
+};
+
 struct SkyTrack {
   const sgp4::Propagator* prop;
   StationFrame frame;
   double dut1_s;
   RefractionSettings refraction;
-  // What the station sees at t (lazo::sky_direction); false when SGP4 fails there.
-  bool direction(Instant t, SkyDirection* out) const;
-  // The unit ENU direction at t (apparent elevation when refraction is on).
-  bool enu(Instant t, Vec3* out) const;
-  // Azimuth 0..360 and elevation (deg) of that direction.
-  bool az_el(Instant t, double* az_deg, double* el_deg) const;
+  // What the station sees at t (lazo::sky_direction); none when SGP4 fails there.
+  std::optional<SkyDirection> direction(Instant t) const;
+  // The unit ENU direction at t (apparent elevation when refraction is on): the planner's track.
+  Result<Vec3, TrackGap> enu(Instant t) const;
+  // Azimuth and elevation (deg) of that direction.
+  std::optional<AzElDeg> az_el(Instant t) const;
 };
 
 // The instant between lo and hi (elevation on opposite sides of el_deg at the two ends) where
