@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "lazo/base/range.hpp"
 #include "lazo/base/text.hpp"
 #include "lazo/mount/mount.hpp"
 
@@ -22,21 +23,21 @@ constexpr double kBrakeFraction = 0.5;
 double sign(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
 double clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
-bool in_unit(double f) { return std::isfinite(f) && f > 0.0 && f <= 1.0; }
+// 0 < f <= 1.
+bool in_unit(double f) { return positive(f) && f <= 1.0; }
 
 bool config_ok(const ExecutorConfig& config, const PlanHeader& header) {
-  return !(config.tick_us < kMinTickUs || config.tick_us > kMaxTickUs ||
-           !in_unit(config.preposition_rate) || !in_unit(config.preposition_accel) ||
-           !(config.hysteresis_usteps > 0.0 && config.hysteresis_usteps <= 0.5) ||
-           !(config.lag_threshold_usteps >= 0.0) || config.settle_us < 0 ||
-           !std::isfinite(header.time_bias_s) || std::fabs(header.time_bias_s) > 86400.0);
+  return config.tick_us >= kMinTickUs && config.tick_us <= kMaxTickUs &&
+         in_unit(config.preposition_rate) && in_unit(config.preposition_accel) &&
+         config.hysteresis_usteps > 0.0 && config.hysteresis_usteps <= 0.5 &&
+         config.lag_threshold_usteps >= 0.0 && config.settle_us >= 0 &&
+         within(header.time_bias_s, -86400.0, 86400.0);
 }
 
 bool axis_limits_ok(const AxisConfig& cfg) {
   const double per = cfg.deg_per_microstep();
-  return !(!std::isfinite(per) || per <= 0.0 || !std::isfinite(cfg.max_rate_deg_s) ||
-           !std::isfinite(cfg.max_accel_deg_s2) || cfg.max_rate_deg_s <= 0.0 ||
-           cfg.max_accel_deg_s2 <= 0.0 || cfg.max_rate_deg_s / per > kMaxStepRate);
+  return positive(per) && positive(cfg.max_rate_deg_s) && positive(cfg.max_accel_deg_s2) &&
+         cfg.max_rate_deg_s / per <= kMaxStepRate;
 }
 
 // The soft limits bound the axis (the load). With backlash b the load stays within b/2 of the

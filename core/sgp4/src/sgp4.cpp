@@ -14,6 +14,7 @@
 
 #include <type_traits>
 
+#include "lazo/base/range.hpp"
 #include "lazo/base/text.hpp"
 #include "sgp4_math.hpp"
 
@@ -27,8 +28,6 @@ constexpr double kRetrogradeGuard = 1.5e-12;
 constexpr double kJdSgp4Origin = 2433281.5;
 
 constexpr double pow4(double x) { return x * x * x * x; }
-
-bool finite(double x) { return std::isfinite(x); }
 
 // A failed propagation: its code, and quiet NaNs for the state.
 // LAZO-DEVIATION: a failed propagation (any code but kDecayed) carries NaNs, where the C++

@@ -610,6 +610,49 @@ TEST(executor, RefusesBadInput) {
   EXPECT_EQ(n, ref.ev.size());
 }
 
+// The configuration's and the limits' bounds: closed where they say <=, NaN and infinities out.
+TEST(executor, ConfigAndLimitBounds) {
+  const Plan good = sine_plan(0.5, 0.3, 500'000, 5.0);
+  const auto accepts = [&good](const ExecutorConfig& c, double bias_s = 0.0,
+                               double max_rate = -1.0) {
+    Plan p = good;
+    p.header.time_bias_s = bias_s;
+    if (max_rate >= 0.0 || std::isnan(max_rate)) p.header.mount.axis[0].max_rate_deg_s = max_rate;
+    return Executor::create(p.view(), {0, 800}, -5'000'000, c).has_value();
+  };
+  ExecutorConfig c;
+  EXPECT_TRUE(accepts(c));
+  c.hysteresis_usteps = 0.5;
+  EXPECT_TRUE(accepts(c));
+  c.hysteresis_usteps = std::nextafter(0.5, 1.0);
+  EXPECT_FALSE(accepts(c));
+  c.hysteresis_usteps = NAN;
+  EXPECT_FALSE(accepts(c));
+  c = ExecutorConfig{};
+  c.preposition_rate = 1.0;
+  EXPECT_TRUE(accepts(c));
+  c.preposition_rate = 0.0;
+  EXPECT_FALSE(accepts(c));
+  c.preposition_rate = NAN;
+  EXPECT_FALSE(accepts(c));
+  c = ExecutorConfig{};
+  c.lag_threshold_usteps = 0.0;
+  EXPECT_TRUE(accepts(c));
+  c.lag_threshold_usteps = NAN;
+  EXPECT_FALSE(accepts(c));
+  c = ExecutorConfig{};
+  c.settle_us = -1;
+  EXPECT_FALSE(accepts(c));
+  c = ExecutorConfig{};
+  EXPECT_TRUE(accepts(c, 86400.0));
+  EXPECT_TRUE(accepts(c, -86400.0));
+  EXPECT_FALSE(accepts(c, std::nextafter(86400.0, 1e6)));
+  EXPECT_FALSE(accepts(c, NAN));
+  EXPECT_FALSE(accepts(c, 0.0, 0.0));
+  EXPECT_FALSE(accepts(c, 0.0, INFINITY));
+  EXPECT_FALSE(accepts(c, 0.0, NAN));
+}
+
 TEST(executor, NeverCommandsBeyondSoftLimits) {
   // A ramp that runs past the soft limits of both axes: axis 0 down to -10 deg (limit -5),
   // axis 1 up to 20 deg (limit 10).
