@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "host/grid_rotator.hpp"
 #include "lazo/host/app/align.hpp"
 #include "lazo/host/io/errors.hpp"
 #include "lazo/host/io/sightings.hpp"
@@ -19,26 +20,6 @@
 
 namespace lazo::app {
 namespace {
-
-// Answers one decimal, the azimuth in 0..360, as the board's Easycomm port does.
-class FakeRotator : public host::Rotator {
- public:
-  [[nodiscard]] std::string describe() const override { return "fake"; }
-  [[nodiscard]] host::RotatorLimits limits() const override { return {0, 360, 0, 90, false}; }
-  void set_position(double az, double el) override {
-    sets.push_back({az, el});
-    at = {az, el};
-  }
-  host::RotatorPosition position() override {
-    double az = std::fmod(at.az_deg, 360.0);
-    if (az < 0) az += 360.0;
-    return {std::round(az * 10) / 10, std::round(at.el_deg * 10) / 10};
-  }
-  void stop() override {}
-  void park() override {}
-  std::vector<host::RotatorPosition> sets;
-  host::RotatorPosition at{10, 20};
-};
 
 class FakeSky : public AlignSky {
  public:
@@ -112,7 +93,7 @@ struct RecordingFitter {
 Instant t0() { return Instant{1'800'000'000'000'000}; }
 
 struct Fixture {
-  FakeRotator rot;
+  test::GridRotator rot{{10, 20}};
   FakeSky sky;
   RecordingFitter fitter;
   AlignSettings settings;

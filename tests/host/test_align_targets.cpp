@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "core/mount/hand_aligned_model.hpp"
+#include "host/grid_rotator.hpp"
 #include "lazo/calib/design.hpp"
 #include "lazo/host/app/align.hpp"
 #include "lazo/host/app/align_fit.hpp"
@@ -47,22 +48,6 @@ MountConfig mount() {
   m.axis[0].max_deg = 270;
   return m;
 }
-
-// The board over Easycomm: one decimal, the azimuth in 0..360; the axes get where they are sent.
-class GridRotator : public host::Rotator {
- public:
-  [[nodiscard]] std::string describe() const override { return "grid"; }
-  [[nodiscard]] host::RotatorLimits limits() const override { return {0, 360, 0, 90, false}; }
-  void set_position(double az, double el) override { at = {az, el}; }
-  host::RotatorPosition position() override {
-    double az = std::fmod(at.az_deg, 360.0);
-    if (az < 0) az += 360.0;
-    return {std::round(az * 10) / 10, std::round(at.el_deg * 10) / 10};
-  }
-  void stop() override {}
-  void park() override {}
-  host::RotatorPosition at{0, 0};
-};
 
 Instant at(const char* iso) { return *parse_iso8601(iso, std::char_traits<char>::length(iso)); }
 
@@ -101,7 +86,7 @@ Night calibrate(const std::string& station, Instant start, const AlignSettings& 
   const Observer obs(night_observer(station));
   const char* mag = std::getenv("LAZO_ALIGN_MAX_MAG");  // to measure other catalog depths
   const CatalogSky sky(obs, mag != nullptr ? std::stod(mag) : kAlignDefaultMaxMag, true);
-  GridRotator rot;
+  test::GridRotator rot;
   const MountModel truth = truth_mount(obs.station().geodetic.lat_deg);
   const MountModel own = *MountModel::create(mount(), obs.station().geodetic.lat_deg);
   Instant now = start;
@@ -181,7 +166,7 @@ Night calibrate_by_crossings(const std::string& station, Instant start,
                              const AlignSettings& settings, int* skipped) {
   const Observer obs(night_observer(station));
   const CatalogSky sky(obs, kAlignDefaultMaxMag, true);
-  GridRotator rot;
+  test::GridRotator rot;
   const MountModel truth = truth_mount(obs.station().geodetic.lat_deg);
   Instant now = start;
   AlignSession s(mount(), obs.station().geodetic.lat_deg, rot, sky, fit_pointing, settings,
