@@ -412,8 +412,8 @@ Status sanity(const StateTeme& s) {
 
 // LAZO-DEVIATION: statuses 10..12 are lazo's own, checked only after the reference's checks
 // passed: a state the reference accepts, as propagate() reports it. Out of line on the
-// vector hosts: inlined into short_period_state() it costs ~3 % near earth on x86-64
-// (bench_sgp4); inlined on the Cortex-M3 it saves 16 B of flash.
+// vector hosts, where inlining it into short_period_state() slows the near-earth call
+// (bench_sgp4 measures it); inlined on the Cortex-M3, where that is the smaller code.
 #if defined(__x86_64__) || defined(__aarch64__)
 [[gnu::noinline]]
 #endif
