@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "core/sgp4_status.hpp"
@@ -613,44 +614,37 @@ TEST(executor, RefusesBadInput) {
 // The configuration's and the limits' bounds: closed where they say <=, NaN and infinities out.
 TEST(executor, ConfigAndLimitBounds) {
   const Plan good = sine_plan(0.5, 0.3, 500'000, 5.0);
-  const auto accepts = [&good](const ExecutorConfig& c, double bias_s = 0.0,
-                               double max_rate = -1.0) {
+  struct Case {
+    const char* what;
+    double value;
+    bool accepted;
+  };
+  // Each case sets one field of a default config or of the plan (the rest stay good).
+  const auto run_case = [&good](const std::string& field, double v) {
+    ExecutorConfig c;
     Plan p = good;
-    p.header.time_bias_s = bias_s;
-    if (max_rate >= 0.0 || std::isnan(max_rate)) p.header.mount.axis[0].max_rate_deg_s = max_rate;
+    if (field == "hysteresis") c.hysteresis_usteps = v;
+    if (field == "preposition_rate") c.preposition_rate = v;
+    if (field == "lag_threshold") c.lag_threshold_usteps = v;
+    if (field == "settle_us") c.settle_us = static_cast<std::int64_t>(v);
+    if (field == "time_bias") p.header.time_bias_s = v;
+    if (field == "max_rate") p.header.mount.axis[0].max_rate_deg_s = v;
     return Executor::create(p.view(), {0, 800}, -5'000'000, c).has_value();
   };
-  ExecutorConfig c;
-  EXPECT_TRUE(accepts(c));
-  c.hysteresis_usteps = 0.5;
-  EXPECT_TRUE(accepts(c));
-  c.hysteresis_usteps = std::nextafter(0.5, 1.0);
-  EXPECT_FALSE(accepts(c));
-  c.hysteresis_usteps = NAN;
-  EXPECT_FALSE(accepts(c));
-  c = ExecutorConfig{};
-  c.preposition_rate = 1.0;
-  EXPECT_TRUE(accepts(c));
-  c.preposition_rate = 0.0;
-  EXPECT_FALSE(accepts(c));
-  c.preposition_rate = NAN;
-  EXPECT_FALSE(accepts(c));
-  c = ExecutorConfig{};
-  c.lag_threshold_usteps = 0.0;
-  EXPECT_TRUE(accepts(c));
-  c.lag_threshold_usteps = NAN;
-  EXPECT_FALSE(accepts(c));
-  c = ExecutorConfig{};
-  c.settle_us = -1;
-  EXPECT_FALSE(accepts(c));
-  c = ExecutorConfig{};
-  EXPECT_TRUE(accepts(c, 86400.0));
-  EXPECT_TRUE(accepts(c, -86400.0));
-  EXPECT_FALSE(accepts(c, std::nextafter(86400.0, 1e6)));
-  EXPECT_FALSE(accepts(c, NAN));
-  EXPECT_FALSE(accepts(c, 0.0, 0.0));
-  EXPECT_FALSE(accepts(c, 0.0, INFINITY));
-  EXPECT_FALSE(accepts(c, 0.0, NAN));
+  const Case cases[] = {
+      {"hysteresis", 0.5, true},        {"hysteresis", std::nextafter(0.5, 1.0), false},
+      {"hysteresis", NAN, false},       {"preposition_rate", 1.0, true},
+      {"preposition_rate", 0.0, false}, {"preposition_rate", NAN, false},
+      {"lag_threshold", 0.0, true},     {"lag_threshold", NAN, false},
+      {"settle_us", -1.0, false},       {"time_bias", 86400.0, true},
+      {"time_bias", -86400.0, true},    {"time_bias", std::nextafter(86400.0, 1e6), false},
+      {"time_bias", NAN, false},        {"max_rate", 0.0, false},
+      {"max_rate", INFINITY, false},    {"max_rate", NAN, false},
+  };
+  EXPECT_TRUE(Executor::create(good.view(), {0, 800}, -5'000'000).has_value());
+  for (const Case& k : cases) {
+    EXPECT_EQ(run_case(k.what, k.value), k.accepted) << k.what << " = " << k.value;
+  }
 }
 
 TEST(executor, NeverCommandsBeyondSoftLimits) {
