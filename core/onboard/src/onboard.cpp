@@ -83,6 +83,13 @@ template <class T>
 [[gnu::noinline]] Result<T, OnboardError> code_failure(OnboardErrorCode c) {
   return failure<T>(make_error(c));
 }
+// kSettings with the first value out of its range (settings_ok).
+template <class T>
+[[gnu::noinline]] Result<T, OnboardError> settings_failure(double value) {
+  OnboardError e = make_error(OnboardErrorCode::kSettings);
+  e.value = value;
+  return failure<T>(e);
+}
 
 // The crossing of the threshold in (lo, hi]: lo on one side, hi on the other; returns the first
 // instant on hi's side to within tol.
@@ -613,11 +620,7 @@ Result<OnboardPass, OnboardError> onboard_next_pass(const sgp4::Propagator& sat,
                                                     const StationRecord& station, Instant now,
                                                     const OnboardSettings& settings,
                                                     std::uint32_t* evaluations) {
-  if (const auto ok = settings_ok(settings); !ok) {
-    OnboardError e = make_error(OnboardErrorCode::kSettings);
-    e.value = ok.error();
-    return fail(e);
-  }
+  if (const auto ok = settings_ok(settings); !ok) return settings_failure<OnboardPass>(ok.error());
   Sky sky{&sat, &frame, station.dut1_s, station.refraction};
   auto r = next_pass(sky, station, now, settings);
   if (evaluations != nullptr) *evaluations = sky.evaluations;
@@ -837,11 +840,8 @@ Result<OnboardResult, OnboardError> plan_impl(const ElementSet& elements,
                                               const OnboardSettings& settings,
                                               const PlanTarget& out) {
   OnboardError e{};
-  if (const auto ok = settings_ok(settings); !ok) {
-    e = make_error(OnboardErrorCode::kSettings);
-    e.value = ok.error();
-    return failure<OnboardResult>(e);
-  }
+  if (const auto ok = settings_ok(settings); !ok)
+    return settings_failure<OnboardResult>(ok.error());
   const auto sat = sgp4::Propagator::create(elements);
   if (!sat) {
     e = make_error(OnboardErrorCode::kElements);

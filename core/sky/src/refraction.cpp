@@ -1,17 +1,15 @@
 // Atmospheric refraction (Bennett 1982, Saemundsson 1986). See refraction.hpp.
 #include "lazo/sky/refraction.hpp"
 
+#include <cfloat>
 #include <cmath>
+
+#include "lazo/base/math.hpp"
+#include "lazo/base/range.hpp"
 
 namespace lazo {
 
 namespace {
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
-constexpr double kMinPressureHpa = 0.0;
-constexpr double kMaxPressureHpa = 1200.0;
-constexpr double kMinTemperatureC = -90.0;
-constexpr double kMaxTemperatureC = 60.0;
 
 inline double clamp_domain(double h_deg) {
   return h_deg < kRefractionMinElevationDeg ? kRefractionMinElevationDeg : h_deg;
@@ -26,6 +24,18 @@ const char* to_string(RefractionError e) {
     case RefractionError::kTemperatureRange: return "temperature outside -90..60 C";
   }
   return "unknown refraction error";
+}
+
+bool refraction_pressure_ok(const RefractionSettings& r) {
+  const bool custom = r.model == RefractionModel::kCustom;
+  return within(r.pressure_hpa, custom ? kMinPressureHpa : -DBL_MAX,
+                custom ? kMaxPressureHpa : DBL_MAX);
+}
+
+bool refraction_temperature_ok(const RefractionSettings& r) {
+  const bool custom = r.model == RefractionModel::kCustom;
+  return within(r.temperature_c, custom ? kMinTemperatureC : -DBL_MAX,
+                custom ? kMaxTemperatureC : DBL_MAX);
 }
 
 Result<RefractionSettings, RefractionError> refraction_custom(double pressure_hpa,

@@ -213,14 +213,8 @@ RecordField check_station(const StationRecord& s) {
       static_cast<std::uint8_t>(RefractionModel::kCustom)) {
     return RecordField::kRefraction;
   }
-  // The standard models ignore pressure and temperature: any finite value passes there.
-  const bool custom = s.refraction.model == RefractionModel::kCustom;
-  if (!within(s.refraction.pressure_hpa, custom ? 0.0 : -DBL_MAX, custom ? 1200.0 : DBL_MAX)) {
-    return RecordField::kPressure;
-  }
-  if (!within(s.refraction.temperature_c, custom ? -90.0 : -DBL_MAX, custom ? 60.0 : DBL_MAX)) {
-    return RecordField::kTemperature;
-  }
+  if (!refraction_pressure_ok(s.refraction)) return RecordField::kPressure;
+  if (!refraction_temperature_ok(s.refraction)) return RecordField::kTemperature;
   if (!within(s.min_elevation_deg, -5.0, 89.0)) return RecordField::kMinElevation;
   if (!within(s.sun_exclusion_deg, 0.0, 90.0)) return RecordField::kSunExclusion;
   return RecordField::kNone;

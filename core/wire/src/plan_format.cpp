@@ -981,11 +981,8 @@ Result<void, BadField> check_mount_fields(const MountConfig& m) {
 Result<void, BadField> check_header(const PlanHeader& h) {
   if (const auto head = check_mount_head(h.mount); !head) return head;
   const RefractionSettings& rf = h.refraction;
-  // The standard models ignore pressure and temperature: any finite value passes there.
-  const bool custom = rf.model == RefractionModel::kCustom;
   if (static_cast<std::uint8_t>(rf.model) > static_cast<std::uint8_t>(RefractionModel::kCustom) ||
-      !within(rf.pressure_hpa, custom ? 0.0 : -DBL_MAX, custom ? 1200.0 : DBL_MAX) ||
-      !within(rf.temperature_c, custom ? -90.0 : -DBL_MAX, custom ? 60.0 : DBL_MAX)) {
+      !refraction_pressure_ok(rf) || !refraction_temperature_ok(rf)) {
     return fail(BadField{PlanField::kRefraction});
   }
   const Geodetic& g = h.station;

@@ -49,6 +49,18 @@ struct RefractionSettings {
   double temperature_c = kStandardTemperatureC;
 };
 
+// The custom model's ranges (refraction_custom).
+inline constexpr double kMinPressureHpa = 0.0;
+inline constexpr double kMaxPressureHpa = 1200.0;
+inline constexpr double kMinTemperatureC = -90.0;
+inline constexpr double kMaxTemperatureC = 60.0;
+
+// Whether a setting's pressure (temperature) may be carried, as the wire formats check them:
+// in the custom model's range for kCustom; any finite value for the other models, which ignore
+// it. NaN and infinities fail.
+bool refraction_pressure_ok(const RefractionSettings& r);
+bool refraction_temperature_ok(const RefractionSettings& r);
+
 enum class RefractionError : std::uint8_t {
   kNonFinite,         // NaN or infinite pressure/temperature
   kPressureRange,     // outside 0..1200 hPa
