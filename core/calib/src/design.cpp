@@ -17,19 +17,6 @@ constexpr double kScaleStep = 1e-5;
 
 bool is_scale(PointingTerm t) { return t == PointingTerm::kScale0 || t == PointingTerm::kScale1; }
 
-// The unit vectors along increasing azimuth and elevation at a direction (at the zenith: any
-// horizontal pair), the axes of fit.hpp's SightingResidual.
-struct SkyAxes {
-  Vec3 az;
-  Vec3 el;
-};
-SkyAxes sky_axes(Vec3 t) {
-  Vec3 a{t.y, -t.x, 0.0};
-  const double h = norm(a);
-  a = h > 1e-12 ? (1.0 / h) * a : Vec3{1.0, 0.0, 0.0};
-  return SkyAxes{a, cross(a, t)};
-}
-
 bool finite(Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 // The inverse of the symmetric positive-definite k x k matrix a (scaled_cholesky.hpp), column

@@ -19,19 +19,6 @@ Vec3 unit(Vec3 v) {
   return n > 0 ? (1.0 / n) * v : v;
 }
 
-// The two directions across the line of sight u (ENU): e_az horizontal, towards increasing
-// azimuth; e_el vertical, towards increasing elevation. At the zenith azimuth is undefined:
-// e_az is then east (and e_el = e_az x u is north... whichever, the RSS is unaffected).
-struct SkyAxes {
-  Vec3 e_az;
-  Vec3 e_el;
-};
-SkyAxes sky_axes(Vec3 u) {
-  const double h = hypot2(u.x, u.y);
-  const Vec3 e_az = h > 1e-12 ? Vec3{u.y / h, -u.x / h, 0.0} : Vec3{1.0, 0.0, 0.0};
-  return SkyAxes{e_az, cross(e_az, u)};
-}
-
 }  // namespace
 
 const char* to_string(BudgetError e) {

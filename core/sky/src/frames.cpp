@@ -400,6 +400,12 @@ void az_el_of_enu(Vec3 enu, double* az_deg, double* el_deg) {
   *el_deg = spherical_of(enu).el_deg;
 }
 
+SkyAxes sky_axes(Vec3 u) {
+  const double h = std::sqrt(u.x * u.x + u.y * u.y);
+  const Vec3 e_az = h > 1e-12 ? Vec3{u.y / h, -u.x / h, 0.0} : Vec3{1.0, 0.0, 0.0};
+  return SkyAxes{e_az, cross(e_az, u)};
+}
+
 // ---- Point-ahead ----------------------------------------------------------------------------
 
 namespace detail {

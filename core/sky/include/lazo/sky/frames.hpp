@@ -204,6 +204,15 @@ Vec3 pef_to_enu(const StationFrame& station, Vec3 pef);
 // Azimuth/elevation (degrees) of any non-zero ENU direction.
 void az_el_of_enu(Vec3 enu, double* az_deg, double* el_deg);
 
+// The unit vectors across a unit ENU direction u, along increasing azimuth (horizontal) and
+// increasing elevation (e_el = e_az x u): the axes of a pointing error on the sky. At the
+// zenith, where azimuth is undefined, e_az is east.
+struct SkyAxes {
+  Vec3 e_az;
+  Vec3 e_el;
+};
+SkyAxes sky_axes(Vec3 u);
+
 // ---- Light time and point-ahead for an uplink beam --------------------------------------------
 // A beam emitted at instant t reaches the satellite at t + tau, where tau is the light time
 // from the station's position at t to the satellite's position at t + tau, solved by fixed-point
